@@ -1,0 +1,115 @@
+#include "protocol/endpoint.hpp"
+
+#include <boost/asio/connect.hpp>
+#include <charconv>
+#include <stdexcept>
+
+namespace hrr::protocol {
+
+namespace asio = boost::asio;
+using boost::system::error_code;
+
+HostPort parse_host_port(const std::string& text) {
+    const auto colon = text.rfind(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+        throw std::invalid_argument("'" + text + "' is not HOST:PORT");
+    HostPort hp;
+    hp.host = text.substr(0, colon);
+    if (hp.host.size() >= 2 && hp.host.front() == '[' && hp.host.back() == ']') hp.host = hp.host.substr(1, hp.host.size() - 2);
+    const std::string port = text.substr(colon + 1);
+    unsigned value = 0;
+    const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
+    if (ec != std::errc() || end != port.data() + port.size() || value > 65535)
+        throw std::invalid_argument("'" + port + "' in '" + text + "' is not a port number 0..65535");
+    hp.port = static_cast<std::uint16_t>(value);
+    return hp;
+}
+
+Listener::Listener(asio::io_context& io, const HostPort& where, AcceptHandler on_accept)
+    : io_(io), acceptor_(io), on_accept_(std::move(on_accept)) {
+    tcp::resolver resolver(io);
+    const auto results = resolver.resolve(where.host, std::to_string(where.port), tcp::resolver::passive);
+    const tcp::endpoint endpoint = *results.begin();
+    acceptor_.open(endpoint.protocol());
+    acceptor_.set_option(tcp::acceptor::reuse_address(true));
+    acceptor_.bind(endpoint);
+    acceptor_.listen();
+    port_ = acceptor_.local_endpoint().port();
+}
+
+void Listener::start() { accept_next(); }
+
+void Listener::stop() {
+    error_code ignored;
+    acceptor_.close(ignored);
+}
+
+void Listener::accept_next() {
+    acceptor_.async_accept(io_, [self = shared_from_this()](const error_code& ec, tcp::socket socket) {
+        if (ec == asio::error::operation_aborted || !self->acceptor_.is_open()) return;
+        if (!ec) {
+            socket.set_option(tcp::no_delay(true));
+            self->on_accept_(std::move(socket));
+        }
+        self->accept_next();
+    });
+}
+
+Connector::Connector(asio::io_context& io, HostPort where, std::chrono::milliseconds retry_interval,
+                     std::chrono::milliseconds give_up_after, ConnectHandler on_connect, GiveUpHandler on_give_up)
+    : io_(io),
+      where_(std::move(where)),
+      retry_interval_(retry_interval),
+      give_up_after_(give_up_after),
+      on_connect_(std::move(on_connect)),
+      on_give_up_(std::move(on_give_up)),
+      resolver_(io),
+      timer_(io) {}
+
+void Connector::start() {
+    started_ = std::chrono::steady_clock::now();
+    attempt();
+}
+
+void Connector::stop() {
+    stopped_ = true;
+    timer_.cancel();
+    resolver_.cancel();
+    if (socket_) {
+        error_code ignored;
+        socket_->close(ignored);
+    }
+}
+
+void Connector::attempt() {
+    if (stopped_) return;
+    ++attempts_;
+    resolver_.async_resolve(where_.host, std::to_string(where_.port),
+                            [self = shared_from_this()](const error_code& ec, tcp::resolver::results_type results) {
+                                if (self->stopped_) return;
+                                if (ec) return self->retry_later("cannot resolve " + self->where_.host + ": " + ec.message());
+                                self->socket_ = std::make_unique<tcp::socket>(self->io_);
+                                asio::async_connect(*self->socket_, results, [self](const error_code& ec2, const tcp::endpoint&) {
+                                    if (self->stopped_) return;
+                                    if (ec2) return self->retry_later(ec2.message());
+                                    self->socket_->set_option(tcp::no_delay(true));
+                                    auto socket = std::move(*self->socket_);
+                                    self->socket_.reset();
+                                    self->on_connect_(std::move(socket));
+                                });
+                            });
+}
+
+void Connector::retry_later(const std::string& why) {
+    if (give_up_after_.count() > 0 && std::chrono::steady_clock::now() - started_ + retry_interval_ > give_up_after_) {
+        if (on_give_up_) on_give_up_("gave up connecting to " + where_.host + ":" + std::to_string(where_.port) + " after " +
+                                     std::to_string(attempts_) + " attempts: " + why);
+        return;
+    }
+    timer_.expires_after(retry_interval_);
+    timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+        if (!ec) self->attempt();
+    });
+}
+
+}  // namespace hrr::protocol

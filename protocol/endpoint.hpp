@@ -1,0 +1,72 @@
+#pragma once
+// Either side may open the link (PROTOCOL.md §1): a Listener accepts, a
+// Connector dials and retries until the peer is there. Both hand over a
+// connected socket; what runs on it is the Session's business.
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace hrr::protocol {
+
+struct HostPort {
+    std::string host;
+    std::uint16_t port = 0;
+};
+// "HOST:PORT", "[v6]:PORT"; throws std::invalid_argument with the reason.
+HostPort parse_host_port(const std::string& text);
+
+class Listener : public std::enable_shared_from_this<Listener> {
+public:
+    using tcp = boost::asio::ip::tcp;
+    using AcceptHandler = std::function<void(tcp::socket)>;
+
+    // Binds at once (throws boost::system::system_error when it cannot), so a
+    // daemon reports a taken port before it claims to be ready.
+    Listener(boost::asio::io_context& io, const HostPort& where, AcceptHandler on_accept);
+    void start();
+    void stop();
+    std::uint16_t port() const { return port_; }
+
+private:
+    void accept_next();
+    boost::asio::io_context& io_;
+    tcp::acceptor acceptor_;
+    AcceptHandler on_accept_;
+    std::uint16_t port_ = 0;
+};
+
+class Connector : public std::enable_shared_from_this<Connector> {
+public:
+    using tcp = boost::asio::ip::tcp;
+    using ConnectHandler = std::function<void(tcp::socket)>;
+    using GiveUpHandler = std::function<void(const std::string& why)>;
+
+    // Tries every `retry_interval` until connected; gives up after `give_up_after` (0: never).
+    Connector(boost::asio::io_context& io, HostPort where, std::chrono::milliseconds retry_interval,
+              std::chrono::milliseconds give_up_after, ConnectHandler on_connect, GiveUpHandler on_give_up);
+    void start();
+    void stop();
+    int attempts() const { return attempts_; }
+
+private:
+    void attempt();
+    void retry_later(const std::string& why);
+    boost::asio::io_context& io_;
+    HostPort where_;
+    std::chrono::milliseconds retry_interval_;
+    std::chrono::milliseconds give_up_after_;
+    std::chrono::steady_clock::time_point started_;
+    ConnectHandler on_connect_;
+    GiveUpHandler on_give_up_;
+    tcp::resolver resolver_;
+    std::unique_ptr<tcp::socket> socket_;
+    boost::asio::steady_timer timer_;
+    int attempts_ = 0;
+    bool stopped_ = false;
+};
+
+}  // namespace hrr::protocol

@@ -1,0 +1,332 @@
+#include "protocol/session.hpp"
+
+#include <boost/asio/bind_executor.hpp>
+#include <boost/asio/buffer.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/write.hpp>
+#include <spdlog/spdlog.h>
+
+namespace hrr::protocol {
+
+namespace asio = boost::asio;
+using boost::system::error_code;
+
+std::shared_ptr<Session> Session::create(tcp::socket socket, std::shared_ptr<asio::ssl::context> tls, bool accepted,
+                                         SessionOptions options) {
+    return std::shared_ptr<Session>(new Session(std::move(socket), std::move(tls), accepted, std::move(options)));
+}
+
+namespace {
+std::variant<asio::ip::tcp::socket, Session::TlsStream> make_stream(asio::ip::tcp::socket socket,
+                                                                     const std::shared_ptr<asio::ssl::context>& tls) {
+    if (tls) return std::variant<asio::ip::tcp::socket, Session::TlsStream>(std::in_place_index<1>, std::move(socket), *tls);
+    return std::variant<asio::ip::tcp::socket, Session::TlsStream>(std::in_place_index<0>, std::move(socket));
+}
+std::string describe(const asio::ip::tcp::socket& socket) {
+    error_code ec;
+    const auto endpoint = socket.remote_endpoint(ec);
+    if (ec) return "(unconnected)";
+    return endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+}  // namespace
+
+Session::Session(tcp::socket socket, std::shared_ptr<asio::ssl::context> tls, bool accepted, SessionOptions options)
+    : strand_(asio::make_strand(socket.get_executor())),
+      peer_address_(describe(socket)),
+      stream_(make_stream(std::move(socket), tls)),
+      accepted_(accepted),
+      options_(std::move(options)),
+      decoder_(options_.hello.max_payload),
+      state_(options_.hello.role),
+      handshake_timer_(strand_),
+      idle_timer_(strand_),
+      ping_timer_(strand_),
+      close_timer_(strand_) {}
+
+Session::~Session() = default;
+
+template <class F>
+void Session::with_stream(F&& f) {
+    std::visit(f, stream_);
+}
+
+std::uint64_t Session::now_ns() const {
+    return static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+}
+
+SessionCounters Session::counters() const {
+    std::lock_guard lock(snapshot_mutex_);
+    return counters_;
+}
+
+std::optional<Hello> Session::peer_hello() const {
+    std::lock_guard lock(snapshot_mutex_);
+    return peer_hello_snapshot_;
+}
+
+void Session::start() {
+    asio::post(strand_, [self = shared_from_this()] {
+        self->handshake_timer_.expires_after(self->options_.handshake_timeout);
+        self->handshake_timer_.async_wait([self](const error_code& ec) {
+            if (!ec && !self->closing_)
+                self->fail({ErrorCode::timeout, "no HELLO from the peer within " +
+                                                    std::to_string(self->options_.handshake_timeout.count()) + " ms"});
+        });
+        if (auto* tls = std::get_if<TlsStream>(&self->stream_)) {
+            tls->async_handshake(self->accepted_ ? asio::ssl::stream_base::server : asio::ssl::stream_base::client,
+                                 asio::bind_executor(self->strand_, [self](const error_code& ec) {
+                                     if (ec) {
+                                         self->begin_close({ProtocolError{ErrorCode::authentication_failed,
+                                                                          "TLS handshake failed: " + ec.message()},
+                                                            false, ""},
+                                                           std::nullopt);
+                                         self->finish_close();
+                                         return;
+                                     }
+                                     self->begin_protocol();
+                                 }));
+        } else {
+            self->begin_protocol();
+        }
+    });
+}
+
+void Session::begin_protocol() {
+    if (closing_) return;
+    enqueue(options_.hello);
+    arm_idle_timer();
+    arm_ping_timer();
+    read_more();
+}
+
+void Session::read_more() {
+    if (closing_) return;
+    with_stream([self = shared_from_this()](auto& stream) {
+        stream.async_read_some(asio::buffer(self->read_buffer_),
+                               asio::bind_executor(self->strand_, [self](const error_code& ec, std::size_t n) {
+                                   self->on_read(ec, n);
+                               }));
+    });
+}
+
+void Session::on_read(const error_code& ec, std::size_t n) {
+    if (closing_) return;
+    if (ec) {
+        CloseReason reason;
+        reason.sent_by_peer = true;
+        if (!state_.handshake_done() || state_.in_frame())
+            reason.error = ProtocolError{ErrorCode::malformed_payload, "connection ended mid-conversation"};
+        reason.detail = ec.message();
+        begin_close(std::move(reason), std::nullopt);
+        finish_close();
+        return;
+    }
+    {
+        std::lock_guard lock(snapshot_mutex_);
+        counters_.bytes_in += n;
+    }
+    arm_idle_timer();
+    std::span<const std::uint8_t> input(read_buffer_.data(), n);
+    while (!closing_) {
+        auto step = decoder_.decode(input);
+        if (std::holds_alternative<NeedMoreBytes>(step)) break;
+        if (auto* skipped = std::get_if<SkippedUnknown>(&step)) {
+            spdlog::debug("{}: skipped unknown message type 0x{:02x} ({} bytes)", peer_address_, skipped->type,
+                          skipped->payload_size);
+            std::lock_guard lock(snapshot_mutex_);
+            ++counters_.unknown_skipped;
+            continue;
+        }
+        if (auto* error = std::get_if<ProtocolError>(&step)) {
+            fail(*error);
+            return;
+        }
+        handle_message(std::move(std::get<Message>(step)));
+    }
+    read_more();
+}
+
+void Session::handle_message(Message&& message) {
+    if (auto error = state_.on_receive(message)) {
+        begin_close({error, false, ""}, Error{error->code, error->text});
+        return;
+    }
+    {
+        std::lock_guard lock(snapshot_mutex_);
+        ++counters_.messages_in;
+    }
+    if (const auto* hello = std::get_if<Hello>(&message)) {
+        handshake_timer_.cancel();
+        std::lock_guard lock(snapshot_mutex_);
+        peer_hello_snapshot_ = *hello;
+    } else if (const auto* ping = std::get_if<Ping>(&message)) {
+        enqueue(Pong{ping->nonce, ping->sender_time_ns, now_ns()});
+        return;
+    } else if (const auto* pong = std::get_if<Pong>(&message)) {
+        if (pong->nonce == ping_nonce_) {
+            std::lock_guard lock(snapshot_mutex_);
+            counters_.last_rtt = std::chrono::nanoseconds(now_ns() - pong->sender_time_ns);
+        }
+        return;
+    } else if (const auto* error = std::get_if<Error>(&message)) {
+        begin_close({ProtocolError{error->code, error->text}, true, ""}, std::nullopt);
+        return;
+    } else if (std::holds_alternative<Bye>(message)) {
+        begin_close({std::nullopt, true, "peer said BYE"}, std::nullopt);
+        return;
+    }
+    if (on_message_) on_message_(*this, std::move(message));
+}
+
+void Session::send(Message message) {
+    asio::post(strand_, [self = shared_from_this(), message = std::move(message)]() mutable {
+        if (!self->closing_) self->enqueue(message);
+    });
+}
+
+void Session::close(std::uint16_t bye_reason) {
+    asio::post(strand_, [self = shared_from_this(), bye_reason] {
+        self->begin_close({std::nullopt, false, "closed by this side"}, Bye{bye_reason});
+    });
+}
+
+void Session::fail(ProtocolError error) {
+    asio::post(strand_, [self = shared_from_this(), error = std::move(error)] {
+        self->begin_close({error, false, ""}, Error{error.code, error.text});
+    });
+}
+
+void Session::enqueue(const Message& message) {
+    if (auto error = state_.on_send(message)) {
+        // Our own bug, never the peer's: refuse loudly rather than corrupt the stream.
+        spdlog::error("{}: refusing to send {}: {}", peer_address_, to_string(type_of(message)), error->text);
+        begin_close({ProtocolError{ErrorCode::shutting_down, "internal error: " + error->text}, false, ""},
+                    Error{ErrorCode::shutting_down, "internal error on the sending side"});
+        return;
+    }
+    std::vector<std::uint8_t> bytes;
+    if (auto error = encode_message(message, next_sequence_, bytes)) {
+        spdlog::error("{}: cannot encode {}: {}", peer_address_, to_string(type_of(message)), error->text);
+        return;
+    }
+    if (bytes.size() - header_size > state_.peer_max_payload()) {
+        spdlog::error("{}: {} of {} bytes exceeds the peer's max_payload", peer_address_, to_string(type_of(message)),
+                      bytes.size() - header_size);
+        begin_close({ProtocolError{ErrorCode::payload_too_large, "message over the peer's max_payload"}, false, ""},
+                    Error{ErrorCode::shutting_down, "internal error on the sending side"});
+        return;
+    }
+    ++next_sequence_;
+    const std::size_t queued = queued_bytes_.fetch_add(bytes.size()) + bytes.size();
+    write_queue_.push_back(std::move(bytes));
+    if (queued > options_.max_queued_bytes && !closing_) {
+        begin_close({ProtocolError{ErrorCode::shutting_down, "send queue over its limit: the peer reads too slowly"}, false, ""},
+                    Error{ErrorCode::shutting_down, "send queue over its limit"});
+        return;
+    }
+    write_next();
+}
+
+void Session::write_next() {
+    if (writing_ || write_queue_.empty()) return;
+    writing_ = true;
+    with_stream([self = shared_from_this()](auto& stream) {
+        asio::async_write(stream, asio::buffer(self->write_queue_.front()),
+                          asio::bind_executor(self->strand_, [self](const error_code& ec, std::size_t n) {
+                              self->writing_ = false;
+                              self->queued_bytes_.fetch_sub(self->write_queue_.front().size());
+                              self->write_queue_.pop_front();
+                              {
+                                  std::lock_guard lock(self->snapshot_mutex_);
+                                  self->counters_.bytes_out += n;
+                                  ++self->counters_.messages_out;
+                              }
+                              if (ec) {
+                                  if (!self->closing_) self->begin_close({std::nullopt, true, "write failed: " + ec.message()}, std::nullopt);
+                                  self->finish_close();
+                                  return;
+                              }
+                              if (!self->write_queue_.empty()) {
+                                  self->write_next();
+                              } else if (self->closing_) {
+                                  self->finish_close();
+                              }
+                          }));
+    });
+}
+
+void Session::begin_close(CloseReason reason, std::optional<Message> last_words) {
+    if (closing_) return;
+    closing_ = true;
+    open_ = false;
+    if (reason.error)
+        spdlog::warn("{}: closing: {} ({}){}{}{}", peer_address_, reason.error->text, to_string(reason.error->code),
+                     reason.sent_by_peer ? ", said by the peer" : "", reason.detail.empty() ? "" : ": ", reason.detail);
+    else
+        spdlog::info("{}: closing{}{}", peer_address_, reason.detail.empty() ? "" : ": ", reason.detail);
+    close_reason_ = std::move(reason);
+    handshake_timer_.cancel();
+    idle_timer_.cancel();
+    ping_timer_.cancel();
+    if (close_reason_->error) {
+        // An error goes out at once: drop what waits behind the write in flight.
+        while (write_queue_.size() > (writing_ ? 1u : 0u)) {
+            queued_bytes_.fetch_sub(write_queue_.back().size());
+            write_queue_.pop_back();
+        }
+    }
+    if (last_words && !state_.on_send(*last_words)) {
+        std::vector<std::uint8_t> bytes;
+        if (!encode_message(*last_words, next_sequence_++, bytes)) {
+            queued_bytes_.fetch_add(bytes.size());
+            write_queue_.push_back(std::move(bytes));
+        }
+    }
+    close_timer_.expires_after(std::chrono::seconds(2));
+    close_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+        if (!ec) self->finish_close();
+    });
+    if (write_queue_.empty())
+        finish_close();
+    else
+        write_next();
+}
+
+void Session::finish_close() {
+    if (closed_) return;
+    closed_ = true;
+    close_timer_.cancel();
+    with_stream([](auto& stream) {
+        error_code ignored;
+        auto& socket = stream.lowest_layer();
+        socket.shutdown(tcp::socket::shutdown_both, ignored);
+        socket.close(ignored);
+    });
+    auto handler = std::move(on_closed_);
+    on_message_ = nullptr;
+    if (handler) handler(*this, close_reason_ ? *close_reason_ : CloseReason{});
+}
+
+void Session::arm_idle_timer() {
+    if (options_.idle_timeout.count() <= 0) return;
+    idle_timer_.expires_after(options_.idle_timeout);
+    idle_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+        if (ec || self->closing_) return;
+        const auto ms = std::to_string(self->options_.idle_timeout.count());
+        self->begin_close({ProtocolError{ErrorCode::timeout, "nothing heard from the peer for " + ms + " ms"}, false, ""},
+                          Error{ErrorCode::timeout, "nothing heard for " + ms + " ms"});
+    });
+}
+
+void Session::arm_ping_timer() {
+    if (options_.ping_interval.count() <= 0) return;
+    ping_timer_.expires_after(options_.ping_interval);
+    ping_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+        if (ec || self->closing_) return;
+        self->enqueue(Ping{++self->ping_nonce_, self->now_ns()});
+        self->arm_ping_timer();
+    });
+}
+
+}  // namespace hrr::protocol

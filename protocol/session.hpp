@@ -1,0 +1,134 @@
+#pragma once
+// One HRR/1 connection over Asio, plain TCP or TLS: bytes in and out, the
+// HELLO exchange, heartbeats and timeouts, a bounded send queue. It owns no
+// protocol rules of its own: StreamDecoder turns bytes into messages and
+// SessionState judges them, so both are tested without sockets.
+//
+// Threading: every member runs on the session's strand. send() and close()
+// may be called from any thread; handlers are called on the strand.
+
+#include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/ssl/stream.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <variant>
+
+#include "protocol/session_state.hpp"
+#include "protocol/stream_decoder.hpp"
+
+namespace hrr::protocol {
+
+struct SessionOptions {
+    Hello hello;  // what this side announces; hello.role is this side's role
+    std::chrono::milliseconds handshake_timeout{10000};
+    std::chrono::milliseconds idle_timeout{15000};  // no byte from the peer for this long: ERROR 10
+    std::chrono::milliseconds ping_interval{2000};  // 0: no heartbeats
+    std::size_t max_queued_bytes = 256u << 20;      // send() past this closes with ERROR 11
+};
+
+struct SessionCounters {
+    std::uint64_t bytes_in = 0;
+    std::uint64_t bytes_out = 0;
+    std::uint64_t messages_in = 0;
+    std::uint64_t messages_out = 0;
+    std::uint64_t unknown_skipped = 0;
+    std::optional<std::chrono::nanoseconds> last_rtt;
+};
+
+// How a connection ended: nullopt error is an orderly close (BYE, or the peer
+// closed after the handshake); `sent_by_peer` tells whose error it was.
+struct CloseReason {
+    std::optional<ProtocolError> error;
+    bool sent_by_peer = false;
+    std::string detail;  // transport errors and context, for the log
+};
+
+class Session : public std::enable_shared_from_this<Session> {
+public:
+    using tcp = boost::asio::ip::tcp;
+    using TlsStream = boost::asio::ssl::stream<tcp::socket>;
+    using MessageHandler = std::function<void(Session&, Message&&)>;
+    using CloseHandler = std::function<void(Session&, const CloseReason&)>;
+
+    // `accepted` says which side of the TCP (and TLS) handshake we are: TLS
+    // roles follow who connected, HRR/1 roles follow HELLO.
+    static std::shared_ptr<Session> create(tcp::socket socket, std::shared_ptr<boost::asio::ssl::context> tls,
+                                           bool accepted, SessionOptions options);
+
+    void on_message(MessageHandler handler) { on_message_ = std::move(handler); }
+    void on_closed(CloseHandler handler) { on_closed_ = std::move(handler); }
+
+    // Handshakes TLS if configured, sends HELLO and starts reading.
+    void start();
+    void send(Message message);
+    // Orderly: BYE (reason), then close once the queue has drained.
+    void close(std::uint16_t bye_reason = 0);
+    // With an error: ERROR (code, text), then close.
+    void fail(ProtocolError error);
+
+    std::size_t queued_bytes() const { return queued_bytes_.load(std::memory_order_relaxed); }
+    bool is_open() const { return open_.load(); }
+    // Snapshot, safe from any thread.
+    SessionCounters counters() const;
+    std::optional<Hello> peer_hello() const;
+    std::string peer_address() const { return peer_address_; }
+
+    ~Session();
+
+private:
+    Session(tcp::socket socket, std::shared_ptr<boost::asio::ssl::context> tls, bool accepted, SessionOptions options);
+
+    template <class F>
+    void with_stream(F&& f);
+    void begin_protocol();
+    void read_more();
+    void on_read(const boost::system::error_code& ec, std::size_t n);
+    void handle_message(Message&& message);
+    void enqueue(const Message& message);
+    void write_next();
+    void begin_close(CloseReason reason, std::optional<Message> last_words);
+    void finish_close();
+    void arm_idle_timer();
+    void arm_ping_timer();
+    std::uint64_t now_ns() const;
+
+    boost::asio::strand<boost::asio::any_io_executor> strand_;
+    std::string peer_address_;
+    std::variant<tcp::socket, TlsStream> stream_;
+    bool accepted_;
+    SessionOptions options_;
+    StreamDecoder decoder_;
+    SessionState state_;
+
+    std::array<std::uint8_t, 64 * 1024> read_buffer_{};
+    std::deque<std::vector<std::uint8_t>> write_queue_;
+    bool writing_ = false;
+    std::uint32_t next_sequence_ = 0;
+    std::atomic<std::size_t> queued_bytes_{0};
+    std::atomic<bool> open_{true};
+    bool closing_ = false;
+    bool closed_ = false;
+    std::optional<CloseReason> close_reason_;
+
+    boost::asio::steady_timer handshake_timer_;
+    boost::asio::steady_timer idle_timer_;
+    boost::asio::steady_timer ping_timer_;
+    boost::asio::steady_timer close_timer_;
+    std::uint64_t ping_nonce_ = 0;
+
+    mutable std::mutex snapshot_mutex_;  // guards the two fields below for other threads
+    SessionCounters counters_;
+    std::optional<Hello> peer_hello_snapshot_;
+
+    MessageHandler on_message_;
+    CloseHandler on_closed_;
+};
+
+}  // namespace hrr::protocol

@@ -1,0 +1,27 @@
+if(NOT GTest_FOUND)
+  message(FATAL_ERROR "GoogleTest not found: apt-get install libgtest-dev (./run does this)")
+endif()
+include(GoogleTest)
+
+add_library(hrr_test_support STATIC
+  support/protocol_samples.cpp
+  support/tls_certificates.cpp
+)
+target_link_libraries(hrr_test_support PUBLIC hrr_protocol OpenSSL::Crypto PRIVATE hrr_warnings)
+target_compile_definitions(hrr_test_support PUBLIC HRR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# One executable per concept, so a failure names its part.
+function(hrr_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hrr_test_support GTest::gtest_main hrr_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit TIMEOUT 60)
+endfunction()
+
+hrr_unit_test(test_mat4 unit/common/test_mat4.cpp)
+hrr_unit_test(test_golden_vectors unit/protocol/test_golden_vectors.cpp)
+hrr_unit_test(test_message_roundtrip unit/protocol/test_message_roundtrip.cpp)
+hrr_unit_test(test_validation_rules unit/protocol/test_validation_rules.cpp)
+hrr_unit_test(test_stream_decoder unit/protocol/test_stream_decoder.cpp)
+hrr_unit_test(test_session_state unit/protocol/test_session_state.cpp)
+hrr_unit_test(test_session_loopback unit/protocol/test_session_loopback.cpp)
+target_link_libraries(test_session_loopback PRIVATE hrr_link)

@@ -1,0 +1,310 @@
+// Sessions over real loopback sockets, plain and TLS: a whole frame, PING/PONG,
+// a garbage peer that gets its ERROR while the listener keeps serving,
+// timeouts, and a connector that waits for its peer. Every wait is bounded.
+#include <gtest/gtest.h>
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/read.hpp>
+#include <boost/asio/write.hpp>
+#include <future>
+#include <thread>
+
+#include "protocol/endpoint.hpp"
+#include "protocol/session.hpp"
+#include "protocol/tls.hpp"
+#include "tests/support/protocol_samples.hpp"
+#include "tests/support/tls_certificates.hpp"
+
+using namespace hrr::protocol;
+using namespace hrr::test;
+namespace asio = boost::asio;
+using namespace std::chrono_literals;
+
+namespace {
+
+constexpr auto patience = 10s;  // far beyond what loopback needs; a hang fails instead of blocking CI
+
+struct EventLoop {
+    asio::io_context io;
+    asio::executor_work_guard<asio::io_context::executor_type> guard = asio::make_work_guard(io);
+    std::thread thread{[this] { io.run(); }};
+    ~EventLoop() {
+        guard.reset();
+        io.stop();
+        thread.join();
+    }
+};
+
+SessionOptions options(Role role, std::chrono::milliseconds ping = 0ms) {
+    SessionOptions o;
+    o.hello = Hello{role, 1, 1, all_codecs_mask, default_max_payload, role == Role::server ? "test-server" : "test-client"};
+    o.ping_interval = ping;
+    o.handshake_timeout = 2s;
+    o.idle_timeout = 5s;
+    return o;
+}
+
+// A server that answers each VIEW_REQUEST with a frame of `tiles` raw tiles.
+struct TestServer {
+    EventLoop& loop;
+    std::shared_ptr<asio::ssl::context> tls;
+    std::shared_ptr<Listener> listener;
+    std::vector<std::shared_ptr<Session>> sessions;
+    std::promise<CloseReason> first_close;
+    bool first_close_set = false;
+    std::chrono::milliseconds handshake_timeout = 2s;
+
+    explicit TestServer(EventLoop& l, std::shared_ptr<asio::ssl::context> context = nullptr) : loop(l), tls(std::move(context)) {
+        listener = std::make_shared<Listener>(loop.io, HostPort{"127.0.0.1", 0}, [this](asio::ip::tcp::socket socket) {
+            auto o = options(Role::server);
+            o.handshake_timeout = handshake_timeout;
+            auto session = Session::create(std::move(socket), tls, true, o);
+            session->on_message([](Session& s, Message&& m) {
+                if (auto* r = std::get_if<ViewRequest>(&m)) {
+                    const ViewSpec& view = r->views.front();
+                    s.send(frame_for(r->request_id, r->request_id, view, 2, 1));
+                    s.send(raw_color_tile(r->request_id, view.view_id, 0, 0, 32, 32));
+                    s.send(raw_color_tile(r->request_id, view.view_id, 32, 0, 32, 32));
+                    s.send(FrameEnd{r->request_id, 2, 1.0f, 0.5f, 0.25f});
+                }
+            });
+            session->on_closed([this](Session&, const CloseReason& why) {
+                if (!first_close_set) {
+                    first_close_set = true;
+                    first_close.set_value(why);
+                }
+            });
+            sessions.push_back(session);
+            session->start();
+        });
+        listener->start();
+    }
+    ~TestServer() {
+        asio::post(loop.io, [l = listener] { l->stop(); });
+    }
+    std::uint16_t port() const { return listener->port(); }
+};
+
+struct ClientResult {
+    int tiles = 0;
+    std::optional<FrameEnd> end;
+    std::optional<Hello> server_hello;
+    CloseReason close;
+    SessionCounters counters;
+};
+
+// Connects, requests one frame, waits for it (and one PONG), then says BYE.
+std::future<ClientResult> run_client(EventLoop& loop, std::uint16_t port, std::shared_ptr<asio::ssl::context> tls,
+                                     std::chrono::milliseconds ping = 0ms) {
+    auto promise = std::make_shared<std::promise<ClientResult>>();
+    auto result = std::make_shared<ClientResult>();
+    auto connector = std::make_shared<Connector>(
+        loop.io, HostPort{"127.0.0.1", port}, 50ms, 5s,
+        [&loop, tls, promise, result, ping](asio::ip::tcp::socket socket) {
+            auto session = Session::create(std::move(socket), tls, false, options(Role::client, ping));
+            session->on_message([result, ping](Session& s, Message&& m) {
+                if (auto* h = std::get_if<Hello>(&m)) {
+                    result->server_hello = *h;
+                    s.send(ViewRequest{7, 99, -1, {simple_view(4, 64, 32)}});
+                } else if (std::holds_alternative<Tile>(m)) {
+                    ++result->tiles;
+                } else if (auto* e = std::get_if<FrameEnd>(&m)) {
+                    result->end = *e;
+                    if (ping.count() == 0) s.close();
+                    else s.send(Variant{"wait for a pong", true});  // keep talking until the RTT is known
+                }
+            });
+            session->on_closed([promise, result](Session& s, const CloseReason& why) {
+                result->close = why;
+                result->counters = s.counters();
+                promise->set_value(*result);
+            });
+            session->start();
+            if (ping.count() > 0) {
+                auto timer = std::make_shared<asio::steady_timer>(loop.io, ping * 4);
+                timer->async_wait([session, timer](const boost::system::error_code&) { session->close(); });
+            }
+        },
+        [promise](const std::string& why) { promise->set_exception(std::make_exception_ptr(std::runtime_error(why))); });
+    asio::post(loop.io, [connector] { connector->start(); });
+    return promise->get_future();
+}
+
+// Reads what a server said to a raw peer: its HELLO, then its ERROR.
+std::optional<Error> error_sent_to(asio::ip::tcp::socket& socket) {
+    StreamDecoder decoder;
+    std::vector<std::uint8_t> buffer(4096);
+    boost::system::error_code ec;
+    while (true) {
+        const std::size_t n = socket.read_some(asio::buffer(buffer), ec);
+        if (ec) return std::nullopt;
+        std::span<const std::uint8_t> input(buffer.data(), n);
+        while (!input.empty()) {
+            auto step = decoder.decode(input);
+            if (auto* m = std::get_if<Message>(&step))
+                if (auto* e = std::get_if<Error>(m)) return *e;
+            if (std::holds_alternative<ProtocolError>(step)) return std::nullopt;
+        }
+    }
+}
+
+asio::ip::tcp::socket raw_connect(asio::io_context& io, std::uint16_t port) {
+    asio::ip::tcp::socket socket(io);
+    socket.connect({asio::ip::make_address("127.0.0.1"), port});
+    return socket;
+}
+
+}  // namespace
+
+TEST(SessionLoopback, WholeFrameOverPlainTcp) {
+    EventLoop loop;
+    TestServer server(loop);
+    auto future = run_client(loop, server.port(), nullptr);
+    ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
+    const ClientResult r = future.get();
+    ASSERT_TRUE(r.server_hello);
+    EXPECT_EQ(r.server_hello->software, "test-server");
+    EXPECT_EQ(r.tiles, 2);
+    ASSERT_TRUE(r.end);
+    EXPECT_EQ(r.end->tile_count, 2u);
+    EXPECT_FALSE(r.close.error) << r.close.error->text;
+    EXPECT_GT(r.counters.bytes_in, 2u * 32 * 32 * 4);
+    auto server_close = server.first_close.get_future();
+    ASSERT_EQ(server_close.wait_for(patience), std::future_status::ready);
+    const CloseReason why = server_close.get();
+    EXPECT_FALSE(why.error);
+    EXPECT_TRUE(why.sent_by_peer);  // the client said BYE
+}
+
+TEST(SessionLoopback, PingPongMeasuresRoundTrip) {
+    EventLoop loop;
+    TestServer server(loop);
+    auto future = run_client(loop, server.port(), nullptr, 40ms);
+    ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
+    const ClientResult r = future.get();
+    ASSERT_TRUE(r.counters.last_rtt);
+    EXPECT_GT(r.counters.last_rtt->count(), 0);
+    EXPECT_LT(*r.counters.last_rtt, 1s);
+}
+
+TEST(SessionLoopback, WholeFrameOverTls) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-" + std::to_string(::getpid()));
+    const auto cert = make_self_signed_certificate(dir, "localhost");
+    EventLoop loop;
+    TestServer server(loop, make_tls_context({cert.certificate, cert.private_key, ""}));
+    auto future = run_client(loop, server.port(), make_tls_context({"", "", cert.certificate}));
+    ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
+    const ClientResult r = future.get();
+    EXPECT_EQ(r.tiles, 2);
+    EXPECT_FALSE(r.close.error);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SessionLoopback, TlsWithAnUntrustedServerFailsAuthentication) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-bad-" + std::to_string(::getpid()));
+    const auto server_cert = make_self_signed_certificate(dir / "a", "localhost");
+    const auto other_ca = make_self_signed_certificate(dir / "b", "someone-else");
+    EventLoop loop;
+    TestServer server(loop, make_tls_context({server_cert.certificate, server_cert.private_key, ""}));
+    auto future = run_client(loop, server.port(), make_tls_context({"", "", other_ca.certificate}));
+    ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
+    const ClientResult r = future.get();
+    ASSERT_TRUE(r.close.error);
+    EXPECT_EQ(r.close.error->code, ErrorCode::authentication_failed);
+    EXPECT_EQ(r.tiles, 0);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SessionLoopback, PlainClientAgainstTlsServerGetsNothing) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-plain-" + std::to_string(::getpid()));
+    const auto cert = make_self_signed_certificate(dir, "localhost");
+    EventLoop loop;
+    TestServer server(loop, make_tls_context({cert.certificate, cert.private_key, ""}));
+    auto future = run_client(loop, server.port(), nullptr);
+    ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
+    EXPECT_TRUE(future.get().close.error);
+    auto server_close = server.first_close.get_future();
+    ASSERT_EQ(server_close.wait_for(patience), std::future_status::ready);
+    const auto why = server_close.get();
+    ASSERT_TRUE(why.error);
+    EXPECT_EQ(why.error->code, ErrorCode::authentication_failed);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SessionLoopback, GarbagePeerGetsBadMagicAndTheListenerKeepsServing) {
+    EventLoop loop;
+    TestServer server(loop);
+    auto socket = raw_connect(loop.io, server.port());
+    const std::string garbage = "GET / HTTP/1.1\r\nHost: x\r\n\r\n";
+    asio::write(socket, asio::buffer(garbage));
+    const auto error = error_sent_to(socket);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::bad_magic);
+    auto future = run_client(loop, server.port(), nullptr);
+    ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
+    EXPECT_EQ(future.get().tiles, 2);
+}
+
+TEST(SessionLoopback, AnnouncedHugePayloadGetsError4) {
+    EventLoop loop;
+    TestServer server(loop);
+    auto socket = raw_connect(loop.io, server.port());
+    auto hello = encode(Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "raw"}, 0);
+    auto huge = encode(Ping{}, 1);
+    huge.resize(header_size);
+    huge[8] = huge[9] = huge[10] = huge[11] = 0xff;
+    hello.insert(hello.end(), huge.begin(), huge.end());
+    asio::write(socket, asio::buffer(hello));
+    const auto error = error_sent_to(socket);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::payload_too_large);
+}
+
+TEST(SessionLoopback, SilentPeerTimesOutWithError10) {
+    EventLoop loop;
+    TestServer server(loop);
+    server.handshake_timeout = 200ms;
+    auto socket = raw_connect(loop.io, server.port());
+    const auto start = std::chrono::steady_clock::now();
+    const auto error = error_sent_to(socket);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::timeout);
+    EXPECT_LT(std::chrono::steady_clock::now() - start, patience);
+}
+
+TEST(SessionLoopback, MessageBeforeHelloGetsError7) {
+    EventLoop loop;
+    TestServer server(loop);
+    auto socket = raw_connect(loop.io, server.port());
+    asio::write(socket, asio::buffer(encode(BoundsRequest{}, 0)));
+    const auto error = error_sent_to(socket);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::unexpected_message);
+}
+
+TEST(SessionLoopback, ConnectorWaitsForItsPeer) {
+    EventLoop loop;
+    // Find a free port, then leave it closed while the client starts dialling.
+    std::uint16_t port = 0;
+    {
+        asio::ip::tcp::acceptor probe(loop.io, {asio::ip::make_address("127.0.0.1"), 0});
+        port = probe.local_endpoint().port();
+    }
+    auto future = run_client(loop, port, nullptr);
+    ASSERT_EQ(future.wait_for(300ms), std::future_status::timeout);  // nobody there yet
+    auto listener = std::make_shared<Listener>(loop.io, HostPort{"127.0.0.1", port}, [&](asio::ip::tcp::socket socket) {
+        auto session = Session::create(std::move(socket), nullptr, true, options(Role::server));
+        session->on_message([](Session& s, Message&& m) {
+            if (auto* r = std::get_if<ViewRequest>(&m)) {
+                s.send(frame_for(1, r->request_id, r->views.front(), 1, 1));
+                s.send(FrameEnd{1, 0, 0, 0, 0});
+            }
+        });
+        session->start();
+    });
+    listener->start();
+    ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
+    EXPECT_TRUE(future.get().end);
+    asio::post(loop.io, [listener] { listener->stop(); });
+}

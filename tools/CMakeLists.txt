@@ -1,0 +1,1 @@
+# tools added as they exist
