@@ -158,8 +158,12 @@ void Session::handle_message(Message&& message) {
     }
     if (const auto* hello = std::get_if<Hello>(&message)) {
         handshake_timer_.cancel();
-        std::lock_guard lock(snapshot_mutex_);
-        peer_hello_snapshot_ = *hello;
+        {
+            std::lock_guard lock(snapshot_mutex_);
+            peer_hello_snapshot_ = *hello;
+        }
+        // A first PING at once: the round-trip time is known before the first frame.
+        if (options_.ping_interval.count() > 0) enqueue(Ping{++ping_nonce_, now_ns()});
     } else if (const auto* ping = std::get_if<Ping>(&message)) {
         enqueue(Pong{ping->nonce, ping->sender_time_ns, now_ns()});
         return;

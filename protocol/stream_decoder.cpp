@@ -34,7 +34,7 @@ DecodeStep StreamDecoder::decode(std::span<const std::uint8_t>& input) {
     while (true) {
         if (!in_payload_) {
             const std::size_t take = std::min(input.size(), header_size - header_filled_);
-            std::memcpy(header_bytes_ + header_filled_, input.data(), take);
+            if (take > 0) std::memcpy(header_bytes_ + header_filled_, input.data(), take);
             header_filled_ += take;
             input = input.subspan(take);
             bytes_ += take;
@@ -43,7 +43,7 @@ DecodeStep StreamDecoder::decode(std::span<const std::uint8_t>& input) {
             if (auto step = on_header(); !std::holds_alternative<NeedMoreBytes>(step)) return step;
         }
         const std::size_t take = std::min<std::size_t>(input.size(), header_.payload_size - payload_filled_);
-        if (!skipping_) std::memcpy(payload_.data() + payload_filled_, input.data(), take);
+        if (!skipping_ && take > 0) std::memcpy(payload_.data() + payload_filled_, input.data(), take);
         payload_filled_ += take;
         input = input.subspan(take);
         bytes_ += take;

@@ -3,6 +3,7 @@
 // files, and helpers to read those files and to build valid conversations.
 
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,8 @@ struct GoldenCase {
     protocol::Message message;
 };
 std::vector<GoldenCase> golden_cases();
+// gtest prints a parameter with this instead of dumping its bytes.
+inline void PrintTo(const GoldenCase& c, std::ostream* out) { *out << c.file; }
 
 // Bytes of a hex file: pairs of hex digits, whitespace ignored, '#' to end of line a comment.
 std::vector<std::uint8_t> read_hex_file(const std::filesystem::path& path);
