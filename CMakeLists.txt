@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(hrr_gateway VERSION 0.1.0 DESCRIPTION "Hybrid remote rendering gateway for display clusters" LANGUAGES CXX)
+project(hrr_gateway VERSION 0.1.0 DESCRIPTION "Hybrid remote rendering gateway for display clusters" LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

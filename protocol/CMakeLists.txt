@@ -10,6 +10,25 @@ add_library(hrr_protocol
 target_include_directories(hrr_protocol PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrr_protocol PUBLIC hrr_common PRIVATE hrr_warnings)
 
+# Tile codecs (no I/O): colour, depth, entropy stage, frame encoder and decoder.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+find_package(zfp REQUIRED)
+add_library(hrr_codec
+  codec/depth_quant.cpp
+  codec/depth_quant_avx2.cpp
+  codec/entropy.cpp
+  codec/jpeg_codec.cpp
+  codec/raw_codecs.cpp
+  codec/tile_codec.cpp
+  codec/zfp_codec.cpp
+)
+target_link_libraries(hrr_codec PUBLIC hrr_protocol PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::TURBOJPEG zfp::zfp hrr_warnings)
+# Codec arithmetic must be the same in every kernel: no fused multiply-adds behind our back.
+target_compile_options(hrr_codec PRIVATE -ffp-contract=off)
+
 # The transport: Asio sessions over TCP and TLS.
 add_library(hrr_link
   endpoint.cpp

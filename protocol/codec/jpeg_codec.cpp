@@ -1,0 +1,61 @@
+#include "protocol/codec/jpeg_codec.hpp"
+
+#include <turbojpeg.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace hrr::protocol::codec {
+
+namespace {
+struct Handles {
+    tjhandle compress = tjInitCompress();
+    tjhandle decompress = tjInitDecompress();
+    ~Handles() {
+        if (compress) tjDestroy(compress);
+        if (decompress) tjDestroy(decompress);
+    }
+};
+Handles& handles() {
+    thread_local Handles h;
+    return h;
+}
+int tj_subsampling(JpegSubsampling s) {
+    switch (s) {
+        case JpegSubsampling::s444: return TJSAMP_444;
+        case JpegSubsampling::s422: return TJSAMP_422;
+        case JpegSubsampling::s420: return TJSAMP_420;
+    }
+    return TJSAMP_444;
+}
+}  // namespace
+
+void jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, std::vector<std::uint8_t>& out) {
+    tjhandle h = handles().compress;
+    if (!h) throw std::runtime_error("TurboJPEG: cannot create a compressor");
+    const int samp = tj_subsampling(subsampling);
+    const unsigned long bound = tjBufSize(rgba.width, rgba.height, samp);
+    const std::size_t start = out.size();
+    out.resize(start + bound);
+    unsigned char* dst = out.data() + start;
+    unsigned long size = bound;
+    if (tjCompress2(h, reinterpret_cast<const unsigned char*>(rgba.data), rgba.width, int(rgba.stride * 4), rgba.height, TJPF_RGBX,
+                    &dst, &size, samp, quality, TJFLAG_NOREALLOC) != 0)
+        throw std::runtime_error(std::string("TurboJPEG: ") + tjGetErrorStr2(h));
+    out.resize(start + size);
+}
+
+bool jpeg_decode(std::span<const std::uint8_t> jpeg, ImageView<Rgba8> rgba) {
+    tjhandle h = handles().decompress;
+    if (!h || jpeg.empty()) return false;
+    int width = 0, height = 0, samp = 0, colorspace = 0;
+    if (tjDecompressHeader3(h, jpeg.data(), static_cast<unsigned long>(jpeg.size()), &width, &height, &samp, &colorspace) != 0)
+        return false;
+    if (width != rgba.width || height != rgba.height) return false;
+    // TJPF_RGBA fills alpha with 0xFF, as the protocol says a JPEG tile's alpha decodes.
+    return tjDecompress2(h, jpeg.data(), static_cast<unsigned long>(jpeg.size()), reinterpret_cast<unsigned char*>(rgba.data),
+                         rgba.width, int(rgba.stride * 4), rgba.height, TJPF_RGBA, 0) == 0;
+}
+
+}  // namespace hrr::protocol::codec

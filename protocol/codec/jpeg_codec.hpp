@@ -1,0 +1,19 @@
+#pragma once
+// JPEG colour tiles through TurboJPEG: RGB is encoded, alpha decodes as 255.
+// 4:4:4 is the default because chroma subsampling smears colours across depth
+// edges that reprojection then pulls apart (000_… §3.4.2, figure 7).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "common/image/image.hpp"
+#include "protocol/messages.hpp"
+
+namespace hrr::protocol::codec {
+
+void jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, std::vector<std::uint8_t>& out);
+// False when the stream is corrupt or not of the view's size.
+bool jpeg_decode(std::span<const std::uint8_t> jpeg, ImageView<Rgba8> rgba);
+
+}  // namespace hrr::protocol::codec

@@ -1,0 +1,79 @@
+#include "protocol/codec/zfp_codec.hpp"
+
+#include <zfp.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+namespace hrr::protocol::codec {
+
+namespace {
+struct ZfpStream {
+    zfp_stream* zfp = zfp_stream_open(nullptr);
+    zfp_field* field = zfp_field_alloc();
+    bitstream* bits = nullptr;
+    ~ZfpStream() {
+        if (bits) stream_close(bits);
+        zfp_field_free(field);
+        zfp_stream_close(zfp);
+    }
+};
+
+void set_mode(zfp_stream* zfp, double p) {
+    if (p == 0.0) zfp_stream_set_reversible(zfp);
+    else if (p < 0.0) zfp_stream_set_rate(zfp, -p, zfp_type_float, 2, zfp_false);
+    else if (p < 1.0) zfp_stream_set_accuracy(zfp, p);
+    else zfp_stream_set_precision(zfp, static_cast<unsigned>(std::min(64.0, std::round(p))));
+}
+}  // namespace
+
+void zfp_encode(ImageView<const float> depth, double parameter, std::vector<std::uint8_t>& out) {
+    ZfpStream s;
+    zfp_field_set_type(s.field, zfp_type_float);
+    zfp_field_set_pointer(s.field, const_cast<float*>(depth.data));
+    zfp_field_set_size_2d(s.field, static_cast<std::size_t>(depth.width), static_cast<std::size_t>(depth.height));
+    zfp_field_set_stride_2d(s.field, 1, depth.stride);
+    set_mode(s.zfp, parameter);
+    const std::size_t bound = zfp_stream_maximum_size(s.zfp, s.field);
+    const std::size_t start = out.size();
+    out.resize(start + bound);
+    s.bits = stream_open(out.data() + start, bound);
+    zfp_stream_set_bit_stream(s.zfp, s.bits);
+    zfp_stream_rewind(s.zfp);
+    if (!zfp_write_header(s.zfp, s.field, ZFP_HEADER_FULL) || !zfp_compress(s.zfp, s.field))
+        throw std::runtime_error("zfp compression failed");
+    out.resize(start + zfp_stream_compressed_size(s.zfp));
+}
+
+bool zfp_decode(std::span<const std::uint8_t> stream, ImageView<float> depth) {
+    if (stream.empty()) return false;
+    // zfp reads its bit stream a word at a time and trusts the header's sizes:
+    // read from a copy padded to the most the header's mode can consume, so
+    // that a forged stream cannot make it read past our buffer.
+    ZfpStream s;
+    std::vector<std::uint8_t> header_copy(stream.begin(), stream.end());
+    header_copy.resize(header_copy.size() + 64, 0);
+    s.bits = stream_open(header_copy.data(), header_copy.size());
+    zfp_stream_set_bit_stream(s.zfp, s.bits);
+    zfp_stream_rewind(s.zfp);
+    if (!zfp_read_header(s.zfp, s.field, ZFP_HEADER_FULL)) return false;
+    if (s.field->type != zfp_type_float || zfp_field_dimensionality(s.field) != 2 ||
+        s.field->nx != static_cast<std::size_t>(depth.width) || s.field->ny != static_cast<std::size_t>(depth.height))
+        return false;
+    const std::size_t most = zfp_stream_maximum_size(s.zfp, s.field);
+    const std::size_t pixels = std::size_t(depth.width) * std::size_t(depth.height);
+    if (most == 0 || most > pixels * 8 + 4096) return false;  // a mode no honest encoder of floats uses
+    std::vector<std::uint8_t> padded(stream.begin(), stream.end());
+    padded.resize(std::max(padded.size(), most) + 64, 0);
+    stream_close(s.bits);
+    s.bits = stream_open(padded.data(), padded.size());
+    zfp_stream_set_bit_stream(s.zfp, s.bits);
+    zfp_stream_rewind(s.zfp);
+    if (!zfp_read_header(s.zfp, s.field, ZFP_HEADER_FULL)) return false;
+    zfp_field_set_pointer(s.field, depth.data);
+    zfp_field_set_stride_2d(s.field, 1, depth.stride);
+    return zfp_decompress(s.zfp, s.field) != 0;
+}
+
+}  // namespace hrr::protocol::codec
