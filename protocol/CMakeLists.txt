@@ -20,12 +20,14 @@ add_library(hrr_codec
   codec/depth_quant.cpp
   codec/depth_quant_avx2.cpp
   codec/entropy.cpp
+  codec/frame_decoder.cpp
+  codec/frame_encoder.cpp
   codec/jpeg_codec.cpp
   codec/raw_codecs.cpp
   codec/tile_codec.cpp
   codec/zfp_codec.cpp
 )
-target_link_libraries(hrr_codec PUBLIC hrr_protocol PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::TURBOJPEG zfp::zfp hrr_warnings)
+target_link_libraries(hrr_codec PUBLIC hrr_protocol hrr_common PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::TURBOJPEG zfp::zfp hrr_warnings)
 # Codec arithmetic must be the same in every kernel: no fused multiply-adds behind our back.
 target_compile_options(hrr_codec PRIVATE -ffp-contract=off)
 
