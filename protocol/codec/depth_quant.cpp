@@ -35,16 +35,23 @@ std::uint32_t decode_weight(const QuantFormat& f, std::uint32_t a, std::uint32_t
     return b + ((a - b) * w + f.rounding) / f.bg_divisor;
 }
 
+// The decoded levels f(0..15) of a block's end points.
+struct LevelTable {
+    std::uint32_t f[16];
+    LevelTable(const QuantFormat& q, std::uint32_t a, std::uint32_t b, std::uint32_t far) {
+        for (std::uint32_t w = 0; w <= q.bg_weight; ++w) f[w] = decode_weight(q, a, b, w, far);
+    }
+};
+
 // The weight in [0, top] whose decoded level is nearest to v. Decoded levels
 // f(w) do not decrease with w, so the nearest is the number of midpoints
 // f(k) + f(k+1) (doubled, to stay in integers) that 2v lies strictly above;
 // a tie between two levels goes to the lower one. The vector kernels count
 // the same midpoints, so both produce the same bytes.
-std::uint32_t nearest_weight(const QuantFormat& f, std::uint32_t a, std::uint32_t b, std::uint32_t top, std::uint32_t v,
-                             std::uint32_t far) {
+std::uint32_t nearest_weight(const LevelTable& t, std::uint32_t top, std::uint32_t v) {
     std::uint32_t w = 0;
     for (std::uint32_t k = 0; k < top; ++k)
-        if (2 * v > decode_weight(f, a, b, k, far) + decode_weight(f, a, b, k + 1, far)) ++w;
+        if (2 * v > t.f[k] + t.f[k + 1]) ++w;
     return w;
 }
 
@@ -78,7 +85,8 @@ void encode_block(const QuantFormat& f, const std::uint32_t (&v)[16], DepthConve
     } else if (background == 0) {
         a = lo;
         b = hi;
-        for (int i = 0; i < 16; ++i) w[i] = a == b ? 0 : nearest_weight(f, a, b, f.bg_weight, v[i], far);
+        const LevelTable table(f, a, b, far);
+        for (int i = 0; i < 16; ++i) w[i] = nearest_weight(table, f.bg_weight, v[i]);
     } else if (lo == hi) {
         // Background plus one value m: encodings chosen so that m decodes exactly.
         const bool zero = lo == 0;
@@ -88,7 +96,8 @@ void encode_block(const QuantFormat& f, const std::uint32_t (&v)[16], DepthConve
     } else {
         a = hi;
         b = lo;
-        for (int i = 0; i < 16; ++i) w[i] = v[i] == far ? f.bg_weight : nearest_weight(f, a, b, f.bg_weight - 1, v[i], far);
+        const LevelTable table(f, a, b, far);
+        for (int i = 0; i < 16; ++i) w[i] = v[i] == far ? f.bg_weight : nearest_weight(table, f.bg_weight - 1, v[i]);
     }
     std::uint64_t weights = 0;
     for (int i = 0; i < 16; ++i) weights |= std::uint64_t{w[i]} << (f.weight_bits * unsigned(i));
@@ -130,11 +139,12 @@ void quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvent
             const auto a = static_cast<std::uint32_t>(get_le(block, f.end_bytes));
             const auto b = static_cast<std::uint32_t>(get_le(block + f.end_bytes, f.end_bytes));
             const std::uint64_t weights = get_le(block + 2 * f.end_bytes, 12 - 2 * f.end_bytes);
+            const LevelTable table(f, a, b, far);
+            float depth_of[16];
+            for (std::uint32_t w = 0; w <= f.bg_weight; ++w) depth_of[w] = level_to_depth(table.f[w], f.max_level);
             for (int r = 0; r < 4 && by + r < depth.height; ++r)
-                for (int col = 0; col < 4 && bx + col < depth.width; ++col) {
-                    const auto w = static_cast<std::uint32_t>((weights >> (f.weight_bits * unsigned(4 * r + col))) & mask);
-                    depth.at(bx + col, by + r) = level_to_depth(decode_weight(f, a, b, w, far), f.max_level);
-                }
+                for (int col = 0; col < 4 && bx + col < depth.width; ++col)
+                    depth.at(bx + col, by + r) = depth_of[(weights >> (f.weight_bits * unsigned(4 * r + col))) & mask];
             block += quant_block_bytes;
         }
 }

@@ -20,33 +20,27 @@ ZstdContexts& zstd_contexts() {
 }
 }  // namespace
 
-void entropy_encode(Entropy entropy, std::span<const std::uint8_t> in, const EntropyLevel& level, std::vector<std::uint8_t>& out) {
-    const std::size_t start = out.size();
+std::size_t entropy_encode(Entropy entropy, std::span<const std::uint8_t> in, const EntropyLevel& level, ScratchBuffer& out) {
     switch (entropy) {
-        case Entropy::none:
-            out.insert(out.end(), in.begin(), in.end());
-            return;
+        case Entropy::none: break;
         case Entropy::lz4: {
             if (in.size() > LZ4_MAX_INPUT_SIZE) throw std::length_error("tile too large for LZ4");
             const int bound = LZ4_compressBound(static_cast<int>(in.size()));
-            out.resize(start + static_cast<std::size_t>(bound));
-            const int n = LZ4_compress_fast(reinterpret_cast<const char*>(in.data()), reinterpret_cast<char*>(out.data() + start),
+            auto dst = out.reserve(static_cast<std::size_t>(bound));
+            const int n = LZ4_compress_fast(reinterpret_cast<const char*>(in.data()), reinterpret_cast<char*>(dst.data()),
                                             static_cast<int>(in.size()), bound, std::max(1, level.lz4_acceleration));
             if (n <= 0) throw std::runtime_error("LZ4 compression failed");
-            out.resize(start + static_cast<std::size_t>(n));
-            return;
+            return static_cast<std::size_t>(n);
         }
         case Entropy::zstd: {
-            const std::size_t bound = ZSTD_compressBound(in.size());
-            out.resize(start + bound);
-            const std::size_t n =
-                ZSTD_compressCCtx(zstd_contexts().compress.get(), out.data() + start, bound, in.data(), in.size(), level.zstd_level);
+            auto dst = out.reserve(ZSTD_compressBound(in.size()));
+            const std::size_t n = ZSTD_compressCCtx(zstd_contexts().compress.get(), dst.data(), dst.size(), in.data(), in.size(),
+                                                    level.zstd_level);
             if (ZSTD_isError(n)) throw std::runtime_error(std::string("Zstandard compression failed: ") + ZSTD_getErrorName(n));
-            out.resize(start + n);
-            return;
+            return n;
         }
     }
-    throw std::invalid_argument("unknown entropy stage");
+    throw std::invalid_argument("entropy_encode needs LZ4 or Zstd");
 }
 
 bool entropy_decode(Entropy entropy, std::span<const std::uint8_t> in, std::span<std::uint8_t> out) {

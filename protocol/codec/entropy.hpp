@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "common/image/scratch_buffer.hpp"
 #include "protocol/messages.hpp"
 
 namespace hrr::protocol::codec {
@@ -15,8 +16,8 @@ struct EntropyLevel {
     int zstd_level = 1;        // ZSTD_compressCCtx level; negative levels are faster still
 };
 
-// Appends the compressed bytes of `in` to `out`.
-void entropy_encode(Entropy entropy, std::span<const std::uint8_t> in, const EntropyLevel& level, std::vector<std::uint8_t>& out);
+// Compresses `in` (LZ4 or Zstd) into `out`; returns the compressed size.
+std::size_t entropy_encode(Entropy entropy, std::span<const std::uint8_t> in, const EntropyLevel& level, ScratchBuffer& out);
 
 // Decompresses exactly out.size() bytes; false if the input is corrupt or of another size.
 bool entropy_decode(Entropy entropy, std::span<const std::uint8_t> in, std::span<std::uint8_t> out);

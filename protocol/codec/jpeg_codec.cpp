@@ -31,19 +31,17 @@ int tj_subsampling(JpegSubsampling s) {
 }
 }  // namespace
 
-void jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, std::vector<std::uint8_t>& out) {
+std::size_t jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, ScratchBuffer& out) {
     tjhandle h = handles().compress;
     if (!h) throw std::runtime_error("TurboJPEG: cannot create a compressor");
     const int samp = tj_subsampling(subsampling);
     const unsigned long bound = tjBufSize(rgba.width, rgba.height, samp);
-    const std::size_t start = out.size();
-    out.resize(start + bound);
-    unsigned char* dst = out.data() + start;
+    unsigned char* dst = out.reserve(bound).data();
     unsigned long size = bound;
     if (tjCompress2(h, reinterpret_cast<const unsigned char*>(rgba.data), rgba.width, int(rgba.stride * 4), rgba.height, TJPF_RGBX,
                     &dst, &size, samp, quality, TJFLAG_NOREALLOC) != 0)
         throw std::runtime_error(std::string("TurboJPEG: ") + tjGetErrorStr2(h));
-    out.resize(start + size);
+    return size;
 }
 
 bool jpeg_decode(std::span<const std::uint8_t> jpeg, ImageView<Rgba8> rgba) {

@@ -8,11 +8,13 @@
 #include <vector>
 
 #include "common/image/image.hpp"
+#include "common/image/scratch_buffer.hpp"
 #include "protocol/messages.hpp"
 
 namespace hrr::protocol::codec {
 
-void jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, std::vector<std::uint8_t>& out);
+// Returns the size of the JPEG written to `out`.
+std::size_t jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, ScratchBuffer& out);
 // False when the stream is corrupt or not of the view's size.
 bool jpeg_decode(std::span<const std::uint8_t> jpeg, ImageView<Rgba8> rgba);
 

@@ -2,15 +2,22 @@
 
 #include <bit>
 #include <cstring>
+#include <stdexcept>
 
 #include "protocol/codec/depth_levels.hpp"
 
 namespace hrr::protocol::codec {
 
-void rgba8_encode(ImageView<const Rgba8> rgba, std::vector<std::uint8_t>& out) {
+namespace {
+void require(std::span<std::uint8_t> out, std::size_t bytes) {
+    if (out.size() < bytes) throw std::length_error("raw codec output buffer too small");
+}
+}  // namespace
+
+void rgba8_encode(ImageView<const Rgba8> rgba, std::span<std::uint8_t> out) {
     const std::size_t row_bytes = std::size_t(rgba.width) * 4;
-    std::size_t at = out.size();
-    out.resize(at + row_bytes * std::size_t(rgba.height));
+    require(out, row_bytes * std::size_t(rgba.height));
+    std::size_t at = 0;
     for (int y = 0; y < rgba.height; ++y, at += row_bytes) std::memcpy(out.data() + at, rgba.row(y), row_bytes);
 }
 
@@ -19,9 +26,9 @@ void rgba8_decode(std::span<const std::uint8_t> in, ImageView<Rgba8> rgba) {
     for (int y = 0; y < rgba.height; ++y) std::memcpy(rgba.row(y), in.data() + row_bytes * std::size_t(y), row_bytes);
 }
 
-void f32_encode(ImageView<const float> depth, std::vector<std::uint8_t>& out) {
-    std::size_t at = out.size();
-    out.resize(at + std::size_t(depth.width) * std::size_t(depth.height) * 4);
+void f32_encode(ImageView<const float> depth, std::span<std::uint8_t> out) {
+    require(out, std::size_t(depth.width) * std::size_t(depth.height) * 4);
+    std::size_t at = 0;
     for (int y = 0; y < depth.height; ++y) {
         const float* row = depth.row(y);
         if constexpr (std::endian::native == std::endian::little) {
@@ -51,9 +58,9 @@ void f32_decode(std::span<const std::uint8_t> in, ImageView<float> depth) {
     }
 }
 
-void u24_encode(ImageView<const float> depth, DepthConvention c, std::vector<std::uint8_t>& out) {
-    std::size_t at = out.size();
-    out.resize(at + std::size_t(depth.width) * std::size_t(depth.height) * 3);
+void u24_encode(ImageView<const float> depth, DepthConvention c, std::span<std::uint8_t> out) {
+    require(out, std::size_t(depth.width) * std::size_t(depth.height) * 3);
+    std::size_t at = 0;
     for (int y = 0; y < depth.height; ++y) {
         const float* row = depth.row(y);
         for (int x = 0; x < depth.width; ++x) {

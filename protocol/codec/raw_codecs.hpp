@@ -10,11 +10,12 @@
 
 namespace hrr::protocol::codec {
 
-void rgba8_encode(ImageView<const Rgba8> rgba, std::vector<std::uint8_t>& out);
+// Encoders write exactly w·h·(4, 4, 3) bytes to `out`, which must hold them.
+void rgba8_encode(ImageView<const Rgba8> rgba, std::span<std::uint8_t> out);
 void rgba8_decode(std::span<const std::uint8_t> in, ImageView<Rgba8> rgba);
-void f32_encode(ImageView<const float> depth, std::vector<std::uint8_t>& out);
+void f32_encode(ImageView<const float> depth, std::span<std::uint8_t> out);
 void f32_decode(std::span<const std::uint8_t> in, ImageView<float> depth);
-void u24_encode(ImageView<const float> depth, DepthConvention convention, std::vector<std::uint8_t>& out);
+void u24_encode(ImageView<const float> depth, DepthConvention convention, std::span<std::uint8_t> out);
 void u24_decode(std::span<const std::uint8_t> in, ImageView<float> depth);
 
 }  // namespace hrr::protocol::codec

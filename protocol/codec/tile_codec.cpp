@@ -13,18 +13,25 @@ namespace hrr::protocol::codec {
 
 namespace {
 
-std::vector<std::uint8_t>& scratch() {
-    thread_local std::vector<std::uint8_t> buffer;
-    return buffer;
+struct Scratch {
+    ScratchBuffer stage;    // the codec's output
+    ScratchBuffer entropy;  // the entropy stage's output, or a decoder's input to the codec
+};
+Scratch& scratch() {
+    thread_local Scratch buffers;
+    return buffers;
 }
 
-EncodedTile with_entropy(std::vector<std::uint8_t>& raw, const LayerEncoding& encoding) {
+// The one copy of an encoded tile: from scratch into its message, at its final size.
+EncodedTile with_entropy(std::span<const std::uint8_t> raw, const LayerEncoding& encoding) {
     EncodedTile out;
     out.raw_size = static_cast<std::uint32_t>(raw.size());
     if (encoding.entropy != Entropy::none) {
-        entropy_encode(encoding.entropy, raw, encoding.level, out.data);
-        if (out.data.size() < raw.size()) {
+        auto& buffer = scratch().entropy;
+        const std::size_t n = entropy_encode(encoding.entropy, raw, encoding.level, buffer);
+        if (n < raw.size()) {
             out.entropy = encoding.entropy;
+            out.data.assign(buffer.data(), buffer.data() + n);
             return out;
         }
     }
@@ -42,8 +49,7 @@ ProtocolError decode_failed(const Tile& t, const char* what) {
 // The tile's bytes after the entropy stage: its own data when there is none.
 std::optional<std::span<const std::uint8_t>> raw_bytes(const Tile& t) {
     if (t.entropy == Entropy::none) return std::span<const std::uint8_t>(t.data);
-    auto& buffer = scratch();
-    buffer.resize(t.raw_size);
+    const auto buffer = scratch().entropy.reserve(t.raw_size);
     if (!entropy_decode(t.entropy, t.data, buffer)) return std::nullopt;
     return std::span<const std::uint8_t>(buffer);
 }
@@ -70,31 +76,48 @@ LayerEncoding depth_encoding(const CodecSettings& s, EntropyLevel level) {
 }
 
 EncodedTile encode_color(ImageView<const Rgba8> rgba, const LayerEncoding& e) {
-    auto& raw = scratch();
-    raw.clear();
+    auto& stage = scratch().stage;
+    const std::size_t pixels = std::size_t(rgba.width) * std::size_t(rgba.height);
     switch (e.codec) {
-        case Codec::rgba8: rgba8_encode(rgba, raw); break;
-        case Codec::jpeg: jpeg_encode(rgba, e.jpeg_quality, e.jpeg_subsampling, raw); break;
+        case Codec::rgba8: {
+            const auto out = stage.reserve(pixels * 4);
+            rgba8_encode(rgba, out);
+            return with_entropy(out, e);
+        }
+        case Codec::jpeg: {
+            const std::size_t n = jpeg_encode(rgba, e.jpeg_quality, e.jpeg_subsampling, stage);
+            return with_entropy({stage.data(), n}, e);
+        }
         default: throw std::invalid_argument(std::string(to_string(e.codec)) + " is not a colour codec");
     }
-    return with_entropy(raw, e);
 }
 
 EncodedTile encode_depth(ImageView<const float> depth, DepthConvention c, const LayerEncoding& e) {
-    auto& raw = scratch();
-    raw.clear();
+    auto& stage = scratch().stage;
+    const std::size_t pixels = std::size_t(depth.width) * std::size_t(depth.height);
     switch (e.codec) {
-        case Codec::f32: f32_encode(depth, raw); break;
-        case Codec::u24: u24_encode(depth, c, raw); break;
+        case Codec::f32: {
+            const auto out = stage.reserve(pixels * 4);
+            f32_encode(depth, out);
+            return with_entropy(out, e);
+        }
+        case Codec::u24: {
+            const auto out = stage.reserve(pixels * 3);
+            u24_encode(depth, c, out);
+            return with_entropy(out, e);
+        }
         case Codec::quant24:
-        case Codec::quant16:
-            raw.resize(quant_encoded_size(depth.width, depth.height));
-            quant_encode(e.codec == Codec::quant24 ? QuantKind::q24 : QuantKind::q16, depth, c, raw);
-            break;
-        case Codec::zfp: zfp_encode(depth, e.zfp_parameter, raw); break;
+        case Codec::quant16: {
+            const auto out = stage.reserve(quant_encoded_size(depth.width, depth.height));
+            quant_encode(e.codec == Codec::quant24 ? QuantKind::q24 : QuantKind::q16, depth, c, out);
+            return with_entropy(out, e);
+        }
+        case Codec::zfp: {
+            const std::size_t n = zfp_encode(depth, e.zfp_parameter, stage);
+            return with_entropy({stage.data(), n}, e);
+        }
         default: throw std::invalid_argument(std::string(to_string(e.codec)) + " is not a depth codec");
     }
-    return with_entropy(raw, e);
 }
 
 std::optional<ProtocolError> decode_color(const Tile& t, ImageView<Rgba8> out) {

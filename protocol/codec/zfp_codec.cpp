@@ -28,7 +28,7 @@ void set_mode(zfp_stream* zfp, double p) {
 }
 }  // namespace
 
-void zfp_encode(ImageView<const float> depth, double parameter, std::vector<std::uint8_t>& out) {
+std::size_t zfp_encode(ImageView<const float> depth, double parameter, ScratchBuffer& out) {
     ZfpStream s;
     zfp_field_set_type(s.field, zfp_type_float);
     zfp_field_set_pointer(s.field, const_cast<float*>(depth.data));
@@ -36,14 +36,12 @@ void zfp_encode(ImageView<const float> depth, double parameter, std::vector<std:
     zfp_field_set_stride_2d(s.field, 1, depth.stride);
     set_mode(s.zfp, parameter);
     const std::size_t bound = zfp_stream_maximum_size(s.zfp, s.field);
-    const std::size_t start = out.size();
-    out.resize(start + bound);
-    s.bits = stream_open(out.data() + start, bound);
+    s.bits = stream_open(out.reserve(bound).data(), bound);
     zfp_stream_set_bit_stream(s.zfp, s.bits);
     zfp_stream_rewind(s.zfp);
     if (!zfp_write_header(s.zfp, s.field, ZFP_HEADER_FULL) || !zfp_compress(s.zfp, s.field))
         throw std::runtime_error("zfp compression failed");
-    out.resize(start + zfp_stream_compressed_size(s.zfp));
+    return zfp_stream_compressed_size(s.zfp);
 }
 
 bool zfp_decode(std::span<const std::uint8_t> stream, ImageView<float> depth) {

@@ -13,10 +13,12 @@
 #include <vector>
 
 #include "common/image/image.hpp"
+#include "common/image/scratch_buffer.hpp"
 
 namespace hrr::protocol::codec {
 
-void zfp_encode(ImageView<const float> depth, double parameter, std::vector<std::uint8_t>& out);
+// Returns the size of the stream written to `out`.
+std::size_t zfp_encode(ImageView<const float> depth, double parameter, ScratchBuffer& out);
 // False when the stream is corrupt, not float, not 2-D, or not of the view's size.
 bool zfp_decode(std::span<const std::uint8_t> stream, ImageView<float> depth);
 

@@ -319,9 +319,9 @@ TEST(U24, RoundTripWithinHalfALevel) {
     std::mt19937 rng(1);
     for (auto c : conventions) {
         const auto in = random_depth(33, 17, c, 0.3, rng);
-        std::vector<std::uint8_t> bytes;
-        u24_encode(in.view(), c, bytes);
-        ASSERT_EQ(bytes.size(), 33u * 17 * 3);
+        std::vector<std::uint8_t> bytes(33u * 17 * 3 + 1, 0xa5);
+        u24_encode(in.view(), c, std::span(bytes).first(33u * 17 * 3));
+        ASSERT_EQ(bytes.back(), 0xa5) << "wrote past its w·h·3 bytes";
         Image<float> out(33, 17);
         u24_decode(bytes, out.view());
         expect_background_exact(in, out, c, "U24");

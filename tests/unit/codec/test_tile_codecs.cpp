@@ -236,10 +236,12 @@ TEST(DepthCodecs, WrongLayerCodecIs8) {
 TEST(Entropy, RoundTripAndRefusals) {
     std::vector<std::uint8_t> data(10000);
     for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i / 100);
-    for (Entropy e : entropies)
+    for (Entropy e : {Entropy::lz4, Entropy::zstd})
         for (int level : {-5, 1, 9}) {
-            std::vector<std::uint8_t> packed;
-            entropy_encode(e, data, EntropyLevel{std::max(1, -level), level}, packed);
+            ScratchBuffer scratch;
+            const std::size_t n = entropy_encode(e, data, EntropyLevel{std::max(1, -level), level}, scratch);
+            EXPECT_LT(n, data.size() / 10);
+            const std::vector<std::uint8_t> packed(scratch.data(), scratch.data() + n);
             std::vector<std::uint8_t> back(data.size());
             ASSERT_TRUE(entropy_decode(e, packed, back));
             EXPECT_EQ(back, data);

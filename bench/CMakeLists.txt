@@ -1,0 +1,14 @@
+if(NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark not found: benchmarks are left out (apt-get install libbenchmark-dev)")
+  return()
+endif()
+pkg_check_modules(BENCH_LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(BENCH_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(BENCH_TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+
+add_library(hrr_bench_inputs STATIC bench_inputs.cpp)
+target_link_libraries(hrr_bench_inputs PUBLIC hrr_protocol hrr_common PRIVATE hrr_warnings)
+
+add_executable(codec_bench codec_bench.cpp)
+target_link_libraries(codec_bench PRIVATE hrr_bench_inputs hrr_codec benchmark::benchmark
+                                          PkgConfig::BENCH_LZ4 PkgConfig::BENCH_ZSTD PkgConfig::BENCH_TURBOJPEG hrr_warnings)
