@@ -9,6 +9,12 @@ pkg_check_modules(BENCH_TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(hrr_bench_inputs STATIC bench_inputs.cpp)
 target_link_libraries(hrr_bench_inputs PUBLIC hrr_protocol hrr_common PRIVATE hrr_warnings)
 
+if(TARGET hrr_render)
+  target_sources(hrr_bench_inputs PRIVATE cfd_input.cpp)
+  target_link_libraries(hrr_bench_inputs PUBLIC hrr_render)
+  target_compile_definitions(hrr_bench_inputs PUBLIC HRR_BENCH_HAVE_RENDERER=1)
+endif()
+
 add_executable(codec_bench codec_bench.cpp)
 target_link_libraries(codec_bench PRIVATE hrr_bench_inputs hrr_codec benchmark::benchmark
                                           PkgConfig::BENCH_LZ4 PkgConfig::BENCH_ZSTD PkgConfig::BENCH_TURBOJPEG hrr_warnings)

@@ -13,12 +13,17 @@
 #include <zstd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <memory>
 
 #include "bench/bench_inputs.hpp"
+#ifdef HRR_BENCH_HAVE_RENDERER
+#include "bench/cfd_input.hpp"
+#endif
 #include "common/concurrency/thread_pool.hpp"
+#include "common/image/png_writer.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "protocol/codec/depth_quant.hpp"
 #include "protocol/codec/frame_encoder.hpp"
@@ -52,9 +57,20 @@ ThreadPool& pool(unsigned threads) {
 std::vector<std::unique_ptr<BenchInput>>& inputs() {
     static std::vector<std::unique_ptr<BenchInput>> list = [] {
         std::vector<std::unique_ptr<BenchInput>> v;
+#ifdef HRR_BENCH_HAVE_RENDERER
+        const char* mesh = std::getenv("HRR_BENCH_MESH");
+        if (auto cfd = bench::cfd_input(mesh ? mesh : bench::default_cfd_mesh(), frame_size))
+            v.push_back(std::make_unique<BenchInput>(std::move(*cfd)));
+#endif
         v.push_back(std::make_unique<BenchInput>(bench::sphere_input(frame_size)));
         v.push_back(std::make_unique<BenchInput>(bench::staircase_input(frame_size)));
         v.push_back(std::make_unique<BenchInput>(bench::noise_input(frame_size)));
+        // HRR_BENCH_SNAPSHOTS=DIR writes each input's colour and depth as PNG, to see what was measured.
+        if (const char* dir = std::getenv("HRR_BENCH_SNAPSHOTS"))
+            for (const auto& in : v) {
+                write_png(std::filesystem::path(dir) / (in->name + "-color.png"), in->color.view());
+                write_depth_png(std::filesystem::path(dir) / (in->name + "-depth.png"), in->depth.view(), far_depth(in->convention));
+            }
         return v;
     }();
     return list;

@@ -30,6 +30,36 @@ double determinant(const Mat4& m) {
     return det;
 }
 
+std::optional<Mat4> inverse(const Mat4& m) {
+    if (is_singular(m)) return std::nullopt;
+    double a[4][8];
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+            a[r][c] = at(m, r, c);
+            a[r][c + 4] = r == c ? 1.0 : 0.0;
+        }
+    for (int col = 0; col < 4; ++col) {
+        int pivot = col;
+        for (int r = col + 1; r < 4; ++r)
+            if (std::abs(a[r][col]) > std::abs(a[pivot][col])) pivot = r;
+        if (pivot != col)
+            for (int c = 0; c < 8; ++c) std::swap(a[pivot][c], a[col][c]);
+        const double p = a[col][col];
+        for (int c = 0; c < 8; ++c) a[col][c] /= p;
+        for (int r = 0; r < 4; ++r) {
+            if (r == col) continue;
+            const double f = a[r][col];
+            if (f == 0.0) continue;
+            for (int c = 0; c < 8; ++c) a[r][c] -= f * a[col][c];
+        }
+    }
+    Mat4 inv{};
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) at(inv, r, c) = a[r][c + 4];
+    if (!all_finite(inv)) return std::nullopt;
+    return inv;
+}
+
 bool is_singular(const Mat4& m) {
     if (!all_finite(m)) return true;
     // Equilibrate columns, then rows, to a largest magnitude of 1: that leaves

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 
 namespace hrr::math {
 
@@ -37,6 +38,18 @@ inline bool all_finite(const Mat4& m) {
 }
 
 double determinant(const Mat4& m);
+
+using Vec4 = std::array<double, 4>;
+constexpr Vec4 transform(const Mat4& m, const Vec4& v) {
+    Vec4 r{};
+    for (int row = 0; row < 4; ++row)
+        r[static_cast<std::size_t>(row)] =
+            at(m, row, 0) * v[0] + at(m, row, 1) * v[1] + at(m, row, 2) * v[2] + at(m, row, 3) * v[3];
+    return r;
+}
+
+// Inverse by Gauss-Jordan elimination with partial pivoting; nullopt when singular (is_singular).
+std::optional<Mat4> inverse(const Mat4& m);
 
 // True when m is singular up to double rounding, judged free of units (see the
 // .cpp): far/near ratios of 1e9 and translations of 1e12 stay regular.

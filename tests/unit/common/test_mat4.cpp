@@ -51,3 +51,17 @@ TEST(Mat4, SingularityIsFreeOfUnits) {
     nan[3] = std::nan("");
     EXPECT_TRUE(is_singular(nan));
 }
+
+TEST(Mat4, InverseOfExtremeProjectionsAndPoses) {
+    for (const Mat4& m : {hrr::test::perspective(60, 1.5, 1e-3, 1e6), hrr::test::translation(1e9, -3, 7),
+                          multiply(hrr::test::perspective(90, 1, 0.1, 100), hrr::test::translation(0, 0, -5))}) {
+        const auto inv = inverse(m);
+        ASSERT_TRUE(inv);
+        const Mat4 id = multiply(m, *inv);
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) EXPECT_NEAR(at(id, r, c), r == c ? 1.0 : 0.0, 1e-9);
+    }
+    EXPECT_FALSE(inverse(Mat4{}));
+    const Vec4 p = transform(hrr::test::translation(1, 2, 3), Vec4{1, 1, 1, 1});
+    EXPECT_EQ(p, (Vec4{2, 3, 4, 1}));
+}

@@ -1,0 +1,58 @@
+#include "common/math/camera.hpp"
+
+#include <cmath>
+
+namespace hrr::math {
+
+namespace {
+Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 cross(const Vec3& a, const Vec3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 unit(const Vec3& v) {
+    const double n = std::sqrt(dot(v, v));
+    return {v[0] / n, v[1] / n, v[2] / n};
+}
+}  // namespace
+
+Mat4 perspective(double fovy_degrees, double aspect, double near, double far) {
+    const double top = near * std::tan(fovy_degrees * M_PI / 360.0), right = top * aspect;
+    return frustum(-right, right, -top, top, near, far);
+}
+
+Mat4 frustum(double l, double r, double b, double t, double n, double f) {
+    Mat4 p{};
+    at(p, 0, 0) = 2 * n / (r - l);
+    at(p, 1, 1) = 2 * n / (t - b);
+    at(p, 0, 2) = (r + l) / (r - l);
+    at(p, 1, 2) = (t + b) / (t - b);
+    at(p, 2, 2) = -(f + n) / (f - n);
+    at(p, 2, 3) = -2 * f * n / (f - n);
+    at(p, 3, 2) = -1;
+    return p;
+}
+
+Mat4 look_at(const Vec3& eye, const Vec3& centre, const Vec3& up) {
+    const Vec3 f = unit(sub(centre, eye));
+    const Vec3 s = unit(cross(f, up));
+    const Vec3 u = cross(s, f);
+    Mat4 m = identity();
+    for (int i = 0; i < 3; ++i) {
+        at(m, 0, i) = s[std::size_t(i)];
+        at(m, 1, i) = u[std::size_t(i)];
+        at(m, 2, i) = -f[std::size_t(i)];
+    }
+    at(m, 0, 3) = -dot(s, eye);
+    at(m, 1, 3) = -dot(u, eye);
+    at(m, 2, 3) = dot(f, eye);
+    return m;
+}
+
+Mat4 translation(double x, double y, double z) {
+    Mat4 m = identity();
+    at(m, 0, 3) = x;
+    at(m, 1, 3) = y;
+    at(m, 2, 3) = z;
+    return m;
+}
+
+}  // namespace hrr::math

@@ -1,0 +1,20 @@
+#pragma once
+// Camera matrices with OpenGL's conventions, in double precision.
+
+#include <array>
+
+#include "common/math/mat4.hpp"
+
+namespace hrr::math {
+
+using Vec3 = std::array<double, 3>;
+
+// gluPerspective: eye space to clip space, NDC z in [-1, 1].
+Mat4 perspective(double fovy_degrees, double aspect, double near, double far);
+// glFrustum: an off-axis frustum, as a screen of a CAVE seen from a tracked eye needs.
+Mat4 frustum(double left, double right, double bottom, double top, double near, double far);
+// gluLookAt: world to eye space.
+Mat4 look_at(const Vec3& eye, const Vec3& centre, const Vec3& up);
+Mat4 translation(double x, double y, double z);
+
+}  // namespace hrr::math

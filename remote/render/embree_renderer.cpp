@@ -1,0 +1,210 @@
+#include "remote/render/embree_renderer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "protocol/codec/depth_levels.hpp"
+#include "protocol/codec/frame_decoder.hpp"
+#include "remote/render/view_rays.hpp"
+
+namespace hrr::remote {
+
+using protocol::Light;
+
+namespace {
+
+using Vec3 = std::array<double, 3>;
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 normalized(const Vec3& v) {
+    const double n = std::sqrt(dot(v, v));
+    return n > 0 ? Vec3{v[0] / n, v[1] / n, v[2] / n} : Vec3{0, 0, 1};
+}
+
+// Distinct, calm colours for the parts of a scene, by index.
+std::array<float, 3> palette(std::size_t i) {
+    const double hue = std::fmod(0.08 + 0.618034 * double(i), 1.0) * 6.0;
+    const double s = 0.45, v = 0.85, c = v * s, x = c * (1 - std::abs(std::fmod(hue, 2.0) - 1)), m = v - c;
+    const int sector = int(hue);
+    const double r[6] = {c, x, 0, 0, x, c}, g[6] = {x, c, c, x, 0, 0}, b[6] = {0, 0, x, c, c, x};
+    return {float(r[sector] + m), float(g[sector] + m), float(b[sector] + m)};
+}
+
+Light headlight() {
+    Light l;
+    l.enabled = true;
+    l.position = {0, 0, 1, 0};
+    l.ambient = {0.2f, 0.2f, 0.2f, 1};
+    l.diffuse = {0.8f, 0.8f, 0.8f, 1};
+    l.specular = {0.5f, 0.5f, 0.5f, 1};
+    return l;
+}
+
+// Fixed-function Phong in eye space, two-sided, for one light.
+Vec3 shade(const Light& l, const Vec3& p, const Vec3& n, const Vec3& to_eye, const std::array<float, 3>& kd) {
+    Vec3 to_light;
+    double attenuation = 1.0;
+    if (l.position[3] == 0.0f) {
+        to_light = normalized({l.position[0], l.position[1], l.position[2]});
+    } else {
+        const Vec3 d{l.position[0] / l.position[3] - p[0], l.position[1] / l.position[3] - p[1], l.position[2] / l.position[3] - p[2]};
+        const double dist = std::sqrt(dot(d, d));
+        to_light = normalized(d);
+        attenuation = 1.0 / std::max(1e-9, l.attenuation[0] + l.attenuation[1] * dist + l.attenuation[2] * dist * dist);
+        if (l.spot_cutoff != 180.0f) {
+            const double cos_angle = -dot(to_light, normalized({l.spot_direction[0], l.spot_direction[1], l.spot_direction[2]}));
+            if (cos_angle < std::cos(double(l.spot_cutoff) * M_PI / 180.0)) return {0, 0, 0};
+            attenuation *= std::pow(std::max(0.0, cos_angle), double(l.spot_exponent));
+        }
+    }
+    const double diffuse = std::max(0.0, dot(n, to_light));
+    const Vec3 half = normalized({to_light[0] + to_eye[0], to_light[1] + to_eye[1], to_light[2] + to_eye[2]});
+    const double specular = diffuse > 0 ? std::pow(std::max(0.0, dot(n, half)), 32.0) : 0.0;
+    Vec3 out;
+    for (int i = 0; i < 3; ++i)
+        out[i] = attenuation * (l.ambient[i] * kd[i] * 0.5 + l.diffuse[i] * kd[i] * diffuse + l.specular[i] * 0.4 * specular);
+    return out;
+}
+
+}  // namespace
+
+EmbreeRenderer::EmbreeRenderer(std::vector<TriangleMesh> meshes, ThreadPool& pool) : pool_(pool), meshes_(std::move(meshes)) {
+    device_ = rtcNewDevice(nullptr);
+    if (!device_) throw std::runtime_error("Embree: cannot create a device");
+    scene_ = rtcNewScene(device_);
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_NONE);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    for (std::size_t i = 0; i < meshes_.size(); ++i) {
+        const auto& mesh = meshes_[i];
+        RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+        auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                                     3 * sizeof(float), mesh.vertices.size()));
+        for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+            for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh.vertices[v][k];
+        auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                       3 * sizeof(unsigned), mesh.triangles.size()));
+        for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+            for (int k = 0; k < 3; ++k) {
+                if (mesh.triangles[t][k] >= mesh.vertices.size())
+                    throw std::runtime_error("mesh '" + mesh.name + "' has a vertex index out of range");
+                indices[3 * t + k] = mesh.triangles[t][k];
+            }
+        rtcCommitGeometry(g);
+        rtcAttachGeometryByID(scene_, g, static_cast<unsigned>(i));
+        geometries_.push_back(g);
+        visible_.push_back(true);
+        mesh_colors_.push_back(palette(i));
+        for (const auto& v : mesh.vertices) bounds_.extend(v);
+    }
+}
+
+EmbreeRenderer::~EmbreeRenderer() {
+    for (RTCGeometry g : geometries_) rtcReleaseGeometry(g);
+    if (scene_) rtcReleaseScene(scene_);
+    if (device_) rtcReleaseDevice(device_);
+}
+
+bool EmbreeRenderer::set_visible(const std::string& name, bool visible) {
+    bool found = false;
+    for (std::size_t i = 0; i < meshes_.size(); ++i)
+        if (meshes_[i].name == name) {
+            found = true;
+            if (visible_[i] != visible) {
+                visible_[i] = visible;
+                visible ? rtcEnableGeometry(geometries_[i]) : rtcDisableGeometry(geometries_[i]);
+                dirty_ = true;
+            }
+        }
+    return found;
+}
+
+void EmbreeRenderer::commit_if_changed() {
+    if (!dirty_) return;
+    rtcCommitScene(scene_);
+    dirty_ = false;
+}
+
+RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::vector<Light>& requested_lights,
+                                   const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) {
+    const auto start = std::chrono::steady_clock::now();
+    commit_if_changed();
+    const auto rays = ViewRays::create(view);
+    if (!rays) throw std::invalid_argument("view " + std::to_string(view.view_id) + " has a singular projection*view*model");
+    std::vector<Light> lights;
+    for (const Light& l : requested_lights)
+        if (l.enabled) lights.push_back(l);
+    if (requested_lights.empty()) lights.push_back(headlight());
+    // Normals go to eye space with the inverse transpose of the model-view matrix.
+    const auto mv_inverse = math::inverse(rays->model_view());
+    if (!mv_inverse) throw std::invalid_argument("view " + std::to_string(view.view_id) + " has a singular model-view matrix");
+    const math::Mat4& mv = rays->model_view();
+    const float far = protocol::codec::far_depth(view.depth_convention);
+    const Rgba8 background_rgba = protocol::codec::to_rgba8(background);
+    constexpr int tile = 64;
+    const int tiles_x = (view.width + tile - 1) / tile, tiles_y = (view.height + tile - 1) / tile;
+    std::vector<std::uint64_t> hits_per_tile(std::size_t(tiles_x) * tiles_y, 0);
+    pool_.parallel_for(hits_per_tile.size(), [&](std::size_t index) {
+        const int x0 = int(index % tiles_x) * tile, y0 = int(index / tiles_x) * tile;
+        const int x1 = std::min<int>(x0 + tile, view.width), y1 = std::min<int>(y0 + tile, view.height);
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        std::uint64_t hits = 0;
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+                const Ray ray = rays->ray(x + 0.5, y + 0.5);
+                RTCRayHit rh{};
+                rh.ray.org_x = float(ray.origin[0]);
+                rh.ray.org_y = float(ray.origin[1]);
+                rh.ray.org_z = float(ray.origin[2]);
+                rh.ray.dir_x = float(ray.direction[0]);
+                rh.ray.dir_y = float(ray.direction[1]);
+                rh.ray.dir_z = float(ray.direction[2]);
+                rh.ray.tnear = 0.0f;
+                rh.ray.tfar = std::isinf(ray.t_far) ? INFINITY : float(ray.t_far);
+                rh.ray.mask = 0xFFFFFFFFu;
+                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(scene_, &context, &rh);
+                std::optional<float> d;
+                Vec3 p{};
+                if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+                    const double t = rh.ray.tfar;
+                    p = {ray.origin[0] + t * ray.direction[0], ray.origin[1] + t * ray.direction[1], ray.origin[2] + t * ray.direction[2]};
+                    d = rays->window_depth(p);
+                }
+                if (!d) {
+                    depth.at(x, y) = far;
+                    color.at(x, y) = background_rgba;
+                    continue;
+                }
+                // A surface exactly at the far value would read as background: keep it one step nearer.
+                depth.at(x, y) = *d == far ? std::nextafter(far, 0.5f) : *d;
+                ++hits;
+                const math::Vec4 pe = math::transform(mv, {p[0], p[1], p[2], 1.0});
+                const Vec3 eye_point{pe[0] / pe[3], pe[1] / pe[3], pe[2] / pe[3]};
+                const Vec3 ng{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+                Vec3 n;
+                for (int i = 0; i < 3; ++i)
+                    n[i] = math::at(*mv_inverse, 0, i) * ng[0] + math::at(*mv_inverse, 1, i) * ng[1] + math::at(*mv_inverse, 2, i) * ng[2];
+                n = normalized(n);
+                const Vec3 to_eye = normalized({-eye_point[0], -eye_point[1], -eye_point[2]});
+                if (dot(n, to_eye) < 0) n = {-n[0], -n[1], -n[2]};
+                Vec3 rgb{0, 0, 0};
+                for (const Light& l : lights) {
+                    const Vec3 c = shade(l, eye_point, n, to_eye, mesh_colors_[rh.hit.geomID]);
+                    for (int i = 0; i < 3; ++i) rgb[i] += c[i];
+                }
+                auto channel = [](double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
+                color.at(x, y) = Rgba8{channel(rgb[0]), channel(rgb[1]), channel(rgb[2]), 255};
+            }
+        hits_per_tile[index] = hits;
+    });
+    RenderStats stats;
+    stats.rays = std::uint64_t(view.width) * view.height;
+    for (auto h : hits_per_tile) stats.hits += h;
+    stats.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return stats;
+}
+
+}  // namespace hrr::remote

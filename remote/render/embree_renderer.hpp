@@ -1,0 +1,58 @@
+#pragma once
+// The reference renderer: primary-ray ray casting of triangle meshes with
+// Embree, like the seeds' DisCOVERay. Tiles of 64×64 pixels are spread over a
+// thread pool; Phong shading from the LIGHTS message (a headlight by
+// default); window depth exactly as the view's projection, convention and
+// depth range give it in OpenGL; background pixels get the far value exactly.
+
+#include <embree3/rtcore.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/concurrency/thread_pool.hpp"
+#include "common/image/image.hpp"
+#include "protocol/messages.hpp"
+#include "remote/scene/triangle_mesh.hpp"
+
+namespace hrr::remote {
+
+struct RenderStats {
+    double render_ms = 0;
+    std::uint64_t rays = 0;
+    std::uint64_t hits = 0;
+};
+
+class EmbreeRenderer {
+public:
+    EmbreeRenderer(std::vector<TriangleMesh> meshes, ThreadPool& pool);
+    ~EmbreeRenderer();
+    EmbreeRenderer(const EmbreeRenderer&) = delete;
+    EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
+
+    // False when no mesh has this name.
+    bool set_visible(const std::string& mesh_name, bool visible);
+    const std::vector<TriangleMesh>& meshes() const { return meshes_; }
+    Bounds3 bounds() const { return bounds_; }
+
+    // Renders one view into color and depth (view.width × view.height).
+    // Throws std::invalid_argument when the view's matrices cannot be inverted.
+    RenderStats render(const protocol::ViewSpec& view, const std::vector<protocol::Light>& lights,
+                       const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth);
+
+private:
+    void commit_if_changed();
+
+    ThreadPool& pool_;
+    std::vector<TriangleMesh> meshes_;
+    std::vector<bool> visible_;
+    std::vector<std::array<float, 3>> mesh_colors_;
+    Bounds3 bounds_;
+    RTCDevice device_ = nullptr;
+    RTCScene scene_ = nullptr;
+    std::vector<RTCGeometry> geometries_;
+    bool dirty_ = true;
+};
+
+}  // namespace hrr::remote
