@@ -16,13 +16,18 @@ Rgba8 to_rgba8(const std::array<float, 4>& c) {
 
 std::optional<ProtocolError> decode_tiles(ThreadPool& pool, std::span<const Tile> tiles,
                                           const std::function<ViewTarget*(std::uint16_t)>& target_of) {
+    // The error of the lowest-numbered bad tile, whatever order the threads ran in.
     std::mutex mutex;
     std::optional<ProtocolError> first;
-    auto report = [&](ProtocolError e) {
-        std::lock_guard lock(mutex);
-        if (!first) first = std::move(e);
-    };
+    std::size_t first_index = SIZE_MAX;
     pool.parallel_for(tiles.size(), [&](std::size_t i) {
+        auto report = [&](ProtocolError e) {
+            std::lock_guard lock(mutex);
+            if (i < first_index) {
+                first_index = i;
+                first = std::move(e);
+            }
+        };
         const Tile& t = tiles[i];
         ViewTarget* target = target_of(t.view_id);
         if (!target) return report({ErrorCode::value_out_of_range, "tile for unknown view " + std::to_string(t.view_id)});

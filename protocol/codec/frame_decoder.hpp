@@ -24,8 +24,8 @@ struct ViewTarget {
 
 Rgba8 to_rgba8(const std::array<float, 4>& color);
 
-// The first error of any tile (9 for data that does not decode, 6 for a tile
-// outside its target), after all tiles were tried.
+// The error of the first bad tile in `tiles` (9 for data that does not decode,
+// 6 for a tile outside its target), after every tile was tried.
 std::optional<ProtocolError> decode_tiles(ThreadPool& pool, std::span<const Tile> tiles,
                                           const std::function<ViewTarget*(std::uint16_t view_id)>& target_of);
 

@@ -199,6 +199,6 @@ TEST(FrameDecoder, ReportsTheFirstBadTileAndDecodesTheRest) {
     ASSERT_TRUE(error);
     EXPECT_EQ(error->code, ErrorCode::decode_failed);
     EXPECT_NE(d.depth.at(0, 0), -1.0f) << "the other tiles were still decoded";
-    tiles[0].view_id = 6;
-    EXPECT_EQ(decode(pool, tiles, d)->code, ErrorCode::value_out_of_range);
+    tiles[0].view_id = 6;  // now tile 0 is bad too, and comes first
+    for (int run = 0; run < 20; ++run) EXPECT_EQ(decode(pool, tiles, d)->code, ErrorCode::value_out_of_range);
 }

@@ -1,0 +1,67 @@
+#include "remote/server/request_queue.hpp"
+
+namespace hrr::remote {
+
+void RequestQueue::push(protocol::ViewRequest request) {
+    {
+        std::lock_guard lock(mutex_);
+        if (pending_) ++spoiled_;
+        pending_ = std::move(request);
+    }
+    ready_.notify_one();
+}
+
+void RequestQueue::set_settings(const protocol::CodecSettings& settings) {
+    std::lock_guard lock(mutex_);
+    settings_ = settings;
+}
+
+void RequestQueue::set_lights(std::vector<protocol::Light> lights) {
+    std::lock_guard lock(mutex_);
+    lights_ = std::move(lights);
+}
+
+void RequestQueue::set_timestep(std::int32_t timestep) {
+    std::lock_guard lock(mutex_);
+    timestep_ = timestep;
+}
+
+void RequestQueue::set_variant(std::string name, bool visible) {
+    std::lock_guard lock(mutex_);
+    variant_changes_.emplace_back(std::move(name), visible);
+}
+
+std::optional<RenderJob> RequestQueue::next() {
+    std::unique_lock lock(mutex_);
+    ready_.wait(lock, [&] { return closed_ || pending_.has_value(); });
+    if (closed_) return std::nullopt;
+    RenderJob job;
+    job.request = std::move(*pending_);
+    pending_.reset();
+    job.settings = settings_;
+    job.lights = lights_;
+    job.timestep = job.request.timestep >= 0 ? job.request.timestep : timestep_;
+    job.variant_changes = std::move(variant_changes_);
+    variant_changes_.clear();
+    return job;
+}
+
+void RequestQueue::close() {
+    {
+        std::lock_guard lock(mutex_);
+        closed_ = true;
+    }
+    ready_.notify_all();
+}
+
+std::uint64_t RequestQueue::spoiled() const {
+    std::lock_guard lock(mutex_);
+    return spoiled_;
+}
+
+std::int32_t RequestQueue::timestep() const {
+    std::lock_guard lock(mutex_);
+    return timestep_;
+}
+
+}  // namespace hrr::remote
