@@ -18,3 +18,8 @@ endif()
 add_executable(codec_bench codec_bench.cpp)
 target_link_libraries(codec_bench PRIVATE hrr_bench_inputs hrr_codec benchmark::benchmark
                                           PkgConfig::BENCH_LZ4 PkgConfig::BENCH_ZSTD PkgConfig::BENCH_TURBOJPEG hrr_warnings)
+
+if(TARGET hrr_render_server)
+  add_executable(render_bench render_bench.cpp)
+  target_link_libraries(render_bench PRIVATE hrr_bench_inputs hrr_render_server benchmark::benchmark hrr_warnings)
+endif()

@@ -34,6 +34,7 @@ target_compile_options(hrr_codec PRIVATE -ffp-contract=off)
 # The transport: Asio sessions over TCP and TLS.
 add_library(hrr_link
   endpoint.cpp
+  link_opener.cpp
   session.cpp
   tls.cpp
 )

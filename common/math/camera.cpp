@@ -55,4 +55,26 @@ Mat4 translation(double x, double y, double z) {
     return m;
 }
 
+Mat4 reversed_depth(const Mat4& p) {
+    Mat4 r = p;
+    for (int c = 0; c < 4; ++c) at(r, 2, c) = 0.5 * (at(p, 3, c) - at(p, 2, c));
+    return r;
+}
+
+Mat4 rotation_about(const Vec3& centre, const Vec3& axis, double degrees) {
+    const Vec3 a = unit(axis);
+    const double r = degrees * M_PI / 180.0, c = std::cos(r), s = std::sin(r), t = 1 - c;
+    Mat4 m = identity();
+    at(m, 0, 0) = t * a[0] * a[0] + c;
+    at(m, 0, 1) = t * a[0] * a[1] - s * a[2];
+    at(m, 0, 2) = t * a[0] * a[2] + s * a[1];
+    at(m, 1, 0) = t * a[0] * a[1] + s * a[2];
+    at(m, 1, 1) = t * a[1] * a[1] + c;
+    at(m, 1, 2) = t * a[1] * a[2] - s * a[0];
+    at(m, 2, 0) = t * a[0] * a[2] - s * a[1];
+    at(m, 2, 1) = t * a[1] * a[2] + s * a[0];
+    at(m, 2, 2) = t * a[2] * a[2] + c;
+    return multiply(translation(centre[0], centre[1], centre[2]), multiply(m, translation(-centre[0], -centre[1], -centre[2])));
+}
+
 }  // namespace hrr::math

@@ -16,5 +16,10 @@ Mat4 frustum(double left, double right, double bottom, double top, double near, 
 // gluLookAt: world to eye space.
 Mat4 look_at(const Vec3& eye, const Vec3& centre, const Vec3& up);
 Mat4 translation(double x, double y, double z);
+// The same frustum with reversed depth in NDC z ∈ [0, 1] (near → 1, far → 0), as
+// glClipControl(GL_ZERO_TO_ONE) with a reversed projection gives: z' = (w − z) / 2.
+Mat4 reversed_depth(const Mat4& standard_projection);
+// Rotation by `degrees` about `axis` (right-handed) through `centre`.
+Mat4 rotation_about(const Vec3& centre, const Vec3& axis, double degrees);
 
 }  // namespace hrr::math

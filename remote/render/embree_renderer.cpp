@@ -119,6 +119,19 @@ bool EmbreeRenderer::set_visible(const std::string& name, bool visible) {
     return found;
 }
 
+void EmbreeRenderer::set_transform(std::size_t index, const math::Mat4& m) {
+    if (index >= meshes_.size()) throw std::out_of_range("no mesh " + std::to_string(index));
+    auto* vertices = static_cast<float*>(rtcGetGeometryBufferData(geometries_[index], RTC_BUFFER_TYPE_VERTEX, 0));
+    const auto& source = meshes_[index].vertices;
+    for (std::size_t v = 0; v < source.size(); ++v) {
+        const math::Vec4 p = math::transform(m, {source[v][0], source[v][1], source[v][2], 1.0});
+        for (int k = 0; k < 3; ++k) vertices[3 * v + std::size_t(k)] = float(p[std::size_t(k)] / p[3]);
+    }
+    rtcUpdateGeometryBuffer(geometries_[index], RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(geometries_[index]);
+    dirty_ = true;
+}
+
 void EmbreeRenderer::commit_if_changed() {
     if (!dirty_) return;
     rtcCommitScene(scene_);

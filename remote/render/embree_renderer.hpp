@@ -13,6 +13,7 @@
 
 #include "common/concurrency/thread_pool.hpp"
 #include "common/image/image.hpp"
+#include "common/math/mat4.hpp"
 #include "protocol/messages.hpp"
 #include "remote/scene/triangle_mesh.hpp"
 
@@ -31,6 +32,8 @@ public:
     EmbreeRenderer(const EmbreeRenderer&) = delete;
     EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
 
+    // Places mesh `index` by `transform` (from its loaded vertices), e.g. a rotating part.
+    void set_transform(std::size_t index, const math::Mat4& transform);
     // False when no mesh has this name.
     bool set_visible(const std::string& mesh_name, bool visible);
     const std::vector<TriangleMesh>& meshes() const { return meshes_; }

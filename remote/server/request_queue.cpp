@@ -2,13 +2,23 @@
 
 namespace hrr::remote {
 
-void RequestQueue::push(protocol::ViewRequest request) {
+void RequestQueue::push(protocol::ViewRequest request, std::uint64_t generation) {
     {
         std::lock_guard lock(mutex_);
         if (pending_) ++spoiled_;
         pending_ = std::move(request);
+        pending_generation_ = generation;
     }
     ready_.notify_one();
+}
+
+void RequestQueue::reset() {
+    std::lock_guard lock(mutex_);
+    pending_.reset();
+    settings_ = protocol::CodecSettings{};
+    lights_.clear();
+    timestep_ = 0;
+    variant_changes_.clear();
 }
 
 void RequestQueue::set_settings(const protocol::CodecSettings& settings) {
@@ -36,6 +46,7 @@ std::optional<RenderJob> RequestQueue::next() {
     ready_.wait(lock, [&] { return closed_ || pending_.has_value(); });
     if (closed_) return std::nullopt;
     RenderJob job;
+    job.generation = pending_generation_;
     job.request = std::move(*pending_);
     pending_.reset();
     job.settings = settings_;

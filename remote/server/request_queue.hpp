@@ -18,6 +18,7 @@
 namespace hrr::remote {
 
 struct RenderJob {
+    std::uint64_t generation = 0;  // which client connection asked
     protocol::ViewRequest request;
     protocol::CodecSettings settings;
     std::vector<protocol::Light> lights;
@@ -27,7 +28,9 @@ struct RenderJob {
 
 class RequestQueue {
 public:
-    void push(protocol::ViewRequest request);
+    void push(protocol::ViewRequest request, std::uint64_t generation);
+    // A new client: nothing pending, default settings and lights, timestep 0.
+    void reset();
     void set_settings(const protocol::CodecSettings& settings);
     void set_lights(std::vector<protocol::Light> lights);
     void set_timestep(std::int32_t timestep);
@@ -44,6 +47,7 @@ private:
     mutable std::mutex mutex_;
     std::condition_variable ready_;
     std::optional<protocol::ViewRequest> pending_;
+    std::uint64_t pending_generation_ = 0;
     protocol::CodecSettings settings_;
     std::vector<protocol::Light> lights_;
     std::int32_t timestep_ = 0;

@@ -12,10 +12,13 @@
 #include <spdlog/spdlog.h>
 #include <string>
 
-#include "protocol/endpoint.hpp"
+#include "protocol/link_opener.hpp"
 #include "protocol/session.hpp"
 #include "protocol/tls.hpp"
+#include "tools/probe/probe_client.hpp"
 #include "tools/probe/test_pattern.hpp"
+#include <algorithm>
+#include <filesystem>
 
 namespace asio = boost::asio;
 using namespace hrr::protocol;
@@ -27,22 +30,44 @@ struct CommandLine {
     std::optional<HostPort> listen;
     std::optional<HostPort> connect;
     TlsFiles tls;
-    int frames = 5;
-    int views = 1;
-    std::uint16_t width = 640;
-    std::uint16_t height = 480;
+    hrr::probe::ClientOptions client;
     bool exit_after_client = false;
 };
 
 void usage(std::FILE* out) {
     std::fputs(
         "usage: hrr-probe serve   (--listen HOST:PORT | --connect HOST:PORT) [--exit-after-client] [TLS]\n"
-        "       hrr-probe request (--connect HOST:PORT | --listen HOST:PORT) [--frames N] [--views N] [--size WxH] [TLS]\n"
+        "       hrr-probe request (--connect HOST:PORT | --listen HOST:PORT) [--frames N] [--views N] [--size WxH]\n"
+        "                         [--png DIR] [--color rgba8|jpeg] [--quality 1..100] [--subsampling 444|422|420]\n"
+        "                         [--depth f32|u24|quant24|quant16|zfp] [--zfp P] [--entropy none|lz4|zstd]\n"
+        "                         [--tile N] [--no-flags] [TLS]\n"
         "TLS:   --tls-cert FILE --tls-key FILE (present a certificate)  --tls-ca FILE (verify the peer)\n"
-        "serve answers every VIEW_REQUEST with a test pattern in raw RGBA8 + F32 tiles; request asks for an\n"
-        "orbit of views and prints, per frame, its tiles, bytes and request-to-frame latency.\n"
+        "serve answers every VIEW_REQUEST with a test pattern in raw RGBA8 + F32 tiles. request asks any HRR/1\n"
+        "server for an orbit of views around its bounds, decodes every frame, and prints per frame its tiles,\n"
+        "bytes and request-to-frame latency; --png writes each view's colour and depth as PNG.\n"
         "With --listen, the line 'listening on HOST:PORT' tells the port (useful with port 0).\n",
         out);
+}
+
+Codec codec_named(const std::string& name, Layer layer) {
+    for (std::uint8_t i = 0; i < codec_count; ++i) {
+        std::string known = to_string(static_cast<Codec>(i));
+        std::transform(known.begin(), known.end(), known.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+        if (known == name && codec_fits_layer(static_cast<Codec>(i), layer)) return static_cast<Codec>(i);
+    }
+    throw std::invalid_argument("'" + name + "' is not a " + (layer == Layer::color ? "colour codec (rgba8, jpeg)" : "depth codec (f32, u24, quant24, quant16, zfp)"));
+}
+Entropy entropy_named(const std::string& name) {
+    if (name == "none") return Entropy::none;
+    if (name == "lz4") return Entropy::lz4;
+    if (name == "zstd") return Entropy::zstd;
+    throw std::invalid_argument("'" + name + "' is not an entropy stage (none, lz4, zstd)");
+}
+JpegSubsampling subsampling_named(const std::string& name) {
+    if (name == "444") return JpegSubsampling::s444;
+    if (name == "422") return JpegSubsampling::s422;
+    if (name == "420") return JpegSubsampling::s420;
+    throw std::invalid_argument("'" + name + "' is not a subsampling (444, 422, 420)");
 }
 
 CommandLine parse(int argc, char** argv) {
@@ -73,8 +98,17 @@ CommandLine parse(int argc, char** argv) {
         else if (a == "--tls-cert") c.tls.certificate = value();
         else if (a == "--tls-key") c.tls.private_key = value();
         else if (a == "--tls-ca") c.tls.ca = value();
-        else if (a == "--frames") c.frames = number(1, 1000000);
-        else if (a == "--views") c.views = number(1, max_views);
+        else if (a == "--frames") c.client.frames = number(1, 1000000);
+        else if (a == "--views") c.client.views = number(1, max_views);
+        else if (a == "--png") c.client.png_dir = value();
+        else if (a == "--color") c.client.settings.color_codec = codec_named(value(), Layer::color);
+        else if (a == "--depth") c.client.settings.depth_codec = codec_named(value(), Layer::depth);
+        else if (a == "--entropy") c.client.settings.color_entropy = c.client.settings.depth_entropy = entropy_named(value());
+        else if (a == "--quality") c.client.settings.jpeg_quality = static_cast<std::uint8_t>(number(1, 100));
+        else if (a == "--subsampling") c.client.settings.jpeg_subsampling = subsampling_named(value());
+        else if (a == "--zfp") c.client.settings.zfp_parameter = std::stod(value());
+        else if (a == "--tile") c.client.settings.tile_size = static_cast<std::uint16_t>(number(64, 1024));
+        else if (a == "--no-flags") c.client.settings.tile_flags_allowed = 0;
         else if (a == "--exit-after-client") c.exit_after_client = true;
         else if (a == "--size") {
             const std::string v = value();
@@ -83,8 +117,8 @@ CommandLine parse(int argc, char** argv) {
             const int w = std::stoi(v.substr(0, x)), h = std::stoi(v.substr(x + 1));
             if (w < 1 || h < 1 || w > max_view_extent || h > max_view_extent)
                 throw std::invalid_argument("--size " + v + " is outside 1..16384");
-            c.width = static_cast<std::uint16_t>(w);
-            c.height = static_cast<std::uint16_t>(h);
+            c.client.width = static_cast<std::uint16_t>(w);
+            c.client.height = static_cast<std::uint16_t>(h);
         } else if (a == "-h" || a == "--help") {
             usage(stdout);
             std::exit(0);
@@ -92,46 +126,24 @@ CommandLine parse(int argc, char** argv) {
     }
     if (c.listen.has_value() == c.connect.has_value()) throw std::invalid_argument("give exactly one of --listen and --connect");
     if (c.tls.certificate.empty() != c.tls.private_key.empty()) throw std::invalid_argument("--tls-cert and --tls-key go together");
+    if (c.client.settings.tile_size % 16 != 0) throw std::invalid_argument("--tile must be a multiple of 16");
+    if (c.client.png_dir) std::filesystem::create_directories(*c.client.png_dir);
     return c;
 }
 
-std::uint64_t now_ns() {
-    return static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+
+std::unique_ptr<LinkOpener> open_link(asio::io_context& io, const CommandLine& c, LinkOpener::OnSocket on_socket) {
+    auto opener = std::make_unique<LinkOpener>(io, c.listen, c.connect, std::move(on_socket));
+    std::printf("%s\n", opener->describe().c_str());
+    std::fflush(stdout);
+    return opener;
 }
-
-// Hands over a connected socket, whichever side opened the TCP connection.
-class LinkOpener {
-public:
-    using OnSocket = std::function<void(asio::ip::tcp::socket, bool accepted)>;
-    LinkOpener(asio::io_context& io, const CommandLine& c, OnSocket on_socket) {
-        if (c.listen) {
-            listener_ = std::make_shared<Listener>(io, *c.listen, [on_socket](asio::ip::tcp::socket s) { on_socket(std::move(s), true); });
-            std::printf("listening on %s:%u\n", c.listen->host.c_str(), listener_->port());
-            std::fflush(stdout);
-            listener_->start();
-        } else {
-            connector_ = std::make_shared<Connector>(
-                io, *c.connect, std::chrono::milliseconds(500), std::chrono::milliseconds(0),
-                [on_socket](asio::ip::tcp::socket s) { on_socket(std::move(s), false); }, nullptr);
-            connector_->start();
-        }
-    }
-    void stop() {
-        if (listener_) listener_->stop();
-        if (connector_) connector_->stop();
-    }
-
-private:
-    std::shared_ptr<Listener> listener_;
-    std::shared_ptr<Connector> connector_;
-};
 
 int serve(const CommandLine& c, std::shared_ptr<asio::ssl::context> tls) {
     asio::io_context io;
     int exit_code = 0;
     std::unique_ptr<LinkOpener> opener;
-    opener = std::make_unique<LinkOpener>(io, c, [&](asio::ip::tcp::socket socket, bool accepted) {
+    opener = open_link(io, c, [&](asio::ip::tcp::socket socket, bool accepted) {
         SessionOptions o;
         o.hello = Hello{Role::server, 1, 1, (1u << unsigned(Codec::rgba8)) | (1u << unsigned(Codec::f32)), default_max_payload,
                         "hrr-probe/0.1 test pattern"};
@@ -171,102 +183,20 @@ int serve(const CommandLine& c, std::shared_ptr<asio::ssl::context> tls) {
     return exit_code;
 }
 
-hrr::math::Mat4 orbit_view(double degrees) {
-    const double a = degrees * M_PI / 180.0;
-    hrr::math::Mat4 m = hrr::math::identity();
-    m[0] = std::cos(a);
-    m[2] = -std::sin(a);
-    m[8] = std::sin(a);
-    m[10] = std::cos(a);
-    m[14] = -3.0;
-    return m;
-}
-
-hrr::math::Mat4 perspective(double fovy_degrees, double aspect, double near, double far) {
-    const double f = 1.0 / std::tan(fovy_degrees * M_PI / 360.0);
-    hrr::math::Mat4 p{};
-    p[0] = f / aspect;
-    p[5] = f;
-    p[10] = (far + near) / (near - far);
-    p[11] = -1.0;
-    p[14] = 2.0 * far * near / (near - far);
-    return p;
-}
-
 int request(const CommandLine& c, std::shared_ptr<asio::ssl::context> tls) {
     asio::io_context io;
-    int received = 0;
-    double latency_sum_ms = 0;
+    hrr::ThreadPool pool(0);
+    hrr::probe::ProbeClient client(c.client, pool);
     std::optional<CloseReason> ended;
     std::optional<SessionCounters> counters;
-    std::uint64_t next_request = 0;
     std::unique_ptr<LinkOpener> opener;
-    struct FrameTally {
-        std::uint64_t begin_client_time = 0;
-        std::size_t tiles = 0, flagged = 0, bytes = 0, views = 0;
-    } tally;
-    auto send_request = [&](Session& s) {
-        ViewRequest r;
-        r.request_id = ++next_request;
-        r.client_time_ns = now_ns();
-        for (int v = 0; v < c.views; ++v) {
-            ViewSpec spec;
-            spec.view_id = static_cast<std::uint16_t>(v);
-            spec.width = c.width;
-            spec.height = c.height;
-            spec.depth_convention = v % 2 ? DepthConvention::reversed : DepthConvention::standard;
-            spec.view = orbit_view(10.0 * double(next_request) + 90.0 * v);
-            spec.projection = perspective(60.0, double(c.width) / c.height, 0.1, 100.0);
-            r.views.push_back(spec);
-        }
-        s.send(std::move(r));
-    };
-    opener = std::make_unique<LinkOpener>(io, c, [&](asio::ip::tcp::socket socket, bool accepted) {
+    opener = open_link(io, c, [&](asio::ip::tcp::socket socket, bool accepted) {
         opener->stop();  // one link is all a client needs
         SessionOptions o;
         o.hello = Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "hrr-probe/0.1"};
         o.ping_interval = std::chrono::milliseconds(200);
         auto session = Session::create(std::move(socket), tls, accepted, o);
-        session->on_message([&](Session& s, Message&& m) {
-            if (auto* h = std::get_if<Hello>(&m)) {
-                std::printf("connected to %s (%s), codecs 0x%02x\n", s.peer_address().c_str(), h->software.c_str(), h->codec_caps);
-                CodecSettings settings;
-                settings.tile_flags_allowed = tile_flag::background;
-                settings.tile_size = 128;
-                s.send(settings);
-                Light headlight;
-                headlight.enabled = true;
-                headlight.position = {0, 0, 1, 0};
-                headlight.diffuse = {1, 1, 1, 1};
-                s.send(Lights{{headlight}});
-                s.send(Animation{0});
-                s.send(Variant{"pattern", true});
-                s.send(BoundsRequest{});
-                send_request(s);
-            } else if (auto* b = std::get_if<Bounds>(&m)) {
-                std::printf("bounds: centre (%g, %g, %g), radius %g\n", b->center[0], b->center[1], b->center[2], b->radius);
-            } else if (auto* a = std::get_if<AnimationInfo>(&m)) {
-                std::printf("animation: %u timesteps, current %d\n", a->timestep_count, a->current);
-            } else if (auto* v = std::get_if<VariantInfo>(&m)) {
-                std::printf("variant '%s' %s\n", v->name.c_str(), v->visible ? "visible" : "hidden");
-            } else if (auto* fb = std::get_if<FrameBegin>(&m)) {
-                tally = FrameTally{fb->client_time_ns, 0, 0, 0, fb->views.size()};
-            } else if (auto* t = std::get_if<Tile>(&m)) {
-                ++tally.tiles;
-                tally.flagged += t->tile_flags != 0;
-                tally.bytes += t->data.size();
-            } else if (auto* fe = std::get_if<FrameEnd>(&m)) {
-                const double latency = double(now_ns() - tally.begin_client_time) / 1e6;
-                latency_sum_ms += latency;
-                ++received;
-                std::printf("frame %3llu: %zu view(s), %4zu tiles (%zu background), %8.2f kB, latency %7.2f ms\n",
-                            static_cast<unsigned long long>(fe->frame_id), tally.views, tally.tiles, tally.flagged,
-                            double(tally.bytes) / 1e3, latency);
-                std::fflush(stdout);
-                if (received < c.frames) send_request(s);
-                else s.close();
-            }
-        });
+        session->on_message([&](Session& s, Message&& m) { client.on_message(s, std::move(m)); });
         session->on_closed([&](Session& s, const CloseReason& why) {
             ended = why;
             counters = s.counters();
@@ -277,17 +207,18 @@ int request(const CommandLine& c, std::shared_ptr<asio::ssl::context> tls) {
     asio::signal_set signals(io, SIGINT, SIGTERM);
     signals.async_wait([&](const boost::system::error_code&, int) { io.stop(); });
     io.run();
+    const auto& r = client.report();
     if (counters) {
-        std::printf("%d frame(s), mean latency %.2f ms, %.2f MB in, %.2f kB out, round trip %s\n", received,
-                    received ? latency_sum_ms / received : 0.0, double(counters->bytes_in) / 1e6,
+        std::printf("%d frame(s), mean latency %.2f ms, %.2f MB of tiles, %.2f MB in, %.2f kB out, round trip %s\n", r.frames,
+                    r.frames ? r.latency_sum_ms / r.frames : 0.0, double(r.tile_bytes) / 1e6, double(counters->bytes_in) / 1e6,
                     double(counters->bytes_out) / 1e3,
                     counters->last_rtt ? (std::to_string(double(counters->last_rtt->count()) / 1e6) + " ms").c_str() : "not measured");
     }
-    if (ended && ended->error) {
+    if (ended && ended->error && !r.decode_error) {
         std::fprintf(stderr, "link ended with error: %s\n", ended->error->text.c_str());
         return 1;
     }
-    return received == c.frames ? 0 : 1;
+    return r.frames == c.client.frames && !r.decode_error ? 0 : 1;
 }
 
 }  // namespace

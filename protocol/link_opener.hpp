@@ -1,0 +1,38 @@
+#pragma once
+// Opens the HRR/1 link from whichever side the firewall allows: listens on
+// --listen, or dials --connect and keeps retrying until the peer is there.
+// Hands over connected sockets and says whether we accepted them (TLS roles).
+
+#include <boost/asio/io_context.hpp>
+#include <functional>
+#include <memory>
+#include <optional>
+
+#include "protocol/endpoint.hpp"
+
+namespace hrr::protocol {
+
+class LinkOpener {
+public:
+    using OnSocket = std::function<void(boost::asio::ip::tcp::socket, bool accepted)>;
+
+    // Exactly one of listen and connect. Listening binds at once (throws if it cannot).
+    LinkOpener(boost::asio::io_context& io, std::optional<HostPort> listen, std::optional<HostPort> connect, OnSocket on_socket,
+               std::chrono::milliseconds retry_interval = std::chrono::milliseconds(500));
+    // In connect mode, dial again (after a session ended); in listen mode nothing to do.
+    void reconnect();
+    void stop();
+    // "listening on HOST:PORT" or "connecting to HOST:PORT": the line a daemon logs when ready.
+    std::string describe() const;
+    std::uint16_t listening_port() const { return listener_ ? listener_->port() : 0; }
+
+private:
+    boost::asio::io_context& io_;
+    std::optional<HostPort> listen_, connect_;
+    OnSocket on_socket_;
+    std::chrono::milliseconds retry_interval_;
+    std::shared_ptr<Listener> listener_;
+    std::shared_ptr<Connector> connector_;
+};
+
+}  // namespace hrr::protocol

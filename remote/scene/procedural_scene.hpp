@@ -1,0 +1,13 @@
+#pragma once
+// The embedded default scene, so the server always starts: a small turbine
+// (casing, hub, five blades) whose blades turn with the timestep.
+
+#include <vector>
+
+#include "remote/scene/triangle_mesh.hpp"
+
+namespace hrr::remote {
+
+std::vector<TriangleMesh> turbine_scene();
+
+}  // namespace hrr::remote

@@ -1,0 +1,130 @@
+// hrr-render-server: the reference HRR/1 render server. Ray-casts triangle
+// meshes (OBJ/STL, optionally gzipped) with Embree and answers view requests
+// with colour + depth tiles. See --help.
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "protocol/link_opener.hpp"
+#include "protocol/tls.hpp"
+#include "remote/server/render_server.hpp"
+#include "remote/server/scene_renderer.hpp"
+
+namespace asio = boost::asio;
+using namespace hrr;
+
+namespace {
+
+struct CommandLine {
+    std::optional<protocol::HostPort> listen, connect;
+    std::vector<std::string> scenes;
+    protocol::TlsFiles tls;
+    unsigned threads = 0;
+    remote::ServerOptions server;
+};
+
+const char* usage_text =
+    "usage: hrr-render-server (--listen HOST:PORT | --connect HOST:PORT) [options]\n"
+    "  --listen HOST:PORT      accept the display side's connection (port 0: any free port)\n"
+    "  --connect HOST:PORT     connect to the display side, retrying until it is there (and again after it leaves)\n"
+    "  --scene PATH            a mesh to serve: .obj or .stl, optionally .gz; repeatable; each OBJ group\n"
+    "                          or STL solid is a variant. Default: the OpenFOAM motorbike when installed\n"
+    "                          (openfoam-examples), else a built-in turbine\n"
+    "  --threads N             threads for rendering and for encoding (default: all cores)\n"
+    "  --zstd-level N          Zstandard level when a client asks for Zstd (default 1)\n"
+    "  --lz4-acceleration N    LZ4 acceleration when a client asks for LZ4 (default 1)\n"
+    "  --tls-cert FILE --tls-key FILE   present this certificate (PEM)\n"
+    "  --tls-ca FILE           verify the peer against this CA bundle (PEM)\n"
+    "  -h, --help              this text\n"
+    "It logs one line when it is ready ('listening on …' or 'connecting to …') and serves one display\n"
+    "system at a time; SIGINT or SIGTERM stop it.\n";
+
+CommandLine parse(int argc, char** argv) {
+    CommandLine c;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+            return argv[++i];
+        };
+        auto number = [&](int low, int high) {
+            const std::string v = value();
+            std::size_t used = 0;
+            int n = 0;
+            try {
+                n = std::stoi(v, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != v.size() || n < low || n > high)
+                throw std::invalid_argument(a + " " + v + " is not a number in " + std::to_string(low) + ".." + std::to_string(high));
+            return n;
+        };
+        if (a == "--listen") c.listen = protocol::parse_host_port(value());
+        else if (a == "--connect") c.connect = protocol::parse_host_port(value());
+        else if (a == "--scene") c.scenes.push_back(value());
+        else if (a == "--threads") c.threads = unsigned(number(1, 1024));
+        else if (a == "--zstd-level") c.server.entropy_level.zstd_level = number(-7, 22);
+        else if (a == "--lz4-acceleration") c.server.entropy_level.lz4_acceleration = number(1, 65537);
+        else if (a == "--tls-cert") c.tls.certificate = value();
+        else if (a == "--tls-key") c.tls.private_key = value();
+        else if (a == "--tls-ca") c.tls.ca = value();
+        else if (a == "-h" || a == "--help") {
+            std::fputs(usage_text, stdout);
+            std::exit(0);
+        } else throw std::invalid_argument("unknown option '" + a + "'");
+    }
+    if (c.listen.has_value() == c.connect.has_value()) throw std::invalid_argument("give exactly one of --listen and --connect");
+    if (c.tls.certificate.empty() != c.tls.private_key.empty()) throw std::invalid_argument("--tls-cert and --tls-key go together");
+    c.server.threads = c.threads;
+    return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    spdlog::set_default_logger(spdlog::stderr_color_mt("hrr-render-server"));
+    spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
+    CommandLine c;
+    try {
+        c = parse(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "hrr-render-server: %s\n%s", e.what(), usage_text);
+        return 2;
+    }
+    try {
+        auto tls = c.tls.enabled() ? protocol::make_tls_context(c.tls) : nullptr;
+        ThreadPool scene_pool(c.threads);
+        std::string description;
+        auto scene = remote::make_scene(c.scenes, scene_pool, &description);
+        asio::io_context io;
+        remote::RenderServer server(io, *scene, c.server);
+        std::unique_ptr<protocol::LinkOpener> opener;
+        server.on_client_gone([&](const protocol::CloseReason&) {
+            if (opener) opener->reconnect();
+        });
+        opener = std::make_unique<protocol::LinkOpener>(io, c.listen, c.connect, [&](asio::ip::tcp::socket socket, bool accepted) {
+            server.serve(std::move(socket), accepted, tls);
+        });
+        asio::signal_set signals(io, SIGINT, SIGTERM);
+        signals.async_wait([&](const boost::system::error_code&, int signal) {
+            spdlog::info("signal {}: stopping", signal);
+            opener->stop();
+            server.stop();
+            io.stop();
+        });
+        spdlog::info("{} ({}{})", opener->describe(), description, tls ? ", TLS" : "");
+        io.run();
+        const auto counters = server.counters();
+        spdlog::info("served {} client(s), {} frame(s), {} request(s) spoiled", counters.clients_served, counters.frames_sent,
+                     counters.requests_spoiled);
+        return 0;
+    } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+        return 1;
+    }
+}

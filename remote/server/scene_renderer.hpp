@@ -1,0 +1,44 @@
+#pragma once
+// Renderer (remote/server/renderer.hpp) over the Embree ray caster: meshes as
+// variants, and parts that turn about an axis as the timestep advances.
+
+#include <memory>
+#include <vector>
+
+#include "common/math/camera.hpp"
+#include "remote/render/embree_renderer.hpp"
+#include "remote/server/renderer.hpp"
+
+namespace hrr::remote {
+
+struct TurningPart {
+    std::vector<std::size_t> meshes;
+    math::Vec3 centre{};
+    math::Vec3 axis{0, 0, 1};
+    double degrees_per_timestep = 10;
+};
+
+class SceneRenderer final : public Renderer {
+public:
+    SceneRenderer(std::vector<TriangleMesh> meshes, std::vector<TurningPart> parts, std::uint32_t timestep_count, ThreadPool& pool);
+
+    void render(const protocol::ViewSpec& view, std::int32_t timestep, const std::vector<protocol::Light>& lights,
+                const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) override;
+    bool set_variant_visible(const std::string& name, bool visible) override;
+    SceneInfo scene_info() const override;
+
+private:
+    EmbreeRenderer renderer_;
+    std::vector<TurningPart> parts_;
+    std::uint32_t timestep_count_;
+    std::int32_t placed_timestep_ = -1;
+    std::vector<std::pair<std::string, bool>> variants_;
+    std::uint32_t modification_count_ = 0;
+    SceneInfo base_;
+};
+
+// The default scene, in this order: the meshes given, else the OpenFOAM
+// motorbike if installed (its wheels turn), else the procedural turbine.
+std::unique_ptr<SceneRenderer> make_scene(const std::vector<std::string>& paths, ThreadPool& pool, std::string* description);
+
+}  // namespace hrr::remote
