@@ -56,6 +56,21 @@ void BM_Render(benchmark::State& state) {
     set_rate(state);
 }
 
+void BM_RenderStill(benchmark::State& state) {
+    auto& f = fixture();
+    for (auto _ : state) f.scene->render(f.view, 0, {}, {0.1f, 0.1f, 0.15f, 1}, f.color.view(), f.depth.view());
+    set_rate(state);
+}
+
+// What advancing the animation costs: a 1×1 view, so nearly all of it is moving the wheels.
+void BM_AdvanceTimestep(benchmark::State& state) {
+    auto& f = fixture();
+    protocol::ViewSpec tiny = f.view;
+    tiny.width = tiny.height = 1;
+    int step = 0;
+    for (auto _ : state) f.scene->render(tiny, step++ % 36, {}, {0.1f, 0.1f, 0.15f, 1}, f.color.view(), f.depth.view());
+}
+
 void BM_Encode(benchmark::State& state) {
     auto& f = fixture();
     f.scene->render(f.view, 0, {}, {0.1f, 0.1f, 0.15f, 1}, f.color.view(), f.depth.view());
@@ -79,7 +94,9 @@ void BM_Encode(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Render)->Name("render|motorbike 1440x1440|Embree + Phong, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
+BENCHMARK(BM_Render)->Name("render|motorbike 1440x1440|Embree + Phong, wheels turning, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
+BENCHMARK(BM_RenderStill)->Name("render|motorbike 1440x1440|Embree + Phong, one timestep, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
+BENCHMARK(BM_AdvanceTimestep)->Name("animate|motorbike|turn the wheels one timestep")->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Encode)->Name("encode|motorbike 1440x1440|JPEG q90 4:4:4 + QUANT24+LZ4, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(1);
 
 int main(int argc, char** argv) {

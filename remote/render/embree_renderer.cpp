@@ -60,7 +60,8 @@ Vec3 shade(const Light& l, const Vec3& p, const Vec3& n, const Vec3& to_eye, con
     }
     const double diffuse = std::max(0.0, dot(n, to_light));
     const Vec3 half = normalized({to_light[0] + to_eye[0], to_light[1] + to_eye[1], to_light[2] + to_eye[2]});
-    const double specular = diffuse > 0 ? std::pow(std::max(0.0, dot(n, half)), 32.0) : 0.0;
+    double specular = diffuse > 0 ? std::max(0.0, dot(n, half)) : 0.0;
+    for (int i = 0; i < 5; ++i) specular *= specular;  // shininess 32
     Vec3 out;
     for (int i = 0; i < 3; ++i)
         out[i] = attenuation * (l.ambient[i] * kd[i] * 0.5 + l.diffuse[i] * kd[i] * diffuse + l.specular[i] * 0.4 * specular);
@@ -69,39 +70,67 @@ Vec3 shade(const Light& l, const Vec3& p, const Vec3& n, const Vec3& to_eye, con
 
 }  // namespace
 
-EmbreeRenderer::EmbreeRenderer(std::vector<TriangleMesh> meshes, ThreadPool& pool) : pool_(pool), meshes_(std::move(meshes)) {
+EmbreeRenderer::EmbreeRenderer(std::vector<TriangleMesh> meshes, ThreadPool& pool, std::vector<std::vector<std::size_t>> moving_parts)
+    : pool_(pool), meshes_(std::move(meshes)) {
     device_ = rtcNewDevice(nullptr);
     if (!device_) throw std::runtime_error("Embree: cannot create a device");
-    scene_ = rtcNewScene(device_);
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_NONE);
-    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    top_ = rtcNewScene(device_);
+    layer_of_.assign(meshes_.size(), 0);
+    for (std::size_t part = 0; part < moving_parts.size(); ++part)
+        for (std::size_t mesh : moving_parts[part]) {
+            if (mesh >= meshes_.size()) throw std::out_of_range("moving part names mesh " + std::to_string(mesh));
+            layer_of_[mesh] = part + 1;
+        }
+    layers_.resize(moving_parts.size() + 1);
+    for (Layer& layer : layers_) {
+        layer.scene = rtcNewScene(device_);
+        rtcSetSceneBuildQuality(layer.scene, RTC_BUILD_QUALITY_HIGH);
+    }
+    geometries_.resize(meshes_.size());
     for (std::size_t i = 0; i < meshes_.size(); ++i) {
         const auto& mesh = meshes_[i];
         RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
         auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                                      3 * sizeof(float), mesh.vertices.size()));
         for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
-            for (int k = 0; k < 3; ++k) vertices[3 * v + k] = mesh.vertices[v][k];
+            for (int k = 0; k < 3; ++k) vertices[3 * v + std::size_t(k)] = mesh.vertices[v][std::size_t(k)];
         auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                                                        3 * sizeof(unsigned), mesh.triangles.size()));
         for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
             for (int k = 0; k < 3; ++k) {
-                if (mesh.triangles[t][k] >= mesh.vertices.size())
+                if (mesh.triangles[t][std::size_t(k)] >= mesh.vertices.size())
                     throw std::runtime_error("mesh '" + mesh.name + "' has a vertex index out of range");
-                indices[3 * t + k] = mesh.triangles[t][k];
+                indices[3 * t + std::size_t(k)] = mesh.triangles[t][std::size_t(k)];
             }
         rtcCommitGeometry(g);
-        rtcAttachGeometryByID(scene_, g, static_cast<unsigned>(i));
-        geometries_.push_back(g);
+        Layer& layer = layers_[layer_of_[i]];
+        rtcAttachGeometryByID(layer.scene, g, static_cast<unsigned>(layer.meshes.size()));
+        layer.meshes.push_back(i);
+        geometries_[i] = g;
         visible_.push_back(true);
         mesh_colors_.push_back(palette(i));
         for (const auto& v : mesh.vertices) bounds_.extend(v);
+    }
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+        Layer& layer = layers_[l];
+        rtcCommitScene(layer.scene);
+        layer.dirty = false;
+        layer.instance = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(layer.instance, layer.scene);
+        const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        rtcSetGeometryTransform(layer.instance, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, identity);
+        rtcCommitGeometry(layer.instance);
+        rtcAttachGeometryByID(top_, layer.instance, static_cast<unsigned>(l));
     }
 }
 
 EmbreeRenderer::~EmbreeRenderer() {
     for (RTCGeometry g : geometries_) rtcReleaseGeometry(g);
-    if (scene_) rtcReleaseScene(scene_);
+    for (Layer& layer : layers_) {
+        if (layer.instance) rtcReleaseGeometry(layer.instance);
+        if (layer.scene) rtcReleaseScene(layer.scene);
+    }
+    if (top_) rtcReleaseScene(top_);
     if (device_) rtcReleaseDevice(device_);
 }
 
@@ -113,29 +142,38 @@ bool EmbreeRenderer::set_visible(const std::string& name, bool visible) {
             if (visible_[i] != visible) {
                 visible_[i] = visible;
                 visible ? rtcEnableGeometry(geometries_[i]) : rtcDisableGeometry(geometries_[i]);
-                dirty_ = true;
+                layers_[layer_of_[i]].dirty = true;
             }
         }
     return found;
 }
 
-void EmbreeRenderer::set_transform(std::size_t index, const math::Mat4& m) {
-    if (index >= meshes_.size()) throw std::out_of_range("no mesh " + std::to_string(index));
-    auto* vertices = static_cast<float*>(rtcGetGeometryBufferData(geometries_[index], RTC_BUFFER_TYPE_VERTEX, 0));
-    const auto& source = meshes_[index].vertices;
-    for (std::size_t v = 0; v < source.size(); ++v) {
-        const math::Vec4 p = math::transform(m, {source[v][0], source[v][1], source[v][2], 1.0});
-        for (int k = 0; k < 3; ++k) vertices[3 * v + std::size_t(k)] = float(p[std::size_t(k)] / p[3]);
-    }
-    rtcUpdateGeometryBuffer(geometries_[index], RTC_BUFFER_TYPE_VERTEX, 0);
-    rtcCommitGeometry(geometries_[index]);
-    dirty_ = true;
+void EmbreeRenderer::set_part_transform(std::size_t part, const math::Mat4& m) {
+    if (part + 1 >= layers_.size()) throw std::out_of_range("no moving part " + std::to_string(part));
+    const auto inverse = math::inverse(m);
+    if (!inverse) throw std::invalid_argument("a moving part's transform must be invertible");
+    Layer& layer = layers_[part + 1];
+    float columns[16];
+    for (int i = 0; i < 16; ++i) columns[i] = float(m[std::size_t(i)]);
+    rtcSetGeometryTransform(layer.instance, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, columns);
+    rtcCommitGeometry(layer.instance);
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) math::at(layer.normal_matrix, r, c) = math::at(*inverse, c, r);
+    top_dirty_ = true;
 }
 
 void EmbreeRenderer::commit_if_changed() {
-    if (!dirty_) return;
-    rtcCommitScene(scene_);
-    dirty_ = false;
+    for (Layer& layer : layers_)
+        if (layer.dirty) {
+            rtcCommitScene(layer.scene);
+            rtcCommitGeometry(layer.instance);
+            layer.dirty = false;
+            top_dirty_ = true;
+        }
+    if (top_dirty_) {
+        rtcCommitScene(top_);
+        top_dirty_ = false;
+    }
 }
 
 RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::vector<Light>& requested_lights,
@@ -164,52 +202,81 @@ RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::ve
         rtcInitIntersectContext(&context);
         context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
         std::uint64_t hits = 0;
-        for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
-                const Ray ray = rays->ray(x + 0.5, y + 0.5);
-                RTCRayHit rh{};
-                rh.ray.org_x = float(ray.origin[0]);
-                rh.ray.org_y = float(ray.origin[1]);
-                rh.ray.org_z = float(ray.origin[2]);
-                rh.ray.dir_x = float(ray.direction[0]);
-                rh.ray.dir_y = float(ray.direction[1]);
-                rh.ray.dir_z = float(ray.direction[2]);
-                rh.ray.tnear = 0.0f;
-                rh.ray.tfar = std::isinf(ray.t_far) ? INFINITY : float(ray.t_far);
-                rh.ray.mask = 0xFFFFFFFFu;
-                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rtcIntersect1(scene_, &context, &rh);
-                std::optional<float> d;
-                Vec3 p{};
-                if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-                    const double t = rh.ray.tfar;
-                    p = {ray.origin[0] + t * ray.direction[0], ray.origin[1] + t * ray.direction[1], ray.origin[2] + t * ray.direction[2]};
-                    d = rays->window_depth(p);
+        // What a pixel shows, once its ray has been traced.
+        auto finish = [&](int x, int y, const Ray& ray, bool hit, double t, unsigned geom, const Vec3& ng) {
+            std::optional<float> d;
+            Vec3 p{};
+            if (hit) {
+                p = {ray.origin[0] + t * ray.direction[0], ray.origin[1] + t * ray.direction[1], ray.origin[2] + t * ray.direction[2]};
+                d = rays->window_depth(p);
+            }
+            if (!d) {
+                depth.at(x, y) = far;
+                color.at(x, y) = background_rgba;
+                return;
+            }
+            // A surface exactly at the far value would read as background: keep it one step nearer.
+            depth.at(x, y) = *d == far ? std::nextafter(far, 0.5f) : *d;
+            ++hits;
+            const math::Vec4 pe = math::transform(mv, {p[0], p[1], p[2], 1.0});
+            const Vec3 eye_point{pe[0] / pe[3], pe[1] / pe[3], pe[2] / pe[3]};
+            Vec3 n;
+            for (int i = 0; i < 3; ++i)
+                n[i] = math::at(*mv_inverse, 0, i) * ng[0] + math::at(*mv_inverse, 1, i) * ng[1] + math::at(*mv_inverse, 2, i) * ng[2];
+            n = normalized(n);
+            const Vec3 to_eye = normalized({-eye_point[0], -eye_point[1], -eye_point[2]});
+            if (dot(n, to_eye) < 0) n = {-n[0], -n[1], -n[2]};
+            Vec3 rgb{0, 0, 0};
+            for (const Light& l : lights) {
+                const Vec3 c = shade(l, eye_point, n, to_eye, mesh_colors_[geom]);
+                for (int i = 0; i < 3; ++i) rgb[i] += c[i];
+            }
+            auto channel = [](double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
+            color.at(x, y) = Rgba8{channel(rgb[0]), channel(rgb[1]), channel(rgb[2]), 255};
+        };
+        // Coherent primary rays in packets of 4×4 pixels: Embree traces them together.
+        for (int by = y0; by < y1; by += 4)
+            for (int bx = x0; bx < x1; bx += 4) {
+                alignas(64) int valid[16];
+                alignas(64) RTCRayHit16 packet;
+                Ray block_rays[16];
+                for (int i = 0; i < 16; ++i) {
+                    const int x = bx + i % 4, y = by + i / 4;
+                    valid[i] = x < x1 && y < y1 ? -1 : 0;
+                    const Ray ray = valid[i] ? rays->ray(x + 0.5, y + 0.5) : Ray{{0, 0, 0}, {0, 0, 1}, 0};
+                    block_rays[i] = ray;
+                    packet.ray.org_x[i] = float(ray.origin[0]);
+                    packet.ray.org_y[i] = float(ray.origin[1]);
+                    packet.ray.org_z[i] = float(ray.origin[2]);
+                    packet.ray.dir_x[i] = float(ray.direction[0]);
+                    packet.ray.dir_y[i] = float(ray.direction[1]);
+                    packet.ray.dir_z[i] = float(ray.direction[2]);
+                    packet.ray.tnear[i] = 0.0f;
+                    packet.ray.tfar[i] = std::isinf(ray.t_far) ? INFINITY : float(ray.t_far);
+                    packet.ray.mask[i] = 0xFFFFFFFFu;
+                    packet.ray.time[i] = 0.0f;
+                    packet.ray.flags[i] = 0;
+                    packet.ray.id[i] = unsigned(i);
+                    packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+                    packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
                 }
-                if (!d) {
-                    depth.at(x, y) = far;
-                    color.at(x, y) = background_rgba;
-                    continue;
+                rtcIntersect16(valid, top_, &context, &packet);
+                for (int i = 0; i < 16; ++i) {
+                    if (!valid[i]) continue;
+                    const bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+                    if (!hit) {
+                        finish(bx + i % 4, by + i / 4, block_rays[i], false, 0, 0, {0, 0, 1});
+                        continue;
+                    }
+                    // Hits in an instance report the normal in the instance's own space.
+                    const Layer& layer = layers_[packet.hit.instID[0][i]];
+                    const Vec3 local{packet.hit.Ng_x[i], packet.hit.Ng_y[i], packet.hit.Ng_z[i]};
+                    Vec3 ng;
+                    for (int k = 0; k < 3; ++k)
+                        ng[std::size_t(k)] = math::at(layer.normal_matrix, k, 0) * local[0] + math::at(layer.normal_matrix, k, 1) * local[1] +
+                                             math::at(layer.normal_matrix, k, 2) * local[2];
+                    finish(bx + i % 4, by + i / 4, block_rays[i], true, packet.ray.tfar[i], unsigned(layer.meshes[packet.hit.geomID[i]]), ng);
                 }
-                // A surface exactly at the far value would read as background: keep it one step nearer.
-                depth.at(x, y) = *d == far ? std::nextafter(far, 0.5f) : *d;
-                ++hits;
-                const math::Vec4 pe = math::transform(mv, {p[0], p[1], p[2], 1.0});
-                const Vec3 eye_point{pe[0] / pe[3], pe[1] / pe[3], pe[2] / pe[3]};
-                const Vec3 ng{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
-                Vec3 n;
-                for (int i = 0; i < 3; ++i)
-                    n[i] = math::at(*mv_inverse, 0, i) * ng[0] + math::at(*mv_inverse, 1, i) * ng[1] + math::at(*mv_inverse, 2, i) * ng[2];
-                n = normalized(n);
-                const Vec3 to_eye = normalized({-eye_point[0], -eye_point[1], -eye_point[2]});
-                if (dot(n, to_eye) < 0) n = {-n[0], -n[1], -n[2]};
-                Vec3 rgb{0, 0, 0};
-                for (const Light& l : lights) {
-                    const Vec3 c = shade(l, eye_point, n, to_eye, mesh_colors_[rh.hit.geomID]);
-                    for (int i = 0; i < 3; ++i) rgb[i] += c[i];
-                }
-                auto channel = [](double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
-                color.at(x, y) = Rgba8{channel(rgb[0]), channel(rgb[1]), channel(rgb[2]), 255};
             }
         hits_per_tile[index] = hits;
     });

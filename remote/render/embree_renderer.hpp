@@ -27,13 +27,15 @@ struct RenderStats {
 
 class EmbreeRenderer {
 public:
-    EmbreeRenderer(std::vector<TriangleMesh> meshes, ThreadPool& pool);
+    // `moving_parts`: groups of mesh indices that move together (a turning wheel);
+    // each becomes an instance, so moving it never rebuilds the rest of the scene.
+    EmbreeRenderer(std::vector<TriangleMesh> meshes, ThreadPool& pool, std::vector<std::vector<std::size_t>> moving_parts = {});
     ~EmbreeRenderer();
     EmbreeRenderer(const EmbreeRenderer&) = delete;
     EmbreeRenderer& operator=(const EmbreeRenderer&) = delete;
 
-    // Places mesh `index` by `transform` (from its loaded vertices), e.g. a rotating part.
-    void set_transform(std::size_t index, const math::Mat4& transform);
+    // Places moving part `part` by `transform` (affine), relative to how it was loaded.
+    void set_part_transform(std::size_t part, const math::Mat4& transform);
     // False when no mesh has this name.
     bool set_visible(const std::string& mesh_name, bool visible);
     const std::vector<TriangleMesh>& meshes() const { return meshes_; }
@@ -47,15 +49,26 @@ public:
 private:
     void commit_if_changed();
 
+    // Layer 0 holds the meshes that never move; layer 1 + k is moving part k.
+    struct Layer {
+        RTCScene scene = nullptr;
+        RTCGeometry instance = nullptr;
+        std::vector<std::size_t> meshes;  // geometry ID within the layer → mesh index
+        math::Mat4 normal_matrix = math::identity();  // inverse transpose of its transform
+        bool dirty = true;
+    };
+
     ThreadPool& pool_;
     std::vector<TriangleMesh> meshes_;
     std::vector<bool> visible_;
     std::vector<std::array<float, 3>> mesh_colors_;
     Bounds3 bounds_;
     RTCDevice device_ = nullptr;
-    RTCScene scene_ = nullptr;
-    std::vector<RTCGeometry> geometries_;
-    bool dirty_ = true;
+    RTCScene top_ = nullptr;
+    std::vector<Layer> layers_;
+    std::vector<RTCGeometry> geometries_;  // by mesh index
+    std::vector<std::size_t> layer_of_;    // by mesh index
+    bool top_dirty_ = true;
 };
 
 }  // namespace hrr::remote

@@ -9,9 +9,17 @@
 
 namespace hrr::remote {
 
+namespace {
+std::vector<std::vector<std::size_t>> meshes_of(const std::vector<TurningPart>& parts) {
+    std::vector<std::vector<std::size_t>> out;
+    for (const auto& p : parts) out.push_back(p.meshes);
+    return out;
+}
+}  // namespace
+
 SceneRenderer::SceneRenderer(std::vector<TriangleMesh> meshes, std::vector<TurningPart> parts, std::uint32_t timestep_count,
                              ThreadPool& pool)
-    : renderer_(std::move(meshes), pool), parts_(std::move(parts)), timestep_count_(std::max(1u, timestep_count)) {
+    : renderer_(std::move(meshes), pool, meshes_of(parts)), parts_(std::move(parts)), timestep_count_(std::max(1u, timestep_count)) {
     for (const auto& m : renderer_.meshes())
         if (std::none_of(variants_.begin(), variants_.end(), [&](const auto& v) { return v.first == m.name; }))
             variants_.emplace_back(m.name, true);
@@ -25,10 +33,8 @@ void SceneRenderer::render(const protocol::ViewSpec& view, std::int32_t timestep
                            const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) {
     const std::int32_t step = std::clamp<std::int32_t>(timestep, 0, std::int32_t(timestep_count_) - 1);
     if (step != placed_timestep_) {
-        for (const auto& part : parts_) {
-            const math::Mat4 turn = math::rotation_about(part.centre, part.axis, part.degrees_per_timestep * step);
-            for (std::size_t mesh : part.meshes) renderer_.set_transform(mesh, turn);
-        }
+        for (std::size_t p = 0; p < parts_.size(); ++p)
+            renderer_.set_part_transform(p, math::rotation_about(parts_[p].centre, parts_[p].axis, parts_[p].degrees_per_timestep * step));
         placed_timestep_ = step;
     }
     renderer_.render(view, lights, background, color, depth);

@@ -137,3 +137,30 @@ TEST(EmbreeRenderer, LightsFromTheLightsMessage) {
     renderer.render(v, {off}, {0, 0, 0, 1}, dark.view(), depth.view());
     EXPECT_EQ(dark.at(4, 4), (Rgba8{0, 0, 0, 255})) << "every light disabled: black, not the default headlight";
 }
+
+TEST(EmbreeRenderer, MovingPartsMoveWithoutTheRest) {
+    ThreadPool pool(2);
+    // Mesh 1 is a moving part; mesh 0 stays behind it.
+    EmbreeRenderer renderer({quad("wall", -9.0f, 100.0f), quad("door", -4.0f, 100.0f)}, pool, {{1}});
+    protocol::ViewSpec v;
+    v.width = v.height = 16;
+    v.projection = math::perspective(60, 1, 0.1, 100);
+    Image<Rgba8> color(16, 16);
+    Image<float> depth(16, 16);
+    renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
+    EXPECT_NEAR(depth.at(8, 8), gl_depth(4, 0.1, 100), 1e-6);
+    const Rgba8 facing = color.at(8, 8);
+    renderer.set_part_transform(0, math::translation(0, 0, -2));  // the door moves back to z = -6
+    renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
+    EXPECT_NEAR(depth.at(8, 8), gl_depth(6, 0.1, 100), 1e-6);
+    // Turned by 180° about its centre it faces the viewer again: same lighting as before.
+    renderer.set_part_transform(0, math::rotation_about({0, 0, -4}, {0, 1, 0}, 180));
+    renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
+    EXPECT_NEAR(depth.at(8, 8), gl_depth(4, 0.1, 100), 1e-6);
+    EXPECT_NEAR(color.at(8, 8).r, facing.r, 2);
+    // Turned 60° about the vertical axis it is lit less (normals follow the part).
+    renderer.set_part_transform(0, math::rotation_about({0, 0, -4}, {0, 1, 0}, 60));
+    renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
+    EXPECT_LT(color.at(8, 8).r + 10, facing.r);
+    EXPECT_THROW(renderer.set_part_transform(1, math::identity()), std::out_of_range);
+}
