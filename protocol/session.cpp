@@ -221,9 +221,8 @@ void Session::enqueue(const Message& message) {
                     Error{ErrorCode::shutting_down, "internal error on the sending side"});
         return;
     }
-    ++next_sequence_;
     const std::size_t queued = queued_bytes_.fetch_add(bytes.size()) + bytes.size();
-    write_queue_.push_back(std::move(bytes));
+    write_queue_.push_back({next_sequence_++, std::move(bytes)});
     if (queued > options_.max_queued_bytes && !closing_) {
         begin_close({ProtocolError{ErrorCode::shutting_down, "send queue over its limit: the peer reads too slowly"}, false, ""},
                     Error{ErrorCode::shutting_down, "send queue over its limit"});
@@ -236,10 +235,10 @@ void Session::write_next() {
     if (writing_ || write_queue_.empty()) return;
     writing_ = true;
     with_stream([self = shared_from_this()](auto& stream) {
-        asio::async_write(stream, asio::buffer(self->write_queue_.front()),
+        asio::async_write(stream, asio::buffer(self->write_queue_.front().bytes),
                           asio::bind_executor(self->strand_, [self](const error_code& ec, std::size_t n) {
                               self->writing_ = false;
-                              self->queued_bytes_.fetch_sub(self->write_queue_.front().size());
+                              self->queued_bytes_.fetch_sub(self->write_queue_.front().bytes.size());
                               self->write_queue_.pop_front();
                               {
                                   std::lock_guard lock(self->snapshot_mutex_);
@@ -274,17 +273,19 @@ void Session::begin_close(CloseReason reason, std::optional<Message> last_words)
     idle_timer_.cancel();
     ping_timer_.cancel();
     if (close_reason_->error) {
-        // An error goes out at once: drop what waits behind the write in flight.
+        // An error goes out at once: drop what waits behind the write in flight,
+        // and give the ERROR the first dropped sequence number, so the peer sees no gap.
         while (write_queue_.size() > (writing_ ? 1u : 0u)) {
-            queued_bytes_.fetch_sub(write_queue_.back().size());
+            queued_bytes_.fetch_sub(write_queue_.back().bytes.size());
+            next_sequence_ = write_queue_.back().sequence;
             write_queue_.pop_back();
         }
     }
     if (last_words && !state_.on_send(*last_words)) {
         std::vector<std::uint8_t> bytes;
-        if (!encode_message(*last_words, next_sequence_++, bytes)) {
+        if (!encode_message(*last_words, next_sequence_, bytes)) {
             queued_bytes_.fetch_add(bytes.size());
-            write_queue_.push_back(std::move(bytes));
+            write_queue_.push_back({next_sequence_++, std::move(bytes)});
         }
     }
     close_timer_.expires_after(std::chrono::seconds(2));

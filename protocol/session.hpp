@@ -108,7 +108,11 @@ private:
     SessionState state_;
 
     std::array<std::uint8_t, 64 * 1024> read_buffer_{};
-    std::deque<std::vector<std::uint8_t>> write_queue_;
+    struct Queued {
+        std::uint32_t sequence;
+        std::vector<std::uint8_t> bytes;
+    };
+    std::deque<Queued> write_queue_;
     bool writing_ = false;
     std::uint32_t next_sequence_ = 0;
     std::atomic<std::size_t> queued_bytes_{0};

@@ -50,7 +50,9 @@ void ProbeClient::on_message(Session& s, Message&& m) {
     } else if (auto* a = std::get_if<AnimationInfo>(&m)) {
         std::printf("animation: %u timesteps, current %d\n", a->timestep_count, a->current);
     } else if (auto* v = std::get_if<VariantInfo>(&m)) {
-        std::printf("variant '%s' %s\n", v->name.c_str(), v->visible ? "visible" : "hidden");
+        // A scene may have dozens of parts: name the first few, count the rest.
+        if (++variants_seen_ <= 3) std::printf("variant '%s' %s\n", v->name.c_str(), v->visible ? "visible" : "hidden");
+        else if (variants_seen_ == 4) std::printf("(further variants are counted, not listed)\n");
     } else if (auto* fb = std::get_if<FrameBegin>(&m)) {
         frame_ = *fb;
         tiles_.clear();
@@ -118,6 +120,7 @@ void ProbeClient::finish_frame(Session& s, const FrameEnd& end) {
     ++report_.frames;
     report_.latency_sum_ms += latency;
     report_.tile_bytes += bytes;
+    if (report_.frames == 0 && variants_seen_ > 3) std::printf("%d variants in all\n", variants_seen_);
     std::printf("frame %3llu: %zu view(s), %4zu tiles (%zu left out), %8.1f kB, latency %7.2f ms "
                 "(server: render %.1f, encode %.1f ms; decode here %.1f ms)\n",
                 static_cast<unsigned long long>(end.frame_id), frame_->views.size(), tiles_.size(), flagged, double(bytes) / 1e3, latency,

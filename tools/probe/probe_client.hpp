@@ -61,6 +61,7 @@ private:
     ThreadPool& pool_;
     ClientReport report_;
     std::uint64_t next_request_ = 0;
+    int variants_seen_ = 0;
     protocol::Bounds bounds_{{0, 0, 0}, 1.0, 0};
     std::optional<protocol::FrameBegin> frame_;
     std::vector<protocol::Tile> tiles_;

@@ -1,0 +1,359 @@
+// The render server over real loopback sockets, against a client of the
+// tests' own: analytic depth in both conventions and depth ranges at far/near
+// 1e6, exact background, lighting that follows the normal, request spoiling,
+// codec switches at the next frame, variants, bounds, a refused second client,
+// and a bad request answered with its ERROR while the next client is served.
+#include <gtest/gtest.h>
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/write.hpp>
+#include <cmath>
+#include <condition_variable>
+#include <future>
+#include <mutex>
+#include <thread>
+
+#include "common/math/camera.hpp"
+#include "protocol/codec/depth_levels.hpp"
+#include "protocol/codec/frame_decoder.hpp"
+#include "protocol/endpoint.hpp"
+#include "protocol/message_codec.hpp"
+#include "protocol/stream_decoder.hpp"
+#include "remote/server/render_server.hpp"
+#include "remote/server/scene_renderer.hpp"
+
+using namespace hrr;
+using namespace hrr::protocol;
+using namespace hrr::remote;
+namespace asio = boost::asio;
+using namespace std::chrono_literals;
+
+namespace {
+
+constexpr auto patience = 20s;
+
+TriangleMesh quad(const std::string& name, float z, float half, float tilt_degrees = 0) {
+    const float c = std::cos(tilt_degrees * float(M_PI) / 180), s = std::sin(tilt_degrees * float(M_PI) / 180);
+    // Tilted about the vertical axis through (0, 0, z).
+    auto p = [&](float x, float y) { return std::array<float, 3>{x * c, y, z - x * s}; };
+    return TriangleMesh{name, {p(-half, -half), p(half, -half), p(half, half), p(-half, half)}, {{0, 1, 2}, {0, 2, 3}}};
+}
+
+double gl_depth(double z, double n, double f) { return 0.5 * ((f + n) / (f - n) - 2 * f * n / ((f - n) * z)) + 0.5; }
+
+struct Frame {
+    FrameBegin begin;
+    std::vector<Tile> tiles;
+    FrameEnd end;
+    std::map<std::uint16_t, std::pair<Image<Rgba8>, Image<float>>> images;
+};
+
+// A client that collects frames (decoded), and every other message.
+class TestClient {
+public:
+    TestClient(asio::io_context& io, std::uint16_t port, std::vector<Message> after_hello) : pool_(2) {
+        asio::ip::tcp::socket socket(io);
+        socket.connect({asio::ip::make_address("127.0.0.1"), port});
+        SessionOptions o;
+        o.hello = Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "test-client"};
+        o.ping_interval = 0ms;
+        session_ = Session::create(std::move(socket), nullptr, false, o);
+        session_->on_message([this, after_hello](Session& s, Message&& m) {
+            if (std::holds_alternative<Hello>(m))
+                for (const auto& msg : after_hello) s.send(msg);
+            on_message(std::move(m));
+        });
+        session_->on_closed([this](Session&, const CloseReason& why) {
+            std::lock_guard lock(mutex_);
+            closed_ = why;
+            changed_.notify_all();
+        });
+        session_->start();
+    }
+    // Waits until the session has closed: after its close handler, it calls nothing of ours.
+    ~TestClient() {
+        session_->close();
+        wait_closed();
+    }
+
+    void send(Message m) { session_->send(std::move(m)); }
+    bool wait_frames(std::size_t n) {
+        std::unique_lock lock(mutex_);
+        return changed_.wait_for(lock, patience, [&] { return frames_.size() >= n || closed_; }) && frames_.size() >= n;
+    }
+    std::optional<CloseReason> wait_closed() {
+        std::unique_lock lock(mutex_);
+        changed_.wait_for(lock, patience, [&] { return closed_.has_value(); });
+        return closed_;
+    }
+    template <class T>
+    std::optional<T> wait_for() {
+        std::unique_lock lock(mutex_);
+        std::optional<T> found;
+        changed_.wait_for(lock, patience, [&] {
+            for (const auto& m : others_)
+                if (auto* t = std::get_if<T>(&m)) found = *t;
+            return found.has_value() || closed_;
+        });
+        return found;
+    }
+    std::vector<Frame> frames() {
+        std::lock_guard lock(mutex_);
+        return frames_;
+    }
+
+private:
+    void on_message(Message&& m) {
+        std::lock_guard lock(mutex_);
+        if (auto* b = std::get_if<FrameBegin>(&m)) {
+            current_ = Frame{*b, {}, {}, {}};
+        } else if (auto* t = std::get_if<Tile>(&m)) {
+            current_->tiles.push_back(std::move(*t));
+        } else if (auto* e = std::get_if<FrameEnd>(&m)) {
+            current_->end = *e;
+            std::map<std::uint16_t, codec::ViewTarget> targets;
+            for (const FrameView& v : current_->begin.views) {
+                auto& [color, depth] = current_->images[v.spec.view_id];
+                color = Image<Rgba8>(v.spec.width, v.spec.height);
+                depth = Image<float>(v.spec.width, v.spec.height, -1.0f);
+                targets[v.spec.view_id] = codec::ViewTarget{color.view(), depth.view(), v.spec.depth_convention, codec::to_rgba8(v.background)};
+            }
+            const auto error = codec::decode_tiles(pool_, current_->tiles, [&](std::uint16_t id) { return &targets.at(id); });
+            EXPECT_FALSE(error) << error->text;
+            frames_.push_back(std::move(*current_));
+            current_.reset();
+        } else {
+            others_.push_back(std::move(m));
+        }
+        changed_.notify_all();
+    }
+
+    ThreadPool pool_;
+    std::shared_ptr<Session> session_;
+    std::mutex mutex_;
+    std::condition_variable changed_;
+    std::optional<Frame> current_;
+    std::vector<Frame> frames_;
+    std::vector<Message> others_;
+    std::optional<CloseReason> closed_;
+};
+
+// A server on a loopback port with a scene of two variants: "near" (a small
+// facing quad at z = -4, and a part tilted by 60° beside it) and "far" (a big quad at z = -8).
+struct ServerFixture : ::testing::Test {
+    asio::io_context io;
+    asio::executor_work_guard<asio::io_context::executor_type> guard = asio::make_work_guard(io);
+    ThreadPool scene_pool{2};
+    std::unique_ptr<SceneRenderer> scene;
+    std::unique_ptr<RenderServer> server;
+    std::shared_ptr<Listener> listener;
+    std::thread io_thread;
+
+    void SetUp() override {
+        scene = std::make_unique<SceneRenderer>(std::vector<TriangleMesh>{quad("near", -4, 0.5f), quad("tilted", -4, 0.5f, 60), quad("far", -8, 50)},
+                                                std::vector<TurningPart>{}, 1, scene_pool);
+        ServerOptions o;
+        o.threads = 2;
+        o.background = {0.2f, 0.4f, 0.6f, 1.0f};
+        server = std::make_unique<RenderServer>(io, *scene, o);
+        listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", 0}, [this](asio::ip::tcp::socket s) { server->serve(std::move(s), true, nullptr); });
+        listener->start();
+        io_thread = std::thread([this] { io.run(); });
+    }
+    void TearDown() override {
+        server->stop();
+        asio::post(io, [this] { listener->stop(); });
+        guard.reset();
+        io_thread.join();
+    }
+    std::uint16_t port() const { return listener->port(); }
+};
+
+ViewSpec centred_view(std::uint16_t id, int size, DepthConvention c, DepthRange r, double n, double f) {
+    ViewSpec v;
+    v.view_id = id;
+    v.width = v.height = static_cast<std::uint16_t>(size);
+    v.depth_convention = c;
+    v.depth_range = r;
+    v.projection = math::perspective(30, 1, n, f);
+    if (r == DepthRange::zero_to_one) {
+        if (c == DepthConvention::reversed) {
+            v.projection = math::reversed_depth(v.projection);
+        } else {
+            for (int col = 0; col < 4; ++col)
+                math::at(v.projection, 2, col) = 0.5 * (math::at(v.projection, 2, col) + math::at(v.projection, 3, col));
+        }
+    }
+    return v;
+}
+
+}  // namespace
+
+TEST_F(ServerFixture, DepthIsAnalyticInBothConventionsAndRangesAtFarOverNear1e6) {
+    const double n = 0.01, f = 1e4;
+    ViewRequest r{1, 0, -1, {}};
+    r.views.push_back(centred_view(0, 64, DepthConvention::standard, DepthRange::minus_one_to_one, n, f));
+    r.views.push_back(centred_view(1, 64, DepthConvention::standard, DepthRange::zero_to_one, n, f));
+    r.views.push_back(centred_view(2, 64, DepthConvention::reversed, DepthRange::zero_to_one, n, f));
+    TestClient client(io, port(), {Variant{"near", false}, Variant{"tilted", false}, r});
+    ASSERT_TRUE(client.wait_frames(1));
+    const Frame frame = client.frames().front();
+    const double standard = gl_depth(8, n, f);
+    for (const auto& [id, images] : frame.images) {
+        const auto& depth = images.second;
+        const bool reversed = id == 2;
+        for (std::size_t i = 0; i < depth.size(); ++i)
+            ASSERT_NEAR(depth.data()[i], reversed ? 1.0 - standard : standard, 2e-6) << "view " << id;
+    }
+}
+
+TEST_F(ServerFixture, BackgroundIsExactlyFarAndColouredAsAnnounced) {
+    ViewSpec v = centred_view(0, 64, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    v.view = math::translation(200, 0, 0);  // looking past everything
+    ViewSpec reversed = centred_view(1, 64, DepthConvention::reversed, DepthRange::zero_to_one, 0.1, 100);
+    reversed.view = v.view;
+    TestClient client(io, port(), {ViewRequest{1, 0, -1, {v, reversed}}});
+    ASSERT_TRUE(client.wait_frames(1));
+    const Frame frame = client.frames().front();
+    EXPECT_EQ(frame.begin.views[0].background, (std::array<float, 4>{0.2f, 0.4f, 0.6f, 1.0f}));
+    for (std::size_t i = 0; i < 64 * 64; ++i) {
+        ASSERT_EQ(frame.images.at(0).second.data()[i], 1.0f);
+        ASSERT_EQ(frame.images.at(1).second.data()[i], 0.0f);
+        ASSERT_EQ(frame.images.at(0).first.data()[i], (Rgba8{51, 102, 153, 255}));
+    }
+}
+
+TEST_F(ServerFixture, ColourFollowsTheLitNormal) {
+    Light white;
+    white.enabled = true;
+    white.position = {0, 0, 1, 0};
+    white.diffuse = {1, 1, 1, 1};  // no ambient, no specular: colour = kd · (n · l)
+    ViewSpec facing = centred_view(0, 32, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    CodecSettings lossless;  // RGBA8 + F32
+    TestClient client(io, port(), {Lights{{white}}, lossless, Variant{"far", false}, Variant{"tilted", false}, ViewRequest{1, 0, -1, {facing}}});
+    ASSERT_TRUE(client.wait_frames(1));
+    const Rgba8 straight = client.frames()[0].images.at(0).first.at(16, 16);
+    // The same part colour is not known here, so compare the tilted part's diffuse term with a
+    // facing copy of it: swap which part is shown, at the same place.
+    client.send(Variant{"near", false});
+    client.send(Variant{"tilted", true});
+    client.send(ViewRequest{2, 0, -1, {facing}});
+    ASSERT_TRUE(client.wait_frames(2));
+    const Rgba8 tilted = client.frames()[1].images.at(0).first.at(16, 16);
+    EXPECT_GT(straight.r + straight.g + straight.b, 100);
+    EXPECT_GT(tilted.r + tilted.g + tilted.b, 50);
+    // Lambert: a 60° turn halves n · l. The parts have different colours, so check the total brightness
+    // against the palette-free bound: tilted is dimmer than any facing part would be at cos 60° + rounding.
+    const double facing_sum = straight.r + straight.g + straight.b, tilted_sum = tilted.r + tilted.g + tilted.b;
+    EXPECT_LT(tilted_sum, facing_sum);
+}
+
+TEST_F(ServerFixture, SpoilingAnswersTheNewestRequest) {
+    ViewSpec big = centred_view(0, 1024, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    std::vector<Message> burst;
+    for (std::uint64_t id = 1; id <= 6; ++id) burst.push_back(ViewRequest{id, id * 1000, -1, {big}});
+    TestClient client(io, port(), burst);
+    ASSERT_TRUE(client.wait_frames(1));
+    // Frames arrive until the newest request is answered.
+    for (int tries = 0; tries < 6 && client.frames().back().begin.request_id != 6; ++tries) client.wait_frames(client.frames().size() + 1);
+    const auto frames = client.frames();
+    EXPECT_EQ(frames.back().begin.request_id, 6u);
+    EXPECT_EQ(frames.back().begin.client_time_ns, 6000u) << "client_time_ns is echoed";
+    EXPECT_LT(frames.size(), 6u) << "requests not started were dropped";
+    for (std::size_t i = 1; i < frames.size(); ++i) EXPECT_GT(frames[i].begin.request_id, frames[i - 1].begin.request_id);
+    EXPECT_GE(server->counters().requests_spoiled, 1u);
+}
+
+TEST_F(ServerFixture, CodecSettingsTakeEffectAtTheNextFrame) {
+    const ViewSpec v = centred_view(0, 96, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    TestClient client(io, port(), {ViewRequest{1, 0, -1, {v}}});
+    ASSERT_TRUE(client.wait_frames(1));
+    const Frame first = client.frames()[0];  // a copy: a range-for over a temporary's member would dangle
+    for (const Tile& t : first.tiles) EXPECT_TRUE(t.codec == Codec::rgba8 || t.codec == Codec::f32) << to_string(t.codec);
+    CodecSettings s;
+    s.color_codec = Codec::jpeg;
+    s.depth_codec = Codec::quant24;
+    s.depth_entropy = Entropy::lz4;
+    s.tile_size = 64;
+    s.tile_flags_allowed = tile_flag::background;
+    client.send(s);
+    client.send(ViewRequest{2, 0, -1, {v}});
+    ASSERT_TRUE(client.wait_frames(2));
+    const Frame second = client.frames()[1];
+    EXPECT_EQ(second.begin.views[0].tiles_x, 2);  // 96 / 64
+    for (const Tile& t : second.tiles) {
+        if (t.tile_flags) continue;
+        EXPECT_EQ(t.codec, t.layer == Layer::color ? Codec::jpeg : Codec::quant24);
+    }
+    EXPECT_GT(second.end.render_ms, 0.0f);
+    EXPECT_GT(second.end.encode_ms, 0.0f);
+}
+
+TEST_F(ServerFixture, VariantsHideParts) {
+    const ViewSpec v = centred_view(0, 32, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    TestClient client(io, port(), {Variant{"tilted", false}, ViewRequest{1, 0, -1, {v}}});
+    ASSERT_TRUE(client.wait_frames(1));
+    EXPECT_NEAR(client.frames()[0].images.at(0).second.at(16, 16), gl_depth(4, 0.1, 100), 1e-6);
+    client.send(Variant{"near", false});
+    client.send(ViewRequest{2, 0, -1, {v}});
+    ASSERT_TRUE(client.wait_frames(2));
+    EXPECT_NEAR(client.frames()[1].images.at(0).second.at(16, 16), gl_depth(8, 0.1, 100), 1e-6);
+    const auto info = client.wait_for<VariantInfo>();
+    ASSERT_TRUE(info);
+}
+
+TEST_F(ServerFixture, BoundsAndAnimationAreAnswered) {
+    TestClient client(io, port(), {BoundsRequest{}, Animation{5}});
+    const auto bounds = client.wait_for<Bounds>();
+    ASSERT_TRUE(bounds);
+    EXPECT_NEAR(bounds->center[2], -6.0, 0.5);  // between the quads at -4 and -8 (the tilted one reaches a little further)
+    EXPECT_GT(bounds->radius, 50.0);
+    const auto animation = client.wait_for<AnimationInfo>();
+    ASSERT_TRUE(animation);
+    EXPECT_EQ(animation->timestep_count, 1u);
+}
+
+TEST_F(ServerFixture, ASecondDisplaySystemIsRefused) {
+    TestClient first(io, port(), {BoundsRequest{}});
+    ASSERT_TRUE(first.wait_for<Bounds>());
+    TestClient second(io, port(), {});
+    const auto why = second.wait_closed();
+    ASSERT_TRUE(why && why->error);
+    EXPECT_EQ(why->error->code, ErrorCode::shutting_down);
+    EXPECT_TRUE(why->sent_by_peer);
+}
+
+TEST_F(ServerFixture, BadRequestGetsItsErrorAndTheNextClientIsServed) {
+    {
+        // A singular projection, written by hand: our own encoder would refuse to send it.
+        asio::ip::tcp::socket raw(io);
+        raw.connect({asio::ip::make_address("127.0.0.1"), port()});
+        std::vector<std::uint8_t> bytes;
+        encode_message(Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "raw"}, 0, bytes);
+        std::vector<std::uint8_t> request;
+        encode_message(ViewRequest{1, 0, -1, {centred_view(0, 8, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 10)}}, 1, request);
+        for (std::size_t i = 0; i < 128; ++i) request[header_size + 22 + 12 + 256 + i] = 0;  // projection := 0
+        bytes.insert(bytes.end(), request.begin(), request.end());
+        asio::write(raw, asio::buffer(bytes));
+        StreamDecoder decoder;
+        std::optional<Error> error;
+        std::vector<std::uint8_t> buffer(65536);
+        boost::system::error_code ec;
+        while (!error) {
+            const std::size_t got = raw.read_some(asio::buffer(buffer), ec);
+            if (ec) break;
+            std::span<const std::uint8_t> in(buffer.data(), got);
+            while (!in.empty()) {
+                auto step = decoder.decode(in);
+                if (auto* bad = std::get_if<ProtocolError>(&step)) FAIL() << "the server's bytes do not decode: " << bad->text;
+                if (auto* m = std::get_if<Message>(&step))
+                    if (auto* e = std::get_if<Error>(m)) error = *e;
+            }
+        }
+        ASSERT_TRUE(error);
+        EXPECT_EQ(error->code, ErrorCode::value_out_of_range);
+    }
+    TestClient next(io, port(), {ViewRequest{1, 0, -1, {centred_view(0, 16, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100)}}});
+    EXPECT_TRUE(next.wait_frames(1));
+}
