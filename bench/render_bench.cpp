@@ -13,7 +13,13 @@
 #include "common/concurrency/thread_pool.hpp"
 #include "common/math/camera.hpp"
 #include "protocol/codec/frame_encoder.hpp"
+#include "remote/server/render_server.hpp"
 #include "remote/server/scene_renderer.hpp"
+#include "protocol/endpoint.hpp"
+#include <boost/asio/executor_work_guard.hpp>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 
 using namespace hrr;
 
@@ -92,8 +98,98 @@ void BM_Encode(benchmark::State& state) {
     state.counters["bytes/frame"] = double(bytes);
 }
 
+// The whole frame path over loopback TCP: hrr-render-server's pipeline renders
+// one request while it encodes and sends the previous; the client keeps two
+// requests in flight, as a gateway would, and the wheels turn every frame.
+void BM_EndToEnd(benchmark::State& state) {
+    auto& f = fixture();
+    boost::asio::io_context io;
+    auto guard = boost::asio::make_work_guard(io);
+    remote::RenderServer server(io, *f.scene, remote::ServerOptions{});
+    auto listener = std::make_shared<protocol::Listener>(io, protocol::HostPort{"127.0.0.1", 0},
+                                                         [&](boost::asio::ip::tcp::socket s) { server.serve(std::move(s), true, nullptr); });
+    listener->start();
+    std::thread io_thread([&] { io.run(); });
+
+    std::mutex mutex;
+    std::condition_variable frame_done;
+    std::uint64_t frames = 0, next_request = 0, bytes = 0;
+    double latency_ms = 0, render_ms = 0, encode_ms = 0;
+    const auto now_ns = [] {
+        return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+    };
+    boost::asio::ip::tcp::socket socket(io);
+    socket.connect({boost::asio::ip::make_address("127.0.0.1"), listener->port()});
+    protocol::SessionOptions o;
+    o.hello = protocol::Hello{protocol::Role::client, 1, 1, protocol::all_codecs_mask, protocol::default_max_payload, "render_bench"};
+    o.ping_interval = std::chrono::milliseconds(0);
+    auto session = protocol::Session::create(std::move(socket), nullptr, false, o);
+    auto request = [&](protocol::Session& s) {
+        protocol::ViewRequest r{++next_request, now_ns(), std::int32_t(next_request % 36), {f.view}};
+        s.send(std::move(r));
+    };
+    std::uint64_t frame_client_time = 0;
+    session->on_message([&](protocol::Session& s, protocol::Message&& m) {
+        if (std::holds_alternative<protocol::Hello>(m)) {
+            protocol::CodecSettings cs;
+            cs.color_codec = protocol::Codec::jpeg;
+            cs.depth_codec = protocol::Codec::quant24;
+            cs.depth_entropy = protocol::Entropy::lz4;
+            cs.tile_flags_allowed = protocol::tile_flag::background;
+            s.send(cs);
+            request(s);
+            request(s);
+        } else if (auto* b = std::get_if<protocol::FrameBegin>(&m)) {
+            frame_client_time = b->client_time_ns;
+        } else if (auto* t = std::get_if<protocol::Tile>(&m)) {
+            std::lock_guard lock(mutex);
+            bytes += t->data.size();
+        } else if (auto* e = std::get_if<protocol::FrameEnd>(&m)) {
+            request(s);
+            std::lock_guard lock(mutex);
+            ++frames;
+            latency_ms += double(now_ns() - frame_client_time) / 1e6;
+            render_ms += e->render_ms;
+            encode_ms += e->encode_ms;
+            frame_done.notify_all();
+        }
+    });
+    session->start();
+    {
+        std::unique_lock lock(mutex);
+        frame_done.wait_for(lock, std::chrono::seconds(30), [&] { return frames >= 2; });  // warm up
+        frames = 0;
+        bytes = 0;
+        latency_ms = render_ms = encode_ms = 0;
+    }
+    for (auto _ : state) {
+        std::unique_lock lock(mutex);
+        const auto wanted = frames + 1;
+        if (!frame_done.wait_for(lock, std::chrono::seconds(30), [&] { return frames >= wanted; })) {
+            state.SkipWithError("no frame within 30 s");
+            break;
+        }
+    }
+    {
+        std::lock_guard lock(mutex);
+        const double n = double(std::max<std::uint64_t>(1, frames));
+        state.counters["latency_ms"] = latency_ms / n;
+        state.counters["render_ms"] = render_ms / n;
+        state.counters["encode_ms"] = encode_ms / n;
+        state.counters["bytes/frame"] = double(bytes) / n;
+    }
+    set_rate(state);
+    session->close();
+    server.stop();
+    boost::asio::post(io, [&] { listener->stop(); });
+    guard.reset();
+    io.stop();
+    io_thread.join();
+}
+
 }  // namespace
 
+BENCHMARK(BM_EndToEnd)->Name("frame path|motorbike 1440x1440|render + JPEG q90 4:4:4 + QUANT24+LZ4 + send over loopback, wheels turning")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3);
 BENCHMARK(BM_Render)->Name("render|motorbike 1440x1440|Embree + Phong, wheels turning, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
 BENCHMARK(BM_RenderStill)->Name("render|motorbike 1440x1440|Embree + Phong, one timestep, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
 BENCHMARK(BM_AdvanceTimestep)->Name("animate|motorbike|turn the wheels one timestep")->UseRealTime()->Unit(benchmark::kMillisecond);

@@ -10,6 +10,7 @@
 #include <boost/asio/write.hpp>
 #include <cmath>
 #include <condition_variable>
+#include <functional>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -87,13 +88,17 @@ public:
         changed_.wait_for(lock, patience, [&] { return closed_.has_value(); });
         return closed_;
     }
+    // The first message of type T that satisfies `wanted`, waiting for it (bounded).
     template <class T>
-    std::optional<T> wait_for() {
+    std::optional<T> wait_for(std::function<bool(const T&)> wanted = [](const T&) { return true; }) {
         std::unique_lock lock(mutex_);
         std::optional<T> found;
         changed_.wait_for(lock, patience, [&] {
             for (const auto& m : others_)
-                if (auto* t = std::get_if<T>(&m)) found = *t;
+                if (auto* t = std::get_if<T>(&m); t && wanted(*t)) {
+                    found = *t;
+                    break;
+                }
             return found.has_value() || closed_;
         });
         return found;
@@ -151,8 +156,9 @@ struct ServerFixture : ::testing::Test {
     std::thread io_thread;
 
     void SetUp() override {
+        // "near" also turns by 60° about the vertical axis at timestep 1: the same part, lit at another angle.
         scene = std::make_unique<SceneRenderer>(std::vector<TriangleMesh>{quad("near", -4, 0.5f), quad("tilted", -4, 0.5f, 60), quad("far", -8, 50)},
-                                                std::vector<TurningPart>{}, 1, scene_pool);
+                                                std::vector<TurningPart>{{{0}, {0, 0, -4}, {0, 1, 0}, 60}}, 2, scene_pool);
         ServerOptions o;
         o.threads = 2;
         o.background = {0.2f, 0.4f, 0.6f, 1.0f};
@@ -229,24 +235,22 @@ TEST_F(ServerFixture, ColourFollowsTheLitNormal) {
     white.enabled = true;
     white.position = {0, 0, 1, 0};
     white.diffuse = {1, 1, 1, 1};  // no ambient, no specular: colour = kd · (n · l)
-    ViewSpec facing = centred_view(0, 32, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
-    CodecSettings lossless;  // RGBA8 + F32
-    TestClient client(io, port(), {Lights{{white}}, lossless, Variant{"far", false}, Variant{"tilted", false}, ViewRequest{1, 0, -1, {facing}}});
+    const ViewSpec facing = centred_view(0, 32, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    TestClient client(io, port(), {Lights{{white}}, Variant{"far", false}, Variant{"tilted", false}, ViewRequest{1, 0, 0, {facing}}});
     ASSERT_TRUE(client.wait_frames(1));
-    const Rgba8 straight = client.frames()[0].images.at(0).first.at(16, 16);
-    // The same part colour is not known here, so compare the tilted part's diffuse term with a
-    // facing copy of it: swap which part is shown, at the same place.
-    client.send(Variant{"near", false});
-    client.send(Variant{"tilted", true});
-    client.send(ViewRequest{2, 0, -1, {facing}});
+    client.send(ViewRequest{2, 0, 1, {facing}});  // only now: sent at once, it could spoil the first
     ASSERT_TRUE(client.wait_frames(2));
-    const Rgba8 tilted = client.frames()[1].images.at(0).first.at(16, 16);
-    EXPECT_GT(straight.r + straight.g + straight.b, 100);
-    EXPECT_GT(tilted.r + tilted.g + tilted.b, 50);
-    // Lambert: a 60° turn halves n · l. The parts have different colours, so check the total brightness
-    // against the palette-free bound: tilted is dimmer than any facing part would be at cos 60° + rounding.
-    const double facing_sum = straight.r + straight.g + straight.b, tilted_sum = tilted.r + tilted.g + tilted.b;
-    EXPECT_LT(tilted_sum, facing_sum);
+    const auto frames = client.frames();
+    ASSERT_EQ(frames[1].begin.timestep, 1);
+    const Rgba8 straight = frames[0].images.at(0).first.at(16, 16);
+    const Rgba8 turned = frames[1].images.at(0).first.at(16, 16);
+    // Lambert with the headlight along the view axis: turning the part by 60° halves n · l.
+    for (auto [a, b] : {std::pair{straight.r, turned.r}, {straight.g, turned.g}, {straight.b, turned.b}}) {
+        ASSERT_GT(a, 60);
+        EXPECT_NEAR(double(b) / a, std::cos(M_PI / 3), 0.02);
+    }
+    // The turned part's depth is the plane's, no longer constant: left and right differ.
+    EXPECT_NE(frames[1].images.at(0).second.at(12, 16), frames[1].images.at(0).second.at(20, 16));
 }
 
 TEST_F(ServerFixture, SpoilingAnswersTheNewestRequest) {
@@ -309,9 +313,11 @@ TEST_F(ServerFixture, BoundsAndAnimationAreAnswered) {
     ASSERT_TRUE(bounds);
     EXPECT_NEAR(bounds->center[2], -6.0, 0.5);  // between the quads at -4 and -8 (the tilted one reaches a little further)
     EXPECT_GT(bounds->radius, 50.0);
-    const auto animation = client.wait_for<AnimationInfo>();
+    // The reply to ANIMATION{5} (the first ANIMATION_INFO came with the handshake, at 0).
+    const auto animation = client.wait_for<AnimationInfo>([](const AnimationInfo& a) { return a.current != 0; });
     ASSERT_TRUE(animation);
-    EXPECT_EQ(animation->timestep_count, 1u);
+    EXPECT_EQ(animation->timestep_count, 2u);
+    EXPECT_EQ(animation->current, 1) << "asked for 5 of 2 timesteps: the last one";
 }
 
 TEST_F(ServerFixture, ASecondDisplaySystemIsRefused) {
