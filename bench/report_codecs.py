@@ -29,6 +29,15 @@ SEEDS = {
 }
 
 
+DEPTH_ORDER = ["F32", "U24", "QUANT24", "QUANT16", "zfp prec 16", "zfp accu 1/1024", "zfp fixed 6", "zfp reversible"]
+COLOR_ORDER = ["RGBA8", "JPEG q90 4:4:4", "JPEG q90 4:2:2", "JPEG q90 4:2:0", "JPEG q50 4:4:4", "JPEG q100 4:4:4"]
+INPUT_ORDER = ["motorbike", "sphere", "staircase", "noise"]
+
+
+def rank(order, name):
+    return order.index(name) if name in order else len(order)
+
+
 def parse(path):
     data = json.load(open(path))
     rows = []
@@ -82,14 +91,20 @@ def main():
         elif parts[0] == "frame":
             frame[(parts[1], parts[2], parts[4].split(":")[1])] = b
 
-    inputs = sorted({k[1] for k in codec}, key=lambda n: ["sphere", "staircase", "noise"].index(n) if n in ["sphere", "staircase", "noise"] else -1)
+    inputs = sorted({k[1] for k in codec}, key=lambda n: rank(INPUT_ORDER, n))
+    codec = dict(sorted(codec.items(), key=lambda kv: (kv[0][0], rank(INPUT_ORDER, kv[0][1]),
+                                                       rank(DEPTH_ORDER if kv[0][0] == "depth" else COLOR_ORDER, kv[0][2]))))
+    baseline = dict(sorted(baseline.items(), key=lambda kv: (rank(INPUT_ORDER, kv[0][0]), kv[0][1])))
+    frame = dict(sorted(frame.items(), key=lambda kv: (rank(INPUT_ORDER, kv[0][0]), kv[0][2])))
     out = []
     w = out.append
     w(f"Command: `{args.command}` (runs `build/bin/codec_bench`, then `bench/report_codecs.py`). "
       f"Machine: {context.get('num_cpus')} × {context.get('mhz_per_cpu')} MHz, run {context.get('date', '')[:16]}; "
       f"QUANT24 kernel: {context.get('quant24_kernel', '?')}; frames {context.get('frame', '?')}. "
       "Rates are MPix/s of the whole frame, tile by tile; `1t` one thread, `all` every core. "
-      "Sizes are relative to 4 bytes/pixel (F32 depth, RGBA8 colour), on the wire (an entropy stage that saves nothing is dropped).")
+      "Sizes are relative to 4 bytes/pixel (F32 depth, RGBA8 colour), on the wire (an entropy stage that saves nothing is dropped); "
+      "the seeds' depth sizes are relative to 24-bit depth, so multiply ours by 4/3 to compare (QUANT24's fixed 18.75 % is their 25 %). "
+      "`bg flips`: pixels that change between background and surface, the cause of reprojection's comet tails.")
     w("")
     for inp in inputs:
         desc = context.get(f"input {inp}", "")
@@ -197,28 +212,41 @@ def plot(codec, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    inputs = {k[1] for k in codec}
+    shown = next((i for i in INPUT_ORDER if i in inputs), None)
     fig, axes = plt.subplots(1, 2, figsize=(15, 6.5))
-    markers = {"sphere": "o", "staircase": "s", "noise": "^"}
-    for ax, layer, title in ((axes[0], "depth", "Depth codecs: error against time"), (axes[1], "color", "Colour codecs: error against time")):
+    cmap = plt.get_cmap("tab10")
+    for ax, layer, order, title in ((axes[0], "depth", DEPTH_ORDER, "Depth codecs"), (axes[1], "color", COLOR_ORDER, "Colour codecs")):
+        points = []
         for (l, inp, setting), r in codec.items():
-            if l != layer or inp == "noise":
+            if l != layer or inp != shown:
                 continue
-            e = r.get(("encode", "none", "1"), {}).get("MPix/s")
-            d = r.get(("decode", "none", "1"), {}).get("MPix/s")
-            if not e or not d:
-                continue
-            ms = 1000.0 / e + 1000.0 / d  # encode + decode, ms per MPix, one core
             any_b = next(iter(r.values()))
-            psnr = min(any_b["psnr_db"], 160.0)
-            ax.scatter(ms, psnr, marker=markers.get(inp, "D"), s=60, label=f"{inp}" if setting.startswith(("F32", "RGBA8")) else None)
-            ax.annotate(setting, (ms, psnr), textcoords="offset points", xytext=(5, 4), fontsize=8)
+            for entropy, filled in (("none", True), ("LZ4", False)):
+                e = r.get(("encode", entropy, "1"), {}).get("MPix/s")
+                d = r.get(("decode", entropy, "1"), {}).get("MPix/s")
+                if e and d:
+                    points.append((setting, filled, 1000.0 / e + 1000.0 / d, any_b["psnr_db"]))
+        lossy = [p[3] for p in points if p[3] < 999]
+        top = (max(lossy) if lossy else 100) + 12
+        for setting, filled, ms, psnr in points:
+            colour = cmap(rank(order, setting) % 10)
+            y = top if psnr >= 999 else psnr
+            ax.scatter(ms, y, s=70, color=colour if filled else "none", edgecolors=colour, linewidths=1.5, zorder=3)
+            if filled:
+                ax.annotate(setting, (ms, y), textcoords="offset points", xytext=(6, 5), fontsize=9, color=colour)
+        for setting in order:  # join each codec alone with its +LZ4 chain
+            pair = [(ms, top if p >= 999 else p) for s_, f, ms, p in points if s_ == setting]
+            if len(pair) == 2:
+                ax.plot([pair[0][0], pair[1][0]], [pair[0][1], pair[1][1]], color=cmap(rank(order, setting) % 10), alpha=0.4, zorder=2)
+        ax.axhline(top - 6, color="grey", lw=0.6, ls=":")
+        ax.text(0.01, top - 4.5, "lossless above this line", transform=ax.get_yaxis_transform(), fontsize=8, color="grey")
         ax.set_xscale("log")
-        ax.set_xlabel("encode + decode time, ms per megapixel, one core (log)")
-        ax.set_ylabel("PSNR, dB (peak 1 for depth, 255 for colour; lossless drawn at 160)" if layer == "depth" else "PSNR over RGB, dB")
-        ax.set_title(title)
+        ax.set_xlabel("encode + decode time per megapixel, one core, ms (log scale)")
+        ax.set_ylabel("PSNR, dB (peak 1)" if layer == "depth" else "PSNR over RGB, dB (peak 255)")
+        ax.set_title(f"{title} on '{shown}': filled = codec alone, hollow = + LZ4")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(title="input", loc="lower right")
-    fig.suptitle("HRR/1 codecs, 1440×1440 frames in 256² tiles: up and left is better")
+    fig.suptitle("HRR/1 codecs, 1440×1440 frames in 256² tiles: up and to the left is better")
     fig.tight_layout()
     os.makedirs(os.path.dirname(path), exist_ok=True)
     fig.savefig(path, dpi=110)

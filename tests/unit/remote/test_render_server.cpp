@@ -11,7 +11,9 @@
 #include <cmath>
 #include <condition_variable>
 #include <functional>
+#include <filesystem>
 #include <future>
+#include <span>
 #include <mutex>
 #include <thread>
 
@@ -53,12 +55,13 @@ struct Frame {
 // A client that collects frames (decoded), and every other message.
 class TestClient {
 public:
-    TestClient(asio::io_context& io, std::uint16_t port, std::vector<Message> after_hello) : pool_(2) {
+    TestClient(asio::io_context& io, std::uint16_t port, std::vector<Message> after_hello, std::chrono::milliseconds ping = 0ms)
+        : pool_(2) {
         asio::ip::tcp::socket socket(io);
         socket.connect({asio::ip::make_address("127.0.0.1"), port});
         SessionOptions o;
         o.hello = Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "test-client"};
-        o.ping_interval = 0ms;
+        o.ping_interval = ping;
         session_ = Session::create(std::move(socket), nullptr, false, o);
         session_->on_message([this, after_hello](Session& s, Message&& m) {
             if (std::holds_alternative<Hello>(m))
@@ -103,6 +106,7 @@ public:
         });
         return found;
     }
+    SessionCounters counters() const { return session_->counters(); }
     std::vector<Frame> frames() {
         std::lock_guard lock(mutex_);
         return frames_;
@@ -362,4 +366,59 @@ TEST_F(ServerFixture, BadRequestGetsItsErrorAndTheNextClientIsServed) {
     }
     TestClient next(io, port(), {ViewRequest{1, 0, -1, {centred_view(0, 16, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100)}}});
     EXPECT_TRUE(next.wait_frames(1));
+}
+
+// The Done-when of the render server: the motorbike, served to a client over
+// loopback, with every message of PROTOCOL.md on the wire (ERROR: the test above).
+TEST(RenderServerMotorbike, EveryMessageOverLoopback) {
+    const char* bike = "/usr/share/doc/openfoam-examples/examples/resources/geometry/motorBike.obj.gz";
+    if (!std::filesystem::exists(bike)) GTEST_SKIP() << "openfoam-examples is not installed";
+    asio::io_context io;
+    auto guard = asio::make_work_guard(io);
+    ThreadPool pool(2);
+    std::string description;
+    auto scene = make_scene({}, pool, &description);
+    ASSERT_NE(description.find("331653 triangles"), std::string::npos) << description;
+    RenderServer server(io, *scene, ServerOptions{});
+    auto listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", 0}, [&](asio::ip::tcp::socket s) { server.serve(std::move(s), true, nullptr); });
+    listener->start();
+    std::thread io_thread([&] { io.run(); });
+    {
+        const SceneInfo info = scene->scene_info();
+        ViewSpec v;
+        v.width = 320;
+        v.height = 240;
+        v.view = math::look_at({info.center[0] - 3 * info.radius, info.center[1], info.center[2]}, info.center, {0, 0, 1});
+        v.projection = math::perspective(40, 320.0 / 240, 0.01, 100);
+        CodecSettings s;
+        s.color_codec = Codec::jpeg;
+        s.depth_codec = Codec::quant24;
+        s.depth_entropy = Entropy::zstd;
+        s.tile_flags_allowed = tile_flag::all;
+        Light l;
+        l.enabled = true;
+        l.position = {0, 0, 1, 0};
+        l.diffuse = {1, 1, 1, 1};
+        TestClient client(io, listener->port(),
+                          {s, Lights{{l}}, Animation{3}, Variant{info.variants.front().first, false}, BoundsRequest{}, ViewRequest{1, 0, -1, {v}}},
+                          20ms);
+        ASSERT_TRUE(client.wait_frames(1));
+        client.send(ViewRequest{2, 0, 4, {v}});
+        ASSERT_TRUE(client.wait_frames(2));
+        ASSERT_TRUE(client.wait_for<Bounds>());
+        ASSERT_TRUE(client.wait_for<AnimationInfo>([](const AnimationInfo& a) { return a.current == 3; }));
+        ASSERT_TRUE(client.wait_for<VariantInfo>([](const VariantInfo& vi) { return !vi.visible; }));
+        const auto frames = client.frames();
+        EXPECT_EQ(frames[0].begin.timestep, 3);
+        EXPECT_EQ(frames[1].begin.timestep, 4);
+        std::size_t surface = 0;
+        for (float d : std::span(frames[1].images.at(0).second.data(), 320 * 240)) surface += d != 1.0f;
+        EXPECT_GT(surface, 320u * 240 / 20) << "the motorbike is in view";
+        // PING/PONG: the first PING left with the handshake, so two frames later its PONG is back.
+        EXPECT_TRUE(client.counters().last_rtt);
+    }  // the client says BYE here
+    server.stop();
+    asio::post(io, [&] { listener->stop(); });
+    guard.reset();
+    io_thread.join();
 }
