@@ -106,6 +106,16 @@ MessageType type_of(const Message& message) {
     return std::visit([](const auto& m) { return TypeOf<std::decay_t<decltype(m)>>::value; }, message);
 }
 
+Light headlight() {
+    Light l;
+    l.enabled = true;
+    l.position = {0, 0, 1, 0};
+    l.ambient = {0.2f, 0.2f, 0.2f, 1};
+    l.diffuse = {0.8f, 0.8f, 0.8f, 1};
+    l.specular = {0.5f, 0.5f, 0.5f, 1};
+    return l;
+}
+
 std::optional<Role> sender_role(MessageType type) {
     const auto t = static_cast<std::uint8_t>(type);
     if (t >= 0x10 && t < 0x20) return Role::client;

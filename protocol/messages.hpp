@@ -162,6 +162,10 @@ struct Light {
     bool operator==(const Light&) const = default;
 };
 
+// The light a server uses when a client sent none, and a client's usual choice:
+// white, from the eye, along the view direction.
+Light headlight();
+
 struct Lights {
     std::vector<Light> lights;
     bool operator==(const Lights&) const = default;

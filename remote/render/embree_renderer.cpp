@@ -31,15 +31,6 @@ std::array<float, 3> palette(std::size_t i) {
     return {float(r[sector] + m), float(g[sector] + m), float(b[sector] + m)};
 }
 
-Light headlight() {
-    Light l;
-    l.enabled = true;
-    l.position = {0, 0, 1, 0};
-    l.ambient = {0.2f, 0.2f, 0.2f, 1};
-    l.diffuse = {0.8f, 0.8f, 0.8f, 1};
-    l.specular = {0.5f, 0.5f, 0.5f, 1};
-    return l;
-}
 
 // Fixed-function Phong in eye space, two-sided, for one light.
 Vec3 shade(const Light& l, const Vec3& p, const Vec3& n, const Vec3& to_eye, const std::array<float, 3>& kd) {
@@ -185,7 +176,7 @@ RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::ve
     std::vector<Light> lights;
     for (const Light& l : requested_lights)
         if (l.enabled) lights.push_back(l);
-    if (requested_lights.empty()) lights.push_back(headlight());
+    if (requested_lights.empty()) lights.push_back(protocol::headlight());
     // Normals go to eye space with the inverse transpose of the model-view matrix.
     const auto mv_inverse = math::inverse(rays->model_view());
     if (!mv_inverse) throw std::invalid_argument("view " + std::to_string(view.view_id) + " has a singular model-view matrix");

@@ -68,6 +68,21 @@ struct Cursor {
     }
 };
 
+// Calls f(line_number, cursor) for each line of `text`.
+template <class F>
+void for_each_line(const std::string& text, F&& f) {
+    const char* p = text.data();
+    const char* end = p + text.size();
+    std::size_t line = 0;
+    while (p < end) {
+        const char* eol = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
+        if (!eol) eol = end;
+        Cursor c{p, eol};
+        f(++line, c);
+        p = eol + 1;
+    }
+}
+
 [[noreturn]] void fail(const std::string& name, std::size_t line, const std::string& what) {
     throw std::runtime_error(name + ":" + std::to_string(line) + ": " + what);
 }
@@ -79,15 +94,8 @@ std::vector<TriangleMesh> parse_obj(const std::string& text, const std::string& 
     // Faces per group name, referring to global vertex indices; remapped per mesh at the end.
     std::vector<std::pair<std::string, std::vector<std::array<std::uint32_t, 3>>>> groups;
     groups.push_back({name, {}});
-    const char* p = text.data();
-    const char* end = p + text.size();
-    std::size_t line = 0;
     std::vector<std::int64_t> face;
-    while (p < end) {
-        ++line;
-        const char* eol = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
-        if (!eol) eol = end;
-        Cursor c{p, eol};
+    for_each_line(text, [&](std::size_t line, Cursor& c) {
         const auto keyword = c.word();
         if (keyword == "v") {
             std::array<float, 3> v{};
@@ -116,8 +124,7 @@ std::vector<TriangleMesh> parse_obj(const std::string& text, const std::string& 
             if (group.empty()) group = name;
             groups.push_back({group, {}});
         }
-        p = eol + 1;
-    }
+    });
     // Merge groups of the same name, keep first-seen order, and give each mesh its own vertices.
     std::vector<TriangleMesh> meshes;
     std::map<std::string, std::size_t> by_name;
@@ -178,15 +185,8 @@ std::vector<TriangleMesh> parse_binary_stl(const std::string& bytes, const std::
 
 std::vector<TriangleMesh> parse_ascii_stl(const std::string& text, const std::string& name) {
     std::vector<TriangleMesh> meshes;
-    const char* p = text.data();
-    const char* end = p + text.size();
-    std::size_t line = 0;
     std::vector<std::array<float, 3>> loop;
-    while (p < end) {
-        ++line;
-        const char* eol = static_cast<const char*>(std::memchr(p, '\n', std::size_t(end - p)));
-        if (!eol) eol = end;
-        Cursor c{p, eol};
+    for_each_line(text, [&](std::size_t line, Cursor& c) {
         const auto keyword = c.word();
         if (keyword == "solid") {
             std::string solid(c.word());
@@ -206,8 +206,7 @@ std::vector<TriangleMesh> parse_ascii_stl(const std::string& text, const std::st
             mesh.triangles.push_back({first, first + 1, first + 2});
             loop.clear();
         }
-        p = eol + 1;
-    }
+    });
     std::erase_if(meshes, [](const TriangleMesh& m) { return m.triangles.empty(); });
     if (meshes.empty()) throw std::runtime_error(name + ": no facets");
     return meshes;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "common/cli/args.hpp"
 #include "protocol/link_opener.hpp"
 #include "protocol/tls.hpp"
 #include "remote/server/render_server.hpp"
@@ -45,34 +46,18 @@ const char* usage_text =
 
 CommandLine parse(int argc, char** argv) {
     CommandLine c;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-            return argv[++i];
-        };
-        auto number = [&](int low, int high) {
-            const std::string v = value();
-            std::size_t used = 0;
-            int n = 0;
-            try {
-                n = std::stoi(v, &used);
-            } catch (const std::exception&) {
-                used = 0;
-            }
-            if (used != v.size() || n < low || n > high)
-                throw std::invalid_argument(a + " " + v + " is not a number in " + std::to_string(low) + ".." + std::to_string(high));
-            return n;
-        };
-        if (a == "--listen") c.listen = protocol::parse_host_port(value());
-        else if (a == "--connect") c.connect = protocol::parse_host_port(value());
-        else if (a == "--scene") c.scenes.push_back(value());
-        else if (a == "--threads") c.threads = unsigned(number(1, 1024));
-        else if (a == "--zstd-level") c.server.entropy_level.zstd_level = number(-7, 22);
-        else if (a == "--lz4-acceleration") c.server.entropy_level.lz4_acceleration = number(1, 65537);
-        else if (a == "--tls-cert") c.tls.certificate = value();
-        else if (a == "--tls-key") c.tls.private_key = value();
-        else if (a == "--tls-ca") c.tls.ca = value();
+    Args args(argc, argv);
+    while (args.next()) {
+        const std::string& a = args.flag();
+        if (a == "--listen") c.listen = protocol::parse_host_port(args.value());
+        else if (a == "--connect") c.connect = protocol::parse_host_port(args.value());
+        else if (a == "--scene") c.scenes.push_back(args.value());
+        else if (a == "--threads") c.threads = unsigned(args.integer(1, 1024));
+        else if (a == "--zstd-level") c.server.entropy_level.zstd_level = args.integer(-7, 22);
+        else if (a == "--lz4-acceleration") c.server.entropy_level.lz4_acceleration = args.integer(1, 65537);
+        else if (a == "--tls-cert") c.tls.certificate = args.value();
+        else if (a == "--tls-key") c.tls.private_key = args.value();
+        else if (a == "--tls-ca") c.tls.ca = args.value();
         else if (a == "-h" || a == "--help") {
             std::fputs(usage_text, stdout);
             std::exit(0);

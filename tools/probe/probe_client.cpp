@@ -33,13 +33,7 @@ void ProbeClient::on_message(Session& s, Message&& m) {
             settings.depth_codec = Codec::f32;
         }
         s.send(settings);
-        Light headlight;
-        headlight.enabled = true;
-        headlight.position = {0, 0, 1, 0};
-        headlight.ambient = {0.2f, 0.2f, 0.2f, 1};
-        headlight.diffuse = {0.8f, 0.8f, 0.8f, 1};
-        headlight.specular = {0.5f, 0.5f, 0.5f, 1};
-        s.send(Lights{{headlight}});
+        s.send(Lights{{headlight()}});
         s.send(Animation{0});
         s.send(BoundsRequest{});  // the orbit starts once the bounds are known
     } else if (auto* b = std::get_if<Bounds>(&m)) {

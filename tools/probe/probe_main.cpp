@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 #include <string>
 
+#include "common/cli/args.hpp"
 #include "protocol/link_opener.hpp"
 #include "protocol/session.hpp"
 #include "protocol/tls.hpp"
@@ -79,20 +80,11 @@ CommandLine parse(int argc, char** argv) {
         std::exit(0);
     }
     if (c.mode != "serve" && c.mode != "request") throw std::invalid_argument("unknown mode '" + c.mode + "'");
-    for (int i = 2; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-            return argv[++i];
-        };
-        auto number = [&](int low, int high) {
-            const std::string v = value();
-            std::size_t used = 0;
-            const int n = std::stoi(v, &used);
-            if (used != v.size() || n < low || n > high)
-                throw std::invalid_argument(a + " " + v + " is not a number in " + std::to_string(low) + ".." + std::to_string(high));
-            return n;
-        };
+    hrr::Args args(argc, argv, 2);
+    while (args.next()) {
+        const std::string& a = args.flag();
+        auto value = [&] { return args.value(); };
+        auto number = [&](int low, int high) { return args.integer(low, high); };
         if (a == "--listen") c.listen = parse_host_port(value());
         else if (a == "--connect") c.connect = parse_host_port(value());
         else if (a == "--tls-cert") c.tls.certificate = value();
@@ -106,7 +98,7 @@ CommandLine parse(int argc, char** argv) {
         else if (a == "--entropy") c.client.settings.color_entropy = c.client.settings.depth_entropy = entropy_named(value());
         else if (a == "--quality") c.client.settings.jpeg_quality = static_cast<std::uint8_t>(number(1, 100));
         else if (a == "--subsampling") c.client.settings.jpeg_subsampling = subsampling_named(value());
-        else if (a == "--zfp") c.client.settings.zfp_parameter = std::stod(value());
+        else if (a == "--zfp") c.client.settings.zfp_parameter = args.real();
         else if (a == "--tile") c.client.settings.tile_size = static_cast<std::uint16_t>(number(64, 1024));
         else if (a == "--no-flags") c.client.settings.tile_flags_allowed = 0;
         else if (a == "--exit-after-client") c.exit_after_client = true;
@@ -114,7 +106,7 @@ CommandLine parse(int argc, char** argv) {
             const std::string v = value();
             const auto x = v.find('x');
             if (x == std::string::npos) throw std::invalid_argument("--size wants WxH, got " + v);
-            const int w = std::stoi(v.substr(0, x)), h = std::stoi(v.substr(x + 1));
+            const int w = std::atoi(v.substr(0, x).c_str()), h = std::atoi(v.substr(x + 1).c_str());
             if (w < 1 || h < 1 || w > max_view_extent || h > max_view_extent)
                 throw std::invalid_argument("--size " + v + " is outside 1..16384");
             c.client.width = static_cast<std::uint16_t>(w);
