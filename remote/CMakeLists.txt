@@ -10,5 +10,15 @@ target_link_libraries(hrr_render PUBLIC hrr_scene hrr_codec hrr_common embree PR
 add_library(hrr_render_server server/request_queue.cpp server/render_server.cpp server/scene_renderer.cpp)
 target_link_libraries(hrr_render_server PUBLIC hrr_render hrr_link PRIVATE hrr_warnings)
 
+# Sort-last rendering over MPI ranks (--mpi), where Open MPI is there.
+if(MPI_CXX_FOUND)
+  add_library(hrr_sort_last server/sort_last.cpp)
+  target_link_libraries(hrr_sort_last PUBLIC hrr_render_server MPI::MPI_CXX PRIVATE hrr_warnings)
+endif()
+
 add_executable(hrr-render-server server/main.cpp)
 target_link_libraries(hrr-render-server PRIVATE hrr_render_server hrr_warnings)
+if(TARGET hrr_sort_last)
+  target_link_libraries(hrr-render-server PRIVATE hrr_sort_last)
+  target_compile_definitions(hrr-render-server PRIVATE HRR_HAVE_MPI=1)
+endif()

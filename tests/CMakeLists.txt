@@ -61,3 +61,12 @@ if(TARGET hrr-probe)
   add_test(NAME cli.probe_rejects_an_unknown_codec COMMAND hrr-probe request --connect 127.0.0.1:1 --depth jpeg)
   set_tests_properties(cli.probe_rejects_an_unknown_codec PROPERTIES PASS_REGULAR_EXPRESSION "'jpeg' is not a depth codec" LABELS cli)
 endif()
+
+# Real MPI ranks: mpirun --oversubscribe, as root in CI and sessions.
+if(TARGET hrr_sort_last)
+  add_executable(test_sort_last mpi/test_sort_last.cpp)
+  target_link_libraries(test_sort_last PRIVATE hrr_sort_last GTest::gtest hrr_warnings)
+  add_test(NAME mpi.sort_last_over_3_ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:test_sort_last>)
+  set_tests_properties(mpi.sort_last_over_3_ranks PROPERTIES LABELS mpi TIMEOUT 120)
+endif()

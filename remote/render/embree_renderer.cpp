@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <stdexcept>
 
@@ -99,7 +100,8 @@ EmbreeRenderer::EmbreeRenderer(std::vector<TriangleMesh> meshes, ThreadPool& poo
         layer.meshes.push_back(i);
         geometries_[i] = g;
         visible_.push_back(true);
-        mesh_colors_.push_back(palette(i));
+        // By name, not index: every MPI rank holding a share of the scene colours a part alike.
+        mesh_colors_.push_back(palette(std::hash<std::string>{}(mesh.name) % 4096));
         for (const auto& v : mesh.vertices) bounds_.extend(v);
     }
     for (std::size_t l = 0; l < layers_.size(); ++l) {

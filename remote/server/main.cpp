@@ -14,17 +14,39 @@
 #include "protocol/tls.hpp"
 #include "remote/server/render_server.hpp"
 #include "remote/server/scene_renderer.hpp"
+#ifdef HRR_HAVE_MPI
+#include "remote/server/sort_last.hpp"
+#endif
 
 namespace asio = boost::asio;
 using namespace hrr;
 
 namespace {
 
+#ifdef HRR_HAVE_MPI
+// MPI for the lifetime of main: rank 0's render thread and the other ranks' main threads call it, one at a time.
+struct MpiSession {
+    int rank = 0, size = 1;
+    MpiSession(int* argc, char*** argv) {
+        int provided = 0;
+        MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided);
+        if (provided < MPI_THREAD_SERIALIZED) {
+            MPI_Finalize();
+            throw std::runtime_error("MPI does not offer MPI_THREAD_SERIALIZED");
+        }
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &size);
+    }
+    ~MpiSession() { MPI_Finalize(); }
+};
+#endif
+
 struct CommandLine {
     std::optional<protocol::HostPort> listen, connect;
     std::vector<std::string> scenes;
     protocol::TlsFiles tls;
     unsigned threads = 0;
+    bool mpi = false;
     remote::ServerOptions server;
 };
 
@@ -40,6 +62,8 @@ const char* usage_text =
     "  --lz4-acceleration N    LZ4 acceleration when a client asks for LZ4 (default 1)\n"
     "  --tls-cert FILE --tls-key FILE   present this certificate (PEM)\n"
     "  --tls-ca FILE           verify the peer against this CA bundle (PEM)\n"
+    "  --mpi                   sort-last over MPI ranks (start with mpirun): every rank renders a share of\n"
+    "                          the parts, rank 0 composites by depth and serves the link\n"
     "  -h, --help              this text\n"
     "It logs one line when it is ready ('listening on …' or 'connecting to …') and serves one display\n"
     "system at a time; SIGINT or SIGTERM stop it.\n";
@@ -58,6 +82,7 @@ CommandLine parse(int argc, char** argv) {
         else if (a == "--tls-cert") c.tls.certificate = args.value();
         else if (a == "--tls-key") c.tls.private_key = args.value();
         else if (a == "--tls-ca") c.tls.ca = args.value();
+        else if (a == "--mpi") c.mpi = true;
         else if (a == "-h" || a == "--help") {
             std::fputs(usage_text, stdout);
             std::exit(0);
@@ -84,10 +109,32 @@ int main(int argc, char** argv) {
     try {
         auto tls = c.tls.enabled() ? protocol::make_tls_context(c.tls) : nullptr;
         ThreadPool scene_pool(c.threads);
-        std::string description;
-        auto scene = remote::make_scene(c.scenes, scene_pool, &description);
+        remote::SceneSource source = remote::load_scene(c.scenes);
+        std::string description = source.description;
+#ifdef HRR_HAVE_MPI
+        std::unique_ptr<MpiSession> mpi;  // declared before the renderer: it must outlive the sort-last ranks' goodbye
+#endif
+        std::unique_ptr<remote::Renderer> scene;
+#ifdef HRR_HAVE_MPI
+        if (c.mpi) {
+            mpi = std::make_unique<MpiSession>(&argc, &argv);
+            const auto owner = remote::assign_meshes(source.meshes, mpi->size);
+            const remote::SceneInfo whole = remote::scene_info_of(source);
+            auto local = remote::make_renderer(remote::share_of(source, owner, mpi->rank), scene_pool);
+            if (mpi->rank != 0) {
+                remote::run_sort_last_worker(MPI_COMM_WORLD, *local);
+                return 0;
+            }
+            description += ", sort-last over " + std::to_string(mpi->size) + " MPI ranks";
+            scene = std::make_unique<remote::SortLastRenderer>(MPI_COMM_WORLD, std::move(local), whole);
+        }
+#else
+        if (c.mpi) throw std::runtime_error("--mpi: this build has no MPI (apt-get install libopenmpi-dev, then rebuild)");
+#endif
+        if (!scene) scene = remote::make_renderer(std::move(source), scene_pool);
         asio::io_context io;
-        remote::RenderServer server(io, *scene, c.server);
+        auto server_holder = std::make_unique<remote::RenderServer>(io, *scene, c.server);
+        remote::RenderServer& server = *server_holder;
         std::unique_ptr<protocol::LinkOpener> opener;
         server.on_client_gone([&](const protocol::CloseReason&) {
             if (opener) opener->reconnect();
@@ -107,6 +154,8 @@ int main(int argc, char** argv) {
         const auto counters = server.counters();
         spdlog::info("served {} client(s), {} frame(s), {} request(s) spoiled", counters.clients_served, counters.frames_sent,
                      counters.requests_spoiled);
+        server_holder.reset();  // the render thread ends before the sort-last ranks are told to stop
+        scene.reset();
         return 0;
     } catch (const std::exception& e) {
         spdlog::error("{}", e.what());

@@ -130,6 +130,7 @@ void RenderServer::render_loop() {
             try {
                 renderer_.render(view, job->timestep, job->lights, options_.background, frame.colors.back().view(),
                                  frame.depths.back().view());
+                frame.composite_ms += renderer_.last_composite_ms();
             } catch (const std::exception& e) {
                 // A request the renderer cannot honour must not kill the server: the client is told.
                 spdlog::error("render of view {} failed: {}", view.view_id, e.what());
@@ -187,7 +188,8 @@ void RenderServer::encode_loop() {
             for (auto& tile : encoded) session->send(std::move(tile));
         }
         const double encode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        session->send(FrameEnd{begin.frame_id, tiles, float(frame->render_ms), 0.0f, float(encode_ms)});
+        session->send(FrameEnd{begin.frame_id, tiles, float(frame->render_ms - frame->composite_ms), float(frame->composite_ms),
+                               float(encode_ms)});
         std::lock_guard lock(mutex_);
         ++counters_.frames_sent;
         counters_.last_render_ms = frame->render_ms;

@@ -61,6 +61,7 @@ private:
         std::vector<Image<Rgba8>> colors;
         std::vector<Image<float>> depths;
         double render_ms = 0;
+        double composite_ms = 0;
     };
 
     void handle(protocol::Session& session, protocol::Message&& message);

@@ -32,6 +32,8 @@ public:
     // Applied between frames, never during one. False: no such variant.
     virtual bool set_variant_visible(const std::string& name, bool visible) = 0;
     virtual SceneInfo scene_info() const = 0;
+    // Time the last render() spent compositing (sort-last over ranks), for FRAME_END.
+    virtual double last_composite_ms() const { return 0.0; }
 };
 
 }  // namespace hrr::remote

@@ -85,31 +85,60 @@ std::vector<TurningPart> wheels_of(const std::vector<TriangleMesh>& meshes) {
 
 }  // namespace
 
-std::unique_ptr<SceneRenderer> make_scene(const std::vector<std::string>& paths, ThreadPool& pool, std::string* description) {
-    std::vector<TriangleMesh> meshes;
+SceneSource load_scene(const std::vector<std::string>& paths) {
+    SceneSource scene;
     std::vector<std::string> files = paths;
     const std::string motorbike = "/usr/share/doc/openfoam-examples/examples/resources/geometry/motorBike.obj.gz";
     if (files.empty() && std::filesystem::exists(motorbike)) files.push_back(motorbike);
     for (const auto& f : files) {
         auto loaded = load_meshes(f);
-        for (auto& m : loaded) meshes.push_back(std::move(m));
+        for (auto& m : loaded) scene.meshes.push_back(std::move(m));
     }
     std::size_t triangles = 0;
-    if (meshes.empty()) {
-        meshes = turbine_scene();
-        for (const auto& m : meshes) triangles += m.triangles.size();
-        if (description) *description = "built-in turbine (" + std::to_string(triangles) + " triangles, blades turning)";
-        TurningPart blades{{2}, {0, 0, 0}, {0, 0, 1}, 10};
-        return std::make_unique<SceneRenderer>(std::move(meshes), std::vector<TurningPart>{blades}, 36, pool);
+    if (scene.meshes.empty()) {
+        scene.meshes = turbine_scene();
+        for (const auto& m : scene.meshes) triangles += m.triangles.size();
+        scene.description = "built-in turbine (" + std::to_string(triangles) + " triangles, blades turning)";
+        scene.parts = {TurningPart{{2}, {0, 0, 0}, {0, 0, 1}, 10}};
+        scene.timestep_count = 36;
+        return scene;
     }
-    for (const auto& m : meshes) triangles += m.triangles.size();
-    auto parts = wheels_of(meshes);
-    if (description) {
-        *description = std::to_string(files.size()) + " file(s), " + std::to_string(meshes.size()) + " parts, " +
-                       std::to_string(triangles) + " triangles" + (parts.empty() ? "" : ", wheels turning");
+    for (const auto& m : scene.meshes) triangles += m.triangles.size();
+    scene.parts = wheels_of(scene.meshes);
+    scene.timestep_count = scene.parts.empty() ? 1 : 36;
+    scene.description = std::to_string(files.size()) + " file(s), " + std::to_string(scene.meshes.size()) + " parts, " +
+                        std::to_string(triangles) + " triangles" + (scene.parts.empty() ? "" : ", wheels turning");
+    return scene;
+}
+
+SceneSource share_of(const SceneSource& scene, const std::vector<int>& owner, int rank) {
+    SceneSource share;
+    share.timestep_count = scene.timestep_count;
+    share.description = scene.description;
+    std::vector<std::size_t> new_index(scene.meshes.size(), SIZE_MAX);
+    for (std::size_t i = 0; i < scene.meshes.size(); ++i)
+        if (owner[i] == rank) {
+            new_index[i] = share.meshes.size();
+            share.meshes.push_back(scene.meshes[i]);
+        }
+    for (const TurningPart& part : scene.parts) {
+        TurningPart mine = part;
+        mine.meshes.clear();
+        for (std::size_t m : part.meshes)
+            if (new_index[m] != SIZE_MAX) mine.meshes.push_back(new_index[m]);
+        if (!mine.meshes.empty()) share.parts.push_back(mine);
     }
-    const std::uint32_t steps = parts.empty() ? 1 : 36;
-    return std::make_unique<SceneRenderer>(std::move(meshes), std::move(parts), steps, pool);
+    return share;
+}
+
+std::unique_ptr<SceneRenderer> make_renderer(SceneSource scene, ThreadPool& pool) {
+    return std::make_unique<SceneRenderer>(std::move(scene.meshes), std::move(scene.parts), scene.timestep_count, pool);
+}
+
+std::unique_ptr<SceneRenderer> make_scene(const std::vector<std::string>& paths, ThreadPool& pool, std::string* description) {
+    SceneSource scene = load_scene(paths);
+    if (description) *description = scene.description;
+    return make_renderer(std::move(scene), pool);
 }
 
 }  // namespace hrr::remote

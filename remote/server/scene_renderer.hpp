@@ -37,8 +37,20 @@ private:
     SceneInfo base_;
 };
 
+// A scene before it is handed to a renderer: its meshes, the parts that turn, its timesteps.
+struct SceneSource {
+    std::vector<TriangleMesh> meshes;
+    std::vector<TurningPart> parts;
+    std::uint32_t timestep_count = 1;
+    std::string description;
+};
+
 // The default scene, in this order: the meshes given, else the OpenFOAM
 // motorbike if installed (its wheels turn), else the procedural turbine.
+SceneSource load_scene(const std::vector<std::string>& paths);
+// The meshes whose owner is `rank`, with the turning parts renumbered to match.
+SceneSource share_of(const SceneSource& scene, const std::vector<int>& owner, int rank);
+std::unique_ptr<SceneRenderer> make_renderer(SceneSource scene, ThreadPool& pool);
 std::unique_ptr<SceneRenderer> make_scene(const std::vector<std::string>& paths, ThreadPool& pool, std::string* description);
 
 }  // namespace hrr::remote

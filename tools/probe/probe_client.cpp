@@ -116,9 +116,9 @@ void ProbeClient::finish_frame(Session& s, const FrameEnd& end) {
     report_.tile_bytes += bytes;
     if (report_.frames == 0 && variants_seen_ > 3) std::printf("%d variants in all\n", variants_seen_);
     std::printf("frame %3llu: %zu view(s), %4zu tiles (%zu left out), %8.1f kB, latency %7.2f ms "
-                "(server: render %.1f, encode %.1f ms; decode here %.1f ms)\n",
+                "(server: render %.1f, composite %.1f, encode %.1f ms; decode here %.1f ms)\n",
                 static_cast<unsigned long long>(end.frame_id), frame_->views.size(), tiles_.size(), flagged, double(bytes) / 1e3, latency,
-                end.render_ms, end.encode_ms, decode_ms);
+                end.render_ms, end.composite_ms, end.encode_ms, decode_ms);
     if (options_.png_dir) {
         for (const FrameView& fv : frame_->views) {
             const auto& b = buffers_[fv.spec.view_id];
