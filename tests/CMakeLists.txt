@@ -68,5 +68,6 @@ if(TARGET hrr_sort_last)
   target_link_libraries(test_sort_last PRIVATE hrr_sort_last GTest::gtest hrr_warnings)
   add_test(NAME mpi.sort_last_over_3_ranks
            COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:test_sort_last>)
-  set_tests_properties(mpi.sort_last_over_3_ranks PROPERTIES LABELS mpi TIMEOUT 120)
+  set_tests_properties(mpi.sort_last_over_3_ranks PROPERTIES LABELS mpi TIMEOUT 120
+                       ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi/lsan-openmpi.supp")
 endif()
