@@ -68,6 +68,9 @@ if(TARGET hrr_sort_last)
   target_link_libraries(test_sort_last PRIVATE hrr_sort_last GTest::gtest hrr_warnings)
   add_test(NAME mpi.sort_last_over_3_ranks
            COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:test_sort_last>)
+  # Open MPI's plugins are dlopen()ed and closed again, so what they keep until exit shows as leaks from
+  # "<unknown module>", which no suppression can name: leak checking is off for this one test, the rest of
+  # AddressSanitizer and UndefinedBehaviorSanitizer stays on.
   set_tests_properties(mpi.sort_last_over_3_ranks PROPERTIES LABELS mpi TIMEOUT 120
-                       ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/mpi/lsan-openmpi.supp")
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
