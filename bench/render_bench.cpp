@@ -105,7 +105,7 @@ void BM_EndToEnd(benchmark::State& state) {
     auto& f = fixture();
     boost::asio::io_context io;
     auto guard = boost::asio::make_work_guard(io);
-    remote::RenderServer server(io, *f.scene, remote::ServerOptions{});
+    remote::RenderServer server(*f.scene, remote::ServerOptions{});
     auto listener = std::make_shared<protocol::Listener>(io, protocol::HostPort{"127.0.0.1", 0},
                                                          [&](boost::asio::ip::tcp::socket s) { server.serve(std::move(s), true, nullptr); });
     listener->start();

@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
 #endif
         if (!scene) scene = remote::make_renderer(std::move(source), scene_pool);
         asio::io_context io;
-        auto server_holder = std::make_unique<remote::RenderServer>(io, *scene, c.server);
+        auto server_holder = std::make_unique<remote::RenderServer>(*scene, c.server);
         remote::RenderServer& server = *server_holder;
         std::unique_ptr<protocol::LinkOpener> opener;
         server.on_client_gone([&](const protocol::CloseReason&) {

@@ -11,9 +11,8 @@ namespace hrr::remote {
 using namespace protocol;
 namespace asio = boost::asio;
 
-RenderServer::RenderServer(asio::io_context& io, Renderer& renderer, ServerOptions options)
-    : io_(io),
-      renderer_(renderer),
+RenderServer::RenderServer(Renderer& renderer, ServerOptions options)
+    : renderer_(renderer),
       options_(std::move(options)),
       render_pool_(options_.threads),
       encode_pool_(options_.threads),

@@ -42,7 +42,7 @@ struct ServerCounters {
 
 class RenderServer {
 public:
-    RenderServer(boost::asio::io_context& io, Renderer& renderer, ServerOptions options);
+    RenderServer(Renderer& renderer, ServerOptions options);
     ~RenderServer();
     RenderServer(const RenderServer&) = delete;
     RenderServer& operator=(const RenderServer&) = delete;
@@ -68,7 +68,6 @@ private:
     void render_loop();
     void encode_loop();
 
-    boost::asio::io_context& io_;
     Renderer& renderer_;
     ServerOptions options_;
     ThreadPool render_pool_;

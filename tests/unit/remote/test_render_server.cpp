@@ -166,7 +166,7 @@ struct ServerFixture : ::testing::Test {
         ServerOptions o;
         o.threads = 2;
         o.background = {0.2f, 0.4f, 0.6f, 1.0f};
-        server = std::make_unique<RenderServer>(io, *scene, o);
+        server = std::make_unique<RenderServer>(*scene, o);
         listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", 0}, [this](asio::ip::tcp::socket s) { server->serve(std::move(s), true, nullptr); });
         listener->start();
         io_thread = std::thread([this] { io.run(); });
@@ -379,7 +379,7 @@ TEST(RenderServerMotorbike, EveryMessageOverLoopback) {
     std::string description;
     auto scene = make_scene({}, pool, &description);
     ASSERT_NE(description.find("331653 triangles"), std::string::npos) << description;
-    RenderServer server(io, *scene, ServerOptions{});
+    RenderServer server(*scene, ServerOptions{});
     auto listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", 0}, [&](asio::ip::tcp::socket s) { server.serve(std::move(s), true, nullptr); });
     listener->start();
     std::thread io_thread([&] { io.run(); });
