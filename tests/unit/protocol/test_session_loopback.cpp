@@ -8,6 +8,7 @@
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
 #include <future>
+#include <mutex>
 #include <thread>
 
 #include "protocol/endpoint.hpp"
@@ -46,13 +47,19 @@ SessionOptions options(Role role, std::chrono::milliseconds ping = 0ms) {
 }
 
 // A server that answers each VIEW_REQUEST with a frame of `tiles` raw tiles.
+// Its sessions may close after the test let go of it, so what their handlers
+// touch lives in a shared state, and the destructor waits until the listener
+// has stopped on the I/O thread: no handler can reach a destroyed server.
 struct TestServer {
+    struct Shared {
+        std::mutex mutex;
+        std::promise<CloseReason> first_close;
+        bool first_close_set = false;
+    };
     EventLoop& loop;
     std::shared_ptr<asio::ssl::context> tls;
     std::shared_ptr<Listener> listener;
-    std::vector<std::shared_ptr<Session>> sessions;
-    std::promise<CloseReason> first_close;
-    bool first_close_set = false;
+    std::shared_ptr<Shared> shared = std::make_shared<Shared>();
     std::chrono::milliseconds handshake_timeout = 2s;
 
     explicit TestServer(EventLoop& l, std::shared_ptr<asio::ssl::context> context = nullptr) : loop(l), tls(std::move(context)) {
@@ -69,20 +76,26 @@ struct TestServer {
                     s.send(FrameEnd{r->request_id, 2, 1.0f, 0.5f, 0.25f});
                 }
             });
-            session->on_closed([this](Session&, const CloseReason& why) {
-                if (!first_close_set) {
-                    first_close_set = true;
-                    first_close.set_value(why);
+            session->on_closed([shared = shared](Session&, const CloseReason& why) {
+                std::lock_guard lock(shared->mutex);
+                if (!shared->first_close_set) {
+                    shared->first_close_set = true;
+                    shared->first_close.set_value(why);
                 }
             });
-            sessions.push_back(session);
             session->start();
         });
         listener->start();
     }
     ~TestServer() {
-        asio::post(loop.io, [l = listener] { l->stop(); });
+        std::promise<void> stopped;
+        asio::post(loop.io, [l = listener, &stopped] {
+            l->stop();
+            stopped.set_value();
+        });
+        stopped.get_future().wait_for(patience);
     }
+    std::future<CloseReason> first_close() { return shared->first_close.get_future(); }
     std::uint16_t port() const { return listener->port(); }
 };
 
@@ -170,7 +183,7 @@ TEST(SessionLoopback, WholeFrameOverPlainTcp) {
     EXPECT_EQ(r.end->tile_count, 2u);
     EXPECT_FALSE(r.close.error) << r.close.error->text;
     EXPECT_GT(r.counters.bytes_in, 2u * 32 * 32 * 4);
-    auto server_close = server.first_close.get_future();
+    auto server_close = server.first_close();
     ASSERT_EQ(server_close.wait_for(patience), std::future_status::ready);
     const CloseReason why = server_close.get();
     EXPECT_FALSE(why.error);
@@ -224,7 +237,7 @@ TEST(SessionLoopback, PlainClientAgainstTlsServerGetsNothing) {
     auto future = run_client(loop, server.port(), nullptr);
     ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
     EXPECT_TRUE(future.get().close.error);
-    auto server_close = server.first_close.get_future();
+    auto server_close = server.first_close();
     ASSERT_EQ(server_close.wait_for(patience), std::future_status::ready);
     const auto why = server_close.get();
     ASSERT_TRUE(why.error);
