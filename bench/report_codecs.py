@@ -13,6 +13,8 @@ import re
 import sys
 from collections import defaultdict
 
+from results_md import replace_section
+
 TARGETS = {
     "quant24_encode": 600.0,   # MPix/s per core, from f32 window depth
     "quant24_decode": 1000.0,  # MPix/s per core, to f32
@@ -196,13 +198,7 @@ def main():
 
     plot(codec, args.plot)
 
-    begin, end = "<!-- codec_bench:begin -->", "<!-- codec_bench:end -->"
-    text = open(args.results).read() if os.path.exists(args.results) else "# Benchmark results\n\n"
-    if begin in text:
-        text = re.sub(re.escape(begin) + ".*?" + re.escape(end), lambda m: f"{begin}\n{section}\n{end}", text, flags=re.S)
-    else:
-        text += f"\n## Codecs (`bench/codec_bench`)\n\n{begin}\n{section}\n{end}\n"
-    open(args.results, "w").write(text)
+    replace_section(args.results, "codec_bench", "Codecs (`bench/codec_bench`)", section)
     print(section)
     print(f"\nwrote {args.results} and {args.plot}")
     return 0 if all(ok for *_, ok in checks) else 1

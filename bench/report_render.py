@@ -9,6 +9,8 @@ import json
 import os
 import re
 
+from results_md import replace_section
+
 ap = argparse.ArgumentParser()
 ap.add_argument("json")
 ap.add_argument("--results", default=os.path.join(os.path.dirname(__file__), "RESULTS.md"))
@@ -37,11 +39,5 @@ out.append("")
 out.append("Target (issue 4, from 001_ §5.2.4): at least the 7–11 updates/s that CRESTA reached with 16 nodes of 8 cores, "
            "here on 2 cores with encoding overlapped with rendering.")
 section = "\n".join(out)
-begin, end = "<!-- render_bench:begin -->", "<!-- render_bench:end -->"
-text = open(args.results).read() if os.path.exists(args.results) else "# Benchmark results\n"
-if begin in text:
-    text = re.sub(re.escape(begin) + ".*?" + re.escape(end), lambda m: f"{begin}\n{section}\n{end}", text, flags=re.S)
-else:
-    text += f"\n## Render server (`bench/render_bench`)\n\n{begin}\n{section}\n{end}\n"
-open(args.results, "w").write(text)
+replace_section(args.results, "render_bench", "Render server (`bench/render_bench`)", section)
 print(section)
