@@ -14,7 +14,6 @@ namespace asio = boost::asio;
 RenderServer::RenderServer(Renderer& renderer, ServerOptions options)
     : renderer_(renderer),
       options_(std::move(options)),
-      render_pool_(options_.threads),
       encode_pool_(options_.threads),
       render_thread_([this] { render_loop(); }),
       encode_thread_([this] { encode_loop(); }) {}

@@ -24,7 +24,7 @@ namespace hrr::remote {
 
 struct ServerOptions {
     std::string software = "hrr-render-server/0.1";
-    unsigned threads = 0;  // per stage; 0: all cores
+    unsigned threads = 0;  // for encoding (the renderer has its own); 0: all cores
     protocol::codec::EntropyLevel entropy_level;
     std::array<float, 4> background{0.1f, 0.1f, 0.15f, 1.0f};
     std::chrono::milliseconds handshake_timeout{10000};
@@ -70,8 +70,7 @@ private:
 
     Renderer& renderer_;
     ServerOptions options_;
-    ThreadPool render_pool_;
-    ThreadPool encode_pool_;
+    ThreadPool encode_pool_;  // the renderer brings its own pool for rendering
 
     mutable std::mutex mutex_;  // guards the session pointer, its generation and the counters
     std::shared_ptr<protocol::Session> session_;
