@@ -50,6 +50,16 @@ Fixture& fixture() {
     return f;
 }
 
+// What a display system asks for: JPEG q90 4:4:4, QUANT24 + LZ4, background tiles left out.
+protocol::CodecSettings display_settings() {
+    protocol::CodecSettings s;
+    s.color_codec = protocol::Codec::jpeg;
+    s.depth_codec = protocol::Codec::quant24;
+    s.depth_entropy = protocol::Entropy::lz4;
+    s.tile_flags_allowed = protocol::tile_flag::background;
+    return s;
+}
+
 void set_rate(benchmark::State& state) {
     state.counters["MPix/s"] = benchmark::Counter(double(size) * size / 1e6, benchmark::Counter::kIsIterationInvariantRate);
     state.counters["frames/s"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
@@ -81,12 +91,7 @@ void BM_Encode(benchmark::State& state) {
     auto& f = fixture();
     f.scene->render(f.view, 0, {}, {0.1f, 0.1f, 0.15f, 1}, f.color.view(), f.depth.view());
     protocol::codec::FrameEncoder encoder(f.pool);
-    protocol::CodecSettings s;
-    s.color_codec = protocol::Codec::jpeg;
-    s.depth_codec = protocol::Codec::quant24;
-    s.depth_entropy = protocol::Entropy::lz4;
-    s.tile_flags_allowed = protocol::tile_flag::background;
-    encoder.set_settings(s);
+    encoder.set_settings(display_settings());
     std::uint64_t id = 0;
     std::size_t bytes = 0;
     for (auto _ : state) {
@@ -131,12 +136,7 @@ void BM_EndToEnd(benchmark::State& state) {
     std::uint64_t frame_client_time = 0;
     session->on_message([&](protocol::Session& s, protocol::Message&& m) {
         if (std::holds_alternative<protocol::Hello>(m)) {
-            protocol::CodecSettings cs;
-            cs.color_codec = protocol::Codec::jpeg;
-            cs.depth_codec = protocol::Codec::quant24;
-            cs.depth_entropy = protocol::Entropy::lz4;
-            cs.tile_flags_allowed = protocol::tile_flag::background;
-            s.send(cs);
+            s.send(display_settings());
             request(s);
             request(s);
         } else if (auto* b = std::get_if<protocol::FrameBegin>(&m)) {
