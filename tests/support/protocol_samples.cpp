@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/math/camera.hpp"
 #include "protocol/message_codec.hpp"
 
 namespace hrr::test {
@@ -100,32 +101,15 @@ std::vector<std::uint8_t> read_hex_file(const std::filesystem::path& path) {
     return bytes;
 }
 
-math::Mat4 perspective(double fovy_degrees, double aspect, double near, double far) {
-    const double f = 1.0 / std::tan(fovy_degrees * M_PI / 360.0);
-    math::Mat4 p{};
-    p[0] = f / aspect;
-    p[5] = f;
-    p[10] = (far + near) / (near - far);
-    p[11] = -1.0;
-    p[14] = 2.0 * far * near / (near - far);
-    return p;
-}
-
-math::Mat4 translation(double x, double y, double z) {
-    math::Mat4 m = math::identity();
-    m[12] = x;
-    m[13] = y;
-    m[14] = z;
-    return m;
-}
+double gl_window_depth(double z, double n, double f) { return 0.5 * ((f + n) / (f - n) - 2 * f * n / ((f - n) * z)) + 0.5; }
 
 ViewSpec simple_view(std::uint16_t id, std::uint16_t width, std::uint16_t height) {
     ViewSpec s;
     s.view_id = id;
     s.width = width;
     s.height = height;
-    s.view = translation(0, 0, -5);
-    s.projection = perspective(60.0, double(width) / height, 0.1, 100.0);
+    s.view = math::translation(0, 0, -5);
+    s.projection = math::perspective(60.0, double(width) / height, 0.1, 100.0);
     return s;
 }
 

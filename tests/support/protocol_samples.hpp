@@ -27,9 +27,9 @@ inline void PrintTo(const GoldenCase& c, std::ostream* out) { *out << c.file; }
 std::vector<std::uint8_t> read_hex_file(const std::filesystem::path& path);
 std::filesystem::path test_data_dir();
 
-// A standard perspective projection (OpenGL glFrustum from fovy/aspect).
-math::Mat4 perspective(double fovy_degrees, double aspect, double near, double far);
-math::Mat4 translation(double x, double y, double z);
+// OpenGL's window depth (glDepthRange 0..1, NDC z in [-1, 1]) of eye-space distance z for a
+// standard perspective projection: the reference every ray-cast depth is checked against.
+double gl_window_depth(double z, double near, double far);
 
 protocol::ViewSpec simple_view(std::uint16_t id, std::uint16_t width, std::uint16_t height);
 protocol::FrameBegin frame_for(std::uint64_t frame_id, std::uint64_t request_id, const protocol::ViewSpec& view,

@@ -4,12 +4,12 @@
 #include <limits>
 
 #include "common/math/mat4.hpp"
-#include "tests/support/protocol_samples.hpp"
+#include "common/math/camera.hpp"
 
 using namespace hrr::math;
 
 TEST(Mat4, MultiplyIsColumnMajor) {
-    const Mat4 t = hrr::test::translation(1, 2, 3);
+    const Mat4 t = hrr::math::translation(1, 2, 3);
     const Mat4 s{2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 1};
     const Mat4 ts = multiply(t, s);  // scale first, then translate
     EXPECT_EQ(at(ts, 0, 0), 2);
@@ -32,9 +32,9 @@ TEST(Mat4, DeterminantOfKnownMatrices) {
 
 TEST(Mat4, SingularityIsFreeOfUnits) {
     EXPECT_FALSE(is_singular(identity()));
-    EXPECT_FALSE(is_singular(hrr::test::perspective(60, 1, 1e-9, 1e9)));  // far/near = 1e18
-    EXPECT_FALSE(is_singular(hrr::test::perspective(179.9, 10000, 1e-3, 1e3)));
-    EXPECT_FALSE(is_singular(hrr::test::translation(1e12, -1e12, 1e15)));
+    EXPECT_FALSE(is_singular(hrr::math::perspective(60, 1, 1e-9, 1e9)));  // far/near = 1e18
+    EXPECT_FALSE(is_singular(hrr::math::perspective(179.9, 10000, 1e-3, 1e3)));
+    EXPECT_FALSE(is_singular(hrr::math::translation(1e12, -1e12, 1e15)));
     Mat4 tiny = identity();
     for (int i : {0, 5, 10}) tiny[static_cast<std::size_t>(i)] = 1e-200;
     EXPECT_FALSE(is_singular(tiny));  // a uniform scale is regular, however small
@@ -53,8 +53,8 @@ TEST(Mat4, SingularityIsFreeOfUnits) {
 }
 
 TEST(Mat4, InverseOfExtremeProjectionsAndPoses) {
-    for (const Mat4& m : {hrr::test::perspective(60, 1.5, 1e-3, 1e6), hrr::test::translation(1e9, -3, 7),
-                          multiply(hrr::test::perspective(90, 1, 0.1, 100), hrr::test::translation(0, 0, -5))}) {
+    for (const Mat4& m : {hrr::math::perspective(60, 1.5, 1e-3, 1e6), hrr::math::translation(1e9, -3, 7),
+                          multiply(hrr::math::perspective(90, 1, 0.1, 100), hrr::math::translation(0, 0, -5))}) {
         const auto inv = inverse(m);
         ASSERT_TRUE(inv);
         const Mat4 id = multiply(m, *inv);
@@ -62,6 +62,6 @@ TEST(Mat4, InverseOfExtremeProjectionsAndPoses) {
             for (int c = 0; c < 4; ++c) EXPECT_NEAR(at(id, r, c), r == c ? 1.0 : 0.0, 1e-9);
     }
     EXPECT_FALSE(inverse(Mat4{}));
-    const Vec4 p = transform(hrr::test::translation(1, 2, 3), Vec4{1, 1, 1, 1});
+    const Vec4 p = transform(hrr::math::translation(1, 2, 3), Vec4{1, 1, 1, 1});
     EXPECT_EQ(p, (Vec4{2, 3, 4, 1}));
 }

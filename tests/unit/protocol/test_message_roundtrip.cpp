@@ -3,6 +3,7 @@
 
 #include <limits>
 
+#include "common/math/camera.hpp"
 #include "protocol/message_codec.hpp"
 #include "protocol/message_validation.hpp"
 #include "protocol/stream_decoder.hpp"
@@ -31,11 +32,11 @@ ViewSpec extreme_view(std::uint16_t id) {
     s.depth_range = DepthRange::zero_to_one;
     s.width = max_view_extent;
     s.height = 1;
-    s.projection = perspective(90.0, 16384.0, 1e-6, 1e6);  // far/near = 1e12
-    s.view = translation(1e12, -1e12, std::numeric_limits<double>::denorm_min());
+    s.projection = hrr::math::perspective(90.0, 16384.0, 1e-6, 1e6);  // far/near = 1e12
+    s.view = hrr::math::translation(1e12, -1e12, std::numeric_limits<double>::denorm_min());
     s.model = hrr::math::identity();
     s.model[0] = std::numeric_limits<double>::max() / 4;
-    s.head = translation(-0.0, 1e-300, 1e300);
+    s.head = hrr::math::translation(-0.0, 1e-300, 1e300);
     return s;
 }
 

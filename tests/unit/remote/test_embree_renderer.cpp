@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/math/camera.hpp"
+#include "tests/support/protocol_samples.hpp"
 #include "remote/render/embree_renderer.hpp"
 #include "remote/render/view_rays.hpp"
 
@@ -18,7 +19,6 @@ TriangleMesh quad(const std::string& name, float z, float half) {
     return TriangleMesh{name, {{-half, -half, z}, {half, -half, z}, {half, half, z}, {-half, half, z}}, {{0, 1, 2}, {0, 2, 3}}};
 }
 
-double gl_depth(double z, double n, double f) { return 0.5 * ((f + n) / (f - n) - 2 * f * n / ((f - n) * z)) + 0.5; }
 
 }  // namespace
 
@@ -34,7 +34,7 @@ TEST(EmbreeRenderer, PlaneDepthIsOpenGLsWindowDepth) {
     Image<float> depth(70, 50);
     const auto stats = renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
     EXPECT_EQ(stats.hits, 70u * 50);
-    const double expected = gl_depth(7.0, n, f);
+    const double expected = test::gl_window_depth(7.0, n, f);
     for (std::size_t i = 0; i < depth.size(); ++i) ASSERT_NEAR(depth.data()[i], expected, 2e-7);
     // Facing the headlight: lit, opaque, and brightest in the middle (specular).
     EXPECT_EQ(color.at(35, 25).a, 255);
@@ -94,7 +94,7 @@ TEST(EmbreeRenderer, BackgroundIsExactlyFarInBothConventions) {
         EXPECT_EQ(depth.at(0, 0), far);
         EXPECT_EQ(color.at(0, 0), (Rgba8{51, 102, 153, 255}));
         EXPECT_NE(depth.at(32, 32), far);
-        const double surface = gl_depth(5.0, 0.1, 100);
+        const double surface = test::gl_window_depth(5.0, 0.1, 100);
         EXPECT_NEAR(depth.at(32, 32), c == protocol::DepthConvention::standard ? surface : 1.0 - surface, 1e-6);
     }
 }
@@ -108,10 +108,10 @@ TEST(EmbreeRenderer, HiddenVariantsVanish) {
     Image<Rgba8> color(8, 8);
     Image<float> depth(8, 8);
     renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
-    EXPECT_NEAR(depth.at(4, 4), gl_depth(3, 0.1, 100), 1e-6);
+    EXPECT_NEAR(depth.at(4, 4), test::gl_window_depth(3, 0.1, 100), 1e-6);
     EXPECT_TRUE(renderer.set_visible("front", false));
     renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
-    EXPECT_NEAR(depth.at(4, 4), gl_depth(6, 0.1, 100), 1e-6);
+    EXPECT_NEAR(depth.at(4, 4), test::gl_window_depth(6, 0.1, 100), 1e-6);
     EXPECT_TRUE(renderer.set_visible("back", false));
     renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
     EXPECT_EQ(depth.at(4, 4), 1.0f);
@@ -148,15 +148,15 @@ TEST(EmbreeRenderer, MovingPartsMoveWithoutTheRest) {
     Image<Rgba8> color(16, 16);
     Image<float> depth(16, 16);
     renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
-    EXPECT_NEAR(depth.at(8, 8), gl_depth(4, 0.1, 100), 1e-6);
+    EXPECT_NEAR(depth.at(8, 8), test::gl_window_depth(4, 0.1, 100), 1e-6);
     const Rgba8 facing = color.at(8, 8);
     renderer.set_part_transform(0, math::translation(0, 0, -2));  // the door moves back to z = -6
     renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
-    EXPECT_NEAR(depth.at(8, 8), gl_depth(6, 0.1, 100), 1e-6);
+    EXPECT_NEAR(depth.at(8, 8), test::gl_window_depth(6, 0.1, 100), 1e-6);
     // Turned by 180° about its centre it faces the viewer again: same lighting as before.
     renderer.set_part_transform(0, math::rotation_about({0, 0, -4}, {0, 1, 0}, 180));
     renderer.render(v, {}, {0, 0, 0, 1}, color.view(), depth.view());
-    EXPECT_NEAR(depth.at(8, 8), gl_depth(4, 0.1, 100), 1e-6);
+    EXPECT_NEAR(depth.at(8, 8), test::gl_window_depth(4, 0.1, 100), 1e-6);
     EXPECT_NEAR(color.at(8, 8).r, facing.r, 2);
     // Turned 60° about the vertical axis it is lit less (normals follow the part).
     renderer.set_part_transform(0, math::rotation_about({0, 0, -4}, {0, 1, 0}, 60));

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "common/math/camera.hpp"
+#include "tests/support/protocol_samples.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "protocol/codec/frame_decoder.hpp"
 #include "protocol/endpoint.hpp"
@@ -43,7 +44,6 @@ TriangleMesh quad(const std::string& name, float z, float half, float tilt_degre
     return TriangleMesh{name, {p(-half, -half), p(half, -half), p(half, half), p(-half, half)}, {{0, 1, 2}, {0, 2, 3}}};
 }
 
-double gl_depth(double z, double n, double f) { return 0.5 * ((f + n) / (f - n) - 2 * f * n / ((f - n) * z)) + 0.5; }
 
 struct Frame {
     FrameBegin begin;
@@ -209,7 +209,7 @@ TEST_F(ServerFixture, DepthIsAnalyticInBothConventionsAndRangesAtFarOverNear1e6)
     TestClient client(io, port(), {Variant{"near", false}, Variant{"tilted", false}, r});
     ASSERT_TRUE(client.wait_frames(1));
     const Frame frame = client.frames().front();
-    const double standard = gl_depth(8, n, f);
+    const double standard = test::gl_window_depth(8, n, f);
     for (const auto& [id, images] : frame.images) {
         const auto& depth = images.second;
         const bool reversed = id == 2;
@@ -302,11 +302,11 @@ TEST_F(ServerFixture, VariantsHideParts) {
     const ViewSpec v = centred_view(0, 32, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
     TestClient client(io, port(), {Variant{"tilted", false}, ViewRequest{1, 0, -1, {v}}});
     ASSERT_TRUE(client.wait_frames(1));
-    EXPECT_NEAR(client.frames()[0].images.at(0).second.at(16, 16), gl_depth(4, 0.1, 100), 1e-6);
+    EXPECT_NEAR(client.frames()[0].images.at(0).second.at(16, 16), test::gl_window_depth(4, 0.1, 100), 1e-6);
     client.send(Variant{"near", false});
     client.send(ViewRequest{2, 0, -1, {v}});
     ASSERT_TRUE(client.wait_frames(2));
-    EXPECT_NEAR(client.frames()[1].images.at(0).second.at(16, 16), gl_depth(8, 0.1, 100), 1e-6);
+    EXPECT_NEAR(client.frames()[1].images.at(0).second.at(16, 16), test::gl_window_depth(8, 0.1, 100), 1e-6);
     const auto info = client.wait_for<VariantInfo>();
     ASSERT_TRUE(info);
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/math/camera.hpp"
+#include "tests/support/protocol_samples.hpp"
 #include "remote/render/view_rays.hpp"
 
 using namespace hrr;
@@ -14,12 +15,6 @@ using protocol::DepthConvention;
 using protocol::DepthRange;
 
 namespace {
-
-// OpenGL's window depth of eye-space distance z for a standard perspective projection.
-double gl_depth(double z, double n, double f, DepthRange range) {
-    const double ndc = (f + n) / (f - n) - 2 * f * n / ((f - n) * z);
-    return range == DepthRange::minus_one_to_one ? 0.5 * ndc + 0.5 : ndc;
-}
 
 // Reversed depth with NDC z in [0, 1]: near → 1, far → 0 (and f = ∞ allowed).
 math::Mat4 reversed_perspective(double fovy, double aspect, double n, double f) {
@@ -60,7 +55,7 @@ TEST(ViewRays, StandardDepthMatchesOpenGL) {
                 const auto p = hit_plane(rays->ray(10.5, 20.5), distance);
                 const auto d = rays->window_depth(p);
                 ASSERT_TRUE(d) << distance;
-                EXPECT_NEAR(*d, gl_depth(distance, n, f, DepthRange::minus_one_to_one), 1e-6) << "ratio " << ratio;
+                EXPECT_NEAR(*d, test::gl_window_depth(distance, n, f), 1e-6) << "ratio " << ratio;
             }
             EXPECT_FALSE(rays->window_depth(hit_plane(rays->ray(1, 1), f * 2))) << "beyond far is clipped";
             EXPECT_FALSE(rays->window_depth(hit_plane(rays->ray(1, 1), n * 0.5))) << "before near is clipped";
@@ -99,7 +94,7 @@ TEST(ViewRays, ModelMatrixIsPartOfTheRay) {
     EXPECT_NEAR(r.origin[2], 5 - 0.1, 1e-9);
     const double t = (0.0 - r.origin[2]) / r.direction[2];  // the model's z = 0 plane
     const auto d = rays->window_depth({r.origin[0] + t * r.direction[0], r.origin[1] + t * r.direction[1], 0.0});
-    EXPECT_NEAR(*d, gl_depth(5.0, 0.1, 100, DepthRange::minus_one_to_one), 1e-7);
+    EXPECT_NEAR(*d, test::gl_window_depth(5.0, 0.1, 100), 1e-7);
 }
 
 TEST(ViewRays, SingularMatricesAreRefused) {
