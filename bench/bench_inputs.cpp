@@ -5,10 +5,13 @@
 
 namespace hrr::bench {
 
+namespace {
+// Perspective window depth (OpenGL, NDC z in [-1, 1] mapped to [0, 1]) of eye-space distance z > 0.
 float window_depth(double z, double near, double far) {
     const double ndc = (far + near) / (far - near) - 2.0 * far * near / ((far - near) * z);
     return static_cast<float>(0.5 * ndc + 0.5);
 }
+}  // namespace
 
 BenchInput sphere_input(int size) {
     // A unit sphere 3 units in front of a 60° camera, near 0.1, far 1000: like

@@ -19,9 +19,6 @@ struct BenchInput {
     protocol::DepthConvention convention = protocol::DepthConvention::standard;
 };
 
-// Perspective window depth (OpenGL, NDC z in [-1, 1] mapped to [0, 1]) of eye-space distance z > 0.
-float window_depth(double z, double near, double far);
-
 BenchInput sphere_input(int size);
 BenchInput staircase_input(int size);
 BenchInput noise_input(int size);

@@ -1,8 +1,9 @@
 #include "tools/probe/test_pattern.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
+
+#include "protocol/wire_format.hpp"
 
 namespace hrr::probe {
 
@@ -23,9 +24,6 @@ float pattern_depth(const ViewSpec& view, int px, int py) {
     return view.depth_convention == DepthConvention::standard ? standard : 1.0f - standard;
 }
 
-void put_le32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
-}
 
 }  // namespace
 
@@ -69,7 +67,7 @@ std::vector<Message> test_pattern_frame(std::uint64_t frame_id, const ViewReques
                     for (int x = depth.x; x < depth.x + depth.w; ++x) {
                         const float d = pattern_depth(view, x, y);
                         all_background = all_background && d == far_depth(view.depth_convention);
-                        put_le32(depth.data, std::bit_cast<std::uint32_t>(d));
+                        WireWriter(depth.data).f32(d);
                         color.data.push_back(static_cast<std::uint8_t>(255 * x / view.width));
                         color.data.push_back(static_cast<std::uint8_t>(255 * y / view.height));
                         color.data.push_back(static_cast<std::uint8_t>(d == far_depth(view.depth_convention) ? 40 : 220));
