@@ -24,6 +24,7 @@ add_library(hrr_codec
   codec/frame_encoder.cpp
   codec/jpeg_codec.cpp
   codec/raw_codecs.cpp
+  codec/tile_budget.cpp
   codec/tile_codec.cpp
   codec/zfp_codec.cpp
 )

@@ -36,12 +36,14 @@ Session::Session(tcp::socket socket, std::shared_ptr<asio::ssl::context> tls, bo
       stream_(make_stream(std::move(socket), tls)),
       accepted_(accepted),
       options_(std::move(options)),
-      decoder_(options_.hello.max_payload),
+      decoder_(options_.hello.max_payload, largest_opening_payload),
       state_(options_.hello.role),
+      transport_ready_(!tls),
       handshake_timer_(strand_),
       idle_timer_(strand_),
       ping_timer_(strand_),
-      close_timer_(strand_) {}
+      close_timer_(strand_),
+      write_timer_(strand_) {}
 
 Session::~Session() = default;
 
@@ -69,9 +71,16 @@ void Session::start() {
     asio::post(strand_, [self = shared_from_this()] {
         self->handshake_timer_.expires_after(self->options_.handshake_timeout);
         self->handshake_timer_.async_wait([self](const error_code& ec) {
-            if (!ec && !self->closing_)
-                self->fail({ErrorCode::timeout, "no HELLO from the peer within " +
-                                                    std::to_string(self->options_.handshake_timeout.count()) + " ms"});
+            if (ec || self->closing_) return;
+            const std::string ms = std::to_string(self->options_.handshake_timeout.count());
+            if (!self->transport_ready_) {
+                // A TLS handshake still in progress: no ERROR can be written without it.
+                self->begin_close({ProtocolError{ErrorCode::timeout, "no TLS handshake within " + ms + " ms"}, false, ""}, std::nullopt);
+                self->finish_close();
+                return;
+            }
+            const ProtocolError error{ErrorCode::timeout, "no HELLO from the peer within " + ms + " ms"};
+            self->begin_close({error, false, ""}, Error{error.code, error.text});
         });
         if (auto* tls = std::get_if<TlsStream>(&self->stream_)) {
             tls->async_handshake(self->accepted_ ? asio::ssl::stream_base::server : asio::ssl::stream_base::client,
@@ -84,11 +93,26 @@ void Session::start() {
                                          self->finish_close();
                                          return;
                                      }
-                                     self->begin_protocol();
+                                     self->transport_ready_ = true;
+                                     // Closing already (an ERROR waits in the queue): say it now that we can.
+                                     if (self->closing_) self->write_next();
+                                     else self->begin_protocol();
                                  }));
         } else {
             self->begin_protocol();
         }
+    });
+}
+
+void Session::refuse(ProtocolError error) {
+    asio::post(strand_, [self = shared_from_this(), error = std::move(error)] {
+        if (std::holds_alternative<TlsStream>(self->stream_)) {
+            // Refusing costs no handshake: a flood of TLS connections cannot make us do the work.
+            self->begin_close({error, false, "refused before the TLS handshake"}, std::nullopt);
+            self->finish_close();
+            return;
+        }
+        self->begin_close({error, false, "refused"}, Error{error.code, error.text});
     });
 }
 
@@ -202,22 +226,23 @@ void Session::fail(ProtocolError error) {
 }
 
 void Session::enqueue(const Message& message) {
-    if (auto error = state_.on_send(message)) {
-        // Our own bug, never the peer's: refuse loudly rather than corrupt the stream.
-        spdlog::error("{}: refusing to send {}: {}", peer_address_, to_string(type_of(message)), error->text);
-        begin_close({ProtocolError{ErrorCode::shutting_down, "internal error: " + error->text}, false, ""},
-                    Error{ErrorCode::shutting_down, "internal error on the sending side"});
-        return;
-    }
     std::vector<std::uint8_t> bytes;
     if (auto error = encode_message(message, next_sequence_, bytes)) {
         spdlog::error("{}: cannot encode {}: {}", peer_address_, to_string(type_of(message)), error->text);
         return;
     }
     if (bytes.size() - header_size > state_.peer_max_payload()) {
-        spdlog::error("{}: {} of {} bytes exceeds the peer's max_payload", peer_address_, to_string(type_of(message)),
-                      bytes.size() - header_size);
-        begin_close({ProtocolError{ErrorCode::payload_too_large, "message over the peer's max_payload"}, false, ""},
+        // The producer's bug, never the peer's: the link stays up, the message stays here.
+        spdlog::error("{}: not sending {} of {} bytes: over the peer's max_payload of {}", peer_address_, to_string(type_of(message)),
+                      bytes.size() - header_size, state_.peer_max_payload());
+        std::lock_guard lock(snapshot_mutex_);
+        ++counters_.refused_oversize;
+        return;
+    }
+    if (auto error = state_.on_send(message)) {
+        // Our own bug, never the peer's: refuse loudly rather than corrupt the stream.
+        spdlog::error("{}: refusing to send {}: {}", peer_address_, to_string(type_of(message)), error->text);
+        begin_close({ProtocolError{ErrorCode::shutting_down, "internal error: " + error->text}, false, ""},
                     Error{ErrorCode::shutting_down, "internal error on the sending side"});
         return;
     }
@@ -232,31 +257,44 @@ void Session::enqueue(const Message& message) {
 }
 
 void Session::write_next() {
-    if (writing_ || write_queue_.empty()) return;
+    if (writing_ || write_queue_.empty() || !transport_ready_) return;
     writing_ = true;
+    if (options_.write_timeout.count() > 0) {
+        write_timer_.expires_after(options_.write_timeout);
+        write_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+            if (ec || !self->writing_ || self->closed_) return;
+            // Nothing more can be written to a peer that stopped reading, not even an ERROR.
+            const auto ms = std::to_string(self->options_.write_timeout.count());
+            if (!self->closing_)
+                self->begin_close({ProtocolError{ErrorCode::timeout, "the peer stopped reading: one write took over " + ms + " ms"}, false, ""},
+                                  std::nullopt);
+            self->finish_close();
+        });
+    }
     with_stream([self = shared_from_this()](auto& stream) {
         asio::async_write(stream, asio::buffer(self->write_queue_.front().bytes),
-                          asio::bind_executor(self->strand_, [self](const error_code& ec, std::size_t n) {
-                              self->writing_ = false;
-                              self->queued_bytes_.fetch_sub(self->write_queue_.front().bytes.size());
-                              self->write_queue_.pop_front();
-                              {
-                                  std::lock_guard lock(self->snapshot_mutex_);
-                                  self->counters_.bytes_out += n;
-                                  ++self->counters_.messages_out;
-                              }
-                              if (ec) {
-                                  if (!self->closing_) self->begin_close({std::nullopt, true, "write failed: " + ec.message()}, std::nullopt);
-                                  self->finish_close();
-                                  return;
-                              }
-                              if (!self->write_queue_.empty()) {
-                                  self->write_next();
-                              } else if (self->closing_) {
-                                  self->finish_close();
-                              }
-                          }));
+                          asio::bind_executor(self->strand_, [self](const error_code& ec, std::size_t n) { self->on_written(ec, n); }));
     });
+}
+
+void Session::on_written(const error_code& ec, std::size_t n) {
+    writing_ = false;
+    write_timer_.cancel();
+    queued_bytes_.fetch_sub(write_queue_.front().bytes.size());
+    write_queue_.pop_front();
+    {
+        std::lock_guard lock(snapshot_mutex_);
+        counters_.bytes_out += n;
+        ++counters_.messages_out;
+    }
+    if (ec) {
+        if (!closing_) begin_close({std::nullopt, true, "write failed: " + ec.message()}, std::nullopt);
+        finish_close();
+        return;
+    }
+    if (!write_queue_.empty()) write_next();
+    else if (closing_) finish_close();
+    if (on_drained_ && !closed_) on_drained_(queued_bytes_.load());
 }
 
 void Session::begin_close(CloseReason reason, std::optional<Message> last_words) {
@@ -302,6 +340,7 @@ void Session::finish_close() {
     if (closed_) return;
     closed_ = true;
     close_timer_.cancel();
+    write_timer_.cancel();
     with_stream([](auto& stream) {
         error_code ignored;
         auto& socket = stream.lowest_layer();
@@ -310,6 +349,7 @@ void Session::finish_close() {
     });
     auto handler = std::move(on_closed_);
     on_message_ = nullptr;
+    on_drained_ = nullptr;
     if (handler) handler(*this, close_reason_ ? *close_reason_ : CloseReason{});
 }
 

@@ -4,8 +4,10 @@
 // protocol rules of its own: StreamDecoder turns bytes into messages and
 // SessionState judges them, so both are tested without sockets.
 //
-// Threading: every member runs on the session's strand. send() and close()
-// may be called from any thread; handlers are called on the strand.
+// Threading: every member runs on the session's strand. send(), close(),
+// fail() and the snapshots may be called from any thread; handlers are called
+// on the strand. On TLS nothing is written before the handshake completes
+// (Asio allows one composed operation of each kind on an ssl::stream).
 
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
@@ -30,6 +32,7 @@ struct SessionOptions {
     std::chrono::milliseconds handshake_timeout{10000};
     std::chrono::milliseconds idle_timeout{15000};  // no byte from the peer for this long: ERROR 10
     std::chrono::milliseconds ping_interval{2000};  // 0: no heartbeats
+    std::chrono::milliseconds write_timeout{20000}; // one message not written for this long: the peer stopped reading
     std::size_t max_queued_bytes = 256u << 20;      // send() past this closes with ERROR 11
 };
 
@@ -39,6 +42,7 @@ struct SessionCounters {
     std::uint64_t messages_in = 0;
     std::uint64_t messages_out = 0;
     std::uint64_t unknown_skipped = 0;
+    std::uint64_t refused_oversize = 0;  // messages over the peer's max_payload that we did not send (our bug)
     std::optional<std::chrono::nanoseconds> last_rtt;
 };
 
@@ -56,6 +60,7 @@ public:
     using TlsStream = boost::asio::ssl::stream<tcp::socket>;
     using MessageHandler = std::function<void(Session&, Message&&)>;
     using CloseHandler = std::function<void(Session&, const CloseReason&)>;
+    using DrainHandler = std::function<void(std::size_t queued_bytes)>;
 
     // `accepted` says which side of the TCP (and TLS) handshake we are: TLS
     // roles follow who connected, HRR/1 roles follow HELLO.
@@ -64,6 +69,10 @@ public:
 
     void on_message(MessageHandler handler) { on_message_ = std::move(handler); }
     void on_closed(CloseHandler handler) { on_closed_ = std::move(handler); }
+    // After each message written, with what still waits: producers that
+    // watch queued_bytes() wait for this rather than poll.
+    void on_drained(DrainHandler handler) { on_drained_ = std::move(handler); }
+    // Set the handlers before start(); they run on the session's strand.
 
     // Handshakes TLS if configured, sends HELLO and starts reading.
     void start();
@@ -72,6 +81,9 @@ public:
     void close(std::uint16_t bye_reason = 0);
     // With an error: ERROR (code, text), then close.
     void fail(ProtocolError error);
+    // Instead of start(), for a connection this side will not serve: ERROR
+    // (before any HELLO) and close; on TLS it closes without a handshake.
+    void refuse(ProtocolError error);
 
     std::size_t queued_bytes() const { return queued_bytes_.load(std::memory_order_relaxed); }
     bool is_open() const { return open_.load(); }
@@ -93,6 +105,7 @@ private:
     void handle_message(Message&& message);
     void enqueue(const Message& message);
     void write_next();
+    void on_written(const boost::system::error_code& ec, std::size_t n);
     void begin_close(CloseReason reason, std::optional<Message> last_words);
     void finish_close();
     void arm_idle_timer();
@@ -114,6 +127,7 @@ private:
     };
     std::deque<Queued> write_queue_;
     bool writing_ = false;
+    bool transport_ready_;  // TCP: at once; TLS: once the handshake is done (no write may start before)
     std::uint32_t next_sequence_ = 0;
     std::atomic<std::size_t> queued_bytes_{0};
     std::atomic<bool> open_{true};
@@ -125,6 +139,7 @@ private:
     boost::asio::steady_timer idle_timer_;
     boost::asio::steady_timer ping_timer_;
     boost::asio::steady_timer close_timer_;
+    boost::asio::steady_timer write_timer_;
     std::uint64_t ping_nonce_ = 0;
 
     mutable std::mutex snapshot_mutex_;  // guards the two fields below for other threads
@@ -133,6 +148,7 @@ private:
 
     MessageHandler on_message_;
     CloseHandler on_closed_;
+    DrainHandler on_drained_;
 };
 
 }  // namespace hrr::protocol

@@ -1,5 +1,6 @@
 #include "protocol/session_state.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace hrr::protocol {
@@ -84,17 +85,30 @@ std::optional<ProtocolError> SessionState::on_client_message(const Message& mess
         // A request already sent may still be rendered with the new settings
         // (they apply to frames rendered after they arrive), so a frame may use
         // the flags of its request's policy or of any later one.
-        flag_policies_.push_back({last_request_id_ ? *last_request_id_ + 1 : 0, settings->tile_flags_allowed});
+        add_flag_policy(last_request_id_ ? *last_request_id_ + 1 : 0, settings->tile_flags_allowed);
         return std::nullopt;
     }
     return std::nullopt;  // LIGHTS, ANIMATION, VARIANT, BOUNDS_REQUEST: valid whenever the session is open
 }
 
+void SessionState::add_flag_policy(std::uint64_t first_request_id, std::uint8_t flags) {
+    // Every earlier policy's frames may now use these flags too.
+    for (FlagPolicy& p : flag_policies_) p.flags |= flags;
+    flag_policies_.push_back({first_request_id, flags});
+    // Neighbours that allow the same flags answer every request alike: one entry
+    // serves both. The flags only grow towards older entries, so at most one
+    // entry per bit and one more remain, however many settings a peer sends.
+    flag_policies_.erase(std::unique(flag_policies_.begin(), flag_policies_.end(),
+                                     [](const FlagPolicy& a, const FlagPolicy& b) { return a.flags == b.flags; }),
+                         flag_policies_.end());
+}
+
 std::uint8_t SessionState::flags_allowed_for(std::uint64_t request_id) const {
-    std::uint8_t allowed = 0;
-    for (auto it = flag_policies_.rbegin(); it != flag_policies_.rend(); ++it) {
-        allowed |= it->flags;
-        if (it->first_request_id <= request_id) break;
+    // A request older than every policy may see any of them (settings sent after it).
+    std::uint8_t allowed = flag_policies_.empty() ? 0 : flag_policies_.front().flags;
+    for (const FlagPolicy& p : flag_policies_) {
+        if (p.first_request_id > request_id) break;
+        allowed = p.flags;
     }
     return allowed;
 }

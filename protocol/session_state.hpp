@@ -30,6 +30,8 @@ public:
     bool in_frame() const { return frame_.has_value(); }
     // The limit the peer announced for what we send it.
     std::uint32_t peer_max_payload() const { return peer_hello_ ? peer_hello_->max_payload : default_max_payload; }
+    // How much flag history this side keeps (bounded, whatever the peer sends).
+    std::size_t flag_policy_count() const { return flag_policies_.size(); }
 
 private:
     struct Direction {
@@ -44,7 +46,9 @@ private:
         std::uint64_t tile_limit = 0;
         std::unordered_set<std::uint64_t> tiles_seen;
     };
-    // Flags the client allowed for frames answering requests from first_request_id on.
+    // Flags a frame may use when it answers a request from first_request_id on
+    // (up to the next policy's): those of the settings in force then, and of
+    // every settings sent after them.
     struct FlagPolicy {
         std::uint64_t first_request_id;
         std::uint8_t flags;
@@ -53,6 +57,7 @@ private:
     std::optional<ProtocolError> check(Direction& direction, const Message& message, bool received);
     std::optional<ProtocolError> on_client_message(const Message& message);
     std::optional<ProtocolError> on_server_message(const Message& message);
+    void add_flag_policy(std::uint64_t first_request_id, std::uint8_t flags);
     std::uint8_t flags_allowed_for(std::uint64_t request_id) const;
     const Hello* hello_of(Role role) const;
 

@@ -23,7 +23,14 @@ DecodeStep StreamDecoder::on_header() {
                                                   std::to_string(expected_sequence_)});
     ++expected_sequence_;
     skipping_ = !is_known_type(header_.type);
-    if (!skipping_) payload_.resize(header_.payload_size);
+    if (!skipping_ && messages_ == 0 && header_.payload_size > first_message_limit_)
+        return fail({ErrorCode::payload_too_large, "a first message of " + std::to_string(header_.payload_size) +
+                                                       " bytes, over the " + std::to_string(first_message_limit_) +
+                                                       " that can open a conversation"});
+    // The payload grows as its bytes arrive: a peer that announces 64 MiB and
+    // sends 16 bytes costs 16 bytes, not the announcement.
+    payload_.clear();
+    if (payload_.capacity() > retained_capacity) payload_.shrink_to_fit();
     payload_filled_ = 0;
     in_payload_ = true;
     return NeedMoreBytes{};
@@ -43,7 +50,7 @@ DecodeStep StreamDecoder::decode(std::span<const std::uint8_t>& input) {
             if (auto step = on_header(); !std::holds_alternative<NeedMoreBytes>(step)) return step;
         }
         const std::size_t take = std::min<std::size_t>(input.size(), header_.payload_size - payload_filled_);
-        if (!skipping_ && take > 0) std::memcpy(payload_.data() + payload_filled_, input.data(), take);
+        if (!skipping_ && take > 0) payload_.insert(payload_.end(), input.data(), input.data() + take);
         payload_filled_ += take;
         input = input.subspan(take);
         bytes_ += take;

@@ -2,6 +2,7 @@
 // Walks a command line flag by flag, so every program reports a missing or
 // malformed value the same way: "--threads zero is not a number in 1..1024".
 
+#include <cerrno>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
@@ -24,13 +25,15 @@ public:
         if (next_ >= argc_) throw std::invalid_argument(flag_ + " needs a value");
         return argv_[next_++];
     }
-    int integer(int low, int high) {
+    int integer(int low, int high) { return static_cast<int>(integer64(low, high)); }
+    long long integer64(long long low, long long high) {
         const std::string v = value();
         char* end = nullptr;
-        const long n = std::strtol(v.c_str(), &end, 10);
-        if (v.empty() || *end != '\0' || n < low || n > high)
+        errno = 0;
+        const long long n = std::strtoll(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0' || errno == ERANGE || n < low || n > high)
             throw std::invalid_argument(flag_ + " " + v + " is not a number in " + std::to_string(low) + ".." + std::to_string(high));
-        return static_cast<int>(n);
+        return n;
     }
     double real() {
         const std::string v = value();

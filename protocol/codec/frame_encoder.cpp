@@ -20,6 +20,12 @@ void FrameEncoder::set_settings(const CodecSettings& settings, EntropyLevel leve
     depth_ = depth_encoding(settings, level);
 }
 
+void FrameEncoder::retain_only(std::span<const ViewSpec> views) {
+    std::erase_if(previous_, [&](const auto& entry) {
+        return std::none_of(views.begin(), views.end(), [&](const ViewSpec& v) { return v.view_id == entry.first; });
+    });
+}
+
 namespace {
 
 template <class T>

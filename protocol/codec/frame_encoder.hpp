@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <map>
+#include <span>
 #include <vector>
 
 #include "common/concurrency/thread_pool.hpp"
@@ -50,6 +51,10 @@ public:
                                   ImageView<const float> depth, Rgba8 background, FrameEncodeStats* stats = nullptr);
 
     void forget(std::uint16_t view_id) { previous_.erase(view_id); }
+    // Keeps "the previous frame" only of these views (those of the newest
+    // request): a client that cycles through view ids cannot grow the store.
+    void retain_only(std::span<const ViewSpec> views);
+    std::size_t remembered_views() const { return previous_.size(); }
 
 private:
     struct PreviousView {

@@ -2,7 +2,9 @@
 // meshes (OBJ/STL, optionally gzipped) with Embree and answers view requests
 // with colour + depth tiles. See --help.
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -62,6 +64,10 @@ const char* usage_text =
     "  --lz4-acceleration N    LZ4 acceleration when a client asks for LZ4 (default 1)\n"
     "  --tls-cert FILE --tls-key FILE   present this certificate (PEM)\n"
     "  --tls-ca FILE           verify the peer against this CA bundle (PEM)\n"
+    "  --max-request-pixels N  refuse (ERROR 6) a request whose views hold more than N pixels in all\n"
+    "                          (default 67108864 = 8192 x 8192)\n"
+    "  --handshake-timeout-ms N  a connection must finish TLS and say HELLO within N ms (default 10000)\n"
+    "  --max-pending N         connections that may wait for their HELLO at once; more are refused (default 16)\n"
     "  --mpi                   sort-last over MPI ranks (start with mpirun): every rank renders a share of\n"
     "                          the parts, rank 0 composites by depth and serves the link\n"
     "  -h, --help              this text\n"
@@ -83,6 +89,9 @@ CommandLine parse(int argc, char** argv) {
         else if (a == "--tls-key") c.tls.private_key = args.value();
         else if (a == "--tls-ca") c.tls.ca = args.value();
         else if (a == "--mpi") c.mpi = true;
+        else if (a == "--max-request-pixels") c.server.max_request_pixels = std::uint64_t(args.integer64(1, 64ll * 16384 * 16384));
+        else if (a == "--handshake-timeout-ms") c.server.handshake_timeout = std::chrono::milliseconds(args.integer(100, 600000));
+        else if (a == "--max-pending") c.server.max_pending_connections = std::size_t(args.integer(1, 4096));
         else if (a == "-h" || a == "--help") {
             std::fputs(usage_text, stdout);
             std::exit(0);
@@ -136,24 +145,33 @@ int main(int argc, char** argv) {
         auto server_holder = std::make_unique<remote::RenderServer>(*scene, c.server);
         remote::RenderServer& server = *server_holder;
         std::unique_ptr<protocol::LinkOpener> opener;
-        server.on_client_gone([&](const protocol::CloseReason&) {
+        server.on_connection_closed([&](const protocol::CloseReason&) {
             if (opener) opener->reconnect();
         });
         opener = std::make_unique<protocol::LinkOpener>(io, c.listen, c.connect, [&](asio::ip::tcp::socket socket, bool accepted) {
             server.serve(std::move(socket), accepted, tls);
         });
         asio::signal_set signals(io, SIGINT, SIGTERM);
-        signals.async_wait([&](const boost::system::error_code&, int signal) {
+        asio::steady_timer give_up(io);
+        signals.async_wait([&](const boost::system::error_code& ec, int signal) {
+            if (ec) return;
             spdlog::info("signal {}: stopping", signal);
             opener->stop();
+            // BYE goes out before the loop ends; a peer that never reads it is given 3 s.
+            give_up.expires_after(std::chrono::seconds(3));
+            give_up.async_wait([&](const boost::system::error_code& e) {
+                if (!e) io.stop();
+            });
+            server.on_stopped([&] { asio::post(io, [&] { give_up.cancel(); io.stop(); }); });
             server.stop();
-            io.stop();
         });
         spdlog::info("{} ({}{})", opener->describe(), description, tls ? ", TLS" : "");
         io.run();
         const auto counters = server.counters();
-        spdlog::info("served {} client(s), {} frame(s), {} request(s) spoiled", counters.clients_served, counters.frames_sent,
-                     counters.requests_spoiled);
+        spdlog::info("served {} client(s), {} frame(s), {} dropped for want of link room, {} request(s) spoiled, {} over budget, "
+                     "{} connection(s) refused",
+                     counters.clients_served, counters.frames_sent, counters.frames_dropped, counters.requests_spoiled,
+                     counters.requests_over_budget, counters.connections_refused);
         server_holder.reset();  // the render thread ends before the sort-last ranks are told to stop
         scene.reset();
         return 0;

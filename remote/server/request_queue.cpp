@@ -15,6 +15,7 @@ void RequestQueue::push(protocol::ViewRequest request, std::uint64_t generation)
 void RequestQueue::reset() {
     std::lock_guard lock(mutex_);
     pending_.reset();
+    pending_generation_ = 0;
     settings_ = protocol::CodecSettings{};
     lights_.clear();
     timestep_ = 0;
@@ -38,7 +39,24 @@ void RequestQueue::set_timestep(std::int32_t timestep) {
 
 void RequestQueue::set_variant(std::string name, bool visible) {
     std::lock_guard lock(mutex_);
+    // The last word per variant is all that matters: the list stays as short as the scene's variants.
+    for (auto& [n, v] : variant_changes_)
+        if (n == name) {
+            v = visible;
+            return;
+        }
     variant_changes_.emplace_back(std::move(name), visible);
+}
+
+bool RequestQueue::requeue(protocol::ViewRequest request, std::uint64_t generation) {
+    {
+        std::lock_guard lock(mutex_);
+        if (pending_ || closed_) return false;  // a newer request will answer it
+        pending_ = std::move(request);
+        pending_generation_ = generation;
+    }
+    ready_.notify_one();
+    return true;
 }
 
 std::optional<RenderJob> RequestQueue::next() {

@@ -35,6 +35,9 @@ public:
     void set_lights(std::vector<protocol::Light> lights);
     void set_timestep(std::int32_t timestep);
     void set_variant(std::string name, bool visible);
+    // A request whose frame was dropped (the link had no room): pending again
+    // unless a newer one already is. True when it was put back.
+    bool requeue(protocol::ViewRequest request, std::uint64_t generation);
 
     // Blocks until a request is pending or close() was called (then nullopt).
     std::optional<RenderJob> next();

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include <spdlog/spdlog.h>
+
 #include "protocol/message_codec.hpp"
 #include "protocol/stream_decoder.hpp"
 
@@ -58,7 +60,8 @@ void composite_nearer(ImageView<Rgba8> color, ImageView<float> depth, ImageView<
 
 namespace {
 
-constexpr int tag_color = 3, tag_depth = 4;
+constexpr int tag_status = 2, tag_color = 3, tag_depth = 4;
+constexpr int rendered = 0, failed = 1;
 
 void broadcast(MPI_Comm comm, std::vector<std::uint8_t>& bytes) {
     unsigned long long size = bytes.size();
@@ -112,47 +115,81 @@ void SortLastRenderer::render(const ViewSpec& view, std::int32_t timestep, const
     append(job, ViewRequest{0, 0, timestep, {view}}, sequence);
     broadcast(comm_, job);
 
-    local_->render(view, timestep, lights, background, color, depth);
+    // Every rank answers every job, with a status first: a rank that failed
+    // sends no image, and rank 0 never waits for one that will not come.
+    std::string failure;
+    try {
+        local_->render(view, timestep, lights, background, color, depth);
+    } catch (const std::exception& e) {
+        failure = std::string("rank 0: ") + e.what();
+    }
     const auto start = std::chrono::steady_clock::now();
     Image<Rgba8> their_color(view.width, view.height);
     Image<float> their_depth(view.width, view.height);
     const int pixels = int(view.width) * int(view.height);
     for (int r = 1; r < ranks_; ++r) {
+        int status = failed;
+        MPI_Recv(&status, 1, MPI_INT, r, tag_status, comm_, MPI_STATUS_IGNORE);
+        if (status != rendered) {
+            if (failure.empty()) failure = "rank " + std::to_string(r) + " could not render (its log says why)";
+            continue;
+        }
         MPI_Recv(their_color.data(), pixels * 4, MPI_BYTE, r, tag_color, comm_, MPI_STATUS_IGNORE);
         MPI_Recv(their_depth.data(), pixels, MPI_FLOAT, r, tag_depth, comm_, MPI_STATUS_IGNORE);
-        composite_nearer(color, depth, their_color.view(), their_depth.view(), view.depth_convention);
+        if (failure.empty()) composite_nearer(color, depth, their_color.view(), their_depth.view(), view.depth_convention);
     }
     composite_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (!failure.empty()) throw std::runtime_error("sort-last: " + failure);
 }
 
-void run_sort_last_worker(MPI_Comm comm, SceneRenderer& local) {
+namespace {
+
+// One job of rank 0's: its view, after applying the variant switches and lights it carries; nullopt for "stop".
+std::optional<ViewRequest> read_job(const std::vector<std::uint8_t>& job, Renderer& local, std::vector<Light>& lights) {
+    StreamDecoder decoder;
+    std::span<const std::uint8_t> input(job);
+    std::optional<ViewRequest> request;
+    while (!input.empty()) {
+        auto step = decoder.decode(input);
+        if (auto* error = std::get_if<ProtocolError>(&step)) throw std::runtime_error("sort-last job: " + error->text);
+        auto* message = std::get_if<Message>(&step);
+        if (!message) continue;
+        if (std::holds_alternative<Bye>(*message)) return std::nullopt;
+        if (auto* v = std::get_if<Variant>(message)) local.set_variant_visible(v->name, v->visible);
+        if (auto* l = std::get_if<Lights>(message)) lights = l->lights;
+        if (auto* r = std::get_if<ViewRequest>(message)) request = *r;
+    }
+    if (!request) throw std::runtime_error("sort-last job without a view");
+    return request;
+}
+
+}  // namespace
+
+void run_sort_last_worker(MPI_Comm comm, Renderer& local) {
     Image<Rgba8> color;
     Image<float> depth;
+    std::vector<Light> lights;
     while (true) {
         std::vector<std::uint8_t> job;
         broadcast(comm, job);
-        StreamDecoder decoder;
-        std::span<const std::uint8_t> input(job);
-        std::vector<Light> lights;
-        std::optional<ViewRequest> request;
-        while (!input.empty()) {
-            auto step = decoder.decode(input);
-            if (auto* error = std::get_if<ProtocolError>(&step)) throw std::runtime_error("sort-last job: " + error->text);
-            auto* message = std::get_if<Message>(&step);
-            if (!message) continue;
-            if (std::holds_alternative<Bye>(*message)) return;
-            if (auto* v = std::get_if<Variant>(message)) local.set_variant_visible(v->name, v->visible);
-            if (auto* l = std::get_if<Lights>(message)) lights = l->lights;
-            if (auto* r = std::get_if<ViewRequest>(message)) request = *r;
+        int status = rendered;
+        int pixels = 0;
+        try {
+            const auto request = read_job(job, local, lights);
+            if (!request) return;
+            const ViewSpec& view = request->views.front();
+            if (color.width() != view.width || color.height() != view.height) {
+                color = Image<Rgba8>(view.width, view.height);
+                depth = Image<float>(view.width, view.height);
+            }
+            local.render(view, request->timestep, lights, {0, 0, 0, 1}, color.view(), depth.view());
+            pixels = int(view.width) * int(view.height);
+        } catch (const std::exception& e) {
+            spdlog::error("sort-last: this rank cannot render the job: {}", e.what());
+            status = failed;
         }
-        if (!request) throw std::runtime_error("sort-last job without a view");
-        const ViewSpec& view = request->views.front();
-        if (color.width() != view.width || color.height() != view.height) {
-            color = Image<Rgba8>(view.width, view.height);
-            depth = Image<float>(view.width, view.height);
-        }
-        local.render(view, request->timestep, lights, {0, 0, 0, 1}, color.view(), depth.view());
-        const int pixels = int(view.width) * int(view.height);
+        MPI_Send(&status, 1, MPI_INT, 0, tag_status, comm);
+        if (status != rendered) continue;
         MPI_Send(color.data(), pixels * 4, MPI_BYTE, 0, tag_color, comm);
         MPI_Send(depth.data(), pixels, MPI_FLOAT, 0, tag_depth, comm);
     }

@@ -46,8 +46,10 @@ private:
 // What the whole scene looks like to a client (bounds, variants, timesteps).
 SceneInfo scene_info_of(const SceneSource& scene);
 
-// The other ranks: render on rank 0's word until it says stop.
-void run_sort_last_worker(MPI_Comm comm, SceneRenderer& local);
+// The other ranks: render on rank 0's word until it says stop. A job this
+// rank cannot render is answered "failed" (rank 0 then refuses the request)
+// and the rank goes on with the next.
+void run_sort_last_worker(MPI_Comm comm, Renderer& local);
 
 // Keeps the nearer of two pixels, by the view's depth convention (pure kernel).
 void composite_nearer(ImageView<Rgba8> color, ImageView<float> depth, ImageView<const Rgba8> other_color,

@@ -218,6 +218,29 @@ TEST_F(ClientSide, SettingsSentAfterARequestMayApplyToIt) {
     EXPECT_EQ(receive(flagged(2, tile_flag::unchanged)), ErrorCode::value_out_of_range);
 }
 
+TEST_F(ClientSide, FlagHistoryStaysBoundedAndExact) {
+    // A client that changes its settings between every request while the server answers none.
+    CodecSettings allow_background, allow_unchanged, allow_none;
+    allow_background.tile_flags_allowed = tile_flag::background;
+    allow_unchanged.tile_flags_allowed = tile_flag::unchanged;
+    for (std::uint64_t id = 1; id <= 3000; ++id) {
+        request(id);
+        const CodecSettings& s3 = id % 3 == 0 ? allow_background : id % 3 == 1 ? allow_unchanged : allow_none;
+        ASSERT_FALSE(s.on_send(s3));
+        ASSERT_LE(s.flag_policy_count(), 3u) << "after request " << id;
+    }
+    request(3001);
+    // Request 2999 went out under "unchanged"; "none" and "background" followed it: either flag may apply.
+    begin(1, 2999);
+    EXPECT_FALSE(receive(flagged(1, tile_flag::background)));
+    EXPECT_FALSE(receive(flagged(1, tile_flag::unchanged, 32)));
+    ASSERT_FALSE(receive(FrameEnd{1, 2, 0, 0, 0}));
+    // Request 3001 went out under the last settings, "background", and nothing followed.
+    begin(2, 3001);
+    EXPECT_FALSE(receive(flagged(2, tile_flag::background)));
+    EXPECT_EQ(receive(flagged(2, tile_flag::unchanged, 32)), ErrorCode::value_out_of_range);
+}
+
 TEST(Codecs, TileCodecTheClientCannotDecodeIs8) {
     SessionState s(Role::client);
     ASSERT_FALSE(s.on_send(hello(Role::client, 1u << static_cast<unsigned>(Codec::jpeg))));

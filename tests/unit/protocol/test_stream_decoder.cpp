@@ -133,3 +133,37 @@ TEST(StreamDecoder, PayloadJustUnderTheLimitIsAllocatedOnlyWhenAnnounced) {
     EXPECT_TRUE(std::holds_alternative<NeedMoreBytes>(step));
     EXPECT_LT(largest_allocation.load(), std::size_t{1} << 20);
 }
+
+TEST(StreamDecoder, AnnouncedPayloadIsStoredOnlyAsItsBytesArrive) {
+    // After HELLO, a TILE announcing 64 MiB of which 4 KiB arrive: storage follows the bytes, not the header.
+    auto bytes = encode(Hello{Role::server, 1, 1, all_codecs_mask, default_max_payload, "s"}, 0);
+    auto tile = encode(Ping{}, 1);
+    tile.resize(header_size);
+    const std::uint32_t size = default_max_payload;
+    for (int i = 0; i < 4; ++i) tile[8 + i] = static_cast<std::uint8_t>(size >> (8 * i));
+    tile[5] = static_cast<std::uint8_t>(MessageType::tile);
+    tile.resize(header_size + 4096, 0x5a);
+    StreamDecoder decoder;
+    std::span<const std::uint8_t> hello(bytes);
+    ASSERT_TRUE(std::holds_alternative<Message>(decoder.decode(hello)));
+    largest_allocation = 0;
+    std::span<const std::uint8_t> input(tile);
+    auto step = decoder.decode(input);
+    EXPECT_TRUE(std::holds_alternative<NeedMoreBytes>(step));
+    EXPECT_TRUE(input.empty());
+    EXPECT_LT(largest_allocation.load(), std::size_t{64} << 10);
+}
+
+TEST(StreamDecoder, AFirstMessageLargerThanAnyHelloIs4) {
+    // A peer that has not said HELLO cannot make us store more than a HELLO.
+    auto bytes = encode(Ping{}, 0);
+    bytes.resize(header_size);
+    const std::uint32_t size = largest_opening_payload + 1;
+    for (int i = 0; i < 4; ++i) bytes[8 + i] = static_cast<std::uint8_t>(size >> (8 * i));
+    bytes[5] = static_cast<std::uint8_t>(MessageType::hello);
+    StreamDecoder decoder(default_max_payload, largest_opening_payload);
+    std::span<const std::uint8_t> input(bytes);
+    auto step = decoder.decode(input);
+    ASSERT_TRUE(std::holds_alternative<ProtocolError>(step));
+    EXPECT_EQ(std::get<ProtocolError>(step).code, ErrorCode::payload_too_large);
+}
