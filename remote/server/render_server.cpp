@@ -84,6 +84,7 @@ ServerCounters RenderServer::counters() const {
     ServerCounters c = counters_;
     c.requests_spoiled = requests_.spoiled();
     c.pending_connections = pending_.size();
+    c.has_client = client_ != nullptr;
     return c;
 }
 

@@ -62,7 +62,8 @@ struct ServerCounters {
     std::uint64_t clients_served = 0;
     std::uint64_t connections_refused = 0;    // over the pending cap, or a second client
     std::size_t pending_connections = 0;      // now, waiting for their HELLO
-    std::size_t peak_queued_bytes = 0;        // the send queue's high-water mark, after a frame was queued
+    bool has_client = false;                  // now, a display system holds the slot
+    std::size_t peak_queued_bytes = 0;        // high-water mark of the send queue plus the frame just handed to it
     double last_render_ms = 0;
     double last_encode_ms = 0;
 };

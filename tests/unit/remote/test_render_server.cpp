@@ -19,6 +19,8 @@
 
 #include "common/math/camera.hpp"
 #include "tests/support/protocol_samples.hpp"
+#include "tests/support/server_fixture.hpp"
+#include "tests/support/test_client.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "protocol/codec/frame_decoder.hpp"
 #include "protocol/endpoint.hpp"
@@ -30,175 +32,14 @@
 using namespace hrr;
 using namespace hrr::protocol;
 using namespace hrr::remote;
+using hrr::test::TestClient;
+using hrr::test::Frame;
+using hrr::test::ServerFixture;
+using hrr::test::centred_view;
+using hrr::test::quad;
 namespace asio = boost::asio;
 using namespace std::chrono_literals;
 
-namespace {
-
-constexpr auto patience = 20s;
-
-TriangleMesh quad(const std::string& name, float z, float half, float tilt_degrees = 0) {
-    const float c = std::cos(tilt_degrees * float(M_PI) / 180), s = std::sin(tilt_degrees * float(M_PI) / 180);
-    // Tilted about the vertical axis through (0, 0, z).
-    auto p = [&](float x, float y) { return std::array<float, 3>{x * c, y, z - x * s}; };
-    return TriangleMesh{name, {p(-half, -half), p(half, -half), p(half, half), p(-half, half)}, {{0, 1, 2}, {0, 2, 3}}};
-}
-
-
-struct Frame {
-    FrameBegin begin;
-    std::vector<Tile> tiles;
-    FrameEnd end;
-    std::map<std::uint16_t, std::pair<Image<Rgba8>, Image<float>>> images;
-};
-
-// A client that collects frames (decoded), and every other message.
-class TestClient {
-public:
-    TestClient(asio::io_context& io, std::uint16_t port, std::vector<Message> after_hello, std::chrono::milliseconds ping = 0ms)
-        : pool_(2) {
-        asio::ip::tcp::socket socket(io);
-        socket.connect({asio::ip::make_address("127.0.0.1"), port});
-        SessionOptions o;
-        o.hello = Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "test-client"};
-        o.ping_interval = ping;
-        session_ = Session::create(std::move(socket), nullptr, false, o);
-        session_->on_message([this, after_hello](Session& s, Message&& m) {
-            if (std::holds_alternative<Hello>(m))
-                for (const auto& msg : after_hello) s.send(msg);
-            on_message(std::move(m));
-        });
-        session_->on_closed([this](Session&, const CloseReason& why) {
-            std::lock_guard lock(mutex_);
-            closed_ = why;
-            changed_.notify_all();
-        });
-        session_->start();
-    }
-    // Waits until the session has closed: after its close handler, it calls nothing of ours.
-    ~TestClient() {
-        session_->close();
-        wait_closed();
-    }
-
-    void send(Message m) { session_->send(std::move(m)); }
-    bool wait_frames(std::size_t n) {
-        std::unique_lock lock(mutex_);
-        return changed_.wait_for(lock, patience, [&] { return frames_.size() >= n || closed_; }) && frames_.size() >= n;
-    }
-    std::optional<CloseReason> wait_closed() {
-        std::unique_lock lock(mutex_);
-        changed_.wait_for(lock, patience, [&] { return closed_.has_value(); });
-        return closed_;
-    }
-    // The first message of type T that satisfies `wanted`, waiting for it (bounded).
-    template <class T>
-    std::optional<T> wait_for(std::function<bool(const T&)> wanted = [](const T&) { return true; }) {
-        std::unique_lock lock(mutex_);
-        std::optional<T> found;
-        changed_.wait_for(lock, patience, [&] {
-            for (const auto& m : others_)
-                if (auto* t = std::get_if<T>(&m); t && wanted(*t)) {
-                    found = *t;
-                    break;
-                }
-            return found.has_value() || closed_;
-        });
-        return found;
-    }
-    SessionCounters counters() const { return session_->counters(); }
-    std::vector<Frame> frames() {
-        std::lock_guard lock(mutex_);
-        return frames_;
-    }
-
-private:
-    void on_message(Message&& m) {
-        std::lock_guard lock(mutex_);
-        if (auto* b = std::get_if<FrameBegin>(&m)) {
-            current_ = Frame{*b, {}, {}, {}};
-        } else if (auto* t = std::get_if<Tile>(&m)) {
-            current_->tiles.push_back(std::move(*t));
-        } else if (auto* e = std::get_if<FrameEnd>(&m)) {
-            current_->end = *e;
-            std::map<std::uint16_t, codec::ViewTarget> targets;
-            for (const FrameView& v : current_->begin.views) {
-                auto& [color, depth] = current_->images[v.spec.view_id];
-                color = Image<Rgba8>(v.spec.width, v.spec.height);
-                depth = Image<float>(v.spec.width, v.spec.height, -1.0f);
-                targets[v.spec.view_id] = codec::ViewTarget{color.view(), depth.view(), v.spec.depth_convention, codec::to_rgba8(v.background)};
-            }
-            const auto error = codec::decode_tiles(pool_, current_->tiles, [&](std::uint16_t id) { return &targets.at(id); });
-            EXPECT_FALSE(error) << error->text;
-            frames_.push_back(std::move(*current_));
-            current_.reset();
-        } else {
-            others_.push_back(std::move(m));
-        }
-        changed_.notify_all();
-    }
-
-    ThreadPool pool_;
-    std::shared_ptr<Session> session_;
-    std::mutex mutex_;
-    std::condition_variable changed_;
-    std::optional<Frame> current_;
-    std::vector<Frame> frames_;
-    std::vector<Message> others_;
-    std::optional<CloseReason> closed_;
-};
-
-// A server on a loopback port with a scene of two variants: "near" (a small
-// facing quad at z = -4, and a part tilted by 60° beside it) and "far" (a big quad at z = -8).
-struct ServerFixture : ::testing::Test {
-    asio::io_context io;
-    asio::executor_work_guard<asio::io_context::executor_type> guard = asio::make_work_guard(io);
-    ThreadPool scene_pool{2};
-    std::unique_ptr<SceneRenderer> scene;
-    std::unique_ptr<RenderServer> server;
-    std::shared_ptr<Listener> listener;
-    std::thread io_thread;
-
-    void SetUp() override {
-        // "near" also turns by 60° about the vertical axis at timestep 1: the same part, lit at another angle.
-        scene = std::make_unique<SceneRenderer>(std::vector<TriangleMesh>{quad("near", -4, 0.5f), quad("tilted", -4, 0.5f, 60), quad("far", -8, 50)},
-                                                std::vector<TurningPart>{{{0}, {0, 0, -4}, {0, 1, 0}, 60}}, 2, scene_pool);
-        ServerOptions o;
-        o.threads = 2;
-        o.background = {0.2f, 0.4f, 0.6f, 1.0f};
-        server = std::make_unique<RenderServer>(*scene, o);
-        listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", 0}, [this](asio::ip::tcp::socket s) { server->serve(std::move(s), true, nullptr); });
-        listener->start();
-        io_thread = std::thread([this] { io.run(); });
-    }
-    void TearDown() override {
-        server->stop();
-        asio::post(io, [this] { listener->stop(); });
-        guard.reset();
-        io_thread.join();
-    }
-    std::uint16_t port() const { return listener->port(); }
-};
-
-ViewSpec centred_view(std::uint16_t id, int size, DepthConvention c, DepthRange r, double n, double f) {
-    ViewSpec v;
-    v.view_id = id;
-    v.width = v.height = static_cast<std::uint16_t>(size);
-    v.depth_convention = c;
-    v.depth_range = r;
-    v.projection = math::perspective(30, 1, n, f);
-    if (r == DepthRange::zero_to_one) {
-        if (c == DepthConvention::reversed) {
-            v.projection = math::reversed_depth(v.projection);
-        } else {
-            for (int col = 0; col < 4; ++col)
-                math::at(v.projection, 2, col) = 0.5 * (math::at(v.projection, 2, col) + math::at(v.projection, 3, col));
-        }
-    }
-    return v;
-}
-
-}  // namespace
 
 TEST_F(ServerFixture, DepthIsAnalyticInBothConventionsAndRangesAtFarOverNear1e6) {
     const double n = 0.01, f = 1e4;
@@ -401,7 +242,7 @@ TEST(RenderServerMotorbike, EveryMessageOverLoopback) {
         l.diffuse = {1, 1, 1, 1};
         TestClient client(io, listener->port(),
                           {s, Lights{{l}}, Animation{3}, Variant{info.variants.front().first, false}, BoundsRequest{}, ViewRequest{1, 0, -1, {v}}},
-                          20ms);
+                          {.ping = 20ms, .max_payload = default_max_payload, .tls = nullptr});
         ASSERT_TRUE(client.wait_frames(1));
         client.send(ViewRequest{2, 0, 4, {v}});
         ASSERT_TRUE(client.wait_frames(2));

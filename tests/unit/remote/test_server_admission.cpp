@@ -1,0 +1,325 @@
+// The render server against peers that do not behave like a display system:
+// idle and half-open connections, a request far over any budget, a client
+// with the smallest legal max_payload, TLS peers that stall or speak
+// plaintext, a client that reads slowly and one that stops reading. The
+// misbehaving peers are raw sockets that write HRR/1 bytes by hand and read
+// with a StreamDecoder of their own, so nothing of our Session helps them.
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+
+#include <boost/asio/ssl/stream.hpp>
+#include <boost/asio/write.hpp>
+#include <filesystem>
+#include <unistd.h>
+
+#include "protocol/message_codec.hpp"
+#include "protocol/stream_decoder.hpp"
+#include "protocol/tls.hpp"
+#include "tests/support/server_fixture.hpp"
+#include "tests/support/test_client.hpp"
+#include "tests/support/tls_certificates.hpp"
+
+using namespace hrr;
+using namespace hrr::protocol;
+using namespace hrr::remote;
+using hrr::test::centred_view;
+using hrr::test::ClientOptions;
+using hrr::test::ServerFixture;
+using hrr::test::TestClient;
+namespace asio = boost::asio;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// A blocking loopback socket that speaks HRR/1 by hand.
+class RawPeer {
+public:
+    // A receive buffer set here, before the connection exists, bounds what the kernel holds for us.
+    RawPeer(asio::io_context& io, std::uint16_t port, int receive_buffer = 0) : socket_(io) {
+        socket_.open(asio::ip::tcp::v4());
+        if (receive_buffer > 0) socket_.set_option(asio::socket_base::receive_buffer_size(receive_buffer));
+        socket_.connect({asio::ip::make_address("127.0.0.1"), port});
+        timeval tv{0, 200 * 1000};  // reads return every 200 ms, so every wait below is bounded
+        ::setsockopt(socket_.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    }
+    void send(const Message& m) {
+        std::vector<std::uint8_t> bytes;
+        ASSERT_FALSE(encode_message(m, sequence_++, bytes));
+        asio::write(socket_, asio::buffer(bytes));
+    }
+    void send_bytes(const std::vector<std::uint8_t>& bytes) { asio::write(socket_, asio::buffer(bytes)); }
+    void hello(std::uint32_t max_payload = default_max_payload) {
+        send(Hello{Role::client, 1, 1, all_codecs_mask, max_payload, "raw-peer"});
+    }
+    // Reads until `done` says so, the peer closes, or `limit` passes. With a
+    // rate, it reads no faster than that many bytes a second.
+    void read_until(const std::function<bool(const Message&)>& done, std::chrono::milliseconds limit, double bytes_per_second = 0) {
+        const auto start = Clock::now();
+        std::size_t read_here = 0;
+        std::vector<std::uint8_t> buffer(bytes_per_second > 0 ? 16384 : 65536);
+        while (!closed_ && Clock::now() - start < limit) {
+            boost::system::error_code ec;
+            const std::size_t got = socket_.read_some(asio::buffer(buffer), ec);
+            if (ec == asio::error::would_block || ec == asio::error::try_again || ec == asio::error::timed_out) continue;
+            if (ec) {
+                closed_ = true;
+                break;
+            }
+            bytes_read_ += got;
+            read_here += got;
+            std::span<const std::uint8_t> in(buffer.data(), got);
+            bool finished = false;  // the rest of this chunk is still decoded: the stream must stay in step
+            while (!in.empty()) {
+                auto step = decoder_.decode(in);
+                if (auto* bad = std::get_if<ProtocolError>(&step)) {
+                    ADD_FAILURE() << "the server's bytes do not decode: " << bad->text;
+                    closed_ = true;
+                    return;
+                }
+                if (auto* m = std::get_if<Message>(&step)) {
+                    record(*m);
+                    finished = finished || done(*m);
+                }
+            }
+            if (finished) return;
+            if (bytes_per_second > 0)  // this reader's own pace, not a wait for the server
+                std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(read_here / bytes_per_second)));
+        }
+    }
+    std::optional<Error> read_error(std::chrono::milliseconds limit = 10s) {
+        read_until([](const Message& m) { return std::holds_alternative<Error>(m); }, limit);
+        return error_;
+    }
+    // What arrived before the server hung up, without decoding it (TLS
+    // records, perhaps); nullopt when it did not hang up within `limit`.
+    std::optional<std::vector<std::uint8_t>> bytes_until_closed(std::chrono::milliseconds limit) {
+        std::vector<std::uint8_t> all, buffer(4096);
+        const auto start = Clock::now();
+        while (Clock::now() - start < limit) {
+            boost::system::error_code ec;
+            const std::size_t got = socket_.read_some(asio::buffer(buffer), ec);
+            if (ec == asio::error::would_block || ec == asio::error::try_again || ec == asio::error::timed_out) continue;
+            if (ec) return all;
+            all.insert(all.end(), buffer.begin(), buffer.begin() + std::ptrdiff_t(got));
+        }
+        return std::nullopt;
+    }
+
+    std::optional<Error> error_;
+    std::vector<Tile> tiles;
+    std::vector<FrameBegin> begins;
+    std::vector<FrameEnd> ends;
+    std::size_t bytes_read_ = 0;
+    bool closed_ = false;
+    asio::ip::tcp::socket& socket() { return socket_; }
+
+private:
+    void record(const Message& m) {
+        if (auto* e = std::get_if<Error>(&m)) error_ = *e;
+        if (auto* b = std::get_if<FrameBegin>(&m)) begins.push_back(*b);
+        if (auto* t = std::get_if<Tile>(&m)) tiles.push_back(*t);
+        if (auto* e = std::get_if<FrameEnd>(&m)) ends.push_back(*e);
+    }
+    asio::ip::tcp::socket socket_;
+    StreamDecoder decoder_;
+    std::uint32_t sequence_ = 0;
+};
+
+ViewSpec small_view(std::uint16_t id = 0, int size = 32) {
+    return centred_view(id, size, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+}
+
+bool is_frame_end(const Message& m) { return std::holds_alternative<FrameEnd>(m); }
+
+struct CappedServer : ServerFixture {
+    CappedServer() { options.max_pending_connections = 4; }
+};
+
+struct TightServer : ServerFixture {
+    TightServer() {
+        options.write_timeout = 500ms;
+        options.send_floor_bytes = 64 << 10;
+    }
+};
+
+std::filesystem::path temp_dir(const std::string& name) {
+    auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+struct TlsServer : ServerFixture {
+    test::TestCertificate cert = test::make_self_signed_certificate(temp_dir("hrr-admission-tls"), "localhost");
+    TlsServer() {
+        tls = make_tls_context({cert.certificate.string(), cert.private_key.string(), ""});
+        options.handshake_timeout = 400ms;
+    }
+    ClientOptions tls_client() const {
+        return {.ping = 0ms, .max_payload = default_max_payload, .tls = make_tls_context({"", "", cert.certificate.string()})};
+    }
+};
+
+}  // namespace
+
+TEST_F(ServerFixture, AnIdleConnectionDoesNotKeepTheDisplaySystemOut) {
+    RawPeer idle(io, port());  // connects, says nothing
+    const auto start = Clock::now();
+    TestClient client(io, port(), {ViewRequest{1, 0, -1, {small_view()}}});
+    ASSERT_TRUE(client.wait_frames(1));
+    EXPECT_LT(Clock::now() - start, 3s);
+    EXPECT_EQ(server->counters().pending_connections, 1u) << "the idle one still waits for its HELLO";
+}
+
+TEST_F(CappedServer, ConnectionsWaitingForHelloAreCappedAndTheRestRefused) {
+    std::vector<std::unique_ptr<RawPeer>> idle;
+    for (int i = 0; i < 4; ++i) idle.push_back(std::make_unique<RawPeer>(io, port()));
+    for (int tries = 0; tries < 100 && server->counters().pending_connections < 4; ++tries) std::this_thread::sleep_for(10ms);
+    ASSERT_EQ(server->counters().pending_connections, 4u);
+    RawPeer fifth(io, port());
+    const auto error = fifth.read_error();
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::shutting_down);
+    EXPECT_NE(error->text.find("waiting for their HELLO"), std::string::npos) << error->text;
+    EXPECT_EQ(server->counters().connections_refused, 1u);
+    idle.clear();  // they hang up: the slots free again
+    for (int tries = 0; tries < 200 && server->counters().pending_connections > 0; ++tries) std::this_thread::sleep_for(10ms);
+    TestClient client(io, port(), {ViewRequest{1, 0, -1, {small_view()}}});
+    EXPECT_TRUE(client.wait_frames(1));
+}
+
+TEST_F(ServerFixture, ARequestOverThePixelBudgetGetsError6AndTheNextClientIsServed) {
+    {
+        // 64 views of 16384² pixels: valid by PROTOCOL.md, 17 G pixels in all.
+        RawPeer greedy(io, port());
+        greedy.hello();
+        ViewRequest huge{1, 0, -1, {}};
+        for (std::uint16_t id = 0; id < 64; ++id) huge.views.push_back(centred_view(id, 16384, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100));
+        greedy.send(huge);
+        const auto start = Clock::now();
+        const auto error = greedy.read_error();
+        ASSERT_TRUE(error) << "no ERROR for a request over the budget";
+        EXPECT_EQ(error->code, ErrorCode::value_out_of_range);
+        EXPECT_NE(error->text.find("budget"), std::string::npos) << error->text;
+        EXPECT_LT(Clock::now() - start, 3s);
+    }
+    EXPECT_EQ(server->counters().requests_over_budget, 1u);
+    TestClient next(io, port(), {ViewRequest{1, 0, -1, {small_view()}}});
+    EXPECT_TRUE(next.wait_frames(1));
+}
+
+TEST_F(ServerFixture, ASmallMaxPayloadGetsCompleteFramesInSmallerTiles) {
+    RawPeer small(io, port());
+    constexpr std::uint32_t limit = 64 << 10;  // the smallest legal max_payload
+    small.hello(limit);
+    CodecSettings raw;  // RGBA8 and F32, no entropy stage: 256 KiB a 256² tile
+    raw.tile_size = 256;
+    small.send(raw);
+    const ViewSpec view = small_view(0, 300);
+    small.send(ViewRequest{1, 0, -1, {view}});
+    small.read_until(is_frame_end, 10s);
+    ASSERT_EQ(small.ends.size(), 1u) << "no complete frame";
+    ASSERT_FALSE(small.error_);
+    const FrameView& fv = small.begins.at(0).views.at(0);
+    EXPECT_GT(fv.tiles_x, 2) << "the grid says the tile size was cut";
+    std::uint64_t pixels = 0;
+    for (const Tile& t : small.tiles) {
+        EXPECT_LE(32 + t.data.size(), limit) << "tile at (" << t.x << ", " << t.y << ")";
+        EXPECT_TRUE(t.w % 16 == 0 || t.x + t.w == view.width);
+        if (t.layer == Layer::color) pixels += std::uint64_t{t.w} * t.h;
+    }
+    EXPECT_EQ(pixels, 300u * 300u) << "every pixel arrived";
+    EXPECT_EQ(small.ends[0].tile_count, small.tiles.size());
+    EXPECT_EQ(server->counters().frames_with_smaller_tiles, 1u);
+}
+
+TEST_F(TightServer, AClientThatReadsAt1MBPerSecondKeepsItsLinkAndGetsTheNewestFrame) {
+    RawPeer slow(io, port(), 32 << 10);
+    slow.hello();
+    CodecSettings raw;
+    slow.send(raw);
+    const ViewSpec view = small_view(0, 256);  // 512 KiB a frame
+    std::uint64_t id = 0;
+    // Requests far faster than the link can carry their frames, for about 3 s.
+    const auto start = Clock::now();
+    while (Clock::now() - start < 3s && !slow.closed_) {
+        for (int burst = 0; burst < 4; ++burst) slow.send(ViewRequest{++id, 0, -1, {view}});
+        slow.read_until(is_frame_end, 1s, 1e6);
+    }
+    ASSERT_FALSE(slow.closed_) << "the link died";
+    ASSERT_FALSE(slow.error_) << slow.error_->text;
+    const std::size_t frames_before = slow.ends.size();
+    EXPECT_GE(frames_before, 2u);
+    // Then it reads at full speed: the newest request gets its frame.
+    slow.send(ViewRequest{++id, 0, -1, {view}});
+    slow.read_until([&](const Message& m) { return std::holds_alternative<FrameEnd>(m) && slow.begins.back().request_id == id; }, 10s);
+    ASSERT_FALSE(slow.begins.empty());
+    EXPECT_EQ(slow.begins.back().request_id, id);
+    const auto c = server->counters();
+    const std::size_t frame_bytes = 256 * 256 * 8;
+    EXPECT_LE(c.peak_queued_bytes, 4 * frame_bytes) << "the send queue stayed within a few frames";
+    std::cout << "frames sent " << c.frames_sent << ", dropped " << c.frames_dropped << ", spoiled " << c.requests_spoiled
+              << ", peak queue " << c.peak_queued_bytes << " bytes\n";
+}
+
+TEST_F(TightServer, APeerThatStopsReadingIsClosedAfterTheWriteTimeoutAndTheNextIsServed) {
+    {
+        RawPeer stuck(io, port(), 4096);  // a small receive buffer: the server's writes stall soon
+        stuck.hello();
+        stuck.send(CodecSettings{});
+        stuck.send(ViewRequest{1, 0, -1, {small_view(0, 1024)}});  // 8 MiB of RGBA8 + F32
+        // It never reads: once a write has waited for the write timeout, the server lets it go.
+        const auto start = Clock::now();
+        while (Clock::now() - start < 10s && !(server->counters().clients_served == 1 && !server->counters().has_client))
+            std::this_thread::sleep_for(20ms);
+        EXPECT_FALSE(server->counters().has_client) << "the stuck client still holds the slot";
+        TestClient next(io, port(), {ViewRequest{1, 0, -1, {small_view()}}});
+        EXPECT_TRUE(next.wait_frames(1)) << "the slot was not freed";
+    }
+}
+
+TEST_F(TlsServer, AStalledTlsHandshakeDoesNotBlockTheRealClientAndTimesOutWithoutPlaintext) {
+    RawPeer stalled(io, port());  // TCP connect, no ClientHello
+    {
+        TestClient client(io, port(), {ViewRequest{1, 0, -1, {small_view()}}}, tls_client());
+        EXPECT_TRUE(client.wait_frames(1));
+    }
+    const auto bytes = stalled.bytes_until_closed(3s);
+    ASSERT_TRUE(bytes) << "a stalled TLS handshake must be given up";
+    EXPECT_TRUE(bytes->empty()) << "a TLS port answered a silent peer with " << bytes->size() << " bytes";
+}
+
+TEST_F(TlsServer, ASecondValidTlsClientGetsError11) {
+    TestClient first(io, port(), {ViewRequest{1, 0, -1, {small_view()}}}, tls_client());
+    ASSERT_TRUE(first.wait_frames(1));
+    TestClient second(io, port(), {}, tls_client());
+    const auto why = second.wait_closed();
+    ASSERT_TRUE(why && why->error);
+    EXPECT_EQ(why->error->code, ErrorCode::shutting_down);
+    EXPECT_TRUE(why->sent_by_peer);
+}
+
+TEST_F(TlsServer, PlaintextAgainstTheTlsPortIsClosedAndTheServerGoesOn) {
+    {
+        RawPeer plain(io, port());
+        plain.hello();
+        const auto bytes = plain.bytes_until_closed(3s);
+        ASSERT_TRUE(bytes) << "the TLS port did not hang up on plaintext";
+        EXPECT_FALSE(bytes->size() >= 4 && std::equal(magic.begin(), magic.end(), bytes->begin())) << "HRR/1 in plaintext on a TLS port";
+    }
+    TestClient client(io, port(), {ViewRequest{1, 0, -1, {small_view()}}}, tls_client());
+    EXPECT_TRUE(client.wait_frames(1));
+}
+
+TEST_F(ServerFixture, TlsAgainstAPlainPortFailsCleanlyAndTheServerGoesOn) {
+    const auto cert = test::make_self_signed_certificate(temp_dir("hrr-admission-plain"), "localhost");
+    {
+        TestClient tls_client(io, port(), {}, {.ping = 0ms, .max_payload = default_max_payload,
+                                               .tls = make_tls_context({"", "", cert.certificate.string()})});
+        const auto why = tls_client.wait_closed();
+        ASSERT_TRUE(why && why->error);
+        EXPECT_EQ(why->error->code, ErrorCode::authentication_failed);
+    }
+    TestClient client(io, port(), {ViewRequest{1, 0, -1, {small_view()}}});
+    EXPECT_TRUE(client.wait_frames(1));
+}
