@@ -27,6 +27,11 @@ target_compile_options(hrr_warnings INTERFACE -Wall -Wextra -Werror)
 if(HRR_SANITIZE)
   add_compile_options(-fsanitize=${HRR_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${HRR_SANITIZE})
+  if(HRR_SANITIZE MATCHES "thread" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC warns that ThreadSanitizer cannot see std::atomic_thread_fence (used inside Boost.Asio's
+    # headers); the fences are there all the same, and TSan still checks every access around them.
+    target_compile_options(hrr_warnings INTERFACE -Wno-tsan)
+  endif()
 endif()
 
 find_package(Threads REQUIRED)

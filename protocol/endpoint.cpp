@@ -1,6 +1,7 @@
 #include "protocol/endpoint.hpp"
 
 #include <boost/asio/connect.hpp>
+#include <spdlog/spdlog.h>
 #include <charconv>
 #include <stdexcept>
 
@@ -26,7 +27,7 @@ HostPort parse_host_port(const std::string& text) {
 }
 
 Listener::Listener(asio::io_context& io, const HostPort& where, AcceptHandler on_accept)
-    : io_(io), acceptor_(io), on_accept_(std::move(on_accept)) {
+    : io_(io), acceptor_(io), on_accept_(std::move(on_accept)), retry_timer_(io) {
     tcp::resolver resolver(io);
     const auto results = resolver.resolve(where.host, std::to_string(where.port), tcp::resolver::passive);
     const tcp::endpoint endpoint = *results.begin();
@@ -42,16 +43,29 @@ void Listener::start() { accept_next(); }
 void Listener::stop() {
     error_code ignored;
     acceptor_.close(ignored);
+    retry_timer_.cancel();
 }
 
 void Listener::accept_next() {
     acceptor_.async_accept(io_, [self = shared_from_this()](const error_code& ec, tcp::socket socket) {
         if (ec == asio::error::operation_aborted || !self->acceptor_.is_open()) return;
-        if (!ec) {
-            socket.set_option(tcp::no_delay(true));
-            self->on_accept_(std::move(socket));
-        }
+        if (ec) return self->back_off(ec);
+        if (self->backoff_.count() > 0) spdlog::info("accepting connections on port {} again", self->port_);
+        self->backoff_ = std::chrono::milliseconds(0);
+        error_code ignored;
+        socket.set_option(tcp::no_delay(true), ignored);
+        self->on_accept_(std::move(socket));
         self->accept_next();
+    });
+}
+
+void Listener::back_off(const error_code& ec) {
+    // The pending connection stays in the kernel's backlog; accepting it again at once would spin a core.
+    if (backoff_.count() == 0) spdlog::warn("cannot accept on port {}: {}; retrying with backoff", port_, ec.message());
+    backoff_ = std::min(std::chrono::milliseconds(2000), std::max(std::chrono::milliseconds(50), backoff_ * 2));
+    retry_timer_.expires_after(backoff_);
+    retry_timer_.async_wait([self = shared_from_this()](const error_code& e) {
+        if (!e && self->acceptor_.is_open()) self->accept_next();
     });
 }
 

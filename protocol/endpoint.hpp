@@ -25,7 +25,9 @@ public:
     using AcceptHandler = std::function<void(tcp::socket)>;
 
     // Binds at once (throws boost::system::system_error when it cannot), so a
-    // daemon reports a taken port before it claims to be ready.
+    // daemon reports a taken port before it claims to be ready. When accept
+    // fails (no file descriptors left), it waits 50 ms, doubling to 2 s, and
+    // logs the first failure of each run of them.
     Listener(boost::asio::io_context& io, const HostPort& where, AcceptHandler on_accept);
     void start();
     void stop();
@@ -33,10 +35,14 @@ public:
 
 private:
     void accept_next();
+    void back_off(const boost::system::error_code& ec);
     boost::asio::io_context& io_;
     tcp::acceptor acceptor_;
     AcceptHandler on_accept_;
     std::uint16_t port_ = 0;
+    // Out of file descriptors (EMFILE) or similar: accept again later, not at once, and say so once.
+    boost::asio::steady_timer retry_timer_;
+    std::chrono::milliseconds backoff_{0};
 };
 
 class Connector : public std::enable_shared_from_this<Connector> {

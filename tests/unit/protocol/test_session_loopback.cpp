@@ -7,6 +7,11 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
+#include <fcntl.h>
+#include <unistd.h>
+#include <sys/resource.h>
+
+#include <atomic>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -320,4 +325,69 @@ TEST(SessionLoopback, ConnectorWaitsForItsPeer) {
     ASSERT_EQ(future.wait_for(patience), std::future_status::ready);
     EXPECT_TRUE(future.get().end);
     asio::post(loop.io, [listener] { listener->stop(); });
+}
+
+namespace {
+double process_cpu_seconds() {
+    rusage r{};
+    ::getrusage(RUSAGE_SELF, &r);
+    return double(r.ru_utime.tv_sec + r.ru_stime.tv_sec) + 1e-6 * double(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+}
+}  // namespace
+
+TEST(Listener, OutOfFileDescriptorsItBacksOffInsteadOfSpinningAndRecovers) {
+    EventLoop loop;
+    std::atomic<int> accepted{0};
+    std::vector<asio::ip::tcp::socket> kept;  // on the I/O thread only
+    auto listener = std::make_shared<Listener>(loop.io, HostPort{"127.0.0.1", 0}, [&](asio::ip::tcp::socket s) {
+        kept.push_back(std::move(s));
+        ++accepted;
+    });
+    listener->start();
+    rlimit original{};
+    ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &original), 0);
+    // Room for three more descriptors only, the client sockets below: the accepted side gets none.
+    // Gaps among the open descriptors are filled first, since new ones take the lowest free number.
+    std::vector<int> fillers;
+    int next = ::open("/dev/null", O_RDONLY);
+    while (next >= 0 && next < 64) {
+        fillers.push_back(next);
+        next = ::open("/dev/null", O_RDONLY);
+    }
+    ASSERT_GE(next, 0);
+    ::close(next);
+    int highest = next;
+    for (int fd = next; fd < 4096; ++fd)
+        if (::fcntl(fd, F_GETFD) != -1) highest = fd;
+    for (int fd = next; fd < highest; ++fd)
+        if (::fcntl(fd, F_GETFD) == -1) fillers.push_back(::open("/dev/null", O_RDONLY));
+    rlimit tight = original;
+    tight.rlim_cur = rlim_t(highest + 1 + 3);
+    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &tight), 0);
+    std::vector<asio::ip::tcp::socket> clients;
+    for (int i = 0; i < 3; ++i) {
+        asio::ip::tcp::socket c(loop.io);
+        boost::system::error_code ec;
+        c.connect({asio::ip::make_address("127.0.0.1"), listener->port()}, ec);
+        if (!ec) clients.push_back(std::move(c));
+    }
+    ASSERT_GE(clients.size(), 2u) << "the test could not open its client sockets";
+    std::this_thread::sleep_for(100ms);
+    EXPECT_LT(accepted.load(), int(clients.size())) << "no descriptor ran out: the test proves nothing";
+    const double cpu_before = process_cpu_seconds();
+    std::this_thread::sleep_for(500ms);
+    const double cpu = process_cpu_seconds() - cpu_before;
+    EXPECT_LT(cpu, 0.2) << "the listener spins on accept errors";
+    ::setrlimit(RLIMIT_NOFILE, &original);
+    for (int fd : fillers) ::close(fd);
+    // Descriptors are back: the connections still in the backlog are accepted.
+    for (int tries = 0; tries < 300 && accepted.load() < int(clients.size()); ++tries) std::this_thread::sleep_for(10ms);
+    EXPECT_EQ(accepted.load(), int(clients.size()));
+    std::promise<void> stopped;
+    asio::post(loop.io, [&] {
+        listener->stop();
+        kept.clear();
+        stopped.set_value();
+    });
+    stopped.get_future().wait();
 }
