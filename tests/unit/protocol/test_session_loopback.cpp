@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <future>
@@ -390,4 +391,45 @@ TEST(Listener, OutOfFileDescriptorsItBacksOffInsteadOfSpinningAndRecovers) {
         stopped.set_value();
     });
     stopped.get_future().wait();
+}
+
+TEST(SessionLoopback, AMessageOverThePeersMaxPayloadIsRefusedAndTheLinkStaysUp) {
+    EventLoop loop;
+    std::promise<std::shared_ptr<Session>> accepted;
+    auto listener = std::make_shared<Listener>(loop.io, HostPort{"127.0.0.1", 0}, [&](asio::ip::tcp::socket socket) {
+        auto session = Session::create(std::move(socket), nullptr, true, options(Role::server));
+        session->on_message([](Session& s, Message&& m) {
+            if (!std::holds_alternative<Hello>(m)) return;
+            Tile big = raw_color_tile(1, 0, 0, 0, 160, 160);  // 100 KiB of RGBA8: over the client's 64 KiB
+            s.send(big);
+            s.send(Bounds{{1, 2, 3}, 4, 5});  // and the link goes on
+        });
+        session->start();
+        accepted.set_value(session);
+    });
+    listener->start();
+    auto socket = raw_connect(loop.io, listener->port());
+    std::vector<std::uint8_t> hello;
+    ASSERT_FALSE(encode_message(Hello{Role::client, 1, 1, all_codecs_mask, min_max_payload, "small"}, 0, hello));
+    asio::write(socket, asio::buffer(hello));
+    auto server = accepted.get_future().get();
+    StreamDecoder decoder;
+    std::vector<Message> received;
+    std::vector<std::uint8_t> buffer(65536);
+    timeval five_seconds{5, 0};  // a bounded wait: a missing BOUNDS fails the test instead of hanging it
+    ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &five_seconds, sizeof five_seconds);
+    auto has_bounds = [&] { return std::any_of(received.begin(), received.end(), [](const Message& m) { return std::holds_alternative<Bounds>(m); }); };
+    while (!has_bounds()) {
+        boost::system::error_code ec;
+        const std::size_t n = socket.read_some(asio::buffer(buffer), ec);
+        ASSERT_FALSE(ec) << ec.message();
+        std::span<const std::uint8_t> input(buffer.data(), n);
+        while (!input.empty())
+            if (auto step = decoder.decode(input); std::holds_alternative<Message>(step)) received.push_back(std::get<Message>(std::move(step)));
+    }
+    EXPECT_TRUE(std::none_of(received.begin(), received.end(), [](const Message& m) { return std::holds_alternative<Error>(m) || std::holds_alternative<Tile>(m); }));
+    EXPECT_TRUE(server->is_open());
+    EXPECT_EQ(server->counters().refused_oversize, 1u);
+    server->close();
+    asio::post(loop.io, [listener] { listener->stop(); });
 }
