@@ -2,6 +2,12 @@
 // What any renderer implements to act as an HRR/1 server: "render these views
 // (matrices, size, depth convention) at this timestep with these lights and
 // variants into RGBA + window depth". The server library does everything else.
+//
+// Threading contract: RenderServer calls every method from one thread, its
+// render thread (scene_info() also once in its constructor, before that
+// thread starts), never two at once. A Renderer therefore needs no locks; it
+// may use threads of its own inside render(). What other threads need to know
+// of the scene, the server keeps in a snapshot taken on the render thread.
 
 #include <array>
 #include <cstdint>
@@ -25,7 +31,8 @@ struct SceneInfo {
 class Renderer {
 public:
     virtual ~Renderer() = default;
-    // Called from one render thread at a time; `color` and `depth` are view.width × view.height.
+    // `color` and `depth` are view.width × view.height. May throw (std::exception): the
+    // request is then refused with ERROR 6 and the server goes on.
     // Background pixels must get `background` and the far depth of view.depth_convention exactly.
     virtual void render(const protocol::ViewSpec& view, std::int32_t timestep, const std::vector<protocol::Light>& lights,
                         const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) = 0;
