@@ -3,9 +3,17 @@ add_library(hrr_common
   concurrency/thread_pool.cpp
   math/camera.cpp
   image/png_writer.cpp
+  net/host_port.cpp
 )
 target_include_directories(hrr_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrr_common PRIVATE hrr_warnings)
 target_link_libraries(hrr_common PUBLIC Threads::Threads)
 find_package(PNG REQUIRED)
 target_link_libraries(hrr_common PUBLIC PNG::PNG)
+
+# The cluster config (../shared/CONFIG.md §3): every process of the display cluster reads it.
+add_library(hrr_config
+  config/config_loader.cpp
+  config/json_reader.cpp
+)
+target_link_libraries(hrr_config PUBLIC hrr_common nlohmann_json::nlohmann_json PRIVATE hrr_warnings)

@@ -10,14 +10,12 @@
 #include <memory>
 #include <string>
 
+#include "common/net/host_port.hpp"
+
 namespace hrr::protocol {
 
-struct HostPort {
-    std::string host;
-    std::uint16_t port = 0;
-};
-// "HOST:PORT", "[v6]:PORT"; throws std::invalid_argument with the reason.
-HostPort parse_host_port(const std::string& text);
+using hrr::HostPort;
+using hrr::parse_host_port;
 
 class Listener : public std::enable_shared_from_this<Listener> {
 public:

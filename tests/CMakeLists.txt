@@ -28,6 +28,8 @@ target_link_libraries(test_session_loopback PRIVATE hrr_link)
 
 hrr_unit_test(test_thread_pool unit/common/test_thread_pool.cpp)
 hrr_unit_test(test_callback_guard unit/common/test_callback_guard.cpp)
+hrr_unit_test(test_config unit/common/test_config.cpp)
+target_link_libraries(test_config PRIVATE hrr_config)
 hrr_unit_test(test_depth_quant unit/codec/test_depth_quant.cpp)
 target_link_libraries(test_depth_quant PRIVATE hrr_codec)
 hrr_unit_test(test_quant_golden unit/codec/test_quant_golden.cpp)

@@ -1,0 +1,167 @@
+#pragma once
+// The display cluster's configuration as a typed model (../shared/CONFIG.md
+// §3): every key, with its default. Loading and validating it is
+// config_loader.hpp's job; everything else reads this.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/math/mat4.hpp"
+#include "common/net/host_port.hpp"
+
+namespace hrr::config {
+
+using Vec3 = std::array<double, 3>;
+
+enum class LinkRole { connect, listen };
+enum class ColorCodec { rgba8, jpeg };
+enum class DepthCodec { f32, u24, quant24, quant16, zfp };
+enum class EntropyStage { none, lz4, zstd };
+enum class JpegSubsampling { s444, s422, s420 };
+enum class Layout { screens, cubemap6, cubemap5, cubemap1_4_4, single };
+enum class DepthConvention { standard, reversed };
+enum class DepthRange { zero_to_one, minus_one_to_one };
+enum class TrackingSource { fixed, scripted, dtrack, json };  // "static" is a C++ keyword
+enum class ScriptPath { orbit, sway };
+enum class StereoMode { side_by_side, quad_buffer };
+enum class Reprojection { asis, points, adaptive, mesh, mesh_holes };
+enum class Backend { offscreen };
+enum class TileHandling { forward, decode };
+enum class Eye { mono, left, right, stereo };
+
+struct TlsConfig {
+    std::string ca_file;  // resolved against the config file's directory
+    std::string cert_file;
+    std::string key_file;
+    std::string server_name;
+};
+
+struct RemoteConfig {
+    LinkRole role = LinkRole::connect;
+    HostPort address;
+    std::optional<TlsConfig> tls;
+    std::array<int, 2> reconnect_ms{250, 10000};  // first, max
+    int heartbeat_ms = 1000;
+    int timeout_ms = 5000;
+    int requests_in_flight = 2;
+};
+
+struct CodecConfig {
+    ColorCodec color = ColorCodec::jpeg;
+    EntropyStage color_entropy = EntropyStage::none;
+    int jpeg_quality = 90;
+    JpegSubsampling jpeg_subsampling = JpegSubsampling::s444;
+    DepthCodec depth = DepthCodec::quant24;
+    EntropyStage depth_entropy = EntropyStage::lz4;
+    double zfp_parameter = 16;
+    int tile_size = 256;
+    bool leave_out_background = true;
+    bool leave_out_unchanged = true;
+};
+
+struct ViewsConfig {
+    Layout layout = Layout::screens;
+    double scale = 1.0;
+    int face_size = 1600;
+    std::array<int, 2> single_size{1280, 720};
+    double single_fov_y_deg = 60;
+    double near_m = 0.05;
+    double far_m = 1000;
+    DepthConvention depth_convention = DepthConvention::reversed;
+    DepthRange depth_range = DepthRange::zero_to_one;
+};
+
+struct SceneConfig {
+    math::Mat4 to_room = math::identity();
+    int timestep = -1;
+    std::vector<std::string> hide;
+    double play_fps = 0;
+};
+
+struct TrackingConfig {
+    TrackingSource source = TrackingSource::fixed;
+    Vec3 head{0, 1.7, 0};
+    double head_yaw_deg = 0;
+    Vec3 eye_offset_m{0, 0, 0};
+    double min_move_m = 0.001;
+    double min_turn_deg = 0.1;
+    ScriptPath script_path = ScriptPath::orbit;
+    double script_period_s = 8;
+    double script_radius_m = 0.3;
+    int port = 5000;
+    std::string bind = "0.0.0.0";
+    int head_body = 0;
+    std::optional<int> hand_body;
+    math::Mat4 tracker_to_room = math::identity();
+    int timeout_ms = 500;
+};
+
+struct DisplayConfig {
+    double rate_hz = 60;
+    double eye_separation_m = 0.065;
+    StereoMode stereo_mode = StereoMode::side_by_side;
+    bool fullscreen = true;
+    bool vsync = true;
+    Reprojection reprojection = Reprojection::adaptive;
+    Backend backend = Backend::offscreen;
+    Vec3 background{0, 0, 0};
+    int swap_timeout_ms = 250;
+    std::string snapshot_dir = "snapshots";  // relative: against the working directory
+    std::string swap_log;                    // empty: none; contains "{rank}"
+    double link_indicator_s = 2;
+    bool menu = false;
+};
+
+struct LocalContent {
+    std::string mesh;  // resolved against the config file's directory
+    math::Mat4 to_room = math::identity();
+    std::optional<Vec3> color;
+};
+
+struct GatewayConfig {
+    TileHandling tiles = TileHandling::forward;
+    int node_queue_frames = 3;
+    double route_margin_m = 0.3;
+};
+
+struct NodeConfig {
+    int rank = 0;
+    std::string host;
+};
+
+struct ScreenConfig {
+    std::string name;
+    int node = 0;
+    std::array<int, 2> size{0, 0};
+    Vec3 bottom_left{}, bottom_right{}, top_left{};
+    Eye eye = Eye::mono;
+    std::string monitor;
+};
+
+struct StatusConfig {
+    HostPort listen{"127.0.0.1", 9100};
+    std::string token_file;  // empty: no token; resolved against the config file's directory
+};
+
+struct ClusterConfig {
+    int version = 1;
+    std::string name;
+    RemoteConfig remote;
+    CodecConfig codecs;
+    ViewsConfig views;
+    SceneConfig scene;
+    TrackingConfig tracking;
+    DisplayConfig display;
+    std::vector<LocalContent> local_content;
+    GatewayConfig gateway;
+    std::vector<NodeConfig> nodes;
+    std::vector<ScreenConfig> screens;
+    StatusConfig status;
+};
+
+const char* to_string(Layout layout);
+
+}  // namespace hrr::config

@@ -1,0 +1,546 @@
+#include "common/config/config_loader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace hrr::config {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// One spelling per enum value: reading and writing use the same tables.
+template <class E>
+using Names = std::vector<std::pair<const char*, E>>;
+
+const Names<LinkRole> role_names{{"connect", LinkRole::connect}, {"listen", LinkRole::listen}};
+const Names<ColorCodec> color_names{{"rgba8", ColorCodec::rgba8}, {"jpeg", ColorCodec::jpeg}};
+const Names<DepthCodec> depth_names{{"f32", DepthCodec::f32},         {"u24", DepthCodec::u24}, {"quant24", DepthCodec::quant24},
+                                    {"quant16", DepthCodec::quant16}, {"zfp", DepthCodec::zfp}};
+const Names<EntropyStage> entropy_names{{"none", EntropyStage::none}, {"lz4", EntropyStage::lz4}, {"zstd", EntropyStage::zstd}};
+const Names<JpegSubsampling> subsampling_names{{"444", JpegSubsampling::s444}, {"422", JpegSubsampling::s422}, {"420", JpegSubsampling::s420}};
+const Names<Layout> layout_names{{"screens", Layout::screens},
+                                 {"cubemap6", Layout::cubemap6},
+                                 {"cubemap5", Layout::cubemap5},
+                                 {"cubemap1+4/4", Layout::cubemap1_4_4},
+                                 {"single", Layout::single}};
+const Names<DepthConvention> convention_names{{"standard", DepthConvention::standard}, {"reversed", DepthConvention::reversed}};
+const Names<DepthRange> range_names{{"zero_to_one", DepthRange::zero_to_one}, {"minus_one_to_one", DepthRange::minus_one_to_one}};
+const Names<TrackingSource> source_names{{"static", TrackingSource::fixed},
+                                         {"scripted", TrackingSource::scripted},
+                                         {"dtrack", TrackingSource::dtrack},
+                                         {"json", TrackingSource::json}};
+const Names<ScriptPath> script_names{{"orbit", ScriptPath::orbit}, {"sway", ScriptPath::sway}};
+const Names<StereoMode> stereo_names{{"side-by-side", StereoMode::side_by_side}, {"quad-buffer", StereoMode::quad_buffer}};
+const Names<Reprojection> reprojection_names{{"asis", Reprojection::asis},
+                                             {"points", Reprojection::points},
+                                             {"adaptive", Reprojection::adaptive},
+                                             {"mesh", Reprojection::mesh},
+                                             {"mesh-holes", Reprojection::mesh_holes}};
+const Names<Backend> backend_names{{"offscreen", Backend::offscreen}};
+const Names<TileHandling> tiles_names{{"forward", TileHandling::forward}, {"decode", TileHandling::decode}};
+const Names<Eye> eye_names{{"mono", Eye::mono}, {"left", Eye::left}, {"right", Eye::right}, {"stereo", Eye::stereo}};
+
+template <class E>
+const char* name_of(const Names<E>& names, E value) {
+    for (const auto& [name, v] : names)
+        if (v == value) return name;
+    return "?";
+}
+
+std::string resolve(const fs::path& base_dir, const std::string& path) {
+    if (path.empty()) return path;
+    const fs::path p(path);
+    return (p.is_absolute() ? p : base_dir / p).lexically_normal().string();
+}
+
+// A file the config names: resolved, and it must exist.
+void existing_file(ObjectReader& r, const char* key, std::string& out, const fs::path& base_dir) {
+    std::string path;
+    r.string(key, path, true);
+    if (path.empty()) return;
+    out = resolve(base_dir, path);
+    std::error_code ec;
+    if (!fs::is_regular_file(out, ec)) r.error(key, "no such file: " + out);
+}
+
+void host_port(ObjectReader& r, const char* key, HostPort& out) {
+    std::string text;
+    const bool given = r.has(key);
+    r.string(key, text, true);
+    if (!given || text.empty()) return;
+    try {
+        out = parse_host_port(text);
+    } catch (const std::invalid_argument& e) {
+        r.error(key, e.what());
+    }
+}
+
+void size2(ObjectReader& r, const char* key, std::array<int, 2>& out, int low, int high) {
+    const json* v = r.raw(key);
+    if (!v) return;
+    if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number_integer() || !(*v)[1].is_number_integer() || (*v)[0] < low ||
+        (*v)[0] > high || (*v)[1] < low || (*v)[1] > high)
+        return r.error(key, "expected [width, height], integers in " + std::to_string(low) + ".." + std::to_string(high));
+    out = {(*v)[0].get<int>(), (*v)[1].get<int>()};
+}
+
+void unit_color(ObjectReader& r, const char* key, Vec3& out) {
+    const json* v = r.raw(key);
+    if (!v) return;
+    Vec3 c{};
+    if (!numbers(*v, 3, c.data()) || std::any_of(c.begin(), c.end(), [](double x) { return x < 0 || x > 1; }))
+        return r.error(key, "expected an RGB array of 3 numbers in [0, 1]");
+    out = c;
+}
+
+void regular_matrix(ObjectReader& r, const char* key, math::Mat4& out) {
+    const bool given = r.has(key);
+    math::Mat4 m = out;
+    r.matrix(key, m);
+    if (given && m != out && math::is_singular(m)) return r.error(key, "the matrix is singular");
+    out = m;
+}
+
+// Rigid: a rotation (orthonormal, det +1) and a translation, last row 0 0 0 1.
+bool is_rigid(const math::Mat4& m) {
+    for (int c = 0; c < 3; ++c)
+        if (std::abs(math::at(m, 3, c)) > 1e-9) return false;
+    if (std::abs(math::at(m, 3, 3) - 1) > 1e-9) return false;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+            double dot = 0;
+            for (int k = 0; k < 3; ++k) dot += math::at(m, k, a) * math::at(m, k, b);
+            if (std::abs(dot - (a == b ? 1.0 : 0.0)) > 1e-6) return false;
+        }
+    return math::determinant(m) > 0;
+}
+
+Vec3 minus(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+void read_remote(ObjectReader& r, RemoteConfig& remote, const fs::path& base) {
+    r.require("role");
+    r.require("address");
+    r.choice("role", remote.role, role_names);
+    host_port(r, "address", remote.address);
+    if (const json* tls = r.raw("tls"); tls && !tls->is_null()) {
+        if (!tls->is_object()) {
+            r.error("tls", "expected null (plain TCP) or an object {ca_file, cert_file?, key_file?, server_name?}");
+        } else {
+            ObjectReader t = r.object("tls");
+            TlsConfig c;
+            t.require("ca_file");
+            existing_file(t, "ca_file", c.ca_file, base);
+            existing_file(t, "cert_file", c.cert_file, base);
+            existing_file(t, "key_file", c.key_file, base);
+            t.string("server_name", c.server_name);
+            if (c.cert_file.empty() != c.key_file.empty()) t.error(c.cert_file.empty() ? "key_file" : "cert_file", "cert_file and key_file go together");
+            remote.tls = c;
+        }
+    }
+    if (const json* v = r.raw("reconnect_ms")) {
+        if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number_integer() || !(*v)[1].is_number_integer() || (*v)[0] < 1 ||
+            (*v)[1] < (*v)[0] || (*v)[1] > 3600000)
+            r.error("reconnect_ms", "expected [first, max]: integers, 1 <= first <= max <= 3600000");
+        else
+            remote.reconnect_ms = {(*v)[0].get<int>(), (*v)[1].get<int>()};
+    }
+    r.integer("heartbeat_ms", remote.heartbeat_ms, 10, 600000);
+    r.integer("timeout_ms", remote.timeout_ms, 10, 3600000);
+    r.integer("requests_in_flight", remote.requests_in_flight, 1, 8);
+}
+
+void read_codecs(ObjectReader& r, CodecConfig& c) {
+    r.choice("color", c.color, color_names);
+    r.choice("color_entropy", c.color_entropy, entropy_names);
+    r.choice("depth_entropy", c.depth_entropy, entropy_names);
+    r.integer("jpeg_quality", c.jpeg_quality, 1, 100);
+    r.choice("jpeg_subsampling", c.jpeg_subsampling, subsampling_names);
+    r.choice("depth", c.depth, depth_names);
+    r.number("zfp_parameter", c.zfp_parameter, -64, 64);
+    r.integer("tile_size", c.tile_size, 64, 1024);
+    if (c.tile_size % 16 != 0) r.error("tile_size", "must be a multiple of 16");
+    if (const json* v = r.raw("leave_out")) {
+        std::set<std::string> seen;
+        bool ok = v->is_array();
+        if (ok)
+            for (const auto& e : *v) ok = ok && e.is_string() && (e == "background" || e == "unchanged") && seen.insert(e.get<std::string>()).second;
+        if (!ok) return r.error("leave_out", "expected a subset of [\"background\", \"unchanged\"]");
+        c.leave_out_background = seen.count("background") > 0;
+        c.leave_out_unchanged = seen.count("unchanged") > 0;
+    }
+}
+
+void read_views(ObjectReader& r, ViewsConfig& v) {
+    r.choice("layout", v.layout, layout_names);
+    r.number("scale", v.scale, 0, 1, true);
+    r.integer("face_size", v.face_size, 16, 16384);
+    if (r.has("single")) {
+        ObjectReader single = r.object("single");
+        size2(single, "size", v.single_size, 1, 16384);
+        single.number("fov_y_deg", v.single_fov_y_deg, 0, 179, true);
+    }
+    r.number("near_m", v.near_m, 0, 1e6, true);
+    r.number("far_m", v.far_m, 0, 1e12, true);
+    if (v.far_m <= v.near_m) r.error("far_m", "must be larger than near_m");
+    r.choice("depth_convention", v.depth_convention, convention_names);
+    r.choice("depth_range", v.depth_range, range_names);
+}
+
+void read_scene(ObjectReader& r, SceneConfig& s) {
+    regular_matrix(r, "to_room", s.to_room);
+    r.integer("timestep", s.timestep, -1, 2147483647);
+    if (const json* v = r.raw("hide")) {
+        bool ok = v->is_array();
+        if (ok)
+            for (const auto& e : *v) ok = ok && e.is_string() && !e.get<std::string>().empty();
+        if (!ok) return r.error("hide", "expected an array of variant names");
+        s.hide = v->get<std::vector<std::string>>();
+    }
+    r.number("play_fps", s.play_fps, 0, 1000);
+}
+
+void read_tracking(ObjectReader& r, TrackingConfig& t) {
+    r.choice("source", t.source, source_names);
+    r.vec3("head", t.head);
+    r.number("head_yaw_deg", t.head_yaw_deg, -360, 360);
+    r.vec3("eye_offset_m", t.eye_offset_m);
+    r.number("min_move_m", t.min_move_m, 0, 10);
+    r.number("min_turn_deg", t.min_turn_deg, 0, 180);
+    if (r.has("script")) {
+        ObjectReader script = r.object("script");
+        script.choice("path", t.script_path, script_names);
+        script.number("period_s", t.script_period_s, 0, 3600, true);
+        script.number("radius_m", t.script_radius_m, 0, 100);
+    }
+    r.integer("port", t.port, 1, 65535);
+    r.string("bind", t.bind, true);
+    r.integer("head_body", t.head_body, 0, 1000000);
+    if (const json* v = r.raw("hand_body"); v && !v->is_null()) {
+        int hand = 0;
+        r.integer("hand_body", hand, 0, 1000000);
+        t.hand_body = hand;
+    }
+    const bool given = r.has("tracker_to_room");
+    r.matrix("tracker_to_room", t.tracker_to_room);
+    if (given && !is_rigid(t.tracker_to_room))
+        r.error("tracker_to_room", "not rigid: expected a rotation (orthonormal, det +1) and a translation");
+    r.integer("timeout_ms", t.timeout_ms, 1, 3600000);
+}
+
+void read_display(ObjectReader& r, DisplayConfig& d) {
+    r.number("rate_hz", d.rate_hz, 0, 1000, true);
+    r.number("eye_separation_m", d.eye_separation_m, 0, 1);
+    r.choice("stereo_mode", d.stereo_mode, stereo_names);
+    r.boolean("fullscreen", d.fullscreen);
+    r.boolean("vsync", d.vsync);
+    r.choice("reprojection", d.reprojection, reprojection_names);
+    r.choice("backend", d.backend, backend_names);
+    unit_color(r, "background", d.background);
+    r.integer("swap_timeout_ms", d.swap_timeout_ms, 1, 600000);
+    r.string("snapshot_dir", d.snapshot_dir, true);
+    if (const json* v = r.raw("swap_log"); v && !v->is_null()) {
+        r.string("swap_log", d.swap_log, true);
+        if (!d.swap_log.empty() && d.swap_log.find("{rank}") == std::string::npos)
+            r.error("swap_log", "must contain {rank}: every display rank writes its own log");
+    }
+    r.number("link_indicator_s", d.link_indicator_s, 0, 3600);
+    r.boolean("menu", d.menu);
+}
+
+void read_screen(ObjectReader& r, ScreenConfig& s) {
+    for (const char* key : {"name", "node", "size", "bottom_left", "bottom_right", "top_left"}) r.require(key);
+    r.string("name", s.name, true);
+    static const std::regex name_pattern("[A-Za-z0-9_-]+");
+    if (!s.name.empty() && !std::regex_match(s.name, name_pattern)) r.error("name", "must match [A-Za-z0-9_-]+");
+    r.integer("node", s.node, 1, 1000000);
+    size2(r, "size", s.size, 1, 16384);
+    r.vec3("bottom_left", s.bottom_left);
+    r.vec3("bottom_right", s.bottom_right);
+    r.vec3("top_left", s.top_left);
+    r.choice("eye", s.eye, eye_names);
+    r.string("monitor", s.monitor);
+    const Vec3 across = minus(s.bottom_right, s.bottom_left), up = minus(s.top_left, s.bottom_left);
+    const double width = std::sqrt(dot(across, across)), height = std::sqrt(dot(up, up));
+    if (r.has("bottom_left") && r.has("bottom_right") && r.has("top_left")) {
+        if (width < 1e-3 || height < 1e-3) r.error("top_left", "degenerate screen: its sides must be at least 1 mm");
+        // Right angle within 1 mm over the screen's size: how far top_left leans along the bottom edge.
+        else if (std::abs(dot(across, up)) / width > 1e-3) r.error("top_left", "not a rectangle: the corner at bottom_left is not a right angle (within 1 mm)");
+    }
+}
+
+// Rules between keys: ranks, names, the screen-to-node map, eyes against the layout.
+void cross_checks(const ClusterConfig& c, ConfigErrors& errors) {
+    std::set<int> ranks;
+    for (std::size_t i = 0; i < c.nodes.size(); ++i)
+        if (c.nodes[i].rank > 0 && !ranks.insert(c.nodes[i].rank).second)
+            errors.push_back({"/nodes/" + std::to_string(i) + "/rank", "rank " + std::to_string(c.nodes[i].rank) + " is listed twice"});
+    for (std::size_t i = 0; i < c.nodes.size(); ++i)
+        if (c.nodes[i].rank > int(c.nodes.size()))
+            errors.push_back({"/nodes/" + std::to_string(i) + "/rank",
+                              "ranks run 1.." + std::to_string(c.nodes.size()) + " (one per node), not " + std::to_string(c.nodes[i].rank)});
+    std::set<std::string> names;
+    std::set<int> nodes_with_screens;
+    for (std::size_t i = 0; i < c.screens.size(); ++i) {
+        const ScreenConfig& s = c.screens[i];
+        const std::string where = "/screens/" + std::to_string(i);
+        if (!s.name.empty() && !names.insert(s.name).second) errors.push_back({where + "/name", "'" + s.name + "' names another screen too"});
+        if (s.node > 0 && !ranks.count(s.node))
+            errors.push_back({where + "/node", "node " + std::to_string(s.node) + " is not listed in /nodes"});
+        nodes_with_screens.insert(s.node);
+        if (c.views.layout == Layout::single && s.eye != Eye::mono)
+            errors.push_back({where + "/eye", "the single layout renders one view: left, right and stereo eyes need another layout"});
+    }
+    for (std::size_t i = 0; i < c.nodes.size(); ++i)
+        if (c.nodes[i].rank > 0 && !nodes_with_screens.count(c.nodes[i].rank))
+            errors.push_back({"/nodes/" + std::to_string(i), "node " + std::to_string(c.nodes[i].rank) + " has no screen"});
+}
+
+void read_document(ObjectReader& root, ClusterConfig& c, const fs::path& base) {
+    root.require("version");
+    root.require("remote");
+    root.require("nodes");
+    root.require("screens");
+    root.integer("version", c.version, 1, 1);
+    root.string("name", c.name);
+    if (root.has("remote")) {
+        ObjectReader r = root.object("remote");
+        read_remote(r, c.remote, base);
+    }
+    {
+        ObjectReader r = root.object("codecs");
+        read_codecs(r, c.codecs);
+    }
+    {
+        ObjectReader r = root.object("views");
+        read_views(r, c.views);
+    }
+    {
+        ObjectReader r = root.object("scene");
+        read_scene(r, c.scene);
+    }
+    {
+        ObjectReader r = root.object("tracking");
+        read_tracking(r, c.tracking);
+    }
+    {
+        ObjectReader r = root.object("display");
+        read_display(r, c.display);
+    }
+    root.objects("local_content", [&](ObjectReader& r, std::size_t) {
+        LocalContent content;
+        r.require("mesh");
+        existing_file(r, "mesh", content.mesh, base);
+        regular_matrix(r, "to_room", content.to_room);
+        if (r.has("color")) {
+            Vec3 color{};
+            unit_color(r, "color", color);
+            content.color = color;
+        }
+        c.local_content.push_back(content);
+    });
+    {
+        ObjectReader r = root.object("gateway");
+        r.choice("tiles", c.gateway.tiles, tiles_names);
+        r.integer("node_queue_frames", c.gateway.node_queue_frames, 1, 64);
+        r.number("route_margin_m", c.gateway.route_margin_m, 0, 10);
+    }
+    if (const json* v = root.raw("nodes"); v && v->is_array() && v->empty()) root.error("nodes", "needs at least one node");
+    root.objects("nodes", [&](ObjectReader& r, std::size_t) {
+        NodeConfig node;
+        r.require("rank");
+        r.integer("rank", node.rank, 1, 1000000);
+        r.string("host", node.host, true);
+        c.nodes.push_back(node);
+    });
+    if (const json* v = root.raw("screens"); v && v->is_array() && v->empty()) root.error("screens", "needs at least one screen");
+    root.objects("screens", [&](ObjectReader& r, std::size_t) {
+        ScreenConfig screen;
+        read_screen(r, screen);
+        c.screens.push_back(screen);
+    });
+    {
+        ObjectReader r = root.object("status");
+        host_port(r, "listen", c.status.listen);
+        existing_file(r, "token_file", c.status.token_file, base);
+    }
+}
+
+json matrix_json(const math::Mat4& m) { return json(std::vector<double>(m.begin(), m.end())); }
+
+}  // namespace
+
+const char* to_string(Layout layout) { return name_of(layout_names, layout); }
+
+LoadResult parse_config(const json& document, const fs::path& base_dir) {
+    LoadResult result;
+    if (!document.is_object()) {
+        result.errors.push_back({"", "expected a JSON object"});
+        return result;
+    }
+    ClusterConfig config;
+    {
+        ObjectReader root(&document, "", result.errors);
+        read_document(root, config, base_dir);
+    }  // unknown keys are reported here
+    // Rules between keys only once every key could be read: otherwise one typo reports twice.
+    if (result.errors.empty()) cross_checks(config, result.errors);
+    if (result.errors.empty()) result.config = std::move(config);
+    return result;
+}
+
+LoadResult parse_config(std::string_view text, const fs::path& base_dir) {
+    try {
+        return parse_config(json::parse(text.begin(), text.end()), base_dir);
+    } catch (const json::parse_error& e) {
+        // nlohmann's text starts "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
+        std::string what = e.what();
+        if (const auto colon = what.find("parse error"); colon != std::string::npos) what = what.substr(colon);
+        LoadResult result;
+        result.errors.push_back({"", what + " at byte " + std::to_string(e.byte)});
+        return result;
+    }
+}
+
+std::optional<LoadResult> load_config_file(const fs::path& file, std::string* why) {
+    std::ifstream in(file, std::ios::binary);
+    std::error_code ec;
+    if (!in || fs::is_directory(file, ec)) {
+        if (why) *why = "cannot read " + file.string();
+        return std::nullopt;
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) {
+        if (why) *why = "cannot read " + file.string();
+        return std::nullopt;
+    }
+    return parse_config(std::string_view(text.str()), fs::absolute(file).parent_path());
+}
+
+json to_json(const ClusterConfig& c) {
+    json j;
+    j["version"] = c.version;
+    if (!c.name.empty()) j["name"] = c.name;
+    auto endpoint = [](const HostPort& hp) {
+        return (hp.host.find(':') != std::string::npos ? "[" + hp.host + "]" : hp.host) + ":" + std::to_string(hp.port);
+    };
+    json& remote = j["remote"];
+    remote["role"] = name_of(role_names, c.remote.role);
+    remote["address"] = endpoint(c.remote.address);
+    if (c.remote.tls) {
+        json tls{{"ca_file", c.remote.tls->ca_file}};
+        if (!c.remote.tls->cert_file.empty()) tls["cert_file"] = c.remote.tls->cert_file;
+        if (!c.remote.tls->key_file.empty()) tls["key_file"] = c.remote.tls->key_file;
+        if (!c.remote.tls->server_name.empty()) tls["server_name"] = c.remote.tls->server_name;
+        remote["tls"] = tls;
+    } else {
+        remote["tls"] = nullptr;
+    }
+    remote["reconnect_ms"] = c.remote.reconnect_ms;
+    remote["heartbeat_ms"] = c.remote.heartbeat_ms;
+    remote["timeout_ms"] = c.remote.timeout_ms;
+    remote["requests_in_flight"] = c.remote.requests_in_flight;
+    json leave_out = json::array();
+    if (c.codecs.leave_out_background) leave_out.push_back("background");
+    if (c.codecs.leave_out_unchanged) leave_out.push_back("unchanged");
+    j["codecs"] = {{"color", name_of(color_names, c.codecs.color)},
+                   {"color_entropy", name_of(entropy_names, c.codecs.color_entropy)},
+                   {"jpeg_quality", c.codecs.jpeg_quality},
+                   {"jpeg_subsampling", name_of(subsampling_names, c.codecs.jpeg_subsampling)},
+                   {"depth", name_of(depth_names, c.codecs.depth)},
+                   {"depth_entropy", name_of(entropy_names, c.codecs.depth_entropy)},
+                   {"zfp_parameter", c.codecs.zfp_parameter},
+                   {"tile_size", c.codecs.tile_size},
+                   {"leave_out", leave_out}};
+    j["views"] = {{"layout", name_of(layout_names, c.views.layout)},
+                  {"scale", c.views.scale},
+                  {"face_size", c.views.face_size},
+                  {"single", {{"size", c.views.single_size}, {"fov_y_deg", c.views.single_fov_y_deg}}},
+                  {"near_m", c.views.near_m},
+                  {"far_m", c.views.far_m},
+                  {"depth_convention", name_of(convention_names, c.views.depth_convention)},
+                  {"depth_range", name_of(range_names, c.views.depth_range)}};
+    j["scene"] = {{"to_room", matrix_json(c.scene.to_room)}, {"timestep", c.scene.timestep}, {"hide", c.scene.hide}, {"play_fps", c.scene.play_fps}};
+    const TrackingConfig& t = c.tracking;
+    j["tracking"] = {{"source", name_of(source_names, t.source)},
+                     {"head", t.head},
+                     {"head_yaw_deg", t.head_yaw_deg},
+                     {"eye_offset_m", t.eye_offset_m},
+                     {"min_move_m", t.min_move_m},
+                     {"min_turn_deg", t.min_turn_deg},
+                     {"script", {{"path", name_of(script_names, t.script_path)}, {"period_s", t.script_period_s}, {"radius_m", t.script_radius_m}}},
+                     {"port", t.port},
+                     {"bind", t.bind},
+                     {"head_body", t.head_body},
+                     {"hand_body", t.hand_body ? json(*t.hand_body) : json(nullptr)},
+                     {"tracker_to_room", matrix_json(t.tracker_to_room)},
+                     {"timeout_ms", t.timeout_ms}};
+    const DisplayConfig& d = c.display;
+    j["display"] = {{"rate_hz", d.rate_hz},
+                    {"eye_separation_m", d.eye_separation_m},
+                    {"stereo_mode", name_of(stereo_names, d.stereo_mode)},
+                    {"fullscreen", d.fullscreen},
+                    {"vsync", d.vsync},
+                    {"reprojection", name_of(reprojection_names, d.reprojection)},
+                    {"backend", name_of(backend_names, d.backend)},
+                    {"background", d.background},
+                    {"swap_timeout_ms", d.swap_timeout_ms},
+                    {"snapshot_dir", d.snapshot_dir},
+                    {"swap_log", d.swap_log.empty() ? json(nullptr) : json(d.swap_log)},
+                    {"link_indicator_s", d.link_indicator_s},
+                    {"menu", d.menu}};
+    json content = json::array();
+    for (const LocalContent& l : c.local_content) {
+        json item{{"mesh", l.mesh}, {"to_room", matrix_json(l.to_room)}};
+        if (l.color) item["color"] = *l.color;
+        content.push_back(item);
+    }
+    j["local_content"] = content;
+    j["gateway"] = {{"tiles", name_of(tiles_names, c.gateway.tiles)},
+                    {"node_queue_frames", c.gateway.node_queue_frames},
+                    {"route_margin_m", c.gateway.route_margin_m}};
+    json nodes = json::array();
+    for (const NodeConfig& n : c.nodes) {
+        json node{{"rank", n.rank}};
+        if (!n.host.empty()) node["host"] = n.host;
+        nodes.push_back(node);
+    }
+    j["nodes"] = nodes;
+    json screens = json::array();
+    for (const ScreenConfig& s : c.screens) {
+        json screen{{"name", s.name},          {"node", s.node},
+                    {"size", s.size},          {"bottom_left", s.bottom_left},
+                    {"bottom_right", s.bottom_right}, {"top_left", s.top_left},
+                    {"eye", name_of(eye_names, s.eye)}};
+        if (!s.monitor.empty()) screen["monitor"] = s.monitor;
+        screens.push_back(screen);
+    }
+    j["screens"] = screens;
+    j["status"] = {{"listen", endpoint(c.status.listen)}};
+    if (!c.status.token_file.empty()) j["status"]["token_file"] = c.status.token_file;
+    return j;
+}
+
+json default_config() {
+    ClusterConfig c;
+    c.name = "one wall";
+    c.remote.address = {"127.0.0.1", 31337};
+    c.nodes = {NodeConfig{1, ""}};
+    // A 3.2 m × 2 m front wall, 1.5 m in front of a viewer standing at the origin.
+    c.screens = {ScreenConfig{"front", 1, {1600, 1000}, {-1.6, 0.2, -1.5}, {1.6, 0.2, -1.5}, {-1.6, 2.2, -1.5}, Eye::mono, ""}};
+    return to_json(c);
+}
+
+std::string summary(const ClusterConfig& c) {
+    return std::to_string(c.screens.size()) + " screen" + (c.screens.size() == 1 ? "" : "s") + " on " + std::to_string(c.nodes.size()) +
+           " node" + (c.nodes.size() == 1 ? "" : "s") + ", layout " + to_string(c.views.layout);
+}
+
+}  // namespace hrr::config

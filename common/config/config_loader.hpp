@@ -1,0 +1,38 @@
+#pragma once
+// ../shared/CONFIG.md §3 as code: JSON text → ClusterConfig, or every error
+// with its JSON pointer; and back, for --print-default-config and for
+// showing the effective settings. Pure: it reads no file except to check
+// that the files the config names exist.
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "common/config/cluster_config.hpp"
+#include "common/config/json_reader.hpp"
+
+namespace hrr::config {
+
+struct LoadResult {
+    std::optional<ClusterConfig> config;  // set exactly when errors is empty
+    ConfigErrors errors;
+};
+
+// `base_dir` resolves the relative paths of files the config names (CONFIG.md §1).
+LoadResult parse_config(std::string_view text, const std::filesystem::path& base_dir);
+LoadResult parse_config(const nlohmann::json& document, const std::filesystem::path& base_dir);
+
+// nullopt when the file cannot be read (exit 1 for --check-config); `why` says why.
+std::optional<LoadResult> load_config_file(const std::filesystem::path& file, std::string* why);
+
+// Every key, as the file would write it (paths as resolved).
+nlohmann::json to_json(const ClusterConfig& config);
+// A complete, valid config with every default: one node, one screen, a remote to connect to.
+nlohmann::json default_config();
+
+// "4 screens on 4 nodes, layout cubemap5"
+std::string summary(const ClusterConfig& config);
+
+}  // namespace hrr::config

@@ -1,0 +1,197 @@
+// The cluster config (CONFIG.md §3): defaults, the default file is valid,
+// and a table of broken configs, each with the JSON pointer and reason its
+// error must name.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "common/config/config_loader.hpp"
+
+using namespace hrr::config;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+json valid() {
+    return json::parse(R"({
+      "version": 1,
+      "remote": {"role": "connect", "address": "127.0.0.1:4000"},
+      "nodes": [{"rank": 1}, {"rank": 2}],
+      "screens": [
+        {"name": "front", "node": 1, "size": [1600, 1600], "bottom_left": [-1.5, 0, -1.5], "bottom_right": [1.5, 0, -1.5], "top_left": [-1.5, 3, -1.5]},
+        {"name": "floor", "node": 2, "size": [1600, 1600], "bottom_left": [-1.5, 0, 1.5], "bottom_right": [1.5, 0, 1.5], "top_left": [-1.5, 0, -1.5]}
+      ]
+    })");
+}
+
+ConfigErrors errors_of(const json& j) { return parse_config(j, fs::temp_directory_path()).errors; }
+
+std::string all_lines(const ConfigErrors& errors) {
+    std::string out;
+    for (const auto& e : errors) out += e.line() + "\n";
+    return out;
+}
+
+struct BrokenCase {
+    const char* what;
+    const char* patch;  // JSON Merge Patch applied to valid()
+    const char* pointer;
+    const char* reason_part;
+};
+
+const BrokenCase broken_cases[] = {
+    {"missing version", R"({"version": null})", "/version", "required"},
+    {"version 2", R"({"version": 2})", "/version", "1..1"},
+    {"unknown top-level key", R"({"remot": {}})", "/remot", "did you mean 'remote'?"},
+    {"unknown nested key", R"({"remote": {"adress": "x:1"}})", "/remote/adress", "did you mean 'address'?"},
+    {"bad role", R"({"remote": {"role": "dial"}})", "/remote/role", "\"connect\", \"listen\""},
+    {"bad address", R"({"remote": {"address": "nowhere"}})", "/remote/address", "HOST:PORT"},
+    {"port too large", R"({"remote": {"address": "h:70000"}})", "/remote/address", "port number"},
+    {"tls ca missing", R"({"remote": {"tls": {"ca_file": "/nonexistent/ca.pem"}}})", "/remote/tls/ca_file", "no such file"},
+    {"tls not an object", R"({"remote": {"tls": 5}})", "/remote/tls", "expected null"},
+    {"backoff reversed", R"({"remote": {"reconnect_ms": [500, 100]}})", "/remote/reconnect_ms", "first <= max"},
+    {"too many in flight", R"({"remote": {"requests_in_flight": 9}})", "/remote/requests_in_flight", "1..8"},
+    {"jpeg quality 0", R"({"codecs": {"jpeg_quality": 0}})", "/codecs/jpeg_quality", "1..100"},
+    {"tile size not x16", R"({"codecs": {"tile_size": 100}})", "/codecs/tile_size", "multiple of 16"},
+    {"leave_out unknown", R"({"codecs": {"leave_out": ["sky"]}})", "/codecs/leave_out", "subset"},
+    {"depth codec", R"({"codecs": {"depth": "png"}})", "/codecs/depth", "\"quant24\""},
+    {"layout", R"({"views": {"layout": "cubemap4"}})", "/views/layout", "\"cubemap1+4/4\""},
+    {"scale zero", R"({"views": {"scale": 0}})", "/views/scale", "(0, 1]"},
+    {"far before near", R"({"views": {"near_m": 10, "far_m": 5}})", "/views/far_m", "larger than near_m"},
+    {"single fov", R"({"views": {"single": {"fov_y_deg": 180}}})", "/views/single/fov_y_deg", "finite number"},
+    {"singular scene", R"({"scene": {"to_room": [0,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})", "/scene/to_room", "singular"},
+    {"scene matrix short", R"({"scene": {"to_room": [1, 0, 0]}})", "/scene/to_room", "16 finite numbers"},
+    {"timestep -2", R"({"scene": {"timestep": -2}})", "/scene/timestep", "-1.."},
+    {"tracking source", R"({"tracking": {"source": "vicon"}})", "/tracking/source", "\"dtrack\""},
+    {"tracker not rigid", R"({"tracking": {"tracker_to_room": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})", "/tracking/tracker_to_room", "not rigid"},
+    {"tracker mirrored", R"({"tracking": {"tracker_to_room": [-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})", "/tracking/tracker_to_room", "not rigid"},
+    {"head not 3 numbers", R"({"tracking": {"head": [0, 1.7]}})", "/tracking/head", "3 finite numbers"},
+    {"rate 0", R"({"display": {"rate_hz": 0}})", "/display/rate_hz", "(0, 1000]"},
+    {"background out of range", R"({"display": {"background": [0, 0, 2]}})", "/display/background", "[0, 1]"},
+    {"swap log without rank", R"({"display": {"swap_log": "swaps.csv"}})", "/display/swap_log", "{rank}"},
+    {"reprojection", R"({"display": {"reprojection": "warp"}})", "/display/reprojection", "\"mesh-holes\""},
+    {"gateway tiles", R"({"gateway": {"tiles": "both"}})", "/gateway/tiles", "\"forward\""},
+    {"status listen", R"({"status": {"listen": "9100"}})", "/status/listen", "HOST:PORT"},
+    {"token file missing", R"({"status": {"token_file": "/nonexistent/token"}})", "/status/token_file", "no such file"},
+    {"no nodes", R"({"nodes": []})", "/nodes", "at least one node"},
+    {"no screens", R"({"screens": []})", "/screens", "at least one screen"},
+};
+
+}  // namespace
+
+TEST(Config, TheDefaultConfigIsValidAndCompleteAndRoundTrips) {
+    const json d = default_config();
+    const auto result = parse_config(d, fs::temp_directory_path());
+    ASSERT_TRUE(result.errors.empty()) << all_lines(result.errors);
+    ASSERT_TRUE(result.config);
+    EXPECT_EQ(to_json(*result.config), d) << "every key written, and read back the same";
+    for (const char* key : {"remote", "codecs", "views", "scene", "tracking", "display", "local_content", "gateway", "nodes", "screens", "status"})
+        EXPECT_TRUE(d.contains(key)) << key;
+}
+
+TEST(Config, DefaultsFillWhatTheFileLeavesOut) {
+    const auto result = parse_config(valid(), fs::temp_directory_path());
+    ASSERT_TRUE(result.config) << all_lines(result.errors);
+    const ClusterConfig& c = *result.config;
+    EXPECT_EQ(c.codecs.color, ColorCodec::jpeg);
+    EXPECT_EQ(c.codecs.depth, DepthCodec::quant24);
+    EXPECT_EQ(c.codecs.depth_entropy, EntropyStage::lz4);
+    EXPECT_TRUE(c.codecs.leave_out_background && c.codecs.leave_out_unchanged);
+    EXPECT_EQ(c.views.depth_convention, DepthConvention::reversed);
+    EXPECT_EQ(c.views.depth_range, DepthRange::zero_to_one);
+    EXPECT_EQ(c.remote.reconnect_ms, (std::array<int, 2>{250, 10000}));
+    EXPECT_EQ(c.remote.requests_in_flight, 2);
+    EXPECT_DOUBLE_EQ(c.display.rate_hz, 60);
+    EXPECT_EQ(c.tracking.head, (Vec3{0, 1.7, 0}));
+    EXPECT_EQ(c.status.listen.port, 9100);
+    EXPECT_EQ(summary(c), "2 screens on 2 nodes, layout screens");
+}
+
+TEST(Config, EachBrokenConfigNamesItsPointerAndReason) {
+    for (const BrokenCase& c : broken_cases) {
+        json j = valid();
+        j.merge_patch(json::parse(c.patch));
+        const auto errors = errors_of(j);
+        const bool found = std::any_of(errors.begin(), errors.end(), [&](const ConfigError& e) {
+            return e.pointer == c.pointer && e.reason.find(c.reason_part) != std::string::npos;
+        });
+        EXPECT_TRUE(found) << c.what << ": expected " << c.pointer << " (" << c.reason_part << "), got:\n" << all_lines(errors);
+    }
+}
+
+TEST(Config, ScreensMustBeRectanglesOnListedNodesWithUniqueNames) {
+    auto with_screen = [](const char* field, json value) {
+        json j = valid();
+        j["screens"][1][field] = std::move(value);
+        return errors_of(j);
+    };
+    auto names = [](const ConfigErrors& errors) { return all_lines(errors); };
+    EXPECT_NE(names(with_screen("top_left", {-1.4, 0, -1.5})).find("/screens/1/top_left: not a rectangle"), std::string::npos);
+    EXPECT_NE(names(with_screen("top_left", {-1.5, 0, 1.5})).find("/screens/1/top_left: degenerate"), std::string::npos);
+    EXPECT_NE(names(with_screen("name", "front")).find("/screens/1/name: 'front' names another screen"), std::string::npos);
+    EXPECT_NE(names(with_screen("name", "floor wall")).find("/screens/1/name: must match"), std::string::npos);
+    EXPECT_NE(names(with_screen("node", 3)).find("/screens/1/node: node 3 is not listed"), std::string::npos);
+    EXPECT_NE(names(with_screen("bottom_left", {0, "x", 0})).find("/screens/1/bottom_left: expected an array of 3 finite numbers"), std::string::npos);
+    // Off by half a millimetre over 3 m: still a right angle.
+    EXPECT_TRUE(with_screen("top_left", {-1.5005, 0, -1.5}).empty());
+}
+
+TEST(Config, NodesRunFromOneEachOnceAndEachHasAScreen) {
+    json twice = valid();
+    twice["nodes"][1]["rank"] = 1;
+    EXPECT_NE(all_lines(errors_of(twice)).find("/nodes/1/rank: rank 1 is listed twice"), std::string::npos) << all_lines(errors_of(twice));
+    json idle = valid();
+    idle["nodes"].push_back({{"rank", 3}});
+    EXPECT_NE(all_lines(errors_of(idle)).find("/nodes/2: node 3 has no screen"), std::string::npos) << all_lines(errors_of(idle));
+    json gap = valid();
+    gap["nodes"][1]["rank"] = 5;
+    gap["screens"][1]["node"] = 5;
+    EXPECT_NE(all_lines(errors_of(gap)).find("/nodes/1/rank: ranks run 1..2"), std::string::npos) << all_lines(errors_of(gap));
+}
+
+TEST(Config, StereoEyesNeedALayoutWithSeveralViews) {
+    json j = valid();
+    j["views"]["layout"] = "single";
+    j["screens"][0]["eye"] = "left";
+    EXPECT_NE(all_lines(errors_of(j)).find("/screens/0/eye: the single layout"), std::string::npos) << all_lines(errors_of(j));
+}
+
+TEST(Config, ASyntaxErrorIsOneLineWithItsByte) {
+    const auto result = parse_config(std::string_view(R"({"version": 1,, })"), fs::temp_directory_path());
+    ASSERT_EQ(result.errors.size(), 1u);
+    EXPECT_EQ(result.errors[0].pointer, "");
+    EXPECT_NE(result.errors[0].line().find("/: "), std::string::npos);
+    EXPECT_NE(result.errors[0].line().find("at byte 15"), std::string::npos) << result.errors[0].line();
+}
+
+TEST(Config, EveryErrorIsReportedNotOnlyTheFirst) {
+    json j = valid();
+    j.merge_patch(json::parse(R"({"codecs": {"jpeg_quality": 0, "tile_size": 100}, "display": {"rate_hz": -1}})"));
+    EXPECT_GE(errors_of(j).size(), 3u) << all_lines(errors_of(j));
+}
+
+TEST(Config, FilesResolveAgainstTheConfigsDirectoryAndMustExist) {
+    const fs::path dir = fs::temp_directory_path() / ("hrr-config-" + std::to_string(::getpid()));
+    fs::create_directories(dir / "certs");
+    std::ofstream(dir / "certs" / "ca.pem") << "not checked here";
+    json j = valid();
+    j["remote"]["tls"] = {{"ca_file", "certs/ca.pem"}};
+    std::ofstream(dir / "cave.json") << j.dump();
+    std::string why;
+    const auto loaded = load_config_file(dir / "cave.json", &why);
+    ASSERT_TRUE(loaded) << why;
+    ASSERT_TRUE(loaded->config) << all_lines(loaded->errors);
+    EXPECT_EQ(loaded->config->remote.tls->ca_file, (dir / "certs" / "ca.pem").string());
+    EXPECT_FALSE(load_config_file(dir / "missing.json", &why));
+    EXPECT_NE(why.find("cannot read"), std::string::npos);
+    fs::remove_all(dir);
+}
+
+TEST(Config, NearestNameSuggestsOnlyCloseKeys) {
+    EXPECT_EQ(nearest_name("adress", {"role", "address", "tls"}), "address");
+    EXPECT_EQ(nearest_name("frobnicate", {"role", "address", "tls"}), std::nullopt);
+    EXPECT_EQ(json_pointer_token("a/b~c"), "a~1b~0c");
+}
