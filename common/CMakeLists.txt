@@ -2,6 +2,8 @@ add_library(hrr_common
   math/mat4.cpp
   concurrency/thread_pool.cpp
   math/camera.cpp
+  math/cube_faces.cpp
+  math/off_axis.cpp
   image/png_writer.cpp
   net/host_port.cpp
 )

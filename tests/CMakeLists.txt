@@ -18,6 +18,7 @@ function(hrr_unit_test name)
 endfunction()
 
 hrr_unit_test(test_mat4 unit/common/test_mat4.cpp)
+hrr_unit_test(test_off_axis unit/common/test_off_axis.cpp)
 hrr_unit_test(test_golden_vectors unit/protocol/test_golden_vectors.cpp)
 hrr_unit_test(test_message_roundtrip unit/protocol/test_message_roundtrip.cpp)
 hrr_unit_test(test_validation_rules unit/protocol/test_validation_rules.cpp)

@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include "common/math/vec3.hpp"
+
 namespace hrr::config {
 
 using nlohmann::json;
@@ -121,8 +123,6 @@ bool is_rigid(const math::Mat4& m) {
     return math::determinant(m) > 0;
 }
 
-Vec3 minus(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 void read_remote(ObjectReader& r, RemoteConfig& remote, const fs::path& base) {
     r.require("role");
@@ -266,12 +266,13 @@ void read_screen(ObjectReader& r, ScreenConfig& s) {
     r.vec3("top_left", s.top_left);
     r.choice("eye", s.eye, eye_names);
     r.string("monitor", s.monitor);
-    const Vec3 across = minus(s.bottom_right, s.bottom_left), up = minus(s.top_left, s.bottom_left);
-    const double width = std::sqrt(dot(across, across)), height = std::sqrt(dot(up, up));
+    using math::operator-;
+    const Vec3 across = s.bottom_right - s.bottom_left, up = s.top_left - s.bottom_left;
+    const double width = math::norm(across), height = math::norm(up);
     if (r.has("bottom_left") && r.has("bottom_right") && r.has("top_left")) {
         if (width < 1e-3 || height < 1e-3) r.error("top_left", "degenerate screen: its sides must be at least 1 mm");
         // Right angle within 1 mm over the screen's size: how far top_left leans along the bottom edge.
-        else if (std::abs(dot(across, up)) / width > 1e-3) r.error("top_left", "not a rectangle: the corner at bottom_left is not a right angle (within 1 mm)");
+        else if (std::abs(math::dot(across, up)) / width > 1e-3) r.error("top_left", "not a rectangle: the corner at bottom_left is not a right angle (within 1 mm)");
     }
 }
 

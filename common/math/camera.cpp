@@ -4,16 +4,6 @@
 
 namespace hrr::math {
 
-namespace {
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 cross(const Vec3& a, const Vec3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 unit(const Vec3& v) {
-    const double n = std::sqrt(dot(v, v));
-    return {v[0] / n, v[1] / n, v[2] / n};
-}
-}  // namespace
-
 Mat4 perspective(double fovy_degrees, double aspect, double near, double far) {
     const double top = near * std::tan(fovy_degrees * M_PI / 360.0), right = top * aspect;
     return frustum(-right, right, -top, top, near, far);
@@ -32,7 +22,7 @@ Mat4 frustum(double l, double r, double b, double t, double n, double f) {
 }
 
 Mat4 look_at(const Vec3& eye, const Vec3& centre, const Vec3& up) {
-    const Vec3 f = unit(sub(centre, eye));
+    const Vec3 f = unit(centre - eye);
     const Vec3 s = unit(cross(f, up));
     const Vec3 u = cross(s, f);
     Mat4 m = identity();
@@ -58,6 +48,16 @@ Mat4 translation(double x, double y, double z) {
 Mat4 reversed_depth(const Mat4& p) {
     Mat4 r = p;
     for (int c = 0; c < 4; ++c) at(r, 2, c) = 0.5 * (at(p, 3, c) - at(p, 2, c));
+    return r;
+}
+
+Mat4 with_depth_mapping(const Mat4& p, bool reversed, bool zero_to_one) {
+    if (reversed && zero_to_one) return reversed_depth(p);
+    Mat4 r = p;
+    for (int c = 0; c < 4; ++c) {
+        if (reversed) at(r, 2, c) = -at(p, 2, c);                                  // z' = −z: near → 1, far → −1
+        else if (zero_to_one) at(r, 2, c) = 0.5 * (at(p, 2, c) + at(p, 3, c));    // z' = (z + w) / 2
+    }
     return r;
 }
 

@@ -73,15 +73,7 @@ inline ViewSpec centred_view(std::uint16_t id, int size, DepthConvention c, Dept
     v.width = v.height = static_cast<std::uint16_t>(size);
     v.depth_convention = c;
     v.depth_range = r;
-    v.projection = math::perspective(30, 1, n, f);
-    if (r == DepthRange::zero_to_one) {
-        if (c == DepthConvention::reversed) {
-            v.projection = math::reversed_depth(v.projection);
-        } else {
-            for (int col = 0; col < 4; ++col)
-                math::at(v.projection, 2, col) = 0.5 * (math::at(v.projection, 2, col) + math::at(v.projection, 3, col));
-        }
-    }
+    v.projection = math::with_depth_mapping(math::perspective(30, 1, n, f), c == DepthConvention::reversed, r == DepthRange::zero_to_one);
     return v;
 }
 

@@ -72,18 +72,7 @@ TEST(EmbreeRenderer, BackgroundIsExactlyFarInBothConventions) {
         v.width = v.height = 64;
         v.depth_convention = c;
         v.depth_range = protocol::DepthRange::zero_to_one;
-        v.projection = math::perspective(60, 1, 0.1, 100);
-        if (c == protocol::DepthConvention::reversed) {
-            // z' = w - z_ndc01·w: the reversed mapping of the same frustum.
-            math::Mat4 p = v.projection;
-            for (int col = 0; col < 4; ++col) {
-                const double z01 = 0.5 * (math::at(p, 2, col) + math::at(p, 3, col));
-                math::at(v.projection, 2, col) = math::at(p, 3, col) - z01;
-            }
-        } else {
-            for (int col = 0; col < 4; ++col)
-                math::at(v.projection, 2, col) = 0.5 * (math::at(v.projection, 2, col) + math::at(v.projection, 3, col));
-        }
+        v.projection = math::with_depth_mapping(math::perspective(60, 1, 0.1, 100), c == protocol::DepthConvention::reversed, true);
         Image<Rgba8> color(64, 64);
         Image<float> depth(64, 64);
         const std::array<float, 4> bg{0.2f, 0.4f, 0.6f, 1.0f};

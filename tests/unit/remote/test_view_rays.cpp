@@ -44,11 +44,7 @@ TEST(ViewRays, StandardDepthMatchesOpenGL) {
             v.width = 64;
             v.height = 48;
             v.depth_range = range;
-            v.projection = math::perspective(60, 64.0 / 48, n, f);
-            if (range == DepthRange::zero_to_one) {
-                // glClipControl(…, GL_ZERO_TO_ONE) with the standard mapping: z' = (z + w) / 2.
-                for (int c = 0; c < 4; ++c) math::at(v.projection, 2, c) = 0.5 * (math::at(v.projection, 2, c) + math::at(v.projection, 3, c));
-            }
+            v.projection = math::with_depth_mapping(math::perspective(60, 64.0 / 48, n, f), false, range == DepthRange::zero_to_one);
             const auto rays = ViewRays::create(v);
             ASSERT_TRUE(rays);
             for (double distance : {n * 1.5, 1.0, f * 0.5}) {
