@@ -1,0 +1,106 @@
+#include "gateway/view_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/math/camera.hpp"
+
+namespace hrr::gateway {
+
+using namespace math;
+using config::Layout;
+
+namespace {
+
+std::uint16_t scaled(int pixels, double scale) { return static_cast<std::uint16_t>(std::clamp<long>(std::lround(pixels * scale), 1, 16384)); }
+
+protocol::ViewSpec base_spec(const config::ClusterConfig& c, const HeadPose& pose) {
+    protocol::ViewSpec s;
+    s.depth_convention = c.views.depth_convention == config::DepthConvention::reversed ? protocol::DepthConvention::reversed
+                                                                                        : protocol::DepthConvention::standard;
+    s.depth_range = c.views.depth_range == config::DepthRange::zero_to_one ? protocol::DepthRange::zero_to_one
+                                                                            : protocol::DepthRange::minus_one_to_one;
+    s.model = c.scene.to_room;
+    s.head = pose.head_to_room;
+    return s;
+}
+
+void plan_screens(const config::ClusterConfig& c, const Eyes& eyes, const protocol::ViewSpec& base, ViewPlan& plan) {
+    std::uint16_t id = 0;
+    for (std::size_t i = 0; i < c.screens.size(); ++i) {
+        const config::ScreenConfig& screen = c.screens[i];
+        const ScreenRect rect{screen.bottom_left, screen.bottom_right, screen.top_left};
+        std::vector<std::pair<protocol::Eye, Vec3>> eyes_here;
+        switch (screen.eye) {
+            case config::Eye::mono: eyes_here = {{protocol::Eye::middle, eyes.middle}}; break;
+            case config::Eye::left: eyes_here = {{protocol::Eye::left, eyes.left}}; break;
+            case config::Eye::right: eyes_here = {{protocol::Eye::right, eyes.right}}; break;
+            case config::Eye::stereo: eyes_here = {{protocol::Eye::left, eyes.left}, {protocol::Eye::right, eyes.right}}; break;
+        }
+        for (const auto& [eye, position] : eyes_here) {
+            const std::uint16_t view_id = id++;  // the id stays the screen's even when this view is left out
+            const auto m = off_axis_view(rect, position, c.views.near_m, c.views.far_m);
+            if (!m) {
+                if (plan.screens_not_visible.empty() || plan.screens_not_visible.back() != int(i)) plan.screens_not_visible.push_back(int(i));
+                continue;
+            }
+            PlannedView v{base, int(i), std::nullopt};
+            v.spec.view_id = view_id;
+            v.spec.eye = eye;
+            v.spec.width = scaled(screen.size[0], c.views.scale);
+            v.spec.height = scaled(screen.size[1], c.views.scale);
+            v.spec.view = m->view;
+            v.spec.projection = configured_projection(c.views, m->projection);
+            plan.views.push_back(v);
+        }
+    }
+}
+
+void plan_cube(const config::ClusterConfig& c, const Eyes& eyes, const protocol::ViewSpec& base, ViewPlan& plan) {
+    for (CubeFace face : all_cube_faces) {
+        if (c.views.layout == Layout::cubemap5 && face == CubeFace::back) continue;
+        const bool half = c.views.layout == Layout::cubemap1_4_4 && face != CubeFace::front;
+        if (c.views.layout == Layout::cubemap1_4_4 && face == CubeFace::back) continue;
+        const ViewMatrices m = cube_face_view(face, eyes.middle, c.views.near_m, c.views.far_m);
+        PlannedView v{base, -1, face};
+        v.spec.view_id = static_cast<std::uint16_t>(face);
+        v.spec.width = v.spec.height = scaled(c.views.face_size, half ? 0.5 : 1.0);
+        v.spec.view = m.view;
+        v.spec.projection = configured_projection(c.views, m.projection);
+        plan.views.push_back(v);
+    }
+}
+
+void plan_single(const config::ClusterConfig& c, const Eyes& eyes, const protocol::ViewSpec& base, ViewPlan& plan) {
+    PlannedView v{base, -1, std::nullopt};
+    v.spec.view_id = 0;
+    v.spec.width = scaled(c.views.single_size[0], 1.0);
+    v.spec.height = scaled(c.views.single_size[1], 1.0);
+    v.spec.view = look_at(eyes.middle, eyes.middle - eyes.head_z, eyes.head_y);
+    v.spec.projection = configured_projection(
+        c.views, perspective(c.views.single_fov_y_deg, double(v.spec.width) / v.spec.height, c.views.near_m, c.views.far_m));
+    plan.views.push_back(v);
+}
+
+}  // namespace
+
+Mat4 configured_projection(const config::ViewsConfig& views, const Mat4& gl_projection) {
+    return with_depth_mapping(gl_projection, views.depth_convention == config::DepthConvention::reversed,
+                              views.depth_range == config::DepthRange::zero_to_one);
+}
+
+ViewPlan plan_views(const config::ClusterConfig& c, const HeadPose& pose) {
+    const Eyes eyes = eyes_of(pose, c.tracking.eye_offset_m, c.display.eye_separation_m);
+    const protocol::ViewSpec base = base_spec(c, pose);
+    ViewPlan plan;
+    switch (c.views.layout) {
+        case Layout::screens: plan_screens(c, eyes, base, plan); break;
+        case Layout::cubemap6:
+        case Layout::cubemap5:
+        case Layout::cubemap1_4_4: plan_cube(c, eyes, base, plan); break;
+        case Layout::single: plan_single(c, eyes, base, plan); break;
+    }
+    return plan;
+}
+
+}  // namespace hrr::gateway

@@ -1,0 +1,38 @@
+#pragma once
+// Tracked pose + screen layout → the views to request (CONFIG.md §2–§3,
+// `views.layout`). Pure: the same pose and config always give the same views,
+// ids and sizes, so the router and the nodes can rely on them.
+//
+// view_ids: `screens` numbers (screen, eye) pairs in config order, left before
+// right for a stereo screen; cube layouts use the face's index (front 0, back
+// 1, left 2, right 3, top 4, bottom 5; cubemap5 has no 1), so an id names the
+// same face in every layout; `single` is view 0.
+
+#include <optional>
+#include <vector>
+
+#include "common/config/cluster_config.hpp"
+#include "common/math/cube_faces.hpp"
+#include "gateway/head_pose.hpp"
+#include "protocol/messages.hpp"
+
+namespace hrr::gateway {
+
+struct PlannedView {
+    protocol::ViewSpec spec;
+    int screen = -1;                          // index into config.screens (`screens` layout)
+    std::optional<math::CubeFace> face;       // cube layouts
+};
+
+struct ViewPlan {
+    std::vector<PlannedView> views;
+    // Screens an eye could not see this time (the eye on or behind its plane): their views are left out.
+    std::vector<int> screens_not_visible;
+};
+
+ViewPlan plan_views(const config::ClusterConfig& config, const HeadPose& pose);
+
+// The projection of OpenGL's frustum mapped to the configured depth convention and range.
+math::Mat4 configured_projection(const config::ViewsConfig& views, const math::Mat4& gl_projection);
+
+}  // namespace hrr::gateway
