@@ -2,6 +2,7 @@
 # frame assembler and the router. The daemon (link, MPI fan-out, status) builds on them.
 add_library(hrr_gateway_core
   head_pose.cpp
+  router.cpp
   view_planner.cpp
 )
 target_link_libraries(hrr_gateway_core PUBLIC hrr_config hrr_protocol PRIVATE hrr_warnings)

@@ -25,19 +25,17 @@ protocol::ViewSpec base_spec(const config::ClusterConfig& c, const HeadPose& pos
     return s;
 }
 
+const Vec3& position_of(protocol::Eye eye, const Eyes& eyes) {
+    return eye == protocol::Eye::left ? eyes.left : eye == protocol::Eye::right ? eyes.right : eyes.middle;
+}
+
 void plan_screens(const config::ClusterConfig& c, const Eyes& eyes, const protocol::ViewSpec& base, ViewPlan& plan) {
     std::uint16_t id = 0;
     for (std::size_t i = 0; i < c.screens.size(); ++i) {
         const config::ScreenConfig& screen = c.screens[i];
         const ScreenRect rect{screen.bottom_left, screen.bottom_right, screen.top_left};
-        std::vector<std::pair<protocol::Eye, Vec3>> eyes_here;
-        switch (screen.eye) {
-            case config::Eye::mono: eyes_here = {{protocol::Eye::middle, eyes.middle}}; break;
-            case config::Eye::left: eyes_here = {{protocol::Eye::left, eyes.left}}; break;
-            case config::Eye::right: eyes_here = {{protocol::Eye::right, eyes.right}}; break;
-            case config::Eye::stereo: eyes_here = {{protocol::Eye::left, eyes.left}, {protocol::Eye::right, eyes.right}}; break;
-        }
-        for (const auto& [eye, position] : eyes_here) {
+        for (const protocol::Eye eye : eyes_of_screen(screen.eye)) {
+            const Vec3& position = position_of(eye, eyes);
             const std::uint16_t view_id = id++;  // the id stays the screen's even when this view is left out
             const auto m = off_axis_view(rect, position, c.views.near_m, c.views.far_m);
             if (!m) {
@@ -83,6 +81,23 @@ void plan_single(const config::ClusterConfig& c, const Eyes& eyes, const protoco
 }
 
 }  // namespace
+
+std::vector<protocol::Eye> eyes_of_screen(config::Eye eye) {
+    switch (eye) {
+        case config::Eye::mono: return {protocol::Eye::middle};
+        case config::Eye::left: return {protocol::Eye::left};
+        case config::Eye::right: return {protocol::Eye::right};
+        case config::Eye::stereo: return {protocol::Eye::left, protocol::Eye::right};
+    }
+    return {protocol::Eye::middle};
+}
+
+std::vector<int> screens_by_view_id(const config::ClusterConfig& c) {
+    std::vector<int> screens;
+    for (std::size_t i = 0; i < c.screens.size(); ++i)
+        for (std::size_t k = 0; k < eyes_of_screen(c.screens[i].eye).size(); ++k) screens.push_back(int(i));
+    return screens;
+}
 
 Mat4 configured_projection(const config::ViewsConfig& views, const Mat4& gl_projection) {
     return with_depth_mapping(gl_projection, views.depth_convention == config::DepthConvention::reversed,

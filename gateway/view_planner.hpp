@@ -32,6 +32,11 @@ struct ViewPlan {
 
 ViewPlan plan_views(const config::ClusterConfig& config, const HeadPose& pose);
 
+// The eyes a screen is rendered for, in view-id order (left before right).
+std::vector<protocol::Eye> eyes_of_screen(config::Eye eye);
+// `screens` layout: the screen (index into config.screens) of each view_id.
+std::vector<int> screens_by_view_id(const config::ClusterConfig& config);
+
 // The projection of OpenGL's frustum mapped to the configured depth convention and range.
 math::Mat4 configured_projection(const config::ViewsConfig& views, const math::Mat4& gl_projection);
 
