@@ -4,5 +4,8 @@ add_library(hrr_gateway_core
   head_pose.cpp
   router.cpp
   view_planner.cpp
+  tracking/dtrack_parser.cpp
+  tracking/json_pose_parser.cpp
+  tracking/pose_check.cpp
 )
 target_link_libraries(hrr_gateway_core PUBLIC hrr_config hrr_protocol PRIVATE hrr_warnings)

@@ -1,0 +1,93 @@
+// Tracking datagrams parsed with no sockets: DTrack ASCII frames as ART's
+// trackers send them, JSON poses, and everything that must be dropped.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/math/camera.hpp"
+#include "gateway/tracking/dtrack_parser.hpp"
+#include "gateway/tracking/json_pose_parser.hpp"
+#include "gateway/tracking/pose_check.hpp"
+
+using namespace hrr;
+using namespace hrr::gateway::tracking;
+
+namespace {
+// A DTrack2 frame with two 6d bodies, the second untracked (quality −1), in the shape of ART's manual;
+// the first body turned 30° about (1, 2, 3), written with DTrack's 6 decimals.
+const char* sample =
+    "fr 21753\r\n"
+    "ts 39596.024831\r\n"
+    "6dcal 2\r\n"
+    "6d 2 [0 1.000][326.848 -187.216 109.474 -160.1011 -2.1843 -27.1034]"
+    "[0.875595 0.420031 -0.238552 -0.381753 0.904304 0.191048 0.295970 -0.076213 0.952152] "
+    "[1 -1.000][0.000 0.000 0.000 0.0000 0.0000 0.0000][0 0 0 0 0 0 0 0 0]\r\n"
+    "3d 1 [2 1.000][10.0 20.0 30.0]\r\n";
+}  // namespace
+
+TEST(Dtrack, ASampleFrameGivesItsBodies) {
+    std::string why;
+    const auto frame = parse_dtrack(sample, &why);
+    ASSERT_TRUE(frame) << why;
+    EXPECT_EQ(frame->frame_counter, 21753);
+    ASSERT_EQ(frame->bodies.size(), 2u);
+    EXPECT_EQ(frame->bodies[0].id, 0);
+    EXPECT_DOUBLE_EQ(frame->bodies[0].quality, 1.0);
+    EXPECT_DOUBLE_EQ(frame->bodies[0].position_mm[1], -187.216);
+    EXPECT_DOUBLE_EQ(frame->bodies[0].rotation[1], 0.420031) << "r1: second row of the first column";
+    EXPECT_LT(frame->bodies[1].quality, 0) << "untracked";
+}
+
+TEST(Dtrack, BadDatagramsAreRefusedWithAReason) {
+    for (const char* bad : {"6d 1 [0 1.0][1 2 3 4 5 6][1 0 0 0 1 0 0 0]",         // 8 rotation numbers
+                            "6d 2 [0 1.0][1 2 3 4 5 6][1 0 0 0 1 0 0 0 1]",      // fewer bodies than announced
+                            "6d 1 [0 1.0][1 2 nan 4 5 6][1 0 0 0 1 0 0 0 1]",    // not a number
+                            "6d 1 [0 1.0][1 2 1e999 4 5 6][1 0 0 0 1 0 0 0 1]",  // not finite
+                            "6d 1 [-3 1.0][1 2 3 4 5 6][1 0 0 0 1 0 0 0 1]",     // negative id
+                            "6d x", "fr twelve", "6d 1 [0 1.0][1 2 3 4 5 6][1 0 0 0 1 0 0 0 1] junk"}) {
+        std::string why;
+        EXPECT_FALSE(parse_dtrack(bad, &why)) << bad;
+        EXPECT_FALSE(why.empty()) << bad;
+    }
+    EXPECT_TRUE(parse_dtrack("fr 1\nts 2.0\n")) << "a frame without 6d bodies is valid: nothing tracked";
+}
+
+TEST(PoseCheck, AProperRotationInMillimetresBecomesARigidPoseInMetres) {
+    const auto frame = parse_dtrack(sample);
+    ASSERT_TRUE(frame);
+    const DtrackBody& b = frame->bodies[0];
+    std::string why;
+    const auto pose = checked_pose(b.rotation, {b.position_mm[0] / 1000, b.position_mm[1] / 1000, b.position_mm[2] / 1000}, &why);
+    ASSERT_TRUE(pose) << why;
+    EXPECT_NEAR(math::at(*pose, 0, 3), 0.326848, 1e-12);
+    EXPECT_NEAR(math::at(*pose, 1, 0), 0.420031, 1e-12);
+    // tracker_to_room: the tracker's origin 2 m up.
+    const auto room = to_room(math::translation(0, 2, 0), *pose);
+    EXPECT_NEAR(math::at(room, 1, 3), 2 - 0.187216, 1e-12);
+}
+
+TEST(PoseCheck, NonOrthonormalMirroredAndNonFinitePosesAreDropped) {
+    std::string why;
+    EXPECT_FALSE(checked_pose({1.01, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}, &why)) << "scaled by 1 %";
+    EXPECT_NE(why.find("orthonormal"), std::string::npos);
+    EXPECT_FALSE(checked_pose({-1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}, &why)) << "a mirror";
+    EXPECT_NE(why.find("det"), std::string::npos);
+    EXPECT_FALSE(checked_pose({1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, NAN, 0}, &why));
+    EXPECT_TRUE(checked_pose({1.0004, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}, &why)) << "within 1e-3";
+}
+
+TEST(JsonPoses, HeadAndOptionalHand) {
+    std::string why;
+    const auto poses = parse_json_poses(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.5,1.7,0,1]})", &why);
+    ASSERT_TRUE(poses) << why;
+    EXPECT_DOUBLE_EQ(math::at(poses->head, 0, 3), 0.5);
+    EXPECT_FALSE(poses->hand);
+    const auto both = parse_json_poses(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "hand": [0,1,0,0, -1,0,0,0, 0,0,1,0, 0.2,1,0,1]})", &why);
+    ASSERT_TRUE(both) << why;
+    ASSERT_TRUE(both->hand);
+    for (const char* bad : {"{}", "[1,2]", "{\"head\": [1,0,0]}", "not json",
+                            R"({"head": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]})",
+                            R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,2]})",
+                            R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "hand": "left"})"})
+        EXPECT_FALSE(parse_json_poses(bad, &why)) << bad;
+}
