@@ -1,0 +1,68 @@
+#include "gateway/request_policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hrr::gateway {
+
+using namespace math;
+
+bool RequestPolicy::pose_changed(const HeadPose& pose) const {
+    if (!last_pose_) return true;
+    const Mat4& a = last_pose_->head_to_room;
+    const Mat4& b = pose.head_to_room;
+    const Vec3 moved{at(a, 0, 3) - at(b, 0, 3), at(a, 1, 3) - at(b, 1, 3), at(a, 2, 3) - at(b, 2, 3)};
+    if (norm(moved) >= limits_.min_move_m) return true;
+    // The angle of the relative rotation Rₐᵀ·R_b: trace = 1 + 2 cos θ.
+    double trace = 0;
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) trace += at(a, k, i) * at(b, k, i);
+    const double angle = std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+    return angle >= limits_.min_turn_deg;
+}
+
+bool RequestPolicy::newest_timed_out(Clock::time_point now) const {
+    return !outstanding_.empty() && now - outstanding_.back().sent > limits_.timeout;
+}
+
+bool RequestPolicy::should_request(const HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const {
+    if (newest_timed_out(now)) return true;  // asked again under a new id, whatever is in flight
+    if (int(outstanding_.size()) >= limits_.requests_in_flight) return false;
+    return must_request_ || what_changes != last_changes_ || pose_changed(pose);
+}
+
+std::uint64_t RequestPolicy::sent(const HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) {
+    if (newest_timed_out(now)) {
+        // The lost ones no longer hold a place in flight; a late frame still settles them.
+        timed_out_ += outstanding_.size();
+        outstanding_.clear();
+    }
+    const std::uint64_t id = next_id_++;
+    outstanding_.push_back({id, now});
+    last_pose_ = pose;
+    last_changes_ = what_changes;
+    must_request_ = false;
+    return id;
+}
+
+std::optional<std::chrono::nanoseconds> RequestPolicy::frame_complete(std::uint64_t request_id, Clock::time_point now) {
+    const auto answered = std::find_if(outstanding_.begin(), outstanding_.end(), [&](const Outstanding& o) { return o.id == request_id; });
+    if (answered == outstanding_.end()) {
+        // Settled already, or timed out: still settles whatever is older.
+        const std::size_t before = outstanding_.size();
+        std::erase_if(outstanding_, [&](const Outstanding& o) { return o.id < request_id; });
+        spoiled_ += before - outstanding_.size();
+        return std::nullopt;
+    }
+    const auto latency = std::chrono::duration_cast<std::chrono::nanoseconds>(now - answered->sent);
+    spoiled_ += std::size_t(answered - outstanding_.begin());
+    outstanding_.erase(outstanding_.begin(), answered + 1);
+    return latency;
+}
+
+void RequestPolicy::link_reset() {
+    outstanding_.clear();
+    must_request_ = true;
+}
+
+}  // namespace hrr::gateway
