@@ -8,5 +8,6 @@ add_library(hrr_gateway_core
   tracking/dtrack_parser.cpp
   tracking/json_pose_parser.cpp
   tracking/pose_check.cpp
+  tracking/pose_tracker.cpp
 )
 target_link_libraries(hrr_gateway_core PUBLIC hrr_config hrr_protocol PRIVATE hrr_warnings)

@@ -91,3 +91,55 @@ TEST(JsonPoses, HeadAndOptionalHand) {
                             R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], "hand": "left"})"})
         EXPECT_FALSE(parse_json_poses(bad, &why)) << bad;
 }
+
+#include "gateway/tracking/pose_tracker.hpp"
+
+namespace {
+config::TrackingConfig tracked(config::TrackingSource source) {
+    config::TrackingConfig t;
+    t.source = source;
+    t.timeout_ms = 500;
+    t.tracker_to_room = math::translation(0, 1, 0);
+    return t;
+}
+const std::chrono::steady_clock::time_point start{};
+using namespace std::chrono_literals;
+}  // namespace
+
+TEST(PoseTracker, DtrackHeadBodyBecomesTheRoomPoseAndBadDatagramsKeepTheLastGoodOne) {
+    PoseTracker tracker(tracked(config::TrackingSource::dtrack), start);
+    ASSERT_TRUE(tracker.on_datagram("6d 1 [0 1.0][100 700 -200 0 0 0][1 0 0 0 1 0 0 0 1]", start + 10ms));
+    EXPECT_NEAR(math::at(tracker.head(start + 10ms).head_to_room, 1, 3), 1.7, 1e-12) << "0.7 m + the tracker's 1 m";
+    std::string why;
+    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 1.0][100 700 -200 0 0 0][2 0 0 0 1 0 0 0 1]", start + 20ms, &why));
+    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 1.0][100 7OO -200 0 0 0][1 0 0 0 1 0 0 0 1]", start + 30ms, &why)) << "letters O for zeros";
+    EXPECT_EQ(tracker.counters().dropped, 2u) << "the non-orthonormal one and the one that does not parse";
+    EXPECT_NEAR(math::at(tracker.head(start + 40ms).head_to_room, 0, 3), 0.1, 1e-12) << "the last good pose stays";
+    // An untracked head (quality −1) is not a bad datagram: the pose goes stale, nothing is dropped.
+    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 -1.0][0 0 0 0 0 0][0 0 0 0 0 0 0 0 0]", start + 50ms));
+    EXPECT_EQ(tracker.counters().dropped, 2u);
+    EXPECT_FALSE(tracker.stale(start + 500ms));
+    EXPECT_TRUE(tracker.stale(start + 511ms));
+    tracker.head(start + 600ms);
+    tracker.head(start + 700ms);
+    EXPECT_EQ(tracker.counters().stale, 1u) << "counted once per time it went stale";
+    EXPECT_EQ(tracker.counters().datagrams, 4u);
+}
+
+TEST(PoseTracker, JsonDatagramsAndScriptedPaths) {
+    PoseTracker json_tracker(tracked(config::TrackingSource::json), start);
+    EXPECT_TRUE(json_tracker.on_datagram(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.5,0.6,0,1]})", start));
+    EXPECT_NEAR(math::at(json_tracker.head(start).head_to_room, 1, 3), 1.6, 1e-12);
+    EXPECT_FALSE(json_tracker.on_datagram("{\"head\": 3}", start));
+    EXPECT_EQ(json_tracker.counters().dropped, 1u);
+
+    config::TrackingConfig script = tracked(config::TrackingSource::scripted);
+    script.head = {0, 1.7, 0};
+    script.script_radius_m = 0.3;
+    script.script_period_s = 8;
+    PoseTracker scripted(script, start);
+    EXPECT_NEAR(math::at(scripted.head(start).head_to_room, 0, 3), 0.0, 1e-12) << "starts at tracking.head";
+    EXPECT_NEAR(math::at(scripted.head(start + 2s).head_to_room, 0, 3), 0.3, 1e-12) << "a quarter orbit later";
+    EXPECT_NEAR(math::at(scripted.head(start + 4s).head_to_room, 2, 3), -0.6, 1e-12) << "half an orbit: across the circle";
+    EXPECT_FALSE(scripted.stale(start + 1h)) << "a script never goes stale";
+}
