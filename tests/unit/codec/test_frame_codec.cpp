@@ -202,3 +202,46 @@ TEST(FrameDecoder, ReportsTheFirstBadTileAndDecodesTheRest) {
     tiles[0].view_id = 6;  // now tile 0 is bad too, and comes first
     for (int run = 0; run < 20; ++run) EXPECT_EQ(decode(pool, tiles, d)->code, ErrorCode::value_out_of_range);
 }
+
+TEST(FrameDecoder, OverlappingTilesAreRefusedBeforeAnyIsDecoded) {
+    ThreadPool pool(2);
+    FrameEncoder encoder(pool);
+    encoder.set_settings(jpeg_quant(0));
+    const auto view = test::simple_view(5, 128, 128);
+    const auto s = scene(128, 128, DepthConvention::standard);
+    auto tiles = encoder.encode_view(1, view, s.color.view(), s.depth.view(), background_color);
+    ASSERT_FALSE(first_overlapping_tile(tiles)) << "a grid of tiles, colour and depth at the same (x, y), does not overlap";
+    // A depth tile moved by half a tile: it covers pixels of its neighbours without sharing their (x, y).
+    std::size_t moved = 0;
+    while (tiles[moved].layer != Layer::depth || tiles[moved].x != 0) ++moved;
+    tiles[moved].x = 32;
+    tiles[moved].y = 32;
+    const auto first = first_overlapping_tile(tiles);
+    ASSERT_TRUE(first);
+    Decoded d(128, 128, DepthConvention::standard);
+    const auto error = decode(pool, tiles, d);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::value_out_of_range);
+    EXPECT_NE(error->text.find("overlaps"), std::string::npos) << error->text;
+    EXPECT_EQ(d.depth.at(64, 64), -1.0f) << "nothing was decoded";
+}
+
+TEST(FrameDecoder, ADepthTileIsCheckedAgainstTheDepthView) {
+    ThreadPool pool(1);
+    Image<Rgba8> color(64, 64);
+    Image<float> depth(32, 32, -1.0f);  // a depth buffer smaller than the colour one
+    ViewTarget target{color.view(), depth.view(), DepthConvention::standard, background_color};
+    Tile t;
+    t.frame_id = 1;
+    t.view_id = 5;
+    t.layer = Layer::depth;
+    t.codec = Codec::f32;
+    t.x = 32;
+    t.w = 32;
+    t.h = 32;
+    t.tile_flags = tile_flag::background;
+    const std::vector<Tile> tiles{t};
+    const auto error = decode_tiles(pool, tiles, [&](std::uint16_t) { return &target; });
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::value_out_of_range);
+}
