@@ -4,6 +4,7 @@ add_library(hrr_protocol
   messages.cpp
   message_validation.cpp
   message_codec.cpp
+  cluster_messages.cpp
   stream_decoder.cpp
   session_state.cpp
 )

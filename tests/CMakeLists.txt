@@ -24,6 +24,7 @@ hrr_unit_test(test_message_roundtrip unit/protocol/test_message_roundtrip.cpp)
 hrr_unit_test(test_validation_rules unit/protocol/test_validation_rules.cpp)
 hrr_unit_test(test_stream_decoder unit/protocol/test_stream_decoder.cpp)
 hrr_unit_test(test_session_state unit/protocol/test_session_state.cpp)
+hrr_unit_test(test_cluster_messages unit/protocol/test_cluster_messages.cpp)
 hrr_unit_test(test_session_loopback unit/protocol/test_session_loopback.cpp)
 target_link_libraries(test_session_loopback PRIVATE hrr_link)
 

@@ -1,0 +1,72 @@
+#pragma once
+// What the gateway (MPI rank 0) and the display nodes say to each other over
+// MPI (DESIGN.md: tiles, frame-completion marks, pose ticks). Frame views and
+// tiles travel as the HRR/1 messages they arrived as (FRAME_BEGIN, TILE), so
+// one codec and one set of validation rules serve the link and the cluster;
+// the rest are small messages of their own. Little-endian, field by field,
+// like HRR/1; a node trusts no more of these bytes than the link's.
+//
+//   u8 kind, then
+//   frame_views: u64 frame (the gateway's number), u32 size, FRAME_BEGIN payload
+//   tile:        u64 frame, u32 size, TILE payload
+//   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
+//   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, u8 flags (bit 0 link up, bit 1 pose stale)
+//   stop:        nothing
+//   node_stats:  u32 rank, f64 local_fps, u64 swaps, u64 presented_frame, u64 late_swaps,
+//                f64 reprojection_ms, f64 hole_fraction
+
+#include <cstdint>
+#include <span>
+#include <variant>
+#include <vector>
+
+#include "protocol/messages.hpp"
+#include "protocol/result.hpp"
+
+namespace hrr::protocol::cluster {
+
+enum class Kind : std::uint8_t { frame_views = 1, tile = 2, frame_mark = 3, pose_tick = 4, stop = 5, node_stats = 6 };
+
+struct FrameViews {
+    std::uint64_t frame = 0;
+    FrameBegin begin;
+};
+struct FrameTile {
+    std::uint64_t frame = 0;
+    Tile tile;
+};
+struct FrameMark {
+    std::uint64_t frame = 0;
+    std::uint32_t tiles = 0;
+};
+namespace tick_flag {
+constexpr std::uint8_t link_up = 1u << 0;
+constexpr std::uint8_t pose_stale = 1u << 1;
+}  // namespace tick_flag
+struct PoseTick {
+    std::uint64_t tick = 0;
+    std::uint64_t sent_ns = 0;
+    Mat4 head = math::identity();
+    std::uint8_t flags = 0;
+};
+struct Stop {};
+struct NodeStats {
+    std::uint32_t rank = 0;
+    double local_fps = 0;
+    std::uint64_t swaps = 0;
+    std::uint64_t presented_frame = 0;
+    std::uint64_t late_swaps = 0;
+    double reprojection_ms = 0;
+    double hole_fraction = 0;
+};
+
+using ClusterMessage = std::variant<FrameViews, FrameTile, FrameMark, PoseTick, Stop, NodeStats>;
+
+// The largest message a receiver accepts: a TILE at the link's own limit and its framing.
+constexpr std::size_t max_cluster_message = std::size_t{default_max_payload} + 64;
+
+std::vector<std::uint8_t> encode(const ClusterMessage& message);
+// Exactly one message, every field validated (FRAME_BEGIN and TILE by HRR/1's own rules).
+Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes);
+
+}  // namespace hrr::protocol::cluster
