@@ -2,6 +2,7 @@
 # frame assembler and the router. The daemon (link, MPI fan-out, status) builds on them.
 add_library(hrr_gateway_core
   head_pose.cpp
+  node_queue.cpp
   request_policy.cpp
   router.cpp
   view_planner.cpp

@@ -1,0 +1,61 @@
+#include "gateway/node_queue.hpp"
+
+#include <algorithm>
+
+namespace hrr::gateway {
+
+void NodeQueue::drop(std::deque<Frame>::iterator frame) {
+    for (const Bytes& m : frame->messages) bytes_ -= m.size();
+    frames_.erase(frame);
+}
+
+void NodeQueue::begin_frame(std::uint64_t frame) {
+    if (!frames_.empty() && !frames_.back().complete) abandon_frame();
+    while (true) {
+        const auto unsent = std::count_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; });
+        if (std::size_t(unsent) < capacity_) break;
+        drop(std::find_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; }));
+        ++dropped_;
+    }
+    frames_.push_back(Frame{frame, {}, false, false});
+}
+
+void NodeQueue::push(Bytes message) {
+    if (frames_.empty() || frames_.back().complete) return;  // no open frame: a caller's bug, and nothing to attach it to
+    bytes_ += message.size();
+    frames_.back().messages.push_back(std::move(message));
+}
+
+void NodeQueue::end_frame() {
+    if (!frames_.empty()) frames_.back().complete = true;
+}
+
+void NodeQueue::abandon_frame() {
+    if (frames_.empty() || frames_.back().complete) return;
+    if (frames_.back().started) {
+        // Part of it is on its way: the node sees no mark for it and discards it; the rest stays here.
+        for (const Bytes& m : frames_.back().messages) bytes_ -= m.size();
+        frames_.back().messages.clear();
+        frames_.back().complete = true;
+    } else {
+        drop(std::prev(frames_.end()));
+    }
+}
+
+std::optional<NodeQueue::Bytes> NodeQueue::pop() {
+    while (!frames_.empty()) {
+        Frame& f = frames_.front();
+        if (!f.messages.empty()) {
+            Bytes m = std::move(f.messages.front());
+            f.messages.pop_front();
+            f.started = true;
+            bytes_ -= m.size();
+            return m;
+        }
+        if (!f.complete) return std::nullopt;  // still being filled
+        frames_.pop_front();
+    }
+    return std::nullopt;
+}
+
+}  // namespace hrr::gateway

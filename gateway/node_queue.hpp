@@ -1,0 +1,49 @@
+#pragma once
+// One display node's outgoing frames (gateway.node_queue_frames): the
+// messages of whole frames, oldest first. When a frame begins while
+// `capacity` frames still wait unsent, the oldest of those is dropped — whole,
+// never a single tile, and never one already partly handed to MPI (the node
+// needs all of it or none). A slow node thus loses frames, not the link nor
+// the other nodes. No I/O and no locks: the fan-out owns it.
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <vector>
+
+namespace hrr::gateway {
+
+class NodeQueue {
+public:
+    using Bytes = std::vector<std::uint8_t>;
+    explicit NodeQueue(std::size_t capacity_frames) : capacity_(capacity_frames) {}
+
+    void begin_frame(std::uint64_t frame);
+    void push(Bytes message);  // to the newest frame
+    void end_frame();          // the newest frame has all its messages (its mark included)
+    // The newest frame will never be complete (the link cut it off): what of it waits unsent goes.
+    void abandon_frame();
+
+    // The next message for MPI, oldest frame first; nullopt when nothing can go yet.
+    std::optional<Bytes> pop();
+
+    std::size_t frames_waiting() const { return frames_.size(); }
+    std::size_t bytes_waiting() const { return bytes_; }
+    std::uint64_t frames_dropped() const { return dropped_; }
+
+private:
+    struct Frame {
+        std::uint64_t number = 0;
+        std::deque<Bytes> messages;
+        bool complete = false;
+        bool started = false;  // a message of it has gone to MPI
+    };
+    void drop(std::deque<Frame>::iterator frame);
+
+    std::size_t capacity_;
+    std::deque<Frame> frames_;
+    std::size_t bytes_ = 0;
+    std::uint64_t dropped_ = 0;
+};
+
+}  // namespace hrr::gateway

@@ -1,0 +1,82 @@
+// A node's queue drops whole frames, oldest unsent first, never one already
+// partly sent, and never a single tile.
+#include <gtest/gtest.h>
+
+#include "gateway/node_queue.hpp"
+
+using hrr::gateway::NodeQueue;
+
+namespace {
+NodeQueue::Bytes message(std::uint8_t frame, std::uint8_t index) { return {frame, index, 0, 0}; }
+
+void add_frame(NodeQueue& q, std::uint8_t frame, int messages) {
+    q.begin_frame(frame);
+    for (int i = 0; i < messages; ++i) q.push(message(frame, std::uint8_t(i)));
+    q.end_frame();
+}
+
+std::vector<std::uint8_t> frames_popped(NodeQueue& q) {
+    std::vector<std::uint8_t> frames;
+    while (auto m = q.pop())
+        if (frames.empty() || frames.back() != (*m)[0]) frames.push_back((*m)[0]);
+    return frames;
+}
+}  // namespace
+
+TEST(NodeQueue, MessagesLeaveInOrderFrameByFrame) {
+    NodeQueue q(3);
+    add_frame(q, 1, 3);
+    add_frame(q, 2, 2);
+    EXPECT_EQ(q.bytes_waiting(), 5u * 4);
+    std::vector<std::pair<int, int>> order;
+    while (auto m = q.pop()) order.emplace_back((*m)[0], (*m)[1]);
+    EXPECT_EQ(order, (std::vector<std::pair<int, int>>{{1, 0}, {1, 1}, {1, 2}, {2, 0}, {2, 1}}));
+    EXPECT_EQ(q.bytes_waiting(), 0u);
+    EXPECT_EQ(q.frames_dropped(), 0u);
+}
+
+TEST(NodeQueue, AStalledNodeLosesItsOldestWholeFrames) {
+    NodeQueue q(2);
+    for (std::uint8_t f = 1; f <= 5; ++f) add_frame(q, f, 4);
+    EXPECT_EQ(q.frames_dropped(), 3u);
+    EXPECT_EQ(frames_popped(q), (std::vector<std::uint8_t>{4, 5}));
+}
+
+TEST(NodeQueue, AFramePartlySentIsNeverDropped) {
+    NodeQueue q(1);
+    add_frame(q, 1, 3);
+    ASSERT_TRUE(q.pop());  // frame 1 is on its way
+    add_frame(q, 2, 3);    // one unsent frame fits
+    add_frame(q, 3, 3);    // frame 2 goes, frame 1 stays
+    EXPECT_EQ(q.frames_dropped(), 1u);
+    EXPECT_EQ(frames_popped(q), (std::vector<std::uint8_t>{1, 3}));
+}
+
+TEST(NodeQueue, AFrameCutOffByTheLinkLeavesOnlyWhatAlreadyWent) {
+    NodeQueue q(3);
+    q.begin_frame(1);
+    q.push(message(1, 0));
+    q.push(message(1, 1));
+    ASSERT_TRUE(q.pop());  // its first message went
+    q.abandon_frame();
+    EXPECT_FALSE(q.pop()) << "the rest of frame 1 never goes";
+    add_frame(q, 2, 1);
+    EXPECT_EQ(frames_popped(q), (std::vector<std::uint8_t>{2}));
+    q.begin_frame(3);
+    q.push(message(3, 0));
+    q.begin_frame(4);  // frame 3 never ended: abandoned, unsent, gone
+    q.push(message(4, 0));
+    q.end_frame();
+    EXPECT_EQ(frames_popped(q), (std::vector<std::uint8_t>{4}));
+    EXPECT_EQ(q.bytes_waiting(), 0u);
+}
+
+TEST(NodeQueue, AFrameStillBeingFilledWaits) {
+    NodeQueue q(2);
+    q.begin_frame(1);
+    q.push(message(1, 0));
+    ASSERT_TRUE(q.pop());
+    EXPECT_FALSE(q.pop()) << "nothing more yet, but the frame is not over";
+    q.push(message(1, 1));
+    EXPECT_TRUE(q.pop());
+}
