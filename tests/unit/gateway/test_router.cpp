@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "common/config/config_loader.hpp"
+#include "tests/support/cave_config.hpp"
 #include "gateway/router.hpp"
 #include "gateway/view_planner.hpp"
 
@@ -15,24 +16,11 @@ using nlohmann::json;
 
 namespace {
 
-// The 3 m CAVE of the view planner's tests: front (node 1), left (2), right in stereo (3), floor (4).
 config::ClusterConfig cave(const char* layout, Vec3 head = {0, 1.7, 0}) {
-    json j = json::parse(R"({
-      "version": 1,
-      "remote": {"role": "connect", "address": "127.0.0.1:4000"},
-      "nodes": [{"rank": 1}, {"rank": 2}, {"rank": 3}, {"rank": 4}],
-      "screens": [
-        {"name": "front", "node": 1, "size": [1600, 1600], "bottom_left": [-1.5, 0, -1.5], "bottom_right": [1.5, 0, -1.5], "top_left": [-1.5, 3, -1.5]},
-        {"name": "left", "node": 2, "size": [1600, 1600], "bottom_left": [-1.5, 0, 1.5], "bottom_right": [-1.5, 0, -1.5], "top_left": [-1.5, 3, 1.5]},
-        {"name": "right", "node": 3, "size": [1600, 1600], "bottom_left": [1.5, 0, -1.5], "bottom_right": [1.5, 0, 1.5], "top_left": [1.5, 3, -1.5], "eye": "stereo"},
-        {"name": "floor", "node": 4, "size": [1600, 1600], "bottom_left": [-1.5, 0, 1.5], "bottom_right": [1.5, 0, 1.5], "top_left": [-1.5, 0, -1.5]}
-      ]
-    })");
+    json j = test::cave_json();
     j["views"] = {{"layout", layout}, {"face_size", 1024}};
     j["tracking"] = {{"head", head}};
-    auto result = config::parse_config(j, std::filesystem::temp_directory_path());
-    EXPECT_TRUE(result.config) << (result.errors.empty() ? "" : result.errors[0].line());
-    return *result.config;
+    return test::valid_config(j);
 }
 
 struct Frame {
