@@ -1,6 +1,7 @@
 # The gateway's parts with no I/O: views from the pose, tracking parsers, the
 # frame assembler and the router. The daemon (link, MPI fan-out, status) builds on them.
 add_library(hrr_gateway_core
+  frame_assembler.cpp
   head_pose.cpp
   node_queue.cpp
   request_policy.cpp
