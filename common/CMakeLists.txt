@@ -19,3 +19,9 @@ add_library(hrr_config
   config/json_reader.cpp
 )
 target_link_libraries(hrr_config PUBLIC hrr_common nlohmann_json::nlohmann_json PRIVATE hrr_warnings)
+
+# The display cluster's MPI plumbing: communicators, polite waiting.
+if(MPI_CXX_FOUND)
+  add_library(hrr_cluster_mpi mpi/cluster_comms.cpp)
+  target_link_libraries(hrr_cluster_mpi PUBLIC hrr_common MPI::MPI_CXX PRIVATE hrr_warnings)
+endif()

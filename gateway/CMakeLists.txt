@@ -13,3 +13,9 @@ add_library(hrr_gateway_core
   tracking/pose_tracker.cpp
 )
 target_link_libraries(hrr_gateway_core PUBLIC hrr_config hrr_protocol PRIVATE hrr_warnings)
+
+# Fan-out over MPI (rank 0 of the display cluster's job).
+if(TARGET hrr_cluster_mpi)
+  add_library(hrr_gateway_mpi mpi_fanout.cpp)
+  target_link_libraries(hrr_gateway_mpi PUBLIC hrr_gateway_core hrr_cluster_mpi PRIVATE hrr_warnings)
+endif()

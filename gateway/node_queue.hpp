@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -15,7 +16,8 @@ namespace hrr::gateway {
 
 class NodeQueue {
 public:
-    using Bytes = std::vector<std::uint8_t>;
+    // Encoded once, shared by every node a tile goes to.
+    using Bytes = std::shared_ptr<const std::vector<std::uint8_t>>;
     explicit NodeQueue(std::size_t capacity_frames) : capacity_(capacity_frames) {}
 
     void begin_frame(std::uint64_t frame);

@@ -105,3 +105,13 @@ if(TARGET hrr_sort_last)
   set_tests_properties(mpi.sort_last_over_3_ranks PROPERTIES LABELS mpi TIMEOUT 120
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
+
+# The gateway's fan-out: the gateway and the tests' 4-screen CAVE, 5 real ranks.
+if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
+  add_executable(test_fanout mpi/test_fanout.cpp)
+  target_link_libraries(test_fanout PRIVATE hrr_gateway_mpi hrr_displaynode_mpi hrr_test_support GTest::gtest hrr_warnings)
+  add_test(NAME mpi.fanout_over_5_ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 5 $<TARGET_FILE:test_fanout>)
+  set_tests_properties(mpi.fanout_over_5_ranks PROPERTIES LABELS mpi TIMEOUT 180
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()

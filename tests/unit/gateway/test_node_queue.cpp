@@ -7,7 +7,9 @@
 using hrr::gateway::NodeQueue;
 
 namespace {
-NodeQueue::Bytes message(std::uint8_t frame, std::uint8_t index) { return {frame, index, 0, 0}; }
+NodeQueue::Bytes message(std::uint8_t frame, std::uint8_t index) {
+    return std::make_shared<const std::vector<std::uint8_t>>(std::vector<std::uint8_t>{frame, index, 0, 0});
+}
 
 void add_frame(NodeQueue& q, std::uint8_t frame, int messages) {
     q.begin_frame(frame);
@@ -18,7 +20,7 @@ void add_frame(NodeQueue& q, std::uint8_t frame, int messages) {
 std::vector<std::uint8_t> frames_popped(NodeQueue& q) {
     std::vector<std::uint8_t> frames;
     while (auto m = q.pop())
-        if (frames.empty() || frames.back() != (*m)[0]) frames.push_back((*m)[0]);
+        if (frames.empty() || frames.back() != (**m)[0]) frames.push_back((**m)[0]);
     return frames;
 }
 }  // namespace
@@ -29,7 +31,7 @@ TEST(NodeQueue, MessagesLeaveInOrderFrameByFrame) {
     add_frame(q, 2, 2);
     EXPECT_EQ(q.bytes_waiting(), 5u * 4);
     std::vector<std::pair<int, int>> order;
-    while (auto m = q.pop()) order.emplace_back((*m)[0], (*m)[1]);
+    while (auto m = q.pop()) order.emplace_back((**m)[0], (**m)[1]);
     EXPECT_EQ(order, (std::vector<std::pair<int, int>>{{1, 0}, {1, 1}, {1, 2}, {2, 0}, {2, 1}}));
     EXPECT_EQ(q.bytes_waiting(), 0u);
     EXPECT_EQ(q.frames_dropped(), 0u);

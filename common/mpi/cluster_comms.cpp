@@ -1,0 +1,39 @@
+#include "common/mpi/cluster_comms.hpp"
+
+#include <stdexcept>
+#include <thread>
+
+namespace hrr::mpi {
+
+ClusterComms::ClusterComms(MPI_Comm world) {
+    MPI_Comm_rank(world, &rank_);
+    MPI_Comm_size(world, &size_);
+    MPI_Comm_dup(world, &frames_);
+    MPI_Comm_dup(world, &control_);
+    MPI_Comm_split(world, rank_ == gateway_rank ? MPI_UNDEFINED : 1, rank_, &display_nodes_);
+    for (MPI_Comm c : {frames_, control_, display_nodes_})
+        if (c != MPI_COMM_NULL) MPI_Comm_set_errhandler(c, MPI_ERRORS_RETURN);
+}
+
+ClusterComms::~ClusterComms() {
+    for (MPI_Comm* c : {&frames_, &control_, &display_nodes_})
+        if (*c != MPI_COMM_NULL) MPI_Comm_free(c);
+}
+
+void IdleBackoff::idle() {
+    std::this_thread::sleep_for(wait_);
+    wait_ = std::min(std::chrono::microseconds(1000), wait_ * 2);
+}
+
+MpiRuntime::MpiRuntime(int* argc, char*** argv) {
+    int provided = 0;
+    MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
+    if (provided < MPI_THREAD_FUNNELED) {
+        MPI_Finalize();
+        throw std::runtime_error("MPI does not offer MPI_THREAD_FUNNELED");
+    }
+}
+
+MpiRuntime::~MpiRuntime() { MPI_Finalize(); }
+
+}  // namespace hrr::mpi

@@ -1,0 +1,31 @@
+#pragma once
+// A display node's end of the cluster (DESIGN.md: Receiver): the next
+// message from the gateway, control first (pose ticks, stop), then frames.
+// Waits without spinning a core (mpi::IdleBackoff) and trusts no size: a
+// message over protocol::cluster::max_cluster_message is received into a
+// byte and refused before anything of its size is allocated.
+
+#include <chrono>
+#include <variant>
+
+#include "common/mpi/cluster_comms.hpp"
+#include "protocol/cluster_messages.hpp"
+
+namespace hrr::displaynode {
+
+struct NoMessage {};  // the wait passed with nothing from the gateway
+using Received = std::variant<NoMessage, protocol::cluster::ClusterMessage, protocol::ProtocolError>;
+
+class Receiver {
+public:
+    explicit Receiver(const mpi::ClusterComms& comms) : comms_(comms) {}
+    // Called on the node's MPI thread only.
+    Received receive(std::chrono::milliseconds wait);
+
+private:
+    Received take(MPI_Comm comm, MPI_Message message, const MPI_Status& status);
+    const mpi::ClusterComms& comms_;
+    std::vector<std::uint8_t> buffer_;
+};
+
+}  // namespace hrr::displaynode

@@ -1,0 +1,88 @@
+#pragma once
+// Fan-out over MPI (DESIGN.md: Fanout): per-node bounded queues of whole
+// frames (NodeQueue) → non-blocking sends, a few in flight per node, so a
+// slow or stuck node never stalls the link or the other nodes — its queue
+// drops whole frames. Each node gets, per frame: the frame's views, the tiles
+// routed to it, and last a frame-completion mark with the number of tiles it
+// got; nodes that need no tile still get views and mark. Pose ticks travel on
+// the control communicator and are never queued behind frames: a node gets the
+// newest tick not yet sent to it.
+//
+// Threads: any thread may feed it; run() is the process's one MPI thread
+// (MPI_THREAD_FUNNELED) and returns after stop() once every node was told.
+
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <span>
+#include <vector>
+
+#include "common/mpi/cluster_comms.hpp"
+#include "gateway/node_queue.hpp"
+#include "protocol/cluster_messages.hpp"
+
+namespace hrr::gateway {
+
+struct NodeCounters {
+    int rank = 0;
+    std::uint64_t tiles_sent = 0;     // TILE messages handed to its queue
+    std::uint64_t bytes_sent = 0;     // bytes handed to MPI
+    std::uint64_t frames_sent = 0;    // frame marks handed to MPI
+    std::uint64_t frames_dropped = 0; // whole frames its queue dropped
+};
+
+class MpiFanout {
+public:
+    MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node = 8);
+
+    void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin);
+    // `nodes`: the ranks that need the tile (Router::nodes_for).
+    void tile(std::uint64_t number, const protocol::Tile& tile, std::span<const int> nodes);
+    void frame_ends(std::uint64_t number);
+    void frame_cut_off(std::uint64_t number);
+    void pose_tick(const protocol::cluster::PoseTick& tick);
+
+    // The MPI thread's loop. After stop(), what is queued goes out (for at most
+    // `drain_limit`), then every node gets Stop, and run() returns.
+    void run(std::chrono::milliseconds drain_limit = std::chrono::milliseconds(2000));
+    void stop();
+
+    std::vector<NodeCounters> counters() const;
+
+private:
+    using Bytes = NodeQueue::Bytes;
+    struct InFlight {
+        MPI_Request request;
+        Bytes bytes;
+    };
+    struct Node {
+        int rank;
+        NodeQueue frames;
+        Bytes tick;                   // the newest tick not yet sent
+        std::uint32_t tiles_in_frame = 0;
+        std::vector<InFlight> in_flight;
+        NodeCounters counters;
+    };
+    struct Send {
+        Node* node;
+        Bytes bytes;
+        MPI_Comm comm;
+        bool is_mark;
+    };
+    static Bytes encoded(const protocol::cluster::ClusterMessage& m);
+    std::vector<Send> take_sendable(bool draining);
+    bool all_sent() const;
+
+    const mpi::ClusterComms& comms_;
+    std::size_t max_in_flight_;
+    mutable std::mutex mutex_;
+    std::condition_variable work_;
+    std::vector<std::unique_ptr<Node>> nodes_;
+    std::map<int, Node*> by_rank_;
+    std::vector<MPI_Request> stuck_;
+    bool stopping_ = false;
+};
+
+}  // namespace hrr::gateway

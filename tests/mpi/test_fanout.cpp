@@ -1,0 +1,222 @@
+// The gateway's fan-out over real MPI ranks (mpirun -np 5: the gateway and
+// the tests' 4-screen CAVE): every tile reaches exactly the nodes the router
+// names, every node gets every frame's views and a mark with its own tile
+// count, and a node that stalls loses whole frames while the others get all.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <map>
+#include <set>
+#include <thread>
+
+#include "displaynode/receiver.hpp"
+#include "gateway/mpi_fanout.hpp"
+#include "gateway/router.hpp"
+#include "gateway/view_planner.hpp"
+#include "tests/support/cave_config.hpp"
+
+using namespace hrr;
+using namespace hrr::gateway;
+using namespace hrr::protocol;
+using namespace std::chrono_literals;
+
+namespace {
+
+int world_rank = 0, world_size = 1;
+constexpr int report_tag = 77;
+
+std::uint64_t key(std::uint64_t frame, const Tile& t) {
+    return frame * 10'000'000'000ull + std::uint64_t(t.layer) * 1'000'000'000ull + t.view_id * 10'000'000ull + t.y * 10'000ull + t.x;
+}
+
+// What one node received, as it reports it back to rank 0.
+struct NodeReport {
+    std::set<std::uint64_t> tiles;
+    std::map<std::uint64_t, std::uint32_t> marks;  // frame → tiles the mark says
+    std::set<std::uint64_t> frames_with_views;
+    std::uint64_t ticks = 0;
+};
+
+std::vector<std::uint64_t> serialise(const NodeReport& r) {
+    std::vector<std::uint64_t> out{r.tiles.size()};
+    out.insert(out.end(), r.tiles.begin(), r.tiles.end());
+    out.push_back(r.marks.size());
+    for (auto [frame, tiles] : r.marks) out.insert(out.end(), {frame, tiles});
+    out.push_back(r.frames_with_views.size());
+    out.insert(out.end(), r.frames_with_views.begin(), r.frames_with_views.end());
+    out.push_back(r.ticks);
+    return out;
+}
+
+NodeReport deserialise(const std::vector<std::uint64_t>& in) {
+    NodeReport r;
+    std::size_t i = 0;
+    for (std::uint64_t n = in[i++]; n > 0; --n) r.tiles.insert(in[i++]);
+    for (std::uint64_t n = in[i++]; n > 0; --n, i += 2) r.marks[in[i]] = std::uint32_t(in[i + 1]);
+    for (std::uint64_t n = in[i++]; n > 0; --n) r.frames_with_views.insert(in[i++]);
+    r.ticks = in[i];
+    return r;
+}
+
+// A display node of the test: receives until Stop, then reports to rank 0.
+void run_node(const mpi::ClusterComms& comms, std::chrono::milliseconds stall_first) {
+    std::this_thread::sleep_for(stall_first);
+    displaynode::Receiver receiver(comms);
+    NodeReport report;
+    for (const auto give_up = std::chrono::steady_clock::now() + 30s; std::chrono::steady_clock::now() < give_up;) {
+        auto got = receiver.receive(100ms);
+        if (auto* error = std::get_if<ProtocolError>(&got)) ADD_FAILURE() << "rank " << comms.rank() << ": " << error->text;
+        auto* m = std::get_if<cluster::ClusterMessage>(&got);
+        if (!m) continue;
+        if (std::holds_alternative<cluster::Stop>(*m)) break;
+        if (auto* v = std::get_if<cluster::FrameViews>(m)) report.frames_with_views.insert(v->frame);
+        if (auto* t = std::get_if<cluster::FrameTile>(m)) report.tiles.insert(key(t->frame, t->tile));
+        if (auto* k = std::get_if<cluster::FrameMark>(m)) report.marks[k->frame] = k->tiles;
+        if (std::holds_alternative<cluster::PoseTick>(*m)) ++report.ticks;
+    }
+    const auto bytes = serialise(report);
+    MPI_Send(bytes.data(), int(bytes.size()), MPI_UINT64_T, 0, report_tag, MPI_COMM_WORLD);
+}
+
+std::map<int, NodeReport> collect_reports() {
+    std::map<int, NodeReport> reports;
+    for (int rank = 1; rank < world_size; ++rank) {
+        MPI_Status status;
+        MPI_Probe(rank, report_tag, MPI_COMM_WORLD, &status);
+        int count = 0;
+        MPI_Get_count(&status, MPI_UINT64_T, &count);
+        std::vector<std::uint64_t> bytes(static_cast<std::size_t>(count));
+        MPI_Recv(bytes.data(), count, MPI_UINT64_T, rank, report_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        reports[rank] = deserialise(bytes);
+    }
+    return reports;
+}
+
+Tile colour_tile(std::uint16_t view, int x, int y, int size) {
+    Tile t;
+    t.view_id = view;
+    t.layer = Layer::color;
+    t.codec = Codec::rgba8;
+    t.x = std::uint16_t(x);
+    t.y = std::uint16_t(y);
+    t.w = t.h = std::uint16_t(size);
+    t.raw_size = std::uint32_t(size * size * 4);
+    t.data.assign(t.raw_size, std::uint8_t(view * 16 + x / size));
+    return t;
+}
+
+struct Expected {
+    std::map<int, std::set<std::uint64_t>> tiles;                       // rank → keys
+    std::map<int, std::map<std::uint64_t, std::uint32_t>> tiles_per_frame;  // rank → frame → count
+};
+
+// Feeds `frames` frames of a cube layout through the router to the fan-out; what each node must get.
+Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int tile_size) {
+    Expected expected;
+    const HeadPose head = static_head(c.tracking);
+    const auto plan = plan_views(c, head);
+    const auto eyes = eyes_of(head, c.tracking.eye_offset_m, c.display.eye_separation_m);
+    for (int f = 1; f <= frames; ++f) {
+        FrameBegin begin;
+        begin.frame_id = std::uint64_t(f);
+        begin.request_id = std::uint64_t(f);
+        const int cells = c.views.face_size / tile_size;
+        for (const PlannedView& v : plan.views) begin.views.push_back({v.spec, {0, 0, 0, 1}, std::uint16_t(cells), std::uint16_t(cells)});
+        Router router(c, begin.views, eyes.middle);
+        const std::uint64_t number = std::uint64_t(f);
+        fanout.frame_begins(number, begin);
+        fanout.pose_tick({std::uint64_t(f), 0, head.head_to_room, cluster::tick_flag::link_up});
+        for (const FrameView& v : begin.views)
+            for (int y = 0; y < c.views.face_size; y += tile_size)
+                for (int x = 0; x < c.views.face_size; x += tile_size) {
+                    Tile t = colour_tile(v.spec.view_id, x, y, tile_size);
+                    t.frame_id = begin.frame_id;
+                    const auto& nodes = router.nodes_for(v.spec.view_id, x, y, tile_size, tile_size);
+                    fanout.tile(number, t, nodes);
+                    for (int rank : nodes) {
+                        expected.tiles[rank].insert(key(number, t));
+                        ++expected.tiles_per_frame[rank][number];
+                    }
+                }
+        fanout.frame_ends(number);
+    }
+    return expected;
+}
+
+config::ClusterConfig cube_cave(int face_size) {
+    auto j = test::cave_json();
+    j["views"] = {{"layout", "cubemap6"}, {"face_size", face_size}};
+    return test::valid_config(j);
+}
+
+}  // namespace
+
+TEST(MpiFanout, EveryTileReachesExactlyTheNodesThatNeedIt) {
+    ASSERT_EQ(world_size, 5) << "run with mpirun -np 5";
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    if (comms.rank() != 0) return run_node(comms, 0ms);
+    const auto c = cube_cave(512);
+    MpiFanout fanout(comms, 8);
+    Expected expected;
+    std::thread feeder([&] {
+        expected = feed(fanout, c, 3, 128);
+        fanout.stop();
+    });
+    fanout.run();
+    feeder.join();
+    const auto reports = collect_reports();
+    std::size_t routed = 0;
+    for (const auto& [rank, report] : reports) {
+        EXPECT_EQ(report.tiles, expected.tiles[rank]) << "rank " << rank << " got other tiles than the router named";
+        EXPECT_EQ(report.frames_with_views, (std::set<std::uint64_t>{1, 2, 3})) << "rank " << rank << ": views of every frame";
+        for (std::uint64_t f = 1; f <= 3; ++f) EXPECT_EQ(report.marks.at(f), expected.tiles_per_frame[rank][f]) << "rank " << rank << " frame " << f;
+        EXPECT_GE(report.ticks, 1u);
+        routed += report.tiles.size();
+    }
+    EXPECT_LT(routed, 3u * 6 * 16 * 4) << "not a broadcast";
+    EXPECT_GT(expected.tiles[1].size(), 0u);
+    for (const NodeCounters& n : fanout.counters()) EXPECT_EQ(n.frames_dropped, 0u) << "rank " << n.rank;
+}
+
+TEST(MpiFanout, AStalledNodeDropsWholeFramesWhileTheOthersGetEveryFrame) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    constexpr int stalled = 2, frames = 20;
+    if (comms.rank() != 0) return run_node(comms, comms.rank() == stalled ? 1500ms : 0ms);
+    const auto c = cube_cave(512);
+    MpiFanout fanout(comms, 3, 4);
+    Expected expected;
+    std::thread feeder([&] {
+        expected = feed(fanout, c, frames, 256);  // 256 KiB tiles: too big to be buffered by MPI on the node's behalf
+        fanout.stop();
+    });
+    fanout.run(10s);
+    feeder.join();
+    const auto reports = collect_reports();
+    for (const auto& [rank, report] : reports) {
+        // Whatever frame a node got a mark for, it got every tile of it: frames drop whole.
+        for (auto [frame, tiles] : report.marks) {
+            const auto counted = std::count_if(report.tiles.begin(), report.tiles.end(),
+                                               [&](std::uint64_t k) { return k / 10'000'000'000ull == frame; });
+            EXPECT_EQ(std::uint32_t(counted), tiles) << "rank " << rank << " frame " << frame;
+            EXPECT_EQ(tiles, expected.tiles_per_frame[rank][frame]) << "rank " << rank << " frame " << frame;
+        }
+        if (rank == stalled) EXPECT_LT(report.marks.size(), std::size_t(frames)) << "the stalled node lost frames";
+        else EXPECT_EQ(report.marks.size(), std::size_t(frames)) << "rank " << rank << " kept every frame";
+    }
+    for (const NodeCounters& n : fanout.counters()) {
+        if (n.rank == stalled) EXPECT_GT(n.frames_dropped, 0u);
+        else EXPECT_EQ(n.frames_dropped, 0u) << "rank " << n.rank;
+    }
+}
+
+int main(int argc, char** argv) {
+    ::testing::InitGoogleTest(&argc, argv);
+    mpi::MpiRuntime runtime(&argc, &argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &world_rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &world_size);
+    if (world_rank != 0) ::testing::GTEST_FLAG(print_time) = false;
+    const int result = RUN_ALL_TESTS();
+    int worst = 0;
+    MPI_Allreduce(&result, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    return worst;
+}
