@@ -14,6 +14,13 @@ add_library(hrr_gateway_core
 )
 target_link_libraries(hrr_gateway_core PUBLIC hrr_config hrr_protocol PRIVATE hrr_warnings)
 
+# The link to the remote and the frame path from it (no MPI: the sink is an interface).
+add_library(hrr_gateway_link
+  gateway_core.cpp
+  remote_link.cpp
+)
+target_link_libraries(hrr_gateway_link PUBLIC hrr_gateway_core hrr_link PRIVATE hrr_warnings)
+
 # Fan-out over MPI (rank 0 of the display cluster's job).
 if(TARGET hrr_cluster_mpi)
   add_library(hrr_gateway_mpi mpi_fanout.cpp)

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/mpi/cluster_comms.hpp"
+#include "gateway/frame_sink.hpp"
 #include "gateway/node_queue.hpp"
 #include "protocol/cluster_messages.hpp"
 
@@ -33,16 +34,16 @@ struct NodeCounters {
     std::uint64_t frames_dropped = 0; // whole frames its queue dropped
 };
 
-class MpiFanout {
+class MpiFanout final : public FrameSink {
 public:
     MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node = 8);
 
-    void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin);
+    void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin) override;
     // `nodes`: the ranks that need the tile (Router::nodes_for).
-    void tile(std::uint64_t number, const protocol::Tile& tile, std::span<const int> nodes);
-    void frame_ends(std::uint64_t number);
-    void frame_cut_off(std::uint64_t number);
-    void pose_tick(const protocol::cluster::PoseTick& tick);
+    void tile(std::uint64_t number, const protocol::Tile& tile, std::span<const int> nodes) override;
+    void frame_ends(std::uint64_t number) override;
+    void frame_cut_off(std::uint64_t number) override;
+    void pose_tick(const protocol::cluster::PoseTick& tick) override;
 
     // The MPI thread's loop. After stop(), what is queued goes out (for at most
     // `drain_limit`), then every node gets Stop, and run() returns.

@@ -1,0 +1,162 @@
+#include "gateway/gateway_core.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "gateway/view_planner.hpp"
+
+namespace hrr::gateway {
+
+using namespace protocol;
+using protocol::cluster::PoseTick;
+namespace tick_flag = protocol::cluster::tick_flag;
+using Clock = std::chrono::steady_clock;
+
+protocol::CodecSettings codec_settings(const config::CodecConfig& c) {
+    CodecSettings s;
+    s.color_codec = c.color == config::ColorCodec::jpeg ? Codec::jpeg : Codec::rgba8;
+    auto entropy = [](config::EntropyStage e) { return e == config::EntropyStage::lz4 ? Entropy::lz4 : e == config::EntropyStage::zstd ? Entropy::zstd : Entropy::none; };
+    s.color_entropy = entropy(c.color_entropy);
+    s.depth_entropy = entropy(c.depth_entropy);
+    s.jpeg_quality = std::uint8_t(c.jpeg_quality);
+    s.jpeg_subsampling = c.jpeg_subsampling == config::JpegSubsampling::s420   ? JpegSubsampling::s420
+                         : c.jpeg_subsampling == config::JpegSubsampling::s422 ? JpegSubsampling::s422
+                                                                               : JpegSubsampling::s444;
+    switch (c.depth) {
+        case config::DepthCodec::f32: s.depth_codec = Codec::f32; break;
+        case config::DepthCodec::u24: s.depth_codec = Codec::u24; break;
+        case config::DepthCodec::quant24: s.depth_codec = Codec::quant24; break;
+        case config::DepthCodec::quant16: s.depth_codec = Codec::quant16; break;
+        case config::DepthCodec::zfp: s.depth_codec = Codec::zfp; break;
+    }
+    s.zfp_parameter = c.zfp_parameter;
+    s.tile_size = std::uint16_t(c.tile_size);
+    s.tile_flags_allowed = std::uint8_t((c.leave_out_background ? tile_flag::background : 0) | (c.leave_out_unchanged ? tile_flag::unchanged : 0));
+    return s;
+}
+
+GatewayCore::GatewayCore(boost::asio::io_context& io, config::ClusterConfig config, FrameSink& sink)
+    : io_(io),
+      config_(std::move(config)),
+      sink_(sink),
+      started_(Clock::now()),
+      tracker_(config_.tracking, started_),
+      policy_({config_.remote.requests_in_flight, std::chrono::milliseconds(config_.remote.timeout_ms), config_.tracking.min_move_m,
+               config_.tracking.min_turn_deg}),
+      tick_timer_(io) {}
+
+GatewayCore::~GatewayCore() { guard_.revoke(); }
+
+void GatewayCore::start() {
+    link_ = std::make_unique<RemoteLink>(io_, config_.remote,
+                                         RemoteLink::Handlers{guard_.wrap([this] { on_link_up(); }),
+                                                              guard_.wrap([this](Message&& m) { on_message(std::move(m)); }),
+                                                              guard_.wrap([this](const CloseReason&) { on_link_down(); })});
+    link_->start();
+    arm_tick();
+}
+
+void GatewayCore::stop() {
+    tick_timer_.cancel();
+    if (link_) link_->stop();
+}
+
+void GatewayCore::arm_tick() {
+    tick_timer_.expires_after(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / config_.display.rate_hz)));
+    tick_timer_.async_wait(guard_.wrap([this](const boost::system::error_code& ec) {
+        if (ec) return;
+        tick();
+        arm_tick();
+    }));
+}
+
+void GatewayCore::on_link_up() {
+    policy_.link_reset();
+    link_->send(codec_settings(config_.codecs));
+    for (const std::string& name : config_.scene.hide) link_->send(Variant{name, false});
+    if (config_.scene.timestep >= 0) link_->send(Animation{config_.scene.timestep});
+    tick();  // the current request goes out at once
+}
+
+void GatewayCore::on_link_down() {
+    if (const auto cut = assembler_.link_lost()) sink_.frame_cut_off(*cut);
+    router_.reset();
+    open_begin_.reset();
+    publish_stats();
+}
+
+void GatewayCore::tick() {
+    const auto now = Clock::now();
+    head_ = tracker_.head(now);
+    PoseTick t{++tick_id_, std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count()), head_.head_to_room,
+               std::uint8_t((link_ && link_->up() ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0))};
+    sink_.pose_tick(t);
+    if (link_ && link_->up() && policy_.should_request(head_, changes_, now)) {
+        ViewRequest request;
+        request.request_id = policy_.sent(head_, changes_, now);
+        request.client_time_ns = t.sent_ns;
+        request.timestep = config_.scene.timestep;
+        for (const PlannedView& v : plan_views(config_, head_).views) request.views.push_back(v.spec);
+        if (!request.views.empty()) link_->send(std::move(request));
+    }
+    publish_stats();
+}
+
+void GatewayCore::publish_stats() {
+    std::lock_guard lock(stats_mutex_);
+    stats_.ticks = tick_id_;
+    stats_.link = link_ ? link_->counters() : LinkCounters{};
+    stats_.frames = assembler_.counters();
+    stats_.requested = policy_.requested();
+    stats_.spoiled = policy_.spoiled();
+    stats_.timed_out = policy_.timed_out();
+    stats_.tracking = tracker_.counters();
+}
+
+void GatewayCore::on_message(Message&& m) {
+    if (auto* begin = std::get_if<FrameBegin>(&m)) {
+        open_begin_ = std::move(*begin);
+        const std::uint64_t number = assembler_.begin(*open_begin_);
+        const auto eyes = eyes_of(head_, config_.tracking.eye_offset_m, config_.display.eye_separation_m);
+        router_.emplace(config_, open_begin_->views, eyes.middle);
+        sink_.frame_begins(number, *open_begin_);
+    } else if (auto* tile = std::get_if<Tile>(&m)) {
+        const auto number = assembler_.tile(*tile);
+        if (!number || !router_) return;
+        const auto& nodes = router_->nodes_for(tile->view_id, tile->x, tile->y, tile->w, tile->h);
+        sink_.tile(*number, *tile, nodes);
+        if (nodes.empty() || tile->tile_flags != 0) {
+            std::lock_guard lock(stats_mutex_);
+            ++stats_.tiles_left_out;
+        }
+    } else if (auto* end = std::get_if<FrameEnd>(&m)) {
+        const auto done = assembler_.end(*end);
+        router_.reset();
+        open_begin_.reset();
+        if (!done) return;
+        sink_.frame_ends(done->number);
+        const auto latency = policy_.frame_complete(done->request_id, Clock::now());
+        if (latency) {
+            std::lock_guard lock(stats_mutex_);
+            latencies_.push_back(std::chrono::duration<double, std::milli>(*latency).count());
+            if (latencies_.size() > 1000) latencies_.pop_front();
+        }
+        publish_stats();
+    }
+}
+
+GatewayStats GatewayCore::stats() const {
+    std::lock_guard lock(stats_mutex_);
+    GatewayStats s = stats_;  // published by the io thread at each tick and frame
+    if (!latencies_.empty()) {
+        std::vector<double> sorted(latencies_.begin(), latencies_.end());
+        std::sort(sorted.begin(), sorted.end());
+        s.latency_ms = {latencies_.back(), std::accumulate(sorted.begin(), sorted.end(), 0.0) / double(sorted.size()),
+                        sorted[sorted.size() / 2], sorted[std::min(sorted.size() - 1, sorted.size() * 95 / 100)], sorted.back()};
+    }
+    return s;
+}
+
+}  // namespace hrr::gateway

@@ -1,0 +1,80 @@
+#pragma once
+// The gateway's frame and control paths on one io_context thread (DESIGN.md):
+// link messages → FrameAssembler → Router → FrameSink (the MPI fan-out),
+// and a tick at display.rate_hz: the newest head pose goes to every node, and
+// RequestPolicy decides whether a VIEW_REQUEST from ViewPlanner goes to the
+// remote. On every (re)connect it sends the codec settings, the variants to
+// hide and the timestep before the first request. No MPI here.
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <deque>
+#include <memory>
+#include <mutex>
+
+#include "common/config/cluster_config.hpp"
+#include "gateway/frame_assembler.hpp"
+#include "gateway/frame_sink.hpp"
+#include "gateway/remote_link.hpp"
+#include "gateway/request_policy.hpp"
+#include "gateway/router.hpp"
+#include "gateway/tracking/pose_tracker.hpp"
+
+namespace hrr::gateway {
+
+// The codec part of the config as HRR/1 says it.
+protocol::CodecSettings codec_settings(const config::CodecConfig& codecs);
+
+struct LatencyFigures {
+    double last = 0, mean = 0, p50 = 0, p95 = 0, max = 0;  // ms, request sent → frame complete
+};
+
+struct GatewayStats {
+    LinkCounters link;
+    FrameCounters frames;
+    std::uint64_t requested = 0, spoiled = 0, timed_out = 0;
+    std::uint64_t tiles_left_out = 0;  // flagged, or routed to no node
+    std::uint64_t ticks = 0;
+    LatencyFigures latency_ms;
+    tracking::TrackingCounters tracking;
+};
+
+class GatewayCore {
+public:
+    GatewayCore(boost::asio::io_context& io, config::ClusterConfig config, FrameSink& sink);
+    ~GatewayCore();
+    void start();
+    void stop();
+    // Safe from any thread: what the io thread last published (each tick and frame).
+    GatewayStats stats() const;
+
+private:
+    void on_link_up();
+    void on_message(protocol::Message&& message);
+    void on_link_down();
+    void tick();
+    void arm_tick();
+    void publish_stats();
+
+    boost::asio::io_context& io_;
+    config::ClusterConfig config_;
+    FrameSink& sink_;
+    std::chrono::steady_clock::time_point started_;
+    tracking::PoseTracker tracker_;
+    RequestPolicy policy_;
+    FrameAssembler assembler_;
+    std::optional<Router> router_;
+    std::optional<protocol::FrameBegin> open_begin_;  // the router points into its views
+    std::uint64_t changes_ = 0;
+    std::uint64_t tick_id_ = 0;
+    HeadPose head_;
+    boost::asio::steady_timer tick_timer_;
+    std::unique_ptr<RemoteLink> link_;
+
+    mutable std::mutex stats_mutex_;  // guards the copy below, for other threads
+    GatewayStats stats_;
+    std::deque<double> latencies_;  // the last 1000, ms
+    CallbackGuard guard_;
+};
+
+}  // namespace hrr::gateway
