@@ -72,6 +72,11 @@ void GatewayCore::arm_tick() {
     }));
 }
 
+void GatewayCore::on_tracking_datagram(std::string_view datagram) {
+    std::string why;
+    if (!tracker_.on_datagram(datagram, Clock::now(), &why) && !why.empty()) spdlog::debug("tracking datagram not used: {}", why);
+}
+
 void GatewayCore::on_link_up() {
     policy_.link_reset();
     link_->send(codec_settings(config_.codecs));

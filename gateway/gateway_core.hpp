@@ -45,6 +45,8 @@ public:
     ~GatewayCore();
     void start();
     void stop();
+    // A tracking datagram (tracking.source dtrack or json), on the io thread.
+    void on_tracking_datagram(std::string_view datagram);
     // Safe from any thread: what the io thread last published (each tick and frame).
     GatewayStats stats() const;
 

@@ -120,7 +120,7 @@ void RemoteLink::serve(asio::ip::tcp::socket socket, bool accepted) {
         const bool was_up = state_ == LinkState::up;
         session_.reset();
         state_ = stopped_ ? LinkState::down : (remote_.role == config::LinkRole::connect ? LinkState::connecting : LinkState::down);
-        if (was_up) spdlog::warn("link down{}{}", why.error ? ": " : "", why.error ? why.error->text : why.detail);
+        if (was_up) spdlog::warn("link down: {}", why.error ? why.error->text : why.detail);
         if (handlers_.down) handlers_.down(why);
         dial_later();
     }));

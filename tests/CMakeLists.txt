@@ -119,3 +119,14 @@ if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
   set_tests_properties(mpi.fanout_over_5_ranks PROPERTIES LABELS mpi TIMEOUT 180
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
+
+# The gateway daemon in its MPI job (CONFIG.md §1) against the render server, stopped by SIGTERM.
+if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-server)
+  add_executable(recording_node mpi/recording_node.cpp)
+  target_link_libraries(recording_node PRIVATE hrr_displaynode_mpi hrr_warnings)
+  add_test(NAME mpi.gateway_job_stops_cleanly_on_sigterm
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
+                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node>)
+  set_tests_properties(mpi.gateway_job_stops_cleanly_on_sigterm PROPERTIES LABELS mpi TIMEOUT 120
+                       PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()

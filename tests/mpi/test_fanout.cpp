@@ -111,7 +111,7 @@ struct Expected {
 };
 
 // Feeds `frames` frames of a cube layout through the router to the fan-out; what each node must get.
-Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int tile_size) {
+Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int tile_size, std::chrono::milliseconds pace = 0ms) {
     Expected expected;
     const HeadPose head = static_head(c.tracking);
     const auto plan = plan_views(c, head);
@@ -139,6 +139,7 @@ Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int
                     }
                 }
         fanout.frame_ends(number);
+        std::this_thread::sleep_for(pace);  // the remote's frame rate
     }
     return expected;
 }
@@ -183,10 +184,12 @@ TEST(MpiFanout, AStalledNodeDropsWholeFramesWhileTheOthersGetEveryFrame) {
     constexpr int stalled = 2, frames = 20;
     if (comms.rank() != 0) return run_node(comms, comms.rank() == stalled ? 1500ms : 0ms);
     const auto c = cube_cave(512);
-    MpiFanout fanout(comms, 3, 4);
+    MpiFanout fanout(comms, 4, 4);
     Expected expected;
     std::thread feeder([&] {
-        expected = feed(fanout, c, frames, 256);  // 256 KiB tiles: too big to be buffered by MPI on the node's behalf
+        // 64 KiB tiles, too big for MPI to buffer on the node's behalf, at about 30 frames/s:
+        // a node that reads keeps up; the stalled one sleeps through all of them.
+        expected = feed(fanout, c, frames, 128, 30ms);
         fanout.stop();
     });
     fanout.run(10s);
