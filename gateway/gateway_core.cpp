@@ -110,7 +110,9 @@ void GatewayCore::tick() {
 }
 
 void GatewayCore::publish_stats() {
+    const auto now = Clock::now();
     std::lock_guard lock(stats_mutex_);
+    stats_.uptime_s = std::chrono::duration<double>(now - started_).count();
     stats_.ticks = tick_id_;
     stats_.link = link_ ? link_->counters() : LinkCounters{};
     stats_.frames = assembler_.counters();
@@ -118,6 +120,11 @@ void GatewayCore::publish_stats() {
     stats_.spoiled = policy_.spoiled();
     stats_.timed_out = policy_.timed_out();
     stats_.tracking = tracker_.counters();
+    bytes_in_.sample(now, stats_.link.bytes_in);
+    frames_complete_.sample(now, stats_.frames.complete);
+    stats_.bandwidth_in_bps_1s = 8 * bytes_in_.per_second(std::chrono::seconds(1));
+    stats_.bandwidth_in_bps_10s = 8 * bytes_in_.per_second(std::chrono::seconds(10));
+    stats_.frames_per_s = frames_complete_.per_second(std::chrono::seconds(10));
 }
 
 void GatewayCore::on_message(Message&& m) {

@@ -15,6 +15,7 @@
 #include "common/config/cluster_config.hpp"
 #include "gateway/frame_assembler.hpp"
 #include "gateway/frame_sink.hpp"
+#include "gateway/rate_meter.hpp"
 #include "gateway/remote_link.hpp"
 #include "gateway/request_policy.hpp"
 #include "gateway/router.hpp"
@@ -37,6 +38,9 @@ struct GatewayStats {
     std::uint64_t ticks = 0;
     LatencyFigures latency_ms;
     tracking::TrackingCounters tracking;
+    double bandwidth_in_bps_1s = 0, bandwidth_in_bps_10s = 0;  // bits a second on the wire
+    double frames_per_s = 0;                                    // complete frames, over the last 10 s
+    double uptime_s = 0;
 };
 
 class GatewayCore {
@@ -76,6 +80,7 @@ private:
     mutable std::mutex stats_mutex_;  // guards the copy below, for other threads
     GatewayStats stats_;
     std::deque<double> latencies_;  // the last 1000, ms
+    RateMeter bytes_in_, frames_complete_;
     CallbackGuard guard_;
 };
 

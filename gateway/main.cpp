@@ -17,6 +17,8 @@
 #include "common/cli/args.hpp"
 #include "common/config/config_loader.hpp"
 #include "gateway/gateway_core.hpp"
+#include "gateway/status/status_json.hpp"
+#include "gateway/status/status_server.hpp"
 #ifdef HRR_HAVE_MPI
 #include "common/mpi/cluster_comms.hpp"
 #include "gateway/mpi_fanout.hpp"
@@ -103,12 +105,23 @@ int run_daemon(const config::ClusterConfig& c, int* argc, char*** argv) {
     std::unique_ptr<TrackingReceiver> tracking;
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
         tracking = std::make_unique<TrackingReceiver>(io, c.tracking, core);
+    gateway::StatusServer status(io, c.status.listen, [&](const std::string& method, const std::string& target) {
+        if (method != "GET") return gateway::HttpReply{405, "application/json", R"({"error": "only GET here"})"};
+        if (target != "/status") return gateway::HttpReply{404, "application/json", R"({"error": "no such endpoint"})"};
+        std::vector<gateway::NodeStatus> nodes;
+        for (const auto& n : fanout.counters())
+            nodes.push_back({n.rank, n.tiles_sent, n.bytes_sent, n.frames_sent, n.frames_dropped, n.reported});
+        return gateway::HttpReply{200, "application/json", gateway::status_json(c, core.stats(), nodes).dump(1) + "\n"};
+    });
+    status.start();
+    spdlog::info("status on http://{}:{}/status", c.status.listen.host, status.port());
     asio::signal_set signals(io, SIGINT, SIGTERM);
     asio::steady_timer bye_timer(io);
     signals.async_wait([&](const boost::system::error_code& ec, int signal) {
         if (ec) return;
         spdlog::info("signal {}: stopping", signal);
         core.stop();  // BYE to the remote
+        status.stop();
         if (tracking) tracking->close();
         // A moment for BYE to leave, then every node is told.
         bye_timer.expires_after(std::chrono::milliseconds(200));

@@ -112,6 +112,30 @@ std::vector<MpiFanout::Send> MpiFanout::take_sendable(bool draining) {
     return sends;
 }
 
+// What the nodes say about themselves (about once a second each), on the control communicator.
+bool MpiFanout::receive_reports() {
+    bool any = false;
+    while (true) {
+        int found = 0;
+        MPI_Message message;
+        MPI_Status status;
+        MPI_Improbe(MPI_ANY_SOURCE, mpi::message_tag, comms_.control(), &found, &message, &status);
+        if (!found) return any;
+        int count = 0;
+        MPI_Get_count(&status, MPI_BYTE, &count);
+        std::vector<std::uint8_t> bytes(std::size_t(std::clamp(count, 1, 4096)));  // a report is small: more is refused
+        MPI_Mrecv(bytes.data(), int(bytes.size()), MPI_BYTE, &message, MPI_STATUS_IGNORE);
+        any = true;
+        if (count > 4096) continue;
+        bytes.resize(std::size_t(count));
+        auto decoded = decode(bytes);
+        if (!decoded || !std::holds_alternative<NodeStats>(decoded.value())) continue;
+        std::lock_guard lock(mutex_);
+        if (const auto it = by_rank_.find(status.MPI_SOURCE); it != by_rank_.end())
+            it->second->counters.reported = std::get<NodeStats>(decoded.value());
+    }
+}
+
 bool MpiFanout::all_sent() const {
     return std::all_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return n->in_flight.empty() && n->frames.bytes_waiting() == 0; });
 }
@@ -128,9 +152,11 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
             if (stopping_ && (all_sent() || Clock::now() > *drain_deadline)) break;
             sends = take_sendable(stopping_);
             in_flight = std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n->in_flight.empty(); });
-            // Nothing to send and nothing on its way: sleep until someone feeds us (no MPI call needs us).
+            // Nothing to send and nothing on its way: wait to be fed, looking for the nodes' reports now and then.
             if (sends.empty() && !in_flight && !stopping_) {
-                work_.wait(lock);
+                work_.wait_for(lock, std::chrono::milliseconds(50));
+                lock.unlock();
+                receive_reports();
                 continue;
             }
         }
@@ -153,7 +179,8 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
                     return done != 0;
                 });
         }
-        if (sends.empty() && !completed) backoff.idle();
+        const bool reports = receive_reports();
+        if (sends.empty() && !completed && !reports) backoff.idle();
         else backoff.busy();
     }
     // Every node is told, after what it was sent; a node that no longer reads is not waited for beyond the limit.

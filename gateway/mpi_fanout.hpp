@@ -12,6 +12,7 @@
 // (MPI_THREAD_FUNNELED) and returns after stop() once every node was told.
 
 #include <condition_variable>
+#include <optional>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -32,6 +33,7 @@ struct NodeCounters {
     std::uint64_t bytes_sent = 0;     // bytes handed to MPI
     std::uint64_t frames_sent = 0;    // frame marks handed to MPI
     std::uint64_t frames_dropped = 0; // whole frames its queue dropped
+    std::optional<protocol::cluster::NodeStats> reported;  // what the node said last about itself
 };
 
 class MpiFanout final : public FrameSink {
@@ -73,6 +75,7 @@ private:
         bool is_mark;
     };
     static Bytes encoded(const protocol::cluster::ClusterMessage& m);
+    bool receive_reports();
     std::vector<Send> take_sendable(bool draining);
     bool all_sent() const;
 

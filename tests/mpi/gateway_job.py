@@ -12,6 +12,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.request
 
 mpirun, gateway, render_server, node = sys.argv[1:5]
 
@@ -66,13 +67,16 @@ def main():
     job = subprocess.Popen([mpirun, "--allow-run-as-root", "--oversubscribe", "-n", "1", gateway, "--config", path, ":", "-n", "2", node],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        time.sleep(4)  # frames flow while the head sways
+        status = read_status(job)
+        time.sleep(3)  # frames flow while the head sways
+        check_status(status)
         ranks = children_named(job.pid, "hrr-gateway")
         if not ranks:
             raise SystemExit("no hrr-gateway process under mpirun")
         os.kill(ranks[0], signal.SIGTERM)
         start = time.monotonic()
-        out, _ = job.communicate(timeout=15)
+        rest, _ = job.communicate(timeout=15)
+        out = rest
         took = time.monotonic() - start
         print(out)
         if job.returncode != 0:
@@ -91,6 +95,40 @@ def main():
             job.kill()
         server.terminate()
         server.wait()
+
+
+def read_status(job):
+    """The status URL the gateway logs when it is up."""
+    deadline = time.monotonic() + 30
+    seen = []
+    while time.monotonic() < deadline:
+        line = job.stdout.readline()
+        seen.append(line)
+        match = re.search(r"status on (http://\S+/status)", line)
+        if match:
+            return match.group(1)
+    raise SystemExit("the gateway did not say where its status is: " + "".join(seen))
+
+
+def check_status(url):
+    with urllib.request.urlopen(url, timeout=5) as reply:
+        status = json.load(reply)
+    link, frames, nodes = status["link"], status["frames"], status["nodes"]
+    problems = []
+    if link["state"] != "up" or link["connects"] != 1 or link["bytes_in"] <= 0:
+        problems.append(f"link {link}")
+    if frames["complete"] < 2 or frames["requested"] < frames["complete"] or frames["received"] < frames["complete"]:
+        problems.append(f"frames {frames}")
+    if [n["rank"] for n in nodes] != [1, 2] or any(n["frames_sent"] < 1 or n["tiles_sent"] < 1 for n in nodes):
+        problems.append(f"nodes {nodes}")
+    if nodes and nodes[0]["screens"] != ["left"]:
+        problems.append(f"node 1's screens {nodes[0]['screens']}")
+    for key in ("uptime_s", "layout", "latency_ms", "tiles", "tracking"):
+        if key not in status:
+            problems.append(f"no {key}")
+    if problems:
+        raise SystemExit("/status: " + "; ".join(problems))
+    print(f"/status: {frames['complete']} frames complete, {link['bytes_in']} bytes in, latency p50 {status['latency_ms']['p50']:.1f} ms")
 
 
 def server_log(server):

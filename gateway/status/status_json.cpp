@@ -1,0 +1,50 @@
+#include "gateway/status/status_json.hpp"
+
+namespace hrr::gateway {
+
+using nlohmann::json;
+
+nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g, const std::vector<NodeStatus>& node_figures) {
+    json nodes = json::array();
+    for (const NodeStatus& n : node_figures) {
+        json screens = json::array();
+        for (const auto& s : c.screens)
+            if (s.node == n.rank) screens.push_back(s.name);
+        const auto& r = n.reported;
+        nodes.push_back({{"rank", n.rank},
+                         {"screens", screens},
+                         {"tiles_sent", n.tiles_sent},
+                         {"bytes_sent", n.bytes_sent},
+                         {"frames_sent", n.frames_sent},
+                         {"frames_dropped", n.frames_dropped},
+                         {"local_fps", r ? json(r->local_fps) : json(nullptr)},
+                         {"swaps", r ? json(r->swaps) : json(nullptr)},
+                         {"presented_frame", r ? json(r->presented_frame) : json(0)},
+                         {"late_swaps", r ? json(r->late_swaps) : json(nullptr)}});
+    }
+    return {{"uptime_s", g.uptime_s},
+            {"name", c.name},
+            {"layout", config::to_string(c.views.layout)},
+            {"link",
+             {{"state", to_string(g.link.state)},
+              {"peer", g.link.peer},
+              {"bytes_in", g.link.bytes_in},
+              {"bytes_out", g.link.bytes_out},
+              {"bandwidth_in_bps", {{"1s", g.bandwidth_in_bps_1s}, {"10s", g.bandwidth_in_bps_10s}}},
+              {"rtt_ms", g.link.rtt_ms ? json(*g.link.rtt_ms) : json(nullptr)},
+              {"connects", g.link.connects}}},
+            {"frames",
+             {{"requested", g.requested},
+              {"received", g.frames.received},
+              {"complete", g.frames.complete},
+              {"cut_off", g.frames.cut_off},
+              {"spoiled", g.spoiled},
+              {"per_s", g.frames_per_s}}},
+            {"latency_ms",
+             {{"last", g.latency_ms.last}, {"mean", g.latency_ms.mean}, {"p50", g.latency_ms.p50}, {"p95", g.latency_ms.p95}, {"max", g.latency_ms.max}}},
+            {"tiles", {{"received", g.frames.tiles}, {"left_out", g.tiles_left_out}}},
+            {"tracking", {{"datagrams", g.tracking.datagrams}, {"dropped", g.tracking.dropped}, {"stale", g.tracking.stale}}},
+            {"nodes", nodes}};
+}
+
+}  // namespace hrr::gateway

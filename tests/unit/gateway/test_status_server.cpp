@@ -1,0 +1,87 @@
+// The status endpoint over real loopback HTTP: answers, bad requests get 400,
+// oversized ones 413, and the server goes on; the JSON has CONFIG.md §5's fields.
+#include <gtest/gtest.h>
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/read.hpp>
+#include <boost/asio/write.hpp>
+#include <thread>
+
+#include "gateway/status/status_json.hpp"
+#include "gateway/status/status_server.hpp"
+#include "tests/support/cave_config.hpp"
+
+using namespace hrr;
+using namespace hrr::gateway;
+namespace asio = boost::asio;
+
+namespace {
+
+struct Endpoint {
+    asio::io_context io;
+    asio::executor_work_guard<asio::io_context::executor_type> guard = asio::make_work_guard(io);
+    StatusServer server{io, HostPort{"127.0.0.1", 0}, [](const std::string& method, const std::string& target) {
+                            if (target == "/status") return HttpReply{200, "application/json", "{\"method\": \"" + method + "\"}"};
+                            return HttpReply{404, "application/json", "{}"};
+                        }};
+    std::thread thread;
+    Endpoint() {
+        server.start();
+        thread = std::thread([this] { io.run(); });
+    }
+    ~Endpoint() {
+        asio::post(io, [this] { server.stop(); });
+        guard.reset();
+        io.stop();
+        thread.join();
+    }
+    // The whole reply to raw request bytes (the server closes after a reply without keep-alive).
+    std::string ask(const std::string& request) {
+        asio::io_context client;
+        asio::ip::tcp::socket s(client);
+        s.connect({asio::ip::make_address("127.0.0.1"), server.port()});
+        asio::write(s, asio::buffer(request));
+        std::string reply;
+        boost::system::error_code ec;
+        asio::read(s, asio::dynamic_buffer(reply), ec);
+        return reply;
+    }
+};
+
+}  // namespace
+
+TEST(StatusServer, AnswersAndRefusesBadRequestsWithoutStopping) {
+    Endpoint e;
+    const auto ok = e.ask("GET /status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_NE(ok.find("HTTP/1.1 200"), std::string::npos) << ok;
+    EXPECT_NE(ok.find("{\"method\": \"GET\"}"), std::string::npos) << ok;
+    EXPECT_NE(e.ask("GET /nowhere HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").find("HTTP/1.1 404"), std::string::npos);
+    EXPECT_NE(e.ask("GARBAGE\r\n\r\n").find("HTTP/1.1 400"), std::string::npos);
+    EXPECT_NE(e.ask("POST /status HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\n\r\n").find("HTTP/1.1 413"), std::string::npos);
+    EXPECT_NE(e.ask("GET /status HTTP/1.1\r\nHost: x\r\nX-Long: " + std::string(20000, 'a') + "\r\n\r\n").find("HTTP/1.1 413"), std::string::npos);
+    EXPECT_NE(e.ask("GET /status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").find("HTTP/1.1 200"), std::string::npos) << "still serving";
+}
+
+TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {
+    const auto c = test::valid_config(test::cave_json());
+    GatewayStats g;
+    g.link.state = LinkState::up;
+    g.link.bytes_in = 1234;
+    g.link.connects = 1;
+    g.frames.complete = 7;
+    g.requested = 9;
+    g.tiles_left_out = 3;
+    const auto j = status_json(c, g, {NodeStatus{1, 10, 1000, 7, 0, std::nullopt}, NodeStatus{3, 20, 2000, 7, 1, std::nullopt}});
+    for (const char* key : {"uptime_s", "layout", "link", "frames", "latency_ms", "tiles", "tracking", "nodes"}) EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["link"]["state"], "up");
+    EXPECT_EQ(j["link"]["bytes_in"], 1234);
+    EXPECT_TRUE(j["link"]["bandwidth_in_bps"].contains("1s") && j["link"]["bandwidth_in_bps"].contains("10s"));
+    EXPECT_EQ(j["frames"]["requested"], 9);
+    EXPECT_EQ(j["frames"]["complete"], 7);
+    EXPECT_EQ(j["tiles"]["left_out"], 3);
+    EXPECT_EQ(j["nodes"][1]["screens"], nlohmann::json::array({"right"}));
+    EXPECT_EQ(j["nodes"][1]["frames_dropped"], 1);
+    for (const char* key : {"rank", "screens", "tiles_sent", "bytes_sent", "frames_sent", "frames_dropped", "local_fps", "swaps", "presented_frame",
+                            "late_swaps"})
+        EXPECT_TRUE(j["nodes"][0].contains(key)) << key;
+}
