@@ -36,6 +36,7 @@ SessionOptions RemoteLink::session_options() const {
     o.ping_interval = std::chrono::milliseconds(remote_.heartbeat_ms);
     o.idle_timeout = std::chrono::milliseconds(remote_.timeout_ms) * 3;
     o.handshake_timeout = std::chrono::milliseconds(std::max(remote_.timeout_ms, 1000));
+    if (remote_.tls) o.tls_server_name = remote_.tls->server_name;
     return o;
 }
 

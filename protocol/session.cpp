@@ -2,6 +2,7 @@
 
 #include <boost/asio/bind_executor.hpp>
 #include <boost/asio/buffer.hpp>
+#include <boost/asio/ssl/host_name_verification.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
@@ -83,6 +84,10 @@ void Session::start() {
             self->begin_close({error, false, ""}, Error{error.code, error.text});
         });
         if (auto* tls = std::get_if<TlsStream>(&self->stream_)) {
+            if (!self->accepted_ && !self->options_.tls_server_name.empty()) {
+                SSL_set_tlsext_host_name(tls->native_handle(), self->options_.tls_server_name.c_str());
+                tls->set_verify_callback(asio::ssl::host_name_verification(self->options_.tls_server_name));
+            }
             tls->async_handshake(self->accepted_ ? asio::ssl::stream_base::server : asio::ssl::stream_base::client,
                                  asio::bind_executor(self->strand_, [self](const error_code& ec) {
                                      if (ec) {

@@ -34,6 +34,8 @@ struct SessionOptions {
     std::chrono::milliseconds ping_interval{2000};  // 0: no heartbeats
     std::chrono::milliseconds write_timeout{20000}; // one message not written for this long: the peer stopped reading
     std::size_t max_queued_bytes = 256u << 20;      // send() past this closes with ERROR 11
+    // TLS, the side that connected: the name the peer's certificate must carry (and SNI); empty: not checked.
+    std::string tls_server_name;
 };
 
 struct SessionCounters {

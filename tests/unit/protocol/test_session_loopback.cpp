@@ -115,13 +115,15 @@ struct ClientResult {
 
 // Connects, requests one frame, waits for it (and one PONG), then says BYE.
 std::future<ClientResult> run_client(EventLoop& loop, std::uint16_t port, std::shared_ptr<asio::ssl::context> tls,
-                                     std::chrono::milliseconds ping = 0ms) {
+                                     std::chrono::milliseconds ping = 0ms, std::string server_name = "") {
     auto promise = std::make_shared<std::promise<ClientResult>>();
     auto result = std::make_shared<ClientResult>();
     auto connector = std::make_shared<Connector>(
         loop.io, HostPort{"127.0.0.1", port}, 50ms, 5s,
-        [&loop, tls, promise, result, ping](asio::ip::tcp::socket socket) {
-            auto session = Session::create(std::move(socket), tls, false, options(Role::client, ping));
+        [&loop, tls, promise, result, ping, server_name](asio::ip::tcp::socket socket) {
+            auto o = options(Role::client, ping);
+            o.tls_server_name = server_name;
+            auto session = Session::create(std::move(socket), tls, false, o);
             session->on_message([result, ping](Session& s, Message&& m) {
                 if (auto* h = std::get_if<Hello>(&m)) {
                     result->server_hello = *h;
@@ -217,6 +219,22 @@ TEST(SessionLoopback, WholeFrameOverTls) {
     const ClientResult r = future.get();
     EXPECT_EQ(r.tiles, 2);
     EXPECT_FALSE(r.close.error);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SessionLoopback, TlsChecksTheServersNameWhenOneIsGiven) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-name-" + std::to_string(::getpid()));
+    const auto cert = make_self_signed_certificate(dir, "localhost");
+    EventLoop loop;
+    TestServer server(loop, make_tls_context({cert.certificate, cert.private_key, ""}));
+    auto right = run_client(loop, server.port(), make_tls_context({"", "", cert.certificate}), 0ms, "localhost");
+    ASSERT_EQ(right.wait_for(patience), std::future_status::ready);
+    EXPECT_EQ(right.get().tiles, 2);
+    auto wrong = run_client(loop, server.port(), make_tls_context({"", "", cert.certificate}), 0ms, "render.example.org");
+    ASSERT_EQ(wrong.wait_for(patience), std::future_status::ready);
+    const ClientResult r = wrong.get();
+    ASSERT_TRUE(r.close.error) << "a trusted certificate for another name";
+    EXPECT_EQ(r.close.error->code, ErrorCode::authentication_failed);
     std::filesystem::remove_all(dir);
 }
 
