@@ -21,7 +21,7 @@ add_library(hrr_gateway_link
   status/status_json.cpp
   status/status_server.cpp
 )
-target_link_libraries(hrr_gateway_link PUBLIC hrr_gateway_core hrr_link nlohmann_json::nlohmann_json PRIVATE hrr_warnings)
+target_link_libraries(hrr_gateway_link PUBLIC hrr_gateway_core hrr_link hrr_codec nlohmann_json::nlohmann_json PRIVATE hrr_warnings)
 
 # Fan-out over MPI (rank 0 of the display cluster's job).
 if(TARGET hrr_cluster_mpi)

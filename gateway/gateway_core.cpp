@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "gateway/view_planner.hpp"
+#include "protocol/codec/raw_tile.hpp"
 
 namespace hrr::gateway {
 
@@ -45,7 +46,9 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, config::ClusterConfig conf
       tracker_(config_.tracking, started_),
       policy_({config_.remote.requests_in_flight, std::chrono::milliseconds(config_.remote.timeout_ms), config_.tracking.min_move_m,
                config_.tracking.min_turn_deg}),
-      tick_timer_(io) {}
+      tick_timer_(io) {
+    if (config_.gateway.tiles == config::TileHandling::decode) decode_pool_ = std::make_unique<ThreadPool>(0);
+}
 
 GatewayCore::~GatewayCore() { guard_.revoke(); }
 
@@ -86,6 +89,7 @@ void GatewayCore::on_link_up() {
 }
 
 void GatewayCore::on_link_down() {
+    held_.clear();
     if (const auto cut = assembler_.link_lost()) sink_.frame_cut_off(*cut);
     router_.reset();
     open_begin_.reset();
@@ -137,13 +141,10 @@ void GatewayCore::on_message(Message&& m) {
     } else if (auto* tile = std::get_if<Tile>(&m)) {
         const auto number = assembler_.tile(*tile);
         if (!number || !router_) return;
-        const auto& nodes = router_->nodes_for(tile->view_id, tile->x, tile->y, tile->w, tile->h);
-        sink_.tile(*number, *tile, nodes);
-        if (nodes.empty() || tile->tile_flags != 0) {
-            std::lock_guard lock(stats_mutex_);
-            ++stats_.tiles_left_out;
-        }
+        if (decode_pool_) held_.push_back(std::move(*tile));
+        else pass_on(*number, *tile);
     } else if (auto* end = std::get_if<FrameEnd>(&m)) {
+        if (decode_pool_ && assembler_.open_frame()) decode_held_tiles();
         const auto done = assembler_.end(*end);
         router_.reset();
         open_begin_.reset();
@@ -157,6 +158,35 @@ void GatewayCore::on_message(Message&& m) {
         }
         publish_stats();
     }
+}
+
+void GatewayCore::pass_on(std::uint64_t number, const Tile& tile) {
+    const auto& nodes = router_->nodes_for(tile.view_id, tile.x, tile.y, tile.w, tile.h);
+    sink_.tile(number, tile, nodes);
+    if (nodes.empty() || tile.tile_flags != 0) {
+        std::lock_guard lock(stats_mutex_);
+        ++stats_.tiles_left_out;
+    }
+}
+
+void GatewayCore::decode_held_tiles() {
+    const std::uint64_t number = *assembler_.open_frame();
+    std::vector<std::optional<ProtocolError>> errors(held_.size());
+    decode_pool_->parallel_for(held_.size(), [&](std::size_t i) {
+        DepthConvention convention = DepthConvention::standard;
+        for (const FrameView& v : open_begin_->views)
+            if (v.spec.view_id == held_[i].view_id) convention = v.spec.depth_convention;
+        errors[i] = codec::make_raw(held_[i], convention);
+    });
+    for (std::size_t i = 0; i < held_.size(); ++i) {
+        if (errors[i]) {
+            // Passed on as it came: the nodes judge it as they would in forward mode.
+            ++tiles_refused_;
+            spdlog::warn("frame {}: a tile does not decode at the gateway: {}", number, errors[i]->text);
+        }
+        pass_on(number, held_[i]);
+    }
+    held_.clear();
 }
 
 GatewayStats GatewayCore::stats() const {

@@ -1,6 +1,8 @@
 #pragma once
 // The gateway's frame and control paths on one io_context thread (DESIGN.md):
 // link messages → FrameAssembler → Router → FrameSink (the MPI fan-out),
+// tiles passed on as they arrive (gateway.tiles = forward) or, decoded on a
+// thread pool to raw RGBA8/F32, when their frame is complete (decode),
 // and a tick at display.rate_hz: the newest head pose goes to every node, and
 // RequestPolicy decides whether a VIEW_REQUEST from ViewPlanner goes to the
 // remote. On every (re)connect it sends the codec settings, the variants to
@@ -12,6 +14,7 @@
 #include <memory>
 #include <mutex>
 
+#include "common/concurrency/thread_pool.hpp"
 #include "common/config/cluster_config.hpp"
 #include "gateway/frame_assembler.hpp"
 #include "gateway/frame_sink.hpp"
@@ -61,6 +64,8 @@ private:
     void tick();
     void arm_tick();
     void publish_stats();
+    void pass_on(std::uint64_t number, const protocol::Tile& tile);
+    void decode_held_tiles();
 
     boost::asio::io_context& io_;
     config::ClusterConfig config_;
@@ -76,6 +81,9 @@ private:
     HeadPose head_;
     boost::asio::steady_timer tick_timer_;
     std::unique_ptr<RemoteLink> link_;
+    std::unique_ptr<ThreadPool> decode_pool_;  // gateway.tiles = decode
+    std::vector<protocol::Tile> held_;         // the open frame's tiles, in decode mode
+    std::uint64_t tiles_refused_ = 0;          // did not decode at the gateway (decode mode)
 
     mutable std::mutex stats_mutex_;  // guards the copy below, for other threads
     GatewayStats stats_;

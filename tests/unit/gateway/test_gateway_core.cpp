@@ -32,6 +32,11 @@ public:
     void tile(std::uint64_t number, const Tile& t, std::span<const int> nodes) override {
         std::lock_guard lock(mutex_);
         for (int n : nodes) routed_[{number, t.view_id}].insert(n);
+        if (t.tile_flags == 0) codecs_.insert({t.codec, t.entropy});
+    }
+    std::set<std::pair<Codec, Entropy>> codecs() {
+        std::lock_guard lock(mutex_);
+        return codecs_;
     }
     void frame_ends(std::uint64_t number) override {
         std::lock_guard lock(mutex_);
@@ -73,6 +78,7 @@ private:
     std::map<std::uint64_t, std::size_t> views_;
     std::map<std::pair<std::uint64_t, std::uint16_t>, std::set<int>> routed_;
     std::vector<std::uint64_t> ended_, cut_off_;
+    std::set<std::pair<Codec, Entropy>> codecs_;
     cluster::PoseTick last_tick_;
 };
 
@@ -174,4 +180,27 @@ TEST(GatewayCore, ARestartedServerIsReconnectedToAndAskedAgain) {
     EXPECT_EQ(s.link.connects, 2u);
     EXPECT_EQ(gateway.sink.ended()[1], 2u) << "frame numbers go on across the reconnect";
     EXPECT_EQ(s.requested, 2u) << "asked again after the reconnect, though the head did not move";
+}
+
+TEST(GatewayCore, InDecodeModeTheNodesGetRawTiles) {
+    Remote remote(0);
+    auto c = gateway_config(remote.port());
+    c.gateway.tiles = config::TileHandling::decode;
+    c.codecs.leave_out_background = c.codecs.leave_out_unchanged = false;  // every tile carries pixels
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(1));
+    EXPECT_EQ(gateway.sink.codecs(), (std::set<std::pair<Codec, Entropy>>{{Codec::rgba8, Entropy::none}, {Codec::f32, Entropy::none}}))
+        << "JPEG and QUANT24+LZ4 on the link, raw to the nodes";
+    EXPECT_EQ(gateway.sink.nodes_of(1, 4), (std::set<int>{4}));
+}
+
+TEST(GatewayCore, InForwardModeTheNodesGetTheLinksOwnBytes) {
+    Remote remote(0);
+    auto c = gateway_config(remote.port());
+    c.codecs.leave_out_background = c.codecs.leave_out_unchanged = false;
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(1));
+    const auto codecs = gateway.sink.codecs();
+    EXPECT_TRUE(codecs.count({Codec::jpeg, Entropy::none}));
+    EXPECT_FALSE(codecs.count({Codec::rgba8, Entropy::none}));
 }
