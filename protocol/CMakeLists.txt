@@ -25,6 +25,7 @@ add_library(hrr_codec
   codec/frame_encoder.cpp
   codec/jpeg_codec.cpp
   codec/raw_codecs.cpp
+  codec/raw_tile.cpp
   codec/tile_budget.cpp
   codec/tile_codec.cpp
   codec/zfp_codec.cpp
