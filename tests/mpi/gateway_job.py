@@ -3,7 +3,10 @@
 against hrr-render-server on loopback. Frames reach both nodes whole; SIGTERM to
 rank 0 says BYE to the remote and stop to every node, and mpirun exits 0 within 5 s.
 
-usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER RECORDING-NODE"""
+With `idle` as a fifth argument the head stands still instead: after its frame the job must
+cost close to no CPU on any rank (Open MPI's blocking calls would spin; ours back off).
+
+usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER RECORDING-NODE [idle]"""
 import json
 import os
 import re
@@ -15,6 +18,7 @@ import time
 import urllib.request
 
 mpirun, gateway, render_server, node = sys.argv[1:5]
+idle = len(sys.argv) > 5 and sys.argv[5] == "idle"
 
 
 def start_server():
@@ -52,7 +56,7 @@ def main():
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{port}", "reconnect_ms": [50, 500]},
         "views": {"layout": "screens", "scale": 0.1},
-        "tracking": {"source": "scripted", "script": {"path": "sway", "period_s": 2, "radius_m": 0.2}},
+        "tracking": {"source": "static"} if idle else {"source": "scripted", "script": {"path": "sway", "period_s": 2, "radius_m": 0.2}},
         "display": {"rate_hz": 30},
         "nodes": [{"rank": 1}, {"rank": 2}],
         "screens": [
@@ -68,8 +72,12 @@ def main():
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         status = read_status(job)
-        time.sleep(3)  # frames flow while the head sways
-        check_status(status)
+        if idle:
+            time.sleep(2)  # the one frame a still head needs
+            check_idle_cpu(job.pid)
+        else:
+            time.sleep(3)  # frames flow while the head sways
+            check_status(status)
         ranks = children_named(job.pid, "hrr-gateway")
         if not ranks:
             raise SystemExit("no hrr-gateway process under mpirun")
@@ -85,11 +93,11 @@ def main():
             raise SystemExit(f"the job took {took:.1f} s to stop (5 s at most)")
         for rank in (1, 2):
             match = re.search(rf"node {rank}: frames (\d+) whole (\d+) ticks (\d+) errors 0 stopped 1", out)
-            if not match or int(match.group(1)) < 2:
+            if not match or int(match.group(1)) < (1 if idle else 2):
                 raise SystemExit(f"node {rank} did not get frames: {match.group(0) if match else 'no summary'}")
         if "BYE" not in server_log(server):
             raise SystemExit("the render server did not hear BYE")
-        print(f"gateway job: frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
+        print(f"gateway job{' (idle)' if idle else ''}: frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
     finally:
         if job.poll() is None:
             job.kill()
@@ -129,6 +137,24 @@ def check_status(url):
     if problems:
         raise SystemExit("/status: " + "; ".join(problems))
     print(f"/status: {frames['complete']} frames complete, {link['bytes_in']} bytes in, latency p50 {status['latency_ms']['p50']:.1f} ms")
+
+
+def cpu_seconds(pid):
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def check_idle_cpu(mpirun_pid):
+    ranks = children_named(mpirun_pid, "hrr-gateway") + children_named(mpirun_pid, "recording_node")
+    before = {pid: cpu_seconds(pid) for pid in ranks}
+    window = 3.0
+    time.sleep(window)
+    used = {pid: cpu_seconds(pid) - before[pid] for pid in ranks}
+    shares = ", ".join(f"{100 * u / window:.1f} %" for u in used.values())
+    print(f"idle job: CPU of each rank over {window:.0f} s: {shares}")
+    if len(ranks) != 3 or any(u / window > 0.05 for u in used.values()):
+        raise SystemExit(f"an idle rank spins: {shares}")
 
 
 def server_log(server):
