@@ -46,6 +46,7 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, config::ClusterConfig conf
       tracker_(config_.tracking, started_),
       policy_({config_.remote.requests_in_flight, std::chrono::milliseconds(config_.remote.timeout_ms), config_.tracking.min_move_m,
                config_.tracking.min_turn_deg}),
+      timestep_(config_.scene.timestep),
       tick_timer_(io) {
     if (config_.gateway.tiles == config::TileHandling::decode) decode_pool_ = std::make_unique<ThreadPool>(0);
 }
@@ -102,15 +103,27 @@ void GatewayCore::tick() {
     PoseTick t{++tick_id_, std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count()), head_.head_to_room,
                std::uint8_t((link_ && link_->up() ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0))};
     sink_.pose_tick(t);
+    step_timestep(now);
     if (link_ && link_->up() && policy_.should_request(head_, changes_, now)) {
         ViewRequest request;
         request.request_id = policy_.sent(head_, changes_, now);
         request.client_time_ns = t.sent_ns;
-        request.timestep = config_.scene.timestep;
+        request.timestep = timestep_;
         for (const PlannedView& v : plan_views(config_, head_).views) request.views.push_back(v.spec);
         if (!request.views.empty()) link_->send(std::move(request));
     }
     publish_stats();
+}
+
+void GatewayCore::step_timestep(Clock::time_point now) {
+    // scene.play_fps > 0: play the remote's timesteps, one request each (a timestep is a change).
+    if (config_.scene.play_fps <= 0 || timestep_count_ < 2) return;
+    const double elapsed = std::chrono::duration<double>(now - started_).count();
+    const auto step = std::int32_t(std::int64_t(elapsed * config_.scene.play_fps) % timestep_count_);
+    if (step != timestep_) {
+        timestep_ = step;
+        ++changes_;
+    }
 }
 
 void GatewayCore::publish_stats() {
@@ -132,6 +145,10 @@ void GatewayCore::publish_stats() {
 }
 
 void GatewayCore::on_message(Message&& m) {
+    if (auto* info = std::get_if<AnimationInfo>(&m)) {
+        timestep_count_ = std::max<std::uint32_t>(1, info->timestep_count);
+        return;
+    }
     if (auto* begin = std::get_if<FrameBegin>(&m)) {
         open_begin_ = std::move(*begin);
         const std::uint64_t number = assembler_.begin(*open_begin_);

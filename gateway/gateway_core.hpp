@@ -64,6 +64,7 @@ private:
     void tick();
     void arm_tick();
     void publish_stats();
+    void step_timestep(std::chrono::steady_clock::time_point now);
     void pass_on(std::uint64_t number, const protocol::Tile& tile);
     void decode_held_tiles();
 
@@ -77,6 +78,8 @@ private:
     std::optional<Router> router_;
     std::optional<protocol::FrameBegin> open_begin_;  // the router points into its views
     std::uint64_t changes_ = 0;
+    std::uint32_t timestep_count_ = 1;  // from ANIMATION_INFO
+    std::int32_t timestep_ = -1;        // what requests ask for
     std::uint64_t tick_id_ = 0;
     HeadPose head_;
     boost::asio::steady_timer tick_timer_;

@@ -28,6 +28,11 @@ public:
     void frame_begins(std::uint64_t number, const FrameBegin& begin) override {
         std::lock_guard lock(mutex_);
         views_[number] = begin.views.size();
+        timesteps_.insert(begin.timestep);
+    }
+    std::set<std::int32_t> timesteps() {
+        std::lock_guard lock(mutex_);
+        return timesteps_;
     }
     void tile(std::uint64_t number, const Tile& t, std::span<const int> nodes) override {
         std::lock_guard lock(mutex_);
@@ -79,6 +84,7 @@ private:
     std::map<std::pair<std::uint64_t, std::uint16_t>, std::set<int>> routed_;
     std::vector<std::uint64_t> ended_, cut_off_;
     std::set<std::pair<Codec, Entropy>> codecs_;
+    std::set<std::int32_t> timesteps_;
     cluster::PoseTick last_tick_;
 };
 
@@ -91,9 +97,9 @@ struct Remote {
     std::unique_ptr<remote::RenderServer> server;
     std::shared_ptr<Listener> listener;
     std::thread thread;
-    explicit Remote(std::uint16_t port) {
+    explicit Remote(std::uint16_t port, std::uint32_t timesteps = 1) {
         scene = std::make_unique<remote::SceneRenderer>(std::vector<remote::TriangleMesh>{test::quad("wall", -1.0f, 5.0f)},
-                                                        std::vector<remote::TurningPart>{}, 1, pool);
+                                                        std::vector<remote::TurningPart>{}, timesteps, pool);
         remote::ServerOptions o;
         o.threads = 1;
         server = std::make_unique<remote::RenderServer>(*scene, o);
@@ -203,4 +209,14 @@ TEST(GatewayCore, InForwardModeTheNodesGetTheLinksOwnBytes) {
     const auto codecs = gateway.sink.codecs();
     EXPECT_TRUE(codecs.count({Codec::jpeg, Entropy::none}));
     EXPECT_FALSE(codecs.count({Codec::rgba8, Entropy::none}));
+}
+
+TEST(GatewayCore, PlayFpsStepsThroughTheRemotesTimestepsAndAsksForEach) {
+    Remote remote(0, 4);
+    auto c = gateway_config(remote.port());
+    c.scene.play_fps = 20;
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(6));
+    EXPECT_GE(gateway.sink.timesteps().size(), 3u) << "the head is still, the timesteps move";
+    EXPECT_GE(gateway.core.stats().requested, 6u);
 }
