@@ -23,3 +23,9 @@ if(TARGET hrr_render_server)
   add_executable(render_bench render_bench.cpp)
   target_link_libraries(render_bench PRIVATE hrr_bench_inputs hrr_render_server benchmark::benchmark hrr_warnings)
 endif()
+
+# The gateway's fan-out against raw MPI, over real ranks (./run bench runs it with mpirun).
+if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
+  add_executable(fanout_bench fanout_bench.cpp)
+  target_link_libraries(fanout_bench PRIVATE hrr_gateway_mpi hrr_displaynode_mpi hrr_warnings)
+endif()

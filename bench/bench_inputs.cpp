@@ -1,5 +1,6 @@
 #include "bench/bench_inputs.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -12,6 +13,12 @@ float window_depth(double z, double near, double far) {
     return static_cast<float>(0.5 * ndc + 0.5);
 }
 }  // namespace
+
+double eye_depth(float window_depth, protocol::DepthConvention convention, double near, double far) {
+    const double d = std::clamp(double(window_depth), 0.0, 1.0);
+    const double ndc = convention == protocol::DepthConvention::standard ? 2.0 * d - 1.0 : 1.0 - 2.0 * d;
+    return 2.0 * far * near / ((far + near) - ndc * (far - near));
+}
 
 BenchInput sphere_input(int size) {
     // A unit sphere 3 units in front of a 60° camera, near 0.1, far 1000: like

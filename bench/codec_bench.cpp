@@ -2,8 +2,10 @@
 // frames, with the columns of the Vistle paper's Table 1 (000_…): error
 // (PSNR, max |error|, background flips), compression and decompression rate
 // in MPix/s on one thread and on all, and relative size alone, +LZ4, +Zstd.
-// Baselines measured in the same run: memcpy, LZ4 and Zstd on the raw depth,
-// TurboJPEG, LZ4 and Zstd called directly on the same tiles.
+// Baselines measured in the same run: memcpy, LZ4 and Zstd on the raw depth;
+// our JPEG, LZ4 and Zstd stages against TurboJPEG, LZ4 and Zstd called directly
+// on the same tiles, 7 interleaved repetitions each; and the lossy depth
+// codecs' error in eye space at three far/near ratios in both conventions.
 //
 //   build/bin/codec_bench --benchmark_out=bench/results/codec_bench.json --benchmark_out_format=json
 //   python3 bench/report_codecs.py bench/results/codec_bench.json   (table + plot)
@@ -12,7 +14,10 @@
 #include <turbojpeg.h>
 #include <zstd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
@@ -54,13 +59,25 @@ ThreadPool& pool(unsigned threads) {
     return threads == 1 ? one : all;
 }
 
+#ifdef HRR_BENCH_HAVE_RENDERER
+// The motorbike, loaded once; null where openfoam-examples is not installed.
+const bench::CfdScene* cfd_scene() {
+    static const std::unique_ptr<bench::CfdScene> scene = [] {
+        const char* mesh = std::getenv("HRR_BENCH_MESH");
+        return bench::CfdScene::load(mesh ? mesh : bench::default_cfd_mesh());
+    }();
+    return scene.get();
+}
+#endif
+
 std::vector<std::unique_ptr<BenchInput>>& inputs() {
     static std::vector<std::unique_ptr<BenchInput>> list = [] {
         std::vector<std::unique_ptr<BenchInput>> v;
 #ifdef HRR_BENCH_HAVE_RENDERER
-        const char* mesh = std::getenv("HRR_BENCH_MESH");
-        if (auto cfd = bench::cfd_input(mesh ? mesh : bench::default_cfd_mesh(), frame_size))
-            v.push_back(std::make_unique<BenchInput>(std::move(*cfd)));
+        if (const bench::CfdScene* scene = cfd_scene()) {
+            v.push_back(std::make_unique<BenchInput>(scene->render(bench::overview_camera(), frame_size)));
+            v.push_back(std::make_unique<BenchInput>(scene->render(bench::closeup_camera(), frame_size)));
+        }
 #endif
         v.push_back(std::make_unique<BenchInput>(bench::sphere_input(frame_size)));
         v.push_back(std::make_unique<BenchInput>(bench::staircase_input(frame_size)));
@@ -174,6 +191,18 @@ std::size_t raw_bytes(const std::vector<EncodedTile>& tiles) {
     return n;
 }
 
+// The frame as its receiver decodes it after encoding with `e` and no entropy stage (the stages are lossless).
+struct Decoded {
+    Image<Rgba8> color;
+    Image<float> depth;
+};
+Decoded decode_plain(const BenchInput& in, Layer layer, const std::vector<EncodedTile>& plain, LayerEncoding e) {
+    e.entropy = Entropy::none;
+    Decoded out{Image<Rgba8>(in.color.width(), in.color.height()), Image<float>(in.depth.width(), in.depth.height())};
+    decode_frame(as_tiles(plain, layer, e, in.depth.width(), in.depth.height()), in, out.color, out.depth, pool(0));
+    return out;
+}
+
 Quality measure(const BenchInput& in, Layer layer, LayerEncoding e) {
     Quality q;
     const double original = double(in.depth.size()) * 4;  // F32 depth, RGBA8 colour
@@ -184,10 +213,7 @@ Quality measure(const BenchInput& in, Layer layer, LayerEncoding e) {
     q.rel_size_lz4 = 100.0 * double(wire_bytes(encode_frame(in, layer, e, pool(0)))) / original;
     e.entropy = Entropy::zstd;
     q.rel_size_zstd = 100.0 * double(wire_bytes(encode_frame(in, layer, e, pool(0)))) / original;
-    e.entropy = Entropy::none;
-    Image<Rgba8> color(in.color.width(), in.color.height());
-    Image<float> depth(in.depth.width(), in.depth.height());
-    decode_frame(as_tiles(plain, layer, e, in.depth.width(), in.depth.height()), in, color, depth, pool(0));
+    const auto [color, depth] = decode_plain(in, layer, plain, e);
     double se = 0;
     if (layer == Layer::depth) {
         for (std::size_t i = 0; i < depth.size(); ++i) {
@@ -232,7 +258,8 @@ void register_codec(const BenchInput& in, Layer layer, const Setting& s) {
         if (s.encoding.codec == Codec::jpeg && entropy != Entropy::none) continue;  // JPEG is entropy-coded already
         LayerEncoding e = s.encoding;
         e.entropy = entropy;
-        for (unsigned threads : {1u, 0u}) {
+        // All cores for the codec alone; its entropy chains on one core (what the tables show).
+        for (unsigned threads : entropy == Entropy::none ? std::vector<unsigned>{1u, 0u} : std::vector<unsigned>{1u}) {
             const std::string tail = std::string("|") + entropy_name(entropy) + "|threads:" + (threads == 1 ? "1" : "all");
             const std::string base = layer_name + "|" + in.name + "|" + s.name;
             benchmark::RegisterBenchmark((base + "|encode" + tail).c_str(), [&in, layer, e, threads, quality](benchmark::State& st) {
@@ -283,79 +310,244 @@ void register_baselines(const BenchInput& in) {
         set_rate(st, pixels);
         st.counters["rel_size_pct"] = 100.0 * double(size) / double(n);
     })->UseRealTime()->Unit(benchmark::kMillisecond);
-    // TurboJPEG, LZ4 and Zstd called directly on the same tiles, one thread: what our stages must come within 10 % of.
-    benchmark::RegisterBenchmark((base + "TurboJPEG direct q90 4:4:4|encode").c_str(), [&in, pixels](benchmark::State& st) {
-        tjhandle h = tjInitCompress();
-        const auto rects = tiles_of(in.color.width(), in.color.height());
-        std::vector<unsigned char> buffer(tjBufSize(tile_size, tile_size, TJSAMP_444));
-        for (auto _ : st)
-            for (const auto& r : rects) {
-                unsigned char* dst = buffer.data();
-                unsigned long size = buffer.size();
-                tjCompress2(h, reinterpret_cast<const unsigned char*>(&in.color.at(r.x, r.y)), r.w, in.color.width() * 4, r.h,
-                            TJPF_RGBX, &dst, &size, TJSAMP_444, 90, TJFLAG_NOREALLOC);
-                benchmark::DoNotOptimize(size);
-            }
-        tjDestroy(h);
-        set_rate(st, pixels);
-    })->UseRealTime()->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark((base + "TurboJPEG direct q90 4:4:4|decode").c_str(), [&in, pixels](benchmark::State& st) {
-        tjhandle c = tjInitCompress(), d = tjInitDecompress();
-        const auto rects = tiles_of(in.color.width(), in.color.height());
-        std::vector<std::vector<unsigned char>> jpegs;
-        for (const auto& r : rects) {
-            std::vector<unsigned char> buffer(tjBufSize(r.w, r.h, TJSAMP_444));
-            unsigned char* dst = buffer.data();
-            unsigned long size = buffer.size();
-            tjCompress2(c, reinterpret_cast<const unsigned char*>(&in.color.at(r.x, r.y)), r.w, in.color.width() * 4, r.h, TJPF_RGBX,
-                        &dst, &size, TJSAMP_444, 90, TJFLAG_NOREALLOC);
-            buffer.resize(size);
-            jpegs.push_back(std::move(buffer));
+}
+
+// ---- our stages against the libraries they wrap ------------------------------------
+//
+// Ours and the library on the same tiles in the same benchmark, alternating
+// every iteration (and which of the two goes first), so that both meet the
+// same machine state; each repetition yields one ratio. Seven repetitions,
+// interleaved with everything else by --benchmark_enable_random_interleaving,
+// give its min / median / max.
+
+constexpr int wrapper_repetitions = 7;
+
+using Work = std::function<void()>;
+struct WrapperPair {
+    Work ours, library;
+};
+
+double seconds_of(const Work& work) {
+    const auto start = std::chrono::steady_clock::now();
+    work();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double minimum(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+double maximum(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+// `prepare` runs once per repetition, outside the timing, and returns the two sides.
+void register_wrapper_pair(const BenchInput& in, const std::string& stage, std::function<WrapperPair()> prepare) {
+    const double pixels = double(in.depth.size());
+    benchmark::RegisterBenchmark(("wrapper|" + in.name + "|" + stage).c_str(), [pixels, prepare](benchmark::State& st) {
+        const WrapperPair pair = prepare();
+        double ours = 0, library = 0;
+        bool ours_first = false;
+        for (auto _ : st) {
+            ours_first = !ours_first;
+            if (ours_first) ours += seconds_of(pair.ours);
+            library += seconds_of(pair.library);
+            if (!ours_first) ours += seconds_of(pair.ours);
         }
-        Image<Rgba8> out(in.color.width(), in.color.height());
-        for (auto _ : st)
-            for (std::size_t i = 0; i < rects.size(); ++i)
-                tjDecompress2(d, jpegs[i].data(), jpegs[i].size(), reinterpret_cast<unsigned char*>(&out.at(rects[i].x, rects[i].y)),
-                              rects[i].w, out.width() * 4, rects[i].h, TJPF_RGBA, 0);
-        tjDestroy(c);
-        tjDestroy(d);
-        set_rate(st, pixels);
-    })->UseRealTime()->Unit(benchmark::kMillisecond);
+        const double frames = double(st.iterations());
+        st.counters["ours_MPix/s"] = pixels * frames / ours / 1e6;
+        st.counters["library_MPix/s"] = pixels * frames / library / 1e6;
+        st.counters["ours_vs_library"] = library / ours;  // above 1: ours faster
+    })
+        ->Repetitions(wrapper_repetitions)
+        ->ComputeStatistics("min", minimum)
+        ->ComputeStatistics("max", maximum)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+}
+
+LayerEncoding jpeg_q90_444() {
+    LayerEncoding e;
+    e.codec = Codec::jpeg;
+    e.jpeg_quality = 90;
+    e.jpeg_subsampling = JpegSubsampling::s444;
+    return e;
+}
+
+// TurboJPEG's own calls for what jpeg_codec.cpp does: q90 4:4:4 from RGBX, to RGBA.
+struct TurboJpeg {
+    tjhandle compressor = tjInitCompress(), decompressor = tjInitDecompress();
+    std::vector<unsigned char> buffer = std::vector<unsigned char>(tjBufSize(tile_size, tile_size, TJSAMP_444));
+    TurboJpeg() = default;
+    TurboJpeg(const TurboJpeg&) = delete;
+    ~TurboJpeg() {
+        tjDestroy(compressor);
+        tjDestroy(decompressor);
+    }
+    void compress(const Image<Rgba8>& image, const TileRect& r) {
+        unsigned char* dst = buffer.data();
+        unsigned long size = buffer.size();
+        tjCompress2(compressor, reinterpret_cast<const unsigned char*>(&image.at(r.x, r.y)), r.w, image.width() * 4, r.h, TJPF_RGBX, &dst,
+                    &size, TJSAMP_444, 90, TJFLAG_NOREALLOC);
+        benchmark::DoNotOptimize(size);
+    }
+    void decompress(const std::vector<std::uint8_t>& jpeg, Image<Rgba8>& image, const TileRect& r) {
+        tjDecompress2(decompressor, jpeg.data(), jpeg.size(), reinterpret_cast<unsigned char*>(&image.at(r.x, r.y)), r.w,
+                      image.width() * 4, r.h, TJPF_RGBA, 0);
+    }
+};
+
+void register_jpeg_pairs(const BenchInput& in) {
+    register_wrapper_pair(in, "JPEG q90 4:4:4 vs TurboJPEG|encode", [&in] {
+        auto tj = std::make_shared<TurboJpeg>();
+        const auto rects = tiles_of(in.color.width(), in.color.height());
+        Work ours = [&in, rects] {
+            for (const auto& r : rects) benchmark::DoNotOptimize(encode_color(in.color.view().sub(r.x, r.y, r.w, r.h), jpeg_q90_444()));
+        };
+        Work library = [&in, rects, tj] {
+            for (const auto& r : rects) tj->compress(in.color, r);
+        };
+        return WrapperPair{ours, library};
+    });
+    register_wrapper_pair(in, "JPEG q90 4:4:4 vs TurboJPEG|decode", [&in] {
+        auto tj = std::make_shared<TurboJpeg>();
+        const auto rects = tiles_of(in.color.width(), in.color.height());
+        const auto tiles = std::make_shared<std::vector<Tile>>(
+            as_tiles(encode_frame(in, Layer::color, jpeg_q90_444(), pool(1)), Layer::color, jpeg_q90_444(), in.color.width(), in.color.height()));
+        auto out = std::make_shared<Image<Rgba8>>(in.color.width(), in.color.height());
+        Work ours = [tiles, out] {
+            for (const Tile& t : *tiles)
+                if (decode_color(t, out->view().sub(t.x, t.y, t.w, t.h))) std::abort();
+        };
+        Work library = [tiles, out, tj, rects] {
+            for (std::size_t i = 0; i < rects.size(); ++i) tj->decompress((*tiles)[i].data, *out, rects[i]);
+        };
+        return WrapperPair{ours, library};
+    });
+}
+
+// The libraries' own calls for what entropy.cpp does: LZ4 default, Zstd level 1.
+struct EntropyLibraries {
+    std::unique_ptr<ZSTD_CCtx, decltype(&ZSTD_freeCCtx)> cctx{ZSTD_createCCtx(), ZSTD_freeCCtx};
+    std::unique_ptr<ZSTD_DCtx, decltype(&ZSTD_freeDCtx)> dctx{ZSTD_createDCtx(), ZSTD_freeDCtx};
+    std::vector<char> buffer = std::vector<char>(ZSTD_compressBound(tile_size * tile_size * 4));
+    std::size_t compress(Entropy e, std::span<const std::uint8_t> in) {
+        const char* src = reinterpret_cast<const char*>(in.data());
+        if (e == Entropy::lz4) return std::size_t(LZ4_compress_default(src, buffer.data(), int(in.size()), int(buffer.size())));
+        return ZSTD_compressCCtx(cctx.get(), buffer.data(), buffer.size(), src, in.size(), 1);
+    }
+    void decompress(Entropy e, const std::vector<std::uint8_t>& packed, std::span<std::uint8_t> out) {
+        if (e == Entropy::lz4)
+            benchmark::DoNotOptimize(LZ4_decompress_safe(reinterpret_cast<const char*>(packed.data()), reinterpret_cast<char*>(out.data()),
+                                                         int(packed.size()), int(out.size())));
+        else
+            benchmark::DoNotOptimize(ZSTD_decompressDCtx(dctx.get(), out.data(), out.size(), packed.data(), packed.size()));
+    }
+};
+
+void register_entropy_pairs(const BenchInput& in) {
     for (Entropy e : {Entropy::lz4, Entropy::zstd}) {
-        benchmark::RegisterBenchmark((base + std::string(entropy_name(e)) + " direct on QUANT24 tiles|encode").c_str(),
-                                     [&in, pixels, e](benchmark::State& st) {
-                                         LayerEncoding q;
-                                         q.codec = Codec::quant24;
-                                         const auto raw = encode_frame(in, Layer::depth, q, pool(1));
-                                         std::vector<char> out(ZSTD_compressBound(tile_size * tile_size * 4));
-                                         ZSTD_CCtx* cctx = ZSTD_createCCtx();
-                                         for (auto _ : st)
-                                             for (const auto& t : raw) {
-                                                 const char* src = reinterpret_cast<const char*>(t.data.data());
-                                                 if (e == Entropy::lz4)
-                                                     benchmark::DoNotOptimize(LZ4_compress_default(src, out.data(), int(t.data.size()), int(out.size())));
-                                                 else
-                                                     benchmark::DoNotOptimize(ZSTD_compressCCtx(cctx, out.data(), out.size(), src, t.data.size(), 1));
-                                             }
-                                         ZSTD_freeCCtx(cctx);
-                                         set_rate(st, pixels);
-                                     })
-            ->UseRealTime()
-            ->Unit(benchmark::kMillisecond);
-        benchmark::RegisterBenchmark((base + std::string(entropy_name(e)) + " stage on QUANT24 tiles|encode").c_str(),
-                                     [&in, pixels, e](benchmark::State& st) {
-                                         LayerEncoding q;
-                                         q.codec = Codec::quant24;
-                                         const auto raw = encode_frame(in, Layer::depth, q, pool(1));
-                                         ScratchBuffer out;
-                                         for (auto _ : st)
-                                             for (const auto& t : raw) benchmark::DoNotOptimize(entropy_encode(e, t.data, EntropyLevel{}, out));
-                                         set_rate(st, pixels);
-                                     })
-            ->UseRealTime()
-            ->Unit(benchmark::kMillisecond);
+        const std::string stage = std::string(entropy_name(e)) + " on QUANT24 tiles vs " + entropy_name(e);
+        // What the stage gets: QUANT24 tiles of this input, and each packed by the library.
+        auto quant_tiles = [&in] {
+            LayerEncoding q;
+            q.codec = Codec::quant24;
+            return std::make_shared<std::vector<EncodedTile>>(encode_frame(in, Layer::depth, q, pool(1)));
+        };
+        register_wrapper_pair(in, stage + "|encode", [e, quant_tiles] {
+            const auto raw = quant_tiles();
+            auto lib = std::make_shared<EntropyLibraries>();
+            auto scratch = std::make_shared<ScratchBuffer>();
+            Work ours = [raw, scratch, e] {
+                for (const auto& t : *raw) benchmark::DoNotOptimize(entropy_encode(e, t.data, EntropyLevel{}, *scratch));
+            };
+            Work library = [raw, lib, e] {
+                for (const auto& t : *raw) benchmark::DoNotOptimize(lib->compress(e, t.data));
+            };
+            return WrapperPair{ours, library};
+        });
+        register_wrapper_pair(in, stage + "|decode", [e, quant_tiles] {
+            const auto raw = quant_tiles();
+            auto lib = std::make_shared<EntropyLibraries>();
+            auto packed = std::make_shared<std::vector<std::vector<std::uint8_t>>>();
+            for (const auto& t : *raw) {
+                const std::size_t n = lib->compress(e, t.data);
+                packed->emplace_back(lib->buffer.data(), lib->buffer.data() + n);
+            }
+            auto out = std::make_shared<std::vector<std::uint8_t>>(tile_size * tile_size * 4);
+            Work ours = [raw, packed, out, e] {
+                for (std::size_t i = 0; i < raw->size(); ++i)
+                    if (!entropy_decode(e, (*packed)[i], std::span(*out).first((*raw)[i].data.size()))) std::abort();
+            };
+            Work library = [raw, packed, out, lib, e] {
+                for (std::size_t i = 0; i < raw->size(); ++i) lib->decompress(e, (*packed)[i], std::span(*out).first((*raw)[i].data.size()));
+            };
+            return WrapperPair{ours, library};
+        });
     }
 }
+
+// ---- depth error in eye space -------------------------------------------------------
+//
+// Window-depth PSNR says little about what a viewer sees: the same window
+// error is a hair near the camera and metres far away, and reversed depth
+// spends its levels differently. So the lossy codecs' errors, unprojected to
+// eye-space depth with the view's own near and far, on surface pixels.
+
+struct EyeSpaceError {
+    double max_abs = 0, rms_abs = 0, max_rel = 0, rms_rel = 0;  // eye depth in mesh units; relative to the eye depth
+    double window_psnr_db = 0, background_flips = 0;
+};
+
+EyeSpaceError eye_space_error(const BenchInput& in, const LayerEncoding& e) {
+    const auto decoded = decode_plain(in, Layer::depth, encode_frame(in, Layer::depth, e, pool(0)), e).depth;
+    EyeSpaceError err;
+    double window_se = 0, abs_se = 0, rel_se = 0;
+    std::size_t surface = 0;
+    for (std::size_t i = 0; i < in.depth.size(); ++i) {
+        const float original = in.depth.data()[i], got = decoded.data()[i];
+        window_se += (double(original) - got) * (double(original) - got);
+        err.background_flips += is_background(original, in.convention) != (got == far_depth(in.convention));
+        if (is_background(original, in.convention)) continue;
+        const double z = bench::eye_depth(original, in.convention, in.near, in.far);
+        const double error = std::abs(bench::eye_depth(got, in.convention, in.near, in.far) - z);
+        err.max_abs = std::max(err.max_abs, error);
+        err.max_rel = std::max(err.max_rel, error / z);
+        abs_se += error * error;
+        rel_se += (error / z) * (error / z);
+        ++surface;
+    }
+    err.rms_abs = std::sqrt(abs_se / double(std::max<std::size_t>(surface, 1)));
+    err.rms_rel = std::sqrt(rel_se / double(std::max<std::size_t>(surface, 1)));
+    const double mse = window_se / double(in.depth.size());
+    err.window_psnr_db = mse == 0 ? 999.0 : 10 * std::log10(1.0 / mse);
+    return err;
+}
+
+bool is_lossless(const LayerEncoding& e) { return e.codec == Codec::f32 || (e.codec == Codec::zfp && e.zfp_parameter == 0); }
+
+#ifdef HRR_BENCH_HAVE_RENDERER
+// The surface-filled close-up in both conventions at three far/near ratios. The errors are
+// computed here, once; each "benchmark" only reports them (one iteration, nothing timed).
+void register_eye_space_errors(const bench::CfdScene& scene) {
+    for (auto c : {DepthConvention::standard, DepthConvention::reversed})
+        for (double ratio : {1e2, 1e4, 1e6}) {
+            const BenchInput in = scene.render(bench::closeup_camera(), frame_size, c, ratio);
+            char ratio_name[16];
+            std::snprintf(ratio_name, sizeof ratio_name, "%.0e", ratio);
+            for (const Setting& s : depth_settings()) {
+                if (is_lossless(s.encoding)) continue;
+                const EyeSpaceError err = eye_space_error(in, s.encoding);
+                const std::string name = "eyespace|" + in.name + "|" + (c == DepthConvention::standard ? "standard" : "reversed") + "|" +
+                                         ratio_name + "|" + s.name;
+                benchmark::RegisterBenchmark(name.c_str(), [err](benchmark::State& st) {
+                    for (auto _ : st) benchmark::DoNotOptimize(err);
+                    st.counters["eye_max_abs"] = err.max_abs;
+                    st.counters["eye_rms_abs"] = err.rms_abs;
+                    st.counters["eye_max_rel"] = err.max_rel;
+                    st.counters["eye_rms_rel"] = err.rms_rel;
+                    st.counters["psnr_db"] = err.window_psnr_db;
+                    st.counters["background_flips"] = err.background_flips;
+                })->Iterations(1)->Repetitions(1);
+            }
+        }
+}
+#endif
 
 // The target of issue 3: one 1440×1440 RGB-D frame, JPEG q90 4:4:4 + QUANT24+LZ4, on all cores.
 void register_frame_encode(const BenchInput& in) {
@@ -391,16 +583,21 @@ void register_frame_encode(const BenchInput& in) {
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
-    benchmark::AddCustomContext("quant24_kernel", quant24_kernel_name());
+    benchmark::AddCustomContext("depth_kernel", depth_kernel_name());
     benchmark::AddCustomContext("frame", std::to_string(frame_size) + "x" + std::to_string(frame_size) + ", tiles " +
                                              std::to_string(tile_size));
     for (const auto& in : inputs()) {
         benchmark::AddCustomContext("input " + in->name, in->description);
         register_baselines(*in);
+        register_jpeg_pairs(*in);
+        register_entropy_pairs(*in);
         register_frame_encode(*in);
         for (const auto& s : depth_settings()) register_codec(*in, Layer::depth, s);
         for (const auto& s : color_settings()) register_codec(*in, Layer::color, s);
     }
+#ifdef HRR_BENCH_HAVE_RENDERER
+    if (const bench::CfdScene* scene = cfd_scene()) register_eye_space_errors(*scene);
+#endif
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
 }

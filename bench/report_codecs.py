@@ -15,12 +15,17 @@ from collections import defaultdict
 
 from results_md import replace_section
 
-TARGETS = {
-    "quant24_encode": 600.0,   # MPix/s per core, from f32 window depth
-    "quant24_decode": 1000.0,  # MPix/s per core, to f32
-    "stage_overhead": 0.10,    # JPEG / LZ4 / Zstd stages within 10 % of calling the library directly
-    "frame_ms": 10.0,          # 1440x1440 RGB-D, JPEG q90 4:4:4 + QUANT24+LZ4, all cores
-}
+# Rates per core (one thread), judged on the surface-filled input: where every
+# block is surface, no codec can skip its work.
+RATE_TARGETS = [  # (codec, direction, MPix/s)
+    ("QUANT24", "encode", 600.0),
+    ("QUANT24", "decode", 1000.0),
+    ("QUANT16", "encode", 600.0),
+    ("U24", "encode", 600.0),
+]
+TARGET_INPUT = "motorbike-closeup"
+STAGE_OVERHEAD = 0.10  # JPEG / LZ4 / Zstd stages within 10 % of calling the library directly
+FRAME_MS = 10.0        # 1440x1440 RGB-D, JPEG q90 4:4:4 + QUANT24+LZ4, all cores
 # The seeds' figures (000_ Table 1 on a 2.6 GHz Sandy Bridge core; 001_ section 5.2).
 SEEDS = {
     "Quant (000_ Table 1)": (72.8, 101.0, 86.9, 25.0, 17.8, 16.7),
@@ -33,7 +38,8 @@ SEEDS = {
 
 DEPTH_ORDER = ["F32", "U24", "QUANT24", "QUANT16", "zfp prec 16", "zfp accu 1/1024", "zfp fixed 6", "zfp reversible"]
 COLOR_ORDER = ["RGBA8", "JPEG q90 4:4:4", "JPEG q90 4:2:2", "JPEG q90 4:2:0", "JPEG q50 4:4:4", "JPEG q100 4:4:4"]
-INPUT_ORDER = ["motorbike", "sphere", "staircase", "noise"]
+INPUT_ORDER = ["motorbike-closeup", "motorbike", "sphere", "staircase", "noise"]
+LOSSY_DEPTH_ORDER = [s for s in DEPTH_ORDER if s not in ("F32", "zfp reversible")]
 
 
 def rank(order, name):
@@ -41,18 +47,28 @@ def rank(order, name):
 
 
 def parse(path):
+    """Median rows (or the single run), each with its min / max aggregates where the benchmark computed them."""
     data = json.load(open(path))
-    rows = []
+    rows, spread = [], defaultdict(dict)
     for b in data["benchmarks"]:
+        name = b["run_name"] if b.get("run_type") == "aggregate" else b["name"]
+        name = re.sub(r"/(real_time|iterations:\d+|repeats:\d+)", "", name)
         if b.get("run_type") == "aggregate":
+            if b.get("aggregate_name") in ("min", "max"):
+                spread[name][b["aggregate_name"]] = b
             if b.get("aggregate_name") != "median":
                 continue
-            name = b["run_name"]
-        else:
-            name = b["name"]
-        name = re.sub(r"/real_time$", "", name)
-        rows.append((name.split("|"), b))
-    return data["context"], rows
+        rows.append((name, b))
+    return data["context"], [(name.split("|"), dict(b, spread=spread.get(name, {}))) for name, b in rows]
+
+
+def wrapper_verdict(median):
+    """Two-sided: a wrapper cannot be faster than the library it calls, so above 1 is noise."""
+    if median < 1 - STAGE_OVERHEAD:
+        return f"**slower than the library by {100 * (1 - median):.1f} %: failure**", False
+    if median > 1:
+        return f"parity (+{100 * (median - 1):.1f} % is noise: a wrapper cannot beat the library it calls)", True
+    return f"within 10 % ({100 * (median - 1):+.1f} %)", True
 
 
 def fmt(v, digits=1):
@@ -83,7 +99,7 @@ def main():
     context, rows = parse(args.json)
 
     codec = defaultdict(dict)  # (layer, input, setting) -> {(direction, entropy, threads): bench}
-    baseline, frame = {}, {}
+    baseline, frame, wrapper, eyespace = {}, {}, {}, {}
     for parts, b in rows:
         if parts[0] in ("depth", "color"):
             layer, inp, setting, direction, entropy, threads = parts
@@ -92,18 +108,24 @@ def main():
             baseline[(parts[1], "|".join(parts[2:]))] = b
         elif parts[0] == "frame":
             frame[(parts[1], parts[2], parts[4].split(":")[1])] = b
+        elif parts[0] == "wrapper":
+            wrapper[(parts[1], parts[2], parts[3])] = b
+        elif parts[0] == "eyespace":
+            eyespace[tuple(parts[1:])] = b
 
     inputs = sorted({k[1] for k in codec}, key=lambda n: rank(INPUT_ORDER, n))
     codec = dict(sorted(codec.items(), key=lambda kv: (kv[0][0], rank(INPUT_ORDER, kv[0][1]),
                                                        rank(DEPTH_ORDER if kv[0][0] == "depth" else COLOR_ORDER, kv[0][2]))))
     baseline = dict(sorted(baseline.items(), key=lambda kv: (rank(INPUT_ORDER, kv[0][0]), kv[0][1])))
     frame = dict(sorted(frame.items(), key=lambda kv: (rank(INPUT_ORDER, kv[0][0]), kv[0][2])))
+    wrapper = dict(sorted(wrapper.items(), key=lambda kv: (rank(INPUT_ORDER, kv[0][0]), kv[0][1], kv[0][2])))
+    eyespace = dict(sorted(eyespace.items(), key=lambda kv: (kv[0][1], float(kv[0][2]), rank(DEPTH_ORDER, kv[0][3]))))
     out = []
     w = out.append
     w(f"Command: `{args.command}` (runs `build/bin/codec_bench`, then `bench/report_codecs.py`). "
       f"Machine: {context.get('num_cpus')} × {context.get('mhz_per_cpu')} MHz, run {context.get('date', '')[:16]}; "
-      f"QUANT24 kernel: {context.get('quant24_kernel', '?')}; frames {context.get('frame', '?')}. "
-      "Rates are MPix/s of the whole frame, tile by tile; `1t` one thread, `all` every core. "
+      f"depth kernels (U24, QUANT24, QUANT16): {context.get('depth_kernel', '?')}; frames {context.get('frame', '?')}. "
+      "Rates are MPix/s of the whole frame, tile by tile, the median of the run's repetitions; `1t` one thread, `all` every core. "
       "Sizes are relative to 4 bytes/pixel (F32 depth, RGBA8 colour), on the wire (an entropy stage that saves nothing is dropped); "
       "the seeds' depth sizes are relative to 24-bit depth, so multiply ours by 4/3 to compare (QUANT24's fixed 18.75 % is their 25 %). "
       "`bg flips`: pixels that change between background and surface, the cause of reprojection's comet tails.")
@@ -145,6 +167,24 @@ def main():
     for (inp, name), b in baseline.items():
         w(f"| {inp} | {name.replace('|', ' ')} | {fmt(b.get('MPix/s'))} | {fmt(b.get('rel_size_pct'))} |")
     w("")
+    w("#### Our stages against the libraries they wrap (same tiles, one thread)")
+    w("")
+    w("Each row is one benchmark that alternates ours and the library every iteration, "
+      "repeated 7 times interleaved with the rest of the run; `ours / library` is the speed ratio, min / median / max over the "
+      "repetitions. Judged two-sided on the median: slower than −10 % is a failure; faster than the library it calls is "
+      "reported as parity, since a wrapper cannot beat it — the difference is the machine's noise.")
+    w("")
+    w("| input | stage | direction | ours MPix/s | library MPix/s | ours / library min / median / max | verdict |")
+    w("|---|---|---|---|---|---|---|")
+    wrapper_ok = True
+    for (inp, stage, direction), b in wrapper.items():
+        lo = b["spread"].get("min", {}).get("ours_vs_library")
+        hi = b["spread"].get("max", {}).get("ours_vs_library")
+        verdict, ok = wrapper_verdict(b["ours_vs_library"])
+        wrapper_ok &= ok
+        w(f"| {inp} | {stage} | {direction} | {fmt(b['ours_MPix/s'])} | {fmt(b['library_MPix/s'])} | "
+          f"{fmt(lo, 3) if lo else '–'} / {b['ours_vs_library']:.3f} / {fmt(hi, 3) if hi else '–'} | {verdict} |")
+    w("")
     w("#### Whole frame: 1440×1440 RGB-D, JPEG q90 4:4:4 + QUANT24+LZ4 (FrameEncoder, BACKGROUND allowed)")
     w("")
     w("| input | threads | ms / frame | MPix/s | bytes / frame | background tiles |")
@@ -152,38 +192,54 @@ def main():
     for (inp, setting, threads), b in frame.items():
         w(f"| {inp} | {threads} | {b['real_time']:.2f} | {fmt(b['MPix/s'])} | {int(b['frame_bytes'])} | {int(b['background_tiles'])} |")
     w("")
+    if eyespace:
+        eye_input = next(iter(eyespace))[0]
+        w(f"#### Depth error in eye space ({eye_input}, rendered again for each convention and far/near ratio)")
+        w("")
+        w("Window depth unprojected with the view's near and far to eye-space depth (distance along the view axis, in the mesh's "
+          "units, metres; far = 4 bounding radii, near = far / ratio), in double, surface pixels of the original only. "
+          "Standard: NDC z ∈ [−1, 1], near → 0; reversed: NDC z ∈ [0, 1], near → 1, far → 0. Lossy depth codecs only. "
+          "A background flip unprojects to the far plane, which dominates a zfp row's maximum. The reference is the "
+          "renderer's own float window depth, not the exact hit distance: in standard depth at a large ratio that float is "
+          "itself no finer than U24's levels (U24 reads as lossless there), so standard rows understate what is lost "
+          "against reversed ones. The integer codecs treat both conventions alike (their levels are uniform in window depth).")
+        w("")
+        w("| convention | far/near | codec | window PSNR dB | max \\|Δz\\| | RMS Δz | max \\|Δz\\|/z | RMS Δz/z | bg flips |")
+        w("|---|---|---|---|---|---|---|---|---|")
+        for (inp, convention, ratio, setting), b in eyespace.items():
+            w(f"| {convention} | {float(ratio):.0e} | {setting} | {fmt_psnr(b['psnr_db'])} | {sci(b['eye_max_abs'])} | {sci(b['eye_rms_abs'])} | "
+              f"{sci(b['eye_max_rel'])} | {sci(b['eye_rms_rel'])} | {int(b['background_flips'])} |")
+        w("")
 
-    # Targets, on the first input that is real geometry, else on the sphere.
-    real = [i for i in inputs if i not in ("sphere", "staircase", "noise")]
-    target_input = real[0] if real else "sphere"
+    # Targets: rates on the surface-filled input (the other motorbike view beside them for comparison).
+    target_input = TARGET_INPUT if TARGET_INPUT in inputs else next((i for i in inputs if i.startswith("motorbike")), "sphere")
+    other = "motorbike" if target_input != "motorbike" and "motorbike" in inputs else None
     checks = []
-    q = codec.get(("depth", target_input, "QUANT24"), {})
-    enc = q.get(("encode", "none", "1"), {}).get("MPix/s")
-    dec = q.get(("decode", "none", "1"), {}).get("MPix/s")
-    if enc:
-        checks.append(("QUANT24 compress, one core", f"≥ {TARGETS['quant24_encode']:.0f} MPix/s", f"{enc:.0f} MPix/s", enc >= TARGETS["quant24_encode"]))
-    if dec:
-        checks.append(("QUANT24 decompress, one core", f"≥ {TARGETS['quant24_decode']:.0f} MPix/s", f"{dec:.0f} MPix/s", dec >= TARGETS["quant24_decode"]))
-    ours = codec.get(("color", target_input, "JPEG q90 4:4:4"), {})
-    for direction in ("encode", "decode"):
-        d = baseline.get((target_input, f"TurboJPEG direct q90 4:4:4|{direction}"), {}).get("MPix/s")
-        o = ours.get((direction, "none", "1"), {}).get("MPix/s")
-        if d and o:
-            checks.append((f"JPEG stage {direction} vs TurboJPEG direct", "within 10 %", f"{o:.0f} vs {d:.0f} MPix/s ({100 * (o / d - 1):+.1f} %)", o >= d * (1 - TARGETS["stage_overhead"])))
-    for e in ("LZ4", "Zstd"):
-        d = baseline.get((target_input, f"{e} direct on QUANT24 tiles|encode"), {}).get("MPix/s")
-        o = baseline.get((target_input, f"{e} stage on QUANT24 tiles|encode"), {}).get("MPix/s")
-        if d and o:
-            checks.append((f"{e} stage vs {e} direct (QUANT24 tiles)", "within 10 %", f"{o:.0f} vs {d:.0f} MPix/s ({100 * (o / d - 1):+.1f} %)", o >= d * (1 - TARGETS["stage_overhead"])))
-    f = frame.get((target_input, "JPEG q90 4:4:4 + QUANT24+LZ4", "all"))
+    for setting, direction, target in RATE_TARGETS:
+        got = codec.get(("depth", target_input, setting), {}).get((direction, "none", "1"), {}).get("MPix/s")
+        beside = codec.get(("depth", other, setting), {}).get((direction, "none", "1"), {}).get("MPix/s") if other else None
+        if got:
+            note = f" ({other}: {beside:.0f})" if beside else ""
+            checks.append((f"{setting} {'compress' if direction == 'encode' else 'decompress'}, one core, {target_input}",
+                           f"≥ {target:.0f} MPix/s", f"{got:.0f} MPix/s{note}", got >= target))
+    for (inp, stage, direction), b in wrapper.items():
+        if inp == target_input:
+            verdict, ok = wrapper_verdict(b["ours_vs_library"])
+            checks.append((f"{stage} {direction}, {inp}", "within 10 %, two-sided", f"median {b['ours_vs_library']:.3f}: {verdict}", ok))
+    # The frame target was set on the overview (issue 3); the close-up's frame is in the table above.
+    frame_input = "motorbike" if "motorbike" in inputs else target_input
+    f = frame.get((frame_input, "JPEG q90 4:4:4 + QUANT24+LZ4", "all"))
     if f:
-        checks.append(("1440² frame encode, all cores", f"< {TARGETS['frame_ms']:.0f} ms", f"{f['real_time']:.2f} ms", f["real_time"] < TARGETS["frame_ms"]))
-    w(f"#### Targets (input: {target_input})")
+        checks.append((f"1440² frame encode, all cores, {frame_input}", f"< {FRAME_MS:.0f} ms", f"{f['real_time']:.2f} ms", f["real_time"] < FRAME_MS))
+    w(f"#### Targets (rates on {target_input})")
     w("")
     w("| what | target | measured | |")
     w("|---|---|---|---|")
     for what, target, got, ok in checks:
         w(f"| {what} | {target} | {got} | {'met' if ok else '**missed**'} |")
+    if not wrapper_ok:
+        w("")
+        w("Some stage is slower than the library it wraps by more than 10 % on another input: see the table above.")
     w("")
     w("#### The seeds' figures, for comparison")
     w("")
@@ -196,20 +252,18 @@ def main():
     w(f"![error against run time]({os.path.relpath(args.plot, os.path.dirname(args.results))})")
     section = "\n".join(out)
 
-    plot(codec, args.plot)
+    plot(codec, args.plot, target_input)
 
     replace_section(args.results, "codec_bench", "Codecs (`bench/codec_bench`)", section)
     print(section)
     print(f"\nwrote {args.results} and {args.plot}")
-    return 0 if all(ok for *_, ok in checks) else 1
+    return 0 if all(ok for *_, ok in checks) and wrapper_ok else 1
 
 
-def plot(codec, path):
+def plot(codec, path, shown):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    inputs = {k[1] for k in codec}
-    shown = next((i for i in INPUT_ORDER if i in inputs), None)
     fig, axes = plt.subplots(1, 2, figsize=(15, 6.5))
     cmap = plt.get_cmap("tab10")
     for ax, layer, order, title in ((axes[0], "depth", DEPTH_ORDER, "Depth codecs"), (axes[1], "color", COLOR_ORDER, "Colour codecs")):

@@ -180,8 +180,13 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
                 });
         }
         const bool reports = receive_reports();
-        if (sends.empty() && !completed && !reports) backoff.idle();
-        else backoff.busy();
+        if (sends.empty() && !completed && !reports) {
+            // Sends in flight: test them again soon, but wake at once for new work.
+            std::unique_lock lock(mutex_);
+            work_.wait_for(lock, backoff.next_wait());
+        } else {
+            backoff.busy();
+        }
     }
     // Every node is told, after what it was sent; a node that no longer reads is not waited for beyond the limit.
     const Bytes stop = encoded(Stop{});

@@ -26,6 +26,7 @@ add_library(hrr_codec
   codec/jpeg_codec.cpp
   codec/raw_codecs.cpp
   codec/raw_tile.cpp
+  codec/raw_codecs_avx2.cpp
   codec/tile_budget.cpp
   codec/tile_codec.cpp
   codec/zfp_codec.cpp

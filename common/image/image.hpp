@@ -28,6 +28,8 @@ struct ImageView {
     T& at(int x, int y) const { return data[y * stride + x]; }
     ImageView sub(int x, int y, int w, int h) const { return {data + y * stride + x, w, h, stride}; }
     bool contiguous() const { return stride == width; }
+    // w·h, or 0 for an empty (or negatively sized) view.
+    std::size_t pixel_count() const { return width > 0 && height > 0 ? std::size_t(width) * std::size_t(height) : 0; }
     operator ImageView<const T>() const
         requires(!std::is_const_v<T>)
     {

@@ -20,10 +20,13 @@ ClusterComms::~ClusterComms() {
         if (*c != MPI_COMM_NULL) MPI_Comm_free(c);
 }
 
-void IdleBackoff::idle() {
-    std::this_thread::sleep_for(wait_);
+std::chrono::microseconds IdleBackoff::next_wait() {
+    const auto wait = wait_;
     wait_ = std::min(std::chrono::microseconds(1000), wait_ * 2);
+    return wait;
 }
+
+void IdleBackoff::idle() { std::this_thread::sleep_for(next_wait()); }
 
 MpiRuntime::MpiRuntime(int* argc, char*** argv) {
     int provided = 0;

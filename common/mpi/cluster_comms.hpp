@@ -41,6 +41,8 @@ private:
 class IdleBackoff {
 public:
     void idle();
+    // The wait idle() would sleep, grown for next time: for a caller that waits on something of its own.
+    std::chrono::microseconds next_wait();
     void busy() { wait_ = std::chrono::microseconds(20); }
 
 private:

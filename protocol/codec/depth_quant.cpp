@@ -10,24 +10,11 @@
 namespace hrr::protocol::codec {
 
 std::size_t quant_encoded_size(int width, int height) {
+    if (width <= 0 || height <= 0) return 0;
     return std::size_t((width + 3) / 4) * std::size_t((height + 3) / 4) * quant_block_bytes;
 }
 
 namespace {
-
-struct QuantFormat {
-    std::uint32_t max_level;
-    unsigned weight_bits;
-    std::uint32_t divisor;     // a ≤ b
-    std::uint32_t bg_divisor;  // a > b
-    std::uint32_t rounding;
-    std::uint32_t bg_weight;
-    unsigned end_bytes;
-};
-
-constexpr QuantFormat format_of(QuantKind kind) {
-    return kind == QuantKind::q24 ? QuantFormat{u24_max, 3, 7, 6, 3, 7, 3} : QuantFormat{u16_max, 4, 15, 14, 7, 15, 2};
-}
 
 std::uint32_t decode_weight(const QuantFormat& f, std::uint32_t a, std::uint32_t b, std::uint32_t w, std::uint32_t far) {
     if (a <= b) return a + ((b - a) * w + f.rounding) / f.divisor;
@@ -110,6 +97,14 @@ void encode_block(const QuantFormat& f, const std::uint32_t (&v)[16], DepthConve
 
 namespace reference {
 
+std::uint32_t nearest_weight(QuantKind kind, std::uint32_t a, std::uint32_t b, std::uint32_t v) {
+    const QuantFormat f = format_of(kind);
+    // The far level only fills the background weight's entry, which no surface pixel is given.
+    const LevelTable table(f, a, b, f.max_level);
+    return codec::nearest_weight(table, a <= b ? f.bg_weight : f.bg_weight - 1, v);
+}
+
+
 void quant_encode(QuantKind kind, ImageView<const float> depth, DepthConvention c, std::span<std::uint8_t> out) {
     const QuantFormat f = format_of(kind);
     assert(out.size() == quant_encoded_size(depth.width, depth.height));
@@ -128,9 +123,9 @@ void quant_encode(QuantKind kind, ImageView<const float> depth, DepthConvention 
         }
 }
 
-void quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention c, ImageView<float> depth) {
+bool quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention c, ImageView<float> depth) {
+    if (in.size() != quant_encoded_size(depth.width, depth.height)) return false;
     const QuantFormat f = format_of(kind);
-    assert(in.size() == quant_encoded_size(depth.width, depth.height));
     const std::uint32_t far = far_level(c, f.max_level);
     const std::uint64_t mask = (1u << f.weight_bits) - 1;
     const std::uint8_t* block = in.data();
@@ -147,20 +142,25 @@ void quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvent
                     depth.at(bx + col, by + r) = depth_of[(weights >> (f.weight_bits * unsigned(4 * r + col))) & mask];
             block += quant_block_bytes;
         }
+    return true;
 }
 
 }  // namespace reference
 
 void quant_encode(QuantKind kind, ImageView<const float> depth, DepthConvention c, std::span<std::uint8_t> out) {
-    if (kind == QuantKind::q24 && kernels::have_avx2()) return kernels::quant24_encode_avx2(depth, c, out);
+    assert(out.size() == quant_encoded_size(depth.width, depth.height));
+    if (kernels::have_avx2()) return kernels::quant_encode_avx2(kind, depth, c, out);
     reference::quant_encode(kind, depth, c, out);
 }
 
-void quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention c, ImageView<float> depth) {
-    if (kind == QuantKind::q24 && kernels::have_avx2()) return kernels::quant24_decode_avx2(in, c, depth);
-    reference::quant_decode(kind, in, c, depth);
+bool quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention c, ImageView<float> depth) {
+    if (!kernels::have_avx2()) return reference::quant_decode(kind, in, c, depth);
+    // The kernel trusts its input's size: checked here, as the reference checks it.
+    if (in.size() != quant_encoded_size(depth.width, depth.height)) return false;
+    kernels::quant_decode_avx2(kind, in, c, depth);
+    return true;
 }
 
-const char* quant24_kernel_name() { return kernels::have_avx2() ? "avx2" : "scalar"; }
+const char* depth_kernel_name() { return kernels::have_avx2() ? "avx2" : "scalar"; }
 
 }  // namespace hrr::protocol::codec

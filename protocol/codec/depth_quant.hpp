@@ -26,17 +26,18 @@ enum class QuantKind { q24, q16 };
 
 // Encodes a tile; out.size() must be quant_encoded_size(w, h).
 void quant_encode(QuantKind kind, ImageView<const float> depth, DepthConvention convention, std::span<std::uint8_t> out);
-// Decodes into a tile view of the same size; in.size() must be quant_encoded_size(w, h).
-void quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention convention, ImageView<float> depth);
+// Decodes into a tile view of the same size: false, with nothing written,
+// unless in.size() is quant_encoded_size(w, h) of the view.
+[[nodiscard]] bool quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention convention, ImageView<float> depth);
 
 // The plain, one-pixel-at-a-time implementation of the specification: what
 // the fast kernels are tested against, byte for byte and bit for bit.
 namespace reference {
 void quant_encode(QuantKind kind, ImageView<const float> depth, DepthConvention convention, std::span<std::uint8_t> out);
-void quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention convention, ImageView<float> depth);
+[[nodiscard]] bool quant_decode(QuantKind kind, std::span<const std::uint8_t> in, DepthConvention convention, ImageView<float> depth);
 }  // namespace reference
 
-// Which QUANT24 kernels run on this machine ("avx2" or "scalar").
-const char* quant24_kernel_name();
+// Which kernels run U24, QUANT24 and QUANT16 on this machine ("avx2" or "scalar").
+const char* depth_kernel_name();
 
 }  // namespace hrr::protocol::codec

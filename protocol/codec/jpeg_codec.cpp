@@ -44,9 +44,17 @@ std::size_t jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsamplin
     return size;
 }
 
+namespace {
+// One JPEG, from its SOI marker to its EOI marker: libjpeg stops at EOI and would
+// silently ignore whatever follows, which is not this tile.
+bool is_one_jpeg(std::span<const std::uint8_t> jpeg) {
+    return jpeg.size() >= 4 && jpeg[0] == 0xFF && jpeg[1] == 0xD8 && jpeg[jpeg.size() - 2] == 0xFF && jpeg.back() == 0xD9;
+}
+}  // namespace
+
 bool jpeg_decode(std::span<const std::uint8_t> jpeg, ImageView<Rgba8> rgba) {
     tjhandle h = handles().decompress;
-    if (!h || jpeg.empty()) return false;
+    if (!h || !is_one_jpeg(jpeg)) return false;
     int width = 0, height = 0, samp = 0, colorspace = 0;
     if (tjDecompressHeader3(h, jpeg.data(), static_cast<unsigned long>(jpeg.size()), &width, &height, &samp, &colorspace) != 0)
         return false;

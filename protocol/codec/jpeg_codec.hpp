@@ -15,7 +15,8 @@ namespace hrr::protocol::codec {
 
 // Returns the size of the JPEG written to `out`.
 std::size_t jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, ScratchBuffer& out);
-// False when the stream is corrupt or not of the view's size.
+// False when the stream is corrupt, not of the view's size, or not exactly one
+// JPEG (SOI … EOI) with nothing after it.
 bool jpeg_decode(std::span<const std::uint8_t> jpeg, ImageView<Rgba8> rgba);
 
 }  // namespace hrr::protocol::codec

@@ -46,12 +46,38 @@ ProtocolError decode_failed(const Tile& t, const char* what) {
                                           ") of view " + std::to_string(t.view_id) + ": " + what};
 }
 
+// A codec of the other layer (or an unknown id) is a field outside its allowed
+// set: 6, as message validation says for the same TILE.
+ProtocolError wrong_layer(const Tile& t, const char* layer) {
+    return {ErrorCode::value_out_of_range,
+            "codec " + std::to_string(static_cast<unsigned>(t.codec)) + " (" + to_string(t.codec) + ") is not a " + layer + " codec"};
+}
+
+// The sizes a TILE's header claims, judged before a byte is decoded or a
+// buffer sized by the peer is reserved.
+const char* header_size_problem(const Tile& t) {
+    const std::uint64_t limit = raw_size_limit(t.codec, t.w, t.h);
+    if (codec_has_fixed_raw_size(t.codec) ? t.raw_size != limit : t.raw_size > limit) return "raw_size does not fit the tile";
+    if (t.entropy == Entropy::none && t.data.size() != t.raw_size) return "data_size differs from raw_size without an entropy stage";
+    return nullptr;
+}
+
 // The tile's bytes after the entropy stage: its own data when there is none.
 std::optional<std::span<const std::uint8_t>> raw_bytes(const Tile& t) {
     if (t.entropy == Entropy::none) return std::span<const std::uint8_t>(t.data);
     const auto buffer = scratch().entropy.reserve(t.raw_size);
     if (!entropy_decode(t.entropy, t.data, buffer)) return std::nullopt;
     return std::span<const std::uint8_t>(buffer);
+}
+
+// Runs a codec's decoder on the tile's raw bytes; every failure is 9.
+template <class Decode>
+std::optional<ProtocolError> decode_raw(const Tile& t, Decode&& decode) {
+    if (const char* problem = header_size_problem(t)) return decode_failed(t, problem);
+    const auto raw = raw_bytes(t);
+    if (!raw) return decode_failed(t, "entropy stage does not decode to raw_size bytes");
+    if (!decode(*raw)) return decode_failed(t, "data does not decode to exactly this tile");
+    return std::nullopt;
 }
 
 }  // namespace
@@ -121,38 +147,24 @@ EncodedTile encode_depth(ImageView<const float> depth, DepthConvention c, const 
 }
 
 std::optional<ProtocolError> decode_color(const Tile& t, ImageView<Rgba8> out) {
-    if (!codec_fits_layer(t.codec, Layer::color))
-        return ProtocolError{ErrorCode::codec_unsupported, std::string(to_string(t.codec)) + " is not a colour codec"};
-    if (codec_has_fixed_raw_size(t.codec) && t.raw_size != raw_size_limit(t.codec, t.w, t.h))
-        return decode_failed(t, "raw_size does not fit the tile");
-    const auto raw = raw_bytes(t);
-    if (!raw) return decode_failed(t, "entropy stage does not decode to raw_size bytes");
-    if (t.codec == Codec::rgba8) {
-        rgba8_decode(*raw, out);
-        return std::nullopt;
-    }
-    if (!jpeg_decode(*raw, out)) return decode_failed(t, "not a JPEG of the tile's size");
-    return std::nullopt;
+    if (!codec_fits_layer(t.codec, Layer::color)) return wrong_layer(t, "colour");
+    return decode_raw(t, [&](std::span<const std::uint8_t> raw) {
+        return t.codec == Codec::rgba8 ? rgba8_decode(raw, out) : jpeg_decode(raw, out);
+    });
 }
 
 std::optional<ProtocolError> decode_depth(const Tile& t, DepthConvention c, ImageView<float> out) {
-    if (!codec_fits_layer(t.codec, Layer::depth))
-        return ProtocolError{ErrorCode::codec_unsupported, std::string(to_string(t.codec)) + " is not a depth codec"};
-    if (codec_has_fixed_raw_size(t.codec) && t.raw_size != raw_size_limit(t.codec, t.w, t.h))
-        return decode_failed(t, "raw_size does not fit the tile");
-    const auto raw = raw_bytes(t);
-    if (!raw) return decode_failed(t, "entropy stage does not decode to raw_size bytes");
-    switch (t.codec) {
-        case Codec::f32: f32_decode(*raw, out); break;
-        case Codec::u24: u24_decode(*raw, out); break;
-        case Codec::quant24: quant_decode(QuantKind::q24, *raw, c, out); break;
-        case Codec::quant16: quant_decode(QuantKind::q16, *raw, c, out); break;
-        case Codec::zfp:
-            if (!zfp_decode(*raw, out)) return decode_failed(t, "not a zfp stream of the tile's size");
-            break;
-        default: break;
-    }
-    return std::nullopt;
+    if (!codec_fits_layer(t.codec, Layer::depth)) return wrong_layer(t, "depth");
+    return decode_raw(t, [&](std::span<const std::uint8_t> raw) {
+        switch (t.codec) {
+            case Codec::f32: return f32_decode(raw, out);
+            case Codec::u24: return u24_decode(raw, out);
+            case Codec::quant24: return quant_decode(QuantKind::q24, raw, c, out);
+            case Codec::quant16: return quant_decode(QuantKind::q16, raw, c, out);
+            case Codec::zfp: return zfp_decode(raw, out);
+            default: return false;
+        }
+    });
 }
 
 }  // namespace hrr::protocol::codec

@@ -38,8 +38,9 @@ struct EncodedTile {
 EncodedTile encode_color(ImageView<const Rgba8> rgba, const LayerEncoding& encoding);
 EncodedTile encode_depth(ImageView<const float> depth, DepthConvention convention, const LayerEncoding& encoding);
 
-// Decodes an unflagged tile into `out` (w × h). Errors: 8 for a codec of the
-// wrong layer, 9 for data that does not decode to exactly this tile.
+// Decodes an unflagged tile into `out` (w × h). Errors: 6 for a codec of the
+// wrong layer (as message validation says), 9 for sizes in the header that do
+// not fit the tile or data that does not decode to exactly this tile.
 std::optional<ProtocolError> decode_color(const Tile& tile, ImageView<Rgba8> out);
 std::optional<ProtocolError> decode_depth(const Tile& tile, DepthConvention convention, ImageView<float> out);
 

@@ -6,6 +6,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "protocol/message_validation.hpp"
+
 namespace hrr::protocol::codec {
 
 namespace {
@@ -44,34 +46,45 @@ std::size_t zfp_encode(ImageView<const float> depth, double parameter, ScratchBu
     return zfp_stream_compressed_size(s.zfp);
 }
 
-bool zfp_decode(std::span<const std::uint8_t> stream, ImageView<float> depth) {
-    if (stream.empty()) return false;
-    // zfp reads its bit stream a word at a time and trusts the header's sizes:
-    // read from a copy padded to the most the header's mode can consume, so
-    // that a forged stream cannot make it read past our buffer.
-    ZfpStream s;
-    std::vector<std::uint8_t> header_copy(stream.begin(), stream.end());
-    header_copy.resize(header_copy.size() + 64, 0);
-    s.bits = stream_open(header_copy.data(), header_copy.size());
+namespace {
+// zfp reads its bit stream a word at a time and trusts the header's sizes:
+// we decode from a copy padded to the most the header's mode can consume, so
+// that a forged stream cannot make it read past our buffer.
+constexpr std::size_t read_ahead_bytes = 64;
+
+void open_bits(ZfpStream& s, std::vector<std::uint8_t>& bytes) {
+    if (s.bits) stream_close(s.bits);
+    s.bits = stream_open(bytes.data(), bytes.size());
     zfp_stream_set_bit_stream(s.zfp, s.bits);
     zfp_stream_rewind(s.zfp);
+}
+}  // namespace
+
+bool zfp_decode(std::span<const std::uint8_t> stream, ImageView<float> depth) {
+    if (stream.empty() || depth.width > max_view_extent || depth.height > max_view_extent) return false;
+    ZfpStream s;
+    std::vector<std::uint8_t> padded(stream.begin(), stream.end());
+    padded.resize(stream.size() + read_ahead_bytes, 0);
+    open_bits(s, padded);
     if (!zfp_read_header(s.zfp, s.field, ZFP_HEADER_FULL)) return false;
     if (s.field->type != zfp_type_float || zfp_field_dimensionality(s.field) != 2 ||
         s.field->nx != static_cast<std::size_t>(depth.width) || s.field->ny != static_cast<std::size_t>(depth.height))
         return false;
     const std::size_t most = zfp_stream_maximum_size(s.zfp, s.field);
-    const std::size_t pixels = std::size_t(depth.width) * std::size_t(depth.height);
-    if (most == 0 || most > pixels * 8 + 4096) return false;  // a mode no honest encoder of floats uses
-    std::vector<std::uint8_t> padded(stream.begin(), stream.end());
-    padded.resize(std::max(padded.size(), most) + 64, 0);
-    stream_close(s.bits);
-    s.bits = stream_open(padded.data(), padded.size());
-    zfp_stream_set_bit_stream(s.zfp, s.bits);
-    zfp_stream_rewind(s.zfp);
-    if (!zfp_read_header(s.zfp, s.field, ZFP_HEADER_FULL)) return false;
+    // A mode that could need more than a TILE may carry is no honest encoder's.
+    if (most == 0 || most > raw_size_limit(Codec::zfp, std::uint16_t(depth.width), std::uint16_t(depth.height))) return false;
+    if (padded.size() < most + read_ahead_bytes) {
+        padded.resize(most + read_ahead_bytes, 0);
+        open_bits(s, padded);
+        if (!zfp_read_header(s.zfp, s.field, ZFP_HEADER_FULL)) return false;
+    }
     zfp_field_set_pointer(s.field, depth.data);
     zfp_field_set_stride_2d(s.field, 1, depth.stride);
-    return zfp_decompress(s.zfp, s.field) != 0;
+    // The words decoding consumed must be the stream: fewer leave bytes that are
+    // not this tile's, more mean the stream was cut and zeros were decoded.
+    const std::size_t consumed = zfp_decompress(s.zfp, s.field);
+    const std::size_t word_bytes = stream_word_bits / 8;
+    return consumed != 0 && consumed >= stream.size() && consumed - stream.size() < word_bytes;
 }
 
 }  // namespace hrr::protocol::codec

@@ -19,7 +19,8 @@ namespace hrr::protocol::codec {
 
 // Returns the size of the stream written to `out`.
 std::size_t zfp_encode(ImageView<const float> depth, double parameter, ScratchBuffer& out);
-// False when the stream is corrupt, not float, not 2-D, or not of the view's size.
+// False when the stream is corrupt, not float, not 2-D, not of the view's size,
+// shorter than its header's mode needs or followed by bytes it does not use.
 bool zfp_decode(std::span<const std::uint8_t> stream, ImageView<float> depth);
 
 }  // namespace hrr::protocol::codec

@@ -1,9 +1,11 @@
 // QUANT24, QUANT16 and U24 on the stiff cases: exact background in both
 // conventions, extreme and non-finite depths, degenerate blocks, edge blocks,
-// the whole u24 range, the stated error bound, and the vector kernels against
-// the reference implementation, byte for byte and bit for bit.
+// the whole u24 range, the stated error bound, and the vector kernels (U24,
+// QUANT24, QUANT16) against the reference implementation, byte for byte and
+// bit for bit, on random, smooth, hand-made and rounding-edge input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -28,7 +30,7 @@ Image<float> round_trip(QuantKind kind, const Image<float>& in, DepthConvention 
     std::vector<std::uint8_t> bytes(quant_encoded_size(in.width(), in.height()));
     quant_encode(kind, in.view(), c, bytes);
     Image<float> out(in.width(), in.height(), -7.0f);
-    quant_decode(kind, bytes, c, out.view());
+    EXPECT_TRUE(quant_decode(kind, bytes, c, out.view()));
     return out;
 }
 
@@ -51,6 +53,22 @@ Image<float> surface_depth(int w, int h, DepthConvention c) {
             float d = static_cast<float>(0.3 + 0.0004 * x + 0.0002 * y + (x > w / 2 ? 0.1 : 0.0));
             if (c == DepthConvention::reversed) d = 1.0f - d;
             img.at(x, y) = r > 0.45 * std::min(w, h) ? far_depth(c) : d;
+        }
+    return img;
+}
+
+// Blocks whose surface levels span 0..20 (QUANT16's small-span table and beyond it), some with background.
+Image<float> small_span_depth(int w, int h, QuantKind kind, DepthConvention c, std::mt19937& rng) {
+    const std::uint32_t m = max_of(kind);
+    Image<float> img(w, h);
+    std::uniform_int_distribution<std::uint32_t> base(2, m - 40), span(0, 20);
+    std::bernoulli_distribution bg(0.15);
+    for (int by = 0; by < h; by += 4)
+        for (int bx = 0; bx < w; bx += 4) {
+            const std::uint32_t lo = base(rng), s = span(rng);
+            std::uniform_int_distribution<std::uint32_t> level(lo, lo + s);
+            for (int y = by; y < std::min(by + 4, h); ++y)
+                for (int x = bx; x < std::min(bx + 4, w); ++x) img.at(x, y) = bg(rng) ? far_depth(c) : level_to_depth(level(rng), m);
         }
     return img;
 }
@@ -179,7 +197,7 @@ TEST(DepthQuant, PartialBlocksAtTileEdges) {
                 Image<float> wide(w + 3, h + 3, -5.0f);
                 std::vector<std::uint8_t> bytes(quant_encoded_size(w, h));
                 quant_encode(kind, in.view(), c, bytes);
-                quant_decode(kind, bytes, c, wide.view().sub(0, 0, w, h));
+                ASSERT_TRUE(quant_decode(kind, bytes, c, wide.view().sub(0, 0, w, h)));
                 for (int y = 0; y < h + 3; ++y)
                     for (int x = 0; x < w + 3; ++x)
                         if (x >= w || y >= h) {
@@ -255,7 +273,7 @@ TEST(DepthQuant, EncoderPicksTheNearestWeight) {
         std::vector<std::uint8_t> bytes(quant_encoded_size(64, 64));
         quant_encode(QuantKind::q24, in.view(), c, bytes);
         Image<float> out(64, 64);
-        quant_decode(QuantKind::q24, bytes, c, out.view());
+        ASSERT_TRUE(quant_decode(QuantKind::q24, bytes, c, out.view()));
         for (std::size_t block = 0; block < bytes.size() / 12; ++block) {
             const std::uint8_t* p = bytes.data() + 12 * block;
             const std::uint32_t a = p[0] | p[1] << 8 | p[2] << 16, b = p[3] | p[4] << 8 | p[5] << 16;
@@ -280,27 +298,109 @@ TEST(DepthQuant, EncoderPicksTheNearestWeight) {
 
 TEST(DepthQuant, FastKernelsMatchTheReferenceExactly) {
     std::mt19937 rng(99);
-    for (auto c : conventions)
-        for (auto [w, h] : {std::pair{256, 256}, {17, 33}, {1, 1}, {1023, 3}}) {
-            for (double share : {0.0, 0.3, 1.0}) {
-                auto in = random_depth(w, h, c, share, rng);
-                if (share == 0.3) {  // smooth surfaces exercise small spans
-                    in = surface_depth(w, h, c);
-                    in.at(0, 0) = std::nanf("");
+    for (auto kind : kinds)
+        for (auto c : conventions)
+            for (auto [w, h] : {std::pair{256, 256}, {17, 33}, {1, 1}, {1023, 3}}) {
+                for (double share : {0.0, 0.3, 1.0, -1.0}) {
+                    auto in = random_depth(w, h, c, std::max(share, 0.0), rng);
+                    if (share == 0.3) {  // smooth surfaces
+                        in = surface_depth(w, h, c);
+                        in.at(0, 0) = std::nanf("");
+                    }
+                    if (share < 0) in = small_span_depth(w, h, kind, c, rng);
+                    std::vector<std::uint8_t> fast(quant_encoded_size(w, h)), slow(fast.size());
+                    quant_encode(kind, in.view(), c, fast);
+                    reference::quant_encode(kind, in.view(), c, slow);
+                    ASSERT_EQ(fast, slow) << name_of(kind) << " " << depth_kernel_name() << " " << w << "x" << h;
                 }
-                std::vector<std::uint8_t> fast(quant_encoded_size(w, h)), slow(fast.size());
-                quant_encode(QuantKind::q24, in.view(), c, fast);
-                reference::quant_encode(QuantKind::q24, in.view(), c, slow);
-                ASSERT_EQ(fast, slow) << quant24_kernel_name() << " " << w << "x" << h;
+                // Arbitrary bytes, not only what our encoder writes, must decode identically.
+                std::vector<std::uint8_t> noise(quant_encoded_size(w, h));
+                for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+                Image<float> fast_out(w, h), slow_out(w, h);
+                ASSERT_TRUE(quant_decode(kind, noise, c, fast_out.view()));
+                ASSERT_TRUE(reference::quant_decode(kind, noise, c, slow_out.view()));
+                for (std::size_t i = 0; i < fast_out.size(); ++i)
+                    ASSERT_EQ(std::bit_cast<std::uint32_t>(fast_out.data()[i]), std::bit_cast<std::uint32_t>(slow_out.data()[i]))
+                        << name_of(kind);
             }
-            // Arbitrary bytes, not only what our encoder writes, must decode identically.
-            std::vector<std::uint8_t> noise(quant_encoded_size(w, h));
+}
+
+namespace {
+
+// Depths where rounding to a level comes closest to a tie, (k + ½)/max and its
+// float neighbours, over the whole range, with every special value among them.
+std::vector<float> rounding_edge_depths(std::uint32_t max_level, std::mt19937& rng) {
+    std::vector<float> out = {0.0f, -0.0f, 1.0f, std::nextafter(1.0f, 0.0f), std::numeric_limits<float>::min(),
+                              std::numeric_limits<float>::denorm_min(), 1e-40f, std::nanf(""), std::numeric_limits<float>::infinity(),
+                              -std::numeric_limits<float>::infinity(), 2.0f, -1.0f, 0.5f / float(max_level), 0.25f,
+                              0.5f};  // 0.5 is the one exact tie: d·max + ½ is a whole number
+    std::uniform_int_distribution<std::uint32_t> level(0, max_level - 1);
+    for (int i = 0; i < 3000; ++i) {
+        const std::uint32_t k = i < 64 ? std::uint32_t(i) : (i < 128 ? max_level - 1 - std::uint32_t(i - 64) : level(rng));
+        float d = static_cast<float>((k + 0.5) / max_level);
+        for (int step = 0; step < 3; ++step) d = std::nextafter(d, 0.0f);
+        for (int step = 0; step < 7; ++step, d = std::nextafter(d, 2.0f)) out.push_back(d);
+        out.push_back(static_cast<float>(double(k) / max_level));
+    }
+    return out;
+}
+
+// One 4×4 block per depth, every pixel of it that depth: QUANT's end point a is then the depth's level.
+Image<float> constant_blocks(const std::vector<float>& depths) {
+    const int blocks_x = 64, blocks_y = int((depths.size() + blocks_x - 1) / blocks_x);
+    Image<float> img(blocks_x * 4, blocks_y * 4, 0.5f);
+    for (std::size_t i = 0; i < depths.size(); ++i)
+        for (int r = 0; r < 4; ++r)
+            for (int col = 0; col < 4; ++col) img.at(int(i % blocks_x) * 4 + col, int(i / blocks_x) * 4 + r) = depths[i];
+    return img;
+}
+
+}  // namespace
+
+TEST(DepthLevels, FastKernelsMapEveryRoundingEdgeAsTheReference) {
+    std::mt19937 rng(17);
+    for (auto c : conventions) {
+        // U24: every pixel's level is on the wire; 37 columns leave a tail after the vector loop in every row.
+        const auto edges24 = rounding_edge_depths(u24_max, rng);
+        Image<float> tile(37, int((edges24.size() + 36) / 37), 0.25f);
+        std::copy(edges24.begin(), edges24.end(), tile.data());
+        std::vector<std::uint8_t> fast(tile.size() * 3), slow(fast.size());
+        u24_encode(tile.view(), c, fast);
+        reference::u24_encode(tile.view(), c, slow);
+        ASSERT_EQ(fast, slow) << "U24 " << depth_kernel_name();
+        // QUANT24 and QUANT16: constant blocks put each depth's level in the block's end points.
+        for (auto kind : kinds) {
+            const auto blocks = constant_blocks(rounding_edge_depths(max_of(kind), rng));
+            std::vector<std::uint8_t> q_fast(quant_encoded_size(blocks.width(), blocks.height())), q_slow(q_fast.size());
+            quant_encode(kind, blocks.view(), c, q_fast);
+            reference::quant_encode(kind, blocks.view(), c, q_slow);
+            ASSERT_EQ(q_fast, q_slow) << name_of(kind);
+        }
+    }
+}
+
+TEST(U24, FastKernelsMatchTheReferenceExactly) {
+    std::mt19937 rng(23);
+    for (auto c : conventions)
+        for (auto [w, h] : {std::pair{256, 256}, {17, 33}, {1, 1}, {9, 2}, {1023, 3}}) {
+            const auto in = random_depth(w, h, c, 0.3, rng);
+            const std::size_t bytes = std::size_t(w) * h * 3;
+            std::vector<std::uint8_t> fast(bytes + 8, 0xa5), slow(bytes);
+            u24_encode(in.view(), c, std::span(fast).first(bytes));
+            reference::u24_encode(in.view(), c, slow);
+            ASSERT_TRUE(std::equal(slow.begin(), slow.end(), fast.begin())) << w << "x" << h;
+            for (std::size_t i = bytes; i < fast.size(); ++i) ASSERT_EQ(fast[i], 0xa5) << "wrote past its w·h·3 bytes";
+            // A strided sub-view decodes the same too, and only inside itself.
+            std::vector<std::uint8_t> noise(bytes);
             for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
-            Image<float> fast_out(w, h), slow_out(w, h);
-            quant_decode(QuantKind::q24, noise, c, fast_out.view());
-            reference::quant_decode(QuantKind::q24, noise, c, slow_out.view());
-            for (std::size_t i = 0; i < fast_out.size(); ++i)
-                ASSERT_EQ(std::bit_cast<std::uint32_t>(fast_out.data()[i]), std::bit_cast<std::uint32_t>(slow_out.data()[i]));
+            Image<float> fast_out(w + 5, h, -3.0f), slow_out(w, h);
+            ASSERT_TRUE(u24_decode(noise, fast_out.view().sub(0, 0, w, h)));
+            ASSERT_TRUE(reference::u24_decode(noise, slow_out.view()));
+            for (int y = 0; y < h; ++y) {
+                for (int x = 0; x < w; ++x)
+                    ASSERT_EQ(std::bit_cast<std::uint32_t>(fast_out.at(x, y)), std::bit_cast<std::uint32_t>(slow_out.at(x, y)));
+                for (int x = w; x < w + 5; ++x) ASSERT_EQ(fast_out.at(x, y), -3.0f);
+            }
         }
 }
 
@@ -323,7 +423,7 @@ TEST(U24, RoundTripWithinHalfALevel) {
         u24_encode(in.view(), c, std::span(bytes).first(33u * 17 * 3));
         ASSERT_EQ(bytes.back(), 0xa5) << "wrote past its w·h·3 bytes";
         Image<float> out(33, 17);
-        u24_decode(bytes, out.view());
+        ASSERT_TRUE(u24_decode(std::span(bytes).first(33u * 17 * 3), out.view()));
         expect_background_exact(in, out, c, "U24");
         for (std::size_t i = 0; i < in.size(); ++i)
             if (!is_background(in.data()[i], c)) {

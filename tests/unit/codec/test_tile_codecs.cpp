@@ -3,12 +3,18 @@
 // and corrupt or mislabelled data refused with ERROR 9 instead of a crash.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "protocol/codec/depth_levels.hpp"
+#include "protocol/codec/depth_quant.hpp"
 #include "protocol/codec/entropy.hpp"
+#include "protocol/codec/jpeg_codec.hpp"
+#include "protocol/codec/raw_codecs.hpp"
 #include "protocol/codec/tile_codec.hpp"
+#include "protocol/codec/zfp_codec.hpp"
 
 using namespace hrr;
 using namespace hrr::protocol;
@@ -224,13 +230,184 @@ TEST(DepthCodecs, CorruptDataIsDecodeFailed) {
     EXPECT_EQ(decode_depth(forged, DepthConvention::standard, out32.view())->code, ErrorCode::decode_failed);
 }
 
-TEST(DepthCodecs, WrongLayerCodecIs8) {
+TEST(TileCodecs, CodecOfTheWrongLayerIs6AsInValidation) {
+    // Message validation calls this 6 (a field outside its allowed set); the decoders agree.
+    Image<float> depth(4, 4);
+    Image<Rgba8> color(4, 4);
+    for (std::uint8_t id = 0; id < 10; ++id) {
+        Tile t;
+        t.codec = static_cast<Codec>(id);
+        t.w = t.h = 4;
+        t.raw_size = 64;
+        t.data.assign(64, 0);
+        if (!codec_fits_layer(t.codec, Layer::depth)) {
+            t.layer = Layer::depth;
+            EXPECT_EQ(decode_depth(t, DepthConvention::standard, depth.view())->code, ErrorCode::value_out_of_range) << int(id);
+        }
+        if (!codec_fits_layer(t.codec, Layer::color)) {
+            t.layer = Layer::color;
+            EXPECT_EQ(decode_color(t, color.view())->code, ErrorCode::value_out_of_range) << int(id);
+        }
+    }
+}
+
+TEST(TileCodecs, HeaderSizesThatDoNotFitAreDecodeFailed) {
+    Image<float> out(8, 8);
     Tile t;
     t.layer = Layer::depth;
-    t.codec = Codec::rgba8;
-    t.w = t.h = 4;
-    Image<float> out(4, 4);
-    EXPECT_EQ(decode_depth(t, DepthConvention::standard, out.view())->code, ErrorCode::codec_unsupported);
+    t.codec = Codec::f32;
+    t.w = t.h = 8;
+    t.raw_size = 8 * 8 * 4;
+    t.data.assign(8 * 8 * 4 + 4, 0);  // data_size ≠ raw_size without an entropy stage
+    EXPECT_EQ(decode_depth(t, DepthConvention::standard, out.view())->code, ErrorCode::decode_failed);
+    // A JPEG or zfp raw_size past its bound is refused before anything of that size is reserved.
+    t.codec = Codec::zfp;
+    t.entropy = Entropy::lz4;
+    t.raw_size = 0xFFFFFFFF;
+    t.data.assign(16, 0);
+    EXPECT_EQ(decode_depth(t, DepthConvention::standard, out.view())->code, ErrorCode::decode_failed);
+}
+
+// ---- every decoder checks its own input, called directly --------------------------
+
+namespace {
+
+// A 13×7 tile inside a frame of guard pixels: a decoder that refuses its input
+// must leave the whole frame as it was, one that accepts it must stay inside the tile.
+constexpr int tile_w = 13, tile_h = 7;
+template <class Pixel>
+struct GuardedTile {
+    static Pixel guard() {
+        if constexpr (std::is_same_v<Pixel, float>) return -5.0f;
+        else return Rgba8{1, 2, 3, 4};
+    }
+    Image<Pixel> frame{tile_w + 7, tile_h + 5, guard()};
+    ImageView<Pixel> tile() { return frame.view().sub(3, 2, tile_w, tile_h); }
+    bool inside(int x, int y) const { return x >= 3 && x < 3 + tile_w && y >= 2 && y < 2 + tile_h; }
+    bool untouched(bool inside_too) const {
+        for (int y = 0; y < frame.height(); ++y)
+            for (int x = 0; x < frame.width(); ++x)
+                if ((inside_too || !inside(x, y)) && !(frame.at(x, y) == guard())) return false;
+        return true;
+    }
+};
+
+template <class Pixel>
+using RawDecoder = std::function<bool(std::span<const std::uint8_t>, ImageView<Pixel>)>;
+
+// Short, long, empty, and sized for another tile: refused, nothing written.
+// Every byte 0xFF at the right size: accepted, written inside the tile only.
+template <class Pixel>
+void expect_exact_input_size(const char* name, const RawDecoder<Pixel>& decode, std::size_t bytes, std::size_t other_tile_bytes,
+                             const std::function<bool(Pixel)>& all_ones_decodes_to) {
+    ASSERT_NE(bytes, other_tile_bytes);
+    for (std::size_t n : {std::size_t{0}, std::size_t{1}, bytes - 1, bytes + 1, 2 * bytes, other_tile_bytes}) {
+        GuardedTile<Pixel> g;
+        const std::vector<std::uint8_t> in(n, 0x5a);
+        EXPECT_FALSE(decode(in, g.tile())) << name << " accepted " << n << " bytes for " << bytes;
+        EXPECT_TRUE(g.untouched(true)) << name << " wrote while refusing " << n << " bytes";
+    }
+    GuardedTile<Pixel> g;
+    const std::vector<std::uint8_t> ones(bytes, 0xFF);
+    ASSERT_TRUE(decode(ones, g.tile())) << name;
+    EXPECT_TRUE(g.untouched(false)) << name << " wrote outside its tile";
+    for (int y = 0; y < tile_h; ++y)
+        for (int x = 0; x < tile_w; ++x) ASSERT_TRUE(all_ones_decodes_to(g.tile().at(x, y))) << name << " (" << x << ", " << y << ")";
+}
+
+std::size_t pixels_of(int w, int h) { return std::size_t(w) * std::size_t(h); }
+
+}  // namespace
+
+TEST(DecoderInput, RawCodecsNeedExactlyTheirBytes) {
+    expect_exact_input_size<Rgba8>("RGBA8", rgba8_decode, pixels_of(tile_w, tile_h) * 4, pixels_of(tile_w + 1, tile_h) * 4,
+                                   [](Rgba8 p) { return p == Rgba8{255, 255, 255, 255}; });
+    expect_exact_input_size<float>("F32", f32_decode, pixels_of(tile_w, tile_h) * 4, pixels_of(tile_w, tile_h + 1) * 4,
+                                   [](float d) { return std::bit_cast<std::uint32_t>(d) == 0xFFFFFFFFu; });  // a NaN, bit for bit
+    expect_exact_input_size<float>("U24", u24_decode, pixels_of(tile_w, tile_h) * 3, pixels_of(tile_w + 1, tile_h) * 3,
+                                   [](float d) { return d == 1.0f; });  // level 2^24 − 1
+}
+
+TEST(DecoderInput, QuantDecodersNeedExactlyTheirBlocks) {
+    // 13×7 is 4×2 blocks; 17×7 is 5×2. All ones: a = b = the top level, so every pixel decodes to 1.
+    const std::size_t bytes = 4 * 2 * 12, other = 5 * 2 * 12;
+    ASSERT_EQ(quant_encoded_size(tile_w, tile_h), bytes);
+    for (auto kind : {QuantKind::q24, QuantKind::q16})
+        for (auto c : {DepthConvention::standard, DepthConvention::reversed}) {
+            const char* name = kind == QuantKind::q24 ? "QUANT24" : "QUANT16";
+            auto one = [](float d) { return d == 1.0f; };
+            expect_exact_input_size<float>(name, [&](auto in, auto out) { return quant_decode(kind, in, c, out); }, bytes, other, one);
+            expect_exact_input_size<float>(name, [&](auto in, auto out) { return reference::quant_decode(kind, in, c, out); }, bytes,
+                                           other, one);
+        }
+}
+
+TEST(DecoderInput, JpegMustBeExactlyOneJpegOfTheTilesSize) {
+    const auto img = gradient(tile_w + 1, tile_h);
+    ScratchBuffer buffer;
+    const std::size_t n = jpeg_encode(img.view().sub(0, 0, tile_w, tile_h), 90, JpegSubsampling::s444, buffer);
+    const std::vector<std::uint8_t> jpeg(buffer.data(), buffer.data() + n);
+    const std::size_t m = jpeg_encode(img.view(), 90, JpegSubsampling::s420, buffer);
+    const std::vector<std::uint8_t> other_size(buffer.data(), buffer.data() + m);
+    {
+        GuardedTile<Rgba8> g;
+        ASSERT_TRUE(jpeg_decode(jpeg, g.tile()));
+        EXPECT_TRUE(g.untouched(false));
+    }
+    auto longer = jpeg;
+    longer.push_back(0);
+    const std::vector<std::uint8_t> ones(jpeg.size(), 0xFF);
+    const std::pair<const char*, std::vector<std::uint8_t>> refused[] = {
+        {"empty", {}},
+        {"short", std::vector<std::uint8_t>(jpeg.begin(), jpeg.end() - 1)},
+        {"cut in half", std::vector<std::uint8_t>(jpeg.begin(), jpeg.begin() + std::ptrdiff_t(jpeg.size() / 2))},
+        {"followed by a byte", longer},
+        {"a JPEG of another size", other_size},
+        {"all 0xFF", ones},
+    };
+    for (const auto& [what, bytes] : refused) {
+        GuardedTile<Rgba8> g;
+        EXPECT_FALSE(jpeg_decode(bytes, g.tile())) << what;
+        EXPECT_TRUE(g.untouched(false)) << what << ": wrote outside its tile";
+    }
+}
+
+TEST(DecoderInput, ZfpMustBeExactlyOneStreamOfTheTilesSize) {
+    const auto depth = sphere(64, 64, DepthConvention::standard);
+    auto stream_of = [&](int w, int h, double parameter) {
+        ScratchBuffer buffer;
+        const std::size_t n = zfp_encode(depth.view().sub(0, 0, w, h), parameter, buffer);
+        return std::vector<std::uint8_t>(buffer.data(), buffer.data() + n);
+    };
+    for (double parameter : {0.0, 16.0, 1.0 / 1024, -8.0}) {
+        const auto stream = stream_of(tile_w, tile_h, parameter);
+        {
+            GuardedTile<float> g;
+            ASSERT_TRUE(zfp_decode(stream, g.tile())) << parameter;
+            EXPECT_TRUE(g.untouched(false));
+        }
+        auto longer = stream;
+        longer.insert(longer.end(), 8, 0);
+        // The header of a 64×64 array in front of the 13×7 tile's bytes: the header claims more blocks than
+        // the bytes hold, so decoding would run into our padding: refused (and never read past the buffer).
+        auto claims_bigger = stream_of(64, 64, parameter);
+        claims_bigger.resize(stream.size());
+        const std::pair<const char*, std::vector<std::uint8_t>> refused[] = {
+            {"empty", {}},
+            {"one word short", std::vector<std::uint8_t>(stream.begin(), stream.end() - 8)},
+            {"followed by a word", longer},
+            {"a stream of another size", stream_of(tile_w + 1, tile_h, parameter)},
+            {"all 0xFF", std::vector<std::uint8_t>(stream.size(), 0xFF)},
+        };
+        for (const auto& [what, bytes] : refused) {
+            GuardedTile<float> g;
+            EXPECT_FALSE(zfp_decode(bytes, g.tile())) << what << ", zfp " << parameter;
+            EXPECT_TRUE(g.untouched(false)) << what << ": wrote outside its tile";
+        }
+        Image<float> big(64, 64);
+        EXPECT_FALSE(zfp_decode(claims_bigger, big.view())) << "a header claiming more than the bytes hold, zfp " << parameter;
+        EXPECT_TRUE(zfp_decode(stream_of(64, 64, parameter), big.view())) << "the whole 64×64 stream decodes";
+    }
 }
 
 TEST(Entropy, RoundTripAndRefusals) {
