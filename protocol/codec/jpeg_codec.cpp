@@ -31,6 +31,10 @@ int tj_subsampling(JpegSubsampling s) {
 }
 }  // namespace
 
+std::size_t jpeg_max_size(int width, int height, JpegSubsampling subsampling) {
+    return tjBufSize(width, height, tj_subsampling(subsampling));
+}
+
 std::size_t jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, ScratchBuffer& out) {
     tjhandle h = handles().compress;
     if (!h) throw std::runtime_error("TurboJPEG: cannot create a compressor");

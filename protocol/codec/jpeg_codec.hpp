@@ -15,6 +15,8 @@ namespace hrr::protocol::codec {
 
 // Returns the size of the JPEG written to `out`.
 std::size_t jpeg_encode(ImageView<const Rgba8> rgba, int quality, JpegSubsampling subsampling, ScratchBuffer& out);
+// The most bytes jpeg_encode can write for a w × h tile (TurboJPEG's own bound).
+std::size_t jpeg_max_size(int width, int height, JpegSubsampling subsampling);
 // False when the stream is corrupt, not of the view's size, or not exactly one
 // JPEG (SOI … EOI) with nothing after it.
 bool jpeg_decode(std::span<const std::uint8_t> jpeg, ImageView<Rgba8> rgba);

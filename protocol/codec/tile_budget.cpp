@@ -1,6 +1,5 @@
 #include "protocol/codec/tile_budget.hpp"
 
-#include <turbojpeg.h>
 #include <zfp.h>
 
 #include <algorithm>
@@ -8,19 +7,11 @@
 #include <memory>
 
 #include "protocol/codec/depth_quant.hpp"
+#include "protocol/codec/jpeg_codec.hpp"
 
 namespace hrr::protocol::codec {
 
 namespace {
-
-int tj_subsampling(JpegSubsampling s) {
-    switch (s) {
-        case JpegSubsampling::s444: return TJSAMP_444;
-        case JpegSubsampling::s422: return TJSAMP_422;
-        case JpegSubsampling::s420: return TJSAMP_420;
-    }
-    return TJSAMP_444;
-}
 
 // zfp's own bound for this mode and size (its header included), as the encoder reserves it.
 std::size_t zfp_bound(double parameter, int width, int height) {
@@ -44,7 +35,7 @@ std::size_t max_tile_data(const LayerEncoding& e, int width, int height) {
         case Codec::u24: return pixels * 3;
         case Codec::quant24:
         case Codec::quant16: return quant_encoded_size(width, height);
-        case Codec::jpeg: return tjBufSize(width, height, tj_subsampling(e.jpeg_subsampling));
+        case Codec::jpeg: return jpeg_max_size(width, height, e.jpeg_subsampling);
         case Codec::zfp: return zfp_bound(e.zfp_parameter, width, height);
     }
     return pixels * 8;
