@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <stdexcept>
+
 #include "common/math/camera.hpp"
 #include "remote/scene/procedural_scene.hpp"
 #include "remote/server/sort_last.hpp"
@@ -91,6 +93,47 @@ TEST(SortLast, CompositeEqualsTheWholeSceneRenderedAlone) {
             }
         EXPECT_FALSE(sort_last.set_variant_visible("no such part", false));
     }  // tells the other ranks to stop
+}
+
+namespace {
+// A rank whose renderer cannot render (memory, a driver, a bug): it throws.
+class FailingRenderer final : public Renderer {
+public:
+    void render(const protocol::ViewSpec&, std::int32_t, const std::vector<protocol::Light>&, const std::array<float, 4>&, ImageView<Rgba8>,
+                ImageView<float>) override {
+        throw std::runtime_error("out of device memory");
+    }
+    bool set_variant_visible(const std::string&, bool) override { return true; }
+    SceneInfo scene_info() const override { return {}; }
+};
+}  // namespace
+
+TEST(SortLast, ARankThatCannotRenderFailsTheRequestInsteadOfHangingRankZero) {
+    const SceneSource scene = test_scene();
+    const auto owner = assign_meshes(scene.meshes, ranks);
+    ThreadPool pool(1);
+    if (rank == ranks - 1) {  // the last rank fails every job
+        FailingRenderer failing;
+        run_sort_last_worker(MPI_COMM_WORLD, failing);
+        return;
+    }
+    auto local = make_renderer(share_of(scene, owner, rank), pool);
+    if (rank != 0) {
+        run_sort_last_worker(MPI_COMM_WORLD, *local);
+        return;
+    }
+    SortLastRenderer sort_last(MPI_COMM_WORLD, std::move(local), scene_info_of(scene));
+    const auto v = view(protocol::DepthConvention::standard);
+    Image<Rgba8> color(v.width, v.height);
+    Image<float> depth(v.width, v.height);
+    try {
+        sort_last.render(v, 0, {}, {0, 0, 0, 1}, color.view(), depth.view());
+        ADD_FAILURE() << "a failed rank's share was composited as if it had rendered";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("rank " + std::to_string(ranks - 1)), std::string::npos) << e.what();
+    }
+    // The ranks are still in step: the next job is answered too (and fails the same way).
+    EXPECT_THROW(sort_last.render(v, 1, {}, {0, 0, 0, 1}, color.view(), depth.view()), std::runtime_error);
 }
 
 int main(int argc, char** argv) {

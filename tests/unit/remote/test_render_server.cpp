@@ -263,3 +263,10 @@ TEST(RenderServerMotorbike, EveryMessageOverLoopback) {
     guard.reset();
     io_thread.join();
 }
+
+TEST_F(ServerFixture, FrameBeginSaysTheTimestepActuallyRendered) {
+    const ViewSpec v = centred_view(0, 16, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    TestClient client(io, port(), {ViewRequest{1, 0, 7, {v}}});  // the scene has 2 timesteps
+    ASSERT_TRUE(client.wait_frames(1));
+    EXPECT_EQ(client.frames()[0].begin.timestep, 1) << "asked for 7 of 2: rendered, and announced, the last";
+}
