@@ -111,7 +111,8 @@ if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
   target_link_libraries(test_fanout PRIVATE hrr_gateway_mpi hrr_displaynode_mpi hrr_test_support GTest::gtest hrr_warnings)
   add_test(NAME mpi.fanout_over_5_ranks
            COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 5 $<TARGET_FILE:test_fanout>)
-  set_tests_properties(mpi.fanout_over_5_ranks PROPERTIES LABELS mpi TIMEOUT 180
+  # Alone: 5 ranks on 2 cores, and one test is about a node that falls behind.
+  set_tests_properties(mpi.fanout_over_5_ranks PROPERTIES LABELS mpi TIMEOUT 180 RUN_SERIAL TRUE
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
@@ -122,7 +123,7 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
   add_test(NAME mpi.gateway_job_stops_cleanly_on_sigterm
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node>)
-  set_tests_properties(mpi.gateway_job_stops_cleanly_on_sigterm PROPERTIES LABELS mpi TIMEOUT 120
+  set_tests_properties(mpi.gateway_job_stops_cleanly_on_sigterm PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   add_test(NAME mpi.idle_gateway_job_costs_no_cpu
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
