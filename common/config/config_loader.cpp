@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <regex>
+#include <cctype>
 #include <set>
 #include <sstream>
 
@@ -257,8 +257,8 @@ void read_display(ObjectReader& r, DisplayConfig& d) {
 void read_screen(ObjectReader& r, ScreenConfig& s) {
     for (const char* key : {"name", "node", "size", "bottom_left", "bottom_right", "top_left"}) r.require(key);
     r.string("name", s.name, true);
-    static const std::regex name_pattern("[A-Za-z0-9_-]+");
-    if (!s.name.empty() && !std::regex_match(s.name, name_pattern)) r.error("name", "must match [A-Za-z0-9_-]+");
+    const bool well_formed = std::all_of(s.name.begin(), s.name.end(), [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-'; });
+    if (!s.name.empty() && !well_formed) r.error("name", "must match [A-Za-z0-9_-]+");
     r.integer("node", s.node, 1, 1000000);
     size2(r, "size", s.size, 1, 16384);
     r.vec3("bottom_left", s.bottom_left);
