@@ -17,6 +17,8 @@
 #include <mutex>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
 #include "protocol/endpoint.hpp"
 #include "protocol/session.hpp"
 #include "protocol/tls.hpp"
@@ -365,6 +367,9 @@ TEST(Listener, OutOfFileDescriptorsItBacksOffInsteadOfSpinningAndRecovers) {
     listener->start();
     rlimit original{};
     ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &original), 0);
+    // Log once while descriptors are plenty: UBSan's checks of the logger's type may need one
+    // (it reads the process's maps), and its verdict is cached for the calls under the limit.
+    spdlog::warn("this test runs the process out of file descriptors on purpose");
     // Room for three more descriptors only, the client sockets below: the accepted side gets none.
     // Gaps among the open descriptors are filled first, since new ones take the lowest free number.
     std::vector<int> fillers;
