@@ -367,9 +367,11 @@ TEST(Listener, OutOfFileDescriptorsItBacksOffInsteadOfSpinningAndRecovers) {
     listener->start();
     rlimit original{};
     ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &original), 0);
-    // Log once while descriptors are plenty: UBSan's checks of the logger's type may need one
-    // (it reads the process's maps), and its verdict is cached for the calls under the limit.
+    // UBSan's type checks may need a file descriptor (they read the process's maps): the logger is
+    // checked once now, and nothing is formatted while the limit holds.
     spdlog::warn("this test runs the process out of file descriptors on purpose");
+    const auto level = spdlog::get_level();
+    spdlog::set_level(spdlog::level::off);
     // Room for three more descriptors only, the client sockets below: the accepted side gets none.
     // Gaps among the open descriptors are filled first, since new ones take the lowest free number.
     std::vector<int> fillers;
@@ -403,6 +405,7 @@ TEST(Listener, OutOfFileDescriptorsItBacksOffInsteadOfSpinningAndRecovers) {
     const double cpu = process_cpu_seconds() - cpu_before;
     EXPECT_LT(cpu, 0.2) << "the listener spins on accept errors";
     ::setrlimit(RLIMIT_NOFILE, &original);
+    spdlog::set_level(level);
     for (int fd : fillers) ::close(fd);
     // Descriptors are back: the connections still in the backlog are accepted.
     for (int tries = 0; tries < 300 && accepted.load() < int(clients.size()); ++tries) std::this_thread::sleep_for(10ms);
