@@ -188,33 +188,30 @@ void RenderServer::link_drained() {
     room_.notify_all();
 }
 
+SceneInfo RenderServer::scene_snapshot() const {
+    std::lock_guard lock(mutex_);
+    return scene_;
+}
+
 void RenderServer::handle(Session& s, Message&& message) {
     if (std::holds_alternative<Hello>(message)) return admit(s);
     // A connection refused after its HELLO may still have had messages in flight.
     if (!is_client(s)) return;
-    std::unique_lock lock(mutex_);
-    const SceneInfo& scene = scene_;
     if (auto* request = std::get_if<ViewRequest>(&message)) {
-        lock.unlock();
         handle_request(s, std::move(*request));
     } else if (auto* settings = std::get_if<CodecSettings>(&message)) {
-        lock.unlock();
         requests_.set_settings(*settings);
     } else if (auto* lights = std::get_if<Lights>(&message)) {
-        lock.unlock();
         requests_.set_lights(lights->lights);
     } else if (auto* animation = std::get_if<Animation>(&message)) {
-        const std::uint32_t count = std::max<std::uint32_t>(1, scene.timestep_count);
-        lock.unlock();
+        const std::uint32_t count = std::max<std::uint32_t>(1, scene_snapshot().timestep_count);
         const std::int32_t wanted =
             animation->timestep < 0 ? requests_.timestep() : std::int32_t(std::min<std::uint32_t>(std::uint32_t(animation->timestep), count - 1));
         requests_.set_timestep(wanted);
         s.send(AnimationInfo{count, wanted});
     } else if (auto* variant = std::get_if<Variant>(&message)) {
-        const bool known =
-            std::any_of(scene.variants.begin(), scene.variants.end(), [&](const auto& v) { return v.first == variant->name; });
-        lock.unlock();
-        if (!known) {
+        const auto variants = scene_snapshot().variants;
+        if (std::none_of(variants.begin(), variants.end(), [&](const auto& v) { return v.first == variant->name; })) {
             // Not fatal to the link: the client learns the real names from VARIANT_INFO.
             spdlog::warn("{}: VARIANT '{}' does not exist; ignored", s.peer_address(), variant->name);
             return;
@@ -222,9 +219,8 @@ void RenderServer::handle(Session& s, Message&& message) {
         requests_.set_variant(variant->name, variant->visible);
         s.send(VariantInfo{variant->name, variant->visible});
     } else if (std::holds_alternative<BoundsRequest>(message)) {
-        const Bounds bounds{scene.center, scene.radius, scene.modification_count};
-        lock.unlock();
-        s.send(bounds);
+        const SceneInfo scene = scene_snapshot();
+        s.send(Bounds{scene.center, scene.radius, scene.modification_count});
     }
 }
 

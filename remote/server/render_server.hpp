@@ -104,6 +104,7 @@ private:
     void link_drained();
     std::shared_ptr<protocol::Session> client_of(std::uint64_t generation) const;
     bool is_client(const protocol::Session& session) const;
+    SceneInfo scene_snapshot() const;
     void stopped_if_idle(std::unique_lock<std::mutex>& lock);
 
     void render_loop();
