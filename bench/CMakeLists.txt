@@ -27,5 +27,5 @@ endif()
 # The gateway's fan-out against raw MPI, over real ranks (./run bench runs it with mpirun).
 if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
   add_executable(fanout_bench fanout_bench.cpp)
-  target_link_libraries(fanout_bench PRIVATE hrr_gateway_mpi hrr_displaynode_mpi hrr_warnings)
+  target_link_libraries(fanout_bench PRIVATE hrr_bench_inputs hrr_codec hrr_gateway_mpi hrr_displaynode_mpi hrr_warnings)
 endif()

@@ -1,152 +1,192 @@
 // fanout_bench: the gateway's fan-out over real MPI ranks against raw MPI in
 // the same run. Rank 0 is the gateway, ranks 1…N the nodes (mpirun -np N+1).
-//   1. raw MPI: the same messages with MPI_Isend (8 in flight a node), round robin;
-//   2. MpiFanout, forward mode: frames of tiles, each tile to one node (as the
-//      `screens` layout routes), marks and pose ticks included;
-//   3. latency: tile handed to the fan-out → the node has it, each tile
-//      stamped with the sender's steady clock (one machine, one clock), with
-//      tiles fed as a 1 Gbit/s link would deliver them (the seeds' LAN), so no
-//      queue of the benchmark's own counts.
+//
+// Input: a close-up of the OpenFOAM motorbike (under 5 % background, the hard
+// case), 1536² in 256² tiles, encoded as the config's defaults do (JPEG q90
+// 4:4:4 colour, QUANT24 + LZ4 depth): 72 tiles a frame, colour and depth of a
+// tile position going to node (position mod N), as the `screens` layout routes
+// whole views. Without the mesh, a synthetic sphere stands in (said in the JSON).
+//   forward: the encoded tiles as the link hands them over (already in memory);
+//   decode:  the gateway decodes each frame's tiles on its thread pool (as
+//            GatewayCore does) and sends them raw; decoding is inside the timing;
+//   raw MPI: one message of the same size per tile, MPI_Isend, 8 in flight a node;
+//   latency: forward mode fed as a 1 Gbit/s link delivers the tiles (the seeds'
+//            LAN), tile handed to the fan-out → the node has it. The first 8
+//            bytes of a tile's data carry the hand-over time (one machine, one
+//            steady clock); the nodes check each tile's framing but decode no pixels.
 // Repeated `--repetitions` times, interleaved; min/median/max as JSON on stdout.
 #include <mpi.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench/bench_inputs.hpp"
+#include "common/concurrency/thread_pool.hpp"
 #include "common/mpi/cluster_comms.hpp"
 #include "displaynode/receiver.hpp"
 #include "gateway/mpi_fanout.hpp"
+#include "protocol/codec/frame_encoder.hpp"
+#include "protocol/codec/raw_tile.hpp"
+#if HRR_BENCH_HAVE_RENDERER
+#include "bench/cfd_input.hpp"
+#endif
 
 using namespace hrr;
 using Clock = std::chrono::steady_clock;
+using protocol::Tile;
 
 namespace {
 
 struct Options {
     int frames = 20;
-    int tiles_per_frame = 36;  // a 1536² view in 256² tiles
-    int tile_size = 256;       // pixels a side: RGBA8, 256 KiB a tile
+    int size = 1536;  // the view: 6 × 6 tiles of 256²
     int repetitions = 5;
+    int in_flight = 8;  // sends in flight a node (MpiFanout's default)
+    bool decode = true;  // --decode 0: forward mode and latency only (for profiling)
+};
+
+struct Input {
+    std::string name;
+    protocol::FrameBegin begin;  // one view; the nodes get it as the frame's views
+    std::vector<Tile> tiles;     // colour and depth of each tile position, encoded
 };
 
 std::uint64_t now_ns() { return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count()); }
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
+Input make_input(const Options& o) {
+    bench::BenchInput view;
+#if HRR_BENCH_HAVE_RENDERER
+    if (auto scene = bench::CfdScene::load(bench::default_cfd_mesh())) view = scene->render(bench::closeup_camera(), o.size);
+#endif
+    if (view.color.width() == 0) view = bench::sphere_input(o.size);
+    protocol::ViewSpec spec;
+    spec.view_id = 0;
+    spec.width = spec.height = std::uint16_t(o.size);
+    ThreadPool pool(1);
+    protocol::codec::FrameEncoder encoder(pool);
+    protocol::CodecSettings settings;
+    settings.color_codec = protocol::Codec::jpeg;
+    settings.depth_codec = protocol::Codec::quant24;
+    settings.depth_entropy = protocol::Entropy::lz4;
+    encoder.set_settings(settings);
+    Input in;
+    in.name = view.name;
+    in.tiles = encoder.encode_view(1, spec, view.color.view(), view.depth.view(), {0, 0, 0, 255});
+    const auto grid = encoder.grid(spec);
+    in.begin.views.push_back({spec, {0, 0, 0, 1}, grid.tiles_x, grid.tiles_y});
+    return in;
 }
 
-// Raw MPI: the baseline the fan-out is judged against.
-double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, std::size_t bytes) {
+// The node a tile goes to: its tile position's, so colour and depth of a position stay together.
+int node_of(const Tile& t, int tile_size, int tiles_x, int nodes) { return 1 + (t.y / tile_size * tiles_x + t.x / tile_size) % nodes; }
+
+// Raw MPI: the baseline the fan-out is judged against, one message of each tile's size.
+double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const std::vector<std::size_t>& sizes, const std::vector<int>& ranks) {
     const int nodes = comms.size() - 1;
-    const int messages = o.frames * o.tiles_per_frame;
-    std::vector<std::uint8_t> buffer(bytes, 7);
+    const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
+    std::vector<std::uint8_t> buffer(largest, 7);
     MPI_Barrier(MPI_COMM_WORLD);
     if (comms.rank() != 0) {
-        const int mine = messages / nodes + (comms.rank() - 1 < messages % nodes ? 1 : 0);
-        for (int i = 0; i < mine; ++i) MPI_Recv(buffer.data(), int(bytes), MPI_BYTE, 0, 5, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        const auto mine = std::count(ranks.begin(), ranks.end(), comms.rank()) * o.frames;
+        for (long i = 0; i < mine; ++i) MPI_Recv(buffer.data(), int(largest), MPI_BYTE, 0, 5, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
         MPI_Barrier(MPI_COMM_WORLD);
         return 0;
     }
+    std::uint64_t bytes = 0;
     const auto start = Clock::now();
     std::vector<std::vector<MPI_Request>> in_flight(static_cast<std::size_t>(nodes));
-    for (int i = 0; i < messages; ++i) {
-        auto& window = in_flight[std::size_t(i % nodes)];
-        if (window.size() >= 8) {
-            MPI_Wait(&window.front(), MPI_STATUS_IGNORE);
-            window.erase(window.begin());
+    for (int f = 0; f < o.frames; ++f)
+        for (std::size_t i = 0; i < sizes.size(); ++i) {
+            auto& window = in_flight[std::size_t(ranks[i] - 1)];
+            if (window.size() >= 8) {
+                MPI_Wait(&window.front(), MPI_STATUS_IGNORE);
+                window.erase(window.begin());
+            }
+            MPI_Request r;
+            MPI_Isend(buffer.data(), int(sizes[i]), MPI_BYTE, ranks[i], 5, MPI_COMM_WORLD, &r);
+            window.push_back(r);
+            bytes += sizes[i];
         }
-        MPI_Request r;
-        MPI_Isend(buffer.data(), int(bytes), MPI_BYTE, 1 + i % nodes, 5, MPI_COMM_WORLD, &r);
-        window.push_back(r);
-    }
     for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
     MPI_Barrier(MPI_COMM_WORLD);  // every node has all
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    return double(messages) * double(bytes) / seconds / 1e6;
+    return double(bytes) / seconds / 1e6;
 }
+
+enum class Mode { forward, decode };
 
 struct FanoutRun {
     double mb_per_s = 0;
     double tiles_per_s = 0;
     double latency_p50_ms = 0, latency_p99_ms = 0;
     std::uint64_t dropped = 0;
+    std::uint64_t bytes = 0;  // handed to MPI, per repetition
 };
 
-protocol::FrameBegin frame_views(std::uint64_t id, int nodes, const Options& o) {
-    protocol::FrameBegin b;
-    b.frame_id = id;
-    b.request_id = id;
-    const int cells = int(std::ceil(std::sqrt(double(o.tiles_per_frame) / nodes)));
-    for (int n = 0; n < nodes; ++n) {
-        protocol::ViewSpec v;
-        v.view_id = std::uint16_t(n);
-        v.width = v.height = std::uint16_t(cells * o.tile_size);
-        b.views.push_back({v, {0, 0, 0, 1}, std::uint16_t(cells), std::uint16_t(cells)});
+// A node: receives until Stop, then reports its latencies' p50 and p99 (ms) to rank 0.
+void node(const mpi::ClusterComms& comms) {
+    displaynode::Receiver receiver(comms);
+    std::vector<double> latencies;
+    while (true) {
+        auto got = receiver.receive(std::chrono::milliseconds(100));
+        if (auto* error = std::get_if<protocol::ProtocolError>(&got)) std::fprintf(stderr, "node %d: %s\n", comms.rank(), error->text.c_str());
+        auto* m = std::get_if<protocol::cluster::ClusterMessage>(&got);
+        if (!m) continue;
+        if (std::holds_alternative<protocol::cluster::Stop>(*m)) break;
+        if (auto* t = std::get_if<protocol::cluster::FrameTile>(m); t && t->tile.data.size() >= 8) {
+            std::uint64_t sent = 0;
+            std::memcpy(&sent, t->tile.data.data(), sizeof sent);
+            latencies.push_back(double(now_ns() - sent) / 1e6);
+        }
     }
-    return b;
+    std::sort(latencies.begin(), latencies.end());
+    double figures[2] = {latencies.empty() ? 0 : latencies[latencies.size() / 2],
+                         latencies.empty() ? 0 : latencies[std::min(latencies.size() - 1, latencies.size() * 99 / 100)]};
+    MPI_Gather(figures, 2, MPI_DOUBLE, nullptr, 0, MPI_DOUBLE, 0, MPI_COMM_WORLD);
 }
 
-// The fan-out into the nodes; latencies (ms) come back from the nodes. With a link rate, tiles are
-// fed as fast as such a link would deliver them, so latency is the gateway's own, not a queue's.
-FanoutRun fanout(const mpi::ClusterComms& comms, const Options& o, double link_bytes_per_s = 0) {
+// The fan-out into the nodes. With a link rate, tiles are fed as fast as such a link delivers them,
+// so the latency is the gateway's own, not a queue's.
+FanoutRun fanout(const mpi::ClusterComms& comms, const Options& o, const Input& in, Mode mode, ThreadPool& pool, double link_bytes_per_s = 0) {
     const int nodes = comms.size() - 1;
     FanoutRun run;
     MPI_Barrier(MPI_COMM_WORLD);
     if (comms.rank() != 0) {
-        displaynode::Receiver receiver(comms);
-        std::vector<double> latencies;
-        while (true) {
-            auto got = receiver.receive(std::chrono::milliseconds(100));
-            auto* m = std::get_if<protocol::cluster::ClusterMessage>(&got);
-            if (!m) continue;
-            if (std::holds_alternative<protocol::cluster::Stop>(*m)) break;
-            if (auto* t = std::get_if<protocol::cluster::FrameTile>(m)) {
-                std::uint64_t sent = 0;
-                std::memcpy(&sent, t->tile.data.data(), sizeof sent);
-                latencies.push_back(double(now_ns() - sent) / 1e6);
-            }
-        }
-        std::sort(latencies.begin(), latencies.end());
-        double figures[2] = {latencies.empty() ? 0 : latencies[latencies.size() / 2],
-                             latencies.empty() ? 0 : latencies[std::min(latencies.size() - 1, latencies.size() * 99 / 100)]};
-        MPI_Gather(figures, 2, MPI_DOUBLE, nullptr, 0, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+        node(comms);
         return run;
     }
-    gateway::MpiFanout out(comms, std::size_t(o.frames) + 1);  // nothing dropped: every byte fed is a byte sent
-    const std::size_t pixels = std::size_t(o.tile_size) * std::size_t(o.tile_size);
-    std::uint64_t bytes = 0, tiles = 0;
+    const auto& view = in.begin.views[0];
+    const int tile_size = (view.spec.width + view.tiles_x - 1) / view.tiles_x;
+    // Each frame's tiles exist before the clock starts: the link has them in memory when it hands them over.
+    std::vector<std::vector<Tile>> frames(std::size_t(o.frames), in.tiles);
+    for (int f = 0; f < o.frames; ++f)
+        for (Tile& t : frames[std::size_t(f)]) t.frame_id = std::uint64_t(f + 1);
+    gateway::MpiFanout out(comms, std::size_t(o.frames) + 1, std::size_t(o.in_flight));  // nothing dropped: every tile fed is a tile sent
+    std::uint64_t tiles = 0;
     const auto start = Clock::now();
     std::thread feeder([&] {
         for (int f = 1; f <= o.frames; ++f) {
-            const auto begin = frame_views(std::uint64_t(f), nodes, o);
+            auto begin = in.begin;
+            begin.frame_id = begin.request_id = std::uint64_t(f);
             out.frame_begins(std::uint64_t(f), begin);
-            for (int t = 0; t < o.tiles_per_frame; ++t) {
-                const int node = t % nodes;
-                const int cells = begin.views[0].tiles_x, cell = t / nodes;
-                protocol::Tile tile;
-                tile.frame_id = std::uint64_t(f);
-                tile.view_id = std::uint16_t(node);
-                tile.codec = protocol::Codec::rgba8;
-                tile.x = std::uint16_t((cell % cells) * o.tile_size);
-                tile.y = std::uint16_t((cell / cells) * o.tile_size);
-                tile.w = tile.h = std::uint16_t(o.tile_size);
-                tile.raw_size = std::uint32_t(pixels * 4);
-                tile.data.assign(pixels * 4, 0x5a);
+            auto& frame = frames[std::size_t(f - 1)];
+            if (mode == Mode::decode)  // as GatewayCore::decode_held_tiles: the frame's tiles on the pool, then passed on
+                pool.parallel_for(frame.size(), [&](std::size_t i) { (void)protocol::codec::make_raw(frame[i], view.spec.depth_convention); });
+            for (Tile& tile : frame) {
+                const int rank = node_of(tile, tile_size, view.tiles_x, nodes);
                 const std::uint64_t stamp = now_ns();  // the tile is complete on the link now
-                std::memcpy(tile.data.data(), &stamp, sizeof stamp);
-                const int rank = node + 1;
-                out.tile(std::uint64_t(f), tile, std::span<const int>(&rank, 1));
+                if (tile.data.size() >= 8) std::memcpy(tile.data.data(), &stamp, sizeof stamp);
+                const std::size_t size = tile.data.size();
+                out.tile(std::uint64_t(f), std::make_shared<const Tile>(std::move(tile)), std::span<const int>(&rank, 1));
                 if (link_bytes_per_s > 0)
                     std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(stamp)) +
-                                                  std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(double(tile.data.size()) / link_bytes_per_s)));
-                bytes += tile.data.size();
+                                                  std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(double(size) / link_bytes_per_s)));
                 ++tiles;
             }
             out.frame_ends(std::uint64_t(f));
@@ -164,14 +204,15 @@ FanoutRun fanout(const mpi::ClusterComms& comms, const Options& o, double link_b
         p50.push_back(figures[std::size_t(2 * n)]);
         p99.push_back(figures[std::size_t(2 * n + 1)]);
     }
-    std::uint64_t sent = 0;
-    for (const auto& c : out.counters()) sent += c.bytes_sent;
-    run.mb_per_s = double(sent) / seconds / 1e6;
-    (void)bytes;
+    std::sort(p50.begin(), p50.end());
+    for (const auto& c : out.counters()) {
+        run.bytes += c.bytes_sent;
+        run.dropped += c.frames_dropped;
+    }
+    run.mb_per_s = double(run.bytes) / seconds / 1e6;
     run.tiles_per_s = double(tiles) / seconds;
-    run.latency_p50_ms = median(p50);
+    run.latency_p50_ms = p50[p50.size() / 2];
     run.latency_p99_ms = *std::max_element(p99.begin(), p99.end());
-    for (const auto& c : out.counters()) run.dropped += c.frames_dropped;
     return run;
 }
 
@@ -182,6 +223,25 @@ std::string triple(std::vector<double> v) {
     return text;
 }
 
+struct Series {
+    std::vector<double> raw, ours, tiles_per_s, ratio;
+    std::uint64_t dropped = 0, bytes_per_frame = 0;
+    void add(double raw_mb, const FanoutRun& f, int frames) {
+        raw.push_back(raw_mb);
+        ours.push_back(f.mb_per_s);
+        tiles_per_s.push_back(f.tiles_per_s);
+        ratio.push_back(raw_mb > 0 ? f.mb_per_s / raw_mb : 0);
+        dropped += f.dropped;
+        bytes_per_frame = f.bytes / std::uint64_t(frames);
+    }
+    std::string json() const {
+        if (raw.empty()) return "null";
+        return "{\"raw_mpi_mb_per_s\": " + triple(raw) + ", \"fanout_mb_per_s\": " + triple(ours) + ", \"fanout_tiles_per_s\": " +
+               triple(tiles_per_s) + ", \"ratio_to_raw\": " + triple(ratio) + ", \"bytes_per_frame\": " + std::to_string(bytes_per_frame) +
+               ", \"frames_dropped\": " + std::to_string(dropped) + "}";
+    }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -191,32 +251,51 @@ int main(int argc, char** argv) {
         const std::string a = argv[i];
         const int v = std::atoi(argv[i + 1]);
         if (a == "--frames") o.frames = v;
-        else if (a == "--tiles") o.tiles_per_frame = v;
-        else if (a == "--tile-size") o.tile_size = v;
+        else if (a == "--size") o.size = v;
         else if (a == "--repetitions") o.repetitions = v;
+        else if (a == "--in-flight") o.in_flight = v;
+        else if (a == "--decode") o.decode = v != 0;
     }
     mpi::ClusterComms comms(MPI_COMM_WORLD);
-    const std::size_t tile_bytes = std::size_t(o.tile_size) * std::size_t(o.tile_size) * 4;
-    std::vector<double> raw, ours, tiles_per_s, p50, p99;
-    std::uint64_t dropped = 0;
-    for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits both alike
-        raw.push_back(raw_mpi_mb_per_s(comms, o, tile_bytes + 48));
-        const FanoutRun f = fanout(comms, o);
-        ours.push_back(f.mb_per_s);
-        tiles_per_s.push_back(f.tiles_per_s);
-        dropped += f.dropped;
-        const FanoutRun paced = fanout(comms, o, 125e6);  // tiles as a 1 Gbit/s link delivers them
+    const int nodes = comms.size() - 1;
+    // Every rank knows each tile's size and node (for raw MPI's receive counts); only rank 0 renders.
+    Input in = comms.rank() == 0 ? make_input(o) : Input{};
+    std::vector<std::size_t> forward_sizes, decode_sizes;
+    std::vector<int> ranks;
+    if (comms.rank() == 0) {
+        const auto& view = in.begin.views[0];
+        const int tile_size = (view.spec.width + view.tiles_x - 1) / view.tiles_x;
+        for (const Tile& t : in.tiles) {
+            forward_sizes.push_back(protocol::cluster::tile_head_size + t.data.size());
+            Tile raw = t;
+            (void)protocol::codec::make_raw(raw, view.spec.depth_convention);
+            decode_sizes.push_back(protocol::cluster::tile_head_size + raw.data.size());
+            ranks.push_back(node_of(t, tile_size, view.tiles_x, nodes));
+        }
+    }
+    int count = int(ranks.size());
+    MPI_Bcast(&count, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    forward_sizes.resize(std::size_t(count));
+    decode_sizes.resize(std::size_t(count));
+    ranks.resize(std::size_t(count));
+    MPI_Bcast(forward_sizes.data(), count, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    MPI_Bcast(decode_sizes.data(), count, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    MPI_Bcast(ranks.data(), count, MPI_INT, 0, MPI_COMM_WORLD);
+
+    ThreadPool pool(0);  // the gateway's decode pool: every core
+    Series forward, decode;
+    std::vector<double> p50, p99;
+    for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits every series alike
+        forward.add(raw_mpi_mb_per_s(comms, o, forward_sizes, ranks), fanout(comms, o, in, Mode::forward, pool), o.frames);
+        if (o.decode) decode.add(raw_mpi_mb_per_s(comms, o, decode_sizes, ranks), fanout(comms, o, in, Mode::decode, pool), o.frames);
+        const FanoutRun paced = fanout(comms, o, in, Mode::forward, pool, 125e6);  // tiles as a 1 Gbit/s link delivers them
         p50.push_back(paced.latency_p50_ms);
         p99.push_back(paced.latency_p99_ms);
     }
-    if (comms.rank() == 0) {
-        std::vector<double> ratio;
-        for (std::size_t i = 0; i < raw.size(); ++i) ratio.push_back(ours[i] / raw[i]);
-        std::printf("{\"nodes\": %d, \"tile_bytes\": %zu, \"frames\": %d, \"tiles_per_frame\": %d, \"repetitions\": %d,\n"
-                    " \"raw_mpi_mb_per_s\": %s,\n \"fanout_mb_per_s\": %s,\n \"fanout_tiles_per_s\": %s,\n \"ratio_to_raw\": %s,\n"
-                    " \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s,\n \"frames_dropped\": %llu}\n",
-                    comms.size() - 1, tile_bytes, o.frames, o.tiles_per_frame, o.repetitions, triple(raw).c_str(), triple(ours).c_str(),
-                    triple(tiles_per_s).c_str(), triple(ratio).c_str(), triple(p50).c_str(), triple(p99).c_str(), (unsigned long long)dropped);
-    }
+    if (comms.rank() == 0)
+        std::printf("{\"nodes\": %d, \"input\": \"%s\", \"view\": %d, \"tiles_per_frame\": %d, \"frames\": %d, \"repetitions\": %d,\n"
+                    " \"forward\": %s,\n \"decode\": %s,\n \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s}\n",
+                    nodes, in.name.c_str(), o.size, count, o.frames, o.repetitions, forward.json().c_str(), decode.json().c_str(),
+                    triple(p50).c_str(), triple(p99).c_str());
     return 0;
 }

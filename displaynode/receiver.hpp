@@ -3,7 +3,9 @@
 // message from the gateway, control first (pose ticks, stop), then frames.
 // Waits without spinning a core (mpi::IdleBackoff) and trusts no size: a
 // message over protocol::cluster::max_cluster_message is received into a
-// byte and refused before anything of its size is allocated.
+// byte and refused before anything of its size is allocated. A tile's data
+// comes as a message of its own after its head and is received straight into
+// the tile (protocol/cluster_messages.hpp).
 
 #include <chrono>
 #include <variant>
@@ -24,8 +26,10 @@ public:
 
 private:
     Received take(MPI_Comm comm, MPI_Message message, const MPI_Status& status);
+    Received take_tile_data(MPI_Comm comm);
     const mpi::ClusterComms& comms_;
     std::vector<std::uint8_t> buffer_;
+    std::uint64_t polls_ = 0;
 };
 
 }  // namespace hrr::displaynode

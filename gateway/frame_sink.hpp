@@ -1,9 +1,11 @@
 #pragma once
 // Where the gateway's frames go: the MPI fan-out in the daemon, a recorder in
 // tests. The link side calls these in frame order; a tile's `nodes` are the
-// router's answer.
+// router's answer. A tile is handed over shared, so its pixels are never
+// copied on their way to the nodes.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 
 #include "protocol/cluster_messages.hpp"
@@ -14,7 +16,7 @@ class FrameSink {
 public:
     virtual ~FrameSink() = default;
     virtual void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin) = 0;
-    virtual void tile(std::uint64_t number, const protocol::Tile& tile, std::span<const int> nodes) = 0;
+    virtual void tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> nodes) = 0;
     virtual void frame_ends(std::uint64_t number) = 0;
     virtual void frame_cut_off(std::uint64_t number) = 0;
     virtual void pose_tick(const protocol::cluster::PoseTick& tick) = 0;

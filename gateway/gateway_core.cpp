@@ -159,7 +159,7 @@ void GatewayCore::on_message(Message&& m) {
         const auto number = assembler_.tile(*tile);
         if (!number || !router_) return;
         if (decode_pool_) held_.push_back(std::move(*tile));
-        else pass_on(*number, *tile);
+        else pass_on(*number, std::move(*tile));
     } else if (auto* end = std::get_if<FrameEnd>(&m)) {
         if (decode_pool_ && assembler_.open_frame()) decode_held_tiles();
         const auto done = assembler_.end(*end);
@@ -177,10 +177,11 @@ void GatewayCore::on_message(Message&& m) {
     }
 }
 
-void GatewayCore::pass_on(std::uint64_t number, const Tile& tile) {
+void GatewayCore::pass_on(std::uint64_t number, Tile&& tile) {
     const auto& nodes = router_->nodes_for(tile.view_id, tile.x, tile.y, tile.w, tile.h);
-    sink_.tile(number, tile, nodes);
-    if (nodes.empty() || tile.tile_flags != 0) {
+    const bool left_out = nodes.empty() || tile.tile_flags != 0;
+    sink_.tile(number, std::make_shared<const Tile>(std::move(tile)), nodes);
+    if (left_out) {
         std::lock_guard lock(stats_mutex_);
         ++stats_.tiles_left_out;
     }
@@ -201,7 +202,7 @@ void GatewayCore::decode_held_tiles() {
             ++tiles_refused_;
             spdlog::warn("frame {}: a tile does not decode at the gateway: {}", number, errors[i]->text);
         }
-        pass_on(number, held_[i]);
+        pass_on(number, std::move(held_[i]));
     }
     held_.clear();
 }

@@ -65,7 +65,7 @@ private:
     void arm_tick();
     void publish_stats();
     void step_timestep(std::chrono::steady_clock::time_point now);
-    void pass_on(std::uint64_t number, const protocol::Tile& tile);
+    void pass_on(std::uint64_t number, protocol::Tile&& tile);
     void decode_held_tiles();
 
     boost::asio::io_context& io_;

@@ -108,10 +108,7 @@ int run_daemon(const config::ClusterConfig& c, int* argc, char*** argv) {
     gateway::StatusServer status(io, c.status.listen, [&](const std::string& method, const std::string& target) {
         if (method != "GET") return gateway::HttpReply{405, "application/json", R"({"error": "only GET here"})"};
         if (target != "/status") return gateway::HttpReply{404, "application/json", R"({"error": "no such endpoint"})"};
-        std::vector<gateway::NodeStatus> nodes;
-        for (const auto& n : fanout.counters())
-            nodes.push_back({n.rank, n.tiles_sent, n.bytes_sent, n.frames_sent, n.frames_dropped, n.reported});
-        return gateway::HttpReply{200, "application/json", gateway::status_json(c, core.stats(), nodes).dump(1) + "\n"};
+        return gateway::HttpReply{200, "application/json", gateway::status_json(c, core.stats(), fanout.counters()).dump(1) + "\n"};
     });
     status.start();
     spdlog::info("status on http://{}:{}/status", c.status.listen.host, status.port());

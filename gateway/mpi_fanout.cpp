@@ -1,6 +1,7 @@
 #include "gateway/mpi_fanout.hpp"
 
 #include <algorithm>
+#include <thread>
 
 namespace hrr::gateway {
 
@@ -16,46 +17,42 @@ MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, s
     }
 }
 
-MpiFanout::Bytes MpiFanout::encoded(const ClusterMessage& m) { return std::make_shared<const std::vector<std::uint8_t>>(encode(m)); }
+Outgoing MpiFanout::message(const ClusterMessage& m, bool is_mark) { return std::make_shared<const ClusterSend>(ClusterSend{encode(m), nullptr, is_mark}); }
 
 void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& begin) {
-    const Bytes views = encoded(FrameViews{number, begin});
-    {
-        std::lock_guard lock(mutex_);
+    const Outgoing views = message(FrameViews{number, begin});
+    feed([&] {
         for (auto& n : nodes_) {
             n->frames.begin_frame(number);
             n->frames.push(views);
             n->tiles_in_frame = 0;
         }
-    }
-    work_.notify_one();
+    });
 }
 
-void MpiFanout::tile(std::uint64_t number, const protocol::Tile& tile, std::span<const int> ranks) {
-    if (ranks.empty()) return;
-    const Bytes bytes = encoded(FrameTile{number, tile});
-    {
-        std::lock_guard lock(mutex_);
-        for (int rank : ranks) {
-            const auto it = by_rank_.find(rank);
-            if (it == by_rank_.end()) continue;
-            it->second->frames.push(bytes);
-            ++it->second->tiles_in_frame;
-            ++it->second->counters.tiles_sent;
+void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> ranks) {
+    const Outgoing bytes =
+        ranks.empty() ? nullptr : std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *tile), std::move(tile), false});
+    feed([&] {
+        for (auto& n : nodes_) {
+            if (std::find(ranks.begin(), ranks.end(), n->rank) == ranks.end()) {
+                ++n->counters.tiles_left_out;
+                continue;
+            }
+            n->frames.push(bytes);
+            ++n->tiles_in_frame;
+            ++n->counters.tiles_sent;
         }
-    }
-    work_.notify_one();
+    });
 }
 
 void MpiFanout::frame_ends(std::uint64_t number) {
-    {
-        std::lock_guard lock(mutex_);
+    feed([&] {
         for (auto& n : nodes_) {
-            n->frames.push(encoded(FrameMark{number, n->tiles_in_frame}));
+            n->frames.push(message(FrameMark{number, n->tiles_in_frame}, true));
             n->frames.end_frame();
         }
-    }
-    work_.notify_one();
+    });
 }
 
 void MpiFanout::frame_cut_off(std::uint64_t) {
@@ -64,12 +61,29 @@ void MpiFanout::frame_cut_off(std::uint64_t) {
 }
 
 void MpiFanout::pose_tick(const PoseTick& tick) {
-    const Bytes bytes = encoded(tick);
+    const Outgoing bytes = message(tick);
+    feed([&] {
+        for (auto& n : nodes_) n->tick = bytes;  // an older tick not yet sent is of no use any more
+    });
+}
+
+// Changes what waits to be sent, then wakes the MPI thread if it sleeps: while it polls, a notify would
+// be a wasted system call on every tile.
+template <class Change>
+void MpiFanout::feed(Change&& change) {
+    bool waiting = false;
     {
         std::lock_guard lock(mutex_);
-        for (auto& n : nodes_) n->tick = bytes;  // an older tick not yet sent is of no use any more
+        change();
+        waiting = waiting_;
     }
-    work_.notify_one();
+    if (waiting) work_.notify_one();
+}
+
+void MpiFanout::wait_for_work(std::unique_lock<std::mutex>& lock, std::chrono::microseconds limit) {
+    waiting_ = true;
+    work_.wait_for(lock, limit);
+    waiting_ = false;
 }
 
 void MpiFanout::stop() {
@@ -91,21 +105,34 @@ std::vector<NodeCounters> MpiFanout::counters() const {
     return out;
 }
 
+// A tile's data goes as a second message straight from the tile (cluster_messages.hpp), never copied.
+MpiFanout::InFlight MpiFanout::start_send(const Send& s) const {
+    InFlight f{{MPI_REQUEST_NULL, MPI_REQUEST_NULL}, 1, s.comm == comms_.control(), s.message};
+    const auto& head = s.message->head;
+    MPI_Isend(head.data(), int(head.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.requests[0]);
+    if (const auto& tile = s.message->tile) {
+        MPI_Isend(tile->data.data(), int(tile->data.size()), MPI_BYTE, s.node->rank, mpi::tile_data_tag, s.comm, &f.requests[1]);
+        f.count = 2;
+    }
+    return f;
+}
+
 // Under the lock: what may be handed to MPI now, control first, within each node's in-flight limit.
 std::vector<MpiFanout::Send> MpiFanout::take_sendable(bool draining) {
     std::vector<Send> sends;
     for (auto& n : nodes_) {
-        std::size_t budget = max_in_flight_ > n->in_flight.size() ? max_in_flight_ - n->in_flight.size() : 0;
-        if (budget > 0 && n->tick && !draining) {
-            sends.push_back({n.get(), std::move(n->tick), comms_.control(), false});
+        // Ticks have their own allowance: a node whose frames are stuck in flight still gets its clock.
+        const auto control = std::size_t(std::count_if(n->in_flight.begin(), n->in_flight.end(), [](const InFlight& f) { return f.control; }));
+        if (control < max_control_in_flight && n->tick && !draining) {
+            sends.push_back({n.get(), std::move(n->tick), comms_.control()});
             n->tick = nullptr;
-            --budget;
         }
+        const std::size_t frames_in_flight = n->in_flight.size() - control;
+        std::size_t budget = max_in_flight_ > frames_in_flight ? max_in_flight_ - frames_in_flight : 0;
         while (budget > 0) {
             auto m = n->frames.pop();
             if (!m) break;
-            const bool is_mark = !(*m)->empty() && (**m)[0] == std::uint8_t(Kind::frame_mark);
-            sends.push_back({n.get(), std::move(*m), comms_.frames(), is_mark});
+            sends.push_back({n.get(), std::move(*m), comms_.frames()});
             --budget;
         }
     }
@@ -143,7 +170,7 @@ bool MpiFanout::all_sent() const {
 void MpiFanout::run(std::chrono::milliseconds drain_limit) {
     mpi::IdleBackoff backoff;
     std::optional<Clock::time_point> drain_deadline;
-    while (true) {
+    for (std::uint64_t loop = 0;; ++loop) {
         std::vector<Send> sends;
         bool in_flight = false;
         {
@@ -154,46 +181,46 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
             in_flight = std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n->in_flight.empty(); });
             // Nothing to send and nothing on its way: wait to be fed, looking for the nodes' reports now and then.
             if (sends.empty() && !in_flight && !stopping_) {
-                work_.wait_for(lock, std::chrono::milliseconds(50));
+                wait_for_work(lock, std::chrono::milliseconds(50));
                 lock.unlock();
                 receive_reports();
                 continue;
             }
         }
-        for (Send& s : sends) {
-            MPI_Request request;
-            MPI_Isend(s.bytes->data(), int(s.bytes->size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &request);
+        for (Send& s : sends) s.node->in_flight.push_back(start_send(s));
+        if (!sends.empty()) {
             std::lock_guard lock(mutex_);
-            s.node->counters.bytes_sent += s.bytes->size();
-            s.node->counters.frames_sent += s.is_mark;
-            s.node->in_flight.push_back({request, std::move(s.bytes)});
+            for (const Send& s : sends) {
+                s.node->counters.bytes_sent += s.message->size();
+                s.node->counters.frames_sent += s.message->is_mark;
+            }
         }
         bool completed = false;
-        {
-            std::lock_guard lock(mutex_);
-            for (auto& n : nodes_)
-                std::erase_if(n->in_flight, [&](InFlight& f) {
-                    int done = 0;
-                    MPI_Test(&f.request, &done, MPI_STATUS_IGNORE);
-                    completed = completed || done;
-                    return done != 0;
-                });
-        }
-        const bool reports = receive_reports();
+        for (auto& n : nodes_)
+            std::erase_if(n->in_flight, [&](InFlight& f) {
+                int done = 0;
+                MPI_Testall(f.count, f.requests, &done, MPI_STATUSES_IGNORE);
+                completed = completed || done;
+                return done != 0;
+            });
+        // Reports come about once a second a node: not worth a probe on every turn while frames flow.
+        const bool reports = loop % 64 == 0 && receive_reports();
         if (sends.empty() && !completed && !reports) {
-            // Sends in flight: test them again soon, but wake at once for new work.
-            std::unique_lock lock(mutex_);
-            work_.wait_for(lock, backoff.next_wait());
+            // Sends in flight: test them again soon (at once while hot), but wake at once for new work.
+            if (const auto wait = backoff.next_wait(); wait.count() > 0) {
+                std::unique_lock lock(mutex_);
+                wait_for_work(lock, wait);
+            }
         } else {
             backoff.busy();
         }
     }
     // Every node is told, after what it was sent; a node that no longer reads is not waited for beyond the limit.
-    const Bytes stop = encoded(Stop{});
+    const Outgoing stop = message(Stop{});
     std::vector<MPI_Request> stops;
     for (auto& n : nodes_) {
         MPI_Request r;
-        MPI_Isend(stop->data(), int(stop->size()), MPI_BYTE, n->rank, mpi::message_tag, comms_.control(), &r);
+        MPI_Isend(stop->head.data(), int(stop->head.size()), MPI_BYTE, n->rank, mpi::message_tag, comms_.control(), &r);
         stops.push_back(r);
     }
     const auto give_up = Clock::now() + drain_limit;
@@ -207,7 +234,7 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
     }
     // Sends a stuck node never took: cancelled, so MPI_Finalize is not left waiting for them (their buffers stay ours).
     for (auto& n : nodes_)
-        for (InFlight& f : n->in_flight) stuck_.push_back(f.request);
+        for (InFlight& f : n->in_flight) stuck_.insert(stuck_.end(), f.requests, f.requests + f.count);
     for (MPI_Request& r : stuck_) {
         MPI_Cancel(&r);
         MPI_Request_free(&r);

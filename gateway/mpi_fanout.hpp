@@ -22,19 +22,11 @@
 
 #include "common/mpi/cluster_comms.hpp"
 #include "gateway/frame_sink.hpp"
+#include "gateway/node_counters.hpp"
 #include "gateway/node_queue.hpp"
 #include "protocol/cluster_messages.hpp"
 
 namespace hrr::gateway {
-
-struct NodeCounters {
-    int rank = 0;
-    std::uint64_t tiles_sent = 0;     // TILE messages handed to its queue
-    std::uint64_t bytes_sent = 0;     // bytes handed to MPI
-    std::uint64_t frames_sent = 0;    // frame marks handed to MPI
-    std::uint64_t frames_dropped = 0; // whole frames its queue dropped
-    std::optional<protocol::cluster::NodeStats> reported;  // what the node said last about itself
-};
 
 class MpiFanout final : public FrameSink {
 public:
@@ -42,7 +34,7 @@ public:
 
     void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin) override;
     // `nodes`: the ranks that need the tile (Router::nodes_for).
-    void tile(std::uint64_t number, const protocol::Tile& tile, std::span<const int> nodes) override;
+    void tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> nodes) override;
     void frame_ends(std::uint64_t number) override;
     void frame_cut_off(std::uint64_t number) override;
     void pose_tick(const protocol::cluster::PoseTick& tick) override;
@@ -55,29 +47,34 @@ public:
     std::vector<NodeCounters> counters() const;
 
 private:
-    using Bytes = NodeQueue::Bytes;
     struct InFlight {
-        MPI_Request request;
-        Bytes bytes;
+        MPI_Request requests[2];  // the message, and a tile's data after it
+        int count;
+        bool control;             // a tick, which frames in flight do not hold back
+        Outgoing message;         // kept until MPI is done with its bytes
     };
     struct Node {
         int rank;
         NodeQueue frames;
-        Bytes tick;                   // the newest tick not yet sent
+        Outgoing tick;            // the newest tick not yet sent
         std::uint32_t tiles_in_frame = 0;
-        std::vector<InFlight> in_flight;
+        std::vector<InFlight> in_flight;  // the MPI thread's alone
         NodeCounters counters;
     };
     struct Send {
         Node* node;
-        Bytes bytes;
+        Outgoing message;
         MPI_Comm comm;
-        bool is_mark;
     };
-    static Bytes encoded(const protocol::cluster::ClusterMessage& m);
+    static Outgoing message(const protocol::cluster::ClusterMessage& m, bool is_mark = false);
+    InFlight start_send(const Send& send) const;
+    static constexpr std::size_t max_control_in_flight = 2;
     bool receive_reports();
     std::vector<Send> take_sendable(bool draining);
     bool all_sent() const;
+    template <class Change>
+    void feed(Change&& change);
+    void wait_for_work(std::unique_lock<std::mutex>& lock, std::chrono::microseconds limit);
 
     const mpi::ClusterComms& comms_;
     std::size_t max_in_flight_;
@@ -87,6 +84,7 @@ private:
     std::map<int, Node*> by_rank_;
     std::vector<MPI_Request> stuck_;
     bool stopping_ = false;
+    bool waiting_ = false;  // the MPI thread sleeps on work_
 };
 
 }  // namespace hrr::gateway

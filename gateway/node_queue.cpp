@@ -5,7 +5,7 @@
 namespace hrr::gateway {
 
 void NodeQueue::drop(std::deque<Frame>::iterator frame) {
-    for (const Bytes& m : frame->messages) bytes_ -= m->size();
+    for (const Outgoing& m : frame->messages) bytes_ -= m->size();
     frames_.erase(frame);
 }
 
@@ -20,7 +20,7 @@ void NodeQueue::begin_frame(std::uint64_t frame) {
     frames_.push_back(Frame{frame, {}, false, false});
 }
 
-void NodeQueue::push(Bytes message) {
+void NodeQueue::push(Outgoing message) {
     if (frames_.empty() || frames_.back().complete) return;  // no open frame: a caller's bug, and nothing to attach it to
     bytes_ += message->size();
     frames_.back().messages.push_back(std::move(message));
@@ -34,7 +34,7 @@ void NodeQueue::abandon_frame() {
     if (frames_.empty() || frames_.back().complete) return;
     if (frames_.back().started) {
         // Part of it is on its way: the node sees no mark for it and discards it; the rest stays here.
-        for (const Bytes& m : frames_.back().messages) bytes_ -= m->size();
+        for (const Outgoing& m : frames_.back().messages) bytes_ -= m->size();
         frames_.back().messages.clear();
         frames_.back().complete = true;
     } else {
@@ -42,11 +42,11 @@ void NodeQueue::abandon_frame() {
     }
 }
 
-std::optional<NodeQueue::Bytes> NodeQueue::pop() {
+std::optional<Outgoing> NodeQueue::pop() {
     while (!frames_.empty()) {
         Frame& f = frames_.front();
         if (!f.messages.empty()) {
-            Bytes m = std::move(f.messages.front());
+            Outgoing m = std::move(f.messages.front());
             f.messages.pop_front();
             f.started = true;
             bytes_ -= m->size();

@@ -12,22 +12,22 @@
 #include <optional>
 #include <vector>
 
+#include "gateway/cluster_send.hpp"
+
 namespace hrr::gateway {
 
 class NodeQueue {
 public:
-    // Encoded once, shared by every node a tile goes to.
-    using Bytes = std::shared_ptr<const std::vector<std::uint8_t>>;
     explicit NodeQueue(std::size_t capacity_frames) : capacity_(capacity_frames) {}
 
     void begin_frame(std::uint64_t frame);
-    void push(Bytes message);  // to the newest frame
+    void push(Outgoing message);  // to the newest frame
     void end_frame();          // the newest frame has all its messages (its mark included)
     // The newest frame will never be complete (the link cut it off): what of it waits unsent goes.
     void abandon_frame();
 
     // The next message for MPI, oldest frame first; nullopt when nothing can go yet.
-    std::optional<Bytes> pop();
+    std::optional<Outgoing> pop();
 
     std::size_t frames_waiting() const { return frames_.size(); }
     std::size_t bytes_waiting() const { return bytes_; }
@@ -36,7 +36,7 @@ public:
 private:
     struct Frame {
         std::uint64_t number = 0;
-        std::deque<Bytes> messages;
+        std::deque<Outgoing> messages;
         bool complete = false;
         bool started = false;  // a message of it has gone to MPI
     };

@@ -11,11 +11,14 @@ namespace {
 
 ProtocolError malformed(const std::string& what) { return {ErrorCode::malformed_payload, "cluster message: " + what}; }
 
-void wrapped(WireWriter& w, const Message& m, std::vector<std::uint8_t>& out) {
-    std::vector<std::uint8_t> payload;
-    if (auto error = encode_payload(m, payload)) throw std::invalid_argument("cluster message: " + error->text);
-    w.u32(static_cast<std::uint32_t>(payload.size()));
-    out.insert(out.end(), payload.begin(), payload.end());
+// u32 size, then the HRR/1 payload, encoded in place: a tile's pixels are copied once, into `out`.
+template <class M>
+void wrapped(const M& m, std::vector<std::uint8_t>& out) {
+    const std::size_t size_at = out.size();
+    WireWriter(out).u32(0);
+    if (auto error = encode_payload(m, out)) throw std::invalid_argument("cluster message: " + error->text);
+    const std::size_t payload = out.size() - size_at - 4;
+    for (std::size_t i = 0; i < 4; ++i) out[size_at + i] = std::uint8_t(payload >> (8 * i));  // little-endian, as WireWriter::u32
 }
 
 template <class T>
@@ -41,11 +44,10 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
             if constexpr (std::is_same_v<T, FrameViews>) {
                 w.u8(std::uint8_t(Kind::frame_views));
                 w.u64(m.frame);
-                wrapped(w, m.begin, out);
+                wrapped(m.begin, out);
             } else if constexpr (std::is_same_v<T, FrameTile>) {
-                w.u8(std::uint8_t(Kind::tile));
-                w.u64(m.frame);
-                wrapped(w, m.tile, out);
+                out = encode_tile_head(m.frame, m.tile);
+                w.bytes(m.tile.data);
             } else if constexpr (std::is_same_v<T, FrameMark>) {
                 w.u8(std::uint8_t(Kind::frame_mark));
                 w.u64(m.frame);
@@ -73,6 +75,43 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
     return out;
 }
 
+std::vector<std::uint8_t> encode_tile_head(std::uint64_t frame, const Tile& tile) {
+    std::vector<std::uint8_t> out;
+    out.reserve(tile_head_size);
+    WireWriter w(out);
+    w.u8(std::uint8_t(Kind::tile));
+    w.u64(frame);
+    w.u32(static_cast<std::uint32_t>(tile_fixed_size + tile.data.size()));
+    if (auto error = encode_tile_fixed(tile, out)) throw std::invalid_argument("cluster message: " + error->text);
+    return out;
+}
+
+Result<TileHead> decode_tile_head(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() != tile_head_size) return malformed("tile head of " + std::to_string(bytes.size()) + " bytes");
+    WireReader r(bytes);
+    if (static_cast<Kind>(r.u8()) != Kind::tile) return malformed("a tile head of another kind");
+    TileHead head;
+    head.frame = r.u64();
+    const std::uint32_t size = r.u32();
+    auto part = decode_tile_fixed(r.bytes(tile_fixed_size));
+    if (!part) return part.error();
+    head.part = std::move(part.value());
+    if (std::uint64_t{size} != tile_fixed_size + std::uint64_t{head.part.data_size}) return malformed("tile size does not match its data_size");
+    if (size > max_cluster_message) return ProtocolError{ErrorCode::payload_too_large, "tile over the cluster's limit"};
+    return head;
+}
+
+Result<FrameTile> with_data(TileHead&& head, std::vector<std::uint8_t>&& data) {
+    auto tile = protocol::with_data(std::move(head.part), std::move(data));
+    if (!tile) return tile.error();
+    return FrameTile{head.frame, std::move(tile.value())};
+}
+
+std::optional<Kind> kind_of(std::span<const std::uint8_t> bytes) {
+    if (bytes.empty() || bytes[0] < std::uint8_t(Kind::frame_views) || bytes[0] > std::uint8_t(Kind::node_stats)) return std::nullopt;
+    return static_cast<Kind>(bytes[0]);
+}
+
 Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
     if (bytes.size() > max_cluster_message) return ProtocolError{ErrorCode::payload_too_large, "cluster message over its limit"};
     WireReader r(bytes);
@@ -89,12 +128,13 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             return ClusterMessage(std::move(m));
         }
         case Kind::tile: {
-            FrameTile m;
-            m.frame = r.u64();
-            auto tile = unwrapped<Tile>(r, MessageType::tile);
+            if (bytes.size() < tile_head_size) return malformed("tile shorter than its head");
+            auto head = decode_tile_head(bytes.first(tile_head_size));
+            if (!head) return head.error();
+            const auto data = bytes.subspan(tile_head_size);
+            auto tile = with_data(std::move(head.value()), std::vector<std::uint8_t>(data.begin(), data.end()));
             if (!tile) return tile.error();
-            m.tile = std::move(tile.value());
-            return ClusterMessage(std::move(m));
+            return ClusterMessage(std::move(tile.value()));
         }
         case Kind::frame_mark: {
             FrameMark m;

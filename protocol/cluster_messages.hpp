@@ -8,7 +8,7 @@
 //
 //   u8 kind, then
 //   frame_views: u64 frame (the gateway's number), u32 size, FRAME_BEGIN payload
-//   tile:        u64 frame, u32 size, TILE payload
+//   tile:        u64 frame, u32 size, TILE payload (over MPI cut in two at its data: see below)
 //   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
 //   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, u8 flags (bit 0 link up, bit 1 pose stale)
 //   stop:        nothing
@@ -16,10 +16,12 @@
 //                f64 reprojection_ms, f64 hole_fraction
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <variant>
 #include <vector>
 
+#include "protocol/message_codec.hpp"
 #include "protocol/messages.hpp"
 #include "protocol/result.hpp"
 
@@ -66,6 +68,23 @@ using ClusterMessage = std::variant<FrameViews, FrameTile, FrameMark, PoseTick, 
 constexpr std::size_t max_cluster_message = std::size_t{default_max_payload} + 64;
 
 std::vector<std::uint8_t> encode(const ClusterMessage& message);
+
+// Over MPI a tile travels as two messages, so that neither end copies its pixels: its head — every
+// byte of the `tile` message before the TILE's data — and then the data as a message of its own
+// (mpi::tile_data_tag), from the same rank on the same communicator, even when it is empty.
+// Head and data together are exactly the `tile` message above.
+constexpr std::size_t tile_head_size = 1 + 8 + 4 + tile_fixed_size;
+struct TileHead {
+    std::uint64_t frame = 0;
+    TileFixedPart part;
+};
+// Validates the whole tile (HRR/1's rules) and throws std::invalid_argument where encode() would.
+std::vector<std::uint8_t> encode_tile_head(std::uint64_t frame, const Tile& tile);
+Result<TileHead> decode_tile_head(std::span<const std::uint8_t> bytes);
+// The tile once its data has come, under every rule decode() applies to a `tile`.
+Result<FrameTile> with_data(TileHead&& head, std::vector<std::uint8_t>&& data);
+// The kind byte of an encoded message, when it names a kind.
+std::optional<Kind> kind_of(std::span<const std::uint8_t> bytes);
 // Exactly one message, every field validated (FRAME_BEGIN and TILE by HRR/1's own rules).
 Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes);
 

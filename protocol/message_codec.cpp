@@ -119,7 +119,8 @@ void put(WireWriter& w, const FrameBegin& m) {
         w.u16(v.tiles_y);
     }
 }
-void put(WireWriter& w, const Tile& m) {
+// TILE up to its data: the part a transport may carry apart from the pixels.
+void put_fixed(WireWriter& w, const Tile& m) {
     w.u64(m.frame_id);
     w.u16(m.view_id);
     put_enum(w, m.layer);
@@ -134,6 +135,9 @@ void put(WireWriter& w, const Tile& m) {
     w.u16(m.h);
     w.u32(m.raw_size);
     w.u32(static_cast<std::uint32_t>(m.data.size()));
+}
+void put(WireWriter& w, const Tile& m) {
+    put_fixed(w, m);
     w.bytes(m.data);
 }
 void put(WireWriter& w, const FrameEnd& m) {
@@ -320,7 +324,8 @@ Result<Message> parse(PayloadParser& p, FrameBegin m) {
     }
     return p.finish(std::move(m));
 }
-Result<Message> parse(PayloadParser& p, Tile m) {
+// Returns the data size the fixed part announces.
+std::uint32_t parse_fixed(PayloadParser& p, Tile& m) {
     m.frame_id = p.r.u64();
     m.view_id = p.r.u16();
     m.layer = p.enumeration<Layer>(0, 1, "TILE layer");
@@ -334,7 +339,10 @@ Result<Message> parse(PayloadParser& p, Tile m) {
     m.w = p.r.u16();
     m.h = p.r.u16();
     m.raw_size = p.r.u32();
-    const std::uint32_t data_size = p.r.u32();
+    return p.r.u32();
+}
+Result<Message> parse(PayloadParser& p, Tile m) {
+    const std::uint32_t data_size = parse_fixed(p, m);
     if (p.r.ok() && data_size != p.r.remaining())
         return ProtocolError{ErrorCode::malformed_payload, "TILE data_size " + std::to_string(data_size) + " but " +
                                                                std::to_string(p.r.remaining()) + " bytes follow"};
@@ -392,11 +400,49 @@ Result<Header> parse_header(std::span<const std::uint8_t, header_size> in) {
     return h;
 }
 
+namespace {
+template <class M>
+std::optional<ProtocolError> validated_payload(const M& message, std::vector<std::uint8_t>& out) {
+    if (auto e = validate(message)) return e;
+    WireWriter w(out);
+    put(w, message);
+    return std::nullopt;
+}
+}  // namespace
+
 std::optional<ProtocolError> encode_payload(const Message& message, std::vector<std::uint8_t>& out) {
     if (auto e = validate(message)) return e;
     WireWriter w(out);
     std::visit([&](const auto& m) { put(w, m); }, message);
     return std::nullopt;
+}
+std::optional<ProtocolError> encode_payload(const FrameBegin& message, std::vector<std::uint8_t>& out) { return validated_payload(message, out); }
+std::optional<ProtocolError> encode_payload(const Tile& message, std::vector<std::uint8_t>& out) { return validated_payload(message, out); }
+
+std::optional<ProtocolError> encode_tile_fixed(const Tile& tile, std::vector<std::uint8_t>& out) {
+    if (auto e = validate(tile)) return e;
+    WireWriter w(out);
+    put_fixed(w, tile);
+    return std::nullopt;
+}
+
+Result<TileFixedPart> decode_tile_fixed(std::span<const std::uint8_t> bytes) {
+    if (bytes.size() != tile_fixed_size)
+        return ProtocolError{ErrorCode::malformed_payload, "TILE fixed part of " + std::to_string(bytes.size()) + " bytes, not 32"};
+    PayloadParser p(bytes);
+    TileFixedPart part;
+    part.data_size = parse_fixed(p, part.tile);
+    if (p.bad_value) return *p.bad_value;
+    return part;
+}
+
+Result<Tile> with_data(TileFixedPart&& part, std::vector<std::uint8_t>&& data) {
+    if (data.size() != part.data_size)
+        return ProtocolError{ErrorCode::malformed_payload, "TILE data_size " + std::to_string(part.data_size) + " but " +
+                                                               std::to_string(data.size()) + " bytes came"};
+    part.tile.data = std::move(data);
+    if (auto e = validate(part.tile)) return *e;
+    return std::move(part.tile);
 }
 
 std::optional<ProtocolError> encode_message(const Message& message, std::uint32_t sequence, std::vector<std::uint8_t>& out) {

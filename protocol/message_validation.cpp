@@ -193,6 +193,8 @@ std::optional<ProtocolError> validate(const ViewSpec& s) {
 std::optional<ProtocolError> validate(const Message& message) {
     return std::visit([](const auto& m) { return check(m); }, message);
 }
+std::optional<ProtocolError> validate(const FrameBegin& message) { return check(message); }
+std::optional<ProtocolError> validate(const Tile& message) { return check(message); }
 
 bool codec_has_fixed_raw_size(Codec codec) { return codec != Codec::jpeg && codec != Codec::zfp; }
 

@@ -14,6 +14,9 @@
 namespace hrr::protocol {
 
 std::optional<ProtocolError> validate(const Message& message);
+// The same rules for the two messages that carry pixels, without copying them into a Message.
+std::optional<ProtocolError> validate(const FrameBegin& message);
+std::optional<ProtocolError> validate(const Tile& message);
 std::optional<ProtocolError> validate(const ViewSpec& spec);
 
 bool is_valid_utf8(std::string_view text);

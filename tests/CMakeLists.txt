@@ -128,6 +128,7 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
   add_test(NAME mpi.idle_gateway_job_costs_no_cpu
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node> idle)
-  set_tests_properties(mpi.idle_gateway_job_costs_no_cpu PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
+  # A CPU-use figure: judged on the release build only (under a sanitizer it would measure the sanitizer).
+  set_tests_properties(mpi.idle_gateway_job_costs_no_cpu PROPERTIES LABELS "mpi;cpu_use" TIMEOUT 120 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

@@ -1,5 +1,7 @@
 #include "common/mpi/cluster_comms.hpp"
 
+#include <sys/prctl.h>
+
 #include <stdexcept>
 #include <thread>
 
@@ -21,14 +23,24 @@ ClusterComms::~ClusterComms() {
 }
 
 std::chrono::microseconds IdleBackoff::next_wait() {
+    if (hot_left_ > 0) {
+        --hot_left_;
+        return std::chrono::microseconds(0);
+    }
     const auto wait = wait_;
     wait_ = std::min(std::chrono::microseconds(1000), wait_ * 2);
     return wait;
 }
 
-void IdleBackoff::idle() { std::this_thread::sleep_for(next_wait()); }
+void IdleBackoff::idle() {
+    const auto wait = next_wait();
+    if (wait.count() > 0) std::this_thread::sleep_for(wait);
+}
 
 MpiRuntime::MpiRuntime(int* argc, char*** argv) {
+    // The MPI thread's short sleeps (IdleBackoff: 20 µs and up) would otherwise each run 50 µs long, the
+    // kernel's default timer slack, which is most of a tile's latency budget; this thread only.
+    prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
     int provided = 0;
     MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
     if (provided < MPI_THREAD_FUNNELED) {

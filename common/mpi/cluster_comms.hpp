@@ -17,6 +17,7 @@ namespace hrr::mpi {
 
 constexpr int gateway_rank = 0;
 constexpr int message_tag = 1;
+constexpr int tile_data_tag = 2;  // a tile's data, right after its head (protocol/cluster_messages.hpp)
 
 class ClusterComms {
 public:
@@ -37,15 +38,27 @@ private:
     MPI_Comm frames_ = MPI_COMM_NULL, control_ = MPI_COMM_NULL, display_nodes_ = MPI_COMM_NULL;
 };
 
-// Sleeps between polls of MPI, growing from 20 µs to 1 ms while nothing happens.
+// The pause between polls of MPI. For the first `hot_polls` polls after it was
+// made or last busy(), none: a message that follows another (a tile's data, the
+// next tile of a frame) usually comes within microseconds, and a poll of MPI
+// costs about one. Then sleeps growing from 20 µs to 1 ms while nothing
+// happens, so an idle rank costs next to no CPU. Counting polls, not time,
+// keeps the clock out of the hot loop.
 class IdleBackoff {
 public:
+    explicit IdleBackoff(int hot_polls = 16) : hot_polls_(hot_polls), hot_left_(hot_polls) {}
     void idle();
-    // The wait idle() would sleep, grown for next time: for a caller that waits on something of its own.
+    // The wait idle() would sleep (zero while hot), grown for next time: for a caller that waits on
+    // something of its own.
     std::chrono::microseconds next_wait();
-    void busy() { wait_ = std::chrono::microseconds(20); }
+    void busy() {
+        hot_left_ = hot_polls_;
+        wait_ = std::chrono::microseconds(20);
+    }
 
 private:
+    int hot_polls_;
+    int hot_left_;
     std::chrono::microseconds wait_{20};
 };
 

@@ -4,9 +4,9 @@ namespace hrr::gateway {
 
 using nlohmann::json;
 
-nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g, const std::vector<NodeStatus>& node_figures) {
+nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g, const std::vector<NodeCounters>& node_figures) {
     json nodes = json::array();
-    for (const NodeStatus& n : node_figures) {
+    for (const NodeCounters& n : node_figures) {
         json screens = json::array();
         for (const auto& s : c.screens)
             if (s.node == n.rank) screens.push_back(s.name);
@@ -14,6 +14,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
         nodes.push_back({{"rank", n.rank},
                          {"screens", screens},
                          {"tiles_sent", n.tiles_sent},
+                         {"tiles_left_out", n.tiles_left_out},
                          {"bytes_sent", n.bytes_sent},
                          {"frames_sent", n.frames_sent},
                          {"frames_dropped", n.frames_dropped},

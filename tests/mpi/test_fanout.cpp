@@ -58,9 +58,34 @@ NodeReport deserialise(const std::vector<std::uint64_t>& in) {
     return r;
 }
 
-// A display node of the test: receives until Stop, then reports to rank 0.
-void run_node(const mpi::ClusterComms& comms, std::chrono::milliseconds stall_first) {
-    std::this_thread::sleep_for(stall_first);
+// A stalled node reads nothing but its pose ticks until the gateway has fed frame `frame` (its tick):
+// by then every earlier frame was queued, dropped or is in flight, however slow the machine.
+void stall_until_frame_fed(const mpi::ClusterComms& comms, std::uint64_t frame) {
+    mpi::IdleBackoff backoff;
+    for (const auto give_up = std::chrono::steady_clock::now() + 30s; std::chrono::steady_clock::now() < give_up;) {
+        int found = 0;
+        MPI_Message message;
+        MPI_Status status;
+        MPI_Improbe(mpi::gateway_rank, mpi::message_tag, comms.control(), &found, &message, &status);
+        if (!found) {
+            backoff.idle();
+            continue;
+        }
+        int count = 0;
+        MPI_Get_count(&status, MPI_BYTE, &count);
+        std::vector<std::uint8_t> bytes(static_cast<std::size_t>(count));
+        MPI_Mrecv(bytes.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
+        const auto m = cluster::decode(bytes);
+        if (m && std::holds_alternative<cluster::PoseTick>(m.value()) && std::get<cluster::PoseTick>(m.value()).tick >= frame) return;
+        backoff.busy();
+    }
+    ADD_FAILURE() << "rank " << comms.rank() << ": the gateway never fed frame " << frame;
+}
+
+// A display node of the test: receives until Stop, then reports to rank 0. With `stall_until`, it
+// first reads nothing of its frames until that frame was fed.
+void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0) {
+    if (stall_until > 0) stall_until_frame_fed(comms, stall_until);
     displaynode::Receiver receiver(comms);
     NodeReport report;
     for (const auto give_up = std::chrono::steady_clock::now() + 30s; std::chrono::steady_clock::now() < give_up;) {
@@ -132,7 +157,7 @@ Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int
                     Tile t = colour_tile(v.spec.view_id, x, y, tile_size);
                     t.frame_id = begin.frame_id;
                     const auto& nodes = router.nodes_for(v.spec.view_id, x, y, tile_size, tile_size);
-                    fanout.tile(number, t, nodes);
+                    fanout.tile(number, std::make_shared<const Tile>(t), nodes);
                     for (int rank : nodes) {
                         expected.tiles[rank].insert(key(number, t));
                         ++expected.tiles_per_frame[rank][number];
@@ -155,7 +180,7 @@ config::ClusterConfig cube_cave(int face_size) {
 TEST(MpiFanout, EveryTileReachesExactlyTheNodesThatNeedIt) {
     ASSERT_EQ(world_size, 5) << "run with mpirun -np 5";
     mpi::ClusterComms comms(MPI_COMM_WORLD);
-    if (comms.rank() != 0) return run_node(comms, 0ms);
+    if (comms.rank() != 0) return run_node(comms);
     const auto c = cube_cave(512);
     MpiFanout fanout(comms, 8);
     Expected expected;
@@ -176,20 +201,26 @@ TEST(MpiFanout, EveryTileReachesExactlyTheNodesThatNeedIt) {
     }
     EXPECT_LT(routed, 3u * 6 * 16 * 4) << "not a broadcast";
     EXPECT_GT(expected.tiles[1].size(), 0u);
-    for (const NodeCounters& n : fanout.counters()) EXPECT_EQ(n.frames_dropped, 0u) << "rank " << n.rank;
+    const std::uint64_t fed = 3u * 6 * 16;  // frames × faces × tiles a face
+    for (const NodeCounters& n : fanout.counters()) {
+        EXPECT_EQ(n.frames_dropped, 0u) << "rank " << n.rank;
+        EXPECT_EQ(n.tiles_sent, expected.tiles[n.rank].size()) << "rank " << n.rank;
+        EXPECT_EQ(n.tiles_sent + n.tiles_left_out, fed) << "rank " << n.rank << ": every tile either sent to it or counted as left out";
+        EXPECT_EQ(n.frames_sent, 3u) << "rank " << n.rank;
+    }
 }
 
 TEST(MpiFanout, AStalledNodeDropsWholeFramesWhileTheOthersGetEveryFrame) {
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     constexpr int stalled = 2, frames = 20;
-    if (comms.rank() != 0) return run_node(comms, comms.rank() == stalled ? 2500ms : 0ms);
+    if (comms.rank() != 0) return run_node(comms, comms.rank() == stalled ? frames : 0);
     const auto c = cube_cave(512);
     MpiFanout fanout(comms, 6, 4);
     Expected expected;
     std::thread feeder([&] {
         // 64 KiB tiles, too big for MPI to buffer on the node's behalf, at about 16 frames/s: a node
         // that reads keeps up even when the machine is busy (it may fall 6 frames, 360 ms, behind);
-        // the stalled one sleeps through all of them.
+        // the stalled one reads none of them until the last is fed.
         expected = feed(fanout, c, frames, 128, 60ms);
         fanout.stop();
     });

@@ -1,7 +1,9 @@
 // The gateway's link and frame path over real loopback TCP against the
 // reference render server: frames numbered and routed to the nodes of their
-// screens, a static head that costs the remote nothing after its frame, and a
-// server killed and started again, to which the gateway reconnects.
+// screens, a static head that costs the remote nothing after its frame, a
+// server killed and started again, to which the gateway reconnects, and TLS
+// with good and bad certificates. Against a scripted server that writes HRR/1
+// by hand: what /status says is exactly what the script sent.
 #include <gtest/gtest.h>
 
 #include <boost/asio/executor_work_guard.hpp>
@@ -10,9 +12,19 @@
 #include <set>
 #include <thread>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
 #include "gateway/gateway_core.hpp"
+#include "gateway/status/status_json.hpp"
+#include "gateway/status/status_server.hpp"
+#include "protocol/tls.hpp"
 #include "tests/support/cave_config.hpp"
+#include "tests/support/http_exchange.hpp"
+#include "tests/support/raw_peer.hpp"
 #include "tests/support/server_fixture.hpp"
+#include "tests/support/tls_certificates.hpp"
 
 using namespace hrr;
 using namespace hrr::gateway;
@@ -34,7 +46,8 @@ public:
         std::lock_guard lock(mutex_);
         return timesteps_;
     }
-    void tile(std::uint64_t number, const Tile& t, std::span<const int> nodes) override {
+    void tile(std::uint64_t number, std::shared_ptr<const Tile> tile, std::span<const int> nodes) override {
+        const Tile& t = *tile;
         std::lock_guard lock(mutex_);
         for (int n : nodes) routed_[{number, t.view_id}].insert(n);
         if (t.tile_flags == 0) codecs_.insert({t.codec, t.entropy});
@@ -51,6 +64,10 @@ public:
     void frame_cut_off(std::uint64_t number) override {
         std::lock_guard lock(mutex_);
         cut_off_.push_back(number);
+    }
+    std::vector<std::uint64_t> cut_off() {
+        std::lock_guard lock(mutex_);
+        return cut_off_;
     }
     void pose_tick(const cluster::PoseTick& t) override {
         std::lock_guard lock(mutex_);
@@ -97,13 +114,13 @@ struct Remote {
     std::unique_ptr<remote::RenderServer> server;
     std::shared_ptr<Listener> listener;
     std::thread thread;
-    explicit Remote(std::uint16_t port, std::uint32_t timesteps = 1) {
+    explicit Remote(std::uint16_t port, std::uint32_t timesteps = 1, std::shared_ptr<asio::ssl::context> tls = nullptr) {
         scene = std::make_unique<remote::SceneRenderer>(std::vector<remote::TriangleMesh>{test::quad("wall", -1.0f, 5.0f)},
                                                         std::vector<remote::TurningPart>{}, timesteps, pool);
         remote::ServerOptions o;
         o.threads = 1;
         server = std::make_unique<remote::RenderServer>(*scene, o);
-        listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", port}, [this](asio::ip::tcp::socket s) { server->serve(std::move(s), true, nullptr); });
+        listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", port}, [this, tls](asio::ip::tcp::socket s) { server->serve(std::move(s), true, tls); });
         listener->start();
         thread = std::thread([this] { io.run(); });
     }
@@ -127,20 +144,96 @@ config::ClusterConfig gateway_config(std::uint16_t port) {
 struct Gateway {
     asio::io_context io;
     asio::executor_work_guard<asio::io_context::executor_type> guard = asio::make_work_guard(io);
+    config::ClusterConfig config;
     RecordingSink sink;
     GatewayCore core;
+    StatusServer status;  // GET /status as hrr-gateway serves it (no nodes here)
     std::thread thread;
-    explicit Gateway(config::ClusterConfig c) : core(io, std::move(c), sink) {
+    explicit Gateway(config::ClusterConfig c)
+        : config(c), core(io, std::move(c), sink), status(io, HostPort{"127.0.0.1", 0}, [this](const std::string&, const std::string&) {
+              return HttpReply{200, "application/json", status_json(config, core.stats(), {}).dump()};
+          }) {
         core.start();
+        status.start();
         thread = std::thread([this] { io.run(); });
     }
     ~Gateway() {
-        asio::post(io, [this] { core.stop(); });
+        asio::post(io, [this] {
+            core.stop();
+            status.stop();
+        });
         std::this_thread::sleep_for(50ms);  // BYE goes out
         io.stop();
         thread.join();
     }
+    nlohmann::json status_now() { return nlohmann::json::parse(test::http_get_body(status.port(), "/status")); }
 };
+
+// A render server that follows a script: it accepts the gateway's connections and speaks HRR/1 by hand.
+struct ScriptedServer {
+    asio::io_context io;
+    asio::ip::tcp::acceptor acceptor{io, {asio::ip::make_address("127.0.0.1"), 0}};
+    std::uint16_t port() const { return acceptor.local_endpoint().port(); }
+    // The gateway's next connection, within `patience`.
+    std::unique_ptr<test::RawPeer> accept(std::chrono::seconds patience = 10s) {
+        std::unique_ptr<test::RawPeer> peer;
+        acceptor.async_accept([&](const boost::system::error_code& ec, asio::ip::tcp::socket s) {
+            if (!ec) peer = std::make_unique<test::RawPeer>(std::move(s));
+        });
+        io.restart();
+        io.run_for(patience);
+        return peer;
+    }
+};
+
+template <class T>
+std::optional<T> next_of(test::RawPeer& peer, std::size_t& seen, std::chrono::milliseconds patience = 5s) {
+    auto find = [&]() -> std::optional<T> {
+        for (; seen < peer.others.size(); ++seen)
+            if (auto* m = std::get_if<T>(&peer.others[seen])) {
+                T found = *m;
+                ++seen;
+                return found;
+            }
+        return std::nullopt;
+    };
+    if (auto m = find()) return m;
+    peer.read_until([](const Message& m) { return std::holds_alternative<T>(m); }, patience);
+    return find();
+}
+
+// What a scripted frame writes: FRAME_BEGIN for `request`'s views, `tiles` raw colour tiles (of the first
+// view, the first of them flagged BACKGROUND when `flag_first`), and FRAME_END unless the frame is to be cut off.
+std::size_t send_frame(test::RawPeer& peer, std::uint64_t frame_id, const ViewRequest& request, int tiles, bool flag_first, bool end) {
+    FrameBegin begin;
+    begin.frame_id = frame_id;
+    begin.request_id = request.request_id;
+    for (const ViewSpec& v : request.views)
+        begin.views.push_back({v, {0, 0, 0, 1}, std::uint16_t((v.width + 63) / 64), std::uint16_t((v.height + 63) / 64)});
+    peer.send(begin);
+    const ViewSpec& v = request.views.front();
+    std::size_t sent = 0;
+    for (int i = 0; i < tiles; ++i) {
+        Tile t;
+        t.frame_id = frame_id;
+        t.view_id = v.view_id;
+        t.codec = Codec::rgba8;
+        t.x = std::uint16_t(64 * (i % begin.views[0].tiles_x));
+        t.y = std::uint16_t(64 * (i / begin.views[0].tiles_x));
+        t.w = std::uint16_t(std::min(64, v.width - t.x));
+        t.h = std::uint16_t(std::min(64, v.height - t.y));
+        if (flag_first && i == 0) {
+            t.tile_flags = tile_flag::background;  // a flag, no pixels
+        } else {
+            t.raw_size = std::uint32_t(t.w * t.h * 4);
+            t.data.assign(t.raw_size, std::uint8_t(i));
+        }
+        peer.send(t);
+        ++sent;
+    }
+    if (end) peer.send(FrameEnd{frame_id, std::uint32_t(sent), 1, 0, 0});
+    return sent;
+}
 
 }  // namespace
 
@@ -219,4 +312,87 @@ TEST(GatewayCore, PlayFpsStepsThroughTheRemotesTimestepsAndAsksForEach) {
     ASSERT_TRUE(gateway.sink.wait_frames(6));
     EXPECT_GE(gateway.sink.timesteps().size(), 3u) << "the head is still, the timesteps move";
     EXPECT_GE(gateway.core.stats().requested, 6u);
+}
+
+TEST(GatewayCore, TlsWithATrustedCertificateCarriesFrames) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-tls-" + std::to_string(::getpid()));
+    const auto cert = test::make_self_signed_certificate(dir, "render.test");
+    Remote remote(0, 1, make_tls_context({cert.certificate, cert.private_key, ""}));
+    auto c = gateway_config(remote.port());
+    c.remote.tls = config::TlsConfig{cert.certificate.string(), "", "", "render.test"};
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(1)) << "no frame over TLS";
+    EXPECT_EQ(gateway.core.stats().link.state, LinkState::up);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(GatewayCore, TlsRefusesAnUntrustedCertificateAndTheWrongName) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-badtls-" + std::to_string(::getpid()));
+    const auto server_cert = test::make_self_signed_certificate(dir / "server", "render.test");
+    const auto other_ca = test::make_self_signed_certificate(dir / "other", "render.test");
+    Remote remote(0, 1, make_tls_context({server_cert.certificate, server_cert.private_key, ""}));
+    for (const auto& [ca, name] : {std::pair{other_ca.certificate, std::string("render.test")}, std::pair{server_cert.certificate, std::string("elsewhere.test")}}) {
+        auto c = gateway_config(remote.port());
+        c.remote.tls = config::TlsConfig{ca.string(), "", "", name};
+        Gateway gateway(c);
+        EXPECT_FALSE(gateway.sink.wait_frames(1, 2s)) << "a frame through an unverified link (CA " << ca << ", name " << name << ")";
+        const auto s = gateway.core.stats();
+        EXPECT_EQ(s.link.connects, 0u);
+        EXPECT_NE(s.link.state, LinkState::up);
+        EXPECT_EQ(s.frames.received, 0u);
+    }
+    std::filesystem::remove_all(dir);
+}
+
+TEST(GatewayCore, StatusCountsExactlyWhatAScriptedServerSent) {
+    ScriptedServer script;
+    auto c = gateway_config(script.port());
+    c.tracking.source = config::TrackingSource::scripted;  // the head moves: the gateway keeps asking
+    Gateway gateway(c);
+
+    auto first = script.accept();
+    ASSERT_TRUE(first) << "the gateway did not connect";
+    std::size_t seen = 0;
+    ASSERT_TRUE(next_of<Hello>(*first, seen));
+    first->hello(default_max_payload, Role::server);
+    ASSERT_TRUE(next_of<CodecSettings>(*first, seen)) << "codec settings go out on every connect";
+    auto request = next_of<ViewRequest>(*first, seen);
+    ASSERT_TRUE(request);
+    ASSERT_EQ(request->views.size(), 5u);
+    std::size_t tiles = send_frame(*first, 10, *request, 3, true, true);  // complete, one tile flagged
+    ASSERT_TRUE(gateway.sink.wait_frames(1));
+    auto second = next_of<ViewRequest>(*first, seen);
+    ASSERT_TRUE(second);
+    tiles += send_frame(*first, 11, *second, 2, false, false);  // cut off: the link goes before its end
+    first->socket().close();
+    const std::size_t first_bytes = first->bytes_written_;
+
+    auto again = script.accept();
+    ASSERT_TRUE(again) << "the gateway did not reconnect";
+    seen = 0;
+    ASSERT_TRUE(next_of<Hello>(*again, seen));
+    again->hello(default_max_payload, Role::server);
+    ASSERT_TRUE(next_of<CodecSettings>(*again, seen));
+    auto third = next_of<ViewRequest>(*again, seen);
+    ASSERT_TRUE(third) << "asked again after the reconnect";
+    tiles += send_frame(*again, 1, *third, 4, false, true);  // a new connection may number its frames anew
+    ASSERT_TRUE(gateway.sink.wait_frames(2));
+    const std::size_t bytes = first_bytes + again->bytes_written_;
+
+    const auto ended = gateway.sink.ended();
+    const auto cut = gateway.sink.cut_off();
+    ASSERT_EQ(cut.size(), 1u);
+    EXPECT_EQ(ended, (std::vector<std::uint64_t>{1, 3})) << "the cut-off frame 2 is never shown, and numbers go on";
+    EXPECT_EQ(cut.front(), 2u);
+
+    const auto j = gateway.status_now();
+    EXPECT_EQ(j["link"]["bytes_in"], bytes) << "every byte the script wrote, over both connections";
+    EXPECT_EQ(j["link"]["connects"], 2);
+    EXPECT_EQ(j["link"]["state"], "up");
+    EXPECT_EQ(j["frames"]["received"], 3);
+    EXPECT_EQ(j["frames"]["complete"], 2);
+    EXPECT_EQ(j["frames"]["cut_off"], 1);
+    EXPECT_EQ(j["tiles"]["received"], tiles);
+    EXPECT_GE(j["tiles"]["left_out"], 1) << "the BACKGROUND tile travels as a flag";
+    EXPECT_GE(j["frames"]["requested"], 3);
 }

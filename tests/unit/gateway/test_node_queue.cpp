@@ -4,11 +4,13 @@
 
 #include "gateway/node_queue.hpp"
 
+using hrr::gateway::ClusterSend;
 using hrr::gateway::NodeQueue;
+using hrr::gateway::Outgoing;
 
 namespace {
-NodeQueue::Bytes message(std::uint8_t frame, std::uint8_t index) {
-    return std::make_shared<const std::vector<std::uint8_t>>(std::vector<std::uint8_t>{frame, index, 0, 0});
+Outgoing message(std::uint8_t frame, std::uint8_t index) {
+    return std::make_shared<const ClusterSend>(ClusterSend{{frame, index, 0, 0}, nullptr, false});
 }
 
 void add_frame(NodeQueue& q, std::uint8_t frame, int messages) {
@@ -20,7 +22,7 @@ void add_frame(NodeQueue& q, std::uint8_t frame, int messages) {
 std::vector<std::uint8_t> frames_popped(NodeQueue& q) {
     std::vector<std::uint8_t> frames;
     while (auto m = q.pop())
-        if (frames.empty() || frames.back() != (**m)[0]) frames.push_back((**m)[0]);
+        if (frames.empty() || frames.back() != (*m)->head[0]) frames.push_back((*m)->head[0]);
     return frames;
 }
 }  // namespace
@@ -31,7 +33,7 @@ TEST(NodeQueue, MessagesLeaveInOrderFrameByFrame) {
     add_frame(q, 2, 2);
     EXPECT_EQ(q.bytes_waiting(), 5u * 4);
     std::vector<std::pair<int, int>> order;
-    while (auto m = q.pop()) order.emplace_back((**m)[0], (**m)[1]);
+    while (auto m = q.pop()) order.emplace_back((*m)->head[0], (*m)->head[1]);
     EXPECT_EQ(order, (std::vector<std::pair<int, int>>{{1, 0}, {1, 1}, {1, 2}, {2, 0}, {2, 1}}));
     EXPECT_EQ(q.bytes_waiting(), 0u);
     EXPECT_EQ(q.frames_dropped(), 0u);

@@ -3,13 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <boost/asio/executor_work_guard.hpp>
-#include <boost/asio/read.hpp>
-#include <boost/asio/write.hpp>
 #include <thread>
 
 #include "gateway/status/status_json.hpp"
 #include "gateway/status/status_server.hpp"
 #include "tests/support/cave_config.hpp"
+#include "tests/support/http_exchange.hpp"
 
 using namespace hrr;
 using namespace hrr::gateway;
@@ -35,17 +34,7 @@ struct Endpoint {
         io.stop();
         thread.join();
     }
-    // The whole reply to raw request bytes (the server closes after a reply without keep-alive).
-    std::string ask(const std::string& request) {
-        asio::io_context client;
-        asio::ip::tcp::socket s(client);
-        s.connect({asio::ip::make_address("127.0.0.1"), server.port()});
-        asio::write(s, asio::buffer(request));
-        std::string reply;
-        boost::system::error_code ec;
-        asio::read(s, asio::dynamic_buffer(reply), ec);
-        return reply;
-    }
+    std::string ask(const std::string& request) { return test::http_exchange(server.port(), request); }
 };
 
 }  // namespace
@@ -71,7 +60,7 @@ TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {
     g.frames.complete = 7;
     g.requested = 9;
     g.tiles_left_out = 3;
-    const auto j = status_json(c, g, {NodeStatus{1, 10, 1000, 7, 0, std::nullopt}, NodeStatus{3, 20, 2000, 7, 1, std::nullopt}});
+    const auto j = status_json(c, g, {NodeCounters{1, 10, 4, 1000, 7, 0, std::nullopt}, NodeCounters{3, 20, 0, 2000, 7, 1, std::nullopt}});
     for (const char* key : {"uptime_s", "layout", "link", "frames", "latency_ms", "tiles", "tracking", "nodes"}) EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["link"]["state"], "up");
     EXPECT_EQ(j["link"]["bytes_in"], 1234);
@@ -81,6 +70,7 @@ TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {
     EXPECT_EQ(j["tiles"]["left_out"], 3);
     EXPECT_EQ(j["nodes"][1]["screens"], nlohmann::json::array({"right"}));
     EXPECT_EQ(j["nodes"][1]["frames_dropped"], 1);
+    EXPECT_EQ(j["nodes"][0]["tiles_left_out"], 4) << "left out per node, beside the gateway's total";
     for (const char* key : {"rank", "screens", "tiles_sent", "bytes_sent", "frames_sent", "frames_dropped", "local_fps", "swaps", "presented_frame",
                             "late_swaps"})
         EXPECT_TRUE(j["nodes"][0].contains(key)) << key;

@@ -58,3 +58,49 @@ TEST(ClusterMessages, ShortLongUnknownAndInvalidBytesAreRefused) {
     bad.head[0] = std::numeric_limits<double>::infinity();
     EXPECT_FALSE(decode(encode(bad)));
 }
+
+TEST(ClusterMessages, ATileCutAtItsDataIsTheSameMessage) {
+    const Tile tile = raw_color_tile(3, 1, 0, 0, 16, 8);
+    const auto whole = encode(FrameTile{7, tile});
+    const auto head = encode_tile_head(7, tile);
+    ASSERT_EQ(head.size(), tile_head_size);
+    EXPECT_TRUE(std::equal(head.begin(), head.end(), whole.begin())) << "the head is the message up to the TILE's data";
+    EXPECT_EQ(whole.size(), tile_head_size + tile.data.size());
+    EXPECT_EQ(kind_of(head), Kind::tile);
+
+    auto decoded = decode_tile_head(head);
+    ASSERT_TRUE(decoded) << decoded.error().text;
+    EXPECT_EQ(decoded.value().frame, 7u);
+    EXPECT_EQ(decoded.value().part.data_size, tile.data.size());
+    EXPECT_TRUE(decoded.value().part.tile.data.empty());
+    auto joined = with_data(std::move(decoded.value()), std::vector<std::uint8_t>(tile.data));
+    ASSERT_TRUE(joined) << joined.error().text;
+    EXPECT_EQ(joined.value().tile, tile);
+}
+
+TEST(ClusterMessages, ATileHeadAndDataThatDisagreeAreRefused) {
+    const Tile tile = raw_color_tile(3, 1, 0, 0, 16, 8);
+    const auto head = encode_tile_head(7, tile);
+    auto fewer = decode_tile_head(head);
+    ASSERT_TRUE(fewer);
+    EXPECT_FALSE(with_data(std::move(fewer.value()), std::vector<std::uint8_t>(tile.data.size() - 1, 0))) << "data shorter than its head says";
+    auto inconsistent = decode_tile_head(head);
+    ASSERT_TRUE(inconsistent);
+    inconsistent.value().part.tile.raw_size += 4;  // a raw tile's data must be exactly its raw size
+    EXPECT_FALSE(with_data(std::move(inconsistent.value()), std::vector<std::uint8_t>(tile.data)));
+
+    auto short_head = head;
+    short_head.pop_back();
+    EXPECT_FALSE(decode_tile_head(short_head));
+    auto wrong_size = head;
+    wrong_size[9] ^= 1;  // the u32 size no longer matches the fixed part's data_size
+    EXPECT_FALSE(decode_tile_head(wrong_size));
+    auto not_a_tile = head;
+    not_a_tile[0] = std::uint8_t(Kind::frame_mark);
+    EXPECT_FALSE(decode_tile_head(not_a_tile));
+    auto bad_codec = head;
+    bad_codec[1 + 8 + 4 + 8 + 2 + 1] = 200;  // TILE codec
+    EXPECT_FALSE(decode_tile_head(bad_codec));
+    EXPECT_FALSE(kind_of(std::vector<std::uint8_t>{}));
+    EXPECT_FALSE(kind_of(std::vector<std::uint8_t>{99}));
+}

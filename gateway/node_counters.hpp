@@ -1,0 +1,22 @@
+#pragma once
+// What the fan-out counts for each display node, and what the node said last
+// about itself: the figures of /status's `nodes` (CONFIG.md §5).
+
+#include <cstdint>
+#include <optional>
+
+#include "protocol/cluster_messages.hpp"
+
+namespace hrr::gateway {
+
+struct NodeCounters {
+    int rank = 0;
+    std::uint64_t tiles_sent = 0;      // TILE messages handed to its queue (flag-only ones included)
+    std::uint64_t tiles_left_out = 0;  // TILE messages of its frames routed only to other nodes, or to none
+    std::uint64_t bytes_sent = 0;      // bytes handed to MPI
+    std::uint64_t frames_sent = 0;     // frame marks handed to MPI
+    std::uint64_t frames_dropped = 0;  // whole frames its queue dropped
+    std::optional<protocol::cluster::NodeStats> reported;  // what the node said last (about once a second)
+};
+
+}  // namespace hrr::gateway
