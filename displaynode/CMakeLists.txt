@@ -1,5 +1,9 @@
-# The display-node agent's parts. So far: its end of the cluster's MPI link.
+# The display-node agent's parts: its frames, the agreement on which one is shown, the swap barrier;
+# and its end of the cluster's MPI link.
+add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrier.cpp)
+target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common PRIVATE hrr_warnings)
+
 if(TARGET hrr_cluster_mpi)
-  add_library(hrr_displaynode_mpi receiver.cpp)
-  target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_cluster_mpi hrr_protocol PRIVATE hrr_warnings)
+  add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp)
+  target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_displaynode_core hrr_cluster_mpi hrr_protocol PRIVATE hrr_warnings)
 endif()

@@ -5,7 +5,7 @@ namespace hrr::gateway {
 std::uint64_t FrameAssembler::begin(const protocol::FrameBegin& b) {
     if (open_) link_lost();
     ++counters_.received;
-    open_ = Open{next_number_++, b.frame_id, b.request_id, 0};
+    open_ = Open{next_number_, b.frame_id, b.request_id, 0};
     return open_->number;
 }
 
@@ -22,6 +22,7 @@ std::optional<CompletedFrame> FrameAssembler::end(const protocol::FrameEnd& e) {
     CompletedFrame done{open_->number, e, open_->request_id, open_->tiles};
     open_.reset();
     ++counters_.complete;
+    ++next_number_;
     return done;
 }
 

@@ -1,10 +1,12 @@
 #pragma once
 // FRAME_BEGIN … TILEs … FRAME_END from the link → frames numbered by the
-// gateway (CONFIG.md §5 "frame numbers": 1 for the first, +1 each, never
-// reset by a reconnect). Tiles stream through as they arrive (the fan-out
-// forwards them at once, for latency); what this keeps is which frame is
-// open, so a frame the link cut off is known, discarded and counted, never
-// completed. The conversation's own rules (ids, counts, tiles in their views)
+// gateway (CONFIG.md §5 "frame numbers": 1 for the first complete frame, +1
+// for each one after, never reset by a reconnect). Tiles stream through as
+// they arrive (the fan-out forwards them at once, for latency), so a frame
+// carries its number from its begin: the number of complete frames so far,
+// plus one. A frame the link cut off is known, discarded and counted, never
+// completed, and leaves no gap: the next frame takes its number, and a node
+// knows that number's frame starts again when its views come again. The conversation's own rules (ids, counts, tiles in their views)
 // are SessionState's; this needs only their order. No I/O.
 
 #include <cstdint>
@@ -31,7 +33,7 @@ struct CompletedFrame {
 
 class FrameAssembler {
 public:
-    // The number the frame gets; a frame still open (a bug upstream) is counted as cut off.
+    // The number the frame gets (complete frames + 1); a frame still open (a bug upstream) is counted as cut off.
     std::uint64_t begin(const protocol::FrameBegin& begin);
     // The number of the open frame the tile belongs to; nullopt outside a frame.
     std::optional<std::uint64_t> tile(const protocol::Tile& tile);
@@ -40,7 +42,7 @@ public:
     std::optional<std::uint64_t> link_lost();
 
     std::optional<std::uint64_t> open_frame() const { return open_ ? std::optional(open_->number) : std::nullopt; }
-    std::uint64_t last_number() const { return next_number_ - 1; }
+    std::uint64_t last_number() const { return next_number_ - 1; }  // of the last complete frame; 0 before one
     const FrameCounters& counters() const { return counters_; }
 
 private:

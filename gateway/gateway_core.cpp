@@ -47,8 +47,10 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, config::ClusterConfig conf
       policy_({config_.remote.requests_in_flight, std::chrono::milliseconds(config_.remote.timeout_ms), config_.tracking.min_move_m,
                config_.tracking.min_turn_deg}),
       timestep_(config_.scene.timestep),
-      tick_timer_(io) {
-    if (config_.gateway.tiles == config::TileHandling::decode) decode_pool_ = std::make_unique<ThreadPool>(0);
+      tick_timer_(io),
+      tiles_mode_(config_.gateway.tiles) {
+    if (tiles_mode_ == config::TileHandling::decode) decode_pool_ = std::make_unique<ThreadPool>(0);
+    stats_.layout = config_.views.layout;
 }
 
 GatewayCore::~GatewayCore() { guard_.revoke(); }
@@ -87,6 +89,56 @@ void GatewayCore::on_link_up() {
     for (const std::string& name : config_.scene.hide) link_->send(Variant{name, false});
     if (config_.scene.timestep >= 0) link_->send(Animation{config_.scene.timestep});
     tick();  // the current request goes out at once
+}
+
+std::string GatewayCore::apply_settings(const config::ClusterConfig& reloaded) {
+    std::vector<std::string> changed;
+    const bool up = link_ && link_->up();
+    if (codec_settings(reloaded.codecs) != codec_settings(config_.codecs)) {
+        changed.push_back("codecs");
+        config_.codecs = reloaded.codecs;
+        if (up) link_->send(codec_settings(config_.codecs));
+    }
+    if (reloaded.scene.hide != config_.scene.hide) {
+        changed.push_back("scene.hide");
+        if (up) {
+            const auto& was = config_.scene.hide;
+            for (const std::string& name : was)
+                if (std::find(reloaded.scene.hide.begin(), reloaded.scene.hide.end(), name) == reloaded.scene.hide.end()) link_->send(Variant{name, true});
+            for (const std::string& name : reloaded.scene.hide)
+                if (std::find(was.begin(), was.end(), name) == was.end()) link_->send(Variant{name, false});
+        }
+        config_.scene.hide = reloaded.scene.hide;
+    }
+    if (reloaded.scene.timestep != config_.scene.timestep || reloaded.scene.play_fps != config_.scene.play_fps) {
+        changed.push_back("scene timestep");
+        config_.scene.timestep = reloaded.scene.timestep;
+        config_.scene.play_fps = reloaded.scene.play_fps;
+        timestep_ = config_.scene.timestep;
+        if (up && timestep_ >= 0) link_->send(Animation{timestep_});
+    }
+    if (reloaded.scene.to_room != config_.scene.to_room) {
+        changed.push_back("scene.to_room");
+        config_.scene.to_room = reloaded.scene.to_room;
+    }
+    if (!(reloaded.views == config_.views)) {
+        changed.push_back("views");
+        config_.views = reloaded.views;
+    }
+    if (reloaded.display.eye_separation_m != config_.display.eye_separation_m) {
+        changed.push_back("display.eye_separation_m");
+        config_.display.eye_separation_m = reloaded.display.eye_separation_m;
+    }
+    if (reloaded.gateway.tiles != tiles_mode_) {
+        changed.push_back("gateway.tiles");
+        tiles_mode_ = reloaded.gateway.tiles;
+        config_.gateway.tiles = tiles_mode_;
+    }
+    if (changed.empty()) return "nothing";
+    ++changes_;  // the next request asks with the new settings, though the head stood still
+    std::string text;
+    for (const std::string& c : changed) text += (text.empty() ? "" : ", ") + c;
+    return text;
 }
 
 void GatewayCore::on_link_down() {
@@ -130,6 +182,7 @@ void GatewayCore::publish_stats() {
     const auto now = Clock::now();
     std::lock_guard lock(stats_mutex_);
     stats_.uptime_s = std::chrono::duration<double>(now - started_).count();
+    stats_.layout = config_.views.layout;
     stats_.ticks = tick_id_;
     stats_.link = link_ ? link_->counters() : LinkCounters{};
     stats_.frames = assembler_.counters();
@@ -150,6 +203,9 @@ void GatewayCore::on_message(Message&& m) {
         return;
     }
     if (auto* begin = std::get_if<FrameBegin>(&m)) {
+        // gateway.tiles changes between frames only: a frame is forwarded or decoded whole.
+        if (tiles_mode_ == config::TileHandling::decode && !decode_pool_) decode_pool_ = std::make_unique<ThreadPool>(0);
+        if (tiles_mode_ == config::TileHandling::forward) decode_pool_.reset();
         open_begin_ = std::move(*begin);
         const std::uint64_t number = assembler_.begin(*open_begin_);
         const auto eyes = eyes_of(head_, config_.tracking.eye_offset_m, config_.display.eye_separation_m);

@@ -44,6 +44,7 @@ struct GatewayStats {
     double bandwidth_in_bps_1s = 0, bandwidth_in_bps_10s = 0;  // bits a second on the wire
     double frames_per_s = 0;                                    // complete frames, over the last 10 s
     double uptime_s = 0;
+    config::Layout layout = config::Layout::screens;  // the running one (SIGHUP may change it)
 };
 
 class GatewayCore {
@@ -54,6 +55,12 @@ public:
     void stop();
     // A tracking datagram (tracking.source dtrack or json), on the io thread.
     void on_tracking_datagram(std::string_view datagram);
+    // The settings that may change while the gateway runs (CONFIG.md §1, SIGHUP): `codecs`, `views`,
+    // `scene`, `display.eye_separation_m`, and `gateway.tiles`, taken from `reloaded`; the rest of the
+    // running config stays. The link stays up: new codec settings and variants go out at once, the
+    // next request asks with them, and a change of gateway.tiles takes effect at the next frame.
+    // On the io thread. Returns what changed, for the log ("nothing" when nothing did).
+    std::string apply_settings(const config::ClusterConfig& reloaded);
     // Safe from any thread: what the io thread last published (each tick and frame).
     GatewayStats stats() const;
 
@@ -84,7 +91,8 @@ private:
     HeadPose head_;
     boost::asio::steady_timer tick_timer_;
     std::unique_ptr<RemoteLink> link_;
-    std::unique_ptr<ThreadPool> decode_pool_;  // gateway.tiles = decode
+    std::unique_ptr<ThreadPool> decode_pool_;  // gateway.tiles = decode, from the frame begun last
+    config::TileHandling tiles_mode_;          // what the next frame uses
     std::vector<protocol::Tile> held_;         // the open frame's tiles, in decode mode
     std::uint64_t tiles_refused_ = 0;          // did not decode at the gateway (decode mode)
 

@@ -40,7 +40,9 @@ const char* usage_text =
     "  --log-level LEVEL       trace, debug, info (default), warn, error\n"
     "  -h, --help              this text\n"
     "Started as: mpirun -n 1 hrr-gateway --config F : -n N hrr-displaynode --config F\n"
-    "SIGTERM or SIGINT: BYE to the remote, stop to every node, every rank exits 0.\n";
+    "SIGTERM or SIGINT: BYE to the remote, stop to every node, every rank exits 0.\n"
+    "SIGHUP: reload codecs, views, scene, display.eye_separation_m and gateway.tiles from FILE, link kept up\n"
+    "        (an invalid file is refused with its error lines and the running settings stay).\n";
 
 // exit codes of --check-config (CONFIG.md §1)
 constexpr int config_valid = 0, config_unreadable = 1, config_invalid = 2;
@@ -89,7 +91,33 @@ private:
 };
 
 #ifdef HRR_HAVE_MPI
-int run_daemon(const config::ClusterConfig& c, int* argc, char*** argv) {
+// SIGHUP: the file again, its run-time settings applied; an invalid file changes nothing.
+class Reloader {
+public:
+    Reloader(asio::io_context& io, std::string file, gateway::GatewayCore& core) : signals_(io, SIGHUP), file_(std::move(file)), core_(core) {
+        wait();
+    }
+    void stop() {
+        boost::system::error_code ignored;
+        signals_.cancel(ignored);
+    }
+
+private:
+    void wait() {
+        signals_.async_wait([this](const boost::system::error_code& ec, int) {
+            if (ec) return;
+            int code = 0;
+            if (const auto reloaded = load(file_, code)) spdlog::info("SIGHUP: {} reloaded; changed: {}", file_, core_.apply_settings(*reloaded));
+            else spdlog::error("SIGHUP: {} refused (see the lines above); the running settings stay", file_);
+            wait();
+        });
+    }
+    asio::signal_set signals_;
+    std::string file_;
+    gateway::GatewayCore& core_;
+};
+
+int run_daemon(const config::ClusterConfig& c, const std::string& file, int* argc, char*** argv) {
     mpi::MpiRuntime runtime(argc, argv);
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     if (comms.rank() != mpi::gateway_rank) throw std::runtime_error("hrr-gateway must be world rank 0 (CONFIG.md §1)");
@@ -112,6 +140,7 @@ int run_daemon(const config::ClusterConfig& c, int* argc, char*** argv) {
     });
     status.start();
     spdlog::info("status on http://{}:{}/status", c.status.listen.host, status.port());
+    Reloader reloader(io, file, core);
     asio::signal_set signals(io, SIGINT, SIGTERM);
     asio::steady_timer bye_timer(io);
     signals.async_wait([&](const boost::system::error_code& ec, int signal) {
@@ -119,6 +148,7 @@ int run_daemon(const config::ClusterConfig& c, int* argc, char*** argv) {
         spdlog::info("signal {}: stopping", signal);
         core.stop();  // BYE to the remote
         status.stop();
+        reloader.stop();
         if (tracking) tracking->close();
         // A moment for BYE to leave, then every node is told.
         bye_timer.expires_after(std::chrono::milliseconds(200));
@@ -180,7 +210,7 @@ int main(int argc, char** argv) {
     if (!c) return exit_code;
     try {
 #ifdef HRR_HAVE_MPI
-        return run_daemon(*c, &argc, &argv);
+        return run_daemon(*c, config_file, &argc, &argv);
 #else
         spdlog::error("this build has no MPI (apt-get install libopenmpi-dev, then rebuild): the gateway needs it to reach the nodes");
         return 1;

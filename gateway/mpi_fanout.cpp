@@ -1,7 +1,6 @@
 #include "gateway/mpi_fanout.hpp"
 
 #include <algorithm>
-#include <thread>
 
 namespace hrr::gateway {
 
@@ -11,7 +10,7 @@ using Clock = std::chrono::steady_clock;
 MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node)
     : comms_(comms), max_in_flight_(max_in_flight_per_node) {
     for (int rank = 1; rank < comms.size(); ++rank) {
-        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames), nullptr, 0, {}, {}}));
+        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames), nullptr, 0, {}, 0, {}}));
         nodes_.back()->counters.rank = rank;
         by_rank_[rank] = nodes_.back().get();
     }
@@ -111,19 +110,20 @@ MpiFanout::InFlight MpiFanout::start_send(const Send& s) const {
     const auto& head = s.message->head;
     MPI_Isend(head.data(), int(head.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.requests[0]);
     if (const auto& tile = s.message->tile) {
-        MPI_Isend(tile->data.data(), int(tile->data.size()), MPI_BYTE, s.node->rank, mpi::tile_data_tag, s.comm, &f.requests[1]);
+        const int tag = mpi::tile_data_tag(s.node->tiles_started++);  // the node counts heads alike
+        MPI_Isend(tile->data.data(), int(tile->data.size()), MPI_BYTE, s.node->rank, tag, s.comm, &f.requests[1]);
         f.count = 2;
     }
     return f;
 }
 
 // Under the lock: what may be handed to MPI now, control first, within each node's in-flight limit.
-std::vector<MpiFanout::Send> MpiFanout::take_sendable(bool draining) {
+std::vector<MpiFanout::Send> MpiFanout::take_sendable() {
     std::vector<Send> sends;
     for (auto& n : nodes_) {
         // Ticks have their own allowance: a node whose frames are stuck in flight still gets its clock.
         const auto control = std::size_t(std::count_if(n->in_flight.begin(), n->in_flight.end(), [](const InFlight& f) { return f.control; }));
-        if (control < max_control_in_flight && n->tick && !draining) {
+        if (control < max_control_in_flight && n->tick) {
             sends.push_back({n.get(), std::move(n->tick), comms_.control()});
             n->tick = nullptr;
         }
@@ -177,7 +177,7 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
             std::unique_lock lock(mutex_);
             if (stopping_ && !drain_deadline) drain_deadline = Clock::now() + drain_limit;
             if (stopping_ && (all_sent() || Clock::now() > *drain_deadline)) break;
-            sends = take_sendable(stopping_);
+            sends = take_sendable();
             in_flight = std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n->in_flight.empty(); });
             // Nothing to send and nothing on its way: wait to be fed, looking for the nodes' reports now and then.
             if (sends.empty() && !in_flight && !stopping_) {
@@ -223,6 +223,7 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
         MPI_Isend(stop->head.data(), int(stop->head.size()), MPI_BYTE, n->rank, mpi::message_tag, comms_.control(), &r);
         stops.push_back(r);
     }
+    std::vector<MPI_Request> stuck;
     const auto give_up = Clock::now() + drain_limit;
     for (MPI_Request& r : stops) {
         int done = 0;
@@ -230,12 +231,20 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
             MPI_Test(&r, &done, MPI_STATUS_IGNORE);
             if (!done) backoff.idle();
         }
-        if (!done) stuck_.push_back(r);
+        if (!done) stuck.push_back(r);
     }
-    // Sends a stuck node never took: cancelled, so MPI_Finalize is not left waiting for them (their buffers stay ours).
+    // Sends a stuck node never took are cancelled, so MPI_Finalize is not left waiting for them. Open MPI
+    // may not cancel a send, and may read its bytes until it ends: their buffers are kept for as long as
+    // the process lives, past this object and MPI_Finalize, on purpose.
+    static auto* const kept_for_mpi = new std::vector<Outgoing>;
+    if (!stuck.empty()) kept_for_mpi->push_back(stop);
     for (auto& n : nodes_)
-        for (InFlight& f : n->in_flight) stuck_.insert(stuck_.end(), f.requests, f.requests + f.count);
-    for (MPI_Request& r : stuck_) {
+        for (InFlight& f : n->in_flight) {
+            stuck.insert(stuck.end(), f.requests, f.requests + f.count);
+            kept_for_mpi->push_back(std::move(f.message));
+        }
+    for (MPI_Request& r : stuck) {
+        if (r == MPI_REQUEST_NULL) continue;
         MPI_Cancel(&r);
         MPI_Request_free(&r);
     }

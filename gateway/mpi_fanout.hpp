@@ -59,6 +59,7 @@ private:
         Outgoing tick;            // the newest tick not yet sent
         std::uint32_t tiles_in_frame = 0;
         std::vector<InFlight> in_flight;  // the MPI thread's alone
+        std::uint64_t tiles_started = 0;  // tiles handed to MPI: their data tags (the MPI thread's alone)
         NodeCounters counters;
     };
     struct Send {
@@ -70,7 +71,7 @@ private:
     InFlight start_send(const Send& send) const;
     static constexpr std::size_t max_control_in_flight = 2;
     bool receive_reports();
-    std::vector<Send> take_sendable(bool draining);
+    std::vector<Send> take_sendable();
     bool all_sent() const;
     template <class Change>
     void feed(Change&& change);
@@ -82,7 +83,6 @@ private:
     std::condition_variable work_;
     std::vector<std::unique_ptr<Node>> nodes_;
     std::map<int, Node*> by_rank_;
-    std::vector<MPI_Request> stuck_;
     bool stopping_ = false;
     bool waiting_ = false;  // the MPI thread sleeps on work_
 };

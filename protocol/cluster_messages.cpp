@@ -97,7 +97,10 @@ Result<TileHead> decode_tile_head(std::span<const std::uint8_t> bytes) {
     if (!part) return part.error();
     head.part = std::move(part.value());
     if (std::uint64_t{size} != tile_fixed_size + std::uint64_t{head.part.data_size}) return malformed("tile size does not match its data_size");
-    if (size > max_cluster_message) return ProtocolError{ErrorCode::payload_too_large, "tile over the cluster's limit"};
+    if (tile_head_size - tile_fixed_size + std::uint64_t{size} > max_cluster_message)
+        return ProtocolError{ErrorCode::payload_too_large, "tile over the cluster's limit"};
+    // What can be judged before the data is allocated and received; the rest once it is there.
+    if (head.part.tile.tile_flags != 0 && head.part.data_size != 0) return ProtocolError{ErrorCode::value_out_of_range, "flagged TILE carries data"};
     return head;
 }
 

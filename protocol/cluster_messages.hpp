@@ -6,6 +6,11 @@
 // the rest are small messages of their own. Little-endian, field by field,
 // like HRR/1; a node trusts no more of these bytes than the link's.
 //
+// A frame is its views, its tiles and its mark, in that order. Frame numbers
+// count complete frames (CONFIG.md §5), so a frame the link cut off passes its
+// number on: views of a number that came before start that frame again, and
+// whatever of it came earlier is discarded.
+//
 //   u8 kind, then
 //   frame_views: u64 frame (the gateway's number), u32 size, FRAME_BEGIN payload
 //   tile:        u64 frame, u32 size, TILE payload (over MPI cut in two at its data: see below)

@@ -417,7 +417,6 @@ std::optional<ProtocolError> encode_payload(const Message& message, std::vector<
     return std::nullopt;
 }
 std::optional<ProtocolError> encode_payload(const FrameBegin& message, std::vector<std::uint8_t>& out) { return validated_payload(message, out); }
-std::optional<ProtocolError> encode_payload(const Tile& message, std::vector<std::uint8_t>& out) { return validated_payload(message, out); }
 
 std::optional<ProtocolError> encode_tile_fixed(const Tile& tile, std::vector<std::uint8_t>& out) {
     if (auto e = validate(tile)) return e;

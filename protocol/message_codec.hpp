@@ -26,9 +26,8 @@ Result<Header> parse_header(std::span<const std::uint8_t, header_size> in);
 
 // Validates, then appends the payload bytes of a message.
 std::optional<ProtocolError> encode_payload(const Message& message, std::vector<std::uint8_t>& out);
-// The same for the messages that carry pixels, which are not copied into a Message first.
+// The same for a FRAME_BEGIN, which is not copied into a Message first.
 std::optional<ProtocolError> encode_payload(const FrameBegin& message, std::vector<std::uint8_t>& out);
-std::optional<ProtocolError> encode_payload(const Tile& message, std::vector<std::uint8_t>& out);
 
 // Validates, then appends header + payload.
 std::optional<ProtocolError> encode_message(const Message& message, std::uint32_t sequence,

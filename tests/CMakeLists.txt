@@ -105,6 +105,21 @@ if(TARGET hrr_sort_last)
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
+if(TARGET hrr_displaynode_core)
+  hrr_unit_test(test_frame_store unit/displaynode/test_frame_store.cpp LIBS hrr_displaynode_core)
+  hrr_unit_test(test_frame_agreement unit/displaynode/test_frame_agreement.cpp LIBS hrr_displaynode_core)
+endif()
+
+# The display nodes' swap barrier over MPI: 4 ranks, the gateway's (rank 0) not in it.
+if(TARGET hrr_displaynode_mpi)
+  add_executable(test_swap_barrier mpi/test_swap_barrier.cpp)
+  target_link_libraries(test_swap_barrier PRIVATE hrr_displaynode_mpi GTest::gtest hrr_warnings)
+  add_test(NAME mpi.swap_barrier_over_4_ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 4 $<TARGET_FILE:test_swap_barrier>)
+  set_tests_properties(mpi.swap_barrier_over_4_ranks PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+
 # The gateway's fan-out: the gateway and the tests' 4-screen CAVE, 5 real ranks.
 if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
   add_executable(test_fanout mpi/test_fanout.cpp)
@@ -128,6 +143,11 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
   add_test(NAME mpi.idle_gateway_job_costs_no_cpu
            COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node> idle)
+  add_test(NAME mpi.gateway_job_follows_dtrack_over_udp
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
+                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node> dtrack)
+  set_tests_properties(mpi.gateway_job_follows_dtrack_over_udp PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # A CPU-use figure: judged on the release build only (under a sanitizer it would measure the sanitizer).
   set_tests_properties(mpi.idle_gateway_job_costs_no_cpu PROPERTIES LABELS "mpi;cpu_use" TIMEOUT 120 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")

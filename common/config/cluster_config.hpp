@@ -72,6 +72,7 @@ struct ViewsConfig {
     double far_m = 1000;
     DepthConvention depth_convention = DepthConvention::reversed;
     DepthRange depth_range = DepthRange::zero_to_one;
+    bool operator==(const ViewsConfig&) const = default;
 };
 
 struct SceneConfig {

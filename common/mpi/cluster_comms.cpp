@@ -39,7 +39,8 @@ void IdleBackoff::idle() {
 
 MpiRuntime::MpiRuntime(int* argc, char*** argv) {
     // The MPI thread's short sleeps (IdleBackoff: 20 µs and up) would otherwise each run 50 µs long, the
-    // kernel's default timer slack, which is most of a tile's latency budget; this thread only.
+    // kernel's default timer slack, which is most of a tile's latency budget. Threads started after this
+    // (the io thread, pools) inherit it, which costs them nothing: they sleep on events, not timers.
     prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
     int provided = 0;
     MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);

@@ -25,7 +25,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
     }
     return {{"uptime_s", g.uptime_s},
             {"name", c.name},
-            {"layout", config::to_string(c.views.layout)},
+            {"layout", config::to_string(g.layout)},
             {"link",
              {{"state", to_string(g.link.state)},
               {"peer", g.link.peer},

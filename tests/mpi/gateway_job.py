@@ -6,11 +6,16 @@ rank 0 says BYE to the remote and stop to every node, and mpirun exits 0 within 
 With `idle` as a fifth argument the head stands still instead: after its frame the job must
 cost close to no CPU on any rank (Open MPI's blocking calls would spin; ours back off).
 
-usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER RECORDING-NODE [idle]"""
+With `dtrack`, the head is tracked: ART DTrack ASCII datagrams over real UDP to the
+gateway's tracking port move it (each move a new request), and a datagram that does not
+parse and one whose rotation is not a rotation are dropped; /status counts all of them.
+
+usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER RECORDING-NODE [idle|dtrack]"""
 import json
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -18,7 +23,8 @@ import time
 import urllib.request
 
 mpirun, gateway, render_server, node = sys.argv[1:5]
-idle = len(sys.argv) > 5 and sys.argv[5] == "idle"
+mode = sys.argv[5] if len(sys.argv) > 5 else "sway"
+idle = mode == "idle"
 
 
 def start_server():
@@ -56,7 +62,7 @@ def main():
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{port}", "reconnect_ms": [50, 500]},
         "views": {"layout": "screens", "scale": 0.1},
-        "tracking": {"source": "static"} if idle else {"source": "scripted", "script": {"path": "sway", "period_s": 2, "radius_m": 0.2}},
+        "tracking": tracking_config(),
         "display": {"rate_hz": 30},
         "nodes": [{"rank": 1}, {"rank": 2}],
         "screens": [
@@ -75,6 +81,8 @@ def main():
         if idle:
             time.sleep(2)  # the one frame a still head needs
             check_idle_cpu(job.pid)
+        elif mode == "dtrack":
+            check_dtrack(status)
         else:
             time.sleep(3)  # frames flow while the head sways
             check_status(status)
@@ -97,12 +105,68 @@ def main():
                 raise SystemExit(f"node {rank} did not get frames: {match.group(0) if match else 'no summary'}")
         if "BYE" not in server_log(server):
             raise SystemExit("the render server did not hear BYE")
-        print(f"gateway job{' (idle)' if idle else ''}: frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
+        print(f"gateway job ({mode}): frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
     finally:
         if job.poll() is None:
             job.kill()
         server.terminate()
         server.wait()
+
+
+def free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+TRACKING_PORT = free_udp_port() if mode == "dtrack" else 0
+
+
+def tracking_config():
+    if idle:
+        return {"source": "static"}
+    if mode == "dtrack":
+        return {"source": "dtrack", "port": TRACKING_PORT, "bind": "127.0.0.1", "head_body": 0}
+    return {"source": "scripted", "script": {"path": "sway", "period_s": 2, "radius_m": 0.2}}
+
+
+def dtrack_datagram(frame, x_mm, rotation="1 0 0 0 1 0 0 0 1"):
+    """One DTrack2 ASCII frame: body 0 at (x, 1700, 0) mm, quality 1."""
+    return f"fr {frame}\r\nts {frame / 60:.6f}\r\n6d 1 [0 1.000][{x_mm:.1f} 1700.0 0.0 0 0 0][{rotation}]\r\n".encode()
+
+
+def status_of(url):
+    with urllib.request.urlopen(url, timeout=5) as reply:
+        return json.load(reply)
+
+
+def check_dtrack(url):
+    """Moves the tracked head over real UDP, with two bad datagrams among the good ones."""
+    time.sleep(1)  # the first frame, for the untracked head
+    before = status_of(url)["frames"]["requested"]
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    good = 0
+    for i in range(30):
+        sender.sendto(dtrack_datagram(i, 20.0 * i), ("127.0.0.1", TRACKING_PORT))  # 2 cm a step
+        good += 1
+        time.sleep(1 / 30)
+    sender.sendto(b"6d 1 [0 1.000][not numbers]", ("127.0.0.1", TRACKING_PORT))
+    sender.sendto(dtrack_datagram(99, 0.0, "2 0 0 0 1 0 0 0 1"), ("127.0.0.1", TRACKING_PORT))  # scaled, not a rotation
+    sender.close()
+    time.sleep(1)
+    status = status_of(url)
+    tracking, frames = status["tracking"], status["frames"]
+    problems = []
+    if tracking["datagrams"] != good + 2:
+        problems.append(f"{tracking['datagrams']} datagrams counted of {good + 2} sent")
+    if tracking["dropped"] != 2:
+        problems.append(f"{tracking['dropped']} dropped, not the 2 bad ones")
+    if frames["requested"] < before + 5:
+        problems.append(f"the moving head asked for {frames['requested'] - before} new views")
+    if problems:
+        raise SystemExit("tracking over UDP: " + "; ".join(problems))
+    print(f"tracking over UDP: {tracking['datagrams']} datagrams, {tracking['dropped']} dropped, "
+          f"{frames['requested'] - before} requests for the moving head")
 
 
 def read_status(job):

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
         auto* m = std::get_if<protocol::cluster::ClusterMessage>(&got);
         if (!m) continue;
         if (std::holds_alternative<protocol::cluster::Stop>(*m)) stopped = true;
+        // A frame's views begin it, again after the link cut it off: what came of it before is gone.
+        if (auto* v = std::get_if<protocol::cluster::FrameViews>(m)) tiles_of[v->frame] = 0;
         if (auto* t = std::get_if<protocol::cluster::FrameTile>(m)) ++tiles_of[t->frame];
         if (auto* k = std::get_if<protocol::cluster::FrameMark>(m)) {
             ++frames;

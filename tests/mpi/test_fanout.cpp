@@ -3,6 +3,8 @@
 // names, every node gets every frame's views and a mark with its own tile
 // count, and a node that stalls loses whole frames while the others get all.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <mpi.h>
 
 #include <map>
@@ -95,7 +97,14 @@ void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0) {
         if (!m) continue;
         if (std::holds_alternative<cluster::Stop>(*m)) break;
         if (auto* v = std::get_if<cluster::FrameViews>(m)) report.frames_with_views.insert(v->frame);
-        if (auto* t = std::get_if<cluster::FrameTile>(m)) report.tiles.insert(key(t->frame, t->tile));
+        if (auto* t = std::get_if<cluster::FrameTile>(m)) {
+            report.tiles.insert(key(t->frame, t->tile));
+            // Its own pixels (colour_tile's pattern), not another tile's: a head met its own data.
+            const auto expected = std::uint8_t(t->tile.view_id * 16 + t->tile.x / t->tile.w);
+            if (std::any_of(t->tile.data.begin(), t->tile.data.end(), [&](std::uint8_t b) { return b != expected; }))
+                ADD_FAILURE() << "rank " << comms.rank() << ": tile at " << t->tile.x << "," << t->tile.y << " of view " << t->tile.view_id
+                              << " carries another tile's pixels";
+        }
         if (auto* k = std::get_if<cluster::FrameMark>(m)) report.marks[k->frame] = k->tiles;
         if (std::holds_alternative<cluster::PoseTick>(*m)) ++report.ticks;
     }

@@ -25,17 +25,21 @@ TEST(FrameAssembler, FramesAreNumberedFromOneAndCompleteWithTheirTiles) {
     EXPECT_FALSE(a.tile(raw_color_tile(10, 0, 0, 0, 32, 32))) << "no frame is open";
 }
 
-TEST(FrameAssembler, AFrameCutOffByTheLinkIsCountedAndNumbersGoOnAfterAReconnect) {
+TEST(FrameAssembler, AFrameCutOffByTheLinkIsCountedAndLeavesNoGapInTheNumbers) {
     FrameAssembler a;
-    a.begin(frame_for(5, 1, simple_view(0, 64, 32), 2, 1));
+    ASSERT_EQ(a.begin(frame_for(4, 1, simple_view(0, 64, 32), 2, 1)), 1u);
+    ASSERT_TRUE(a.end(FrameEnd{4, 0, 0, 0, 0}));
+    EXPECT_EQ(a.begin(frame_for(5, 2, simple_view(0, 64, 32), 2, 1)), 2u);
     a.tile(raw_color_tile(5, 0, 0, 0, 32, 32));
-    EXPECT_EQ(a.link_lost(), 1u) << "frame 1 was open";
+    EXPECT_EQ(a.link_lost(), 2u) << "frame 2 was open";
     EXPECT_FALSE(a.end(FrameEnd{5, 2, 0, 0, 0})) << "a frame cut off never completes";
-    // The remote starts its frame ids again after a reconnect; ours go on.
+    EXPECT_EQ(a.last_number(), 1u) << "numbers count complete frames";
+    // The remote starts its frame ids again after a reconnect; ours go on, from the last complete one.
     EXPECT_EQ(a.begin(frame_for(1, 1, simple_view(0, 64, 32), 2, 1)), 2u);
     ASSERT_TRUE(a.end(FrameEnd{1, 0, 0, 0, 0}));
-    EXPECT_EQ(a.counters().received, 2u);
-    EXPECT_EQ(a.counters().complete, 1u);
+    EXPECT_EQ(a.last_number(), 2u);
+    EXPECT_EQ(a.counters().received, 3u);
+    EXPECT_EQ(a.counters().complete, 2u);
     EXPECT_EQ(a.counters().cut_off, 1u);
     EXPECT_FALSE(a.link_lost()) << "nothing open";
 }

@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <boost/asio/executor_work_guard.hpp>
+#include <atomic>
 #include <condition_variable>
+#include <future>
 #include <map>
 #include <set>
 #include <thread>
@@ -113,6 +115,7 @@ struct Remote {
     std::unique_ptr<remote::SceneRenderer> scene;
     std::unique_ptr<remote::RenderServer> server;
     std::shared_ptr<Listener> listener;
+    std::atomic<int> accepted{0};  // connections, whatever became of them
     std::thread thread;
     explicit Remote(std::uint16_t port, std::uint32_t timesteps = 1, std::shared_ptr<asio::ssl::context> tls = nullptr) {
         scene = std::make_unique<remote::SceneRenderer>(std::vector<remote::TriangleMesh>{test::quad("wall", -1.0f, 5.0f)},
@@ -120,7 +123,10 @@ struct Remote {
         remote::ServerOptions o;
         o.threads = 1;
         server = std::make_unique<remote::RenderServer>(*scene, o);
-        listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", port}, [this, tls](asio::ip::tcp::socket s) { server->serve(std::move(s), true, tls); });
+        listener = std::make_shared<Listener>(io, HostPort{"127.0.0.1", port}, [this, tls](asio::ip::tcp::socket s) {
+            ++accepted;
+            server->serve(std::move(s), true, tls);
+        });
         listener->start();
         thread = std::thread([this] { io.run(); });
     }
@@ -167,6 +173,15 @@ struct Gateway {
         thread.join();
     }
     nlohmann::json status_now() { return nlohmann::json::parse(test::http_get_body(status.port(), "/status")); }
+};
+
+// A test's temporary directory, gone however the test ends.
+struct RemovedAtEnd {
+    std::filesystem::path dir;
+    ~RemovedAtEnd() {
+        std::error_code ignored;
+        std::filesystem::remove_all(dir, ignored);
+    }
 };
 
 // A render server that follows a script: it accepts the gateway's connections and speaks HRR/1 by hand.
@@ -316,6 +331,7 @@ TEST(GatewayCore, PlayFpsStepsThroughTheRemotesTimestepsAndAsksForEach) {
 
 TEST(GatewayCore, TlsWithATrustedCertificateCarriesFrames) {
     const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-tls-" + std::to_string(::getpid()));
+    const RemovedAtEnd cleanup{dir};
     const auto cert = test::make_self_signed_certificate(dir, "render.test");
     Remote remote(0, 1, make_tls_context({cert.certificate, cert.private_key, ""}));
     auto c = gateway_config(remote.port());
@@ -323,25 +339,26 @@ TEST(GatewayCore, TlsWithATrustedCertificateCarriesFrames) {
     Gateway gateway(c);
     ASSERT_TRUE(gateway.sink.wait_frames(1)) << "no frame over TLS";
     EXPECT_EQ(gateway.core.stats().link.state, LinkState::up);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(GatewayCore, TlsRefusesAnUntrustedCertificateAndTheWrongName) {
     const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-badtls-" + std::to_string(::getpid()));
+    const RemovedAtEnd cleanup{dir};
     const auto server_cert = test::make_self_signed_certificate(dir / "server", "render.test");
     const auto other_ca = test::make_self_signed_certificate(dir / "other", "render.test");
     Remote remote(0, 1, make_tls_context({server_cert.certificate, server_cert.private_key, ""}));
     for (const auto& [ca, name] : {std::pair{other_ca.certificate, std::string("render.test")}, std::pair{server_cert.certificate, std::string("elsewhere.test")}}) {
+        remote.accepted = 0;
         auto c = gateway_config(remote.port());
         c.remote.tls = config::TlsConfig{ca.string(), "", "", name};
         Gateway gateway(c);
         EXPECT_FALSE(gateway.sink.wait_frames(1, 2s)) << "a frame through an unverified link (CA " << ca << ", name " << name << ")";
         const auto s = gateway.core.stats();
-        EXPECT_EQ(s.link.connects, 0u);
+        EXPECT_GE(remote.accepted.load(), 1) << "the gateway did connect";
+        EXPECT_EQ(s.link.connects, 0u) << "and refused the server in the TLS handshake";
         EXPECT_NE(s.link.state, LinkState::up);
         EXPECT_EQ(s.frames.received, 0u);
     }
-    std::filesystem::remove_all(dir);
 }
 
 TEST(GatewayCore, StatusCountsExactlyWhatAScriptedServerSent) {
@@ -382,8 +399,8 @@ TEST(GatewayCore, StatusCountsExactlyWhatAScriptedServerSent) {
     const auto ended = gateway.sink.ended();
     const auto cut = gateway.sink.cut_off();
     ASSERT_EQ(cut.size(), 1u);
-    EXPECT_EQ(ended, (std::vector<std::uint64_t>{1, 3})) << "the cut-off frame 2 is never shown, and numbers go on";
-    EXPECT_EQ(cut.front(), 2u);
+    EXPECT_EQ(ended, (std::vector<std::uint64_t>{1, 2})) << "numbers count complete frames, across the reconnect";
+    EXPECT_EQ(cut.front(), 2u) << "the cut-off frame had number 2, which the next frame takes again";
 
     const auto j = gateway.status_now();
     EXPECT_EQ(j["link"]["bytes_in"], bytes) << "every byte the script wrote, over both connections";
@@ -393,6 +410,34 @@ TEST(GatewayCore, StatusCountsExactlyWhatAScriptedServerSent) {
     EXPECT_EQ(j["frames"]["complete"], 2);
     EXPECT_EQ(j["frames"]["cut_off"], 1);
     EXPECT_EQ(j["tiles"]["received"], tiles);
-    EXPECT_GE(j["tiles"]["left_out"], 1) << "the BACKGROUND tile travels as a flag";
-    EXPECT_GE(j["frames"]["requested"], 3);
+    EXPECT_EQ(j["tiles"]["left_out"], 1) << "the BACKGROUND tile travels as a flag; the others went to the front screen's node";
+    EXPECT_GE(j["frames"]["requested"], 3) << "at least the three answered (the moving head keeps asking)";
+}
+
+TEST(GatewayCore, SettingsChangeWhileTheLinkStaysUp) {
+    Remote remote(0);
+    auto c = gateway_config(remote.port());
+    c.codecs.leave_out_background = c.codecs.leave_out_unchanged = false;
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(1));
+    EXPECT_TRUE(gateway.sink.codecs().count({Codec::jpeg, Entropy::none}));
+
+    // As SIGHUP applies a reloaded file: raw colour, and the gateway decoding the depth for the nodes.
+    auto reloaded = c;
+    reloaded.codecs.color = config::ColorCodec::rgba8;
+    reloaded.gateway.tiles = config::TileHandling::decode;
+    reloaded.nodes.clear();  // what may not change while running is not taken from the reload
+    std::promise<std::string> changed;
+    asio::post(gateway.io, [&] { changed.set_value(gateway.core.apply_settings(reloaded)); });
+    EXPECT_EQ(changed.get_future().get(), "codecs, gateway.tiles");
+    ASSERT_TRUE(gateway.sink.wait_frames(2)) << "the head stood still, but new settings are asked for";
+    const auto s = gateway.core.stats();
+    EXPECT_EQ(s.link.connects, 1u) << "the link stayed up";
+    EXPECT_EQ(s.requested, 2u);
+    EXPECT_TRUE(gateway.sink.codecs().count({Codec::f32, Entropy::none})) << "frame 2 decoded at the gateway";
+    EXPECT_TRUE(gateway.sink.codecs().count({Codec::rgba8, Entropy::none}));
+
+    std::promise<std::string> unchanged;
+    asio::post(gateway.io, [&] { unchanged.set_value(gateway.core.apply_settings(reloaded)); });
+    EXPECT_EQ(unchanged.get_future().get(), "nothing");
 }

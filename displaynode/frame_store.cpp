@@ -1,0 +1,117 @@
+#include "displaynode/frame_store.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "protocol/codec/depth_levels.hpp"
+#include "protocol/codec/frame_decoder.hpp"
+
+namespace hrr::displaynode {
+
+using namespace protocol;
+namespace cluster = protocol::cluster;
+
+const DecodedView* DecodedFrame::view(std::uint16_t view_id) const {
+    for (const DecodedView& v : views)
+        if (v.view.spec.view_id == view_id) return &v;
+    return nullptr;
+}
+
+FrameStore::FrameStore(ThreadPool& pool, std::size_t capacity) : pool_(pool), capacity_(std::max<std::size_t>(capacity, 1)) {}
+
+void FrameStore::on_views(const cluster::FrameViews& views) {
+    if (open_) ++counters_.discarded;  // never marked: the link cut it off (its number may come again now)
+    open_ = Assembling{views.frame, views.begin, {}};
+}
+
+void FrameStore::on_tile(cluster::FrameTile&& tile) {
+    if (!open_ || tile.frame != open_->number) {
+        ++counters_.refused;
+        return;
+    }
+    open_->tiles.push_back(std::move(tile.tile));
+}
+
+std::optional<std::uint64_t> FrameStore::on_mark(const cluster::FrameMark& mark, std::string* why) {
+    auto fail = [&](std::string text, std::uint64_t* counter) -> std::optional<std::uint64_t> {
+        ++*counter;
+        if (why) *why = std::move(text);
+        return std::nullopt;
+    };
+    if (!open_ || mark.frame != open_->number) return fail("a mark for frame " + std::to_string(mark.frame) + ", which is not open", &counters_.refused);
+    Assembling open = std::move(*open_);
+    open_.reset();
+    if (open.tiles.size() != mark.tiles)
+        return fail("frame " + std::to_string(open.number) + ": " + std::to_string(open.tiles.size()) + " tiles came of " +
+                        std::to_string(mark.tiles),
+                    &counters_.discarded);
+    auto frame = std::make_shared<DecodedFrame>();
+    if (auto error = decode(open, *frame)) return fail("frame " + std::to_string(open.number) + ": " + *error, &counters_.refused);
+    complete_[open.number] = std::move(frame);
+    ++counters_.complete;
+    evict();
+    return open.number;
+}
+
+// Every view starts as the same view of the newest complete frame left it (for UNCHANGED tiles), or as
+// background where there is none of its size, then every tile is decoded into it.
+std::optional<std::string> FrameStore::decode(Assembling& open, DecodedFrame& out) const {
+    out.number = open.number;
+    out.timestep = open.begin.timestep;
+    const DecodedFrame* previous = complete_.empty() ? nullptr : complete_.rbegin()->second.get();
+    for (const FrameView& v : open.begin.views) {
+        DecodedView d{v, {}, {}};
+        const DecodedView* before = previous ? previous->view(v.spec.view_id) : nullptr;
+        if (before && before->color.width() == v.spec.width && before->color.height() == v.spec.height &&
+            before->view.spec.depth_convention == v.spec.depth_convention) {
+            d.color = before->color;
+            d.depth = before->depth;
+        } else {
+            d.color = Image<Rgba8>(v.spec.width, v.spec.height, codec::to_rgba8(v.background));
+            d.depth = Image<float>(v.spec.width, v.spec.height, codec::far_depth(v.spec.depth_convention));
+        }
+        out.views.push_back(std::move(d));
+    }
+    std::vector<codec::ViewTarget> targets;
+    for (DecodedView& d : out.views)
+        targets.push_back({d.color.view(), d.depth.view(), d.view.spec.depth_convention, codec::to_rgba8(d.view.background)});
+    const auto error = codec::decode_tiles(pool_, open.tiles, [&](std::uint16_t view_id) -> codec::ViewTarget* {
+        for (std::size_t i = 0; i < out.views.size(); ++i)
+            if (out.views[i].view.spec.view_id == view_id) return &targets[i];
+        return nullptr;
+    });
+    if (error) return error->text;
+    return std::nullopt;
+}
+
+// The newest `capacity` frames stay, and the pinned one besides.
+void FrameStore::evict() {
+    const bool pinned_kept = pinned_ && complete_.count(*pinned_);
+    std::size_t unpinned = complete_.size() - (pinned_kept ? 1 : 0);
+    for (auto it = complete_.begin(); unpinned > capacity_ && it != complete_.end();) {
+        if (pinned_kept && it->first == *pinned_) {
+            ++it;
+            continue;
+        }
+        it = complete_.erase(it);
+        --unpinned;
+    }
+}
+
+std::shared_ptr<const DecodedFrame> FrameStore::frame(std::uint64_t number) const {
+    const auto it = complete_.find(number);
+    return it == complete_.end() ? nullptr : it->second;
+}
+
+std::vector<std::uint64_t> FrameStore::complete_numbers() const {
+    std::vector<std::uint64_t> numbers;
+    for (const auto& [number, frame] : complete_) numbers.push_back(number);
+    return numbers;
+}
+
+std::optional<std::uint64_t> FrameStore::newest_complete() const {
+    if (complete_.empty()) return std::nullopt;
+    return complete_.rbegin()->first;
+}
+
+}  // namespace hrr::displaynode

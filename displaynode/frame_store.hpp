@@ -1,0 +1,79 @@
+#pragma once
+// A display node's remote frames (DESIGN.md: FrameStore). A frame is its
+// views, its tiles and its mark, in that order (protocol/cluster_messages.hpp);
+// it is complete when the mark's tile count matches the tiles that came, and
+// then its tiles are decoded, in parallel, into one colour and one depth image
+// per view: what reprojection reads. UNCHANGED tiles keep the pixels of the
+// same view in the newest complete frame before it. Views of a number that came
+// before start that frame again (the link cut it off). The newest `capacity`
+// complete frames are kept, and never the one in use (pin()): a frame on the
+// screens is not freed under it. No MPI, no I/O; one thread at a time.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "common/concurrency/thread_pool.hpp"
+#include "common/image/image.hpp"
+#include "protocol/cluster_messages.hpp"
+
+namespace hrr::displaynode {
+
+struct DecodedView {
+    protocol::FrameView view;  // matrices, size, background: what reprojection needs
+    Image<Rgba8> color;
+    Image<float> depth;
+};
+
+struct DecodedFrame {
+    std::uint64_t number = 0;  // the gateway's
+    std::int32_t timestep = -1;
+    std::vector<DecodedView> views;
+    const DecodedView* view(std::uint16_t view_id) const;
+};
+
+struct FrameStoreCounters {
+    std::uint64_t complete = 0;    // frames decoded whole
+    std::uint64_t discarded = 0;   // begun and never complete: cut off, or a tile count that did not match
+    std::uint64_t refused = 0;     // tiles outside a frame, or frames whose tiles did not decode
+};
+
+class FrameStore {
+public:
+    FrameStore(ThreadPool& pool, std::size_t capacity = 3);
+
+    void on_views(const protocol::cluster::FrameViews& views);
+    void on_tile(protocol::cluster::FrameTile&& tile);
+    // The frame's number when it is now complete and decoded; nullopt when it is not (the error, if any,
+    // counted and in `why`).
+    std::optional<std::uint64_t> on_mark(const protocol::cluster::FrameMark& mark, std::string* why = nullptr);
+
+    // The complete frame of that number, while it is kept.
+    std::shared_ptr<const DecodedFrame> frame(std::uint64_t number) const;
+    // Numbers of the complete frames kept, oldest first.
+    std::vector<std::uint64_t> complete_numbers() const;
+    std::optional<std::uint64_t> newest_complete() const;
+    // The frame on the screens: kept, however many newer ones come.
+    void pin(std::uint64_t number) { pinned_ = number; }
+    const FrameStoreCounters& counters() const { return counters_; }
+
+private:
+    struct Assembling {
+        std::uint64_t number = 0;
+        protocol::FrameBegin begin;
+        std::vector<protocol::Tile> tiles;
+    };
+    std::optional<std::string> decode(Assembling& open, DecodedFrame& out) const;
+    void evict();
+
+    ThreadPool& pool_;
+    std::size_t capacity_;
+    std::optional<Assembling> open_;
+    std::map<std::uint64_t, std::shared_ptr<const DecodedFrame>> complete_;
+    std::optional<std::uint64_t> pinned_;
+    FrameStoreCounters counters_;
+};
+
+}  // namespace hrr::displaynode

@@ -1,0 +1,94 @@
+// The display nodes' swap barrier over real MPI ranks (mpirun -np 4): rank 0
+// is the gateway and not in it; ranks 1–3 agree each round on the newest frame
+// complete on all of them, and a node later than the timeout is not waited for,
+// after which the rounds meet again.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <thread>
+
+#include "common/mpi/cluster_comms.hpp"
+#include "displaynode/mpi_swap_barrier.hpp"
+
+using namespace hrr;
+using namespace hrr::displaynode;
+using namespace std::chrono_literals;
+
+namespace {
+
+// Each rank's answers (newest common frame, 0 for none, -1 for a late swap), gathered on rank 0 by round.
+std::vector<std::vector<long>> gathered(const std::vector<long>& mine, int world) {
+    std::vector<long> all(mine.size() * std::size_t(world));
+    MPI_Gather(mine.data(), int(mine.size()), MPI_LONG, all.data(), int(mine.size()), MPI_LONG, 0, MPI_COMM_WORLD);
+    std::vector<std::vector<long>> by_rank(static_cast<std::size_t>(world));
+    for (int r = 0; r < world; ++r) by_rank[std::size_t(r)].assign(all.begin() + long(r) * long(mine.size()), all.begin() + long(r + 1) * long(mine.size()));
+    return by_rank;
+}
+
+long answer(const std::optional<FrameWindow>& w) {
+    if (!w) return -1;
+    return long(newest_common(*w).value_or(0));
+}
+
+}  // namespace
+
+TEST(MpiSwapBarrier, EveryNodeAgreesOnTheNewestFrameCompleteOnAll) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    constexpr int rounds = 20;
+    std::vector<long> mine(rounds, 0);
+    if (comms.rank() != 0) {
+        MpiSwapBarrier barrier(comms.display_nodes());
+        for (int round = 0; round < rounds; ++round) {
+            // Node r has frames 1…round+1, except that node 2 lost every frame divisible by 5.
+            std::vector<std::uint64_t> complete;
+            for (std::uint64_t f = 1; f <= std::uint64_t(round + 1); ++f)
+                if (!(comms.rank() == 2 && f % 5 == 0)) complete.push_back(f);
+            mine[std::size_t(round)] = answer(barrier.arrive(window_of(complete), 5s));
+        }
+    }
+    const auto all = gathered(mine, comms.size());
+    if (comms.rank() != 0) return;
+    for (int round = 0; round < rounds; ++round) {
+        const long expected = (round + 1) % 5 == 0 ? round : round + 1;  // node 2 holds the others back by one
+        for (int r = 1; r < comms.size(); ++r) EXPECT_EQ(all[std::size_t(r)][std::size_t(round)], expected) << "rank " << r << " round " << round;
+    }
+}
+
+TEST(MpiSwapBarrier, ALateNodeIsNotWaitedForAndTheRoundsMeetAgain) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    constexpr int late_rank = 3, rounds = 10;
+    std::vector<long> mine(rounds, 0);
+    MPI_Barrier(MPI_COMM_WORLD);
+    const auto start = std::chrono::steady_clock::now();
+    if (comms.rank() != 0) {
+        MpiSwapBarrier barrier(comms.display_nodes());
+        for (int round = 0; round < rounds; ++round) {
+            // Rounds on a common clock, as the gateway's ticks drive them; one node stalls through two.
+            auto at = start + round * 100ms;
+            if (comms.rank() == late_rank && round == 1) at = start + 450ms;
+            std::this_thread::sleep_until(at);
+            mine[std::size_t(round)] = answer(barrier.arrive(window_of(std::vector<std::uint64_t>{std::uint64_t(round + 1)}), 150ms));
+        }
+    }
+    const auto all = gathered(mine, comms.size());
+    if (comms.rank() != 0) return;
+    for (int r = 1; r < comms.size(); ++r) {
+        EXPECT_EQ(all[std::size_t(r)][0], 1) << "rank " << r;
+        if (r != late_rank) {
+            EXPECT_EQ(all[std::size_t(r)][1], -1) << "rank " << r << " waited no longer than its timeout";
+        }
+        EXPECT_EQ(all[std::size_t(r)][rounds - 1], rounds) << "rank " << r << ": the rounds meet again once the late node is back";
+    }
+}
+
+int main(int argc, char** argv) {
+    ::testing::InitGoogleTest(&argc, argv);
+    mpi::MpiRuntime runtime(&argc, &argv);
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank != 0) ::testing::GTEST_FLAG(print_time) = false;
+    const int result = RUN_ALL_TESTS();
+    int worst = 0;
+    MPI_Allreduce(&result, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    return worst;
+}

@@ -1,0 +1,80 @@
+// Which frame every node shows: the newest complete on all of them, from the
+// nodes' windows combined in any order; and the in-process swap barrier that
+// carries them, with a node later than the timeout.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "displaynode/swap_barrier.hpp"
+
+using namespace hrr::displaynode;
+using namespace std::chrono_literals;
+
+namespace {
+FrameWindow of(std::vector<std::uint64_t> complete) { return window_of(complete); }
+}  // namespace
+
+TEST(FrameAgreement, TheNewestFrameCompleteOnEveryNode) {
+    const FrameWindow a = of({3, 4, 5}), b = of({4, 5, 6}), c = of({2, 4});
+    EXPECT_EQ(newest_common(combine(combine(a, b), c)), 4u);
+    EXPECT_EQ(combine(combine(a, b), c), combine(a, combine(b, c))) << "associative";
+    EXPECT_EQ(combine(a, b), combine(b, a)) << "commutative";
+    EXPECT_EQ(newest_common(combine(a, b)), 5u);
+    EXPECT_EQ(newest_common(a), 5u);
+}
+
+TEST(FrameAgreement, NoCommonFrameAndNodesWithoutFrames) {
+    EXPECT_FALSE(newest_common(combine(of({1, 2}), of({3, 4}))));
+    EXPECT_FALSE(newest_common(combine(of({1, 2}), of({}))));
+    EXPECT_FALSE(newest_common(of({})));
+    // A frame 64 or more below another node's newest is outside the window: not agreed on.
+    EXPECT_FALSE(newest_common(combine(of({1}), of({1, 65}))));
+    EXPECT_EQ(newest_common(combine(of({2}), of({2, 65}))), 2u);
+}
+
+TEST(FrameAgreement, ANodeThatLostAFrameHoldsTheOthersBackByOneFrameOnly) {
+    // Node 2 lost frame 7; the others have it. 6 is shown until node 2 completes 8.
+    EXPECT_EQ(newest_common(combine(of({5, 6, 7}), of({5, 6}))), 6u);
+    EXPECT_EQ(newest_common(combine(of({6, 7, 8}), of({6, 8}))), 8u);
+}
+
+TEST(InProcessSwapBarrier, EveryNodeLeavesWithTheSameAnswer) {
+    InProcessSwapBarrier barrier(3);
+    std::vector<std::optional<FrameWindow>> answers(3);
+    std::vector<std::thread> nodes;
+    const std::vector<std::vector<std::uint64_t>> complete{{1, 2, 3}, {2, 3}, {3, 4}};
+    for (int i = 0; i < 3; ++i)
+        nodes.emplace_back([&, i] {
+            InProcessSwapBarrier::Member member(barrier);
+            answers[std::size_t(i)] = member.arrive(window_of(complete[std::size_t(i)]), 5s);
+        });
+    for (auto& t : nodes) t.join();
+    for (const auto& a : answers) {
+        ASSERT_TRUE(a);
+        EXPECT_EQ(newest_common(*a), 3u);
+    }
+}
+
+TEST(InProcessSwapBarrier, ALateNodeIsNotWaitedForAndTheNextRoundMeetsAgain) {
+    InProcessSwapBarrier barrier(2);
+    std::optional<FrameWindow> punctual_first, punctual_second, late_first, late_second;
+    std::thread punctual([&] {
+        InProcessSwapBarrier::Member m(barrier);
+        punctual_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 50ms);
+        punctual_second = m.arrive(window_of(std::vector<std::uint64_t>{1, 2}), 5s);
+    });
+    std::thread late([&] {
+        InProcessSwapBarrier::Member m(barrier);
+        std::this_thread::sleep_for(300ms);
+        late_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 5s);  // the other has left this round
+        late_second = m.arrive(window_of(std::vector<std::uint64_t>{2}), 5s);
+    });
+    punctual.join();
+    late.join();
+    EXPECT_FALSE(punctual_first) << "the late node was not waited for beyond the timeout";
+    ASSERT_TRUE(late_first);
+    ASSERT_TRUE(punctual_second);
+    ASSERT_TRUE(late_second);
+    EXPECT_EQ(newest_common(*punctual_second), 2u) << "the second arrivals met each other";
+    EXPECT_EQ(*punctual_second, *late_second);
+}

@@ -1,0 +1,151 @@
+// A node's frames: complete only with every tile its mark counts, decoded into
+// each view's images; UNCHANGED tiles keep the previous frame's pixels; a frame
+// cut off and begun again under its number; the frame on the screens is kept.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "displaynode/frame_store.hpp"
+#include "tests/support/protocol_samples.hpp"
+
+using namespace hrr;
+using namespace hrr::displaynode;
+using namespace hrr::protocol;
+namespace cluster = hrr::protocol::cluster;
+
+namespace {
+
+// A 64×32 view in two 32×32 tiles: colour tiles filled with `value`, depth tiles raw f32 at `depth`.
+struct Sender {
+    FrameStore& store;
+    void views(std::uint64_t number) { store.on_views({number, test::frame_for(number, number, test::simple_view(0, 64, 32), 2, 1)}); }
+    void colour(std::uint64_t number, std::uint16_t x, std::uint8_t value) {
+        Tile t = test::raw_color_tile(number, 0, x, 0, 32, 32);
+        std::fill(t.data.begin(), t.data.end(), value);
+        store.on_tile({number, std::move(t)});
+    }
+    void depth(std::uint64_t number, std::uint16_t x, float depth) {
+        Tile t = test::raw_color_tile(number, 0, x, 0, 32, 32);
+        t.layer = Layer::depth;
+        t.codec = Codec::f32;
+        for (std::size_t i = 0; i < t.data.size(); i += 4) std::memcpy(&t.data[i], &depth, 4);
+        store.on_tile({number, std::move(t)});
+    }
+    void unchanged(std::uint64_t number, std::uint16_t x) {
+        Tile t = test::raw_color_tile(number, 0, x, 0, 32, 32);
+        t.tile_flags = tile_flag::unchanged;
+        t.raw_size = 0;
+        t.data.clear();
+        store.on_tile({number, std::move(t)});
+    }
+    std::optional<std::uint64_t> mark(std::uint64_t number, std::uint32_t tiles, std::string* why = nullptr) {
+        return store.on_mark({number, tiles}, why);
+    }
+};
+
+}  // namespace
+
+TEST(FrameStore, AFrameWithEveryTileIsDecodedIntoItsViews) {
+    ThreadPool pool(2);
+    FrameStore store(pool);
+    Sender s{store};
+    s.views(1);
+    s.colour(1, 0, 10);
+    s.colour(1, 32, 20);
+    s.depth(1, 0, 0.25f);
+    s.depth(1, 32, 0.75f);
+    ASSERT_EQ(s.mark(1, 4), 1u);
+    const auto frame = store.frame(1);
+    ASSERT_TRUE(frame);
+    const DecodedView* v = frame->view(0);
+    ASSERT_TRUE(v);
+    EXPECT_EQ(v->color.at(5, 5).r, 10);
+    EXPECT_EQ(v->color.at(40, 31).g, 20);
+    EXPECT_FLOAT_EQ(v->depth.at(0, 0), 0.25f);
+    EXPECT_FLOAT_EQ(v->depth.at(63, 31), 0.75f);
+    EXPECT_EQ(store.newest_complete(), 1u);
+    EXPECT_EQ(store.counters().complete, 1u);
+}
+
+TEST(FrameStore, AFrameMissingATileIsNotComplete) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    s.views(1);
+    s.colour(1, 0, 10);
+    std::string why;
+    EXPECT_FALSE(s.mark(1, 2, &why));
+    EXPECT_NE(why.find("1 tiles came of 2"), std::string::npos) << why;
+    EXPECT_FALSE(store.frame(1));
+    EXPECT_EQ(store.counters().discarded, 1u);
+    EXPECT_FALSE(s.mark(7, 0)) << "a mark for a frame never begun";
+    s.colour(9, 0, 1);  // a tile outside any frame
+    EXPECT_EQ(store.counters().refused, 2u);
+}
+
+TEST(FrameStore, UnchangedTilesKeepThePreviousFramesPixels) {
+    ThreadPool pool(2);
+    FrameStore store(pool);
+    Sender s{store};
+    s.views(1);
+    s.colour(1, 0, 10);
+    s.colour(1, 32, 20);
+    ASSERT_TRUE(s.mark(1, 2));
+    s.views(2);
+    s.unchanged(2, 0);
+    s.colour(2, 32, 30);
+    ASSERT_TRUE(s.mark(2, 2));
+    const DecodedView* v = store.frame(2)->view(0);
+    EXPECT_EQ(v->color.at(0, 0).r, 10) << "unchanged: frame 1's";
+    EXPECT_EQ(v->color.at(32, 0).r, 30);
+    EXPECT_EQ(store.frame(1)->view(0)->color.at(32, 0).r, 20) << "frame 1 is not changed by frame 2";
+}
+
+TEST(FrameStore, AFrameCutOffBeginsAgainUnderItsNumber) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    s.views(1);
+    s.colour(1, 0, 10);  // the link goes; the gateway's next frame is number 1 again
+    s.views(1);
+    s.colour(1, 0, 50);
+    s.colour(1, 32, 60);
+    ASSERT_EQ(s.mark(1, 2), 1u) << "only the tiles since its views count";
+    EXPECT_EQ(store.frame(1)->view(0)->color.at(0, 0).r, 50);
+    EXPECT_EQ(store.counters().discarded, 1u);
+}
+
+TEST(FrameStore, KeepsTheNewestFramesAndTheOneOnTheScreens) {
+    ThreadPool pool(1);
+    FrameStore store(pool, 2);
+    Sender s{store};
+    for (std::uint64_t n = 1; n <= 2; ++n) {
+        s.views(n);
+        s.colour(n, 0, std::uint8_t(n));
+        s.colour(n, 32, std::uint8_t(n));
+        ASSERT_TRUE(s.mark(n, 2));
+    }
+    store.pin(1);
+    for (std::uint64_t n = 3; n <= 5; ++n) {
+        s.views(n);
+        s.colour(n, 0, std::uint8_t(n));
+        s.colour(n, 32, std::uint8_t(n));
+        ASSERT_TRUE(s.mark(n, 2));
+    }
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{1, 4, 5}));
+    EXPECT_EQ(store.frame(1)->view(0)->color.at(0, 0).r, 1);
+}
+
+TEST(FrameStore, ATileThatDoesNotDecodeRefusesItsFrame) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    s.views(1);
+    Tile outside = test::raw_color_tile(1, 0, 48, 0, 32, 32);  // reaches past the view's 64 columns
+    store.on_tile({1, std::move(outside)});
+    std::string why;
+    EXPECT_FALSE(s.mark(1, 1, &why));
+    EXPECT_NE(why.find("outside"), std::string::npos) << why;
+    EXPECT_FALSE(store.frame(1));
+}
