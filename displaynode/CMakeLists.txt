@@ -1,9 +1,17 @@
 # The display-node agent's parts: its frames, the agreement on which one is shown, the swap barrier;
 # and its end of the cluster's MPI link.
-add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrier.cpp)
+add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp screen_image.cpp swap_log.cpp)
 target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common PRIVATE hrr_warnings)
 
 if(TARGET hrr_cluster_mpi)
   add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp)
   target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_displaynode_core hrr_cluster_mpi hrr_protocol PRIVATE hrr_warnings)
+endif()
+
+# The agent and its binary: they take each screen's views from the gateway's view planner.
+if(TARGET hrr_displaynode_mpi AND TARGET hrr_gateway_core)
+  add_library(hrr_displaynode_agent node_agent.cpp)
+  target_link_libraries(hrr_displaynode_agent PUBLIC hrr_displaynode_mpi hrr_gateway_core spdlog::spdlog PRIVATE hrr_warnings)
+  add_executable(hrr-displaynode main.cpp)
+  target_link_libraries(hrr-displaynode PRIVATE hrr_displaynode_agent hrr_warnings)
 endif()

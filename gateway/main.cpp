@@ -44,25 +44,7 @@ const char* usage_text =
     "SIGHUP: reload codecs, views, scene, display.eye_separation_m and gateway.tiles from FILE, link kept up\n"
     "        (an invalid file is refused with its error lines and the running settings stay).\n";
 
-// exit codes of --check-config (CONFIG.md §1)
-constexpr int config_valid = 0, config_unreadable = 1, config_invalid = 2;
-
-std::optional<config::ClusterConfig> load(const std::string& file, int& exit_code) {
-    std::string why;
-    const auto loaded = config::load_config_file(file, &why);
-    if (!loaded) {
-        std::fprintf(stderr, "hrr-gateway: %s\n", why.c_str());
-        exit_code = config_unreadable;
-        return std::nullopt;
-    }
-    if (!loaded->config) {
-        for (const auto& e : loaded->errors) std::fprintf(stderr, "%s\n", e.line().c_str());
-        exit_code = config_invalid;
-        return std::nullopt;
-    }
-    exit_code = config_valid;
-    return loaded->config;
-}
+std::optional<config::ClusterConfig> load(const std::string& file, int& exit_code) { return config::load_or_report(file, "hrr-gateway", exit_code); }
 
 // The tracking port (dtrack, json): datagrams to the core, on the io thread.
 class TrackingReceiver {

@@ -79,8 +79,12 @@ if(TARGET hrr-render-server)
   set_tests_properties(cli.render_server_help PROPERTIES PASS_REGULAR_EXPRESSION "--tls-ca FILE" LABELS cli)
 endif()
 if(TARGET hrr-gateway)
+  set(HRR_DISPLAYNODE_FOR_TESTS "")
+  if(TARGET hrr-displaynode)
+    set(HRR_DISPLAYNODE_FOR_TESTS $<TARGET_FILE:hrr-displaynode>)
+  endif()
   add_test(NAME cli.gateway_config_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gateway_config.sh $<TARGET_FILE:hrr-gateway>
-                                                   ${CMAKE_CURRENT_SOURCE_DIR}/data/configs/broken_cave.json)
+                                                   ${CMAKE_CURRENT_SOURCE_DIR}/data/configs/broken_cave.json ${HRR_DISPLAYNODE_FOR_TESTS})
   set_tests_properties(cli.gateway_config_commands PROPERTIES PASS_REGULAR_EXPRESSION "gateway config commands: ok" LABELS cli)
   add_test(NAME cli.gateway_help COMMAND hrr-gateway --help)
   set_tests_properties(cli.gateway_help PROPERTIES PASS_REGULAR_EXPRESSION "--print-default-config" LABELS cli)
@@ -148,6 +152,13 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node> dtrack)
   set_tests_properties(mpi.gateway_job_follows_dtrack_over_udp PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  if(TARGET hrr-displaynode)
+    add_test(NAME mpi.display_nodes_swap_in_lockstep
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
+                     $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-displaynode> agents)
+    set_tests_properties(mpi.display_nodes_swap_in_lockstep PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
+                         PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
   # A CPU-use figure: judged on the release build only (under a sanitizer it would measure the sanitizer).
   set_tests_properties(mpi.idle_gateway_job_costs_no_cpu PROPERTIES LABELS "mpi;cpu_use" TIMEOUT 120 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")

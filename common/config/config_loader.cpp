@@ -1,5 +1,7 @@
 #include "common/config/config_loader.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -407,6 +409,23 @@ LoadResult parse_config(std::string_view text, const fs::path& base_dir) {
         result.errors.push_back({"", what + " at byte " + std::to_string(e.byte)});
         return result;
     }
+}
+
+std::optional<ClusterConfig> load_or_report(const fs::path& file, std::string_view program, int& exit_code) {
+    std::string why;
+    const auto loaded = load_config_file(file, &why);
+    if (!loaded) {
+        std::fprintf(stderr, "%.*s: %s\n", int(program.size()), program.data(), why.c_str());
+        exit_code = 1;
+        return std::nullopt;
+    }
+    if (!loaded->config) {
+        for (const auto& e : loaded->errors) std::fprintf(stderr, "%s\n", e.line().c_str());
+        exit_code = 2;
+        return std::nullopt;
+    }
+    exit_code = 0;
+    return loaded->config;
 }
 
 std::optional<LoadResult> load_config_file(const fs::path& file, std::string* why) {

@@ -27,6 +27,11 @@ LoadResult parse_config(const nlohmann::json& document, const std::filesystem::p
 // nullopt when the file cannot be read (exit 1 for --check-config); `why` says why.
 std::optional<LoadResult> load_config_file(const std::filesystem::path& file, std::string* why);
 
+// What every program of the cluster does with its --config file (CONFIG.md §1: "every process refuses
+// to start on an invalid file with the same lines"): the config, or the reasons on stderr, one line per
+// error (`<JSON pointer>: <reason>`), and `exit_code` set to 0 valid, 2 invalid, 1 unreadable.
+std::optional<ClusterConfig> load_or_report(const std::filesystem::path& file, std::string_view program, int& exit_code);
+
 // Every key, as the file would write it (paths as resolved).
 nlohmann::json to_json(const ClusterConfig& config);
 // A complete, valid config with every default: one node, one screen, a remote to connect to.

@@ -6,11 +6,15 @@ rank 0 says BYE to the remote and stop to every node, and mpirun exits 0 within 
 With `idle` as a fifth argument the head stands still instead: after its frame the job must
 cost close to no CPU on any rank (Open MPI's blocking calls would spin; ours back off).
 
+With `agents`, NODE is hrr-displaynode itself: both nodes swap in lockstep at display.rate_hz,
+show the same frame at every tick (their swap logs, joined on the tick, say so), and write a
+snapshot of each screen when the job stops.
+
 With `dtrack`, the head is tracked: ART DTrack ASCII datagrams over real UDP to the
 gateway's tracking port move it (each move a new request), and a datagram that does not
 parse and one whose rotation is not a rotation are dropped; /status counts all of them.
 
-usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER RECORDING-NODE [idle|dtrack]"""
+usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents]"""
 import json
 import os
 import re
@@ -21,6 +25,7 @@ import sys
 import tempfile
 import time
 import urllib.request
+import zlib
 
 mpirun, gateway, render_server, node = sys.argv[1:5]
 mode = sys.argv[5] if len(sys.argv) > 5 else "sway"
@@ -61,9 +66,12 @@ def main():
     config = {
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{port}", "reconnect_ms": [50, 500]},
-        "views": {"layout": "screens", "scale": 0.1},
+        "views": {"layout": "screens", "scale": 0.2},
+        # The render server's scene in front of the two screens, where a viewer at the origin sees it.
+        "scene": {"to_room": [2.5, 0, 0, 0, 0, 2.5, 0, 0, 0, 0, 2.5, 0, 0, 1.2, -3, 1]},
         "tracking": tracking_config(),
-        "display": {"rate_hz": 30},
+        "display": {"rate_hz": 30, "reprojection": "asis", "swap_log": os.path.join(work, "swaps-{rank}.csv"),
+                    "snapshot_dir": os.path.join(work, "snapshots")} if mode == "agents" else {"rate_hz": 30},
         "nodes": [{"rank": 1}, {"rank": 2}],
         "screens": [
             {"name": "left", "node": 1, "size": [800, 800], "bottom_left": [-1.5, 0, -1.5], "bottom_right": [0, 0, -1.5], "top_left": [-1.5, 3, -1.5]},
@@ -74,7 +82,8 @@ def main():
     path = os.path.join(work, "cluster.json")
     with open(path, "w") as f:
         json.dump(config, f)
-    job = subprocess.Popen([mpirun, "--allow-run-as-root", "--oversubscribe", "-n", "1", gateway, "--config", path, ":", "-n", "2", node],
+    node_command = [node, "--config", path] if mode == "agents" else [node]
+    job = subprocess.Popen([mpirun, "--allow-run-as-root", "--oversubscribe", "-n", "1", gateway, "--config", path, ":", "-n", "2", *node_command],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         status = read_status(job)
@@ -99,10 +108,13 @@ def main():
             raise SystemExit(f"mpirun exited {job.returncode}")
         if took > 5:
             raise SystemExit(f"the job took {took:.1f} s to stop (5 s at most)")
-        for rank in (1, 2):
-            match = re.search(rf"node {rank}: frames (\d+) whole (\d+) ticks (\d+) errors 0 stopped 1", out)
-            if not match or int(match.group(1)) < (1 if idle else 2):
-                raise SystemExit(f"node {rank} did not get frames: {match.group(0) if match else 'no summary'}")
+        if mode == "agents":
+            check_agents(work, took_running=3.0, rate_hz=30)
+        else:
+            for rank in (1, 2):
+                match = re.search(rf"node {rank}: frames (\d+) whole (\d+) ticks (\d+) errors 0 stopped 1", out)
+                if not match or int(match.group(1)) < (1 if idle else 2):
+                    raise SystemExit(f"node {rank} did not get frames: {match.group(0) if match else 'no summary'}")
         if "BYE" not in server_log(server):
             raise SystemExit("the render server did not hear BYE")
         print(f"gateway job ({mode}): frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
@@ -111,6 +123,75 @@ def main():
             job.kill()
         server.terminate()
         server.wait()
+
+
+def png_pixels(path):
+    """Width, height and RGBA rows of an 8-bit RGBA PNG, non-interlaced (as our writer makes them)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        raise SystemExit(f"{path}: not a PNG")
+    pos, idat, width, height = 8, b"", 0, 0
+    while pos < len(data):
+        length = int.from_bytes(data[pos:pos + 4], "big")
+        kind, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            width, height = int.from_bytes(body[0:4], "big"), int.from_bytes(body[4:8], "big")
+            if body[8] != 8 or body[9] != 6 or body[12] != 0:
+                raise SystemExit(f"{path}: not 8-bit RGBA non-interlaced")
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + length
+    raw, stride, rows, previous = zlib.decompress(idat), width * 4, [], bytearray(width * 4)
+    for y in range(height):
+        kind, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            left = line[i - 4] if i >= 4 else 0
+            up, up_left = previous[i], previous[i - 4] if i >= 4 else 0
+            if kind == 1:
+                line[i] = (line[i] + left) & 255
+            elif kind == 2:
+                line[i] = (line[i] + up) & 255
+            elif kind == 3:
+                line[i] = (line[i] + (left + up) // 2) & 255
+            elif kind == 4:
+                p = left + up - up_left
+                pa, pb, pc = abs(p - left), abs(p - up), abs(p - up_left)
+                line[i] = (line[i] + (left if pa <= pb and pa <= pc else up if pb <= pc else up_left)) & 255
+        rows.append(bytes(line))
+        previous = line
+    return width, height, rows
+
+
+def check_agents(work, took_running, rate_hz):
+    """Both display nodes: lockstep swaps showing one frame at each tick, and a snapshot of every screen."""
+    logs = {}
+    for rank in (1, 2):
+        with open(os.path.join(work, f"swaps-{rank}.csv")) as f:
+            lines = f.read().splitlines()
+        if not lines or lines[0] != "swap,tick,frame_id,timestep,presented_ns":
+            raise SystemExit(f"rank {rank}'s swap log has no header: {lines[:1]}")
+        logs[rank] = {int(row.split(",")[1]): int(row.split(",")[2]) for row in lines[1:]}
+    common = sorted(set(logs[1]) & set(logs[2]))
+    if len(common) < 0.6 * took_running * rate_hz:
+        raise SystemExit(f"only {len(common)} ticks swapped on both nodes in about {took_running:.0f} s at {rate_hz} Hz")
+    differ = [t for t in common if logs[1][t] != logs[2][t]]
+    if differ:
+        raise SystemExit(f"the nodes showed different frames at {len(differ)} of {len(common)} ticks, e.g. tick {differ[0]}: "
+                         f"{logs[1][differ[0]]} and {logs[2][differ[0]]}")
+    shown = max(logs[1][t] for t in common)
+    if shown < 2:
+        raise SystemExit(f"the nodes showed no remote frame past {shown}")
+    for screen in ("left", "right"):
+        png = os.path.join(work, "snapshots", f"{screen}.png")
+        width, height, rows = png_pixels(png)
+        if (width, height) != (800, 800):
+            raise SystemExit(f"{png}: {width}x{height}, not the screen's 800x800")
+        corner = rows[0][0:4]  # background: the scene does not reach the screens' corners
+        geometry = sum(1 for y in range(0, height, 8) for x in range(0, width, 8) if rows[y][4 * x:4 * x + 4] != corner)
+        if geometry < 0.02 * (width // 8) * (height // 8):
+            raise SystemExit(f"{png}: the remote's geometry is not on the screen ({geometry} samples differ from the background)")
+    print(f"display nodes: {len(common)} ticks swapped on both, the same frame at every one (up to frame {shown}); snapshots written")
 
 
 def free_udp_port():

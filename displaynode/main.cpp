@@ -1,0 +1,88 @@
+// hrr-displaynode: world ranks 1…N of the display cluster's MPI job (CONFIG.md §1).
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <string>
+
+#include "common/cli/args.hpp"
+#include "common/config/config_loader.hpp"
+#include "common/mpi/cluster_comms.hpp"
+#include "displaynode/mpi_swap_barrier.hpp"
+#include "displaynode/node_agent.hpp"
+
+using namespace hrr;
+
+namespace {
+
+const char* usage_text =
+    "usage: hrr-displaynode --config FILE [--log-level LEVEL]   (as world ranks 1…N of the display cluster's mpirun)\n"
+    "  --config FILE       the cluster's JSON config (../shared/CONFIG.md), the same file the gateway reads;\n"
+    "                      an invalid one is refused with the same lines as hrr-gateway --check-config\n"
+    "  --log-level LEVEL   trace, debug, info (default), warn, error\n"
+    "  -h, --help          this text\n"
+    "Started as: mpirun -n 1 hrr-gateway --config F : -n N hrr-displaynode --config F\n"
+    "It stops when the gateway says so (SIGTERM to rank 0), writing <display.snapshot_dir>/<screen>.png.\n"
+    "SIGTERM or SIGINT to a node itself: it stops within 5 s, with its snapshots, if the gateway has not stopped it first.\n";
+
+std::atomic<bool> signalled{false};
+void on_signal(int) { signalled = true; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    spdlog::set_default_logger(spdlog::stderr_color_mt("hrr-displaynode"));
+    spdlog::set_pattern(std::getenv("JOURNAL_STREAM") ? "[%l] %v" : "[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
+    std::string config_file;
+    try {
+        Args args(argc, argv);
+        while (args.next()) {
+            const std::string& a = args.flag();
+            if (a == "--config") config_file = args.value();
+            else if (a == "--log-level") spdlog::set_level(spdlog::level::from_str(args.value()));
+            else if (a == "-h" || a == "--help") {
+                std::fputs(usage_text, stdout);
+                return 0;
+            } else throw std::invalid_argument("unknown option '" + a + "'");
+        }
+        if (config_file.empty()) throw std::invalid_argument("--config FILE is required");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "hrr-displaynode: %s\n%s", e.what(), usage_text);
+        return 2;
+    }
+    int exit_code = 0;
+    const auto c = config::load_or_report(config_file, "hrr-displaynode", exit_code);
+    if (!c) return exit_code;
+    try {
+        mpi::MpiRuntime runtime(&argc, &argv);
+        mpi::ClusterComms comms(MPI_COMM_WORLD);
+        if (comms.rank() == mpi::gateway_rank) throw std::runtime_error("hrr-displaynode runs on world ranks 1…N; rank 0 is hrr-gateway");
+        if (comms.size() - 1 != int(c->nodes.size()))
+            throw std::runtime_error("the config lists " + std::to_string(c->nodes.size()) + " display nodes, the MPI job has " +
+                                     std::to_string(comms.size() - 1));
+        std::signal(SIGTERM, on_signal);
+        std::signal(SIGINT, on_signal);
+        int result = 0;
+        {
+            displaynode::MpiSwapBarrier barrier(comms.display_nodes());
+            displaynode::OffscreenPresenter presenter;
+            ThreadPool pool(0);
+            displaynode::NodeAgent agent(*c, comms, barrier, presenter, pool);
+            agent.run(std::chrono::seconds(30), &signalled);
+            const auto& f = agent.figures();
+            try {
+                for (const auto& path : presenter.write_snapshots(c->display.snapshot_dir)) spdlog::info("rank {}: snapshot {}", comms.rank(), path.string());
+            } catch (const std::exception& e) {
+                spdlog::error("rank {}: {}", comms.rank(), e.what());
+                result = 1;
+            }
+            spdlog::info("rank {}: stopped after {} swaps ({} late), presenting frame {}", comms.rank(), f.swaps, f.late_swaps, f.presented_frame);
+        }
+        return result;
+    } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+        return 1;
+    }
+}

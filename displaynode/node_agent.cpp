@@ -1,0 +1,133 @@
+#include "displaynode/node_agent.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "displaynode/screen_image.hpp"
+#include "gateway/view_planner.hpp"
+
+namespace hrr::displaynode {
+
+using namespace protocol;
+namespace cluster = protocol::cluster;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+std::uint8_t channel(double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255)); }
+std::uint64_t realtime_ns() {
+    return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+}
+}  // namespace
+
+NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
+                     ThreadPool& pool)
+    : config_(config),
+      comms_(comms),
+      barrier_(barrier),
+      presenter_(presenter),
+      receiver_(comms),
+      store_(pool),
+      background_{channel(config.display.background[0]), channel(config.display.background[1]), channel(config.display.background[2]), 255},
+      last_report_(Clock::now()) {
+    const auto by_view = gateway::screens_by_view_id(config);
+    for (std::size_t i = 0; i < config.screens.size(); ++i) {
+        const auto& s = config.screens[i];
+        if (s.node != comms.rank()) continue;
+        Screen screen{s.name, s.size, {}, {}};
+        for (std::size_t v = 0; v < by_view.size(); ++v)
+            if (by_view[v] == int(i)) screen.view_ids.push_back(std::uint16_t(v));
+        const int width = s.eye == config::Eye::stereo && config.display.stereo_mode == config::StereoMode::side_by_side ? 2 * s.size[0] : s.size[0];
+        screen.image = Image<Rgba8>(width, s.size[1], background_);
+        screens_.push_back(std::move(screen));
+    }
+    if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, comms.rank());
+    if (config.views.layout != config::Layout::screens || config.display.reprojection != config::Reprojection::asis)
+        spdlog::warn("rank {}: only display.reprojection 'asis' of the 'screens' layout is built yet: the screens show their own views as they came",
+                     comms.rank());
+}
+
+void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signalled) {
+    auto last_message = Clock::now();
+    std::optional<Clock::time_point> signal_deadline;
+    while (Clock::now() - last_message < give_up) {
+        if (signalled && *signalled && !signal_deadline) signal_deadline = Clock::now() + std::chrono::seconds(5);
+        if (signal_deadline && Clock::now() > *signal_deadline) {
+            spdlog::warn("rank {}: signalled, and no stop from the gateway within 5 s: stopping", comms_.rank());
+            return;
+        }
+        auto got = receiver_.receive(std::chrono::milliseconds(100));
+        if (auto* error = std::get_if<ProtocolError>(&got)) {
+            ++figures_.errors;
+            spdlog::warn("rank {}: from the gateway: {}", comms_.rank(), error->text);
+            continue;
+        }
+        auto* m = std::get_if<cluster::ClusterMessage>(&got);
+        if (!m) continue;
+        last_message = Clock::now();
+        if (std::holds_alternative<cluster::Stop>(*m)) return;
+        if (auto* v = std::get_if<cluster::FrameViews>(m)) store_.on_views(*v);
+        else if (auto* t = std::get_if<cluster::FrameTile>(m)) store_.on_tile(std::move(*t));
+        else if (auto* k = std::get_if<cluster::FrameMark>(m)) {
+            std::string why;
+            if (!store_.on_mark(*k, &why)) spdlog::warn("rank {}: frame {} not shown: {}", comms_.rank(), k->frame, why);
+        } else if (auto* tick = std::get_if<cluster::PoseTick>(m)) {
+            on_tick(*tick);
+        }
+    }
+    spdlog::error("rank {}: nothing from the gateway for {} s: stopping", comms_.rank(), give_up.count());
+}
+
+void NodeAgent::on_tick(const cluster::PoseTick& tick) {
+    const auto now = Clock::now();
+    ++figures_.ticks;
+    if (tick.flags & cluster::tick_flag::link_up) link_down_since_.reset();
+    else if (!link_down_since_) link_down_since_ = now;
+    const bool link_down_long =
+        link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
+    const auto drawing = Clock::now();
+    draw(link_down_long);
+    figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
+
+    // The barrier keeps the swaps in lockstep and says which frame every node has complete: shown from the next tick.
+    const auto all = barrier_.arrive(window_of(store_.complete_numbers()), std::chrono::milliseconds(config_.display.swap_timeout_ms));
+    if (!all) ++figures_.late_swaps;
+    for (const Screen& s : screens_) presenter_.present(s.name, s.image.view());
+    ++figures_.swaps;
+    if (swap_log_) swap_log_->swapped(figures_.swaps, tick.tick, figures_.presented_frame, figures_.presented_timestep, realtime_ns());
+    if (all)
+        if (const auto agreed = newest_common(*all); agreed && (!current_ || current_->number != *agreed)) {
+            if (auto frame = store_.frame(*agreed)) {
+                current_ = std::move(frame);
+                store_.pin(*agreed);
+            }
+        }
+    report(now);
+}
+
+void NodeAgent::draw(bool link_down_long) {
+    for (Screen& s : screens_) {
+        auto view_of = [&](std::size_t eye) -> const DecodedView* {
+            return current_ && eye < s.view_ids.size() ? current_->view(s.view_ids[eye]) : nullptr;
+        };
+        if (s.view_ids.size() == 2) draw_side_by_side(view_of(0), view_of(1), s.image.view(), background_);
+        else draw_asis(view_of(0), s.image.view(), background_);
+        if (link_down_long) draw_link_down_mark(s.image.view());
+    }
+    figures_.presented_frame = current_ ? current_->number : 0;
+    figures_.presented_timestep = current_ ? current_->timestep : -1;
+}
+
+// About once a second, what the gateway's /status shows of this node.
+void NodeAgent::report(Clock::time_point now) {
+    const double seconds = std::chrono::duration<double>(now - last_report_).count();
+    if (seconds < 1.0) return;
+    figures_.local_fps = double(figures_.swaps - swaps_at_report_) / seconds;
+    swaps_at_report_ = figures_.swaps;
+    last_report_ = now;
+    const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
+                                                          figures_.late_swaps, figures_.draw_ms, 0.0});
+    MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
+}
+
+}  // namespace hrr::displaynode

@@ -1,0 +1,72 @@
+#pragma once
+// One display node's loop (DESIGN.md: the agent), on the node's one MPI
+// thread. Frames from the gateway go into the FrameStore as they come; each
+// pose tick from the gateway drives one local frame: every screen of this node
+// is drawn from the current remote frame, the node waits at the swap barrier
+// (which also agrees on the frame complete on every node), presents, logs the
+// swap, and about once a second reports its figures to the gateway. Stop from
+// the gateway ends it: snapshots are written and run() returns.
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/concurrency/thread_pool.hpp"
+#include "common/config/cluster_config.hpp"
+#include "common/mpi/cluster_comms.hpp"
+#include "displaynode/frame_store.hpp"
+#include "displaynode/presenter.hpp"
+#include "displaynode/receiver.hpp"
+#include "displaynode/swap_barrier.hpp"
+#include "displaynode/swap_log.hpp"
+
+namespace hrr::displaynode {
+
+struct AgentFigures {
+    std::uint64_t ticks = 0, swaps = 0, late_swaps = 0, errors = 0;
+    std::uint64_t presented_frame = 0;  // the gateway's number; 0 before the first
+    std::int32_t presented_timestep = -1;
+    double local_fps = 0;
+    double draw_ms = 0;  // the last tick's drawing of every screen
+};
+
+class NodeAgent {
+public:
+    NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
+              ThreadPool& pool);
+    // Until Stop comes from the gateway, or `give_up` passes without any message (the gateway is gone),
+    // or 5 s after `signalled` turns true (a signal to this node itself).
+    void run(std::chrono::seconds give_up = std::chrono::seconds(30), const std::atomic<bool>* signalled = nullptr);
+    const AgentFigures& figures() const { return figures_; }
+
+private:
+    struct Screen {
+        std::string name;
+        std::array<int, 2> size;
+        std::vector<std::uint16_t> view_ids;  // in eye order: one, or left and right
+        Image<Rgba8> image;
+    };
+    void on_tick(const protocol::cluster::PoseTick& tick);
+    void draw(bool link_down_long);
+    void report(std::chrono::steady_clock::time_point now);
+
+    const config::ClusterConfig& config_;
+    const mpi::ClusterComms& comms_;
+    SwapBarrier& barrier_;
+    Presenter& presenter_;
+    Receiver receiver_;
+    FrameStore store_;
+    std::optional<SwapLog> swap_log_;
+    std::vector<Screen> screens_;
+    Rgba8 background_;
+    std::shared_ptr<const DecodedFrame> current_;
+    std::optional<std::chrono::steady_clock::time_point> link_down_since_;
+    std::chrono::steady_clock::time_point last_report_;
+    std::uint64_t swaps_at_report_ = 0;
+    AgentFigures figures_;
+};
+
+}  // namespace hrr::displaynode

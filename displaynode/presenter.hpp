@@ -1,0 +1,37 @@
+#pragma once
+// Where a node's screens go (DESIGN.md: Presenter). `offscreen`, always built,
+// keeps the last image presented on each screen, writes them as
+// `<snapshot_dir>/<screen>.png` when the node stops, and hands out copies for
+// the status endpoint. A GPU presenter comes later behind the same interface.
+
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "common/image/image.hpp"
+
+namespace hrr::displaynode {
+
+class Presenter {
+public:
+    virtual ~Presenter() = default;
+    // Called for every screen of the node once a tick, after the swap barrier.
+    virtual void present(const std::string& screen, ImageView<const Rgba8> image) = 0;
+};
+
+class OffscreenPresenter final : public Presenter {
+public:
+    void present(const std::string& screen, ImageView<const Rgba8> image) override;
+    // Safe from any thread.
+    std::optional<Image<Rgba8>> last(const std::string& screen) const;
+    // One PNG a screen presented; the paths written. Throws std::runtime_error when one cannot be.
+    std::vector<std::filesystem::path> write_snapshots(const std::filesystem::path& dir) const;
+
+private:
+    mutable std::mutex mutex_;
+    std::map<std::string, Image<Rgba8>> last_;
+};
+
+}  // namespace hrr::displaynode
