@@ -1,6 +1,6 @@
 # The display-node agent's parts: its frames, the agreement on which one is shown, the swap barrier;
 # and its end of the cluster's MPI link.
-add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp screen_image.cpp swap_log.cpp)
+add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp screen_image.cpp swap_log.cpp)
 target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common PRIVATE hrr_warnings)
 
 if(TARGET hrr_cluster_mpi)

@@ -2,8 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "displaynode/reprojection.hpp"
+#include "protocol/codec/frame_decoder.hpp"
 #include "displaynode/screen_image.hpp"
 #include "gateway/view_planner.hpp"
 
@@ -23,6 +26,8 @@ std::uint64_t realtime_ns() {
 NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
                      ThreadPool& pool)
     : config_(config),
+      screens_config_(config),
+      pool_(pool),
       comms_(comms),
       barrier_(barrier),
       presenter_(presenter),
@@ -34,17 +39,20 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
     for (std::size_t i = 0; i < config.screens.size(); ++i) {
         const auto& s = config.screens[i];
         if (s.node != comms.rank()) continue;
-        Screen screen{s.name, s.size, {}, {}};
+        Screen screen{s.name, s.size, {}, {}, {}, {}};
         for (std::size_t v = 0; v < by_view.size(); ++v)
             if (by_view[v] == int(i)) screen.view_ids.push_back(std::uint16_t(v));
         const int width = s.eye == config::Eye::stereo && config.display.stereo_mode == config::StereoMode::side_by_side ? 2 * s.size[0] : s.size[0];
         screen.image = Image<Rgba8>(width, s.size[1], background_);
         screens_.push_back(std::move(screen));
     }
+    screens_config_.views.layout = config::Layout::screens;
     if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, comms.rank());
-    if (config.views.layout != config::Layout::screens || config.display.reprojection != config::Reprojection::asis)
-        spdlog::warn("rank {}: only display.reprojection 'asis' of the 'screens' layout is built yet: the screens show their own views as they came",
-                     comms.rank());
+    const auto mode = config.display.reprojection;
+    if (mode == config::Reprojection::mesh || mode == config::Reprojection::mesh_holes)
+        spdlog::warn("rank {}: display.reprojection 'mesh' and 'mesh-holes' are not built yet: 'adaptive' is drawn instead", comms.rank());
+    if (mode == config::Reprojection::asis && config.views.layout != config::Layout::screens)
+        spdlog::warn("rank {}: 'asis' shows a screen's own view, which only the 'screens' layout has: 'adaptive' is drawn instead", comms.rank());
 }
 
 void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signalled) {
@@ -86,7 +94,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     const bool link_down_long =
         link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
     const auto drawing = Clock::now();
-    draw(link_down_long);
+    draw(tick.head, link_down_long);
     figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
 
     // The barrier keeps the swaps in lockstep and says which frame every node has complete: shown from the next tick.
@@ -105,17 +113,62 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     report(now);
 }
 
-void NodeAgent::draw(bool link_down_long) {
+void NodeAgent::draw(const math::Mat4& head, bool link_down_long) {
+    const bool asis = config_.display.reprojection == config::Reprojection::asis && config_.views.layout == config::Layout::screens;
+    std::vector<gateway::PlannedView> eye_views;
+    if (!asis) eye_views = gateway::plan_views(screens_config_, gateway::HeadPose{head}).views;
+    double holes = 0;
     for (Screen& s : screens_) {
         auto view_of = [&](std::size_t eye) -> const DecodedView* {
             return current_ && eye < s.view_ids.size() ? current_->view(s.view_ids[eye]) : nullptr;
         };
-        if (s.view_ids.size() == 2) draw_side_by_side(view_of(0), view_of(1), s.image.view(), background_);
-        else draw_asis(view_of(0), s.image.view(), background_);
+        auto eye_view = [&](std::size_t eye) -> const protocol::ViewSpec* {
+            for (const auto& v : eye_views)
+                if (eye < s.view_ids.size() && v.spec.view_id == s.view_ids[eye]) return &v.spec;
+            return nullptr;  // the eye is on or behind the screen's plane: nothing to see
+        };
+        const int eyes = int(s.view_ids.size());
+        for (int eye = 0; eye < eyes; ++eye) {
+            const int x0 = eyes == 2 ? eye * (s.image.width() / 2) : 0;
+            const int width = eyes == 2 ? (eye == 0 ? s.image.width() / 2 : s.image.width() - s.image.width() / 2) : s.image.width();
+            const auto out = s.image.view().sub(x0, 0, width, s.image.height());
+            if (asis) {
+                draw_asis(view_of(std::size_t(eye)), out, background_);
+            } else if (const auto* spec = eye_view(std::size_t(eye))) {
+                reproject_eye(s, *spec, out);
+                holes += hole_fraction(s.depth.view(), spec->depth_convention) / double(eyes * int(screens_.size()));
+            } else {
+                draw_asis(nullptr, out, background_);
+            }
+        }
         if (link_down_long) draw_link_down_mark(s.image.view());
     }
+    figures_.hole_fraction = holes;
     figures_.presented_frame = current_ ? current_->number : 0;
     figures_.presented_timestep = current_ ? current_->timestep : -1;
+}
+
+void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, ImageView<Rgba8> out) {
+    // The screen's own off-axis projection for this eye, at the views' resolution (views.scale of the
+    // screen's), so a point's size is counted in the remote's pixels; then scaled to the screen.
+    const int width = eye_view.width, height = eye_view.height;
+    Image<float>& depth = screen.depth;
+    if (depth.width() != width || depth.height() != height) depth = Image<float>(width, height);
+    if (screen.reprojected.width() != width || screen.reprojected.height() != height) screen.reprojected = Image<Rgba8>(width, height);
+    ReprojectionTarget target{screen.reprojected.view(), depth.view(), eye_view};
+    // The background is the remote's, as asis shows it; it never moves.
+    Rgba8 background = background_;
+    if (current_ && !current_->views.empty()) background = protocol::codec::to_rgba8(current_->views.front().view.background);
+    clear_target(target, background);
+    if (current_) {
+        const Splat splat = config_.display.reprojection == config::Reprojection::points ? Splat::point : Splat::adaptive;
+        for (const DecodedView& v : current_->views) {
+            // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
+            const bool own = config_.views.layout != config::Layout::screens || v.view.spec.view_id == eye_view.view_id;
+            if (own) reproject(v, target, splat, pool_);
+        }
+    }
+    scale_nearest(screen.reprojected.view(), out);
 }
 
 // About once a second, what the gateway's /status shows of this node.
@@ -126,7 +179,7 @@ void NodeAgent::report(Clock::time_point now) {
     swaps_at_report_ = figures_.swaps;
     last_report_ = now;
     const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
-                                                          figures_.late_swaps, figures_.draw_ms, 0.0});
+                                                          figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0)});
     MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
 }
 

@@ -31,6 +31,7 @@ struct AgentFigures {
     std::int32_t presented_timestep = -1;
     double local_fps = 0;
     double draw_ms = 0;  // the last tick's drawing of every screen
+    double hole_fraction = 0;  // of the last tick's screens (reprojecting modes)
 };
 
 class NodeAgent {
@@ -46,14 +47,20 @@ private:
     struct Screen {
         std::string name;
         std::array<int, 2> size;
-        std::vector<std::uint16_t> view_ids;  // in eye order: one, or left and right
+        std::vector<std::uint16_t> view_ids;  // `screens` numbering, in eye order: one, or left and right
         Image<Rgba8> image;
+        Image<float> depth;                   // reprojection's buffers, at the views' resolution, one eye at a time
+        Image<Rgba8> reprojected;
     };
     void on_tick(const protocol::cluster::PoseTick& tick);
-    void draw(bool link_down_long);
+    void draw(const math::Mat4& head, bool link_down_long);
+    // One eye of a screen, reprojected for the tick's head from every view of the frame that can add to it.
+    void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, ImageView<Rgba8> out);
     void report(std::chrono::steady_clock::time_point now);
 
     const config::ClusterConfig& config_;
+    config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
+    ThreadPool& pool_;
     const mpi::ClusterComms& comms_;
     SwapBarrier& barrier_;
     Presenter& presenter_;

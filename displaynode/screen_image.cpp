@@ -9,8 +9,11 @@ void draw_asis(const DecodedView* view, ImageView<Rgba8> out, Rgba8 background) 
         for (int y = 0; y < out.height; ++y) std::fill_n(out.row(y), out.width, background);
         return;
     }
-    const auto src = view->color.view();
-    // Nearest source pixel of each output pixel's centre, in integers: no drift across wide screens.
+    scale_nearest(view->color.view(), out);
+}
+
+void scale_nearest(ImageView<const Rgba8> src, ImageView<Rgba8> out) {
+    if (src.width <= 0 || src.height <= 0) return;
     std::vector<int> columns(std::size_t(std::max(out.width, 0)));
     for (int x = 0; x < out.width; ++x) columns[std::size_t(x)] = int((std::int64_t(2 * x + 1) * src.width) / (2 * std::int64_t(out.width)));
     for (int y = 0; y < out.height; ++y) {

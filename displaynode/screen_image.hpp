@@ -14,6 +14,9 @@ namespace hrr::displaynode {
 
 void draw_asis(const DecodedView* view, ImageView<Rgba8> out, Rgba8 background);
 
+// `from` onto all of `to` by nearest pixel (centres matched, in integers: no drift across wide screens).
+void scale_nearest(ImageView<const Rgba8> from, ImageView<Rgba8> to);
+
 // The small "remote link down" mark (CONFIG.md display.link_indicator_s): a red square with a white
 // border in the top-left corner, 1/32 of the screen's height, at least 8 pixels.
 void draw_link_down_mark(ImageView<Rgba8> out);

@@ -112,6 +112,8 @@ endif()
 if(TARGET hrr_displaynode_core)
   hrr_unit_test(test_frame_store unit/displaynode/test_frame_store.cpp LIBS hrr_displaynode_core)
   hrr_unit_test(test_frame_agreement unit/displaynode/test_frame_agreement.cpp LIBS hrr_displaynode_core)
+  hrr_unit_test(test_screen_output unit/displaynode/test_screen_output.cpp LIBS hrr_displaynode_core)
+  hrr_unit_test(test_reprojection unit/displaynode/test_reprojection.cpp LIBS hrr_displaynode_core)
 endif()
 
 # The display nodes' swap barrier over MPI: 4 ranks, the gateway's (rank 0) not in it.
@@ -157,6 +159,11 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
              COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
                      $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-displaynode> agents)
     set_tests_properties(mpi.display_nodes_swap_in_lockstep PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
+                         PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    add_test(NAME mpi.display_nodes_reproject_adaptive
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
+                     $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-displaynode> agents:adaptive)
+    set_tests_properties(mpi.display_nodes_reproject_adaptive PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
                          PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
   # A CPU-use figure: judged on the release build only (under a sanitizer it would measure the sanitizer).

@@ -6,7 +6,7 @@ rank 0 says BYE to the remote and stop to every node, and mpirun exits 0 within 
 With `idle` as a fifth argument the head stands still instead: after its frame the job must
 cost close to no CPU on any rank (Open MPI's blocking calls would spin; ours back off).
 
-With `agents`, NODE is hrr-displaynode itself: both nodes swap in lockstep at display.rate_hz,
+With `agents` (or `agents:METHOD`, a display.reprojection), NODE is hrr-displaynode itself: both nodes swap in lockstep at display.rate_hz,
 show the same frame at every tick (their swap logs, joined on the tick, say so), and write a
 snapshot of each screen when the job stops.
 
@@ -30,6 +30,9 @@ import zlib
 mpirun, gateway, render_server, node = sys.argv[1:5]
 mode = sys.argv[5] if len(sys.argv) > 5 else "sway"
 idle = mode == "idle"
+# agents[:METHOD]: hrr-displaynode with display.reprojection METHOD (asis unless given)
+reprojection = mode.split(":", 1)[1] if mode.startswith("agents:") else "asis"
+mode = "agents" if mode.startswith("agents") else mode
 
 
 def start_server():
@@ -70,7 +73,7 @@ def main():
         # The render server's scene in front of the two screens, where a viewer at the origin sees it.
         "scene": {"to_room": [2.5, 0, 0, 0, 0, 2.5, 0, 0, 0, 0, 2.5, 0, 0, 1.2, -3, 1]},
         "tracking": tracking_config(),
-        "display": {"rate_hz": 30, "reprojection": "asis", "swap_log": os.path.join(work, "swaps-{rank}.csv"),
+        "display": {"rate_hz": 30, "reprojection": reprojection, "swap_log": os.path.join(work, "swaps-{rank}.csv"),
                     "snapshot_dir": os.path.join(work, "snapshots")} if mode == "agents" else {"rate_hz": 30},
         "nodes": [{"rank": 1}, {"rank": 2}],
         "screens": [
@@ -191,7 +194,7 @@ def check_agents(work, took_running, rate_hz):
         geometry = sum(1 for y in range(0, height, 8) for x in range(0, width, 8) if rows[y][4 * x:4 * x + 4] != corner)
         if geometry < 0.02 * (width // 8) * (height // 8):
             raise SystemExit(f"{png}: the remote's geometry is not on the screen ({geometry} samples differ from the background)")
-    print(f"display nodes: {len(common)} ticks swapped on both, the same frame at every one (up to frame {shown}); snapshots written")
+    print(f"display nodes ({reprojection}): {len(common)} ticks swapped on both, the same frame at every one (up to frame {shown}); snapshots written")
 
 
 def free_udp_port():

@@ -1,0 +1,42 @@
+#pragma once
+// Reprojection of a 2.5D view into another projection (000_… §3.4): every
+// source pixel with its depth is taken back to the scene through the inverse
+// of the source's projection·view·model and forward through the target's, as
+// one 4×4 matrix in double precision, then depth-tested into the target. The
+// background never moves and never smears: pixels at the far depth are not
+// points. `point` draws one pixel a point; `adaptive` sizes each point by the
+// distance to its reprojected right and lower neighbours, up to 3 pixels, so
+// a surface that comes nearer stays closed. Pixel kernels only; the transform
+// runs on the pool, the splat by target rows, so no two threads write a pixel.
+
+#include "common/concurrency/thread_pool.hpp"
+#include "common/image/image.hpp"
+#include "displaynode/frame_store.hpp"
+
+namespace hrr::displaynode {
+
+enum class Splat { point, adaptive };
+
+// Where points go: colour and window depth of the target's size, in the target's depth convention
+// and range (its spec), cleared with clear_target() before the first view of a frame is drawn.
+struct ReprojectionTarget {
+    ImageView<Rgba8> color;
+    ImageView<float> depth;
+    protocol::ViewSpec spec;  // projection, view, model; width and height as color's
+};
+
+void clear_target(ReprojectionTarget& target, Rgba8 background);
+
+struct ReprojectionStats {
+    std::size_t points = 0;       // source pixels with a surface
+    std::size_t drawn = 0;        // of those, landed inside the target
+};
+
+// False (nothing drawn) when the source's or the target's matrices are singular or not finite.
+bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ThreadPool& pool, ReprojectionStats* stats = nullptr);
+
+// Of the target's pixels, the share no point reached although points landed on both sides of it in
+// its row: the holes reprojection opened (the seeds' hole fraction), not the background.
+double hole_fraction(ImageView<const float> depth, protocol::DepthConvention convention);
+
+}  // namespace hrr::displaynode

@@ -1,0 +1,155 @@
+// Reprojection of a 2.5D view: for its own pose it is the image itself; a
+// moved eye moves the points as the geometry says; background never moves;
+// adaptive splats close what single points leave open when the surface comes
+// nearer; reversed depth at a far/near ratio of 1e6 keeps positions where
+// standard depth does not; singular matrices are refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "common/math/camera.hpp"
+#include "displaynode/reprojection.hpp"
+#include "protocol/codec/depth_levels.hpp"
+
+using namespace hrr;
+using namespace hrr::displaynode;
+using namespace hrr::protocol;
+
+namespace {
+
+ViewSpec camera(int size, const math::Vec3& eye, bool reversed, double near = 0.1, double far = 100.0) {
+    ViewSpec s;
+    s.width = s.height = std::uint16_t(size);
+    s.depth_convention = reversed ? DepthConvention::reversed : DepthConvention::standard;
+    s.depth_range = reversed ? DepthRange::zero_to_one : DepthRange::minus_one_to_one;
+    s.projection = math::with_depth_mapping(math::perspective(60, 1, near, far), reversed, reversed);
+    s.view = math::look_at(eye, {eye[0], eye[1], eye[2] - 1}, {0, 1, 0});
+    return s;
+}
+
+// The window depth of a point at distance z in front of `spec`'s eye, on its axis.
+float depth_at(const ViewSpec& spec, double z) {
+    const math::Mat4 pvm = math::multiply(spec.projection, math::multiply(spec.view, spec.model));
+    const math::Mat4 inv_view = *math::inverse(spec.view);
+    const math::Vec4 eye = math::transform(inv_view, {0, 0, 0, 1});
+    const math::Vec4 clip = math::transform(pvm, {eye[0], eye[1], eye[2] - z, 1});
+    const double ndc = clip[2] / clip[3];
+    return float(spec.depth_range == DepthRange::minus_one_to_one ? 0.5 * ndc + 0.5 : ndc);
+}
+
+// A wall facing the camera at distance `z` over the middle half of the view, background around it,
+// each pixel's colour its own coordinates.
+DecodedView wall(const ViewSpec& spec, double z) {
+    DecodedView v;
+    v.view.spec = spec;
+    const int n = spec.width;
+    v.color = Image<Rgba8>(n, n, Rgba8{0, 0, 0, 255});
+    v.depth = Image<float>(n, n, codec::far_depth(spec.depth_convention));
+    const float d = depth_at(spec, z);
+    for (int y = n / 4; y < 3 * n / 4; ++y)
+        for (int x = n / 4; x < 3 * n / 4; ++x) {
+            v.color.at(x, y) = Rgba8{std::uint8_t(x), std::uint8_t(y), 200, 255};
+            v.depth.at(x, y) = d;
+        }
+    return v;
+}
+
+struct Target {
+    Image<Rgba8> color;
+    Image<float> depth;
+    ReprojectionTarget t;
+    explicit Target(const ViewSpec& spec) : color(spec.width, spec.height), depth(spec.width, spec.height), t{color.view(), depth.view(), spec} {
+        clear_target(t, Rgba8{1, 2, 3, 255});
+    }
+};
+
+}  // namespace
+
+TEST(Reprojection, ForItsOwnPoseItIsTheImageItself) {
+    ThreadPool pool(2);
+    for (bool reversed : {false, true}) {
+        const ViewSpec spec = camera(64, {0, 0, 0}, reversed);
+        const DecodedView v = wall(spec, 2.0);
+        Target target(spec);
+        ReprojectionStats stats;
+        ASSERT_TRUE(reproject(v, target.t, Splat::point, pool, &stats));
+        EXPECT_EQ(stats.points, 32u * 32u);
+        EXPECT_EQ(stats.drawn, stats.points);
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const bool inside = x >= 16 && x < 48 && y >= 16 && y < 48;
+                ASSERT_EQ(target.color.at(x, y), inside ? v.color.at(x, y) : (Rgba8{1, 2, 3, 255})) << x << "," << y << " reversed " << reversed;
+            }
+    }
+}
+
+TEST(Reprojection, AMovedEyeMovesTheWallAsTheGeometrySays) {
+    ThreadPool pool(2);
+    const ViewSpec source = camera(64, {0, 0, 0}, true);
+    const DecodedView v = wall(source, 2.0);
+    // 0.2 m to the right: a wall 2 m away moves left by 0.2 / (2 tan 30°) of half the view = 5.54 px.
+    const ViewSpec moved = camera(64, {0.2, 0, 0}, true);
+    Target target(moved);
+    ASSERT_TRUE(reproject(v, target.t, Splat::point, pool));
+    const double shift = 0.2 / (2.0 * std::tan(M_PI / 6)) * 32;
+    int leftmost = 64;
+    for (int x = 0; x < 64; ++x)
+        if (target.color.at(x, 32) != Rgba8{1, 2, 3, 255}) leftmost = std::min(leftmost, x);
+    EXPECT_NEAR(leftmost, 16 - shift, 1.0);
+    EXPECT_EQ(target.color.at(2, 2), (Rgba8{1, 2, 3, 255})) << "the background stays where it is";
+}
+
+TEST(Reprojection, AdaptiveSplatsCloseWhatPointsLeaveOpenWhenTheSurfaceComesNearer) {
+    ThreadPool pool(2);
+    const ViewSpec source = camera(64, {0, 0, 0}, true);
+    const DecodedView v = wall(source, 2.0);
+    const ViewSpec closer = camera(64, {0, 0, -0.8}, true);  // 1.2 m from the wall: 1.67× larger
+    Target points(closer), adaptive(closer);
+    ASSERT_TRUE(reproject(v, points.t, Splat::point, pool));
+    ASSERT_TRUE(reproject(v, adaptive.t, Splat::adaptive, pool));
+    const double open_points = hole_fraction(points.depth.view(), closer.depth_convention);
+    const double open_adaptive = hole_fraction(adaptive.depth.view(), closer.depth_convention);
+    EXPECT_GT(open_points, 0.05) << "single points leave gaps in a surface that grew";
+    EXPECT_EQ(open_adaptive, 0.0) << "adaptive points close them";
+}
+
+// Eye-space distance of a window depth, through the inverse of the spec's projection, on its axis.
+double distance_of(const ViewSpec& spec, float d) {
+    const double ndc = spec.depth_range == DepthRange::minus_one_to_one ? 2.0 * d - 1.0 : d;
+    const math::Vec4 eye = math::transform(*math::inverse(spec.projection), {0, 0, ndc, 1});
+    return -eye[2] / eye[3];
+}
+
+TEST(Reprojection, ReversedDepthKeepsPositionsAtAFarNearRatioOfAMillion) {
+    ThreadPool pool(1);
+    // near 1e-4 m, far 100 m; a wall 50 m away, reprojected for an eye 10 m nearer. Standard float
+    // depth at 50 m is 1 − 2e-6, a few float steps from 1: the wall lands metres off. Reversed keeps it.
+    double error_m[2] = {0, 0};
+    for (bool reversed : {false, true}) {
+        const ViewSpec source = camera(64, {0, 0, 0}, reversed, 1e-4, 100.0);
+        const DecodedView v = wall(source, 50.0);
+        const ViewSpec nearer_eye = camera(64, {0, 0, -10.0}, reversed, 1e-4, 100.0);
+        Target target(nearer_eye);
+        ASSERT_TRUE(reproject(v, target.t, Splat::point, pool));
+        ASSERT_NE(target.depth.at(32, 32), codec::far_depth(nearer_eye.depth_convention)) << "the wall is in the middle";
+        error_m[reversed] = std::abs(distance_of(nearer_eye, target.depth.at(32, 32)) - 40.0);
+    }
+    std::printf("wall at 40 m after reprojection, far/near 1e6: standard depth %.4g m off, reversed %.4g m\n", error_m[0], error_m[1]);
+    EXPECT_LT(error_m[1], 1e-3) << "reversed depth: within a millimetre at 40 m";
+    EXPECT_GT(error_m[0], 100 * error_m[1]) << "standard depth: " << error_m[0] << " m off, reversed " << error_m[1] << " m";
+}
+
+TEST(Reprojection, SingularOrNonFiniteMatricesAreRefused) {
+    ThreadPool pool(1);
+    const ViewSpec spec = camera(16, {0, 0, 0}, true);
+    const DecodedView v = wall(spec, 2.0);
+    ViewSpec singular = spec;
+    singular.view = math::Mat4{};  // all zeros
+    Target a(singular);
+    EXPECT_FALSE(reproject(v, a.t, Splat::point, pool));
+    ViewSpec nan = spec;
+    nan.projection[0] = std::nan("");
+    Target b(nan);
+    EXPECT_FALSE(reproject(v, b.t, Splat::point, pool));
+}
