@@ -24,6 +24,12 @@ if(TARGET hrr_render_server)
   target_link_libraries(render_bench PRIVATE hrr_bench_inputs hrr_render_server benchmark::benchmark hrr_warnings)
 endif()
 
+# Reprojection's error against its run time, against ray-cast ground truth.
+if(TARGET hrr_render AND TARGET hrr_displaynode_core)
+  add_executable(reproject_bench reproject_bench.cpp)
+  target_link_libraries(reproject_bench PRIVATE hrr_bench_inputs hrr_displaynode_core hrr_warnings)
+endif()
+
 # The gateway's fan-out against raw MPI, over real ranks (./run bench runs it with mpirun).
 if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
   add_executable(fanout_bench fanout_bench.cpp)

@@ -47,10 +47,11 @@ std::unique_ptr<CfdScene> CfdScene::load(const std::filesystem::path& mesh) {
     return std::unique_ptr<CfdScene>(new CfdScene(std::move(impl)));
 }
 
-BenchInput CfdScene::render(const CfdCamera& camera, int size, protocol::DepthConvention convention, double near, double far) const {
-    const Impl& s = *impl_;
+namespace {
+protocol::ViewSpec camera_view(const math::Vec3& centre, double radius, const CfdCamera& camera, int size, protocol::DepthConvention convention,
+                               double near, double far) {
     auto place = [&](const std::array<double, 3>& offset) {
-        return math::Vec3{s.centre[0] + s.radius * offset[0], s.centre[1] + s.radius * offset[1], s.centre[2] + s.radius * offset[2]};
+        return math::Vec3{centre[0] + radius * offset[0], centre[1] + radius * offset[1], centre[2] + radius * offset[2]};
     };
     protocol::ViewSpec view;
     view.width = view.height = static_cast<std::uint16_t>(size);
@@ -61,6 +62,22 @@ BenchInput CfdScene::render(const CfdCamera& camera, int size, protocol::DepthCo
         view.projection = math::reversed_depth(view.projection);
         view.depth_range = protocol::DepthRange::zero_to_one;
     }
+    return view;
+}
+}  // namespace
+
+protocol::ViewSpec CfdScene::view_of(const CfdCamera& camera, int size, protocol::DepthConvention convention, double far_over_near) const {
+    const double far = 4.0 * impl_->radius;
+    return camera_view(impl_->centre, impl_->radius, camera, size, convention, far / far_over_near, far);
+}
+
+void CfdScene::render(const protocol::ViewSpec& view, ImageView<Rgba8> color, ImageView<float> depth) const {
+    impl_->renderer->render(view, {}, {0.1f, 0.1f, 0.15f, 1.0f}, color, depth);
+}
+
+BenchInput CfdScene::render(const CfdCamera& camera, int size, protocol::DepthConvention convention, double near, double far) const {
+    const Impl& s = *impl_;
+    const protocol::ViewSpec view = camera_view(s.centre, s.radius, camera, size, convention, near, far);
     char ratio[32];
     std::snprintf(ratio, sizeof ratio, "%.0e", far / near);
     BenchInput in{camera.name,

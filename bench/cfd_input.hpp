@@ -38,6 +38,11 @@ public:
     // As the benchmark's main inputs: standard depth, near 0.01 and far 100 radii.
     BenchInput render(const CfdCamera& camera, int size) const;
 
+    // The camera's ViewSpec (the matrices a reprojection needs), and a render of any ViewSpec: the
+    // ground truth a reprojected image is judged against.
+    protocol::ViewSpec view_of(const CfdCamera& camera, int size, protocol::DepthConvention convention, double far_over_near) const;
+    void render(const protocol::ViewSpec& view, ImageView<Rgba8> color, ImageView<float> depth) const;
+
 private:
     struct Impl;
     explicit CfdScene(std::unique_ptr<Impl> impl);

@@ -28,6 +28,7 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
     : config_(config),
       screens_config_(config),
       pool_(pool),
+      reprojector_(pool),
       comms_(comms),
       barrier_(barrier),
       presenter_(presenter),
@@ -165,7 +166,7 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
         for (const DecodedView& v : current_->views) {
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
             const bool own = config_.views.layout != config::Layout::screens || v.view.spec.view_id == eye_view.view_id;
-            if (own) reproject(v, target, splat, pool_);
+            if (own) reprojector_.reproject(v, target, splat);
         }
     }
     scale_nearest(screen.reprojected.view(), out);

@@ -20,6 +20,7 @@
 #include "displaynode/frame_store.hpp"
 #include "displaynode/presenter.hpp"
 #include "displaynode/receiver.hpp"
+#include "displaynode/reprojection.hpp"
 #include "displaynode/swap_barrier.hpp"
 #include "displaynode/swap_log.hpp"
 
@@ -61,6 +62,7 @@ private:
     const config::ClusterConfig& config_;
     config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
     ThreadPool& pool_;
+    Reprojector reprojector_;
     const mpi::ClusterComms& comms_;
     SwapBarrier& barrier_;
     Presenter& presenter_;

@@ -32,8 +32,27 @@ struct ReprojectionStats {
     std::size_t drawn = 0;        // of those, landed inside the target
 };
 
-// False (nothing drawn) when the source's or the target's matrices are singular or not finite.
-bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ThreadPool& pool, ReprojectionStats* stats = nullptr);
+// Keeps its buffers from one reprojection to the next (a frame's worth of points), so a display node
+// allocates nothing per tick. One call at a time.
+class Reprojector {
+public:
+    explicit Reprojector(ThreadPool& pool) : pool_(pool) {}
+    // False (nothing drawn) when the source's or the target's matrices are singular or not finite.
+    bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats = nullptr);
+
+private:
+    struct Point {
+        float x, y;         // target pixel coordinates
+        float depth;        // target window depth
+        std::uint8_t size;  // 0: no point, 1: a point
+    };
+    ThreadPool& pool_;
+    std::vector<Point> points_;
+    std::vector<std::uint8_t> sizes_;  // of each point, as drawn
+    // Per chunk of source rows, per band of target rows: the points that touch that band. The splat
+    // runs a band a thread, so no two threads write a pixel, and none looks at another band's points.
+    std::vector<std::vector<std::vector<std::uint32_t>>> buckets_;
+};
 
 // Of the target's pixels, the share no point reached although points landed on both sides of it in
 // its row: the holes reprojection opened (the seeds' hole fraction), not the background.

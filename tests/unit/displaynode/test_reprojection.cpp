@@ -73,7 +73,7 @@ TEST(Reprojection, ForItsOwnPoseItIsTheImageItself) {
         const DecodedView v = wall(spec, 2.0);
         Target target(spec);
         ReprojectionStats stats;
-        ASSERT_TRUE(reproject(v, target.t, Splat::point, pool, &stats));
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::point, &stats));
         EXPECT_EQ(stats.points, 32u * 32u);
         EXPECT_EQ(stats.drawn, stats.points);
         for (int y = 0; y < 64; ++y)
@@ -91,7 +91,7 @@ TEST(Reprojection, AMovedEyeMovesTheWallAsTheGeometrySays) {
     // 0.2 m to the right: a wall 2 m away moves left by 0.2 / (2 tan 30°) of half the view = 5.54 px.
     const ViewSpec moved = camera(64, {0.2, 0, 0}, true);
     Target target(moved);
-    ASSERT_TRUE(reproject(v, target.t, Splat::point, pool));
+    ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::point));
     const double shift = 0.2 / (2.0 * std::tan(M_PI / 6)) * 32;
     int leftmost = 64;
     for (int x = 0; x < 64; ++x)
@@ -106,8 +106,8 @@ TEST(Reprojection, AdaptiveSplatsCloseWhatPointsLeaveOpenWhenTheSurfaceComesNear
     const DecodedView v = wall(source, 2.0);
     const ViewSpec closer = camera(64, {0, 0, -0.8}, true);  // 1.2 m from the wall: 1.67× larger
     Target points(closer), adaptive(closer);
-    ASSERT_TRUE(reproject(v, points.t, Splat::point, pool));
-    ASSERT_TRUE(reproject(v, adaptive.t, Splat::adaptive, pool));
+    ASSERT_TRUE(Reprojector(pool).reproject(v, points.t, Splat::point));
+    ASSERT_TRUE(Reprojector(pool).reproject(v, adaptive.t, Splat::adaptive));
     const double open_points = hole_fraction(points.depth.view(), closer.depth_convention);
     const double open_adaptive = hole_fraction(adaptive.depth.view(), closer.depth_convention);
     EXPECT_GT(open_points, 0.05) << "single points leave gaps in a surface that grew";
@@ -131,7 +131,7 @@ TEST(Reprojection, ReversedDepthKeepsPositionsAtAFarNearRatioOfAMillion) {
         const DecodedView v = wall(source, 50.0);
         const ViewSpec nearer_eye = camera(64, {0, 0, -10.0}, reversed, 1e-4, 100.0);
         Target target(nearer_eye);
-        ASSERT_TRUE(reproject(v, target.t, Splat::point, pool));
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::point));
         ASSERT_NE(target.depth.at(32, 32), codec::far_depth(nearer_eye.depth_convention)) << "the wall is in the middle";
         error_m[reversed] = std::abs(distance_of(nearer_eye, target.depth.at(32, 32)) - 40.0);
     }
@@ -147,9 +147,9 @@ TEST(Reprojection, SingularOrNonFiniteMatricesAreRefused) {
     ViewSpec singular = spec;
     singular.view = math::Mat4{};  // all zeros
     Target a(singular);
-    EXPECT_FALSE(reproject(v, a.t, Splat::point, pool));
+    EXPECT_FALSE(Reprojector(pool).reproject(v, a.t, Splat::point));
     ViewSpec nan = spec;
     nan.projection[0] = std::nan("");
     Target b(nan);
-    EXPECT_FALSE(reproject(v, b.t, Splat::point, pool));
+    EXPECT_FALSE(Reprojector(pool).reproject(v, b.t, Splat::point));
 }

@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""reproject_bench's table for bench/RESULTS.md and its plot of error against
+run time (bench/results/reproject_error_vs_time.png)."""
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from results_md import replace_section  # noqa: E402
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("file")
+    p.add_argument("--command", default="./run bench")
+    p.add_argument("--results", default=os.path.join(os.path.dirname(__file__), "RESULTS.md"))
+    p.add_argument("--plot", default=os.path.join(os.path.dirname(__file__), "results", "reproject_error_vs_time.png"))
+    a = p.parse_args()
+    r = json.load(open(a.file))
+    lines = [f"Command: `{a.command}` (runs `build/bin/reproject_bench`, then `bench/report_reproject.py`). Input: {r['input']}, "
+             f"{r['size']}² source and screen, ray-cast by EmbreeRenderer; each pose offset's ground truth ray-cast directly at the new "
+             f"pose. Time per frame: median (min–max) of {r['repetitions']} runs on {r['threads']} threads. Wrong pixels: a channel off by "
+             "more than 24. `asis` is the image not reprojected: the error of doing nothing. The mesh's coincident surfaces "
+             "(z-fighting speckle that changes with every ray) keep even a perfect reprojection from a perfect score: compare the "
+             "methods with each other and with `asis`.",
+             "",
+             "| pose offset | method | ms per frame | PSNR dB | wrong pixels | hole fraction |",
+             "|---|---|---|---|---|---|"]
+    for run in r["runs"]:
+        t = run["ms"]
+        lines.append(f"| {run['offset']} | {run['method']} | {t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) | {run['psnr_db']:.2f} | "
+                     f"{100 * run['wrong_pixels']:.1f} % | {100 * run['hole_fraction']:.2f} % |")
+    adaptive = [run["ms"]["median"] for run in r["runs"] if run["method"] == "adaptive"]
+    worst = max(adaptive) if adaptive else float("nan")
+    lines += ["", f"Target: `adaptive` + compositing within 16 ms — **not met**: `adaptive` alone takes {worst:.0f} ms a frame "
+              "(the slowest offset's median); compositing with local content is not built yet." if worst > 16 else
+              f"Target: `adaptive` within 16 ms — met ({worst:.1f} ms); compositing with local content is not built yet.",
+              "", "![error against run time](results/reproject_error_vs_time.png)"]
+    replace_section(a.results, "reproject_bench", "Reprojection: error against run time (`bench/reproject_bench`)", "\n".join(lines))
+    print("\n".join(lines))
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("no matplotlib: the plot is left out", file=sys.stderr)
+        return
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for method, marker in (("asis", "s"), ("points", "o"), ("adaptive", "^")):
+        runs = [run for run in r["runs"] if run["method"] == method]
+        ax.scatter([run["ms"]["median"] for run in runs], [run["psnr_db"] for run in runs], marker=marker, label=method)
+        for run in runs:
+            ax.annotate(run["offset"], (run["ms"]["median"], run["psnr_db"]), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_xlabel("ms per frame (log)")
+    ax.set_ylabel("PSNR against ground truth (dB)")
+    ax.set_title(f"Reprojection at {r['size']}²: error against run time")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    os.makedirs(os.path.dirname(a.plot), exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(a.plot, dpi=120)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,123 @@
+// reproject_bench: each display.reprojection method's error against its run
+// time (issue: "error against run time"). The OpenFOAM motorbike close-up (under
+// 5 % background, the hard case) is ray-cast at 1600² (the seeds' CAVE wall)
+// with reversed depth, far/near 1e4; for each pose offset (translations of 1, 5
+// and 20 cm along the eye's x, rotations of 1°, 5° and 15° about its y) the
+// method reprojects that 2.5D image into the new pose and is judged against a
+// ground truth ray-cast directly at the new pose: PSNR of the colour, the share
+// of wrong pixels (a channel off by more than 24), the hole fraction; and its
+// time per frame, min/median/max of `--repetitions`, on this machine's cores.
+// `asis` is the image not reprojected at all: the error of doing nothing.
+// JSON on stdout.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "bench/cfd_input.hpp"
+#include "common/math/camera.hpp"
+#include "displaynode/reprojection.hpp"
+
+using namespace hrr;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Offset {
+    std::string name;
+    math::Mat4 eye_motion;  // applied in eye space: view' = eye_motion · view
+};
+
+std::vector<Offset> offsets(double metres_per_unit) {
+    std::vector<Offset> o;
+    for (double cm : {1.0, 5.0, 20.0}) o.push_back({"move " + std::to_string(int(cm)) + " cm", math::translation(-cm / 100 / metres_per_unit, 0, 0)});
+    for (double deg : {1.0, 5.0, 15.0}) o.push_back({"turn " + std::to_string(int(deg)) + " deg", math::rotation_about({0, 0, 0}, {0, 1, 0}, deg)});
+    return o;
+}
+
+struct Error {
+    double psnr = 0, wrong = 0;
+};
+
+Error compare(ImageView<const Rgba8> got, ImageView<const Rgba8> truth) {
+    double squared = 0;
+    std::size_t wrong = 0;
+    for (int y = 0; y < got.height; ++y)
+        for (int x = 0; x < got.width; ++x) {
+            const Rgba8 a = got.at(x, y), b = truth.at(x, y);
+            const int d[3] = {a.r - b.r, a.g - b.g, a.b - b.b};
+            squared += double(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            wrong += std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])}) > 24;
+        }
+    const double pixels = double(got.width) * got.height;
+    const double mse = squared / (3 * pixels);
+    return {mse == 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse), double(wrong) / pixels};
+}
+
+std::string triple(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    char text[128];
+    std::snprintf(text, sizeof text, "{\"min\": %.3f, \"median\": %.3f, \"max\": %.3f}", v.front(), v[v.size() / 2], v.back());
+    return text;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int size = 1600, repetitions = 7;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const std::string a = argv[i];
+        if (a == "--size") size = std::atoi(argv[i + 1]);
+        if (a == "--repetitions") repetitions = std::atoi(argv[i + 1]);
+    }
+    const auto scene = bench::CfdScene::load(bench::default_cfd_mesh());
+    if (!scene) {
+        std::fprintf(stderr, "reproject_bench: the motorbike mesh is not installed (apt-get install openfoam-examples)\n");
+        return 1;
+    }
+    const auto convention = protocol::DepthConvention::reversed;
+    const protocol::ViewSpec source_spec = scene->view_of(bench::closeup_camera(), size, convention, 1e4);
+    displaynode::DecodedView source;
+    source.view.spec = source_spec;
+    source.color = Image<Rgba8>(size, size);
+    source.depth = Image<float>(size, size);
+    scene->render(source_spec, source.color.view(), source.depth.view());
+    const Rgba8 background{26, 26, 38, 255};  // the renderer's (0.1, 0.1, 0.15)
+    ThreadPool pool(0);
+    displaynode::Reprojector reprojector(pool);
+    std::printf("{\"size\": %d, \"repetitions\": %d, \"threads\": %u, \"input\": \"motorbike close-up, reversed depth, far/near 1e4\",\n \"runs\": [\n",
+                size, repetitions, pool.parallelism());
+    bool first = true;
+    for (const Offset& offset : offsets(1.0)) {
+        protocol::ViewSpec target_spec = source_spec;
+        target_spec.view = math::multiply(offset.eye_motion, source_spec.view);
+        Image<Rgba8> truth(size, size);
+        Image<float> truth_depth(size, size);
+        scene->render(target_spec, truth.view(), truth_depth.view());
+        for (const char* method : {"asis", "points", "adaptive"}) {
+            Image<Rgba8> color(size, size);
+            Image<float> depth(size, size);
+            displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
+            std::vector<double> ms;
+            for (int r = 0; r < repetitions; ++r) {
+                const auto start = Clock::now();
+                if (std::string(method) == "asis") {
+                    std::copy_n(source.color.data(), source.color.size(), color.data());
+                } else {
+                    displaynode::clear_target(target, background);
+                    reprojector.reproject(source, target, std::string(method) == "points" ? displaynode::Splat::point : displaynode::Splat::adaptive);
+                }
+                ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+            }
+            const Error e = compare(color.view(), truth.view());
+            const double holes = std::string(method) == "asis" ? 0.0 : displaynode::hole_fraction(depth.view(), convention);
+            std::printf("%s  {\"offset\": \"%s\", \"method\": \"%s\", \"ms\": %s, \"psnr_db\": %.2f, \"wrong_pixels\": %.4f, \"hole_fraction\": %.4f}",
+                        first ? "" : ",\n", offset.name.c_str(), method, triple(ms).c_str(), e.psnr, e.wrong, holes);
+            first = false;
+        }
+    }
+    std::printf("\n]}\n");
+    return 0;
+}
