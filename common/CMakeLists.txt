@@ -6,6 +6,7 @@ add_library(hrr_common
   math/off_axis.cpp
   image/png_writer.cpp
   net/host_port.cpp
+  net/tcp_wire_bytes.cpp
 )
 target_include_directories(hrr_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrr_common PRIVATE hrr_warnings)

@@ -1,5 +1,7 @@
 #include "protocol/session.hpp"
 
+#include "common/net/tcp_wire_bytes.hpp"
+
 #include <boost/asio/bind_executor.hpp>
 #include <boost/asio/buffer.hpp>
 #include <boost/asio/ssl/host_name_verification.hpp>
@@ -155,6 +157,7 @@ void Session::on_read(const error_code& ec, std::size_t n) {
         std::lock_guard lock(snapshot_mutex_);
         counters_.bytes_in += n;
     }
+    count_wire_bytes();
     arm_idle_timer();
     std::span<const std::uint8_t> input(read_buffer_.data(), n);
     while (!closing_) {
@@ -292,6 +295,7 @@ void Session::on_written(const error_code& ec, std::size_t n) {
         counters_.bytes_out += n;
         ++counters_.messages_out;
     }
+    count_wire_bytes();
     if (ec) {
         if (!closing_) begin_close({std::nullopt, true, "write failed: " + ec.message()}, std::nullopt);
         finish_close();
@@ -341,9 +345,22 @@ void Session::begin_close(CloseReason reason, std::optional<Message> last_words)
         write_next();
 }
 
+// Over TLS the reads and writes see plaintext; the bytes on the wire (records, handshake) are the
+// kernel's count. Plain TCP's reads and writes are the wire already.
+void Session::count_wire_bytes() {
+    auto* tls = std::get_if<TlsStream>(&stream_);
+    if (!tls) return;
+    const auto wire = net::tcp_wire_bytes(tls->lowest_layer().native_handle());
+    if (!wire) return;
+    std::lock_guard lock(snapshot_mutex_);
+    counters_.bytes_in = std::max(counters_.bytes_in, wire->received);
+    counters_.bytes_out = std::max(counters_.bytes_out, wire->acked);
+}
+
 void Session::finish_close() {
     if (closed_) return;
     closed_ = true;
+    count_wire_bytes();  // the last word, while the socket is still there
     close_timer_.cancel();
     write_timer_.cancel();
     with_stream([](auto& stream) {

@@ -39,8 +39,8 @@ struct SessionOptions {
 };
 
 struct SessionCounters {
-    std::uint64_t bytes_in = 0;
-    std::uint64_t bytes_out = 0;
+    std::uint64_t bytes_in = 0;   // on the wire: over TLS the records and the handshake too (the kernel's count)
+    std::uint64_t bytes_out = 0;  // on the wire; over TLS what the peer acknowledged
     std::uint64_t messages_in = 0;
     std::uint64_t messages_out = 0;
     std::uint64_t unknown_skipped = 0;
@@ -110,6 +110,7 @@ private:
     void on_written(const boost::system::error_code& ec, std::size_t n);
     void begin_close(CloseReason reason, std::optional<Message> last_words);
     void finish_close();
+    void count_wire_bytes();
     void arm_idle_timer();
     void arm_ping_timer();
     std::uint64_t now_ns() const;

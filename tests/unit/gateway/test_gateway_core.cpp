@@ -338,7 +338,9 @@ TEST(GatewayCore, TlsWithATrustedCertificateCarriesFrames) {
     c.remote.tls = config::TlsConfig{cert.certificate.string(), "", "", "render.test"};
     Gateway gateway(c);
     ASSERT_TRUE(gateway.sink.wait_frames(1)) << "no frame over TLS";
-    EXPECT_EQ(gateway.core.stats().link.state, LinkState::up);
+    const auto s = gateway.core.stats();
+    EXPECT_EQ(s.link.state, LinkState::up);
+    EXPECT_GT(s.link.bytes_in, 2000u) << "the handshake (a certificate) and the frame's records, on the wire";
 }
 
 TEST(GatewayCore, TlsRefusesAnUntrustedCertificateAndTheWrongName) {
@@ -355,6 +357,8 @@ TEST(GatewayCore, TlsRefusesAnUntrustedCertificateAndTheWrongName) {
         EXPECT_FALSE(gateway.sink.wait_frames(1, 2s)) << "a frame through an unverified link (CA " << ca << ", name " << name << ")";
         const auto s = gateway.core.stats();
         EXPECT_GE(remote.accepted.load(), 1) << "the gateway did connect";
+        EXPECT_GT(s.link.bytes_out, 0u) << "its TLS handshake counts as bytes on the wire";
+        EXPECT_GT(s.link.bytes_in, 0u) << "so does the server's certificate";
         EXPECT_EQ(s.link.connects, 0u) << "and refused the server in the TLS handshake";
         EXPECT_NE(s.link.state, LinkState::up);
         EXPECT_EQ(s.frames.received, 0u);
