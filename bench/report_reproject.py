@@ -21,9 +21,10 @@ def main():
     lines = [f"Command: `{a.command}` (runs `build/bin/reproject_bench`, then `bench/report_reproject.py`). Input: {r['input']}, "
              f"{r['size']}² source and screen, ray-cast by EmbreeRenderer; each pose offset's ground truth ray-cast directly at the new "
              f"pose. Time per frame: median (min–max) of {r['repetitions']} runs on {r['threads']} threads. Wrong pixels: a channel off by "
-             "more than 24. `asis` is the image not reprojected: the error of doing nothing. The mesh's coincident surfaces "
-             "(z-fighting speckle that changes with every ray) keep even a perfect reprojection from a perfect score: compare the "
-             "methods with each other and with `asis`.",
+             "more than 24. `asis` is the image not reprojected: the error of doing nothing. `none` is the control, the same pose again: "
+             "every method must be perfect there (it is: PSNR 99 means identical). The close-up is unforgiving: 1° turns the view by "
+             "40 pixels, and the mesh's coincident surfaces make a fine speckle that resampling at other sub-pixel positions "
+             "changes, so wrong pixels stay high even for a pure rotation; compare the methods with each other and with `asis`.",
              "",
              "| pose offset | method | ms per frame | PSNR dB | wrong pixels | hole fraction |",
              "|---|---|---|---|---|---|"]

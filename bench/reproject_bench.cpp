@@ -31,7 +31,8 @@ struct Offset {
 };
 
 std::vector<Offset> offsets(double metres_per_unit) {
-    std::vector<Offset> o;
+    // "none": the control, the same pose rendered again; every method should be near-perfect there.
+    std::vector<Offset> o{{"none", math::identity()}};
     for (double cm : {1.0, 5.0, 20.0}) o.push_back({"move " + std::to_string(int(cm)) + " cm", math::translation(-cm / 100 / metres_per_unit, 0, 0)});
     for (double deg : {1.0, 5.0, 15.0}) o.push_back({"turn " + std::to_string(int(deg)) + " deg", math::rotation_about({0, 0, 0}, {0, 1, 0}, deg)});
     return o;

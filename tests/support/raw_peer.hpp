@@ -103,6 +103,16 @@ public:
         return std::nullopt;
     }
 
+    // Ends the connection the way a careful peer does: no more bytes from us (FIN), then reading until
+    // the other side closes too, so nothing we sent is lost to a reset (a close with unread bytes sends RST).
+    bool close_gracefully(std::chrono::milliseconds limit = 5s) {
+        boost::system::error_code ignored;
+        socket_.shutdown(asio::ip::tcp::socket::shutdown_send, ignored);
+        const bool closed = bytes_until_closed(limit).has_value();
+        socket_.close(ignored);
+        return closed;
+    }
+
     std::optional<Error> error_;
     std::vector<Tile> tiles;
     std::vector<FrameBegin> begins;

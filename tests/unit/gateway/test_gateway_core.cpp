@@ -385,7 +385,7 @@ TEST(GatewayCore, StatusCountsExactlyWhatAScriptedServerSent) {
     auto second = next_of<ViewRequest>(*first, seen);
     ASSERT_TRUE(second);
     tiles += send_frame(*first, 11, *second, 2, false, false);  // cut off: the link goes before its end
-    first->socket().close();
+    ASSERT_TRUE(first->close_gracefully()) << "the gateway did not see the link end";
     const std::size_t first_bytes = first->bytes_written_;
 
     auto again = script.accept();
