@@ -9,8 +9,8 @@
 // holds the others back to the newest frame it does have, and no longer: once
 // it completes a newer one, that one is agreed on.
 //
-// The arithmetic is here; the exchange is behind FrameAgreement (MPI on the
-// display nodes' communicator in the agent, in-process in tests).
+// The arithmetic is here; the exchange is the swap barrier's (swap_barrier.hpp),
+// which carries the windows once a tick.
 
 #include <cstdint>
 #include <optional>
@@ -29,12 +29,5 @@ FrameWindow window_of(std::span<const std::uint64_t> complete);
 FrameWindow combine(const FrameWindow& a, const FrameWindow& b);
 // The newest frame complete in every node the window stands for.
 std::optional<std::uint64_t> newest_common(const FrameWindow& all);
-
-class FrameAgreement {
-public:
-    virtual ~FrameAgreement() = default;
-    // Collective: every display node calls it once a tick, with its complete frames.
-    virtual std::optional<std::uint64_t> agree(std::span<const std::uint64_t> complete) = 0;
-};
 
 }  // namespace hrr::displaynode

@@ -21,11 +21,22 @@ FrameStore::FrameStore(ThreadPool& pool, std::size_t capacity) : pool_(pool), ca
 
 void FrameStore::on_views(const cluster::FrameViews& views) {
     if (open_) ++counters_.discarded;  // never marked: the link cut it off (its number may come again now)
-    open_ = Assembling{views.frame, views.begin, {}};
+    open_.reset();
+    // Bounded before anything is allocated: a frame's pixels, and its tiles (two layers a grid cell).
+    std::uint64_t pixels = 0, tiles = 0;
+    for (const FrameView& v : views.begin.views) {
+        pixels += std::uint64_t{v.spec.width} * v.spec.height;
+        tiles += 2ull * v.tiles_x * v.tiles_y;
+    }
+    if (pixels > max_frame_pixels) {
+        ++counters_.refused;
+        return;
+    }
+    open_ = Assembling{views.frame, views.begin, {}, tiles};
 }
 
 void FrameStore::on_tile(cluster::FrameTile&& tile) {
-    if (!open_ || tile.frame != open_->number) {
+    if (!open_ || tile.frame != open_->number || open_->tiles.size() >= open_->max_tiles) {
         ++counters_.refused;
         return;
     }
@@ -58,7 +69,12 @@ std::optional<std::uint64_t> FrameStore::on_mark(const cluster::FrameMark& mark,
 std::optional<std::string> FrameStore::decode(Assembling& open, DecodedFrame& out) const {
     out.number = open.number;
     out.timestep = open.begin.timestep;
-    const DecodedFrame* previous = complete_.empty() ? nullptr : complete_.rbegin()->second.get();
+    // UNCHANGED means "as in the frame before": only that frame will do, not an older one.
+    const auto before_it = complete_.find(open.number - 1);
+    const DecodedFrame* previous = before_it == complete_.end() ? nullptr : before_it->second.get();
+    for (const Tile& t : open.tiles)
+        if ((t.tile_flags & tile_flag::unchanged) && (!previous || !previous->view(t.view_id)))
+            return "UNCHANGED tiles of view " + std::to_string(t.view_id) + " without frame " + std::to_string(open.number - 1) + " to keep";
     for (const FrameView& v : open.begin.views) {
         DecodedView d{v, {}, {}};
         const DecodedView* before = previous ? previous->view(v.spec.view_id) : nullptr;

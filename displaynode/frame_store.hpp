@@ -4,7 +4,8 @@
 // it is complete when the mark's tile count matches the tiles that came, and
 // then its tiles are decoded, in parallel, into one colour and one depth image
 // per view: what reprojection reads. UNCHANGED tiles keep the pixels of the
-// same view in the newest complete frame before it. Views of a number that came
+// same view in the frame just before it (a frame with UNCHANGED tiles and without
+// that frame is refused). Views of a number that came
 // before start that frame again (the link cut it off). The newest `capacity`
 // complete frames are kept, and never the one in use (pin()): a frame on the
 // screens is not freed under it. No MPI, no I/O; one thread at a time.
@@ -42,6 +43,10 @@ struct FrameStoreCounters {
 
 class FrameStore {
 public:
+    // A frame's views may hold at most this many pixels (2 GiB of colour and depth): more is refused
+    // before anything is allocated.
+    static constexpr std::uint64_t max_frame_pixels = std::uint64_t{1} << 28;
+
     FrameStore(ThreadPool& pool, std::size_t capacity = 3);
 
     void on_views(const protocol::cluster::FrameViews& views);
@@ -64,6 +69,7 @@ private:
         std::uint64_t number = 0;
         protocol::FrameBegin begin;
         std::vector<protocol::Tile> tiles;
+        std::uint64_t max_tiles = 0;  // two layers of every view's grid
     };
     std::optional<std::string> decode(Assembling& open, DecodedFrame& out) const;
     void evict();

@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
             ThreadPool pool(0);
             displaynode::NodeAgent agent(*c, comms, barrier, presenter, pool);
             agent.run(std::chrono::seconds(30), &signalled);
+            // Every node stops after the same ticks: the barrier's last rounds finish before MPI does.
+            if (!barrier.finish(std::chrono::seconds(2))) spdlog::warn("rank {}: the swap barrier's last rounds did not finish", comms.rank());
             const auto& f = agent.figures();
             try {
                 for (const auto& path : presenter.write_snapshots(c->display.snapshot_dir)) spdlog::info("rank {}: snapshot {}", comms.rank(), path.string());

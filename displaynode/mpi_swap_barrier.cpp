@@ -1,6 +1,8 @@
 #include "displaynode/mpi_swap_barrier.hpp"
 
+#include <algorithm>
 #include <stdexcept>
+#include <vector>
 #include <thread>
 
 #include "common/mpi/cluster_comms.hpp"
@@ -12,52 +14,69 @@ namespace {
 constexpr std::size_t max_outstanding = 256;
 using Clock = std::chrono::steady_clock;
 
-void combine_windows(void* in, void* inout, int* count, MPI_Datatype*) {
+void combine_rounds(void* in, void* inout, int* count, MPI_Datatype*) {
     const auto* a = static_cast<const std::uint64_t*>(in);
     auto* b = static_cast<std::uint64_t*>(inout);
-    for (int i = 0; i < *count; ++i) {
-        const FrameWindow c = combine({a[2 * i], a[2 * i + 1]}, {b[2 * i], b[2 * i + 1]});
-        b[2 * i] = c.top;
-        b[2 * i + 1] = c.mask;
+    for (int i = 0; i < *count; ++i, a += 4, b += 4) {
+        const FrameWindow c = combine({a[0], a[1]}, {b[0], b[1]});
+        b[0] = c.top;
+        b[1] = c.mask;
+        b[2] = std::min(a[2], b[2]);
+        b[3] = std::max(a[3], b[3]);
     }
+}
+
+std::uint64_t realtime_ns() {
+    return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
 }
 
 }  // namespace
 
 MpiSwapBarrier::MpiSwapBarrier(MPI_Comm display_nodes) : comm_(display_nodes) {
-    MPI_Type_contiguous(2, MPI_UINT64_T, &window_type_);
+    MPI_Type_contiguous(4, MPI_UINT64_T, &window_type_);
     MPI_Type_commit(&window_type_);
-    MPI_Op_create(&combine_windows, /*commute=*/1, &combine_op_);
+    MPI_Op_create(&combine_rounds, /*commute=*/1, &combine_op_);
 }
 
 MpiSwapBarrier::~MpiSwapBarrier() {
-    // Rounds still outstanding are left to MPI_Finalize: cancelling a collective is not allowed. Their
-    // buffers go with this object, so it lives as long as the node's MPI job does (run_node's scope).
+    if (!rounds_.empty()) {
+        // Rounds that never finished (finish() was not called, or a node is gone): MPI may still write
+        // their buffers and use the op, so neither is freed. A collective cannot be cancelled.
+        static auto* const kept_for_mpi = new std::vector<std::deque<Round>>;
+        kept_for_mpi->push_back(std::move(rounds_));
+        return;
+    }
     MPI_Op_free(&combine_op_);
     MPI_Type_free(&window_type_);
 }
 
-std::optional<FrameWindow> MpiSwapBarrier::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
+bool MpiSwapBarrier::test_in_order() {
+    // Older rounds finish first (every node reached them before the newer ones).
+    for (Round& r : rounds_) {
+        if (r.done) continue;
+        int done = 0;
+        MPI_Test(&r.request, &done, MPI_STATUS_IGNORE);
+        r.done = done != 0;
+        if (!r.done) return false;
+    }
+    return true;
+}
+
+std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
     if (rounds_.size() >= max_outstanding) throw std::runtime_error("the swap barrier has waited 256 rounds for a display node: it is gone");
     Round& round = rounds_.emplace_back();
+    const std::uint64_t now = realtime_ns();
     round.mine[0] = mine.top;
     round.mine[1] = mine.mask;
+    round.mine[2] = round.mine[3] = now;
     MPI_Iallreduce(round.mine, round.all, 1, window_type_, combine_op_, comm_, &round.request);
     const auto deadline = Clock::now() + timeout;
     mpi::IdleBackoff backoff;
     while (true) {
-        // Older rounds finish first (every node reached them before this one); finished ones go.
-        for (Round& r : rounds_) {
-            if (r.done) continue;
-            int done = 0;
-            MPI_Test(&r.request, &done, MPI_STATUS_IGNORE);
-            r.done = done != 0;
-            if (!r.done) break;
-        }
-        if (round.done) {
-            const FrameWindow all{round.all[0], round.all[1]};
+        if (test_in_order()) {
+            const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout);
             rounds_.clear();  // this one and every older one are done
-            return all;
+            return result;
         }
         while (!rounds_.empty() && rounds_.front().done) rounds_.pop_front();
         const auto pause = backoff.next_wait();
@@ -65,6 +84,17 @@ std::optional<FrameWindow> MpiSwapBarrier::arrive(const FrameWindow& mine, std::
         if (Clock::now() >= deadline) return std::nullopt;  // late: `round` stays outstanding
         std::this_thread::sleep_for(std::min(pause, std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now())));
     }
+}
+
+bool MpiSwapBarrier::finish(std::chrono::milliseconds limit) {
+    const auto deadline = Clock::now() + limit;
+    mpi::IdleBackoff backoff;
+    while (!test_in_order()) {
+        if (Clock::now() >= deadline) return false;
+        backoff.idle();
+    }
+    rounds_.clear();
+    return true;
 }
 
 }  // namespace hrr::displaynode

@@ -1,11 +1,13 @@
 #pragma once
-// The swap barrier over MPI (swap_barrier.hpp): one non-blocking allreduce of
-// the nodes' frame windows a tick on the display nodes' own communicator (the
-// gateway is not in it), combined by a user-defined operation, waited for
-// without spinning a core. A round that some node is late for stays
-// outstanding and finishes when that node arrives; at most 256 may be
-// outstanding (over 4 s at 60 Hz), beyond which a node is taken as gone.
-// Called on the node's one MPI thread.
+// The swap barrier over MPI (swap_barrier.hpp): one non-blocking allreduce a
+// tick on the display nodes' own communicator (the gateway is not in it) of
+// each node's frame window and arrival time (CLOCK_REALTIME, which the
+// cluster's clocks keep within far less than a timeout), combined by a
+// user-defined operation, waited for without spinning a core. A round that
+// some node is late for stays outstanding and finishes when that node arrives;
+// at most 256 may be outstanding, beyond which a node is taken as gone. Before
+// MPI ends, finish() lets the outstanding rounds end; what cannot end is left
+// to the process, on purpose. Called on the node's one MPI thread.
 
 #include <mpi.h>
 
@@ -23,18 +25,22 @@ public:
     MpiSwapBarrier& operator=(const MpiSwapBarrier&) = delete;
 
     // Throws std::runtime_error when 256 rounds are outstanding: some node stopped arriving.
-    std::optional<FrameWindow> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) override;
+    std::optional<SwapRound> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) override;
+    // Every node arrives as often as the others, so rounds still outstanding at the end finish soon.
+    // False when they did not within `limit`.
+    bool finish(std::chrono::milliseconds limit);
 
 private:
     struct Round {
-        std::uint64_t mine[2];
-        std::uint64_t all[2];
+        std::uint64_t mine[4];  // top, mask, first arrival, last arrival
+        std::uint64_t all[4];
         MPI_Request request = MPI_REQUEST_NULL;
         bool done = false;
     };
     MPI_Comm comm_;
     MPI_Datatype window_type_ = MPI_DATATYPE_NULL;
     MPI_Op combine_op_ = MPI_OP_NULL;
+    bool test_in_order();  // tests the outstanding rounds oldest first; true when all are done
     std::deque<Round> rounds_;  // outstanding, oldest first; a deque keeps their buffers in place
 };
 

@@ -99,13 +99,28 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
 
     // The barrier keeps the swaps in lockstep and says which frame every node has complete: shown from the next tick.
-    const auto all = barrier_.arrive(window_of(store_.complete_numbers()), std::chrono::milliseconds(config_.display.swap_timeout_ms));
-    if (!all) ++figures_.late_swaps;
+    // Rounds are counted in ticks: a node that missed ticks (the gateway sends a slow node only its newest)
+    // arrives once for each, so its k-th arrival still meets every other node's k-th.
+    const auto timeout = std::chrono::milliseconds(config_.display.swap_timeout_ms);
+    const FrameWindow mine = window_of(store_.complete_numbers());
+    for (std::uint64_t missed = last_tick_ + 1; missed < tick.tick && missed <= last_tick_ + 256; ++missed)
+        if (const auto r = barrier_.arrive(mine, timeout); r && r->this_node_late) ++figures_.late_swaps;
+    last_tick_ = std::max(last_tick_, tick.tick);
+    const auto round = barrier_.arrive(mine, timeout);
+    if (round && round->this_node_late) ++figures_.late_swaps;
     for (const Screen& s : screens_) presenter_.present(s.name, s.image.view());
     ++figures_.swaps;
-    if (swap_log_) swap_log_->swapped(figures_.swaps, tick.tick, figures_.presented_frame, figures_.presented_timestep, realtime_ns());
-    if (all)
-        if (const auto agreed = newest_common(*all); agreed && (!current_ || current_->number != *agreed)) {
+    if (swap_log_) {
+        try {
+            swap_log_->swapped(figures_.swaps, tick.tick, figures_.presented_frame, figures_.presented_timestep, realtime_ns());
+        } catch (const std::exception& e) {  // a full disk ends the log, not the node
+            spdlog::error("rank {}: swap log: {}; no more swaps are logged", comms_.rank(), e.what());
+            swap_log_.reset();
+        }
+    }
+    // A round some node was late for switches no screen: the nodes that gave up waiting have no answer.
+    if (round && !round->late)
+        if (const auto agreed = newest_common(round->frames); agreed && (!current_ || current_->number != *agreed)) {
             if (auto frame = store_.frame(*agreed)) {
                 current_ = std::move(frame);
                 store_.pin(*agreed);

@@ -20,6 +20,10 @@ bool nearer(float a, float b, DepthConvention c) { return c == DepthConvention::
 
 math::Mat4 pvm_of(const ViewSpec& s) { return math::multiply(s.projection, math::multiply(s.view, s.model)); }
 
+// Rows [first, end) of part `i` of `parts` over `rows`, and the part a row is in: exact inverses.
+int part_start(std::size_t i, std::size_t parts, int rows) { return int(i * std::size_t(rows) / parts); }
+std::size_t part_of(int row, std::size_t parts, int rows) { return (std::size_t(row + 1) * parts - 1) / std::size_t(rows); }
+
 }  // namespace
 
 void clear_target(ReprojectionTarget& t, Rgba8 background) {
@@ -40,20 +44,21 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     const int sw = source.depth.width(), sh = source.depth.height();
     const int tw = target.color.width, th = target.color.height;
     if (sw <= 0 || sh <= 0 || tw <= 0 || th <= 0) return true;
-    const float source_far = codec::far_depth(s.depth_convention);
     const double low = ndc_z_low(target.spec.depth_range);
     points_.resize(std::size_t(sw) * std::size_t(sh));
     sizes_.resize(points_.size());
-    const std::size_t chunks = std::max<std::size_t>(1, pool_.parallelism()) * 2, bands = std::max<std::size_t>(1, pool_.parallelism());
+    static_assert(std::size_t{max_view_extent} * max_view_extent <= UINT32_MAX, "point indexes are 32-bit");
+    const std::size_t chunks = std::min<std::size_t>(std::max<std::size_t>(1, pool_.parallelism()) * 2, std::size_t(sh));
+    const std::size_t bands = std::min<std::size_t>(std::max<std::size_t>(1, pool_.parallelism()), std::size_t(th));
     buckets_.resize(chunks);
     for (auto& c : buckets_) {
         c.resize(bands);
         for (auto& b : c) b.clear();
     }
-    auto band_of = [&](int y) { return std::min(bands - 1, std::size_t(y) * bands / std::size_t(th)); };
+    auto band_of = [&](int y) { return part_of(y, bands, th); };
     std::atomic<std::size_t> surface{0}, landed{0};
     pool_.parallel_for(chunks, [&](std::size_t chunk) {
-        const int y0 = int(chunk * std::size_t(sh) / chunks), y1 = int((chunk + 1) * std::size_t(sh) / chunks);
+        const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
         std::size_t here = 0, in = 0;
         for (int y = y0; y < y1; ++y) {
             const double ndc_y = 1.0 - 2.0 * (y + 0.5) / sh;
@@ -61,13 +66,13 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
                 Point& p = points_[std::size_t(y) * std::size_t(sw) + std::size_t(x)];
                 p.size = 0;
                 const float d = source.depth.at(x, y);
-                if (d == source_far || std::isnan(d)) continue;  // background: never a point
+                if (codec::is_background(d, s.depth_convention)) continue;  // background: never a point
                 ++here;
                 const double ndc_x = 2.0 * (x + 0.5) / sw - 1.0;
                 const math::Vec4 clip = math::transform(m, {ndc_x, ndc_y, to_ndc_z(d, s.depth_range), 1.0});
                 if (!(clip[3] > 0.0)) continue;  // behind the target's eye
                 const double z = clip[2] / clip[3];
-                if (z < low || z > 1.0) continue;
+                if (!(z >= low && z <= 1.0)) continue;  // NaN too
                 const double tx = (clip[0] / clip[3] + 1.0) * 0.5 * tw, ty = (1.0 - clip[1] / clip[3]) * 0.5 * th;
                 if (!(tx >= 0 && tx < tw && ty >= 0 && ty < th)) continue;
                 p = {float(tx), float(ty), float(to_window(z, target.spec.depth_range)), 1};
@@ -80,7 +85,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     // Sizes (adaptive: the gap to the right and lower neighbours on the same surface, up to 3 pixels),
     // then each point into the bands of target rows it touches.
     pool_.parallel_for(chunks, [&](std::size_t chunk) {
-        const int y0 = int(chunk * std::size_t(sh) / chunks), y1 = int((chunk + 1) * std::size_t(sh) / chunks);
+        const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
         auto& mine = buckets_[chunk];
         for (int y = y0; y < y1; ++y)
             for (int x = 0; x < sw; ++x) {
@@ -107,7 +112,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     });
     const DepthConvention convention = target.spec.depth_convention;
     pool_.parallel_for(bands, [&](std::size_t band) {
-        const int y0 = int(band * std::size_t(th) / bands), y1 = int((band + 1) * std::size_t(th) / bands);
+        const int y0 = part_start(band, bands, th), y1 = part_start(band + 1, bands, th);
         for (const auto& chunk : buckets_)
             for (std::uint32_t i : chunk[band]) {
                 const Point& p = points_[i];

@@ -2,16 +2,28 @@
 
 namespace hrr::displaynode {
 
-std::optional<FrameWindow> InProcessSwapBarrier::Member::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
+SwapRound swap_round(const FrameWindow& frames, std::uint64_t first_ns, std::uint64_t last_ns, std::uint64_t mine_ns,
+                     std::chrono::milliseconds timeout) {
+    // Half the timeout: a round that some node gave up on (after a whole timeout) is late for every node.
+    const auto half = std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count()) / 2;
+    SwapRound r{frames, last_ns - first_ns > half, false};
+    r.this_node_late = r.late && mine_ns == last_ns;
+    return r;
+}
+
+std::optional<SwapRound> InProcessSwapBarrier::Member::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
     auto& b = barrier_;
     const std::uint64_t number = arrivals_++;
+    const auto now = std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
     std::unique_lock lock(b.mutex_);
     Round& r = b.rounds_[number];
     r.combined = r.arrived == 0 ? mine : combine(r.combined, mine);
+    r.first_ns = std::min(r.first_ns, now);
+    r.last_ns = std::max(r.last_ns, now);
     ++r.arrived;
     b.changed_.notify_all();
     const bool all = b.changed_.wait_for(lock, timeout, [&] { return r.arrived >= b.participants_; });
-    const std::optional<FrameWindow> result = all ? std::optional(r.combined) : std::nullopt;
+    const std::optional<SwapRound> result = all ? std::optional(swap_round(r.combined, r.first_ns, r.last_ns, now, timeout)) : std::nullopt;
     if (++r.left == b.participants_) b.rounds_.erase(number);
     return result;
 }

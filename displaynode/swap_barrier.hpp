@@ -1,16 +1,18 @@
 #pragma once
 // The display nodes' swap barrier (DESIGN.md), which also agrees on the frame:
 // every node arrives once a tick with its complete frames (a FrameWindow) and
-// leaves with the windows of all nodes combined, so the barrier that keeps the
-// swaps in lockstep also says which frame is complete everywhere. A node that
-// is later than `timeout` is not waited for: the others leave without an
-// answer (a late swap, counted) and keep their frame; their next arrival first
-// lets that barrier finish, so the k-th arrival of every node always meets the
-// k-th of the others. Behind this interface: MPI on the display nodes'
+// its arrival time, and leaves with the windows of all nodes combined and the
+// first and last arrival, so the barrier that keeps the swaps in lockstep also
+// says which frame is complete everywhere. A node later than `timeout` is not
+// waited for: the others leave without an answer and keep their frame; the
+// late one learns from the arrival times that it was late (and counts it), and
+// keeps its frame too, so the screens never disagree. The k-th arrival of
+// every node always meets the k-th of the others. Behind this interface: MPI on the display nodes'
 // communicator in the agent, and threads in one process for tests.
 
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -19,12 +21,24 @@
 
 namespace hrr::displaynode {
 
+// What every node learns at a round: the same for all of them.
+struct SwapRound {
+    FrameWindow frames;           // every node's windows combined
+    bool late = false;            // the last node came more than half the timeout after the first: nobody
+                                  // switches frame on this round (a node that gave up waiting has no answer)
+    bool this_node_late = false;  // and the last was this node: its late swap, reported
+};
+
 class SwapBarrier {
 public:
     virtual ~SwapBarrier() = default;
     // Every node's windows combined; nullopt when some node was later than `timeout`.
-    virtual std::optional<FrameWindow> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) = 0;
+    virtual std::optional<SwapRound> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) = 0;
 };
+
+// A round's result from the arrival times of its first and last node, in nanoseconds on one clock.
+SwapRound swap_round(const FrameWindow& frames, std::uint64_t first_ns, std::uint64_t last_ns, std::uint64_t mine_ns,
+                     std::chrono::milliseconds timeout);
 
 // For unit tests: `participants` threads of one process, each with its own Member.
 class InProcessSwapBarrier {
@@ -34,7 +48,7 @@ public:
     class Member final : public SwapBarrier {
     public:
         explicit Member(InProcessSwapBarrier& barrier) : barrier_(barrier) {}
-        std::optional<FrameWindow> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) override;
+        std::optional<SwapRound> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) override;
 
     private:
         InProcessSwapBarrier& barrier_;
@@ -46,6 +60,7 @@ private:
         int arrived = 0;
         int left = 0;  // the last to leave ends it
         FrameWindow combined;
+        std::uint64_t first_ns = UINT64_MAX, last_ns = 0;
     };
 
     int participants_;

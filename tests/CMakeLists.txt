@@ -96,17 +96,22 @@ if(TARGET hrr-probe)
   set_tests_properties(cli.probe_rejects_an_unknown_codec PROPERTIES PASS_REGULAR_EXPRESSION "'jpeg' is not a depth codec" LABELS cli)
 endif()
 
-# Real MPI ranks: mpirun --oversubscribe, as root in CI and sessions.
+# Real MPI ranks: mpirun --oversubscribe, as root in CI and sessions. Open MPI's plugins are dlopen()ed
+# and closed again, so what they keep until exit shows as leaks from "<unknown module>", which no
+# suppression can name: leak checking is off for these tests, the rest of ASan and UBSan stays on.
+# Each runs alone: several ranks on 2 cores, and some tests are about a node that falls behind.
+# hrr_mpi_gtest(test-name ranks source LIBS libraries...)
+function(hrr_mpi_gtest name ranks source)
+  cmake_parse_arguments(MPI_TEST "" "" "LIBS" ${ARGN})
+  get_filename_component(target ${source} NAME_WE)
+  add_executable(${target} ${source})
+  target_link_libraries(${target} PRIVATE ${MPI_TEST_LIBS} GTest::gtest hrr_warnings)
+  add_test(NAME ${name} COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:${target}>)
+  set_tests_properties(${name} PROPERTIES LABELS mpi TIMEOUT 180 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endfunction()
+
 if(TARGET hrr_sort_last)
-  add_executable(test_sort_last mpi/test_sort_last.cpp)
-  target_link_libraries(test_sort_last PRIVATE hrr_sort_last GTest::gtest hrr_warnings)
-  add_test(NAME mpi.sort_last_over_3_ranks
-           COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:test_sort_last>)
-  # Open MPI's plugins are dlopen()ed and closed again, so what they keep until exit shows as leaks from
-  # "<unknown module>", which no suppression can name: leak checking is off for this one test, the rest of
-  # AddressSanitizer and UndefinedBehaviorSanitizer stays on.
-  set_tests_properties(mpi.sort_last_over_3_ranks PROPERTIES LABELS mpi TIMEOUT 120
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_mpi_gtest(mpi.sort_last_over_3_ranks 3 mpi/test_sort_last.cpp LIBS hrr_sort_last)
 endif()
 
 if(TARGET hrr_displaynode_core)
@@ -118,55 +123,34 @@ endif()
 
 # The display nodes' swap barrier over MPI: 4 ranks, the gateway's (rank 0) not in it.
 if(TARGET hrr_displaynode_mpi)
-  add_executable(test_swap_barrier mpi/test_swap_barrier.cpp)
-  target_link_libraries(test_swap_barrier PRIVATE hrr_displaynode_mpi GTest::gtest hrr_warnings)
-  add_test(NAME mpi.swap_barrier_over_4_ranks
-           COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 4 $<TARGET_FILE:test_swap_barrier>)
-  set_tests_properties(mpi.swap_barrier_over_4_ranks PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_mpi_gtest(mpi.swap_barrier_over_4_ranks 4 mpi/test_swap_barrier.cpp LIBS hrr_displaynode_mpi)
 endif()
 
 # The gateway's fan-out: the gateway and the tests' 4-screen CAVE, 5 real ranks.
 if(TARGET hrr_gateway_mpi AND TARGET hrr_displaynode_mpi)
-  add_executable(test_fanout mpi/test_fanout.cpp)
-  target_link_libraries(test_fanout PRIVATE hrr_gateway_mpi hrr_displaynode_mpi hrr_test_support GTest::gtest hrr_warnings)
-  add_test(NAME mpi.fanout_over_5_ranks
-           COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 5 $<TARGET_FILE:test_fanout>)
-  # Alone: 5 ranks on 2 cores, and one test is about a node that falls behind.
-  set_tests_properties(mpi.fanout_over_5_ranks PROPERTIES LABELS mpi TIMEOUT 180 RUN_SERIAL TRUE
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_mpi_gtest(mpi.fanout_over_5_ranks 5 mpi/test_fanout.cpp LIBS hrr_gateway_mpi hrr_displaynode_mpi hrr_test_support)
 endif()
 
-# The gateway daemon in its MPI job (CONFIG.md §1) against the render server, stopped by SIGTERM.
+# The gateway daemon in its MPI job (CONFIG.md §1) against the render server, stopped by SIGTERM:
+# gateway_job.py in one of its modes (see its docstring), with NODE as ranks 1 and 2.
 if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-server)
   add_executable(recording_node mpi/recording_node.cpp)
   target_link_libraries(recording_node PRIVATE hrr_displaynode_mpi hrr_warnings)
-  add_test(NAME mpi.gateway_job_stops_cleanly_on_sigterm
-           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
-                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node>)
-  set_tests_properties(mpi.gateway_job_stops_cleanly_on_sigterm PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
-  add_test(NAME mpi.idle_gateway_job_costs_no_cpu
-           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
-                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node> idle)
-  add_test(NAME mpi.gateway_job_follows_dtrack_over_udp
-           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
-                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:recording_node> dtrack)
-  set_tests_properties(mpi.gateway_job_follows_dtrack_over_udp PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
-  if(TARGET hrr-displaynode)
-    add_test(NAME mpi.display_nodes_swap_in_lockstep
+  # hrr_gateway_job(test-name node-target mode [labels])
+  function(hrr_gateway_job name node mode)
+    set(labels mpi ${ARGN})
+    add_test(NAME ${name}
              COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
-                     $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-displaynode> agents)
-    set_tests_properties(mpi.display_nodes_swap_in_lockstep PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
+                     $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:${node}> ${mode})
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 120 RUN_SERIAL TRUE
                          PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
-    add_test(NAME mpi.display_nodes_reproject_adaptive
-             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
-                     $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-displaynode> agents:adaptive)
-    set_tests_properties(mpi.display_nodes_reproject_adaptive PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
-                         PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
-  endif()
+  endfunction()
+  hrr_gateway_job(mpi.gateway_job_stops_cleanly_on_sigterm recording_node sway)
   # A CPU-use figure: judged on the release build only (under a sanitizer it would measure the sanitizer).
-  set_tests_properties(mpi.idle_gateway_job_costs_no_cpu PROPERTIES LABELS "mpi;cpu_use" TIMEOUT 120 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_gateway_job(mpi.idle_gateway_job_costs_no_cpu recording_node idle cpu_use)
+  hrr_gateway_job(mpi.gateway_job_follows_dtrack_over_udp recording_node dtrack)
+  if(TARGET hrr-displaynode)
+    hrr_gateway_job(mpi.display_nodes_swap_in_lockstep hrr-displaynode agents)
+    hrr_gateway_job(mpi.display_nodes_reproject_adaptive hrr-displaynode agents:adaptive)
+  endif()
 endif()

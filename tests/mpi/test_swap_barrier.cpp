@@ -25,9 +25,11 @@ std::vector<std::vector<long>> gathered(const std::vector<long>& mine, int world
     return by_rank;
 }
 
-long answer(const std::optional<FrameWindow>& w) {
-    if (!w) return -1;
-    return long(newest_common(*w).value_or(0));
+// The newest common frame (0: none); -1 gave up waiting; -2 late, and this node was; -3 late, another was.
+long answer(const std::optional<SwapRound>& r) {
+    if (!r) return -1;
+    if (r->late) return r->this_node_late ? -2 : -3;
+    return long(newest_common(r->frames).value_or(0));
 }
 
 }  // namespace
@@ -76,6 +78,8 @@ TEST(MpiSwapBarrier, ALateNodeIsNotWaitedForAndTheRoundsMeetAgain) {
         EXPECT_EQ(all[std::size_t(r)][0], 1) << "rank " << r;
         if (r != late_rank) {
             EXPECT_EQ(all[std::size_t(r)][1], -1) << "rank " << r << " waited no longer than its timeout";
+        } else {
+            EXPECT_EQ(all[std::size_t(r)][1], -2) << "the late node knows its round was late, and that it was the late one";
         }
         EXPECT_EQ(all[std::size_t(r)][rounds - 1], rounds) << "rank " << r << ": the rounds meet again once the late node is back";
     }

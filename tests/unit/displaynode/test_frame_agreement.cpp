@@ -38,9 +38,18 @@ TEST(FrameAgreement, ANodeThatLostAFrameHoldsTheOthersBackByOneFrameOnly) {
     EXPECT_EQ(newest_common(combine(of({6, 7, 8}), of({6, 8}))), 8u);
 }
 
+TEST(SwapRound, LateIsMoreThanHalfTheTimeoutBetweenTheFirstAndTheLastNode) {
+    const FrameWindow w = of({1});
+    EXPECT_FALSE(swap_round(w, 1000, 1000 + 100'000'000, 1000, 250ms).late);
+    const SwapRound late = swap_round(w, 1000, 1000 + 130'000'000, 1000 + 130'000'000, 250ms);
+    EXPECT_TRUE(late.late);
+    EXPECT_TRUE(late.this_node_late);
+    EXPECT_FALSE(swap_round(w, 1000, 1000 + 130'000'000, 1000, 250ms).this_node_late) << "the first node was not the late one";
+}
+
 TEST(InProcessSwapBarrier, EveryNodeLeavesWithTheSameAnswer) {
     InProcessSwapBarrier barrier(3);
-    std::vector<std::optional<FrameWindow>> answers(3);
+    std::vector<std::optional<SwapRound>> answers(3);
     std::vector<std::thread> nodes;
     const std::vector<std::vector<std::uint64_t>> complete{{1, 2, 3}, {2, 3}, {3, 4}};
     for (int i = 0; i < 3; ++i)
@@ -51,30 +60,33 @@ TEST(InProcessSwapBarrier, EveryNodeLeavesWithTheSameAnswer) {
     for (auto& t : nodes) t.join();
     for (const auto& a : answers) {
         ASSERT_TRUE(a);
-        EXPECT_EQ(newest_common(*a), 3u);
+        EXPECT_EQ(newest_common(a->frames), 3u);
+        EXPECT_FALSE(a->late);
     }
 }
 
 TEST(InProcessSwapBarrier, ALateNodeIsNotWaitedForAndTheNextRoundMeetsAgain) {
     InProcessSwapBarrier barrier(2);
-    std::optional<FrameWindow> punctual_first, punctual_second, late_first, late_second;
+    std::optional<SwapRound> punctual_first, punctual_second, late_first, late_second;
     std::thread punctual([&] {
         InProcessSwapBarrier::Member m(barrier);
-        punctual_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 50ms);
+        punctual_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 150ms);
         punctual_second = m.arrive(window_of(std::vector<std::uint64_t>{1, 2}), 5s);
     });
     std::thread late([&] {
         InProcessSwapBarrier::Member m(barrier);
         std::this_thread::sleep_for(300ms);
-        late_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 5s);  // the other has left this round
+        late_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 150ms);  // the other has left this round
         late_second = m.arrive(window_of(std::vector<std::uint64_t>{2}), 5s);
     });
     punctual.join();
     late.join();
     EXPECT_FALSE(punctual_first) << "the late node was not waited for beyond the timeout";
     ASSERT_TRUE(late_first);
+    EXPECT_TRUE(late_first->late) << "the late node learns that its round was late: it switches no frame either";
+    EXPECT_TRUE(late_first->this_node_late) << "and that it was the late one";
     ASSERT_TRUE(punctual_second);
     ASSERT_TRUE(late_second);
-    EXPECT_EQ(newest_common(*punctual_second), 2u) << "the second arrivals met each other";
-    EXPECT_EQ(*punctual_second, *late_second);
+    EXPECT_EQ(newest_common(punctual_second->frames), 2u) << "the second arrivals met each other";
+    EXPECT_EQ(punctual_second->frames, late_second->frames);
 }

@@ -102,6 +102,36 @@ TEST(FrameStore, UnchangedTilesKeepThePreviousFramesPixels) {
     EXPECT_EQ(store.frame(1)->view(0)->color.at(32, 0).r, 20) << "frame 1 is not changed by frame 2";
 }
 
+TEST(FrameStore, UnchangedTilesWithoutTheFrameBeforeAreRefused) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    s.views(1);
+    s.colour(1, 0, 10);
+    s.colour(1, 32, 20);
+    ASSERT_TRUE(s.mark(1, 2));
+    s.views(3);  // frame 2 never came whole here
+    s.unchanged(3, 0);
+    s.colour(3, 32, 30);
+    std::string why;
+    EXPECT_FALSE(s.mark(3, 2, &why)) << "frame 1's pixels are not frame 2's";
+    EXPECT_NE(why.find("without frame 2"), std::string::npos) << why;
+}
+
+TEST(FrameStore, AFrameOverThePixelBudgetIsRefusedBeforeAnythingIsAllocated) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    FrameBegin huge = test::frame_for(1, 1, test::simple_view(0, 16384, 16384), 64, 64);
+    for (std::uint16_t v = 1; v < 2; ++v) {
+        FrameView extra = huge.views[0];
+        extra.spec.view_id = v;
+        huge.views.push_back(extra);
+    }
+    store.on_views({1, huge});  // 2 × 16384² pixels: over the budget
+    EXPECT_EQ(store.counters().refused, 1u);
+    EXPECT_FALSE(store.on_mark({1, 0}));
+}
+
 TEST(FrameStore, AFrameCutOffBeginsAgainUnderItsNumber) {
     ThreadPool pool(1);
     FrameStore store(pool);

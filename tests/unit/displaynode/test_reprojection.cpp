@@ -84,6 +84,23 @@ TEST(Reprojection, ForItsOwnPoseItIsTheImageItself) {
     }
 }
 
+TEST(Reprojection, NoRowIsLostWhateverTheSizeAndTheThreads) {
+    // Bands of target rows that do not divide the height, and more threads than rows.
+    for (const auto& [size, threads] : {std::pair{50, 3}, std::pair{17, 7}, std::pair{4, 5}}) {
+        ThreadPool pool(static_cast<unsigned>(threads));
+        const ViewSpec spec = camera(size, {0, 0, 0}, true);
+        const DecodedView v = wall(spec, 2.0);
+        Target target(spec);
+        ReprojectionStats stats;
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::point, &stats));
+        std::size_t drawn = 0;
+        for (int y = 0; y < size; ++y)
+            for (int x = 0; x < size; ++x) drawn += target.color.at(x, y) != Rgba8{1, 2, 3, 255};
+        EXPECT_EQ(drawn, stats.points) << size << "² on " << threads << " threads";
+        EXPECT_GT(stats.points, 0u);
+    }
+}
+
 TEST(Reprojection, AMovedEyeMovesTheWallAsTheGeometrySays) {
     ThreadPool pool(2);
     const ViewSpec source = camera(64, {0, 0, 0}, true);
