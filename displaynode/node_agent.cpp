@@ -27,7 +27,6 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
                      ThreadPool& pool)
     : config_(config),
       screens_config_(config),
-      pool_(pool),
       reprojector_(pool),
       comms_(comms),
       barrier_(barrier),

@@ -61,7 +61,6 @@ private:
 
     const config::ClusterConfig& config_;
     config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
-    ThreadPool& pool_;
     Reprojector reprojector_;
     const mpi::ClusterComms& comms_;
     SwapBarrier& barrier_;
