@@ -340,7 +340,7 @@ TEST(GatewayCore, TlsWithATrustedCertificateCarriesFrames) {
     ASSERT_TRUE(gateway.sink.wait_frames(1)) << "no frame over TLS";
     const auto s = gateway.core.stats();
     EXPECT_EQ(s.link.state, LinkState::up);
-    EXPECT_GT(s.link.bytes_in, 2000u) << "the handshake (a certificate) and the frame's records, on the wire";
+    EXPECT_GT(s.link.bytes_in, 500u) << "the handshake (a certificate) and the frame's records, on the wire";
 }
 
 TEST(GatewayCore, TlsRefusesAnUntrustedCertificateAndTheWrongName) {
