@@ -42,6 +42,13 @@ struct Sender {
     std::optional<std::uint64_t> mark(std::uint64_t number, std::uint32_t tiles, std::string* why = nullptr) {
         return store.on_mark({number, tiles}, why);
     }
+    // Views, both colour tiles, mark: a whole frame.
+    std::optional<std::uint64_t> whole(std::uint64_t number, std::uint8_t left, std::uint8_t right) {
+        views(number);
+        colour(number, 0, left);
+        colour(number, 32, right);
+        return mark(number, 2);
+    }
 };
 
 }  // namespace
@@ -88,10 +95,7 @@ TEST(FrameStore, UnchangedTilesKeepThePreviousFramesPixels) {
     ThreadPool pool(2);
     FrameStore store(pool);
     Sender s{store};
-    s.views(1);
-    s.colour(1, 0, 10);
-    s.colour(1, 32, 20);
-    ASSERT_TRUE(s.mark(1, 2));
+    ASSERT_TRUE(s.whole(1, 10, 20));
     s.views(2);
     s.unchanged(2, 0);
     s.colour(2, 32, 30);
@@ -106,10 +110,7 @@ TEST(FrameStore, UnchangedTilesWithoutTheFrameBeforeAreRefused) {
     ThreadPool pool(1);
     FrameStore store(pool);
     Sender s{store};
-    s.views(1);
-    s.colour(1, 0, 10);
-    s.colour(1, 32, 20);
-    ASSERT_TRUE(s.mark(1, 2));
+    ASSERT_TRUE(s.whole(1, 10, 20));
     s.views(3);  // frame 2 never came whole here
     s.unchanged(3, 0);
     s.colour(3, 32, 30);
@@ -151,17 +152,11 @@ TEST(FrameStore, KeepsTheNewestFramesAndTheOneOnTheScreens) {
     FrameStore store(pool, 2);
     Sender s{store};
     for (std::uint64_t n = 1; n <= 2; ++n) {
-        s.views(n);
-        s.colour(n, 0, std::uint8_t(n));
-        s.colour(n, 32, std::uint8_t(n));
-        ASSERT_TRUE(s.mark(n, 2));
+        ASSERT_TRUE(s.whole(n, std::uint8_t(n), std::uint8_t(n)));
     }
     store.pin(1);
     for (std::uint64_t n = 3; n <= 5; ++n) {
-        s.views(n);
-        s.colour(n, 0, std::uint8_t(n));
-        s.colour(n, 32, std::uint8_t(n));
-        ASSERT_TRUE(s.mark(n, 2));
+        ASSERT_TRUE(s.whole(n, std::uint8_t(n), std::uint8_t(n)));
     }
     EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{1, 4, 5}));
     EXPECT_EQ(store.frame(1)->view(0)->color.at(0, 0).r, 1);
