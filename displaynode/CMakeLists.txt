@@ -4,8 +4,8 @@ add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrie
 target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common PRIVATE hrr_warnings)
 
 if(TARGET hrr_cluster_mpi)
-  add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp)
-  target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_displaynode_core hrr_cluster_mpi hrr_protocol PRIVATE hrr_warnings)
+  add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp screen_image_sender.cpp)
+  target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_displaynode_core hrr_cluster_mpi hrr_protocol spdlog::spdlog PRIVATE hrr_warnings)
 endif()
 
 # The agent and its binary: they take each screen's views from the gateway's view planner.

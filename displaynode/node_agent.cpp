@@ -33,6 +33,7 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
       presenter_(presenter),
       receiver_(comms),
       store_(pool),
+      images_(comms),
       background_{channel(config.display.background[0]), channel(config.display.background[1]), channel(config.display.background[2]), 255},
       last_report_(Clock::now()) {
     const auto by_view = gateway::screens_by_view_id(config);
@@ -64,6 +65,7 @@ void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signa
             spdlog::warn("rank {}: signalled, and no stop from the gateway within 5 s: stopping", comms_.rank());
             return;
         }
+        images_.poll();
         auto got = receiver_.receive(std::chrono::milliseconds(100));
         if (auto* error = std::get_if<ProtocolError>(&got)) {
             ++figures_.errors;
@@ -73,7 +75,10 @@ void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signa
         auto* m = std::get_if<cluster::ClusterMessage>(&got);
         if (!m) continue;
         last_message = Clock::now();
-        if (std::holds_alternative<cluster::Stop>(*m)) return;
+        if (std::holds_alternative<cluster::Stop>(*m)) {
+            images_.finish();
+            return;
+        }
         if (auto* v = std::get_if<cluster::FrameViews>(m)) store_.on_views(*v);
         else if (auto* t = std::get_if<cluster::FrameTile>(m)) store_.on_tile(std::move(*t));
         else if (auto* k = std::get_if<cluster::FrameMark>(m)) {
@@ -196,6 +201,11 @@ void NodeAgent::report(Clock::time_point now) {
     const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
                                                           figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0)});
     MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
+    if (images_.wants(now)) {
+        std::vector<ScreenImageSender::Shot> shots;
+        for (const Screen& s : screens_) shots.push_back({s.name, s.image});
+        images_.offer(std::move(shots), now);
+    }
 }
 
 }  // namespace hrr::displaynode

@@ -4,8 +4,9 @@
 // pose tick from the gateway drives one local frame: every screen of this node
 // is drawn from the current remote frame, the node waits at the swap barrier
 // (which also agrees on the frame complete on every node), presents, logs the
-// swap, and about once a second reports its figures to the gateway. Stop from
-// the gateway ends it: snapshots are written and run() returns.
+// swap, and about once a second reports its figures to the gateway (every
+// other second with its screens' images). Stop from the gateway ends it: the
+// images on their way are let through, and run() returns.
 
 #include <atomic>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "displaynode/presenter.hpp"
 #include "displaynode/receiver.hpp"
 #include "displaynode/reprojection.hpp"
+#include "displaynode/screen_image_sender.hpp"
 #include "displaynode/swap_barrier.hpp"
 #include "displaynode/swap_log.hpp"
 
@@ -68,6 +70,7 @@ private:
     Receiver receiver_;
     FrameStore store_;
     std::optional<SwapLog> swap_log_;
+    ScreenImageSender images_;  // the status page's view of this node's screens
     std::vector<Screen> screens_;
     Rgba8 background_;
     std::shared_ptr<const DecodedFrame> current_;

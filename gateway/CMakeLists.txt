@@ -14,14 +14,34 @@ add_library(hrr_gateway_core
 )
 target_link_libraries(hrr_gateway_core PUBLIC hrr_config hrr_protocol PRIVATE hrr_warnings)
 
+# The status page goes into the binary (a head node may have no internet, and no files beside it).
+file(READ status/status_page.html STATUS_PAGE_HTML)
+configure_file(status/status_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/status_page.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS status/status_page.html)
+
 # The link to the remote and the frame path from it (no MPI: the sink is an interface).
 add_library(hrr_gateway_link
   gateway_core.cpp
   remote_link.cpp
+  service_notifier.cpp
+  settings_control.cpp
+  status/access_token.cpp
+  status/metrics_text.cpp
   status/status_json.cpp
+  status/status_routes.cpp
   status/status_server.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/status_page.cpp
 )
-target_link_libraries(hrr_gateway_link PUBLIC hrr_gateway_core hrr_link hrr_codec nlohmann_json::nlohmann_json PRIVATE hrr_warnings)
+target_link_libraries(hrr_gateway_link PUBLIC hrr_gateway_core hrr_link hrr_codec nlohmann_json::nlohmann_json OpenSSL::Crypto PRIVATE hrr_warnings)
+# systemd's notify protocol (Type=notify), when libsystemd-dev is there.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(LIBSYSTEMD QUIET IMPORTED_TARGET libsystemd)
+endif()
+if(LIBSYSTEMD_FOUND)
+  target_link_libraries(hrr_gateway_link PRIVATE PkgConfig::LIBSYSTEMD)
+  target_compile_definitions(hrr_gateway_link PRIVATE HRR_HAVE_SYSTEMD=1)
+endif()
 
 # Fan-out over MPI (rank 0 of the display cluster's job).
 if(TARGET hrr_cluster_mpi)
@@ -35,3 +55,9 @@ if(TARGET hrr_gateway_mpi)
   target_link_libraries(hrr-gateway PRIVATE hrr_gateway_mpi)
   target_compile_definitions(hrr-gateway PRIVATE HRR_HAVE_MPI=1)
 endif()
+
+# hrr-launch: the MPI job from the config, signals relayed to rank 0 (CONFIG.md §1).
+add_library(hrr_launch launch/mpirun_command.cpp launch/process_tree.cpp)
+target_link_libraries(hrr_launch PUBLIC hrr_config PRIVATE hrr_warnings)
+add_executable(hrr-launch launch/main.cpp)
+target_link_libraries(hrr-launch PRIVATE hrr_launch hrr_warnings)

@@ -178,6 +178,13 @@ void GatewayCore::step_timestep(Clock::time_point now) {
     }
 }
 
+void LatencyHistogram::add(double ms) {
+    const auto bucket = std::lower_bound(bounds_ms.begin(), bounds_ms.end(), ms) - bounds_ms.begin();
+    ++counts[std::size_t(bucket)];
+    ++count;
+    sum_ms += ms;
+}
+
 void GatewayCore::publish_stats() {
     const auto now = Clock::now();
     std::lock_guard lock(stats_mutex_);
@@ -214,6 +221,12 @@ void GatewayCore::on_message(Message&& m) {
     } else if (auto* tile = std::get_if<Tile>(&m)) {
         const auto number = assembler_.tile(*tile);
         if (!number || !router_) return;
+        if (tile->tile_flags == 0) {
+            std::lock_guard lock(stats_mutex_);
+            TileBytes& b = tile->layer == Layer::color ? stats_.color_bytes : stats_.depth_bytes;
+            b.coded += tile->data.size();
+            b.raw += std::uint64_t(tile->w) * tile->h * 4;
+        }
         if (decode_pool_) held_.push_back(std::move(*tile));
         else pass_on(*number, std::move(*tile));
     } else if (auto* end = std::get_if<FrameEnd>(&m)) {
@@ -228,6 +241,7 @@ void GatewayCore::on_message(Message&& m) {
             std::lock_guard lock(stats_mutex_);
             latencies_.push_back(std::chrono::duration<double, std::milli>(*latency).count());
             if (latencies_.size() > 1000) latencies_.pop_front();
+            stats_.latency_histogram.add(latencies_.back());
         }
         publish_stats();
     }

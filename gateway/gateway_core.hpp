@@ -10,6 +10,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <array>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -33,6 +34,21 @@ struct LatencyFigures {
     double last = 0, mean = 0, p50 = 0, p95 = 0, max = 0;  // ms, request sent → frame complete
 };
 
+// Every latency since start, for Prometheus: counts at or below each bound (not cumulative here).
+struct LatencyHistogram {
+    static constexpr std::array<double, 12> bounds_ms{5, 10, 20, 35, 50, 75, 100, 150, 250, 500, 1000, 2500};
+    std::array<std::uint64_t, bounds_ms.size() + 1> counts{};  // the last one: above every bound
+    std::uint64_t count = 0;
+    double sum_ms = 0;
+    void add(double ms);
+};
+
+// Bytes of tile data as they came over the link and as raw pixels (4 bytes each), per layer: the
+// compression the codec chain achieves on tiles that carry pixels (flag-only tiles left aside).
+struct TileBytes {
+    std::uint64_t coded = 0, raw = 0;
+};
+
 struct GatewayStats {
     LinkCounters link;
     FrameCounters frames;
@@ -40,6 +56,8 @@ struct GatewayStats {
     std::uint64_t tiles_left_out = 0;  // flagged, or routed to no node
     std::uint64_t ticks = 0;
     LatencyFigures latency_ms;
+    LatencyHistogram latency_histogram;
+    TileBytes color_bytes, depth_bytes;
     tracking::TrackingCounters tracking;
     double bandwidth_in_bps_1s = 0, bandwidth_in_bps_10s = 0;  // bits a second on the wire
     double frames_per_s = 0;                                    // complete frames, over the last 10 s

@@ -17,7 +17,12 @@
 #include "common/cli/args.hpp"
 #include "common/config/config_loader.hpp"
 #include "gateway/gateway_core.hpp"
+#include "gateway/service_notifier.hpp"
+#include "gateway/settings_control.hpp"
+#include "gateway/status/access_token.hpp"
+#include "gateway/status/metrics_text.hpp"
 #include "gateway/status/status_json.hpp"
+#include "gateway/status/status_routes.hpp"
 #include "gateway/status/status_server.hpp"
 #ifdef HRR_HAVE_MPI
 #include "common/mpi/cluster_comms.hpp"
@@ -76,9 +81,7 @@ private:
 // SIGHUP: the file again, its run-time settings applied; an invalid file changes nothing.
 class Reloader {
 public:
-    Reloader(asio::io_context& io, std::string file, gateway::GatewayCore& core) : signals_(io, SIGHUP), file_(std::move(file)), core_(core) {
-        wait();
-    }
+    Reloader(asio::io_context& io, gateway::SettingsControl& settings) : signals_(io, SIGHUP), settings_(settings) { wait(); }
     void stop() {
         boost::system::error_code ignored;
         signals_.cancel(ignored);
@@ -88,16 +91,24 @@ private:
     void wait() {
         signals_.async_wait([this](const boost::system::error_code& ec, int) {
             if (ec) return;
-            int code = 0;
-            if (const auto reloaded = load(file_, code)) spdlog::info("SIGHUP: {} reloaded; changed: {}", file_, core_.apply_settings(*reloaded));
-            else spdlog::error("SIGHUP: {} refused (see the lines above); the running settings stay", file_);
+            const auto outcome = settings_.reload();
+            if (outcome.applied) spdlog::info("SIGHUP: config reloaded; changed: {}", outcome.changed);
+            else {
+                for (const auto& line : outcome.errors) spdlog::error("SIGHUP: {}", line);
+                spdlog::error("SIGHUP: the file is refused (the lines above); the running settings stay");
+            }
             wait();
         });
     }
     asio::signal_set signals_;
-    std::string file_;
-    gateway::GatewayCore& core_;
+    gateway::SettingsControl& settings_;
 };
+
+std::vector<std::string> screen_names(const config::ClusterConfig& c) {
+    std::vector<std::string> names;
+    for (const auto& s : c.screens) names.push_back(s.name);
+    return names;
+}
 
 int run_daemon(const config::ClusterConfig& c, const std::string& file, int* argc, char*** argv) {
     mpi::MpiRuntime runtime(argc, argv);
@@ -115,19 +126,39 @@ int run_daemon(const config::ClusterConfig& c, const std::string& file, int* arg
     std::unique_ptr<TrackingReceiver> tracking;
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
         tracking = std::make_unique<TrackingReceiver>(io, c.tracking, core);
-    gateway::StatusServer status(io, c.status.listen, [&](const std::string& method, const std::string& target) {
-        if (method != "GET") return gateway::HttpReply{405, "application/json", R"({"error": "only GET here"})"};
-        if (target != "/status") return gateway::HttpReply{404, "application/json", R"({"error": "no such endpoint"})"};
-        return gateway::HttpReply{200, "application/json", gateway::status_json(c, core.stats(), fanout.counters()).dump(1) + "\n"};
-    });
+    gateway::SettingsControl settings(c, file, [&](const config::ClusterConfig& next) { return core.apply_settings(next); });
+    std::optional<gateway::AccessToken> token;
+    if (!c.status.token_file.empty()) token = gateway::AccessToken::from_file(c.status.token_file);
+    const gateway::StatusRoutes routes(
+        {[&] { return gateway::status_json(c, core.stats(), fanout.counters()); },
+         [&] { return gateway::metrics_text(core.stats(), fanout.counters()); },
+         screen_names(c),
+         [&](const std::string& screen) { return fanout.screen_image(screen); },
+         [&] { return settings.effective(); },
+         [&](std::string_view body) {
+             auto outcome = settings.post(body);
+             if (outcome.applied) spdlog::info("POST /settings: changed: {}", outcome.changed);
+             else spdlog::warn("POST /settings refused: {}", outcome.errors.empty() ? "" : outcome.errors.front());
+             return outcome;
+         }},
+        std::move(token));
+    gateway::StatusServer status(io, c.status.listen, [&](const gateway::HttpRequest& request) { return routes(request); });
     status.start();
-    spdlog::info("status on http://{}:{}/status", c.status.listen.host, status.port());
-    Reloader reloader(io, file, core);
+    spdlog::info("status page on http://{}:{}/{}", c.status.listen.host, status.port(), c.status.token_file.empty() ? "" : "?token=…");
+    Reloader reloader(io, settings);
+    gateway::ServiceNotifier service(
+        io, [&] { return c.remote.role == config::LinkRole::listen || core.stats().link.state == gateway::LinkState::up; },
+        [&] {
+            const auto s = core.stats();
+            return fmt::format("link {}, {} link(s), {:.1f} remote frames/s, {} complete", gateway::to_string(s.link.state), s.link.connects,
+                               s.frames_per_s, s.frames.complete);
+        });
     asio::signal_set signals(io, SIGINT, SIGTERM);
     asio::steady_timer bye_timer(io);
     signals.async_wait([&](const boost::system::error_code& ec, int signal) {
         if (ec) return;
         spdlog::info("signal {}: stopping", signal);
+        service.stopping();
         core.stop();  // BYE to the remote
         status.stop();
         reloader.stop();
@@ -138,6 +169,7 @@ int run_daemon(const config::ClusterConfig& c, const std::string& file, int* arg
         signals.async_wait([](const boost::system::error_code&, int) {});  // a second signal (systemd signals the group) is harmless
     });
     core.start();
+    service.start();
     std::thread io_thread([&] { io.run(); });
     spdlog::info("gateway up: {} ({})", config::summary(c), c.name);
     fanout.run();  // this thread is the process's one MPI thread, until every node was told to stop

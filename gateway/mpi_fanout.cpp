@@ -1,5 +1,7 @@
 #include "gateway/mpi_fanout.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 
 namespace hrr::gateway {
@@ -10,7 +12,7 @@ using Clock = std::chrono::steady_clock;
 MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node)
     : comms_(comms), max_in_flight_(max_in_flight_per_node) {
     for (int rank = 1; rank < comms.size(); ++rank) {
-        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames), nullptr, 0, {}, 0, {}}));
+        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames), nullptr, 0, {}, 0, {}, {}, false, false}));
         nodes_.back()->counters.rank = rank;
         by_rank_[rank] = nodes_.back().get();
     }
@@ -139,7 +141,8 @@ std::vector<MpiFanout::Send> MpiFanout::take_sendable() {
     return sends;
 }
 
-// What the nodes say about themselves (about once a second each), on the control communicator.
+// What the nodes say about themselves (about once a second each), and their screens' images (every few
+// seconds), on the control communicator.
 bool MpiFanout::receive_reports() {
     bool any = false;
     while (true) {
@@ -150,17 +153,33 @@ bool MpiFanout::receive_reports() {
         if (!found) return any;
         int count = 0;
         MPI_Get_count(&status, MPI_BYTE, &count);
-        std::vector<std::uint8_t> bytes(std::size_t(std::clamp(count, 1, 4096)));  // a report is small: more is refused
+        // Over the limit, the message is still taken off MPI (truncated, and refused), so it cannot block the rest.
+        std::vector<std::uint8_t> bytes(std::size_t(std::clamp<std::int64_t>(count, 1, std::int64_t(max_cluster_message))));
         MPI_Mrecv(bytes.data(), int(bytes.size()), MPI_BYTE, &message, MPI_STATUS_IGNORE);
         any = true;
-        if (count > 4096) continue;
+        if (std::size_t(count) > max_cluster_message) continue;
         bytes.resize(std::size_t(count));
         auto decoded = decode(bytes);
-        if (!decoded || !std::holds_alternative<NodeStats>(decoded.value())) continue;
+        if (!decoded) continue;
         std::lock_guard lock(mutex_);
-        if (const auto it = by_rank_.find(status.MPI_SOURCE); it != by_rank_.end())
-            it->second->counters.reported = std::get<NodeStats>(decoded.value());
+        const auto it = by_rank_.find(status.MPI_SOURCE);
+        if (it == by_rank_.end()) continue;
+        it->second->reports = true;
+        if (std::holds_alternative<Stop>(decoded.value())) it->second->done = true;
+        if (auto* stats = std::get_if<NodeStats>(&decoded.value())) it->second->counters.reported = *stats;
+        if (auto* image = std::get_if<ScreenImage>(&decoded.value())) {
+            auto& images = it->second->screen_images;
+            if (images.size() < max_screens_per_node || images.contains(image->screen))
+                images[image->screen] = std::make_shared<const std::vector<std::uint8_t>>(std::move(image->png));
+        }
     }
+}
+
+std::shared_ptr<const std::vector<std::uint8_t>> MpiFanout::screen_image(const std::string& screen) const {
+    std::lock_guard lock(mutex_);
+    for (const auto& n : nodes_)
+        if (const auto it = n->screen_images.find(screen); it != n->screen_images.end()) return it->second;
+    return nullptr;
 }
 
 bool MpiFanout::all_sent() const {
@@ -216,6 +235,7 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
         }
     }
     // Every node is told, after what it was sent; a node that no longer reads is not waited for beyond the limit.
+    const auto drained = Clock::now();
     const Outgoing stop = message(Stop{});
     std::vector<MPI_Request> stops;
     for (auto& n : nodes_) {
@@ -233,6 +253,19 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
         }
         if (!done) stuck.push_back(r);
     }
+    // A node that reports says when it is done: until then its last messages (a screen's image is large, and
+    // waits for this end) are taken, so that no send of it is left open when MPI ends.
+    const auto reporting_node_not_done = [&] {
+        std::lock_guard lock(mutex_);
+        return std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return n->reports && !n->done; });
+    };
+    const auto told = Clock::now();
+    while (reporting_node_not_done() && Clock::now() < give_up + drain_limit)
+        if (!receive_reports()) backoff.idle();
+    const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
+    spdlog::info("fan-out stopped: queues drained in {:.0f} ms, every node told in {:.0f} ms, done {:.0f} ms later{}",
+                 ms(drained - (drain_deadline ? *drain_deadline - drain_limit : drained)), ms(told - drained), ms(Clock::now() - told),
+                 reporting_node_not_done() ? " (some node did not say it was done)" : "");
     // Sends a stuck node never took are cancelled, so MPI_Finalize is not left waiting for them. Open MPI
     // may not cancel a send, and may read its bytes until it ends: their buffers are kept for as long as
     // the process lives, past this object and MPI_Finalize, on purpose.

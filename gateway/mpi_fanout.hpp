@@ -18,6 +18,7 @@
 #include <memory>
 #include <mutex>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "common/mpi/cluster_comms.hpp"
@@ -45,6 +46,8 @@ public:
     void stop();
 
     std::vector<NodeCounters> counters() const;
+    // The last image of `screen` that its node sent (a PNG), null before the first. Any thread.
+    std::shared_ptr<const std::vector<std::uint8_t>> screen_image(const std::string& screen) const;
 
 private:
     struct InFlight {
@@ -61,7 +64,11 @@ private:
         std::vector<InFlight> in_flight;  // the MPI thread's alone
         std::uint64_t tiles_started = 0;  // tiles handed to MPI: their data tags (the MPI thread's alone)
         NodeCounters counters;
+        std::map<std::string, std::shared_ptr<const std::vector<std::uint8_t>>> screen_images;  // at most max_screens_per_node
+        bool reports = false;  // it has sent something on the control communicator: at the end it says done
+        bool done = false;     // it said so (cluster::Stop): nothing more of it is on its way
     };
+    static constexpr std::size_t max_screens_per_node = 64;
     struct Send {
         Node* node;
         Outgoing message;

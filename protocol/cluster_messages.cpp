@@ -1,5 +1,7 @@
 #include "protocol/cluster_messages.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "protocol/message_codec.hpp"
@@ -33,6 +35,16 @@ Result<T> unwrapped(WireReader& r, MessageType type) {
 
 bool finite(double v) { return std::isfinite(v); }
 
+bool valid_screen_name(std::string_view name) {
+    if (name.empty() || name.size() > max_screen_name) return false;
+    for (char c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') return false;
+    return true;
+}
+
+// PNG's signature: a screen image is a PNG or nothing.
+constexpr std::uint8_t png_signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
 }  // namespace
 
 std::vector<std::uint8_t> encode(const ClusterMessage& message) {
@@ -60,6 +72,14 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 w.u8(m.flags);
             } else if constexpr (std::is_same_v<T, Stop>) {
                 w.u8(std::uint8_t(Kind::stop));
+            } else if constexpr (std::is_same_v<T, ScreenImage>) {
+                if (!valid_screen_name(m.screen)) throw std::invalid_argument("screen_image: not a screen name: '" + m.screen + "'");
+                if (m.png.size() > max_cluster_message - 64) throw std::invalid_argument("screen_image: the PNG is over the message limit");
+                w.u8(std::uint8_t(Kind::screen_image));
+                w.u32(m.rank);
+                w.string(m.screen);
+                w.u32(std::uint32_t(m.png.size()));
+                w.bytes(m.png);
             } else {
                 w.u8(std::uint8_t(Kind::node_stats));
                 w.u32(m.rank);
@@ -111,7 +131,7 @@ Result<FrameTile> with_data(TileHead&& head, std::vector<std::uint8_t>&& data) {
 }
 
 std::optional<Kind> kind_of(std::span<const std::uint8_t> bytes) {
-    if (bytes.empty() || bytes[0] < std::uint8_t(Kind::frame_views) || bytes[0] > std::uint8_t(Kind::node_stats)) return std::nullopt;
+    if (bytes.empty() || bytes[0] < std::uint8_t(Kind::frame_views) || bytes[0] > std::uint8_t(Kind::screen_image)) return std::nullopt;
     return static_cast<Kind>(bytes[0]);
 }
 
@@ -173,6 +193,19 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
                 m.reprojection_ms < 0 || m.hole_fraction < 0 || m.hole_fraction > 1)
                 return ProtocolError{ErrorCode::value_out_of_range, "node_stats: a figure out of range"};
             return ClusterMessage(m);
+        }
+        case Kind::screen_image: {
+            ScreenImage m;
+            m.rank = r.u32();
+            m.screen = r.string();
+            const std::uint32_t size = r.u32();
+            if (!r.ok() || size != r.remaining()) return malformed("screen_image: the PNG's size does not match the bytes");
+            const auto png = r.bytes(size);
+            if (!valid_screen_name(m.screen)) return ProtocolError{ErrorCode::value_out_of_range, "screen_image: not a screen name"};
+            if (png.size() < sizeof png_signature || !std::equal(std::begin(png_signature), std::end(png_signature), png.begin()))
+                return malformed("screen_image: not a PNG");
+            m.png.assign(png.begin(), png.end());
+            return ClusterMessage(std::move(m));
         }
     }
     return ProtocolError{ErrorCode::value_out_of_range, "cluster message of unknown kind " + std::to_string(int(kind))};

@@ -19,10 +19,13 @@
 //   stop:        nothing
 //   node_stats:  u32 rank, f64 local_fps, u64 swaps, u64 presented_frame, u64 late_swaps,
 //                f64 reprojection_ms, f64 hole_fraction
+//   screen_image: u32 rank, u16 name length, name, u32 png size, PNG bytes (a screen's last
+//                presented image, for the status endpoint's /snapshot/<screen>.png)
 
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -32,7 +35,7 @@
 
 namespace hrr::protocol::cluster {
 
-enum class Kind : std::uint8_t { frame_views = 1, tile = 2, frame_mark = 3, pose_tick = 4, stop = 5, node_stats = 6 };
+enum class Kind : std::uint8_t { frame_views = 1, tile = 2, frame_mark = 3, pose_tick = 4, stop = 5, node_stats = 6, screen_image = 7 };
 
 struct FrameViews {
     std::uint64_t frame = 0;
@@ -67,7 +70,14 @@ struct NodeStats {
     double hole_fraction = 0;
 };
 
-using ClusterMessage = std::variant<FrameViews, FrameTile, FrameMark, PoseTick, Stop, NodeStats>;
+struct ScreenImage {
+    std::uint32_t rank = 0;
+    std::string screen;  // CONFIG.md's name rule: [A-Za-z0-9_-]+, at most max_screen_name bytes
+    std::vector<std::uint8_t> png;
+};
+constexpr std::size_t max_screen_name = 128;
+
+using ClusterMessage = std::variant<FrameViews, FrameTile, FrameMark, PoseTick, Stop, NodeStats, ScreenImage>;
 
 // The largest message a receiver accepts: a TILE at the link's own limit and its framing.
 constexpr std::size_t max_cluster_message = std::size_t{default_max_payload} + 64;

@@ -23,6 +23,15 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
                          {"presented_frame", r ? json(r->presented_frame) : json(0)},
                          {"late_swaps", r ? json(r->late_swaps) : json(nullptr)}});
     }
+    // Where each screen is, for the page's thumbnails laid out as the room is.
+    json screens = json::array();
+    for (const auto& s : c.screens)
+        screens.push_back({{"name", s.name},
+                           {"node", s.node},
+                           {"size", s.size},
+                           {"bottom_left", s.bottom_left},
+                           {"bottom_right", s.bottom_right},
+                           {"top_left", s.top_left}});
     return {{"uptime_s", g.uptime_s},
             {"name", c.name},
             {"layout", config::to_string(g.layout)},
@@ -43,9 +52,14 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
               {"per_s", g.frames_per_s}}},
             {"latency_ms",
              {{"last", g.latency_ms.last}, {"mean", g.latency_ms.mean}, {"p50", g.latency_ms.p50}, {"p95", g.latency_ms.p95}, {"max", g.latency_ms.max}}},
-            {"tiles", {{"received", g.frames.tiles}, {"left_out", g.tiles_left_out}}},
+            {"tiles",
+             {{"received", g.frames.tiles},
+              {"left_out", g.tiles_left_out},
+              {"color", {{"coded_bytes", g.color_bytes.coded}, {"raw_bytes", g.color_bytes.raw}}},
+              {"depth", {{"coded_bytes", g.depth_bytes.coded}, {"raw_bytes", g.depth_bytes.raw}}}}},
             {"tracking", {{"datagrams", g.tracking.datagrams}, {"dropped", g.tracking.dropped}, {"stale", g.tracking.stale}}},
-            {"nodes", nodes}};
+            {"nodes", nodes},
+            {"screens", screens}};
 }
 
 }  // namespace hrr::gateway

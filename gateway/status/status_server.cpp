@@ -51,16 +51,18 @@ private:
         if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::operation_aborted) return close();
         if (ec == http::error::body_limit || ec == http::error::header_limit) return reply(413, "request too large\n", false);
         if (ec) return reply(400, "malformed request: " + ec.message() + "\n", false);
-        const auto& request = parser_->get();
-        HttpReply r = server_->handle(std::string(request.method_string()), std::string(request.target()));
-        send(std::move(r), request.keep_alive());
+        auto& request = parser_->get();
+        HttpRequest r{std::string(request.method_string()), std::string(request.target()), std::move(request.body()),
+                      std::string(request[http::field::authorization]), std::string(request[http::field::cookie])};
+        send(server_->handle(r), request.keep_alive());
     }
-    void reply(unsigned status, std::string text, bool keep_alive) { send(HttpReply{status, "text/plain", std::move(text)}, keep_alive); }
+    void reply(unsigned status, std::string text, bool keep_alive) { send(HttpReply{status, "text/plain", std::move(text), {}}, keep_alive); }
     void send(HttpReply r, bool keep_alive) {
         auto response = std::make_shared<http::response<http::string_body>>(http::status(r.status), 11);
         response->set(http::field::server, "hrr-gateway");
         response->set(http::field::content_type, r.content_type);
         response->set(http::field::cache_control, "no-store");
+        for (auto& [field, value] : r.headers) response->set(field, std::move(value));
         response->keep_alive(keep_alive);
         response->body() = std::move(r.body);
         response->prepare_payload();

@@ -11,21 +11,29 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/net/host_port.hpp"
 
 namespace hrr::gateway {
 
+struct HttpRequest {
+    std::string method, target, body;
+    std::string authorization, cookie;  // the headers, empty when absent
+};
+
 struct HttpReply {
     unsigned status = 200;
     std::string content_type = "application/json";
     std::string body;
+    std::vector<std::pair<std::string, std::string>> headers;  // more fields (Set-Cookie, Location, …)
 };
 
 class StatusServer {
 public:
-    // `handle(method, target)` answers a well-formed request (on the io thread).
-    using Handler = std::function<HttpReply(const std::string& method, const std::string& target)>;
+    // `handle` answers a well-formed request (on the io thread).
+    using Handler = std::function<HttpReply(const HttpRequest& request)>;
     StatusServer(boost::asio::io_context& io, const HostPort& where, Handler handle);
     ~StatusServer();
     void start();

@@ -260,9 +260,9 @@ def read_status(job):
     while time.monotonic() < deadline:
         line = job.stdout.readline()
         seen.append(line)
-        match = re.search(r"status on (http://\S+/status)", line)
+        match = re.search(r"status page on (http://[^ /]+)/", line)
         if match:
-            return match.group(1)
+            return match.group(1) + "/status"
     raise SystemExit("the gateway did not say where its status is: " + "".join(seen))
 
 

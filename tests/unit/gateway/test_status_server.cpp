@@ -19,9 +19,9 @@ namespace {
 struct Endpoint {
     asio::io_context io;
     asio::executor_work_guard<asio::io_context::executor_type> guard = asio::make_work_guard(io);
-    StatusServer server{io, HostPort{"127.0.0.1", 0}, [](const std::string& method, const std::string& target) {
-                            if (target == "/status") return HttpReply{200, "application/json", "{\"method\": \"" + method + "\"}"};
-                            return HttpReply{404, "application/json", "{}"};
+    StatusServer server{io, HostPort{"127.0.0.1", 0}, [](const HttpRequest& r) {
+                            if (r.target == "/status") return HttpReply{200, "application/json", "{\"method\": \"" + r.method + "\"}", {}};
+                            return HttpReply{404, "application/json", "{}", {}};
                         }};
     std::thread thread;
     Endpoint() {

@@ -18,7 +18,8 @@ std::vector<ClusterMessage> one_of_each() {
             FrameMark{7, 12},
             tick,
             Stop{},
-            NodeStats{2, 59.9, 1000, 77, 3, 4.5, 0.01}};
+            NodeStats{2, 59.9, 1000, 77, 3, 4.5, 0.01},
+            ScreenImage{3, "front-left", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 1, 2, 3}}};
 }
 }  // namespace
 
@@ -103,4 +104,21 @@ TEST(ClusterMessages, ATileHeadAndDataThatDisagreeAreRefused) {
     EXPECT_FALSE(decode_tile_head(bad_codec));
     EXPECT_FALSE(kind_of(std::vector<std::uint8_t>{}));
     EXPECT_FALSE(kind_of(std::vector<std::uint8_t>{99}));
+}
+
+TEST(ClusterMessages, AScreenImageIsANamedPngOrRefused) {
+    const ScreenImage good{1, "floor_2", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0}};
+    EXPECT_THROW(encode(ScreenImage{1, "no spaces", good.png}), std::invalid_argument);
+    EXPECT_THROW(encode(ScreenImage{1, "", good.png}), std::invalid_argument);
+    auto bytes = encode(good);
+    auto renamed = bytes;
+    renamed[1 + 4 + 2] = ' ';  // the name's first byte
+    EXPECT_FALSE(decode(renamed)) << "a name outside [A-Za-z0-9_-]";
+    auto not_png = bytes;
+    not_png[1 + 4 + 2 + good.screen.size() + 4 + 1] = 'J';
+    EXPECT_FALSE(decode(not_png)) << "not a PNG's signature";
+    const auto back = decode(bytes);
+    ASSERT_TRUE(back);
+    EXPECT_EQ(std::get<ScreenImage>(back.value()).screen, "floor_2");
+    EXPECT_EQ(std::get<ScreenImage>(back.value()).png, good.png);
 }

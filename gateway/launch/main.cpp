@@ -1,0 +1,159 @@
+// hrr-launch: starts the display cluster's MPI job from its config (CONFIG.md §1) and stands between
+// it and whoever stops it (systemd, a terminal): SIGTERM, SIGINT and SIGHUP go to world rank 0,
+// hrr-gateway, which stops or reloads the whole job cleanly. A signal to mpirun itself would have
+// Open MPI kill every rank after a second. It exits with mpirun's status. See --help.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/cli/args.hpp"
+#include "common/config/config_loader.hpp"
+#include "gateway/launch/mpirun_command.hpp"
+#include "gateway/launch/process_tree.hpp"
+
+using namespace hrr;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* usage_text =
+    "usage: hrr-launch --config FILE [--local] [--dry-run] [--mpirun PATH] [--log-level LEVEL]\n"
+    "  --config FILE      the cluster's JSON config (../shared/CONFIG.md); checked first, as --check-config does\n"
+    "  --local            every rank on this machine (mpirun --oversubscribe), nodes[].host ignored\n"
+    "  --dry-run          print the mpirun line and exit\n"
+    "  --mpirun PATH      the mpirun to run (default: mpirun on PATH)\n"
+    "  --log-level LEVEL  passed to every rank: trace, debug, info (default), warn, error\n"
+    "  -h, --help         this text\n"
+    "Rank 0 (hrr-gateway) runs here; display node N runs on nodes[N].host (here when it has none).\n"
+    "hrr-gateway and hrr-displaynode are taken from hrr-launch's own directory when they are there.\n"
+    "SIGTERM, SIGINT: relayed to rank 0, which says BYE to the remote and stops every rank (exit 0).\n"
+    "SIGHUP: relayed to rank 0, which reloads codecs, views, scene and display.eye_separation_m.\n"
+    "Exit status: mpirun's (128 + N when it died of signal N); 2 for an invalid config or command line.\n";
+
+// A sibling of this executable when there is one (an installed or built tree), else the name for PATH.
+std::string beside_me(const std::string& name) {
+    std::error_code ec;
+    const fs::path me = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        const fs::path sibling = me.parent_path() / name;
+        if (fs::exists(sibling, ec)) return sibling.string();
+    }
+    return name;
+}
+
+int exit_status_of(int wait_status) {
+    if (WIFEXITED(wait_status)) return WEXITSTATUS(wait_status);
+    if (WIFSIGNALED(wait_status)) return 128 + WTERMSIG(wait_status);
+    return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    launch::LaunchOptions options;
+    std::string config_file;
+    bool dry_run = false;
+    try {
+        Args args(argc, argv);
+        while (args.next()) {
+            const std::string& a = args.flag();
+            if (a == "--config") config_file = args.value();
+            else if (a == "--local") options.local = true;
+            else if (a == "--dry-run") dry_run = true;
+            else if (a == "--mpirun") options.mpirun = args.value();
+            else if (a == "--log-level") options.gateway_args = {"--log-level", args.value()};
+            else if (a == "-h" || a == "--help") {
+                std::fputs(usage_text, stdout);
+                return 0;
+            } else throw std::invalid_argument("unknown option '" + a + "'");
+        }
+        if (config_file.empty()) throw std::invalid_argument("--config FILE is needed");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "hrr-launch: %s\n%s", e.what(), usage_text);
+        return 2;
+    }
+    int exit_code = 0;
+    const auto config = config::load_or_report(config_file, "hrr-launch", exit_code);
+    if (!config) return exit_code;
+
+    std::error_code ec;
+    options.config_file = fs::weakly_canonical(fs::absolute(config_file), ec);
+    options.as_root = geteuid() == 0;
+    options.gateway = beside_me("hrr-gateway");
+    options.displaynode = beside_me("hrr-displaynode");
+    const std::vector<std::string> command = launch::mpirun_command(*config, options);
+    if (dry_run) {
+        std::printf("%s\n", launch::shell_line(command).c_str());
+        return 0;
+    }
+
+    // The signals wait for sigtimedwait() below, from before the job starts, so none is lost.
+    sigset_t relayed;
+    sigemptyset(&relayed);
+    for (int s : {SIGTERM, SIGINT, SIGHUP, SIGCHLD}) sigaddset(&relayed, s);
+    sigset_t before;
+    sigprocmask(SIG_BLOCK, &relayed, &before);
+    // systemd's watchdog names hrr-launch's pid; the gateway pings it (NotifyAccess=all), so it must not
+    // check the pid against its own.
+    unsetenv("WATCHDOG_PID");
+
+    const pid_t mpirun = fork();
+    if (mpirun < 0) {
+        std::fprintf(stderr, "hrr-launch: fork: %s\n", std::strerror(errno));
+        return 1;
+    }
+    if (mpirun == 0) {
+        // Its own process group: a terminal's Ctrl-C reaches hrr-launch alone, which relays it to rank 0.
+        setpgid(0, 0);
+        sigprocmask(SIG_SETMASK, &before, nullptr);
+        std::vector<char*> words;
+        for (const std::string& w : command) words.push_back(const_cast<char*>(w.c_str()));
+        words.push_back(nullptr);
+        execvp(words[0], words.data());
+        std::fprintf(stderr, "hrr-launch: cannot run %s: %s\n", words[0], std::strerror(errno));
+        _exit(127);
+    }
+    std::fprintf(stderr, "hrr-launch: started mpirun (pid %d): %s\n", int(mpirun), launch::shell_line(command).c_str());
+
+    // A signal that came before rank 0 was there is relayed once it is; one that never finds rank 0
+    // (mpirun failed to start it) goes to mpirun itself after 5 s.
+    int pending = 0;
+    std::chrono::steady_clock::time_point pending_since;
+    const timespec poll_pending{0, 100'000'000};
+    while (true) {
+        siginfo_t info;
+        const int s = sigtimedwait(&relayed, &info, pending ? &poll_pending : nullptr);
+        if (s == SIGCHLD || (s < 0 && errno == EAGAIN) || s < 0) {
+            int status = 0;
+            const pid_t ended = waitpid(mpirun, &status, WNOHANG);
+            if (ended == mpirun) {
+                const int code = exit_status_of(status);
+                std::fprintf(stderr, "hrr-launch: mpirun exited with status %d\n", code);
+                return code;
+            }
+            if (s == SIGCHLD) continue;
+        } else {
+            pending = s;
+            pending_since = std::chrono::steady_clock::now();
+        }
+        if (!pending) continue;
+        if (const auto rank0 = launch::find_descendant(mpirun, "hrr-gateway")) {
+            std::fprintf(stderr, "hrr-launch: %s to rank 0 (pid %d)\n", strsignal(pending), int(*rank0));
+            kill(*rank0, pending);
+            pending = 0;
+        } else if (std::chrono::steady_clock::now() - pending_since > std::chrono::seconds(5)) {
+            std::fprintf(stderr, "hrr-launch: no hrr-gateway under mpirun: %s to mpirun\n", strsignal(pending));
+            kill(mpirun, pending);
+            pending = 0;
+        }
+    }
+}

@@ -1,0 +1,77 @@
+#include "gateway/settings_control.hpp"
+
+#include "common/config/config_loader.hpp"
+
+namespace hrr::gateway {
+
+using nlohmann::json;
+
+SettingsControl::SettingsControl(config::ClusterConfig running, std::filesystem::path file, Apply apply)
+    : running_(std::move(running)), file_(std::move(file)), apply_(std::move(apply)) {}
+
+json SettingsControl::effective() const {
+    const json all = config::to_json(running_);
+    return {{"codecs", all.at("codecs")},
+            {"views", all.at("views")},
+            {"scene", all.at("scene")},
+            {"display", {{"eye_separation_m", all.at("display").at("eye_separation_m")}}}};
+}
+
+SettingsControl::Outcome SettingsControl::post(std::string_view body) {
+    const json patch = json::parse(body, nullptr, false);
+    if (patch.is_discarded()) return {false, {"/: the body is not JSON"}, {}};
+    return post(patch);
+}
+
+SettingsControl::Outcome SettingsControl::post(const json& patch) {
+    if (!patch.is_object()) return {false, {"/: expected an object holding any of codecs, views, scene, display.eye_separation_m"}, {}};
+    Outcome refused;
+    for (const auto& [key, value] : patch.items()) {
+        if (key == "codecs" || key == "views" || key == "scene") continue;
+        if (key == "display" && value.is_object()) {
+            for (const auto& [display_key, ignored] : value.items())
+                if (display_key != "eye_separation_m")
+                    refused.errors.push_back("/display/" + display_key + ": not a run-time setting (of display, only eye_separation_m is)");
+            continue;
+        }
+        refused.errors.push_back("/" + key + ": not a run-time setting (codecs, views, scene, display.eye_separation_m)");
+    }
+    if (!refused.errors.empty()) return refused;
+    json document = config::to_json(running_);
+    document.merge_patch(patch);
+    return take(document, file_.parent_path());
+}
+
+SettingsControl::Outcome SettingsControl::reload() {
+    std::string why;
+    const auto loaded = config::load_config_file(file_, &why);
+    if (!loaded) return {false, {why}, {}};
+    if (!loaded->config) {
+        Outcome refused;
+        for (const auto& e : loaded->errors) refused.errors.push_back(e.line());
+        return refused;
+    }
+    Outcome outcome{true, {}, apply_(*loaded->config)};
+    // Only the run-time settings change: the rest of the running config stays as it started.
+    const json reloaded = config::to_json(*loaded->config);
+    json document = config::to_json(running_);
+    for (const char* key : {"codecs", "views", "scene"}) document[key] = reloaded.at(key);
+    document["display"]["eye_separation_m"] = reloaded.at("display").at("eye_separation_m");
+    document["gateway"]["tiles"] = reloaded.at("gateway").at("tiles");
+    if (auto merged = config::parse_config(document, file_.parent_path()); merged.config) running_ = std::move(*merged.config);
+    return outcome;
+}
+
+SettingsControl::Outcome SettingsControl::take(const json& document, const std::filesystem::path& base_dir) {
+    auto parsed = config::parse_config(document, base_dir);
+    if (!parsed.config) {
+        Outcome refused;
+        for (const auto& e : parsed.errors) refused.errors.push_back(e.line());
+        return refused;
+    }
+    Outcome outcome{true, {}, apply_(*parsed.config)};
+    running_ = std::move(*parsed.config);
+    return outcome;
+}
+
+}  // namespace hrr::gateway

@@ -1,0 +1,117 @@
+#include "gateway/status/metrics_text.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include <cmath>
+#include <iterator>
+
+namespace hrr::gateway {
+
+namespace {
+
+// One metric family: its HELP and TYPE lines, then its samples.
+class MetricsWriter {
+public:
+    void family(const char* name, const char* type, const char* help) {
+        fmt::format_to(std::back_inserter(text_), "# HELP {} {}\n# TYPE {} {}\n", name, help, name, type);
+    }
+    void sample(std::string_view name, double value, std::string_view labels = {}) {
+        if (!labels.empty()) fmt::format_to(std::back_inserter(text_), "{}{{{}}} ", name, labels);
+        else fmt::format_to(std::back_inserter(text_), "{} ", name);
+        if (std::isnan(value)) text_ += "NaN\n";
+        else if (std::isinf(value)) text_ += value > 0 ? "+Inf\n" : "-Inf\n";
+        else fmt::format_to(std::back_inserter(text_), "{}\n", value);
+    }
+    void one(const char* name, const char* type, const char* help, double value) {
+        family(name, type, help);
+        sample(name, value);
+    }
+    std::string take() { return std::move(text_); }
+
+private:
+    std::string text_;
+};
+
+}  // namespace
+
+std::string metrics_text(const GatewayStats& g, const std::vector<NodeCounters>& nodes) {
+    MetricsWriter m;
+    m.one("hrr_uptime_seconds", "gauge", "Seconds since the gateway started.", g.uptime_s);
+    m.family("hrr_link_state", "gauge", "1 for the remote link's current state (connecting, up, down), 0 for the others.");
+    for (LinkState s : {LinkState::connecting, LinkState::up, LinkState::down})
+        m.sample("hrr_link_state", g.link.state == s ? 1 : 0, fmt::format("state=\"{}\"", to_string(s)));
+    m.one("hrr_link_bytes_in_total", "counter", "Bytes received from the remote on the wire (TLS included).", double(g.link.bytes_in));
+    m.one("hrr_link_bytes_out_total", "counter", "Bytes sent to the remote on the wire (TLS included).", double(g.link.bytes_out));
+    m.one("hrr_link_connects_total", "counter", "Links to the remote established since start.", double(g.link.connects));
+    m.family("hrr_link_bandwidth_in_bits_per_second", "gauge", "Bits a second received from the remote, over the window.");
+    m.sample("hrr_link_bandwidth_in_bits_per_second", g.bandwidth_in_bps_1s, "window=\"1s\"");
+    m.sample("hrr_link_bandwidth_in_bits_per_second", g.bandwidth_in_bps_10s, "window=\"10s\"");
+    m.one("hrr_link_rtt_seconds", "gauge", "Round-trip time of the last heartbeat (NaN before the first).",
+          g.link.rtt_ms ? *g.link.rtt_ms / 1000 : std::nan(""));
+
+    m.one("hrr_frames_requested_total", "counter", "VIEW_REQUESTs sent.", double(g.requested));
+    m.one("hrr_frames_received_total", "counter", "FRAME_BEGINs received.", double(g.frames.received));
+    m.one("hrr_frames_complete_total", "counter", "Frames whose FRAME_END and every tile arrived.", double(g.frames.complete));
+    m.one("hrr_frames_cut_off_total", "counter", "Frames begun and never ended (the link went down): never shown.", double(g.frames.cut_off));
+    m.one("hrr_frames_spoiled_total", "counter", "Requests settled by a later frame without a frame of their own.", double(g.spoiled));
+    m.one("hrr_frames_per_second", "gauge", "Complete remote frames a second, over the last 10 s.", g.frames_per_s);
+
+    const char* latency = "hrr_request_latency_seconds";
+    m.family(latency, "histogram", "Request sent to that frame complete at the gateway.");
+    std::uint64_t cumulative = 0;
+    for (std::size_t i = 0; i < LatencyHistogram::bounds_ms.size(); ++i) {
+        cumulative += g.latency_histogram.counts[i];
+        m.sample("hrr_request_latency_seconds_bucket", double(cumulative), fmt::format("le=\"{}\"", LatencyHistogram::bounds_ms[i] / 1000));
+    }
+    m.sample("hrr_request_latency_seconds_bucket", double(g.latency_histogram.count), "le=\"+Inf\"");
+    m.sample("hrr_request_latency_seconds_sum", g.latency_histogram.sum_ms / 1000);
+    m.sample("hrr_request_latency_seconds_count", double(g.latency_histogram.count));
+
+    m.one("hrr_tiles_received_total", "counter", "TILE messages on the link, one per layer, flag-only ones included.", double(g.frames.tiles));
+    m.one("hrr_tiles_left_out_total", "counter", "TILEs flagged background or unchanged, plus TILEs routed to no node.", double(g.tiles_left_out));
+    m.family("hrr_tile_coded_bytes_total", "counter", "Bytes of tile data as they came over the link, tiles with pixels only.");
+    m.sample("hrr_tile_coded_bytes_total", double(g.color_bytes.coded), "layer=\"color\"");
+    m.sample("hrr_tile_coded_bytes_total", double(g.depth_bytes.coded), "layer=\"depth\"");
+    m.family("hrr_tile_raw_bytes_total", "counter", "Bytes of the same tiles as raw pixels (4 bytes each): raw / coded is the compression.");
+    m.sample("hrr_tile_raw_bytes_total", double(g.color_bytes.raw), "layer=\"color\"");
+    m.sample("hrr_tile_raw_bytes_total", double(g.depth_bytes.raw), "layer=\"depth\"");
+
+    m.one("hrr_tracking_datagrams_total", "counter", "Tracking datagrams received.", double(g.tracking.datagrams));
+    m.one("hrr_tracking_dropped_total", "counter", "Tracking datagrams dropped (did not parse, or the pose failed its checks).",
+          double(g.tracking.dropped));
+    m.one("hrr_tracking_stale_total", "counter", "Times the tracked pose went stale.", double(g.tracking.stale));
+
+    struct NodeFamily {
+        const char* name;
+        const char* type;
+        const char* help;
+        double (*value)(const NodeCounters&);
+    };
+    static const NodeFamily node_families[] = {
+        {"hrr_node_tiles_sent_total", "counter", "TILE messages handed to the node's queue.", [](const NodeCounters& n) { return double(n.tiles_sent); }},
+        {"hrr_node_tiles_left_out_total", "counter", "TILE messages of the node's frames routed only to other nodes, or to none.",
+         [](const NodeCounters& n) { return double(n.tiles_left_out); }},
+        {"hrr_node_bytes_sent_total", "counter", "Bytes handed to MPI for the node.", [](const NodeCounters& n) { return double(n.bytes_sent); }},
+        {"hrr_node_frames_sent_total", "counter", "Frame marks handed to MPI for the node.", [](const NodeCounters& n) { return double(n.frames_sent); }},
+        {"hrr_node_frames_dropped_total", "counter", "Whole frames the node's queue dropped.",
+         [](const NodeCounters& n) { return double(n.frames_dropped); }},
+        {"hrr_node_local_frames_per_second", "gauge", "The node's local frame rate, as it last reported (NaN before).",
+         [](const NodeCounters& n) { return n.reported ? n.reported->local_fps : std::nan(""); }},
+        {"hrr_node_swaps_total", "counter", "Swaps the node reported.", [](const NodeCounters& n) { return n.reported ? double(n.reported->swaps) : 0.0; }},
+        {"hrr_node_late_swaps_total", "counter", "Swaps the node was later than display.swap_timeout_ms for.",
+         [](const NodeCounters& n) { return n.reported ? double(n.reported->late_swaps) : 0.0; }},
+        {"hrr_node_presented_frame", "gauge", "The gateway's number of the frame the node presents (0 before the first).",
+         [](const NodeCounters& n) { return n.reported ? double(n.reported->presented_frame) : 0.0; }},
+        {"hrr_node_reprojection_seconds", "gauge", "The node's last drawing of all its screens.",
+         [](const NodeCounters& n) { return n.reported ? n.reported->reprojection_ms / 1000 : std::nan(""); }},
+        {"hrr_node_hole_fraction", "gauge", "Fraction of the node's screen pixels that reprojection left as holes.",
+         [](const NodeCounters& n) { return n.reported ? n.reported->hole_fraction : std::nan(""); }},
+    };
+    for (const NodeFamily& f : node_families) {
+        m.family(f.name, f.type, f.help);
+        for (const NodeCounters& n : nodes) m.sample(f.name, f.value(n), fmt::format("rank=\"{}\"", n.rank));
+    }
+    return m.take();
+}
+
+}  // namespace hrr::gateway

@@ -1,0 +1,87 @@
+// hrr-launch's parts (CONFIG.md §1): the mpirun line from the config, shell quoting for --dry-run,
+// and finding rank 0 among mpirun's descendants to relay signals to.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "common/config/config_loader.hpp"
+#include "gateway/launch/mpirun_command.hpp"
+#include "gateway/launch/process_tree.hpp"
+
+using namespace hrr;
+using namespace hrr::launch;
+
+namespace {
+
+config::ClusterConfig three_nodes() {
+    auto document = config::default_config();
+    document["nodes"] = {{{"rank", 2}, {"host", "wall-b"}}, {{"rank", 1}, {"host", "wall-a"}}, {{"rank", 3}, {"host", "wall-a"}}};
+    auto screen = document["screens"][0];
+    document["screens"] = nlohmann::json::array();
+    for (int rank : {1, 2, 3}) {
+        screen["name"] = "s" + std::to_string(rank);
+        screen["node"] = rank;
+        document["screens"].push_back(screen);
+    }
+    auto parsed = config::parse_config(document, ".");
+    EXPECT_TRUE(parsed.config) << (parsed.errors.empty() ? "" : parsed.errors.front().line());
+    return *parsed.config;
+}
+
+std::string joined(const std::vector<std::string>& words) { return shell_line(words); }
+
+}  // namespace
+
+TEST(MpirunCommand, LocalRunsEveryRankHereOversubscribed) {
+    LaunchOptions o;
+    o.config_file = "/etc/hrr/cluster.json";
+    o.local = true;
+    o.as_root = true;
+    o.gateway = "/opt/hrr/bin/hrr-gateway";
+    o.displaynode = "/opt/hrr/bin/hrr-displaynode";
+    EXPECT_EQ(joined(mpirun_command(three_nodes(), o)),
+              "mpirun --allow-run-as-root --bind-to none --oversubscribe -n 1 /opt/hrr/bin/hrr-gateway --config /etc/hrr/cluster.json : "
+              "-n 3 /opt/hrr/bin/hrr-displaynode --config /etc/hrr/cluster.json");
+}
+
+TEST(MpirunCommand, EachRankOnItsHostInRankOrderRankZeroHere) {
+    LaunchOptions o;
+    o.config_file = "/etc/hrr/cluster.json";
+    o.gateway_args = {"--log-level", "debug"};
+    EXPECT_EQ(joined(mpirun_command(three_nodes(), o)),
+              "mpirun --bind-to none "
+              "--host localhost:1 -n 1 hrr-gateway --config /etc/hrr/cluster.json --log-level debug : "
+              "--host wall-a:2 -n 1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug : "
+              "--host wall-b:1 -n 1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug : "
+              "--host wall-a:2 -n 1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug");
+}
+
+TEST(ShellLine, QuotesWhatAShellWouldSplitOrExpand) {
+    EXPECT_EQ(shell_line({"a", "b c", "it's", "$HOME", "", "x=1,y:2"}), "a 'b c' 'it'\\''s' '$HOME' '' x=1,y:2");
+}
+
+TEST(ProcessTree, FindsAGrandchildByNameAndNotOthers) {
+    // A child shell that starts a grandchild named "sleep".
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+        execl("/bin/sh", "sh", "-c", "sleep 30; true", static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    std::optional<pid_t> found;
+    for (int i = 0; i < 200 && !found; ++i) {  // the shell forks its sleep within moments
+        found = find_descendant(child, "sleep");
+        if (!found) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ASSERT_TRUE(found);
+    EXPECT_NE(*found, child);
+    EXPECT_FALSE(find_descendant(child, "hrr-gateway"));
+    EXPECT_FALSE(find_descendant(getpid() + 1000000, "sleep")) << "not under an unknown pid";
+    kill(*found, SIGTERM);
+    int status = 0;
+    waitpid(child, &status, 0);
+}

@@ -1,0 +1,59 @@
+// Run-time settings (CONFIG.md §1, §5): SIGHUP reloads the file, which wins over earlier POSTs; only
+// codecs, views, scene, display.eye_separation_m and gateway.tiles change; a refused file changes nothing.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "common/config/config_loader.hpp"
+#include "gateway/settings_control.hpp"
+
+using namespace hrr;
+using namespace hrr::gateway;
+using nlohmann::json;
+
+namespace {
+
+struct ConfigFile {
+    std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hrr-settings-" + std::to_string(::getpid()));
+    std::filesystem::path path = dir / "cluster.json";
+    ConfigFile() { std::filesystem::create_directories(dir); }
+    ~ConfigFile() { std::filesystem::remove_all(dir); }
+    void write(const json& j) const { std::ofstream(path) << j.dump(1); }
+};
+
+}  // namespace
+
+TEST(SettingsControl, TheReloadedFileWinsOverEarlierPostsAndKeepsTheRest) {
+    ConfigFile file;
+    json document = config::default_config();
+    file.write(document);
+    auto start = config::parse_config(document, file.dir);
+    ASSERT_TRUE(start.config);
+    int applied = 0;
+    SettingsControl settings(*start.config, file.path, [&](const config::ClusterConfig&) {
+        ++applied;
+        return std::string("something");
+    });
+    ASSERT_TRUE(settings.post(json{{"codecs", {{"depth", "zfp"}}}}).applied);
+    EXPECT_EQ(settings.effective()["codecs"]["depth"], "zfp");
+
+    document["views"]["layout"] = "cubemap5";
+    document["display"]["rate_hz"] = 30;  // not a run-time setting: the running one stays
+    file.write(document);
+    const auto reloaded = settings.reload();
+    ASSERT_TRUE(reloaded.applied) << (reloaded.errors.empty() ? "" : reloaded.errors.front());
+    EXPECT_EQ(settings.effective()["views"]["layout"], "cubemap5");
+    EXPECT_EQ(settings.effective()["codecs"]["depth"], "quant24") << "the file wins over the earlier POST";
+    EXPECT_EQ(settings.running().display.rate_hz, start.config->display.rate_hz);
+    EXPECT_EQ(applied, 2);
+
+    std::ofstream(file.path) << "{\"version\": 1, \"codecs\": {\"depth\": \"f16\"}}";
+    const auto refused = settings.reload();
+    EXPECT_FALSE(refused.applied);
+    EXPECT_FALSE(refused.errors.empty());
+    EXPECT_EQ(settings.effective()["views"]["layout"], "cubemap5") << "a refused file changes nothing";
+    EXPECT_EQ(applied, 2);
+
+    std::filesystem::remove(file.path);
+    EXPECT_FALSE(settings.reload().applied);
+}

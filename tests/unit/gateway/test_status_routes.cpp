@@ -1,0 +1,171 @@
+// The status endpoint's routes with no socket (CONFIG.md §5): what each path answers, the token
+// (header, cookie, the ?token= hand-over), refusals, and POST /settings through SettingsControl.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "common/config/config_loader.hpp"
+#include "gateway/settings_control.hpp"
+#include "gateway/status/access_token.hpp"
+#include "gateway/status/status_routes.hpp"
+
+using namespace hrr;
+using namespace hrr::gateway;
+using nlohmann::json;
+
+namespace {
+
+config::ClusterConfig default_cluster() {
+    auto parsed = config::parse_config(config::default_config(), ".");
+    EXPECT_TRUE(parsed.config) << (parsed.errors.empty() ? "" : parsed.errors.front().line());
+    return *parsed.config;
+}
+
+std::string header(const HttpReply& r, const std::string& name) {
+    for (const auto& [field, value] : r.headers)
+        if (field == name) return value;
+    return {};
+}
+
+struct Routes {
+    config::ClusterConfig config = default_cluster();
+    std::vector<std::string> applied;  // what SettingsControl handed on
+    SettingsControl settings{config, "cluster.json", [this](const config::ClusterConfig& next) {
+                                 applied.push_back(config::to_string(next.views.layout));
+                                 return std::string("views");
+                             }};
+    std::shared_ptr<const std::vector<std::uint8_t>> front_png;
+    StatusRoutes routes;
+    explicit Routes(std::optional<AccessToken> token = std::nullopt)
+        : routes(
+              StatusContent{[] { return json{{"uptime_s", 1.5}}; },
+                            [] { return std::string("hrr_uptime_seconds 1.5\n"); },
+                            {"front"},
+                            [this](const std::string& screen) { return screen == "front" ? front_png : nullptr; },
+                            [this] { return settings.effective(); },
+                            [this](std::string_view body) { return settings.post(body); }},
+              std::move(token)) {}
+    HttpReply get(const std::string& target, const std::string& authorization = "", const std::string& cookie = "") {
+        return routes({"GET", target, "", authorization, cookie});
+    }
+    HttpReply post(const std::string& target, const std::string& body, const std::string& authorization = "") {
+        return routes({"POST", target, body, authorization, ""});
+    }
+};
+
+}  // namespace
+
+TEST(StatusRoutes, EachPathAnswersWithItsContentType) {
+    Routes r;
+    EXPECT_EQ(r.get("/status").status, 200u);
+    EXPECT_EQ(json::parse(r.get("/status").body).at("uptime_s"), 1.5);
+    EXPECT_EQ(r.get("/metrics").content_type, "text/plain; version=0.0.4; charset=utf-8");
+    const HttpReply page = r.get("/");
+    EXPECT_EQ(page.content_type, "text/html; charset=utf-8");
+    EXPECT_NE(page.body.find("/status"), std::string::npos) << "the page reads /status";
+    EXPECT_EQ(page.body.find("http://"), std::string::npos) << "the page loads nothing from elsewhere";
+    EXPECT_EQ(page.body.find("https://"), std::string::npos) << "the page loads nothing from elsewhere";
+    EXPECT_EQ(r.get("/nope").status, 404u);
+    EXPECT_EQ(r.post("/status", "{}").status, 405u);
+    EXPECT_EQ(header(r.post("/status", "{}"), "Allow"), "GET");
+}
+
+TEST(StatusRoutes, SnapshotsAreKnownScreensWithAnImage) {
+    Routes r;
+    EXPECT_EQ(r.get("/snapshot/back.png").status, 404u) << "not a screen of the config";
+    const HttpReply none_yet = r.get("/snapshot/front.png");
+    EXPECT_EQ(none_yet.status, 404u);
+    EXPECT_NE(none_yet.body.find("no image yet"), std::string::npos);
+    r.front_png = std::make_shared<const std::vector<std::uint8_t>>(std::vector<std::uint8_t>{0x89, 'P', 'N', 'G'});
+    const HttpReply image = r.get("/snapshot/front.png");
+    EXPECT_EQ(image.status, 200u);
+    EXPECT_EQ(image.content_type, "image/png");
+    EXPECT_EQ(image.body, std::string("\x89PNG"));
+    EXPECT_EQ(r.get("/snapshot/.png").status, 404u);
+    EXPECT_EQ(r.get("/snapshot/front").status, 404u);
+}
+
+TEST(StatusRoutes, ATokenGuardsEveryPathByHeaderOrCookie) {
+    Routes r{AccessToken("s3cret token")};
+    for (const char* path : {"/", "/status", "/metrics", "/settings", "/snapshot/front.png"}) {
+        EXPECT_EQ(r.get(path).status, 401u) << path;
+        EXPECT_EQ(r.get(path, "Bearer wrong").status, 401u) << path;
+        EXPECT_EQ(r.get(path, "Bearer s3cret").status, 401u) << "a prefix is not the token: " << path;
+        EXPECT_EQ(r.get(path, "Basic s3cret token").status, 401u) << path;
+        EXPECT_NE(r.get(path, "Bearer s3cret token").status, 401u) << path;
+        EXPECT_NE(r.get(path, "bearer   s3cret token ").status, 401u) << "the scheme in any case: " << path;
+    }
+    EXPECT_EQ(header(r.get("/status"), "WWW-Authenticate"), "Bearer realm=\"hrr-gateway\"");
+    EXPECT_EQ(r.post("/settings", R"({"views": {"layout": "cubemap5"}})").status, 401u);
+    EXPECT_TRUE(r.applied.empty()) << "nothing changed without the token";
+
+    // A browser: /?token= sets the cookie and goes on to the page without the token in its address.
+    EXPECT_EQ(r.get("/?token=wrong").status, 401u);
+    const HttpReply handover = r.get("/?token=s3cret%20token");
+    EXPECT_EQ(handover.status, 303u);
+    EXPECT_EQ(header(handover, "Location"), "/");
+    const std::string cookie = header(handover, "Set-Cookie");
+    EXPECT_NE(cookie.find("HttpOnly"), std::string::npos);
+    EXPECT_NE(cookie.find("SameSite=Strict"), std::string::npos);
+    EXPECT_EQ(cookie.find("s3cret"), std::string::npos) << "the cookie holds a digest, not the token";
+    const std::string pair = cookie.substr(0, cookie.find(';'));
+    EXPECT_EQ(r.get("/status", "", pair).status, 200u);
+    EXPECT_EQ(r.get("/status", "", "theme=dark; " + pair).status, 200u);
+    EXPECT_EQ(r.get("/status", "", pair + "0").status, 401u);
+    EXPECT_EQ(r.get("/status", "", "hrr_token=").status, 401u);
+}
+
+TEST(StatusRoutes, AnUnprotectedEndpointIgnoresTokenParameters) {
+    Routes r;
+    EXPECT_EQ(r.get("/?token=anything").status, 200u);
+}
+
+TEST(AccessToken, ComesFromItsFileWithoutSurroundingWhitespace) {
+    const auto dir = std::filesystem::temp_directory_path() / "hrr-token-test";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "token") << "  abc123\n\n";
+    const AccessToken token = AccessToken::from_file(dir / "token");
+    EXPECT_TRUE(token.matches("abc123"));
+    EXPECT_FALSE(token.matches("abc123\n"));
+    std::ofstream(dir / "empty") << " \n";
+    EXPECT_THROW(AccessToken::from_file(dir / "empty"), std::runtime_error);
+    EXPECT_THROW(AccessToken::from_file(dir / "missing"), std::runtime_error);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(StatusRoutes, PostSettingsMergesValidatesAndAnswersTheEffectiveSettings) {
+    Routes r;
+    const HttpReply changed = r.post("/settings", R"({"views": {"layout": "cubemap1+4/4", "face_size": 800}, "codecs": {"jpeg_quality": 70}})");
+    ASSERT_EQ(changed.status, 200u) << changed.body;
+    const json effective = json::parse(changed.body);
+    EXPECT_EQ(effective["views"]["layout"], "cubemap1+4/4");
+    EXPECT_EQ(effective["views"]["face_size"], 800);
+    EXPECT_EQ(effective["codecs"]["jpeg_quality"], 70);
+    EXPECT_EQ(effective["codecs"]["color"], "jpeg") << "what the patch leaves out stays";
+    EXPECT_EQ(r.applied, std::vector<std::string>{"cubemap1+4/4"});
+    EXPECT_EQ(json::parse(r.get("/settings").body), effective);
+
+    // RFC 7386: null removes a key, so it falls back to its default.
+    ASSERT_EQ(r.post("/settings", R"({"codecs": {"jpeg_quality": null}})").status, 200u);
+    EXPECT_EQ(json::parse(r.get("/settings").body)["codecs"]["jpeg_quality"], 90);
+}
+
+TEST(StatusRoutes, PostSettingsRefusesWhatIsNotARunTimeSettingOrNotValid) {
+    Routes r;
+    const auto errors = [&](const std::string& body) {
+        const HttpReply reply = r.post("/settings", body);
+        EXPECT_EQ(reply.status, 400u) << body;
+        return json::parse(reply.body).at("errors").get<std::vector<std::string>>();
+    };
+    EXPECT_EQ(errors(R"({"nodes": []})"), std::vector<std::string>{"/nodes: not a run-time setting (codecs, views, scene, display.eye_separation_m)"});
+    EXPECT_EQ(errors(R"({"display": {"rate_hz": 30}})"),
+              std::vector<std::string>{"/display/rate_hz: not a run-time setting (of display, only eye_separation_m is)"});
+    EXPECT_EQ(errors(R"({"codecs": {"jpeg_quality": 0}})"), std::vector<std::string>{"/codecs/jpeg_quality: expected an integer in 1..100, not 0"});
+    const auto typo = errors(R"({"views": {"layuot": "screens"}})");
+    ASSERT_EQ(typo.size(), 1u);
+    EXPECT_NE(typo[0].find("/views/layuot: unknown key; did you mean 'layout'?"), std::string::npos) << typo[0];
+    EXPECT_EQ(errors("[1, 2]").size(), 1u);
+    EXPECT_EQ(errors("{not json").front(), "/: the body is not JSON");
+    EXPECT_TRUE(r.applied.empty()) << "a refused patch changes nothing";
+    EXPECT_EQ(json::parse(r.get("/settings").body)["codecs"]["jpeg_quality"], 90);
+}
