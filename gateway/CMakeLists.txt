@@ -46,7 +46,7 @@ endif()
 # Fan-out over MPI (rank 0 of the display cluster's job).
 if(TARGET hrr_cluster_mpi)
   add_library(hrr_gateway_mpi mpi_fanout.cpp)
-  target_link_libraries(hrr_gateway_mpi PUBLIC hrr_gateway_core hrr_cluster_mpi PRIVATE hrr_warnings)
+  target_link_libraries(hrr_gateway_mpi PUBLIC hrr_gateway_core hrr_cluster_mpi spdlog::spdlog PRIVATE hrr_warnings)
 endif()
 
 add_executable(hrr-gateway main.cpp)

@@ -97,6 +97,13 @@ if(TARGET hrr-gateway)
   add_test(NAME cli.gateway_needs_one_mode COMMAND hrr-gateway --log-level info)
   set_tests_properties(cli.gateway_needs_one_mode PROPERTIES PASS_REGULAR_EXPRESSION "give one of --config, --check-config and --print-default-config" LABELS cli)
 endif()
+if(TARGET hrr-gateway AND TARGET hrr-launch)
+  add_test(NAME cli.example_configs_are_valid_and_launchable
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/example_configs.sh $<TARGET_FILE:hrr-gateway> $<TARGET_FILE:hrr-launch>
+                   ${PROJECT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/data/configs/broken_cave.json
+                   ${PROJECT_BINARY_DIR}/systemd/build-tree/hrr-gateway.service)
+  set_tests_properties(cli.example_configs_are_valid_and_launchable PROPERTIES PASS_REGULAR_EXPRESSION "example configs: ok" LABELS cli)
+endif()
 if(TARGET hrr-probe)
   add_test(NAME cli.probe_rejects_an_unknown_codec COMMAND hrr-probe request --connect 127.0.0.1:1 --depth jpeg)
   set_tests_properties(cli.probe_rejects_an_unknown_codec PROPERTIES PASS_REGULAR_EXPRESSION "'jpeg' is not a depth codec" LABELS cli)
@@ -159,4 +166,18 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
     hrr_gateway_job(mpi.display_nodes_swap_in_lockstep hrr-displaynode agents)
     hrr_gateway_job(mpi.display_nodes_reproject_adaptive hrr-displaynode agents:adaptive)
   endif()
+endif()
+
+# The display cluster as an operator runs it: hrr-launch --local, the status endpoint with its token,
+# /metrics through a real Prometheus parser, settings by POST and SIGHUP, the live page in headless
+# Chromium (its screenshot: status-page.png in the build directory). Debian's python3, for its
+# python3-prometheus-client and python3-websocket.
+if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
+  find_program(HRR_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  add_test(NAME ops.operator_drives_the_cluster_through_its_status_endpoint
+           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ops/operations_job.py $<TARGET_FILE:hrr-launch>
+                   $<TARGET_FILE:hrr-render-server> ${PROJECT_BINARY_DIR}/status-page.png)
+  set_tests_properties(ops.operator_drives_the_cluster_through_its_status_endpoint PROPERTIES
+                       LABELS "mpi;browser" TIMEOUT 300 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "operations job: ok"
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

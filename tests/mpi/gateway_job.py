@@ -27,6 +27,9 @@ import time
 import urllib.request
 import zlib
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from render_server import start_render_server  # noqa: E402
+
 mpirun, gateway, render_server, node = sys.argv[1:5]
 mode = sys.argv[5] if len(sys.argv) > 5 else "sway"
 idle = mode == "idle"
@@ -36,14 +39,7 @@ mode = "agents" if mode.startswith("agents") else mode
 
 
 def start_server():
-    server = subprocess.Popen([render_server, "--listen", "127.0.0.1:0", "--threads", "1"], stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        line = server.stderr.readline()
-        match = re.search(r"listening on [^ ]*:(\d+)", line)
-        if match:
-            return server, int(match.group(1))
-    raise SystemExit("the render server did not start")
+    return start_render_server(render_server)
 
 
 def children_named(parent, name):

@@ -1,0 +1,241 @@
+#!/usr/bin/env python3
+"""The display cluster as an operator runs it (CONFIG.md §1, §5): `hrr-launch --local` starts the MPI
+job (the gateway and two hrr-displaynode ranks) against hrr-render-server on loopback, with a token
+on the status endpoint. Through that endpoint alone:
+- every path refuses a missing or wrong token (401), and takes the bearer header or the cookie;
+- /metrics parses with python3-prometheus-client's parser and agrees with /status taken around it;
+- POST /settings and SIGHUP (to hrr-launch, which relays it) change the layout and the codecs
+  without a reconnect (the same `connects`);
+- /snapshot/<screen>.png is a PNG of the screen's size;
+- the live page, in headless Chromium, draws its graphs from live data, shows both screens'
+  thumbnails, and shows the link going down when the server is killed and up when it is back;
+- SIGTERM to hrr-launch stops every rank, and hrr-launch exits 0.
+
+usage: operations_job.py HRR-LAUNCH HRR-RENDER-SERVER [SCREENSHOT.png]"""
+import json
+import os
+import re
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import urllib.error
+import urllib.parse
+import urllib.request
+
+from prometheus_client.parser import text_string_to_metric_families
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "support"))
+from render_server import start_render_server  # noqa: E402
+from cdp_browser import Browser  # noqa: E402
+
+launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
+screenshot = sys.argv[3] if len(sys.argv) > 3 else None
+TOKEN = "ops 7f3a/+=&x"  # characters that must travel percent-encoded in ?token=
+problems = []
+
+
+def check(ok, what):
+    if not ok:
+        problems.append(what)
+        print("FAIL:", what, flush=True)
+    return ok
+
+
+def request(url, token=TOKEN, body=None):
+    headers = {"Authorization": f"Bearer {token}"} if token is not None else {}
+    req = urllib.request.Request(url, data=body.encode() if body is not None else None, headers=headers, method="POST" if body is not None else "GET")
+    try:
+        with urllib.request.urlopen(req, timeout=10) as r:
+            return r.status, r.read()
+    except urllib.error.HTTPError as e:
+        return e.code, e.read()
+
+
+def status(base):
+    code, body = request(base + "/status")
+    if code != 200:
+        raise SystemExit(f"/status: {code} {body[:200]!r}")
+    return json.loads(body)
+
+
+def wait_until(predicate, timeout, what):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.2)
+    raise SystemExit(f"not within {timeout} s: {what}")
+
+
+work = tempfile.mkdtemp(prefix="hrr-ops-")
+server, port = start_render_server(render_server)
+with open(os.path.join(work, "token"), "w") as f:
+    f.write(f"  {TOKEN}\n")
+config = {
+    "version": 1,
+    "name": "operations test",
+    "remote": {"role": "connect", "address": f"127.0.0.1:{port}", "reconnect_ms": [100, 500], "heartbeat_ms": 300, "timeout_ms": 1500},
+    "views": {"layout": "screens", "scale": 0.25},
+    "scene": {"to_room": [1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, -0.73, 0, -1.2, 1]},
+    "tracking": {"source": "scripted", "head": [0, 1.2, 0.5], "script": {"path": "sway", "period_s": 4, "radius_m": 0.2}},
+    "display": {"rate_hz": 30, "reprojection": "adaptive", "link_indicator_s": 1},
+    "nodes": [{"rank": 1}, {"rank": 2}],
+    "screens": [
+        {"name": "left", "node": 1, "size": [480, 480], "bottom_left": [-1.5, 0, -1.5], "bottom_right": [0, 0, -1.5], "top_left": [-1.5, 1.5, -1.5]},
+        {"name": "right", "node": 2, "size": [480, 480], "bottom_left": [0, 0, -1.5], "bottom_right": [1.5, 0, -1.5], "top_left": [0, 1.5, -1.5]},
+    ],
+    "status": {"listen": "127.0.0.1:0", "token_file": "token"},
+}
+config_path = os.path.join(work, "cluster.json")
+with open(config_path, "w") as f:
+    json.dump(config, f)
+
+job = subprocess.Popen([launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+log = []
+address = {}
+ready = threading.Event()
+
+
+def pump():
+    for line in job.stderr:
+        log.append(line)
+        match = re.search(r"status page on (http://[^ /]+)/", line)
+        if match and not ready.is_set():
+            address["base"] = match.group(1)
+            ready.set()
+    ready.set()
+
+
+threading.Thread(target=pump, daemon=True).start()
+browser = None
+try:
+    if not ready.wait(60) or "base" not in address:
+        raise SystemExit("the gateway did not say where its status page is:\n" + "".join(log))
+    base = address["base"]
+    wait_until(lambda: status(base)["frames"]["complete"] >= 3, 60, "three complete frames")
+
+    # The token, on every path.
+    for path in ("/", "/status", "/metrics", "/settings", "/snapshot/left.png"):
+        check(request(base + path, token=None)[0] == 401, f"{path} without the token is not 401")
+        check(request(base + path, token="wrong")[0] == 401, f"{path} with a wrong token is not 401")
+    check(request(base + "/nope")[0] == 404, "an unknown path is not 404")
+
+    # /metrics: a real parser, and the same figures as /status around it.
+    before = status(base)
+    code, text = request(base + "/metrics")
+    after = status(base)
+    families = {f.name: f for f in text_string_to_metric_families(text.decode())}
+    samples = [s for f in families.values() for s in f.samples]
+
+    def value(name, labels=None):
+        found = [s.value for s in samples if s.name == name and (labels is None or s.labels == labels)]
+        if not found:
+            raise SystemExit(f"/metrics has no sample {name} {labels or ''}")
+        return found[0]
+    check(families["hrr_link_bytes_in"].type == "counter", "hrr_link_bytes_in is not a counter")
+    check(families["hrr_request_latency_seconds"].type == "histogram", "the latency is not a histogram")
+    for metric, field in (("hrr_link_bytes_in_total", ("link", "bytes_in")), ("hrr_frames_complete_total", ("frames", "complete")),
+                          ("hrr_tiles_received_total", ("tiles", "received")), ("hrr_link_connects_total", ("link", "connects"))):
+        lo, hi = before[field[0]][field[1]], after[field[0]][field[1]]
+        check(lo <= value(metric) <= hi, f"{metric} {value(metric)} is not within /status's {lo}..{hi}")
+    count = value("hrr_request_latency_seconds_count")
+    check(0 < count <= after["frames"]["complete"], f"latency count {count} for {after['frames']['complete']} complete frames")
+    check(value("hrr_request_latency_seconds_bucket", {"le": "+Inf"}) == count, "the +Inf bucket is not the count")
+    for n in after["nodes"]:
+        sent = value("hrr_node_tiles_sent_total", {"rank": str(n["rank"])})
+        check(sent <= n["tiles_sent"], f"node {n['rank']}: tiles_sent {sent} > {n['tiles_sent']}")
+    print(f"/metrics: {len(families)} families parsed; bytes in {value('hrr_link_bytes_in_total'):.0f}, latency count {count:.0f}", flush=True)
+
+    # POST /settings and SIGHUP change layout and codecs on the running link.
+    code, body = request(base + "/settings", body=json.dumps({"views": {"layout": "cubemap5", "face_size": 256}, "codecs": {"depth": "zfp"}}))
+    check(code == 200, f"POST /settings: {code} {body[:300]!r}")
+    effective = json.loads(body) if code == 200 else {}
+    check(effective.get("views", {}).get("layout") == "cubemap5" and effective.get("codecs", {}).get("depth") == "zfp",
+          f"POST /settings answered {effective}")
+    code, body = request(base + "/settings", body=json.dumps({"nodes": []}))
+    check(code == 400 and b"/nodes: not a run-time setting" in body, f"POST /settings of nodes: {code} {body[:200]!r}")
+    wait_until(lambda: status(base)["layout"] == "cubemap5", 10, "the layout cubemap5 in /status")
+    done_before = status(base)["frames"]["complete"]
+    wait_until(lambda: status(base)["frames"]["complete"] >= done_before + 2, 60, "frames in cubemap5")
+    config["codecs"] = {"depth": "quant16", "color": "rgba8", "color_entropy": "lz4"}
+    with open(config_path, "w") as f:
+        json.dump(config, f)
+    job.send_signal(signal.SIGHUP)  # hrr-launch relays it to rank 0, which reloads the file
+    wait_until(lambda: json.loads(request(base + "/settings")[1])["codecs"]["depth"] == "quant16", 10, "SIGHUP's codecs in /settings")
+    reloaded = json.loads(request(base + "/settings")[1])
+    check(reloaded["views"]["layout"] == "screens", f"after SIGHUP the file's layout wins over the POST: {reloaded['views']['layout']}")
+    check(status(base)["link"]["connects"] == 1, "a settings change reconnected the link")
+    done_before = status(base)["frames"]["complete"]
+    wait_until(lambda: status(base)["frames"]["complete"] >= done_before + 2, 60, "frames after SIGHUP")
+    print("settings: POST /settings and SIGHUP applied on the same link", flush=True)
+
+    # Snapshots: each screen's last presented image, a PNG of its size.
+    def snapshot(name):
+        code, png = request(f"{base}/snapshot/{name}.png")
+        return png if code == 200 else None
+    for name in ("left", "right"):
+        png = wait_until(lambda: snapshot(name), 20, f"a snapshot of {name}")
+        check(png[:8] == b"\x89PNG\r\n\x1a\n", f"{name}: not a PNG")
+        width, height = struct.unpack(">II", png[16:24])
+        check((width, height) == (480, 480), f"{name}: snapshot {width}x{height}, not 480x480")
+
+    # The live page in a real browser: the token by ?token= (the cookie), graphs, thumbnails, link down and up.
+    browser = Browser(width=1400, height=1250)
+    browser.open(f"{base}/?token={urllib.parse.quote(TOKEN, safe='')}")
+    browser.wait_for("Number(document.body.dataset.updates) >= 5", 30, "five updates from /status")
+    check(browser.evaluate("document.getElementById('link-state').textContent") == "up", "the page does not show the link up")
+    for graph in ("graph-bandwidth", "graph-latency", "graph-rates"):
+        points = browser.wait_for(f"Number(document.getElementById('{graph}').dataset.points) > 2 && document.getElementById('{graph}').dataset.points",
+                                  20, f"points on {graph}")
+        print(f"page: {graph} draws {points} points", flush=True)
+    thumbs = browser.wait_for("(() => { const t = [...document.querySelectorAll('img.thumb')];"
+                              " return t.length === 2 && t.every(i => i.naturalWidth === 480) && t.map(i => i.dataset.screen).join(','); })()",
+                              20, "both screens' thumbnails loaded")
+    check(thumbs == "left,right", f"thumbnails of {thumbs}")
+    node_rows = browser.evaluate("document.querySelectorAll('#nodes tr').length")
+    check(node_rows == 3, f"the node table has {node_rows} rows, not a header and 2 nodes")
+    if screenshot:
+        browser.wait_for("Number(document.body.dataset.updates) >= 12", 30, "twelve updates, for the screenshot's graphs")
+        print("page: screenshot", browser.screenshot(screenshot), flush=True)
+
+    server.send_signal(signal.SIGTERM)
+    server.wait(timeout=10)
+    shown = browser.wait_for("document.getElementById('link-state').textContent !== 'up' && document.getElementById('link-state').textContent",
+                             15, "the link shown down once the server is gone")
+    print(f"page: link shown '{shown}' with the server gone", flush=True)
+    server, _ = start_render_server(render_server, port)
+    browser.wait_for("document.getElementById('link-state').textContent === 'up'", 30, "the link shown up again")
+    check(status(base)["link"]["connects"] == 2, f"connects {status(base)['link']['connects']} after the server came back, not 2")
+    print("page: link shown up again; connects 2", flush=True)
+    browser.close()
+    browser = None
+
+    job.send_signal(signal.SIGTERM)
+    start = time.monotonic()
+    code = job.wait(timeout=30)
+    took = time.monotonic() - start
+    check(code == 0, f"hrr-launch exited {code}")
+    check(took < 8, f"the job took {took:.1f} s to stop")
+    check(any("to rank 0" in line for line in log), "hrr-launch did not say it relayed the signal")
+    print(f"stopped in {took:.1f} s, hrr-launch exited {code}", flush=True)
+finally:
+    if browser:
+        browser.close()
+    if job.poll() is None:
+        job.kill()
+    server.send_signal(signal.SIGTERM)
+    try:
+        server.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        server.kill()
+
+if problems:
+    print("".join(log[-40:]))
+    raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems))
+print("operations job: ok")

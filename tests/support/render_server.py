@@ -1,0 +1,20 @@
+"""hrr-render-server for tests that drive whole jobs: started on loopback, its port read from the
+line it logs when it is ready."""
+import re
+import subprocess
+import time
+
+
+def start_render_server(binary, port=0, threads=1):
+    """(process, port): the server listening on 127.0.0.1:port (0: the kernel's choice)."""
+    server = subprocess.Popen([binary, "--listen", f"127.0.0.1:{port}", "--threads", str(threads)], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        line = server.stderr.readline()
+        if not line and server.poll() is not None:
+            break
+        match = re.search(r"listening on [^ ]*:(\d+)", line)
+        if match:
+            return server, int(match.group(1))
+    server.kill()
+    raise SystemExit("the render server did not start")
