@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/cli/args.hpp"
+#include "common/cli/log_level.hpp"
 #include "common/config/config_loader.hpp"
 #include "common/mpi/cluster_comms.hpp"
 #include "displaynode/mpi_swap_barrier.hpp"
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
         while (args.next()) {
             const std::string& a = args.flag();
             if (a == "--config") config_file = args.value();
-            else if (a == "--log-level") spdlog::set_level(spdlog::level::from_str(args.value()));
+            else if (a == "--log-level") spdlog::set_level(log_level(args.value()));
             else if (a == "-h" || a == "--help") {
                 std::fputs(usage_text, stdout);
                 return 0;

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "common/cli/args.hpp"
+#include "common/cli/log_level.hpp"
 #include "common/config/config_loader.hpp"
 #include "gateway/gateway_core.hpp"
 #include "gateway/service_notifier.hpp"
@@ -198,7 +199,7 @@ int main(int argc, char** argv) {
             if (a == "--config") config_file = args.value();
             else if (a == "--check-config") check_file = args.value();
             else if (a == "--print-default-config") print_default = true;
-            else if (a == "--log-level") spdlog::set_level(spdlog::level::from_str(args.value()));
+            else if (a == "--log-level") spdlog::set_level(log_level(args.value()));
             else if (a == "-h" || a == "--help") {
                 std::fputs(usage_text, stdout);
                 return 0;

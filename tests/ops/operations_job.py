@@ -209,10 +209,21 @@ try:
     shown = browser.wait_for("document.getElementById('link-state').textContent !== 'up' && document.getElementById('link-state').textContent",
                              15, "the link shown down once the server is gone")
     print(f"page: link shown '{shown}' with the server gone", flush=True)
+    # The link down: every node keeps its local rate, showing the last complete frame. (The nodes report
+    # once a second: the first look waits for reports made after the link went down.)
+    time.sleep(1.2)
+    down_1 = status(base)
+    time.sleep(1.5)
+    down_2 = status(base)
+    for a, b in zip(down_1["nodes"], down_2["nodes"]):
+        check(b["swaps"] - a["swaps"] >= 20, f"node {a['rank']}: {b['swaps'] - a['swaps']} swaps in 1.5 s with the link down (30 Hz)")
+        check(b["presented_frame"] == a["presented_frame"] > 0, f"node {a['rank']}: frame {a['presented_frame']} -> {b['presented_frame']} with the link down")
     server, _ = start_render_server(render_server, port)
     browser.wait_for("document.getElementById('link-state').textContent === 'up'", 30, "the link shown up again")
     check(status(base)["link"]["connects"] == 2, f"connects {status(base)['link']['connects']} after the server came back, not 2")
-    print("page: link shown up again; connects 2", flush=True)
+    wait_until(lambda: all(n["presented_frame"] > m["presented_frame"] for n, m in zip(status(base)["nodes"], down_2["nodes"])), 30,
+               "new frames on every node after the reconnect")
+    print("page: link shown up again; connects 2; the nodes show new frames", flush=True)
     browser.close()
     browser = None
 
