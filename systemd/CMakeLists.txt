@@ -6,5 +6,5 @@ set(HRR_BIN_DIR ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 configure_file(hrr-gateway.service.in ${CMAKE_CURRENT_BINARY_DIR}/build-tree/hrr-gateway.service @ONLY)
 
 # systemd looks in <prefix>/lib/systemd/system for /usr and /usr/local alike.
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/install/hrr-gateway.service DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
-install(FILES hrr.sysusers.conf DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME hrr.conf)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/install/hrr-gateway.service DESTINATION lib/systemd/system)
+install(FILES hrr.sysusers.conf DESTINATION lib/sysusers.d RENAME hrr.conf)

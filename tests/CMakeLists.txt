@@ -105,6 +105,8 @@ if(TARGET hrr-gateway AND TARGET hrr-launch)
                    ${PROJECT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/data/configs/broken_cave.json
                    ${PROJECT_BINARY_DIR}/systemd/build-tree/hrr-gateway.service)
   set_tests_properties(cli.example_configs_are_valid_and_launchable PROPERTIES PASS_REGULAR_EXPRESSION "example configs: ok" LABELS cli)
+  add_test(NAME cli.install_puts_programs_unit_and_configs_in_place COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_tree.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(cli.install_puts_programs_unit_and_configs_in_place PROPERTIES PASS_REGULAR_EXPRESSION "install tree: ok" LABELS cli)
 endif()
 if(TARGET hrr-probe)
   add_test(NAME cli.probe_rejects_an_unknown_codec COMMAND hrr-probe request --connect 127.0.0.1:1 --depth jpeg)
