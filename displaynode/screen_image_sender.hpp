@@ -37,7 +37,7 @@ public:
     // Moves the round on: encoded images go to MPI, finished sends are released. Often, on the MPI thread.
     void poll();
     // The round in flight completes (at most `limit`), then the gateway is told this node is done.
-    void finish(std::chrono::milliseconds limit = std::chrono::seconds(3));
+    void finish(std::chrono::milliseconds limit = std::chrono::milliseconds(1200));
 
 private:
     const mpi::ClusterComms& comms_;

@@ -10,6 +10,9 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <pthread.h>
+#include <signal.h>
+
 #include <cstdio>
 #include <iostream>
 #include <thread>
@@ -111,8 +114,38 @@ std::vector<std::string> screen_names(const config::ClusterConfig& c) {
     return names;
 }
 
-int run_daemon(const config::ClusterConfig& c, const std::string& file, int* argc, char*** argv) {
+// The signals that stop or reload the job: blocked from before MPI starts its own threads (which then
+// never take them) until their handlers are in place, and ignored again once the handlers are gone,
+// so that an early SIGHUP or a second SIGTERM (systemd signals the group) never kills rank 0.
+sigset_t job_signals() {
+    sigset_t set;
+    sigemptyset(&set);
+    for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&set, s);
+    return set;
+}
+
+int serve(const config::ClusterConfig& c, const std::string& file, std::optional<gateway::AccessToken> token);
+
+int run_daemon(const config::ClusterConfig& c, const std::string& file, std::optional<gateway::AccessToken> token, int* argc, char*** argv) {
+    const sigset_t signals = job_signals();
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
     mpi::MpiRuntime runtime(argc, argv);
+    int code = 0;
+    try {
+        code = serve(c, file, std::move(token));
+    } catch (const std::exception& e) {
+        // After MPI_Init a rank that returns leaves the others waiting: the whole job ends, with the reason.
+        spdlog::error("{}", e.what());
+        MPI_Abort(MPI_COMM_WORLD, 1);
+    }
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &ignore, nullptr);
+    pthread_sigmask(SIG_UNBLOCK, &signals, nullptr);
+    return code;
+}
+
+int serve(const config::ClusterConfig& c, const std::string& file, std::optional<gateway::AccessToken> token) {
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     if (comms.rank() != mpi::gateway_rank) throw std::runtime_error("hrr-gateway must be world rank 0 (CONFIG.md §1)");
     if (comms.size() - 1 != int(c.nodes.size())) {
@@ -128,8 +161,6 @@ int run_daemon(const config::ClusterConfig& c, const std::string& file, int* arg
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
         tracking = std::make_unique<TrackingReceiver>(io, c.tracking, core);
     gateway::SettingsControl settings(c, file, [&](const config::ClusterConfig& next) { return core.apply_settings(next); });
-    std::optional<gateway::AccessToken> token;
-    if (!c.status.token_file.empty()) token = gateway::AccessToken::from_file(c.status.token_file);
     const gateway::StatusRoutes routes(
         {[&] { return gateway::status_json(c, core.stats(), fanout.counters()); },
          [&] { return gateway::metrics_text(core.stats(), fanout.counters()); },
@@ -171,6 +202,8 @@ int run_daemon(const config::ClusterConfig& c, const std::string& file, int* arg
     });
     core.start();
     service.start();
+    const sigset_t stop_and_reload = job_signals();
+    pthread_sigmask(SIG_UNBLOCK, &stop_and_reload, nullptr);  // the handlers are in place; the io thread inherits this
     std::thread io_thread([&] { io.run(); });
     spdlog::info("gateway up: {} ({})", config::summary(c), c.name);
     fanout.run();  // this thread is the process's one MPI thread, until every node was told to stop
@@ -225,7 +258,10 @@ int main(int argc, char** argv) {
     if (!c) return exit_code;
     try {
 #ifdef HRR_HAVE_MPI
-        return run_daemon(*c, config_file, &argc, &argv);
+        // The token before MPI: a file that cannot serve one stops rank 0 before the job exists.
+        std::optional<gateway::AccessToken> token;
+        if (!c->status.token_file.empty()) token = gateway::AccessToken::from_file(c->status.token_file);
+        return run_daemon(*c, config_file, std::move(token), &argc, &argv);
 #else
         spdlog::error("this build has no MPI (apt-get install libopenmpi-dev, then rebuild): the gateway needs it to reach the nodes");
         return 1;

@@ -244,7 +244,8 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
         stops.push_back(r);
     }
     std::vector<MPI_Request> stuck;
-    const auto give_up = Clock::now() + drain_limit;
+    // The whole stop stays within CONFIG.md's 5 s: the drain, a second for the stops, 1.5 s for the nodes' last words.
+    const auto give_up = Clock::now() + std::min<std::chrono::milliseconds>(drain_limit, std::chrono::seconds(1));
     for (MPI_Request& r : stops) {
         int done = 0;
         while (!done && Clock::now() < give_up) {
@@ -260,7 +261,8 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
         return std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return n->reports && !n->done; });
     };
     const auto told = Clock::now();
-    while (reporting_node_not_done() && Clock::now() < give_up + drain_limit)
+    receive_reports();  // what came during the drain first (it is read only every 64 turns): a first report among it
+    while (reporting_node_not_done() && Clock::now() < told + std::chrono::milliseconds(1500))
         if (!receive_reports()) backoff.idle();
     const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
     spdlog::info("fan-out stopped: queues drained in {:.0f} ms, every node told in {:.0f} ms, done {:.0f} ms later{}",

@@ -51,15 +51,14 @@ SettingsControl::Outcome SettingsControl::reload() {
         for (const auto& e : loaded->errors) refused.errors.push_back(e.line());
         return refused;
     }
-    Outcome outcome{true, {}, apply_(*loaded->config)};
-    // Only the run-time settings change: the rest of the running config stays as it started.
+    // Only the run-time settings change: the rest of the running config stays as it started. The merged
+    // config is validated before anything is applied, so the core and effective() never disagree.
     const json reloaded = config::to_json(*loaded->config);
     json document = config::to_json(running_);
     for (const char* key : {"codecs", "views", "scene"}) document[key] = reloaded.at(key);
     document["display"]["eye_separation_m"] = reloaded.at("display").at("eye_separation_m");
     document["gateway"]["tiles"] = reloaded.at("gateway").at("tiles");
-    if (auto merged = config::parse_config(document, file_.parent_path()); merged.config) running_ = std::move(*merged.config);
-    return outcome;
+    return take(document, file_.parent_path());
 }
 
 SettingsControl::Outcome SettingsControl::take(const json& document, const std::filesystem::path& base_dir) {

@@ -74,7 +74,8 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 w.u8(std::uint8_t(Kind::stop));
             } else if constexpr (std::is_same_v<T, ScreenImage>) {
                 if (!valid_screen_name(m.screen)) throw std::invalid_argument("screen_image: not a screen name: '" + m.screen + "'");
-                if (m.png.size() > max_cluster_message - 64) throw std::invalid_argument("screen_image: the PNG is over the message limit");
+                if (1 + 4 + 2 + m.screen.size() + 4 + m.png.size() > max_cluster_message)
+                    throw std::invalid_argument("screen_image: over the message limit (a node refuses nothing it could not decode)");
                 w.u8(std::uint8_t(Kind::screen_image));
                 w.u32(m.rank);
                 w.string(m.screen);

@@ -3,6 +3,7 @@
 // hrr-gateway, which stops or reloads the whole job cleanly. A signal to mpirun itself would have
 // Open MPI kill every rank after a second. It exits with mpirun's status. See --help.
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -106,6 +108,7 @@ int main(int argc, char** argv) {
     // check the pid against its own.
     unsetenv("WATCHDOG_PID");
 
+    const pid_t launcher = getpid();
     const pid_t mpirun = fork();
     if (mpirun < 0) {
         std::fprintf(stderr, "hrr-launch: fork: %s\n", std::strerror(errno));
@@ -113,7 +116,10 @@ int main(int argc, char** argv) {
     }
     if (mpirun == 0) {
         // Its own process group: a terminal's Ctrl-C reaches hrr-launch alone, which relays it to rank 0.
+        // Should hrr-launch itself die, mpirun gets SIGTERM and takes its ranks down: no job is left behind.
         setpgid(0, 0);
+        prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (getppid() != launcher) _exit(1);  // hrr-launch died before prctl took
         sigprocmask(SIG_SETMASK, &before, nullptr);
         std::vector<char*> words;
         for (const std::string& w : command) words.push_back(const_cast<char*>(w.c_str()));
@@ -124,10 +130,14 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "hrr-launch: started mpirun (pid %d): %s\n", int(mpirun), launch::shell_line(command).c_str());
 
-    // A signal that came before rank 0 was there is relayed once it is; one that never finds rank 0
-    // (mpirun failed to start it) goes to mpirun itself after 5 s.
+    // A signal that came before rank 0 was there is relayed once it is. A stop that never finds rank 0
+    // (mpirun failed to start it) goes to mpirun itself after 5 s, and so does a stop repeated more than
+    // 10 s after the first (rank 0 is stuck): Open MPI then kills the ranks. A reload is never sent to
+    // mpirun, which would end the job.
+    using Clock = std::chrono::steady_clock;
     int pending = 0;
-    std::chrono::steady_clock::time_point pending_since;
+    Clock::time_point pending_since;
+    std::optional<Clock::time_point> first_stop;
     const timespec poll_pending{0, 100'000'000};
     while (true) {
         siginfo_t info;
@@ -142,17 +152,28 @@ int main(int argc, char** argv) {
             }
             if (s == SIGCHLD) continue;
         } else {
+            const bool stop = s == SIGTERM || s == SIGINT;
+            if (stop && first_stop && Clock::now() - *first_stop > std::chrono::seconds(10)) {
+                std::fprintf(stderr, "hrr-launch: %s again, rank 0 has not stopped the job: to mpirun\n", strsignal(s));
+                kill(mpirun, s);
+                continue;
+            }
+            if (stop && !first_stop) first_stop = Clock::now();
             pending = s;
-            pending_since = std::chrono::steady_clock::now();
+            pending_since = Clock::now();
         }
         if (!pending) continue;
         if (const auto rank0 = launch::find_descendant(mpirun, "hrr-gateway")) {
             std::fprintf(stderr, "hrr-launch: %s to rank 0 (pid %d)\n", strsignal(pending), int(*rank0));
             kill(*rank0, pending);
             pending = 0;
-        } else if (std::chrono::steady_clock::now() - pending_since > std::chrono::seconds(5)) {
-            std::fprintf(stderr, "hrr-launch: no hrr-gateway under mpirun: %s to mpirun\n", strsignal(pending));
-            kill(mpirun, pending);
+        } else if (Clock::now() - pending_since > std::chrono::seconds(5)) {
+            if (pending == SIGHUP) {
+                std::fprintf(stderr, "hrr-launch: no hrr-gateway under mpirun: %s dropped\n", strsignal(pending));
+            } else {
+                std::fprintf(stderr, "hrr-launch: no hrr-gateway under mpirun: %s to mpirun\n", strsignal(pending));
+                kill(mpirun, pending);
+            }
             pending = 0;
         }
     }

@@ -8,15 +8,17 @@ using nlohmann::json;
 
 namespace {
 
-HttpReply json_reply(unsigned status, const json& body) { return {status, "application/json", body.dump(1) + "\n", {}}; }
+// A peer's bytes (a path, a screen name) may not be UTF-8: they are replaced, never a reason to throw.
+HttpReply json_reply(unsigned status, const json& body) {
+    return {status, "application/json", body.dump(1, ' ', false, json::error_handler_t::replace) + "\n", {}};
+}
 HttpReply error_reply(unsigned status, std::string_view why) { return json_reply(status, {{"error", why}}); }
 
 // "%41b" → "Ab"; nullopt for a broken escape.
 std::optional<std::string> percent_decoded(std::string_view s) {
     std::string out;
     for (std::size_t i = 0; i < s.size(); ++i) {
-        if (s[i] == '+') out += ' ';
-        else if (s[i] != '%') out += s[i];
+        if (s[i] != '%') out += s[i];  // '+' stays '+': a token pasted into the address as it is
         else {
             const auto hex = [](char c) -> int {
                 if (c >= '0' && c <= '9') return c - '0';
@@ -64,7 +66,11 @@ HttpReply StatusRoutes::operator()(const HttpRequest& r) const {
         // A browser cannot send a header from its address bar: the token in the query sets a cookie,
         // and the browser goes on to the page without the token in its address.
         if (const auto given = query_value(query, "token")) {
-            if (!token_->matches(*given)) return error_reply(401, "wrong token");
+            if (!token_->matches(*given)) {
+                HttpReply refused = error_reply(401, "wrong token");
+                refused.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"hrr-gateway\"");
+                return refused;
+            }
             return {303, "text/plain", "to /\n", {{"Set-Cookie", token_->set_cookie_value()}, {"Location", "/"}}};
         }
     }
@@ -89,6 +95,10 @@ HttpReply StatusRoutes::route(const HttpRequest& r, std::string_view path) const
     if (path == "/settings") {
         if (get) return json_reply(200, content_.settings());
         if (r.method != "POST") return only("GET, POST");
+        // A page elsewhere can send a form or a no-cors fetch without asking (text/plain, forms), but not
+        // application/json: that needs a preflight, which this endpoint does not answer.
+        if (!r.content_type.starts_with("application/json"))
+            return error_reply(415, "POST /settings takes Content-Type: application/json");
         const SettingsControl::Outcome outcome = content_.post_settings(r.body);
         if (!outcome.applied) return json_reply(400, {{"errors", outcome.errors}});
         return json_reply(200, content_.settings());

@@ -53,8 +53,16 @@ private:
         if (ec) return reply(400, "malformed request: " + ec.message() + "\n", false);
         auto& request = parser_->get();
         HttpRequest r{std::string(request.method_string()), std::string(request.target()), std::move(request.body()),
-                      std::string(request[http::field::authorization]), std::string(request[http::field::cookie])};
-        send(server_->handle(r), request.keep_alive());
+                      std::string(request[http::field::authorization]), std::string(request[http::field::cookie]),
+                      std::string(request[http::field::content_type])};
+        HttpReply reply;
+        try {
+            reply = server_->handle(r);
+        } catch (const std::exception& e) {  // a fault of one answer never ends the io thread (and the link with it)
+            spdlog::error("status endpoint: {} {}: {}", r.method, r.target.substr(0, 200), e.what());
+            reply = HttpReply{500, "text/plain", "internal error\n", {}};
+        }
+        send(std::move(reply), request.keep_alive());
     }
     void reply(unsigned status, std::string text, bool keep_alive) { send(HttpReply{status, "text/plain", std::move(text), {}}, keep_alive); }
     void send(HttpReply r, bool keep_alive) {

@@ -20,7 +20,7 @@ namespace hrr::gateway {
 
 struct HttpRequest {
     std::string method, target, body;
-    std::string authorization, cookie;  // the headers, empty when absent
+    std::string authorization, cookie, content_type;  // the headers, empty when absent
 };
 
 struct HttpReply {

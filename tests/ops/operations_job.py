@@ -48,6 +48,8 @@ def check(ok, what):
 
 def request(url, token=TOKEN, body=None):
     headers = {"Authorization": f"Bearer {token}"} if token is not None else {}
+    if body is not None:
+        headers["Content-Type"] = "application/json"
     req = urllib.request.Request(url, data=body.encode() if body is not None else None, headers=headers, method="POST" if body is not None else "GET")
     try:
         with urllib.request.urlopen(req, timeout=10) as r:
@@ -194,6 +196,8 @@ try:
         points = browser.wait_for(f"Number(document.getElementById('{graph}').dataset.points) > 2 && document.getElementById('{graph}').dataset.points",
                                   20, f"points on {graph}")
         print(f"page: {graph} draws {points} points", flush=True)
+    check(browser.evaluate("Object.values(history.series).every(s => s.length === history.t.length)"),
+          "a graph's series is not one value per sample time")
     thumbs = browser.wait_for("(() => { const t = [...document.querySelectorAll('img.thumb')];"
                               " return t.length === 2 && t.every(i => i.naturalWidth === 480) && t.map(i => i.dataset.screen).join(','); })()",
                               20, "both screens' thumbnails loaded")
@@ -238,8 +242,12 @@ try:
 finally:
     if browser:
         browser.close()
-    if job.poll() is None:
-        job.kill()
+    if job.poll() is None:  # hrr-launch relays the stop; should it not end, killing it takes mpirun along
+        job.send_signal(signal.SIGTERM)
+        try:
+            job.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            job.kill()
     server.send_signal(signal.SIGTERM)
     try:
         server.wait(timeout=10)

@@ -46,10 +46,11 @@ struct Routes {
                             [this](std::string_view body) { return settings.post(body); }},
               std::move(token)) {}
     HttpReply get(const std::string& target, const std::string& authorization = "", const std::string& cookie = "") {
-        return routes({"GET", target, "", authorization, cookie});
+        return routes({"GET", target, "", authorization, cookie, ""});
     }
-    HttpReply post(const std::string& target, const std::string& body, const std::string& authorization = "") {
-        return routes({"POST", target, body, authorization, ""});
+    HttpReply post(const std::string& target, const std::string& body, const std::string& authorization = "",
+                   const std::string& content_type = "application/json") {
+        return routes({"POST", target, body, authorization, "", content_type});
     }
 };
 
@@ -82,6 +83,9 @@ TEST(StatusRoutes, SnapshotsAreKnownScreensWithAnImage) {
     EXPECT_EQ(image.content_type, "image/png");
     EXPECT_EQ(image.body, std::string("\x89PNG"));
     EXPECT_EQ(r.get("/snapshot/.png").status, 404u);
+    const HttpReply not_utf8 = r.get("/snapshot/\xff\xfe.png");  // a peer's bytes in the answer: replaced, never thrown
+    EXPECT_EQ(not_utf8.status, 404u);
+    EXPECT_NE(not_utf8.body.find("no screen"), std::string::npos);
     EXPECT_EQ(r.get("/snapshot/front").status, 404u);
 }
 
@@ -113,6 +117,23 @@ TEST(StatusRoutes, ATokenGuardsEveryPathByHeaderOrCookie) {
     EXPECT_EQ(r.get("/status", "", "theme=dark; " + pair).status, 200u);
     EXPECT_EQ(r.get("/status", "", pair + "0").status, 401u);
     EXPECT_EQ(r.get("/status", "", "hrr_token=").status, 401u);
+}
+
+TEST(StatusRoutes, ATokenInTheAddressMayHoldAPlusAsItIs) {
+    Routes r{AccessToken("a+b/c=")};
+    EXPECT_EQ(r.get("/?token=a+b/c=").status, 303u);
+    EXPECT_EQ(r.get("/?token=a%2Bb%2Fc%3D").status, 303u);
+    EXPECT_EQ(r.get("/?token=a b/c=").status, 401u);
+    EXPECT_EQ(header(r.get("/?token=nope"), "WWW-Authenticate"), "Bearer realm=\"hrr-gateway\"");
+}
+
+TEST(StatusRoutes, PostSettingsNeedsAJsonContentType) {
+    Routes r;
+    // A page elsewhere can post text/plain or a form without a preflight: refused, nothing changes.
+    EXPECT_EQ(r.post("/settings", R"({"views": {"layout": "cubemap5"}})", "", "text/plain").status, 415u);
+    EXPECT_EQ(r.post("/settings", R"({"views": {"layout": "cubemap5"}})", "", "").status, 415u);
+    EXPECT_TRUE(r.applied.empty());
+    EXPECT_EQ(r.post("/settings", R"({"views": {"layout": "cubemap5"}})", "", "application/json; charset=utf-8").status, 200u);
 }
 
 TEST(StatusRoutes, AnUnprotectedEndpointIgnoresTokenParameters) {
