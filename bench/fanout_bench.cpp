@@ -174,7 +174,7 @@ FanoutRun fanout(const mpi::ClusterComms& comms, const Options& o, const Input& 
         for (int f = 1; f <= o.frames; ++f) {
             auto begin = in.begin;
             begin.frame_id = begin.request_id = std::uint64_t(f);
-            out.frame_begins(std::uint64_t(f), begin);
+            out.frame_begins(std::uint64_t(f), begin, true);
             auto& frame = frames[std::size_t(f - 1)];
             if (mode == Mode::decode)  // as GatewayCore::decode_held_tiles: the frame's tiles on the pool, then passed on
                 pool.parallel_for(frame.size(), [&](std::size_t i) { (void)protocol::codec::make_raw(frame[i], view.spec.depth_convention); });

@@ -32,7 +32,7 @@ void FrameStore::on_views(const cluster::FrameViews& views) {
         ++counters_.refused;
         return;
     }
-    open_ = Assembling{views.frame, views.begin, {}, tiles};
+    open_ = Assembling{views.frame, views.begin, views.screen_views, {}, tiles};
 }
 
 void FrameStore::on_tile(cluster::FrameTile&& tile) {
@@ -69,6 +69,7 @@ std::optional<std::uint64_t> FrameStore::on_mark(const cluster::FrameMark& mark,
 std::optional<std::string> FrameStore::decode(Assembling& open, DecodedFrame& out) const {
     out.number = open.number;
     out.timestep = open.begin.timestep;
+    out.screen_views = open.screen_views;
     // UNCHANGED means "as in the frame before": only that frame will do, not an older one.
     const auto before_it = complete_.find(open.number - 1);
     const DecodedFrame* previous = before_it == complete_.end() ? nullptr : before_it->second.get();

@@ -31,6 +31,7 @@ struct DecodedView {
 struct DecodedFrame {
     std::uint64_t number = 0;  // the gateway's
     std::int32_t timestep = -1;
+    bool screen_views = true;  // view i is screen i's own (the `screens` layout), as the gateway said
     std::vector<DecodedView> views;
     const DecodedView* view(std::uint16_t view_id) const;
 };
@@ -68,6 +69,7 @@ private:
     struct Assembling {
         std::uint64_t number = 0;
         protocol::FrameBegin begin;
+        bool screen_views = true;
         std::vector<protocol::Tile> tiles;
         std::uint64_t max_tiles = 0;  // two layers of every view's grid
     };

@@ -99,6 +99,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     const bool link_down_long =
         link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
     const auto drawing = Clock::now();
+    screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     draw(tick.head, link_down_long);
     figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
 
@@ -134,7 +135,8 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
 }
 
 void NodeAgent::draw(const math::Mat4& head, bool link_down_long) {
-    const bool asis = config_.display.reprojection == config::Reprojection::asis && config_.views.layout == config::Layout::screens;
+    // The frame says how it was planned (a layout may change while the job runs): `asis` needs each screen's own view.
+    const bool asis = config_.display.reprojection == config::Reprojection::asis && (!current_ || current_->screen_views);
     std::vector<gateway::PlannedView> eye_views;
     if (!asis) eye_views = gateway::plan_views(screens_config_, gateway::HeadPose{head}).views;
     double holes = 0;
@@ -184,7 +186,7 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
         const Splat splat = config_.display.reprojection == config::Reprojection::points ? Splat::point : Splat::adaptive;
         for (const DecodedView& v : current_->views) {
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
-            const bool own = config_.views.layout != config::Layout::screens || v.view.spec.view_id == eye_view.view_id;
+            const bool own = !current_->screen_views || v.view.spec.view_id == eye_view.view_id;
             if (own) reprojector_.reproject(v, target, splat);
         }
     }

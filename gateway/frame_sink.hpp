@@ -15,7 +15,8 @@ namespace hrr::gateway {
 class FrameSink {
 public:
     virtual ~FrameSink() = default;
-    virtual void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin) = 0;
+    // `screen_views`: the frame's request was planned with the `screens` layout (view i is screen i's own).
+    virtual void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin, bool screen_views) = 0;
     virtual void tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> nodes) = 0;
     virtual void frame_ends(std::uint64_t number) = 0;
     virtual void frame_cut_off(std::uint64_t number) = 0;

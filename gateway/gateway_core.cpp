@@ -153,6 +153,7 @@ void GatewayCore::tick() {
     const auto now = Clock::now();
     head_ = tracker_.head(now);
     PoseTick t{++tick_id_, std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count()), head_.head_to_room,
+               config_.display.eye_separation_m,
                std::uint8_t((link_ && link_->up() ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0))};
     sink_.pose_tick(t);
     step_timestep(now);
@@ -162,6 +163,8 @@ void GatewayCore::tick() {
         request.client_time_ns = t.sent_ns;
         request.timestep = timestep_;
         for (const PlannedView& v : plan_views(config_, head_).views) request.views.push_back(v.spec);
+        request_layouts_.emplace_back(request.request_id, config_.views.layout);
+        if (request_layouts_.size() > 32) request_layouts_.pop_front();  // more than requests_in_flight (≤ 8) can answer
         if (!request.views.empty()) link_->send(std::move(request));
     }
     publish_stats();
@@ -216,8 +219,9 @@ void GatewayCore::on_message(Message&& m) {
         open_begin_ = std::move(*begin);
         const std::uint64_t number = assembler_.begin(*open_begin_);
         const auto eyes = eyes_of(head_, config_.tracking.eye_offset_m, config_.display.eye_separation_m);
-        router_.emplace(config_, open_begin_->views, eyes.middle);
-        sink_.frame_begins(number, *open_begin_);
+        const config::Layout layout = layout_of_request(open_begin_->request_id);
+        router_.emplace(config_, open_begin_->views, eyes.middle, layout);
+        sink_.frame_begins(number, *open_begin_, layout == config::Layout::screens);
     } else if (auto* tile = std::get_if<Tile>(&m)) {
         const auto number = assembler_.tile(*tile);
         if (!number || !router_) return;
@@ -255,6 +259,12 @@ void GatewayCore::pass_on(std::uint64_t number, Tile&& tile) {
         std::lock_guard lock(stats_mutex_);
         ++stats_.tiles_left_out;
     }
+}
+
+config::Layout GatewayCore::layout_of_request(std::uint64_t request_id) const {
+    for (const auto& [id, layout] : request_layouts_)
+        if (id == request_id) return layout;
+    return config_.views.layout;  // a frame the remote made of its own accord: as the layout runs now
 }
 
 void GatewayCore::decode_held_tiles() {

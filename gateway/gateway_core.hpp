@@ -92,6 +92,7 @@ private:
     void step_timestep(std::chrono::steady_clock::time_point now);
     void pass_on(std::uint64_t number, protocol::Tile&& tile);
     void decode_held_tiles();
+    config::Layout layout_of_request(std::uint64_t request_id) const;
 
     boost::asio::io_context& io_;
     config::ClusterConfig config_;
@@ -106,6 +107,7 @@ private:
     std::uint32_t timestep_count_ = 1;  // from ANIMATION_INFO
     std::int32_t timestep_ = -1;        // what requests ask for
     std::uint64_t tick_id_ = 0;
+    std::deque<std::pair<std::uint64_t, config::Layout>> request_layouts_;  // the last requests': frames route by them
     HeadPose head_;
     boost::asio::steady_timer tick_timer_;
     std::unique_ptr<RemoteLink> link_;

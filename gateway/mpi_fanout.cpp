@@ -20,8 +20,8 @@ MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, s
 
 Outgoing MpiFanout::message(const ClusterMessage& m, bool is_mark) { return std::make_shared<const ClusterSend>(ClusterSend{encode(m), nullptr, is_mark}); }
 
-void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& begin) {
-    const Outgoing views = message(FrameViews{number, begin});
+void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& begin, bool screen_views) {
+    const Outgoing views = message(FrameViews{number, begin, screen_views});
     feed([&] {
         for (auto& n : nodes_) {
             n->frames.begin_frame(number);

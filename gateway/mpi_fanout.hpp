@@ -33,7 +33,7 @@ class MpiFanout final : public FrameSink {
 public:
     MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node = 8);
 
-    void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin) override;
+    void frame_begins(std::uint64_t number, const protocol::FrameBegin& begin, bool screen_views) override;
     // `nodes`: the ranks that need the tile (Router::nodes_for).
     void tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> nodes) override;
     void frame_ends(std::uint64_t number) override;

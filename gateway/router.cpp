@@ -61,7 +61,8 @@ std::array<Vec3, 8> tile_hull(const protocol::ViewSpec& v, int x, int y, int w, 
     return out;
 }
 
-Router::Router(const config::ClusterConfig& config, std::span<const protocol::FrameView> views, const Vec3& head)
+Router::Router(const config::ClusterConfig& config, std::span<const protocol::FrameView> views, const Vec3& head,
+               std::optional<config::Layout> layout)
     : config_(config), head_(head), radius_(config.gateway.route_margin_m + 0.5 * config.display.eye_separation_m) {
     std::set<int> ranks;
     for (const auto& n : config.nodes) ranks.insert(n.rank);
@@ -70,7 +71,7 @@ Router::Router(const config::ClusterConfig& config, std::span<const protocol::Fr
     for (const protocol::FrameView& fv : views) {
         ViewRoute route;
         route.spec = &fv.spec;
-        switch (config.views.layout) {
+        switch (layout.value_or(config.views.layout)) {
             case config::Layout::screens:
                 if (fv.spec.view_id < screen_of.size()) route.nodes = {config.screens[std::size_t(screen_of[fv.spec.view_id])].node};
                 break;

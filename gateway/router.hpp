@@ -11,6 +11,7 @@
 // ruled out; it is judged as if it lay at that distance. Pure, per frame.
 
 #include <map>
+#include <optional>
 #include <span>
 #include <tuple>
 #include <vector>
@@ -31,8 +32,10 @@ std::array<math::Vec3, 8> tile_hull(const protocol::ViewSpec& view, int x, int y
 
 class Router {
 public:
-    // `views`: the frame's views as rendered (FRAME_BEGIN); `head`: the eyes' midpoint now.
-    Router(const config::ClusterConfig& config, std::span<const protocol::FrameView> views, const math::Vec3& head);
+    // `views`: the frame's views as rendered (FRAME_BEGIN); `head`: the eyes' midpoint now; `layout`: the
+    // one its request was planned with (the running one may have changed since), config.views.layout if none.
+    Router(const config::ClusterConfig& config, std::span<const protocol::FrameView> views, const math::Vec3& head,
+           std::optional<config::Layout> layout = std::nullopt);
 
     // Sorted ranks of the nodes that need this tile (colour and depth alike); empty when none does.
     const std::vector<int>& nodes_for(std::uint16_t view_id, int x, int y, int w, int h);

@@ -56,6 +56,7 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
             if constexpr (std::is_same_v<T, FrameViews>) {
                 w.u8(std::uint8_t(Kind::frame_views));
                 w.u64(m.frame);
+                w.u8(m.screen_views ? 1 : 0);
                 wrapped(m.begin, out);
             } else if constexpr (std::is_same_v<T, FrameTile>) {
                 out = encode_tile_head(m.frame, m.tile);
@@ -69,6 +70,7 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 w.u64(m.tick);
                 w.u64(m.sent_ns);
                 for (double v : m.head) w.f64(v);
+                w.f64(m.eye_separation_m);
                 w.u8(m.flags);
             } else if constexpr (std::is_same_v<T, Stop>) {
                 w.u8(std::uint8_t(Kind::stop));
@@ -146,6 +148,9 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
         case Kind::frame_views: {
             FrameViews m;
             m.frame = r.u64();
+            const std::uint8_t screen_views = r.u8();
+            if (r.ok() && screen_views > 1) return ProtocolError{ErrorCode::value_out_of_range, "frame_views: screen_views is not 0 or 1"};
+            m.screen_views = screen_views == 1;
             auto begin = unwrapped<FrameBegin>(r, MessageType::frame_begin);
             if (!begin) return begin.error();
             m.begin = std::move(begin.value());
@@ -172,9 +177,12 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             m.tick = r.u64();
             m.sent_ns = r.u64();
             for (double& v : m.head) v = r.f64();
+            m.eye_separation_m = r.f64();
             m.flags = r.u8();
             if (!exactly()) return malformed("pose_tick of the wrong size");
             if (!math::all_finite(m.head)) return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: head pose not finite"};
+            if (!(m.eye_separation_m >= 0 && m.eye_separation_m <= 1))
+                return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: eye separation not in 0..1 m"};
             return ClusterMessage(m);
         }
         case Kind::stop:

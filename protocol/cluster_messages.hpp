@@ -12,10 +12,12 @@
 // whatever of it came earlier is discarded.
 //
 //   u8 kind, then
-//   frame_views: u64 frame (the gateway's number), u32 size, FRAME_BEGIN payload
+//   frame_views: u64 frame (the gateway's number), u8 screen_views (1: view i is screen i's own,
+//                the `screens` layout; 0: any view may show on any screen), u32 size, FRAME_BEGIN payload
 //   tile:        u64 frame, u32 size, TILE payload (over MPI cut in two at its data: see below)
 //   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
-//   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, u8 flags (bit 0 link up, bit 1 pose stale)
+//   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, f64 eye_separation_m, u8 flags (bit 0 link up,
+//                bit 1 pose stale)
 //   stop:        nothing
 //   node_stats:  u32 rank, f64 local_fps, u64 swaps, u64 presented_frame, u64 late_swaps,
 //                f64 reprojection_ms, f64 hole_fraction
@@ -40,6 +42,7 @@ enum class Kind : std::uint8_t { frame_views = 1, tile = 2, frame_mark = 3, pose
 struct FrameViews {
     std::uint64_t frame = 0;
     FrameBegin begin;
+    bool screen_views = true;  // as the frame's request was planned: the layout may change while frames are on their way
 };
 struct FrameTile {
     std::uint64_t frame = 0;
@@ -57,6 +60,7 @@ struct PoseTick {
     std::uint64_t tick = 0;
     std::uint64_t sent_ns = 0;
     Mat4 head = math::identity();
+    double eye_separation_m = 0.065;  // the running display.eye_separation_m (SIGHUP and POST /settings change it)
     std::uint8_t flags = 0;
 };
 struct Stop {};

@@ -158,7 +158,7 @@ Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int
         for (const PlannedView& v : plan.views) begin.views.push_back({v.spec, {0, 0, 0, 1}, std::uint16_t(cells), std::uint16_t(cells)});
         Router router(c, begin.views, eyes.middle);
         const std::uint64_t number = std::uint64_t(f);
-        fanout.frame_begins(number, begin);
+        fanout.frame_begins(number, begin, true);
         fanout.pose_tick({std::uint64_t(f), 0, head.head_to_room, cluster::tick_flag::link_up});
         for (const FrameView& v : begin.views)
             for (int y = 0; y < c.views.face_size; y += tile_size)

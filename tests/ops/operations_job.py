@@ -12,6 +12,7 @@ on the status endpoint. Through that endpoint alone:
 - SIGTERM to hrr-launch stops every rank, and hrr-launch exits 0.
 
 usage: operations_job.py HRR-LAUNCH HRR-RENDER-SERVER [SCREENSHOT.png]"""
+import io
 import json
 import os
 import re
@@ -26,6 +27,7 @@ import urllib.error
 import urllib.parse
 import urllib.request
 
+from PIL import Image
 from prometheus_client.parser import text_string_to_metric_families
 
 here = os.path.dirname(os.path.abspath(__file__))
@@ -63,6 +65,13 @@ def status(base):
     if code != 200:
         raise SystemExit(f"/status: {code} {body[:200]!r}")
     return json.loads(body)
+
+
+def geometry_fraction(png):
+    """The fraction of a screen image's pixels that are not its most common colour (the background)."""
+    image = Image.open(io.BytesIO(png)).convert("RGB")
+    counts = image.getcolors(image.width * image.height)
+    return 1 - max(c for c, _ in counts) / (image.width * image.height)
 
 
 def wait_until(predicate, timeout, what):
@@ -165,6 +174,12 @@ try:
     wait_until(lambda: status(base)["layout"] == "cubemap5", 10, "the layout cubemap5 in /status")
     done_before = status(base)["frames"]["complete"]
     wait_until(lambda: status(base)["frames"]["complete"] >= done_before + 2, 60, "frames in cubemap5")
+    # The nodes reproject the cube faces now (the frames say how they were planned): the bike is still there.
+    time.sleep(3)  # a screen image taken after the cube frames were shown (the nodes send one every 2 s)
+    for name in ("left", "right"):
+        code, png = request(f"{base}/snapshot/{name}.png")
+        fraction = geometry_fraction(png) if code == 200 else 0
+        check(fraction > 0.05, f"{name} shows {fraction:.1%} geometry with the cubemap5 layout")
     config["codecs"] = {"depth": "quant16", "color": "rgba8", "color_entropy": "lz4"}
     with open(config_path, "w") as f:
         json.dump(config, f)

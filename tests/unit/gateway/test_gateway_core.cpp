@@ -39,9 +39,10 @@ namespace {
 // What the fan-out would have been given, for the test to wait on and inspect.
 class RecordingSink final : public FrameSink {
 public:
-    void frame_begins(std::uint64_t number, const FrameBegin& begin) override {
+    void frame_begins(std::uint64_t number, const FrameBegin& begin, bool screen_views) override {
         std::lock_guard lock(mutex_);
         views_[number] = begin.views.size();
+        screen_views_[number] = screen_views;
         timesteps_.insert(begin.timestep);
     }
     std::set<std::int32_t> timesteps() {
@@ -91,6 +92,10 @@ public:
         std::lock_guard lock(mutex_);
         return views_[frame];
     }
+    bool screen_views_of(std::uint64_t frame) {
+        std::lock_guard lock(mutex_);
+        return screen_views_.at(frame);
+    }
     cluster::PoseTick last_tick() {
         std::lock_guard lock(mutex_);
         return last_tick_;
@@ -100,6 +105,7 @@ private:
     std::mutex mutex_;
     std::condition_variable changed_;
     std::map<std::uint64_t, std::size_t> views_;
+    std::map<std::uint64_t, bool> screen_views_;
     std::map<std::pair<std::uint64_t, std::uint16_t>, std::set<int>> routed_;
     std::vector<std::uint64_t> ended_, cut_off_;
     std::set<std::pair<Codec, Entropy>> codecs_;
@@ -444,4 +450,31 @@ TEST(GatewayCore, SettingsChangeWhileTheLinkStaysUp) {
     std::promise<std::string> unchanged;
     asio::post(gateway.io, [&] { unchanged.set_value(gateway.core.apply_settings(reloaded)); });
     EXPECT_EQ(unchanged.get_future().get(), "nothing");
+}
+
+TEST(GatewayCore, ALayoutChangeReachesTheNodesWithTheFramesPlannedByIt) {
+    Remote remote(0);
+    auto c = gateway_config(remote.port());
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(1));
+    const std::uint64_t first = gateway.sink.ended().front();
+    EXPECT_TRUE(gateway.sink.screen_views_of(first)) << "view i is screen i's own";
+    EXPECT_EQ(gateway.sink.last_tick().eye_separation_m, c.display.eye_separation_m);
+
+    // As POST /settings applies {"views": {"layout": "cubemap5"}, "display": {"eye_separation_m": 0.07}}.
+    auto next = c;
+    next.views.layout = config::Layout::cubemap5;
+    next.views.face_size = 64;
+    next.display.eye_separation_m = 0.07;
+    std::promise<std::string> changed;
+    asio::post(gateway.io, [&] { changed.set_value(gateway.core.apply_settings(next)); });
+    EXPECT_EQ(changed.get_future().get(), "views, display.eye_separation_m");
+    ASSERT_TRUE(gateway.sink.wait_frames(2));
+    const std::uint64_t second = gateway.sink.ended().back();
+    EXPECT_FALSE(gateway.sink.screen_views_of(second)) << "a cube frame: any face may show on any screen";
+    EXPECT_EQ(gateway.sink.views_of(second), 5u);
+    EXPECT_EQ(gateway.core.stats().link.connects, 1u);
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (gateway.sink.last_tick().eye_separation_m != 0.07 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+    EXPECT_EQ(gateway.sink.last_tick().eye_separation_m, 0.07) << "the nodes' eyes follow the running separation";
 }
