@@ -185,3 +185,12 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
                        LABELS "mpi;browser" TIMEOUT 300 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "operations job: ok"
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
+
+# ./run demo's main job as a test: the render server, hrr-launch --local and the 4-wall CAVE of
+# config/demo-cave.json, for 6 s; every screen must have shown remote frames and left its snapshot.
+if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
+  add_test(NAME e2e.demo_runs_the_whole_system
+           COMMAND ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/demo/run_demo.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/demo-test-output 6)
+  set_tests_properties(e2e.demo_runs_the_whole_system PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "demo: snapshots" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()

@@ -17,6 +17,7 @@ import json
 import os
 import re
 import signal
+import socket
 import struct
 import subprocess
 import sys
@@ -107,7 +108,26 @@ config_path = os.path.join(work, "cluster.json")
 with open(config_path, "w") as f:
     json.dump(config, f)
 
-job = subprocess.Popen([launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+# systemd's side of Type=notify: a datagram socket named by NOTIFY_SOCKET, a watchdog of 2 s. WATCHDOG_PID
+# names this script, as systemd names the unit's main process: hrr-launch must drop it for the gateway.
+notify_path = os.path.join(work, "notify.sock")
+notify_socket = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+notify_socket.bind(notify_path)
+notifications = []
+
+
+def collect_notifications():
+    while True:
+        try:
+            notifications.append(notify_socket.recv(4096).decode())
+        except OSError:
+            return
+
+
+threading.Thread(target=collect_notifications, daemon=True).start()
+environment = dict(os.environ, NOTIFY_SOCKET=notify_path, WATCHDOG_USEC="2000000", WATCHDOG_PID=str(os.getpid()))
+job = subprocess.Popen([launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                       env=environment)
 log = []
 address = {}
 ready = threading.Event()
@@ -254,6 +274,12 @@ try:
     check(took < 8, f"the job took {took:.1f} s to stop")
     check(any("to rank 0" in line for line in log), "hrr-launch did not say it relayed the signal")
     print(f"stopped in {took:.1f} s, hrr-launch exited {code}", flush=True)
+    said = "\n".join(notifications)
+    check("READY=1" in said, "no READY=1 on NOTIFY_SOCKET")
+    check(said.count("WATCHDOG=1") >= 5, f"{said.count('WATCHDOG=1')} watchdog pings in the run (every second at a 2 s watchdog)")
+    check("STATUS=link up" in said, "no STATUS= line with the link up")
+    check("STOPPING=1" in said, "no STOPPING=1 at the stop")
+    print(f"systemd notify: READY, {said.count('WATCHDOG=1')} watchdog pings, STATUS, STOPPING", flush=True)
 finally:
     if browser:
         browser.close()

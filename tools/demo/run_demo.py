@@ -127,6 +127,11 @@ try:
     print(f"  request->frame        p50 {lat['p50']:.0f} ms, p95 {lat['p95']:.0f} ms")
     print(f"  tiles left out        {status['tiles']['left_out']} of {status['tiles']['received']}")
     snapshots = os.path.join(out_dir, "snapshots")
+    missing = [s["name"] for s in status["screens"] if not os.path.exists(os.path.join(snapshots, s["name"] + ".png"))]
+    if missing:
+        raise SystemExit(f"demo: no snapshot of {', '.join(missing)} in {snapshots}")
+    if f["complete"] == 0 or any(n["presented_frame"] == 0 for n in status["nodes"]):
+        raise SystemExit("demo: a node never showed a remote frame")
     overview = compose(status["screens"], snapshots, os.path.join(out_dir, "overview.png"))
     print(f"demo: snapshots {snapshots}/<screen>.png, overview {overview}, swap logs {out_dir}/swaps-<rank>.csv, logs {out_dir}/*.log")
 finally:
