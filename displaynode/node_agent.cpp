@@ -178,10 +178,8 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
     if (depth.width() != width || depth.height() != height) depth = Image<float>(width, height);
     if (screen.reprojected.width() != width || screen.reprojected.height() != height) screen.reprojected = Image<Rgba8>(width, height);
     ReprojectionTarget target{screen.reprojected.view(), depth.view(), eye_view};
-    // The background is the remote's, as asis shows it; it never moves.
-    Rgba8 background = background_;
-    if (current_ && !current_->views.empty()) background = protocol::codec::to_rgba8(current_->views.front().view.background);
-    clear_target(target, background);
+    // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves.
+    clear_target(target, background_);
     if (current_) {
         const Splat splat = config_.display.reprojection == config::Reprojection::points ? Splat::point : Splat::adaptive;
         for (const DecodedView& v : current_->views) {

@@ -45,6 +45,20 @@ TEST(ScreenImage, AsisScalesTheViewToTheScreenByNearestPixel) {
     EXPECT_EQ(same.at(3, 1), v.color.at(3, 1)) << "at the view's own size, the view itself";
 }
 
+TEST(ScreenImage, AsisShowsTheDisplaysBackgroundWhereTheRemoteHasNoSurface) {
+    DecodedView v = view_of(4, 2);
+    v.view.spec.depth_convention = protocol::DepthConvention::reversed;  // far is 0
+    v.view.background = {0.1f, 0.1f, 0.15f, 1.0f};                     // the remote's own, never shown
+    v.depth = Image<float>(4, 2, 0.5f);
+    v.depth.at(1, 0) = 0.0f;
+    Image<Rgba8> out(8, 4);
+    draw_asis(&v, out.view(), {9, 9, 9, 255});
+    EXPECT_EQ(out.at(2, 0), (Rgba8{9, 9, 9, 255})) << "background: the display's colour";
+    EXPECT_EQ(out.at(3, 1), (Rgba8{9, 9, 9, 255}));
+    EXPECT_EQ(out.at(0, 0), v.color.at(0, 0)) << "a surface as the remote drew it";
+    EXPECT_EQ(out.at(7, 3), v.color.at(3, 1));
+}
+
 TEST(ScreenImage, NoViewShowsTheBackground) {
     Image<Rgba8> out(5, 3, Rgba8{1, 2, 3, 4});
     draw_asis(nullptr, out.view(), {9, 8, 7, 255});
