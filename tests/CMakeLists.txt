@@ -193,4 +193,10 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
            COMMAND ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/demo/run_demo.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/demo-test-output 6)
   set_tests_properties(e2e.demo_runs_the_whole_system PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "demo: snapshots" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  # The desktop example runs the same way (the single layout, one node at 1280x720).
+  add_test(NAME e2e.desktop_example_config_runs
+           COMMAND ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/demo/run_demo.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/desktop-test-output 5
+                   ${PROJECT_SOURCE_DIR}/config/desktop.json)
+  set_tests_properties(e2e.desktop_example_config_runs PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "demo: snapshots" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

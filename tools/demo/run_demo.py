@@ -6,7 +6,8 @@ stops the way an operator stops it (SIGTERM to hrr-launch). Prints the status pa
 it runs, then a summary; writes each screen's snapshot, an overview picture and the swap logs.
 Ports are the kernel's choice (port 0), so two demos on one machine do not collide.
 
-usage: run_demo.py BIN_DIR OUT_DIR [SECONDS]"""
+usage: run_demo.py BIN_DIR OUT_DIR [SECONDS [CONFIG]]   (CONFIG: another cluster config to run the same way;
+its remote address and status port are replaced by this machine's)"""
 import json
 import os
 import re
@@ -23,6 +24,7 @@ from compose_overview import compose  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 bin_dir, out_dir = (os.path.abspath(a) for a in sys.argv[1:3])
 seconds = float(sys.argv[3]) if len(sys.argv) > 3 else 15.0
+config_source = os.path.abspath(sys.argv[4]) if len(sys.argv) > 4 else os.path.join(ROOT, "config", "demo-cave.json")
 os.makedirs(out_dir, exist_ok=True)
 children = []
 
@@ -73,9 +75,11 @@ try:
     port = wait_for_line(server, r"listening on [^ ]*:(\d+)", server_log, 120).group(1)
     print(f"demo: hrr-render-server listening on 127.0.0.1:{port} (log: {server_log.name})", flush=True)
 
-    with open(os.path.join(ROOT, "config", "demo-cave.json")) as f:
+    with open(config_source) as f:
         config = json.load(f)
-    config["remote"]["address"] = f"127.0.0.1:{port}"
+    config["remote"] = dict(config["remote"], role="connect", address=f"127.0.0.1:{port}", tls=None)
+    config["status"] = dict(config.get("status", {}), listen="127.0.0.1:0")
+    config.setdefault("display", {}).setdefault("snapshot_dir", "snapshots")
     config_path = os.path.join(out_dir, "cluster.json")
     with open(config_path, "w") as f:
         json.dump(config, f, indent=1)
