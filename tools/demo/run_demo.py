@@ -20,6 +20,7 @@ import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from compose_overview import compose  # noqa: E402
+from PIL import Image  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 bin_dir, out_dir = (os.path.abspath(a) for a in sys.argv[1:3])
@@ -136,6 +137,14 @@ try:
         raise SystemExit(f"demo: no snapshot of {', '.join(missing)} in {snapshots}")
     if f["complete"] == 0 or any(n["presented_frame"] == 0 for n in status["nodes"]):
         raise SystemExit("demo: a node never showed a remote frame")
+    # What the screens show: the fraction of each snapshot that is not its most common colour (the background).
+    shown = {}
+    for s in status["screens"]:
+        image = Image.open(os.path.join(snapshots, s["name"] + ".png")).convert("RGB")
+        shown[s["name"]] = 1 - max(c for c, _ in image.getcolors(image.width * image.height)) / (image.width * image.height)
+    print("  geometry on screen     " + ", ".join(f"{name} {fraction:.0%}" for name, fraction in shown.items()))
+    if max(shown.values()) < 0.01:
+        raise SystemExit("demo: every screen shows only background: the scene is not where the screens look (scene.to_room)")
     overview = compose(status["screens"], snapshots, os.path.join(out_dir, "overview.png"))
     print(f"demo: snapshots {snapshots}/<screen>.png, overview {overview}, swap logs {out_dir}/swaps-<rank>.csv, logs {out_dir}/*.log")
 finally:
