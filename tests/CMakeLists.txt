@@ -200,3 +200,16 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   set_tests_properties(e2e.desktop_example_config_runs PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "demo: snapshots" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
+
+# Static pose end to end: each screen's presented image against the same screen rendered directly by
+# the reference renderer — identical over a lossless chain, within a stated PSNR over the default one.
+if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
+  add_executable(render_reference e2e/render_reference.cpp)
+  target_link_libraries(render_reference PRIVATE hrr_render_server hrr_gateway_core hrr_warnings)
+  add_test(NAME e2e.static_pose_screens_match_the_reference_renderer
+           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/static_pose_job.py $<TARGET_FILE:hrr-launch>
+                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:render_reference>)
+  set_tests_properties(e2e.static_pose_screens_match_the_reference_renderer PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "static pose: every screen as the reference renders it"
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()

@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""Static pose, end to end (CONFIG.md §1, §2): the render server, `hrr-launch --local` and two display
+nodes showing their screens as the remote rendered them (`asis`, the `screens` layout at full
+scale). Each screen's presented image (its snapshot) is compared with the same screen rendered
+directly by the reference renderer (render_reference):
+- lossless chain (RGBA8 + LZ4 colour, F32 + LZ4 depth): identical, every pixel;
+- the default lossy chain (JPEG q90 4:4:4, QUANT24 + LZ4): PSNR at least 30 dB, and the share of
+  pixels more than 32 levels off under 2 % (depth edges may move by a pixel: background there).
+
+usage: static_pose_job.py HRR-LAUNCH HRR-RENDER-SERVER RENDER-REFERENCE"""
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import urllib.request
+
+from PIL import Image, ImageChops
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "support"))
+from render_server import start_render_server  # noqa: E402
+
+launcher, render_server, reference = (os.path.abspath(a) for a in sys.argv[1:4])
+problems = []
+
+
+def run_job(codecs, work):
+    server, port = start_render_server(render_server)
+    config = {
+        "version": 1,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{port}"},
+        "codecs": codecs,
+        "views": {"layout": "screens", "scale": 1},
+        "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]},
+        "tracking": {"source": "static", "head": [0.1, 1.4, 0.2]},
+        "display": {"rate_hz": 30, "reprojection": "asis", "background": [0.2, 0.3, 0.4]},
+        "nodes": [{"rank": 1}, {"rank": 2}],
+        "screens": [
+            {"name": "left", "node": 1, "size": [400, 400], "bottom_left": [-1.5, 0, -1.5], "bottom_right": [0, 0, -1.5], "top_left": [-1.5, 1.5, -1.5]},
+            {"name": "right", "node": 2, "size": [400, 400], "bottom_left": [0, 0, -1.5], "bottom_right": [1.5, 0, -1.5], "top_left": [0, 1.5, -1.5]},
+        ],
+        "status": {"listen": "127.0.0.1:0"},
+    }
+    path = os.path.join(work, "cluster.json")
+    with open(path, "w") as f:
+        json.dump(config, f)
+    job = subprocess.Popen([launcher, "--config", path, "--local"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    log, found, ready = [], {}, threading.Event()
+
+    def pump():
+        for line in job.stderr:
+            log.append(line)
+            m = re.search(r"status page on (http://[^ /]+)/", line)
+            if m and not ready.is_set():
+                found["base"] = m.group(1)
+                ready.set()
+        ready.set()
+
+    threading.Thread(target=pump, daemon=True).start()
+    try:
+        if not ready.wait(60) or "base" not in found:
+            raise SystemExit("no status page:\n" + "".join(log))
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            with urllib.request.urlopen(found["base"] + "/status", timeout=5) as r:
+                status = json.load(r)
+            # Every node presents the one frame a still head needs, and has swapped with it a while.
+            if all(n["presented_frame"] >= 1 and n["swaps"] >= 10 for n in status["nodes"]):
+                break
+            time.sleep(0.3)
+        else:
+            raise SystemExit(f"the nodes never presented a frame: {status['nodes']}")
+        job.send_signal(signal.SIGTERM)
+        if job.wait(timeout=30) != 0:
+            raise SystemExit(f"hrr-launch exited {job.returncode}:\n" + "".join(log[-30:]))
+    finally:
+        if job.poll() is None:
+            job.send_signal(signal.SIGTERM)
+            try:
+                job.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                job.kill()
+        server.send_signal(signal.SIGTERM)
+        server.wait(timeout=10)
+    subprocess.run([reference, path, os.path.join(work, "reference")], check=True, stdout=subprocess.DEVNULL)
+
+
+def compare(work, screen):
+    shown = Image.open(os.path.join(work, "snapshots", screen + ".png")).convert("RGB")
+    wanted = Image.open(os.path.join(work, "reference", screen + ".png")).convert("RGB")
+    if shown.size != wanted.size:
+        return None
+    diff = ImageChops.difference(shown, wanted)
+    pixels = shown.size[0] * shown.size[1]
+    squared = sum(count * value * value for channel in diff.split() for value, count in enumerate(channel.histogram()))
+    mse = squared / (3 * pixels)
+    far_off = sum(1 for p in diff.getdata() if max(p) > 32)
+    geometry = 1 - max(c for c, _ in wanted.getcolors(pixels)) / pixels
+    return {"psnr": math.inf if mse == 0 else 10 * math.log10(255 * 255 / mse), "differing": sum(1 for p in diff.getdata() if max(p) > 0),
+            "far_off": far_off / pixels, "max": max(max(p) for p in diff.getdata()), "geometry": geometry}
+
+
+for name, codecs, lossless in (
+        ("lossless", {"color": "rgba8", "color_entropy": "lz4", "depth": "f32", "depth_entropy": "lz4"}, True),
+        ("lossy", {"color": "jpeg", "jpeg_quality": 90, "jpeg_subsampling": "444", "depth": "quant24", "depth_entropy": "lz4"}, False)):
+    work = tempfile.mkdtemp(prefix=f"hrr-static-{name}-")
+    run_job(codecs, work)
+    for screen in ("left", "right"):
+        r = compare(work, screen)
+        if r is None:
+            problems.append(f"{name} {screen}: the snapshot's size is not the screen's")
+            continue
+        if r["geometry"] < 0.02:
+            problems.append(f"{name} {screen}: the reference shows only background ({r['geometry']:.1%}): a test that could not fail")
+        print(f"{name:8s} {screen:5s}: geometry {r['geometry']:.0%}, PSNR {r['psnr']:.1f} dB, {r['differing']} pixels differ, "
+              f"{r['far_off']:.2%} by more than 32, max {r['max']}", flush=True)
+        if lossless and r["differing"]:
+            problems.append(f"lossless {screen}: {r['differing']} pixels differ from the reference (max {r['max']})")
+        if not lossless and (r["psnr"] < 30 or r["far_off"] > 0.02):
+            problems.append(f"lossy {screen}: PSNR {r['psnr']:.1f} dB, {r['far_off']:.2%} far off")
+
+if problems:
+    raise SystemExit("; ".join(problems))
+print("static pose: every screen as the reference renders it")
