@@ -30,6 +30,9 @@ hrr_unit_test(test_cluster_messages unit/protocol/test_cluster_messages.cpp)
 hrr_unit_test(test_session_loopback unit/protocol/test_session_loopback.cpp LIBS hrr_link)
 
 hrr_unit_test(test_thread_pool unit/common/test_thread_pool.cpp)
+if(TARGET hrr_relay)
+  hrr_unit_test(test_link_shaping unit/tools/test_link_shaping.cpp LIBS hrr_relay)
+endif()
 if(TARGET hrr_gateway_core)
   hrr_unit_test(test_view_planner unit/gateway/test_view_planner.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_router unit/gateway/test_router.cpp LIBS hrr_gateway_core)
@@ -212,4 +215,14 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   set_tests_properties(e2e.static_pose_screens_match_the_reference_renderer PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "static pose: every screen as the reference renders it"
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+
+# A cut link end to end: hrr-link-relay between the render server and the gateway cuts the link for
+# 3 s; the nodes keep their rate on the last frame, then show new frames; the swap logs agree.
+if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND TARGET hrr-link-relay)
+  add_test(NAME e2e.a_cut_link_is_survived_at_the_local_rate
+           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/link_cut_job.py $<TARGET_FILE:hrr-launch>
+                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
+  set_tests_properties(e2e.a_cut_link_is_survived_at_the_local_rate PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "link cut: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

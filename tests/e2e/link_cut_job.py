@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""A real link's trouble, end to end: the render server behind hrr-link-relay (15 ms each way), the
+gateway and two display nodes by `hrr-launch --local`, the head moving. The relay cuts the link for
+3 s. While it is cut every node keeps its local rate on the last complete frame; then the gateway
+reconnects (connects 2) and every node shows new frames. Throughout, every swap of every node shows
+the same remote frame as the other node's swap of that tick (the swap logs, CONFIG.md §5).
+
+usage: link_cut_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
+import csv
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "support"))
+from cluster_job import ClusterJob  # noqa: E402
+from render_server import start_render_server  # noqa: E402
+
+launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
+problems = []
+
+
+def check(ok, what):
+    if not ok:
+        problems.append(what)
+        print("FAIL:", what, flush=True)
+
+
+work = tempfile.mkdtemp(prefix="hrr-cut-")
+server, server_port = start_render_server(render_server)
+relay = subprocess.Popen([relay_binary, "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}", "--delay-ms", "15", "--cut-ms", "3000"],
+                         stderr=subprocess.PIPE, text=True)
+job = None
+try:
+    line = relay.stderr.readline()
+    match = re.search(r"relay listening on [^ ]*:(\d+)", line)
+    if not match:
+        raise SystemExit(f"the relay did not start: {line}")
+    config = {
+        "version": 1,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{match.group(1)}", "reconnect_ms": [100, 400], "heartbeat_ms": 250,
+                   "timeout_ms": 1500},
+        "views": {"layout": "screens", "scale": 0.25},
+        "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]},
+        "tracking": {"source": "scripted", "head": [0, 1.4, 0.2], "script": {"path": "sway", "period_s": 3, "radius_m": 0.2}},
+        "display": {"rate_hz": 30, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv", "link_indicator_s": 1},
+        "nodes": [{"rank": 1}, {"rank": 2}],
+        "screens": [
+            {"name": "left", "node": 1, "size": [320, 320], "bottom_left": [-1.5, 0, -1.5], "bottom_right": [0, 0, -1.5], "top_left": [-1.5, 1.5, -1.5]},
+            {"name": "right", "node": 2, "size": [320, 320], "bottom_left": [0, 0, -1.5], "bottom_right": [1.5, 0, -1.5], "top_left": [0, 1.5, -1.5]},
+        ],
+        "status": {"listen": "127.0.0.1:0"},
+    }
+    path = os.path.join(work, "cluster.json")
+    with open(path, "w") as f:
+        json.dump(config, f)
+    job = ClusterJob(launcher, path, work)
+    up = job.wait_until(lambda s: s["frames"]["complete"] >= 10 and s["link"]["rtt_ms"] is not None and all(n["presented_frame"] for n in s["nodes"]),
+                        60, "ten frames, an RTT and a frame on every node")
+    rtt = job.wait_until(lambda s: s["link"]["rtt_ms"] >= 30, 10, "the relay's 30 ms in the RTT")["link"]["rtt_ms"]
+    print(f"link up through the relay: RTT {rtt:.1f} ms (30 ms of it the relay's)", flush=True)
+
+    relay.send_signal(signal.SIGUSR1)
+    cut_at = time.monotonic()
+    job.wait_until(lambda s: s["link"]["state"] != "up", 3, "the link seen down once the relay cut it")
+    down_seen = time.monotonic() - cut_at
+    time.sleep(1.1)  # the nodes report once a second: figures from after the cut
+    a = job.status()
+    time.sleep(1.0)
+    b = job.status()
+    for n, m in zip(a["nodes"], b["nodes"]):
+        check(m["swaps"] - n["swaps"] >= 20, f"node {n['rank']}: {m['swaps'] - n['swaps']} swaps in 1 s with the link cut (30 Hz)")
+        check(m["presented_frame"] == n["presented_frame"], f"node {n['rank']}: frame {n['presented_frame']} -> {m['presented_frame']} with the link cut")
+    held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
+    back = job.wait_until(lambda s: s["link"]["connects"] >= 2 and s["link"]["state"] == "up", 10, "the link up again")
+    up_at = time.monotonic()
+    job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node")
+    recovered = time.monotonic() - cut_at - 3.0
+    print(f"cut: seen down after {down_seen:.2f} s; every node kept its rate on the last frame; link up again "
+          f"{up_at - cut_at - 3.0:+.2f} s after the cut ended, new frames on every node {recovered:+.2f} s after it", flush=True)
+    check(back["link"]["connects"] == 2, f"connects {back['link']['connects']}, not 2")
+    time.sleep(1)
+    code = job.stop()
+    check(code == 0, f"hrr-launch exited {code}")
+
+    # Every tick that both nodes swapped shows the same frame on both.
+    logs = {}
+    for rank in (1, 2):
+        with open(os.path.join(work, f"swaps-{rank}.csv")) as f:
+            rows = list(csv.DictReader(f))
+        logs[rank] = {int(r["tick"]): int(r["frame_id"]) for r in rows}
+    common = sorted(set(logs[1]) & set(logs[2]))
+    differ = [t for t in common if logs[1][t] != logs[2][t]]
+    check(len(common) >= 100, f"only {len(common)} ticks swapped by both nodes")
+    check(not differ, f"{len(differ)} of {len(common)} ticks show different frames on the two nodes (first: tick {differ[:1]})")
+    frames = sorted(set(logs[1].values()))
+    print(f"swap logs: {len(common)} ticks swapped by both, the same frame at every one ({len(frames)} frames shown)", flush=True)
+finally:
+    if job:
+        job.stop()
+    for p in (relay, server):
+        p.send_signal(signal.SIGTERM)
+        try:
+            p.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+if problems:
+    print("".join(job.log[-30:]) if job else "")
+    raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems))
+print("link cut: survived")

@@ -1,0 +1,60 @@
+"""The display cluster's job as a test starts it: `hrr-launch --local` in a working directory of its
+own, its log pumped in the background, the status page's address read from it, and a stop that
+never leaves a rank behind."""
+import json
+import re
+import signal
+import subprocess
+import threading
+import time
+import urllib.request
+
+
+class ClusterJob:
+    def __init__(self, launcher, config_path, work, env=None, timeout=60):
+        self.process = subprocess.Popen([launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL,
+                                        stderr=subprocess.PIPE, text=True, env=env)
+        self.log = []
+        self.base = None
+        ready = threading.Event()
+
+        def pump():
+            for line in self.process.stderr:
+                self.log.append(line)
+                match = re.search(r"status page on (http://[^ /]+)/", line)
+                if match and not ready.is_set():
+                    self.base = match.group(1)
+                    ready.set()
+            ready.set()
+
+        threading.Thread(target=pump, daemon=True).start()
+        if not ready.wait(timeout) or self.base is None:
+            self.stop()
+            raise SystemExit("the gateway did not say where its status page is:\n" + "".join(self.log[-30:]))
+
+    def status(self):
+        with urllib.request.urlopen(self.base + "/status", timeout=10) as r:
+            return json.load(r)
+
+    def wait_until(self, predicate, timeout, what):
+        """predicate(status) until truthy; its last status when it never was is in the error."""
+        deadline = time.monotonic() + timeout
+        s = None
+        while time.monotonic() < deadline:
+            s = self.status()
+            if predicate(s):
+                return s
+            time.sleep(0.1)
+        raise SystemExit(f"not within {timeout} s: {what} (last /status: link {s and s['link']}, nodes {s and s['nodes']})")
+
+    def stop(self, timeout=15):
+        """SIGTERM to hrr-launch (relayed to rank 0); hrr-launch's status, or None when it had to be killed."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+            try:
+                self.process.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.process.kill()  # takes mpirun along (PR_SET_PDEATHSIG)
+                self.process.wait(timeout=10)
+                return None
+        return self.process.returncode

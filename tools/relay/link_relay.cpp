@@ -1,0 +1,172 @@
+#include "tools/relay/link_relay.hpp"
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/write.hpp>
+#include <spdlog/spdlog.h>
+
+#include <array>
+
+namespace hrr::relay {
+
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+
+// One direction of a connection: read from `from`, hold in the shaping, write to `to` when due.
+class Pipe {
+public:
+    Pipe(tcp::socket& from, tcp::socket& to, Shaping shaping, std::uint64_t& counted, asio::io_context& io)
+        : from_(from), to_(to), shaping_(shaping), counted_(counted), timer_(io) {}
+    template <class Owner>
+    void start(std::shared_ptr<Owner> owner) {
+        read(owner);
+    }
+    void stop() { timer_.cancel(); }
+
+private:
+    template <class Owner>
+    void read(std::shared_ptr<Owner> owner) {
+        if (reading_ || !shaping_.has_room()) return;
+        reading_ = true;
+        from_.async_read_some(asio::buffer(buffer_.data(), std::min(buffer_.size(), shaping_.room())),
+                              [this, owner](const boost::system::error_code& ec, std::size_t n) {
+                                  reading_ = false;
+                                  if (ec) return owner->close();
+                                  shaping_.push(std::span(buffer_.data(), n), Clock::now());
+                                  write(owner);
+                                  read(owner);
+                              });
+    }
+    template <class Owner>
+    void write(std::shared_ptr<Owner> owner) {
+        if (writing_ || waiting_) return;
+        const auto now = Clock::now();
+        const auto due = shaping_.next_due(now);
+        if (!due) return;
+        if (*due > now) {
+            waiting_ = true;
+            timer_.expires_at(*due);
+            timer_.async_wait([this, owner](const boost::system::error_code& ec) {
+                waiting_ = false;
+                if (!ec) write(owner);
+            });
+            return;
+        }
+        out_ = shaping_.take(now);
+        if (out_.empty()) return;
+        writing_ = true;
+        asio::async_write(to_, asio::buffer(out_), [this, owner](const boost::system::error_code& ec, std::size_t n) {
+            writing_ = false;
+            if (ec) return owner->close();
+            counted_ += n;
+            write(owner);
+            read(owner);  // room again
+        });
+    }
+
+    tcp::socket& from_;
+    tcp::socket& to_;
+    ShapedDirection shaping_;
+    std::uint64_t& counted_;
+    asio::steady_timer timer_;
+    std::array<std::uint8_t, 64 * 1024> buffer_{};
+    std::vector<std::uint8_t> out_;
+    bool reading_ = false, writing_ = false, waiting_ = false;
+};
+
+class RelayConnection : public std::enable_shared_from_this<RelayConnection> {
+public:
+    RelayConnection(LinkRelay& relay, tcp::socket client)
+        : relay_(relay),
+          client_(std::move(client)),
+          server_(relay.io_),
+          forward_(client_, server_, relay.forward_, relay.counters_.bytes_forward, relay.io_),
+          back_(server_, client_, relay.back_, relay.counters_.bytes_back, relay.io_) {}
+
+    void start() {
+        auto self = shared_from_this();
+        auto resolver = std::make_shared<tcp::resolver>(relay_.io_);
+        resolver->async_resolve(relay_.target_.host, std::to_string(relay_.target_.port),
+                                [this, self, resolver](const boost::system::error_code& ec, tcp::resolver::results_type found) {
+                                    if (ec) return close();
+                                    asio::async_connect(server_, found, [this, self](const boost::system::error_code& ec, const tcp::endpoint&) {
+                                        if (ec) {
+                                            spdlog::warn("relay: cannot reach {}:{}: {}", relay_.target_.host, relay_.target_.port, ec.message());
+                                            return close();
+                                        }
+                                        server_.set_option(tcp::no_delay(true));
+                                        forward_.start(self);
+                                        back_.start(self);
+                                    });
+                                });
+    }
+    void close() {
+        if (closed_) return;
+        closed_ = true;
+        boost::system::error_code ignored;
+        client_.close(ignored);
+        server_.close(ignored);
+        forward_.stop();
+        back_.stop();
+        relay_.connections_.erase(shared_from_this());
+    }
+
+private:
+    LinkRelay& relay_;
+    tcp::socket client_, server_;
+    Pipe forward_, back_;
+    bool closed_ = false;
+};
+
+LinkRelay::LinkRelay(asio::io_context& io, const HostPort& listen, HostPort target, Shaping forward, Shaping back)
+    : io_(io), acceptor_(io), target_(std::move(target)), forward_(forward), back_(back) {
+    tcp::resolver resolver(io);
+    const tcp::endpoint endpoint = *resolver.resolve(listen.host, std::to_string(listen.port), tcp::resolver::passive).begin();
+    acceptor_.open(endpoint.protocol());
+    acceptor_.set_option(tcp::acceptor::reuse_address(true));
+    acceptor_.bind(endpoint);
+    acceptor_.listen();
+}
+
+std::uint16_t LinkRelay::port() const { return acceptor_.local_endpoint().port(); }
+
+void LinkRelay::start() { accept(); }
+
+bool LinkRelay::is_cut() const { return Clock::now() < cut_until_; }
+
+void LinkRelay::accept() {
+    acceptor_.async_accept([this](const boost::system::error_code& ec, tcp::socket socket) {
+        if (stopped_ || ec == asio::error::operation_aborted) return;
+        if (!ec) {
+            if (is_cut()) {
+                ++counters_.refused_while_cut;
+                boost::system::error_code ignored;
+                socket.close(ignored);
+            } else {
+                ++counters_.connections;
+                socket.set_option(tcp::no_delay(true));
+                auto c = std::make_shared<RelayConnection>(*this, std::move(socket));
+                connections_.insert(c);
+                c->start();
+            }
+        }
+        accept();
+    });
+}
+
+void LinkRelay::cut(std::chrono::milliseconds how_long) {
+    cut_until_ = Clock::now() + how_long;
+    const auto open = connections_;  // close() erases from the set
+    for (const auto& c : open) c->close();
+    spdlog::info("relay: link cut for {} ms ({} connection(s) closed)", how_long.count(), open.size());
+}
+
+void LinkRelay::stop() {
+    stopped_ = true;
+    boost::system::error_code ignored;
+    acceptor_.close(ignored);
+    const auto open = connections_;
+    for (const auto& c : open) c->close();
+}
+
+}  // namespace hrr::relay

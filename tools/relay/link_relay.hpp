@@ -1,0 +1,50 @@
+#pragma once
+// A userspace TCP relay that stands for a link between two sites (bench/e2e, fault tests): every
+// connection accepted on one side is carried to the other, each direction through a ShapedDirection
+// (one-way delay, byte rate, bounded buffer). cut() drops the link for a while: every connection is
+// closed and new ones are closed as they come, until the time is up. One io thread; no strand needed.
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <set>
+
+#include "common/net/host_port.hpp"
+#include "tools/relay/link_shaping.hpp"
+
+namespace hrr::relay {
+
+struct RelayCounters {
+    std::uint64_t connections = 0, refused_while_cut = 0;
+    std::uint64_t bytes_forward = 0, bytes_back = 0;  // listen side → connect side, and back
+};
+
+class RelayConnection;
+
+class LinkRelay {
+public:
+    LinkRelay(boost::asio::io_context& io, const HostPort& listen, HostPort target, Shaping forward, Shaping back);
+    void start();
+    void stop();
+    void cut(std::chrono::milliseconds how_long);
+    std::uint16_t port() const;
+    const RelayCounters& counters() const { return counters_; }
+
+private:
+    friend class RelayConnection;
+    void accept();
+    bool is_cut() const;
+
+    boost::asio::io_context& io_;
+    boost::asio::ip::tcp::acceptor acceptor_;
+    HostPort target_;
+    Shaping forward_, back_;
+    std::set<std::shared_ptr<RelayConnection>> connections_;
+    Clock::time_point cut_until_{};
+    RelayCounters counters_;
+    bool stopped_ = false;
+};
+
+}  // namespace hrr::relay
