@@ -6,8 +6,9 @@ import time
 
 
 def start_render_server(binary, port=0, threads=1):
-    """(process, port): the server listening on 127.0.0.1:port (0: the kernel's choice)."""
-    server = subprocess.Popen([binary, "--listen", f"127.0.0.1:{port}", "--threads", str(threads)], stderr=subprocess.PIPE, text=True)
+    """(process, port): the server listening on 127.0.0.1:port (0: the kernel's choice); threads None: all cores."""
+    threads_flag = [] if threads is None else ["--threads", str(threads)]
+    server = subprocess.Popen([binary, "--listen", f"127.0.0.1:{port}", *threads_flag], stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         line = server.stderr.readline()
