@@ -34,7 +34,9 @@ SessionOptions RemoteLink::session_options() const {
     SessionOptions o;
     o.hello = Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "hrr-gateway/0.1"};
     o.ping_interval = std::chrono::milliseconds(remote_.heartbeat_ms);
-    o.idle_timeout = std::chrono::milliseconds(remote_.timeout_ms) * 3;
+    // remote.timeout_ms as CONFIG.md names it: that long with no byte from the remote (heartbeats answered
+    // every heartbeat_ms included), and the link is down.
+    o.idle_timeout = std::chrono::milliseconds(remote_.timeout_ms);
     o.handshake_timeout = std::chrono::milliseconds(std::max(remote_.timeout_ms, 1000));
     if (remote_.tls) o.tls_server_name = remote_.tls->server_name;
     return o;

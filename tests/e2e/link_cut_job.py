@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """A real link's trouble, end to end: the render server behind hrr-link-relay (15 ms each way), the
 gateway and two display nodes by `hrr-launch --local`, the head moving. The relay cuts the link for
-3 s. While it is cut every node keeps its local rate on the last complete frame; then the gateway
-reconnects (connects 2) and every node shows new frames. Throughout, every swap of every node shows
+3 s, twice: first closing the connection (seen at once), then silently (a dead route: only the
+gateway's heartbeat timeout, remote.timeout_ms = 1.5 s, can notice). While it is cut every node keeps
+its local rate on the last complete frame; then the gateway reconnects and every node shows new frames. Throughout, every swap of every node shows
 the same remote frame as the other node's swap of that tick (the swap logs, CONFIG.md §5).
 
 usage: link_cut_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
@@ -32,11 +33,11 @@ def check(ok, what):
 
 
 work = tempfile.mkdtemp(prefix="hrr-cut-")
-server, server_port = start_render_server(render_server)
-relay = subprocess.Popen([relay_binary, "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}", "--delay-ms", "15", "--cut-ms", "3000"],
-                         stderr=subprocess.PIPE, text=True)
-job = None
+job = server = relay = None
 try:
+    server, server_port = start_render_server(render_server)
+    relay = subprocess.Popen([relay_binary, "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}", "--delay-ms", "15", "--cut-ms", "3000"],
+                             stderr=subprocess.PIPE, text=True)
     line = relay.stderr.readline()
     match = re.search(r"relay listening on [^ ]*:(\d+)", line)
     if not match:
@@ -65,25 +66,31 @@ try:
     rtt = job.wait_until(lambda s: s["link"]["rtt_ms"] >= 30, 10, "the relay's 30 ms in the RTT")["link"]["rtt_ms"]
     print(f"link up through the relay: RTT {rtt:.1f} ms (30 ms of it the relay's)", flush=True)
 
-    relay.send_signal(signal.SIGUSR1)
-    cut_at = time.monotonic()
-    job.wait_until(lambda s: s["link"]["state"] != "up", 3, "the link seen down once the relay cut it")
-    down_seen = time.monotonic() - cut_at
-    time.sleep(1.1)  # the nodes report once a second: figures from after the cut
-    a = job.status()
-    time.sleep(1.0)
-    b = job.status()
-    for n, m in zip(a["nodes"], b["nodes"]):
-        check(m["swaps"] - n["swaps"] >= 20, f"node {n['rank']}: {m['swaps'] - n['swaps']} swaps in 1 s with the link cut (30 Hz)")
-        check(m["presented_frame"] == n["presented_frame"], f"node {n['rank']}: frame {n['presented_frame']} -> {m['presented_frame']} with the link cut")
-    held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
-    back = job.wait_until(lambda s: s["link"]["connects"] >= 2 and s["link"]["state"] == "up", 10, "the link up again")
-    up_at = time.monotonic()
-    job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node")
-    recovered = time.monotonic() - cut_at - 3.0
-    print(f"cut: seen down after {down_seen:.2f} s; every node kept its rate on the last frame; link up again "
-          f"{up_at - cut_at - 3.0:+.2f} s after the cut ended, new frames on every node {recovered:+.2f} s after it", flush=True)
-    check(back["link"]["connects"] == 2, f"connects {back['link']['connects']}, not 2")
+    for cut_signal, kind, connects in ((signal.SIGUSR1, "closed", 2), (signal.SIGUSR2, "silent", 3)):
+        relay.send_signal(cut_signal)
+        cut_at = time.monotonic()
+        job.wait_until(lambda s: s["link"]["state"] != "up", 3, f"the link seen down once the relay cut it ({kind})")
+        down_seen = time.monotonic() - cut_at
+        if kind == "closed":
+            check(down_seen < 1.0, f"a closed connection seen down only after {down_seen:.2f} s")
+        else:  # only the heartbeat timeout (1.5 s of nothing received) can tell
+            check(1.0 <= down_seen <= 2.8, f"a silent link seen down after {down_seen:.2f} s, not about remote.timeout_ms (1.5 s)")
+        if kind == "closed":  # the nodes report once a second: figures from after the cut, over a second of it
+            time.sleep(1.1)
+            a = job.status()
+            time.sleep(1.0)
+            b = job.status()
+            for n, m in zip(a["nodes"], b["nodes"]):
+                check(m["swaps"] - n["swaps"] >= 20, f"node {n['rank']}: {m['swaps'] - n['swaps']} swaps in 1 s with the link cut (30 Hz)")
+                check(m["presented_frame"] == n["presented_frame"], f"node {n['rank']}: frame {n['presented_frame']} -> {m['presented_frame']} with the link cut")
+        held = {n["rank"]: n["presented_frame"] for n in job.status()["nodes"]}
+        back = job.wait_until(lambda s: s["link"]["connects"] >= connects and s["link"]["state"] == "up", 10, f"the link up again ({kind})")
+        up_at = time.monotonic()
+        job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node")
+        recovered = time.monotonic() - cut_at - 3.0
+        print(f"cut ({kind}): seen down after {down_seen:.2f} s; the nodes kept their rate on the last frame; link up again "
+              f"{up_at - cut_at - 3.0:+.2f} s after the cut ended, new frames on every node {recovered:+.2f} s after it", flush=True)
+        check(back["link"]["connects"] == connects, f"connects {back['link']['connects']}, not {connects}")
     time.sleep(1)
     code = job.stop()
     check(code == 0, f"hrr-launch exited {code}")
@@ -104,6 +111,8 @@ finally:
     if job:
         job.stop()
     for p in (relay, server):
+        if p is None:
+            continue
         p.send_signal(signal.SIGTERM)
         try:
             p.wait(timeout=10)

@@ -4,8 +4,9 @@ nodes showing their screens as the remote rendered them (`asis`, the `screens` l
 scale). Each screen's presented image (its snapshot) is compared with the same screen rendered
 directly by the reference renderer (render_reference):
 - lossless chain (RGBA8 + LZ4 colour, F32 + LZ4 depth): identical, every pixel;
-- the default lossy chain (JPEG q90 4:4:4, QUANT24 + LZ4): PSNR at least 30 dB, and the share of
-  pixels more than 32 levels off under 2 % (depth edges may move by a pixel: background there).
+- the default lossy chain (JPEG q90 4:4:4, QUANT24 + LZ4): over the pixels where either image shows
+  geometry (the background is the same in both by construction), PSNR at least 30 dB and under 5 %
+  of them more than 32 levels off (a depth edge may move by a pixel: background on one side).
 
 usage: static_pose_job.py HRR-LAUNCH HRR-RENDER-SERVER RENDER-REFERENCE"""
 import json
@@ -87,7 +88,10 @@ def run_job(codecs, work):
             except subprocess.TimeoutExpired:
                 job.kill()
         server.send_signal(signal.SIGTERM)
-        server.wait(timeout=10)
+        try:
+            server.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            server.kill()
     subprocess.run([reference, path, os.path.join(work, "reference")], check=True, stdout=subprocess.DEVNULL)
 
 
@@ -96,14 +100,16 @@ def compare(work, screen):
     wanted = Image.open(os.path.join(work, "reference", screen + ".png")).convert("RGB")
     if shown.size != wanted.size:
         return None
-    diff = ImageChops.difference(shown, wanted)
     pixels = shown.size[0] * shown.size[1]
-    squared = sum(count * value * value for channel in diff.split() for value, count in enumerate(channel.histogram()))
-    mse = squared / (3 * pixels)
-    far_off = sum(1 for p in diff.getdata() if max(p) > 32)
-    geometry = 1 - max(c for c, _ in wanted.getcolors(pixels)) / pixels
-    return {"psnr": math.inf if mse == 0 else 10 * math.log10(255 * 255 / mse), "differing": sum(1 for p in diff.getdata() if max(p) > 0),
-            "far_off": far_off / pixels, "max": max(max(p) for p in diff.getdata()), "geometry": geometry}
+    background = max(wanted.getcolors(pixels))[1]
+    # The pixels where either image shows geometry: the background matches by construction and would
+    # only dilute the error.
+    pairs = [(a, b) for a, b in zip(shown.getdata(), wanted.getdata()) if a != background or b != background]
+    diffs = [max(abs(x - y) for x, y in zip(a, b)) for a, b in pairs]
+    squared = sum((x - y) ** 2 for a, b in pairs for x, y in zip(a, b))
+    mse = squared / max(1, 3 * len(pairs))
+    return {"psnr": math.inf if mse == 0 else 10 * math.log10(255 * 255 / mse), "differing": sum(1 for d in diffs if d > 0),
+            "far_off": sum(1 for d in diffs if d > 32) / max(1, len(pairs)), "max": max(diffs, default=0), "geometry": len(pairs) / pixels}
 
 
 for name, codecs, lossless in (
@@ -122,7 +128,7 @@ for name, codecs, lossless in (
               f"{r['far_off']:.2%} by more than 32, max {r['max']}", flush=True)
         if lossless and r["differing"]:
             problems.append(f"lossless {screen}: {r['differing']} pixels differ from the reference (max {r['max']})")
-        if not lossless and (r["psnr"] < 30 or r["far_off"] > 0.02):
+        if not lossless and (r["psnr"] < 30 or r["far_off"] > 0.05):
             problems.append(f"lossy {screen}: PSNR {r['psnr']:.1f} dB, {r['far_off']:.2%} far off")
 
 if problems:

@@ -12,7 +12,8 @@ namespace hrr::relay {
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 
-// One direction of a connection: read from `from`, hold in the shaping, write to `to` when due.
+// One direction of a connection: read from `from`, hold in the shaping, write to `to` when due. The
+// sender's end of stream goes on after the bytes before it (a half-close: the other direction lives on).
 class Pipe {
 public:
     Pipe(tcp::socket& from, tcp::socket& to, Shaping shaping, std::uint64_t& counted, asio::io_context& io)
@@ -21,16 +22,26 @@ public:
     void start(std::shared_ptr<Owner> owner) {
         read(owner);
     }
+    // A silent cut: nothing read, nothing written, until the connection is closed.
+    void pause() {
+        paused_ = true;
+        timer_.cancel();
+    }
     void stop() { timer_.cancel(); }
+    bool finished() const { return finished_; }
 
 private:
     template <class Owner>
     void read(std::shared_ptr<Owner> owner) {
-        if (reading_ || !shaping_.has_room()) return;
+        if (reading_ || input_done_ || paused_ || !shaping_.has_room()) return;
         reading_ = true;
         from_.async_read_some(asio::buffer(buffer_.data(), std::min(buffer_.size(), shaping_.room())),
                               [this, owner](const boost::system::error_code& ec, std::size_t n) {
                                   reading_ = false;
+                                  if (ec == asio::error::eof) {
+                                      input_done_ = true;
+                                      return write(owner);  // what came before it first, then the end
+                                  }
                                   if (ec) return owner->close();
                                   shaping_.push(std::span(buffer_.data(), n), Clock::now());
                                   write(owner);
@@ -39,10 +50,18 @@ private:
     }
     template <class Owner>
     void write(std::shared_ptr<Owner> owner) {
-        if (writing_ || waiting_) return;
+        if (writing_ || waiting_ || paused_ || finished_) return;
         const auto now = Clock::now();
         const auto due = shaping_.next_due(now);
-        if (!due) return;
+        if (!due) {
+            if (input_done_) {
+                finished_ = true;
+                boost::system::error_code ignored;
+                to_.shutdown(tcp::socket::shutdown_send, ignored);
+                owner->direction_finished();
+            }
+            return;
+        }
         if (*due > now) {
             waiting_ = true;
             timer_.expires_at(*due);
@@ -72,6 +91,7 @@ private:
     std::array<std::uint8_t, 64 * 1024> buffer_{};
     std::vector<std::uint8_t> out_;
     bool reading_ = false, writing_ = false, waiting_ = false;
+    bool input_done_ = false, finished_ = false, paused_ = false;
 };
 
 class RelayConnection : public std::enable_shared_from_this<RelayConnection> {
@@ -80,29 +100,41 @@ public:
         : relay_(relay),
           client_(std::move(client)),
           server_(relay.io_),
+          resolver_(relay.io_),
           forward_(client_, server_, relay.forward_, relay.counters_.bytes_forward, relay.io_),
           back_(server_, client_, relay.back_, relay.counters_.bytes_back, relay.io_) {}
 
     void start() {
         auto self = shared_from_this();
-        auto resolver = std::make_shared<tcp::resolver>(relay_.io_);
-        resolver->async_resolve(relay_.target_.host, std::to_string(relay_.target_.port),
-                                [this, self, resolver](const boost::system::error_code& ec, tcp::resolver::results_type found) {
+        resolver_.async_resolve(relay_.target_.host, std::to_string(relay_.target_.port),
+                                [this, self](const boost::system::error_code& ec, tcp::resolver::results_type found) {
+                                    if (closed_) return;  // cut while resolving
                                     if (ec) return close();
                                     asio::async_connect(server_, found, [this, self](const boost::system::error_code& ec, const tcp::endpoint&) {
+                                        if (closed_) return;  // cut while connecting
                                         if (ec) {
                                             spdlog::warn("relay: cannot reach {}:{}: {}", relay_.target_.host, relay_.target_.port, ec.message());
                                             return close();
                                         }
-                                        server_.set_option(tcp::no_delay(true));
+                                        boost::system::error_code ignored;
+                                        server_.set_option(tcp::no_delay(true), ignored);
                                         forward_.start(self);
                                         back_.start(self);
                                     });
                                 });
     }
+    void pause() {
+        forward_.pause();
+        back_.pause();
+    }
+    // Both directions ended as their senders ended them: the connection is done.
+    void direction_finished() {
+        if (forward_.finished() && back_.finished()) close();
+    }
     void close() {
         if (closed_) return;
         closed_ = true;
+        resolver_.cancel();
         boost::system::error_code ignored;
         client_.close(ignored);
         server_.close(ignored);
@@ -114,6 +146,7 @@ public:
 private:
     LinkRelay& relay_;
     tcp::socket client_, server_;
+    tcp::resolver resolver_;
     Pipe forward_, back_;
     bool closed_ = false;
 };
@@ -144,7 +177,8 @@ void LinkRelay::accept() {
                 socket.close(ignored);
             } else {
                 ++counters_.connections;
-                socket.set_option(tcp::no_delay(true));
+                boost::system::error_code ignored;
+                socket.set_option(tcp::no_delay(true), ignored);
                 auto c = std::make_shared<RelayConnection>(*this, std::move(socket));
                 connections_.insert(c);
                 c->start();
@@ -154,11 +188,23 @@ void LinkRelay::accept() {
     });
 }
 
-void LinkRelay::cut(std::chrono::milliseconds how_long) {
+void LinkRelay::cut(std::chrono::milliseconds how_long, CutKind kind) {
     cut_until_ = Clock::now() + how_long;
     const auto open = connections_;  // close() erases from the set
-    for (const auto& c : open) c->close();
-    spdlog::info("relay: link cut for {} ms ({} connection(s) closed)", how_long.count(), open.size());
+    if (kind == CutKind::close) {
+        for (const auto& c : open) c->close();
+        spdlog::info("relay: link cut for {} ms ({} connection(s) closed)", how_long.count(), open.size());
+        return;
+    }
+    // Silence: the connections stay open and carry nothing, as over a dead route; when the cut ends they
+    // are closed (their TCP would long have given up) and new ones are carried again.
+    for (const auto& c : open) c->pause();
+    auto timer = std::make_shared<asio::steady_timer>(io_, how_long);
+    timer->async_wait([this, timer, open](const boost::system::error_code& ec) {
+        if (ec) return;
+        for (const auto& c : open) c->close();
+    });
+    spdlog::info("relay: link silent for {} ms ({} connection(s) held)", how_long.count(), open.size());
 }
 
 void LinkRelay::stop() {

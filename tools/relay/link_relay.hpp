@@ -1,8 +1,9 @@
 #pragma once
 // A userspace TCP relay that stands for a link between two sites (bench/e2e, fault tests): every
 // connection accepted on one side is carried to the other, each direction through a ShapedDirection
-// (one-way delay, byte rate, bounded buffer). cut() drops the link for a while: every connection is
-// closed and new ones are closed as they come, until the time is up. One io thread; no strand needed.
+// (one-way delay, byte rate, bounded buffer); an end of stream is passed on after the bytes before it.
+// cut() drops the link for a while (CutKind): new connections are closed as they come until the time
+// is up. One io thread; no strand needed.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -23,12 +24,16 @@ struct RelayCounters {
 
 class RelayConnection;
 
+// How a cut looks to the ends: `close` ends every connection at once (a reset route, a rebooted
+// firewall); `silent` keeps them open and carries nothing (a dead route: only timeouts notice).
+enum class CutKind { close, silent };
+
 class LinkRelay {
 public:
     LinkRelay(boost::asio::io_context& io, const HostPort& listen, HostPort target, Shaping forward, Shaping back);
     void start();
     void stop();
-    void cut(std::chrono::milliseconds how_long);
+    void cut(std::chrono::milliseconds how_long, CutKind kind = CutKind::close);
     std::uint16_t port() const;
     const RelayCounters& counters() const { return counters_; }
 

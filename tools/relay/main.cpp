@@ -1,7 +1,8 @@
 // hrr-link-relay: a link between two sites, on one machine (bench/e2e, fault tests): connections to
 // --listen are carried to --connect with a one-way delay and a byte rate in each direction and a
-// bounded buffer. SIGUSR1 cuts the link for --cut-ms: every connection closed, new ones closed as
-// they come. SIGTERM or SIGINT stop it. It logs one line when it is ready: "relay listening on …".
+// bounded buffer. SIGUSR1 cuts the link for --cut-ms, every connection closed; SIGUSR2 silences it
+// for --cut-ms, connections held open and carrying nothing (only timeouts notice); new connections are
+// closed as they come either way. SIGTERM or SIGINT stop it. It logs one line when it is ready: "relay listening on …".
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -23,7 +24,7 @@ const char* usage_text =
     "  --delay-ms N         one-way delay in each direction (default 0): the round trip gains 2 N\n"
     "  --rate-mbit R        each direction's rate in Mbit/s (default: unlimited)\n"
     "  --buffer-kib K       bytes held per direction before the relay stops reading (default 4096)\n"
-    "  --cut-ms N           how long SIGUSR1 cuts the link (default 3000)\n"
+    "  --cut-ms N           how long SIGUSR1 (connections closed) or SIGUSR2 (silence) cuts the link (default 3000)\n"
     "  -h, --help           this text\n";
 }
 
@@ -62,11 +63,11 @@ int main(int argc, char** argv) {
                      target->host, target->port, shaping.delay.count() / 1000,
                      shaping.bytes_per_second > 0 ? std::to_string(shaping.bytes_per_second * 8 / 1e6) : std::string("unlimited"),
                      shaping.buffer_bytes / 1024);
-        boost::asio::signal_set cuts(io, SIGUSR1);
+        boost::asio::signal_set cuts(io, SIGUSR1, SIGUSR2);
         std::function<void()> wait_cut = [&] {
-            cuts.async_wait([&](const boost::system::error_code& ec, int) {
+            cuts.async_wait([&](const boost::system::error_code& ec, int signal) {
                 if (ec) return;
-                relay.cut(std::chrono::milliseconds(cut_ms));
+                relay.cut(std::chrono::milliseconds(cut_ms), signal == SIGUSR2 ? relay::CutKind::silent : relay::CutKind::close);
                 wait_cut();
             });
         };
