@@ -171,6 +171,8 @@ def main():
     with open(os.path.join(args.out, "e2e.md"), "w") as f:
         f.write(text + "\n")
     print(text)
+    subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plot_e2e.py"), store,
+                    os.path.join(args.out, "e2e.png")], check=False)
 
 
 if __name__ == "__main__":
