@@ -12,19 +12,16 @@ usage: static_pose_job.py HRR-LAUNCH HRR-RENDER-SERVER RENDER-REFERENCE"""
 import json
 import math
 import os
-import re
 import signal
 import subprocess
 import sys
 import tempfile
-import threading
-import time
-import urllib.request
 
-from PIL import Image, ImageChops
+from PIL import Image
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
+from cluster_job import ClusterJob  # noqa: E402
 from render_server import start_render_server  # noqa: E402
 
 launcher, render_server, reference = (os.path.abspath(a) for a in sys.argv[1:4])
@@ -51,42 +48,17 @@ def run_job(codecs, work):
     path = os.path.join(work, "cluster.json")
     with open(path, "w") as f:
         json.dump(config, f)
-    job = subprocess.Popen([launcher, "--config", path, "--local"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    log, found, ready = [], {}, threading.Event()
-
-    def pump():
-        for line in job.stderr:
-            log.append(line)
-            m = re.search(r"status page on (http://[^ /]+)/", line)
-            if m and not ready.is_set():
-                found["base"] = m.group(1)
-                ready.set()
-        ready.set()
-
-    threading.Thread(target=pump, daemon=True).start()
+    job = None
     try:
-        if not ready.wait(60) or "base" not in found:
-            raise SystemExit("no status page:\n" + "".join(log))
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            with urllib.request.urlopen(found["base"] + "/status", timeout=5) as r:
-                status = json.load(r)
-            # Every node presents the one frame a still head needs, and has swapped with it a while.
-            if all(n["presented_frame"] >= 1 and n["swaps"] >= 10 for n in status["nodes"]):
-                break
-            time.sleep(0.3)
-        else:
-            raise SystemExit(f"the nodes never presented a frame: {status['nodes']}")
-        job.send_signal(signal.SIGTERM)
-        if job.wait(timeout=30) != 0:
-            raise SystemExit(f"hrr-launch exited {job.returncode}:\n" + "".join(log[-30:]))
+        job = ClusterJob(launcher, path, work)
+        # Every node presents the one frame a still head needs, and has swapped with it a while.
+        job.wait_until(lambda s: all(n["presented_frame"] >= 1 and n["swaps"] >= 10 for n in s["nodes"]), 60, "a frame on every node")
+        code = job.stop(timeout=30)
+        if code != 0:
+            raise SystemExit(f"hrr-launch exited {code}:\n" + "".join(job.log[-30:]))
     finally:
-        if job.poll() is None:
-            job.send_signal(signal.SIGTERM)
-            try:
-                job.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                job.kill()
+        if job:
+            job.stop()
         server.send_signal(signal.SIGTERM)
         try:
             server.wait(timeout=10)

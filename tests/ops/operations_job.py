@@ -15,7 +15,6 @@ usage: operations_job.py HRR-LAUNCH HRR-RENDER-SERVER [SCREENSHOT.png]"""
 import io
 import json
 import os
-import re
 import signal
 import socket
 import struct
@@ -33,6 +32,7 @@ from prometheus_client.parser import text_string_to_metric_families
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
+from cluster_job import ClusterJob  # noqa: E402
 from render_server import start_render_server  # noqa: E402
 from cdp_browser import Browser  # noqa: E402
 
@@ -126,29 +126,11 @@ def collect_notifications():
 
 threading.Thread(target=collect_notifications, daemon=True).start()
 environment = dict(os.environ, NOTIFY_SOCKET=notify_path, WATCHDOG_USEC="2000000", WATCHDOG_PID=str(os.getpid()))
-job = subprocess.Popen([launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                       env=environment)
-log = []
-address = {}
-ready = threading.Event()
-
-
-def pump():
-    for line in job.stderr:
-        log.append(line)
-        match = re.search(r"status page on (http://[^ /]+)/", line)
-        if match and not ready.is_set():
-            address["base"] = match.group(1)
-            ready.set()
-    ready.set()
-
-
-threading.Thread(target=pump, daemon=True).start()
+job = None
 browser = None
 try:
-    if not ready.wait(60) or "base" not in address:
-        raise SystemExit("the gateway did not say where its status page is:\n" + "".join(log))
-    base = address["base"]
+    job = ClusterJob(launcher, config_path, work, env=environment)
+    base = job.base
     wait_until(lambda: status(base)["frames"]["complete"] >= 3, 60, "three complete frames")
 
     # The token, on every path.
@@ -203,7 +185,7 @@ try:
     config["codecs"] = {"depth": "quant16", "color": "rgba8", "color_entropy": "lz4"}
     with open(config_path, "w") as f:
         json.dump(config, f)
-    job.send_signal(signal.SIGHUP)  # hrr-launch relays it to rank 0, which reloads the file
+    job.process.send_signal(signal.SIGHUP)  # hrr-launch relays it to rank 0, which reloads the file
     wait_until(lambda: json.loads(request(base + "/settings")[1])["codecs"]["depth"] == "quant16", 10, "SIGHUP's codecs in /settings")
     reloaded = json.loads(request(base + "/settings")[1])
     check(reloaded["views"]["layout"] == "screens", f"after SIGHUP the file's layout wins over the POST: {reloaded['views']['layout']}")
@@ -266,13 +248,12 @@ try:
     browser.close()
     browser = None
 
-    job.send_signal(signal.SIGTERM)
     start = time.monotonic()
-    code = job.wait(timeout=30)
+    code = job.stop(timeout=30)
     took = time.monotonic() - start
     check(code == 0, f"hrr-launch exited {code}")
     check(took < 8, f"the job took {took:.1f} s to stop")
-    check(any("to rank 0" in line for line in log), "hrr-launch did not say it relayed the signal")
+    check(any("to rank 0" in line for line in job.log), "hrr-launch did not say it relayed the signal")
     print(f"stopped in {took:.1f} s, hrr-launch exited {code}", flush=True)
     said = "\n".join(notifications)
     check("READY=1" in said, "no READY=1 on NOTIFY_SOCKET")
@@ -283,12 +264,8 @@ try:
 finally:
     if browser:
         browser.close()
-    if job.poll() is None:  # hrr-launch relays the stop; should it not end, killing it takes mpirun along
-        job.send_signal(signal.SIGTERM)
-        try:
-            job.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            job.kill()
+    if job:
+        job.stop()  # hrr-launch relays the stop; should it not end, killing it takes mpirun along
     server.send_signal(signal.SIGTERM)
     try:
         server.wait(timeout=10)
@@ -296,6 +273,6 @@ finally:
         server.kill()
 
 if problems:
-    print("".join(log[-40:]))
+    print("".join(job.log[-40:]) if job else "")
     raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems))
 print("operations job: ok")
