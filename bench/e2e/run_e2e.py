@@ -17,7 +17,6 @@ import argparse
 import json
 import os
 import re
-import signal
 import subprocess
 import sys
 import tempfile
@@ -26,7 +25,7 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 from cluster_job import ClusterJob  # noqa: E402
-from render_server import start_render_server  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
 
 LINKS = {"a": {"name": "1 Gbit/s LAN", "rate_mbit": 1000, "delay_ms": 0},
          "b": {"name": "10 MB/s, 200 ms RTT", "rate_mbit": 80, "delay_ms": 100},
@@ -122,11 +121,7 @@ def measure(bin_dir, link, layout, chain, seconds, warmup):
         if job:
             job.stop()
         for p in (relay, server):
-            p.send_signal(signal.SIGTERM)
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
+            stop_process(p)
 
 
 def table(results):

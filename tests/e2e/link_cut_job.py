@@ -20,7 +20,7 @@ import time
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob  # noqa: E402
-from render_server import start_render_server  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
 
 launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
 problems = []
@@ -111,13 +111,7 @@ finally:
     if job:
         job.stop()
     for p in (relay, server):
-        if p is None:
-            continue
-        p.send_signal(signal.SIGTERM)
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            p.kill()
+        stop_process(p)
 
 if problems:
     print("".join(job.log[-30:]) if job else "")

@@ -12,7 +12,6 @@ usage: static_pose_job.py HRR-LAUNCH HRR-RENDER-SERVER RENDER-REFERENCE"""
 import json
 import math
 import os
-import signal
 import subprocess
 import sys
 import tempfile
@@ -22,7 +21,7 @@ from PIL import Image
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob  # noqa: E402
-from render_server import start_render_server  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
 
 launcher, render_server, reference = (os.path.abspath(a) for a in sys.argv[1:4])
 problems = []
@@ -59,11 +58,7 @@ def run_job(codecs, work):
     finally:
         if job:
             job.stop()
-        server.send_signal(signal.SIGTERM)
-        try:
-            server.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            server.kill()
+        stop_process(server)
     subprocess.run([reference, path, os.path.join(work, "reference")], check=True, stdout=subprocess.DEVNULL)
 
 

@@ -18,7 +18,6 @@ import os
 import signal
 import socket
 import struct
-import subprocess
 import sys
 import tempfile
 import threading
@@ -33,7 +32,7 @@ from prometheus_client.parser import text_string_to_metric_families
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob  # noqa: E402
-from render_server import start_render_server  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
 from cdp_browser import Browser  # noqa: E402
 
 launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
@@ -266,11 +265,7 @@ finally:
         browser.close()
     if job:
         job.stop()  # hrr-launch relays the stop; should it not end, killing it takes mpirun along
-    server.send_signal(signal.SIGTERM)
-    try:
-        server.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        server.kill()
+    stop_process(server)
 
 if problems:
     print("".join(job.log[-40:]) if job else "")

@@ -19,3 +19,15 @@ def start_render_server(binary, port=0, threads=1):
             return server, int(match.group(1))
     server.kill()
     raise SystemExit("the render server did not start")
+
+
+def stop_process(process, timeout=10):
+    """SIGTERM, then SIGKILL if it has not ended within `timeout`: a test or bench never leaves it running."""
+    if process is None or process.poll() is not None:
+        return
+    process.terminate()
+    try:
+        process.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait(timeout=10)
