@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 #include <vector>
 #include <thread>
 
@@ -11,18 +12,18 @@ namespace hrr::displaynode {
 
 namespace {
 
-constexpr std::size_t max_outstanding = 256;
 using Clock = std::chrono::steady_clock;
 
 void combine_rounds(void* in, void* inout, int* count, MPI_Datatype*) {
     const auto* a = static_cast<const std::uint64_t*>(in);
     auto* b = static_cast<std::uint64_t*>(inout);
-    for (int i = 0; i < *count; ++i, a += 4, b += 4) {
+    for (int i = 0; i < *count; ++i, a += 5, b += 5) {
         const FrameWindow c = combine({a[0], a[1]}, {b[0], b[1]});
         b[0] = c.top;
         b[1] = c.mask;
         b[2] = std::min(a[2], b[2]);
         b[3] = std::max(a[3], b[3]);
+        b[4] = a[4] | b[4];
     }
 }
 
@@ -33,7 +34,7 @@ std::uint64_t realtime_ns() {
 }  // namespace
 
 MpiSwapBarrier::MpiSwapBarrier(MPI_Comm display_nodes) : comm_(display_nodes) {
-    MPI_Type_contiguous(4, MPI_UINT64_T, &window_type_);
+    MPI_Type_contiguous(5, MPI_UINT64_T, &window_type_);
     MPI_Type_commit(&window_type_);
     MPI_Op_create(&combine_rounds, /*commute=*/1, &combine_op_);
 }
@@ -63,18 +64,23 @@ bool MpiSwapBarrier::test_in_order() {
 }
 
 std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
-    if (rounds_.size() >= max_outstanding) throw std::runtime_error("the swap barrier has waited 256 rounds for a display node: it is gone");
+    if (rounds_.size() >= max_rounds_behind)
+        throw std::runtime_error("the swap barrier has waited " + std::to_string(max_rounds_behind) + " rounds for a display node: it is gone");
+    // A node already later than a whole timeout (an older round still open) is not waited for again
+    // at every tick: the others go on at their rate, switching no frame, until it is back.
+    const bool someone_behind = !test_in_order();
     Round& round = rounds_.emplace_back();
     const std::uint64_t now = realtime_ns();
     round.mine[0] = mine.top;
     round.mine[1] = mine.mask;
     round.mine[2] = round.mine[3] = now;
+    round.mine[4] = someone_behind ? 1 : 0;
     MPI_Iallreduce(round.mine, round.all, 1, window_type_, combine_op_, comm_, &round.request);
-    const auto deadline = Clock::now() + timeout;
+    const auto deadline = Clock::now() + (someone_behind ? wait_while_behind(timeout) : timeout);
     mpi::IdleBackoff backoff;
     while (true) {
         if (test_in_order()) {
-            const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout);
+            const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout, round.all[4] != 0);
             rounds_.clear();  // this one and every older one are done
             return result;
         }

@@ -5,7 +5,7 @@
 // cluster's clocks keep within far less than a timeout), combined by a
 // user-defined operation, waited for without spinning a core. A round that
 // some node is late for stays outstanding and finishes when that node arrives;
-// at most 256 may be outstanding, beyond which a node is taken as gone. Before
+// at most max_rounds_behind may be outstanding, beyond which a node is taken as gone. Before
 // MPI ends, finish() lets the outstanding rounds end; what cannot end is left
 // to the process, on purpose. Called on the node's one MPI thread.
 
@@ -24,7 +24,7 @@ public:
     MpiSwapBarrier(const MpiSwapBarrier&) = delete;
     MpiSwapBarrier& operator=(const MpiSwapBarrier&) = delete;
 
-    // Throws std::runtime_error when 256 rounds are outstanding: some node stopped arriving.
+    // Throws std::runtime_error when max_rounds_behind rounds are outstanding: some node stopped arriving.
     std::optional<SwapRound> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) override;
     // Every node arrives as often as the others, so rounds still outstanding at the end finish soon.
     // False when they did not within `limit`.
@@ -32,8 +32,8 @@ public:
 
 private:
     struct Round {
-        std::uint64_t mine[4];  // top, mask, first arrival, last arrival
-        std::uint64_t all[4];
+        std::uint64_t mine[5];  // top, mask, first arrival, last arrival, someone behind
+        std::uint64_t all[5];
         MPI_Request request = MPI_REQUEST_NULL;
         bool done = false;
     };

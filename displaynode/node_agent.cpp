@@ -108,7 +108,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     // arrives once for each, so its k-th arrival still meets every other node's k-th.
     const auto timeout = std::chrono::milliseconds(config_.display.swap_timeout_ms);
     const FrameWindow mine = window_of(store_.complete_numbers());
-    for (std::uint64_t missed = last_tick_ + 1; missed < tick.tick && missed <= last_tick_ + 256; ++missed)
+    for (std::uint64_t missed = last_tick_ + 1; missed < tick.tick && missed <= last_tick_ + max_rounds_behind; ++missed)
         if (const auto r = barrier_.arrive(mine, timeout); r && r->this_node_late) ++figures_.late_swaps;
     last_tick_ = std::max(last_tick_, tick.tick);
     const auto round = barrier_.arrive(mine, timeout);

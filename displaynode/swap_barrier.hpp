@@ -6,10 +6,14 @@
 // says which frame is complete everywhere. A node later than `timeout` is not
 // waited for: the others leave without an answer and keep their frame; the
 // late one learns from the arrival times that it was late (and counts it), and
-// keeps its frame too, so the screens never disagree. The k-th arrival of
+// keeps its frame too, so the screens never disagree. While a node is missing
+// from a round the others gave up on, they wait for it no more (only briefly,
+// wait_while_behind): each arrival leaves without an answer, so they keep their
+// rate (on their frame) however long it stalls, until it is back. The k-th arrival of
 // every node always meets the k-th of the others. Behind this interface: MPI on the display nodes'
 // communicator in the agent, and threads in one process for tests.
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -36,9 +40,20 @@ public:
     virtual std::optional<SwapRound> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) = 0;
 };
 
+// Rounds a node may fall behind the others (34 s at 60 Hz) before it is taken as gone; a node that
+// missed ticks arrives for each of them, up to this many.
+inline constexpr std::uint64_t max_rounds_behind = 2048;
+// How long an arrival waits while a node is behind: enough for the rounds to make progress (MPI
+// moves a collective on only inside its calls) when that node comes back, short of a frame's time.
+inline std::chrono::milliseconds wait_while_behind(std::chrono::milliseconds timeout) {
+    return std::clamp(timeout / 25, std::chrono::milliseconds(1), std::chrono::milliseconds(10));
+}
+
 // A round's result from the arrival times of its first and last node, in nanoseconds on one clock.
+// `someone_behind`: some node arrived while a node was behind, so waited only briefly and may have
+// left without an answer: the round is late for everybody, so that nobody switches on it alone.
 SwapRound swap_round(const FrameWindow& frames, std::uint64_t first_ns, std::uint64_t last_ns, std::uint64_t mine_ns,
-                     std::chrono::milliseconds timeout);
+                     std::chrono::milliseconds timeout, bool someone_behind = false);
 
 // For unit tests: `participants` threads of one process, each with its own Member.
 class InProcessSwapBarrier {
@@ -61,6 +76,7 @@ private:
         int left = 0;  // the last to leave ends it
         FrameWindow combined;
         std::uint64_t first_ns = UINT64_MAX, last_ns = 0;
+        bool someone_behind = false;
     };
 
     int participants_;

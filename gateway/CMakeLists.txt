@@ -5,6 +5,7 @@ add_library(hrr_gateway_core
   head_pose.cpp
   node_queue.cpp
   request_policy.cpp
+  codec_policy.cpp
   router.cpp
   view_planner.cpp
   tracking/dtrack_parser.cpp

@@ -51,6 +51,23 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, config::ClusterConfig conf
       tiles_mode_(config_.gateway.tiles) {
     if (tiles_mode_ == config::TileHandling::decode) decode_pool_ = std::make_unique<ThreadPool>(0);
     stats_.layout = config_.views.layout;
+    restart_auto_policy();
+}
+
+void GatewayCore::restart_auto_policy() {
+    if (!config_.codecs.automatic) {
+        auto_policy_.reset();
+        return;
+    }
+    const config::CodecConfig& c = config_.codecs;
+    // Starts from the configured chain where it is one of codecs.auto's, else from Quant+Zstd/Zstd.
+    std::size_t start = chain_of(c).value_or(2);
+    if (!c.auto_lossy_color && c.color == config::ColorCodec::jpeg) start = 2;
+    const bool scale_allowed = config_.views.layout == config::Layout::screens;
+    if (scale_allowed) config_.views.scale = std::max(config_.views.scale, c.auto_min_scale);
+    auto_policy_.emplace(CodecPolicy::Floor{c.auto_min_scale, c.auto_target_hz, c.auto_lossy_color, scale_allowed}, config_.remote.requests_in_flight, start,
+                         config_.views.scale);
+    config_.codecs = with_chain(c, auto_chains[start]);
 }
 
 GatewayCore::~GatewayCore() { guard_.revoke(); }
@@ -94,10 +111,20 @@ void GatewayCore::on_link_up() {
 std::string GatewayCore::apply_settings(const config::ClusterConfig& reloaded) {
     std::vector<std::string> changed;
     const bool up = link_ && link_->up();
-    if (codec_settings(reloaded.codecs) != codec_settings(config_.codecs)) {
+    const config::CodecConfig& wanted = reloaded.codecs;
+    const bool auto_changed = wanted.automatic != config_.codecs.automatic || wanted.auto_min_scale != config_.codecs.auto_min_scale ||
+                              wanted.auto_target_hz != config_.codecs.auto_target_hz ||
+                              wanted.auto_lossy_color != config_.codecs.auto_lossy_color ||
+                              (wanted.automatic && reloaded.views.layout != config_.views.layout);
+    // While codecs.auto runs, its chain and scale stand in for the file's: a reload that changes
+    // nothing else changes nothing, and one that changes codecs.auto's own keys starts it over.
+    const bool keep_auto = wanted.automatic && auto_policy_ && !auto_changed;
+    const config::CodecConfig codecs = keep_auto ? with_chain(wanted, auto_chains[auto_policy_->current().chain]) : wanted;
+    config::ViewsConfig views = reloaded.views;
+    if (keep_auto && views.layout == config::Layout::screens) views.scale = auto_policy_->current().scale;
+    if (codec_settings(codecs) != codec_settings(config_.codecs) || auto_changed) {
         changed.push_back("codecs");
-        config_.codecs = reloaded.codecs;
-        if (up) link_->send(codec_settings(config_.codecs));
+        config_.codecs = codecs;
     }
     if (reloaded.scene.hide != config_.scene.hide) {
         changed.push_back("scene.hide");
@@ -121,10 +148,12 @@ std::string GatewayCore::apply_settings(const config::ClusterConfig& reloaded) {
         changed.push_back("scene.to_room");
         config_.scene.to_room = reloaded.scene.to_room;
     }
-    if (!(reloaded.views == config_.views)) {
+    if (!(views == config_.views)) {
         changed.push_back("views");
-        config_.views = reloaded.views;
+        config_.views = views;
     }
+    if (auto_changed) restart_auto_policy();
+    if (std::find(changed.begin(), changed.end(), "codecs") != changed.end() && up) link_->send(codec_settings(config_.codecs));
     if (reloaded.display.eye_separation_m != config_.display.eye_separation_m) {
         changed.push_back("display.eye_separation_m");
         config_.display.eye_separation_m = reloaded.display.eye_separation_m;
@@ -163,8 +192,8 @@ void GatewayCore::tick() {
         request.client_time_ns = t.sent_ns;
         request.timestep = timestep_;
         for (const PlannedView& v : plan_views(config_, head_).views) request.views.push_back(v.spec);
-        request_layouts_.emplace_back(request.request_id, config_.views.layout);
-        if (request_layouts_.size() > 32) request_layouts_.pop_front();  // more than requests_in_flight (≤ 8) can answer
+        request_shapes_.push_back({request.request_id, config_.views.layout, config_.views.scale});
+        if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
         if (!request.views.empty()) link_->send(std::move(request));
     }
     publish_stats();
@@ -193,6 +222,7 @@ void GatewayCore::publish_stats() {
     std::lock_guard lock(stats_mutex_);
     stats_.uptime_s = std::chrono::duration<double>(now - started_).count();
     stats_.layout = config_.views.layout;
+    if (!auto_policy_) stats_.auto_codecs.reset();
     stats_.ticks = tick_id_;
     stats_.link = link_ ? link_->counters() : LinkCounters{};
     stats_.frames = assembler_.counters();
@@ -219,8 +249,12 @@ void GatewayCore::on_message(Message&& m) {
         open_begin_ = std::move(*begin);
         const std::uint64_t number = assembler_.begin(*open_begin_);
         const auto eyes = eyes_of(head_, config_.tracking.eye_offset_m, config_.display.eye_separation_m);
-        const config::Layout layout = layout_of_request(open_begin_->request_id);
+        const config::Layout layout = shape_of_request(open_begin_->request_id).layout;
         router_.emplace(config_, open_begin_->views, eyes.middle, layout);
+        if (auto_policy_) {
+            open_figures_ = {Clock::now(), link_->counters().bytes_in, {}, true};
+            for (const FrameView& v : open_begin_->views) open_figures_.seen.whole_pixels += std::uint64_t(v.spec.width) * v.spec.height;
+        }
         sink_.frame_begins(number, *open_begin_, layout == config::Layout::screens);
     } else if (auto* tile = std::get_if<Tile>(&m)) {
         const auto number = assembler_.tile(*tile);
@@ -231,6 +265,20 @@ void GatewayCore::on_message(Message&& m) {
             b.coded += tile->data.size();
             b.raw += std::uint64_t(tile->w) * tile->h * 4;
         }
+        if (auto_policy_ && tile->tile_flags == 0) {
+            // Attributed to the policy's chain only when coded as it says (a frame begun before a switch may not be).
+            const AutoChain& chain = auto_chains[auto_policy_->current().chain];
+            const CodecSettings want = codec_settings(with_chain(config_.codecs, chain));
+            FrameObservation& seen = open_figures_.seen;
+            if (tile->layer == Layer::color) {
+                seen.color_coded += tile->data.size();
+                open_figures_.one_chain &= tile->codec == want.color_codec && (tile->entropy == Entropy::none || tile->entropy == want.color_entropy);
+            } else {
+                seen.depth_coded += tile->data.size();
+                seen.content_pixels += std::uint64_t(tile->w) * tile->h;
+                open_figures_.one_chain &= tile->codec == want.depth_codec && (tile->entropy == Entropy::none || tile->entropy == want.depth_entropy);
+            }
+        }
         if (decode_pool_) held_.push_back(std::move(*tile));
         else pass_on(*number, std::move(*tile));
     } else if (auto* end = std::get_if<FrameEnd>(&m)) {
@@ -240,6 +288,7 @@ void GatewayCore::on_message(Message&& m) {
         open_begin_.reset();
         if (!done) return;
         sink_.frame_ends(done->number);
+        if (auto_policy_) learn_from_frame(*end, shape_of_request(done->request_id));
         const auto latency = policy_.frame_complete(done->request_id, Clock::now());
         if (latency) {
             std::lock_guard lock(stats_mutex_);
@@ -249,6 +298,32 @@ void GatewayCore::on_message(Message&& m) {
         }
         publish_stats();
     }
+}
+
+void GatewayCore::learn_from_frame(const FrameEnd& end, const RequestShape& shape) {
+    const auto now = Clock::now();
+    FrameObservation f = open_figures_.seen;
+    if (open_figures_.one_chain && shape.layout == config_.views.layout) f.chain = auto_policy_->current().chain;
+    f.scale = shape.scale;
+    f.wire_bytes = link_->counters().bytes_in - open_figures_.bytes_in_at_begin;
+    f.span_s = std::chrono::duration<double>(now - open_figures_.begun).count();
+    f.render_ms = end.render_ms;
+    f.composite_ms = end.composite_ms;
+    f.encode_ms = end.encode_ms;
+    auto_policy_->observe(f, now);
+    if (const auto choice = auto_policy_->decide(now, link_->counters().rtt_ms)) apply_auto_choice(*choice);
+    AutoCodecFigures figures{auto_chains[auto_policy_->current().chain].name, auto_policy_->current().scale, auto_policy_->current().predicted_hz,
+                             auto_policy_->link_bytes_per_s(), auto_policy_->current().reason, auto_policy_->switches()};
+    std::lock_guard lock(stats_mutex_);
+    stats_.auto_codecs = std::move(figures);
+}
+
+void GatewayCore::apply_auto_choice(const AutoChoice& choice) {
+    spdlog::info("codecs.auto: {}", choice.reason);
+    config_.codecs = with_chain(config_.codecs, auto_chains[choice.chain]);
+    if (config_.views.layout == config::Layout::screens) config_.views.scale = choice.scale;
+    ++changes_;  // the next request asks with them
+    if (link_ && link_->up()) link_->send(codec_settings(config_.codecs));
 }
 
 void GatewayCore::pass_on(std::uint64_t number, Tile&& tile) {
@@ -261,10 +336,10 @@ void GatewayCore::pass_on(std::uint64_t number, Tile&& tile) {
     }
 }
 
-config::Layout GatewayCore::layout_of_request(std::uint64_t request_id) const {
-    for (const auto& [id, layout] : request_layouts_)
-        if (id == request_id) return layout;
-    return config_.views.layout;  // a frame the remote made of its own accord: as the layout runs now
+GatewayCore::RequestShape GatewayCore::shape_of_request(std::uint64_t request_id) const {
+    for (const RequestShape& r : request_shapes_)
+        if (r.id == request_id) return r;
+    return {request_id, config_.views.layout, config_.views.scale};  // a frame the remote made of its own accord: as things run now
 }
 
 void GatewayCore::decode_held_tiles() {

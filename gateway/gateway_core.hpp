@@ -17,6 +17,7 @@
 
 #include "common/concurrency/thread_pool.hpp"
 #include "common/config/cluster_config.hpp"
+#include "gateway/codec_policy.hpp"
 #include "gateway/frame_assembler.hpp"
 #include "gateway/frame_sink.hpp"
 #include "gateway/rate_meter.hpp"
@@ -49,6 +50,14 @@ struct TileBytes {
     std::uint64_t coded = 0, raw = 0;
 };
 
+// codecs.auto's running choice, for /status and the page.
+struct AutoCodecFigures {
+    std::string chain;
+    double scale = 1, predicted_hz = 0, link_bytes_per_s = 0;
+    std::string reason;
+    std::uint64_t switches = 0;
+};
+
 struct GatewayStats {
     LinkCounters link;
     FrameCounters frames;
@@ -63,10 +72,12 @@ struct GatewayStats {
     double frames_per_s = 0;                                    // complete frames, over the last 10 s
     double uptime_s = 0;
     config::Layout layout = config::Layout::screens;  // the running one (SIGHUP may change it)
+    std::optional<AutoCodecFigures> auto_codecs;      // when codecs.auto is on
 };
 
 class GatewayCore {
 public:
+    using Clock = std::chrono::steady_clock;
     GatewayCore(boost::asio::io_context& io, config::ClusterConfig config, FrameSink& sink);
     ~GatewayCore();
     void start();
@@ -92,7 +103,15 @@ private:
     void step_timestep(std::chrono::steady_clock::time_point now);
     void pass_on(std::uint64_t number, protocol::Tile&& tile);
     void decode_held_tiles();
-    config::Layout layout_of_request(std::uint64_t request_id) const;
+    struct RequestShape {
+        std::uint64_t id;
+        config::Layout layout;
+        double scale;
+    };
+    RequestShape shape_of_request(std::uint64_t request_id) const;
+    void restart_auto_policy();
+    void learn_from_frame(const protocol::FrameEnd& end, const RequestShape& shape);
+    void apply_auto_choice(const AutoChoice& choice);
 
     boost::asio::io_context& io_;
     config::ClusterConfig config_;
@@ -107,7 +126,7 @@ private:
     std::uint32_t timestep_count_ = 1;  // from ANIMATION_INFO
     std::int32_t timestep_ = -1;        // what requests ask for
     std::uint64_t tick_id_ = 0;
-    std::deque<std::pair<std::uint64_t, config::Layout>> request_layouts_;  // the last requests': frames route by them
+    std::deque<RequestShape> request_shapes_;  // the last requests': frames route by their layout
     HeadPose head_;
     boost::asio::steady_timer tick_timer_;
     std::unique_ptr<RemoteLink> link_;
@@ -115,6 +134,14 @@ private:
     config::TileHandling tiles_mode_;          // what the next frame uses
     std::vector<protocol::Tile> held_;         // the open frame's tiles, in decode mode
     std::uint64_t tiles_refused_ = 0;          // did not decode at the gateway (decode mode)
+    // codecs.auto: the policy, and what the open frame has shown it so far.
+    std::optional<CodecPolicy> auto_policy_;
+    struct OpenFrameFigures {
+        Clock::time_point begun;
+        std::uint64_t bytes_in_at_begin = 0;
+        FrameObservation seen;
+        bool one_chain = true;  // every tile so far coded as the policy's chain
+    } open_figures_;
 
     mutable std::mutex stats_mutex_;  // guards the copy below, for other threads
     GatewayStats stats_;

@@ -41,6 +41,7 @@ if(TARGET hrr_gateway_core)
   hrr_unit_test(test_node_queue unit/gateway/test_node_queue.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_rate_meter unit/gateway/test_rate_meter.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_request_policy unit/gateway/test_request_policy.cpp LIBS hrr_gateway_core)
+  hrr_unit_test(test_codec_policy unit/gateway/test_codec_policy.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_tracking_parsers unit/gateway/test_tracking_parsers.cpp LIBS hrr_gateway_core)
 endif()
 hrr_unit_test(test_callback_guard unit/common/test_callback_guard.cpp)
@@ -225,4 +226,11 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
   set_tests_properties(e2e.a_cut_link_is_survived_at_the_local_rate PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "link cut: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  # A moving head at 30 Hz over a link that holds the remote to a few Hz, the server killed and
+  # started again, one node stopped twice for 2 s: the others keep their rate, the swap logs agree.
+  add_test(NAME e2e.a_moving_head_a_restarted_server_and_a_slow_node
+           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/faults_job.py $<TARGET_FILE:hrr-launch>
+                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
+  set_tests_properties(e2e.a_moving_head_a_restarted_server_and_a_slow_node PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "faults: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

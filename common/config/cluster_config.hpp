@@ -60,6 +60,12 @@ struct CodecConfig {
     int tile_size = 256;
     bool leave_out_background = true;
     bool leave_out_unchanged = true;
+    // codecs.auto: the gateway picks the chain (and, in the screens layout, views.scale) from the
+    // measured link and remote (gateway/codec_policy.hpp); the keys above are where it starts.
+    bool automatic = false;
+    double auto_min_scale = 0.5;   // the quality floor: views.scale never below this
+    double auto_target_hz = 10;    // below this remote rate, pixels (views.scale) are traded for frames/s
+    bool auto_lossy_color = true;  // JPEG (at jpeg_quality) may be chosen; false: lossless colour only
 };
 
 struct ViewsConfig {

@@ -177,6 +177,10 @@ void read_codecs(ObjectReader& r, CodecConfig& c) {
         c.leave_out_background = seen.count("background") > 0;
         c.leave_out_unchanged = seen.count("unchanged") > 0;
     }
+    r.boolean("auto", c.automatic);
+    r.number("auto_min_scale", c.auto_min_scale, 0, 1, true);
+    r.number("auto_target_hz", c.auto_target_hz, 0, 1000, true);
+    r.boolean("auto_lossy_color", c.auto_lossy_color);
 }
 
 void read_views(ObjectReader& r, ViewsConfig& v) {
@@ -478,7 +482,11 @@ json to_json(const ClusterConfig& c) {
                    {"depth_entropy", name_of(entropy_names, c.codecs.depth_entropy)},
                    {"zfp_parameter", c.codecs.zfp_parameter},
                    {"tile_size", c.codecs.tile_size},
-                   {"leave_out", leave_out}};
+                   {"leave_out", leave_out},
+                   {"auto", c.codecs.automatic},
+                   {"auto_min_scale", c.codecs.auto_min_scale},
+                   {"auto_target_hz", c.codecs.auto_target_hz},
+                   {"auto_lossy_color", c.codecs.auto_lossy_color}};
     j["views"] = {{"layout", name_of(layout_names, c.views.layout)},
                   {"scale", c.views.scale},
                   {"face_size", c.views.face_size},

@@ -32,6 +32,14 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
                            {"bottom_left", s.bottom_left},
                            {"bottom_right", s.bottom_right},
                            {"top_left", s.top_left}});
+    json auto_codecs = nullptr;
+    if (g.auto_codecs)
+        auto_codecs = {{"chain", g.auto_codecs->chain},
+                       {"scale", g.auto_codecs->scale},
+                       {"predicted_hz", g.auto_codecs->predicted_hz},
+                       {"link_bytes_per_s", g.auto_codecs->link_bytes_per_s},
+                       {"reason", g.auto_codecs->reason},
+                       {"switches", g.auto_codecs->switches}};
     return {{"uptime_s", g.uptime_s},
             {"name", c.name},
             {"layout", config::to_string(g.layout)},
@@ -58,6 +66,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
               {"color", {{"coded_bytes", g.color_bytes.coded}, {"raw_bytes", g.color_bytes.raw}}},
               {"depth", {{"coded_bytes", g.depth_bytes.coded}, {"raw_bytes", g.depth_bytes.raw}}}}},
             {"tracking", {{"datagrams", g.tracking.datagrams}, {"dropped", g.tracking.dropped}, {"stale", g.tracking.stale}}},
+            {"codecs_auto", auto_codecs},
             {"nodes", nodes},
             {"screens", screens}};
 }

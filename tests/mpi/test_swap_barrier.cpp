@@ -59,21 +59,30 @@ TEST(MpiSwapBarrier, EveryNodeAgreesOnTheNewestFrameCompleteOnAll) {
 TEST(MpiSwapBarrier, ALateNodeIsNotWaitedForAndTheRoundsMeetAgain) {
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     constexpr int late_rank = 3, rounds = 10;
-    std::vector<long> mine(rounds, 0);
+    std::vector<long> mine(rounds, 0), waited_ms(rounds, 0);
     MPI_Barrier(MPI_COMM_WORLD);
     const auto start = std::chrono::steady_clock::now();
     if (comms.rank() != 0) {
         MpiSwapBarrier barrier(comms.display_nodes());
         for (int round = 0; round < rounds; ++round) {
-            // Rounds on a common clock, as the gateway's ticks drive them; one node stalls through two.
+            // Rounds on a common clock, as the gateway's ticks drive them; one node stalls through four.
             auto at = start + round * 100ms;
             if (comms.rank() == late_rank && round == 1) at = start + 450ms;
             std::this_thread::sleep_until(at);
+            const auto arrived = std::chrono::steady_clock::now();
             mine[std::size_t(round)] = answer(barrier.arrive(window_of(std::vector<std::uint64_t>{std::uint64_t(round + 1)}), 150ms));
+            waited_ms[std::size_t(round)] = long(std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - arrived).count());
         }
     }
     const auto all = gathered(mine, comms.size());
+    const auto waits = gathered(waited_ms, comms.size());
     if (comms.rank() != 0) return;
+    for (int r = 1; r < comms.size(); ++r) {
+        if (r == late_rank) continue;
+        EXPECT_GE(waits[std::size_t(r)][1], 140) << "rank " << r << " waited its timeout for the late node once";
+        for (int round = 2; round <= 4; ++round)
+            EXPECT_LT(waits[std::size_t(r)][std::size_t(round)], 75) << "rank " << r << " round " << round << ": a node known late is not waited for again";
+    }
     for (int r = 1; r < comms.size(); ++r) {
         EXPECT_EQ(all[std::size_t(r)][0], 1) << "rank " << r;
         if (r != late_rank) {

@@ -3,6 +3,7 @@
 // carries them, with a node later than the timeout.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
 
 #include "displaynode/swap_barrier.hpp"
@@ -68,15 +69,18 @@ TEST(InProcessSwapBarrier, EveryNodeLeavesWithTheSameAnswer) {
 TEST(InProcessSwapBarrier, ALateNodeIsNotWaitedForAndTheNextRoundMeetsAgain) {
     InProcessSwapBarrier barrier(2);
     std::optional<SwapRound> punctual_first, punctual_second, late_first, late_second;
+    std::atomic<bool> late_back{false};
     std::thread punctual([&] {
         InProcessSwapBarrier::Member m(barrier);
         punctual_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 150ms);
+        while (!late_back) std::this_thread::sleep_for(1ms);  // its next tick comes after the late node's return
         punctual_second = m.arrive(window_of(std::vector<std::uint64_t>{1, 2}), 5s);
     });
     std::thread late([&] {
         InProcessSwapBarrier::Member m(barrier);
         std::this_thread::sleep_for(300ms);
         late_first = m.arrive(window_of(std::vector<std::uint64_t>{1}), 150ms);  // the other has left this round
+        late_back = true;
         late_second = m.arrive(window_of(std::vector<std::uint64_t>{2}), 5s);
     });
     punctual.join();
@@ -89,4 +93,40 @@ TEST(InProcessSwapBarrier, ALateNodeIsNotWaitedForAndTheNextRoundMeetsAgain) {
     ASSERT_TRUE(late_second);
     EXPECT_EQ(newest_common(punctual_second->frames), 2u) << "the second arrivals met each other";
     EXPECT_EQ(punctual_second->frames, late_second->frames);
+}
+
+TEST(InProcessSwapBarrier, ANodeKnownLateIsNotWaitedForAgainUntilItIsBack) {
+    InProcessSwapBarrier barrier(2);
+    std::vector<std::optional<SwapRound>> punctual_answers, late_answers;
+    std::vector<std::chrono::milliseconds> punctual_waits;
+    std::atomic<bool> punctual_done_three{false}, late_back{false};
+    std::thread punctual([&] {
+        InProcessSwapBarrier::Member m(barrier);
+        for (int round = 0; round < 3; ++round) {
+            const auto at = std::chrono::steady_clock::now();
+            punctual_answers.push_back(m.arrive(window_of(std::vector<std::uint64_t>{1}), 150ms));
+            punctual_waits.push_back(std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - at));
+        }
+        punctual_done_three = true;
+        while (!late_back) std::this_thread::sleep_for(1ms);
+        punctual_answers.push_back(m.arrive(window_of(std::vector<std::uint64_t>{1, 2}), 5s));
+    });
+    std::thread late([&] {
+        InProcessSwapBarrier::Member m(barrier);
+        while (!punctual_done_three) std::this_thread::sleep_for(1ms);  // stalled through three rounds
+        for (int round = 0; round < 3; ++round) late_answers.push_back(m.arrive(window_of(std::vector<std::uint64_t>{2}), 5s));
+        late_back = true;
+        late_answers.push_back(m.arrive(window_of(std::vector<std::uint64_t>{2}), 5s));
+    });
+    punctual.join();
+    late.join();
+    ASSERT_EQ(punctual_waits.size(), 3u);
+    EXPECT_GE(punctual_waits[0], 140ms) << "the first round waits its timeout";
+    EXPECT_LT(punctual_waits[1], 75ms) << "later rounds do not wait again for a node known late";
+    EXPECT_LT(punctual_waits[2], 75ms);
+    for (int i = 0; i < 3; ++i) EXPECT_FALSE(punctual_answers[std::size_t(i)]) << "no answer, so no frame switched, round " << i;
+    ASSERT_TRUE(punctual_answers[3]);
+    ASSERT_TRUE(late_answers[3]);
+    EXPECT_EQ(newest_common(punctual_answers[3]->frames), 2u) << "the rounds meet again once the late node is back";
+    EXPECT_EQ(punctual_answers[3]->frames, late_answers[3]->frames);
 }

@@ -1,0 +1,214 @@
+#!/usr/bin/env python3
+"""A moving head and two faults, end to end: the render server behind hrr-link-relay at 40 Mbit/s
+(raw codecs, every tile sent: a remote rate of a few Hz), the gateway and three display nodes by
+`hrr-launch --local` at 30 Hz, the head orbiting.
+
+1. Moving pose: every node keeps its local rate while the remote rate is far lower, and new remote
+   frames reach every node.
+2. The server killed (SIGKILL) and started again on its port: the gateway sees the link go, the nodes
+   keep presenting the last frame at their rate, the gateway reconnects, new frames reach every node.
+3. One node slowed (SIGSTOP for 2 s, twice): the other nodes keep their rate (they do not wait for a
+   node they know is late), the gateway counts the frames it dropped for the slow node, the slow node
+   counts its late swaps, and afterwards every node shows new frames again.
+
+Throughout, every tick that several nodes swapped shows the same remote frame on all of them (the
+swap logs, CONFIG.md §5).
+
+usage: faults_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
+import csv
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "support"))
+from cluster_job import ClusterJob  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
+
+launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
+RATE_HZ = 30
+problems = []
+
+
+def check(ok, what):
+    if not ok:
+        problems.append(what)
+        print("FAIL:", what, flush=True)
+
+
+def rank_pids(root_pid):
+    """{world rank: pid} of the job's processes below root_pid (mpirun's children carry OMPI_COMM_WORLD_RANK)."""
+    children = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    parent = int(f.read().rsplit(")", 1)[1].split()[1])
+                children.setdefault(parent, []).append(int(entry))
+            except (OSError, IndexError, ValueError):
+                pass
+    ranks, todo = {}, [root_pid]
+    while todo:
+        pid = todo.pop()
+        todo += children.get(pid, [])
+        try:
+            with open(f"/proc/{pid}/environ", "rb") as f:
+                env = dict(v.split(b"=", 1) for v in f.read().split(b"\0") if b"=" in v)
+            if b"OMPI_COMM_WORLD_RANK" in env:
+                ranks[int(env[b"OMPI_COMM_WORLD_RANK"])] = pid
+        except OSError:
+            pass
+    return ranks
+
+
+def rates_over(job, seconds):
+    """(first status, last status, elapsed s) over `seconds`, the nodes' reports a second apart or more."""
+    a, ta = job.status(), time.monotonic()
+    time.sleep(seconds)
+    b, tb = job.status(), time.monotonic()
+    return a, b, tb - ta
+
+
+def swaps_per_s(a, b, dt):
+    return {n["rank"]: (m["swaps"] - n["swaps"]) / dt for n, m in zip(a["nodes"], b["nodes"])}
+
+
+work = tempfile.mkdtemp(prefix="hrr-faults-")
+job = server = relay = None
+try:
+    server, server_port = start_render_server(render_server)
+    relay = subprocess.Popen([relay_binary, "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}", "--rate-mbit", "40"],
+                             stderr=subprocess.PIPE, text=True)
+    line = relay.stderr.readline()
+    match = re.search(r"relay listening on [^ ]*:(\d+)", line)
+    if not match:
+        raise SystemExit(f"the relay did not start: {line}")
+    wall = lambda x0, x1: {"bottom_left": [x0, 0, -1.5], "bottom_right": [x1, 0, -1.5], "top_left": [x0, 1.5, -1.5]}
+    config = {
+        "version": 1,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{match.group(1)}", "reconnect_ms": [100, 400], "heartbeat_ms": 250,
+                   "timeout_ms": 1500},
+        "codecs": {"color": "rgba8", "color_entropy": "none", "depth": "f32", "depth_entropy": "none", "leave_out": []},
+        "views": {"layout": "screens"},
+        "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]},
+        "tracking": {"source": "scripted", "head": [0, 1.2, 0.3], "script": {"path": "orbit", "period_s": 4, "radius_m": 0.3}},
+        "display": {"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv", "link_indicator_s": 1},
+        "nodes": [{"rank": 1}, {"rank": 2}, {"rank": 3}],
+        "screens": [dict(name="left", node=1, size=[224, 224], **wall(-1.5, -0.5)),
+                    dict(name="middle", node=2, size=[224, 224], **wall(-0.5, 0.5)),
+                    dict(name="right", node=3, size=[224, 224], **wall(0.5, 1.5))],
+        "status": {"listen": "127.0.0.1:0"},
+    }
+    path = os.path.join(work, "cluster.json")
+    with open(path, "w") as f:
+        json.dump(config, f)
+    job = ClusterJob(launcher, path, work)
+    job.wait_until(lambda s: s["frames"]["complete"] >= 3 and all(n["presented_frame"] and n["swaps"] for n in s["nodes"]), 60,
+                   "three frames and a frame on every node")
+
+    # 1. Moving pose: the local rate at its target, the remote rate far below it.
+    a, b, dt = rates_over(job, 4.0)
+    local = swaps_per_s(a, b, dt)
+    remote = (b["frames"]["complete"] - a["frames"]["complete"]) / dt
+    print(f"moving head: local {', '.join(f'node {r} {v:.1f} Hz' for r, v in local.items())}; remote {remote:.1f} Hz", flush=True)
+    for r, v in local.items():
+        check(v >= 0.8 * RATE_HZ, f"node {r}: {v:.1f} swaps/s with the head moving, not about {RATE_HZ}")
+    check(0.3 <= remote <= min(local.values()) / 4, f"remote {remote:.1f} Hz: not far below the local rate yet above nothing")
+    for n, m in zip(a["nodes"], b["nodes"]):
+        check(m["presented_frame"] > n["presented_frame"], f"node {n['rank']}: no new remote frame in {dt:.1f} s")
+
+    # 2. The server killed and started again.
+    held_connects = job.status()["link"]["connects"]
+    server.send_signal(signal.SIGKILL)
+    server.wait(timeout=10)
+    killed_at = time.monotonic()
+    job.wait_until(lambda s: s["link"]["state"] != "up", 3, "the link seen down once the server was killed")
+    down_seen = time.monotonic() - killed_at
+    time.sleep(1.1)  # reports from after the kill
+    a, b, dt = rates_over(job, 1.0)
+    for r, v in swaps_per_s(a, b, dt).items():
+        check(v >= 0.8 * RATE_HZ, f"node {r}: {v:.1f} swaps/s with the server gone, not about {RATE_HZ}")
+    for n, m in zip(a["nodes"], b["nodes"]):
+        check(m["presented_frame"] == n["presented_frame"], f"node {n['rank']}: frame {n['presented_frame']} -> {m['presented_frame']} with the server gone")
+    held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
+    server, _ = start_render_server(render_server, port=server_port)
+    restarted_at = time.monotonic()
+    job.wait_until(lambda s: s["link"]["state"] == "up" and s["link"]["connects"] > held_connects, 15, "the gateway connected to the new server")
+    up_after = time.monotonic() - restarted_at
+    job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node after the restart")
+    print(f"server killed: link seen down after {down_seen:.2f} s; the nodes kept their rate on frame(s) {sorted(set(held.values()))}; "
+          f"link up {up_after:.2f} s after the restart, new frames on every node {time.monotonic() - restarted_at:.2f} s after it", flush=True)
+
+    # 3. One node slowed: rank 3 stopped for 2 s, twice.
+    pids = rank_pids(job.process.pid)
+    check(sorted(pids) == [0, 1, 2, 3], f"the job's ranks: {sorted(pids)}")
+    slow = pids[3]
+    a = job.status()
+    ta = time.monotonic()
+    others_during = []
+    for _ in range(2):
+        os.kill(slow, signal.SIGSTOP)
+        try:
+            time.sleep(0.3)
+            s0, t0 = job.status(), time.monotonic()
+            time.sleep(1.1)
+            s1, t1 = job.status(), time.monotonic()
+            others_during.append(swaps_per_s(s0, s1, t1 - t0))
+            time.sleep(0.6)
+        finally:
+            os.kill(slow, signal.SIGCONT)
+        time.sleep(1.0)
+    time.sleep(1.2)  # the slow node's report after it is back
+    b = job.status()
+    for during in others_during:
+        for r in (1, 2):
+            # The nodes report once a second: a window of 1.1 s holds one or two reports.
+            check(during[r] >= 0.6 * RATE_HZ, f"node {r}: {during[r]:.1f} swaps/s while node 3 was stopped, not about {RATE_HZ}")
+    dropped = b["nodes"][2]["frames_dropped"] - a["nodes"][2]["frames_dropped"]
+    late = (b["nodes"][2]["late_swaps"] or 0) - (a["nodes"][2]["late_swaps"] or 0)
+    check(dropped > 0, f"no frames counted dropped for the stopped node ({b['nodes'][2]})")
+    check(late > 0, f"no late swaps counted by the stopped node ({b['nodes'][2]})")
+    check(all(b["nodes"][i]["frames_dropped"] == a["nodes"][i]["frames_dropped"] for i in (0, 1)), "frames dropped for the nodes that kept up")
+    held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
+    job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node after the slow node is back")
+    print(f"node 3 stopped 2 s twice: nodes 1 and 2 swapped at "
+          f"{', '.join(f'{d[1]:.0f}/{d[2]:.0f}' for d in others_during)} Hz meanwhile; the gateway dropped {dropped} frame(s) for node 3, "
+          f"which counted {late} late swap(s); new frames on every node afterwards", flush=True)
+
+    time.sleep(1)
+    code = job.stop()
+    check(code == 0, f"hrr-launch exited {code}")
+
+    logs = {}
+    for rank in (1, 2, 3):
+        with open(os.path.join(work, f"swaps-{rank}.csv")) as f:
+            logs[rank] = {int(r["tick"]): int(r["frame_id"]) for r in csv.DictReader(f)}
+    ticks = set().union(*logs.values())
+    shared = [t for t in sorted(ticks) if sum(t in logs[r] for r in logs) >= 2]
+    differ = [t for t in shared if len({logs[r][t] for r in logs if t in logs[r]}) > 1]
+    check(len(shared) >= 200, f"only {len(shared)} ticks swapped by several nodes")
+    check(not differ, f"{len(differ)} of {len(shared)} ticks show different frames on different nodes (first: {differ[:3]})")
+    shown = sorted(set(logs[1].values()))
+    check(len(shown) >= 8, f"only {len(shown)} remote frames shown over the whole run")
+    print(f"swap logs: {len(shared)} ticks swapped by several nodes, the same frame on each at every one ({len(shown)} frames shown)", flush=True)
+finally:
+    if job:
+        if job.process.poll() is None:
+            for pid in rank_pids(job.process.pid).values():
+                try:
+                    os.kill(pid, signal.SIGCONT)  # never leave a stopped rank behind
+                except OSError:
+                    pass
+        job.stop()
+    for p in (relay, server):
+        stop_process(p)
+
+if problems:
+    print("".join(job.log[-40:]) if job else "")
+    raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems))
+print("faults: survived")
