@@ -66,17 +66,22 @@ bool MpiSwapBarrier::test_in_order() {
 std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
     if (rounds_.size() >= max_rounds_behind)
         throw std::runtime_error("the swap barrier has waited " + std::to_string(max_rounds_behind) + " rounds for a display node: it is gone");
-    // A node already later than a whole timeout (an older round still open) is not waited for again
-    // at every tick: the others go on at their rate, switching no frame, until it is back.
-    const bool someone_behind = !test_in_order();
+    // A node already later than a whole timeout (an older round open for that long) is not waited for
+    // again at every tick: the others go on at their rate, switching no frame, until it is back. A
+    // round open for less (a node a tick behind) is waited for as ever.
+    const auto posting = Clock::now();
+    const bool someone_behind = !test_in_order() && std::any_of(rounds_.begin(), rounds_.end(), [&](const Round& r) {
+        return !r.done && posting - r.posted >= timeout;
+    });
     Round& round = rounds_.emplace_back();
+    round.posted = posting;
     const std::uint64_t now = realtime_ns();
     round.mine[0] = mine.top;
     round.mine[1] = mine.mask;
     round.mine[2] = round.mine[3] = now;
     round.mine[4] = someone_behind ? 1 : 0;
     MPI_Iallreduce(round.mine, round.all, 1, window_type_, combine_op_, comm_, &round.request);
-    const auto deadline = Clock::now() + (someone_behind ? wait_while_behind(timeout) : timeout);
+    const auto deadline = posting + (someone_behind ? wait_while_behind(timeout) : timeout);
     mpi::IdleBackoff backoff;
     while (true) {
         if (test_in_order()) {

@@ -36,6 +36,7 @@ private:
         std::uint64_t all[5];
         MPI_Request request = MPI_REQUEST_NULL;
         bool done = false;
+        std::chrono::steady_clock::time_point posted;
     };
     MPI_Comm comm_;
     MPI_Datatype window_type_ = MPI_DATATYPE_NULL;

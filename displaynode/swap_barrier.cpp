@@ -18,7 +18,10 @@ std::optional<SwapRound> InProcessSwapBarrier::Member::arrive(const FrameWindow&
     std::unique_lock lock(b.mutex_);
     Round& r = b.rounds_[number];
     // As the MPI barrier: a node still missing from an older round is not waited for again.
-    const bool someone_behind = std::any_of(b.rounds_.begin(), b.rounds_.find(number), [&](const auto& older) { return older.second.arrived < b.participants_; });
+    const auto timeout_ns = std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count());
+    const bool someone_behind = std::any_of(b.rounds_.begin(), b.rounds_.find(number), [&](const auto& older) {
+        return older.second.arrived < b.participants_ && now - older.second.first_ns >= timeout_ns;
+    });
     r.combined = r.arrived == 0 ? mine : combine(r.combined, mine);
     r.first_ns = std::min(r.first_ns, now);
     r.last_ns = std::max(r.last_ns, now);

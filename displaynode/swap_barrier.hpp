@@ -7,7 +7,7 @@
 // waited for: the others leave without an answer and keep their frame; the
 // late one learns from the arrival times that it was late (and counts it), and
 // keeps its frame too, so the screens never disagree. While a node is missing
-// from a round the others gave up on, they wait for it no more (only briefly,
+// from a round open for a whole timeout, they wait for it no more (only briefly,
 // wait_while_behind): each arrival leaves without an answer, so they keep their
 // rate (on their frame) however long it stalls, until it is back. The k-th arrival of
 // every node always meets the k-th of the others. Behind this interface: MPI on the display nodes'

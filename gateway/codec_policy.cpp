@@ -50,6 +50,15 @@ void learn(double& value, bool& measured, double sample) {
 
 bool lossless_color(std::size_t chain) { return auto_chains[chain].color != ColorCodec::jpeg; }
 
+// FRAME_END's times come off the wire as f32: a frame with one that is not a time (over 10 s, or
+// not a number) teaches nothing about the remote's times.
+bool plausible_ms(double ms) { return std::isfinite(ms) && ms >= 0 && ms <= 10000; }
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
 }  // namespace
 
 config::CodecConfig with_chain(config::CodecConfig codecs, const AutoChain& chain) {
@@ -79,42 +88,45 @@ CodecPolicy::CodecPolicy(Floor floor, int requests_in_flight, std::size_t start_
 
 void CodecPolicy::observe(const FrameObservation& f, Clock::time_point now) {
     if (f.whole_pixels == 0 || f.scale <= 0) return;
-    ++frames_since_switch_;
+    const bool times = plausible_ms(f.render_ms) && plausible_ms(f.composite_ms) && plausible_ms(f.encode_ms);
+    const bool of_current = f.chain == current_.chain && std::abs(f.scale - current_.scale) < 1e-9;
+    if (of_current) ++frames_since_switch_;  // a choice is judged on its own frames only
     const double whole_mpix = double(f.whole_pixels) / 1e6;
     const double fraction = double(std::min(f.content_pixels, f.whole_pixels)) / double(f.whole_pixels);
     bool known = content_fraction_ >= 0;
     learn(content_fraction_, known, fraction);
     full_pixels_ = double(f.whole_pixels) / (f.scale * f.scale);
-    bool remote_known = remote_ms_per_mpix_ > 0;
-    learn(remote_ms_per_mpix_, remote_known, std::max(0.0, double(f.render_ms + f.composite_ms)) / whole_mpix);
+    if (times) learn(remote_ms_per_mpix_, remote_measured_, (f.render_ms + f.composite_ms) / whole_mpix);
 
     // A frame's bytes over the time they took to arrive is the link's rate when the link set the pace;
     // when the remote's encoding did (the tiles came as fast as they were coded), it is a lower bound.
-    if (f.wire_bytes >= 16384 && f.span_s > 0.0005) {
+    if (times && f.wire_bytes >= 16384 && f.span_s > 0.0005) {
         const bool app_limited = f.span_s < 1.3 * f.encode_ms / 1000 + 0.002;
         link_.push_back({now, double(f.wire_bytes) / f.span_s, app_limited});
     }
     std::erase_if(link_, [&](const LinkSample& s) { return now - s.at > (s.app_limited ? app_limited_window : link_limited_window); });
+    std::vector<double> limited;
+    for (const LinkSample& s : link_)
+        if (!s.app_limited) limited.push_back(s.bytes_per_s);
+    if (!limited.empty()) link_limit_ = median(std::move(limited));  // kept when the samples age out: the link does not forget its limit
 
-    if (f.chain && *f.chain < auto_chains.size() && f.content_pixels > 0) {
+    if (times && f.chain && *f.chain < auto_chains.size() && f.content_pixels > 0) {
         const AutoChain& c = auto_chains[*f.chain];
         const double raw = double(f.content_pixels) * 4;
         learn(depth_[depth_coding(c)].ratio, depth_[depth_coding(c)].measured, double(f.depth_coded) / raw);
         learn(color_[color_coding(c)].ratio, color_[color_coding(c)].measured, double(f.color_coded) / raw);
         ChainFigures& figures = chains_[*f.chain];
-        learn(figures.encode_ms_per_mpix, figures.measured, std::max(0.0, double(f.encode_ms)) / (double(f.content_pixels) / 1e6));
+        learn(figures.encode_ms_per_mpix, figures.measured, f.encode_ms / (double(f.content_pixels) / 1e6));
     }
 }
 
 double CodecPolicy::link_bytes_per_s() const {
-    if (!link_limit_seen()) return 0;
-    double best = 0;
-    for (const LinkSample& s : link_) best = std::max(best, s.bytes_per_s);
-    return best;
-}
-
-bool CodecPolicy::link_limit_seen() const {
-    return std::any_of(link_.begin(), link_.end(), [](const LinkSample& s) { return !s.app_limited; });
+    if (link_limit_ <= 0) return 0;
+    // Medians, so that one frame read in a burst after a stall cannot pass for the link's rate.
+    std::vector<double> lower_bounds;
+    for (const LinkSample& s : link_)
+        if (s.app_limited) lower_bounds.push_back(s.bytes_per_s);
+    return std::max(link_limit_, median(std::move(lower_bounds)));
 }
 
 bool CodecPolicy::allowed(std::size_t chain) const { return floor_.lossy_color || lossless_color(chain); }
@@ -174,10 +186,14 @@ AutoChoice CodecPolicy::choose(double rtt_s) const {
 
     const Candidate full = best_at(scales.front());
     Candidate pick = full;
-    // Fewer pixels only below the target rate: the largest scale that reaches it, for a real gain.
+    // Fewer pixels only below the target rate: the largest scale that reaches it, for a real gain, and
+    // each step down only while it pays: frames/s up by at least the square root of the pixels' loss
+    // (a round trip that sets the pace gains little from fewer pixels, so the scale stays).
     if (scales.size() > 1 && full.p.hz < floor_.target_hz) {
         for (std::size_t i = 1; i < scales.size(); ++i) {
-            pick = best_at(scales[i]);
+            const Candidate next = best_at(scales[i]);
+            if (next.p.hz < pick.p.hz * pick.scale / scales[i]) break;
+            pick = next;
             if (pick.p.hz >= floor_.target_hz) break;
         }
         if (pick.p.hz < full.p.hz * (1 + worth_a_switch)) pick = full;

@@ -9,16 +9,19 @@
 // where they cost no pixels: it picks the fastest chain at full scale (among
 // chains within 5 % of it, lossless colour, then fewer bytes). Pixels are
 // traded for frames/s only below codecs.auto_target_hz: then the scale comes
-// down to the largest that reaches it, never below codecs.auto_min_scale.
+// down to the largest that reaches it, never below codecs.auto_min_scale, and
+// only in steps that pay (frames/s up by at least the square root of the
+// pixels lost: a round trip that sets the pace keeps the scale).
 // It switches only for a gain over 10 % (or to better quality at the same
 // rate), at most every 2 s and after 4 frames of the last choice, so that
 // each choice is measured before it is judged.
 //
-// The link's rate is the largest a frame was seen to arrive at: over 60 s
-// when the link set the pace, over 10 s when the remote's coding did (a
+// The link's rate is the median rate frames arrived at over the last 60 s
+// when the link set the pace (kept after that, until new ones replace it),
+// or the median over 10 s when the remote's coding did, if higher (that is a
 // lower bound only). Until the link has been seen to limit, transfers are
-// taken as free: a chain that sends more is tried, and once the link shows
-// its limit, that is remembered for a minute. No I/O, no clock of its own:
+// taken as free: a chain that sends more is tried, and once the link has
+// shown its limit, that is not forgotten. No I/O, no clock of its own:
 // the caller passes the time. Where a chain was not measured yet, figures
 // from bench/RESULTS.md stand in.
 
@@ -116,7 +119,6 @@ private:
     };
     bool allowed(std::size_t chain) const;
     double encode_ms_per_mpix(std::size_t chain) const;
-    bool link_limit_seen() const;
     AutoChoice choose(double rtt_s) const;
 
     Floor floor_;
@@ -127,9 +129,11 @@ private:
     std::array<LayerFigures, 4> color_;  // RGBA8, RGBA8+LZ4, RGBA8+Zstd, JPEG
     std::array<ChainFigures, auto_chains.size()> chains_;
     std::deque<LinkSample> link_;
+    double link_limit_ = 0;  // the median rate of the link-limited samples, kept after they age out; 0: never seen
     double content_fraction_ = -1;  // carried pixels / whole pixels; < 0: no frame yet
     double full_pixels_ = 0;        // whole pixels at scale 1
-    double remote_ms_per_mpix_ = 0; // render + composite, of whole pixels
+    double remote_ms_per_mpix_ = 0;  // render + composite, of whole pixels
+    bool remote_measured_ = false;
     Clock::time_point switched_at_{};
     int frames_since_switch_ = 0;
     std::uint64_t switches_ = 0;

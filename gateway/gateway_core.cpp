@@ -55,6 +55,7 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, config::ClusterConfig conf
 }
 
 void GatewayCore::restart_auto_policy() {
+    open_figures_.valid = false;  // a frame begun before teaches the new policy nothing
     if (!config_.codecs.automatic) {
         auto_policy_.reset();
         return;
@@ -172,6 +173,7 @@ std::string GatewayCore::apply_settings(const config::ClusterConfig& reloaded) {
 
 void GatewayCore::on_link_down() {
     held_.clear();
+    open_figures_.valid = false;
     if (const auto cut = assembler_.link_lost()) sink_.frame_cut_off(*cut);
     router_.reset();
     open_begin_.reset();
@@ -252,7 +254,7 @@ void GatewayCore::on_message(Message&& m) {
         const config::Layout layout = shape_of_request(open_begin_->request_id).layout;
         router_.emplace(config_, open_begin_->views, eyes.middle, layout);
         if (auto_policy_) {
-            open_figures_ = {Clock::now(), link_->counters().bytes_in, {}, true};
+            open_figures_ = {Clock::now(), link_->counters().bytes_in, {}, true, true};
             for (const FrameView& v : open_begin_->views) open_figures_.seen.whole_pixels += std::uint64_t(v.spec.width) * v.spec.height;
         }
         sink_.frame_begins(number, *open_begin_, layout == config::Layout::screens);
@@ -265,7 +267,7 @@ void GatewayCore::on_message(Message&& m) {
             b.coded += tile->data.size();
             b.raw += std::uint64_t(tile->w) * tile->h * 4;
         }
-        if (auto_policy_ && tile->tile_flags == 0) {
+        if (auto_policy_ && open_figures_.valid && tile->tile_flags == 0) {
             // Attributed to the policy's chain only when coded as it says (a frame begun before a switch may not be).
             const AutoChain& chain = auto_chains[auto_policy_->current().chain];
             const CodecSettings want = codec_settings(with_chain(config_.codecs, chain));
@@ -282,13 +284,15 @@ void GatewayCore::on_message(Message&& m) {
         if (decode_pool_) held_.push_back(std::move(*tile));
         else pass_on(*number, std::move(*tile));
     } else if (auto* end = std::get_if<FrameEnd>(&m)) {
+        const auto ended = Clock::now();  // the link's part of the frame ends here, before any decoding
+        const std::uint64_t bytes_in_at_end = auto_policy_ ? link_->counters().bytes_in : 0;
         if (decode_pool_ && assembler_.open_frame()) decode_held_tiles();
         const auto done = assembler_.end(*end);
         router_.reset();
         open_begin_.reset();
         if (!done) return;
         sink_.frame_ends(done->number);
-        if (auto_policy_) learn_from_frame(*end, shape_of_request(done->request_id));
+        if (auto_policy_ && open_figures_.valid) learn_from_frame(*end, shape_of_request(done->request_id), ended, bytes_in_at_end);
         const auto latency = policy_.frame_complete(done->request_id, Clock::now());
         if (latency) {
             std::lock_guard lock(stats_mutex_);
@@ -300,13 +304,15 @@ void GatewayCore::on_message(Message&& m) {
     }
 }
 
-void GatewayCore::learn_from_frame(const FrameEnd& end, const RequestShape& shape) {
+void GatewayCore::learn_from_frame(const FrameEnd& end, const RequestShape& shape, Clock::time_point ended, std::uint64_t bytes_in_at_end) {
+    open_figures_.valid = false;
+    if (shape.layout != config_.views.layout) return;  // planned before a layout change: not what runs now
     const auto now = Clock::now();
     FrameObservation f = open_figures_.seen;
-    if (open_figures_.one_chain && shape.layout == config_.views.layout) f.chain = auto_policy_->current().chain;
+    if (open_figures_.one_chain) f.chain = auto_policy_->current().chain;
     f.scale = shape.scale;
-    f.wire_bytes = link_->counters().bytes_in - open_figures_.bytes_in_at_begin;
-    f.span_s = std::chrono::duration<double>(now - open_figures_.begun).count();
+    f.wire_bytes = bytes_in_at_end - open_figures_.bytes_in_at_begin;
+    f.span_s = std::chrono::duration<double>(ended - open_figures_.begun).count();
     f.render_ms = end.render_ms;
     f.composite_ms = end.composite_ms;
     f.encode_ms = end.encode_ms;

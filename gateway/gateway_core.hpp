@@ -110,7 +110,7 @@ private:
     };
     RequestShape shape_of_request(std::uint64_t request_id) const;
     void restart_auto_policy();
-    void learn_from_frame(const protocol::FrameEnd& end, const RequestShape& shape);
+    void learn_from_frame(const protocol::FrameEnd& end, const RequestShape& shape, Clock::time_point ended, std::uint64_t bytes_in_at_end);
     void apply_auto_choice(const AutoChoice& choice);
 
     boost::asio::io_context& io_;
@@ -141,6 +141,7 @@ private:
         std::uint64_t bytes_in_at_begin = 0;
         FrameObservation seen;
         bool one_chain = true;  // every tile so far coded as the policy's chain
+        bool valid = false;     // begun under the running policy
     } open_figures_;
 
     mutable std::mutex stats_mutex_;  // guards the copy below, for other threads

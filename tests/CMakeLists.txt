@@ -227,7 +227,7 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND
   set_tests_properties(e2e.a_cut_link_is_survived_at_the_local_rate PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "link cut: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # A moving head at 30 Hz over a link that holds the remote to a few Hz, the server killed and
-  # started again, one node stopped twice for 2 s: the others keep their rate, the swap logs agree.
+  # started again, one node stopped twice for 2.5 s: the others keep their rate, the swap logs agree.
   add_test(NAME e2e.a_moving_head_a_restarted_server_and_a_slow_node
            COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/faults_job.py $<TARGET_FILE:hrr-launch>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)

@@ -10,27 +10,28 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from run_e2e import LINKS, SEEDS  # noqa: E402
+from run_e2e import LINKS, SEEDS, chain_text  # noqa: E402
 
 results = json.load(open(sys.argv[1]))
-labels = [f"{r['layout']}\n{r['chain']}" + ("" if r["link"] == "a" else f"\n{LINKS[r['link']]['name']}") for r in results]
+labels = [f"{LINKS[r['link']]['name']}, {r.get('head', 'still')} head\n{r['layout']}, {chain_text(r)}" for r in results]
 x = range(len(results))
-fig, (top, bottom) = plt.subplots(2, 1, figsize=(max(8, len(results) * 1.0), 8), sharex=True)
+fig, (top, bottom) = plt.subplots(2, 1, figsize=(max(8, len(results) * 0.45), 9), sharex=True)
 top.bar([i - 0.2 for i in x], [r["mb_per_s"] for r in results], 0.4, label="link MB/s")
 top.bar([i + 0.2 for i in x], [r["remote_hz"] for r in results], 0.4, label="remote frames/s")
 top.plot(list(x), [r["local_hz"] for r in results], "k.-", label="local frames/s (slowest node)")
-top.set_title("End to end on this machine (0.92 MPix CAVE, 1 Gbit/s relay)")
+top.set_title("End to end on this machine (0.92 MPix CAVE behind hrr-link-relay; still and moving head; codecs.auto rows)")
+top.set_yscale("log")
 top.legend(fontsize=8)
 for key, offset, name in (("depth_pct", -0.2, "depth"), ("rgb_pct", 0.2, "RGB")):
     bottom.bar([i + offset for i in x], [r[key] for r in results], 0.4, label=f"{name} % of raw (ours)")
-    seeds = [SEEDS.get((r["layout"], r["chain"])) for r in results]
+    seeds = [SEEDS.get((r["layout"], r["chain"])) if r["link"] == "a" and r.get("head", "still") == "still" else None for r in results]
     bottom.plot([i + offset for i, s in zip(x, seeds) if s], [s[4 if name == "depth" else 5] for s in seeds if s], "x", markersize=8,
                 label=f"{name} % (seeds, Table 2)")
 bottom.set_yscale("log")
 bottom.set_ylabel("coded size, % of raw (log)")
 bottom.legend(fontsize=8)
 bottom.set_xticks(list(x))
-bottom.set_xticklabels(labels, rotation=60, ha="right", fontsize=7)
+bottom.set_xticklabels(labels, rotation=75, ha="right", fontsize=6)
 fig.tight_layout()
 fig.savefig(sys.argv[2], dpi=110)
 print(sys.argv[2])

@@ -10,6 +10,9 @@ Rows are measured one after the other, each for --seconds after a warm-up; resul
 row by row, and a run skips the rows it finds there (resumable; --fresh starts over). Then a
 Markdown table, with the seeds' rows beside ours, goes to bench/results/e2e.md.
 
+Beyond the seeds: rows with the head moving (scripted orbit: every tile changes, the hard input),
+and rows with `codecs.auto` choosing the chain and scale, beside the best fixed chain of their link.
+
 usage: run_e2e.py BIN_DIR [--links a,b,c] [--rows table2|quick|all] [--seconds S] [--out DIR] [--fresh]
 links: a = 1 Gbit/s LAN (no added delay), b = 10 MB/s with 200 ms RTT (the seeds' SC demo),
        c = 50 Mbit/s with 30 ms RTT"""
@@ -41,7 +44,11 @@ CHAINS = {
     "Quant/Zstd": {"depth": "quant24", "depth_entropy": "none", "color": "rgba8", "color_entropy": "zstd"},
     "Quant+LZ4/LZ4": {"depth": "quant24", "depth_entropy": "lz4", "color": "rgba8", "color_entropy": "lz4"},
     "Quant+Zstd/Zstd": {"depth": "quant24", "depth_entropy": "zstd", "color": "rgba8", "color_entropy": "zstd"},
+    # Not in Table 2: the smallest chain codecs.auto may choose, for the moving-head rows.
+    "Quant+Zstd/JPEG": {"depth": "quant24", "depth_entropy": "zstd", "color": "jpeg", "color_entropy": "none"},
+    "auto": {"auto": True},  # codecs.auto: the gateway's choice (gateway/codec_policy.hpp)
 }
+MOVING_CHAINS = ("raw/raw", "LZ4/LZ4", "Zstd/JPEG", "Quant+Zstd/Zstd", "Quant+Zstd/JPEG", "auto")
 # The seeds' Table 2: local Hz, MB/s, added latency s, remote Hz, relative depth %, relative RGB %.
 SEEDS = {
     ("screens", "raw/raw"): (60, 110, 2, 0.5, 100.0, 100.0), ("screens", "LZ4/LZ4"): (60, 42, 0.2, 4.0, 8.0, 3.0),
@@ -54,17 +61,26 @@ SEEDS = {
 
 
 def rows_of(kind, links):
+    """(link, layout, chain, head) for each row of the kind."""
+    table2 = [c for c in CHAINS if c not in ("auto", "Quant+Zstd/JPEG")]
     rows = []
     for link in links:
         if kind in ("table2", "all"):
-            rows += [(link, "screens", chain) for chain in CHAINS]
-            rows += [(link, layout, "Quant+Zstd/Zstd") for layout in ("cubemap5", "cubemap1+4/4")]
+            rows += [(link, "screens", chain, "still") for chain in table2 + ["auto"]]
+            rows += [(link, layout, "Quant+Zstd/Zstd", "still") for layout in ("cubemap5", "cubemap1+4/4")]
+            rows += [(link, "screens", chain, "moving") for chain in MOVING_CHAINS]
+            rows += [(link, "cubemap1+4/4", "Quant+Zstd/Zstd", "moving")]
         if kind == "all":
-            rows += [(link, layout, chain) for layout in ("cubemap5", "cubemap1+4/4") for chain in CHAINS if chain != "Quant+Zstd/Zstd"]
+            rows += [(link, layout, chain, "still") for layout in ("cubemap5", "cubemap1+4/4") for chain in table2 if chain != "Quant+Zstd/Zstd"]
         if kind == "quick":
-            rows += [(link, "screens", c) for c in ("raw/raw", "LZ4/LZ4", "Quant+Zstd/Zstd")]
-            rows += [(link, layout, "Quant+Zstd/Zstd") for layout in ("cubemap5", "cubemap1+4/4")]
+            rows += [(link, "screens", c, "still") for c in ("raw/raw", "LZ4/LZ4", "Quant+Zstd/Zstd", "auto")]
+            rows += [(link, "screens", c, "moving") for c in ("Quant+Zstd/Zstd", "auto")]
+            rows += [(link, layout, "Quant+Zstd/Zstd", "still") for layout in ("cubemap5", "cubemap1+4/4")]
     return rows
+
+
+def key_of(r):
+    return (r["link"], r["layout"], r["chain"], r.get("head", "still"))
 
 
 def pixels(status_screens, layout, face_size):
@@ -73,7 +89,7 @@ def pixels(status_screens, layout, face_size):
     return face_size * face_size * {"cubemap6": 6, "cubemap5": 5, "cubemap1+4/4": 2}[layout]
 
 
-def measure(bin_dir, link, layout, chain, seconds, warmup):
+def measure(bin_dir, link, layout, chain, head, seconds, warmup):
     work = tempfile.mkdtemp(prefix="hrr-e2e-")
     server, server_port = start_render_server(os.path.join(bin_dir, "hrr-render-server"), threads=None)
     relay = subprocess.Popen([os.path.join(bin_dir, "hrr-link-relay"), "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}",
@@ -91,7 +107,8 @@ def measure(bin_dir, link, layout, chain, seconds, warmup):
         config["codecs"] = dict(CHAINS[chain], jpeg_quality=90)
         config["views"] = dict(config["views"], layout=layout, face_size=face_size)
         config["scene"] = dict(config["scene"], play_fps=30)
-        config["tracking"] = {"source": "static", "head": [0, 1.6, 0.9]}
+        config["tracking"] = ({"source": "static", "head": [0, 1.6, 0.9]} if head == "still" else
+                              {"source": "scripted", "head": [0, 1.6, 0.9], "script": {"path": "orbit", "period_s": 8, "radius_m": 0.3}})
         config["status"] = {"listen": "127.0.0.1:0"}
         config["display"].pop("swap_log", None)
         path = os.path.join(work, "cluster.json")
@@ -110,7 +127,9 @@ def measure(bin_dir, link, layout, chain, seconds, warmup):
         whole = frames * pixels(b["screens"], layout, face_size) * 4
         rel = lambda layer: 100.0 * (b["tiles"][layer]["coded_bytes"] - a["tiles"][layer]["coded_bytes"]) / whole
         fps = [n["local_fps"] for n in b["nodes"] if n["local_fps"] is not None]
-        return {"link": link, "layout": layout, "chain": chain, "seconds": dt, "mpix": pixels(b["screens"], layout, face_size) / 1e6,
+        chosen = b.get("codecs_auto")
+        return {"link": link, "layout": layout, "chain": chain, "head": head, "seconds": dt,
+                "auto": chosen and {"chain": chosen["chain"], "scale": chosen["scale"], "switches": chosen["switches"], "reason": chosen["reason"]}, "mpix": pixels(b["screens"], layout, face_size) / 1e6,
                 "local_hz": min(fps) if fps else 0, "local_hz_max": max(fps) if fps else 0,
                 "mb_per_s": (b["link"]["bytes_in"] - a["link"]["bytes_in"]) / dt / 1e6,
                 "latency_s": b["latency_ms"]["p50"] / 1000, "latency_p95_s": b["latency_ms"]["p95"] / 1000,
@@ -124,14 +143,38 @@ def measure(bin_dir, link, layout, chain, seconds, warmup):
             stop_process(p)
 
 
+def chain_text(r):
+    if r["chain"] != "auto":
+        return r["chain"]
+    a = r.get("auto") or {}
+    return f"auto → {a.get('chain', '?')} @ {a.get('scale', 1):.2f}" + (f" ({a['switches']} switches)" if a.get("switches") else "")
+
+
 def table(results):
-    lines = ["| link | layout | depth / colour | MPix | local Hz (min of nodes) | MB/s | latency p50 s | remote Hz | depth % | RGB % | seeds: local Hz, MB/s, latency s, remote Hz, depth %, RGB % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| link | head | layout | depth / colour | MPix | local Hz (min of nodes) | MB/s | latency p50 s | remote Hz | depth % | RGB % | seeds: local Hz, MB/s, latency s, remote Hz, depth %, RGB % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         seed = SEEDS.get((r["layout"], r["chain"]))
-        seed_text = ", ".join(f"{v:g}" for v in seed) if seed and r["link"] == "a" else "–"
-        lines.append(f"| {LINKS[r['link']]['name']} | {r['layout']} | {r['chain']} | {r['mpix']:.2f} | {r['local_hz']:.0f} | {r['mb_per_s']:.1f} | "
-                     f"{r['latency_s']:.2f} | {r['remote_hz']:.1f} | {r['depth_pct']:.1f} | {r['rgb_pct']:.1f} | {seed_text} |")
+        seed_text = ", ".join(f"{v:g}" for v in seed) if seed and r["link"] == "a" and r.get("head", "still") == "still" else "–"
+        lines.append(f"| {LINKS[r['link']]['name']} | {r.get('head', 'still')} | {r['layout']} | {chain_text(r)} | {r['mpix']:.2f} | {r['local_hz']:.0f} | "
+                     f"{r['mb_per_s']:.1f} | {r['latency_s']:.2f} | {r['remote_hz']:.1f} | {r['depth_pct']:.1f} | {r['rgb_pct']:.1f} | {seed_text} |")
+    return "\n".join(lines)
+
+
+def auto_against_fixed(results):
+    """For each link and head: codecs.auto's remote rate beside the best fixed chain's (screens layout)."""
+    lines = ["| link | head | auto's choice | auto remote Hz | best fixed chain | its remote Hz | auto / best |", "|---|---|---|---|---|---|---|"]
+    for link in LINKS:
+        for head in ("still", "moving"):
+            rows = [r for r in results if r["link"] == link and r.get("head", "still") == head and r["layout"] == "screens"]
+            auto = [r for r in rows if r["chain"] == "auto"]
+            fixed = [r for r in rows if r["chain"] != "auto"]
+            if not auto or not fixed:
+                continue
+            best = max(fixed, key=lambda r: r["remote_hz"])
+            a = auto[0]
+            lines.append(f"| {LINKS[link]['name']} | {head} | {chain_text(a)} | {a['remote_hz']:.1f} | {best['chain']} | {best['remote_hz']:.1f} | "
+                         f"{a['remote_hz'] / best['remote_hz']:.2f} |")
     return "\n".join(lines)
 
 
@@ -149,20 +192,20 @@ def main():
     store = os.path.join(args.out, "e2e.json")
     results = [] if args.fresh or not os.path.exists(store) else json.load(open(store))
     rows = rows_of(args.rows, args.links.split(","))
-    todo = [r for r in rows if not any((x["link"], x["layout"], x["chain"]) == r for x in results)]
+    todo = [r for r in rows if not any(key_of(x) == r for x in results)]
     print(f"e2e: {len(rows)} rows, {len(todo)} to measure, about {len(todo) * (args.seconds + args.warmup + 8):.0f} s "
           f"({args.seconds:g} s each after {args.warmup:g} s of warm-up); results kept row by row in {store}", flush=True)
-    for i, (link, layout, chain) in enumerate(todo):
-        print(f"e2e: [{i + 1}/{len(todo)}] {LINKS[link]['name']}, {layout}, {chain} ...", end="", flush=True)
-        r = measure(os.path.abspath(args.bin_dir), link, layout, chain, args.seconds, args.warmup)
-        print(f" local {r['local_hz']:.0f} Hz, {r['mb_per_s']:.1f} MB/s, latency {r['latency_s']:.2f} s, remote {r['remote_hz']:.1f} Hz, "
+    for i, (link, layout, chain, head) in enumerate(todo):
+        print(f"e2e: [{i + 1}/{len(todo)}] {LINKS[link]['name']}, {head} head, {layout}, {chain} ...", end="", flush=True)
+        r = measure(os.path.abspath(args.bin_dir), link, layout, chain, head, args.seconds, args.warmup)
+        print(f"{' -> ' + chain_text(r) if chain == 'auto' else ''} local {r['local_hz']:.0f} Hz, {r['mb_per_s']:.1f} MB/s, latency {r['latency_s']:.2f} s, remote {r['remote_hz']:.1f} Hz, "
               f"depth {r['depth_pct']:.1f} %, RGB {r['rgb_pct']:.1f} %", flush=True)
         results.append(r)
         with open(store, "w") as f:
             json.dump(results, f, indent=1)
     order = {r: i for i, r in enumerate(rows)}
-    shown = sorted([r for r in results if (r["link"], r["layout"], r["chain"]) in order], key=lambda r: order[(r["link"], r["layout"], r["chain"])])
-    text = table(shown)
+    shown = sorted([r for r in results if key_of(r) in order], key=lambda r: order[key_of(r)])
+    text = table(shown) + "\n\ncodecs.auto against the best fixed chain of each link (screens layout):\n\n" + auto_against_fixed(shown)
     with open(os.path.join(args.out, "e2e.md"), "w") as f:
         f.write(text + "\n")
     print(text)

@@ -7,7 +7,7 @@
    frames reach every node.
 2. The server killed (SIGKILL) and started again on its port: the gateway sees the link go, the nodes
    keep presenting the last frame at their rate, the gateway reconnects, new frames reach every node.
-3. One node slowed (SIGSTOP for 2 s, twice): the other nodes keep their rate (they do not wait for a
+3. One node slowed (SIGSTOP for 2.5 s, twice): the other nodes keep their rate (they do not wait for a
    node they know is late), the gateway counts the frames it dropped for the slow node, the slow node
    counts its late swaps, and afterwards every node shows new frames again.
 
@@ -66,16 +66,14 @@ def rank_pids(root_pid):
     return ranks
 
 
-def rates_over(job, seconds):
-    """(first status, last status, elapsed s) over `seconds`, the nodes' reports a second apart or more."""
-    a, ta = job.status(), time.monotonic()
-    time.sleep(seconds)
-    b, tb = job.status(), time.monotonic()
-    return a, b, tb - ta
-
-
-def swaps_per_s(a, b, dt):
-    return {n["rank"]: (m["swaps"] - n["swaps"]) / dt for n, m in zip(a["nodes"], b["nodes"])}
+def local_rates(job, seconds):
+    """The nodes' own local_fps, sampled once a second for `seconds` (each report covers the second
+    before it: counting swaps between two /status reads would depend on when the reports fell)."""
+    samples = []
+    for _ in range(int(seconds)):
+        time.sleep(1.0)
+        samples.append({n["rank"]: n["local_fps"] for n in job.status()["nodes"]})
+    return {r: min(s[r] for s in samples) for r in samples[0]}
 
 
 work = tempfile.mkdtemp(prefix="hrr-faults-")
@@ -112,15 +110,16 @@ try:
                    "three frames and a frame on every node")
 
     # 1. Moving pose: the local rate at its target, the remote rate far below it.
-    a, b, dt = rates_over(job, 4.0)
-    local = swaps_per_s(a, b, dt)
-    remote = (b["frames"]["complete"] - a["frames"]["complete"]) / dt
-    print(f"moving head: local {', '.join(f'node {r} {v:.1f} Hz' for r, v in local.items())}; remote {remote:.1f} Hz", flush=True)
+    a, ta = job.status(), time.monotonic()
+    local = local_rates(job, 4)
+    b, tb = job.status(), time.monotonic()
+    remote = (b["frames"]["complete"] - a["frames"]["complete"]) / (tb - ta)
+    print(f"moving head: local {', '.join(f'node {r} {v:.1f} Hz' for r, v in local.items())} (lowest of 4 reports); remote {remote:.1f} Hz", flush=True)
     for r, v in local.items():
-        check(v >= 0.8 * RATE_HZ, f"node {r}: {v:.1f} swaps/s with the head moving, not about {RATE_HZ}")
+        check(v >= 0.8 * RATE_HZ, f"node {r}: {v:.1f} Hz with the head moving, not about {RATE_HZ}")
     check(0.3 <= remote <= min(local.values()) / 4, f"remote {remote:.1f} Hz: not far below the local rate yet above nothing")
     for n, m in zip(a["nodes"], b["nodes"]):
-        check(m["presented_frame"] > n["presented_frame"], f"node {n['rank']}: no new remote frame in {dt:.1f} s")
+        check(m["presented_frame"] > n["presented_frame"], f"node {n['rank']}: no new remote frame in {tb - ta:.1f} s")
 
     # 2. The server killed and started again.
     held_connects = job.status()["link"]["connects"]
@@ -130,10 +129,12 @@ try:
     job.wait_until(lambda s: s["link"]["state"] != "up", 3, "the link seen down once the server was killed")
     down_seen = time.monotonic() - killed_at
     time.sleep(1.1)  # reports from after the kill
-    a, b, dt = rates_over(job, 1.0)
-    for r, v in swaps_per_s(a, b, dt).items():
-        check(v >= 0.8 * RATE_HZ, f"node {r}: {v:.1f} swaps/s with the server gone, not about {RATE_HZ}")
+    a = job.status()
+    for r, v in local_rates(job, 2).items():
+        check(v >= 0.8 * RATE_HZ, f"node {r}: {v:.1f} Hz with the server gone, not about {RATE_HZ}")
+    b = job.status()  # 2 s on: at least one report of every node in between
     for n, m in zip(a["nodes"], b["nodes"]):
+        check(m["swaps"] > n["swaps"] + RATE_HZ / 2, f"node {n['rank']}: {m['swaps'] - n['swaps']} swaps in 2 s with the server gone")
         check(m["presented_frame"] == n["presented_frame"], f"node {n['rank']}: frame {n['presented_frame']} -> {m['presented_frame']} with the server gone")
     held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
     server, _ = start_render_server(render_server, port=server_port)
@@ -144,22 +145,19 @@ try:
     print(f"server killed: link seen down after {down_seen:.2f} s; the nodes kept their rate on frame(s) {sorted(set(held.values()))}; "
           f"link up {up_after:.2f} s after the restart, new frames on every node {time.monotonic() - restarted_at:.2f} s after it", flush=True)
 
-    # 3. One node slowed: rank 3 stopped for 2 s, twice.
+    # 3. One node slowed: rank 3 stopped for 2.5 s, twice.
     pids = rank_pids(job.process.pid)
     check(sorted(pids) == [0, 1, 2, 3], f"the job's ranks: {sorted(pids)}")
     slow = pids[3]
     a = job.status()
-    ta = time.monotonic()
     others_during = []
     for _ in range(2):
         os.kill(slow, signal.SIGSTOP)
         try:
+            # A report of nodes 1 and 2 made 1.2 s or more into the stop covers a second of it.
+            time.sleep(2.2)
+            others_during.append({n["rank"]: n["local_fps"] for n in job.status()["nodes"]})
             time.sleep(0.3)
-            s0, t0 = job.status(), time.monotonic()
-            time.sleep(1.1)
-            s1, t1 = job.status(), time.monotonic()
-            others_during.append(swaps_per_s(s0, s1, t1 - t0))
-            time.sleep(0.6)
         finally:
             os.kill(slow, signal.SIGCONT)
         time.sleep(1.0)
@@ -167,8 +165,7 @@ try:
     b = job.status()
     for during in others_during:
         for r in (1, 2):
-            # The nodes report once a second: a window of 1.1 s holds one or two reports.
-            check(during[r] >= 0.6 * RATE_HZ, f"node {r}: {during[r]:.1f} swaps/s while node 3 was stopped, not about {RATE_HZ}")
+            check(during[r] >= 0.8 * RATE_HZ, f"node {r}: {during[r]:.1f} Hz while node 3 was stopped, not about {RATE_HZ}")
     dropped = b["nodes"][2]["frames_dropped"] - a["nodes"][2]["frames_dropped"]
     late = (b["nodes"][2]["late_swaps"] or 0) - (a["nodes"][2]["late_swaps"] or 0)
     check(dropped > 0, f"no frames counted dropped for the stopped node ({b['nodes'][2]})")
@@ -176,7 +173,7 @@ try:
     check(all(b["nodes"][i]["frames_dropped"] == a["nodes"][i]["frames_dropped"] for i in (0, 1)), "frames dropped for the nodes that kept up")
     held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
     job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node after the slow node is back")
-    print(f"node 3 stopped 2 s twice: nodes 1 and 2 swapped at "
+    print(f"node 3 stopped 2.5 s twice: nodes 1 and 2 swapped at "
           f"{', '.join(f'{d[1]:.0f}/{d[2]:.0f}' for d in others_during)} Hz meanwhile; the gateway dropped {dropped} frame(s) for node 3, "
           f"which counted {late} late swap(s); new frames on every node afterwards", flush=True)
 

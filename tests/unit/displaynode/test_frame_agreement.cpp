@@ -125,6 +125,10 @@ TEST(InProcessSwapBarrier, ANodeKnownLateIsNotWaitedForAgainUntilItIsBack) {
     EXPECT_LT(punctual_waits[1], 75ms) << "later rounds do not wait again for a node known late";
     EXPECT_LT(punctual_waits[2], 75ms);
     for (int i = 0; i < 3; ++i) EXPECT_FALSE(punctual_answers[std::size_t(i)]) << "no answer, so no frame switched, round " << i;
+    for (int i = 1; i < 3; ++i) {
+        ASSERT_TRUE(late_answers[std::size_t(i)]);
+        EXPECT_TRUE(late_answers[std::size_t(i)]->late) << "round " << i << ": the other left it after a short wait: nobody switches on it";
+    }
     ASSERT_TRUE(punctual_answers[3]);
     ASSERT_TRUE(late_answers[3]);
     EXPECT_EQ(newest_common(punctual_answers[3]->frames), 2u) << "the rounds meet again once the late node is back";

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <cstring>
 #include <random>
 
@@ -207,4 +209,32 @@ TEST(CodecPolicy, ChainsMapToConfigKeysAndBack) {
     hrr::config::CodecConfig zfp;
     zfp.depth = hrr::config::DepthCodec::zfp;
     EXPECT_FALSE(chain_of(zfp));
+}
+
+TEST(CodecPolicy, TimesOffTheWireThatAreNotNumbersCountAsNothing) {
+    CodecPolicy policy({}, 2, 0, 1.0);
+    World world;
+    auto now = Clock::time_point{} + std::chrono::hours(1);
+    for (int i = 0; i < 6; ++i) {
+        auto [f, took] = world.frame(0, 1.0);
+        f.render_ms = i % 2 ? std::numeric_limits<double>::quiet_NaN() : -5;
+        f.encode_ms = i % 3 ? std::numeric_limits<double>::infinity() : 1e30;
+        now += std::chrono::seconds(1);
+        policy.observe(f, now);
+    }
+    for (std::size_t c = 0; c < auto_chains.size(); ++c) {
+        const auto p = policy.predict(c, 1.0, 0.01);
+        EXPECT_TRUE(std::isfinite(p.hz) && p.hz > 0) << auto_chains[c].name;
+        EXPECT_TRUE(std::isfinite(p.remote_s)) << auto_chains[c].name;
+    }
+    const auto choice = policy.decide(now, 10);
+    if (choice) {
+        EXPECT_TRUE(std::isfinite(choice->predicted_hz));
+    }
+}
+
+TEST(CodecPolicy, ARoundTripThatSetsThePaceKeepsTheScale) {
+    World world;  // 10 MB/s, 200 ms: two requests in flight cap the rate near 10 Hz, pixels or not
+    const Outcome r = run(world, {}, chain_named("Quant+Zstd/Zstd"), 200);
+    EXPECT_EQ(r.scale, 1.0) << "fewer pixels would gain too little";
 }

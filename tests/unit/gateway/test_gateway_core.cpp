@@ -478,3 +478,36 @@ TEST(GatewayCore, ALayoutChangeReachesTheNodesWithTheFramesPlannedByIt) {
     while (gateway.sink.last_tick().eye_separation_m != 0.07 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
     EXPECT_EQ(gateway.sink.last_tick().eye_separation_m, 0.07) << "the nodes' eyes follow the running separation";
 }
+
+TEST(GatewayCore, CodecsAutoLearnsFromFramesAndAReloadKeepsOrEndsIt) {
+    Remote remote(0);
+    auto c = gateway_config(remote.port());
+    c.codecs.automatic = true;  // the default chain, JPEG / QUANT24+LZ4, is one of codecs.auto's: it starts there
+    c.tracking.source = config::TrackingSource::scripted;  // a moving head: frame after frame
+    c.tracking.script_period_s = 2;
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(3));
+    std::optional<AutoCodecFigures> figures;
+    for (int i = 0; i < 250 && !figures; ++i, std::this_thread::sleep_for(20ms)) figures = gateway.core.stats().auto_codecs;
+    ASSERT_TRUE(figures) << "no frame was learnt from";
+    EXPECT_FALSE(figures->chain.empty());
+    const auto status = gateway.status_now();
+    ASSERT_TRUE(status["codecs_auto"].is_object()) << status.dump();
+    EXPECT_EQ(status["codecs_auto"]["chain"], figures->chain);
+    EXPECT_TRUE(status["codecs_auto"]["reason"].is_string());
+    EXPECT_TRUE(gateway.sink.codecs().count({Codec::jpeg, Entropy::none})) << "frames of the starting chain";
+
+    // The same file again keeps the running choice; one with codecs.auto off ends it.
+    std::promise<std::string> same;
+    asio::post(gateway.io, [&] { same.set_value(gateway.core.apply_settings(c)); });
+    EXPECT_EQ(same.get_future().get(), "nothing");
+    auto off = c;
+    off.codecs.automatic = false;
+    std::promise<std::string> ended;
+    asio::post(gateway.io, [&] { ended.set_value(gateway.core.apply_settings(off)); });
+    EXPECT_NE(ended.get_future().get().find("codecs"), std::string::npos);
+    bool gone = false;
+    for (int i = 0; i < 250 && !gone; ++i, std::this_thread::sleep_for(20ms)) gone = !gateway.core.stats().auto_codecs;
+    EXPECT_TRUE(gone) << "/status no longer shows a choice";
+    EXPECT_TRUE(gateway.status_now()["codecs_auto"].is_null());
+}
