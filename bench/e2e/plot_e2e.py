@@ -10,9 +10,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from run_e2e import LINKS, SEEDS, chain_text  # noqa: E402
+from run_e2e import LINKS, SEEDS, chain_text, key_of, rows_of  # noqa: E402
 
-results = json.load(open(sys.argv[1]))
+order = {}
+for row in rows_of("table2", list(LINKS)) + rows_of("all", list(LINKS)):
+    order.setdefault(row, len(order))
+results = sorted(json.load(open(sys.argv[1])), key=lambda r: order.get(key_of(r), len(order)))
 labels = [f"{LINKS[r['link']]['name']}, {r.get('head', 'still')} head\n{r['layout']}, {chain_text(r)}" for r in results]
 x = range(len(results))
 fig, (top, bottom) = plt.subplots(2, 1, figsize=(max(8, len(results) * 0.45), 9), sharex=True)

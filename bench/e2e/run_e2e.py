@@ -13,7 +13,7 @@ Markdown table, with the seeds' rows beside ours, goes to bench/results/e2e.md.
 Beyond the seeds: rows with the head moving (scripted orbit: every tile changes, the hard input),
 and rows with `codecs.auto` choosing the chain and scale, beside the best fixed chain of their link.
 
-usage: run_e2e.py BIN_DIR [--links a,b,c] [--rows table2|quick|all] [--seconds S] [--out DIR] [--fresh]
+usage: run_e2e.py BIN_DIR [--links a,b,c] [--rows table2|quick|all] [--seconds S] [--out DIR] [--fresh (these links again)]
 links: a = 1 Gbit/s LAN (no added delay), b = 10 MB/s with 200 ms RTT (the seeds' SC demo),
        c = 50 Mbit/s with 30 ms RTT"""
 import argparse
@@ -186,12 +186,15 @@ def main():
     parser.add_argument("--seconds", type=float, default=10)
     parser.add_argument("--warmup", type=float, default=3)
     parser.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
-    parser.add_argument("--fresh", action="store_true")
+    parser.add_argument("--fresh", action="store_true", help="measure the rows of these links again")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     store = os.path.join(args.out, "e2e.json")
-    results = [] if args.fresh or not os.path.exists(store) else json.load(open(store))
-    rows = rows_of(args.rows, args.links.split(","))
+    links = args.links.split(",")
+    results = json.load(open(store)) if os.path.exists(store) else []
+    if args.fresh:  # the links asked for start over; the others' rows stay
+        results = [r for r in results if r["link"] not in links]
+    rows = rows_of(args.rows, links)
     todo = [r for r in rows if not any(key_of(x) == r for x in results)]
     print(f"e2e: {len(rows)} rows, {len(todo)} to measure, about {len(todo) * (args.seconds + args.warmup + 8):.0f} s "
           f"({args.seconds:g} s each after {args.warmup:g} s of warm-up); results kept row by row in {store}", flush=True)
