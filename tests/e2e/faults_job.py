@@ -15,7 +15,6 @@ Throughout, every tick that several nodes swapped shows the same remote frame on
 swap logs, CONFIG.md §5).
 
 usage: faults_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
-import csv
 import json
 import os
 import re
@@ -28,17 +27,13 @@ import time
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob  # noqa: E402
+from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
 launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
 RATE_HZ = 30
-problems = []
-
-
-def check(ok, what):
-    if not ok:
-        problems.append(what)
-        print("FAIL:", what, flush=True)
+problems = Problems()
+check = problems.check
 
 
 def rank_pids(root_pid):
@@ -181,13 +176,8 @@ try:
     code = job.stop()
     check(code == 0, f"hrr-launch exited {code}")
 
-    logs = {}
-    for rank in (1, 2, 3):
-        with open(os.path.join(work, f"swaps-{rank}.csv")) as f:
-            logs[rank] = {int(r["tick"]): int(r["frame_id"]) for r in csv.DictReader(f)}
-    ticks = set().union(*logs.values())
-    shared = [t for t in sorted(ticks) if sum(t in logs[r] for r in logs) >= 2]
-    differ = [t for t in shared if len({logs[r][t] for r in logs if t in logs[r]}) > 1]
+    logs = read_swap_logs(work, (1, 2, 3))
+    shared, differ = swap_agreement(logs)
     check(len(shared) >= 200, f"only {len(shared)} ticks swapped by several nodes")
     check(not differ, f"{len(differ)} of {len(shared)} ticks show different frames on different nodes (first: {differ[:3]})")
     shown = sorted(set(logs[1].values()))
@@ -205,7 +195,4 @@ finally:
     for p in (relay, server):
         stop_process(p)
 
-if problems:
-    print("".join(job.log[-40:]) if job else "")
-    raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems))
-print("faults: survived")
+problems.verdict("faults: survived", job.log if job else ())

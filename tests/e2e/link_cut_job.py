@@ -7,7 +7,6 @@ its local rate on the last complete frame; then the gateway reconnects and every
 the same remote frame as the other node's swap of that tick (the swap logs, CONFIG.md §5).
 
 usage: link_cut_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
-import csv
 import json
 import os
 import re
@@ -20,16 +19,12 @@ import time
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob  # noqa: E402
+from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
 launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
-problems = []
-
-
-def check(ok, what):
-    if not ok:
-        problems.append(what)
-        print("FAIL:", what, flush=True)
+problems = Problems()
+check = problems.check
 
 
 work = tempfile.mkdtemp(prefix="hrr-cut-")
@@ -76,12 +71,15 @@ try:
         else:  # only the heartbeat timeout (1.5 s of nothing received) can tell
             check(1.0 <= down_seen <= 2.8, f"a silent link seen down after {down_seen:.2f} s, not about remote.timeout_ms (1.5 s)")
         if kind == "closed":  # the nodes report once a second: figures from after the cut, over a second of it
-            time.sleep(1.1)
+            # 1.5 s apart, so that every node has reported at least once in between (about once a second),
+            # and both well inside the 3 s cut.
+            time.sleep(max(0.0, 1.05 - (time.monotonic() - cut_at)))
             a = job.status()
-            time.sleep(1.0)
+            time.sleep(1.5)
             b = job.status()
             for n, m in zip(a["nodes"], b["nodes"]):
-                check(m["swaps"] - n["swaps"] >= 20, f"node {n['rank']}: {m['swaps'] - n['swaps']} swaps in 1 s with the link cut (30 Hz)")
+                check(m["swaps"] - n["swaps"] >= 20, f"node {n['rank']}: {m['swaps'] - n['swaps']} swaps in 1.5 s with the link cut (30 Hz)")
+                check(m["local_fps"] >= 24, f"node {n['rank']}: {m['local_fps']:.1f} Hz with the link cut, not about 30")
                 check(m["presented_frame"] == n["presented_frame"], f"node {n['rank']}: frame {n['presented_frame']} -> {m['presented_frame']} with the link cut")
         held = {n["rank"]: n["presented_frame"] for n in job.status()["nodes"]}
         back = job.wait_until(lambda s: s["link"]["connects"] >= connects and s["link"]["state"] == "up", 10, f"the link up again ({kind})")
@@ -96,13 +94,8 @@ try:
     check(code == 0, f"hrr-launch exited {code}")
 
     # Every tick that both nodes swapped shows the same frame on both.
-    logs = {}
-    for rank in (1, 2):
-        with open(os.path.join(work, f"swaps-{rank}.csv")) as f:
-            rows = list(csv.DictReader(f))
-        logs[rank] = {int(r["tick"]): int(r["frame_id"]) for r in rows}
-    common = sorted(set(logs[1]) & set(logs[2]))
-    differ = [t for t in common if logs[1][t] != logs[2][t]]
+    logs = read_swap_logs(work, (1, 2))
+    common, differ = swap_agreement(logs)
     check(len(common) >= 100, f"only {len(common)} ticks swapped by both nodes")
     check(not differ, f"{len(differ)} of {len(common)} ticks show different frames on the two nodes (first: tick {differ[:1]})")
     frames = sorted(set(logs[1].values()))
@@ -113,7 +106,4 @@ finally:
     for p in (relay, server):
         stop_process(p)
 
-if problems:
-    print("".join(job.log[-30:]) if job else "")
-    raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems))
-print("link cut: survived")
+problems.verdict("link cut: survived", job.log if job else ())

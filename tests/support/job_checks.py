@@ -1,0 +1,40 @@
+"""What the whole-system jobs check with: a list of problems that does not stop at the first (each
+printed as it is found), ended by one verdict; and the swap logs (CONFIG.md §5) read and compared
+across nodes."""
+import csv
+import os
+
+
+class Problems:
+    def __init__(self):
+        self.found = []
+
+    def check(self, ok, what):
+        if not ok:
+            self.found.append(what)
+            print("FAIL:", what, flush=True)
+        return ok
+
+    def verdict(self, success_line, log_lines=()):
+        """Raises SystemExit with every problem (after the job's last log lines), or prints success_line."""
+        if self.found:
+            print("".join(list(log_lines)[-40:]))
+            raise SystemExit(f"{len(self.found)} problem(s): " + "; ".join(self.found))
+        print(success_line)
+
+
+def read_swap_logs(work, ranks):
+    """{rank: {tick: frame_id}} from each rank's swaps-<rank>.csv in `work`."""
+    logs = {}
+    for rank in ranks:
+        with open(os.path.join(work, f"swaps-{rank}.csv")) as f:
+            logs[rank] = {int(r["tick"]): int(r["frame_id"]) for r in csv.DictReader(f)}
+    return logs
+
+
+def swap_agreement(logs):
+    """(ticks swapped by two nodes or more, those of them where the nodes showed different frames)."""
+    ticks = sorted(set().union(*logs.values()))
+    shared = [t for t in ticks if sum(t in log for log in logs.values()) >= 2]
+    differ = [t for t in shared if len({log[t] for log in logs.values() if t in log}) > 1]
+    return shared, differ
