@@ -27,6 +27,7 @@ add_library(hrr_gateway_link
   service_notifier.cpp
   settings_control.cpp
   status/access_token.cpp
+  status/http_request.cpp
   status/metrics_text.cpp
   status/status_json.cpp
   status/status_routes.cpp

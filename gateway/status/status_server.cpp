@@ -1,11 +1,15 @@
 #include "gateway/status/status_server.hpp"
 
+#include "gateway/status/http_request.hpp"
+
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <list>
+#include <mutex>
 #include <optional>
 
 namespace hrr::gateway {
@@ -17,18 +21,26 @@ using tcp = asio::ip::tcp;
 
 namespace {
 constexpr std::size_t max_connections = 64;
-constexpr std::size_t max_header_bytes = 8192;
-constexpr std::uint64_t max_body_bytes = 64 * 1024;
 constexpr auto io_timeout = std::chrono::seconds(10);
 }  // namespace
+
+namespace {
+class HttpSession;
+}
 
 struct StatusServer::State : std::enable_shared_from_this<StatusServer::State> {
     tcp::acceptor acceptor;
     Handler handle;
     std::atomic<std::size_t> connections{0};
     bool stopped = false;
+    // Every open connection, so that a full endpoint can make room: slow clients holding every
+    // connection (slowloris) must not lock the operator out.
+    std::mutex sessions_mutex;
+    std::list<std::weak_ptr<HttpSession>> sessions;
+    std::atomic<std::uint64_t> evicted{0};
     State(asio::io_context& io, Handler h) : acceptor(io), handle(std::move(h)) {}
     void accept();
+    bool evict_the_longest_waiting();
 };
 
 namespace {
@@ -38,23 +50,35 @@ public:
     HttpSession(tcp::socket socket, std::shared_ptr<StatusServer::State> server) : stream_(std::move(socket)), server_(std::move(server)) {}
     ~HttpSession() { --server_->connections; }
     void start() { read(); }
+    // Since when it has waited for a request that has not come whole; nullopt while it answers one.
+    std::optional<std::int64_t> waiting_since_ns() const {
+        const std::int64_t t = waiting_since_ns_.load();
+        return t < 0 ? std::nullopt : std::optional(t);
+    }
+    // From any thread: closes the connection on its own strand (no longer waiting: not chosen twice).
+    void evict() {
+        waiting_since_ns_ = -1;
+        asio::post(stream_.get_executor(), [self = shared_from_this()] {
+            beast::error_code ignored;
+            self->stream_.socket().close(ignored);
+        });
+    }
 
 private:
+    static std::int64_t now_ns() { return std::chrono::steady_clock::now().time_since_epoch().count(); }
     void read() {
+        waiting_since_ns_ = now_ns();
         parser_.emplace();
-        parser_->header_limit(max_header_bytes);
-        parser_->body_limit(max_body_bytes);
+        limit_request(*parser_);
         stream_.expires_after(io_timeout);
         http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
     }
     void on_read(beast::error_code ec) {
         if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::operation_aborted) return close();
-        if (ec == http::error::body_limit || ec == http::error::header_limit) return reply(413, "request too large\n", false);
-        if (ec) return reply(400, "malformed request: " + ec.message() + "\n", false);
+        if (ec) return send(refusal(ec), false);
+        waiting_since_ns_ = -1;
         auto& request = parser_->get();
-        HttpRequest r{std::string(request.method_string()), std::string(request.target()), std::move(request.body()),
-                      std::string(request[http::field::authorization]), std::string(request[http::field::cookie]),
-                      std::string(request[http::field::content_type])};
+        HttpRequest r = http_request_of(request);
         HttpReply reply;
         try {
             reply = server_->handle(r);
@@ -64,7 +88,6 @@ private:
         }
         send(std::move(reply), request.keep_alive());
     }
-    void reply(unsigned status, std::string text, bool keep_alive) { send(HttpReply{status, "text/plain", std::move(text), {}}, keep_alive); }
     void send(HttpReply r, bool keep_alive) {
         auto response = std::make_shared<http::response<http::string_body>>(http::status(r.status), 11);
         response->set(http::field::server, "hrr-gateway");
@@ -86,9 +109,10 @@ private:
     }
 
     beast::tcp_stream stream_;
-    beast::flat_buffer buffer_{max_header_bytes};
-    std::optional<http::request_parser<http::string_body>> parser_;
+    beast::flat_buffer buffer_{max_request_header_bytes};
+    std::optional<HttpRequestParser> parser_;
     std::shared_ptr<StatusServer::State> server_;
+    std::atomic<std::int64_t> waiting_since_ns_{-1};
 };
 
 }  // namespace
@@ -97,16 +121,37 @@ void StatusServer::State::accept() {
     acceptor.async_accept(asio::make_strand(acceptor.get_executor()), [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
         if (self->stopped || ec == asio::error::operation_aborted) return;
         if (!ec) {
-            if (self->connections.load() >= max_connections) {
+            if (self->connections.load() >= max_connections && !self->evict_the_longest_waiting()) {
                 beast::error_code ignored;
-                socket.close(ignored);  // the endpoint is busy; the link is not disturbed
+                socket.close(ignored);  // every connection is busy answering; the link is not disturbed
             } else {
                 ++self->connections;
-                std::make_shared<HttpSession>(std::move(socket), self)->start();
+                auto session = std::make_shared<HttpSession>(std::move(socket), self);
+                {
+                    std::lock_guard lock(self->sessions_mutex);
+                    self->sessions.push_back(session);
+                }
+                session->start();
             }
         }
         self->accept();
     });
+}
+
+bool StatusServer::State::evict_the_longest_waiting() {
+    std::shared_ptr<HttpSession> oldest;
+    std::int64_t since = 0;
+    {
+        std::lock_guard lock(sessions_mutex);
+        sessions.remove_if([](const std::weak_ptr<HttpSession>& w) { return w.expired(); });
+        for (const auto& w : sessions)
+            if (auto s = w.lock())
+                if (const auto t = s->waiting_since_ns(); t && (!oldest || *t < since)) oldest = std::move(s), since = *t;
+    }
+    if (!oldest) return false;
+    oldest->evict();
+    if (++evicted % 100 == 1) spdlog::warn("status endpoint: all {} connections taken: closing the one that waited longest for a request ({} so far)", max_connections, evicted.load());
+    return true;
 }
 
 StatusServer::StatusServer(asio::io_context& io, const HostPort& where, Handler handle) : state_(std::make_shared<State>(io, std::move(handle))) {

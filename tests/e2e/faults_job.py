@@ -36,31 +36,6 @@ problems = Problems()
 check = problems.check
 
 
-def rank_pids(root_pid):
-    """{world rank: pid} of the job's processes below root_pid (mpirun's children carry OMPI_COMM_WORLD_RANK)."""
-    children = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open(f"/proc/{entry}/stat") as f:
-                    parent = int(f.read().rsplit(")", 1)[1].split()[1])
-                children.setdefault(parent, []).append(int(entry))
-            except (OSError, IndexError, ValueError):
-                pass
-    ranks, todo = {}, [root_pid]
-    while todo:
-        pid = todo.pop()
-        todo += children.get(pid, [])
-        try:
-            with open(f"/proc/{pid}/environ", "rb") as f:
-                env = dict(v.split(b"=", 1) for v in f.read().split(b"\0") if b"=" in v)
-            if b"OMPI_COMM_WORLD_RANK" in env:
-                ranks[int(env[b"OMPI_COMM_WORLD_RANK"])] = pid
-        except OSError:
-            pass
-    return ranks
-
-
 def local_rates(job, seconds):
     """The nodes' own local_fps, sampled once a second for `seconds` (each report covers the second
     before it: counting swaps between two /status reads would depend on when the reports fell)."""
@@ -141,7 +116,7 @@ try:
           f"link up {up_after:.2f} s after the restart, new frames on every node {time.monotonic() - restarted_at:.2f} s after it", flush=True)
 
     # 3. One node slowed: rank 3 stopped for 2.5 s, twice.
-    pids = rank_pids(job.process.pid)
+    pids = job.ranks()
     check(sorted(pids) == [0, 1, 2, 3], f"the job's ranks: {sorted(pids)}")
     slow = pids[3]
     a = job.status()
@@ -160,7 +135,9 @@ try:
     b = job.status()
     for during in others_during:
         for r in (1, 2):
-            check(during[r] >= 0.8 * RATE_HZ, f"node {r}: {during[r]:.1f} Hz while node 3 was stopped, not about {RATE_HZ}")
+            # One report, on a machine that runs everything: 60 % of the rate. What is tested is that they do
+            # not wait a whole swap_timeout_ms at every tick for the stopped node (that would be 4 Hz).
+            check(during[r] >= 0.6 * RATE_HZ, f"node {r}: {during[r]:.1f} Hz while node 3 was stopped, not about {RATE_HZ}")
     dropped = b["nodes"][2]["frames_dropped"] - a["nodes"][2]["frames_dropped"]
     late = (b["nodes"][2]["late_swaps"] or 0) - (a["nodes"][2]["late_swaps"] or 0)
     check(dropped > 0, f"no frames counted dropped for the stopped node ({b['nodes'][2]})")
@@ -186,7 +163,7 @@ try:
 finally:
     if job:
         if job.process.poll() is None:
-            for pid in rank_pids(job.process.pid).values():
+            for pid in job.ranks().values():
                 try:
                     os.kill(pid, signal.SIGCONT)  # never leave a stopped rank behind
                 except OSError:

@@ -2,6 +2,7 @@
 own, its log pumped in the background, the status page's address read from it, and a stop that
 never leaves a rank behind."""
 import json
+import os
 import re
 import signal
 import subprocess
@@ -31,6 +32,30 @@ class ClusterJob:
         if not ready.wait(timeout) or self.base is None:
             self.stop()
             raise SystemExit("the gateway did not say where its status page is:\n" + "".join(self.log[-30:]))
+
+    def ranks(self):
+        """{world rank: pid} of the job's processes (mpirun's children carry OMPI_COMM_WORLD_RANK)."""
+        children = {}
+        for entry in os.listdir("/proc"):
+            if entry.isdigit():
+                try:
+                    with open(f"/proc/{entry}/stat") as f:
+                        parent = int(f.read().rsplit(")", 1)[1].split()[1])
+                    children.setdefault(parent, []).append(int(entry))
+                except (OSError, IndexError, ValueError):
+                    pass
+        ranks, todo = {}, [self.process.pid]
+        while todo:
+            pid = todo.pop()
+            todo += children.get(pid, [])
+            try:
+                with open(f"/proc/{pid}/environ", "rb") as f:
+                    env = dict(v.split(b"=", 1) for v in f.read().split(b"\0") if b"=" in v)
+                if b"OMPI_COMM_WORLD_RANK" in env:
+                    ranks[int(env[b"OMPI_COMM_WORLD_RANK"])] = pid
+            except OSError:
+                pass
+        return ranks
 
     def status(self):
         with urllib.request.urlopen(self.base + "/status", timeout=10) as r:

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/write.hpp>
 #include <thread>
 
 #include "gateway/status/status_json.hpp"
@@ -49,6 +51,39 @@ TEST(StatusServer, AnswersAndRefusesBadRequestsWithoutStopping) {
     EXPECT_NE(e.ask("POST /status HTTP/1.1\r\nHost: x\r\nContent-Length: 999999999\r\n\r\n").find("HTTP/1.1 413"), std::string::npos);
     EXPECT_NE(e.ask("GET /status HTTP/1.1\r\nHost: x\r\nX-Long: " + std::string(20000, 'a') + "\r\n\r\n").find("HTTP/1.1 413"), std::string::npos);
     EXPECT_NE(e.ask("GET /status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").find("HTTP/1.1 200"), std::string::npos) << "still serving";
+}
+
+TEST(StatusServer, SlowClientsHoldingEveryConnectionDoNotLockTheOperatorOut) {
+    Endpoint e;
+    // 100 connections that send half a request line and then nothing: more than the endpoint's 64.
+    asio::io_context client;  // before the sockets: they go first
+    std::vector<asio::ip::tcp::socket> slow;
+    for (int i = 0; i < 100; ++i) {
+        auto& s = slow.emplace_back(client);
+        s.connect({asio::ip::make_address("127.0.0.1"), e.server.port()});
+        boost::system::error_code ignored;
+        asio::write(s, asio::buffer(std::string_view("GET /sta")), ignored);
+    }
+    for (int i = 0; i < 3; ++i) {
+        const auto ok = e.ask("GET /status HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+        EXPECT_NE(ok.find("HTTP/1.1 200"), std::string::npos) << "the slowest waiter made room: " << ok;
+    }
+    // Those still open are the newest: the endpoint closed the ones that had waited longest.
+    std::size_t closed = 0;
+    for (auto& s : slow) {
+        s.non_blocking(true);
+        char byte;
+        boost::system::error_code ec;
+        for (int tries = 0; tries < 50; ++tries) {
+            s.read_some(asio::buffer(&byte, 1), ec);
+            if (ec != asio::error::would_block) break;
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        if (ec && ec != asio::error::would_block) ++closed;
+    }
+    // 36 closed to let the last slow ones in, one more for the first answer (the others found its room).
+    EXPECT_GE(closed, 100u - 64u + 1u) << "at most 64 open at once";
+    EXPECT_LE(closed, 100u - 64u + 3u);
 }
 
 TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {

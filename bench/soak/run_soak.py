@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""Soak: the whole display cluster left running with trouble on a schedule, its processes watched.
+
+hrr-render-server behind hrr-link-relay (50 Mbit/s, 30 ms RTT), the gateway and three display nodes by
+`hrr-launch --local` at 30 Hz, the head orbiting. Every 30 s the relay cuts the link for 3 s (closed
+and silent cuts in turn); every 45 s the config is rewritten with the other layout (screens /
+cubemap1+4/4) and hrr-launch gets SIGHUP. Every 2 s: RSS, open file descriptors and threads of every
+process (the server, the relay, each rank). At the end:
+- fails when any process grew beyond noise: comparing the median of the last fifth of the run with
+  that of the second fifth (the first is warm-up): RSS by more than max(10 %, 8 MiB), fds by more
+  than 4, threads by more than 2;
+- fails when the swap logs show two nodes presenting different frames at the same tick, or when a
+  node did not keep its rate;
+- reports the time from each cut's end to a new frame on every node (p50, max), and the frames
+  lost across the cuts (cut off).
+Writes soak.json and soak.png (every process's figures over time) to OUT.
+
+usage: run_soak.py BIN_DIR OUT_DIR [--seconds 600]"""
+import argparse
+import json
+import os
+import re
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
+from cluster_job import ClusterJob  # noqa: E402
+from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
+
+RATE_HZ = 30
+CUT_EVERY_S, CUT_S, HUP_EVERY_S, SAMPLE_EVERY_S = 30, 3.0, 45, 2.0
+
+
+def process_figures(pid):
+    """(RSS bytes, open fds, threads) of a live process, or None when it is gone."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            fields = dict(line.split(":", 1) for line in f if ":" in line)
+        return (int(fields["VmRSS"].split()[0]) * 1024, len(os.listdir(f"/proc/{pid}/fd")), int(fields["Threads"]))
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def cluster_config(relay_port, layout):
+    wall = lambda x0, x1: {"bottom_left": [x0, 0, -1.5], "bottom_right": [x1, 0, -1.5], "top_left": [x0, 1.5, -1.5]}
+    return {
+        "version": 1,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{relay_port}", "reconnect_ms": [100, 400], "heartbeat_ms": 250, "timeout_ms": 1500},
+        "views": {"layout": layout, "face_size": 256},
+        "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1], "play_fps": 10},
+        "tracking": {"source": "scripted", "head": [0, 1.2, 0.3], "script": {"path": "orbit", "period_s": 6, "radius_m": 0.3}},
+        "display": {"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv", "link_indicator_s": 1},
+        "nodes": [{"rank": 1}, {"rank": 2}, {"rank": 3}],
+        "screens": [dict(name="left", node=1, size=[192, 192], **wall(-1.5, -0.5)),
+                    dict(name="middle", node=2, size=[192, 192], **wall(-0.5, 0.5)),
+                    dict(name="right", node=3, size=[192, 192], **wall(0.5, 1.5))],
+        "status": {"listen": "127.0.0.1:0"},
+    }
+
+
+def growth(series):
+    """(median of the second fifth, median of the last fifth) of a list of samples."""
+    n = len(series)
+    fifth = max(1, n // 5)
+    return statistics.median(series[fifth:2 * fifth] or series), statistics.median(series[-fifth:])
+
+
+def plot(samples, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    for name in sorted({k for s in samples for k in s["processes"]}):
+        t = [s["t"] for s in samples if name in s["processes"]]
+        for ax, i, scale in zip(axes, range(3), (1 / 2**20, 1, 1)):
+            ax.plot(t, [s["processes"][name][i] * scale for s in samples if name in s["processes"]], label=name)
+    for ax, label in zip(axes, ("RSS (MiB)", "open fds", "threads")):
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=3)
+    axes[0].set_title(f"soak: link cut every {CUT_EVERY_S} s for {CUT_S:g} s, SIGHUP with a new layout every {HUP_EVERY_S} s")
+    axes[2].set_xlabel("s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("bin_dir")
+    parser.add_argument("out_dir")
+    parser.add_argument("--seconds", type=float, default=600)
+    args = parser.parse_args()
+    bin_dir = os.path.abspath(args.bin_dir)
+    os.makedirs(args.out_dir, exist_ok=True)
+    print(f"soak: {args.seconds:g} s; a link cut every {CUT_EVERY_S} s, a SIGHUP every {HUP_EVERY_S} s; figures every {SAMPLE_EVERY_S:g} s", flush=True)
+    problems = Problems()
+    work = tempfile.mkdtemp(prefix="hrr-soak-")
+    job = server = relay = None
+    samples, recoveries = [], []
+    try:
+        server, server_port = start_render_server(os.path.join(bin_dir, "hrr-render-server"))
+        relay = subprocess.Popen([os.path.join(bin_dir, "hrr-link-relay"), "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}",
+                                  "--delay-ms", "15", "--rate-mbit", "50", "--cut-ms", str(int(CUT_S * 1000))],
+                                 stderr=subprocess.PIPE, text=True)
+        match = re.search(r"relay listening on [^ ]*:(\d+)", relay.stderr.readline())
+        if not match:
+            raise SystemExit("the relay did not start")
+        relay_port = int(match.group(1))
+        layouts = ["screens", "cubemap1+4/4"]
+        path = os.path.join(work, "cluster.json")
+        with open(path, "w") as f:
+            json.dump(cluster_config(relay_port, layouts[0]), f)
+        job = ClusterJob(os.path.join(bin_dir, "hrr-launch"), path, work)
+        job.wait_until(lambda s: s["frames"]["complete"] >= 3 and all(n["presented_frame"] for n in s["nodes"]), 60, "frames on every node")
+        start = time.monotonic()
+        next_cut, next_hup, next_sample, cuts, hups = start + CUT_EVERY_S, start + HUP_EVERY_S, start, 0, 0
+        pending = None  # (cut ended at, frames presented when it was cut)
+        lowest_fps = {}
+        while time.monotonic() - start < args.seconds:
+            now = time.monotonic()
+            status = job.status()
+            for n in status["nodes"]:
+                if n["local_fps"] is not None and now - start > 5:
+                    lowest_fps[n["rank"]] = min(lowest_fps.get(n["rank"], 1e9), n["local_fps"])
+            if pending and all(n["presented_frame"] > pending[1][n["rank"]] for n in status["nodes"]):
+                recoveries.append(now - pending[0])
+                pending = None
+            if now >= next_cut:
+                relay.send_signal(signal.SIGUSR1 if cuts % 2 == 0 else signal.SIGUSR2)
+                pending = (now + CUT_S, {n["rank"]: n["presented_frame"] for n in status["nodes"]})
+                cuts += 1
+                next_cut += CUT_EVERY_S
+            if now >= next_hup:
+                hups += 1
+                with open(path + ".new", "w") as f:
+                    json.dump(cluster_config(relay_port, layouts[hups % 2]), f)
+                os.replace(path + ".new", path)
+                job.process.send_signal(signal.SIGHUP)
+                next_hup += HUP_EVERY_S
+            if now >= next_sample:
+                procs = {"render-server": server.pid, "relay": relay.pid}
+                procs.update({("gateway" if r == 0 else f"node {r}"): pid for r, pid in job.ranks().items()})
+                figures = {name: process_figures(pid) for name, pid in procs.items()}
+                for name, f in figures.items():
+                    problems.check(f is not None, f"{name} is gone at {now - start:.0f} s")
+                samples.append({"t": now - start, "processes": {k: v for k, v in figures.items() if v}})
+                next_sample += SAMPLE_EVERY_S
+            time.sleep(0.2)
+        end = job.status()
+        code = job.stop()
+        problems.check(code == 0, f"hrr-launch exited {code}")
+
+        report = {"seconds": args.seconds, "cuts": cuts, "sighups": hups, "samples": samples, "recoveries_s": recoveries,
+                  "frames": end["frames"], "connects": end["link"]["connects"], "lowest_local_fps": lowest_fps,
+                  "dropped": {n["rank"]: n["frames_dropped"] for n in end["nodes"]}}
+        rows = []
+        for name in sorted(samples[-1]["processes"]):
+            series = [s["processes"][name] for s in samples if name in s["processes"]]
+            (rss0, fd0, th0), (rss1, fd1, th1) = [tuple(growth([x[i] for x in series])[k] for i in range(3)) for k in (0, 1)]
+            rows.append((name, rss0, rss1, fd0, fd1, th0, th1))
+            problems.check(rss1 - rss0 <= max(0.10 * rss0, 8 * 2**20), f"{name}: RSS grew {rss0 / 2**20:.1f} -> {rss1 / 2**20:.1f} MiB")
+            problems.check(fd1 - fd0 <= 4, f"{name}: open fds grew {fd0} -> {fd1}")
+            problems.check(th1 - th0 <= 2, f"{name}: threads grew {th0} -> {th1}")
+        report["growth"] = [dict(zip(("process", "rss_from", "rss_to", "fds_from", "fds_to", "threads_from", "threads_to"), r)) for r in rows]
+        problems.check(cuts >= 1 and len(recoveries) >= cuts - (1 if pending else 0),
+                       f"{cuts} cuts, new frames after only {len(recoveries)} of them")
+        problems.check(end["link"]["connects"] >= 1 + cuts - (1 if pending else 0), f"{end['link']['connects']} connects for {cuts} cuts")
+        for rank, fps in lowest_fps.items():
+            # Reports fall once a second: one covering a cut or a SIGHUP may hold a tick or two less.
+            problems.check(fps >= 0.8 * RATE_HZ, f"node {rank}: local rate down to {fps:.1f} Hz")
+        shared, differ = swap_agreement(read_swap_logs(work, (1, 2, 3)))
+        report["swap_ticks_compared"], report["swap_ticks_differing"] = len(shared), len(differ)
+        problems.check(not differ, f"{len(differ)} of {len(shared)} ticks show different frames on different nodes")
+        with open(os.path.join(args.out_dir, "soak.json"), "w") as f:
+            json.dump(report, f, indent=1)
+        plot(samples, os.path.join(args.out_dir, "soak.png"))
+
+        print("| process | RSS MiB (2nd fifth → last fifth) | open fds | threads |\n|---|---|---|---|")
+        for name, rss0, rss1, fd0, fd1, th0, th1 in rows:
+            print(f"| {name} | {rss0 / 2**20:.1f} → {rss1 / 2**20:.1f} | {fd0:g} → {fd1:g} | {th0:g} → {th1:g} |")
+        rec = sorted(recoveries)
+        print(f"soak: {args.seconds:g} s, {cuts} link cuts, {hups} SIGHUPs, {end['link']['connects']} connects; "
+              f"{end['frames']['complete']} frames complete, {end['frames']['cut_off']} cut off by the cuts; "
+              f"a new frame on every node {statistics.median(rec) if rec else float('nan'):.2f} s (p50), {max(rec) if rec else float('nan'):.2f} s (max) "
+              f"after a cut ended; lowest local rate {min(lowest_fps.values()):.1f} Hz; {len(shared)} ticks compared across nodes", flush=True)
+    finally:
+        if job:
+            job.stop()
+        for p in (relay, server):
+            stop_process(p)
+    problems.verdict("soak: nothing grew, nothing shown wrong", job.log if job else ())
+
+
+if __name__ == "__main__":
+    main()
