@@ -218,6 +218,15 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
+# The soak, 60 s of it (bench/soak runs 10 minutes): link cuts every 30 s, a SIGHUP with a new layout
+# every 45 s; no process may grow, no two nodes may show different frames at a swap.
+if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND TARGET hrr-link-relay)
+  add_test(NAME soak.a_minute_of_link_cuts_and_reloads
+           COMMAND ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/bench/soak/run_soak.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/soak --seconds 60)
+  set_tests_properties(soak.a_minute_of_link_cuts_and_reloads PROPERTIES LABELS "mpi;e2e;soak" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "soak: nothing grew, nothing shown wrong" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+
 # Overload from the site's side: a 10 kHz tracking flood, then 200 slow clients at the status endpoint.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   add_test(NAME e2e.a_tracking_flood_and_200_slow_status_clients_are_survived

@@ -9,8 +9,8 @@ process (the server, the relay, each rank). At the end:
 - fails when any process grew beyond noise: comparing the median of the last fifth of the run with
   that of the second fifth (the first is warm-up): RSS by more than max(10 %, 8 MiB), fds by more
   than 4, threads by more than 2;
-- fails when the swap logs show two nodes presenting different frames at the same tick, or when a
-  node did not keep its rate;
+- fails when the swap logs show two nodes presenting different frames at the same tick, when a node
+  did not keep its rate, or when a complete frame was neither sent to a node nor counted dropped for it;
 - reports the time from each cut's end to a new frame on every node (p50, max), and the frames
   lost across the cuts (cut off).
 Writes soak.json and soak.png (every process's figures over time) to OUT.
@@ -120,7 +120,7 @@ def main():
         job.wait_until(lambda s: s["frames"]["complete"] >= 3 and all(n["presented_frame"] for n in s["nodes"]), 60, "frames on every node")
         start = time.monotonic()
         next_cut, next_hup, next_sample, cuts, hups = start + CUT_EVERY_S, start + HUP_EVERY_S, start, 0, 0
-        pending = None  # (cut ended at, frames presented when it was cut)
+        pending = None  # (cut ends at, connects before it, frames received when the link came back)
         lowest_fps = {}
         while time.monotonic() - start < args.seconds:
             now = time.monotonic()
@@ -128,12 +128,16 @@ def main():
             for n in status["nodes"]:
                 if n["local_fps"] is not None and now - start > 5:
                     lowest_fps[n["rank"]] = min(lowest_fps.get(n["rank"], 1e9), n["local_fps"])
-            if pending and all(n["presented_frame"] > pending[1][n["rank"]] for n in status["nodes"]):
+            if pending and pending[2] is None and status["link"]["connects"] > pending[1]:
+                pending = (pending[0], pending[1], status["frames"]["received"])  # the link is back: frames from here on are new
+            if pending and pending[2] is not None and all(n["presented_frame"] > pending[2] for n in status["nodes"]):
                 recoveries.append(now - pending[0])
                 pending = None
             if now >= next_cut:
                 relay.send_signal(signal.SIGUSR1 if cuts % 2 == 0 else signal.SIGUSR2)
-                pending = (now + CUT_S, {n["rank"]: n["presented_frame"] for n in status["nodes"]})
+                # Recovered once the link is back and every node shows a frame begun after that: one numbered
+                # above every frame the gateway had received by then (it numbers them in order).
+                pending = (now + CUT_S, status["link"]["connects"], None)
                 cuts += 1
                 next_cut += CUT_EVERY_S
             if now >= next_hup:
@@ -153,6 +157,12 @@ def main():
                 next_sample += SAMPLE_EVERY_S
             time.sleep(0.2)
         end = job.status()
+        # Nothing lost unaccounted: every complete frame went to each node (its mark handed to MPI) or was
+        # dropped for it whole, but for the few still queued (gateway.node_queue_frames, 3) as the run ends.
+        for n in end["nodes"]:
+            unaccounted = end["frames"]["complete"] - n["frames_sent"] - n["frames_dropped"]
+            problems.check(0 <= unaccounted <= 4, f"node {n['rank']}: {end['frames']['complete']} frames complete, {n['frames_sent']} sent, "
+                                                  f"{n['frames_dropped']} dropped: {unaccounted} unaccounted for")
         code = job.stop()
         problems.check(code == 0, f"hrr-launch exited {code}")
 

@@ -1,0 +1,88 @@
+// libFuzzer target: arbitrary bytes as requests to the status endpoint, through the same Beast
+// parser and limits the endpoint reads with (gateway/status/http_request.hpp), cut into chunks of a
+// size the first byte picks, and every request parsed answered by StatusRoutes: the token (on for
+// inputs whose second byte is odd), every route, and POST /settings through a real SettingsControl
+// on a valid config. The answer must be one of the statuses the endpoint gives.
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <set>
+#include <span>
+
+#include "common/config/config_loader.hpp"
+#include "gateway/settings_control.hpp"
+#include "gateway/status/http_request.hpp"
+#include "gateway/status/status_routes.hpp"
+
+using namespace hrr;
+using namespace hrr::gateway;
+
+namespace {
+
+SettingsControl& settings() {
+    static SettingsControl control(*config::parse_config(config::default_config(), "/").config, "/nonexistent-fuzz.json",
+                                   [](const config::ClusterConfig&) { return std::string("nothing"); });
+    return control;
+}
+
+StatusContent content() {
+    static const auto png = std::make_shared<const std::vector<std::uint8_t>>(std::vector<std::uint8_t>{0x89, 'P', 'N', 'G'});
+    return {[] { return nlohmann::json{{"link", {{"state", "up"}}}}; },
+            [] { return std::string("hrr_uptime_seconds 1\n"); },
+            {"front", "floor"},
+            [](const std::string& screen) { return screen == "front" ? png : nullptr; },
+            [] { return settings().effective(); },
+            [](std::string_view body) { return settings().post(body); }};
+}
+
+const std::set<unsigned> statuses{200, 303, 400, 401, 404, 405, 413, 415, 500};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    if (size < 2) return 0;
+    static const StatusRoutes open(content(), std::nullopt);
+    static const StatusRoutes guarded(content(), AccessToken("fuzz token"));
+    const StatusRoutes& routes = data[1] & 1 ? guarded : open;
+    const std::size_t chunk = 1 + data[0] % 128;
+    std::span<const std::uint8_t> rest(data + 2, size - 2);
+    while (!rest.empty()) {  // requests one after another, as on a kept-alive connection
+        HttpRequestParser parser;
+        limit_request(parser);
+        parser.eager(true);
+        boost::beast::error_code ec;
+        std::size_t offered = std::min(chunk, rest.size());
+        while (!rest.empty() && !parser.is_done()) {
+            ec = {};
+            const std::size_t used = parser.put(boost::asio::buffer(rest.data(), offered), ec);
+            rest = rest.subspan(used);
+            if (ec == boost::beast::http::error::need_more) {
+                // Beast takes a header whole: offer the next chunk with what it left.
+                if (used == 0 && offered >= rest.size()) return 0;  // the input ends mid-request
+                offered = std::min(offered - used + chunk, rest.size());
+                ec = {};
+                continue;
+            }
+            if (ec) break;
+            offered = std::min(chunk, rest.size());
+        }
+        if (ec) {
+            if (!statuses.count(refusal(ec).status)) std::abort();
+            return 0;  // the endpoint closes the connection after a refusal
+        }
+        if (!parser.is_done()) {
+            parser.put_eof(ec);
+            if (ec || !parser.is_done()) return 0;
+        }
+        HttpRequest request = http_request_of(parser.get());
+        HttpReply reply;
+        try {
+            reply = routes(request);
+        } catch (const std::exception&) {
+            reply.status = 500;  // as the server answers a handler's fault
+        }
+        if (!statuses.count(reply.status)) std::abort();
+        if (!parser.keep_alive()) return 0;
+    }
+    return 0;
+}
