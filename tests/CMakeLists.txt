@@ -231,8 +231,9 @@ endif()
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   add_test(NAME e2e.a_tracking_flood_and_200_slow_status_clients_are_survived
            COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/overload_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
+  # Its RSS bound holds under ASan only with a small quarantine (ASan keeps freed memory, 256 MiB by default).
   set_tests_properties(e2e.a_tracking_flood_and_200_slow_status_clients_are_survived PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "overload: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+                       PASS_REGULAR_EXPRESSION "overload: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:quarantine_size_mb=8")
 endif()
 
 # A cut link end to end: hrr-link-relay between the render server and the gateway cuts the link for

@@ -511,3 +511,61 @@ TEST(GatewayCore, CodecsAutoLearnsFromFramesAndAReloadKeepsOrEndsIt) {
     EXPECT_TRUE(gone) << "/status no longer shows a choice";
     EXPECT_TRUE(gateway.status_now()["codecs_auto"].is_null());
 }
+
+// A remote that keeps the link alive but never ends its frame: the request is sent again once it
+// has waited remote.timeout_ms, the link stays up, and the frame still completes when its end comes.
+TEST(GatewayCore, AFrameThatNeverEndsCostsAResentRequestNotTheLink) {
+    ScriptedServer script;
+    auto c = gateway_config(script.port());
+    c.remote.timeout_ms = 600;
+    c.remote.heartbeat_ms = 100;
+    Gateway gateway(c);
+    auto peer = script.accept();
+    ASSERT_TRUE(peer);
+    std::size_t seen = 0;
+    ASSERT_TRUE(next_of<Hello>(*peer, seen));
+    peer->hello(default_max_payload, Role::server);
+    auto request = next_of<ViewRequest>(*peer, seen);
+    ASSERT_TRUE(request);
+    const std::size_t tiles = send_frame(*peer, 5, *request, 2, false, false);  // begun, never ended
+    std::optional<ViewRequest> again;
+    for (int i = 0; i < 30 && !again; ++i) {  // 3 s at most; something every 100 ms keeps the link alive
+        peer->send(AnimationInfo{1, 0});
+        peer->read_until([](const Message& m) { return std::holds_alternative<ViewRequest>(m); }, 100ms);
+        for (; seen < peer->others.size(); ++seen)
+            if (auto* r = std::get_if<ViewRequest>(&peer->others[seen])) again = *r;
+    }
+    ASSERT_TRUE(again) << "the unanswered request was not sent again";
+    EXPECT_GT(again->request_id, request->request_id) << "under a new id";
+    auto s = gateway.core.stats();
+    EXPECT_GE(s.timed_out, 1u);
+    EXPECT_EQ(s.link.state, LinkState::up);
+    EXPECT_EQ(s.link.connects, 1u);
+    EXPECT_EQ(s.frames.complete, 0u);
+    peer->send(FrameEnd{5, std::uint32_t(tiles), 1, 0, 0});
+    ASSERT_TRUE(gateway.sink.wait_frames(1)) << "the frame completes when its end comes at last";
+}
+
+// A flood of small messages (50 000 ANIMATION_INFO) the gateway needs to do nothing with: it reads them all, stays up, and the
+// next frame still comes through.
+TEST(GatewayCore, AFloodOfTinyMessagesIsReadAndTheLinkGoesOn) {
+    ScriptedServer script;
+    Gateway gateway(gateway_config(script.port()));
+    auto peer = script.accept();
+    ASSERT_TRUE(peer);
+    std::size_t seen = 0;
+    ASSERT_TRUE(next_of<Hello>(*peer, seen));
+    peer->hello(default_max_payload, Role::server);
+    auto request = next_of<ViewRequest>(*peer, seen);
+    ASSERT_TRUE(request);
+    const auto before = gateway.core.stats().link.bytes_in;
+    const std::size_t written_before = peer->bytes_written_;
+    for (std::uint32_t i = 0; i < 50000; ++i) peer->send(AnimationInfo{1 + i % 7, 0});
+    const std::size_t flood = peer->bytes_written_ - written_before;
+    send_frame(*peer, 1, *request, 2, false, true);
+    ASSERT_TRUE(gateway.sink.wait_frames(1)) << "the frame after the flood";
+    const auto s = gateway.core.stats();
+    EXPECT_GE(s.link.bytes_in - before, flood) << "every byte of the flood read";
+    EXPECT_EQ(s.link.state, LinkState::up);
+    EXPECT_EQ(s.link.connects, 1u);
+}
