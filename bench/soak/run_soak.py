@@ -30,8 +30,8 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 from cluster_job import ClusterJob  # noqa: E402
-from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
-from render_server import start_render_server, stop_process  # noqa: E402
+from job_checks import Problems, first_presented_after, read_swap_logs, swap_agreement  # noqa: E402
+from render_server import drain_in_background, start_render_server, stop_process  # noqa: E402
 
 RATE_HZ = 30
 CUT_EVERY_S, CUT_S, HUP_EVERY_S, SAMPLE_EVERY_S = 30, 3.0, 45, 2.0
@@ -111,6 +111,7 @@ def main():
         match = re.search(r"relay listening on [^ ]*:(\d+)", relay.stderr.readline())
         if not match:
             raise SystemExit("the relay did not start")
+        drain_in_background(relay.stderr)
         relay_port = int(match.group(1))
         layouts = ["screens", "cubemap1+4/4"]
         path = os.path.join(work, "cluster.json")
@@ -120,7 +121,8 @@ def main():
         job.wait_until(lambda s: s["frames"]["complete"] >= 3 and all(n["presented_frame"] for n in s["nodes"]), 60, "frames on every node")
         start = time.monotonic()
         next_cut, next_hup, next_sample, cuts, hups = start + CUT_EVERY_S, start + HUP_EVERY_S, start, 0, 0
-        pending = None  # (cut ends at, connects before it, frames received when the link came back)
+        pending = None  # (cut ends at, wall clock ns; connects before it)
+        back = []  # (cut ended at, frames received when the link came back)
         lowest_fps = {}
         while time.monotonic() - start < args.seconds:
             now = time.monotonic()
@@ -128,16 +130,16 @@ def main():
             for n in status["nodes"]:
                 if n["local_fps"] is not None and now - start > 5:
                     lowest_fps[n["rank"]] = min(lowest_fps.get(n["rank"], 1e9), n["local_fps"])
-            if pending and pending[2] is None and status["link"]["connects"] > pending[1]:
-                pending = (pending[0], pending[1], status["frames"]["received"])  # the link is back: frames from here on are new
-            if pending and pending[2] is not None and all(n["presented_frame"] > pending[2] for n in status["nodes"]):
-                recoveries.append(now - pending[0])
+            if pending and status["link"]["connects"] > pending[1]:
+                # The link is back: frames numbered above those received by now are new. When every node
+                # first showed one is read from the swap logs at the end (the nodes report once a second).
+                back.append((pending[0], status["frames"]["received"]))
                 pending = None
             if now >= next_cut:
                 relay.send_signal(signal.SIGUSR1 if cuts % 2 == 0 else signal.SIGUSR2)
                 # Recovered once the link is back and every node shows a frame begun after that: one numbered
                 # above every frame the gateway had received by then (it numbers them in order).
-                pending = (now + CUT_S, status["link"]["connects"], None)
+                pending = (time.time_ns() + int(CUT_S * 1e9), status["link"]["connects"])
                 cuts += 1
                 next_cut += CUT_EVERY_S
             if now >= next_hup:
@@ -149,7 +151,9 @@ def main():
                 next_hup += HUP_EVERY_S
             if now >= next_sample:
                 procs = {"render-server": server.pid, "relay": relay.pid}
-                procs.update({("gateway" if r == 0 else f"node {r}"): pid for r, pid in job.ranks().items()})
+                ranks = job.ranks()
+                problems.check(sorted(ranks) == [0, 1, 2, 3], f"ranks {sorted(ranks)} at {now - start:.0f} s, not 0 to 3")
+                procs.update({("gateway" if r == 0 else f"node {r}"): pid for r, pid in ranks.items()})
                 figures = {name: process_figures(pid) for name, pid in procs.items()}
                 for name, f in figures.items():
                     problems.check(f is not None, f"{name} is gone at {now - start:.0f} s")
@@ -178,6 +182,11 @@ def main():
             problems.check(fd1 - fd0 <= 4, f"{name}: open fds grew {fd0} -> {fd1}")
             problems.check(th1 - th0 <= 2, f"{name}: threads grew {th0} -> {th1}")
         report["growth"] = [dict(zip(("process", "rss_from", "rss_to", "fds_from", "fds_to", "threads_from", "threads_to"), r)) for r in rows]
+        for cut_end_ns, received in back:
+            first = first_presented_after(work, (1, 2, 3), received)
+            if all(first.values()):
+                recoveries.append((max(first.values()) - cut_end_ns) / 1e9)
+        report["recoveries_s"] = recoveries
         problems.check(cuts >= 1 and len(recoveries) >= cuts - (1 if pending else 0),
                        f"{cuts} cuts, new frames after only {len(recoveries)} of them")
         problems.check(end["link"]["connects"] >= 1 + cuts - (1 if pending else 0), f"{end['link']['connects']} connects for {cuts} cuts")

@@ -11,6 +11,7 @@
 #include <list>
 #include <mutex>
 #include <optional>
+#include <vector>
 
 namespace hrr::gateway {
 
@@ -33,8 +34,9 @@ struct StatusServer::State : std::enable_shared_from_this<StatusServer::State> {
     Handler handle;
     std::atomic<std::size_t> connections{0};
     bool stopped = false;
-    // Every open connection, so that a full endpoint can make room: slow clients holding every
-    // connection (slowloris) must not lock the operator out.
+    // Every open connection (each leaves when it ends), so that a full endpoint can make room: slow
+    // clients holding every connection (slowloris, or never reading their answers) must not lock
+    // the operator out.
     std::mutex sessions_mutex;
     std::list<std::weak_ptr<HttpSession>> sessions;
     std::atomic<std::uint64_t> evicted{0};
@@ -48,16 +50,28 @@ namespace {
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
 public:
     HttpSession(tcp::socket socket, std::shared_ptr<StatusServer::State> server) : stream_(std::move(socket)), server_(std::move(server)) {}
-    ~HttpSession() { --server_->connections; }
-    void start() { read(); }
-    // Since when it has waited for a request that has not come whole; nullopt while it answers one.
-    std::optional<std::int64_t> waiting_since_ns() const {
-        const std::int64_t t = waiting_since_ns_.load();
-        return t < 0 ? std::nullopt : std::optional(t);
+    ~HttpSession() {
+        {
+            std::lock_guard lock(server_->sessions_mutex);
+            server_->sessions.erase(registered_);
+        }
+        --server_->connections;
     }
-    // From any thread: closes the connection on its own strand (no longer waiting: not chosen twice).
+    void start(std::list<std::weak_ptr<HttpSession>>::iterator registered) {
+        registered_ = registered;
+        read();
+    }
+    // Since when it has been in its present phase (waiting for a request, or writing an answer):
+    // a full endpoint closes the one in its phase longest, reading or writing, so that neither slow
+    // senders nor slow readers can hold every connection. nullopt once it is being closed.
+    std::optional<std::int64_t> phase_since_ns() const {
+        if (evicted_) return std::nullopt;
+        return phase_since_ns_.load();
+    }
+    // From any thread: closes the connection on its own strand; a read that completes before that
+    // is not answered (see on_read), so no answer is cut off half way.
     void evict() {
-        waiting_since_ns_ = -1;
+        evicted_ = true;
         asio::post(stream_.get_executor(), [self = shared_from_this()] {
             beast::error_code ignored;
             self->stream_.socket().close(ignored);
@@ -67,16 +81,16 @@ public:
 private:
     static std::int64_t now_ns() { return std::chrono::steady_clock::now().time_since_epoch().count(); }
     void read() {
-        waiting_since_ns_ = now_ns();
+        phase_since_ns_ = now_ns();
         parser_.emplace();
         limit_request(*parser_);
         stream_.expires_after(io_timeout);
         http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
     }
     void on_read(beast::error_code ec) {
+        if (evicted_) return close();
         if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::operation_aborted) return close();
         if (ec) return send(refusal(ec), false);
-        waiting_since_ns_ = -1;
         auto& request = parser_->get();
         HttpRequest r = http_request_of(request);
         HttpReply reply;
@@ -97,6 +111,7 @@ private:
         response->keep_alive(keep_alive);
         response->body() = std::move(r.body);
         response->prepare_payload();
+        phase_since_ns_ = now_ns();
         stream_.expires_after(io_timeout);
         http::async_write(stream_, *response, [self = shared_from_this(), response](beast::error_code ec, std::size_t) {
             if (ec || !response->keep_alive()) return self->close();
@@ -112,7 +127,9 @@ private:
     beast::flat_buffer buffer_{max_request_header_bytes};
     std::optional<HttpRequestParser> parser_;
     std::shared_ptr<StatusServer::State> server_;
-    std::atomic<std::int64_t> waiting_since_ns_{-1};
+    std::atomic<std::int64_t> phase_since_ns_{0};
+    std::atomic<bool> evicted_{false};
+    std::list<std::weak_ptr<HttpSession>>::iterator registered_;
 };
 
 }  // namespace
@@ -127,11 +144,12 @@ void StatusServer::State::accept() {
             } else {
                 ++self->connections;
                 auto session = std::make_shared<HttpSession>(std::move(socket), self);
+                std::list<std::weak_ptr<HttpSession>>::iterator registered;
                 {
                     std::lock_guard lock(self->sessions_mutex);
-                    self->sessions.push_back(session);
+                    registered = self->sessions.insert(self->sessions.end(), session);
                 }
-                session->start();
+                session->start(registered);  // the session leaves the list when it ends
             }
         }
         self->accept();
@@ -139,18 +157,21 @@ void StatusServer::State::accept() {
 }
 
 bool StatusServer::State::evict_the_longest_waiting() {
-    std::shared_ptr<HttpSession> oldest;
-    std::int64_t since = 0;
+    std::vector<std::weak_ptr<HttpSession>> open;
     {
         std::lock_guard lock(sessions_mutex);
-        sessions.remove_if([](const std::weak_ptr<HttpSession>& w) { return w.expired(); });
-        for (const auto& w : sessions)
-            if (auto s = w.lock())
-                if (const auto t = s->waiting_since_ns(); t && (!oldest || *t < since)) oldest = std::move(s), since = *t;
+        open.assign(sessions.begin(), sessions.end());
     }
+    // Outside the lock: a session whose last owner is released here leaves the list itself.
+    std::shared_ptr<HttpSession> oldest;
+    std::int64_t since = 0;
+    for (const auto& w : open)
+        if (auto s = w.lock())
+            if (const auto t = s->phase_since_ns(); t && (!oldest || *t < since)) oldest = std::move(s), since = *t;
     if (!oldest) return false;
     oldest->evict();
-    if (++evicted % 100 == 1) spdlog::warn("status endpoint: all {} connections taken: closing the one that waited longest for a request ({} so far)", max_connections, evicted.load());
+    if (++evicted % 100 == 1)
+        spdlog::warn("status endpoint: all {} connections taken: closing the one longest in its request or answer ({} so far)", max_connections, evicted.load());
     return true;
 }
 

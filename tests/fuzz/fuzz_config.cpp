@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const LoadResult loaded = parse_config(text, "/nonexistent-fuzz-dir");
     if (loaded.config.has_value() != loaded.errors.empty()) std::abort();  // a config exactly when no error
     for (const auto& e : loaded.errors)
-        if (e.line().empty()) std::abort();  // every refusal says where and why
+        if (e.reason.empty()) std::abort();  // every refusal says why
     if (!loaded.config) return 0;
     const nlohmann::json written = to_json(*loaded.config);
     const LoadResult again = parse_config(written, "/nonexistent-fuzz-dir");

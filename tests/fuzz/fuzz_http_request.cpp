@@ -2,7 +2,8 @@
 // parser and limits the endpoint reads with (gateway/status/http_request.hpp), cut into chunks of a
 // size the first byte picks, and every request parsed answered by StatusRoutes: the token (on for
 // inputs whose second byte is odd), every route, and POST /settings through a real SettingsControl
-// on a valid config. The answer must be one of the statuses the endpoint gives.
+// on a valid config, made anew for each input. The answer must be one of the statuses the endpoint
+// gives (a weak check: the routes give only those; what the target hunts is crashes and hangs).
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -19,20 +20,20 @@ using namespace hrr::gateway;
 
 namespace {
 
-SettingsControl& settings() {
-    static SettingsControl control(*config::parse_config(config::default_config(), "/").config, "/nonexistent-fuzz.json",
-                                   [](const config::ClusterConfig&) { return std::string("nothing"); });
-    return control;
+const config::ClusterConfig& running_config() {
+    static const config::ClusterConfig c = *config::parse_config(config::default_config(), "/").config;
+    return c;
 }
 
-StatusContent content() {
+// Made anew for every input, so that what one POST changed cannot make another input's outcome.
+StatusContent content(SettingsControl& settings) {
     static const auto png = std::make_shared<const std::vector<std::uint8_t>>(std::vector<std::uint8_t>{0x89, 'P', 'N', 'G'});
     return {[] { return nlohmann::json{{"link", {{"state", "up"}}}}; },
             [] { return std::string("hrr_uptime_seconds 1\n"); },
             {"front", "floor"},
             [](const std::string& screen) { return screen == "front" ? png : nullptr; },
-            [] { return settings().effective(); },
-            [](std::string_view body) { return settings().post(body); }};
+            [&settings] { return settings.effective(); },
+            [&settings](std::string_view body) { return settings.post(body); }};
 }
 
 const std::set<unsigned> statuses{200, 303, 400, 401, 404, 405, 413, 415, 500};
@@ -41,9 +42,8 @@ const std::set<unsigned> statuses{200, 303, 400, 401, 404, 405, 413, 415, 500};
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size < 2) return 0;
-    static const StatusRoutes open(content(), std::nullopt);
-    static const StatusRoutes guarded(content(), AccessToken("fuzz token"));
-    const StatusRoutes& routes = data[1] & 1 ? guarded : open;
+    SettingsControl settings(running_config(), "/nonexistent-fuzz.json", [](const config::ClusterConfig&) { return std::string("nothing"); });
+    const StatusRoutes routes(content(settings), data[1] & 1 ? std::optional(AccessToken("fuzz token")) : std::nullopt);
     const std::size_t chunk = 1 + data[0] % 128;
     std::span<const std::uint8_t> rest(data + 2, size - 2);
     while (!rest.empty()) {  // requests one after another, as on a kept-alive connection

@@ -1,7 +1,8 @@
 // libFuzzer target: arbitrary datagrams into the gateway's tracking (CONFIG.md §4), as they come off
 // the UDP port: ART DTrack ASCII or JSON, chosen by the first byte, through PoseTracker (the parser,
 // the pose checks and tracker_to_room). Whatever it takes, the head pose it gives must stay a finite
-// rigid transform: a datagram may be refused, never turn the room's views into NaN.
+// rigid transform (RᵀR = I, det R = +1, within a tolerance looser than the pose checks' own), under a
+// tracker_to_room the first byte turns: a datagram may be refused, never turn the room's views into NaN.
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -17,6 +18,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     config::TrackingConfig tracking;
     tracking.source = data[0] & 1 ? config::TrackingSource::dtrack : config::TrackingSource::json;
     tracking.head_body = data[0] >> 1 & 3;
+    // A rigid tracker_to_room: a turn about +y by a multiple of 22.5°, and an offset.
+    const double turn = (data[0] >> 3) * 22.5 * std::acos(-1.0) / 180, c = std::cos(turn), s = std::sin(turn);
+    tracking.tracker_to_room = {c, 0, -s, 0, 0, 1, 0, 0, s, 0, c, 0, 0.5, -1.0, 2.0, 1};
     const auto start = std::chrono::steady_clock::time_point{} + std::chrono::hours(1);
     gateway::tracking::PoseTracker tracker(tracking, start);
     const std::string_view input(reinterpret_cast<const char*>(data + 1), size - 1);
@@ -29,11 +33,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto pose = tracker.head(now).head_to_room;
         for (double v : pose)
             if (!std::isfinite(v)) std::abort();
-        // The rotation part stays orthonormal (columns of unit length), within float-ish tolerance.
-        for (int c = 0; c < 3; ++c) {
-            const double n = pose[4 * c] * pose[4 * c] + pose[4 * c + 1] * pose[4 * c + 1] + pose[4 * c + 2] * pose[4 * c + 2];
-            if (std::abs(n - 1) > 1e-3) std::abort();
-        }
+        // RᵀR = I and det R = +1: column-major, column k at pose[4k..4k+2].
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) {
+                const double dot = pose[4 * a] * pose[4 * b] + pose[4 * a + 1] * pose[4 * b + 1] + pose[4 * a + 2] * pose[4 * b + 2];
+                if (std::abs(dot - (a == b ? 1.0 : 0.0)) > 1e-2) std::abort();
+            }
+        const double det = pose[0] * (pose[5] * pose[10] - pose[9] * pose[6]) - pose[4] * (pose[1] * pose[10] - pose[9] * pose[2]) +
+                           pose[8] * (pose[1] * pose[6] - pose[5] * pose[2]);
+        if (std::abs(det - 1) > 1e-2) std::abort();
         from = end + 1;
     }
     return 0;

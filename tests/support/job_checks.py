@@ -32,6 +32,19 @@ def read_swap_logs(work, ranks):
     return logs
 
 
+def first_presented_after(work, ranks, frame):
+    """{rank: presented_ns of its first swap showing a frame numbered above `frame`} (None when none did)."""
+    first = {}
+    for rank in ranks:
+        first[rank] = None
+        with open(os.path.join(work, f"swaps-{rank}.csv")) as f:
+            for r in csv.DictReader(f):
+                if int(r["frame_id"]) > frame:
+                    first[rank] = int(r["presented_ns"])
+                    break
+    return first
+
+
 def swap_agreement(logs):
     """(ticks swapped by two nodes or more, those of them where the nodes showed different frames)."""
     ticks = sorted(set().union(*logs.values()))

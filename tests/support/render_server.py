@@ -2,7 +2,14 @@
 line it logs when it is ready."""
 import re
 import subprocess
+import threading
 import time
+
+
+def drain_in_background(stream):
+    """Reads what a helper process still writes to a pipe, so that a long run never blocks it on a full
+    pipe; the lines are dropped (the helpers' logs are for people, not for the checks)."""
+    threading.Thread(target=lambda: [None for _ in stream], daemon=True).start()
 
 
 def start_render_server(binary, port=0, threads=1):
@@ -16,6 +23,7 @@ def start_render_server(binary, port=0, threads=1):
             break
         match = re.search(r"listening on [^ ]*:(\d+)", line)
         if match:
+            drain_in_background(server.stderr)
             return server, int(match.group(1))
     server.kill()
     raise SystemExit("the render server did not start")

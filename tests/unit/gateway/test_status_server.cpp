@@ -69,16 +69,13 @@ TEST(StatusServer, SlowClientsHoldingEveryConnectionDoNotLockTheOperatorOut) {
         EXPECT_NE(ok.find("HTTP/1.1 200"), std::string::npos) << "the slowest waiter made room: " << ok;
     }
     // Those still open are the newest: the endpoint closed the ones that had waited longest.
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the closes are done by now
     std::size_t closed = 0;
     for (auto& s : slow) {
         s.non_blocking(true);
         char byte;
         boost::system::error_code ec;
-        for (int tries = 0; tries < 50; ++tries) {
-            s.read_some(asio::buffer(&byte, 1), ec);
-            if (ec != asio::error::would_block) break;
-            std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        }
+        s.read_some(asio::buffer(&byte, 1), ec);
         if (ec && ec != asio::error::would_block) ++closed;
     }
     // 36 closed to let the last slow ones in, one more for the first answer (the others found its room).
