@@ -512,6 +512,17 @@ TEST(GatewayCore, CodecsAutoLearnsFromFramesAndAReloadKeepsOrEndsIt) {
     EXPECT_TRUE(gateway.status_now()["codecs_auto"].is_null());
 }
 
+// The script's side of a new link: the gateway's connection accepted, its HELLO answered, its first
+// request read.
+void answer_hello(ScriptedServer& script, std::unique_ptr<test::RawPeer>& peer, std::size_t& seen, std::optional<ViewRequest>& request) {
+    peer = script.accept();
+    ASSERT_TRUE(peer) << "the gateway did not connect";
+    ASSERT_TRUE(next_of<Hello>(*peer, seen));
+    peer->hello(default_max_payload, Role::server);
+    request = next_of<ViewRequest>(*peer, seen);
+    ASSERT_TRUE(request);
+}
+
 // A remote that keeps the link alive but never ends its frame: the request is sent again once it
 // has waited remote.timeout_ms, the link stays up, and the frame still completes when its end comes.
 TEST(GatewayCore, AFrameThatNeverEndsCostsAResentRequestNotTheLink) {
@@ -520,13 +531,10 @@ TEST(GatewayCore, AFrameThatNeverEndsCostsAResentRequestNotTheLink) {
     c.remote.timeout_ms = 600;
     c.remote.heartbeat_ms = 100;
     Gateway gateway(c);
-    auto peer = script.accept();
-    ASSERT_TRUE(peer);
     std::size_t seen = 0;
-    ASSERT_TRUE(next_of<Hello>(*peer, seen));
-    peer->hello(default_max_payload, Role::server);
-    auto request = next_of<ViewRequest>(*peer, seen);
-    ASSERT_TRUE(request);
+    std::unique_ptr<test::RawPeer> peer;
+    std::optional<ViewRequest> request;
+    ASSERT_NO_FATAL_FAILURE(answer_hello(script, peer, seen, request));
     const std::size_t tiles = send_frame(*peer, 5, *request, 2, false, false);  // begun, never ended
     std::optional<ViewRequest> again;
     for (int i = 0; i < 30 && !again; ++i) {  // 3 s at most; something every 100 ms keeps the link alive
@@ -551,13 +559,10 @@ TEST(GatewayCore, AFrameThatNeverEndsCostsAResentRequestNotTheLink) {
 TEST(GatewayCore, AFloodOfTinyMessagesIsReadAndTheLinkGoesOn) {
     ScriptedServer script;
     Gateway gateway(gateway_config(script.port()));
-    auto peer = script.accept();
-    ASSERT_TRUE(peer);
     std::size_t seen = 0;
-    ASSERT_TRUE(next_of<Hello>(*peer, seen));
-    peer->hello(default_max_payload, Role::server);
-    auto request = next_of<ViewRequest>(*peer, seen);
-    ASSERT_TRUE(request);
+    std::unique_ptr<test::RawPeer> peer;
+    std::optional<ViewRequest> request;
+    ASSERT_NO_FATAL_FAILURE(answer_hello(script, peer, seen, request));
     const auto before = gateway.core.stats().link.bytes_in;
     const std::size_t written_before = peer->bytes_written_;
     for (std::uint32_t i = 0; i < 50000; ++i) peer->send(AnimationInfo{1 + i % 7, 0});
