@@ -28,7 +28,7 @@ import urllib.request
 import zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
-from render_server import start_render_server  # noqa: E402
+from render_server import server_log, start_render_server  # noqa: E402
 
 mpirun, gateway, render_server, node = sys.argv[1:5]
 mode = sys.argv[5] if len(sys.argv) > 5 else "sway"
@@ -299,16 +299,6 @@ def check_idle_cpu(mpirun_pid):
     print(f"idle job: CPU of each rank over {window:.0f} s: {shares}")
     if len(ranks) != 3 or any(u / window > 0.05 for u in used.values()):
         raise SystemExit(f"an idle rank spins: {shares}")
-
-
-def server_log(server):
-    server.terminate()
-    try:
-        _, err = server.communicate(timeout=10)
-    except subprocess.TimeoutExpired:
-        server.kill()
-        _, err = server.communicate()
-    return err
 
 
 if __name__ == "__main__":

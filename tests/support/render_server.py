@@ -1,15 +1,28 @@
 """hrr-render-server for tests that drive whole jobs: started on loopback, its port read from the
 line it logs when it is ready."""
+import collections
 import re
 import subprocess
 import threading
 import time
 
 
-def drain_in_background(stream):
+def drain_in_background(stream, keep=2000):
     """Reads what a helper process still writes to a pipe, so that a long run never blocks it on a full
-    pipe; the lines are dropped (the helpers' logs are for people, not for the checks)."""
-    threading.Thread(target=lambda: [None for _ in stream], daemon=True).start()
+    pipe. Returns (thread, lines): the last `keep` lines, for a check that reads the log at the end
+    (join the thread once the process has ended)."""
+    lines = collections.deque(maxlen=keep)
+    thread = threading.Thread(target=lambda: lines.extend(stream), daemon=True)
+    thread.start()
+    return thread, lines
+
+
+def server_log(server, timeout=10):
+    """Stops a server from start_render_server and returns what it logged after it was ready."""
+    stop_process(server, timeout)
+    thread, lines = server.drained
+    thread.join(timeout=5)
+    return "".join(lines)
 
 
 def start_render_server(binary, port=0, threads=1):
@@ -23,7 +36,7 @@ def start_render_server(binary, port=0, threads=1):
             break
         match = re.search(r"listening on [^ ]*:(\d+)", line)
         if match:
-            drain_in_background(server.stderr)
+            server.drained = drain_in_background(server.stderr)
             return server, int(match.group(1))
     server.kill()
     raise SystemExit("the render server did not start")
