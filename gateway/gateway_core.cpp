@@ -254,7 +254,8 @@ void GatewayCore::on_message(Message&& m) {
         const config::Layout layout = shape_of_request(open_begin_->request_id).layout;
         router_.emplace(config_, open_begin_->views, eyes.middle, layout);
         if (auto_policy_) {
-            open_figures_ = {Clock::now(), link_->counters().bytes_in, {}, true, true};
+            // config_.codecs holds the policy's chain while it runs.
+            open_figures_ = {Clock::now(), link_->counters().bytes_in, {}, codec_settings(config_.codecs), true, true};
             for (const FrameView& v : open_begin_->views) open_figures_.seen.whole_pixels += std::uint64_t(v.spec.width) * v.spec.height;
         }
         sink_.frame_begins(number, *open_begin_, layout == config::Layout::screens);
@@ -269,8 +270,7 @@ void GatewayCore::on_message(Message&& m) {
         }
         if (auto_policy_ && open_figures_.valid && tile->tile_flags == 0) {
             // Attributed to the policy's chain only when coded as it says (a frame begun before a switch may not be).
-            const AutoChain& chain = auto_chains[auto_policy_->current().chain];
-            const CodecSettings want = codec_settings(with_chain(config_.codecs, chain));
+            const CodecSettings& want = open_figures_.expected;
             FrameObservation& seen = open_figures_.seen;
             if (tile->layer == Layer::color) {
                 seen.color_coded += tile->data.size();

@@ -140,7 +140,8 @@ private:
         Clock::time_point begun;
         std::uint64_t bytes_in_at_begin = 0;
         FrameObservation seen;
-        bool one_chain = true;  // every tile so far coded as the policy's chain
+        protocol::CodecSettings expected;  // what the policy's chain codes tiles with
+        bool one_chain = true;             // every tile so far coded so
         bool valid = false;     // begun under the running policy
     } open_figures_;
 

@@ -36,16 +36,6 @@ problems = Problems()
 check = problems.check
 
 
-def local_rates(job, seconds):
-    """The nodes' own local_fps, sampled once a second for `seconds` (each report covers the second
-    before it: counting swaps between two /status reads would depend on when the reports fell)."""
-    samples = []
-    for _ in range(int(seconds)):
-        time.sleep(1.0)
-        samples.append({n["rank"]: n["local_fps"] for n in job.status()["nodes"]})
-    return {r: min(s[r] for s in samples) for r in samples[0]}
-
-
 work = tempfile.mkdtemp(prefix="hrr-faults-")
 job = server = relay = None
 try:
@@ -81,7 +71,7 @@ try:
 
     # 1. Moving pose: the local rate at its target, the remote rate far below it.
     a, ta = job.status(), time.monotonic()
-    local = local_rates(job, 4)
+    local = job.lowest_local_rates(4)
     b, tb = job.status(), time.monotonic()
     remote = (b["frames"]["complete"] - a["frames"]["complete"]) / (tb - ta)
     print(f"moving head: local {', '.join(f'node {r} {v:.1f} Hz' for r, v in local.items())} (lowest of 4 reports); remote {remote:.1f} Hz", flush=True)
@@ -100,7 +90,7 @@ try:
     down_seen = time.monotonic() - killed_at
     time.sleep(1.1)  # reports from after the kill
     a = job.status()
-    for r, v in local_rates(job, 2).items():
+    for r, v in job.lowest_local_rates(2).items():
         check(v >= 0.8 * RATE_HZ, f"node {r}: {v:.1f} Hz with the server gone, not about {RATE_HZ}")
     b = job.status()  # 2 s on: at least one report of every node in between
     for n, m in zip(a["nodes"], b["nodes"]):

@@ -43,14 +43,6 @@ def rss_of(pid):
         return next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmRSS:"))
 
 
-def lowest_local_rate(job, seconds):
-    samples = []
-    for _ in range(int(seconds)):
-        time.sleep(1.0)
-        samples.append(min(n["local_fps"] for n in job.status()["nodes"]))
-    return min(samples)
-
-
 work = tempfile.mkdtemp(prefix="hrr-overload-")
 job = server = None
 try:
@@ -104,7 +96,7 @@ try:
     check(read <= sent + 1, f"the gateway counted {read} datagrams of {sent + 1} sent")
     check(dropped > 0 and abs(dropped - read / 5) <= 0.05 * read + 10, f"{dropped} dropped of {read} read: not the garbage (one in five)")
     check(after["link"]["state"] == "up" and after["frames"]["complete"] > before["frames"]["complete"], "no new frames for the moving head")
-    rate = lowest_local_rate(job, 2)
+    rate = min(job.lowest_local_rates(2).values())
     check(rate >= 0.8 * RATE_HZ, f"local rate {rate:.1f} Hz after the flood")
 
     # 2. 200 slow clients: each sends half a request line, then nothing.
@@ -118,7 +110,7 @@ try:
             pass  # over its 64, the endpoint closes at once
         slow.append(s)
     time.sleep(1.0)
-    rate = lowest_local_rate(job, 2)
+    rate = min(job.lowest_local_rates(2).values())
     check(rate >= 0.8 * RATE_HZ, f"local rate {rate:.1f} Hz with 200 slow clients at the status endpoint")
     with open(f"/proc/{gateway}/status") as f:
         threads = next(int(line.split()[1]) for line in f if line.startswith("Threads:"))

@@ -61,6 +61,16 @@ class ClusterJob:
         with urllib.request.urlopen(self.base + "/status", timeout=10) as r:
             return json.load(r)
 
+    def lowest_local_rates(self, seconds):
+        """{rank: lowest local_fps} of the nodes' own reports, read once a second for `seconds` (each
+        report covers the second before it: counting swaps between two /status reads would depend on
+        when the reports fell)."""
+        samples = []
+        for _ in range(int(seconds)):
+            time.sleep(1.0)
+            samples.append({n["rank"]: n["local_fps"] for n in self.status()["nodes"]})
+        return {r: min(s[r] for s in samples) for r in samples[0]}
+
     def wait_until(self, predicate, timeout, what):
         """predicate(status) until truthy; its last status when it never was is in the error."""
         deadline = time.monotonic() + timeout
