@@ -174,10 +174,11 @@ std::string GatewayCore::apply_settings(const config::ClusterConfig& reloaded) {
 void GatewayCore::on_link_down() {
     held_.clear();
     open_figures_.valid = false;
-    if (const auto cut = assembler_.link_lost()) sink_.frame_cut_off(*cut);
+    const auto cut = assembler_.link_lost();
     router_.reset();
     open_begin_.reset();
     publish_stats();
+    if (cut) sink_.frame_cut_off(*cut);
 }
 
 void GatewayCore::tick() {
@@ -291,8 +292,6 @@ void GatewayCore::on_message(Message&& m) {
         router_.reset();
         open_begin_.reset();
         if (!done) return;
-        sink_.frame_ends(done->number);
-        if (auto_policy_ && open_figures_.valid) learn_from_frame(*end, shape_of_request(done->request_id), ended, bytes_in_at_end);
         const auto latency = policy_.frame_complete(done->request_id, Clock::now());
         if (latency) {
             std::lock_guard lock(stats_mutex_);
@@ -300,7 +299,9 @@ void GatewayCore::on_message(Message&& m) {
             if (latencies_.size() > 1000) latencies_.pop_front();
             stats_.latency_histogram.add(latencies_.back());
         }
-        publish_stats();
+        publish_stats();  // before the nodes hear of the frame: whoever sees it shown finds it, and every byte of it, counted
+        sink_.frame_ends(done->number);
+        if (auto_policy_ && open_figures_.valid) learn_from_frame(*end, shape_of_request(done->request_id), ended, bytes_in_at_end);
     }
 }
 
