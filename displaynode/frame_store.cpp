@@ -120,6 +120,19 @@ std::shared_ptr<const DecodedFrame> FrameStore::frame(std::uint64_t number) cons
     return it == complete_.end() ? nullptr : it->second;
 }
 
+FrameStoreHeld FrameStore::held() const {
+    FrameStoreHeld held;
+    for (const auto& [number, frame] : complete_) {
+        ++held.frames;
+        for (const DecodedView& v : frame->views) held.bytes += v.color.size() * sizeof(Rgba8) + v.depth.size() * sizeof(float);
+    }
+    if (open_) {
+        ++held.frames;
+        for (const protocol::Tile& t : open_->tiles) held.bytes += t.data.size();
+    }
+    return held;
+}
+
 std::vector<std::uint64_t> FrameStore::complete_numbers() const {
     std::vector<std::uint64_t> numbers;
     for (const auto& [number, frame] : complete_) numbers.push_back(number);

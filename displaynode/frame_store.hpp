@@ -36,6 +36,12 @@ struct DecodedFrame {
     const DecodedView* view(std::uint16_t view_id) const;
 };
 
+// What the store holds now: its queue depth, as /status shows it.
+struct FrameStoreHeld {
+    std::size_t frames = 0;  // complete frames kept, and the one assembling
+    std::uint64_t bytes = 0;  // their decoded images, and the assembling frame's tiles as they came
+};
+
 struct FrameStoreCounters {
     std::uint64_t complete = 0;    // frames decoded whole
     std::uint64_t discarded = 0;   // begun and never complete: cut off, or a tile count that did not match
@@ -64,6 +70,7 @@ public:
     // The frame on the screens: kept, however many newer ones come.
     void pin(std::uint64_t number) { pinned_ = number; }
     const FrameStoreCounters& counters() const { return counters_; }
+    FrameStoreHeld held() const;
 
 private:
     struct Assembling {

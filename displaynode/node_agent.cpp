@@ -198,8 +198,10 @@ void NodeAgent::report(Clock::time_point now) {
     figures_.local_fps = double(figures_.swaps - swaps_at_report_) / seconds;
     swaps_at_report_ = figures_.swaps;
     last_report_ = now;
+    const FrameStoreHeld held = store_.held();
     const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
-                                                          figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0)});
+                                                          figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0),
+                                                          std::uint32_t(held.frames), held.bytes});
     MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
     if (images_.wants(now)) {
         std::vector<ScreenImageSender::Shot> shots;

@@ -92,6 +92,8 @@ public:
     std::string apply_settings(const config::ClusterConfig& reloaded);
     // Safe from any thread: what the io thread last published (each tick and frame).
     GatewayStats stats() const;
+    // remote.role listen: the port it listens on (the system's choice for port 0); set by start().
+    std::optional<std::uint16_t> link_listening_port() const { return link_ ? link_->listening_port() : std::nullopt; }
 
 private:
     void on_link_up();

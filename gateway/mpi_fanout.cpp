@@ -101,6 +101,8 @@ std::vector<NodeCounters> MpiFanout::counters() const {
     for (const auto& n : nodes_) {
         NodeCounters c = n->counters;
         c.frames_dropped = n->frames.frames_dropped();
+        c.queue_frames = n->frames.frames_waiting();
+        c.queue_bytes = n->frames.bytes_waiting();
         out.push_back(c);
     }
     return out;

@@ -16,6 +16,8 @@ struct NodeCounters {
     std::uint64_t bytes_sent = 0;      // bytes handed to MPI
     std::uint64_t frames_sent = 0;     // frame marks handed to MPI
     std::uint64_t frames_dropped = 0;  // whole frames its queue dropped
+    std::uint64_t queue_frames = 0;    // now in its queue, the one going out included (at most gateway.node_queue_frames + 1)
+    std::uint64_t queue_bytes = 0;     // their messages' bytes not yet handed to MPI
     std::optional<protocol::cluster::NodeStats> reported;  // what the node said last (about once a second)
 };
 

@@ -1,5 +1,7 @@
 #include "gateway/remote_link.hpp"
 
+#include <algorithm>
+
 #include <boost/asio/connect.hpp>
 #include <spdlog/spdlog.h>
 
@@ -39,25 +41,41 @@ SessionOptions RemoteLink::session_options() const {
     o.idle_timeout = std::chrono::milliseconds(remote_.timeout_ms);
     o.handshake_timeout = std::chrono::milliseconds(std::max(remote_.timeout_ms, 1000));
     if (remote_.tls) o.tls_server_name = remote_.tls->server_name;
+    o.quiet_before_hello = true;  // note_failed_attempt says it, a line a second at most
     return o;
 }
 
 void RemoteLink::start() {
     if (remote_.role == config::LinkRole::listen) {
-        listener_ = std::make_shared<Listener>(io_, remote_.address, guard_.wrap([this](asio::ip::tcp::socket s) {
-            if (session_) {
-                // One remote at a time: a second is told so, after its HELLO would have been useless.
-                auto refused = Session::create(std::move(s), tls_, true, session_options());
-                refused->refuse({ErrorCode::shutting_down, "this gateway already has its remote"});
-                return;
-            }
-            serve(std::move(s), true);
-        }));
+        listener_ = std::make_shared<Listener>(io_, remote_.address, guard_.wrap([this](asio::ip::tcp::socket s) { accept(std::move(s)); }));
         listener_->start();
         spdlog::info("waiting for the remote on {}:{}", remote_.address.host, listener_->port());
     } else {
         dial();
     }
+}
+
+void RemoteLink::accept(asio::ip::tcp::socket socket) {
+    if (session_) {
+        // One remote at a time: a second is told so, after its HELLO would have been useless.
+        ++refused_;
+        auto refused = Session::create(std::move(socket), tls_, true, session_options());
+        if (const auto held_back = refusal_log_.admit(std::chrono::steady_clock::now()))
+            spdlog::warn("refused a connection from {}: the link is up{}", refused->peer_address(), more_since(*held_back));
+        refused->refuse({ErrorCode::shutting_down, "this gateway already has its remote"});
+        return;
+    }
+    if (attempts_.size() >= max_attempts) {
+        // The oldest has had the longest to say HELLO; the real remote is likelier among the newer.
+        attempts_.front()->drop({ErrorCode::timeout, "no HELLO yet, and newer connections are waiting"});
+        attempts_.erase(attempts_.begin());
+    }
+    serve(std::move(socket), true);
+}
+
+std::optional<std::uint16_t> RemoteLink::listening_port() const {
+    if (!listener_) return std::nullopt;
+    return listener_->port();
 }
 
 void RemoteLink::stop() {
@@ -69,6 +87,8 @@ void RemoteLink::stop() {
         dialling_->close(ignored);
     }
     if (session_) session_->close(0);
+    for (const auto& a : attempts_) a->drop({ErrorCode::shutting_down, "the gateway stops"});
+    attempts_.clear();
 }
 
 void RemoteLink::dial() {
@@ -104,30 +124,60 @@ void RemoteLink::dial_later() {
 }
 
 void RemoteLink::serve(asio::ip::tcp::socket socket, bool accepted) {
-    session_ = Session::create(std::move(socket), tls_, accepted, session_options());
-    session_->on_message(guard_.wrap([this](Session& s, Message&& m) {
-        if (std::holds_alternative<Hello>(m)) {
-            state_ = LinkState::up;
-            ++connects_;
-            backoff_.reset();
-            spdlog::info("link up: {} ({})", s.peer_address(), std::get<Hello>(m).software);
-            if (handlers_.up) handlers_.up();
-            return;
+    auto session = Session::create(std::move(socket), tls_, accepted, session_options());
+    session->on_message(guard_.wrap([this](Session& s, Message&& m) {
+        if (const auto* hello = std::get_if<Hello>(&m)) return on_hello(s, *hello);
+        if (session_.get() == &s && handlers_.message) handlers_.message(std::move(m));
+    }));
+    session->on_closed(guard_.wrap([this](Session& s, const CloseReason& why) { on_session_closed(s, why); }));
+    attempts_.push_back(session);
+    session->start();
+}
+
+void RemoteLink::on_hello(Session& s, const Hello& hello) {
+    const auto it = std::find_if(attempts_.begin(), attempts_.end(), [&](const auto& a) { return a.get() == &s; });
+    if (it == attempts_.end() || session_) return;  // dropped already; its close is on its way
+    session_ = *it;
+    attempts_.erase(it);
+    for (const auto& other : attempts_) other->drop({ErrorCode::shutting_down, "another connection became the link"});
+    attempts_.clear();
+    state_ = LinkState::up;
+    ++connects_;
+    backoff_.reset();
+    spdlog::info("link up: {} ({})", s.peer_address(), hello.software);
+    if (handlers_.up) handlers_.up();
+}
+
+void RemoteLink::on_session_closed(Session& s, const CloseReason& why) {
+    const auto c = s.counters();
+    bytes_in_closed_ += c.bytes_in;
+    bytes_out_closed_ += c.bytes_out;
+    if (session_.get() != &s) {
+        // Refused, or never got through its handshake.
+        std::erase_if(attempts_, [&](const auto& a) { return a.get() == &s; });
+        if (!s.peer_hello()) note_failed_attempt(s, why);
+        if (!session_ && attempts_.empty()) {
+            state_ = stopped_ || remote_.role == config::LinkRole::listen ? LinkState::down : LinkState::connecting;
+            dial_later();
         }
-        if (handlers_.message) handlers_.message(std::move(m));
-    }));
-    session_->on_closed(guard_.wrap([this](Session& s, const CloseReason& why) {
-        const auto c = s.counters();
-        bytes_in_closed_ += c.bytes_in;
-        bytes_out_closed_ += c.bytes_out;
-        const bool was_up = state_ == LinkState::up;
-        session_.reset();
-        state_ = stopped_ ? LinkState::down : (remote_.role == config::LinkRole::connect ? LinkState::connecting : LinkState::down);
-        if (was_up) spdlog::warn("link down: {}", why.error ? why.error->text : why.detail);
-        if (handlers_.down) handlers_.down(why);
-        dial_later();
-    }));
-    session_->start();
+        return;
+    }
+    session_.reset();
+    state_ = stopped_ ? LinkState::down : (remote_.role == config::LinkRole::connect ? LinkState::connecting : LinkState::down);
+    spdlog::warn("link down: {}", why.error ? why.error->text : why.detail);
+    if (handlers_.down) handlers_.down(why);
+    dial_later();
+}
+
+std::string RemoteLink::more_since(std::uint64_t held_back) {
+    return held_back ? fmt::format(" ({} more since the last such line)", held_back) : std::string();
+}
+
+void RemoteLink::note_failed_attempt(const Session& s, const CloseReason& why) {
+    ++failed_attempts_;
+    if (const auto held_back = failure_log_.admit(std::chrono::steady_clock::now()))
+        spdlog::warn("link attempt from {} failed before HELLO: {}{}{}", s.peer_address(), why.error ? why.error->text : why.detail,
+                     why.error && !why.detail.empty() ? ": " + why.detail : std::string(), more_since(*held_back));
 }
 
 void RemoteLink::send(Message message) {
@@ -146,7 +196,15 @@ LinkCounters RemoteLink::counters() const {
         c.bytes_out += s.bytes_out;
         if (s.last_rtt) c.rtt_ms = std::chrono::duration<double, std::milli>(*s.last_rtt).count();
         c.peer = session_->peer_address();
+        c.queued_out_bytes = session_->queued_bytes();
     }
+    for (const auto& a : attempts_) {
+        const auto s = a->counters();
+        c.bytes_in += s.bytes_in;
+        c.bytes_out += s.bytes_out;
+    }
+    c.failed_attempts = failed_attempts_;
+    c.refused = refused_;
     return c;
 }
 

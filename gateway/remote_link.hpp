@@ -5,14 +5,25 @@
 // It says when the link is up (the server's HELLO arrived) and down, and
 // hands over every other message; what to ask for is the caller's business.
 //
+// Listening, several connections may be in their handshakes at once (at most
+// max_attempts): the first whose HELLO comes through is the link, the others
+// are closed. A full set closes its oldest, so that a storm of connections that
+// never say HELLO (a scanner, a remote reconnecting in a loop) cannot keep the
+// real remote out for a handshake timeout. While the link is up, others are
+// refused. Attempts that end before HELLO are counted, and logged at most
+// once a second with how many there were.
+//
 // Threads: one io_context thread runs it and every handler it calls.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "common/cli/log_throttle.hpp"
 #include "common/concurrency/callback_guard.hpp"
 #include "common/config/cluster_config.hpp"
 #include "gateway/backoff.hpp"
@@ -31,6 +42,9 @@ struct LinkCounters {
     std::uint64_t bytes_out = 0;
     std::optional<double> rtt_ms;
     std::uint64_t connects = 0;   // links established (the server's HELLO arrived)
+    std::uint64_t queued_out_bytes = 0;  // written by the gateway, not yet by the socket: the link's send queue
+    std::uint64_t failed_attempts = 0;   // connections that ended before the remote's HELLO (TLS refused, cut, silent, garbage)
+    std::uint64_t refused = 0;           // listening: connections turned away while the link was up
 };
 
 class RemoteLink {
@@ -50,11 +64,20 @@ public:
     void send(protocol::Message message);
     bool up() const { return state_ == LinkState::up; }
     LinkCounters counters() const;
+    // Listening: the port (the one the system chose for port 0).
+    std::optional<std::uint16_t> listening_port() const;
+
+    static constexpr std::size_t max_attempts = 8;  // listening: connections in their handshakes at once
 
 private:
     void dial();
     void dial_later();
+    void accept(boost::asio::ip::tcp::socket socket);
     void serve(boost::asio::ip::tcp::socket socket, bool accepted);
+    void on_hello(protocol::Session& session, const protocol::Hello& hello);
+    void on_session_closed(protocol::Session& session, const protocol::CloseReason& why);
+    void note_failed_attempt(const protocol::Session& session, const protocol::CloseReason& why);
+    static std::string more_since(std::uint64_t held_back);
     protocol::SessionOptions session_options() const;
 
     boost::asio::io_context& io_;
@@ -65,11 +88,13 @@ private:
     boost::asio::steady_timer retry_timer_;
     std::shared_ptr<protocol::Listener> listener_;
     std::shared_ptr<boost::asio::ip::tcp::socket> dialling_;
-    std::shared_ptr<protocol::Session> session_;
+    std::shared_ptr<protocol::Session> session_;                // the link, once its HELLO came
+    std::vector<std::shared_ptr<protocol::Session>> attempts_;  // before HELLO, oldest first: dialling, one; listening, at most max_attempts
     LinkState state_ = LinkState::connecting;
     bool stopped_ = false;
     std::uint64_t bytes_in_closed_ = 0, bytes_out_closed_ = 0;  // of sessions that ended
-    std::uint64_t connects_ = 0;
+    std::uint64_t connects_ = 0, failed_attempts_ = 0, refused_ = 0;
+    LogThrottle failure_log_, refusal_log_;
     CallbackGuard guard_;
 };
 

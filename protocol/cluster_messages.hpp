@@ -72,6 +72,8 @@ struct NodeStats {
     std::uint64_t late_swaps = 0;
     double reprojection_ms = 0;
     double hole_fraction = 0;
+    std::uint32_t frames_held = 0;  // in its FrameStore: complete frames kept, and the one assembling
+    std::uint64_t bytes_held = 0;   // their decoded images and the assembling frame's tiles
 };
 
 struct ScreenImage {

@@ -123,6 +123,13 @@ void Session::refuse(ProtocolError error) {
     });
 }
 
+void Session::drop(ProtocolError error) {
+    asio::post(strand_, [self = shared_from_this(), error = std::move(error)] {
+        self->begin_close({error, false, "dropped"}, std::nullopt);
+        self->finish_close();
+    });
+}
+
 void Session::begin_protocol() {
     if (closing_) return;
     enqueue(options_.hello);
@@ -310,11 +317,13 @@ void Session::begin_close(CloseReason reason, std::optional<Message> last_words)
     if (closing_) return;
     closing_ = true;
     open_ = false;
+    const bool quiet = options_.quiet_before_hello && !state_.handshake_done();
     if (reason.error)
-        spdlog::warn("{}: closing: {} ({}){}{}{}", peer_address_, reason.error->text, to_string(reason.error->code),
-                     reason.sent_by_peer ? ", said by the peer" : "", reason.detail.empty() ? "" : ": ", reason.detail);
+        spdlog::log(quiet ? spdlog::level::debug : spdlog::level::warn, "{}: closing: {} ({}){}{}{}", peer_address_, reason.error->text,
+                    to_string(reason.error->code), reason.sent_by_peer ? ", said by the peer" : "", reason.detail.empty() ? "" : ": ", reason.detail);
     else
-        spdlog::info("{}: closing{}{}", peer_address_, reason.detail.empty() ? "" : ": ", reason.detail);
+        spdlog::log(quiet ? spdlog::level::debug : spdlog::level::info, "{}: closing{}{}", peer_address_, reason.detail.empty() ? "" : ": ",
+                    reason.detail);
     close_reason_ = std::move(reason);
     handshake_timer_.cancel();
     idle_timer_.cancel();

@@ -36,6 +36,9 @@ struct SessionOptions {
     std::size_t max_queued_bytes = 256u << 20;      // send() past this closes with ERROR 11
     // TLS, the side that connected: the name the peer's certificate must carry (and SNI); empty: not checked.
     std::string tls_server_name;
+    // The owner logs connections that end before the peer's HELLO itself (a listener's storms): the session
+    // then says so at debug level only.
+    bool quiet_before_hello = false;
 };
 
 struct SessionCounters {
@@ -86,6 +89,9 @@ public:
     // Instead of start(), for a connection this side will not serve: ERROR
     // (before any HELLO) and close; on TLS it closes without a handshake.
     void refuse(ProtocolError error);
+    // Closes at once, saying nothing: for a connection still in its handshake that must make room (a
+    // listener's storm of connections that never say HELLO). Its close handler gets `error`.
+    void drop(ProtocolError error);
 
     std::size_t queued_bytes() const { return queued_bytes_.load(std::memory_order_relaxed); }
     bool is_open() const { return open_.load(); }

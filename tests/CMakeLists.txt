@@ -45,6 +45,7 @@ if(TARGET hrr_gateway_core)
   hrr_unit_test(test_tracking_parsers unit/gateway/test_tracking_parsers.cpp LIBS hrr_gateway_core)
 endif()
 hrr_unit_test(test_callback_guard unit/common/test_callback_guard.cpp)
+hrr_unit_test(test_log_throttle unit/common/test_log_throttle.cpp)
 hrr_unit_test(test_config unit/common/test_config.cpp LIBS hrr_config)
 hrr_unit_test(test_depth_quant unit/codec/test_depth_quant.cpp LIBS hrr_codec)
 hrr_unit_test(test_quant_golden unit/codec/test_quant_golden.cpp LIBS hrr_codec)
@@ -234,6 +235,15 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   # Its RSS bound holds under ASan only with a small quarantine (ASan keeps freed memory, 256 MiB by default).
   set_tests_properties(e2e.a_tracking_flood_and_200_slow_status_clients_are_survived PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "overload: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:quarantine_size_mb=8")
+endif()
+
+# A display node SIGKILLed: Open MPI cannot go on without a rank, so the job must stop at once and
+# cleanly, saying which rank died; started again on the same config, the render server serves it.
+if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
+  add_test(NAME e2e.a_killed_display_node_stops_the_job_cleanly
+           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/killed_node_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
+  set_tests_properties(e2e.a_killed_display_node_stops_the_job_cleanly PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "a killed display node: the job reported it" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # A cut link end to end: hrr-link-relay between the render server and the gateway cuts the link for

@@ -5,7 +5,13 @@ hrr-render-server behind hrr-link-relay (50 Mbit/s, 30 ms RTT), the gateway and 
 `hrr-launch --local` at 30 Hz, the head orbiting. Every 30 s the relay cuts the link for 3 s (closed
 and silent cuts in turn); every 45 s the config is rewritten with the other layout (screens /
 cubemap1+4/4) and hrr-launch gets SIGHUP. Every 2 s: RSS, open file descriptors and threads of every
-process (the server, the relay, each rank). At the end:
+process (the server, the relay, each rank), and the queues between them from /status: the link's send
+queue, the gateway's queue for each node, what each node's frame store holds. Every sample:
+- fails when a queue is past its bound: the gateway's for a node over gateway.node_queue_frames + 1
+  frames, a node's store over its 3 frames + the one shown + the one assembling, the link's send queue
+  over 1 MiB (the gateway sends requests and heartbeats only). Their sizes in bytes follow the layout,
+  which the SIGHUPs change, so they are bounded and plotted rather than compared between fifths.
+At the end:
 - fails when any process grew beyond noise: comparing the median of the last fifth of the run with
   that of the second fifth (the first is warm-up): RSS by more than max(10 %, 8 MiB), fds by more
   than 4, threads by more than 2;
@@ -29,12 +35,25 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
-from cluster_job import ClusterJob  # noqa: E402
+from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
 from job_checks import Problems, first_presented_after, read_swap_logs, swap_agreement  # noqa: E402
 from render_server import drain_in_background, start_render_server, stop_process  # noqa: E402
 
 RATE_HZ = 30
 CUT_EVERY_S, CUT_S, HUP_EVERY_S, SAMPLE_EVERY_S = 30, 3.0, 45, 2.0
+NODE_QUEUE_FRAMES = 3                  # gateway.node_queue_frames, its default: the config leaves it out
+STORE_FRAMES = 3 + 2                   # FrameStore's capacity, the frame on the screens, the one assembling
+LINK_QUEUE_BYTES = 2**20
+
+
+def queue_figures(status):
+    """The queues between the processes, from one /status: {name: (frames or None, bytes)}."""
+    q = {"link send": (None, status["link"]["queued_out_bytes"])}
+    for n in status["nodes"]:
+        q[f"gateway→node {n['rank']}"] = (n["queue"]["frames"], n["queue"]["bytes"])
+        if n["held"] is not None:
+            q[f"node {n['rank']} store"] = (n["held"]["frames"], n["held"]["bytes"])
+    return q
 
 
 def process_figures(pid):
@@ -48,7 +67,6 @@ def process_figures(pid):
 
 
 def cluster_config(relay_port, layout):
-    wall = lambda x0, x1: {"bottom_left": [x0, 0, -1.5], "bottom_right": [x1, 0, -1.5], "top_left": [x0, 1.5, -1.5]}
     return {
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{relay_port}", "reconnect_ms": [100, 400], "heartbeat_ms": 250, "timeout_ms": 1500},
@@ -56,10 +74,7 @@ def cluster_config(relay_port, layout):
         "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1], "play_fps": 10},
         "tracking": {"source": "scripted", "head": [0, 1.2, 0.3], "script": {"path": "orbit", "period_s": 6, "radius_m": 0.3}},
         "display": {"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv", "link_indicator_s": 1},
-        "nodes": [{"rank": 1}, {"rank": 2}, {"rank": 3}],
-        "screens": [dict(name="left", node=1, size=[192, 192], **wall(-1.5, -0.5)),
-                    dict(name="middle", node=2, size=[192, 192], **wall(-0.5, 0.5)),
-                    dict(name="right", node=3, size=[192, 192], **wall(0.5, 1.5))],
+        **front_wall(3, 192),
         "status": {"listen": "127.0.0.1:0"},
     }
 
@@ -75,17 +90,21 @@ def plot(samples, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
     for name in sorted({k for s in samples for k in s["processes"]}):
         t = [s["t"] for s in samples if name in s["processes"]]
         for ax, i, scale in zip(axes, range(3), (1 / 2**20, 1, 1)):
             ax.plot(t, [s["processes"][name][i] * scale for s in samples if name in s["processes"]], label=name)
-    for ax, label in zip(axes, ("RSS (MiB)", "open fds", "threads")):
+    for name in sorted({k for s in samples for k in s["queues"]}):
+        t = [s["t"] for s in samples if name in s["queues"]]
+        axes[3].plot(t, [s["queues"][name][1] / 2**20 for s in samples if name in s["queues"]], label=name)
+    axes[3].legend(fontsize=7, ncol=4)
+    for ax, label in zip(axes, ("RSS (MiB)", "open fds", "threads", "queued (MiB)")):
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, ncol=3)
     axes[0].set_title(f"soak: link cut every {CUT_EVERY_S} s for {CUT_S:g} s, SIGHUP with a new layout every {HUP_EVERY_S} s")
-    axes[2].set_xlabel("s")
+    axes[3].set_xlabel("s")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
 
@@ -114,9 +133,7 @@ def main():
         drain_in_background(relay.stderr)
         relay_port = int(match.group(1))
         layouts = ["screens", "cubemap1+4/4"]
-        path = os.path.join(work, "cluster.json")
-        with open(path, "w") as f:
-            json.dump(cluster_config(relay_port, layouts[0]), f)
+        path = write_config(work, cluster_config(relay_port, layouts[0]))
         job = ClusterJob(os.path.join(bin_dir, "hrr-launch"), path, work)
         job.wait_until(lambda s: s["frames"]["complete"] >= 3 and all(n["presented_frame"] for n in s["nodes"]), 60, "frames on every node")
         start = time.monotonic()
@@ -144,9 +161,7 @@ def main():
                 next_cut += CUT_EVERY_S
             if now >= next_hup:
                 hups += 1
-                with open(path + ".new", "w") as f:
-                    json.dump(cluster_config(relay_port, layouts[hups % 2]), f)
-                os.replace(path + ".new", path)
+                write_config(work, cluster_config(relay_port, layouts[hups % 2]))
                 job.process.send_signal(signal.SIGHUP)
                 next_hup += HUP_EVERY_S
             if now >= next_sample:
@@ -157,7 +172,12 @@ def main():
                 figures = {name: process_figures(pid) for name, pid in procs.items()}
                 for name, f in figures.items():
                     problems.check(f is not None, f"{name} is gone at {now - start:.0f} s")
-                samples.append({"t": now - start, "processes": {k: v for k, v in figures.items() if v}})
+                queues = queue_figures(status)
+                for name, (frames, size) in queues.items():
+                    bound = STORE_FRAMES if name.endswith("store") else NODE_QUEUE_FRAMES + 1
+                    problems.check(frames is None or frames <= bound, f"{name}: {frames} frames queued at {now - start:.0f} s, over {bound}")
+                    problems.check(frames is not None or size <= LINK_QUEUE_BYTES, f"{name}: {size} bytes queued at {now - start:.0f} s")
+                samples.append({"t": now - start, "processes": {k: v for k, v in figures.items() if v}, "queues": queues})
                 next_sample += SAMPLE_EVERY_S
             time.sleep(0.2)
         end = job.status()
@@ -181,6 +201,8 @@ def main():
             problems.check(rss1 - rss0 <= max(0.10 * rss0, 8 * 2**20), f"{name}: RSS grew {rss0 / 2**20:.1f} -> {rss1 / 2**20:.1f} MiB")
             problems.check(fd1 - fd0 <= 4, f"{name}: open fds grew {fd0} -> {fd1}")
             problems.check(th1 - th0 <= 2, f"{name}: threads grew {th0} -> {th1}")
+        report["queues_max"] = {name: [max((s["queues"][name][i] or 0) for s in samples if name in s["queues"]) for i in (0, 1)]
+                                for name in sorted({k for s in samples for k in s["queues"]})}
         report["growth"] = [dict(zip(("process", "rss_from", "rss_to", "fds_from", "fds_to", "threads_from", "threads_to"), r)) for r in rows]
         for cut_end_ns, received in back:
             first = first_presented_after(work, (1, 2, 3), received)
@@ -203,6 +225,9 @@ def main():
         print("| process | RSS MiB (2nd fifth → last fifth) | open fds | threads |\n|---|---|---|---|")
         for name, rss0, rss1, fd0, fd1, th0, th1 in rows:
             print(f"| {name} | {rss0 / 2**20:.1f} → {rss1 / 2**20:.1f} | {fd0:g} → {fd1:g} | {th0:g} → {th1:g} |")
+        print("| queue | most frames | most MiB |\n|---|---|---|")
+        for name, (frames, size) in report["queues_max"].items():
+            print(f"| {name} | {frames if not name.startswith('link') else '—'} | {size / 2**20:.2f} |")
         rec = sorted(recoveries)
         print(f"soak: {args.seconds:g} s, {cuts} link cuts, {hups} SIGHUPs, {end['link']['connects']} connects; "
               f"{end['frames']['complete']} frames complete, {end['frames']['cut_off']} cut off by the cuts; "

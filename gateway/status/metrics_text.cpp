@@ -43,6 +43,11 @@ std::string metrics_text(const GatewayStats& g, const std::vector<NodeCounters>&
     m.one("hrr_link_bytes_in_total", "counter", "Bytes received from the remote on the wire (TLS included).", double(g.link.bytes_in));
     m.one("hrr_link_bytes_out_total", "counter", "Bytes sent to the remote on the wire (TLS included).", double(g.link.bytes_out));
     m.one("hrr_link_connects_total", "counter", "Links to the remote established since start.", double(g.link.connects));
+    m.one("hrr_link_failed_attempts_total", "counter", "Connections that ended before the remote's HELLO (TLS refused, cut, silent, garbage).",
+          double(g.link.failed_attempts));
+    m.one("hrr_link_refused_total", "counter", "Listening: connections turned away while the link was up.", double(g.link.refused));
+    m.one("hrr_link_queued_out_bytes", "gauge", "Bytes the gateway has written to the link that the socket has not yet taken.",
+          double(g.link.queued_out_bytes));
     m.family("hrr_link_bandwidth_in_bits_per_second", "gauge", "Bits a second received from the remote, over the window.");
     m.sample("hrr_link_bandwidth_in_bits_per_second", g.bandwidth_in_bps_1s, "window=\"1s\"");
     m.sample("hrr_link_bandwidth_in_bits_per_second", g.bandwidth_in_bps_10s, "window=\"10s\"");
@@ -95,6 +100,14 @@ std::string metrics_text(const GatewayStats& g, const std::vector<NodeCounters>&
         {"hrr_node_frames_sent_total", "counter", "Frame marks handed to MPI for the node.", [](const NodeCounters& n) { return double(n.frames_sent); }},
         {"hrr_node_frames_dropped_total", "counter", "Whole frames the node's queue dropped.",
          [](const NodeCounters& n) { return double(n.frames_dropped); }},
+        {"hrr_node_queue_frames", "gauge", "Frames in the gateway's queue for the node, the one going out included.",
+         [](const NodeCounters& n) { return double(n.queue_frames); }},
+        {"hrr_node_queue_bytes", "gauge", "Bytes in the gateway's queue for the node, not yet handed to MPI.",
+         [](const NodeCounters& n) { return double(n.queue_bytes); }},
+        {"hrr_node_held_frames", "gauge", "Frames the node holds, as it last reported: complete ones kept and the one assembling (NaN before).",
+         [](const NodeCounters& n) { return n.reported ? double(n.reported->frames_held) : std::nan(""); }},
+        {"hrr_node_held_bytes", "gauge", "Bytes of the frames the node holds, as it last reported (NaN before).",
+         [](const NodeCounters& n) { return n.reported ? double(n.reported->bytes_held) : std::nan(""); }},
         {"hrr_node_local_frames_per_second", "gauge", "The node's local frame rate, as it last reported (NaN before).",
          [](const NodeCounters& n) { return n.reported ? n.reported->local_fps : std::nan(""); }},
         {"hrr_node_swaps_total", "counter", "Swaps the node reported.", [](const NodeCounters& n) { return n.reported ? double(n.reported->swaps) : 0.0; }},

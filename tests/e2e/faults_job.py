@@ -15,7 +15,6 @@ Throughout, every tick that several nodes swapped shows the same remote frame on
 swap logs, CONFIG.md §5).
 
 usage: faults_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
-import json
 import os
 import re
 import signal
@@ -26,7 +25,7 @@ import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
-from cluster_job import ClusterJob  # noqa: E402
+from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
 from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
@@ -46,7 +45,6 @@ try:
     match = re.search(r"relay listening on [^ ]*:(\d+)", line)
     if not match:
         raise SystemExit(f"the relay did not start: {line}")
-    wall = lambda x0, x1: {"bottom_left": [x0, 0, -1.5], "bottom_right": [x1, 0, -1.5], "top_left": [x0, 1.5, -1.5]}
     config = {
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{match.group(1)}", "reconnect_ms": [100, 400], "heartbeat_ms": 250,
@@ -56,15 +54,10 @@ try:
         "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]},
         "tracking": {"source": "scripted", "head": [0, 1.2, 0.3], "script": {"path": "orbit", "period_s": 4, "radius_m": 0.3}},
         "display": {"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv", "link_indicator_s": 1},
-        "nodes": [{"rank": 1}, {"rank": 2}, {"rank": 3}],
-        "screens": [dict(name="left", node=1, size=[224, 224], **wall(-1.5, -0.5)),
-                    dict(name="middle", node=2, size=[224, 224], **wall(-0.5, 0.5)),
-                    dict(name="right", node=3, size=[224, 224], **wall(0.5, 1.5))],
+        **front_wall(3, 224),
         "status": {"listen": "127.0.0.1:0"},
     }
-    path = os.path.join(work, "cluster.json")
-    with open(path, "w") as f:
-        json.dump(config, f)
+    path = write_config(work, config)
     job = ClusterJob(launcher, path, work)
     job.wait_until(lambda s: s["frames"]["complete"] >= 3 and all(n["presented_frame"] and n["swaps"] for n in s["nodes"]), 60,
                    "three frames and a frame on every node")

@@ -22,7 +22,7 @@ import urllib.request
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
-from cluster_job import ClusterJob  # noqa: E402
+from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
 from job_checks import Problems  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
@@ -48,7 +48,6 @@ job = server = None
 try:
     server, server_port = start_render_server(render_server)
     tracking_port = free_udp_port()
-    wall = lambda x0, x1: {"bottom_left": [x0, 0, -1.5], "bottom_right": [x1, 0, -1.5], "top_left": [x0, 1.5, -1.5]}
     config = {
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{server_port}"},
@@ -56,13 +55,10 @@ try:
         "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]},
         "tracking": {"source": "json", "bind": "127.0.0.1", "port": tracking_port, "head": [0, 1.2, 0.3]},
         "display": {"rate_hz": RATE_HZ},
-        "nodes": [{"rank": 1}, {"rank": 2}],
-        "screens": [dict(name="left", node=1, size=[192, 192], **wall(-1.5, 0)), dict(name="right", node=2, size=[192, 192], **wall(0, 1.5))],
+        **front_wall(2, 192),
         "status": {"listen": "127.0.0.1:0"},
     }
-    path = os.path.join(work, "cluster.json")
-    with open(path, "w") as f:
-        json.dump(config, f)
+    path = write_config(work, config)
     job = ClusterJob(launcher, path, work)
     job.wait_until(lambda s: s["frames"]["complete"] >= 1 and all(n["presented_frame"] for n in s["nodes"]), 60, "a frame on every node")
     gateway = job.ranks()[0]

@@ -11,6 +11,25 @@ import time
 import urllib.request
 
 
+def front_wall(count, size):
+    """`screens` (CONFIG.md §2) and `nodes` for `count` screens of size×size pixels side by side across a
+    3 m wide, 1.5 m high front wall 1.5 m ahead, one node each, left to right."""
+    names = {1: ["front"], 2: ["left", "right"], 3: ["left", "middle", "right"]}[count]
+    edges = [-1.5 + 3.0 * i / count for i in range(count + 1)]
+    screens = [{"name": name, "node": i + 1, "size": [size, size], "bottom_left": [edges[i], 0, -1.5], "bottom_right": [edges[i + 1], 0, -1.5],
+                "top_left": [edges[i], 1.5, -1.5]} for i, name in enumerate(names)]
+    return {"nodes": [{"rank": i + 1} for i in range(count)], "screens": screens}
+
+
+def write_config(work, config, name="cluster.json"):
+    """The config as a file in `work`, replaced whole (a SIGHUP never reads half of it); its path."""
+    path = os.path.join(work, name)
+    with open(path + ".new", "w") as f:
+        json.dump(config, f)
+    os.replace(path + ".new", path)
+    return path
+
+
 class ClusterJob:
     def __init__(self, launcher, config_path, work, env=None, timeout=60):
         self.process = subprocess.Popen([launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL,

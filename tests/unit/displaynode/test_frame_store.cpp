@@ -160,6 +160,13 @@ TEST(FrameStore, KeepsTheNewestFramesAndTheOneOnTheScreens) {
     }
     EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{1, 4, 5}));
     EXPECT_EQ(store.frame(1)->view(0)->color.at(0, 0).r, 1);
+    constexpr std::uint64_t decoded_view = 64 * 32 * (4 + 4);  // RGBA8 and f32 depth
+    EXPECT_EQ(store.held().frames, 3u);
+    EXPECT_EQ(store.held().bytes, 3 * decoded_view) << "what /status shows as the node's queue";
+    s.views(6);
+    s.colour(6, 0, 6);
+    EXPECT_EQ(store.held().frames, 4u) << "the frame assembling counts";
+    EXPECT_EQ(store.held().bytes, 3 * decoded_view + 32 * 32 * 4) << "with its tiles as they came";
 }
 
 TEST(FrameStore, ATileThatDoesNotDecodeRefusesItsFrame) {

@@ -143,7 +143,20 @@ struct Remote {
         thread.join();
     }
     std::uint16_t port() const { return listener->port(); }
+    // The remote dials the display side instead (hrr-render-server --connect): one connection to `port`.
+    void dial(std::uint16_t port) {
+        asio::post(io, [this, port] {
+            asio::ip::tcp::socket s(io);
+            boost::system::error_code ec;
+            s.connect({asio::ip::make_address("127.0.0.1"), port}, ec);
+            if (!ec) server->serve(std::move(s), false, nullptr);
+        });
+    }
 };
+
+std::size_t open_fds() {
+    return std::size_t(std::distance(std::filesystem::directory_iterator("/proc/self/fd"), std::filesystem::directory_iterator{}));
+}
 
 config::ClusterConfig gateway_config(std::uint16_t port) {
     auto j = test::cave_json();
@@ -573,4 +586,102 @@ TEST(GatewayCore, AFloodOfTinyMessagesIsReadAndTheLinkGoesOn) {
     EXPECT_GE(s.link.bytes_in - before, flood) << "every byte of the flood read";
     EXPECT_EQ(s.link.state, LinkState::up);
     EXPECT_EQ(s.link.connects, 1u);
+}
+
+// The remote ends the TLS handshake part way: once just after the gateway's ClientHello, once after half
+// a record of its answer. Each is an attempt that failed before HELLO, counted, and tried again with
+// backoff; the link is never up for it. The real server, once on that port, is the link.
+TEST(GatewayCore, ARemoteThatEndsTheTlsHandshakeMidWayIsTriedAgain) {
+    const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-midtls-" + std::to_string(::getpid()));
+    const RemovedAtEnd cleanup{dir};
+    const auto cert = test::make_self_signed_certificate(dir / "server", "render.test");
+    std::uint16_t port = 0;
+    std::unique_ptr<Gateway> gateway;
+    {
+        ScriptedServer script;
+        port = script.port();
+        auto c = gateway_config(port);
+        c.remote.tls = config::TlsConfig{cert.certificate.string(), "", "", "render.test"};
+        gateway = std::make_unique<Gateway>(c);
+        for (const std::vector<std::uint8_t>& answer : {std::vector<std::uint8_t>{},
+                                                        // a handshake record announcing 64 bytes, and 2 of them
+                                                        std::vector<std::uint8_t>{0x16, 0x03, 0x03, 0x00, 0x40, 0x02, 0x00}}) {
+            auto peer = script.accept();
+            ASSERT_TRUE(peer) << "the gateway did not try";
+            std::array<std::uint8_t, 5> record{};
+            boost::system::error_code ec;
+            asio::read(peer->socket(), asio::buffer(record), ec);
+            ASSERT_FALSE(ec) << ec.message();
+            EXPECT_EQ(record[0], 0x16) << "a TLS handshake record first: the ClientHello";
+            if (!answer.empty()) peer->send_bytes(answer);
+            peer->socket().close();
+        }
+        for (int i = 0; i < 100 && gateway->core.stats().link.failed_attempts < 2; ++i) std::this_thread::sleep_for(20ms);
+        const auto s = gateway->core.stats();
+        EXPECT_GE(s.link.failed_attempts, 2u) << "both counted";
+        EXPECT_EQ(s.link.connects, 0u);
+        EXPECT_NE(s.link.state, LinkState::up);
+    }  // that listener goes; the real server comes on its port
+    Remote remote(port, 1, make_tls_context({cert.certificate, cert.private_key, ""}));
+    ASSERT_TRUE(gateway->sink.wait_frames(1)) << "tried again, and the real server is the link";
+    const auto s = gateway->core.stats();
+    EXPECT_EQ(s.link.connects, 1u);
+    EXPECT_EQ(s.link.state, LinkState::up);
+    EXPECT_EQ(gateway->status_now()["link"]["failed_attempts"], s.link.failed_attempts) << "in /status";
+}
+
+// Listening, 100 connections in about a second while the link is down: a third close at once, a third
+// write garbage, a third hold on and say nothing. The real remote, dialling in among the silent ones,
+// is the link at once, not after their handshake timeout; each of the 100 is a failed attempt, the
+// silent ones cost the gateway no descriptor once the link is up, and while it is up the next ones
+// are refused.
+TEST(GatewayCore, ListeningAStormOfConnectionsDoesNotKeepTheRemoteOut) {
+    auto c = gateway_config(0);
+    c.remote.role = config::LinkRole::listen;
+    c.remote.address = {"127.0.0.1", 0};
+    c.remote.timeout_ms = 5000;  // how long a silent connection could hold on for, were it waited for
+    Gateway gateway(c);
+    const auto port = gateway.core.link_listening_port();
+    ASSERT_TRUE(port);
+    asio::io_context io;
+    asio::ip::tcp::socket(io).open(asio::ip::tcp::v4());  // asio makes its reactor's descriptors at the first socket
+    Remote remote(0);
+    const std::size_t fds_before = open_fds();
+    std::vector<asio::ip::tcp::socket> silent;
+    const std::string garbage = "GET / HTTP/1.1\r\nHost: x\r\n\r\n";
+    const auto connect = [&] {
+        asio::ip::tcp::socket s(io);
+        s.connect({asio::ip::make_address("127.0.0.1"), *port});
+        return s;
+    };
+    for (int i = 0; i < 100; ++i) {
+        auto s = connect();
+        if (i % 3 == 2) {
+            silent.push_back(std::move(s));
+        } else {
+            if (i % 3 == 1) asio::write(s, asio::buffer(garbage));
+            s.close();
+        }
+        std::this_thread::sleep_for(10ms);
+    }
+    std::this_thread::sleep_for(100ms);  // the last ones accepted
+    EXPECT_LE(open_fds(), fds_before + silent.size() + RemoteLink::max_attempts) << "the gateway holds at most that many in their handshakes";
+    const auto dialled = std::chrono::steady_clock::now();
+    remote.dial(*port);
+    ASSERT_TRUE(gateway.sink.wait_frames(1, 10s)) << "the remote did not get through the storm";
+    const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - dialled).count();
+    EXPECT_LT(waited_s, 2.5) << "the remote waited for the silent ones' handshake timeout";
+    for (int i = 0; i < 100 && gateway.core.stats().link.failed_attempts < 100; ++i) std::this_thread::sleep_for(20ms);
+    auto s = gateway.core.stats();
+    EXPECT_EQ(s.link.failed_attempts, 100u) << "closed, garbage, silent: every one ended before HELLO";
+    EXPECT_EQ(s.link.connects, 1u);
+    // Ours: the silent sockets, the remote's two ends; the gateway's ends of the silent ones are closed.
+    EXPECT_LE(open_fds(), fds_before + silent.size() + 2);
+    for (int i = 0; i < 20; ++i) connect().close();
+    for (int i = 0; i < 100 && gateway.core.stats().link.refused < 20; ++i) std::this_thread::sleep_for(20ms);
+    s = gateway.core.stats();
+    EXPECT_EQ(s.link.refused, 20u) << "turned away while the link is up";
+    EXPECT_EQ(s.link.state, LinkState::up);
+    EXPECT_EQ(s.link.connects, 1u);
+    EXPECT_EQ(s.frames.cut_off, 0u);
 }

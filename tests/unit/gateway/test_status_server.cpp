@@ -92,7 +92,11 @@ TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {
     g.frames.complete = 7;
     g.requested = 9;
     g.tiles_left_out = 3;
-    const auto j = status_json(c, g, {NodeCounters{1, 10, 4, 1000, 7, 0, std::nullopt}, NodeCounters{3, 20, 0, 2000, 7, 1, std::nullopt}});
+    g.link.queued_out_bytes = 96;
+    protocol::cluster::NodeStats said;
+    said.frames_held = 4;
+    said.bytes_held = 3u << 20;
+    const auto j = status_json(c, g, {NodeCounters{1, 10, 4, 1000, 7, 0, 0, 0, std::nullopt}, NodeCounters{3, 20, 0, 2000, 7, 1, 2, 640, said}});
     for (const char* key : {"uptime_s", "layout", "link", "frames", "latency_ms", "tiles", "tracking", "nodes"}) EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["link"]["state"], "up");
     EXPECT_EQ(j["link"]["bytes_in"], 1234);
@@ -103,6 +107,11 @@ TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {
     EXPECT_EQ(j["nodes"][1]["screens"], nlohmann::json::array({"right"}));
     EXPECT_EQ(j["nodes"][1]["frames_dropped"], 1);
     EXPECT_EQ(j["nodes"][0]["tiles_left_out"], 4) << "left out per node, beside the gateway's total";
+    // The queues between the processes: the link's send queue, the gateway's per node, the node's store.
+    EXPECT_EQ(j["link"]["queued_out_bytes"], 96);
+    EXPECT_EQ(j["nodes"][1]["queue"], (nlohmann::json{{"frames", 2}, {"bytes", 640}}));
+    EXPECT_EQ(j["nodes"][1]["held"], (nlohmann::json{{"frames", 4}, {"bytes", 3u << 20}}));
+    EXPECT_TRUE(j["nodes"][0]["held"].is_null()) << "not reported yet";
     for (const char* key : {"rank", "screens", "tiles_sent", "bytes_sent", "frames_sent", "frames_dropped", "local_fps", "swaps", "presented_frame",
                             "late_swaps"})
         EXPECT_TRUE(j["nodes"][0].contains(key)) << key;
