@@ -48,7 +48,7 @@ def main():
         print("no matplotlib: the plot is left out", file=sys.stderr)
         return
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for method, marker in (("asis", "s"), ("points", "o"), ("adaptive", "^")):
+    for method, marker in (("asis", "s"), ("points", "o"), ("adaptive", "^"), ("mesh", "D"), ("mesh-holes", "v")):
         runs = [run for run in r["runs"] if run["method"] == method]
         ax.scatter([run["ms"]["median"] for run in runs], [run["psnr_db"] for run in runs], marker=marker, label=method)
         for run in runs:

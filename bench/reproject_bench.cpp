@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
         Image<Rgba8> truth(size, size);
         Image<float> truth_depth(size, size);
         scene->render(target_spec, truth.view(), truth_depth.view());
-        for (const char* method : {"asis", "points", "adaptive"}) {
+        for (const char* method : {"asis", "points", "adaptive", "mesh", "mesh-holes"}) {
             Image<Rgba8> color(size, size);
             Image<float> depth(size, size);
             displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
                     std::copy_n(source.color.data(), source.color.size(), color.data());
                 } else {
                     displaynode::clear_target(target, background);
-                    reprojector.reproject(source, target, std::string(method) == "points" ? displaynode::Splat::point : displaynode::Splat::adaptive);
+                    reprojector.reproject(source, target, *displaynode::splat_named(method));
                 }
                 ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
             }

@@ -21,6 +21,17 @@ std::uint8_t channel(double v) { return std::uint8_t(std::lround(std::clamp(v, 0
 std::uint64_t realtime_ns() {
     return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
 }
+// The reprojecting methods; `asis` where it cannot be shown (a cube layout) is `adaptive`.
+Splat splat_of(config::Reprojection mode) {
+    switch (mode) {
+        case config::Reprojection::points: return Splat::point;
+        case config::Reprojection::mesh: return Splat::mesh;
+        case config::Reprojection::mesh_holes: return Splat::mesh_holes;
+        case config::Reprojection::asis:
+        case config::Reprojection::adaptive: break;
+    }
+    return Splat::adaptive;
+}
 }  // namespace
 
 NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
@@ -50,8 +61,6 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
     screens_config_.views.layout = config::Layout::screens;
     if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, comms.rank());
     const auto mode = config.display.reprojection;
-    if (mode == config::Reprojection::mesh || mode == config::Reprojection::mesh_holes)
-        spdlog::warn("rank {}: display.reprojection 'mesh' and 'mesh-holes' are not built yet: 'adaptive' is drawn instead", comms.rank());
     if (mode == config::Reprojection::asis && config.views.layout != config::Layout::screens)
         spdlog::warn("rank {}: 'asis' shows a screen's own view, which only the 'screens' layout has: 'adaptive' is drawn instead", comms.rank());
 }
@@ -181,7 +190,7 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
     // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves.
     clear_target(target, background_);
     if (current_) {
-        const Splat splat = config_.display.reprojection == config::Reprojection::points ? Splat::point : Splat::adaptive;
+        const Splat splat = splat_of(config_.display.reprojection);
         for (const DecodedView& v : current_->views) {
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
             const bool own = !current_->screen_views || v.view.spec.view_id == eye_view.view_id;

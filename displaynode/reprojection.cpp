@@ -26,6 +26,14 @@ std::size_t part_of(int row, std::size_t parts, int rows) { return (std::size_t(
 
 }  // namespace
 
+std::optional<Splat> splat_named(std::string_view name) {
+    if (name == "points") return Splat::point;
+    if (name == "adaptive") return Splat::adaptive;
+    if (name == "mesh") return Splat::mesh;
+    if (name == "mesh-holes") return Splat::mesh_holes;
+    return std::nullopt;
+}
+
 void clear_target(ReprojectionTarget& t, Rgba8 background) {
     const float far = codec::far_depth(t.spec.depth_convention);
     for (int y = 0; y < t.color.height; ++y) std::fill_n(t.color.row(y), t.color.width, background);
@@ -45,6 +53,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     const int tw = target.color.width, th = target.color.height;
     if (sw <= 0 || sh <= 0 || tw <= 0 || th <= 0) return true;
     const double low = ndc_z_low(target.spec.depth_range);
+    const bool mesh = splat == Splat::mesh || splat == Splat::mesh_holes;
     points_.resize(std::size_t(sw) * std::size_t(sh));
     sizes_.resize(points_.size());
     static_assert(std::size_t{max_view_extent} * max_view_extent <= UINT32_MAX, "point indexes are 32-bit");
@@ -55,7 +64,6 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
         c.resize(bands);
         for (auto& b : c) b.clear();
     }
-    auto band_of = [&](int y) { return part_of(y, bands, th); };
     std::atomic<std::size_t> surface{0}, landed{0};
     pool_.parallel_for(chunks, [&](std::size_t chunk) {
         const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
@@ -69,19 +77,38 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
                 if (codec::is_background(d, s.depth_convention)) continue;  // background: never a point
                 ++here;
                 const double ndc_x = 2.0 * (x + 0.5) / sw - 1.0;
-                const math::Vec4 clip = math::transform(m, {ndc_x, ndc_y, to_ndc_z(d, s.depth_range), 1.0});
+                const double ndc_z = to_ndc_z(d, s.depth_range);
+                const math::Vec4 clip = math::transform(m, {ndc_x, ndc_y, ndc_z, 1.0});
                 if (!(clip[3] > 0.0)) continue;  // behind the target's eye
                 const double z = clip[2] / clip[3];
                 if (!(z >= low && z <= 1.0)) continue;  // NaN too
                 const double tx = (clip[0] / clip[3] + 1.0) * 0.5 * tw, ty = (1.0 - clip[1] / clip[3]) * 0.5 * th;
-                if (!(tx >= 0 && tx < tw && ty >= 0 && ty < th)) continue;
-                p = {float(tx), float(ty), float(to_window(z, target.spec.depth_range)), 1};
-                ++in;
+                const bool inside = tx >= 0 && tx < tw && ty >= 0 && ty < th;
+                // A mesh corner may lie outside, so that triangles reach the target's edges; within a margin
+                // of half the target, so that a point near the eye's plane cannot make a triangle of the whole.
+                const bool corner = mesh && tx >= -0.5 * tw && tx < 1.5 * tw && ty >= -0.5 * th && ty < 1.5 * th;
+                if (!inside && !corner) continue;
+                // clip[3] carries the back-projection's homogeneous scale; divided out, the eye distance.
+                const double scale = (*back)[3] * ndc_x + (*back)[7] * ndc_y + (*back)[11] * ndc_z + (*back)[15];
+                p = {float(tx), float(ty), float(to_window(z, target.spec.depth_range)), float(std::abs(clip[3] / scale)), std::uint8_t(inside ? 1 : 2)};
+                in += inside;
             }
         }
         surface += here;
         landed += in;
     });
+    if (mesh)
+        draw_mesh(source, target, splat == Splat::mesh_holes, chunks, bands);
+    else
+        draw_points(source, target, splat, chunks, bands);
+    if (stats) *stats = {surface.load(), landed.load()};
+    return true;
+}
+
+void Reprojector::draw_points(const DecodedView& source, ReprojectionTarget& target, Splat splat, std::size_t chunks, std::size_t bands) {
+    const int sw = source.depth.width(), sh = source.depth.height();
+    const int tw = target.color.width, th = target.color.height;
+    auto band_of = [&](int y) { return part_of(y, bands, th); };
     // Sizes (adaptive: the gap to the right and lower neighbours on the same surface, up to 3 pixels),
     // then each point into the bands of target rows it touches.
     pool_.parallel_for(chunks, [&](std::size_t chunk) {
@@ -129,8 +156,95 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
                     }
             }
     });
-    if (stats) *stats = {surface.load(), landed.load()};
-    return true;
+}
+
+namespace {
+
+// One triangle of the mesh into rows [y0, y1) of the target: pixel centres inside it (edges
+// included, so that neighbours leave no gap), depth and colour interpolated, depth-tested.
+struct Corner {
+    float x, y, depth;
+    Rgba8 color;
+};
+
+void rasterise(const Corner& a, const Corner& b, const Corner& c, ReprojectionTarget& t, int y0, int y1) {
+    const double area = double(b.x - a.x) * (c.y - a.y) - double(b.y - a.y) * (c.x - a.x);
+    if (!(std::abs(area) > 1e-12)) return;  // degenerate, or NaN
+    const int tw = t.color.width;
+    const int left = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}) - 0.5f)));
+    const int right = std::min(tw - 1, int(std::ceil(std::max({a.x, b.x, c.x}) - 0.5f)));
+    const int top = std::max(y0, int(std::floor(std::min({a.y, b.y, c.y}) - 0.5f)));
+    const int bottom = std::min(y1 - 1, int(std::ceil(std::max({a.y, b.y, c.y}) - 0.5f)));
+    const double inv = 1.0 / area;
+    // A centre on an edge two triangles share is in both: the corners are floats, whose rounding moves
+    // the edge by about 1e-6 of a weight.
+    constexpr double edge_slack = 1e-5;
+    const DepthConvention convention = t.spec.depth_convention;
+    for (int y = top; y <= bottom; ++y) {
+        const double py = y + 0.5;
+        for (int x = left; x <= right; ++x) {
+            const double px = x + 0.5;
+            // Barycentric weights of b and c; a's is what is left. The same sign as the area: inside.
+            const double wb = ((px - a.x) * (c.y - a.y) - (py - a.y) * (c.x - a.x)) * inv;
+            const double wc = ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) * inv;
+            const double wa = 1.0 - wb - wc;
+            if (wa < -edge_slack || wb < -edge_slack || wc < -edge_slack) continue;
+            const float depth = float(wa * a.depth + wb * b.depth + wc * c.depth);
+            float& here = t.depth.at(x, y);
+            if (!nearer(depth, here, convention)) continue;
+            here = depth;
+            auto mix = [&](std::uint8_t ca, std::uint8_t cb, std::uint8_t cc) { return std::uint8_t(std::lround(wa * ca + wb * cb + wc * cc)); };
+            t.color.at(x, y) = {mix(a.color.r, b.color.r, c.color.r), mix(a.color.g, b.color.g, c.color.g), mix(a.color.b, b.color.b, c.color.b),
+                                mix(a.color.a, b.color.a, c.color.a)};
+        }
+    }
+}
+
+}  // namespace
+
+void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& target, bool holes, std::size_t chunks, std::size_t bands) {
+    const int sw = source.depth.width(), sh = source.depth.height();
+    const int th = target.color.height;
+    auto band_of = [&](int y) { return part_of(std::clamp(y, 0, th - 1), bands, th); };
+    // A triangle of corners i, j, k is drawn when all three are points and, with holes, it spans no depth edge.
+    auto drawn = [&](std::size_t i, std::size_t j, std::size_t k) {
+        const Point &p = points_[i], &q = points_[j], &r = points_[k];
+        if (p.size == 0 || q.size == 0 || r.size == 0) return false;
+        if (!holes) return true;
+        const float lo = std::min({p.w, q.w, r.w}), hi = std::max({p.w, q.w, r.w});
+        return hi - lo <= float(mesh_edge_ratio) * lo;
+    };
+    // Each 2×2 block of source pixels, by its top-left corner: two triangles, (tl, tr, bl) and (tr, br, bl).
+    // sizes_ says which of them are drawn (bit 0, bit 1); the block goes into the bands its triangles touch.
+    pool_.parallel_for(chunks, [&](std::size_t chunk) {
+        const int y0 = part_start(chunk, chunks, sh), y1 = std::min(part_start(chunk + 1, chunks, sh), sh - 1);
+        auto& mine = buckets_[chunk];
+        for (int y = y0; y < y1; ++y)
+            for (int x = 0; x + 1 < sw; ++x) {
+                const std::size_t tl = std::size_t(y) * std::size_t(sw) + std::size_t(x), tr = tl + 1, bl = tl + std::size_t(sw), br = bl + 1;
+                const std::uint8_t which = std::uint8_t((drawn(tl, tr, bl) ? 1 : 0) | (drawn(tr, br, bl) ? 2 : 0));
+                sizes_[tl] = which;
+                if (!which) continue;
+                float top = 1e30f, bottom = -1e30f;
+                for (std::size_t i : {tl, tr, bl, br})
+                    if (points_[i].size) {
+                        top = std::min(top, points_[i].y);
+                        bottom = std::max(bottom, points_[i].y);
+                    }
+                if (bottom < 0 || top >= float(th)) continue;
+                for (std::size_t b = band_of(int(top)); b <= band_of(int(bottom)); ++b) mine[b].push_back(std::uint32_t(tl));
+            }
+    });
+    pool_.parallel_for(bands, [&](std::size_t band) {
+        const int y0 = part_start(band, bands, th), y1 = part_start(band + 1, bands, th);
+        auto corner = [&](std::size_t i) { return Corner{points_[i].x, points_[i].y, points_[i].depth, source.color.data()[i]}; };
+        for (const auto& chunk : buckets_)
+            for (std::uint32_t tl : chunk[band]) {
+                const std::size_t tr = tl + 1, bl = tl + std::size_t(sw), br = bl + 1;
+                if (sizes_[tl] & 1) rasterise(corner(tl), corner(tr), corner(bl), target, y0, y1);
+                if (sizes_[tl] & 2) rasterise(corner(tr), corner(br), corner(bl), target, y0, y1);
+            }
+    });
 }
 
 double hole_fraction(ImageView<const float> depth, DepthConvention convention) {

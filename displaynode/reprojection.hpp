@@ -6,8 +6,18 @@
 // background never moves and never smears: pixels at the far depth are not
 // points. `point` draws one pixel a point; `adaptive` sizes each point by the
 // distance to its reprojected right and lower neighbours, up to 3 pixels, so
-// a surface that comes nearer stays closed. Pixel kernels only; the transform
-// runs on the pool, the splat by target rows, so no two threads write a pixel.
+// a surface that comes nearer stays closed. `mesh` joins each 2×2 block of
+// source pixels into two triangles, rasterised with depth and colour
+// interpolated and depth-tested: closed at any magnification, and stretched
+// across depth edges (a rubber sheet over what the source did not see).
+// `mesh_holes` leaves out the triangles whose corners' distances from the eye
+// differ by more than mesh_edge_ratio: what the source did not see stays a
+// hole. A triangle never has a background corner, so neither smears onto the
+// background. Pixel kernels only; the transform runs on the pool, the drawing
+// by target rows, so no two threads write a pixel.
+
+#include <optional>
+#include <string_view>
 
 #include "common/concurrency/thread_pool.hpp"
 #include "common/image/image.hpp"
@@ -15,7 +25,15 @@
 
 namespace hrr::displaynode {
 
-enum class Splat { point, adaptive };
+enum class Splat { point, adaptive, mesh, mesh_holes };
+
+// mesh_holes: a triangle whose corners' distances from the target's eye differ by more than this
+// fraction spans a depth edge. A surface seen at 80° from its normal changes by about 0.4 % a pixel
+// of a 1600-pixel, 60° view, so only edges are cut.
+constexpr double mesh_edge_ratio = 0.05;
+
+// CONFIG.md's names of the methods that move pixels (`points`, `adaptive`, `mesh`, `mesh-holes`).
+std::optional<Splat> splat_named(std::string_view name);
 
 // Where points go: colour and window depth of the target's size, in the target's depth convention
 // and range (its spec), cleared with clear_target() before the first view of a frame is drawn.
@@ -44,8 +62,11 @@ private:
     struct Point {
         float x, y;         // target pixel coordinates
         float depth;        // target window depth
-        std::uint8_t size;  // 0: no point, 1: a point
+        float w;            // distance from the target's eye along its axis (clip w)
+        std::uint8_t size;  // 0: no point; 1: a point in the target; 2: outside it, but a mesh corner
     };
+    void draw_points(const DecodedView& source, ReprojectionTarget& target, Splat splat, std::size_t chunks, std::size_t bands);
+    void draw_mesh(const DecodedView& source, ReprojectionTarget& target, bool holes, std::size_t chunks, std::size_t bands);
     ThreadPool& pool_;
     std::vector<Point> points_;
     std::vector<std::uint8_t> sizes_;  // of each point, as drawn

@@ -67,10 +67,17 @@ void RemoteLink::accept(asio::ip::tcp::socket socket) {
     }
     if (attempts_.size() >= max_attempts) {
         // The oldest has had the longest to say HELLO; the real remote is likelier among the newer.
-        attempts_.front()->drop({ErrorCode::timeout, "no HELLO yet, and newer connections are waiting"});
+        drop(attempts_.front(), {ErrorCode::timeout, "no HELLO yet, and newer connections are waiting"});
         attempts_.erase(attempts_.begin());
     }
     serve(std::move(socket), true);
+}
+
+// Closed by this side before its HELLO; kept until its close handler has counted its bytes, so that the
+// link's byte counters never go down.
+void RemoteLink::drop(const std::shared_ptr<Session>& attempt, ProtocolError why) {
+    attempt->drop(std::move(why));
+    dropping_.push_back(attempt);
 }
 
 std::optional<std::uint16_t> RemoteLink::listening_port() const {
@@ -87,7 +94,7 @@ void RemoteLink::stop() {
         dialling_->close(ignored);
     }
     if (session_) session_->close(0);
-    for (const auto& a : attempts_) a->drop({ErrorCode::shutting_down, "the gateway stops"});
+    for (const auto& a : attempts_) drop(a, {ErrorCode::shutting_down, "the gateway stops"});
     attempts_.clear();
 }
 
@@ -139,7 +146,7 @@ void RemoteLink::on_hello(Session& s, const Hello& hello) {
     if (it == attempts_.end() || session_) return;  // dropped already; its close is on its way
     session_ = *it;
     attempts_.erase(it);
-    for (const auto& other : attempts_) other->drop({ErrorCode::shutting_down, "another connection became the link"});
+    for (const auto& other : attempts_) drop(other, {ErrorCode::shutting_down, "another connection became the link"});
     attempts_.clear();
     state_ = LinkState::up;
     ++connects_;
@@ -153,9 +160,10 @@ void RemoteLink::on_session_closed(Session& s, const CloseReason& why) {
     bytes_in_closed_ += c.bytes_in;
     bytes_out_closed_ += c.bytes_out;
     if (session_.get() != &s) {
-        // Refused, or never got through its handshake.
+        // Never got through its handshake, or lost the race to another (refused ones have no handler).
         std::erase_if(attempts_, [&](const auto& a) { return a.get() == &s; });
-        if (!s.peer_hello()) note_failed_attempt(s, why);
+        std::erase_if(dropping_, [&](const auto& a) { return a.get() == &s; });
+        if (!stopped_ && !s.peer_hello()) note_failed_attempt(s, why);
         if (!session_ && attempts_.empty()) {
             state_ = stopped_ || remote_.role == config::LinkRole::listen ? LinkState::down : LinkState::connecting;
             dial_later();
@@ -198,11 +206,12 @@ LinkCounters RemoteLink::counters() const {
         c.peer = session_->peer_address();
         c.queued_out_bytes = session_->queued_bytes();
     }
-    for (const auto& a : attempts_) {
-        const auto s = a->counters();
-        c.bytes_in += s.bytes_in;
-        c.bytes_out += s.bytes_out;
-    }
+    for (const auto* list : {&attempts_, &dropping_})
+        for (const auto& a : *list) {
+            const auto s = a->counters();
+            c.bytes_in += s.bytes_in;
+            c.bytes_out += s.bytes_out;
+        }
     c.failed_attempts = failed_attempts_;
     c.refused = refused_;
     return c;

@@ -73,6 +73,7 @@ private:
     void dial();
     void dial_later();
     void accept(boost::asio::ip::tcp::socket socket);
+    void drop(const std::shared_ptr<protocol::Session>& attempt, protocol::ProtocolError why);
     void serve(boost::asio::ip::tcp::socket socket, bool accepted);
     void on_hello(protocol::Session& session, const protocol::Hello& hello);
     void on_session_closed(protocol::Session& session, const protocol::CloseReason& why);
@@ -90,6 +91,7 @@ private:
     std::shared_ptr<boost::asio::ip::tcp::socket> dialling_;
     std::shared_ptr<protocol::Session> session_;                // the link, once its HELLO came
     std::vector<std::shared_ptr<protocol::Session>> attempts_;  // before HELLO, oldest first: dialling, one; listening, at most max_attempts
+    std::vector<std::shared_ptr<protocol::Session>> dropping_;  // attempts this side closed, until their close handlers ran
     LinkState state_ = LinkState::connecting;
     bool stopped_ = false;
     std::uint64_t bytes_in_closed_ = 0, bytes_out_closed_ = 0;  // of sessions that ended

@@ -174,6 +174,7 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
   if(TARGET hrr-displaynode)
     hrr_gateway_job(mpi.display_nodes_swap_in_lockstep hrr-displaynode agents)
     hrr_gateway_job(mpi.display_nodes_reproject_adaptive hrr-displaynode agents:adaptive)
+    hrr_gateway_job(mpi.display_nodes_reproject_mesh_holes hrr-displaynode agents:mesh-holes)
   endif()
 endif()
 

@@ -1,7 +1,8 @@
 // Reprojection of a 2.5D view: for its own pose it is the image itself; a
 // moved eye moves the points as the geometry says; background never moves;
 // adaptive splats close what single points leave open when the surface comes
-// nearer; reversed depth at a far/near ratio of 1e6 keeps positions where
+// nearer; a mesh closes it at any magnification, and mesh-holes leaves what the
+// source did not see open where mesh stretches over it; reversed depth at a far/near ratio of 1e6 keeps positions where
 // standard depth does not; singular matrices are refused.
 #include <gtest/gtest.h>
 
@@ -66,37 +67,42 @@ struct Target {
 
 }  // namespace
 
+constexpr Splat every_splat[] = {Splat::point, Splat::adaptive, Splat::mesh, Splat::mesh_holes};
+
 TEST(Reprojection, ForItsOwnPoseItIsTheImageItself) {
     ThreadPool pool(2);
+    for (const Splat splat : every_splat)
     for (bool reversed : {false, true}) {
         const ViewSpec spec = camera(64, {0, 0, 0}, reversed);
         const DecodedView v = wall(spec, 2.0);
         Target target(spec);
         ReprojectionStats stats;
-        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::point, &stats));
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, splat, &stats));
         EXPECT_EQ(stats.points, 32u * 32u);
         EXPECT_EQ(stats.drawn, stats.points);
         for (int y = 0; y < 64; ++y)
             for (int x = 0; x < 64; ++x) {
                 const bool inside = x >= 16 && x < 48 && y >= 16 && y < 48;
-                ASSERT_EQ(target.color.at(x, y), inside ? v.color.at(x, y) : (Rgba8{1, 2, 3, 255})) << x << "," << y << " reversed " << reversed;
+                ASSERT_EQ(target.color.at(x, y), inside ? v.color.at(x, y) : (Rgba8{1, 2, 3, 255}))
+                    << x << "," << y << " reversed " << reversed << " splat " << int(splat);
             }
     }
 }
 
 TEST(Reprojection, NoRowIsLostWhateverTheSizeAndTheThreads) {
     // Bands of target rows that do not divide the height, and more threads than rows.
+    for (const Splat splat : {Splat::point, Splat::mesh})
     for (const auto& [size, threads] : {std::pair{50, 3}, std::pair{17, 7}, std::pair{4, 5}}) {
         ThreadPool pool(static_cast<unsigned>(threads));
         const ViewSpec spec = camera(size, {0, 0, 0}, true);
         const DecodedView v = wall(spec, 2.0);
         Target target(spec);
         ReprojectionStats stats;
-        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::point, &stats));
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, splat, &stats));
         std::size_t drawn = 0;
         for (int y = 0; y < size; ++y)
             for (int x = 0; x < size; ++x) drawn += target.color.at(x, y) != Rgba8{1, 2, 3, 255};
-        EXPECT_EQ(drawn, stats.points) << size << "² on " << threads << " threads";
+        EXPECT_EQ(drawn, stats.points) << size << "² on " << threads << " threads, splat " << int(splat);
         EXPECT_GT(stats.points, 0u);
     }
 }
@@ -107,14 +113,17 @@ TEST(Reprojection, AMovedEyeMovesTheWallAsTheGeometrySays) {
     const DecodedView v = wall(source, 2.0);
     // 0.2 m to the right: a wall 2 m away moves left by 0.2 / (2 tan 30°) of half the view = 5.54 px.
     const ViewSpec moved = camera(64, {0.2, 0, 0}, true);
-    Target target(moved);
-    ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::point));
     const double shift = 0.2 / (2.0 * std::tan(M_PI / 6)) * 32;
-    int leftmost = 64;
-    for (int x = 0; x < 64; ++x)
-        if (target.color.at(x, 32) != Rgba8{1, 2, 3, 255}) leftmost = std::min(leftmost, x);
-    EXPECT_NEAR(leftmost, 16 - shift, 1.0);
-    EXPECT_EQ(target.color.at(2, 2), (Rgba8{1, 2, 3, 255})) << "the background stays where it is";
+    for (const Splat splat : every_splat) {
+        Target target(moved);
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, splat));
+        int leftmost = 64, rightmost = -1;
+        for (int x = 0; x < 64; ++x)
+            if (target.color.at(x, 32) != Rgba8{1, 2, 3, 255}) leftmost = std::min(leftmost, x), rightmost = std::max(rightmost, x);
+        EXPECT_NEAR(leftmost, 16 - shift, 1.0) << "splat " << int(splat);
+        EXPECT_NEAR(rightmost, 47 - shift, 1.0) << "splat " << int(splat) << ": nothing smears onto the background";
+        EXPECT_EQ(target.color.at(2, 2), (Rgba8{1, 2, 3, 255})) << "the background stays where it is";
+    }
 }
 
 TEST(Reprojection, AdaptiveSplatsCloseWhatPointsLeaveOpenWhenTheSurfaceComesNearer) {
@@ -129,6 +138,61 @@ TEST(Reprojection, AdaptiveSplatsCloseWhatPointsLeaveOpenWhenTheSurfaceComesNear
     const double open_adaptive = hole_fraction(adaptive.depth.view(), closer.depth_convention);
     EXPECT_GT(open_points, 0.05) << "single points leave gaps in a surface that grew";
     EXPECT_EQ(open_adaptive, 0.0) << "adaptive points close them";
+}
+
+TEST(Reprojection, AMeshClosesASurfaceAtAnyMagnificationAndInterpolatesItsColour) {
+    ThreadPool pool(2);
+    const ViewSpec source = camera(64, {0, 0, 0}, true);
+    const DecodedView v = wall(source, 2.0);
+    const ViewSpec close = camera(64, {0, 0, -1.4}, true);  // 0.6 m from the wall: 3.3× larger, past adaptive's 3 pixels
+    Target adaptive(close), mesh(close);
+    ASSERT_TRUE(Reprojector(pool).reproject(v, adaptive.t, Splat::adaptive));
+    ASSERT_TRUE(Reprojector(pool).reproject(v, mesh.t, Splat::mesh));
+    EXPECT_GT(hole_fraction(adaptive.depth.view(), close.depth_convention), 0.01) << "points of at most 3 pixels leave gaps at 3.3×";
+    EXPECT_EQ(hole_fraction(mesh.depth.view(), close.depth_convention), 0.0) << "triangles do not";
+    // The wall's colour is its source column in red: across the magnified wall it rises smoothly, never
+    // jumping by more than a source pixel's step between neighbours (points would repeat, then jump).
+    int rises = 0;
+    for (int x = 1; x < 64; ++x) {
+        const Rgba8 a = mesh.color.at(x - 1, 32), b = mesh.color.at(x, 32);
+        if (a == Rgba8{1, 2, 3, 255} || b == Rgba8{1, 2, 3, 255}) continue;
+        EXPECT_GE(b.r, a.r) << x;
+        EXPECT_LE(b.r - a.r, 1) << x;
+        rises += b.r > a.r;
+    }
+    EXPECT_GT(rises, 5);
+}
+
+// A far wall behind a near square, the eye moved sideways: beside the square the far wall comes into
+// view where the source saw only the square. `mesh` stretches triangles over that strip (nothing
+// left open), `mesh-holes` leaves it open (the far depth), and both draw the square itself whole.
+TEST(Reprojection, MeshHolesLeavesWhatTheSourceDidNotSeeOpenWhereMeshStretches) {
+    ThreadPool pool(2);
+    const ViewSpec source = camera(64, {0, 0, 0}, true);
+    DecodedView v = wall(source, 1.5);  // the square, over the middle half
+    const float far_wall = depth_at(source, 4.0);
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x)
+            if (x < 16 || x >= 48 || y < 16 || y >= 48) {
+                v.depth.at(x, y) = far_wall;
+                v.color.at(x, y) = Rgba8{0, 255, 0, 255};
+            }
+    const ViewSpec moved = camera(64, {0.3, 0, 0}, true);
+    Target mesh(moved), holes(moved);
+    ASSERT_TRUE(Reprojector(pool).reproject(v, mesh.t, Splat::mesh));
+    ASSERT_TRUE(Reprojector(pool).reproject(v, holes.t, Splat::mesh_holes));
+    const float far = codec::far_depth(moved.depth_convention);
+    int open_mesh = 0, open_holes = 0;
+    for (int y = 20; y < 44; ++y)
+        for (int x = 8; x < 56; ++x) {
+            open_mesh += mesh.depth.at(x, y) == far;
+            open_holes += holes.depth.at(x, y) == far;
+        }
+    EXPECT_EQ(open_mesh, 0) << "a rubber sheet over the strip";
+    EXPECT_GT(open_holes, 24 * 3) << "at least 3 columns of the strip stay open";
+    // The square's middle is the same in both.
+    EXPECT_EQ(holes.color.at(28, 32), mesh.color.at(28, 32));
+    EXPECT_NE(holes.color.at(28, 32), (Rgba8{0, 255, 0, 255}));
 }
 
 // Eye-space distance of a window depth, through the inverse of the spec's projection, on its axis.

@@ -639,7 +639,7 @@ TEST(GatewayCore, ListeningAStormOfConnectionsDoesNotKeepTheRemoteOut) {
     auto c = gateway_config(0);
     c.remote.role = config::LinkRole::listen;
     c.remote.address = {"127.0.0.1", 0};
-    c.remote.timeout_ms = 5000;  // how long a silent connection could hold on for, were it waited for
+    c.remote.timeout_ms = 30000;  // how long a silent connection could hold on for, were it waited for
     Gateway gateway(c);
     const auto port = gateway.core.link_listening_port();
     ASSERT_TRUE(port);
@@ -665,12 +665,14 @@ TEST(GatewayCore, ListeningAStormOfConnectionsDoesNotKeepTheRemoteOut) {
         std::this_thread::sleep_for(10ms);
     }
     std::this_thread::sleep_for(100ms);  // the last ones accepted
-    EXPECT_LE(open_fds(), fds_before + silent.size() + RemoteLink::max_attempts) << "the gateway holds at most that many in their handshakes";
+    // + 2: a close is posted, so one may still be on its way.
+    EXPECT_LE(open_fds(), fds_before + silent.size() + RemoteLink::max_attempts + 2) << "the gateway holds at most that many in their handshakes";
     const auto dialled = std::chrono::steady_clock::now();
     remote.dial(*port);
-    ASSERT_TRUE(gateway.sink.wait_frames(1, 10s)) << "the remote did not get through the storm";
+    for (int i = 0; i < 500 && gateway.core.stats().link.connects == 0; ++i) std::this_thread::sleep_for(20ms);
     const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - dialled).count();
-    EXPECT_LT(waited_s, 2.5) << "the remote waited for the silent ones' handshake timeout";
+    EXPECT_LT(waited_s, 10.0) << "the remote waited for the silent ones' handshake timeout (30 s)";
+    ASSERT_TRUE(gateway.sink.wait_frames(1, 10s)) << "the remote did not get through the storm";
     for (int i = 0; i < 100 && gateway.core.stats().link.failed_attempts < 100; ++i) std::this_thread::sleep_for(20ms);
     auto s = gateway.core.stats();
     EXPECT_EQ(s.link.failed_attempts, 100u) << "closed, garbage, silent: every one ended before HELLO";
