@@ -403,16 +403,24 @@ LoadResult parse_config(const json& document, const fs::path& base_dir) {
 }
 
 LoadResult parse_config(std::string_view text, const fs::path& base_dir) {
+    json doc;
+    LoadResult refused;
     try {
-        return parse_config(json::parse(text.begin(), text.end()), base_dir);
+        doc = json::parse(text.begin(), text.end());
     } catch (const json::parse_error& e) {
         // nlohmann's text starts "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
         std::string what = e.what();
         if (const auto colon = what.find("parse error"); colon != std::string::npos) what = what.substr(colon);
-        LoadResult result;
-        result.errors.push_back({"", what + " at byte " + std::to_string(e.byte)});
-        return result;
+        refused.errors.push_back({"", what + " at byte " + std::to_string(e.byte)});
+        return refused;
+    } catch (const json::exception& e) {
+        // Not a syntax error but as fatal: out_of_range.406, a number beyond a double ("1e999"), found by fuzz_config.
+        std::string what = e.what();
+        if (const auto end = what.find("] "); end != std::string::npos) what = what.substr(end + 2);
+        refused.errors.push_back({"", what});
+        return refused;
     }
+    return parse_config(doc, base_dir);
 }
 
 std::optional<ClusterConfig> load_or_report(const fs::path& file, std::string_view program, int& exit_code) {

@@ -167,6 +167,16 @@ TEST(Config, ASyntaxErrorIsOneLineWithItsByte) {
     EXPECT_NE(result.errors[0].line().find("at byte 15"), std::string::npos) << result.errors[0].line();
 }
 
+// Found by fuzz_config: nlohmann throws out_of_range, not parse_error, for a number no double holds.
+TEST(Config, ANumberBeyondADoubleIsAnErrorNotACrash) {
+    for (const char* text : {R"({"version": 1, "views": {"scale": 1e999}})", R"({"version": -3555e5555555})"}) {
+        const auto result = parse_config(std::string_view(text), fs::temp_directory_path());
+        EXPECT_FALSE(result.config) << text;
+        ASSERT_EQ(result.errors.size(), 1u) << text;
+        EXPECT_NE(result.errors[0].line().find("number overflow"), std::string::npos) << result.errors[0].line();
+    }
+}
+
 TEST(Config, EveryErrorIsReportedNotOnlyTheFirst) {
     json j = valid();
     j.merge_patch(json::parse(R"({"codecs": {"jpeg_quality": 0, "tile_size": 100}, "display": {"rate_hz": -1}})"));
