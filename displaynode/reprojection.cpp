@@ -167,14 +167,27 @@ struct Corner {
     Rgba8 color;
 };
 
+// floor and ceil without libm's calls (the baseline x86-64 has no rounding instruction), for the
+// corners' range (half a target beyond its edges).
+int floor_of(float v) {
+    const int i = int(v);
+    return i - (float(i) > v);
+}
+int ceil_of(float v) {
+    const int i = int(v);
+    return i + (float(i) < v);
+}
+
 void rasterise(const Corner& a, const Corner& b, const Corner& c, ReprojectionTarget& t, int y0, int y1) {
+    // Most triangles of a mesh at about the source's scale hold no pixel centre, or one: the bounds first.
+    const int tw = t.color.width;
+    const int left = std::max(0, floor_of(std::min({a.x, b.x, c.x}) - 0.5f));
+    const int right = std::min(tw - 1, ceil_of(std::max({a.x, b.x, c.x}) - 0.5f));
+    const int top = std::max(y0, floor_of(std::min({a.y, b.y, c.y}) - 0.5f));
+    const int bottom = std::min(y1 - 1, ceil_of(std::max({a.y, b.y, c.y}) - 0.5f));
+    if (left > right || top > bottom) return;
     const double area = double(b.x - a.x) * (c.y - a.y) - double(b.y - a.y) * (c.x - a.x);
     if (!(std::abs(area) > 1e-12)) return;  // degenerate, or NaN
-    const int tw = t.color.width;
-    const int left = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}) - 0.5f)));
-    const int right = std::min(tw - 1, int(std::ceil(std::max({a.x, b.x, c.x}) - 0.5f)));
-    const int top = std::max(y0, int(std::floor(std::min({a.y, b.y, c.y}) - 0.5f)));
-    const int bottom = std::min(y1 - 1, int(std::ceil(std::max({a.y, b.y, c.y}) - 0.5f)));
     const double inv = 1.0 / area;
     // A centre on an edge two triangles share is in both: the corners are floats, whose rounding moves
     // the edge by about 1e-6 of a weight.
@@ -193,7 +206,7 @@ void rasterise(const Corner& a, const Corner& b, const Corner& c, ReprojectionTa
             float& here = t.depth.at(x, y);
             if (!nearer(depth, here, convention)) continue;
             here = depth;
-            auto mix = [&](std::uint8_t ca, std::uint8_t cb, std::uint8_t cc) { return std::uint8_t(std::lround(wa * ca + wb * cb + wc * cc)); };
+            auto mix = [&](std::uint8_t ca, std::uint8_t cb, std::uint8_t cc) { return std::uint8_t(wa * ca + wb * cb + wc * cc + 0.5); };
             t.color.at(x, y) = {mix(a.color.r, b.color.r, c.color.r), mix(a.color.g, b.color.g, c.color.g), mix(a.color.b, b.color.b, c.color.b),
                                 mix(a.color.a, b.color.a, c.color.a)};
         }
@@ -207,22 +220,28 @@ void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& targe
     const int th = target.color.height;
     auto band_of = [&](int y) { return part_of(std::clamp(y, 0, th - 1), bands, th); };
     // A triangle of corners i, j, k is drawn when all three are points and, with holes, it spans no depth edge.
-    auto drawn = [&](std::size_t i, std::size_t j, std::size_t k) {
+    constexpr std::uint8_t first = 1, second = 2, cut = 4;
+    // first or second when that triangle is drawn; cut when it is not, but has a corner that is a point (a
+    // depth edge, or the rim of the background); 0 when none of its corners is.
+    auto triangle = [&](std::size_t i, std::size_t j, std::size_t k, std::uint8_t drawn_bit) -> std::uint8_t {
         const Point &p = points_[i], &q = points_[j], &r = points_[k];
-        if (p.size == 0 || q.size == 0 || r.size == 0) return false;
-        if (!holes) return true;
+        if (p.size == 0 || q.size == 0 || r.size == 0) return p.size || q.size || r.size ? cut : std::uint8_t(0);
+        if (!holes) return drawn_bit;
         const float lo = std::min({p.w, q.w, r.w}), hi = std::max({p.w, q.w, r.w});
-        return hi - lo <= float(mesh_edge_ratio) * lo;
+        return hi - lo <= float(mesh_edge_ratio) * lo ? drawn_bit : cut;
     };
     // Each 2×2 block of source pixels, by its top-left corner: two triangles, (tl, tr, bl) and (tr, br, bl).
-    // sizes_ says which of them are drawn (bit 0, bit 1); the block goes into the bands its triangles touch.
+    // sizes_ says which of them are drawn, and whether one was cut: then the block's corners are drawn as
+    // points too, so that a pixel none of whose triangles is drawn (a part one pixel thin, against the
+    // background or across an edge) still shows, as it would with `points`. The block goes into the bands
+    // its triangles touch.
     pool_.parallel_for(chunks, [&](std::size_t chunk) {
         const int y0 = part_start(chunk, chunks, sh), y1 = std::min(part_start(chunk + 1, chunks, sh), sh - 1);
         auto& mine = buckets_[chunk];
         for (int y = y0; y < y1; ++y)
             for (int x = 0; x + 1 < sw; ++x) {
                 const std::size_t tl = std::size_t(y) * std::size_t(sw) + std::size_t(x), tr = tl + 1, bl = tl + std::size_t(sw), br = bl + 1;
-                const std::uint8_t which = std::uint8_t((drawn(tl, tr, bl) ? 1 : 0) | (drawn(tr, br, bl) ? 2 : 0));
+                const std::uint8_t which = std::uint8_t(triangle(tl, tr, bl, first) | triangle(tr, br, bl, second));
                 sizes_[tl] = which;
                 if (!which) continue;
                 float top = 1e30f, bottom = -1e30f;
@@ -241,8 +260,20 @@ void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& targe
         for (const auto& chunk : buckets_)
             for (std::uint32_t tl : chunk[band]) {
                 const std::size_t tr = tl + 1, bl = tl + std::size_t(sw), br = bl + 1;
-                if (sizes_[tl] & 1) rasterise(corner(tl), corner(tr), corner(bl), target, y0, y1);
-                if (sizes_[tl] & 2) rasterise(corner(tr), corner(br), corner(bl), target, y0, y1);
+                const std::uint8_t which = sizes_[tl];
+                if (which & first) rasterise(corner(tl), corner(tr), corner(bl), target, y0, y1);
+                if (which & second) rasterise(corner(tr), corner(br), corner(bl), target, y0, y1);
+                if (which & cut)
+                    for (const std::size_t i : {std::size_t(tl), tr, bl, br}) {
+                        const Point& p = points_[i];
+                        const int x = int(p.x), y = int(p.y);
+                        if (p.size != 1 || y < y0 || y >= y1) continue;
+                        float& depth = target.depth.at(x, y);
+                        if (nearer(p.depth, depth, target.spec.depth_convention)) {
+                            depth = p.depth;
+                            target.color.at(x, y) = source.color.data()[i];
+                        }
+                    }
             }
     });
 }

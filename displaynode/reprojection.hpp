@@ -13,7 +13,8 @@
 // `mesh_holes` leaves out the triangles whose corners' distances from the eye
 // differ by more than mesh_edge_ratio: what the source did not see stays a
 // hole. A triangle never has a background corner, so neither smears onto the
-// background. Pixel kernels only; the transform runs on the pool, the drawing
+// background; a pixel none of whose triangles is drawn is drawn as a point, so
+// parts one pixel thin still show. Pixel kernels only; the transform runs on the pool, the drawing
 // by target rows, so no two threads write a pixel.
 
 #include <optional>

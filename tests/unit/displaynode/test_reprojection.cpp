@@ -195,6 +195,34 @@ TEST(Reprojection, MeshHolesLeavesWhatTheSourceDidNotSeeOpenWhereMeshStretches) 
     EXPECT_NE(holes.color.at(28, 32), (Rgba8{0, 255, 0, 255}));
 }
 
+// For its own pose a mesh is the image itself even where it has no triangle: a part one pixel thin
+// against the background, and the rims of a depth edge that mesh-holes cuts.
+TEST(Reprojection, AMeshForItsOwnPoseKeepsThinPartsAndTheRimsOfEdges) {
+    ThreadPool pool(2);
+    const ViewSpec spec = camera(64, {0, 0, 0}, true);
+    DecodedView v = wall(spec, 1.5);
+    const float far_wall = depth_at(spec, 4.0);
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x)
+            if ((x < 16 || x >= 48 || y < 16 || y >= 48) && y >= 8) {  // a far wall below row 8, and above it
+                v.depth.at(x, y) = far_wall;
+                v.color.at(x, y) = Rgba8{0, 255, std::uint8_t(x), 255};
+            }
+    for (int x = 2; x < 62; ++x) {  // a line one pixel high in the background above
+        v.depth.at(x, 3) = far_wall;
+        v.color.at(x, 3) = Rgba8{255, 0, std::uint8_t(x), 255};
+    }
+    for (const Splat splat : {Splat::mesh, Splat::mesh_holes}) {
+        Target target(spec);
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, splat));
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const bool surface = !codec::is_background(v.depth.at(x, y), spec.depth_convention);
+                ASSERT_EQ(target.color.at(x, y), surface ? v.color.at(x, y) : (Rgba8{1, 2, 3, 255})) << x << "," << y << " splat " << int(splat);
+            }
+    }
+}
+
 // Eye-space distance of a window depth, through the inverse of the spec's projection, on its axis.
 double distance_of(const ViewSpec& spec, float d) {
     const double ndc = spec.depth_range == DepthRange::minus_one_to_one ? 2.0 * d - 1.0 : d;
