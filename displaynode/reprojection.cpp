@@ -83,21 +83,23 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
                 const double z = clip[2] / clip[3];
                 if (!(z >= low && z <= 1.0)) continue;  // NaN too
                 const double tx = (clip[0] / clip[3] + 1.0) * 0.5 * tw, ty = (1.0 - clip[1] / clip[3]) * 0.5 * th;
-                const bool inside = tx >= 0 && tx < tw && ty >= 0 && ty < th;
+                // Judged as stored: a double just below the edge can round to a float on it.
+                const float fx = float(tx), fy = float(ty);
+                const bool inside = fx >= 0 && fx < float(tw) && fy >= 0 && fy < float(th);
                 // A mesh corner may lie outside, so that triangles reach the target's edges; within a margin
                 // of half the target, so that a point near the eye's plane cannot make a triangle of the whole.
                 const bool corner = mesh && tx >= -0.5 * tw && tx < 1.5 * tw && ty >= -0.5 * th && ty < 1.5 * th;
                 if (!inside && !corner) continue;
                 // clip[3] carries the back-projection's homogeneous scale; divided out, the eye distance.
                 const double scale = (*back)[3] * ndc_x + (*back)[7] * ndc_y + (*back)[11] * ndc_z + (*back)[15];
-                p = {float(tx), float(ty), float(to_window(z, target.spec.depth_range)), float(std::abs(clip[3] / scale)), std::uint8_t(inside ? 1 : 2)};
+                p = {fx, fy, float(to_window(z, target.spec.depth_range)), float(std::abs(clip[3] / scale)), std::uint8_t(inside ? 1 : 2)};
                 in += inside;
             }
         }
         surface += here;
         landed += in;
     });
-    if (mesh)
+    if (mesh && sw >= 2 && sh >= 2)  // a source one pixel wide or high has no 2×2 block: points
         draw_mesh(source, target, splat == Splat::mesh_holes, chunks, bands);
     else
         draw_points(source, target, splat, chunks, bands);

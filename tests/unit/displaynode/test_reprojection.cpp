@@ -150,6 +150,11 @@ TEST(Reprojection, AMeshClosesASurfaceAtAnyMagnificationAndInterpolatesItsColour
     ASSERT_TRUE(Reprojector(pool).reproject(v, mesh.t, Splat::mesh));
     EXPECT_GT(hole_fraction(adaptive.depth.view(), close.depth_convention), 0.01) << "points of at most 3 pixels leave gaps at 3.3×";
     EXPECT_EQ(hole_fraction(mesh.depth.view(), close.depth_convention), 0.0) << "triangles do not";
+    // The wall now covers the whole target: its edge rows and columns too, from corners outside it.
+    std::size_t open = 0;
+    for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 64; ++x) open += mesh.depth.at(x, y) == codec::far_depth(close.depth_convention);
+    EXPECT_EQ(open, 0u) << "triangles reach the target's edges";
     // The wall's colour is its source column in red: across the magnified wall it rises smoothly, never
     // jumping by more than a source pixel's step between neighbours (points would repeat, then jump).
     int rises = 0;
@@ -189,7 +194,9 @@ TEST(Reprojection, MeshHolesLeavesWhatTheSourceDidNotSeeOpenWhereMeshStretches) 
             open_holes += holes.depth.at(x, y) == far;
         }
     EXPECT_EQ(open_mesh, 0) << "a rubber sheet over the strip";
+    // The strip is the square's shift less the far wall's: 0.3 m seen at 1.5 m and at 4 m, 7.4 − 2.1 ≈ 5 columns.
     EXPECT_GT(open_holes, 24 * 3) << "at least 3 columns of the strip stay open";
+    EXPECT_LT(open_holes, 24 * 8) << "and only the strip: the square and the far wall are not cut";
     // The square's middle is the same in both.
     EXPECT_EQ(holes.color.at(28, 32), mesh.color.at(28, 32));
     EXPECT_NE(holes.color.at(28, 32), (Rgba8{0, 255, 0, 255}));
