@@ -7,7 +7,7 @@
 #include "common/math/camera.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "remote/render/embree_renderer.hpp"
-#include "remote/scene/mesh_loader.hpp"
+#include "common/mesh/mesh_loader.hpp"
 
 namespace hrr::bench {
 
@@ -38,7 +38,7 @@ CfdScene::~CfdScene() = default;
 std::unique_ptr<CfdScene> CfdScene::load(const std::filesystem::path& mesh) {
     if (!std::filesystem::exists(mesh)) return nullptr;
     auto impl = std::make_unique<Impl>();
-    auto meshes = remote::load_meshes(mesh);
+    auto meshes = load_meshes(mesh);
     for (const auto& m : meshes) impl->triangles += m.triangles.size();
     impl->renderer = std::make_unique<remote::EmbreeRenderer>(std::move(meshes), impl->pool);
     const auto b = impl->renderer->bounds();

@@ -14,6 +14,12 @@ target_link_libraries(hrr_common PUBLIC Threads::Threads)
 find_package(PNG REQUIRED)
 target_link_libraries(hrr_common PUBLIC PNG::PNG)
 
+# Triangle meshes from OBJ and STL files (gzipped or not): the remote's scene, the nodes' local content.
+find_package(ZLIB REQUIRED)
+add_library(hrr_mesh mesh/mesh_loader.cpp)
+target_include_directories(hrr_mesh PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hrr_mesh PUBLIC ZLIB::ZLIB PRIVATE hrr_warnings)
+
 # The cluster config (../shared/CONFIG.md §3): every process of the display cluster reads it.
 add_library(hrr_config
   config/config_loader.cpp

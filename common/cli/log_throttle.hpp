@@ -16,10 +16,11 @@ public:
 
     // When this event is to be logged: how many were not since the last line. Nullopt: it is not.
     std::optional<std::uint64_t> admit(Clock::time_point now) {
-        if (logged_ && now - *logged_ < interval_) {
+        if (any_logged_ && now - logged_ < interval_) {
             ++held_back_;
             return std::nullopt;
         }
+        any_logged_ = true;
         logged_ = now;
         const std::uint64_t held_back = held_back_;
         held_back_ = 0;
@@ -28,7 +29,8 @@ public:
 
 private:
     Clock::duration interval_;
-    std::optional<Clock::time_point> logged_;
+    bool any_logged_ = false;  // not an optional time point: GCC's -O1 takes it for uninitialised
+    Clock::time_point logged_{};
     std::uint64_t held_back_ = 0;
 };
 

@@ -15,7 +15,7 @@
 #include "common/image/image.hpp"
 #include "common/math/mat4.hpp"
 #include "protocol/messages.hpp"
-#include "remote/scene/triangle_mesh.hpp"
+#include "common/mesh/triangle_mesh.hpp"
 
 namespace hrr::remote {
 

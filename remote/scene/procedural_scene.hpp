@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "remote/scene/triangle_mesh.hpp"
+#include "common/mesh/triangle_mesh.hpp"
 
 namespace hrr::remote {
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <mutex>
 
-#include "remote/scene/mesh_loader.hpp"
+#include "common/mesh/mesh_loader.hpp"
 #include "remote/scene/procedural_scene.hpp"
 
 namespace hrr::remote {

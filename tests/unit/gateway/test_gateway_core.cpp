@@ -124,7 +124,7 @@ struct Remote {
     std::atomic<int> accepted{0};  // connections, whatever became of them
     std::thread thread;
     explicit Remote(std::uint16_t port, std::uint32_t timesteps = 1, std::shared_ptr<asio::ssl::context> tls = nullptr) {
-        scene = std::make_unique<remote::SceneRenderer>(std::vector<remote::TriangleMesh>{test::quad("wall", -1.0f, 5.0f)},
+        scene = std::make_unique<remote::SceneRenderer>(std::vector<TriangleMesh>{test::quad("wall", -1.0f, 5.0f)},
                                                         std::vector<remote::TurningPart>{}, timesteps, pool);
         remote::ServerOptions o;
         o.threads = 1;

@@ -1,4 +1,4 @@
-#include "remote/scene/mesh_loader.hpp"
+#include "common/mesh/mesh_loader.hpp"
 
 #include <zlib.h>
 
@@ -10,7 +10,7 @@
 #include <map>
 #include <stdexcept>
 
-namespace hrr::remote {
+namespace hrr {
 
 Bounds3 bounds_of(const std::vector<TriangleMesh>& meshes) {
     Bounds3 b;
@@ -238,4 +238,4 @@ std::vector<TriangleMesh> load_meshes(const std::filesystem::path& path) {
     throw std::runtime_error(path.string() + ": not an .obj or .stl file (optionally .gz)");
 }
 
-}  // namespace hrr::remote
+}  // namespace hrr

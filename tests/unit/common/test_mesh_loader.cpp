@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "remote/scene/mesh_loader.hpp"
+#include "common/mesh/mesh_loader.hpp"
 
-using namespace hrr::remote;
+using namespace hrr;
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace hrr::remote {
+namespace hrr {
 
 struct TriangleMesh {
     std::string name;
@@ -29,4 +29,4 @@ struct Bounds3 {
 
 Bounds3 bounds_of(const std::vector<TriangleMesh>& meshes);
 
-}  // namespace hrr::remote
+}  // namespace hrr

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "remote/scene/triangle_mesh.hpp"
+#include "common/mesh/triangle_mesh.hpp"
 
-namespace hrr::remote {
+namespace hrr {
 
 std::vector<TriangleMesh> load_meshes(const std::filesystem::path& path);
 
@@ -22,4 +22,4 @@ std::vector<TriangleMesh> parse_stl(const std::string& bytes, const std::string&
 // The whole file, gunzipped when it starts with the gzip magic.
 std::string read_maybe_gzipped(const std::filesystem::path& path);
 
-}  // namespace hrr::remote
+}  // namespace hrr
