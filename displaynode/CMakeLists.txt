@@ -1,7 +1,7 @@
 # The display-node agent's parts: its frames, the agreement on which one is shown, the swap barrier;
 # and its end of the cluster's MPI link.
-add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp screen_image.cpp swap_log.cpp)
-target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common PRIVATE hrr_warnings)
+add_library(hrr_displaynode_core frame_store.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp triangle_raster.cpp local_layer.cpp screen_image.cpp swap_log.cpp)
+target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE hrr_warnings)
 
 if(TARGET hrr_cluster_mpi)
   add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp screen_image_sender.cpp)

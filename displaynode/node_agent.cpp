@@ -39,6 +39,7 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
     : config_(config),
       screens_config_(config),
       reprojector_(pool),
+      pool_(pool),
       comms_(comms),
       barrier_(barrier),
       presenter_(presenter),
@@ -60,7 +61,15 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
     }
     screens_config_.views.layout = config::Layout::screens;
     if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, comms.rank());
+    std::vector<std::string> unloaded;
+    local_ = LocalLayer::from_config(config, &unloaded);
+    for (const std::string& why : unloaded) spdlog::error("rank {}: local_content left out: {}", comms.rank(), why);
+    if (!local_.empty())
+        spdlog::info("rank {}: local content: {} triangles{}", comms.rank(), local_.triangle_count(), config.display.menu ? ", and the menu" : "");
     const auto mode = config.display.reprojection;
+    if (!local_.empty() && mode == config::Reprojection::asis)
+        spdlog::warn("rank {}: 'asis' shows the remote's image alone: local content and the menu are drawn with a reprojecting method",
+                     comms.rank());
     if (mode == config::Reprojection::asis && config.views.layout != config::Layout::screens)
         spdlog::warn("rank {}: 'asis' shows a screen's own view, which only the 'screens' layout has: 'adaptive' is drawn instead", comms.rank());
 }
@@ -166,7 +175,7 @@ void NodeAgent::draw(const math::Mat4& head, bool link_down_long) {
             if (asis) {
                 draw_asis(view_of(std::size_t(eye)), out, background_);
             } else if (const auto* spec = eye_view(std::size_t(eye))) {
-                reproject_eye(s, *spec, out);
+                reproject_eye(s, *spec, head, out);
                 holes += hole_fraction(s.depth.view(), spec->depth_convention) / double(eyes * int(screens_.size()));
             } else {
                 draw_asis(nullptr, out, background_);
@@ -179,7 +188,7 @@ void NodeAgent::draw(const math::Mat4& head, bool link_down_long) {
     figures_.presented_timestep = current_ ? current_->timestep : -1;
 }
 
-void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, ImageView<Rgba8> out) {
+void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const math::Mat4& head, ImageView<Rgba8> out) {
     // The screen's own off-axis projection for this eye, at the views' resolution (views.scale of the
     // screen's), so a point's size is counted in the remote's pixels; then scaled to the screen.
     const int width = eye_view.width, height = eye_view.height;
@@ -197,6 +206,7 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
             if (own) reprojector_.reproject(v, target, splat);
         }
     }
+    local_.draw(target, head, pool_);  // the nearer of remote and local wins, in this eye's own depth
     scale_nearest(screen.reprojected.view(), out);
 }
 

@@ -19,6 +19,7 @@
 #include "common/config/cluster_config.hpp"
 #include "common/mpi/cluster_comms.hpp"
 #include "displaynode/frame_store.hpp"
+#include "displaynode/local_layer.hpp"
 #include "displaynode/presenter.hpp"
 #include "displaynode/receiver.hpp"
 #include "displaynode/reprojection.hpp"
@@ -58,12 +59,14 @@ private:
     void on_tick(const protocol::cluster::PoseTick& tick);
     void draw(const math::Mat4& head, bool link_down_long);
     // One eye of a screen, reprojected for the tick's head from every view of the frame that can add to it.
-    void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, ImageView<Rgba8> out);
+    void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const math::Mat4& head, ImageView<Rgba8> out);
     void report(std::chrono::steady_clock::time_point now);
 
     const config::ClusterConfig& config_;
     config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
     Reprojector reprojector_;
+    ThreadPool& pool_;
+    LocalLayer local_;  // local_content and the menu, composited by depth after the remote's reprojection
     const mpi::ClusterComms& comms_;
     SwapBarrier& barrier_;
     Presenter& presenter_;

@@ -141,6 +141,7 @@ if(TARGET hrr_displaynode_core)
   hrr_unit_test(test_frame_agreement unit/displaynode/test_frame_agreement.cpp LIBS hrr_displaynode_core)
   hrr_unit_test(test_screen_output unit/displaynode/test_screen_output.cpp LIBS hrr_displaynode_core)
   hrr_unit_test(test_reprojection unit/displaynode/test_reprojection.cpp LIBS hrr_displaynode_core)
+  hrr_unit_test(test_local_layer unit/displaynode/test_local_layer.cpp LIBS hrr_displaynode_core)
 endif()
 
 # The display nodes' swap barrier over MPI: 4 ranks, the gateway's (rank 0) not in it.
@@ -174,7 +175,7 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
   if(TARGET hrr-displaynode)
     hrr_gateway_job(mpi.display_nodes_swap_in_lockstep hrr-displaynode agents)
     hrr_gateway_job(mpi.display_nodes_reproject_adaptive hrr-displaynode agents:adaptive)
-    hrr_gateway_job(mpi.display_nodes_reproject_mesh_holes hrr-displaynode agents:mesh-holes)
+    hrr_gateway_job(mpi.display_nodes_reproject_mesh_holes_with_local_content hrr-displaynode agents:mesh-holes+local)
   endif()
 endif()
 

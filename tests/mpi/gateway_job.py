@@ -33,9 +33,13 @@ from render_server import server_log, start_render_server  # noqa: E402
 mpirun, gateway, render_server, node = sys.argv[1:5]
 mode = sys.argv[5] if len(sys.argv) > 5 else "sway"
 idle = mode == "idle"
-# agents[:METHOD]: hrr-displaynode with display.reprojection METHOD (asis unless given)
+# agents[:METHOD[+local]]: hrr-displaynode with display.reprojection METHOD (asis unless given); +local adds
+# local content (a magenta square between the viewer and the left screen) and the menu
 reprojection = mode.split(":", 1)[1] if mode.startswith("agents:") else "asis"
+local = reprojection.endswith("+local")
+reprojection = reprojection.removesuffix("+local")
 mode = "agents" if mode.startswith("agents") else mode
+LOCAL_COLOR = [0.9, 0.1, 0.9]
 
 
 def start_server():
@@ -78,6 +82,12 @@ def main():
         ],
         "status": {"listen": "127.0.0.1:0"},
     }
+    if local:
+        # 1 m ahead, left of the middle, at eye height: nearer than the remote's scene, within the left screen.
+        with open(os.path.join(work, "square.obj"), "w") as f:
+            f.write("v -0.8 1.2 -1\nv -0.3 1.2 -1\nv -0.3 1.8 -1\nv -0.8 1.8 -1\nf 1 2 3 4\n")
+        config["local_content"] = [{"mesh": "square.obj", "color": LOCAL_COLOR}]
+        config["display"]["menu"] = True
     path = os.path.join(work, "cluster.json")
     with open(path, "w") as f:
         json.dump(config, f)
@@ -190,7 +200,13 @@ def check_agents(work, took_running, rate_hz):
         geometry = sum(1 for y in range(0, height, 8) for x in range(0, width, 8) if rows[y][4 * x:4 * x + 4] != corner)
         if geometry < 0.02 * (width // 8) * (height // 8):
             raise SystemExit(f"{png}: the remote's geometry is not on the screen ({geometry} samples differ from the background)")
-    print(f"display nodes ({reprojection}): {len(common)} ticks swapped on both, the same frame at every one (up to frame {shown}); snapshots written")
+        if local and screen == "left":
+            # Lit from the eye, the square keeps its hue: red and blue high, green low.
+            magenta = sum(1 for y in range(0, height, 8) for x in range(0, width, 8)
+                          if rows[y][4 * x] > 120 and rows[y][4 * x + 1] < 60 and rows[y][4 * x + 2] > 120)
+            if magenta < 0.02 * (width // 8) * (height // 8):
+                raise SystemExit(f"{png}: the local content is not on the screen ({magenta} magenta samples)")
+    print(f"display nodes ({reprojection}{' with local content and the menu' if local else ''}): {len(common)} ticks swapped on both, the same frame at every one (up to frame {shown}); snapshots written")
 
 
 def free_udp_port():

@@ -12,6 +12,7 @@
 #include "common/math/camera.hpp"
 #include "displaynode/reprojection.hpp"
 #include "protocol/codec/depth_levels.hpp"
+#include "tests/support/test_views.hpp"
 
 using namespace hrr;
 using namespace hrr::displaynode;
@@ -19,25 +20,8 @@ using namespace hrr::protocol;
 
 namespace {
 
-ViewSpec camera(int size, const math::Vec3& eye, bool reversed, double near = 0.1, double far = 100.0) {
-    ViewSpec s;
-    s.width = s.height = std::uint16_t(size);
-    s.depth_convention = reversed ? DepthConvention::reversed : DepthConvention::standard;
-    s.depth_range = reversed ? DepthRange::zero_to_one : DepthRange::minus_one_to_one;
-    s.projection = math::with_depth_mapping(math::perspective(60, 1, near, far), reversed, reversed);
-    s.view = math::look_at(eye, {eye[0], eye[1], eye[2] - 1}, {0, 1, 0});
-    return s;
-}
-
-// The window depth of a point at distance z in front of `spec`'s eye, on its axis.
-float depth_at(const ViewSpec& spec, double z) {
-    const math::Mat4 pvm = math::multiply(spec.projection, math::multiply(spec.view, spec.model));
-    const math::Mat4 inv_view = *math::inverse(spec.view);
-    const math::Vec4 eye = math::transform(inv_view, {0, 0, 0, 1});
-    const math::Vec4 clip = math::transform(pvm, {eye[0], eye[1], eye[2] - z, 1});
-    const double ndc = clip[2] / clip[3];
-    return float(spec.depth_range == DepthRange::minus_one_to_one ? 0.5 * ndc + 0.5 : ndc);
-}
+using test::camera;
+using test::depth_at;
 
 // A wall facing the camera at distance `z` over the middle half of the view, background around it,
 // each pixel's colour its own coordinates.

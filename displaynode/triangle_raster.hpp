@@ -1,0 +1,21 @@
+#pragma once
+// One triangle into rows [y0, y1) of a target (a band: one thread's), in the
+// target's pixel coordinates and window depth: every pixel centre inside it
+// (edges included, so that triangles sharing an edge leave no gap between
+// them), depth and colour interpolated, depth-tested. What the meshes of
+// reprojection and the nodes' local content are drawn with. Corners must lie
+// within a few targets of its edges (callers clip or bound them).
+
+#include "displaynode/reprojection.hpp"
+
+namespace hrr::displaynode {
+
+struct RasterCorner {
+    float x, y;   // target pixels
+    float depth;  // target window depth
+    Rgba8 color;
+};
+
+void rasterise(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, ReprojectionTarget& target, int y0, int y1);
+
+}  // namespace hrr::displaynode
