@@ -38,8 +38,20 @@ std::array<double, 6> plane_distances(const math::Vec4& v, DepthConvention conve
     return {near, far, guard * w - x, guard * w + x, guard * w - y, guard * w + y};
 }
 
-// Sutherland–Hodgman against every plane: a triangle becomes a convex polygon of up to 9 corners.
+// Sutherland–Hodgman against every plane: a triangle becomes a convex polygon of up to 9 corners. Most
+// triangles are wholly inside (kept as they are) or wholly outside one plane (gone) and cost no more.
 std::vector<math::Vec4> clip(std::vector<math::Vec4> polygon, DepthConvention convention, DepthRange range) {
+    bool inside = true;
+    std::array<int, 6> outside{};
+    for (const math::Vec4& v : polygon) {
+        const auto d = plane_distances(v, convention, range);
+        for (std::size_t plane = 0; plane < 6; ++plane) {
+            inside = inside && d[plane] >= 0;
+            outside[plane] += !(d[plane] >= 0);
+        }
+    }
+    if (inside) return polygon;
+    if (std::find(outside.begin(), outside.end(), int(polygon.size())) != outside.end()) return {};
     for (std::size_t plane = 0; plane < 6 && !polygon.empty(); ++plane) {
         std::vector<math::Vec4> kept;
         for (std::size_t i = 0; i < polygon.size(); ++i) {
@@ -103,12 +115,15 @@ void LocalLayer::project(const Part& part, const ReprojectionTarget& target, con
     for (const auto& t : part.triangles) {
         if (t[0] >= part.vertices.size() || t[1] >= part.vertices.size() || t[2] >= part.vertices.size()) continue;
         const math::Vec3 &a = part.vertices[t[0]], &b = part.vertices[t[1]], &c = part.vertices[t[2]];
+        const auto finite = [](const math::Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); };
+        if (!finite(a) || !finite(b) || !finite(c)) continue;  // a projective to_room can send a vertex to infinity
         // Lit from the eye, both faces: a surface facing the viewer is brightest.
         const math::Vec3 n = math::cross(b - a, c - a);
         const math::Vec3 to_eye = eye - (1.0 / 3.0) * (a + b + c);
         const double lengths = std::sqrt(math::dot(n, n) * math::dot(to_eye, to_eye));
         if (!(lengths > 0)) continue;  // degenerate, or the eye on it
         const double light = 0.35 + 0.65 * std::abs(math::dot(n, to_eye)) / lengths;
+        if (!std::isfinite(light)) continue;
         const Rgba8 color{std::uint8_t(part.color.r * light), std::uint8_t(part.color.g * light), std::uint8_t(part.color.b * light), part.color.a};
         std::vector<math::Vec4> polygon;
         for (const math::Vec3* v : {&a, &b, &c}) polygon.push_back(math::transform(pvm, {(*v)[0], (*v)[1], (*v)[2], 1.0}));
@@ -134,7 +149,7 @@ void LocalLayer::draw(ReprojectionTarget& target, const math::Mat4& head_to_room
     const ViewSpec& spec = target.spec;
     const math::Mat4 pv = math::multiply(spec.projection, spec.view);  // the room is the local content's world
     const auto view_to_room = math::inverse(spec.view);
-    if (empty() || !math::all_finite(pv) || !view_to_room) return;
+    if (empty() || !math::all_finite(pv) || math::is_singular(pv) || !view_to_room) return;
     const math::Vec4 eye4 = math::transform(*view_to_room, {0, 0, 0, 1});
     const std::array<double, 3> eye{eye4[0] / eye4[3], eye4[1] / eye4[3], eye4[2] / eye4[3]};
     projected_.clear();

@@ -61,6 +61,7 @@ TEST(LocalLayer, ASquareLandsAtTheDepthItsGeometrySaysLitFromTheEye) {
         EXPECT_EQ(target.color.at(32, 32).b, 49 + (target.color.at(32, 32).r - 199) / 4) << "its own colour, lit";
         EXPECT_EQ(target.color.at(int(32 + half_px + 1.5), 32), background) << "nothing beside it";
         EXPECT_NE(target.color.at(int(32 + half_px - 1.5), 32), background);
+        EXPECT_NE(target.color.at(32, int(32 - half_px + 1.5)), background) << "in the upper band of rows too";
         EXPECT_EQ(target.color.at(2, 2), background);
     }
 }
