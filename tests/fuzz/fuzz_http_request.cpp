@@ -59,12 +59,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (ec == boost::beast::http::error::need_more) {
                 // Beast takes a header whole: offer the next chunk with what it left.
                 if (used == 0 && offered >= rest.size()) return 0;  // the input ends mid-request
-                offered = std::min(offered - used + chunk, rest.size());
+                offered = parser.is_header_done() ? rest.size() : std::min(offered - used + chunk, rest.size());
                 ec = {};
                 continue;
             }
             if (ec) break;
-            offered = std::min(chunk, rest.size());
+            // The body as Beast's own reads give it, all that is there: split chunk by chunk, Beast 1.81's
+            // chunked-body parser asserts (basic_parser.ipp:688, n >= 5) on what it looked at before.
+            offered = parser.is_header_done() ? rest.size() : std::min(std::max(chunk, offered - used), rest.size());
         }
         if (ec) {
             if (!statuses.count(refusal(ec).status)) std::abort();
