@@ -18,7 +18,6 @@ namespace {
 double ndc_z_low(DepthRange r) { return r == DepthRange::minus_one_to_one ? -1.0 : 0.0; }
 double to_ndc_z(double d, DepthRange r) { return r == DepthRange::minus_one_to_one ? 2.0 * d - 1.0 : d; }
 double to_window(double z, DepthRange r) { return r == DepthRange::minus_one_to_one ? 0.5 * z + 0.5 : z; }
-bool nearer(float a, float b, DepthConvention c) { return c == DepthConvention::standard ? a < b : a > b; }
 
 math::Mat4 pvm_of(const ViewSpec& s) { return math::multiply(s.projection, math::multiply(s.view, s.model)); }
 

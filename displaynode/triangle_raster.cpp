@@ -7,8 +7,6 @@ namespace hrr::displaynode {
 
 namespace {
 
-bool nearer(float a, float b, protocol::DepthConvention c) { return c == protocol::DepthConvention::standard ? a < b : a > b; }
-
 // floor and ceil without libm's calls (the baseline x86-64 has no rounding instruction), for the
 // corners' range (half a target beyond its edges).
 int floor_of(float v) {

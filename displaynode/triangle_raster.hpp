@@ -10,6 +10,9 @@
 
 namespace hrr::displaynode {
 
+// Whether window depth a is nearer the eye than b in that convention.
+inline bool nearer(float a, float b, protocol::DepthConvention c) { return c == protocol::DepthConvention::standard ? a < b : a > b; }
+
 struct RasterCorner {
     float x, y;   // target pixels
     float depth;  // target window depth
