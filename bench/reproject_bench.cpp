@@ -68,10 +68,13 @@ std::string triple(std::vector<double> v) {
 
 int main(int argc, char** argv) {
     int size = 1600, repetitions = 7;
+    std::string only_method, only_offset;  // for profiling one row: --method adaptive --offset "move 1 cm"
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
         if (a == "--size") size = std::atoi(argv[i + 1]);
         if (a == "--repetitions") repetitions = std::atoi(argv[i + 1]);
+        if (a == "--method") only_method = argv[i + 1];
+        if (a == "--offset") only_offset = argv[i + 1];
     }
     const auto scene = bench::CfdScene::load(bench::default_cfd_mesh());
     if (!scene) {
@@ -92,12 +95,14 @@ int main(int argc, char** argv) {
                 size, repetitions, pool.parallelism());
     bool first = true;
     for (const Offset& offset : offsets(1.0)) {
+        if (!only_offset.empty() && offset.name != only_offset) continue;
         protocol::ViewSpec target_spec = source_spec;
         target_spec.view = math::multiply(offset.eye_motion, source_spec.view);
         Image<Rgba8> truth(size, size);
         Image<float> truth_depth(size, size);
         scene->render(target_spec, truth.view(), truth_depth.view());
         for (const char* method : {"asis", "points", "adaptive", "mesh", "mesh-holes"}) {
+            if (!only_method.empty() && only_method != method) continue;
             Image<Rgba8> color(size, size);
             Image<float> depth(size, size);
             displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};

@@ -15,17 +15,91 @@ using namespace protocol;
 
 namespace {
 
-double ndc_z_low(DepthRange r) { return r == DepthRange::minus_one_to_one ? -1.0 : 0.0; }
-double to_ndc_z(double d, DepthRange r) { return r == DepthRange::minus_one_to_one ? 2.0 * d - 1.0 : d; }
-double to_window(double z, DepthRange r) { return r == DepthRange::minus_one_to_one ? 0.5 * z + 0.5 : z; }
-
 math::Mat4 pvm_of(const ViewSpec& s) { return math::multiply(s.projection, math::multiply(s.view, s.model)); }
 
-// Rows [first, end) of part `i` of `parts` over `rows`, and the part a row is in: exact inverses.
+// Rows [first, end) of part `i` of `parts` over `rows`.
 int part_start(std::size_t i, std::size_t parts, int rows) { return int(i * std::size_t(rows) / parts); }
-std::size_t part_of(int row, std::size_t parts, int rows) { return (std::size_t(row + 1) * parts - 1) / std::size_t(rows); }
 
 }  // namespace
+
+// Source pixel → target window as one affine map of (column, row, stored depth, 1) into homogeneous
+// (window x, window y, window depth, clip w) and the back-projection's scale: the source's pixel grid and
+// depth range folded into the columns, the target's viewport and depth range into the rows. Along a row
+// only the column and the depth change, so a pixel costs two multiply-adds an output and one division.
+class Reprojector::Projection {
+public:
+    Projection(const math::Mat4& to_clip, const math::Mat4& back, const ViewSpec& source, int sw, int sh, const ViewSpec& target, int tw,
+               int th, bool mesh)
+        : convention_(source.depth_convention), tw_(tw), th_(th), mesh_(mesh), sw_(sw) {
+        // Source: ndc = (2/sw·col + 1/sw − 1, −2/sh·row + 1 − 1/sh, zs·d + zo, 1).
+        const bool source_full = source.depth_range == DepthRange::minus_one_to_one;
+        const double zs = source_full ? 2.0 : 1.0, zo = source_full ? -1.0 : 0.0;
+        const double in[4][4] = {{2.0 / sw, 0, 0, 1.0 / sw - 1.0}, {0, -2.0 / sh, 0, 1.0 - 1.0 / sh}, {0, 0, zs, zo}, {0, 0, 0, 1}};
+        // Target: window x = ½tw·(x + w), y = ½th·(w − y), depth z (0..1) or ½(z + w) (−1..1), all over w.
+        const bool target_full = target.depth_range == DepthRange::minus_one_to_one;
+        double out[5][4];
+        for (int c = 0; c < 4; ++c) {
+            const double x = math::at(to_clip, 0, c), y = math::at(to_clip, 1, c), z = math::at(to_clip, 2, c), w = math::at(to_clip, 3, c);
+            out[0][c] = 0.5 * tw * (x + w);
+            out[1][c] = 0.5 * th * (w - y);
+            out[2][c] = target_full ? 0.5 * (z + w) : z;
+            out[3][c] = w;
+            out[4][c] = math::at(back, 3, c);  // the homogeneous scale of the point back in the scene
+        }
+        for (int r = 0; r < 5; ++r)
+            for (int c = 0; c < 4; ++c) {
+                double sum = 0;
+                for (int k = 0; k < 4; ++k) sum += out[r][k] * in[k][c];
+                form_[r][c] = sum;
+            }
+    }
+
+    // Row y of the source into out[0, sw): size 0 where no point goes (background, behind the target's eye,
+    // beyond its depth range, outside the target or, for a mesh, beyond a margin of half the target around
+    // it), 1 inside, 2 a mesh corner outside. Returns the row's surface pixels (those not background).
+    std::size_t project_row(ImageView<const float> depth, int y, Point* out) const {
+        double base[5];
+        for (int r = 0; r < 5; ++r) base[r] = form_[r][1] * y + form_[r][3];
+        const float* row = depth.row(y);
+        std::size_t surface = 0;
+        for (int x = 0; x < sw_; ++x) {
+            Point& p = out[x];
+            p.size = 0;
+            const float d = row[x];
+            if (codec::is_background(d, convention_)) continue;  // background: never a point
+            ++surface;
+            const double col = x;
+            const double w = base[3] + form_[3][0] * col + form_[3][2] * d;
+            if (!(w > 0.0)) continue;  // behind the target's eye
+            const double inv = 1.0 / w;
+            const double z = (base[2] + form_[2][0] * col + form_[2][2] * d) * inv;
+            if (!(z >= 0.0 && z <= 1.0)) continue;  // NaN too
+            const double tx = (base[0] + form_[0][0] * col + form_[0][2] * d) * inv;
+            const double ty = (base[1] + form_[1][0] * col + form_[1][2] * d) * inv;
+            // Judged as stored: a double just below the edge can round to a float on it.
+            const float fx = float(tx), fy = float(ty);
+            const bool inside = fx >= 0 && fx < float(tw_) && fy >= 0 && fy < float(th_);
+            // A mesh corner may lie outside, so that triangles reach the target's edges; within a margin of
+            // half the target, so that a point near the eye's plane cannot make a triangle of the whole.
+            const bool corner = mesh_ && tx >= -0.5 * tw_ && tx < 1.5 * tw_ && ty >= -0.5 * th_ && ty < 1.5 * th_;
+            if (!inside && !corner) continue;
+            p.x = fx;
+            p.y = fy;
+            p.depth = float(z);
+            // w carries the back-projection's homogeneous scale; divided out, the eye distance (meshes only).
+            p.w = mesh_ ? float(std::abs(w / (base[4] + form_[4][0] * col + form_[4][2] * d))) : 0.0f;
+            p.size = inside ? 1 : 2;
+        }
+        return surface;
+    }
+
+private:
+    double form_[5][4];  // rows: window x·w, window y·w, window depth·w, w, scale; columns: col, row, d, 1
+    DepthConvention convention_;
+    int tw_, th_;
+    bool mesh_;
+    int sw_;
+};
 
 std::optional<Splat> splat_named(std::string_view name) {
     if (name == "points") return Splat::point;
@@ -48,123 +122,183 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     if (!math::all_finite(source_pvm) || !math::all_finite(target_pvm) || math::is_singular(target_pvm)) return false;
     const auto back = math::inverse(source_pvm);
     if (!back) return false;
-    // Source NDC → target clip space in one matrix: the scene in between is never materialised.
-    const math::Mat4 m = math::multiply(target_pvm, *back);
     const int sw = source.depth.width(), sh = source.depth.height();
     const int tw = target.color.width, th = target.color.height;
     if (sw <= 0 || sh <= 0 || tw <= 0 || th <= 0) return true;
-    const double low = ndc_z_low(target.spec.depth_range);
-    const bool mesh = splat == Splat::mesh || splat == Splat::mesh_holes;
-    points_.resize(std::size_t(sw) * std::size_t(sh));
-    sizes_.resize(points_.size());
+    const bool mesh = (splat == Splat::mesh || splat == Splat::mesh_holes) && sw >= 2 && sh >= 2;  // else points
+    // Source NDC → target clip space in one matrix: the scene in between is never materialised.
+    const Projection projection(math::multiply(target_pvm, *back), *back, s, sw, sh, target.spec, tw, th, mesh);
     static_assert(std::size_t{max_view_extent} * max_view_extent <= UINT32_MAX, "point indexes are 32-bit");
     const std::size_t chunks = std::min<std::size_t>(std::max<std::size_t>(1, pool_.parallelism()) * 2, std::size_t(sh));
     const std::size_t bands = std::min<std::size_t>(std::max<std::size_t>(1, pool_.parallelism()), std::size_t(th));
-    buckets_.resize(chunks);
-    for (auto& c : buckets_) {
-        c.resize(bands);
-        for (auto& b : c) b.clear();
-    }
+    // The band of each target row, looked up: a point asks twice, and a division each would cost more than its splat.
+    band_of_row_.resize(std::size_t(th));
+    for (std::size_t b = 0; b < bands; ++b)
+        std::fill(band_of_row_.begin() + part_start(b, bands, th), band_of_row_.begin() + part_start(b + 1, bands, th), std::uint16_t(b));
     std::atomic<std::size_t> surface{0}, landed{0};
-    pool_.parallel_for(chunks, [&](std::size_t chunk) {
-        const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
-        std::size_t here = 0, in = 0;
-        for (int y = y0; y < y1; ++y) {
-            const double ndc_y = 1.0 - 2.0 * (y + 0.5) / sh;
-            for (int x = 0; x < sw; ++x) {
-                Point& p = points_[std::size_t(y) * std::size_t(sw) + std::size_t(x)];
-                p.size = 0;
-                const float d = source.depth.at(x, y);
-                if (codec::is_background(d, s.depth_convention)) continue;  // background: never a point
-                ++here;
-                const double ndc_x = 2.0 * (x + 0.5) / sw - 1.0;
-                const double ndc_z = to_ndc_z(d, s.depth_range);
-                const math::Vec4 clip = math::transform(m, {ndc_x, ndc_y, ndc_z, 1.0});
-                if (!(clip[3] > 0.0)) continue;  // behind the target's eye
-                const double z = clip[2] / clip[3];
-                if (!(z >= low && z <= 1.0)) continue;  // NaN too
-                const double tx = (clip[0] / clip[3] + 1.0) * 0.5 * tw, ty = (1.0 - clip[1] / clip[3]) * 0.5 * th;
-                // Judged as stored: a double just below the edge can round to a float on it.
-                const float fx = float(tx), fy = float(ty);
-                const bool inside = fx >= 0 && fx < float(tw) && fy >= 0 && fy < float(th);
-                // A mesh corner may lie outside, so that triangles reach the target's edges; within a margin
-                // of half the target, so that a point near the eye's plane cannot make a triangle of the whole.
-                const bool corner = mesh && tx >= -0.5 * tw && tx < 1.5 * tw && ty >= -0.5 * th && ty < 1.5 * th;
-                if (!inside && !corner) continue;
-                // clip[3] carries the back-projection's homogeneous scale; divided out, the eye distance.
-                const double scale = (*back)[3] * ndc_x + (*back)[7] * ndc_y + (*back)[11] * ndc_z + (*back)[15];
-                p = {fx, fy, float(to_window(z, target.spec.depth_range)), float(std::abs(clip[3] / scale)), std::uint8_t(inside ? 1 : 2)};
-                in += inside;
+    if (mesh) {
+        points_.resize(std::size_t(sw) * std::size_t(sh));
+        sizes_.resize(points_.size());
+        pool_.parallel_for(chunks, [&](std::size_t chunk) {
+            const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
+            std::size_t here = 0, in = 0;
+            for (int y = y0; y < y1; ++y) {
+                Point* row = points_.data() + std::size_t(y) * std::size_t(sw);
+                here += projection.project_row(source.depth.view(), y, row);
+                in += std::size_t(std::count_if(row, row + sw, [](const Point& p) { return p.size == 1; }));
             }
-        }
-        surface += here;
-        landed += in;
-    });
-    if (mesh && sw >= 2 && sh >= 2)  // a source one pixel wide or high has no 2×2 block: points
+            surface += here;
+            landed += in;
+        });
         draw_mesh(source, target, splat == Splat::mesh_holes, chunks, bands);
-    else
-        draw_points(source, target, splat, chunks, bands);
+    } else {
+        draw_points(source, projection, target, splat, bands, surface, landed);
+    }
     if (stats) *stats = {surface.load(), landed.load()};
     return true;
 }
 
-void Reprojector::draw_points(const DecodedView& source, ReprojectionTarget& target, Splat splat, std::size_t chunks, std::size_t bands) {
-    const int sw = source.depth.width(), sh = source.depth.height();
-    const int tw = target.color.width, th = target.color.height;
-    auto band_of = [&](int y) { return part_of(y, bands, th); };
-    // Sizes (adaptive: the gap to the right and lower neighbours on the same surface, up to 3 pixels),
-    // then each point into the bands of target rows it touches.
-    pool_.parallel_for(chunks, [&](std::size_t chunk) {
-        const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
-        auto& mine = buckets_[chunk];
-        for (int y = y0; y < y1; ++y)
-            for (int x = 0; x < sw; ++x) {
-                const std::size_t i = std::size_t(y) * std::size_t(sw) + std::size_t(x);
-                const Point& p = points_[i];
-                if (p.size == 0) continue;
-                // Sizes go apart from the points: a neighbour in the next chunk is read while its own thread runs.
-                int size = 1;
-                if (splat == Splat::adaptive) {
-                    float gap = 1.0f;
-                    auto widen = [&](const Point& q) {
-                        if (q.size == 0) return;
-                        const float g = std::max(std::abs(q.x - p.x), std::abs(q.y - p.y));
-                        if (g < 3.5f) gap = std::max(gap, g);  // farther apart: another surface, a hole to keep
-                    };
-                    if (x + 1 < sw) widen(points_[i + 1]);
-                    if (y + 1 < sh) widen(points_[i + std::size_t(sw)]);
-                    size = std::clamp(int(std::ceil(gap)), 1, 3);
-                }
-                sizes_[i] = std::uint8_t(size);
-                const int top = std::max(0, int(p.y) - (size - 1) / 2), bottom = std::min(th - 1, int(p.y) - (size - 1) / 2 + size - 1);
-                for (std::size_t b = band_of(top); b <= band_of(bottom); ++b) mine[b].push_back(std::uint32_t(i));
-            }
+namespace {
+
+// One point's splat into rows [y0, y1) of the target, depth-tested. Every pixel of it is written, its old
+// value or the point's, so that the depth test is a select, not a branch no predictor could learn. The views
+// come by value: a colour is written as bytes, which may alias anything, and a view behind a reference would
+// be read again after each.
+template <bool standard>
+[[gnu::always_inline]] inline void splat_pixel(float* d, Rgba8* c, float depth, Rgba8 color) {
+    const bool wins = standard ? depth < *d : depth > *d;
+    *d = wins ? depth : *d;
+    *c = wins ? color : *c;
+}
+
+// Inlined by force: called a point, with views that would otherwise go through the stack.
+template <bool standard>
+[[gnu::always_inline]] inline void draw_splat(ImageView<float> depths, ImageView<Rgba8> colors, int column, int row, int size, float depth, Rgba8 color, int y0,
+                       int y1) {
+    const int px = column - (size - 1) / 2, py = row - (size - 1) / 2;
+    if (px >= 0 && px + size <= colors.width && py >= y0 && py + size <= y1) {
+        // The common case, unrolled by size: loops of one to three steps would cost a mispredicted exit each.
+        float* d = depths.row(py) + px;
+        Rgba8* c = colors.row(py) + px;
+        const std::ptrdiff_t ds = depths.stride, cs = colors.stride;
+        switch (size) {
+            case 3:
+                for (int i = 0; i < 3; ++i)
+                    for (int j = 0; j < 3; ++j) splat_pixel<standard>(d + i * ds + j, c + i * cs + j, depth, color);
+                return;
+            case 2:
+                splat_pixel<standard>(d, c, depth, color);
+                splat_pixel<standard>(d + 1, c + 1, depth, color);
+                splat_pixel<standard>(d + ds, c + cs, depth, color);
+                splat_pixel<standard>(d + ds + 1, c + cs + 1, depth, color);
+                return;
+            default: splat_pixel<standard>(d, c, depth, color); return;
+        }
+    }
+    const int x0 = std::max(px, 0), x1 = std::min(px + size, colors.width);
+    for (int y = std::max(py, y0); y < std::min(py + size, y1); ++y)
+        for (int x = x0; x < x1; ++x) splat_pixel<standard>(depths.row(y) + x, colors.row(y) + x, depth, color);
+}
+
+}  // namespace
+
+void Reprojector::draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat,
+                              std::size_t bands, std::atomic<std::size_t>& surface, std::atomic<std::size_t>& landed) {
+    if (rows_.size() < bands) rows_.resize(bands);
+    deferred_.resize(bands);
+    for (auto& part : deferred_) {
+        part.resize(bands);
+        for (auto& b : part) b.clear();
+    }
+    const bool standard = target.spec.depth_convention == DepthConvention::standard, adaptive = splat == Splat::adaptive;
+    pool_.parallel_for(bands, [&](std::size_t part) {
+        std::size_t here = 0, in = 0;
+        if (standard && adaptive) draw_part<true, true>(part, bands, source, projection, target.depth, target.color, here, in);
+        if (standard && !adaptive) draw_part<true, false>(part, bands, source, projection, target.depth, target.color, here, in);
+        if (!standard && adaptive) draw_part<false, true>(part, bands, source, projection, target.depth, target.color, here, in);
+        if (!standard && !adaptive) draw_part<false, false>(part, bands, source, projection, target.depth, target.color, here, in);
+        surface += here;
+        landed += in;
     });
-    const DepthConvention convention = target.spec.depth_convention;
+    const int th = target.color.height;
     pool_.parallel_for(bands, [&](std::size_t band) {
         const int y0 = part_start(band, bands, th), y1 = part_start(band + 1, bands, th);
-        for (const auto& chunk : buckets_)
-            for (std::uint32_t i : chunk[band]) {
-                const Point& p = points_[i];
-                const int size = sizes_[i];
-                const int px = int(p.x) - (size - 1) / 2, py = int(p.y) - (size - 1) / 2;
-                const Rgba8 c = source.color.data()[i];
-                for (int y = std::max(py, y0); y < std::min(py + size, y1); ++y)
-                    for (int x = std::max(px, 0); x < std::min(px + size, tw); ++x) {
-                        float& depth = target.depth.at(x, y);
-                        if (nearer(p.depth, depth, convention)) {
-                            depth = p.depth;
-                            target.color.at(x, y) = c;
-                        }
-                    }
-            }
+        for (const auto& part : deferred_)
+            for (const PointSplat& p : part[band])
+                if (standard)
+                    draw_splat<true>(target.depth, target.color, p.column, p.row, p.size, p.depth, p.color, y0, y1);
+                else
+                    draw_splat<false>(target.depth, target.color, p.column, p.row, p.size, p.depth, p.color, y0, y1);
     });
+}
+
+// Part `part` of the source rows is projected and splatted by one task, which owns band `part` of the
+// target's rows: a point whose splat lies in that band is drawn at once; any other waits, sized, with its
+// colour, for its band's owner. A view near the target's pose keeps most of its points in their own band,
+// so few wait. Adaptive: a point's size is the gap to its right and lower neighbours on the same surface, up
+// to 3 pixels, so the task projects its rows and the one below, two rows at a time.
+template <bool standard, bool adaptive>
+void Reprojector::draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection,
+                            ImageView<float> depths, ImageView<Rgba8> colors, std::size_t& surface, std::size_t& landed) {
+    const int sw = source.depth.width(), sh = source.depth.height(), th = colors.height;
+    const int y0 = part_start(part, bands, sh), y1 = part_start(part + 1, bands, sh);
+    const int own_top = part_start(part, bands, th), own_end = part_start(part + 1, bands, th);
+    if (y0 >= y1) return;
+    auto& rows = rows_[part];
+    rows.resize(2 * std::size_t(sw));
+    Point* here = rows.data();
+    Point* below = here + sw;
+    auto& waiting = deferred_[part];
+    const ImageView<const float> source_depth = source.depth.view();
+    std::size_t surface_here = projection.project_row(source_depth, y0, here), in = 0;
+    for (int y = y0; y < y1; ++y) {
+        const bool has_below = adaptive && y + 1 < sh;  // the next part's first row, too
+        if (y + 1 < y1 || has_below) {
+            const std::size_t s = projection.project_row(source_depth, y + 1, below);
+            if (y + 1 < y1) surface_here += s;
+        }
+        const Rgba8* source_colors = source.color.view().row(y);
+        for (int x = 0; x < sw; ++x) {
+            const Point p = here[x];
+            if (p.size == 0) continue;
+            ++in;
+            int size = 1;
+            if constexpr (adaptive) {
+                float gap = 1.0f;
+                auto widen = [&](const Point& q) {
+                    if (q.size == 0) return;
+                    const float g = std::max(std::abs(q.x - p.x), std::abs(q.y - p.y));
+                    if (g < 3.5f) gap = std::max(gap, g);  // farther apart: another surface, a hole to keep
+                };
+                if (x + 1 < sw) widen(here[x + 1]);
+                if (has_below) widen(below[x]);
+                size = 1 + int(gap > 1.0f) + int(gap > 2.0f);  // ceil(gap), at most 3: libm's ceil costs more than the splat
+            }
+            const int column = int(p.x), row = int(p.y);
+            const int top = std::max(0, row - (size - 1) / 2), bottom = std::min(th - 1, row - (size - 1) / 2 + size - 1);
+            const Rgba8 color = source_colors[x];
+            if (top >= own_top && bottom < own_end) {
+                draw_splat<standard>(depths, colors, column, row, size, p.depth, color, own_top, own_end);
+                continue;
+            }
+            const PointSplat record{std::uint16_t(column), std::uint16_t(size), std::uint16_t(row), p.depth, color};
+            for (std::size_t b = band_of_row_[std::size_t(top)]; b <= band_of_row_[std::size_t(bottom)]; ++b) waiting[b].push_back(record);
+        }
+        std::swap(here, below);
+    }
+    surface = surface_here;
+    landed = in;
 }
 
 void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& target, bool holes, std::size_t chunks, std::size_t bands) {
     const int sw = source.depth.width(), sh = source.depth.height();
     const int th = target.color.height;
-    auto band_of = [&](int y) { return part_of(std::clamp(y, 0, th - 1), bands, th); };
+    auto band_of = [&](int y) { return std::size_t(band_of_row_[std::size_t(std::clamp(y, 0, th - 1))]); };
+    buckets_.resize(chunks);
+    for (auto& c : buckets_) {
+        c.resize(bands);
+        for (auto& b : c) b.clear();
+    }
     // A triangle of corners i, j, k is drawn when all three are points and, with holes, it spans no depth edge.
     constexpr std::uint8_t first = 1, second = 2, cut = 4;
     // first or second when that triangle is drawn; cut when it is not, but has a corner that is a point (a

@@ -17,6 +17,7 @@
 // parts one pixel thin still show. Pixel kernels only; the transform runs on the pool, the drawing
 // by target rows, so no two threads write a pixel.
 
+#include <atomic>
 #include <optional>
 #include <string_view>
 
@@ -63,17 +64,35 @@ private:
     struct Point {
         float x, y;         // target pixel coordinates
         float depth;        // target window depth
-        float w;            // distance from the target's eye along its axis (clip w)
+        float w;            // meshes: distance from the target's eye along its axis (clip w)
         std::uint8_t size;  // 0: no point; 1: a point in the target; 2: outside it, but a mesh corner
     };
-    void draw_points(const DecodedView& source, ReprojectionTarget& target, Splat splat, std::size_t chunks, std::size_t bands);
+    // A point as the splat draws it: its pixel, its size (1 to 3), depth and colour.
+    struct PointSplat {
+        std::uint16_t column : 14, size : 2;
+        std::uint16_t row;
+        float depth;
+        Rgba8 color;
+    };
+    static_assert(protocol::max_view_extent <= 1u << 14, "a column fits PointSplat");
+    class Projection;
+    void draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat, std::size_t bands,
+                     std::atomic<std::size_t>& surface, std::atomic<std::size_t>& landed);
+    template <bool standard, bool adaptive>
+    void draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection, ImageView<float> depths,
+                   ImageView<Rgba8> colors, std::size_t& surface, std::size_t& landed);
     void draw_mesh(const DecodedView& source, ReprojectionTarget& target, bool holes, std::size_t chunks, std::size_t bands);
     ThreadPool& pool_;
+    // Meshes: every source pixel's point, and which of its block's triangles are drawn.
     std::vector<Point> points_;
-    std::vector<std::uint8_t> sizes_;  // of each point, as drawn
-    // Per chunk of source rows, per band of target rows: the points that touch that band. The splat
-    // runs a band a thread, so no two threads write a pixel, and none looks at another band's points.
+    std::vector<std::uint8_t> sizes_;
+    // The drawing runs a band of target rows a thread, so no two threads write a pixel. Points: per part of
+    // the source rows, per band, the splats that wait for that band's owner. Meshes: per chunk of source
+    // rows, per band, the blocks that touch that band, by their top-left point.
+    std::vector<std::vector<std::vector<PointSplat>>> deferred_;
     std::vector<std::vector<std::vector<std::uint32_t>>> buckets_;
+    std::vector<std::uint16_t> band_of_row_;  // of the target's rows
+    std::vector<std::vector<Point>> rows_;    // points: per part, the row being drawn and the one below it
 };
 
 // Of the target's pixels, the share no point reached although points landed on both sides of it in
