@@ -32,12 +32,23 @@ def main():
         t = run["ms"]
         lines.append(f"| {run['offset']} | {run['method']} | {t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) | {run['psnr_db']:.2f} | "
                      f"{100 * run['wrong_pixels']:.1f} % | {100 * run['hole_fraction']:.2f} % |")
-    adaptive = [run["ms"]["median"] for run in r["runs"] if run["method"] == "adaptive"]
-    worst = max(adaptive) if adaptive else float("nan")
-    lines += ["", f"Target: `adaptive` + compositing within 16 ms — **not met**: `adaptive` alone takes {worst:.0f} ms a frame "
-              "(the slowest offset's median); compositing with local content is not built yet." if worst > 16 else
-              f"Target: `adaptive` within 16 ms — met ({worst:.1f} ms); compositing with local content is not built yet.",
-              "", "![error against run time](results/reproject_error_vs_time.png)"]
+    compositing = r.get("compositing", [])
+    if compositing:
+        lines += ["", "What a display node does a frame with `adaptive` and local content (`compositing`, timed alone): clear the target, "
+                  "reproject, draw the local layer: a panel through the surface at the view's centre, facing the eye, over the left half "
+                  "of the view (half of it in front of the remote's geometry, half behind), and the menu.", "",
+                  "| pose offset | adaptive ms | adaptive + compositing ms |", "|---|---|---|"]
+        adaptive_of = {run["offset"]: run["ms"] for run in r["runs"] if run["method"] == "adaptive"}
+        for row in compositing:
+            t, a_ = row["ms"], adaptive_of.get(row["offset"])
+            a_text = f"{a_['median']:.1f} ({a_['min']:.1f}–{a_['max']:.1f})" if a_ else "–"
+            lines.append(f"| {row['offset']} | {a_text} | {t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) |")
+        worst = max(row["ms"]["median"] for row in compositing)
+        lines += ["", f"Target: `adaptive` + compositing within 16 ms (the slowest offset's median) — "
+                  f"{'**met**' if worst <= 16 else '**not met**'}: {worst:.1f} ms."]
+    else:
+        lines += ["", "Target: `adaptive` + compositing within 16 ms — not judged: the run has no compositing rows."]
+    lines += ["", "![error against run time](results/reproject_error_vs_time.png)"]
     replace_section(a.results, "reproject_bench", "Reprojection: error against run time (`bench/reproject_bench`)", "\n".join(lines))
     print("\n".join(lines))
     try:

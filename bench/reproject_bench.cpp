@@ -8,7 +8,12 @@
 // of wrong pixels (a channel off by more than 24), the hole fraction; and its
 // time per frame, min/median/max of `--repetitions`, on this machine's cores.
 // `asis` is the image not reprojected at all: the error of doing nothing.
-// JSON on stdout.
+// `compositing`: what a display node does a frame with `adaptive` and local
+// content, timed alone: clear, reproject, draw the local layer (a panel through
+// the surface at the view's centre, facing the eye, over the left half of the
+// view, so half of it is in front of the remote's geometry and half behind, and
+// the menu). Every timed series starts after one untimed run (the buffers'
+// first allocation). JSON on stdout.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,6 +23,7 @@
 
 #include "bench/cfd_input.hpp"
 #include "common/math/camera.hpp"
+#include "displaynode/local_layer.hpp"
 #include "displaynode/reprojection.hpp"
 
 using namespace hrr;
@@ -57,6 +63,25 @@ Error compare(ImageView<const Rgba8> got, ImageView<const Rgba8> truth) {
     return {mse == 0 ? 99.0 : 10 * std::log10(255.0 * 255.0 / mse), double(wrong) / pixels};
 }
 
+// The compositing row's local content (see the top of the file), in the room of the spec.
+displaynode::LocalLayer local_content(const protocol::ViewSpec& spec, const displaynode::DecodedView& source) {
+    const int w = source.depth.width(), h = source.depth.height();
+    const float centre = source.depth.at(w / 2, h / 2);
+    const auto back = math::inverse(math::multiply(spec.projection, spec.view));
+    const auto view_to_room = math::inverse(spec.view);
+    if (!back || !view_to_room) return {};
+    const math::Vec4 room = math::transform(*back, {0.0, 0.0, double(centre), 1.0});  // depth range 0..1
+    const math::Vec4 eye = math::transform(spec.view, {room[0] / room[3], room[1] / room[3], room[2] / room[3], 1.0});
+    const double z = eye[2] / eye[3];
+    const double half_w = std::abs(z) / math::at(spec.projection, 0, 0), half_h = std::abs(z) / math::at(spec.projection, 1, 1);
+    displaynode::LocalLayer::Part panel{{}, {{0, 1, 2}, {0, 2, 3}}, Rgba8{200, 40, 160, 255}};
+    for (auto [x, y] : {std::pair{-1.1 * half_w, -1.1 * half_h}, {0.0, -1.1 * half_h}, {0.0, 1.1 * half_h}, {-1.1 * half_w, 1.1 * half_h}}) {
+        const math::Vec4 r = math::transform(*view_to_room, {x, y, z, 1.0});
+        panel.vertices.push_back({r[0] / r[3], r[1] / r[3], r[2] / r[3]});
+    }
+    return displaynode::LocalLayer({panel}, true);
+}
+
 std::string triple(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     char text[128];
@@ -94,6 +119,7 @@ int main(int argc, char** argv) {
     std::printf("{\"size\": %d, \"repetitions\": %d, \"threads\": %u, \"input\": \"motorbike close-up, reversed depth, far/near 1e4\",\n \"runs\": [\n",
                 size, repetitions, pool.parallelism());
     bool first = true;
+    std::vector<std::string> compositing;
     for (const Offset& offset : offsets(1.0)) {
         if (!only_offset.empty() && offset.name != only_offset) continue;
         protocol::ViewSpec target_spec = source_spec;
@@ -107,15 +133,15 @@ int main(int argc, char** argv) {
             Image<float> depth(size, size);
             displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
             std::vector<double> ms;
-            for (int r = 0; r < repetitions; ++r) {
+            for (int r = -1; r < repetitions; ++r) {  // -1: untimed, the buffers' first allocation
                 const auto start = Clock::now();
                 if (std::string(method) == "asis") {
                     std::copy_n(source.color.data(), source.color.size(), color.data());
                 } else {
-                    displaynode::clear_target(target, background);
+                    displaynode::clear_target(target, background, &pool);
                     reprojector.reproject(source, target, *displaynode::splat_named(method));
                 }
-                ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+                if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
             }
             const Error e = compare(color.view(), truth.view());
             const double holes = std::string(method) == "asis" ? 0.0 : displaynode::hole_fraction(depth.view(), convention);
@@ -123,7 +149,25 @@ int main(int argc, char** argv) {
                         first ? "" : ",\n", offset.name.c_str(), method, triple(ms).c_str(), e.psnr, e.wrong, holes);
             first = false;
         }
+        if (!only_method.empty() && only_method != "compositing") continue;
+        Image<Rgba8> color(size, size);
+        Image<float> depth(size, size);
+        displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
+        displaynode::LocalLayer local = local_content(target_spec, source);
+        const auto head = math::inverse(target_spec.view);
+        std::vector<double> ms;
+        for (int r = -1; r < repetitions; ++r) {
+            const auto start = Clock::now();
+            displaynode::clear_target(target, background, &pool);
+            reprojector.reproject(source, target, displaynode::Splat::adaptive);
+            local.draw(target, head.value_or(math::identity()), pool);
+            if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+        }
+        compositing.push_back("{\"offset\": \"" + offset.name + "\", \"local_triangles\": " + std::to_string(local.triangle_count()) +
+                              ", \"ms\": " + triple(ms) + "}");
     }
+    std::printf("\n],\n \"compositing\": [\n");
+    for (std::size_t i = 0; i < compositing.size(); ++i) std::printf("%s  %s", i ? ",\n" : "", compositing[i].c_str());
     std::printf("\n]}\n");
     return 0;
 }

@@ -197,7 +197,7 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
     if (screen.reprojected.width() != width || screen.reprojected.height() != height) screen.reprojected = Image<Rgba8>(width, height);
     ReprojectionTarget target{screen.reprojected.view(), depth.view(), eye_view};
     // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves.
-    clear_target(target, background_);
+    clear_target(target, background_, &pool_);
     if (current_) {
         const Splat splat = splat_of(config_.display.reprojection);
         for (const DecodedView& v : current_->views) {

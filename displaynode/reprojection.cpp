@@ -57,10 +57,29 @@ public:
     // Row y of the source into out[0, sw): size 0 where no point goes (background, behind the target's eye,
     // beyond its depth range, outside the target or, for a mesh, beyond a margin of half the target around
     // it), 1 inside, 2 a mesh corner outside. Returns the row's surface pixels (those not background).
-    std::size_t project_row(ImageView<const float> depth, int y, Point* out) const {
-        double base[5];
-        for (int r = 0; r < 5; ++r) base[r] = form_[r][1] * y + form_[r][3];
+    std::size_t project_row(ImageView<const float> depth, int y, Point* out, std::vector<double>& scratch) const {
+        scratch.resize(4 * std::size_t(sw_));
+        double* const xs = scratch.data();
+        double* const ys = xs + sw_;
+        double* const zs = ys + sw_;
+        double* const ws = zs + sw_;
         const float* row = depth.row(y);
+        // First every pixel's window position and depth, background or not, in a loop without branches that the
+        // compiler vectorises; the coefficients as locals, which no store can alias.
+        const double x_col = form_[0][0], x_d = form_[0][2], x_base = form_[0][1] * y + form_[0][3];
+        const double y_col = form_[1][0], y_d = form_[1][2], y_base = form_[1][1] * y + form_[1][3];
+        const double z_col = form_[2][0], z_d = form_[2][2], z_base = form_[2][1] * y + form_[2][3];
+        const double w_col = form_[3][0], w_d = form_[3][2], w_base = form_[3][1] * y + form_[3][3];
+        for (int x = 0; x < sw_; ++x) {
+            const double col = x, d = row[x];
+            const double w = w_base + w_col * col + w_d * d;
+            const double inv = 1.0 / w;  // at or behind the eye: inf or NaN, left out below
+            ws[x] = w;
+            zs[x] = (z_base + z_col * col + z_d * d) * inv;
+            xs[x] = (x_base + x_col * col + x_d * d) * inv;
+            ys[x] = (y_base + y_col * col + y_d * d) * inv;
+        }
+        // Then which of them are points.
         std::size_t surface = 0;
         for (int x = 0; x < sw_; ++x) {
             Point& p = out[x];
@@ -68,14 +87,9 @@ public:
             const float d = row[x];
             if (codec::is_background(d, convention_)) continue;  // background: never a point
             ++surface;
-            const double col = x;
-            const double w = base[3] + form_[3][0] * col + form_[3][2] * d;
-            if (!(w > 0.0)) continue;  // behind the target's eye
-            const double inv = 1.0 / w;
-            const double z = (base[2] + form_[2][0] * col + form_[2][2] * d) * inv;
+            if (!(ws[x] > 0.0)) continue;  // behind the target's eye
+            const double z = zs[x], tx = xs[x], ty = ys[x];
             if (!(z >= 0.0 && z <= 1.0)) continue;  // NaN too
-            const double tx = (base[0] + form_[0][0] * col + form_[0][2] * d) * inv;
-            const double ty = (base[1] + form_[1][0] * col + form_[1][2] * d) * inv;
             // Judged as stored: a double just below the edge can round to a float on it.
             const float fx = float(tx), fy = float(ty);
             const bool inside = fx >= 0 && fx < float(tw_) && fy >= 0 && fy < float(th_);
@@ -87,7 +101,7 @@ public:
             p.y = fy;
             p.depth = float(z);
             // w carries the back-projection's homogeneous scale; divided out, the eye distance (meshes only).
-            p.w = mesh_ ? float(std::abs(w / (base[4] + form_[4][0] * col + form_[4][2] * d))) : 0.0f;
+            p.w = mesh_ ? float(std::abs(ws[x] / (form_[4][1] * y + form_[4][3] + form_[4][0] * x + form_[4][2] * d))) : 0.0f;
             p.size = inside ? 1 : 2;
         }
         return surface;
@@ -109,10 +123,17 @@ std::optional<Splat> splat_named(std::string_view name) {
     return std::nullopt;
 }
 
-void clear_target(ReprojectionTarget& t, Rgba8 background) {
+void clear_target(ReprojectionTarget& t, Rgba8 background, ThreadPool* pool) {
     const float far = codec::far_depth(t.spec.depth_convention);
-    for (int y = 0; y < t.color.height; ++y) std::fill_n(t.color.row(y), t.color.width, background);
-    for (int y = 0; y < t.depth.height; ++y) std::fill_n(t.depth.row(y), t.depth.width, far);
+    auto clear = [&](std::size_t part, std::size_t parts) {
+        for (int y = part_start(part, parts, t.color.height); y < part_start(part + 1, parts, t.color.height); ++y)
+            std::fill_n(t.color.row(y), t.color.width, background);
+        for (int y = part_start(part, parts, t.depth.height); y < part_start(part + 1, parts, t.depth.height); ++y)
+            std::fill_n(t.depth.row(y), t.depth.width, far);
+    };
+    const std::size_t parts = pool ? std::max(1u, pool->parallelism()) : 1;
+    if (parts == 1 || t.color.height < int(parts)) return clear(0, 1);
+    pool->parallel_for(parts, [&](std::size_t part) { clear(part, parts); });
 }
 
 bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats) {
@@ -135,6 +156,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     band_of_row_.resize(std::size_t(th));
     for (std::size_t b = 0; b < bands; ++b)
         std::fill(band_of_row_.begin() + part_start(b, bands, th), band_of_row_.begin() + part_start(b + 1, bands, th), std::uint16_t(b));
+    if (scratch_.size() < std::max(chunks, bands)) scratch_.resize(std::max(chunks, bands));
     std::atomic<std::size_t> surface{0}, landed{0};
     if (mesh) {
         points_.resize(std::size_t(sw) * std::size_t(sh));
@@ -144,7 +166,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
             std::size_t here = 0, in = 0;
             for (int y = y0; y < y1; ++y) {
                 Point* row = points_.data() + std::size_t(y) * std::size_t(sw);
-                here += projection.project_row(source.depth.view(), y, row);
+                here += projection.project_row(source.depth.view(), y, row, scratch_[chunk]);
                 in += std::size_t(std::count_if(row, row + sw, [](const Point& p) { return p.size == 1; }));
             }
             surface += here;
@@ -250,11 +272,12 @@ void Reprojector::draw_part(std::size_t part, std::size_t bands, const DecodedVi
     Point* below = here + sw;
     auto& waiting = deferred_[part];
     const ImageView<const float> source_depth = source.depth.view();
-    std::size_t surface_here = projection.project_row(source_depth, y0, here), in = 0;
+    auto& scratch = scratch_[part];
+    std::size_t surface_here = projection.project_row(source_depth, y0, here, scratch), in = 0;
     for (int y = y0; y < y1; ++y) {
         const bool has_below = adaptive && y + 1 < sh;  // the next part's first row, too
         if (y + 1 < y1 || has_below) {
-            const std::size_t s = projection.project_row(source_depth, y + 1, below);
+            const std::size_t s = projection.project_row(source_depth, y + 1, below, scratch);
             if (y + 1 < y1) surface_here += s;
         }
         const Rgba8* source_colors = source.color.view().row(y);

@@ -45,7 +45,8 @@ struct ReprojectionTarget {
     protocol::ViewSpec spec;  // projection, view, model; width and height as color's
 };
 
-void clear_target(ReprojectionTarget& target, Rgba8 background);
+// With a pool, its rows are cleared in parallel (a 1600² target is 20 MB).
+void clear_target(ReprojectionTarget& target, Rgba8 background, ThreadPool* pool = nullptr);
 
 struct ReprojectionStats {
     std::size_t points = 0;       // source pixels with a surface
@@ -93,6 +94,7 @@ private:
     std::vector<std::vector<std::vector<std::uint32_t>>> buckets_;
     std::vector<std::uint16_t> band_of_row_;  // of the target's rows
     std::vector<std::vector<Point>> rows_;    // points: per part, the row being drawn and the one below it
+    std::vector<std::vector<double>> scratch_;  // per task, a row's window positions before they are judged
 };
 
 // Of the target's pixels, the share no point reached although points landed on both sides of it in

@@ -20,6 +20,61 @@ int ceil_of(float v) {
 
 }  // namespace
 
+namespace {
+
+// Rows top..bottom, columns left..right (already within the band and the target) of one triangle. The
+// views come by value and the convention as a template argument: a colour is written as bytes, which may
+// alias anything, and what sits behind a reference would be read again after each.
+template <bool standard>
+void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, ImageView<float> depths, ImageView<Rgba8> colors, int left,
+          int right, int top, int bottom, double inv) {
+    // A centre on an edge two triangles share is in both: the corners are floats, whose rounding moves
+    // the edge by about 1e-6 of a weight.
+    constexpr double edge_slack = 1e-5;
+    // Barycentric weights of b and c, linear in the pixel's centre: w = at_origin + px·per_x + py·per_y.
+    const double b_per_x = (c.y - a.y) * inv, b_per_y = -(c.x - a.x) * inv, b_origin = -(a.x * b_per_x + a.y * b_per_y);
+    const double c_per_x = -(b.y - a.y) * inv, c_per_y = (b.x - a.x) * inv, c_origin = -(a.x * c_per_x + a.y * c_per_y);
+    const bool one_color = a.color == b.color && b.color == c.color;  // the local layer's flat shading
+    const float ad = a.depth, bd = b.depth, cd = c.depth;
+    const Rgba8 ac = a.color, bc = b.color, cc = c.color;
+    for (int y = top; y <= bottom; ++y) {
+        const double py = y + 0.5;
+        const double b_row = b_origin + py * b_per_y, c_row = c_origin + py * c_per_y;
+        // The columns where every weight can be inside, from each weight's line, a pixel wider each way for
+        // rounding: a large triangle's box is mostly outside it.
+        double from = left, to = right;
+        auto narrow = [&](double at_zero, double per_x) {  // weight(px) = at_zero + px·per_x >= -slack
+            if (per_x > 0) from = std::max(from, (-edge_slack - at_zero) / per_x - 1.5);
+            else if (per_x < 0) to = std::min(to, (-edge_slack - at_zero) / per_x + 0.5);
+            else if (at_zero < -edge_slack) to = from - 1;
+        };
+        narrow(b_row, b_per_x);
+        narrow(c_row, c_per_x);
+        narrow(1.0 - b_row - c_row, -b_per_x - c_per_x);
+        if (!(from <= to)) continue;
+        float* d = depths.row(y);
+        Rgba8* col = colors.row(y);
+        const int first = int(std::max(from, double(left))), last = int(std::min(to + 1.0, double(right)));
+        for (int x = first; x <= last; ++x) {
+            const double px = x + 0.5;
+            const double wb = b_row + px * b_per_x, wc = c_row + px * c_per_x;
+            const double wa = 1.0 - wb - wc;
+            if (wa < -edge_slack || wb < -edge_slack || wc < -edge_slack) continue;
+            const float depth = float(wa * ad + wb * bd + wc * cd);
+            if (!(standard ? depth < d[x] : depth > d[x])) continue;
+            d[x] = depth;
+            if (one_color) {
+                col[x] = ac;
+                continue;
+            }
+            auto mix = [&](std::uint8_t ca, std::uint8_t cb, std::uint8_t cc_) { return std::uint8_t(wa * ca + wb * cb + wc * cc_ + 0.5); };
+            col[x] = {mix(ac.r, bc.r, cc.r), mix(ac.g, bc.g, cc.g), mix(ac.b, bc.b, cc.b), mix(ac.a, bc.a, cc.a)};
+        }
+    }
+}
+
+}  // namespace
+
 void rasterise(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, ReprojectionTarget& t, int y0, int y1) {
     // Most triangles of a mesh at about the source's scale hold no pixel centre, or one: the bounds first.
     const int tw = t.color.width;
@@ -30,30 +85,10 @@ void rasterise(const RasterCorner& a, const RasterCorner& b, const RasterCorner&
     if (left > right || top > bottom) return;
     const double area = double(b.x - a.x) * (c.y - a.y) - double(b.y - a.y) * (c.x - a.x);
     if (!(std::abs(area) > 1e-12)) return;  // degenerate, or NaN
-    const double inv = 1.0 / area;
-    // A centre on an edge two triangles share is in both: the corners are floats, whose rounding moves
-    // the edge by about 1e-6 of a weight.
-    constexpr double edge_slack = 1e-5;
-    const protocol::DepthConvention convention = t.spec.depth_convention;
-    for (int y = top; y <= bottom; ++y) {
-        const double py = y + 0.5;
-        for (int x = left; x <= right; ++x) {
-            const double px = x + 0.5;
-            // Barycentric weights of b and c; a's is what is left. The same sign as the area: inside.
-            const double wb = ((px - a.x) * (c.y - a.y) - (py - a.y) * (c.x - a.x)) * inv;
-            const double wc = ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) * inv;
-            const double wa = 1.0 - wb - wc;
-            if (wa < -edge_slack || wb < -edge_slack || wc < -edge_slack) continue;
-            const float depth = float(wa * a.depth + wb * b.depth + wc * c.depth);
-            float& here = t.depth.at(x, y);
-            if (!nearer(depth, here, convention)) continue;
-            here = depth;
-            auto mix = [&](std::uint8_t ca, std::uint8_t cb, std::uint8_t cc) { return std::uint8_t(wa * ca + wb * cb + wc * cc + 0.5); };
-            t.color.at(x, y) = {mix(a.color.r, b.color.r, c.color.r), mix(a.color.g, b.color.g, c.color.g), mix(a.color.b, b.color.b, c.color.b),
-                                mix(a.color.a, b.color.a, c.color.a)};
-        }
-    }
+    if (t.spec.depth_convention == protocol::DepthConvention::standard)
+        fill<true>(a, b, c, t.depth, t.color, left, right, top, bottom, 1.0 / area);
+    else
+        fill<false>(a, b, c, t.depth, t.color, left, right, top, bottom, 1.0 / area);
 }
-
 
 }  // namespace hrr::displaynode
