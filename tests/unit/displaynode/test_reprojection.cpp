@@ -91,6 +91,45 @@ TEST(Reprojection, NoRowIsLostWhateverTheSizeAndTheThreads) {
     }
 }
 
+// Each thread splats the points that land in its own band of rows at once and leaves the others to their
+// band's thread: a pitched, lowered eye sends many points across bands, and whatever the number of threads
+// (one: a single band, nothing left over) the image is the same, pixel for pixel. The surface's depth
+// differs at every pixel, so no two points tie and the order of drawing cannot matter.
+TEST(Reprojection, PointsThatLandInAnotherThreadsBandAreDrawnAsByOneThread) {
+    const ViewSpec spec = camera(96, {0, 0, 0}, true);
+    DecodedView v;
+    v.view.spec = spec;
+    v.color = Image<Rgba8>(96, 96, Rgba8{0, 0, 0, 255});
+    v.depth = Image<float>(96, 96, codec::far_depth(spec.depth_convention));
+    for (int y = 4; y < 92; ++y)
+        for (int x = 4; x < 92; ++x) {
+            v.color.at(x, y) = Rgba8{std::uint8_t(x * 2), std::uint8_t(y * 2), std::uint8_t(x + y), 255};
+            v.depth.at(x, y) = depth_at(spec, 2.0 + 0.004 * x + 0.0013 * y + (x > 40 && x < 60 ? -0.6 : 0.0));
+        }
+    ViewSpec pitched = spec;
+    pitched.view = math::look_at({0.05, 0.35, -0.4}, {0.05, 0.35 - 0.45, -1.4}, {0, 1, 0});
+    for (const Splat splat : every_splat) {
+        ThreadPool one(1);
+        Target expected(pitched);
+        ReprojectionStats expected_stats;
+        ASSERT_TRUE(Reprojector(one).reproject(v, expected.t, splat, &expected_stats));
+        ASSERT_GT(expected_stats.drawn, 4000u);
+        for (const unsigned threads : {2u, 3u, 5u}) {
+            ThreadPool pool(threads);
+            Target got(pitched);
+            ReprojectionStats stats;
+            ASSERT_TRUE(Reprojector(pool).reproject(v, got.t, splat, &stats));
+            EXPECT_EQ(stats.points, expected_stats.points);
+            EXPECT_EQ(stats.drawn, expected_stats.drawn);
+            int differ = 0;
+            for (int y = 0; y < 96; ++y)
+                for (int x = 0; x < 96; ++x)
+                    differ += got.color.at(x, y) != expected.color.at(x, y) || got.depth.at(x, y) != expected.depth.at(x, y);
+            EXPECT_EQ(differ, 0) << threads << " threads, splat " << int(splat);
+        }
+    }
+}
+
 TEST(Reprojection, AMovedEyeMovesTheWallAsTheGeometrySays) {
     ThreadPool pool(2);
     const ViewSpec source = camera(64, {0, 0, 0}, true);
