@@ -52,14 +52,20 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
         narrow(c_row, c_per_x);
         narrow(1.0 - b_row - c_row, -b_per_x - c_per_x);
         if (!(from <= to)) continue;
+        int first = int(std::max(from, double(left))), last = int(std::min(to + 1.0, double(right)));
+        // Then exactly, by the same test as ever: a triangle's row is one run of pixels, so those between are in.
+        auto inside = [&](int x) {
+            const double px = x + 0.5, wb = b_row + px * b_per_x, wc = c_row + px * c_per_x, wa = 1.0 - wb - wc;
+            return wa >= -edge_slack && wb >= -edge_slack && wc >= -edge_slack;
+        };
+        while (first <= last && !inside(first)) ++first;
+        while (last >= first && !inside(last)) --last;
         float* d = depths.row(y);
         Rgba8* col = colors.row(y);
-        const int first = int(std::max(from, double(left))), last = int(std::min(to + 1.0, double(right)));
         for (int x = first; x <= last; ++x) {
             const double px = x + 0.5;
             const double wb = b_row + px * b_per_x, wc = c_row + px * c_per_x;
             const double wa = 1.0 - wb - wc;
-            if (wa < -edge_slack || wb < -edge_slack || wc < -edge_slack) continue;
             const float depth = float(wa * ad + wb * bd + wc * cd);
             if (!(standard ? depth < d[x] : depth > d[x])) continue;
             d[x] = depth;
