@@ -37,35 +37,43 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
     const bool one_color = a.color == b.color && b.color == c.color;  // the local layer's flat shading
     const float ad = a.depth, bd = b.depth, cd = c.depth;
     const Rgba8 ac = a.color, bc = b.color, cc = c.color;
+    // A mesh's triangles at the source's scale span a pixel or two: each pixel of the box tested. A large
+    // one's box is mostly outside it: its rows' runs found first.
+    const bool wide = right - left > 8;
     for (int y = top; y <= bottom; ++y) {
         const double py = y + 0.5;
         const double b_row = b_origin + py * b_per_y, c_row = c_origin + py * c_per_y;
-        // The columns where every weight can be inside, from each weight's line, a pixel wider each way for
-        // rounding: a large triangle's box is mostly outside it.
-        double from = left, to = right;
-        auto narrow = [&](double at_zero, double per_x) {  // weight(px) = at_zero + px·per_x >= -slack
-            if (per_x > 0) from = std::max(from, (-edge_slack - at_zero) / per_x - 1.5);
-            else if (per_x < 0) to = std::min(to, (-edge_slack - at_zero) / per_x + 0.5);
-            else if (at_zero < -edge_slack) to = from - 1;
-        };
-        narrow(b_row, b_per_x);
-        narrow(c_row, c_per_x);
-        narrow(1.0 - b_row - c_row, -b_per_x - c_per_x);
-        if (!(from <= to)) continue;
-        int first = int(std::max(from, double(left))), last = int(std::min(to + 1.0, double(right)));
-        // Then exactly, by the same test as ever: a triangle's row is one run of pixels, so those between are in.
         auto inside = [&](int x) {
             const double px = x + 0.5, wb = b_row + px * b_per_x, wc = c_row + px * c_per_x, wa = 1.0 - wb - wc;
             return wa >= -edge_slack && wb >= -edge_slack && wc >= -edge_slack;
         };
-        while (first <= last && !inside(first)) ++first;
-        while (last >= first && !inside(last)) --last;
+        int first = left, last = right;
+        if (wide) {
+            // The columns where every weight can be inside, from each weight's line, a pixel wider each way for
+            // rounding; then exactly, by the same test as ever: a triangle's row is one run of pixels, so those
+            // between are in, untested.
+            double from = left, to = right;
+            auto narrow = [&](double at_zero, double per_x) {  // weight(px) = at_zero + px·per_x >= -slack
+                if (per_x > 0) from = std::max(from, (-edge_slack - at_zero) / per_x - 1.5);
+                else if (per_x < 0) to = std::min(to, (-edge_slack - at_zero) / per_x + 0.5);
+                else if (at_zero < -edge_slack) to = from - 1;
+            };
+            narrow(b_row, b_per_x);
+            narrow(c_row, c_per_x);
+            narrow(1.0 - b_row - c_row, -b_per_x - c_per_x);
+            if (!(from <= to)) continue;
+            first = int(std::max(from, double(left)));
+            last = int(std::min(to + 1.0, double(right)));
+            while (first <= last && !inside(first)) ++first;
+            while (last >= first && !inside(last)) --last;
+        }
         float* d = depths.row(y);
         Rgba8* col = colors.row(y);
         for (int x = first; x <= last; ++x) {
             const double px = x + 0.5;
             const double wb = b_row + px * b_per_x, wc = c_row + px * c_per_x;
             const double wa = 1.0 - wb - wc;
+            if (!wide && (wa < -edge_slack || wb < -edge_slack || wc < -edge_slack)) continue;
             const float depth = float(wa * ad + wb * bd + wc * cd);
             if (!(standard ? depth < d[x] : depth > d[x])) continue;
             d[x] = depth;
