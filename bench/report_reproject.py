@@ -35,17 +35,20 @@ def main():
     compositing = r.get("compositing", [])
     if compositing:
         lines += ["", "What a display node does a frame with `adaptive` and local content (`compositing`, timed alone): clear the target, "
-                  "reproject, draw the local layer: a panel through the surface at the view's centre, facing the eye, over the left half "
-                  "of the view (half of it in front of the remote's geometry, half behind), and the menu.", "",
+                  "reproject, draw the local layer (a panel through the surface at the view's centre, facing the eye, over the left half "
+                  "of the view, half of it in front of the remote's geometry and half behind, and the menu), copy into the screen's image; "
+                  "interleaved with `adaptive` alone (the first column), one eye. A stereo screen draws two; a cube layout reprojects "
+                  "every face that can add to a screen; the next frame's decoding shares the cores.", "",
                   "| pose offset | adaptive ms | adaptive + compositing ms |", "|---|---|---|"]
-        adaptive_of = {run["offset"]: run["ms"] for run in r["runs"] if run["method"] == "adaptive"}
         for row in compositing:
-            t, a_ = row["ms"], adaptive_of.get(row["offset"])
+            t, a_ = row["ms"], row.get("adaptive_ms")
             a_text = f"{a_['median']:.1f} ({a_['min']:.1f}–{a_['max']:.1f})" if a_ else "–"
             lines.append(f"| {row['offset']} | {a_text} | {t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) |")
         worst = max(row["ms"]["median"] for row in compositing)
-        lines += ["", f"Target: `adaptive` + compositing within 16 ms (the slowest offset's median) — "
-                  f"{'**met**' if worst <= 16 else '**not met**'}: {worst:.1f} ms."]
+        whole = r["size"] == 1600 and not r.get("method_filter") and not r.get("offset_filter") and len(compositing) == 7
+        lines += ["", f"Target: `adaptive` + compositing within 16 ms a 1600² eye (the slowest offset's median) — "
+                  f"{'**met**' if worst <= 16 else '**not met**'}: {worst:.1f} ms." if whole else
+                  "Target: not judged: this run left out offsets or methods, or was not at 1600²."]
     else:
         lines += ["", "Target: `adaptive` + compositing within 16 ms — not judged: the run has no compositing rows."]
     lines += ["", "![error against run time](results/reproject_error_vs_time.png)"]

@@ -8,11 +8,13 @@
 // of wrong pixels (a channel off by more than 24), the hole fraction; and its
 // time per frame, min/median/max of `--repetitions`, on this machine's cores.
 // `asis` is the image not reprojected at all: the error of doing nothing.
-// `compositing`: what a display node does a frame with `adaptive` and local
-// content, timed alone: clear, reproject, draw the local layer (a panel through
-// the surface at the view's centre, facing the eye, over the left half of the
-// view, so half of it is in front of the remote's geometry and half behind, and
-// the menu). Every timed series starts after one untimed run (the buffers'
+// `compositing`: what a display node does an eye a frame with `adaptive` and
+// local content, timed alone: clear, reproject, draw the local layer (a panel
+// through the surface at the view's centre, facing the eye, over the left half
+// of the view, so half of it is in front of the remote's geometry and half
+// behind, and the menu), copy into the screen's image; interleaved with
+// `adaptive` alone. Not in it: a stereo screen's second eye (twice the time),
+// the faces of a cube layout, decoding the next frame on the same cores. Every timed series starts after one untimed run (the buffers'
 // first allocation). JSON on stdout.
 #include <algorithm>
 #include <chrono>
@@ -25,6 +27,7 @@
 #include "common/math/camera.hpp"
 #include "displaynode/local_layer.hpp"
 #include "displaynode/reprojection.hpp"
+#include "displaynode/screen_image.hpp"
 
 using namespace hrr;
 using Clock = std::chrono::steady_clock;
@@ -116,8 +119,10 @@ int main(int argc, char** argv) {
     const Rgba8 background{26, 26, 38, 255};  // the renderer's (0.1, 0.1, 0.15)
     ThreadPool pool(0);
     displaynode::Reprojector reprojector(pool);
-    std::printf("{\"size\": %d, \"repetitions\": %d, \"threads\": %u, \"input\": \"motorbike close-up, reversed depth, far/near 1e4\",\n \"runs\": [\n",
-                size, repetitions, pool.parallelism());
+    // Filters in the JSON: a verdict on the target needs every offset at 1600² (bench/report_reproject.py).
+    std::printf("{\"size\": %d, \"repetitions\": %d, \"threads\": %u, \"input\": \"motorbike close-up, reversed depth, far/near 1e4\",\n"
+                " \"method_filter\": \"%s\", \"offset_filter\": \"%s\",\n \"runs\": [\n",
+                size, repetitions, pool.parallelism(), only_method.c_str(), only_offset.c_str());
     bool first = true;
     std::vector<std::string> compositing;
     for (const Offset& offset : offsets(1.0)) {
@@ -150,21 +155,27 @@ int main(int argc, char** argv) {
             first = false;
         }
         if (!only_method.empty() && only_method != "compositing") continue;
-        Image<Rgba8> color(size, size);
+        Image<Rgba8> color(size, size), screen(size, size);
         Image<float> depth(size, size);
         displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
         displaynode::LocalLayer local = local_content(target_spec, source);
         const auto head = math::inverse(target_spec.view);
-        std::vector<double> ms;
+        // Interleaved with `adaptive` alone, so that the difference is the compositing's, not a noisy minute's.
+        std::vector<double> ms, alone;
         for (int r = -1; r < repetitions; ++r) {
-            const auto start = Clock::now();
+            auto start = Clock::now();
+            displaynode::clear_target(target, background, &pool);
+            reprojector.reproject(source, target, displaynode::Splat::adaptive);
+            if (r >= 0) alone.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+            start = Clock::now();
             displaynode::clear_target(target, background, &pool);
             reprojector.reproject(source, target, displaynode::Splat::adaptive);
             local.draw(target, head.value_or(math::identity()), pool);
+            displaynode::scale_nearest(color.view(), screen.view());  // into the screen's image, as NodeAgent::reproject_eye
             if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
         }
         compositing.push_back("{\"offset\": \"" + offset.name + "\", \"local_triangles\": " + std::to_string(local.triangle_count()) +
-                              ", \"ms\": " + triple(ms) + "}");
+                              ", \"adaptive_ms\": " + triple(alone) + ", \"ms\": " + triple(ms) + "}");
     }
     std::printf("\n],\n \"compositing\": [\n");
     for (std::size_t i = 0; i < compositing.size(); ++i) std::printf("%s  %s", i ? ",\n" : "", compositing[i].c_str());

@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
                 spdlog::error("rank {}: {}", comms.rank(), e.what());
                 result = 1;
             }
-            spdlog::info("rank {}: stopped after {} swaps ({} late), presenting frame {}", comms.rank(), f.swaps, f.late_swaps, f.presented_frame);
+            spdlog::info("rank {}: stopped after {} swaps ({} late, {} of an unchanged image), presenting frame {}", comms.rank(), f.swaps,
+                         f.late_swaps, f.redraws_skipped, f.presented_frame);
         }
         return result;
     } catch (const std::exception& e) {

@@ -118,8 +118,18 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
         link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
     const auto drawing = Clock::now();
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
-    draw(tick.head, link_down_long);
-    figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
+    // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
+    // (a still head costs the node no drawing between the remote's frames).
+    const DrawnFor wanted{tick.head, current_ ? current_->number : 0, link_down_long, tick.eye_separation_m};
+    if (drawn_for_ != wanted) {
+        // The hole fraction is a figure of the report, about once a second: measured on the tick before it only.
+        const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
+        draw(tick.head, link_down_long, report_due || !drawn_for_);
+        drawn_for_ = wanted;
+        figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
+    } else {
+        ++figures_.redraws_skipped;
+    }
 
     // The barrier keeps the swaps in lockstep and says which frame every node has complete: shown from the next tick.
     // Rounds are counted in ticks: a node that missed ticks (the gateway sends a slow node only its newest)
@@ -152,7 +162,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     report(now);
 }
 
-void NodeAgent::draw(const math::Mat4& head, bool link_down_long) {
+void NodeAgent::draw(const math::Mat4& head, bool link_down_long, bool measure_holes) {
     // The frame says how it was planned (a layout may change while the job runs): `asis` needs each screen's own view.
     const bool asis = config_.display.reprojection == config::Reprojection::asis && (!current_ || current_->screen_views);
     std::vector<gateway::PlannedView> eye_views;
@@ -176,14 +186,14 @@ void NodeAgent::draw(const math::Mat4& head, bool link_down_long) {
                 draw_asis(view_of(std::size_t(eye)), out, background_);
             } else if (const auto* spec = eye_view(std::size_t(eye))) {
                 reproject_eye(s, *spec, head, out);
-                holes += hole_fraction(s.depth.view(), spec->depth_convention) / double(eyes * int(screens_.size()));
+                if (measure_holes) holes += hole_fraction(s.depth.view(), spec->depth_convention) / double(eyes * int(screens_.size()));
             } else {
                 draw_asis(nullptr, out, background_);
             }
         }
         if (link_down_long) draw_link_down_mark(s.image.view());
     }
-    figures_.hole_fraction = holes;
+    if (measure_holes) figures_.hole_fraction = holes;
     figures_.presented_frame = current_ ? current_->number : 0;
     figures_.presented_timestep = current_ ? current_->timestep : -1;
 }

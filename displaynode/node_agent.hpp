@@ -34,8 +34,9 @@ struct AgentFigures {
     std::uint64_t presented_frame = 0;  // the gateway's number; 0 before the first
     std::int32_t presented_timestep = -1;
     double local_fps = 0;
-    double draw_ms = 0;  // the last tick's drawing of every screen
-    double hole_fraction = 0;  // of the last tick's screens (reprojecting modes)
+    double draw_ms = 0;  // the last drawing of every screen
+    std::uint64_t redraws_skipped = 0;  // ticks whose pose, frame and mark were those of the images already drawn
+    double hole_fraction = 0;  // of the screens on the last tick before a report (reprojecting modes)
 };
 
 class NodeAgent {
@@ -57,7 +58,7 @@ private:
         Image<Rgba8> reprojected;
     };
     void on_tick(const protocol::cluster::PoseTick& tick);
-    void draw(const math::Mat4& head, bool link_down_long);
+    void draw(const math::Mat4& head, bool link_down_long, bool measure_holes);
     // One eye of a screen, reprojected for the tick's head from every view of the frame that can add to it.
     void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const math::Mat4& head, ImageView<Rgba8> out);
     void report(std::chrono::steady_clock::time_point now);
@@ -77,6 +78,14 @@ private:
     std::vector<Screen> screens_;
     Rgba8 background_;
     std::shared_ptr<const DecodedFrame> current_;
+    struct DrawnFor {  // what the screens' images show
+        math::Mat4 head;
+        std::uint64_t frame;  // the gateway's number; 0: none
+        bool link_down_mark;
+        double eye_separation_m;
+        bool operator==(const DrawnFor&) const = default;
+    };
+    std::optional<DrawnFor> drawn_for_;
     std::optional<std::chrono::steady_clock::time_point> link_down_since_;
     std::chrono::steady_clock::time_point last_report_;
     std::uint64_t swaps_at_report_ = 0;

@@ -6,11 +6,13 @@
 
 namespace hrr::displaynode {
 
+// Into the image kept from the last tick: a new one each tick would be megabytes of fresh pages, each
+// faulted in, at the local rate.
 void OffscreenPresenter::present(const std::string& screen, ImageView<const Rgba8> image) {
-    Image<Rgba8> copy(image.width, image.height);
-    for (int y = 0; y < image.height; ++y) std::copy_n(image.row(y), image.width, copy.view().row(y));
     std::lock_guard lock(mutex_);
-    last_[screen] = std::move(copy);
+    Image<Rgba8>& kept = last_[screen];
+    if (kept.width() != image.width || kept.height() != image.height) kept = Image<Rgba8>(image.width, image.height);
+    for (int y = 0; y < image.height; ++y) std::copy_n(image.row(y), image.width, kept.view().row(y));
 }
 
 std::optional<Image<Rgba8>> OffscreenPresenter::last(const std::string& screen) const {

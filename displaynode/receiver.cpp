@@ -116,7 +116,23 @@ void Receiver::drain_orphans(MPI_Comm comm, int tag) {
     });
 }
 
+// Stop comes on the control communicator, after the frames the gateway sent before it. A probe of control
+// can find it in the same progress that brought the last of those frames in: they are let through first.
+std::optional<Received> Receiver::frame_before_stop() {
+    int found = 0;
+    MPI_Message message;
+    MPI_Status status;
+    MPI_Improbe(mpi::gateway_rank, mpi::message_tag, comms_.frames(), &found, &message, &status);
+    if (found) return take(comms_.frames(), message, status);
+    stop_seen_ = false;
+    return std::nullopt;
+}
+
 Received Receiver::receive(std::chrono::milliseconds wait) {
+    if (stop_seen_) {
+        if (auto frame = frame_before_stop()) return std::move(*frame);
+        return cluster::ClusterMessage(cluster::Stop{});
+    }
     const auto deadline = Clock::now() + wait;
     mpi::IdleBackoff backoff;
     while (true) {
@@ -129,7 +145,13 @@ Received Receiver::receive(std::chrono::milliseconds wait) {
             MPI_Message message;
             MPI_Status status;
             MPI_Improbe(mpi::gateway_rank, mpi::message_tag, comm, &found, &message, &status);
-            if (found) return take(comm, message, status);
+            if (!found) continue;
+            Received got = take(comm, message, status);
+            const auto* m = std::get_if<cluster::ClusterMessage>(&got);
+            if (comm != comms_.control() || !m || !std::holds_alternative<cluster::Stop>(*m)) return got;
+            stop_seen_ = true;
+            if (auto frame = frame_before_stop()) return std::move(*frame);
+            return got;
         }
         if (!look_at_control) {  // nothing in frames: control next, at once
             polls_ = 0;

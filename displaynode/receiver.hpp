@@ -1,6 +1,7 @@
 #pragma once
 // A display node's end of the cluster (DESIGN.md: Receiver): the next
-// message from the gateway, control first (pose ticks, stop), then frames.
+// message from the gateway, control first (pose ticks, stop), then frames;
+// but the frames that came before Stop are let through before it.
 // Waits without spinning a core (mpi::IdleBackoff) and trusts no size: a
 // message over protocol::cluster::max_cluster_message is received into a
 // byte and refused before anything of its size is allocated. A tile's data
@@ -9,6 +10,7 @@
 // (protocol/cluster_messages.hpp).
 
 #include <chrono>
+#include <optional>
 #include <variant>
 
 #include "common/mpi/cluster_comms.hpp"
@@ -29,11 +31,13 @@ private:
     Received take(MPI_Comm comm, MPI_Message message, const MPI_Status& status);
     Received take_tile_data(MPI_Comm comm, int tag);
     void drain_orphans(MPI_Comm comm, int tag);
+    std::optional<Received> frame_before_stop();
     const mpi::ClusterComms& comms_;
     std::vector<std::uint8_t> buffer_;
     std::uint64_t polls_ = 0;
     std::uint64_t tiles_ = 0;   // tile heads taken: the next one's data tag
     std::vector<int> orphans_;  // data tags whose data is to be discarded when it comes
+    bool stop_seen_ = false;    // Stop came: the frames already here go first
 };
 
 }  // namespace hrr::displaynode

@@ -131,7 +131,7 @@ void clear_target(ReprojectionTarget& t, Rgba8 background, ThreadPool* pool) {
         for (int y = part_start(part, parts, t.depth.height); y < part_start(part + 1, parts, t.depth.height); ++y)
             std::fill_n(t.depth.row(y), t.depth.width, far);
     };
-    const std::size_t parts = pool ? std::max(1u, pool->parallelism()) : 1;
+    const std::size_t parts = pool ? pool->parallelism() : 1;
     if (parts == 1 || t.color.height < int(parts)) return clear(0, 1);
     pool->parallel_for(parts, [&](std::size_t part) { clear(part, parts); });
 }
@@ -146,6 +146,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     const int sw = source.depth.width(), sh = source.depth.height();
     const int tw = target.color.width, th = target.color.height;
     if (sw <= 0 || sh <= 0 || tw <= 0 || th <= 0) return true;
+    if (tw > max_view_extent || th > max_view_extent) return false;  // beyond what a PointSplat holds
     const bool mesh = (splat == Splat::mesh || splat == Splat::mesh_holes) && sw >= 2 && sh >= 2;  // else points
     // Source NDC → target clip space in one matrix: the scene in between is never materialised.
     const Projection projection(math::multiply(target_pvm, *back), *back, s, sw, sh, target.spec, tw, th, mesh);
@@ -182,10 +183,8 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
 
 namespace {
 
-// One point's splat into rows [y0, y1) of the target, depth-tested. Every pixel of it is written, its old
-// value or the point's, so that the depth test is a select, not a branch no predictor could learn. The views
-// come by value: a colour is written as bytes, which may alias anything, and a view behind a reference would
-// be read again after each.
+// One pixel of a splat, depth-tested. It is written whether the point wins or not, its old value or the
+// point's, so that the test is a select, not a branch no predictor could learn.
 template <bool standard>
 [[gnu::always_inline]] inline void splat_pixel(float* d, Rgba8* c, float depth, Rgba8 color) {
     const bool wins = standard ? depth < *d : depth > *d;
@@ -193,10 +192,12 @@ template <bool standard>
     *c = wins ? color : *c;
 }
 
-// Inlined by force: called a point, with views that would otherwise go through the stack.
+// One point's splat into rows [y0, y1) of the target. The views come by value: a colour is written as bytes,
+// which may alias anything, and a view behind a reference would be read again after each. Inlined by force:
+// it runs once a point, and its views would otherwise go through the stack.
 template <bool standard>
-[[gnu::always_inline]] inline void draw_splat(ImageView<float> depths, ImageView<Rgba8> colors, int column, int row, int size, float depth, Rgba8 color, int y0,
-                       int y1) {
+[[gnu::always_inline]] inline void draw_splat(ImageView<float> depths, ImageView<Rgba8> colors, int column, int row, int size, float depth,
+                                              Rgba8 color, int y0, int y1) {
     const int px = column - (size - 1) / 2, py = row - (size - 1) / 2;
     if (px >= 0 && px + size <= colors.width && py >= y0 && py + size <= y1) {
         // The common case, unrolled by size: loops of one to three steps would cost a mispredicted exit each.
@@ -233,12 +234,14 @@ void Reprojector::draw_points(const DecodedView& source, const Projection& proje
         for (auto& b : part) b.clear();
     }
     const bool standard = target.spec.depth_convention == DepthConvention::standard, adaptive = splat == Splat::adaptive;
+    // The depth convention and the sizing chosen once a task, as template arguments, not once a pixel.
+    using Part = void (Reprojector::*)(std::size_t, std::size_t, const DecodedView&, const Projection&, ImageView<float>, ImageView<Rgba8>,
+                                       std::size_t&, std::size_t&);
+    const Part draw = standard ? (adaptive ? &Reprojector::draw_part<true, true> : &Reprojector::draw_part<true, false>)
+                               : (adaptive ? &Reprojector::draw_part<false, true> : &Reprojector::draw_part<false, false>);
     pool_.parallel_for(bands, [&](std::size_t part) {
         std::size_t here = 0, in = 0;
-        if (standard && adaptive) draw_part<true, true>(part, bands, source, projection, target.depth, target.color, here, in);
-        if (standard && !adaptive) draw_part<true, false>(part, bands, source, projection, target.depth, target.color, here, in);
-        if (!standard && adaptive) draw_part<false, true>(part, bands, source, projection, target.depth, target.color, here, in);
-        if (!standard && !adaptive) draw_part<false, false>(part, bands, source, projection, target.depth, target.color, here, in);
+        (this->*draw)(part, bands, source, projection, target.depth, target.color, here, in);
         surface += here;
         landed += in;
     });
@@ -255,9 +258,12 @@ void Reprojector::draw_points(const DecodedView& source, const Projection& proje
 }
 
 // Part `part` of the source rows is projected and splatted by one task, which owns band `part` of the
-// target's rows: a point whose splat lies in that band is drawn at once; any other waits, sized, with its
-// colour, for its band's owner. A view near the target's pose keeps most of its points in their own band,
-// so few wait. Adaptive: a point's size is the gap to its right and lower neighbours on the same surface, up
+// target's rows: the same share of each, so that for a view near the target's pose most points land in the
+// band of their own task and are drawn at once; any other waits, sized, with its colour, for its band's
+// owner (0.1 % of them for the bench's 1 cm move). Where two points tie exactly in depth, the first drawn
+// stays: with one thread that is the first in the source's order; with more, a waiting point comes after its
+// band's own, so which of two tied points shows can depend on the number of threads (never whether a pixel
+// is drawn, nor its depth). Adaptive: a point's size is the gap to its right and lower neighbours on the same surface, up
 // to 3 pixels, so the task projects its rows and the one below, two rows at a time.
 template <bool standard, bool adaptive>
 void Reprojector::draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection,

@@ -14,8 +14,8 @@
 // differ by more than mesh_edge_ratio: what the source did not see stays a
 // hole. A triangle never has a background corner, so neither smears onto the
 // background; a pixel none of whose triangles is drawn is drawn as a point, so
-// parts one pixel thin still show. Pixel kernels only; the transform runs on the pool, the drawing
-// by target rows, so no two threads write a pixel.
+// parts one pixel thin still show. Pixel kernels only, on the pool, each thread drawing its own band of
+// target rows, so no two threads write a pixel.
 
 #include <atomic>
 #include <optional>
@@ -58,7 +58,8 @@ struct ReprojectionStats {
 class Reprojector {
 public:
     explicit Reprojector(ThreadPool& pool) : pool_(pool) {}
-    // False (nothing drawn) when the source's or the target's matrices are singular or not finite.
+    // False (nothing drawn) when the source's or the target's matrices are singular or not finite, or the
+    // target is larger than protocol::max_view_extent.
     bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats = nullptr);
 
 private:

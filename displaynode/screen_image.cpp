@@ -43,6 +43,10 @@ void draw_asis(const DecodedView* view, ImageView<Rgba8> out, Rgba8 background) 
 }
 
 void scale_nearest(ImageView<const Rgba8> src, ImageView<Rgba8> out) {
+    if (src.width == out.width && src.height == out.height) {  // views.scale 1: the rows as they are
+        for (int y = 0; y < out.height; ++y) std::copy_n(src.row(y), src.width, out.row(y));
+        return;
+    }
     nearest_rows(src.width, src.height, out.width, out.height, [&](int y, int sy, const std::vector<int>& columns) {
         const Rgba8* row = src.row(sy);
         Rgba8* dst = out.row(y);

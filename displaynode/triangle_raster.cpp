@@ -18,10 +18,6 @@ int ceil_of(float v) {
     return i + (float(i) < v);
 }
 
-}  // namespace
-
-namespace {
-
 // Rows top..bottom, columns left..right (already within the band and the target) of one triangle. The
 // views come by value and the convention as a template argument: a colour is written as bytes, which may
 // alias anything, and what sits behind a reference would be read again after each.
@@ -31,20 +27,23 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
     // A centre on an edge two triangles share is in both: the corners are floats, whose rounding moves
     // the edge by about 1e-6 of a weight.
     constexpr double edge_slack = 1e-5;
-    // Barycentric weights of b and c, linear in the pixel's centre: w = at_origin + px·per_x + py·per_y.
-    const double b_per_x = (c.y - a.y) * inv, b_per_y = -(c.x - a.x) * inv, b_origin = -(a.x * b_per_x + a.y * b_per_y);
-    const double c_per_x = -(b.y - a.y) * inv, c_per_y = (b.x - a.x) * inv, c_origin = -(a.x * c_per_x + a.y * c_per_y);
+    // Barycentric weights of b and c, linear in the pixel's centre and measured from corner a, as before the
+    // runs were found (no cancellation for corners far from the origin): w = (px − a.x)·per_x + (py − a.y)·per_y.
+    const double b_per_x = (c.y - a.y) * inv, b_per_y = -(c.x - a.x) * inv;
+    const double c_per_x = -(b.y - a.y) * inv, c_per_y = (b.x - a.x) * inv;
     const bool one_color = a.color == b.color && b.color == c.color;  // the local layer's flat shading
     const float ad = a.depth, bd = b.depth, cd = c.depth;
     const Rgba8 ac = a.color, bc = b.color, cc = c.color;
-    // A mesh's triangles at the source's scale span a pixel or two: each pixel of the box tested. A large
-    // one's box is mostly outside it: its rows' runs found first.
-    const bool wide = right - left > 8;
+    // A mesh's triangles at the source's scale span a pixel or two: each pixel of their box is tested. A large
+    // one's box is mostly outside it: its rows' runs are found first, which costs three divisions a row and
+    // pays from about this width on.
+    constexpr int wide_from = 8;
+    const bool wide = right - left > wide_from;
     for (int y = top; y <= bottom; ++y) {
         const double py = y + 0.5;
-        const double b_row = b_origin + py * b_per_y, c_row = c_origin + py * c_per_y;
+        const double b_row = (py - a.y) * b_per_y, c_row = (py - a.y) * c_per_y;  // the weights at px = a.x
         auto inside = [&](int x) {
-            const double px = x + 0.5, wb = b_row + px * b_per_x, wc = c_row + px * c_per_x, wa = 1.0 - wb - wc;
+            const double px = x + 0.5, wb = b_row + (px - a.x) * b_per_x, wc = c_row + (px - a.x) * c_per_x, wa = 1.0 - wb - wc;
             return wa >= -edge_slack && wb >= -edge_slack && wc >= -edge_slack;
         };
         int first = left, last = right;
@@ -53,10 +52,10 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
             // rounding; then exactly, by the same test as ever: a triangle's row is one run of pixels, so those
             // between are in, untested.
             double from = left, to = right;
-            auto narrow = [&](double at_zero, double per_x) {  // weight(px) = at_zero + px·per_x >= -slack
-                if (per_x > 0) from = std::max(from, (-edge_slack - at_zero) / per_x - 1.5);
-                else if (per_x < 0) to = std::min(to, (-edge_slack - at_zero) / per_x + 0.5);
-                else if (at_zero < -edge_slack) to = from - 1;
+            auto narrow = [&](double at_a, double per_x) {  // weight(px) = at_a + (px − a.x)·per_x >= -slack
+                if (per_x > 0) from = std::max(from, a.x + (-edge_slack - at_a) / per_x - 1.5);
+                else if (per_x < 0) to = std::min(to, a.x + (-edge_slack - at_a) / per_x + 0.5);
+                else if (at_a < -edge_slack) to = from - 1;
             };
             narrow(b_row, b_per_x);
             narrow(c_row, c_per_x);
@@ -71,7 +70,7 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
         Rgba8* col = colors.row(y);
         for (int x = first; x <= last; ++x) {
             const double px = x + 0.5;
-            const double wb = b_row + px * b_per_x, wc = c_row + px * c_per_x;
+            const double wb = b_row + (px - a.x) * b_per_x, wc = c_row + (px - a.x) * c_per_x;
             const double wa = 1.0 - wb - wc;
             if (!wide && (wa < -edge_slack || wb < -edge_slack || wc < -edge_slack)) continue;
             const float depth = float(wa * ad + wb * bd + wc * cd);

@@ -176,6 +176,8 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
     hrr_gateway_job(mpi.display_nodes_swap_in_lockstep hrr-displaynode agents)
     hrr_gateway_job(mpi.display_nodes_reproject_adaptive hrr-displaynode agents:adaptive)
     hrr_gateway_job(mpi.display_nodes_reproject_mesh_holes_with_local_content hrr-displaynode agents:mesh-holes+local)
+    # A CPU-use figure too (see above): release build only.
+    hrr_gateway_job(mpi.display_nodes_do_not_redraw_what_did_not_change hrr-displaynode agents-still:adaptive cpu_use)
   endif()
 endif()
 

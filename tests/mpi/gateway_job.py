@@ -10,11 +10,15 @@ With `agents` (or `agents:METHOD`, a display.reprojection), NODE is hrr-displayn
 show the same frame at every tick (their swap logs, joined on the tick, say so), and write a
 snapshot of each screen when the job stops.
 
+With `agents-still:METHOD`, the same with a still head and the remote's views at the screens' full size: once
+the one frame a still head needs is shown, each display node presents its images again without drawing them
+(their pose and frame are unchanged), so it costs close to no CPU, and its log counts those swaps.
+
 With `dtrack`, the head is tracked: ART DTrack ASCII datagrams over real UDP to the
 gateway's tracking port move it (each move a new request), and a datagram that does not
 parse and one whose rotation is not a rotation are dropped; /status counts all of them.
 
-usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents]"""
+usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents[:METHOD]|agents-still:METHOD]"""
 import json
 import os
 import re
@@ -35,7 +39,8 @@ mode = sys.argv[5] if len(sys.argv) > 5 else "sway"
 idle = mode == "idle"
 # agents[:METHOD[+local]]: hrr-displaynode with display.reprojection METHOD (asis unless given); +local adds
 # local content (a magenta square between the viewer and the left screen) and the menu
-reprojection = mode.split(":", 1)[1] if mode.startswith("agents:") else "asis"
+still = mode.startswith("agents-still")
+reprojection = mode.split(":", 1)[1] if mode.startswith(("agents:", "agents-still:")) else "asis"
 local = reprojection.endswith("+local")
 reprojection = reprojection.removesuffix("+local")
 mode = "agents" if mode.startswith("agents") else mode
@@ -69,7 +74,7 @@ def main():
     config = {
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{port}", "reconnect_ms": [50, 500]},
-        "views": {"layout": "screens", "scale": 0.2},
+        "views": {"layout": "screens", "scale": 1.0 if still else 0.2},
         # The render server's scene in front of the two screens, where a viewer at the origin sees it.
         "scene": {"to_room": [2.5, 0, 0, 0, 0, 2.5, 0, 0, 0, 0, 2.5, 0, 0, 1.2, -3, 1]},
         "tracking": tracking_config(),
@@ -99,6 +104,11 @@ def main():
         if idle:
             time.sleep(2)  # the one frame a still head needs
             check_idle_cpu(job.pid)
+        elif still:
+            time.sleep(3)  # the one frame a still head needs, decoded and drawn
+            # Presenting, the barrier and the status page's images cost a node 5–8 % here; drawing its 800²
+            # screens again at 30 Hz would cost 19–31 %.
+            check_idle_cpu(job.pid, "hrr-displaynode", limit=0.12)
         elif mode == "dtrack":
             check_dtrack(status)
         else:
@@ -119,6 +129,8 @@ def main():
             raise SystemExit(f"the job took {took:.1f} s to stop (5 s at most)")
         if mode == "agents":
             check_agents(work, took_running=3.0, rate_hz=30)
+            if still:
+                check_unchanged_images_not_drawn(out)
         else:
             for rank in (1, 2):
                 match = re.search(rf"node {rank}: frames (\d+) whole (\d+) ticks (\d+) errors 0 stopped 1", out)
@@ -189,7 +201,7 @@ def check_agents(work, took_running, rate_hz):
         raise SystemExit(f"the nodes showed different frames at {len(differ)} of {len(common)} ticks, e.g. tick {differ[0]}: "
                          f"{logs[1][differ[0]]} and {logs[2][differ[0]]}")
     shown = max(logs[1][t] for t in common)
-    if shown < 2:
+    if shown < (1 if still else 2):
         raise SystemExit(f"the nodes showed no remote frame past {shown}")
     for screen in ("left", "right"):
         png = os.path.join(work, "snapshots", f"{screen}.png")
@@ -219,7 +231,7 @@ TRACKING_PORT = free_udp_port() if mode == "dtrack" else 0
 
 
 def tracking_config():
-    if idle:
+    if idle or still:
         return {"source": "static"}
     if mode == "dtrack":
         return {"source": "dtrack", "port": TRACKING_PORT, "bind": "127.0.0.1", "head_body": 0}
@@ -305,16 +317,28 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def check_idle_cpu(mpirun_pid):
-    ranks = children_named(mpirun_pid, "hrr-gateway") + children_named(mpirun_pid, "recording_node")
+def check_idle_cpu(mpirun_pid, node="recording_node", limit=0.05):
+    ranks = children_named(mpirun_pid, "hrr-gateway") + children_named(mpirun_pid, node)
     before = {pid: cpu_seconds(pid) for pid in ranks}
     window = 3.0
     time.sleep(window)
     used = {pid: cpu_seconds(pid) - before[pid] for pid in ranks}
     shares = ", ".join(f"{100 * u / window:.1f} %" for u in used.values())
-    print(f"idle job: CPU of each rank over {window:.0f} s: {shares}")
-    if len(ranks) != 3 or any(u / window > 0.05 for u in used.values()):
+    print(f"idle job: CPU of each rank over {window:.0f} s: {shares} (at most {100 * limit:.0f} % each)")
+    if len(ranks) != 3 or any(u / window > limit for u in used.values()):
         raise SystemExit(f"an idle rank spins: {shares}")
+
+
+def check_unchanged_images_not_drawn(out):
+    """Each node's last words: most of its swaps presented the images it had drawn, not drawn again."""
+    for rank in (1, 2):
+        match = re.search(rf"rank {rank}: stopped after (\d+) swaps \((\d+) late, (\d+) of an unchanged image\)", out)
+        if not match:
+            raise SystemExit(f"rank {rank} did not say how many swaps showed an unchanged image")
+        swaps, unchanged = int(match.group(1)), int(match.group(3))
+        if unchanged < 0.5 * swaps:
+            raise SystemExit(f"rank {rank}: only {unchanged} of {swaps} swaps of a still head reused the images drawn")
+        print(f"rank {rank}: {unchanged} of {swaps} swaps presented the images drawn before")
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 // The gateway's fan-out over real MPI ranks (mpirun -np 5: the gateway and
 // the tests' 4-screen CAVE): every tile reaches exactly the nodes the router
 // names, every node gets every frame's views and a mark with its own tile
-// count, and a node that stalls loses whole frames while the others get all.
+// count, and a node that stalls loses whole frames while the others get all;
+// the frames sent before Stop reach a node before it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 
 #include <map>
 #include <set>
+#include <string>
 #include <thread>
 
 #include "displaynode/receiver.hpp"
@@ -254,6 +256,32 @@ TEST(MpiFanout, AStalledNodeDropsWholeFramesWhileTheOthersGetEveryFrame) {
         if (n.rank == stalled) EXPECT_GE(n.frames_dropped, 10u);
         else EXPECT_LE(n.frames_dropped, std::uint64_t(frames) * 2 / 10) << "rank " << n.rank;
     }
+}
+
+// The gateway's last frame and then Stop, both already at the node when it next reads: the frame first,
+// although control is probed first (a Stop let through before it lost the last frame's mark, now and then).
+TEST(MpiFanout, FramesSentBeforeStopAreReceivedBeforeIt) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    if (comms.rank() == 0) {
+        const auto mark = cluster::encode(cluster::FrameMark{7, 0});
+        const auto stop = cluster::encode(cluster::Stop{});
+        for (int rank = 1; rank < comms.size(); ++rank) {
+            MPI_Send(mark.data(), int(mark.size()), MPI_BYTE, rank, mpi::message_tag, comms.frames());
+            MPI_Send(stop.data(), int(stop.size()), MPI_BYTE, rank, mpi::message_tag, comms.control());
+        }
+        MPI_Barrier(MPI_COMM_WORLD);
+        return;
+    }
+    std::this_thread::sleep_for(200ms);  // both have come
+    displaynode::Receiver receiver(comms);
+    std::vector<std::string> order;
+    for (int i = 0; i < 2; ++i) {
+        auto got = receiver.receive(2s);
+        const auto* m = std::get_if<cluster::ClusterMessage>(&got);
+        order.push_back(!m ? "nothing" : std::holds_alternative<cluster::FrameMark>(*m) ? "mark" : std::holds_alternative<cluster::Stop>(*m) ? "stop" : "other");
+    }
+    EXPECT_EQ(order, (std::vector<std::string>{"mark", "stop"})) << "rank " << comms.rank();
+    MPI_Barrier(MPI_COMM_WORLD);
 }
 
 int main(int argc, char** argv) {
