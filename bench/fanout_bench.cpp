@@ -9,7 +9,10 @@
 //   forward: the encoded tiles as the link hands them over (already in memory);
 //   decode:  the gateway decodes each frame's tiles on its thread pool (as
 //            GatewayCore does) and sends them raw; decoding is inside the timing;
-//   raw MPI: one message of the same size per tile, MPI_Isend, 8 in flight a node;
+//   raw MPI: one message of the same size per tile, MPI_Isend, 8 in flight a node,
+//            from one buffer (in cache and in the TLB), and from the tiles'
+//            own buffers into a buffer allocated for each, as the fan-out's
+//            bytes live (forward mode);
 //   latency: forward mode fed as a 1 Gbit/s link delivers the tiles (the seeds'
 //            LAN), tile handed to the fan-out → the node has it. The first 8
 //            bytes of a tile's data carry the hand-over time (one machine, one
@@ -48,7 +51,8 @@ struct Options {
     int size = 1536;  // the view: 6 × 6 tiles of 256²
     int repetitions = 5;
     int in_flight = 8;  // sends in flight a node (MpiFanout's default)
-    bool decode = true;  // --decode 0: forward mode and latency only (for profiling)
+    bool decode = true;   // --decode 0: no decode mode (for profiling)
+    bool latency = true;  // --latency 0: no paced run for the latency (for profiling)
 };
 
 struct Input {
@@ -115,6 +119,45 @@ double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const 
         }
     for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
     MPI_Barrier(MPI_COMM_WORLD);  // every node has all
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return double(bytes) / seconds / 1e6;
+}
+
+// Raw MPI as the fan-out's bytes live: each tile's data sent from its own buffer (every frame's tiles a copy
+// of their own, as the link hands them over), received into a buffer allocated for it, as a node does. The
+// one-buffer baseline above reuses 32 KB that stay in cache and in the TLB; these are 2 MB a frame.
+double raw_mpi_from_tiles_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const Input& in, const std::vector<std::size_t>& sizes,
+                                   const std::vector<int>& ranks) {
+    const int nodes = comms.size() - 1;
+    MPI_Barrier(MPI_COMM_WORLD);
+    if (comms.rank() != 0) {
+        for (int f = 0; f < o.frames; ++f)
+            for (std::size_t i = 0; i < sizes.size(); ++i) {
+                if (ranks[i] != comms.rank()) continue;
+                std::vector<std::uint8_t> data(sizes[i]);
+                MPI_Recv(data.data(), int(data.size()), MPI_BYTE, 0, 6, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+            }
+        MPI_Barrier(MPI_COMM_WORLD);
+        return 0;
+    }
+    std::vector<std::vector<Tile>> frames(std::size_t(o.frames), in.tiles);
+    std::uint64_t bytes = 0;
+    const auto start = Clock::now();
+    std::vector<std::vector<MPI_Request>> in_flight(static_cast<std::size_t>(nodes));
+    for (auto& frame : frames)
+        for (std::size_t i = 0; i < frame.size(); ++i) {
+            auto& window = in_flight[std::size_t(ranks[i] - 1)];
+            if (window.size() >= 8) {
+                MPI_Wait(&window.front(), MPI_STATUS_IGNORE);
+                window.erase(window.begin());
+            }
+            MPI_Request r;
+            MPI_Isend(frame[i].data.data(), int(sizes[i]), MPI_BYTE, ranks[i], 6, MPI_COMM_WORLD, &r);
+            window.push_back(r);
+            bytes += sizes[i];
+        }
+    for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
+    MPI_Barrier(MPI_COMM_WORLD);
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return double(bytes) / seconds / 1e6;
 }
@@ -255,6 +298,7 @@ int main(int argc, char** argv) {
         else if (a == "--repetitions") o.repetitions = v;
         else if (a == "--in-flight") o.in_flight = v;
         else if (a == "--decode") o.decode = v != 0;
+        else if (a == "--latency") o.latency = v != 0;
     }
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     const int nodes = comms.size() - 1;
@@ -285,17 +329,29 @@ int main(int argc, char** argv) {
     ThreadPool pool(0);  // the gateway's decode pool: every core
     Series forward, decode;
     std::vector<double> p50, p99;
+    std::vector<std::size_t> data_sizes;  // the tiles' data alone, for the baseline sent from the tiles
+    for (const Tile& t : in.tiles) data_sizes.push_back(t.data.size());
+    data_sizes.resize(std::size_t(count));
+    MPI_Bcast(data_sizes.data(), count, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    std::vector<double> from_tiles;
     for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits every series alike
+        from_tiles.push_back(raw_mpi_from_tiles_mb_per_s(comms, o, in, data_sizes, ranks));
         forward.add(raw_mpi_mb_per_s(comms, o, forward_sizes, ranks), fanout(comms, o, in, Mode::forward, pool), o.frames);
         if (o.decode) decode.add(raw_mpi_mb_per_s(comms, o, decode_sizes, ranks), fanout(comms, o, in, Mode::decode, pool), o.frames);
+        if (!o.latency) continue;
         const FanoutRun paced = fanout(comms, o, in, Mode::forward, pool, 125e6);  // tiles as a 1 Gbit/s link delivers them
         p50.push_back(paced.latency_p50_ms);
         p99.push_back(paced.latency_p99_ms);
     }
+    std::vector<double> from_tiles_ratio;
+    for (std::size_t r = 0; r < from_tiles.size() && r < forward.ours.size(); ++r)
+        from_tiles_ratio.push_back(from_tiles[r] > 0 ? forward.ours[r] / from_tiles[r] : 0);
     if (comms.rank() == 0)
         std::printf("{\"nodes\": %d, \"input\": \"%s\", \"view\": %d, \"tiles_per_frame\": %d, \"frames\": %d, \"repetitions\": %d,\n"
-                    " \"forward\": %s,\n \"decode\": %s,\n \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s}\n",
-                    nodes, in.name.c_str(), o.size, count, o.frames, o.repetitions, forward.json().c_str(), decode.json().c_str(),
-                    triple(p50).c_str(), triple(p99).c_str());
+                    " \"forward\": %s,\n \"raw_mpi_from_tiles_mb_per_s\": %s, \"forward_ratio_to_raw_from_tiles\": %s,\n"
+                    " \"decode\": %s,\n \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s}\n",
+                    nodes, in.name.c_str(), o.size, count, o.frames, o.repetitions, forward.json().c_str(), triple(from_tiles).c_str(),
+                    triple(from_tiles_ratio).c_str(), decode.json().c_str(), p50.empty() ? "null" : triple(p50).c_str(),
+                    p99.empty() ? "null" : triple(p99).c_str());
     return 0;
 }

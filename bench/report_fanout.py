@@ -28,29 +28,38 @@ def main():
              "`screens` layout routes whole views. Forward: the link's encoded tiles (JPEG q90 4:4:4, QUANT24 + LZ4), as the link "
              "hands them over. Decode: the gateway decodes each frame on its thread pool and sends raw RGBA8 + f32, decoding "
              "included in the time. Raw MPI sends one message of each tile's size (its cluster framing included) with MPI_Isend, "
-             f"8 in flight a node, in the same run. Median (min–max) of {first['repetitions']} interleaved repetitions. Latency: "
+             "8 in flight a node, in the same run, from one buffer that stays in cache and in the TLB; \"raw from tiles\" sends each "
+             "tile's data from its own buffer (every frame's tiles a copy of their own) into a buffer allocated for it, as the "
+             "fan-out's bytes live, and \"/ from tiles\" is the forward fan-out against it. Median (min–max) of {first['repetitions']} interleaved repetitions. Latency: "
              "forward mode fed as a 1 Gbit/s link delivers the tiles, tile handed to the fan-out → the node has it. On this "
              "2-core machine the gateway's feeding thread (the link's stand-in) shares the cores with its MPI thread and the "
              "nodes, and every N > 1 is oversubscribed.",
              "",
-             "| nodes | mode | raw MPI MB/s | fan-out MB/s | fan-out tiles/s | fan-out / raw | frames dropped |",
-             "|---|---|---|---|---|---|---|"]
+             "| nodes | mode | raw MPI MB/s | raw from tiles MB/s | fan-out MB/s | fan-out tiles/s | fan-out / raw | / from tiles | frames dropped |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
         for mode in ("forward", "decode"):
             m = r.get(mode)
             if not m:
                 continue
-            lines.append(f"| {r['nodes']} | {mode} | {cell(m['raw_mpi_mb_per_s'])} | {cell(m['fanout_mb_per_s'])} | "
-                         f"{cell(m['fanout_tiles_per_s'])} | {cell(m['ratio_to_raw'], 2)} | {m['frames_dropped']} |")
+            from_tiles = r.get("raw_mpi_from_tiles_mb_per_s") if mode == "forward" else None
+            against = r.get("forward_ratio_to_raw_from_tiles") if mode == "forward" else None
+            lines.append(f"| {r['nodes']} | {mode} | {cell(m['raw_mpi_mb_per_s'])} | {cell(from_tiles) if from_tiles else '–'} | "
+                         f"{cell(m['fanout_mb_per_s'])} | {cell(m['fanout_tiles_per_s'])} | {cell(m['ratio_to_raw'], 2)} | "
+                         f"{cell(against, 2) if against else '–'} | {m['frames_dropped']} |")
     lines += ["", "| nodes | added latency p50 ms | p99 ms |", "|---|---|---|"]
     for r in runs:
         lines.append(f"| {r['nodes']} | {cell(r['latency_p50_ms'], 3)} | {cell(r['latency_p99_ms'], 3)} |")
-    ok_ratio = first["forward"]["ratio_to_raw"]["median"] >= 0.8
-    ok_latency = first["latency_p99_ms"]["median"] < 2.0
+    ratio = first["forward"]["ratio_to_raw"]["median"]
+    from_tiles = (first.get("forward_ratio_to_raw_from_tiles") or {}).get("median")
+    latency = (first.get("latency_p99_ms") or {}).get("median")
+    verdict = lambda ok: "met" if ok else "not met"  # noqa: E731
     lines += ["",
-              f"Targets (gateway + 1 node, not oversubscribed): forward fan-out ≥ 80 % of raw MPI — **{'met' if ok_ratio else 'not met'}** "
-              f"({first['forward']['ratio_to_raw']['median']:.0%}); added latency p99 < 2 ms — **{'met' if ok_latency else 'not met'}** "
-              f"({first['latency_p99_ms']['median']:.2f} ms)."]
+              "Targets (gateway + 1 node, not oversubscribed): forward fan-out ≥ 80 % of raw MPI — against raw MPI from one buffer "
+              f"**{verdict(ratio >= 0.8)}** ({ratio:.0%}); against raw MPI from the tiles' own buffers "
+              + (f"**{verdict(from_tiles >= 0.8)}** ({from_tiles:.0%})" if from_tiles is not None else "not measured")
+              + "; added latency p99 < 2 ms — "
+              + (f"**{verdict(latency < 2.0)}** ({latency:.2f} ms)." if latency is not None else "not measured.")]
     replace_section(a.results, "fanout_bench", "Fan-out over MPI (`bench/fanout_bench`)", "\n".join(lines))
     print("\n".join(lines))
 

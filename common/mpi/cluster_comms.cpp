@@ -27,6 +27,7 @@ std::chrono::microseconds IdleBackoff::next_wait() {
         --hot_left_;
         return std::chrono::microseconds(0);
     }
+    if (hot_for_.count() > 0 && std::chrono::steady_clock::now() - busy_at_ < hot_for_) return std::chrono::microseconds(0);
     const auto wait = wait_;
     wait_ = std::min(std::chrono::microseconds(1000), wait_ * 2);
     return wait;

@@ -43,14 +43,20 @@ private:
 };
 
 // The pause between polls of MPI. For the first `hot_polls` polls after it was
-// made or last busy(), none: a message that follows another (a tile's data, the
-// next tile of a frame) usually comes within microseconds, and a poll of MPI
-// costs about one. Then sleeps growing from 20 µs to 1 ms while nothing
-// happens, so an idle rank costs next to no CPU. Counting polls, not time,
-// keeps the clock out of the hot loop.
+// made or last busy(), and for `hot_for` after that, none: a message that
+// follows another (a tile's data, the next tile of a frame, the completion of a
+// send a node is taking) usually comes within microseconds, and a poll of MPI
+// costs about one. A large message whose transport copies it in pieces (Open
+// MPI's shared memory without CMA, TCP between hosts) moves only while both
+// ends call MPI: a rank asleep between pieces stalls it (the fan-out fell from
+// 4.5 GB/s to 0.47 with 16 hot polls and no hot time, bench/RESULTS.md). Then
+// sleeps growing from 20 µs to 1 ms while nothing happens, so an idle rank
+// costs next to no CPU (the hot time after each tick is 1.2 % of a core at
+// 60 Hz). The clock is read only once the hot polls are spent.
 class IdleBackoff {
 public:
-    explicit IdleBackoff(int hot_polls = 16) : hot_polls_(hot_polls), hot_left_(hot_polls) {}
+    explicit IdleBackoff(int hot_polls = 16, std::chrono::microseconds hot_for = std::chrono::microseconds(200))
+        : hot_polls_(hot_polls), hot_left_(hot_polls), hot_for_(hot_for), busy_at_(std::chrono::steady_clock::now()) {}
     void idle();
     // The wait idle() would sleep (zero while hot), grown for next time: for a caller that waits on
     // something of its own.
@@ -58,11 +64,14 @@ public:
     void busy() {
         hot_left_ = hot_polls_;
         wait_ = std::chrono::microseconds(20);
+        if (hot_for_.count() > 0) busy_at_ = std::chrono::steady_clock::now();
     }
 
 private:
     int hot_polls_;
     int hot_left_;
+    std::chrono::microseconds hot_for_;
+    std::chrono::steady_clock::time_point busy_at_;
     std::chrono::microseconds wait_{20};
 };
 
