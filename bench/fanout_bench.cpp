@@ -19,6 +19,7 @@
 //            steady clock); the nodes check each tile's framing but decode no pixels.
 // Repeated `--repetitions` times, interleaved; min/median/max as JSON on stdout.
 #include <mpi.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
@@ -289,6 +290,7 @@ struct Series {
 
 int main(int argc, char** argv) {
     mpi::MpiRuntime runtime(&argc, &argv);
+    spdlog::set_level(spdlog::level::warn);  // stdout is the JSON: the fan-out's stop line would break it
     Options o;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];

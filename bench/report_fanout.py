@@ -30,7 +30,7 @@ def main():
              "included in the time. Raw MPI sends one message of each tile's size (its cluster framing included) with MPI_Isend, "
              "8 in flight a node, in the same run, from one buffer that stays in cache and in the TLB; \"raw from tiles\" sends each "
              "tile's data from its own buffer (every frame's tiles a copy of their own) into a buffer allocated for it, as the "
-             "fan-out's bytes live, and \"/ from tiles\" is the forward fan-out against it. Median (min–max) of {first['repetitions']} interleaved repetitions. Latency: "
+             f"fan-out's bytes live, and \"/ from tiles\" is the forward fan-out against it. Median (min–max) of {first['repetitions']} interleaved repetitions. Latency: "
              "forward mode fed as a 1 Gbit/s link delivers the tiles, tile handed to the fan-out → the node has it. On this "
              "2-core machine the gateway's feeding thread (the link's stand-in) shares the cores with its MPI thread and the "
              "nodes, and every N > 1 is oversubscribed.",
