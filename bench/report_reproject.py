@@ -36,7 +36,7 @@ def main():
     if compositing:
         lines += ["", "What a display node does a frame with `adaptive` and local content (`compositing`, timed alone): clear the target, "
                   "reproject, draw the local layer (a panel through the surface at the view's centre, facing the eye, over the left half "
-                  "of the view, half of it in front of the remote's geometry and half behind, and the menu), copy into the screen's image; "
+                  "of the view, half of it in front of the remote's geometry and half behind, and the menu), straight into the screen's image as a node does at views.scale 1; "
                   "interleaved with `adaptive` alone (the first column), one eye. A stereo screen draws two; a cube layout reprojects "
                   "every face that can add to a screen; the next frame's decoding shares the cores.", "",
                   "| pose offset | adaptive ms | adaptive + compositing ms |", "|---|---|---|"]

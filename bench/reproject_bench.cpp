@@ -12,7 +12,8 @@
 // local content, timed alone: clear, reproject, draw the local layer (a panel
 // through the surface at the view's centre, facing the eye, over the left half
 // of the view, so half of it is in front of the remote's geometry and half
-// behind, and the menu), copy into the screen's image; interleaved with
+// behind, and the menu), at views.scale 1 straight in the screen's image, as a
+// node does; interleaved with
 // `adaptive` alone. Not in it: a stereo screen's second eye (twice the time),
 // the faces of a cube layout, decoding the next frame on the same cores. Every timed series starts after one untimed run (the buffers'
 // first allocation). JSON on stdout.
@@ -27,7 +28,6 @@
 #include "common/math/camera.hpp"
 #include "displaynode/local_layer.hpp"
 #include "displaynode/reprojection.hpp"
-#include "displaynode/screen_image.hpp"
 
 using namespace hrr;
 using Clock = std::chrono::steady_clock;
@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
             first = false;
         }
         if (!only_method.empty() && only_method != "compositing") continue;
-        Image<Rgba8> color(size, size), screen(size, size);
+        Image<Rgba8> color(size, size);
         Image<float> depth(size, size);
         displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
         displaynode::LocalLayer local = local_content(target_spec, source);
@@ -170,8 +170,8 @@ int main(int argc, char** argv) {
             start = Clock::now();
             displaynode::clear_target(target, background, &pool);
             reprojector.reproject(source, target, displaynode::Splat::adaptive);
+            // A node at views.scale 1 reprojects straight into the screen's image (NodeAgent::reproject_eye): no copy.
             local.draw(target, head.value_or(math::identity()), pool);
-            displaynode::scale_nearest(color.view(), screen.view());  // into the screen's image, as NodeAgent::reproject_eye
             if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
         }
         compositing.push_back("{\"offset\": \"" + offset.name + "\", \"local_triangles\": " + std::to_string(local.triangle_count()) +

@@ -204,8 +204,11 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
     const int width = eye_view.width, height = eye_view.height;
     Image<float>& depth = screen.depth;
     if (depth.width() != width || depth.height() != height) depth = Image<float>(width, height);
-    if (screen.reprojected.width() != width || screen.reprojected.height() != height) screen.reprojected = Image<Rgba8>(width, height);
-    ReprojectionTarget target{screen.reprojected.view(), depth.view(), eye_view};
+    // views.scale 1 (the default): straight into the screen's image, no copy of 10 MB a 1600² eye.
+    const bool direct = out.width == width && out.height == height;
+    if (!direct && (screen.reprojected.width() != width || screen.reprojected.height() != height))
+        screen.reprojected = Image<Rgba8>(width, height);
+    ReprojectionTarget target{direct ? out : screen.reprojected.view(), depth.view(), eye_view};
     // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves.
     clear_target(target, background_, &pool_);
     if (current_) {
@@ -217,7 +220,7 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
         }
     }
     local_.draw(target, head, pool_);  // the nearer of remote and local wins, in this eye's own depth
-    scale_nearest(screen.reprojected.view(), out);
+    if (!direct) scale_nearest(screen.reprojected.view(), out);
 }
 
 // About once a second, what the gateway's /status shows of this node.

@@ -55,7 +55,7 @@ private:
         std::vector<std::uint16_t> view_ids;  // `screens` numbering, in eye order: one, or left and right
         Image<Rgba8> image;
         Image<float> depth;                   // reprojection's buffers, at the views' resolution, one eye at a time
-        Image<Rgba8> reprojected;
+        Image<Rgba8> reprojected;             // views.scale below 1 only: then scaled to the screen
     };
     void on_tick(const protocol::cluster::PoseTick& tick);
     void draw(const math::Mat4& head, bool link_down_long, bool measure_holes);

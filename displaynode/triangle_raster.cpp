@@ -32,7 +32,7 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
     const double b_per_x = (c.y - a.y) * inv, b_per_y = -(c.x - a.x) * inv;
     const double c_per_x = -(b.y - a.y) * inv, c_per_y = (b.x - a.x) * inv;
     const bool one_color = a.color == b.color && b.color == c.color;  // the local layer's flat shading
-    const float ad = a.depth, bd = b.depth, cd = c.depth;
+    const double ad = a.depth, bd = b.depth, cd = c.depth, ax = a.x;  // converted once, not at every pixel
     const Rgba8 ac = a.color, bc = b.color, cc = c.color;
     // A mesh's triangles at the source's scale span a pixel or two: each pixel of their box is tested. A large
     // one's box is mostly outside it: its rows' runs are found first, which costs three divisions a row and
@@ -43,7 +43,7 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
         const double py = y + 0.5;
         const double b_row = (py - a.y) * b_per_y, c_row = (py - a.y) * c_per_y;  // the weights at px = a.x
         auto inside = [&](int x) {
-            const double px = x + 0.5, wb = b_row + (px - a.x) * b_per_x, wc = c_row + (px - a.x) * c_per_x, wa = 1.0 - wb - wc;
+            const double px = x + 0.5, wb = b_row + (px - ax) * b_per_x, wc = c_row + (px - ax) * c_per_x, wa = 1.0 - wb - wc;
             return wa >= -edge_slack && wb >= -edge_slack && wc >= -edge_slack;
         };
         int first = left, last = right;
@@ -68,9 +68,23 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
         }
         float* d = depths.row(y);
         Rgba8* col = colors.row(y);
+        if (wide && one_color) {
+            // A large flat triangle (local content) over the remote's geometry: in front here, behind there, in
+            // runs no predictor learns; the depth test is a select, every pixel of the run written.
+            for (int x = first; x <= last; ++x) {
+                const double px = x + 0.5;
+                const double wb = b_row + (px - ax) * b_per_x, wc = c_row + (px - ax) * c_per_x;
+                const double wa = 1.0 - wb - wc;
+                const float depth = float(wa * ad + wb * bd + wc * cd);
+                const bool wins = standard ? depth < d[x] : depth > d[x];
+                d[x] = wins ? depth : d[x];
+                col[x] = wins ? ac : col[x];
+            }
+            continue;
+        }
         for (int x = first; x <= last; ++x) {
             const double px = x + 0.5;
-            const double wb = b_row + (px - a.x) * b_per_x, wc = c_row + (px - a.x) * c_per_x;
+            const double wb = b_row + (px - ax) * b_per_x, wc = c_row + (px - ax) * c_per_x;
             const double wa = 1.0 - wb - wc;
             if (!wide && (wa < -edge_slack || wb < -edge_slack || wc < -edge_slack)) continue;
             const float depth = float(wa * ad + wb * bd + wc * cd);

@@ -51,6 +51,15 @@ struct TightServer : ServerFixture {
     }
 };
 
+// The same for a reader that is slow but reads: a write timeout that a loaded 2-core machine cannot trip by
+// descheduling the reader (it did, once, at 500 ms, under ctest -j2).
+struct SlowReaderServer : ServerFixture {
+    SlowReaderServer() {
+        options.write_timeout = 2s;
+        options.send_floor_bytes = 64 << 10;
+    }
+};
+
 std::filesystem::path temp_dir(const std::string& name) {
     auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
@@ -141,7 +150,7 @@ TEST_F(ServerFixture, ASmallMaxPayloadGetsCompleteFramesInSmallerTiles) {
     EXPECT_EQ(server->counters().frames_with_smaller_tiles, 1u);
 }
 
-TEST_F(TightServer, AClientThatReadsAt1MBPerSecondKeepsItsLinkAndGetsTheNewestFrame) {
+TEST_F(SlowReaderServer, AClientThatReadsAt1MBPerSecondKeepsItsLinkAndGetsTheNewestFrame) {
     RawPeer slow(io, port(), 32 << 10);
     slow.hello();
     CodecSettings raw;
@@ -161,6 +170,7 @@ TEST_F(TightServer, AClientThatReadsAt1MBPerSecondKeepsItsLinkAndGetsTheNewestFr
     // Then it reads at full speed: the newest request gets its frame.
     slow.send(ViewRequest{++id, 0, -1, {view}});
     slow.read_until([&](const Message& m) { return std::holds_alternative<FrameEnd>(m) && slow.begins.back().request_id == id; }, 10s);
+    ASSERT_FALSE(slow.closed_) << "the link died while the client read at full speed";
     ASSERT_FALSE(slow.begins.empty());
     EXPECT_EQ(slow.begins.back().request_id, id);
     const auto c = server->counters();
