@@ -49,15 +49,17 @@ def main():
                          f"{cell(against, 2) if against else '–'} | {m['frames_dropped']} |")
     lines += ["", "| nodes | added latency p50 ms | p99 ms |", "|---|---|---|"]
     for r in runs:
-        lines.append(f"| {r['nodes']} | {cell(r['latency_p50_ms'], 3)} | {cell(r['latency_p99_ms'], 3)} |")
+        if r.get("latency_p50_ms") and r.get("latency_p99_ms"):  # null: run with --latency 0
+            lines.append(f"| {r['nodes']} | {cell(r['latency_p50_ms'], 3)} | {cell(r['latency_p99_ms'], 3)} |")
     ratio = first["forward"]["ratio_to_raw"]["median"]
     from_tiles = (first.get("forward_ratio_to_raw_from_tiles") or {}).get("median")
     latency = (first.get("latency_p99_ms") or {}).get("median")
     verdict = lambda ok: "met" if ok else "not met"  # noqa: E731
     lines += ["",
-              "Targets (gateway + 1 node, not oversubscribed): forward fan-out ≥ 80 % of raw MPI — against raw MPI from one buffer "
-              f"**{verdict(ratio >= 0.8)}** ({ratio:.0%}); against raw MPI from the tiles' own buffers "
-              + (f"**{verdict(from_tiles >= 0.8)}** ({from_tiles:.0%})" if from_tiles is not None else "not measured")
+              f"Targets (gateway + 1 node, not oversubscribed): forward fan-out ≥ 80 % of raw MPI — **{verdict(ratio >= 0.8)}** "
+              f"({ratio:.2f} of raw MPI as measured since the target was set, from one buffer)"
+              + (f"; for comparison, not the target's measure: {from_tiles:.2f} of raw MPI sending the same tiles from their own "
+                 "buffers" if from_tiles is not None else "")
               + "; added latency p99 < 2 ms — "
               + (f"**{verdict(latency < 2.0)}** ({latency:.2f} ms)." if latency is not None else "not measured.")]
     replace_section(a.results, "fanout_bench", "Fan-out over MPI (`bench/fanout_bench`)", "\n".join(lines))

@@ -82,7 +82,7 @@ std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::ch
     round.mine[4] = someone_behind ? 1 : 0;
     MPI_Iallreduce(round.mine, round.all, 1, window_type_, combine_op_, comm_, &round.request);
     const auto deadline = posting + (someone_behind ? wait_while_behind(timeout) : timeout);
-    mpi::IdleBackoff backoff;
+    mpi::IdleBackoff backoff(16, std::chrono::microseconds(0));  // five words: no pieces to keep moving
     while (true) {
         if (test_in_order()) {
             const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout, round.all[4] != 0);
@@ -99,7 +99,7 @@ std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::ch
 
 bool MpiSwapBarrier::finish(std::chrono::milliseconds limit) {
     const auto deadline = Clock::now() + limit;
-    mpi::IdleBackoff backoff;
+    mpi::IdleBackoff backoff(16, std::chrono::microseconds(0));  // five words: no pieces to keep moving
     while (!test_in_order()) {
         if (Clock::now() >= deadline) return false;
         backoff.idle();

@@ -121,10 +121,12 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
     // (a still head costs the node no drawing between the remote's frames).
     const DrawnFor wanted{tick.head, current_ ? current_->number : 0, link_down_long, tick.eye_separation_m};
-    if (drawn_for_ != wanted) {
-        // The hole fraction is a figure of the report, about once a second: measured on the tick before it only.
-        const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
-        draw(tick.head, link_down_long, report_due || !drawn_for_);
+    // The hole fraction is a figure of the report, about once a second: measured on the tick before it only,
+    // and then once more if the images shown were drawn without it, so it never describes older ones.
+    const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
+    if (drawn_for_ != wanted || (report_due && !holes_measured_)) {
+        draw(tick.head, link_down_long, report_due);
+        holes_measured_ = report_due;
         drawn_for_ = wanted;
         figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
     } else {

@@ -86,6 +86,7 @@ private:
         bool operator==(const DrawnFor&) const = default;
     };
     std::optional<DrawnFor> drawn_for_;
+    bool holes_measured_ = false;  // in the images drawn last
     std::optional<std::chrono::steady_clock::time_point> link_down_since_;
     std::chrono::steady_clock::time_point last_report_;
     std::uint64_t swaps_at_report_ = 0;

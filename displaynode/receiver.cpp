@@ -118,12 +118,19 @@ void Receiver::drain_orphans(MPI_Comm comm, int tag) {
 
 // Stop comes on the control communicator, after the frames the gateway sent before it. A probe of control
 // can find it in the same progress that brought the last of those frames in: they are let through first.
+// MPI orders messages within a communicator only; the transports Open MPI uses between a pair of ranks
+// (shared memory, one TCP link, one InfiniBand rail) deliver in the order sent, so what was sent before
+// the Stop is here when the Stop is. At most the frames a node can have on their way (its queue and what
+// is in flight) are let through, so a sender that went on could not hold the Stop back.
 std::optional<Received> Receiver::frame_before_stop() {
     int found = 0;
     MPI_Message message;
     MPI_Status status;
-    MPI_Improbe(mpi::gateway_rank, mpi::message_tag, comms_.frames(), &found, &message, &status);
-    if (found) return take(comms_.frames(), message, status);
+    if (frames_before_stop_left_ > 0) MPI_Improbe(mpi::gateway_rank, mpi::message_tag, comms_.frames(), &found, &message, &status);
+    if (found) {
+        --frames_before_stop_left_;
+        return take(comms_.frames(), message, status);
+    }
     stop_seen_ = false;
     return std::nullopt;
 }
@@ -150,6 +157,7 @@ Received Receiver::receive(std::chrono::milliseconds wait) {
             const auto* m = std::get_if<cluster::ClusterMessage>(&got);
             if (comm != comms_.control() || !m || !std::holds_alternative<cluster::Stop>(*m)) return got;
             stop_seen_ = true;
+            frames_before_stop_left_ = max_frames_before_stop;
             if (auto frame = frame_before_stop()) return std::move(*frame);
             return got;
         }

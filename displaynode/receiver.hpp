@@ -38,6 +38,9 @@ private:
     std::uint64_t tiles_ = 0;   // tile heads taken: the next one's data tag
     std::vector<int> orphans_;  // data tags whose data is to be discarded when it comes
     bool stop_seen_ = false;    // Stop came: the frames already here go first
+    // A node's queue and its sends in flight hold a few frames of a few hundred messages each.
+    static constexpr int max_frames_before_stop = 4096;
+    int frames_before_stop_left_ = 0;
 };
 
 }  // namespace hrr::displaynode

@@ -51,8 +51,8 @@ private:
 // ends call MPI: a rank asleep between pieces stalls it (the fan-out fell from
 // 4.5 GB/s to 0.47 with 16 hot polls and no hot time, bench/RESULTS.md). Then
 // sleeps growing from 20 µs to 1 ms while nothing happens, so an idle rank
-// costs next to no CPU (the hot time after each tick is 1.2 % of a core at
-// 60 Hz). The clock is read only once the hot polls are spent.
+// costs next to no CPU (hot after each message, a node at a 60 Hz tick spends
+// about 2.4 % of a core). The clock is read only once the hot polls are spent.
 class IdleBackoff {
 public:
     explicit IdleBackoff(int hot_polls = 16, std::chrono::microseconds hot_for = std::chrono::microseconds(200))

@@ -105,7 +105,8 @@ def main():
             time.sleep(2)  # the one frame a still head needs
             check_idle_cpu(job.pid)
         elif still:
-            time.sleep(3)  # the one frame a still head needs, decoded and drawn
+            wait_for_presented_frame(status)  # the one frame a still head needs, decoded and drawn
+            time.sleep(1.5)  # and drawn once more for the report's hole fraction
             # Presenting, the barrier and the status page's images cost a node 5–8 % here; drawing its 800²
             # screens again at 30 Hz would cost 19–31 %.
             check_idle_cpu(job.pid, "hrr-displaynode", limit=0.12)
@@ -327,6 +328,17 @@ def check_idle_cpu(mpirun_pid, node="recording_node", limit=0.05):
     print(f"idle job: CPU of each rank over {window:.0f} s: {shares} (at most {100 * limit:.0f} % each)")
     if len(ranks) != 3 or any(u / window > limit for u in used.values()):
         raise SystemExit(f"an idle rank spins: {shares}")
+
+
+def wait_for_presented_frame(status, limit=20.0):
+    """Until every node reports (about once a second) that it presents a remote frame."""
+    deadline = time.monotonic() + limit
+    while time.monotonic() < deadline:
+        nodes = status_of(status).get("nodes", [])
+        if len(nodes) == 2 and all(n.get("presented_frame", 0) >= 1 for n in nodes):
+            return
+        time.sleep(0.2)
+    raise SystemExit(f"the nodes did not present a frame within {limit:.0f} s")
 
 
 def check_unchanged_images_not_drawn(out):

@@ -272,7 +272,7 @@ TEST(MpiFanout, FramesSentBeforeStopAreReceivedBeforeIt) {
         MPI_Barrier(MPI_COMM_WORLD);
         return;
     }
-    std::this_thread::sleep_for(200ms);  // both have come
+    MPI_Barrier(MPI_COMM_WORLD);  // both were sent before the node reads (small: MPI sent them at once)
     displaynode::Receiver receiver(comms);
     std::vector<std::string> order;
     for (int i = 0; i < 2; ++i) {
@@ -281,7 +281,6 @@ TEST(MpiFanout, FramesSentBeforeStopAreReceivedBeforeIt) {
         order.push_back(!m ? "nothing" : std::holds_alternative<cluster::FrameMark>(*m) ? "mark" : std::holds_alternative<cluster::Stop>(*m) ? "stop" : "other");
     }
     EXPECT_EQ(order, (std::vector<std::string>{"mark", "stop"})) << "rank " << comms.rank();
-    MPI_Barrier(MPI_COMM_WORLD);
 }
 
 int main(int argc, char** argv) {
