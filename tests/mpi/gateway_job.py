@@ -107,7 +107,7 @@ def main():
         elif still:
             wait_for_presented_frame(status)  # the one frame a still head needs, decoded and drawn
             time.sleep(1.5)  # and drawn once more for the report's hole fraction
-            # Presenting, the barrier and the status page's images cost a node 5–8 % here; drawing its 800²
+            # Presenting, the barrier and the status page's images cost a node 3–8 % here; drawing its 800²
             # screens again at 30 Hz would cost 19–31 %.
             check_idle_cpu(job.pid, "hrr-displaynode", limit=0.12)
         elif mode == "dtrack":
