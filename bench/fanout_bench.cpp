@@ -91,6 +91,17 @@ Input make_input(const Options& o) {
 // The node a tile goes to: its tile position's, so colour and depth of a position stay together.
 int node_of(const Tile& t, int tile_size, int tiles_x, int nodes) { return 1 + (t.y / tile_size * tiles_x + t.x / tile_size) % nodes; }
 
+// Raw MPI's sends: at most 8 in flight a node, the oldest waited for first.
+void isend_in_window(std::vector<MPI_Request>& window, const void* data, std::size_t size, int rank, int tag) {
+    if (window.size() >= 8) {
+        MPI_Wait(&window.front(), MPI_STATUS_IGNORE);
+        window.erase(window.begin());
+    }
+    MPI_Request r;
+    MPI_Isend(data, int(size), MPI_BYTE, rank, tag, MPI_COMM_WORLD, &r);
+    window.push_back(r);
+}
+
 // Raw MPI: the baseline the fan-out is judged against, one message of each tile's size.
 double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const std::vector<std::size_t>& sizes, const std::vector<int>& ranks) {
     const int nodes = comms.size() - 1;
@@ -108,14 +119,7 @@ double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const 
     std::vector<std::vector<MPI_Request>> in_flight(static_cast<std::size_t>(nodes));
     for (int f = 0; f < o.frames; ++f)
         for (std::size_t i = 0; i < sizes.size(); ++i) {
-            auto& window = in_flight[std::size_t(ranks[i] - 1)];
-            if (window.size() >= 8) {
-                MPI_Wait(&window.front(), MPI_STATUS_IGNORE);
-                window.erase(window.begin());
-            }
-            MPI_Request r;
-            MPI_Isend(buffer.data(), int(sizes[i]), MPI_BYTE, ranks[i], 5, MPI_COMM_WORLD, &r);
-            window.push_back(r);
+            isend_in_window(in_flight[std::size_t(ranks[i] - 1)], buffer.data(), sizes[i], ranks[i], 5);
             bytes += sizes[i];
         }
     for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
@@ -147,14 +151,7 @@ double raw_mpi_from_tiles_mb_per_s(const mpi::ClusterComms& comms, const Options
     std::vector<std::vector<MPI_Request>> in_flight(static_cast<std::size_t>(nodes));
     for (auto& frame : frames)
         for (std::size_t i = 0; i < frame.size(); ++i) {
-            auto& window = in_flight[std::size_t(ranks[i] - 1)];
-            if (window.size() >= 8) {
-                MPI_Wait(&window.front(), MPI_STATUS_IGNORE);
-                window.erase(window.begin());
-            }
-            MPI_Request r;
-            MPI_Isend(frame[i].data.data(), int(sizes[i]), MPI_BYTE, ranks[i], 6, MPI_COMM_WORLD, &r);
-            window.push_back(r);
+            isend_in_window(in_flight[std::size_t(ranks[i] - 1)], frame[i].data.data(), sizes[i], ranks[i], 6);
             bytes += sizes[i];
         }
     for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
