@@ -58,7 +58,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             rest = rest.subspan(used);
             if (ec == boost::beast::http::error::need_more) {
                 // Beast takes a header whole: offer the next chunk with what it left.
-                if (used == 0 && offered >= rest.size()) return 0;  // the input ends mid-request
+                // Nothing beyond what was offered: the input ends mid-request. Beast's own reads call put()
+                // again only with more bytes; the same ones again trip Beast 1.81's chunk parser (n >= 5).
+                if (offered - used >= rest.size()) return 0;
                 offered = parser.is_header_done() ? rest.size() : std::min(offered - used + chunk, rest.size());
                 ec = {};
                 continue;
