@@ -235,7 +235,8 @@ void NodeAgent::report(Clock::time_point now) {
     const FrameStoreHeld held = store_.held();
     const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
                                                           figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0),
-                                                          std::uint32_t(held.frames), held.bytes});
+                                                          std::uint32_t(held.frames), held.bytes,
+                                                          store_.counters().discarded + store_.counters().refused});
     MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
     if (images_.wants(now)) {
         std::vector<ScreenImageSender::Shot> shots;

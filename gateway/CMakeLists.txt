@@ -4,6 +4,7 @@ add_library(hrr_gateway_core
   frame_assembler.cpp
   head_pose.cpp
   node_queue.cpp
+  tile_continuity.cpp
   request_policy.cpp
   codec_policy.cpp
   router.cpp

@@ -23,8 +23,9 @@ Outgoing MpiFanout::message(const ClusterMessage& m, bool is_mark) { return std:
 void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& begin, bool screen_views) {
     const Outgoing views = message(FrameViews{number, begin, screen_views});
     feed([&] {
+        continuity_.frame_begins(begin.views);
         for (auto& n : nodes_) {
-            n->frames.begin_frame(number);
+            if (n->frames.begin_frame(number) > 0) continuity_.node_lost_frame(n->rank);
             n->frames.push(views);
             n->tiles_in_frame = 0;
         }
@@ -32,17 +33,23 @@ void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& b
 }
 
 void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> ranks) {
-    const Outgoing bytes =
-        ranks.empty() ? nullptr : std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *tile), std::move(tile), false});
+    // A tile goes to its nodes as one message; an UNCHANGED one as a second, of the content kept, to the
+    // nodes that do not hold that tile from their frame before.
+    Outgoing as_it_came, as_kept;
     feed([&] {
+        continuity_.remember(tile);
         for (auto& n : nodes_) {
             if (std::find(ranks.begin(), ranks.end(), n->rank) == ranks.end()) {
                 ++n->counters.tiles_left_out;
                 continue;
             }
-            n->frames.push(bytes);
+            const auto& given = continuity_.for_node(n->rank, tile);
+            Outgoing& out = given == tile ? as_it_came : as_kept;
+            if (!out) out = std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *given), given, false});
+            n->frames.push(out);
             ++n->tiles_in_frame;
             ++n->counters.tiles_sent;
+            n->counters.tiles_resent += given != tile;
         }
     });
 }
@@ -53,12 +60,14 @@ void MpiFanout::frame_ends(std::uint64_t number) {
             n->frames.push(message(FrameMark{number, n->tiles_in_frame}, true));
             n->frames.end_frame();
         }
+        continuity_.frame_ends();
     });
 }
 
 void MpiFanout::frame_cut_off(std::uint64_t) {
     std::lock_guard lock(mutex_);
     for (auto& n : nodes_) n->frames.abandon_frame();
+    continuity_.forget();
 }
 
 void MpiFanout::pose_tick(const PoseTick& tick) {
@@ -168,7 +177,13 @@ bool MpiFanout::receive_reports() {
         if (it == by_rank_.end()) continue;
         it->second->reports = true;
         if (std::holds_alternative<Stop>(decoded.value())) it->second->done = true;
-        if (auto* stats = std::get_if<NodeStats>(&decoded.value())) it->second->counters.reported = *stats;
+        if (auto* stats = std::get_if<NodeStats>(&decoded.value())) {
+            // A frame the node could not complete (a tile that did not decode there, say) is one it does not
+            // hold: what follows goes whole to it, or it would refuse every frame after, each needing the one before.
+            const auto& before = it->second->counters.reported;
+            if (stats->frames_failed > (before ? before->frames_failed : 0)) continuity_.node_lost_frame(it->second->rank);
+            it->second->counters.reported = *stats;
+        }
         if (auto* image = std::get_if<ScreenImage>(&decoded.value())) {
             auto& images = it->second->screen_images;
             if (images.size() < max_screens_per_node || images.contains(image->screen))

@@ -6,7 +6,8 @@
 // routed to it, and last a frame-completion mark with the number of tiles it
 // got; nodes that need no tile still get views and mark. Pose ticks travel on
 // the control communicator and are never queued behind frames: a node gets the
-// newest tick not yet sent to it.
+// newest tick not yet sent to it. An UNCHANGED tile goes as that flag only to
+// the nodes that hold the tile from their frame before (TileContinuity).
 //
 // Threads: any thread may feed it; run() is the process's one MPI thread
 // (MPI_THREAD_FUNNELED) and returns after stop() once every node was told.
@@ -25,6 +26,7 @@
 #include "gateway/frame_sink.hpp"
 #include "gateway/node_counters.hpp"
 #include "gateway/node_queue.hpp"
+#include "gateway/tile_continuity.hpp"
 #include "protocol/cluster_messages.hpp"
 
 namespace hrr::gateway {
@@ -90,6 +92,7 @@ private:
     std::condition_variable work_;
     std::vector<std::unique_ptr<Node>> nodes_;
     std::map<int, Node*> by_rank_;
+    TileContinuity continuity_;  // what each node holds of its frame before, for UNCHANGED tiles
     bool stopping_ = false;
     bool waiting_ = false;  // the MPI thread sleeps on work_
 };

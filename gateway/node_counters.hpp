@@ -12,6 +12,7 @@ namespace hrr::gateway {
 struct NodeCounters {
     int rank = 0;
     std::uint64_t tiles_sent = 0;      // TILE messages handed to its queue (flag-only ones included)
+    std::uint64_t tiles_resent = 0;    // of those, UNCHANGED tiles it did not hold, sent as their last content
     std::uint64_t tiles_left_out = 0;  // TILE messages of its frames routed only to other nodes, or to none
     std::uint64_t bytes_sent = 0;      // bytes handed to MPI
     std::uint64_t frames_sent = 0;     // frame marks handed to MPI

@@ -4,20 +4,34 @@
 
 namespace hrr::gateway {
 
-void NodeQueue::drop(std::deque<Frame>::iterator frame) {
+std::deque<NodeQueue::Frame>::iterator NodeQueue::drop(std::deque<Frame>::iterator frame) {
     for (const Outgoing& m : frame->messages) bytes_ -= m->size();
-    frames_.erase(frame);
+    return frames_.erase(frame);
 }
 
-void NodeQueue::begin_frame(std::uint64_t frame) {
+namespace {
+bool holds_unchanged_tile(const std::deque<Outgoing>& messages) {
+    return std::any_of(messages.begin(), messages.end(),
+                       [](const Outgoing& m) { return m->tile && (m->tile->tile_flags & protocol::tile_flag::unchanged); });
+}
+}  // namespace
+
+std::size_t NodeQueue::begin_frame(std::uint64_t frame) {
     if (!frames_.empty() && !frames_.back().complete) abandon_frame();
+    std::size_t dropped = 0;
     while (true) {
         const auto unsent = std::count_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; });
         if (std::size_t(unsent) < capacity_) break;
-        drop(std::find_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; }));
-        ++dropped_;
+        // Frames go out in order, so every frame after an unsent one is unsent too.
+        auto it = std::find_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; });
+        do {
+            it = drop(it);
+            ++dropped;
+        } while (it != frames_.end() && holds_unchanged_tile(it->messages));
     }
+    dropped_ += dropped;
     frames_.push_back(Frame{frame, {}, false, false});
+    return dropped;
 }
 
 void NodeQueue::push(Outgoing message) {

@@ -3,8 +3,10 @@
 // messages of whole frames, oldest first. When a frame begins while
 // `capacity` frames still wait unsent, the oldest of those is dropped — whole,
 // never a single tile, and never one already partly handed to MPI (the node
-// needs all of it or none). A slow node thus loses frames, not the link nor
-// the other nodes. No I/O and no locks: the fan-out owns it.
+// needs all of it or none) — and with it every frame after it that holds an
+// UNCHANGED tile, which the node could not decode without the frame before
+// (TileContinuity). A slow node thus loses frames, not the link nor the other
+// nodes. No I/O and no locks: the fan-out owns it.
 
 #include <cstdint>
 #include <deque>
@@ -20,7 +22,8 @@ class NodeQueue {
 public:
     explicit NodeQueue(std::size_t capacity_frames) : capacity_(capacity_frames) {}
 
-    void begin_frame(std::uint64_t frame);
+    // The frames dropped to make room: when any, the node will not have the frame before this one.
+    std::size_t begin_frame(std::uint64_t frame);
     void push(Outgoing message);  // to the newest frame
     void end_frame();          // the newest frame has all its messages (its mark included)
     // The newest frame will never be complete (the link cut it off): what of it waits unsent goes.
@@ -40,7 +43,7 @@ private:
         bool complete = false;
         bool started = false;  // a message of it has gone to MPI
     };
-    void drop(std::deque<Frame>::iterator frame);
+    std::deque<Frame>::iterator drop(std::deque<Frame>::iterator frame);  // the frame after it
 
     std::size_t capacity_;
     std::deque<Frame> frames_;

@@ -39,6 +39,7 @@ if(TARGET hrr_gateway_core)
   hrr_unit_test(test_backoff unit/gateway/test_backoff.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_frame_assembler unit/gateway/test_frame_assembler.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_node_queue unit/gateway/test_node_queue.cpp LIBS hrr_gateway_core)
+  hrr_unit_test(test_tile_continuity unit/gateway/test_tile_continuity.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_rate_meter unit/gateway/test_rate_meter.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_request_policy unit/gateway/test_request_policy.cpp LIBS hrr_gateway_core)
   hrr_unit_test(test_codec_policy unit/gateway/test_codec_policy.cpp LIBS hrr_gateway_core)
@@ -265,4 +266,11 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
   set_tests_properties(e2e.a_moving_head_a_restarted_server_and_a_slow_node PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "faults: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  # A still head over the playing motorbike (most tiles UNCHANGED), one node stopped for 2.5 s so that its
+  # queue drops frames: it gets the next frame whole, and every node shows new frames again.
+  add_test(NAME e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones
+           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/unchanged_tiles_job.py $<TARGET_FILE:hrr-launch>
+                   $<TARGET_FILE:hrr-render-server>)
+  set_tests_properties(e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "unchanged tiles: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

@@ -94,6 +94,8 @@ std::string metrics_text(const GatewayStats& g, const std::vector<NodeCounters>&
     };
     static const NodeFamily node_families[] = {
         {"hrr_node_tiles_sent_total", "counter", "TILE messages handed to the node's queue.", [](const NodeCounters& n) { return double(n.tiles_sent); }},
+        {"hrr_node_tiles_resent_total", "counter", "UNCHANGED tiles the node did not hold from its frame before, sent as their last content.",
+         [](const NodeCounters& n) { return double(n.tiles_resent); }},
         {"hrr_node_tiles_left_out_total", "counter", "TILE messages of the node's frames routed only to other nodes, or to none.",
          [](const NodeCounters& n) { return double(n.tiles_left_out); }},
         {"hrr_node_bytes_sent_total", "counter", "Bytes handed to MPI for the node.", [](const NodeCounters& n) { return double(n.bytes_sent); }},

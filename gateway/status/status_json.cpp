@@ -15,6 +15,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
                          {"screens", screens},
                          {"tiles_sent", n.tiles_sent},
                          {"tiles_left_out", n.tiles_left_out},
+                         {"tiles_resent", n.tiles_resent},
                          {"bytes_sent", n.bytes_sent},
                          {"frames_sent", n.frames_sent},
                          {"frames_dropped", n.frames_dropped},

@@ -26,7 +26,7 @@ import time
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
-from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
+from job_checks import Problems, check_swap_agreement  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
 launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
@@ -136,21 +136,12 @@ try:
     code = job.stop()
     check(code == 0, f"hrr-launch exited {code}")
 
-    logs = read_swap_logs(work, (1, 2, 3))
-    shared, differ = swap_agreement(logs)
-    check(len(shared) >= 200, f"only {len(shared)} ticks swapped by several nodes")
-    check(not differ, f"{len(differ)} of {len(shared)} ticks show different frames on different nodes (first: {differ[:3]})")
+    logs = check_swap_agreement(problems, work, (1, 2, 3), 200)
     shown = sorted(set(logs[1].values()))
     check(len(shown) >= 8, f"only {len(shown)} remote frames shown over the whole run")
-    print(f"swap logs: {len(shared)} ticks swapped by several nodes, the same frame on each at every one ({len(shown)} frames shown)", flush=True)
+    print(f"{len(shown)} remote frames shown", flush=True)
 finally:
     if job:
-        if job.process.poll() is None:
-            for pid in job.ranks().values():
-                try:
-                    os.kill(pid, signal.SIGCONT)  # never leave a stopped rank behind
-                except OSError:
-                    pass
         job.stop()
     for p in (relay, server):
         stop_process(p)

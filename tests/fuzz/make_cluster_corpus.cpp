@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     write("frame_mark", cluster::FrameMark{7, 2});
     write("pose_tick", cluster::PoseTick{12, 123456789, math::identity(), 0.065, cluster::tick_flag::link_up});
     write("stop", cluster::Stop{});
-    write("node_stats", cluster::NodeStats{2, 59.8, 1200, 7, 3, 4.5, 0.02, 4, 31457280});
+    write("node_stats", cluster::NodeStats{2, 59.8, 1200, 7, 3, 4.5, 0.02, 4, 31457280, 1});
     write("screen_image", cluster::ScreenImage{2, "front", {0x89, 'P', 'N', 'G', 13, 10, 26, 10}});
     std::printf("%s: 9 seeds\n", dir.c_str());
     return 0;

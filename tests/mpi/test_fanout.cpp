@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
+#include <cmath>
 #include <mpi.h>
 
 #include <map>
@@ -16,6 +18,7 @@
 #include "displaynode/receiver.hpp"
 #include "gateway/mpi_fanout.hpp"
 #include "gateway/router.hpp"
+#include "common/math/camera.hpp"
 #include "gateway/view_planner.hpp"
 #include "tests/support/cave_config.hpp"
 
@@ -38,6 +41,7 @@ struct NodeReport {
     std::set<std::uint64_t> tiles;
     std::map<std::uint64_t, std::uint32_t> marks;  // frame → tiles the mark says
     std::set<std::uint64_t> frames_with_views;
+    std::set<std::uint64_t> unchanged;  // of `tiles`: those that came as the UNCHANGED flag
     std::uint64_t ticks = 0;
 };
 
@@ -48,6 +52,8 @@ std::vector<std::uint64_t> serialise(const NodeReport& r) {
     for (auto [frame, tiles] : r.marks) out.insert(out.end(), {frame, tiles});
     out.push_back(r.frames_with_views.size());
     out.insert(out.end(), r.frames_with_views.begin(), r.frames_with_views.end());
+    out.push_back(r.unchanged.size());
+    out.insert(out.end(), r.unchanged.begin(), r.unchanged.end());
     out.push_back(r.ticks);
     return out;
 }
@@ -58,6 +64,7 @@ NodeReport deserialise(const std::vector<std::uint64_t>& in) {
     for (std::uint64_t n = in[i++]; n > 0; --n) r.tiles.insert(in[i++]);
     for (std::uint64_t n = in[i++]; n > 0; --n, i += 2) r.marks[in[i]] = std::uint32_t(in[i + 1]);
     for (std::uint64_t n = in[i++]; n > 0; --n) r.frames_with_views.insert(in[i++]);
+    for (std::uint64_t n = in[i++]; n > 0; --n) r.unchanged.insert(in[i++]);
     r.ticks = in[i];
     return r;
 }
@@ -87,8 +94,9 @@ void stall_until_frame_fed(const mpi::ClusterComms& comms, std::uint64_t frame) 
 }
 
 // A display node of the test: receives until Stop, then reports to rank 0. With `stall_until`, it
-// first reads nothing of its frames until that frame was fed.
-void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0) {
+// first reads nothing of its frames until that frame was fed. With `fails`, it tells the gateway, as a
+// node's stats do, that it could not complete that frame once its mark came.
+void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0, std::uint64_t fails = 0) {
     if (stall_until > 0) stall_until_frame_fed(comms, stall_until);
     displaynode::Receiver receiver(comms);
     NodeReport report;
@@ -101,13 +109,23 @@ void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0) {
         if (auto* v = std::get_if<cluster::FrameViews>(m)) report.frames_with_views.insert(v->frame);
         if (auto* t = std::get_if<cluster::FrameTile>(m)) {
             report.tiles.insert(key(t->frame, t->tile));
+            if (t->tile.tile_flags & tile_flag::unchanged) report.unchanged.insert(key(t->frame, t->tile));
             // Its own pixels (colour_tile's pattern), not another tile's: a head met its own data.
             const auto expected = std::uint8_t(t->tile.view_id * 16 + t->tile.x / t->tile.w);
             if (std::any_of(t->tile.data.begin(), t->tile.data.end(), [&](std::uint8_t b) { return b != expected; }))
                 ADD_FAILURE() << "rank " << comms.rank() << ": tile at " << t->tile.x << "," << t->tile.y << " of view " << t->tile.view_id
                               << " carries another tile's pixels";
         }
-        if (auto* k = std::get_if<cluster::FrameMark>(m)) report.marks[k->frame] = k->tiles;
+        if (auto* k = std::get_if<cluster::FrameMark>(m)) {
+            report.marks[k->frame] = k->tiles;
+            if (k->frame == fails) {
+                cluster::NodeStats stats;
+                stats.rank = std::uint32_t(comms.rank());
+                stats.frames_failed = 1;
+                const auto bytes = cluster::encode(stats);
+                MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms.control());
+            }
+        }
         if (std::holds_alternative<cluster::PoseTick>(*m)) ++report.ticks;
     }
     const auto bytes = serialise(report);
@@ -146,13 +164,22 @@ struct Expected {
     std::map<int, std::map<std::uint64_t, std::uint32_t>> tiles_per_frame;  // rank → frame → count
 };
 
+// How the fed frames change: as the remote would see a still scene from a head that walks about.
+struct Scene {
+    bool unchanged = false;  // after the first frame, every tile but those of one column is UNCHANGED
+    bool walking = false;    // the head moves half a metre to and fro across the room, frame by frame
+    std::function<void(int)> after_frame = nullptr;  // called with each frame's number once it is fed
+};
+
 // Feeds `frames` frames of a cube layout through the router to the fan-out; what each node must get.
-Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int tile_size, std::chrono::milliseconds pace = 0ms) {
+Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int tile_size, std::chrono::milliseconds pace = 0ms,
+              Scene scene = {}) {
     Expected expected;
-    const HeadPose head = static_head(c.tracking);
-    const auto plan = plan_views(c, head);
-    const auto eyes = eyes_of(head, c.tracking.eye_offset_m, c.display.eye_separation_m);
     for (int f = 1; f <= frames; ++f) {
+        HeadPose head = static_head(c.tracking);
+        if (scene.walking) head.head_to_room = math::multiply(math::translation(0.5 * std::sin(f * 0.7), 0, 0.5 * std::cos(f * 0.5)), head.head_to_room);
+        const auto plan = plan_views(c, head);
+        const auto eyes = eyes_of(head, c.tracking.eye_offset_m, c.display.eye_separation_m);
         FrameBegin begin;
         begin.frame_id = std::uint64_t(f);
         begin.request_id = std::uint64_t(f);
@@ -167,6 +194,11 @@ Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int
                 for (int x = 0; x < c.views.face_size; x += tile_size) {
                     Tile t = colour_tile(v.spec.view_id, x, y, tile_size);
                     t.frame_id = begin.frame_id;
+                    if (scene.unchanged && f > 1 && x != (f % cells) * tile_size) {
+                        t.tile_flags = tile_flag::unchanged;
+                        t.data.clear();
+                        t.raw_size = 0;
+                    }
                     const auto& nodes = router.nodes_for(v.spec.view_id, x, y, tile_size, tile_size);
                     fanout.tile(number, std::make_shared<const Tile>(t), nodes);
                     for (int rank : nodes) {
@@ -175,6 +207,7 @@ Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int
                     }
                 }
         fanout.frame_ends(number);
+        if (scene.after_frame) scene.after_frame(f);
         std::this_thread::sleep_for(pace);  // the remote's frame rate
     }
     return expected;
@@ -255,6 +288,88 @@ TEST(MpiFanout, AStalledNodeDropsWholeFramesWhileTheOthersGetEveryFrame) {
     for (const NodeCounters& n : fanout.counters()) {
         if (n.rank == stalled) EXPECT_GE(n.frames_dropped, 10u);
         else EXPECT_LE(n.frames_dropped, std::uint64_t(frames) * 2 / 10) << "rank " << n.rank;
+    }
+}
+
+// A still scene whose tiles the remote marks UNCHANGED, a head that walks about (cube faces' tiles come
+// into a node's screens and leave them) and a node that stalls (its queue drops frames): every frame a
+// node gets a mark for can be decoded there. Each UNCHANGED tile it gets came to it in the frame before,
+// which it has whole; the others came as their last content.
+TEST(MpiFanout, EveryFrameANodeGetsCanBeDecodedThereThoughTilesAreUnchanged) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    constexpr int stalled = 3, frames = 24;
+    if (comms.rank() != 0) return run_node(comms, comms.rank() == stalled ? frames / 2 : 0);
+    const auto c = cube_cave(512);
+    MpiFanout fanout(comms, 3, 4);
+    Expected expected;
+    std::thread feeder([&] {
+        expected = feed(fanout, c, frames, 128, 40ms, Scene{true, true});
+        fanout.stop();
+    });
+    fanout.run(10s);
+    feeder.join();
+    constexpr std::uint64_t frame_key = 10'000'000'000ull;
+    const auto reports = collect_reports();
+    for (const auto& [rank, report] : reports) {
+        for (auto [frame, tiles] : report.marks) EXPECT_EQ(tiles, expected.tiles_per_frame[rank][frame]) << "rank " << rank << " frame " << frame;
+        for (std::uint64_t k : report.unchanged) {
+            const std::uint64_t frame = k / frame_key;
+            if (!report.marks.contains(frame)) continue;  // a frame the node never completes needs nothing
+            EXPECT_TRUE(report.marks.contains(frame - 1)) << "rank " << rank << ": frame " << frame << " keeps tiles of frame " << frame - 1
+                                                          << ", which it does not have";
+            EXPECT_TRUE(report.tiles.contains(k - frame_key)) << "rank " << rank << ": frame " << frame << " keeps tile " << k % frame_key
+                                                              << " of the frame before, which did not bring it";
+        }
+        EXPECT_GT(report.unchanged.size(), 0u) << "rank " << rank << ": held tiles still go as flags";
+        const auto after_stall = std::count_if(report.marks.begin(), report.marks.end(), [](auto m) { return m.first > frames / 2; });
+        EXPECT_GE(after_stall, 1) << "rank " << rank << " shows frames again";
+    }
+    std::uint64_t resent_to_readers = 0;
+    for (const NodeCounters& n : fanout.counters()) {
+        if (n.rank == stalled) {
+            EXPECT_GE(n.frames_dropped, 1u);
+            EXPECT_GT(n.tiles_resent, 0u) << "the frame after its lost ones came whole";
+        } else {
+            resent_to_readers += n.tiles_resent;
+        }
+    }
+    EXPECT_GT(resent_to_readers, 0u) << "the walking head brought tiles into some node's screens";
+}
+
+// A node that could not complete a frame (a tile that did not decode there) says so in its stats; the
+// frame after that goes to it whole, and to the others with its UNCHANGED tiles as flags.
+TEST(MpiFanout, ANodeThatCouldNotCompleteAFrameGetsTheNextOneWhole) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    constexpr int failing = 1;
+    if (comms.rank() != 0) return run_node(comms, 0, comms.rank() == failing ? 1 : 0);
+    const auto c = cube_cave(512);
+    MpiFanout fanout(comms, 8);
+    Expected expected;
+    bool heard = false;
+    const auto wait_for_the_failure = [&](int frame) {
+        if (frame != 1) return;
+        for (const auto give_up = std::chrono::steady_clock::now() + 10s; !heard && std::chrono::steady_clock::now() < give_up;) {
+            for (const NodeCounters& n : fanout.counters()) heard = heard || (n.rank == failing && n.reported && n.reported->frames_failed == 1);
+            std::this_thread::sleep_for(5ms);
+        }
+    };
+    std::thread feeder([&] {
+        expected = feed(fanout, c, 2, 128, 0ms, Scene{true, false, wait_for_the_failure});
+        fanout.stop();
+    });
+    fanout.run();
+    feeder.join();
+    ASSERT_TRUE(heard) << "the node's stats never came";
+    const auto reports = collect_reports();
+    for (const auto& [rank, report] : reports) {
+        EXPECT_EQ(report.marks.size(), 2u) << "rank " << rank;
+        const auto flags_of_frame_2 = std::count_if(report.unchanged.begin(), report.unchanged.end(),
+                                                    [](std::uint64_t k) { return k / 10'000'000'000ull == 2; });
+        if (rank == failing) {
+            EXPECT_EQ(flags_of_frame_2, 0) << "frame 2 came whole to the node without frame 1";
+        } else if (!expected.tiles[rank].empty()) {
+            EXPECT_GT(flags_of_frame_2, 0) << "rank " << rank;
+        }
     }
 }
 

@@ -102,8 +102,14 @@ class ClusterJob:
         raise SystemExit(f"not within {timeout} s: {what} (last /status: link {s and s['link']}, nodes {s and s['nodes']})")
 
     def stop(self, timeout=15):
-        """SIGTERM to hrr-launch (relayed to rank 0); hrr-launch's status, or None when it had to be killed."""
+        """SIGTERM to hrr-launch (relayed to rank 0); hrr-launch's status, or None when it had to be killed.
+        A rank a test stopped (SIGSTOP) is let go on first: it is never left behind."""
         if self.process.poll() is None:
+            for pid in self.ranks().values():
+                try:
+                    os.kill(pid, signal.SIGCONT)
+                except OSError:
+                    pass
             self.process.send_signal(signal.SIGTERM)
             try:
                 self.process.wait(timeout=timeout)

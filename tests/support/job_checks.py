@@ -45,6 +45,17 @@ def first_presented_after(work, ranks, frame):
     return first
 
 
+def check_swap_agreement(problems, work, ranks, at_least):
+    """The swap logs of `ranks` read, and checked: `at_least` ticks swapped by several nodes, the same frame
+    on each at every one; printed. The logs, for further checks."""
+    logs = read_swap_logs(work, ranks)
+    shared, differ = swap_agreement(logs)
+    problems.check(len(shared) >= at_least, f"only {len(shared)} ticks swapped by several nodes")
+    problems.check(not differ, f"{len(differ)} of {len(shared)} ticks show different frames on different nodes (first: {differ[:3]})")
+    print(f"swap logs: {len(shared)} ticks swapped by several nodes, the same frame on each at every one", flush=True)
+    return logs
+
+
 def swap_agreement(logs):
     """(ticks swapped by two nodes or more, those of them where the nodes showed different frames)."""
     ticks = sorted(set().union(*logs.values()))

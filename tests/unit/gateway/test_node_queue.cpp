@@ -84,3 +84,31 @@ TEST(NodeQueue, AFrameStillBeingFilledWaits) {
     q.push(message(1, 1));
     EXPECT_TRUE(q.pop());
 }
+
+// A frame that holds an UNCHANGED tile needs the frame before it on the node: it goes with that one.
+TEST(NodeQueue, AFrameThatNeedsADroppedOneIsDroppedWithIt) {
+    NodeQueue q(2);
+    const auto unchanged_tile = [](std::uint8_t frame) {
+        hrr::protocol::Tile t;
+        t.tile_flags = hrr::protocol::tile_flag::unchanged;
+        return std::make_shared<const ClusterSend>(ClusterSend{{frame, 9, 0, 0}, std::make_shared<const hrr::protocol::Tile>(t), false});
+    };
+    add_frame(q, 1, 2);
+    q.begin_frame(2);  // frame 2 keeps some of frame 1's tiles
+    q.push(message(2, 0));
+    q.push(unchanged_tile(2));
+    q.end_frame();
+    EXPECT_EQ(q.begin_frame(3), 2u) << "frame 1 made room, and frame 2 is of no use without it";
+    q.push(message(3, 0));
+    q.end_frame();
+    EXPECT_EQ(q.frames_dropped(), 2u);
+    EXPECT_EQ(frames_popped(q), (std::vector<std::uint8_t>{3}));
+    EXPECT_EQ(q.bytes_waiting(), 0u);
+    // A frame whose tiles are whole in themselves stays when the one before it goes.
+    add_frame(q, 4, 1);
+    add_frame(q, 5, 1);
+    EXPECT_EQ(q.begin_frame(6), 1u);
+    q.push(message(6, 0));
+    q.end_frame();
+    EXPECT_EQ(frames_popped(q), (std::vector<std::uint8_t>{5, 6}));
+}

@@ -18,7 +18,7 @@ std::vector<ClusterMessage> one_of_each() {
             FrameMark{7, 12},
             tick,
             Stop{},
-            NodeStats{2, 59.9, 1000, 77, 3, 4.5, 0.01, 4, 123456789},
+            NodeStats{2, 59.9, 1000, 77, 3, 4.5, 0.01, 4, 123456789, 5},
             ScreenImage{3, "front-left", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 1, 2, 3}}};
 }
 }  // namespace

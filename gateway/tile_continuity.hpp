@@ -1,0 +1,66 @@
+#pragma once
+// Which tiles each display node holds from its frame before, so that a tile
+// the remote flagged UNCHANGED ("as in the view's previous frame", PROTOCOL.md)
+// reaches a node as that flag only where the node's previous frame has that
+// tile's pixels. Elsewhere the node gets the tile's last content, kept here
+// from the frame that carried it:
+// - a node that lost the frame before (its queue dropped it, a link cut ended
+//   it) would otherwise refuse this frame (a frame with UNCHANGED tiles needs
+//   its predecessor), and every later one, each needing the one before: it
+//   would never show a frame again, and the frame agreement would hold every
+//   other node back with it;
+// - a node that was not routed the tile in the frame before (cube layouts
+//   route tile by tile, and a turning head brings new tiles into a node's
+//   screens) would otherwise show that tile's pixels of some older frame.
+// No MPI, no locks, one thread: the fan-out owns it.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
+#include <tuple>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "protocol/messages.hpp"
+
+namespace hrr::gateway {
+
+class TileContinuity {
+public:
+    // A frame begins, its views as rendered. A view whose size or depth convention changed starts
+    // without a previous frame on the nodes (their FrameStore), so no node holds any of its tiles.
+    void frame_begins(std::span<const protocol::FrameView> views);
+    // Once per tile of the frame, before for_node: a tile with pixels (or BACKGROUND, whole in itself)
+    // becomes its position's last content.
+    void remember(const std::shared_ptr<const protocol::Tile>& tile);
+    // What node `rank`, to which the tile is routed, gets for it: the tile itself, or for an UNCHANGED
+    // tile that the node does not hold, the position's last content (the flag, when none is kept).
+    const std::shared_ptr<const protocol::Tile>& for_node(int rank, const std::shared_ptr<const protocol::Tile>& tile);
+    // The frame is complete: what each node was given of it is what it holds for the next.
+    void frame_ends();
+    // Node `rank` will not have the frame before the next one: it holds nothing.
+    void node_lost_frame(int rank);
+    // The frame was cut off: its tiles may have replaced content that the nodes never got, and what
+    // the remote marks UNCHANGED next refers to tiles that never came. Nothing is kept.
+    void forget();
+
+    std::size_t positions_kept() const { return content_.size(); }
+
+private:
+    // view id, layer, x, y: a tile position; w and h are checked against the content kept.
+    using Position = std::uint64_t;
+    static Position position_of(const protocol::Tile& tile);
+    struct Geometry {
+        int width = 0, height = 0;
+        protocol::DepthConvention depth_convention{};
+        bool operator==(const Geometry&) const = default;
+    };
+
+    std::unordered_map<Position, std::shared_ptr<const protocol::Tile>> content_;
+    std::map<int, std::unordered_set<Position>> held_;    // by the node, from its frame before
+    std::map<int, std::unordered_set<Position>> given_;   // to the node, in the frame now
+    std::map<std::uint16_t, Geometry> geometry_;          // of the views in the frame before
+};
+
+}  // namespace hrr::gateway

@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""A still head over an animated scene, end to end: the render server, the gateway and three display
+nodes by `hrr-launch --local` at 30 Hz, the remote stepping the motorbike's timesteps (`scene.play_fps`)
+with `codecs.leave_out` at its default, so that most tiles of every frame come as UNCHANGED (only the
+wheels turn). One node is stopped (SIGSTOP) for 2.5 s: its gateway queue drops frames, so the frame it
+gets next keeps tiles of a frame it never had. That frame must reach it whole (the gateway sends those
+tiles as their last content, counted as `tiles_resent`), and afterwards every node, the stopped one
+included, shows new frames again: no node refuses frame after frame and holds the others back for good.
+The swap logs show the same remote frame on every node at every tick several of them swapped.
+
+usage: unchanged_tiles_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
+import os
+import signal
+import sys
+import tempfile
+import time
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "support"))
+from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
+from job_checks import Problems, check_swap_agreement  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
+
+launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
+RATE_HZ = 30
+problems = Problems()
+check = problems.check
+
+work = tempfile.mkdtemp(prefix="hrr-unchanged-")
+job = server = None
+try:
+    server, server_port = start_render_server(render_server)
+    config = {
+        "version": 1,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{server_port}", "reconnect_ms": [100, 400], "heartbeat_ms": 250},
+        "views": {"layout": "screens"},
+        "codecs": {"tile_size": 64},  # 25 tiles a screen: the wheels' few change, the rest are UNCHANGED or background
+        "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1], "play_fps": 8},
+        "tracking": {"source": "static", "head": [0, 1.2, 0.3]},
+        "gateway": {"node_queue_frames": 2},
+        "display": {"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv"},
+        **front_wall(3, 320),
+        "status": {"listen": "127.0.0.1:0"},
+    }
+    job = ClusterJob(launcher, write_config(work, config), work)
+    job.wait_until(lambda s: s["frames"]["complete"] >= 4 and all(n["presented_frame"] for n in s["nodes"]), 60,
+                   "four frames and a frame on every node")
+    a = job.status()
+    time.sleep(2.2)  # the nodes report once a second
+    b = job.status()
+    check(b["tiles"]["left_out"] > a["tiles"]["left_out"], "no tile left out: the remote sent no UNCHANGED tiles, and this tests nothing")
+    for n, m in zip(a["nodes"], b["nodes"]):
+        check(m["presented_frame"] > n["presented_frame"], f"node {n['rank']}: no new remote frame in 2 s of a playing scene")
+
+    pids = job.ranks()
+    stopped = pids[3]
+    os.kill(stopped, signal.SIGSTOP)
+    try:
+        time.sleep(2.5)
+    finally:
+        os.kill(stopped, signal.SIGCONT)
+    resumed = time.monotonic()
+    newest = job.status()["frames"]["complete"]  # the gateway's numbers, which presented_frame counts in
+    job.wait_until(lambda s: all(n["presented_frame"] > newest for n in s["nodes"]), 15,
+                   f"every node showing a frame newer than {newest}, the newest when the stopped node was back")
+    again = time.monotonic() - resumed
+    c = job.status()
+    node3 = c["nodes"][2]
+    check(node3["frames_dropped"] > b["nodes"][2]["frames_dropped"], f"no frame dropped for the stopped node: the test did not make it lose one ({node3})")
+    check(node3["tiles_resent"] > 0, f"no tile resent to the stopped node ({node3})")
+    print(f"node 3 stopped 2.5 s: the gateway dropped {node3['frames_dropped'] - b['nodes'][2]['frames_dropped']} frame(s) for it and resent "
+          f"{node3['tiles_resent']} UNCHANGED tile(s) as content; new frames on every node {again:.2f} s after it was back", flush=True)
+
+    time.sleep(1)
+    code = job.stop()
+    check(code == 0, f"hrr-launch exited {code}")
+    check_swap_agreement(problems, work, (1, 2, 3), 100)
+finally:
+    if job:
+        job.stop()
+    stop_process(server)
+
+problems.verdict("unchanged tiles: survived", job.log if job else ())

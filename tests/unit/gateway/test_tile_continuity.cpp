@@ -1,0 +1,154 @@
+// An UNCHANGED tile goes to a node as that flag only when the node holds the
+// tile from its frame before; otherwise as the content last received for it.
+#include <gtest/gtest.h>
+
+#include "gateway/tile_continuity.hpp"
+
+using namespace hrr;
+using namespace hrr::protocol;
+using hrr::gateway::TileContinuity;
+
+namespace {
+using TilePtr = std::shared_ptr<const Tile>;
+
+TilePtr tile_at(int x, std::uint8_t flags, std::uint8_t fill, std::uint16_t view = 0, Layer layer = Layer::color) {
+    Tile t;
+    t.view_id = view;
+    t.layer = layer;
+    t.x = std::uint16_t(x);
+    t.w = t.h = 64;
+    t.tile_flags = flags;
+    if (flags == 0) t.data.assign(16, fill);
+    return std::make_shared<const Tile>(std::move(t));
+}
+
+std::vector<FrameView> views(std::uint16_t width = 256, DepthConvention convention = DepthConvention::reversed) {
+    FrameView v;
+    v.spec.view_id = 0;
+    v.spec.width = width;
+    v.spec.height = 64;
+    v.spec.depth_convention = convention;
+    return {v};
+}
+
+// One frame of tiles, each to the given ranks; what each rank was given, in order.
+std::map<int, std::vector<TilePtr>> frame(TileContinuity& c, const std::vector<std::pair<TilePtr, std::vector<int>>>& tiles,
+                                          const std::vector<FrameView>& frame_views = views()) {
+    std::map<int, std::vector<TilePtr>> given;
+    c.frame_begins(frame_views);
+    for (const auto& [tile, ranks] : tiles) {
+        c.remember(tile);
+        for (int rank : ranks) given[rank].push_back(c.for_node(rank, tile));
+    }
+    c.frame_ends();
+    return given;
+}
+
+constexpr std::uint8_t unchanged = tile_flag::unchanged;
+constexpr std::uint8_t background = tile_flag::background;
+}  // namespace
+
+TEST(TileContinuity, ANodeThatHoldsTheTileGetsTheFlag) {
+    TileContinuity c;
+    const auto content = tile_at(0, 0, 7);
+    frame(c, {{content, {1}}});
+    const auto flag = tile_at(0, unchanged, 0);
+    const auto given = frame(c, {{flag, {1}}});
+    EXPECT_EQ(given.at(1)[0], flag);
+    // And again: a flag it was given counts as held, frame after frame.
+    const auto again = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{again, {1}}}).at(1)[0], again);
+}
+
+TEST(TileContinuity, ANodeNewlyRoutedTheTileGetsItsLastContent) {
+    TileContinuity c;
+    const auto content = tile_at(0, 0, 7);
+    frame(c, {{content, {1}}});  // node 2 is not routed it (a cube face it cannot see yet)
+    const auto flag = tile_at(0, unchanged, 0);
+    const auto given = frame(c, {{flag, {1, 2}}});
+    EXPECT_EQ(given.at(1)[0], flag);
+    EXPECT_EQ(given.at(2)[0], content) << "node 2's frame before has older pixels there";
+    // From now on node 2 holds it.
+    const auto next = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{next, {1, 2}}}).at(2)[0], next);
+}
+
+TEST(TileContinuity, ANodeNotRoutedATileForAFrameNoLongerHoldsIt) {
+    TileContinuity c;
+    const auto first = tile_at(0, 0, 7);
+    frame(c, {{first, {1, 2}}});
+    const auto changed = tile_at(0, 0, 9);
+    frame(c, {{changed, {1}}});  // the head turned: node 2 not routed it, and missed the change
+    const auto flag = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{flag, {1, 2}}}).at(2)[0], changed) << "the newest content, not the one node 2 saw";
+}
+
+TEST(TileContinuity, ANodeThatLostTheFrameBeforeGetsEveryUnchangedTileAsContent) {
+    TileContinuity c;
+    const auto a = tile_at(0, 0, 1), b = tile_at(64, 0, 2);
+    frame(c, {{a, {1, 2}}, {b, {1, 2}}});
+    c.node_lost_frame(2);  // its queue dropped that frame
+    const auto fa = tile_at(0, unchanged, 0), fb = tile_at(64, unchanged, 0), changed = tile_at(128, 0, 3);
+    const auto given = frame(c, {{fa, {1, 2}}, {fb, {1, 2}}, {changed, {1, 2}}});
+    EXPECT_EQ(given.at(1), (std::vector<TilePtr>{fa, fb, changed}));
+    EXPECT_EQ(given.at(2), (std::vector<TilePtr>{a, b, changed}));
+}
+
+TEST(TileContinuity, BackgroundIsContentAndTheLayersAndViewsAreApart) {
+    TileContinuity c;
+    const auto bg = tile_at(0, background, 0);
+    const auto depth = tile_at(0, 0, 5, 0, Layer::depth);
+    const auto other_view = tile_at(0, 0, 6, 1);
+    frame(c, {{bg, {1}}, {depth, {1}}, {other_view, {1}}});
+    const auto flag_colour = tile_at(0, unchanged, 0), flag_depth = tile_at(0, unchanged, 0, 0, Layer::depth),
+               flag_view = tile_at(0, unchanged, 0, 1);
+    const auto given = frame(c, {{flag_colour, {2}}, {flag_depth, {2}}, {flag_view, {2}}});
+    EXPECT_EQ(given.at(2), (std::vector<TilePtr>{bg, depth, other_view}));
+    EXPECT_EQ(c.positions_kept(), 3u);
+}
+
+TEST(TileContinuity, WithNothingKeptTheFlagGoesAsItCame) {
+    TileContinuity c;
+    const auto flag = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{flag, {1}}}).at(1)[0], flag) << "the node judges it: it refuses the frame rather than show a guess";
+}
+
+TEST(TileContinuity, AFrameCutOffForgetsEverything) {
+    TileContinuity c;
+    frame(c, {{tile_at(0, 0, 1), {1}}});
+    c.frame_begins(views());
+    c.remember(tile_at(0, 0, 2));  // a tile of the frame the link then cut off: the nodes never got it
+    c.forget();
+    EXPECT_EQ(c.positions_kept(), 0u);
+    const auto flag = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{flag, {1}}}).at(1)[0], flag);
+}
+
+TEST(TileContinuity, AResizedViewOrAnotherDepthConventionHoldsNothing) {
+    for (const auto& changed : {views(320), views(256, DepthConvention::standard)}) {
+        TileContinuity c;
+        const auto content = tile_at(0, 0, 7);
+        frame(c, {{content, {1}}});
+        const auto flag = tile_at(0, unchanged, 0);
+        EXPECT_EQ(frame(c, {{flag, {1}}}, changed).at(1)[0], content) << "the node's FrameStore started the view afresh";
+    }
+}
+
+TEST(TileContinuity, ContentOfAnotherTileSizeIsNotGiven) {
+    TileContinuity c;
+    frame(c, {{tile_at(0, 0, 7), {1}}});
+    Tile smaller = *tile_at(0, unchanged, 0);
+    smaller.w = smaller.h = 32;
+    const auto flag = std::make_shared<const Tile>(smaller);
+    EXPECT_EQ(frame(c, {{flag, {2}}}).at(2)[0], flag);
+}
+
+TEST(TileContinuity, TheContentOfViewsThatAreGoneIsNotKept) {
+    TileContinuity c;
+    frame(c, {{tile_at(0, 0, 1), {1}}, {tile_at(0, 0, 2, 0, Layer::depth), {1}}});
+    EXPECT_EQ(c.positions_kept(), 2u);
+    auto other_layout = views();
+    other_layout[0].spec.view_id = 4;
+    frame(c, {{tile_at(0, 0, 3, 4), {1}}}, other_layout);
+    EXPECT_EQ(c.positions_kept(), 1u) << "view 0 is gone";
+}
