@@ -97,13 +97,22 @@ std::string triple(std::vector<double> v) {
 int main(int argc, char** argv) {
     int size = 1600, repetitions = 7;
     std::string only_method, only_offset;  // for profiling one row: --method adaptive --offset "move 1 cm"
-    for (int i = 1; i + 1 < argc; i += 2) {
+    const auto usage = [] {
+        std::fprintf(stderr, "usage: reproject_bench [--size N (16..8192, 1600)] [--repetitions N (1..1000, 7)] [--method NAME] [--offset NAME]\n"
+                             "  --method, --offset: one row only, for profiling (e.g. --method adaptive --offset \"move 1 cm\")\n");
+        return 2;
+    };
+    for (int i = 1; i < argc; i += 2) {
         const std::string a = argv[i];
-        if (a == "--size") size = std::atoi(argv[i + 1]);
-        if (a == "--repetitions") repetitions = std::atoi(argv[i + 1]);
-        if (a == "--method") only_method = argv[i + 1];
-        if (a == "--offset") only_offset = argv[i + 1];
+        if (i + 1 >= argc) return usage();
+        const std::string value = argv[i + 1];
+        if (a == "--size") size = std::atoi(value.c_str());
+        else if (a == "--repetitions") repetitions = std::atoi(value.c_str());
+        else if (a == "--method") only_method = value;
+        else if (a == "--offset") only_offset = value;
+        else return usage();
     }
+    if (size < 16 || size > 8192 || repetitions < 1 || repetitions > 1000) return usage();
     const auto scene = bench::CfdScene::load(bench::default_cfd_mesh());
     if (!scene) {
         std::fprintf(stderr, "reproject_bench: the motorbike mesh is not installed (apt-get install openfoam-examples)\n");

@@ -13,22 +13,21 @@ TileContinuity::Position TileContinuity::position_of(const Tile& tile) {
 
 void TileContinuity::frame_begins(std::span<const protocol::FrameView> views) {
     std::map<std::uint16_t, Geometry> now;
-    bool changed = false;
-    for (const protocol::FrameView& v : views) {
-        const Geometry g{v.spec.width, v.spec.height, v.spec.depth_convention};
-        now[v.spec.view_id] = g;
-        const auto before = geometry_.find(v.spec.view_id);
-        changed = changed || (before != geometry_.end() && before->second != g);
-    }
-    // Rare (a resize, a convention switched at run time): then no node holds anything, of any view.
-    if (changed)
-        for (auto& [rank, held] : held_) held.clear();
-    // Another layout's views: the content of those gone is of no more use (what is kept stays bounded by the views).
-    const bool same_views = now.size() == geometry_.size() &&
-                            std::equal(now.begin(), now.end(), geometry_.begin(), [](const auto& a, const auto& b) { return a.first == b.first; });
-    if (!same_views) std::erase_if(content_, [&](const auto& kept) { return !now.contains(kept.second->view_id); });
+    for (const protocol::FrameView& v : views) now[v.spec.view_id] = Geometry{v.spec.width, v.spec.height, v.spec.depth_convention, v.tiles_x, v.tiles_y};
+    // A view gone, or changed (a resize, another tile size or depth convention: the remote and the nodes start
+    // it afresh): what is kept of it is of no more use, and no node holds any of it. What is kept stays
+    // bounded by the views of the frame now, a tile a position.
+    const auto outdated = [&](std::uint16_t view) {
+        const auto it = now.find(view);
+        const auto before = geometry_.find(view);
+        return it == now.end() || (before != geometry_.end() && before->second != it->second);
+    };
+    std::erase_if(content_, [&](const auto& kept) { return outdated(kept.second->view_id); });
+    for (auto& [rank, held] : held_) std::erase_if(held, [&](Position at) { return outdated(std::uint16_t(at >> 33)); });
     geometry_ = std::move(now);
     given_.clear();
+    flagged_.clear();
+    doomed_.clear();
 }
 
 void TileContinuity::remember(const std::shared_ptr<const Tile>& tile) {
@@ -43,6 +42,7 @@ const std::shared_ptr<const Tile>& TileContinuity::for_node(int rank, const std:
     }
     if (const auto held = held_.find(rank); held != held_.end() && held->second.contains(at)) {
         given_[rank].insert(at);
+        flagged_.insert(rank);
         return tile;
     }
     const auto kept = content_.find(at);
@@ -53,15 +53,23 @@ const std::shared_ptr<const Tile>& TileContinuity::for_node(int rank, const std:
 
 void TileContinuity::frame_ends() {
     held_ = std::move(given_);
+    for (int rank : doomed_) held_.erase(rank);
     given_.clear();
+    flagged_.clear();
+    doomed_.clear();
 }
 
-void TileContinuity::node_lost_frame(int rank) { held_.erase(rank); }
+void TileContinuity::node_lost_frame(int rank) {
+    held_.erase(rank);
+    if (flagged_.contains(rank)) doomed_.insert(rank);
+}
 
 void TileContinuity::forget() {
     content_.clear();
     held_.clear();
     given_.clear();
+    flagged_.clear();
+    doomed_.clear();
 }
 
 }  // namespace hrr::gateway

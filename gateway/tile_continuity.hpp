@@ -12,6 +12,9 @@
 // - a node that was not routed the tile in the frame before (cube layouts
 //   route tile by tile, and a turning head brings new tiles into a node's
 //   screens) would otherwise show that tile's pixels of some older frame.
+// A tile that does not decode on a node stays the content kept for its
+// position until the remote sends that position anew: a node that needs it
+// then refuses the frames that need it, as it would refuse the tile itself.
 // No MPI, no locks, one thread: the fan-out owns it.
 
 #include <cstdint>
@@ -39,7 +42,9 @@ public:
     const std::shared_ptr<const protocol::Tile>& for_node(int rank, const std::shared_ptr<const protocol::Tile>& tile);
     // The frame is complete: what each node was given of it is what it holds for the next.
     void frame_ends();
-    // Node `rank` will not have the frame before the next one: it holds nothing.
+    // Node `rank` will not have the frame before the next one: it holds nothing. Said while a frame is
+    // open, after the node was given UNCHANGED flags of it (which needed the frame it lost), that frame is
+    // lost to it as well: the one after it goes whole too.
     void node_lost_frame(int rank);
     // The frame was cut off: its tiles may have replaced content that the nodes never got, and what
     // the remote marks UNCHANGED next refers to tiles that never came. Nothing is kept.
@@ -54,12 +59,15 @@ private:
     struct Geometry {
         int width = 0, height = 0;
         protocol::DepthConvention depth_convention{};
+        int tiles_x = 0, tiles_y = 0;  // the tile grid: another tile size
         bool operator==(const Geometry&) const = default;
     };
 
     std::unordered_map<Position, std::shared_ptr<const protocol::Tile>> content_;
     std::map<int, std::unordered_set<Position>> held_;    // by the node, from its frame before
     std::map<int, std::unordered_set<Position>> given_;   // to the node, in the frame now
+    std::unordered_set<int> flagged_;                      // given an UNCHANGED flag in the frame now
+    std::unordered_set<int> doomed_;                       // lost their frame before after that: lose this one too
     std::map<std::uint16_t, Geometry> geometry_;          // of the views in the frame before
 };
 

@@ -3,6 +3,11 @@ if(NOT GTest_FOUND)
 endif()
 include(GoogleTest)
 
+# The tests' own code with line tables only (-g1, as the sanitizer builds have it): a failure's stack still
+# names file:line, and their big TUs (Asio, gtest) compile about a quarter faster than with -g (31 s against
+# 42 s for test_gateway_core.cpp). The product's code keeps full debug info, for the benchmarks' profiles.
+add_compile_options($<$<CONFIG:RelWithDebInfo>:-g1>)
+
 add_library(hrr_test_support STATIC
   support/protocol_samples.cpp
   support/tls_certificates.cpp

@@ -48,7 +48,8 @@ try:
     a = job.status()
     time.sleep(2.2)  # the nodes report once a second
     b = job.status()
-    check(b["tiles"]["left_out"] > a["tiles"]["left_out"], "no tile left out: the remote sent no UNCHANGED tiles, and this tests nothing")
+    # Background and UNCHANGED tiles alike; that UNCHANGED ones came shows in tiles_resent below.
+    check(b["tiles"]["left_out"] > a["tiles"]["left_out"], "no tile left out: neither background nor UNCHANGED tiles came")
     for n, m in zip(a["nodes"], b["nodes"]):
         check(m["presented_frame"] > n["presented_frame"], f"node {n['rank']}: no new remote frame in 2 s of a playing scene")
 

@@ -320,7 +320,9 @@ TEST(MpiFanout, EveryFrameANodeGetsCanBeDecodedThereThoughTilesAreUnchanged) {
             EXPECT_TRUE(report.tiles.contains(k - frame_key)) << "rank " << rank << ": frame " << frame << " keeps tile " << k % frame_key
                                                               << " of the frame before, which did not bring it";
         }
-        EXPECT_GT(report.unchanged.size(), 0u) << "rank " << rank << ": held tiles still go as flags";
+        if (!expected.tiles[rank].empty()) {
+            EXPECT_GT(report.unchanged.size(), 0u) << "rank " << rank << ": held tiles still go as flags";
+        }
         const auto after_stall = std::count_if(report.marks.begin(), report.marks.end(), [](auto m) { return m.first > frames / 2; });
         EXPECT_GE(after_stall, 1) << "rank " << rank << " shows frames again";
     }

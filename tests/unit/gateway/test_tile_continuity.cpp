@@ -28,6 +28,8 @@ std::vector<FrameView> views(std::uint16_t width = 256, DepthConvention conventi
     v.spec.width = width;
     v.spec.height = 64;
     v.spec.depth_convention = convention;
+    v.tiles_x = std::uint16_t(width / 64);
+    v.tiles_y = 1;
     return {v};
 }
 
@@ -99,10 +101,13 @@ TEST(TileContinuity, BackgroundIsContentAndTheLayersAndViewsAreApart) {
     const auto bg = tile_at(0, background, 0);
     const auto depth = tile_at(0, 0, 5, 0, Layer::depth);
     const auto other_view = tile_at(0, 0, 6, 1);
-    frame(c, {{bg, {1}}, {depth, {1}}, {other_view, {1}}});
+    auto two_views = views();
+    two_views.push_back(two_views[0]);
+    two_views[1].spec.view_id = 1;
+    frame(c, {{bg, {1}}, {depth, {1}}, {other_view, {1}}}, two_views);
     const auto flag_colour = tile_at(0, unchanged, 0), flag_depth = tile_at(0, unchanged, 0, 0, Layer::depth),
                flag_view = tile_at(0, unchanged, 0, 1);
-    const auto given = frame(c, {{flag_colour, {2}}, {flag_depth, {2}}, {flag_view, {2}}});
+    const auto given = frame(c, {{flag_colour, {2}}, {flag_depth, {2}}, {flag_view, {2}}}, two_views);
     EXPECT_EQ(given.at(2), (std::vector<TilePtr>{bg, depth, other_view}));
     EXPECT_EQ(c.positions_kept(), 3u);
 }
@@ -124,14 +129,46 @@ TEST(TileContinuity, AFrameCutOffForgetsEverything) {
     EXPECT_EQ(frame(c, {{flag, {1}}}).at(1)[0], flag);
 }
 
-TEST(TileContinuity, AResizedViewOrAnotherDepthConventionHoldsNothing) {
-    for (const auto& changed : {views(320), views(256, DepthConvention::standard)}) {
+TEST(TileContinuity, AResizedViewAnotherTileGridOrDepthConventionStartsAfresh) {
+    auto regridded = views();
+    regridded[0].tiles_x = 8;
+    for (const auto& changed : {views(320), views(256, DepthConvention::standard), regridded}) {
         TileContinuity c;
-        const auto content = tile_at(0, 0, 7);
-        frame(c, {{content, {1}}});
-        const auto flag = tile_at(0, unchanged, 0);
-        EXPECT_EQ(frame(c, {{flag, {1}}}, changed).at(1)[0], content) << "the node's FrameStore started the view afresh";
+        frame(c, {{tile_at(0, 0, 7), {1}}, {tile_at(0, 0, 8, 1), {1}}});
+        auto with_view_1 = changed;
+        with_view_1.push_back(views()[0]);
+        with_view_1.back().spec.view_id = 1;
+        c.frame_begins(with_view_1);
+        EXPECT_EQ(c.positions_kept(), 1u) << "view 0's content is of no more use; view 1's is kept";
+        const auto flag = tile_at(0, unchanged, 0), flag_1 = tile_at(0, unchanged, 0, 1);
+        c.remember(flag);
+        c.remember(flag_1);
+        EXPECT_EQ(c.for_node(1, flag), flag) << "nothing kept to give: the node judges it (its FrameStore started view 0 afresh)";
+        EXPECT_EQ(c.for_node(1, flag_1), flag_1) << "view 1 unchanged: node 1 still holds it";
+        c.frame_ends();
     }
+}
+
+TEST(TileContinuity, ANodeLostInTheMiddleOfAFrameGetsTheNextOneWholeToo) {
+    TileContinuity c;
+    const auto a = tile_at(0, 0, 1), b = tile_at(64, 0, 2);
+    frame(c, {{a, {1}}, {b, {1}}});
+    c.frame_begins(views());
+    const auto fa = tile_at(0, unchanged, 0), fb = tile_at(64, unchanged, 0);
+    c.remember(fa);
+    EXPECT_EQ(c.for_node(1, fa), fa);  // it held a then
+    c.node_lost_frame(1);              // its report comes: it never completed the frame before
+    c.remember(fb);
+    EXPECT_EQ(c.for_node(1, fb), b) << "the rest of this frame whole";
+    c.frame_ends();
+    // This frame had a flag that needed the lost one: the node refuses it, so the next comes whole as well.
+    const auto fa2 = tile_at(0, unchanged, 0), fb2 = tile_at(64, unchanged, 0);
+    EXPECT_EQ(frame(c, {{fa2, {1}}, {fb2, {1}}}).at(1), (std::vector<TilePtr>{a, b}));
+    // Told between frames instead, the frame after is whole and is then held.
+    c.node_lost_frame(1);
+    frame(c, {{tile_at(0, unchanged, 0), {1}}});
+    const auto fa3 = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{fa3, {1}}}).at(1)[0], fa3);
 }
 
 TEST(TileContinuity, ContentOfAnotherTileSizeIsNotGiven) {
