@@ -20,7 +20,10 @@ const DecodedView* DecodedFrame::view(std::uint16_t view_id) const {
 FrameStore::FrameStore(ThreadPool& pool, std::size_t capacity) : pool_(pool), capacity_(std::max<std::size_t>(capacity, 1)) {}
 
 void FrameStore::on_views(const cluster::FrameViews& views) {
-    if (open_) ++counters_.discarded;  // never marked: the link cut it off (its number may come again now)
+    if (open_) {  // never marked: the link cut it off (its number may come again now)
+        ++counters_.discarded;
+        ++counters_.frames_lost;
+    }
     open_.reset();
     // Bounded before anything is allocated: a frame's pixels, and its tiles (two layers a grid cell).
     std::uint64_t pixels = 0, tiles = 0;
@@ -30,6 +33,7 @@ void FrameStore::on_views(const cluster::FrameViews& views) {
     }
     if (pixels > max_frame_pixels) {
         ++counters_.refused;
+        ++counters_.frames_lost;
         return;
     }
     open_ = Assembling{views.frame, views.begin, views.screen_views, {}, tiles};
@@ -44,12 +48,14 @@ void FrameStore::on_tile(cluster::FrameTile&& tile) {
 }
 
 std::optional<std::uint64_t> FrameStore::on_mark(const cluster::FrameMark& mark, std::string* why) {
-    auto fail = [&](std::string text, std::uint64_t* counter) -> std::optional<std::uint64_t> {
+    auto fail = [&](std::string text, std::uint64_t* counter, bool frame_lost = true) -> std::optional<std::uint64_t> {
         ++*counter;
+        counters_.frames_lost += frame_lost;
         if (why) *why = std::move(text);
         return std::nullopt;
     };
-    if (!open_ || mark.frame != open_->number) return fail("a mark for frame " + std::to_string(mark.frame) + ", which is not open", &counters_.refused);
+    if (!open_ || mark.frame != open_->number)
+        return fail("a mark for frame " + std::to_string(mark.frame) + ", which is not open", &counters_.refused, false);
     Assembling open = std::move(*open_);
     open_.reset();
     if (open.tiles.size() != mark.tiles)

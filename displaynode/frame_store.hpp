@@ -46,6 +46,7 @@ struct FrameStoreCounters {
     std::uint64_t complete = 0;    // frames decoded whole
     std::uint64_t discarded = 0;   // begun and never complete: cut off, or a tile count that did not match
     std::uint64_t refused = 0;     // tiles outside a frame, or frames whose tiles did not decode
+    std::uint64_t frames_lost = 0; // frames begun and never shown: discarded, their views or tiles refused (the gateway is told)
 };
 
 class FrameStore {

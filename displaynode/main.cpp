@@ -81,8 +81,9 @@ int main(int argc, char** argv) {
                 spdlog::error("rank {}: {}", comms.rank(), e.what());
                 result = 1;
             }
-            spdlog::info("rank {}: stopped after {} swaps ({} late, {} of an unchanged image), presenting frame {}", comms.rank(), f.swaps,
-                         f.late_swaps, f.redraws_skipped, f.presented_frame);
+            spdlog::info("rank {}: stopped after {} swaps ({} late, {} of an unchanged image, {} round(s) of images for the status page), "
+                         "presenting frame {}",
+                         comms.rank(), f.swaps, f.late_swaps, f.redraws_skipped, f.image_rounds, f.presented_frame);
         }
         return result;
     } catch (const std::exception& e) {

@@ -236,12 +236,16 @@ void NodeAgent::report(Clock::time_point now) {
     const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
                                                           figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0),
                                                           std::uint32_t(held.frames), held.bytes,
-                                                          store_.counters().discarded + store_.counters().refused});
+                                                          store_.counters().frames_lost});
     MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
-    if (images_.wants(now)) {
+    // The gateway keeps the last images it got: screens that show what they showed then are not copied and
+    // encoded again (a still head over a still scene costs the node no PNG every 2 s).
+    if (images_.wants(now) && drawn_for_ != offered_for_) {
         std::vector<ScreenImageSender::Shot> shots;
         for (const Screen& s : screens_) shots.push_back({s.name, s.image});
         images_.offer(std::move(shots), now);
+        offered_for_ = drawn_for_;
+        ++figures_.image_rounds;
     }
 }
 

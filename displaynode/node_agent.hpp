@@ -36,6 +36,7 @@ struct AgentFigures {
     double local_fps = 0;
     double draw_ms = 0;  // the last drawing of every screen
     std::uint64_t redraws_skipped = 0;  // ticks whose pose, frame and mark were those of the images already drawn
+    std::uint64_t image_rounds = 0;     // rounds of screen images offered to the status page (only when they changed)
     double hole_fraction = 0;  // of the screens on the last tick before a report (reprojecting modes)
 };
 
@@ -86,6 +87,7 @@ private:
         bool operator==(const DrawnFor&) const = default;
     };
     std::optional<DrawnFor> drawn_for_;
+    std::optional<DrawnFor> offered_for_;  // what the images last offered to the status page showed
     bool holes_measured_ = false;  // in the images drawn last
     std::optional<std::chrono::steady_clock::time_point> link_down_since_;
     std::chrono::steady_clock::time_point last_report_;

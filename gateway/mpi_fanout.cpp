@@ -181,7 +181,7 @@ bool MpiFanout::receive_reports() {
             // A frame the node could not complete (a tile that did not decode there, say) is one it does not
             // hold: what follows goes whole to it, or it would refuse every frame after, each needing the one before.
             const auto& before = it->second->counters.reported;
-            if (stats->frames_failed > (before ? before->frames_failed : 0)) continuity_.node_lost_frame(it->second->rank);
+            if (stats->frames_lost > (before ? before->frames_lost : 0)) continuity_.node_lost_frame(it->second->rank);
             it->second->counters.reported = *stats;
         }
         if (auto* image = std::get_if<ScreenImage>(&decoded.value())) {

@@ -94,7 +94,7 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 w.f64(m.hole_fraction);
                 w.u32(m.frames_held);
                 w.u64(m.bytes_held);
-                w.u64(m.frames_failed);
+                w.u64(m.frames_lost);
             }
         },
         message);
@@ -202,7 +202,7 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             m.hole_fraction = r.f64();
             m.frames_held = r.u32();
             m.bytes_held = r.u64();
-            m.frames_failed = r.u64();
+            m.frames_lost = r.u64();
             if (!exactly()) return malformed("node_stats of the wrong size");
             if (!finite(m.local_fps) || !finite(m.reprojection_ms) || !finite(m.hole_fraction) || m.local_fps < 0 ||
                 m.reprojection_ms < 0 || m.hole_fraction < 0 || m.hole_fraction > 1)

@@ -74,7 +74,7 @@ struct NodeStats {
     double hole_fraction = 0;
     std::uint32_t frames_held = 0;  // in its FrameStore: complete frames kept, and the one assembling
     std::uint64_t bytes_held = 0;   // their decoded images and the assembling frame's tiles
-    std::uint64_t frames_failed = 0;  // begun and never complete there: cut off, short of tiles, refused (since it started)
+    std::uint64_t frames_lost = 0;  // begun and never complete there: cut off, short of tiles, refused (since it started)
 };
 
 struct ScreenImage {

@@ -342,15 +342,18 @@ def wait_for_presented_frame(status, limit=20.0):
 
 
 def check_unchanged_images_not_drawn(out):
-    """Each node's last words: most of its swaps presented the images it had drawn, not drawn again."""
+    """Each node's last words: most of its swaps presented the images it had drawn, not drawn again, and its
+    screens went to the status page once they showed the frame, not again every 2 s (the job runs 6 s or more)."""
     for rank in (1, 2):
-        match = re.search(rf"rank {rank}: stopped after (\d+) swaps \((\d+) late, (\d+) of an unchanged image\)", out)
+        match = re.search(rf"rank {rank}: stopped after (\d+) swaps \((\d+) late, (\d+) of an unchanged image, (\d+) round\(s\) of images", out)
         if not match:
             raise SystemExit(f"rank {rank} did not say how many swaps showed an unchanged image")
-        swaps, unchanged = int(match.group(1)), int(match.group(3))
+        swaps, unchanged, rounds = int(match.group(1)), int(match.group(3)), int(match.group(4))
         if unchanged < 0.5 * swaps:
             raise SystemExit(f"rank {rank}: only {unchanged} of {swaps} swaps of a still head reused the images drawn")
-        print(f"rank {rank}: {unchanged} of {swaps} swaps presented the images drawn before")
+        if not 1 <= rounds <= 2:
+            raise SystemExit(f"rank {rank}: {rounds} rounds of screen images for a still head (1 or 2: before and once it shows the frame)")
+        print(f"rank {rank}: {unchanged} of {swaps} swaps presented the images drawn before; {rounds} round(s) of images for the status page")
 
 
 if __name__ == "__main__":

@@ -121,7 +121,7 @@ void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0, std
             if (k->frame == fails) {
                 cluster::NodeStats stats;
                 stats.rank = std::uint32_t(comms.rank());
-                stats.frames_failed = 1;
+                stats.frames_lost = 1;
                 const auto bytes = cluster::encode(stats);
                 MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms.control());
             }
@@ -351,7 +351,7 @@ TEST(MpiFanout, ANodeThatCouldNotCompleteAFrameGetsTheNextOneWhole) {
     const auto wait_for_the_failure = [&](int frame) {
         if (frame != 1) return;
         for (const auto give_up = std::chrono::steady_clock::now() + 10s; !heard && std::chrono::steady_clock::now() < give_up;) {
-            for (const NodeCounters& n : fanout.counters()) heard = heard || (n.rank == failing && n.reported && n.reported->frames_failed == 1);
+            for (const NodeCounters& n : fanout.counters()) heard = heard || (n.rank == failing && n.reported && n.reported->frames_lost == 1);
             std::this_thread::sleep_for(5ms);
         }
     };

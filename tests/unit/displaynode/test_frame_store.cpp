@@ -89,6 +89,7 @@ TEST(FrameStore, AFrameMissingATileIsNotComplete) {
     EXPECT_FALSE(s.mark(7, 0)) << "a mark for a frame never begun";
     s.colour(9, 0, 1);  // a tile outside any frame
     EXPECT_EQ(store.counters().refused, 2u);
+    EXPECT_EQ(store.counters().frames_lost, 1u) << "the frame short of a tile; a stray mark or tile is no frame lost";
 }
 
 TEST(FrameStore, UnchangedTilesKeepThePreviousFramesPixels) {
@@ -117,6 +118,7 @@ TEST(FrameStore, UnchangedTilesWithoutTheFrameBeforeAreRefused) {
     std::string why;
     EXPECT_FALSE(s.mark(3, 2, &why)) << "frame 1's pixels are not frame 2's";
     EXPECT_NE(why.find("without frame 2"), std::string::npos) << why;
+    EXPECT_EQ(store.counters().frames_lost, 1u) << "the gateway is told, and sends the next frame whole";
 }
 
 TEST(FrameStore, AFrameOverThePixelBudgetIsRefusedBeforeAnythingIsAllocated) {
@@ -131,6 +133,7 @@ TEST(FrameStore, AFrameOverThePixelBudgetIsRefusedBeforeAnythingIsAllocated) {
     store.on_views({1, huge});  // 2 × 16384² pixels: over the budget
     EXPECT_EQ(store.counters().refused, 1u);
     EXPECT_FALSE(store.on_mark({1, 0}));
+    EXPECT_EQ(store.counters().frames_lost, 1u) << "lost once, at its views";
 }
 
 TEST(FrameStore, AFrameCutOffBeginsAgainUnderItsNumber) {
@@ -145,6 +148,7 @@ TEST(FrameStore, AFrameCutOffBeginsAgainUnderItsNumber) {
     ASSERT_EQ(s.mark(1, 2), 1u) << "only the tiles since its views count";
     EXPECT_EQ(store.frame(1)->view(0)->color.at(0, 0).r, 50);
     EXPECT_EQ(store.counters().discarded, 1u);
+    EXPECT_EQ(store.counters().frames_lost, 1u);
 }
 
 TEST(FrameStore, KeepsTheNewestFramesAndTheOneOnTheScreens) {
@@ -180,4 +184,5 @@ TEST(FrameStore, ATileThatDoesNotDecodeRefusesItsFrame) {
     EXPECT_FALSE(s.mark(1, 1, &why));
     EXPECT_NE(why.find("outside"), std::string::npos) << why;
     EXPECT_FALSE(store.frame(1));
+    EXPECT_EQ(store.counters().frames_lost, 1u);
 }
