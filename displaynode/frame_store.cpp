@@ -36,49 +36,69 @@ void FrameStore::on_views(const cluster::FrameViews& views) {
         ++counters_.frames_lost;
         return;
     }
-    open_ = Assembling{views.frame, views.begin, views.screen_views, {}, tiles};
+    open_ = Assembling{MarkedFrame{views.frame, views.begin, views.screen_views, {}}, tiles};
 }
 
 void FrameStore::on_tile(cluster::FrameTile&& tile) {
-    if (!open_ || tile.frame != open_->number || open_->tiles.size() >= open_->max_tiles) {
+    if (!open_ || tile.frame != open_->frame.number || open_->frame.tiles.size() >= open_->max_tiles) {
         ++counters_.refused;
         return;
     }
-    open_->tiles.push_back(std::move(tile.tile));
+    open_->frame.tiles.push_back(std::move(tile.tile));
 }
 
 std::optional<std::uint64_t> FrameStore::on_mark(const cluster::FrameMark& mark, std::string* why) {
-    auto fail = [&](std::string text, std::uint64_t* counter, bool frame_lost = true) -> std::optional<std::uint64_t> {
+    auto marked = take_marked(mark, why);
+    if (!marked) return std::nullopt;
+    auto frame = std::make_shared<DecodedFrame>();
+    const auto before = complete_.find(marked->number - 1);
+    if (auto error = decode(*marked, before == complete_.end() ? nullptr : before->second.get(), pool_, *frame)) {
+        count_lost();
+        if (why) *why = "frame " + std::to_string(marked->number) + ": " + *error;
+        return std::nullopt;
+    }
+    add_decoded(std::move(frame));
+    return marked->number;
+}
+
+std::optional<MarkedFrame> FrameStore::take_marked(const cluster::FrameMark& mark, std::string* why) {
+    auto fail = [&](std::string text, std::uint64_t* counter, bool frame_lost) -> std::optional<MarkedFrame> {
         ++*counter;
         counters_.frames_lost += frame_lost;
         if (why) *why = std::move(text);
         return std::nullopt;
     };
-    if (!open_ || mark.frame != open_->number)
+    if (!open_ || mark.frame != open_->frame.number)
         return fail("a mark for frame " + std::to_string(mark.frame) + ", which is not open", &counters_.refused, false);
-    Assembling open = std::move(*open_);
+    MarkedFrame marked = std::move(open_->frame);
     open_.reset();
-    if (open.tiles.size() != mark.tiles)
-        return fail("frame " + std::to_string(open.number) + ": " + std::to_string(open.tiles.size()) + " tiles came of " +
+    if (marked.tiles.size() != mark.tiles)
+        return fail("frame " + std::to_string(marked.number) + ": " + std::to_string(marked.tiles.size()) + " tiles came of " +
                         std::to_string(mark.tiles),
-                    &counters_.discarded);
-    auto frame = std::make_shared<DecodedFrame>();
-    if (auto error = decode(open, *frame)) return fail("frame " + std::to_string(open.number) + ": " + *error, &counters_.refused);
-    complete_[open.number] = std::move(frame);
-    ++counters_.complete;
-    evict();
-    return open.number;
+                    &counters_.discarded, true);
+    return marked;
 }
 
-// Every view starts as the same view of the newest complete frame left it (for UNCHANGED tiles), or as
-// background where there is none of its size, then every tile is decoded into it.
-std::optional<std::string> FrameStore::decode(Assembling& open, DecodedFrame& out) const {
+void FrameStore::add_decoded(std::shared_ptr<const DecodedFrame> frame) {
+    const std::uint64_t number = frame->number;
+    complete_[number] = std::move(frame);
+    ++counters_.complete;
+    evict();
+}
+
+void FrameStore::count_lost(std::uint64_t frames) {
+    counters_.refused += frames;
+    counters_.frames_lost += frames;
+}
+
+// Every view starts as the same view of the frame before left it (for UNCHANGED tiles), or as background
+// where there is none of its size, then every tile is decoded into it.
+std::optional<std::string> FrameStore::decode(const MarkedFrame& open, const DecodedFrame* previous, ThreadPool& pool, DecodedFrame& out) {
     out.number = open.number;
     out.timestep = open.begin.timestep;
     out.screen_views = open.screen_views;
     // UNCHANGED means "as in the frame before": only that frame will do, not an older one.
-    const auto before_it = complete_.find(open.number - 1);
-    const DecodedFrame* previous = before_it == complete_.end() ? nullptr : before_it->second.get();
+    if (previous && previous->number != open.number - 1) previous = nullptr;
     for (const Tile& t : open.tiles)
         if ((t.tile_flags & tile_flag::unchanged) && (!previous || !previous->view(t.view_id)))
             return "UNCHANGED tiles of view " + std::to_string(t.view_id) + " without frame " + std::to_string(open.number - 1) + " to keep";
@@ -98,7 +118,7 @@ std::optional<std::string> FrameStore::decode(Assembling& open, DecodedFrame& ou
     std::vector<codec::ViewTarget> targets;
     for (DecodedView& d : out.views)
         targets.push_back({d.color.view(), d.depth.view(), d.view.spec.depth_convention, codec::to_rgba8(d.view.background)});
-    const auto error = codec::decode_tiles(pool_, open.tiles, [&](std::uint16_t view_id) -> codec::ViewTarget* {
+    const auto error = codec::decode_tiles(pool, open.tiles, [&](std::uint16_t view_id) -> codec::ViewTarget* {
         for (std::size_t i = 0; i < out.views.size(); ++i)
             if (out.views[i].view.spec.view_id == view_id) return &targets[i];
         return nullptr;
@@ -134,7 +154,7 @@ FrameStoreHeld FrameStore::held() const {
     }
     if (open_) {
         ++held.frames;
-        for (const protocol::Tile& t : open_->tiles) held.bytes += t.data.size();
+        for (const protocol::Tile& t : open_->frame.tiles) held.bytes += t.data.size();
     }
     return held;
 }

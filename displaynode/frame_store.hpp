@@ -8,7 +8,10 @@
 // that frame is refused). Views of a number that came
 // before start that frame again (the link cut it off). The newest `capacity`
 // complete frames are kept, and never the one in use (pin()): a frame on the
-// screens is not freed under it. No MPI, no I/O; one thread at a time.
+// screens is not freed under it. The decoding may happen here (on_mark), or
+// elsewhere, on another thread (take_marked → decode → add_decoded: the
+// agent's DecodeThread, so that its frame loop never waits for it). No MPI,
+// no I/O; one thread at a time.
 
 #include <cstdint>
 #include <map>
@@ -42,6 +45,14 @@ struct FrameStoreHeld {
     std::uint64_t bytes = 0;  // their decoded images, and the assembling frame's tiles as they came
 };
 
+// A frame whose mark came with all its tiles: what decode() needs.
+struct MarkedFrame {
+    std::uint64_t number = 0;
+    protocol::FrameBegin begin;
+    bool screen_views = true;
+    std::vector<protocol::Tile> tiles;
+};
+
 struct FrameStoreCounters {
     std::uint64_t complete = 0;    // frames decoded whole
     std::uint64_t discarded = 0;   // begun and never complete: cut off, or a tile count that did not match
@@ -63,6 +74,16 @@ public:
     // counted and in `why`).
     std::optional<std::uint64_t> on_mark(const protocol::cluster::FrameMark& mark, std::string* why = nullptr);
 
+    // on_mark in parts, for decoding elsewhere: the frame its mark completes (nullopt, counted and in `why`,
+    // when it does not), ...
+    std::optional<MarkedFrame> take_marked(const protocol::cluster::FrameMark& mark, std::string* why = nullptr);
+    // ... decoded (an error's text, or nullopt) with `previous`, the frame before it if it is at hand (for
+    // UNCHANGED tiles; another frame is not used); no store is touched, any thread ...
+    static std::optional<std::string> decode(const MarkedFrame& marked, const DecodedFrame* previous, ThreadPool& pool, DecodedFrame& out);
+    // ... and then kept, or counted lost (its decoding failed, or it was never decoded).
+    void add_decoded(std::shared_ptr<const DecodedFrame> frame);
+    void count_lost(std::uint64_t frames = 1);
+
     // The complete frame of that number, while it is kept.
     std::shared_ptr<const DecodedFrame> frame(std::uint64_t number) const;
     // Numbers of the complete frames kept, oldest first.
@@ -75,13 +96,9 @@ public:
 
 private:
     struct Assembling {
-        std::uint64_t number = 0;
-        protocol::FrameBegin begin;
-        bool screen_views = true;
-        std::vector<protocol::Tile> tiles;
+        MarkedFrame frame;
         std::uint64_t max_tiles = 0;  // two layers of every view's grid
     };
-    std::optional<std::string> decode(Assembling& open, DecodedFrame& out) const;
     void evict();
 
     ThreadPool& pool_;

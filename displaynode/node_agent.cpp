@@ -84,6 +84,7 @@ void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signa
             return;
         }
         images_.poll();
+        absorb_decoded();
         auto got = receiver_.receive(std::chrono::milliseconds(100));
         if (auto* error = std::get_if<ProtocolError>(&got)) {
             ++figures_.errors;
@@ -101,7 +102,8 @@ void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signa
         else if (auto* t = std::get_if<cluster::FrameTile>(m)) store_.on_tile(std::move(*t));
         else if (auto* k = std::get_if<cluster::FrameMark>(m)) {
             std::string why;
-            if (!store_.on_mark(*k, &why)) spdlog::warn("rank {}: frame {} not shown: {}", comms_.rank(), k->frame, why);
+            if (auto marked = store_.take_marked(*k, &why)) decoder_.submit(std::move(*marked));
+            else spdlog::warn("rank {}: frame {} not shown: {}", comms_.rank(), k->frame, why);
         } else if (auto* tick = std::get_if<cluster::PoseTick>(m)) {
             on_tick(*tick);
         }
@@ -109,7 +111,23 @@ void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signa
     spdlog::error("rank {}: nothing from the gateway for {} s: stopping", comms_.rank(), give_up.count());
 }
 
+void NodeAgent::absorb_decoded() {
+    for (DecodeThread::Result& r : decoder_.take_done()) {
+        if (r.frame) {
+            store_.add_decoded(std::move(r.frame));
+        } else {
+            store_.count_lost();
+            spdlog::warn("rank {}: frame {} not shown: {}", comms_.rank(), r.number, r.error);
+        }
+    }
+    if (const auto dropped = decoder_.take_dropped()) {
+        store_.count_lost(dropped);
+        spdlog::info("rank {}: {} frame(s) not decoded: newer ones came while it decoded", comms_.rank(), dropped);
+    }
+}
+
 void NodeAgent::on_tick(const cluster::PoseTick& tick) {
+    absorb_decoded();  // a frame decoded since the last message counts in this tick's agreement
     const auto now = Clock::now();
     ++figures_.ticks;
     if (tick.flags & cluster::tick_flag::link_up) link_down_since_.reset();

@@ -1,6 +1,7 @@
 #pragma once
 // One display node's loop (DESIGN.md: the agent), on the node's one MPI
-// thread. Frames from the gateway go into the FrameStore as they come; each
+// thread. Frames from the gateway go into the FrameStore as they come, and are
+// decoded on the DecodeThread, which the loop never waits for; each
 // pose tick from the gateway drives one local frame: every screen of this node
 // is drawn from the current remote frame, the node waits at the swap barrier
 // (which also agrees on the frame complete on every node), presents, logs the
@@ -18,6 +19,7 @@
 #include "common/concurrency/thread_pool.hpp"
 #include "common/config/cluster_config.hpp"
 #include "common/mpi/cluster_comms.hpp"
+#include "displaynode/decode_thread.hpp"
 #include "displaynode/frame_store.hpp"
 #include "displaynode/local_layer.hpp"
 #include "displaynode/presenter.hpp"
@@ -63,6 +65,7 @@ private:
     // One eye of a screen, reprojected for the tick's head from every view of the frame that can add to it.
     void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const math::Mat4& head, ImageView<Rgba8> out);
     void report(std::chrono::steady_clock::time_point now);
+    void absorb_decoded();  // what the DecodeThread finished joins the store
 
     const config::ClusterConfig& config_;
     config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
@@ -74,6 +77,7 @@ private:
     Presenter& presenter_;
     Receiver receiver_;
     FrameStore store_;
+    DecodeThread decoder_;
     std::optional<SwapLog> swap_log_;
     ScreenImageSender images_;  // the status page's view of this node's screens
     std::vector<Screen> screens_;

@@ -1,11 +1,13 @@
 // A node's frames: complete only with every tile its mark counts, decoded into
 // each view's images; UNCHANGED tiles keep the previous frame's pixels; a frame
-// cut off and begun again under its number; the frame on the screens is kept.
+// cut off and begun again under its number; the frame on the screens is kept; and decoding on a thread of
+// its own (DecodeThread), in order, bounded.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstring>
 
+#include "displaynode/decode_thread.hpp"
 #include "displaynode/frame_store.hpp"
 #include "tests/support/protocol_samples.hpp"
 
@@ -185,4 +187,80 @@ TEST(FrameStore, ATileThatDoesNotDecodeRefusesItsFrame) {
     EXPECT_NE(why.find("outside"), std::string::npos) << why;
     EXPECT_FALSE(store.frame(1));
     EXPECT_EQ(store.counters().frames_lost, 1u);
+}
+
+// Decoding on a thread of its own: in order, each frame with the one decoded before it, which has not
+// reached the store.
+TEST(DecodeThread, DecodesInOrderEachWithTheFrameBeforeIt) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    DecodeThread decoder(2);
+    s.views(1);
+    s.colour(1, 0, 10);
+    s.colour(1, 32, 20);
+    auto first = store.take_marked({1, 2});
+    ASSERT_TRUE(first);
+    decoder.submit(std::move(*first));
+    s.views(2);
+    s.unchanged(2, 0);
+    s.colour(2, 32, 30);
+    auto second = store.take_marked({2, 2});
+    ASSERT_TRUE(second);
+    decoder.submit(std::move(*second));
+    decoder.wait_until_idle();
+    const auto done = decoder.take_done();
+    ASSERT_EQ(done.size(), 2u);
+    EXPECT_EQ(done[0].number, 1u);
+    ASSERT_TRUE(done[1].frame) << done[1].error;
+    EXPECT_EQ(done[1].frame->view(0)->color.at(0, 0).r, 10) << "unchanged: frame 1's, decoded just before";
+    EXPECT_EQ(done[1].frame->view(0)->color.at(32, 0).r, 30);
+    for (const auto& r : done) store.add_decoded(r.frame);
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{1, 2}));
+    EXPECT_TRUE(decoder.take_done().empty());
+}
+
+TEST(DecodeThread, AFrameThatDoesNotDecodeIsReportedAndTheOneNeedingItFailsToo) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    DecodeThread decoder(1);
+    s.views(1);
+    store.on_tile({1, test::raw_color_tile(1, 0, 48, 0, 32, 32)});  // past the view's 64 columns
+    decoder.submit(*store.take_marked({1, 1}));
+    s.views(2);
+    s.unchanged(2, 0);
+    s.colour(2, 32, 30);
+    decoder.submit(*store.take_marked({2, 2}));
+    decoder.wait_until_idle();
+    const auto done = decoder.take_done();
+    ASSERT_EQ(done.size(), 2u);
+    EXPECT_FALSE(done[0].frame);
+    EXPECT_NE(done[0].error.find("outside"), std::string::npos) << done[0].error;
+    EXPECT_FALSE(done[1].frame);
+    EXPECT_NE(done[1].error.find("without frame 1"), std::string::npos) << done[1].error;
+    store.count_lost(2);
+    EXPECT_EQ(store.counters().frames_lost, 2u);
+}
+
+TEST(DecodeThread, FramesBeyondTheWaitingOnesDropTheOldestNeverTheNewest) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    DecodeThread decoder(1, 1);
+    constexpr std::uint64_t frames = 8;
+    for (std::uint64_t f = 1; f <= frames; ++f) {
+        s.views(f);
+        s.colour(f, 0, std::uint8_t(f));
+        s.colour(f, 32, std::uint8_t(f));
+        decoder.submit(*store.take_marked({f, 2}));
+    }
+    decoder.wait_until_idle();
+    const auto done = decoder.take_done();
+    const auto dropped = decoder.take_dropped();
+    EXPECT_EQ(done.size() + dropped, frames) << "each frame decoded or counted dropped";
+    ASSERT_FALSE(done.empty());
+    EXPECT_EQ(done.back().number, frames) << "the newest is never dropped";
+    EXPECT_TRUE(std::is_sorted(done.begin(), done.end(), [](const auto& a, const auto& b) { return a.number < b.number; }));
+    for (const auto& r : done) EXPECT_TRUE(r.frame) << r.error;
 }

@@ -1,0 +1,67 @@
+#pragma once
+// A display node decodes its remote frames here, on a thread and a pool of
+// its own, so that the frame loop (pose ticks, drawing, the swap barrier) never
+// waits for a frame's tiles to decode: decoding a 1600² frame takes longer
+// than a 60 Hz tick on a few cores, and at the barrier every other node would
+// wait for this one. Frames are decoded in the order they came, each with the
+// one decoded before it as its predecessor (UNCHANGED tiles need it, and it may
+// not have reached the FrameStore yet). At most `max_waiting` frames wait; a
+// frame beyond that drops the oldest waiting one (counted: the node reports it
+// lost, and the gateway sends the next frame whole). Any thread may submit and
+// take; results come out in order.
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/concurrency/thread_pool.hpp"
+#include "displaynode/frame_store.hpp"
+
+namespace hrr::displaynode {
+
+class DecodeThread {
+public:
+    struct Result {
+        std::uint64_t number = 0;
+        std::shared_ptr<const DecodedFrame> frame;  // null when it did not decode
+        std::string error;
+    };
+
+    // threads: the decoding pool's parallelism, this thread included (0: every core).
+    explicit DecodeThread(unsigned threads = 0, std::size_t max_waiting = 2);
+    ~DecodeThread();  // the frame being decoded is finished; those waiting are not
+    DecodeThread(const DecodeThread&) = delete;
+    DecodeThread& operator=(const DecodeThread&) = delete;
+
+    void submit(MarkedFrame frame);
+    // What was decoded (or failed) since the last call, in order (at most max_waiting + 2 are kept); and how
+    // many frames were dropped unseen.
+    std::vector<Result> take_done();
+    std::uint64_t take_dropped();
+    // Until nothing waits or decodes (tests; a node that stops need not).
+    void wait_until_idle();
+
+private:
+    void loop();
+
+    ThreadPool pool_;
+    std::size_t max_waiting_;
+    std::mutex mutex_;
+    std::condition_variable work_;
+    std::condition_variable idle_;
+    std::deque<MarkedFrame> waiting_;
+    std::vector<Result> done_;
+    std::uint64_t dropped_ = 0;
+    bool decoding_ = false;
+    bool stopping_ = false;
+    std::shared_ptr<const DecodedFrame> last_;  // the decoding thread's alone: the frame decoded last
+    std::thread thread_;                        // last: it starts once the rest exists
+};
+
+}  // namespace hrr::displaynode
