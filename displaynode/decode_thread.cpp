@@ -1,6 +1,9 @@
 #include "displaynode/decode_thread.hpp"
 
 #include <algorithm>
+#include <iterator>
+#include <map>
+#include <tuple>
 
 namespace hrr::displaynode {
 
@@ -16,12 +19,43 @@ DecodeThread::~DecodeThread() {
     thread_.join();
 }
 
+bool DecodeThread::fold(MarkedFrame&& older, MarkedFrame& newer) {
+    const auto& a = older.begin.views;
+    const auto& b = newer.begin.views;
+    const bool same_views = std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const protocol::FrameView& x, const protocol::FrameView& y) {
+        return x.spec.view_id == y.spec.view_id && x.spec.width == y.spec.width && x.spec.height == y.spec.height &&
+               x.spec.depth_convention == y.spec.depth_convention && x.tiles_x == y.tiles_x && x.tiles_y == y.tiles_y;
+    });
+    if (!same_views) return false;
+    using Position = std::tuple<std::uint16_t, protocol::Layer, std::uint16_t, std::uint16_t>;
+    const auto position = [](const protocol::Tile& t) { return Position{t.view_id, t.layer, t.x, t.y}; };
+    std::map<Position, protocol::Tile*> newer_at;
+    for (protocol::Tile& t : newer.tiles) newer_at[position(t)] = &t;
+    std::vector<protocol::Tile> only_older;  // appended after: newer_at points into newer.tiles
+    for (protocol::Tile& t : older.tiles) {
+        const auto it = newer_at.find(position(t));
+        if (it == newer_at.end()) {
+            only_older.push_back(std::move(t));  // the newer frame has no tile there: its pixels were the older one's
+        } else if (it->second->tile_flags & protocol::tile_flag::unchanged) {
+            *it->second = std::move(t);  // "as in the older frame": its tile, whatever it was (an UNCHANGED one now means
+                                         // as in the older frame's predecessor)
+        }
+    }
+    newer.tiles.insert(newer.tiles.end(), std::make_move_iterator(only_older.begin()), std::make_move_iterator(only_older.end()));
+    // Where neither has a tile, and where both said UNCHANGED, the pixels are the older frame's predecessor's.
+    newer.keeps_from = older.predecessor();
+    return true;
+}
+
 void DecodeThread::submit(MarkedFrame frame) {
     {
         std::lock_guard lock(mutex_);
         if (waiting_.size() >= max_waiting_) {
+            MarkedFrame oldest = std::move(waiting_.front());
             waiting_.pop_front();
-            ++dropped_;
+            MarkedFrame& next = waiting_.empty() ? frame : waiting_.front();
+            if (fold(std::move(oldest), next)) ++dropped_.folded;
+            else ++dropped_.lost;
         }
         waiting_.push_back(std::move(frame));
     }
@@ -33,43 +67,54 @@ std::vector<DecodeThread::Result> DecodeThread::take_done() {
     return std::exchange(done_, {});
 }
 
-std::uint64_t DecodeThread::take_dropped() {
+DecodeThread::Dropped DecodeThread::take_dropped() {
     std::lock_guard lock(mutex_);
-    return std::exchange(dropped_, 0);
+    return std::exchange(dropped_, {});
 }
 
 void DecodeThread::wait_until_idle() {
     std::unique_lock lock(mutex_);
-    idle_.wait(lock, [&] { return waiting_.empty() && !decoding_; });
+    idle_.wait(lock, [&] { return stopping_ || (waiting_.empty() && !decoding_); });
+}
+
+void DecodeThread::hold(bool held) {
+    {
+        std::lock_guard lock(mutex_);
+        held_ = held;
+    }
+    work_.notify_one();
 }
 
 void DecodeThread::loop() {
     std::unique_lock lock(mutex_);
     while (true) {
-        work_.wait(lock, [&] { return stopping_ || !waiting_.empty(); });
-        if (stopping_) return;
+        work_.wait(lock, [&] { return stopping_ || (!held_ && !waiting_.empty()); });
+        if (stopping_) break;
         MarkedFrame frame = std::move(waiting_.front());
         waiting_.pop_front();
         decoding_ = true;
         lock.unlock();
         Result result{frame.number, nullptr, {}};
-        auto decoded = std::make_shared<DecodedFrame>();
         try {
+            auto decoded = std::make_shared<DecodedFrame>();
             if (auto error = FrameStore::decode(frame, last_.get(), pool_, *decoded)) result.error = std::move(*error);
             else result.frame = last_ = std::move(decoded);
         } catch (const std::exception& e) {  // out of memory for a frame's images: that frame is lost, not the node
             result.error = e.what();
+        } catch (...) {
+            result.error = "decoding failed";
         }
         lock.lock();
         decoding_ = false;
         // Bounded too: results nobody takes (a loop that stopped) do not pile up images.
         if (done_.size() > max_waiting_ + 1) {
             done_.erase(done_.begin());
-            ++dropped_;
+            ++dropped_.lost;
         }
         done_.push_back(std::move(result));
         if (waiting_.empty()) idle_.notify_all();
     }
+    idle_.notify_all();
 }
 
 }  // namespace hrr::displaynode

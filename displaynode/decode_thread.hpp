@@ -6,9 +6,13 @@
 // wait for this one. Frames are decoded in the order they came, each with the
 // one decoded before it as its predecessor (UNCHANGED tiles need it, and it may
 // not have reached the FrameStore yet). At most `max_waiting` frames wait; a
-// frame beyond that drops the oldest waiting one (counted: the node reports it
-// lost, and the gateway sends the next frame whole). Any thread may submit and
-// take; results come out in order.
+// frame beyond that drops the oldest waiting one, folded into the frame after
+// it: the later frame's UNCHANGED tiles take the dropped frame's tiles there,
+// and it keeps the rest from the dropped frame's predecessor, so nothing that
+// follows is refused and the gateway need not resend (the queue only skips a
+// frame, as a slow node should). Frames of other views cannot be folded: the
+// dropped one is lost then (the node reports it; the gateway sends the next
+// frame whole). Any thread may submit and take; results come out in order.
 
 #include <condition_variable>
 #include <cstdint>
@@ -40,12 +44,20 @@ public:
     DecodeThread& operator=(const DecodeThread&) = delete;
 
     void submit(MarkedFrame frame);
-    // What was decoded (or failed) since the last call, in order (at most max_waiting + 2 are kept); and how
-    // many frames were dropped unseen.
+    // What was decoded (or failed) since the last call, in order (at most max_waiting + 2 are kept); and the
+    // frames dropped unseen since: folded into a later one, or lost.
     std::vector<Result> take_done();
-    std::uint64_t take_dropped();
-    // Until nothing waits or decodes (tests; a node that stops need not).
+    struct Dropped {
+        std::uint64_t folded = 0, lost = 0;
+    };
+    Dropped take_dropped();
+    // Until nothing waits or decodes, or it stops.
     void wait_until_idle();
+    // Holding, nothing more is taken up to decode (what decodes finishes): for tests, which need frames to wait.
+    void hold(bool held);
+
+    // `older`, dropped, into `newer`, the frame after it: false (and `newer` as it was) when their views differ.
+    static bool fold(MarkedFrame&& older, MarkedFrame& newer);
 
 private:
     void loop();
@@ -57,7 +69,8 @@ private:
     std::condition_variable idle_;
     std::deque<MarkedFrame> waiting_;
     std::vector<Result> done_;
-    std::uint64_t dropped_ = 0;
+    Dropped dropped_;
+    bool held_ = false;
     bool decoding_ = false;
     bool stopping_ = false;
     std::shared_ptr<const DecodedFrame> last_;  // the decoding thread's alone: the frame decoded last

@@ -51,7 +51,7 @@ std::optional<std::uint64_t> FrameStore::on_mark(const cluster::FrameMark& mark,
     auto marked = take_marked(mark, why);
     if (!marked) return std::nullopt;
     auto frame = std::make_shared<DecodedFrame>();
-    const auto before = complete_.find(marked->number - 1);
+    const auto before = complete_.find(marked->predecessor());
     if (auto error = decode(*marked, before == complete_.end() ? nullptr : before->second.get(), pool_, *frame)) {
         count_lost();
         if (why) *why = "frame " + std::to_string(marked->number) + ": " + *error;
@@ -98,10 +98,10 @@ std::optional<std::string> FrameStore::decode(const MarkedFrame& open, const Dec
     out.timestep = open.begin.timestep;
     out.screen_views = open.screen_views;
     // UNCHANGED means "as in the frame before": only that frame will do, not an older one.
-    if (previous && previous->number != open.number - 1) previous = nullptr;
+    if (previous && previous->number != open.predecessor()) previous = nullptr;
     for (const Tile& t : open.tiles)
         if ((t.tile_flags & tile_flag::unchanged) && (!previous || !previous->view(t.view_id)))
-            return "UNCHANGED tiles of view " + std::to_string(t.view_id) + " without frame " + std::to_string(open.number - 1) + " to keep";
+            return "UNCHANGED tiles of view " + std::to_string(t.view_id) + " without frame " + std::to_string(open.predecessor()) + " to keep";
     for (const FrameView& v : open.begin.views) {
         DecodedView d{v, {}, {}};
         const DecodedView* before = previous ? previous->view(v.spec.view_id) : nullptr;

@@ -51,13 +51,17 @@ struct MarkedFrame {
     protocol::FrameBegin begin;
     bool screen_views = true;
     std::vector<protocol::Tile> tiles;
+    // The frame its UNCHANGED tiles keep pixels of: the one before it, unless frames in between were folded
+    // into it (DecodeThread) and it now keeps those of the one before them.
+    std::uint64_t keeps_from = 0;
+    std::uint64_t predecessor() const { return keeps_from ? keeps_from : number - 1; }
 };
 
 struct FrameStoreCounters {
     std::uint64_t complete = 0;    // frames decoded whole
     std::uint64_t discarded = 0;   // begun and never complete: cut off, or a tile count that did not match
     std::uint64_t refused = 0;     // tiles outside a frame, or frames whose tiles did not decode
-    std::uint64_t frames_lost = 0; // frames begun and never shown: discarded, their views or tiles refused (the gateway is told)
+    std::uint64_t frames_lost = 0; // frames begun and never complete here: discarded (a cut-off one too), their views or tiles refused (the gateway is told)
 };
 
 class FrameStore {

@@ -120,10 +120,11 @@ void NodeAgent::absorb_decoded() {
             spdlog::warn("rank {}: frame {} not shown: {}", comms_.rank(), r.number, r.error);
         }
     }
-    if (const auto dropped = decoder_.take_dropped()) {
-        store_.count_lost(dropped);
-        spdlog::info("rank {}: {} frame(s) not decoded: newer ones came while it decoded", comms_.rank(), dropped);
-    }
+    const auto dropped = decoder_.take_dropped();
+    if (dropped.lost) store_.count_lost(dropped.lost);
+    if (dropped.folded + dropped.lost)
+        spdlog::debug("rank {}: {} frame(s) skipped, newer ones coming while it decoded ({} lost)", comms_.rank(), dropped.folded + dropped.lost,
+                      dropped.lost);
 }
 
 void NodeAgent::on_tick(const cluster::PoseTick& tick) {
@@ -246,10 +247,17 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
 // About once a second, what the gateway's /status shows of this node.
 void NodeAgent::report(Clock::time_point now) {
     const double seconds = std::chrono::duration<double>(now - last_report_).count();
-    if (seconds < 1.0) return;
-    figures_.local_fps = double(figures_.swaps - swaps_at_report_) / seconds;
-    swaps_at_report_ = figures_.swaps;
-    last_report_ = now;
+    // A frame lost here is said at once, not within the second: the gateway sends the next frame whole, and
+    // until then every frame with UNCHANGED tiles is refused here and holds the other nodes back.
+    const bool lost_more = store_.counters().frames_lost != lost_reported_;
+    if (seconds < 1.0 && !lost_more) return;
+    lost_reported_ = store_.counters().frames_lost;
+    const bool due = seconds >= 1.0;
+    if (due) {  // the rate over a second or more, never over the few ticks before such a word
+        figures_.local_fps = double(figures_.swaps - swaps_at_report_) / seconds;
+        swaps_at_report_ = figures_.swaps;
+        last_report_ = now;
+    }
     const FrameStoreHeld held = store_.held();
     const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
                                                           figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0),
@@ -258,7 +266,7 @@ void NodeAgent::report(Clock::time_point now) {
     MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
     // The gateway keeps the last images it got: screens that show what they showed then are not copied and
     // encoded again (a still head over a still scene costs the node no PNG every 2 s).
-    if (images_.wants(now) && drawn_for_ != offered_for_) {
+    if (due && images_.wants(now) && drawn_for_ != offered_for_) {
         std::vector<ScreenImageSender::Shot> shots;
         for (const Screen& s : screens_) shots.push_back({s.name, s.image});
         images_.offer(std::move(shots), now);

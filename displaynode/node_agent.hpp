@@ -96,6 +96,7 @@ private:
     std::optional<std::chrono::steady_clock::time_point> link_down_since_;
     std::chrono::steady_clock::time_point last_report_;
     std::uint64_t swaps_at_report_ = 0;
+    std::uint64_t lost_reported_ = 0;  // frames_lost as the gateway last heard it
     std::uint64_t last_tick_ = 0;  // the gateway's; ticks count the barrier's rounds
     AgentFigures figures_;
 };

@@ -212,6 +212,7 @@ TEST(DecodeThread, DecodesInOrderEachWithTheFrameBeforeIt) {
     const auto done = decoder.take_done();
     ASSERT_EQ(done.size(), 2u);
     EXPECT_EQ(done[0].number, 1u);
+    ASSERT_TRUE(done[0].frame) << done[0].error;
     ASSERT_TRUE(done[1].frame) << done[1].error;
     EXPECT_EQ(done[1].frame->view(0)->color.at(0, 0).r, 10) << "unchanged: frame 1's, decoded just before";
     EXPECT_EQ(done[1].frame->view(0)->color.at(32, 0).r, 30);
@@ -243,24 +244,110 @@ TEST(DecodeThread, AFrameThatDoesNotDecodeIsReportedAndTheOneNeedingItFailsToo) 
     EXPECT_EQ(store.counters().frames_lost, 2u);
 }
 
-TEST(DecodeThread, FramesBeyondTheWaitingOnesDropTheOldestNeverTheNewest) {
+// Frames beyond the waiting one are folded into the frame after them, held back from decoding so that they
+// wait: the later frame takes the dropped one's tiles where it keeps them, and nothing is refused.
+TEST(DecodeThread, AFrameDroppedFromTheWaitingOnesIsFoldedIntoTheNext) {
     ThreadPool pool(1);
     FrameStore store(pool);
     Sender s{store};
     DecodeThread decoder(1, 1);
+    ASSERT_TRUE(s.whole(1, 10, 20));  // decoded here; the decoder starts with frame 2
+    decoder.hold(true);
+    s.views(2);
+    s.colour(2, 0, 30);
+    s.unchanged(2, 32);
+    decoder.submit(*store.take_marked({2, 2}));
+    s.views(3);
+    s.unchanged(3, 0);
+    s.colour(3, 32, 40);
+    decoder.submit(*store.take_marked({3, 2}));  // frame 2 goes, into frame 3: its left tile, 30
+    s.views(4);
+    s.unchanged(4, 0);  // as in frame 3: 30, from frame 2
+    decoder.submit(*store.take_marked({4, 1}));  // frame 3 goes, into frame 4; the right is frame 3's 40
+    const auto dropped = decoder.take_dropped();
+    EXPECT_EQ(dropped.folded, 2u);
+    EXPECT_EQ(dropped.lost, 0u);
+    decoder.hold(false);
+    decoder.wait_until_idle();
+    const auto done = decoder.take_done();
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_EQ(done[0].number, 4u);
+    ASSERT_TRUE(done[0].frame) << done[0].error;
+    EXPECT_EQ(done[0].frame->view(0)->color.at(0, 0).r, 30);
+    EXPECT_EQ(done[0].frame->view(0)->color.at(32, 0).r, 40);
+}
+
+TEST(DecodeThread, AFoldedFrameKeepsWhatTheDroppedOneKeptFromItsPredecessor) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    DecodeThread decoder(1, 1);
+    s.views(1);
+    s.colour(1, 0, 10);
+    s.colour(1, 32, 20);
+    decoder.submit(*store.take_marked({1, 2}));
+    decoder.wait_until_idle();  // frame 1 decoded: the decoder's predecessor
+    decoder.hold(true);
+    s.views(2);
+    s.colour(2, 0, 50);  // only its left tile came (the right not routed to this node): its right is frame 1's
+    decoder.submit(*store.take_marked({2, 1}));
+    s.views(3);
+    s.unchanged(3, 0);
+    s.unchanged(3, 32);
+    decoder.submit(*store.take_marked({3, 2}));
+    decoder.hold(false);
+    decoder.wait_until_idle();
+    const auto done = decoder.take_done();
+    ASSERT_EQ(done.size(), 2u);
+    ASSERT_TRUE(done[1].frame) << done[1].error;
+    EXPECT_EQ(done[1].number, 3u);
+    EXPECT_EQ(done[1].frame->view(0)->color.at(0, 0).r, 50) << "frame 2's, folded in";
+    EXPECT_EQ(done[1].frame->view(0)->color.at(32, 0).r, 20) << "frame 1's, which frame 2 kept";
+}
+
+TEST(DecodeThread, AFrameOfOtherViewsCannotBeFoldedAndIsLost) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    DecodeThread decoder(1, 1);
+    decoder.hold(true);
+    s.views(1);
+    s.colour(1, 0, 10);
+    s.colour(1, 32, 20);
+    decoder.submit(*store.take_marked({1, 2}));
+    store.on_views({2, test::frame_for(2, 2, test::simple_view(0, 32, 32), 1, 1)});  // another size
+    decoder.submit(*store.take_marked({2, 0}));
+    const auto dropped = decoder.take_dropped();
+    EXPECT_EQ(dropped.lost, 1u);
+    EXPECT_EQ(dropped.folded, 0u);
+    decoder.hold(false);
+    decoder.wait_until_idle();
+    const auto done = decoder.take_done();
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_TRUE(done[0].frame) << "frame 2 needs nothing of frame 1";
+}
+
+TEST(DecodeThread, HeldBackManyFramesOnlyTheNewestIsDecoded) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    DecodeThread decoder(1, 1);
+    decoder.hold(true);
     constexpr std::uint64_t frames = 8;
     for (std::uint64_t f = 1; f <= frames; ++f) {
         s.views(f);
         s.colour(f, 0, std::uint8_t(f));
-        s.colour(f, 32, std::uint8_t(f));
+        if (f == 1) s.colour(f, 32, 99);
+        else s.unchanged(f, 32);  // frame 1's, through every fold
         decoder.submit(*store.take_marked({f, 2}));
     }
+    EXPECT_EQ(decoder.take_dropped().folded, frames - 1);
+    decoder.hold(false);
     decoder.wait_until_idle();
     const auto done = decoder.take_done();
-    const auto dropped = decoder.take_dropped();
-    EXPECT_EQ(done.size() + dropped, frames) << "each frame decoded or counted dropped";
-    ASSERT_FALSE(done.empty());
-    EXPECT_EQ(done.back().number, frames) << "the newest is never dropped";
-    EXPECT_TRUE(std::is_sorted(done.begin(), done.end(), [](const auto& a, const auto& b) { return a.number < b.number; }));
-    for (const auto& r : done) EXPECT_TRUE(r.frame) << r.error;
+    ASSERT_EQ(done.size(), 1u);
+    ASSERT_TRUE(done[0].frame) << done[0].error;
+    EXPECT_EQ(done[0].number, frames);
+    EXPECT_EQ(done[0].frame->view(0)->color.at(0, 0).r, frames);
+    EXPECT_EQ(done[0].frame->view(0)->color.at(32, 0).r, 99);
 }
