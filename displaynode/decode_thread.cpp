@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <iterator>
 #include <map>
+#include <new>
 #include <tuple>
 
 namespace hrr::displaynode {
@@ -20,28 +21,46 @@ DecodeThread::~DecodeThread() {
 }
 
 bool DecodeThread::fold(MarkedFrame&& older, MarkedFrame& newer) {
+    // Only the frame right before: a frame lost between them changed what `newer` keeps, and `older` does not have it.
+    if (newer.predecessor() != older.number) return false;
+    // The same views, so that `newer` starts where `older` started (its predecessor's copy, or background).
+    // Their matrices may differ (the head moved): the decoded frame takes `newer`'s, as it would have.
+    const auto same_base = [](const protocol::FrameView& x, const protocol::FrameView& y) {
+        return x.spec.view_id == y.spec.view_id && x.spec.width == y.spec.width && x.spec.height == y.spec.height &&
+               x.spec.depth_convention == y.spec.depth_convention && x.background == y.background && x.tiles_x == y.tiles_x &&
+               x.tiles_y == y.tiles_y;
+    };
     const auto& a = older.begin.views;
     const auto& b = newer.begin.views;
-    const bool same_views = std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const protocol::FrameView& x, const protocol::FrameView& y) {
-        return x.spec.view_id == y.spec.view_id && x.spec.width == y.spec.width && x.spec.height == y.spec.height &&
-               x.spec.depth_convention == y.spec.depth_convention && x.tiles_x == y.tiles_x && x.tiles_y == y.tiles_y;
-    });
-    if (!same_views) return false;
+    if (!std::equal(a.begin(), a.end(), b.begin(), b.end(), same_base)) return false;
     using Position = std::tuple<std::uint16_t, protocol::Layer, std::uint16_t, std::uint16_t>;
     const auto position = [](const protocol::Tile& t) { return Position{t.view_id, t.layer, t.x, t.y}; };
-    std::map<Position, protocol::Tile*> newer_at;
-    for (protocol::Tile& t : newer.tiles) newer_at[position(t)] = &t;
-    std::vector<protocol::Tile> only_older;  // appended after: newer_at points into newer.tiles
+    const auto overlap = [](const protocol::Tile& p, const protocol::Tile& q) {
+        return p.view_id == q.view_id && p.layer == q.layer && p.x < q.x + q.w && q.x < p.x + p.w && p.y < q.y + q.h && q.y < p.y + p.h;
+    };
+    // Decided before anything changes: tiles of one grid (another tile size cannot fold), and room for the result.
+    std::map<Position, std::size_t> newer_at;  // indexes, not pointers: newer.tiles grows below
+    for (std::size_t i = 0; i < newer.tiles.size(); ++i) newer_at[position(newer.tiles[i])] = i;
+    std::vector<protocol::Tile*> only_older;
     for (protocol::Tile& t : older.tiles) {
         const auto it = newer_at.find(position(t));
         if (it == newer_at.end()) {
-            only_older.push_back(std::move(t));  // the newer frame has no tile there: its pixels were the older one's
-        } else if (it->second->tile_flags & protocol::tile_flag::unchanged) {
-            *it->second = std::move(t);  // "as in the older frame": its tile, whatever it was (an UNCHANGED one now means
-                                         // as in the older frame's predecessor)
+            if (std::any_of(newer.tiles.begin(), newer.tiles.end(), [&](const protocol::Tile& n) { return overlap(t, n); })) return false;
+            only_older.push_back(&t);
+        } else if (newer.tiles[it->second].w != t.w || newer.tiles[it->second].h != t.h) {
+            return false;
         }
     }
-    newer.tiles.insert(newer.tiles.end(), std::make_move_iterator(only_older.begin()), std::make_move_iterator(only_older.end()));
+    newer.tiles.reserve(newer.tiles.size() + only_older.size());  // may throw: nothing has changed yet
+    for (protocol::Tile& t : older.tiles) {
+        const auto it = newer_at.find(position(t));
+        if (it == newer_at.end()) continue;
+        // "As in the older frame": its tile, whatever it was (an UNCHANGED one now means as in its predecessor).
+        protocol::Tile& kept = newer.tiles[it->second];
+        if (kept.tile_flags & protocol::tile_flag::unchanged) kept = std::move(t);
+    }
+    // Where the newer frame has no tile, its pixels were the older one's.
+    for (protocol::Tile* t : only_older) newer.tiles.push_back(std::move(*t));
     // Where neither has a tile, and where both said UNCHANGED, the pixels are the older frame's predecessor's.
     newer.keeps_from = older.predecessor();
     return true;
@@ -54,7 +73,12 @@ void DecodeThread::submit(MarkedFrame frame) {
             MarkedFrame oldest = std::move(waiting_.front());
             waiting_.pop_front();
             MarkedFrame& next = waiting_.empty() ? frame : waiting_.front();
-            if (fold(std::move(oldest), next)) ++dropped_.folded;
+            bool folded = false;
+            try {
+                folded = fold(std::move(oldest), next);
+            } catch (const std::bad_alloc&) {  // no room for the folded frame: the older one is lost, the newer as it was
+            }
+            if (folded) ++dropped_.folded;
             else ++dropped_.lost;
         }
         waiting_.push_back(std::move(frame));

@@ -56,7 +56,8 @@ public:
     // Holding, nothing more is taken up to decode (what decodes finishes): for tests, which need frames to wait.
     void hold(bool held);
 
-    // `older`, dropped, into `newer`, the frame after it: false (and `newer` as it was) when their views differ.
+    // `older`, dropped, into `newer`, the frame right after it: false, and `newer` as it was, when a frame
+    // was lost between them, their views differ, or their tiles are of different grids.
     static bool fold(MarkedFrame&& older, MarkedFrame& newer);
 
 private:

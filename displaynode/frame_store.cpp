@@ -36,7 +36,7 @@ void FrameStore::on_views(const cluster::FrameViews& views) {
         ++counters_.frames_lost;
         return;
     }
-    open_ = Assembling{MarkedFrame{views.frame, views.begin, views.screen_views, {}}, tiles};
+    open_ = Assembling{MarkedFrame{views.frame, views.begin, views.screen_views, {}, std::nullopt}, tiles};
 }
 
 void FrameStore::on_tile(cluster::FrameTile&& tile) {

@@ -53,8 +53,8 @@ struct MarkedFrame {
     std::vector<protocol::Tile> tiles;
     // The frame its UNCHANGED tiles keep pixels of: the one before it, unless frames in between were folded
     // into it (DecodeThread) and it now keeps those of the one before them.
-    std::uint64_t keeps_from = 0;
-    std::uint64_t predecessor() const { return keeps_from ? keeps_from : number - 1; }
+    std::optional<std::uint64_t> keeps_from;
+    std::uint64_t predecessor() const { return keeps_from.value_or(number - 1); }
 };
 
 struct FrameStoreCounters {

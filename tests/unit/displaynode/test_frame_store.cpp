@@ -9,6 +9,7 @@
 
 #include "displaynode/decode_thread.hpp"
 #include "displaynode/frame_store.hpp"
+#include "protocol/codec/frame_decoder.hpp"
 #include "tests/support/protocol_samples.hpp"
 
 using namespace hrr;
@@ -350,4 +351,118 @@ TEST(DecodeThread, HeldBackManyFramesOnlyTheNewestIsDecoded) {
     EXPECT_EQ(done[0].number, frames);
     EXPECT_EQ(done[0].frame->view(0)->color.at(0, 0).r, frames);
     EXPECT_EQ(done[0].frame->view(0)->color.at(32, 0).r, 99);
+}
+
+// Folding needs the frame right before: frame 6 was lost here, so frame 7's UNCHANGED tiles keep pixels
+// that frame 5 does not have; and the views' base (size, depth convention, background) must be the same.
+TEST(DecodeThread, NoFoldAcrossALostFrameOrOtherBackgrounds) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    DecodeThread decoder(1, 1);
+    decoder.hold(true);
+    s.views(5);
+    s.colour(5, 0, 10);
+    s.colour(5, 32, 20);
+    decoder.submit(*store.take_marked({5, 2}));
+    s.views(6);
+    s.colour(6, 0, 30);
+    EXPECT_FALSE(store.take_marked({6, 2})) << "short of a tile";
+    s.views(7);
+    s.unchanged(7, 0);
+    s.colour(7, 32, 40);
+    decoder.submit(*store.take_marked({7, 2}));
+    auto dropped = decoder.take_dropped();
+    EXPECT_EQ(dropped.folded, 0u);
+    EXPECT_EQ(dropped.lost, 1u);
+    decoder.hold(false);
+    decoder.wait_until_idle();
+    auto done = decoder.take_done();
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_FALSE(done[0].frame) << "frame 7 without frame 6 is refused, not shown with frame 5's pixels";
+    EXPECT_NE(done[0].error.find("without frame 6"), std::string::npos) << done[0].error;
+
+    decoder.hold(true);
+    s.views(8);
+    s.colour(8, 0, 10);
+    s.colour(8, 32, 20);
+    decoder.submit(*store.take_marked({8, 2}));
+    FrameBegin other = test::frame_for(9, 9, test::simple_view(0, 64, 32), 2, 1);
+    other.views[0].background = {0.5f, 0.5f, 0.5f, 1.0f};
+    store.on_views({9, other});
+    s.colour(9, 0, 50);
+    s.colour(9, 32, 60);
+    decoder.submit(*store.take_marked({9, 2}));
+    dropped = decoder.take_dropped();
+    EXPECT_EQ(dropped.lost, 1u) << "another background: frame 8 cannot fold into 9";
+    decoder.hold(false);
+    decoder.wait_until_idle();
+    done = decoder.take_done();
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_TRUE(done[0].frame) << done[0].error;
+}
+
+// Several views and both layers, BACKGROUND and UNCHANGED on both sides of a fold.
+TEST(DecodeThread, AFoldKeepsLayersAndViewsApart) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    DecodeThread decoder(1, 1);
+    auto begin_of = [](std::uint64_t n) {
+        FrameBegin b = test::frame_for(n, n, test::simple_view(0, 32, 32), 1, 1);
+        FrameView second = b.views[0];
+        second.spec.view_id = 1;
+        b.views.push_back(second);
+        return b;
+    };
+    auto colour = [&](std::uint64_t n, std::uint16_t view, std::uint8_t value) {
+        Tile t = test::raw_color_tile(n, view, 0, 0, 32, 32);
+        std::fill(t.data.begin(), t.data.end(), value);
+        store.on_tile({n, std::move(t)});
+    };
+    auto depth = [&](std::uint64_t n, std::uint16_t view, float value) {
+        Tile t = test::raw_color_tile(n, view, 0, 0, 32, 32);
+        t.layer = Layer::depth;
+        t.codec = Codec::f32;
+        for (std::size_t i = 0; i < t.data.size(); i += 4) std::memcpy(&t.data[i], &value, 4);
+        store.on_tile({n, std::move(t)});
+    };
+    auto flagged = [&](std::uint64_t n, std::uint16_t view, Layer layer, std::uint8_t flag) {
+        Tile t = test::raw_color_tile(n, view, 0, 0, 32, 32);
+        t.layer = layer;
+        t.tile_flags = flag;
+        t.raw_size = 0;
+        t.data.clear();
+        store.on_tile({n, std::move(t)});
+    };
+    store.on_views({1, begin_of(1)});
+    colour(1, 0, 10);
+    depth(1, 0, 0.25f);
+    colour(1, 1, 11);
+    depth(1, 1, 0.75f);
+    decoder.submit(*store.take_marked({1, 4}));
+    decoder.wait_until_idle();
+    decoder.hold(true);
+    store.on_views({2, begin_of(2)});
+    colour(2, 0, 20);                                       // view 0 colour changes
+    flagged(2, 0, Layer::depth, tile_flag::unchanged);      // its depth stays 0.25
+    flagged(2, 1, Layer::color, tile_flag::background);     // view 1 colour: background
+    depth(2, 1, 0.5f);                                      // view 1 depth changes
+    decoder.submit(*store.take_marked({2, 4}));
+    store.on_views({3, begin_of(3)});
+    flagged(3, 0, Layer::color, tile_flag::unchanged);      // 20, from frame 2
+    flagged(3, 0, Layer::depth, tile_flag::unchanged);      // 0.25, through frame 2 from frame 1
+    flagged(3, 1, Layer::color, tile_flag::unchanged);      // background, from frame 2
+    flagged(3, 1, Layer::depth, tile_flag::unchanged);      // 0.5, from frame 2
+    decoder.submit(*store.take_marked({3, 4}));
+    EXPECT_EQ(decoder.take_dropped().folded, 1u);
+    decoder.hold(false);
+    decoder.wait_until_idle();
+    const auto done = decoder.take_done();
+    ASSERT_EQ(done.size(), 2u);
+    const auto& f = done[1].frame;
+    ASSERT_TRUE(f) << done[1].error;
+    EXPECT_EQ(f->view(0)->color.at(0, 0).r, 20);
+    EXPECT_EQ(f->view(0)->depth.at(0, 0), 0.25f);
+    EXPECT_EQ(f->view(1)->color.at(0, 0), codec::to_rgba8(begin_of(3).views[1].background));
+    EXPECT_EQ(f->view(1)->depth.at(0, 0), 0.5f);
 }
