@@ -190,19 +190,38 @@ TEST(FrameStore, ATileThatDoesNotDecodeRefusesItsFrame) {
     EXPECT_EQ(store.counters().frames_lost, 1u);
 }
 
-// Decoding on a thread of its own: in order, each frame with the one decoded before it, which has not
-// reached the store.
-TEST(DecodeThread, DecodesInOrderEachWithTheFrameBeforeIt) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
+// Decoding on a thread of its own, with one frame at most waiting: a store to assemble frames, and the
+// thread, held back where a test needs frames to wait.
+class Decoding : public ::testing::Test {
+protected:
+    // Frame `number` whole (both colour tiles), to the thread.
+    void submit_whole(std::uint64_t number, std::uint8_t left, std::uint8_t right) {
+        s.views(number);
+        s.colour(number, 0, left);
+        s.colour(number, 32, right);
+        decoder.submit(*store.take_marked({number, 2}));
+    }
+    // The thread let go, and what it decoded once nothing waits.
+    std::vector<DecodeThread::Result> released() {
+        decoder.hold(false);
+        decoder.wait_until_idle();
+        return decoder.take_done();
+    }
+    ThreadPool pool{1};
+    FrameStore store{pool};
     Sender s{store};
-    DecodeThread decoder(2);
+    DecodeThread decoder{1, 1};
+};
+
+// In order, each frame with the one decoded before it, which has not reached the store.
+TEST_F(Decoding, DecodesInOrderEachWithTheFrameBeforeIt) {
     s.views(1);
     s.colour(1, 0, 10);
     s.colour(1, 32, 20);
     auto first = store.take_marked({1, 2});
     ASSERT_TRUE(first);
     decoder.submit(std::move(*first));
+    decoder.wait_until_idle();  // decoded, not in the store: one frame waits at most, and frame 2 is not to fold it
     s.views(2);
     s.unchanged(2, 0);
     s.colour(2, 32, 30);
@@ -222,14 +241,11 @@ TEST(DecodeThread, DecodesInOrderEachWithTheFrameBeforeIt) {
     EXPECT_TRUE(decoder.take_done().empty());
 }
 
-TEST(DecodeThread, AFrameThatDoesNotDecodeIsReportedAndTheOneNeedingItFailsToo) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
-    Sender s{store};
-    DecodeThread decoder(1);
+TEST_F(Decoding, AFrameThatDoesNotDecodeIsReportedAndTheOneNeedingItFailsToo) {
     s.views(1);
     store.on_tile({1, test::raw_color_tile(1, 0, 48, 0, 32, 32)});  // past the view's 64 columns
     decoder.submit(*store.take_marked({1, 1}));
+    decoder.wait_until_idle();
     s.views(2);
     s.unchanged(2, 0);
     s.colour(2, 32, 30);
@@ -247,11 +263,7 @@ TEST(DecodeThread, AFrameThatDoesNotDecodeIsReportedAndTheOneNeedingItFailsToo) 
 
 // Frames beyond the waiting one are folded into the frame after them, held back from decoding so that they
 // wait: the later frame takes the dropped one's tiles where it keeps them, and nothing is refused.
-TEST(DecodeThread, AFrameDroppedFromTheWaitingOnesIsFoldedIntoTheNext) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
-    Sender s{store};
-    DecodeThread decoder(1, 1);
+TEST_F(Decoding, AFrameDroppedFromTheWaitingOnesIsFoldedIntoTheNext) {
     ASSERT_TRUE(s.whole(1, 10, 20));  // decoded here; the decoder starts with frame 2
     decoder.hold(true);
     s.views(2);
@@ -268,9 +280,7 @@ TEST(DecodeThread, AFrameDroppedFromTheWaitingOnesIsFoldedIntoTheNext) {
     const auto dropped = decoder.take_dropped();
     EXPECT_EQ(dropped.folded, 2u);
     EXPECT_EQ(dropped.lost, 0u);
-    decoder.hold(false);
-    decoder.wait_until_idle();
-    const auto done = decoder.take_done();
+    const auto done = released();
     ASSERT_EQ(done.size(), 1u);
     EXPECT_EQ(done[0].number, 4u);
     ASSERT_TRUE(done[0].frame) << done[0].error;
@@ -278,15 +288,8 @@ TEST(DecodeThread, AFrameDroppedFromTheWaitingOnesIsFoldedIntoTheNext) {
     EXPECT_EQ(done[0].frame->view(0)->color.at(32, 0).r, 40);
 }
 
-TEST(DecodeThread, AFoldedFrameKeepsWhatTheDroppedOneKeptFromItsPredecessor) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
-    Sender s{store};
-    DecodeThread decoder(1, 1);
-    s.views(1);
-    s.colour(1, 0, 10);
-    s.colour(1, 32, 20);
-    decoder.submit(*store.take_marked({1, 2}));
+TEST_F(Decoding, AFoldedFrameKeepsWhatTheDroppedOneKeptFromItsPredecessor) {
+    submit_whole(1, 10, 20);
     decoder.wait_until_idle();  // frame 1 decoded: the decoder's predecessor
     decoder.hold(true);
     s.views(2);
@@ -296,9 +299,7 @@ TEST(DecodeThread, AFoldedFrameKeepsWhatTheDroppedOneKeptFromItsPredecessor) {
     s.unchanged(3, 0);
     s.unchanged(3, 32);
     decoder.submit(*store.take_marked({3, 2}));
-    decoder.hold(false);
-    decoder.wait_until_idle();
-    const auto done = decoder.take_done();
+    const auto done = released();
     ASSERT_EQ(done.size(), 2u);
     ASSERT_TRUE(done[1].frame) << done[1].error;
     EXPECT_EQ(done[1].number, 3u);
@@ -306,33 +307,20 @@ TEST(DecodeThread, AFoldedFrameKeepsWhatTheDroppedOneKeptFromItsPredecessor) {
     EXPECT_EQ(done[1].frame->view(0)->color.at(32, 0).r, 20) << "frame 1's, which frame 2 kept";
 }
 
-TEST(DecodeThread, AFrameOfOtherViewsCannotBeFoldedAndIsLost) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
-    Sender s{store};
-    DecodeThread decoder(1, 1);
+TEST_F(Decoding, AFrameOfOtherViewsCannotBeFoldedAndIsLost) {
     decoder.hold(true);
-    s.views(1);
-    s.colour(1, 0, 10);
-    s.colour(1, 32, 20);
-    decoder.submit(*store.take_marked({1, 2}));
+    submit_whole(1, 10, 20);
     store.on_views({2, test::frame_for(2, 2, test::simple_view(0, 32, 32), 1, 1)});  // another size
     decoder.submit(*store.take_marked({2, 0}));
     const auto dropped = decoder.take_dropped();
     EXPECT_EQ(dropped.lost, 1u);
     EXPECT_EQ(dropped.folded, 0u);
-    decoder.hold(false);
-    decoder.wait_until_idle();
-    const auto done = decoder.take_done();
+    const auto done = released();
     ASSERT_EQ(done.size(), 1u);
     EXPECT_TRUE(done[0].frame) << "frame 2 needs nothing of frame 1";
 }
 
-TEST(DecodeThread, HeldBackManyFramesOnlyTheNewestIsDecoded) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
-    Sender s{store};
-    DecodeThread decoder(1, 1);
+TEST_F(Decoding, HeldBackManyFramesOnlyTheNewestIsDecoded) {
     decoder.hold(true);
     constexpr std::uint64_t frames = 8;
     for (std::uint64_t f = 1; f <= frames; ++f) {
@@ -343,9 +331,7 @@ TEST(DecodeThread, HeldBackManyFramesOnlyTheNewestIsDecoded) {
         decoder.submit(*store.take_marked({f, 2}));
     }
     EXPECT_EQ(decoder.take_dropped().folded, frames - 1);
-    decoder.hold(false);
-    decoder.wait_until_idle();
-    const auto done = decoder.take_done();
+    const auto done = released();
     ASSERT_EQ(done.size(), 1u);
     ASSERT_TRUE(done[0].frame) << done[0].error;
     EXPECT_EQ(done[0].number, frames);
@@ -355,16 +341,9 @@ TEST(DecodeThread, HeldBackManyFramesOnlyTheNewestIsDecoded) {
 
 // Folding needs the frame right before: frame 6 was lost here, so frame 7's UNCHANGED tiles keep pixels
 // that frame 5 does not have; and the views' base (size, depth convention, background) must be the same.
-TEST(DecodeThread, NoFoldAcrossALostFrameOrOtherBackgrounds) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
-    Sender s{store};
-    DecodeThread decoder(1, 1);
+TEST_F(Decoding, NoFoldAcrossALostFrameOrOtherBackgrounds) {
     decoder.hold(true);
-    s.views(5);
-    s.colour(5, 0, 10);
-    s.colour(5, 32, 20);
-    decoder.submit(*store.take_marked({5, 2}));
+    submit_whole(5, 10, 20);
     s.views(6);
     s.colour(6, 0, 30);
     EXPECT_FALSE(store.take_marked({6, 2})) << "short of a tile";
@@ -375,18 +354,13 @@ TEST(DecodeThread, NoFoldAcrossALostFrameOrOtherBackgrounds) {
     auto dropped = decoder.take_dropped();
     EXPECT_EQ(dropped.folded, 0u);
     EXPECT_EQ(dropped.lost, 1u);
-    decoder.hold(false);
-    decoder.wait_until_idle();
-    auto done = decoder.take_done();
+    auto done = released();
     ASSERT_EQ(done.size(), 1u);
     EXPECT_FALSE(done[0].frame) << "frame 7 without frame 6 is refused, not shown with frame 5's pixels";
     EXPECT_NE(done[0].error.find("without frame 6"), std::string::npos) << done[0].error;
 
     decoder.hold(true);
-    s.views(8);
-    s.colour(8, 0, 10);
-    s.colour(8, 32, 20);
-    decoder.submit(*store.take_marked({8, 2}));
+    submit_whole(8, 10, 20);
     FrameBegin other = test::frame_for(9, 9, test::simple_view(0, 64, 32), 2, 1);
     other.views[0].background = {0.5f, 0.5f, 0.5f, 1.0f};
     store.on_views({9, other});
@@ -395,18 +369,13 @@ TEST(DecodeThread, NoFoldAcrossALostFrameOrOtherBackgrounds) {
     decoder.submit(*store.take_marked({9, 2}));
     dropped = decoder.take_dropped();
     EXPECT_EQ(dropped.lost, 1u) << "another background: frame 8 cannot fold into 9";
-    decoder.hold(false);
-    decoder.wait_until_idle();
-    done = decoder.take_done();
+    done = released();
     ASSERT_EQ(done.size(), 1u);
     EXPECT_TRUE(done[0].frame) << done[0].error;
 }
 
 // Several views and both layers, BACKGROUND and UNCHANGED on both sides of a fold.
-TEST(DecodeThread, AFoldKeepsLayersAndViewsApart) {
-    ThreadPool pool(1);
-    FrameStore store(pool);
-    DecodeThread decoder(1, 1);
+TEST_F(Decoding, AFoldKeepsLayersAndViewsApart) {
     auto begin_of = [](std::uint64_t n) {
         FrameBegin b = test::frame_for(n, n, test::simple_view(0, 32, 32), 1, 1);
         FrameView second = b.views[0];
@@ -455,9 +424,7 @@ TEST(DecodeThread, AFoldKeepsLayersAndViewsApart) {
     flagged(3, 1, Layer::depth, tile_flag::unchanged);      // 0.5, from frame 2
     decoder.submit(*store.take_marked({3, 4}));
     EXPECT_EQ(decoder.take_dropped().folded, 1u);
-    decoder.hold(false);
-    decoder.wait_until_idle();
-    const auto done = decoder.take_done();
+    const auto done = released();
     ASSERT_EQ(done.size(), 2u);
     const auto& f = done[1].frame;
     ASSERT_TRUE(f) << done[1].error;
