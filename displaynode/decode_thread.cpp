@@ -101,6 +101,25 @@ void DecodeThread::wait_until_idle() {
     idle_.wait(lock, [&] { return stopping_ || (waiting_.empty() && !decoding_); });
 }
 
+FrameStoreHeld DecodeThread::held() {
+    std::lock_guard lock(mutex_);
+    FrameStoreHeld h;
+    for (const MarkedFrame& f : waiting_) {
+        ++h.frames;
+        for (const protocol::Tile& t : f.tiles) h.bytes += t.data.size();
+    }
+    if (decoding_) {
+        ++h.frames;
+        h.bytes += decoding_bytes_;
+    }
+    for (const Result& r : done_) {
+        if (!r.frame) continue;
+        ++h.frames;
+        for (const DecodedView& v : r.frame->views) h.bytes += v.color.size() * sizeof(Rgba8) + v.depth.size() * sizeof(float);
+    }
+    return h;
+}
+
 void DecodeThread::hold(bool held) {
     {
         std::lock_guard lock(mutex_);
@@ -117,6 +136,8 @@ void DecodeThread::loop() {
         MarkedFrame frame = std::move(waiting_.front());
         waiting_.pop_front();
         decoding_ = true;
+        decoding_bytes_ = 0;
+        for (const protocol::Tile& t : frame.tiles) decoding_bytes_ += t.data.size();
         lock.unlock();
         Result result{frame.number, nullptr, {}};
         try {

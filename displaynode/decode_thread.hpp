@@ -51,6 +51,9 @@ public:
         std::uint64_t folded = 0, lost = 0;
     };
     Dropped take_dropped();
+    // What it holds now: frames waiting (their tiles as they came), decoding, and decoded but not yet taken
+    // (their images), as the FrameStore counts its own.
+    FrameStoreHeld held();
     // Until nothing waits or decodes, or it stops.
     void wait_until_idle();
     // Holding, nothing more is taken up to decode (what decodes finishes): for tests, which need frames to wait.
@@ -73,6 +76,7 @@ private:
     Dropped dropped_;
     bool held_ = false;
     bool decoding_ = false;
+    std::uint64_t decoding_bytes_ = 0;  // the tiles of the frame being decoded
     bool stopping_ = false;
     std::shared_ptr<const DecodedFrame> last_;  // the decoding thread's alone: the frame decoded last
     std::thread thread_;                        // last: it starts once the rest exists

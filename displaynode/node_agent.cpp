@@ -258,7 +258,10 @@ void NodeAgent::report(Clock::time_point now) {
         swaps_at_report_ = figures_.swaps;
         last_report_ = now;
     }
-    const FrameStoreHeld held = store_.held();
+    FrameStoreHeld held = store_.held();
+    const FrameStoreHeld decoding = decoder_.held();
+    held.frames += decoding.frames;
+    held.bytes += decoding.bytes;
     const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
                                                           figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0),
                                                           std::uint32_t(held.frames), held.bytes,

@@ -72,7 +72,7 @@ struct NodeStats {
     std::uint64_t late_swaps = 0;
     double reprojection_ms = 0;
     double hole_fraction = 0;
-    std::uint32_t frames_held = 0;  // in its FrameStore: complete frames kept, and the one assembling
+    std::uint32_t frames_held = 0;  // in its FrameStore (complete frames kept, the one assembling) and its DecodeThread
     std::uint64_t bytes_held = 0;   // their decoded images and the assembling frame's tiles
     std::uint64_t frames_lost = 0;  // begun and never complete there: cut off, short of tiles, refused (since it started)
 };

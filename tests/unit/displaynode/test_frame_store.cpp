@@ -331,6 +331,9 @@ TEST_F(Decoding, HeldBackManyFramesOnlyTheNewestIsDecoded) {
         decoder.submit(*store.take_marked({f, 2}));
     }
     EXPECT_EQ(decoder.take_dropped().folded, frames - 1);
+    const FrameStoreHeld waiting = decoder.held();
+    EXPECT_EQ(waiting.frames, 1u) << "one frame waits: every other was folded into it";
+    EXPECT_EQ(waiting.bytes, 2u * 32 * 32 * 4) << "its two colour tiles as they came (frame 1's right among them)";
     const auto done = released();
     ASSERT_EQ(done.size(), 1u);
     ASSERT_TRUE(done[0].frame) << done[0].error;
