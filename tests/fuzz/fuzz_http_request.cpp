@@ -49,7 +49,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     while (!rest.empty()) {  // requests one after another, as on a kept-alive connection
         HttpRequestParser parser;
         limit_request(parser);
-        parser.eager(true);
+        // The header alone first: a put() that completes it stops there, so the body is offered whole, in one
+        // put(). Beast 1.81 asserts wrongly (basic_parser.ipp:688, n >= 5) when a body's final chunk "0\r\n"
+        // came at the end of one put() and its last CRLF in the next, shorter than 5 bytes: a false assert,
+        // fixed upstream (boostorg/beast#2861), compiled out of our release builds (NDEBUG), and the code
+        // after it answers need_more, as it should.
+        parser.eager(false);
         boost::beast::error_code ec;
         std::size_t offered = std::min(chunk, rest.size());
         while (!rest.empty() && !parser.is_done()) {
@@ -68,6 +73,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (ec) break;
             // The body as Beast's own reads give it, all that is there: split chunk by chunk, Beast 1.81's
             // chunked-body parser asserts (basic_parser.ipp:688, n >= 5) on what it looked at before.
+            if (parser.is_header_done()) parser.eager(true);
             offered = parser.is_header_done() ? rest.size() : std::min(std::max(chunk, offered - used), rest.size());
         }
         if (ec) {
