@@ -33,9 +33,11 @@ void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& b
 }
 
 void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> ranks) {
-    // A tile goes to its nodes as one message; an UNCHANGED one as a second, of the content kept, to the
-    // nodes that do not hold that tile from their frame before.
-    Outgoing as_it_came, as_kept;
+    // A tile goes to its nodes as one message, encoded here, outside the lock the MPI thread takes; an
+    // UNCHANGED one as a second, of the content kept, to the nodes that do not hold that tile from their
+    // frame before (rare: encoded under the lock, where the content kept is known).
+    const Outgoing as_it_came = ranks.empty() ? nullptr : std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *tile), tile, false});
+    Outgoing as_kept;
     feed([&] {
         continuity_.remember(tile);
         for (auto& n : nodes_) {
@@ -44,9 +46,8 @@ void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile>
                 continue;
             }
             const auto& given = continuity_.for_node(n->rank, tile);
-            Outgoing& out = given == tile ? as_it_came : as_kept;
-            if (!out) out = std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *given), given, false});
-            n->frames.push(out);
+            if (given != tile && !as_kept) as_kept = std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *given), given, false});
+            n->frames.push(given == tile ? as_it_came : as_kept);
             ++n->tiles_in_frame;
             ++n->counters.tiles_sent;
             n->counters.tiles_resent += given != tile;
