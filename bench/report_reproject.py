@@ -26,12 +26,17 @@ def main():
              "40 pixels, and the mesh's coincident surfaces make a fine speckle that resampling at other sub-pixel positions "
              "changes, so wrong pixels stay high even for a pure rotation; compare the methods with each other and with `asis`.",
              "",
-             "| pose offset | method | ms per frame | PSNR dB | wrong pixels | hole fraction |",
-             "|---|---|---|---|---|---|"]
+             "Pixels a point: what a drawn point's splat covers, summed over the points and divided by them (`points` and `adaptive`): "
+             "the overdraw, most of a splat's cost.",
+             "",
+             "| pose offset | method | ms per frame | PSNR dB | wrong pixels | hole fraction | pixels a point |",
+             "|---|---|---|---|---|---|---|"]
     for run in r["runs"]:
         t = run["ms"]
+        per_point = run.get("pixels_per_point")
+        per_point_text = f"{per_point:.2f}" if per_point is not None else "–"
         lines.append(f"| {run['offset']} | {run['method']} | {t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) | {run['psnr_db']:.2f} | "
-                     f"{100 * run['wrong_pixels']:.1f} % | {100 * run['hole_fraction']:.2f} % |")
+                     f"{100 * run['wrong_pixels']:.1f} % | {100 * run['hole_fraction']:.2f} % | {per_point_text} |")
     compositing = r.get("compositing", [])
     if compositing:
         lines += ["", "What a display node does a frame with `adaptive` and local content (`compositing`, timed alone): clear the target, "

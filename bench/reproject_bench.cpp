@@ -147,20 +147,26 @@ int main(int argc, char** argv) {
             Image<float> depth(size, size);
             displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
             std::vector<double> ms;
+            displaynode::ReprojectionStats stats;
             for (int r = -1; r < repetitions; ++r) {  // -1: untimed, the buffers' first allocation
                 const auto start = Clock::now();
                 if (std::string(method) == "asis") {
                     std::copy_n(source.color.data(), source.color.size(), color.data());
                 } else {
                     displaynode::clear_target(target, background, &pool);
-                    reprojector.reproject(source, target, *displaynode::splat_named(method));
+                    reprojector.reproject(source, target, *displaynode::splat_named(method), &stats);
                 }
                 if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
             }
             const Error e = compare(color.view(), truth.view());
             const double holes = std::string(method) == "asis" ? 0.0 : displaynode::hole_fraction(depth.view(), convention);
-            std::printf("%s  {\"offset\": \"%s\", \"method\": \"%s\", \"ms\": %s, \"psnr_db\": %.2f, \"wrong_pixels\": %.4f, \"hole_fraction\": %.4f}",
-                        first ? "" : ",\n", offset.name.c_str(), method, triple(ms).c_str(), e.psnr, e.wrong, holes);
+            // Points and adaptive: the pixels a drawn point's splat covers (the overdraw); null for the others.
+            const bool splats = std::string(method) == "points" || std::string(method) == "adaptive";
+            const std::string per_point =
+                splats && stats.drawn ? std::to_string(double(stats.pixels_written) / double(stats.drawn)) : std::string("null");
+            std::printf("%s  {\"offset\": \"%s\", \"method\": \"%s\", \"ms\": %s, \"psnr_db\": %.2f, \"wrong_pixels\": %.4f, \"hole_fraction\": %.4f, "
+                        "\"pixels_per_point\": %s}",
+                        first ? "" : ",\n", offset.name.c_str(), method, triple(ms).c_str(), e.psnr, e.wrong, holes, per_point.c_str());
             first = false;
         }
         if (!only_method.empty() && only_method != "compositing") continue;

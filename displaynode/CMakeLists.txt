@@ -2,10 +2,10 @@
 # and its end of the cluster's MPI link.
 add_library(hrr_displaynode_core frame_store.cpp decode_thread.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp triangle_raster.cpp local_layer.cpp screen_image.cpp swap_log.cpp)
 target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE hrr_warnings)
-# Reprojection's row projection is written for the vectoriser; GCC's -O2 cost model ("very cheap") will not
+# Reprojection's row projection and the rasteriser's flat runs are written for the vectoriser; GCC's -O2 cost model ("very cheap") will not
 # take a loop that needs a check for overlapping rows, which this one does, once a row.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(reprojection.cpp PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
+  set_source_files_properties(reprojection.cpp triangle_raster.cpp PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
 endif()
 
 if(TARGET hrr_cluster_mpi)

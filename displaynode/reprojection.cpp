@@ -54,18 +54,19 @@ public:
             }
     }
 
-    // Row y of the source into out[0, sw): size 0 where no point goes (background, behind the target's eye,
-    // beyond its depth range, outside the target or, for a mesh, beyond a margin of half the target around
-    // it), 1 inside, 2 a mesh corner outside. Returns the row's surface pixels (those not background).
-    std::size_t project_row(ImageView<const float> depth, int y, Point* out, std::vector<double>& scratch) const {
+    // Row y of the source into out at [at, at + sw): kind 0 where no point goes (background, behind the
+    // target's eye, beyond its depth range, outside the target or, for a mesh, beyond a margin of half the
+    // target around it), 1 inside, 2 a mesh corner outside. Returns the row's surface pixels (those not
+    // background). Every loop here is without branches, for the vectoriser; the coefficients are locals,
+    // which no store can alias.
+    std::size_t project_row(ImageView<const float> depth, int y, Points& out, std::size_t at, std::vector<double>& scratch) const {
         scratch.resize(4 * std::size_t(sw_));
         double* const xs = scratch.data();
         double* const ys = xs + sw_;
         double* const zs = ys + sw_;
         double* const ws = zs + sw_;
         const float* row = depth.row(y);
-        // First every pixel's window position and depth, background or not, in a loop without branches that the
-        // compiler vectorises; the coefficients as locals, which no store can alias.
+        // First every pixel's window position and depth, background or not.
         const double x_col = form_[0][0], x_d = form_[0][2], x_base = form_[0][1] * y + form_[0][3];
         const double y_col = form_[1][0], y_d = form_[1][2], y_base = form_[1][1] * y + form_[1][3];
         const double z_col = form_[2][0], z_d = form_[2][2], z_base = form_[2][1] * y + form_[2][3];
@@ -79,32 +80,45 @@ public:
             xs[x] = (x_base + x_col * col + x_d * d) * inv;
             ys[x] = (y_base + y_col * col + y_d * d) * inv;
         }
-        // Then which of them are points.
-        std::size_t surface = 0;
-        for (int x = 0; x < sw_; ++x) {
-            Point& p = out[x];
-            p.size = 0;
-            const float d = row[x];
-            if (codec::is_background(d, convention_)) continue;  // background: never a point
-            ++surface;
-            if (!(ws[x] > 0.0)) continue;  // behind the target's eye
+        // Then which of them are points (kind as 16 bits: with bytes, GCC 12 gives up on the loop).
+        float* const px = out.x.data() + at;
+        float* const py = out.y.data() + at;
+        float* const pd = out.depth.data() + at;
+        std::uint16_t* const kind = out.kind.data() + at;
+        const double far = codec::far_depth(convention_), ftw = tw_, fth = th_;
+        const double corner_x0 = mesh_ ? -0.5 * tw_ : 0.0, corner_x1 = mesh_ ? 1.5 * tw_ : 0.0;
+        const double corner_y0 = mesh_ ? -0.5 * th_ : 0.0, corner_y1 = mesh_ ? 1.5 * th_ : 0.0;
+        int surface = 0;
+        const int n = sw_;  // a local: kind's bytes may alias any member
+        for (int x = 0; x < n; ++x) {
+            // Every test in double, so that the vectoriser's masks are all of one width; & and |, not && and
+            // ||: each test is a lane's mask, not a branch.
+            const double d = row[x];
+            const bool background = (d == far) | (d != d);  // codec::is_background, NaN too
             const double z = zs[x], tx = xs[x], ty = ys[x];
-            if (!(z >= 0.0 && z <= 1.0)) continue;  // NaN too
+            // Behind the target's eye, or beyond its depth range (NaN too).
+            const bool seen = !background & (ws[x] > 0.0) & (z >= 0.0) & (z <= 1.0);
             // Judged as stored: a double just below the edge can round to a float on it.
             const float fx = float(tx), fy = float(ty);
-            const bool inside = fx >= 0 && fx < float(tw_) && fy >= 0 && fy < float(th_);
+            const double sx = fx, sy = fy;
+            const bool inside = seen & (sx >= 0) & (sx < ftw) & (sy >= 0) & (sy < fth);
             // A mesh corner may lie outside, so that triangles reach the target's edges; within a margin of
             // half the target, so that a point near the eye's plane cannot make a triangle of the whole.
-            const bool corner = mesh_ && tx >= -0.5 * tw_ && tx < 1.5 * tw_ && ty >= -0.5 * th_ && ty < 1.5 * th_;
-            if (!inside && !corner) continue;
-            p.x = fx;
-            p.y = fy;
-            p.depth = float(z);
-            // w carries the back-projection's homogeneous scale; divided out, the eye distance (meshes only).
-            p.w = mesh_ ? float(std::abs(ws[x] / (form_[4][1] * y + form_[4][3] + form_[4][0] * x + form_[4][2] * d))) : 0.0f;
-            p.size = inside ? 1 : 2;
+            const bool corner = seen & !inside & (tx >= corner_x0) & (tx < corner_x1) & (ty >= corner_y0) & (ty < corner_y1);
+            const bool point = inside | corner;
+            surface += int(!background);
+            px[x] = point ? fx : 0.0f;
+            py[x] = point ? fy : 0.0f;
+            pd[x] = float(z);
+            kind[x] = std::uint16_t(int(inside) | int(corner) << 1);
         }
-        return surface;
+        if (mesh_) {
+            // w carries the back-projection's homogeneous scale; divided out, the eye distance.
+            float* const pw = out.w.data() + at;
+            for (int x = 0; x < n; ++x)
+                pw[x] = float(std::abs(ws[x] / (form_[4][1] * y + form_[4][3] + form_[4][0] * x + form_[4][2] * row[x])));
+        }
+        return std::size_t(surface);
     }
 
 private:
@@ -158,26 +172,28 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     for (std::size_t b = 0; b < bands; ++b)
         std::fill(band_of_row_.begin() + part_start(b, bands, th), band_of_row_.begin() + part_start(b + 1, bands, th), std::uint16_t(b));
     if (scratch_.size() < std::max(chunks, bands)) scratch_.resize(std::max(chunks, bands));
-    std::atomic<std::size_t> surface{0}, landed{0};
     if (mesh) {
+        std::atomic<std::size_t> surface{0}, landed{0};
         points_.resize(std::size_t(sw) * std::size_t(sh));
-        sizes_.resize(points_.size());
+        sizes_.resize(std::size_t(sw) * std::size_t(sh));
         pool_.parallel_for(chunks, [&](std::size_t chunk) {
             const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
             std::size_t here = 0, in = 0;
             for (int y = y0; y < y1; ++y) {
-                Point* row = points_.data() + std::size_t(y) * std::size_t(sw);
-                here += projection.project_row(source.depth.view(), y, row, scratch_[chunk]);
-                in += std::size_t(std::count_if(row, row + sw, [](const Point& p) { return p.size == 1; }));
+                const std::size_t at = std::size_t(y) * std::size_t(sw);
+                here += projection.project_row(source.depth.view(), y, points_, at, scratch_[chunk]);
+                const auto kinds = points_.kind.begin() + std::ptrdiff_t(at);
+                in += std::size_t(std::count(kinds, kinds + sw, std::uint16_t{1}));
             }
             surface += here;
             landed += in;
         });
         draw_mesh(source, target, splat == Splat::mesh_holes, chunks, bands);
-    } else {
-        draw_points(source, projection, target, splat, bands, surface, landed);
+        if (stats) *stats = {surface.load(), landed.load(), 0};
+        return true;
     }
-    if (stats) *stats = {surface.load(), landed.load()};
+    const Counts counts = draw_points(source, projection, target, splat, bands);
+    if (stats) *stats = {counts.surface, counts.landed, counts.written};
     return true;
 }
 
@@ -192,41 +208,86 @@ template <bool standard>
     *c = wins ? color : *c;
 }
 
-// One point's splat into rows [y0, y1) of the target. The views come by value: a colour is written as bytes,
+// One point's splat into rows [y0, y1) of the target: width × height pixels from (column, row) right and
+// down, within the target (extents() clipped them). The views come by value: a colour is written as bytes,
 // which may alias anything, and a view behind a reference would be read again after each. Inlined by force:
 // it runs once a point, and its views would otherwise go through the stack.
 template <bool standard>
-[[gnu::always_inline]] inline void draw_splat(ImageView<float> depths, ImageView<Rgba8> colors, int column, int row, int size, float depth,
-                                              Rgba8 color, int y0, int y1) {
-    const int px = column - (size - 1) / 2, py = row - (size - 1) / 2;
-    if (px >= 0 && px + size <= colors.width && py >= y0 && py + size <= y1) {
-        // The common case, unrolled by size: loops of one to three steps would cost a mispredicted exit each.
-        float* d = depths.row(py) + px;
-        Rgba8* c = colors.row(py) + px;
+[[gnu::always_inline]] inline void draw_splat(ImageView<float> depths, ImageView<Rgba8> colors, int column, int row, int width, int height,
+                                              float depth, Rgba8 color, int y0, int y1) {
+    if (row >= y0 && row + height <= y1) {
+        // The common cases, unrolled: loops of one or two steps would cost a mispredicted exit each.
+        float* d = depths.row(row) + column;
+        Rgba8* c = colors.row(row) + column;
         const std::ptrdiff_t ds = depths.stride, cs = colors.stride;
-        switch (size) {
-            case 3:
-                for (int i = 0; i < 3; ++i)
-                    for (int j = 0; j < 3; ++j) splat_pixel<standard>(d + i * ds + j, c + i * cs + j, depth, color);
+        switch (width | height << 2) {
+            case 1 | 1 << 2: splat_pixel<standard>(d, c, depth, color); return;
+            case 2 | 1 << 2:
+                splat_pixel<standard>(d, c, depth, color);
+                splat_pixel<standard>(d + 1, c + 1, depth, color);
                 return;
-            case 2:
+            case 1 | 2 << 2:
+                splat_pixel<standard>(d, c, depth, color);
+                splat_pixel<standard>(d + ds, c + cs, depth, color);
+                return;
+            case 2 | 2 << 2:
                 splat_pixel<standard>(d, c, depth, color);
                 splat_pixel<standard>(d + 1, c + 1, depth, color);
                 splat_pixel<standard>(d + ds, c + cs, depth, color);
                 splat_pixel<standard>(d + ds + 1, c + cs + 1, depth, color);
                 return;
-            default: splat_pixel<standard>(d, c, depth, color); return;
+            default: break;
         }
     }
-    const int x0 = std::max(px, 0), x1 = std::min(px + size, colors.width);
-    for (int y = std::max(py, y0); y < std::min(py + size, y1); ++y)
-        for (int x = x0; x < x1; ++x) splat_pixel<standard>(depths.row(y) + x, colors.row(y) + x, depth, color);
+    for (int y = std::max(row, y0); y < std::min(row + height, y1); ++y)
+        for (int x = column; x < column + width; ++x) splat_pixel<standard>(depths.row(y) + x, colors.row(y) + x, depth, color);
+}
+
+// Each point's splat in a row, as width | height << 2 (0 where there is no point). Adaptive: a point covers
+// the pixels from its own up to those of its right and lower neighbours, where they are on its surface
+// (less than 3.5 pixels away; farther, another surface, a hole to keep), at least its own and at most 3 each
+// way: so the pixels between neighbours are covered once, not each by several points' squares. Without a
+// branch, for the vectoriser (so the last column, which has no right neighbour, on its own).
+template <bool adaptive, bool has_right, bool has_below>
+[[gnu::always_inline]] inline std::uint16_t extent(const float* xs, const float* ys, const std::uint16_t* kinds, const float* below_xs,
+                                                   const float* below_ys, const std::uint16_t* below_kinds, int i, int tw, int th) {
+    const float x = xs[i], y = ys[i];
+    const int column = int(x), row = int(y);  // 0 where no point: never negative
+    int width = 1, height = 1;
+    if constexpr (adaptive) {
+        auto reach = [&](float qx, float qy, bool is_point) {
+            const bool near = is_point & (std::abs(qx - x) < 3.5f) & (std::abs(qy - y) < 3.5f);
+            width = std::max(width, near ? int(qx) - column : 1);
+            height = std::max(height, near ? int(qy) - row : 1);
+        };
+        if constexpr (has_right) reach(xs[i + 1], ys[i + 1], kinds[i + 1] == 1);
+        if constexpr (has_below) reach(below_xs[i], below_ys[i], below_kinds[i] == 1);
+        width = std::min(std::min(width, 3), tw - column);
+        height = std::min(std::min(height, 3), th - row);
+    }
+    return kinds[i] == 1 ? std::uint16_t(width | height << 2) : std::uint16_t(0);
 }
 
 }  // namespace
 
-void Reprojector::draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat,
-                              std::size_t bands, std::atomic<std::size_t>& surface, std::atomic<std::size_t>& landed) {
+template <bool adaptive>
+void Reprojector::extents(const Points& here, const Points* below, int sw, int tw, int th, std::uint16_t* out) {
+    if (sw <= 0) return;
+    const float *x = here.x.data(), *y = here.y.data();
+    const std::uint16_t* kind = here.kind.data();
+    if (!below) {
+        for (int i = 0; i + 1 < sw; ++i) out[i] = extent<adaptive, true, false>(x, y, kind, nullptr, nullptr, nullptr, i, tw, th);
+        out[sw - 1] = extent<adaptive, false, false>(x, y, kind, nullptr, nullptr, nullptr, sw - 1, tw, th);
+        return;
+    }
+    const float *bx = below->x.data(), *by = below->y.data();
+    const std::uint16_t* bkind = below->kind.data();
+    for (int i = 0; i + 1 < sw; ++i) out[i] = extent<adaptive, true, true>(x, y, kind, bx, by, bkind, i, tw, th);
+    out[sw - 1] = extent<adaptive, false, true>(x, y, kind, bx, by, bkind, sw - 1, tw, th);
+}
+
+Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat,
+                                             std::size_t bands) {
     if (rows_.size() < bands) rows_.resize(bands);
     deferred_.resize(bands);
     for (auto& part : deferred_) {
@@ -235,26 +296,28 @@ void Reprojector::draw_points(const DecodedView& source, const Projection& proje
     }
     const bool standard = target.spec.depth_convention == DepthConvention::standard, adaptive = splat == Splat::adaptive;
     // The depth convention and the sizing chosen once a task, as template arguments, not once a pixel.
-    using Part = void (Reprojector::*)(std::size_t, std::size_t, const DecodedView&, const Projection&, ImageView<float>, ImageView<Rgba8>,
-                                       std::size_t&, std::size_t&);
+    using Part = Counts (Reprojector::*)(std::size_t, std::size_t, const DecodedView&, const Projection&, ImageView<float>, ImageView<Rgba8>);
     const Part draw = standard ? (adaptive ? &Reprojector::draw_part<true, true> : &Reprojector::draw_part<true, false>)
                                : (adaptive ? &Reprojector::draw_part<false, true> : &Reprojector::draw_part<false, false>);
-    pool_.parallel_for(bands, [&](std::size_t part) {
-        std::size_t here = 0, in = 0;
-        (this->*draw)(part, bands, source, projection, target.depth, target.color, here, in);
-        surface += here;
-        landed += in;
-    });
+    part_counts_.resize(bands);
+    pool_.parallel_for(bands, [&](std::size_t part) { part_counts_[part] = (this->*draw)(part, bands, source, projection, target.depth, target.color); });
     const int th = target.color.height;
     pool_.parallel_for(bands, [&](std::size_t band) {
         const int y0 = part_start(band, bands, th), y1 = part_start(band + 1, bands, th);
         for (const auto& part : deferred_)
             for (const PointSplat& p : part[band])
                 if (standard)
-                    draw_splat<true>(target.depth, target.color, p.column, p.row, p.size, p.depth, p.color, y0, y1);
+                    draw_splat<true>(target.depth, target.color, p.column, p.row, p.width, p.height, p.depth, p.color, y0, y1);
                 else
-                    draw_splat<false>(target.depth, target.color, p.column, p.row, p.size, p.depth, p.color, y0, y1);
+                    draw_splat<false>(target.depth, target.color, p.column, p.row, p.width, p.height, p.depth, p.color, y0, y1);
     });
+    Counts sum;
+    for (const Counts& c : part_counts_) {
+        sum.surface += c.surface;
+        sum.landed += c.landed;
+        sum.written += c.written;
+    }
+    return sum;
 }
 
 // Part `part` of the source rows is projected and splatted by one task, which owns band `part` of the
@@ -263,60 +326,63 @@ void Reprojector::draw_points(const DecodedView& source, const Projection& proje
 // owner (0.1 % of them for the bench's 1 cm move). Where two points tie exactly in depth, the first drawn
 // stays: with one thread that is the first in the source's order; with more, a waiting point comes after its
 // band's own, so which of two tied points shows can depend on the number of threads (never whether a pixel
-// is drawn, nor its depth). Adaptive: a point's size is the gap to its right and lower neighbours on the same surface, up
-// to 3 pixels, so the task projects its rows and the one below, two rows at a time.
+// is drawn, nor its depth). Adaptive: a point's splat reaches its right and lower neighbours (extent()), so the task
+// projects its rows and the one below, two rows at a time.
 template <bool standard, bool adaptive>
-void Reprojector::draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection,
-                            ImageView<float> depths, ImageView<Rgba8> colors, std::size_t& surface, std::size_t& landed) {
+Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection,
+                                                ImageView<float> depths, ImageView<Rgba8> colors) {
     const int sw = source.depth.width(), sh = source.depth.height(), th = colors.height;
     const int y0 = part_start(part, bands, sh), y1 = part_start(part + 1, bands, sh);
     const int own_top = part_start(part, bands, th), own_end = part_start(part + 1, bands, th);
-    if (y0 >= y1) return;
-    auto& rows = rows_[part];
-    rows.resize(2 * std::size_t(sw));
-    Point* here = rows.data();
-    Point* below = here + sw;
+    if (y0 >= y1) return {};
+    const int tw = colors.width;
+    PartRows& rows = rows_[part];
+    rows.here.resize(std::size_t(sw));
+    rows.below.resize(std::size_t(sw));
+    rows.extents.resize(std::size_t(sw));
+    Points* here = &rows.here;
+    Points* below = &rows.below;
+    std::uint16_t* const extent = rows.extents.data();
     auto& waiting = deferred_[part];
     const ImageView<const float> source_depth = source.depth.view();
     auto& scratch = scratch_[part];
-    std::size_t surface_here = projection.project_row(source_depth, y0, here, scratch), in = 0;
+    std::size_t surface_here = projection.project_row(source_depth, y0, *here, 0, scratch), in = 0, written = 0;
     for (int y = y0; y < y1; ++y) {
         const bool has_below = adaptive && y + 1 < sh;  // the next part's first row, too
         if (y + 1 < y1 || has_below) {
-            const std::size_t s = projection.project_row(source_depth, y + 1, below, scratch);
+            const std::size_t s = projection.project_row(source_depth, y + 1, *below, 0, scratch);
             if (y + 1 < y1) surface_here += s;
         }
+        extents<adaptive>(*here, has_below ? below : nullptr, sw, tw, th, extent);
         const Rgba8* source_colors = source.color.view().row(y);
+        const float* xs = here->x.data();
+        const float* ys = here->y.data();
+        const float* depth = here->depth.data();
         for (int x = 0; x < sw; ++x) {
-            const Point p = here[x];
-            if (p.size == 0) continue;
+            const int e = extent[x];
+            if (e == 0) continue;
             ++in;
-            int size = 1;
-            if constexpr (adaptive) {
-                float gap = 1.0f;
-                auto widen = [&](const Point& q) {
-                    if (q.size == 0) return;
-                    const float g = std::max(std::abs(q.x - p.x), std::abs(q.y - p.y));
-                    if (g < 3.5f) gap = std::max(gap, g);  // farther apart: another surface, a hole to keep
-                };
-                if (x + 1 < sw) widen(here[x + 1]);
-                if (has_below) widen(below[x]);
-                size = 1 + int(gap > 1.0f) + int(gap > 2.0f);  // ceil(gap), at most 3: libm's ceil costs more than the splat
-            }
-            const int column = int(p.x), row = int(p.y);
-            const int top = std::max(0, row - (size - 1) / 2), bottom = std::min(th - 1, row - (size - 1) / 2 + size - 1);
+            const int width = e & 3, height = e >> 2, column = int(xs[x]), row = int(ys[x]);
+            written += std::size_t(width * height);
             const Rgba8 color = source_colors[x];
-            if (top >= own_top && bottom < own_end) {
-                draw_splat<standard>(depths, colors, column, row, size, p.depth, color, own_top, own_end);
+            if (row >= own_top && row + height <= own_end) {
+                draw_splat<standard>(depths, colors, column, row, width, height, depth[x], color, own_top, own_end);
                 continue;
             }
-            const PointSplat record{std::uint16_t(column), std::uint16_t(size), std::uint16_t(row), p.depth, color};
-            for (std::size_t b = band_of_row_[std::size_t(top)]; b <= band_of_row_[std::size_t(bottom)]; ++b) waiting[b].push_back(record);
+            const PointSplat record{std::uint16_t(column), std::uint16_t(row), std::uint8_t(width), std::uint8_t(height), depth[x], color};
+            for (std::size_t b = band_of_row_[std::size_t(row)]; b <= band_of_row_[std::size_t(row + height - 1)]; ++b) waiting[b].push_back(record);
         }
         std::swap(here, below);
     }
-    surface = surface_here;
-    landed = in;
+    return {surface_here, in, written};
+}
+
+void Reprojector::Points::resize(std::size_t n) {
+    x.resize(n);
+    y.resize(n);
+    depth.resize(n);
+    w.resize(n);
+    kind.resize(n);
 }
 
 void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& target, bool holes, std::size_t chunks, std::size_t bands) {
@@ -333,10 +399,11 @@ void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& targe
     // first or second when that triangle is drawn; cut when it is not, but has a corner that is a point (a
     // depth edge, or the rim of the background); 0 when none of its corners is.
     auto triangle = [&](std::size_t i, std::size_t j, std::size_t k, std::uint8_t drawn_bit) -> std::uint8_t {
-        const Point &p = points_[i], &q = points_[j], &r = points_[k];
-        if (p.size == 0 || q.size == 0 || r.size == 0) return p.size || q.size || r.size ? cut : std::uint8_t(0);
+        const auto& kind = points_.kind;
+        if (kind[i] == 0 || kind[j] == 0 || kind[k] == 0) return kind[i] || kind[j] || kind[k] ? cut : std::uint8_t(0);
         if (!holes) return drawn_bit;
-        const float lo = std::min({p.w, q.w, r.w}), hi = std::max({p.w, q.w, r.w});
+        const auto& w = points_.w;
+        const float lo = std::min({w[i], w[j], w[k]}), hi = std::max({w[i], w[j], w[k]});
         return hi - lo <= float(mesh_edge_ratio) * lo ? drawn_bit : cut;
     };
     // Each 2×2 block of source pixels, by its top-left corner: two triangles, (tl, tr, bl) and (tr, br, bl).
@@ -355,9 +422,9 @@ void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& targe
                 if (!which) continue;
                 float top = 1e30f, bottom = -1e30f;
                 for (std::size_t i : {tl, tr, bl, br})
-                    if (points_[i].size) {
-                        top = std::min(top, points_[i].y);
-                        bottom = std::max(bottom, points_[i].y);
+                    if (points_.kind[i]) {
+                        top = std::min(top, points_.y[i]);
+                        bottom = std::max(bottom, points_.y[i]);
                     }
                 if (bottom < 0 || top >= float(th)) continue;
                 for (std::size_t b = band_of(int(top)); b <= band_of(int(bottom)); ++b) mine[b].push_back(std::uint32_t(tl));
@@ -365,7 +432,7 @@ void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& targe
     });
     pool_.parallel_for(bands, [&](std::size_t band) {
         const int y0 = part_start(band, bands, th), y1 = part_start(band + 1, bands, th);
-        auto corner = [&](std::size_t i) { return RasterCorner{points_[i].x, points_[i].y, points_[i].depth, source.color.data()[i]}; };
+        auto corner = [&](std::size_t i) { return RasterCorner{points_.x[i], points_.y[i], points_.depth[i], source.color.data()[i]}; };
         for (const auto& chunk : buckets_)
             for (std::uint32_t tl : chunk[band]) {
                 const std::size_t tr = tl + 1, bl = tl + std::size_t(sw), br = bl + 1;
@@ -374,12 +441,11 @@ void Reprojector::draw_mesh(const DecodedView& source, ReprojectionTarget& targe
                 if (which & second) rasterise(corner(tr), corner(br), corner(bl), target, y0, y1);
                 if (which & cut)
                     for (const std::size_t i : {std::size_t(tl), tr, bl, br}) {
-                        const Point& p = points_[i];
-                        const int x = int(p.x), y = int(p.y);
-                        if (p.size != 1 || y < y0 || y >= y1) continue;
+                        const int x = int(points_.x[i]), y = int(points_.y[i]);
+                        if (points_.kind[i] != 1 || y < y0 || y >= y1) continue;
                         float& depth = target.depth.at(x, y);
-                        if (nearer(p.depth, depth, target.spec.depth_convention)) {
-                            depth = p.depth;
+                        if (nearer(points_.depth[i], depth, target.spec.depth_convention)) {
+                            depth = points_.depth[i];
                             target.color.at(x, y) = source.color.data()[i];
                         }
                     }

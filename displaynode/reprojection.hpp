@@ -4,9 +4,10 @@
 // of the source's projection·view·model and forward through the target's, as
 // one 4×4 matrix in double precision, then depth-tested into the target. The
 // background never moves and never smears: pixels at the far depth are not
-// points. `point` draws one pixel a point; `adaptive` sizes each point by the
-// distance to its reprojected right and lower neighbours, up to 3 pixels, so
-// a surface that comes nearer stays closed. `mesh` joins each 2×2 block of
+// points. `point` draws one pixel a point; `adaptive` sizes each point by its
+// reprojected right and lower neighbours on the same surface: it covers the
+// pixels from its own up to theirs, up to 3 each way, so a surface that comes
+// nearer stays closed, and no pixel is drawn twice where it does not. `mesh` joins each 2×2 block of
 // source pixels into two triangles, rasterised with depth and colour
 // interpolated and depth-tested: closed at any magnification, and stretched
 // across depth edges (a rubber sheet over what the source did not see).
@@ -49,8 +50,9 @@ struct ReprojectionTarget {
 void clear_target(ReprojectionTarget& target, Rgba8 background, ThreadPool* pool = nullptr);
 
 struct ReprojectionStats {
-    std::size_t points = 0;       // source pixels with a surface
-    std::size_t drawn = 0;        // of those, landed inside the target
+    std::size_t points = 0;          // source pixels with a surface
+    std::size_t drawn = 0;           // of those, landed inside the target
+    std::size_t pixels_written = 0;  // points and adaptive: the pixels their splats cover, summed (drawn ones: no overdraw)
 };
 
 // Keeps its buffers from one reprojection to the next (a frame's worth of points), so a display node
@@ -63,30 +65,36 @@ public:
     bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats = nullptr);
 
 private:
-    struct Point {
-        float x, y;         // target pixel coordinates
-        float depth;        // target window depth
-        float w;            // meshes: distance from the target's eye along its axis (clip w)
-        std::uint8_t size;  // 0: no point; 1: a point in the target; 2: outside it, but a mesh corner
+    // Projected source pixels, as arrays (the vectoriser's layout): target pixel coordinates, window depth,
+    // clip w (meshes), and what each is: 0 no point; 1 a point in the target; 2 outside it, but a mesh
+    // corner. Where kind is 0, x and y are 0. A row for points, every pixel of the source for meshes.
+    struct Points {
+        std::vector<float> x, y, depth, w;
+        std::vector<std::uint16_t> kind;
+        void resize(std::size_t n);
     };
-    // A point as the splat draws it: its pixel, its size (1 to 3), depth and colour.
+    // A point as the splat draws it: its pixel, its extent (1 to 3 pixels right and down), depth and colour.
     struct PointSplat {
-        std::uint16_t column : 14, size : 2;
-        std::uint16_t row;
+        std::uint16_t column, row;
+        std::uint8_t width, height;
         float depth;
         Rgba8 color;
     };
-    static_assert(protocol::max_view_extent <= 1u << 14, "a column fits PointSplat");
+    static_assert(protocol::max_view_extent <= 1u << 16, "a column fits PointSplat");
     class Projection;
-    void draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat, std::size_t bands,
-                     std::atomic<std::size_t>& surface, std::atomic<std::size_t>& landed);
+    struct Counts {
+        std::size_t surface = 0, landed = 0, written = 0;
+    };
+    Counts draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat, std::size_t bands);
+    template <bool adaptive>
+    static void extents(const Points& here, const Points* below, int sw, int tw, int th, std::uint16_t* out);
     template <bool standard, bool adaptive>
-    void draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection, ImageView<float> depths,
-                   ImageView<Rgba8> colors, std::size_t& surface, std::size_t& landed);
+    Counts draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection, ImageView<float> depths,
+                     ImageView<Rgba8> colors);
     void draw_mesh(const DecodedView& source, ReprojectionTarget& target, bool holes, std::size_t chunks, std::size_t bands);
     ThreadPool& pool_;
     // Meshes: every source pixel's point, and which of its block's triangles are drawn.
-    std::vector<Point> points_;
+    Points points_;
     std::vector<std::uint8_t> sizes_;
     // The drawing runs a band of target rows a thread, so no two threads write a pixel. Points: per part of
     // the source rows, per band, the splats that wait for that band's owner. Meshes: per chunk of source
@@ -94,7 +102,12 @@ private:
     std::vector<std::vector<std::vector<PointSplat>>> deferred_;
     std::vector<std::vector<std::vector<std::uint32_t>>> buckets_;
     std::vector<std::uint16_t> band_of_row_;  // of the target's rows
-    std::vector<std::vector<Point>> rows_;    // points: per part, the row being drawn and the one below it
+    struct PartRows {
+        Points here, below;                 // the row being drawn and the one below it
+        std::vector<std::uint16_t> extents;  // the row's splats: width | height << 2, 0 where no point
+    };
+    std::vector<PartRows> rows_;                // points: per part
+    std::vector<Counts> part_counts_;           // points: per part
     std::vector<std::vector<double>> scratch_;  // per task, a row's window positions before they are judged
 };
 

@@ -1,7 +1,9 @@
 #include "displaynode/triangle_raster.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace hrr::displaynode {
 
@@ -16,6 +18,29 @@ int floor_of(float v) {
 int ceil_of(float v) {
     const int i = int(v);
     return i + (float(i) < v);
+}
+
+// Columns first..last of one row of a large flat triangle (local content) over the remote's geometry: in
+// front here, behind there, in runs no predictor learns. The depth test is a select and every pixel of the
+// run is written, the colour as a word under a mask: a select of a struct of bytes is control flow to the
+// vectoriser, this is a blend. The depth is the same formula as a mesh triangle's, pixel by pixel.
+template <bool standard>
+void flat_run(float* d, Rgba8* colors, int first, int last, double b_row, double c_row, double b_per_x, double c_per_x, double ax, double ad,
+              double bd, double cd, Rgba8 color) {
+    const auto word = std::bit_cast<std::uint32_t>(color);
+    // The colours as words, which GCC lets alias them (may_alias, as char does).
+    using AliasingWord [[gnu::may_alias]] = std::uint32_t;
+    auto* words = reinterpret_cast<AliasingWord*>(colors);
+    for (int x = first; x <= last; ++x) {
+        const double px = x + 0.5;
+        const double wb = b_row + (px - ax) * b_per_x, wc = c_row + (px - ax) * c_per_x;
+        const double wa = 1.0 - wb - wc;
+        const float depth = float(wa * ad + wb * bd + wc * cd), old = d[x];
+        const bool wins = standard ? depth < old : depth > old;
+        const std::uint32_t mask = 0u - std::uint32_t(wins);
+        d[x] = wins ? depth : old;
+        words[x] = (word & mask) | (words[x] & ~mask);
+    }
 }
 
 // Rows top..bottom, columns left..right (already within the band and the target) of one triangle. The
@@ -71,15 +96,7 @@ void fill(const RasterCorner& a, const RasterCorner& b, const RasterCorner& c, I
         if (wide && one_color) {
             // A large flat triangle (local content) over the remote's geometry: in front here, behind there, in
             // runs no predictor learns; the depth test is a select, every pixel of the run written.
-            for (int x = first; x <= last; ++x) {
-                const double px = x + 0.5;
-                const double wb = b_row + (px - ax) * b_per_x, wc = c_row + (px - ax) * c_per_x;
-                const double wa = 1.0 - wb - wc;
-                const float depth = float(wa * ad + wb * bd + wc * cd);
-                const bool wins = standard ? depth < d[x] : depth > d[x];
-                d[x] = wins ? depth : d[x];
-                col[x] = wins ? ac : col[x];
-            }
+            flat_run<standard>(d, col, first, last, b_row, c_row, b_per_x, c_per_x, ax, ad, bd, cd, ac);
             continue;
         }
         for (int x = first; x <= last; ++x) {

@@ -163,6 +163,42 @@ TEST(Reprojection, AdaptiveSplatsCloseWhatPointsLeaveOpenWhenTheSurfaceComesNear
     EXPECT_EQ(open_adaptive, 0.0) << "adaptive points close them";
 }
 
+TEST(Reprojection, AdaptiveSplatsReachTheirNeighboursAndNoFurther) {
+    // A surface that comes 1 % nearer is 1 % larger: each point's splat covers its own pixel, and one more
+    // only where the next point's pixel is two away. Squares as wide as the gap rounded up (2×2 for every
+    // point) would write four pixels a point and show in many pixels a neighbour's colour pushed over them.
+    ThreadPool pool(2);
+    for (bool reversed : {false, true}) {
+        const ViewSpec source = camera(256, {0, 0, 0}, reversed);
+        const DecodedView v = wall(source, 2.0);
+        const ViewSpec nearer = camera(256, {0, 0, -0.02}, reversed);
+        Target target(nearer);
+        ReprojectionStats stats;
+        ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::adaptive, &stats));
+        ASSERT_EQ(stats.drawn, 128u * 128u);
+        EXPECT_EQ(hole_fraction(target.depth.view(), nearer.depth_convention), 0.0) << "still closed";
+        const double per_point = double(stats.pixels_written) / double(stats.drawn);
+        EXPECT_GE(per_point, 1.0);
+        EXPECT_LT(per_point, 1.05) << "the wall grew by 1 %: about 2 % more pixels";
+        // Every pixel of the wall shows the last source pixel whose centre landed at or before it, in its row
+        // and its column (source pixel s lands at (s + ½ − 128)·scale + 128): its own point, or the one before
+        // where the 1 % left a pixel between two points. A few may differ where a centre lands within rounding
+        // of a pixel's edge.
+        const double scale = 2.0 / 1.98;
+        auto shows = [&](int t) { return int(std::ceil((t + 1 - 128.0) / scale + 127.5)) - 1; };
+        std::size_t off = 0, wall_pixels = 0;
+        for (int y = 0; y < 256; ++y)
+            for (int x = 0; x < 256; ++x) {
+                if (target.depth.at(x, y) == codec::far_depth(nearer.depth_convention)) continue;
+                ++wall_pixels;
+                const Rgba8 c = target.color.at(x, y);
+                off += int(c.r) != shows(x) || int(c.g) != shows(y);
+            }
+        EXPECT_GT(wall_pixels, 128u * 128u);
+        EXPECT_LT(double(off), 0.01 * double(wall_pixels)) << off << " of " << wall_pixels << " reversed " << reversed;
+    }
+}
+
 TEST(Reprojection, AMeshClosesASurfaceAtAnyMagnificationAndInterpolatesItsColour) {
     ThreadPool pool(2);
     const ViewSpec source = camera(64, {0, 0, 0}, true);
