@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 
 #include "common/math/mat4.hpp"
 #include "protocol/codec/depth_levels.hpp"
@@ -112,7 +113,16 @@ public:
             pd[x] = float(z);
             kind[x] = std::uint16_t(int(inside) | int(corner) << 1);
         }
-        if (mesh_) {
+        if (!mesh_) {
+            // The pixel each point falls in (every point is inside; where none is, x and y are 0). A loop of its
+            // own: with 16-bit stores beside the doubles above, GCC 12 gives up on that one.
+            std::int16_t* const column = out.column.data() + at;
+            std::int16_t* const pixel_row = out.row.data() + at;
+            for (int x = 0; x < n; ++x) {
+                column[x] = std::int16_t(int(px[x]));
+                pixel_row[x] = std::int16_t(int(py[x]));
+            }
+        } else {
             // w carries the back-projection's homogeneous scale; divided out, the eye distance.
             float* const pw = out.w.data() + at;
             for (int x = 0; x < n; ++x)
@@ -174,7 +184,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
     if (scratch_.size() < std::max(chunks, bands)) scratch_.resize(std::max(chunks, bands));
     if (mesh) {
         std::atomic<std::size_t> surface{0}, landed{0};
-        points_.resize(std::size_t(sw) * std::size_t(sh));
+        points_.resize(std::size_t(sw) * std::size_t(sh), true);
         sizes_.resize(std::size_t(sw) * std::size_t(sh));
         pool_.parallel_for(chunks, [&](std::size_t chunk) {
             const int y0 = part_start(chunk, chunks, sh), y1 = part_start(chunk + 1, chunks, sh);
@@ -243,29 +253,67 @@ template <bool standard>
         for (int x = column; x < column + width; ++x) splat_pixel<standard>(depths.row(y) + x, colors.row(y) + x, depth, color);
 }
 
+// A row's pixels and kinds, as the sizing of splats reads them.
+struct PixelRow {
+    const std::int16_t* column = nullptr;
+    const std::int16_t* row = nullptr;
+    const std::uint16_t* kind = nullptr;
+};
+
 // Each point's splat in a row, as width | height << 2 (0 where there is no point). Adaptive: a point covers
-// the pixels from its own up to those of its right and lower neighbours, where they are on its surface
-// (less than 3.5 pixels away; farther, another surface, a hole to keep), at least its own and at most 3 each
-// way: so the pixels between neighbours are covered once, not each by several points' squares. Without a
-// branch, for the vectoriser (so the last column, which has no right neighbour, on its own).
+// the pixels from its own up to those of its right and lower neighbours, where they are on its surface (their
+// pixels at most 3 away each way; farther, another surface, a hole to keep), at least its own: so the pixels
+// between neighbours are covered once, not each by several points' squares. In 16-bit pixels and without a
+// branch, for the vectoriser (eight lanes, with a min and max at the baseline); the last column, which has no
+// right neighbour, on its own.
 template <bool adaptive, bool has_right, bool has_below>
-[[gnu::always_inline]] inline std::uint16_t extent(const float* xs, const float* ys, const std::uint16_t* kinds, const float* below_xs,
-                                                   const float* below_ys, const std::uint16_t* below_kinds, int i, int tw, int th) {
-    const float x = xs[i], y = ys[i];
-    const int column = int(x), row = int(y);  // 0 where no point: never negative
+[[gnu::always_inline]] inline std::uint16_t extent(const PixelRow& here, const PixelRow& below, int i, int tw, int th) {
+    const int column = here.column[i], row = here.row[i];  // 0 where no point
     int width = 1, height = 1;
     if constexpr (adaptive) {
-        auto reach = [&](float qx, float qy, bool is_point) {
-            const bool near = is_point & (std::abs(qx - x) < 3.5f) & (std::abs(qy - y) < 3.5f);
-            width = std::max(width, near ? int(qx) - column : 1);
-            height = std::max(height, near ? int(qy) - row : 1);
+        auto reach = [&](int q_column, int q_row, bool is_point) {
+            const int right = q_column - column, down = q_row - row;
+            const bool near = is_point & (right <= 3) & (right >= -3) & (down <= 3) & (down >= -3);
+            width = std::max(width, near ? right : 1);
+            height = std::max(height, near ? down : 1);
         };
-        if constexpr (has_right) reach(xs[i + 1], ys[i + 1], kinds[i + 1] == 1);
-        if constexpr (has_below) reach(below_xs[i], below_ys[i], below_kinds[i] == 1);
-        width = std::min(std::min(width, 3), tw - column);
-        height = std::min(std::min(height, 3), th - row);
+        if constexpr (has_right) reach(here.column[i + 1], here.row[i + 1], here.kind[i + 1] == 1);
+        if constexpr (has_below) reach(below.column[i], below.row[i], below.kind[i] == 1);
+        width = std::min(width, tw - column);
+        height = std::min(height, th - row);
     }
-    return kinds[i] == 1 ? std::uint16_t(width | height << 2) : std::uint16_t(0);
+    return here.kind[i] == 1 ? std::uint16_t(width | height << 2) : std::uint16_t(0);
+}
+
+// extent<true, true, true> for eight points at once, in GCC's generic vectors of 16-bit lanes (SSE2 on
+// x86-64, NEON on ARM): the vectoriser left the lanes at 32 bits, with a widening and a narrowing a step.
+using Lanes = std::int16_t __attribute__((vector_size(16)));
+constexpr int lanes = int(sizeof(Lanes) / sizeof(std::int16_t));
+
+template <class T>
+Lanes load_lanes(const T* p) {
+    static_assert(sizeof(T) == sizeof(std::int16_t));
+    Lanes v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+// out[i, i + lanes) for points that have a right (i + lanes < sw) and a lower neighbour.
+[[gnu::always_inline]] inline void extents_of_lanes(const PixelRow& here, const PixelRow& below, int i, Lanes tw, Lanes th, std::uint16_t* out) {
+    const Lanes column = load_lanes(here.column + i), row = load_lanes(here.row + i), kind = load_lanes(here.kind + i);
+    Lanes width = column * 0 + 1, height = width;
+    auto reach = [&](Lanes q_column, Lanes q_row, Lanes q_kind) {
+        const Lanes right = q_column - column, down = q_row - row;
+        const Lanes near = (q_kind == 1) & (right <= 3) & (right >= -3) & (down <= 3) & (down >= -3);
+        width = near & (right > width) ? right : width;
+        height = near & (down > height) ? down : height;
+    };
+    reach(load_lanes(here.column + i + 1), load_lanes(here.row + i + 1), load_lanes(here.kind + i + 1));
+    reach(load_lanes(below.column + i), load_lanes(below.row + i), load_lanes(below.kind + i));
+    width = width < tw - column ? width : tw - column;
+    height = height < th - row ? height : th - row;
+    const Lanes code = (kind == 1) & (width | height << 2);
+    std::memcpy(out + i, &code, sizeof code);
 }
 
 }  // namespace
@@ -273,17 +321,20 @@ template <bool adaptive, bool has_right, bool has_below>
 template <bool adaptive>
 void Reprojector::extents(const Points& here, const Points* below, int sw, int tw, int th, std::uint16_t* out) {
     if (sw <= 0) return;
-    const float *x = here.x.data(), *y = here.y.data();
-    const std::uint16_t* kind = here.kind.data();
+    const PixelRow row{here.column.data(), here.row.data(), here.kind.data()}, none{};
     if (!below) {
-        for (int i = 0; i + 1 < sw; ++i) out[i] = extent<adaptive, true, false>(x, y, kind, nullptr, nullptr, nullptr, i, tw, th);
-        out[sw - 1] = extent<adaptive, false, false>(x, y, kind, nullptr, nullptr, nullptr, sw - 1, tw, th);
+        for (int i = 0; i + 1 < sw; ++i) out[i] = extent<adaptive, true, false>(row, none, i, tw, th);
+        out[sw - 1] = extent<adaptive, false, false>(row, none, sw - 1, tw, th);
         return;
     }
-    const float *bx = below->x.data(), *by = below->y.data();
-    const std::uint16_t* bkind = below->kind.data();
-    for (int i = 0; i + 1 < sw; ++i) out[i] = extent<adaptive, true, true>(x, y, kind, bx, by, bkind, i, tw, th);
-    out[sw - 1] = extent<adaptive, false, true>(x, y, kind, bx, by, bkind, sw - 1, tw, th);
+    const PixelRow next{below->column.data(), below->row.data(), below->kind.data()};
+    int i = 0;
+    if constexpr (adaptive) {
+        const Lanes tws = Lanes{} + std::int16_t(tw), ths = Lanes{} + std::int16_t(th);
+        for (; i + lanes < sw; i += lanes) extents_of_lanes(row, next, i, tws, ths, out);
+    }
+    for (; i + 1 < sw; ++i) out[i] = extent<adaptive, true, true>(row, next, i, tw, th);
+    out[sw - 1] = extent<adaptive, false, true>(row, next, sw - 1, tw, th);
 }
 
 Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat,
@@ -337,8 +388,8 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
     if (y0 >= y1) return {};
     const int tw = colors.width;
     PartRows& rows = rows_[part];
-    rows.here.resize(std::size_t(sw));
-    rows.below.resize(std::size_t(sw));
+    rows.here.resize(std::size_t(sw), false);
+    rows.below.resize(std::size_t(sw), false);
     rows.extents.resize(std::size_t(sw));
     Points* here = &rows.here;
     Points* below = &rows.below;
@@ -355,14 +406,14 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
         }
         extents<adaptive>(*here, has_below ? below : nullptr, sw, tw, th, extent);
         const Rgba8* source_colors = source.color.view().row(y);
-        const float* xs = here->x.data();
-        const float* ys = here->y.data();
+        const std::int16_t* columns = here->column.data();
+        const std::int16_t* rows_of = here->row.data();
         const float* depth = here->depth.data();
         for (int x = 0; x < sw; ++x) {
             const int e = extent[x];
             if (e == 0) continue;
             ++in;
-            const int width = e & 3, height = e >> 2, column = int(xs[x]), row = int(ys[x]);
+            const int width = e & 3, height = e >> 2, column = columns[x], row = rows_of[x];
             written += std::size_t(width * height);
             const Rgba8 color = source_colors[x];
             if (row >= own_top && row + height <= own_end) {
@@ -377,11 +428,13 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
     return {surface_here, in, written};
 }
 
-void Reprojector::Points::resize(std::size_t n) {
+void Reprojector::Points::resize(std::size_t n, bool mesh) {
     x.resize(n);
     y.resize(n);
+    column.resize(mesh ? 0 : n);
+    row.resize(mesh ? 0 : n);
     depth.resize(n);
-    w.resize(n);
+    w.resize(mesh ? n : 0);
     kind.resize(n);
 }
 

@@ -65,14 +65,18 @@ public:
     bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats = nullptr);
 
 private:
-    // Projected source pixels, as arrays (the vectoriser's layout): target pixel coordinates, window depth,
-    // clip w (meshes), and what each is: 0 no point; 1 a point in the target; 2 outside it, but a mesh
-    // corner. Where kind is 0, x and y are 0. A row for points, every pixel of the source for meshes.
+    // Projected source pixels, as arrays (the vectoriser's layout): target pixel coordinates, the pixel they
+    // fall in, window depth, clip w (meshes), and what each is: 0 no point; 1 a point in the target; 2 outside
+    // it, but a mesh corner. Where kind is 0, x and y are 0; where it is not 1, the pixel is (0, 0). A row for
+    // points, every pixel of the source for meshes.
     struct Points {
-        std::vector<float> x, y, depth, w;
+        std::vector<float> x, y, depth;
+        std::vector<float> w;                   // meshes only
+        std::vector<std::int16_t> column, row;  // points only; max_view_extent fits
         std::vector<std::uint16_t> kind;
-        void resize(std::size_t n);
+        void resize(std::size_t n, bool mesh);
     };
+    static_assert(protocol::max_view_extent <= 32767, "a pixel's column and row fit 16 bits");
     // A point as the splat draws it: its pixel, its extent (1 to 3 pixels right and down), depth and colour.
     struct PointSplat {
         std::uint16_t column, row;
