@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "common/image/cpu_clones.hpp"
 #include "common/math/mat4.hpp"
 #include "protocol/codec/depth_levels.hpp"
 
@@ -58,9 +59,10 @@ public:
     // Row y of the source into out at [at, at + sw): kind 0 where no point goes (background, behind the
     // target's eye, beyond its depth range, outside the target or, for a mesh, beyond a margin of half the
     // target around it), 1 inside, 2 a mesh corner outside. Returns the row's surface pixels (those not
-    // background). Every loop here is without branches, for the vectoriser; the coefficients are locals,
-    // which no store can alias.
-    std::size_t project_row(ImageView<const float> depth, int y, Points& out, std::size_t at, std::vector<double>& scratch) const {
+    // background). Every loop here is without branches, for the vectoriser (and built for AVX2 too); the
+    // coefficients are locals, which no store can alias.
+    HRR_CLONED_FOR_AVX2 std::size_t project_row(ImageView<const float> depth, int y, Points& out, std::size_t at,
+                                                std::vector<double>& scratch) const {
         scratch.resize(4 * std::size_t(sw_));
         double* const xs = scratch.data();
         double* const ys = xs + sw_;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "common/image/cpu_clones.hpp"
+
 namespace hrr::displaynode {
 
 namespace {
@@ -23,9 +25,10 @@ int ceil_of(float v) {
 // Columns first..last of one row of a large flat triangle (local content) over the remote's geometry: in
 // front here, behind there, in runs no predictor learns. The depth test is a select and every pixel of the
 // run is written, the colour as a word under a mask: a select of a struct of bytes is control flow to the
-// vectoriser, this is a blend. The depth is the same formula as a mesh triangle's, pixel by pixel.
+// vectoriser, this is a blend. The depth is the same formula as a mesh triangle's, pixel by pixel. Built for
+// AVX2 too.
 template <bool standard>
-void flat_run(float* d, Rgba8* colors, int first, int last, double b_row, double c_row, double b_per_x, double c_per_x, double ax, double ad,
+HRR_CLONED_FOR_AVX2 void flat_run(float* d, Rgba8* colors, int first, int last, double b_row, double c_row, double b_per_x, double c_per_x, double ax, double ad,
               double bd, double cd, Rgba8 color) {
     const auto word = std::bit_cast<std::uint32_t>(color);
     // The colours as words, which GCC lets alias them (may_alias, as char does).
