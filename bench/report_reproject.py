@@ -27,7 +27,8 @@ def main():
              "changes, so wrong pixels stay high even for a pure rotation; compare the methods with each other and with `asis`.",
              "",
              "Pixels a point: what a drawn point's splat covers, summed over the points and divided by them (`points` and `adaptive`): "
-             "the overdraw, most of a splat's cost.",
+             "1 where every point fills one pixel; more where a surface grew (about the square of its magnification) or where splats overlap, "
+             "which is what a splat costs.",
              "",
              "| pose offset | method | ms per frame | PSNR dB | wrong pixels | hole fraction | pixels a point |",
              "|---|---|---|---|---|---|---|"]

@@ -262,29 +262,49 @@ struct PixelRow {
     const std::uint16_t* kind = nullptr;
 };
 
-// Each point's splat in a row, as width | height << 2 (0 where there is no point). Adaptive: a point covers
-// the pixels from its own up to those of its right and lower neighbours, where they are on its surface (their
-// pixels at most 3 away each way; farther, another surface, a hole to keep), at least its own: so the pixels
-// between neighbours are covered once, not each by several points' squares. In 16-bit pixels and without a
-// branch, for the vectoriser (eight lanes, with a min and max at the baseline); the last column, which has no
-// right neighbour, on its own.
+// A point's splat: width | height << 2 | left << 4 | up << 6, where it starts `left` pixels left of the point's
+// pixel and `up` above it; 0 where there is no point. Adaptive: it covers the pixels of the box of the quad the
+// point makes with its right, lower and lower right neighbours on its surface (their pixels at most 3 away
+// each way; farther, another surface, a hole to keep): from the leftmost to the rightmost, the latter left to
+// it, and from the top to the bottom, the latter left to it; always its own pixel; at most 3 each way and 2
+// left of or above its own. So the pixels between neighbours are covered, the right and lower neighbours'
+// own by them, in whichever way the target turns the source (a screen rolled against a cube face), and a
+// surface that barely moved costs about a pixel a point. Generic in V: int for one point, Lanes for eight.
+template <class V>
+struct QuadBox {
+    V left, right, top, bottom;  // pixels [left, right) × [top, bottom)
+};
+
+template <class V>
+[[gnu::always_inline]] inline void reach(QuadBox<V>& box, V column, V row, V q_column, V q_row, V q_kind) {
+    const V dx = q_column - column, dy = q_row - row;
+    const auto near = (q_kind == 1) & (dx <= 3) & (dx >= -3) & (dy <= 3) & (dy >= -3);
+    box.left = near & (q_column < box.left) ? q_column : box.left;
+    box.right = near & (q_column > box.right) ? q_column : box.right;
+    box.top = near & (q_row < box.top) ? q_row : box.top;
+    box.bottom = near & (q_row > box.bottom) ? q_row : box.bottom;
+}
+
+template <class V>
+[[gnu::always_inline]] inline V splat_code(QuadBox<V> box, V column, V row, V kind) {
+    box.left = box.left < column - 2 ? column - 2 : box.left;
+    box.top = box.top < row - 2 ? row - 2 : box.top;
+    box.right = box.right > box.left + 3 ? box.left + 3 : box.right;
+    box.bottom = box.bottom > box.top + 3 ? box.top + 3 : box.bottom;
+    const V code = (box.right - box.left) | (box.bottom - box.top) << 2 | (column - box.left) << 4 | (row - box.top) << 6;
+    return kind == 1 ? code : V{};
+}
+
 template <bool adaptive, bool has_right, bool has_below>
-[[gnu::always_inline]] inline std::uint16_t extent(const PixelRow& here, const PixelRow& below, int i, int tw, int th) {
+[[gnu::always_inline]] inline std::uint16_t extent(const PixelRow& here, const PixelRow& below, int i) {
     const int column = here.column[i], row = here.row[i];  // 0 where no point
-    int width = 1, height = 1;
+    QuadBox<int> box{column, column + 1, row, row + 1};
     if constexpr (adaptive) {
-        auto reach = [&](int q_column, int q_row, bool is_point) {
-            const int right = q_column - column, down = q_row - row;
-            const bool near = is_point & (right <= 3) & (right >= -3) & (down <= 3) & (down >= -3);
-            width = std::max(width, near ? right : 1);
-            height = std::max(height, near ? down : 1);
-        };
-        if constexpr (has_right) reach(here.column[i + 1], here.row[i + 1], here.kind[i + 1] == 1);
-        if constexpr (has_below) reach(below.column[i], below.row[i], below.kind[i] == 1);
-        width = std::min(width, tw - column);
-        height = std::min(height, th - row);
+        if constexpr (has_right) reach(box, column, row, int(here.column[i + 1]), int(here.row[i + 1]), int(here.kind[i + 1]));
+        if constexpr (has_below) reach(box, column, row, int(below.column[i]), int(below.row[i]), int(below.kind[i]));
+        if constexpr (has_right && has_below) reach(box, column, row, int(below.column[i + 1]), int(below.row[i + 1]), int(below.kind[i + 1]));
     }
-    return here.kind[i] == 1 ? std::uint16_t(width | height << 2) : std::uint16_t(0);
+    return std::uint16_t(splat_code(box, column, row, int(here.kind[i])));
 }
 
 // extent<true, true, true> for eight points at once, in GCC's generic vectors of 16-bit lanes (SSE2 on
@@ -301,42 +321,33 @@ Lanes load_lanes(const T* p) {
 }
 
 // out[i, i + lanes) for points that have a right (i + lanes < sw) and a lower neighbour.
-[[gnu::always_inline]] inline void extents_of_lanes(const PixelRow& here, const PixelRow& below, int i, Lanes tw, Lanes th, std::uint16_t* out) {
-    const Lanes column = load_lanes(here.column + i), row = load_lanes(here.row + i), kind = load_lanes(here.kind + i);
-    Lanes width = column * 0 + 1, height = width;
-    auto reach = [&](Lanes q_column, Lanes q_row, Lanes q_kind) {
-        const Lanes right = q_column - column, down = q_row - row;
-        const Lanes near = (q_kind == 1) & (right <= 3) & (right >= -3) & (down <= 3) & (down >= -3);
-        width = near & (right > width) ? right : width;
-        height = near & (down > height) ? down : height;
-    };
-    reach(load_lanes(here.column + i + 1), load_lanes(here.row + i + 1), load_lanes(here.kind + i + 1));
-    reach(load_lanes(below.column + i), load_lanes(below.row + i), load_lanes(below.kind + i));
-    width = width < tw - column ? width : tw - column;
-    height = height < th - row ? height : th - row;
-    const Lanes code = (kind == 1) & (width | height << 2);
+[[gnu::always_inline]] inline void extents_of_lanes(const PixelRow& here, const PixelRow& below, int i, std::uint16_t* out) {
+    const Lanes column = load_lanes(here.column + i), row = load_lanes(here.row + i);
+    QuadBox<Lanes> box{column, column + 1, row, row + 1};
+    reach(box, column, row, load_lanes(here.column + i + 1), load_lanes(here.row + i + 1), load_lanes(here.kind + i + 1));
+    reach(box, column, row, load_lanes(below.column + i), load_lanes(below.row + i), load_lanes(below.kind + i));
+    reach(box, column, row, load_lanes(below.column + i + 1), load_lanes(below.row + i + 1), load_lanes(below.kind + i + 1));
+    const Lanes code = splat_code(box, column, row, load_lanes(here.kind + i));
     std::memcpy(out + i, &code, sizeof code);
 }
 
 }  // namespace
 
 template <bool adaptive>
-void Reprojector::extents(const Points& here, const Points* below, int sw, int tw, int th, std::uint16_t* out) {
+void Reprojector::extents(const Points& here, const Points* below, int sw, std::uint16_t* out) {
     if (sw <= 0) return;
     const PixelRow row{here.column.data(), here.row.data(), here.kind.data()}, none{};
     if (!below) {
-        for (int i = 0; i + 1 < sw; ++i) out[i] = extent<adaptive, true, false>(row, none, i, tw, th);
-        out[sw - 1] = extent<adaptive, false, false>(row, none, sw - 1, tw, th);
+        for (int i = 0; i + 1 < sw; ++i) out[i] = extent<adaptive, true, false>(row, none, i);
+        out[sw - 1] = extent<adaptive, false, false>(row, none, sw - 1);
         return;
     }
     const PixelRow next{below->column.data(), below->row.data(), below->kind.data()};
     int i = 0;
-    if constexpr (adaptive) {
-        const Lanes tws = Lanes{} + std::int16_t(tw), ths = Lanes{} + std::int16_t(th);
-        for (; i + lanes < sw; i += lanes) extents_of_lanes(row, next, i, tws, ths, out);
-    }
-    for (; i + 1 < sw; ++i) out[i] = extent<adaptive, true, true>(row, next, i, tw, th);
-    out[sw - 1] = extent<adaptive, false, true>(row, next, sw - 1, tw, th);
+    if constexpr (adaptive)
+        for (; i + lanes < sw; i += lanes) extents_of_lanes(row, next, i, out);
+    for (; i + 1 < sw; ++i) out[i] = extent<adaptive, true, true>(row, next, i);
+    out[sw - 1] = extent<adaptive, false, true>(row, next, sw - 1);
 }
 
 Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat,
@@ -376,7 +387,7 @@ Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Pr
 // Part `part` of the source rows is projected and splatted by one task, which owns band `part` of the
 // target's rows: the same share of each, so that for a view near the target's pose most points land in the
 // band of their own task and are drawn at once; any other waits, sized, with its colour, for its band's
-// owner (0.1 % of them for the bench's 1 cm move). Where two points tie exactly in depth, the first drawn
+// owner (few, for a view near the target's pose: those near a band's edge). Where two points tie exactly in depth, the first drawn
 // stays: with one thread that is the first in the source's order; with more, a waiting point comes after its
 // band's own, so which of two tied points shows can depend on the number of threads (never whether a pixel
 // is drawn, nor its depth). Adaptive: a point's splat reaches its right and lower neighbours (extent()), so the task
@@ -388,7 +399,6 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
     const int y0 = part_start(part, bands, sh), y1 = part_start(part + 1, bands, sh);
     const int own_top = part_start(part, bands, th), own_end = part_start(part + 1, bands, th);
     if (y0 >= y1) return {};
-    const int tw = colors.width;
     PartRows& rows = rows_[part];
     rows.here.resize(std::size_t(sw), false);
     rows.below.resize(std::size_t(sw), false);
@@ -406,7 +416,7 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
             const std::size_t s = projection.project_row(source_depth, y + 1, *below, 0, scratch);
             if (y + 1 < y1) surface_here += s;
         }
-        extents<adaptive>(*here, has_below ? below : nullptr, sw, tw, th, extent);
+        extents<adaptive>(*here, has_below ? below : nullptr, sw, extent);
         const Rgba8* source_colors = source.color.view().row(y);
         const std::int16_t* columns = here->column.data();
         const std::int16_t* rows_of = here->row.data();
@@ -415,14 +425,14 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
             const int e = extent[x];
             if (e == 0) continue;
             ++in;
-            const int width = e & 3, height = e >> 2, column = columns[x], row = rows_of[x];
+            const int width = e & 3, height = e >> 2 & 3, column = columns[x] - (e >> 4 & 3), row = rows_of[x] - (e >> 6);
             written += std::size_t(width * height);
             const Rgba8 color = source_colors[x];
             if (row >= own_top && row + height <= own_end) {
                 draw_splat<standard>(depths, colors, column, row, width, height, depth[x], color, own_top, own_end);
                 continue;
             }
-            const PointSplat record{std::uint16_t(column), std::uint16_t(row), std::uint8_t(width), std::uint8_t(height), depth[x], color};
+            const PointSplat record{std::uint16_t(column), std::uint16_t(width), std::uint16_t(row), std::uint16_t(height), depth[x], color};
             for (std::size_t b = band_of_row_[std::size_t(row)]; b <= band_of_row_[std::size_t(row + height - 1)]; ++b) waiting[b].push_back(record);
         }
         std::swap(here, below);

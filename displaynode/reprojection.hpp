@@ -5,9 +5,10 @@
 // one 4×4 matrix in double precision, then depth-tested into the target. The
 // background never moves and never smears: pixels at the far depth are not
 // points. `point` draws one pixel a point; `adaptive` sizes each point by its
-// reprojected right and lower neighbours on the same surface: it covers the
-// pixels from its own up to theirs, up to 3 each way, so a surface that comes
-// nearer stays closed, and no pixel is drawn twice where it does not. `mesh` joins each 2×2 block of
+// reprojected right, lower and lower right neighbours on the same surface: it
+// covers the box of pixels between them, up to 3 each way, so a surface that
+// comes nearer stays closed however the target is turned, at about a pixel a
+// point where the surface barely moved. `mesh` joins each 2×2 block of
 // source pixels into two triangles, rasterised with depth and colour
 // interpolated and depth-tested: closed at any magnification, and stretched
 // across depth edges (a rubber sheet over what the source did not see).
@@ -52,7 +53,7 @@ void clear_target(ReprojectionTarget& target, Rgba8 background, ThreadPool* pool
 struct ReprojectionStats {
     std::size_t points = 0;          // source pixels with a surface
     std::size_t drawn = 0;           // of those, landed inside the target
-    std::size_t pixels_written = 0;  // points and adaptive: the pixels their splats cover, summed (drawn ones: no overdraw)
+    std::size_t pixels_written = 0;  // points and adaptive: the pixels the drawn points' splats cover, summed (0 for meshes)
 };
 
 // Keeps its buffers from one reprojection to the next (a frame's worth of points), so a display node
@@ -77,21 +78,21 @@ private:
         void resize(std::size_t n, bool mesh);
     };
     static_assert(protocol::max_view_extent <= 32767, "a pixel's column and row fit 16 bits");
-    // A point as the splat draws it: its pixel, its extent (1 to 3 pixels right and down), depth and colour.
+    // A point as the splat draws it: its first pixel, its extent (1 to 3 pixels right and down), depth and colour.
     struct PointSplat {
-        std::uint16_t column, row;
-        std::uint8_t width, height;
+        std::uint16_t column : 14, width : 2;
+        std::uint16_t row : 14, height : 2;
         float depth;
         Rgba8 color;
     };
-    static_assert(protocol::max_view_extent <= 1u << 16, "a column fits PointSplat");
+    static_assert(protocol::max_view_extent <= 1u << 14, "a column and a row fit PointSplat");
     class Projection;
     struct Counts {
         std::size_t surface = 0, landed = 0, written = 0;
     };
     Counts draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat, std::size_t bands);
     template <bool adaptive>
-    static void extents(const Points& here, const Points* below, int sw, int tw, int th, std::uint16_t* out);
+    static void extents(const Points& here, const Points* below, int sw, std::uint16_t* out);
     template <bool standard, bool adaptive>
     Counts draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection, ImageView<float> depths,
                      ImageView<Rgba8> colors);

@@ -171,7 +171,8 @@ TEST(Reprojection, AdaptiveSplatsReachTheirNeighboursAndNoFurther) {
     for (bool reversed : {false, true}) {
         const ViewSpec source = camera(256, {0, 0, 0}, reversed);
         const DecodedView v = wall(source, 2.0);
-        const ViewSpec nearer = camera(256, {0, 0, -0.02}, reversed);
+        // 1.979 m from the wall, not 1.98: no source pixel's centre then lands within rounding of a pixel's edge.
+        const ViewSpec nearer = camera(256, {0, 0, -0.021}, reversed);
         Target target(nearer);
         ReprojectionStats stats;
         ASSERT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::adaptive, &stats));
@@ -183,8 +184,8 @@ TEST(Reprojection, AdaptiveSplatsReachTheirNeighboursAndNoFurther) {
         // Every pixel of the wall shows the last source pixel whose centre landed at or before it, in its row
         // and its column (source pixel s lands at (s + ½ − 128)·scale + 128): its own point, or the one before
         // where the 1 % left a pixel between two points. A few may differ where a centre lands within rounding
-        // of a pixel's edge.
-        const double scale = 2.0 / 1.98;
+        // of a pixel's edge, none here.
+        const double scale = 2.0 / 1.979;
         auto shows = [&](int t) { return int(std::ceil((t + 1 - 128.0) / scale + 127.5)) - 1; };
         std::size_t off = 0, wall_pixels = 0;
         for (int y = 0; y < 256; ++y)
@@ -196,6 +197,30 @@ TEST(Reprojection, AdaptiveSplatsReachTheirNeighboursAndNoFurther) {
             }
         EXPECT_GT(wall_pixels, 128u * 128u);
         EXPECT_LT(double(off), 0.01 * double(wall_pixels)) << off << " of " << wall_pixels << " reversed " << reversed;
+    }
+}
+
+TEST(Reprojection, AdaptiveSplatsCloseASurfaceInATargetRolledAgainstItsSource) {
+    // A screen rolled against the cube face it shows: the neighbours of a point land left of it, or above.
+    ThreadPool pool(2);
+    const ViewSpec source = camera(128, {0, 0, 0}, true);
+    const DecodedView v = wall(source, 2.0);
+    for (const double roll : {3.0, 10.0, 45.0, 90.0, 135.0, 180.0, 270.0}) {
+        ViewSpec rolled = camera(128, {0, 0, -0.021}, true);  // 1 % nearer, as above
+        const double r = roll * std::acos(-1.0) / 180.0;
+        rolled.view = math::look_at({0, 0, -0.021}, {0, 0, -1.021}, {std::sin(r), std::cos(r), 0});
+        Target points(rolled), adaptive(rolled);
+        ReprojectionStats stats;
+        ASSERT_TRUE(Reprojector(pool).reproject(v, points.t, Splat::point));
+        ASSERT_TRUE(Reprojector(pool).reproject(v, adaptive.t, Splat::adaptive, &stats));
+        ASSERT_EQ(stats.drawn, 64u * 64u) << roll;
+        EXPECT_EQ(hole_fraction(adaptive.depth.view(), rolled.depth_convention), 0.0) << "rolled " << roll << "°";
+        if (std::fmod(roll, 90.0) != 0.0) {
+            EXPECT_GT(hole_fraction(points.depth.view(), rolled.depth_convention), 0.004) << "a turned lattice leaves single points open";
+        }
+        // More than a pixel a point where the neighbours land left or above (1.1 at 3°, 2 at 90°, 4 at 180°),
+        // never more than a 2×2 square a point for a surface 1 % nearer.
+        EXPECT_LT(double(stats.pixels_written) / double(stats.drawn), 4.5) << "rolled " << roll << "°";
     }
 }
 
