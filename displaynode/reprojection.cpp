@@ -263,30 +263,30 @@ struct PixelRow {
 };
 
 // A point's splat: width | height << 2 | left << 4 | up << 6, where it starts `left` pixels left of the point's
-// pixel and `up` above it; 0 where there is no point. Adaptive: it covers the pixels of the box of the quad the
-// point makes with its right, lower and lower right neighbours on its surface (their pixels at most 3 away
-// each way; farther, another surface, a hole to keep): from the leftmost to the rightmost, the latter left to
-// it, and from the top to the bottom, the latter left to it; always its own pixel; at most 3 each way and 2
-// left of or above its own. So the pixels between neighbours are covered, the right and lower neighbours'
-// own by them, in whichever way the target turns the source (a screen rolled against a cube face), and a
-// surface that barely moved costs about a pixel a point. Generic in V: int for one point, Lanes for eight.
+// pixel and `up` above it; 0 where there is no point. Adaptive: it covers the box of pixels between the point
+// and its right, lower and lower right neighbours on its surface (their pixels at most 3 away each way;
+// farther, another surface, a hole to keep), theirs left out and its own always in, at most 3 each way and 2
+// left of or above its own. So the pixels between neighbours are covered, in whichever way the target turns
+// the source (a screen rolled against a cube face: the neighbours land left or above), each about once where
+// the surface barely moved, the turned grid's included.
 template <class V>
-struct QuadBox {
+struct SplatBox {
     V left, right, top, bottom;  // pixels [left, right) × [top, bottom)
 };
 
 template <class V>
-[[gnu::always_inline]] inline void reach(QuadBox<V>& box, V column, V row, V q_column, V q_row, V q_kind) {
+[[gnu::always_inline]] inline void reach(SplatBox<V>& box, V column, V row, V q_column, V q_row, V q_kind) {
     const V dx = q_column - column, dy = q_row - row;
     const auto near = (q_kind == 1) & (dx <= 3) & (dx >= -3) & (dy <= 3) & (dy >= -3);
-    box.left = near & (q_column < box.left) ? q_column : box.left;
+    // Up to the neighbour's pixel, not into it, on either side.
+    box.left = near & (q_column + 1 < box.left) ? q_column + 1 : box.left;
     box.right = near & (q_column > box.right) ? q_column : box.right;
-    box.top = near & (q_row < box.top) ? q_row : box.top;
+    box.top = near & (q_row + 1 < box.top) ? q_row + 1 : box.top;
     box.bottom = near & (q_row > box.bottom) ? q_row : box.bottom;
 }
 
 template <class V>
-[[gnu::always_inline]] inline V splat_code(QuadBox<V> box, V column, V row, V kind) {
+[[gnu::always_inline]] inline V splat_code(SplatBox<V> box, V column, V row, V kind) {
     box.left = box.left < column - 2 ? column - 2 : box.left;
     box.top = box.top < row - 2 ? row - 2 : box.top;
     box.right = box.right > box.left + 3 ? box.left + 3 : box.right;
@@ -298,7 +298,7 @@ template <class V>
 template <bool adaptive, bool has_right, bool has_below>
 [[gnu::always_inline]] inline std::uint16_t extent(const PixelRow& here, const PixelRow& below, int i) {
     const int column = here.column[i], row = here.row[i];  // 0 where no point
-    QuadBox<int> box{column, column + 1, row, row + 1};
+    SplatBox<int> box{column, column + 1, row, row + 1};
     if constexpr (adaptive) {
         if constexpr (has_right) reach(box, column, row, int(here.column[i + 1]), int(here.row[i + 1]), int(here.kind[i + 1]));
         if constexpr (has_below) reach(box, column, row, int(below.column[i]), int(below.row[i]), int(below.kind[i]));
@@ -323,7 +323,7 @@ Lanes load_lanes(const T* p) {
 // out[i, i + lanes) for points that have a right (i + lanes < sw) and a lower neighbour.
 [[gnu::always_inline]] inline void extents_of_lanes(const PixelRow& here, const PixelRow& below, int i, std::uint16_t* out) {
     const Lanes column = load_lanes(here.column + i), row = load_lanes(here.row + i);
-    QuadBox<Lanes> box{column, column + 1, row, row + 1};
+    SplatBox<Lanes> box{column, column + 1, row, row + 1};
     reach(box, column, row, load_lanes(here.column + i + 1), load_lanes(here.row + i + 1), load_lanes(here.kind + i + 1));
     reach(box, column, row, load_lanes(below.column + i), load_lanes(below.row + i), load_lanes(below.kind + i));
     reach(box, column, row, load_lanes(below.column + i + 1), load_lanes(below.row + i + 1), load_lanes(below.kind + i + 1));

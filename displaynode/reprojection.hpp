@@ -6,9 +6,9 @@
 // background never moves and never smears: pixels at the far depth are not
 // points. `point` draws one pixel a point; `adaptive` sizes each point by its
 // reprojected right, lower and lower right neighbours on the same surface: it
-// covers the box of pixels between them, up to 3 each way, so a surface that
-// comes nearer stays closed however the target is turned, at about a pixel a
-// point where the surface barely moved. `mesh` joins each 2×2 block of
+// covers the box of pixels between it and them, up to 3 each way, so a surface
+// that comes nearer stays closed however the target is turned, at about a
+// pixel a point where the surface barely moved. `mesh` joins each 2×2 block of
 // source pixels into two triangles, rasterised with depth and colour
 // interpolated and depth-tested: closed at any magnification, and stretched
 // across depth edges (a rubber sheet over what the source did not see).

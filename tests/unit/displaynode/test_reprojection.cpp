@@ -218,9 +218,10 @@ TEST(Reprojection, AdaptiveSplatsCloseASurfaceInATargetRolledAgainstItsSource) {
         if (std::fmod(roll, 90.0) != 0.0) {
             EXPECT_GT(hole_fraction(points.depth.view(), rolled.depth_convention), 0.004) << "a turned lattice leaves single points open";
         }
-        // More than a pixel a point where the neighbours land left or above (1.1 at 3°, 2 at 90°, 4 at 180°),
-        // never more than a 2×2 square a point for a surface 1 % nearer.
-        EXPECT_LT(double(stats.pixels_written) / double(stats.drawn), 4.5) << "rolled " << roll << "°";
+        // About a pixel a point (1.07 at 3°, 1.42 at 45°, 1.00 at 90° and 180°): splats up to their
+        // neighbours, not into them, on either side; boxes that took in the neighbours to the left or above
+        // wrote 2 at 90° and 4 at 180°.
+        EXPECT_LT(double(stats.pixels_written) / double(stats.drawn), 1.6) << "rolled " << roll << "°";
     }
 }
 
