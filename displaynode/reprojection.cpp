@@ -364,7 +364,9 @@ Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Pr
     const Part draw = standard ? (adaptive ? &Reprojector::draw_part<true, true> : &Reprojector::draw_part<true, false>)
                                : (adaptive ? &Reprojector::draw_part<false, true> : &Reprojector::draw_part<false, false>);
     part_counts_.resize(bands);
-    pool_.parallel_for(bands, [&](std::size_t part) { part_counts_[part] = (this->*draw)(part, bands, source, projection, target.depth, target.color); });
+    pool_.parallel_for(bands, [&](std::size_t part) {
+        part_counts_[part] = (this->*draw)(part, bands, source, projection, target.depth, target.color);
+    });
     const int th = target.color.height;
     pool_.parallel_for(bands, [&](std::size_t band) {
         const int y0 = part_start(band, bands, th), y1 = part_start(band + 1, bands, th);

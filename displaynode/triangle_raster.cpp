@@ -28,8 +28,8 @@ int ceil_of(float v) {
 // vectoriser, this is a blend. The depth is the same formula as a mesh triangle's, pixel by pixel. Built for
 // AVX2 too.
 template <bool standard>
-HRR_CLONED_FOR_AVX2 void flat_run(float* d, Rgba8* colors, int first, int last, double b_row, double c_row, double b_per_x, double c_per_x, double ax, double ad,
-              double bd, double cd, Rgba8 color) {
+HRR_CLONED_FOR_AVX2 void flat_run(float* d, Rgba8* colors, int first, int last, double b_row, double c_row, double b_per_x, double c_per_x,
+                                  double ax, double ad, double bd, double cd, Rgba8 color) {
     const auto word = std::bit_cast<std::uint32_t>(color);
     // The colours as words, which GCC lets alias them (may_alias, as char does) at any address (aligned(1)).
     using AliasingWord [[gnu::may_alias, gnu::aligned(1)]] = std::uint32_t;
