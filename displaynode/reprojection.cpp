@@ -269,6 +269,23 @@ struct PixelRow {
 // left of or above its own. So the pixels between neighbours are covered, in whichever way the target turns
 // the source (a screen rolled against a cube face: the neighbours land left or above), each about once where
 // the surface barely moved, the turned grid's included.
+// Eight points at once, in GCC's generic vectors of 16-bit lanes (SSE2 on x86-64, NEON on ARM): the
+// vectoriser left the lanes at 32 bits, with a widening and a narrowing a step.
+using Lanes = std::int16_t __attribute__((vector_size(16)));
+constexpr int lanes = int(sizeof(Lanes) / sizeof(std::int16_t));
+
+template <class T>
+Lanes load_lanes(const T* p) {
+    static_assert(sizeof(T) == sizeof(std::int16_t));
+    Lanes v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+// a where the mask (a comparison's) is set, else b; for one point, a bool.
+inline int pick(bool mask, int a, int b) { return mask ? a : b; }
+inline Lanes pick(Lanes mask, Lanes a, Lanes b) { return (mask & a) | (~mask & b); }
+
 template <class V>
 struct SplatBox {
     V left, right, top, bottom;  // pixels [left, right) × [top, bottom)
@@ -278,11 +295,14 @@ template <class V>
 [[gnu::always_inline]] inline void reach(SplatBox<V>& box, V column, V row, V q_column, V q_row, V q_kind) {
     const V dx = q_column - column, dy = q_row - row;
     const auto near = (q_kind == 1) & (dx <= 3) & (dx >= -3) & (dy <= 3) & (dy >= -3);
+    // A neighbour not near counts as the point itself, which moves no edge.
+    q_column = pick(near, q_column, column);
+    q_row = pick(near, q_row, row);
     // Up to the neighbour's pixel, not into it, on either side.
-    box.left = near & (q_column + 1 < box.left) ? q_column + 1 : box.left;
-    box.right = near & (q_column > box.right) ? q_column : box.right;
-    box.top = near & (q_row + 1 < box.top) ? q_row + 1 : box.top;
-    box.bottom = near & (q_row > box.bottom) ? q_row : box.bottom;
+    box.left = q_column + 1 < box.left ? q_column + 1 : box.left;
+    box.right = q_column > box.right ? q_column : box.right;
+    box.top = q_row + 1 < box.top ? q_row + 1 : box.top;
+    box.bottom = q_row > box.bottom ? q_row : box.bottom;
 }
 
 template <class V>
@@ -305,19 +325,6 @@ template <bool adaptive, bool has_right, bool has_below>
         if constexpr (has_right && has_below) reach(box, column, row, int(below.column[i + 1]), int(below.row[i + 1]), int(below.kind[i + 1]));
     }
     return std::uint16_t(splat_code(box, column, row, int(here.kind[i])));
-}
-
-// extent<true, true, true> for eight points at once, in GCC's generic vectors of 16-bit lanes (SSE2 on
-// x86-64, NEON on ARM): the vectoriser left the lanes at 32 bits, with a widening and a narrowing a step.
-using Lanes = std::int16_t __attribute__((vector_size(16)));
-constexpr int lanes = int(sizeof(Lanes) / sizeof(std::int16_t));
-
-template <class T>
-Lanes load_lanes(const T* p) {
-    static_assert(sizeof(T) == sizeof(std::int16_t));
-    Lanes v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
 }
 
 // out[i, i + lanes) for points that have a right (i + lanes < sw) and a lower neighbour.
