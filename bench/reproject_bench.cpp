@@ -153,8 +153,7 @@ int main(int argc, char** argv) {
                 if (std::string(method) == "asis") {
                     std::copy_n(source.color.data(), source.color.size(), color.data());
                 } else {
-                    displaynode::clear_target(target, background, &pool);
-                    reprojector.reproject(source, target, *displaynode::splat_named(method), &stats);
+                    reprojector.reproject(source, target, *displaynode::splat_named(method), &stats, background);  // cleared as drawn
                 }
                 if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
             }
@@ -179,12 +178,10 @@ int main(int argc, char** argv) {
         std::vector<double> ms, alone;
         for (int r = -1; r < repetitions; ++r) {
             auto start = Clock::now();
-            displaynode::clear_target(target, background, &pool);
-            reprojector.reproject(source, target, displaynode::Splat::adaptive);
+            reprojector.reproject(source, target, displaynode::Splat::adaptive, nullptr, background);
             if (r >= 0) alone.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
             start = Clock::now();
-            displaynode::clear_target(target, background, &pool);
-            reprojector.reproject(source, target, displaynode::Splat::adaptive);
+            reprojector.reproject(source, target, displaynode::Splat::adaptive, nullptr, background);
             // A node at views.scale 1 reprojects straight into the screen's image (NodeAgent::reproject_eye): no copy.
             local.draw(target, head.value_or(math::identity()), pool);
             if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());

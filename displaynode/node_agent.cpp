@@ -230,16 +230,20 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
     if (!direct && (screen.reprojected.width() != width || screen.reprojected.height() != height))
         screen.reprojected = Image<Rgba8>(width, height);
     ReprojectionTarget target{direct ? out : screen.reprojected.view(), depth.view(), eye_view};
-    // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves.
-    clear_target(target, background_, &pool_);
+    // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves. The
+    // first view drawn clears the target as it goes.
+    bool cleared = false;
     if (current_) {
         const Splat splat = splat_of(config_.display.reprojection);
         for (const DecodedView& v : current_->views) {
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
             const bool own = !current_->screen_views || v.view.spec.view_id == eye_view.view_id;
-            if (own) reprojector_.reproject(v, target, splat);
+            if (!own) continue;
+            reprojector_.reproject(v, target, splat, nullptr, cleared ? std::nullopt : std::optional<Rgba8>(background_));
+            cleared = true;
         }
     }
+    if (!cleared) clear_target(target, background_, &pool_);
     local_.draw(target, head, pool_);  // the nearer of remote and local wins, in this eye's own depth
     if (!direct) scale_nearest(screen.reprojected.view(), out);
 }

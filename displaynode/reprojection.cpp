@@ -162,17 +162,24 @@ void clear_target(ReprojectionTarget& t, Rgba8 background, ThreadPool* pool) {
     pool->parallel_for(parts, [&](std::size_t part) { clear(part, parts); });
 }
 
-bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats) {
+bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats,
+                             std::optional<Rgba8> clear_first) {
+    // Drawn or not, a target asked to be cleared is: points clear their band's rows as they reach them
+    // (draw_part), every other way clears it first.
+    auto cleared = [&](bool drawn) {
+        if (clear_first) clear_target(target, *clear_first, &pool_);
+        return drawn;
+    };
     const ViewSpec& s = source.view.spec;
     const auto source_pvm = pvm_of(s);
     const auto target_pvm = pvm_of(target.spec);
-    if (!math::all_finite(source_pvm) || !math::all_finite(target_pvm) || math::is_singular(target_pvm)) return false;
+    if (!math::all_finite(source_pvm) || !math::all_finite(target_pvm) || math::is_singular(target_pvm)) return cleared(false);
     const auto back = math::inverse(source_pvm);
-    if (!back) return false;
+    if (!back) return cleared(false);
     const int sw = source.depth.width(), sh = source.depth.height();
     const int tw = target.color.width, th = target.color.height;
-    if (sw <= 0 || sh <= 0 || tw <= 0 || th <= 0) return true;
-    if (tw > max_view_extent || th > max_view_extent) return false;  // beyond what a PointSplat holds
+    if (sw <= 0 || sh <= 0 || tw <= 0 || th <= 0) return cleared(true);
+    if (tw > max_view_extent || th > max_view_extent) return cleared(false);  // beyond what a PointSplat holds
     const bool mesh = (splat == Splat::mesh || splat == Splat::mesh_holes) && sw >= 2 && sh >= 2;  // else points
     // Source NDC → target clip space in one matrix: the scene in between is never materialised.
     const Projection projection(math::multiply(target_pvm, *back), *back, s, sw, sh, target.spec, tw, th, mesh);
@@ -185,6 +192,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
         std::fill(band_of_row_.begin() + part_start(b, bands, th), band_of_row_.begin() + part_start(b + 1, bands, th), std::uint16_t(b));
     if (scratch_.size() < std::max(chunks, bands)) scratch_.resize(std::max(chunks, bands));
     if (mesh) {
+        cleared(true);
         std::atomic<std::size_t> surface{0}, landed{0};
         points_.resize(std::size_t(sw) * std::size_t(sh), true);
         sizes_.resize(std::size_t(sw) * std::size_t(sh));
@@ -204,7 +212,7 @@ bool Reprojector::reproject(const DecodedView& source, ReprojectionTarget& targe
         if (stats) *stats = {surface.load(), landed.load(), 0};
         return true;
     }
-    const Counts counts = draw_points(source, projection, target, splat, bands);
+    const Counts counts = draw_points(source, projection, target, splat, bands, clear_first ? &*clear_first : nullptr);
     if (stats) *stats = {counts.surface, counts.landed, counts.written};
     return true;
 }
@@ -358,7 +366,7 @@ void Reprojector::extents(const Points& here, const Points* below, int sw, std::
 }
 
 Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat,
-                                             std::size_t bands) {
+                                             std::size_t bands, const Rgba8* clear_to) {
     if (rows_.size() < bands) rows_.resize(bands);
     deferred_.resize(bands);
     for (auto& part : deferred_) {
@@ -367,12 +375,13 @@ Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Pr
     }
     const bool standard = target.spec.depth_convention == DepthConvention::standard, adaptive = splat == Splat::adaptive;
     // The depth convention and the sizing chosen once a task, as template arguments, not once a pixel.
-    using Part = Counts (Reprojector::*)(std::size_t, std::size_t, const DecodedView&, const Projection&, ImageView<float>, ImageView<Rgba8>);
+    using Part = Counts (Reprojector::*)(std::size_t, std::size_t, const DecodedView&, const Projection&, ImageView<float>, ImageView<Rgba8>,
+                                         const Rgba8*);
     const Part draw = standard ? (adaptive ? &Reprojector::draw_part<true, true> : &Reprojector::draw_part<true, false>)
                                : (adaptive ? &Reprojector::draw_part<false, true> : &Reprojector::draw_part<false, false>);
     part_counts_.resize(bands);
     pool_.parallel_for(bands, [&](std::size_t part) {
-        part_counts_[part] = (this->*draw)(part, bands, source, projection, target.depth, target.color);
+        part_counts_[part] = (this->*draw)(part, bands, source, projection, target.depth, target.color, clear_to);
     });
     const int th = target.color.height;
     pool_.parallel_for(bands, [&](std::size_t band) {
@@ -403,11 +412,24 @@ Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Pr
 // projects its rows and the one below, two rows at a time.
 template <bool standard, bool adaptive>
 Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection,
-                                                ImageView<float> depths, ImageView<Rgba8> colors) {
+                                                ImageView<float> depths, ImageView<Rgba8> colors, const Rgba8* clear_to) {
     const int sw = source.depth.width(), sh = source.depth.height(), th = colors.height;
     const int y0 = part_start(part, bands, sh), y1 = part_start(part + 1, bands, sh);
     const int own_top = part_start(part, bands, th), own_end = part_start(part + 1, bands, th);
-    if (y0 >= y1) return {};
+    // Clearing, the band's rows [own_top, clear_end) are clear: each row is cleared when a point first reaches
+    // it (a few rows ahead), so it is still in cache when the points are drawn; what no point reached, at the end.
+    int clear_end = clear_to ? own_top : own_end;
+    auto clear_until = [&](int end) {
+        constexpr float far = standard ? 1.0f : 0.0f;  // codec::far_depth
+        for (end = std::min(end, own_end); clear_end < end; ++clear_end) {
+            std::fill_n(colors.row(clear_end), colors.width, *clear_to);
+            std::fill_n(depths.row(clear_end), depths.width, far);
+        }
+    };
+    if (y0 >= y1) {
+        clear_until(own_end);
+        return {};
+    }
     PartRows& rows = rows_[part];
     rows.here.resize(std::size_t(sw), false);
     rows.below.resize(std::size_t(sw), false);
@@ -438,6 +460,7 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
             written += std::size_t(width * height);
             const Rgba8 color = source_colors[x];
             if (row >= own_top && row + height <= own_end) {
+                if (row + height > clear_end) clear_until(row + height + 2);
                 draw_splat<standard>(depths, colors, column, row, width, height, depth[x], color, own_top, own_end);
                 continue;
             }
@@ -446,6 +469,7 @@ Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, 
         }
         std::swap(here, below);
     }
+    clear_until(own_end);
     return {surface_here, in, written};
 }
 

@@ -63,7 +63,11 @@ public:
     explicit Reprojector(ThreadPool& pool) : pool_(pool) {}
     // False (nothing drawn) when the source's or the target's matrices are singular or not finite, or the
     // target is larger than protocol::max_view_extent.
-    bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats = nullptr);
+    // With clear_first, the target is cleared to it (as clear_target does) before anything is drawn, whether
+    // anything is: `point` and `adaptive` clear each row as their points first reach it, a pass over the
+    // target's memory less (20 MB a 1600² eye).
+    bool reproject(const DecodedView& source, ReprojectionTarget& target, Splat splat, ReprojectionStats* stats = nullptr,
+                   std::optional<Rgba8> clear_first = std::nullopt);
 
 private:
     // Projected source pixels, as arrays (the vectoriser's layout): target pixel coordinates, the pixel they
@@ -90,12 +94,13 @@ private:
     struct Counts {
         std::size_t surface = 0, landed = 0, written = 0;
     };
-    Counts draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat, std::size_t bands);
+    Counts draw_points(const DecodedView& source, const Projection& projection, ReprojectionTarget& target, Splat splat, std::size_t bands,
+                       const Rgba8* clear_to);
     template <bool adaptive>
     static void extents(const Points& here, const Points* below, int sw, std::uint16_t* out);
     template <bool standard, bool adaptive>
     Counts draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection, ImageView<float> depths,
-                     ImageView<Rgba8> colors);
+                     ImageView<Rgba8> colors, const Rgba8* clear_to);
     void draw_mesh(const DecodedView& source, ReprojectionTarget& target, bool holes, std::size_t chunks, std::size_t bands);
     ThreadPool& pool_;
     // Meshes: every source pixel's point, and which of its block's triangles are drawn.

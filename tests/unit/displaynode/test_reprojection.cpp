@@ -130,6 +130,38 @@ TEST(Reprojection, PointsThatLandInAnotherThreadsBandAreDrawnAsByOneThread) {
     }
 }
 
+TEST(Reprojection, ATargetClearedAsItIsDrawnIsTheTargetClearedFirst) {
+    // clear_first: points and adaptive clear each row of their band as their points first reach it; the image
+    // is the one of clear_target and then the reprojection, over a target full of garbage, for bands with no
+    // source rows, points of other bands, a pose that leaves rows untouched, and a refused matrix.
+    const Rgba8 background{9, 8, 7, 255};
+    const ViewSpec spec = camera(96, {0, 0, 0}, true);
+    const DecodedView v = wall(spec, 2.0);
+    const DecodedView short_source = wall(camera(4, {0, 0, 0}, true), 2.0);  // 4 rows for 5 bands: some have none
+    ViewSpec moved = spec;
+    moved.view = math::look_at({0.05, 0.35, -0.4}, {0.05, 0.35 - 0.45, -1.4}, {0, 1, 0});
+    ViewSpec singular = spec;
+    singular.view = math::Mat4{};
+    for (const Splat splat : every_splat)
+    for (const unsigned threads : {1u, 3u, 5u})
+    for (const auto& [source, target_spec] : {std::pair{&v, spec}, std::pair{&v, moved}, std::pair{&short_source, spec}, std::pair{&v, singular}}) {
+        ThreadPool pool(threads);
+        Target expected(target_spec), got(target_spec);
+        clear_target(expected.t, background);
+        const bool drawn = Reprojector(pool).reproject(*source, expected.t, splat);
+        for (int y = 0; y < 96; ++y)
+            for (int x = 0; x < 96; ++x) {
+                got.color.at(x, y) = Rgba8{std::uint8_t(x), 66, std::uint8_t(y), 1};
+                got.depth.at(x, y) = 0.5f;
+            }
+        EXPECT_EQ(Reprojector(pool).reproject(*source, got.t, splat, nullptr, background), drawn);
+        int differ = 0;
+        for (int y = 0; y < 96; ++y)
+            for (int x = 0; x < 96; ++x) differ += got.color.at(x, y) != expected.color.at(x, y) || got.depth.at(x, y) != expected.depth.at(x, y);
+        EXPECT_EQ(differ, 0) << "splat " << int(splat) << ", " << threads << " threads, source " << source->depth.width() << ", drawn " << drawn;
+    }
+}
+
 TEST(Reprojection, AMovedEyeMovesTheWallAsTheGeometrySays) {
     ThreadPool pool(2);
     const ViewSpec source = camera(64, {0, 0, 0}, true);
