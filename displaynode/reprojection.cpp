@@ -229,7 +229,7 @@ template <bool standard>
 }
 
 // One point's splat into rows [y0, y1) of the target: width × height pixels from (column, row) right and
-// down, within the target (extents() clipped them). The views come by value: a colour is written as bytes,
+// down, within the target (a splat reaches no further than the pixels of points inside it). The views come by value: a colour is written as bytes,
 // which may alias anything, and a view behind a reference would be read again after each. Inlined by force:
 // it runs once a point, and its views would otherwise go through the stack.
 template <bool standard>
@@ -408,8 +408,8 @@ Reprojector::Counts Reprojector::draw_points(const DecodedView& source, const Pr
 // owner (few, for a view near the target's pose: those near a band's edge). Where two points tie exactly in depth, the first drawn
 // stays: with one thread that is the first in the source's order; with more, a waiting point comes after its
 // band's own, so which of two tied points shows can depend on the number of threads (never whether a pixel
-// is drawn, nor its depth). Adaptive: a point's splat reaches its right and lower neighbours (extent()), so the task
-// projects its rows and the one below, two rows at a time.
+// is drawn, nor its depth). Adaptive: a point's splat reaches toward its right, lower and lower right neighbours
+// (splat_code()), so the task projects its rows and the one below, two rows at a time.
 template <bool standard, bool adaptive>
 Reprojector::Counts Reprojector::draw_part(std::size_t part, std::size_t bands, const DecodedView& source, const Projection& projection,
                                                 ImageView<float> depths, ImageView<Rgba8> colors, const Rgba8* clear_to) {
