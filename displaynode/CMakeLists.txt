@@ -8,6 +8,16 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(reprojection.cpp triangle_raster.cpp PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
 endif()
 
+# The GPU path (issue 13): OpenGL 4.5 core through EGL, headless on Mesa's surfaceless platform (llvmpipe
+# where there is no GPU). Built where the GL packages are (./run installs them), left out cleanly where not.
+find_package(OpenGL COMPONENTS OpenGL EGL)
+if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
+  add_library(hrr_displaynode_gl gl/headless_gl.cpp gl/gl_program.cpp gl/gl_reprojector.cpp)
+  target_link_libraries(hrr_displaynode_gl PUBLIC hrr_displaynode_core PRIVATE OpenGL::OpenGL OpenGL::EGL hrr_warnings)
+else()
+  message(STATUS "OpenGL or EGL not found: the GL path of the display node is left out (apt-get install libgl-dev libegl-dev libopengl-dev)")
+endif()
+
 if(TARGET hrr_cluster_mpi)
   add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp screen_image_sender.cpp)
   target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_displaynode_core hrr_cluster_mpi hrr_protocol spdlog::spdlog PRIVATE hrr_warnings)

@@ -1,0 +1,41 @@
+#pragma once
+// Reprojection on the GPU, as Reprojector does it on the CPU (displaynode/reprojection.hpp), so far for
+// `points` and `adaptive`: a view's colour and depth uploaded as textures, every source pixel a point made
+// from the vertex id (no per-pixel vertex arrays), projected through the same matrix in double precision,
+// its splat the CPU's box (its own pixel, widened toward the right, lower and lower right neighbours on its
+// surface, found in the vertex shader from their projections), depth-tested in the target's own window
+// depth and convention (reversed depth in 0..1 through clip control: no precision lost to a remapping).
+// Draws into a framebuffer object of the target's size; read() copies it back, rows top first. Needs its
+// context current on the calling thread; one target at a time.
+
+#include <memory>
+
+#include "common/image/image.hpp"
+#include "displaynode/reprojection.hpp"
+#include "protocol/messages.hpp"
+
+namespace hrr::displaynode::gl {
+
+class GlReprojector {
+public:
+    GlReprojector();  // compiles the shaders: throws std::runtime_error with the driver's log if they do not
+    ~GlReprojector();
+    GlReprojector(const GlReprojector&) = delete;
+    GlReprojector& operator=(const GlReprojector&) = delete;
+
+    // A new target: its spec (size, matrices, depth convention and range), cleared to `background` and the
+    // far depth. False where the size is 0 or beyond protocol::max_view_extent.
+    bool begin(const protocol::ViewSpec& target, Rgba8 background);
+    // One view into the target. False, nothing drawn, where Reprojector::reproject would refuse it
+    // (singular or non-finite matrices), or for a method not done on the GPU yet (mesh, mesh-holes).
+    bool draw(const DecodedView& source, Splat splat);
+    // The target as drawn so far (waits for the GPU). The images are resized to the target's size.
+    void read(Image<Rgba8>& color, Image<float>& depth);
+
+private:
+    struct Resources;
+    std::unique_ptr<Resources> gl_;
+    protocol::ViewSpec target_;
+};
+
+}  // namespace hrr::displaynode::gl

@@ -1,0 +1,130 @@
+// The GPU's reprojection against the CPU reference (displaynode/reprojection.hpp), on whatever OpenGL the
+// machine has headless (llvmpipe in CI): the same views into the same targets, for points and adaptive, both
+// depth conventions and ranges, poses that move, pitch and roll the target, a depth edge and background.
+// Tolerance: at most 0.5 % of the pixels may differ (colour, or depth by more than 1e-6 of its value),
+// where a point's centre lands within rounding of a pixel's edge (the GPU projects through one matrix, the
+// CPU through a row's affine form; both in double).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/math/camera.hpp"
+#include "displaynode/gl/gl_reprojector.hpp"
+#include "displaynode/gl/headless_gl.hpp"
+#include "protocol/codec/depth_levels.hpp"
+#include "tests/support/test_views.hpp"
+
+using namespace hrr;
+using namespace hrr::displaynode;
+using namespace hrr::protocol;
+
+namespace {
+
+using test::camera;
+using test::depth_at;
+
+// A slanted surface with a nearer band across it (a depth edge), a margin of background, colours by pixel.
+DecodedView scene(const ViewSpec& spec) {
+    DecodedView v;
+    v.view.spec = spec;
+    const int n = spec.width;
+    v.color = Image<Rgba8>(n, n, Rgba8{0, 0, 0, 255});
+    v.depth = Image<float>(n, n, codec::far_depth(spec.depth_convention));
+    for (int y = n / 16; y < n - n / 16; ++y)
+        for (int x = n / 16; x < n - n / 16; ++x) {
+            v.color.at(x, y) = Rgba8{std::uint8_t(x * 3), std::uint8_t(y * 5), std::uint8_t(x + 2 * y), 255};
+            const double band = x > 2 * n / 5 && x < 3 * n / 5 ? -0.6 : 0.0;
+            v.depth.at(x, y) = depth_at(spec, 2.0 + 0.4 * x / n + 0.13 * y / n + band);
+        }
+    return v;
+}
+
+ViewSpec posed(ViewSpec spec, const math::Vec3& eye, const math::Vec3& centre, const math::Vec3& up) {
+    spec.view = math::look_at(eye, centre, up);
+    return spec;
+}
+
+struct Difference {
+    std::size_t pixels = 0, differ = 0, surface = 0;
+};
+
+Difference compare(const Image<Rgba8>& color, const Image<float>& depth, const Image<Rgba8>& ref_color, const Image<float>& ref_depth,
+                   float far) {
+    Difference d;
+    for (int y = 0; y < color.height(); ++y)
+        for (int x = 0; x < color.width(); ++x) {
+            ++d.pixels;
+            const float a = depth.at(x, y), b = ref_depth.at(x, y);
+            d.surface += b != far;
+            d.differ += color.at(x, y) != ref_color.at(x, y) || std::abs(a - b) > 1e-6f * std::max(std::abs(a), std::abs(b));
+        }
+    return d;
+}
+
+}  // namespace
+
+TEST(GlReprojection, PointsAndAdaptiveDrawWhatTheCpuReferenceDraws) {
+    gl::HeadlessGl context;
+    std::printf("OpenGL: %s\n", context.renderer().c_str());
+    gl::GlReprojector gpu;
+    ThreadPool pool(2);
+    Reprojector cpu(pool);
+    const Rgba8 background{20, 30, 40, 255};
+    for (const bool reversed : {true, false}) {
+        const ViewSpec source = camera(160, {0, 0, 0}, reversed);
+        const DecodedView v = scene(source);
+        const float far = codec::far_depth(source.depth_convention);
+        const std::pair<const char*, ViewSpec> targets[] = {
+            {"the same pose", source},
+            {"1 cm nearer", posed(source, {0, 0, -0.01}, {0, 0, -1.01}, {0, 1, 0})},
+            {"moved and pitched", posed(source, {0.05, 0.35, -0.4}, {0.05, 0.35 - 0.45, -1.4}, {0, 1, 0})},
+            {"rolled 90 degrees", posed(source, {0, 0, -0.02}, {0, 0, -1.02}, {1, 0, 0})},
+            {"turned 5 degrees", posed(source, {0, 0, 0}, {std::sin(5 * M_PI / 180), 0, -std::cos(5 * M_PI / 180)}, {0, 1, 0})},
+        };
+        for (const Splat splat : {Splat::point, Splat::adaptive})
+            for (const auto& [name, target_spec] : targets) {
+                Image<Rgba8> ref_color(160, 160);
+                Image<float> ref_depth(160, 160);
+                ReprojectionTarget ref{ref_color.view(), ref_depth.view(), target_spec};
+                ReprojectionStats stats;
+                ASSERT_TRUE(cpu.reproject(v, ref, splat, &stats, background));
+                ASSERT_GT(stats.drawn, 8000u) << name;
+                ASSERT_TRUE(gpu.begin(target_spec, background));
+                ASSERT_TRUE(gpu.draw(v, splat));
+                Image<Rgba8> color;
+                Image<float> depth;
+                gpu.read(color, depth);
+                ASSERT_EQ(color.width(), 160);
+                const Difference d = compare(color, depth, ref_color, ref_depth, far);
+                EXPECT_GT(d.surface, 8000u) << name;
+                EXPECT_LE(double(d.differ), 0.005 * double(d.pixels))
+                    << d.differ << " of " << d.pixels << " pixels differ: " << name << ", splat " << int(splat) << ", reversed " << reversed;
+            }
+    }
+}
+
+TEST(GlReprojection, RefusesWhatTheCpuReferenceRefuses) {
+    gl::HeadlessGl context;
+    gl::GlReprojector gpu;
+    const ViewSpec spec = camera(32, {0, 0, 0}, true);
+    const DecodedView v = scene(spec);
+    ViewSpec singular = spec;
+    singular.view = math::Mat4{};
+    ASSERT_TRUE(gpu.begin(singular, Rgba8{1, 2, 3, 255}));
+    EXPECT_FALSE(gpu.draw(v, Splat::point));
+    ASSERT_TRUE(gpu.begin(spec, Rgba8{1, 2, 3, 255}));
+    EXPECT_FALSE(gpu.draw(v, Splat::mesh)) << "not on the GPU yet";
+    ViewSpec empty = spec;
+    empty.width = 0;
+    EXPECT_FALSE(gpu.begin(empty, Rgba8{1, 2, 3, 255}));
+    // Nothing drawn: the target is its background and the far depth.
+    ASSERT_TRUE(gpu.begin(spec, Rgba8{1, 2, 3, 255}));
+    Image<Rgba8> color;
+    Image<float> depth;
+    gpu.read(color, depth);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            ASSERT_EQ(color.at(x, y), (Rgba8{1, 2, 3, 255}));
+            ASSERT_EQ(depth.at(x, y), 0.0f);
+        }
+}
