@@ -20,8 +20,9 @@ std::string log_of(GLuint object, bool program) {
     return text.data();
 }
 
-GLuint compile(const std::string& what, GLenum kind, const char* source) {
+GLuint compile(const std::string& what, GLenum kind, const std::string& text) {
     const GLuint shader = glCreateShader(kind);
+    const char* source = text.c_str();
     glShaderSource(shader, 1, &source, nullptr);
     glCompileShader(shader);
     GLint ok = GL_FALSE;
@@ -36,7 +37,7 @@ GLuint compile(const std::string& what, GLenum kind, const char* source) {
 
 }  // namespace
 
-GlProgram::GlProgram(const std::string& what, const char* vertex_source, const char* fragment_source) {
+GlProgram::GlProgram(const std::string& what, const std::string& vertex_source, const std::string& fragment_source) {
     const GLuint vertex = compile(what, GL_VERTEX_SHADER, vertex_source);
     GLuint fragment = 0;
     try {

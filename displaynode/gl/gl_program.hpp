@@ -8,7 +8,7 @@ namespace hrr::displaynode::gl {
 
 class GlProgram {
 public:
-    GlProgram(const std::string& what, const char* vertex_source, const char* fragment_source);
+    GlProgram(const std::string& what, const std::string& vertex_source, const std::string& fragment_source);
     ~GlProgram();
     GlProgram(const GlProgram&) = delete;
     GlProgram& operator=(const GlProgram&) = delete;

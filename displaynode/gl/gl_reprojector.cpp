@@ -16,48 +16,79 @@ using namespace protocol;
 
 namespace {
 
-// Every source pixel a point: its projection, kind and splat box as reprojection.cpp's project_row,
-// extents and splat_code find them, in double precision; the point is drawn as a point sprite over its box
-// (the fragment shader keeps the box's pixels only), at the window depth of the point.
-constexpr const char* points_vertex = R"(#version 450 core
+// What every vertex shader begins with: the source's textures and the projection, and each source pixel's
+// classification as reprojection.cpp's project_row makes it, in double precision: kind 0 no point
+// (background, behind the eye, beyond the depth range, or for meshes beyond half a target around it), 1 a
+// point inside the target, 2 a mesh corner outside it; its window position, depth and eye distance.
+constexpr const char* prelude = R"(#version 450 core
 uniform sampler2D source_depth;  // R32F, the source's window depth, rows top first
 uniform sampler2D source_color;  // RGBA8
 uniform dmat4 to_clip;           // source NDC -> target clip, y flipped: the window's y is the target's row
+uniform dvec4 back_w;            // the source's inverse projection's last row: the scene point's homogeneous scale
 uniform ivec2 source_size;
 uniform ivec2 target_size;
 uniform float far_depth;         // the source's background
 uniform double z_scale, z_offset;  // the source's window depth -> NDC z
 uniform bool target_full_range;    // the target's window depth is (z/w + 1)/2, not z/w
+uniform bool mesh;                 // corners outside the target count (kind 2)
+
+struct Corner {
+    int kind;
+    dvec2 window;  // target pixels
+    float x, y;    // the same, as stored
+    float depth;   // window depth
+    float eye;     // distance from the target's eye along its axis (meshes)
+};
+
+Corner corner_of(ivec2 p) {
+    Corner c = Corner(0, dvec2(0.0lf), 0.0, 0.0, 0.0, 0.0);
+    float d = texelFetch(source_depth, p, 0).r;
+    if (d == far_depth || isnan(d)) return c;
+    dvec4 ndc = dvec4((2.0lf * p.x + 1.0lf) / source_size.x - 1.0lf, 1.0lf - (2.0lf * p.y + 1.0lf) / source_size.y,
+                      z_scale * double(d) + z_offset, 1.0lf);
+    dvec4 clip = to_clip * ndc;
+    if (!(clip.w > 0.0lf)) return c;
+    double z = clip.z / clip.w;
+    if (target_full_range) z = 0.5lf * (z + 1.0lf);
+    if (!(z >= 0.0lf && z <= 1.0lf)) return c;
+    dvec2 size = dvec2(target_size);
+    c.window = 0.5lf * size * (clip.xy / clip.w + 1.0lf);
+    c.x = float(c.window.x);
+    c.y = float(c.window.y);
+    c.depth = float(z);
+    c.eye = float(abs(clip.w / dot(back_w, ndc)));
+    // Judged as stored, in float, as on the CPU; mesh corners within half a target around it.
+    if (c.x >= 0.0 && c.x < float(target_size.x) && c.y >= 0.0 && c.y < float(target_size.y)) c.kind = 1;
+    else if (mesh && all(greaterThanEqual(c.window, -0.5lf * size)) && all(lessThan(c.window, 1.5lf * size))) c.kind = 2;
+    return c;
+}
+
+// A point sprite over the pixels [box.xy, box.zw), at a depth.
+void sprite(ivec4 box, float depth, out ivec4 box_out) {
+    box_out = box;
+    vec2 size = vec2(box.zw - box.xy);
+    vec2 centre = vec2(box.xy) + 0.5 * size;
+    gl_PointSize = max(size.x, size.y);
+    gl_Position = vec4(2.0 * centre / vec2(target_size) - 1.0, depth, 1.0);
+}
+
+void nothing() {
+    gl_PointSize = 1.0;
+    gl_Position = vec4(2.0, 2.0, 2.0, 1.0);  // outside: clipped
+}
+)";
+
+// Every source pixel a point: its splat box as reprojection.cpp's extents and splat_code find it, drawn as a
+// point sprite over its box (the fragment shader keeps the box's pixels only), at the point's window depth.
+constexpr const char* points_vertex = R"(
 uniform bool adaptive;
 flat out vec4 color;
 flat out ivec4 box;              // pixels [x, z) x [y, w)
 
-// Whether source pixel p is a point inside the target, and its pixel and window depth.
-bool project(ivec2 p, out ivec2 pixel, out float depth) {
-    pixel = ivec2(0);
-    depth = 0.0;
-    float d = texelFetch(source_depth, p, 0).r;
-    if (d == far_depth || isnan(d)) return false;
-    dvec4 ndc = dvec4((2.0lf * p.x + 1.0lf) / source_size.x - 1.0lf, 1.0lf - (2.0lf * p.y + 1.0lf) / source_size.y,
-                      z_scale * double(d) + z_offset, 1.0lf);
-    dvec4 clip = to_clip * ndc;
-    if (!(clip.w > 0.0lf)) return false;
-    double z = clip.z / clip.w;
-    if (target_full_range) z = 0.5lf * (z + 1.0lf);
-    if (!(z >= 0.0lf && z <= 1.0lf)) return false;
-    // Judged as stored, in float, as on the CPU.
-    float x = float(0.5lf * double(target_size.x) * (clip.x / clip.w + 1.0lf));
-    float y = float(0.5lf * double(target_size.y) * (clip.y / clip.w + 1.0lf));
-    if (!(x >= 0.0 && x < float(target_size.x) && y >= 0.0 && y < float(target_size.y))) return false;
-    pixel = ivec2(x, y);
-    depth = float(z);
-    return true;
-}
-
 void reach(inout ivec4 edges, ivec2 own, ivec2 p) {  // edges: left, top, right, bottom
-    ivec2 q;
-    float unused;
-    bool near = project(p, q, unused) && all(lessThanEqual(abs(q - own), ivec2(3)));
+    Corner c = corner_of(p);
+    ivec2 q = ivec2(c.x, c.y);
+    bool near = c.kind == 1 && all(lessThanEqual(abs(q - own), ivec2(3)));
     if (!near) q = own;
     edges.xy = min(edges.xy, q + 1);
     edges.zw = max(edges.zw, q);
@@ -65,15 +96,14 @@ void reach(inout ivec4 edges, ivec2 own, ivec2 p) {  // edges: left, top, right,
 
 void main() {
     ivec2 p = ivec2(gl_VertexID % source_size.x, gl_VertexID / source_size.x);
-    ivec2 own;
-    float depth;
     color = texelFetch(source_color, p, 0);
-    gl_PointSize = 1.0;
-    if (!project(p, own, depth)) {
-        box = ivec4(0);
-        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);  // outside: clipped
+    box = ivec4(0);
+    Corner c = corner_of(p);
+    if (c.kind != 1) {
+        nothing();
         return;
     }
+    ivec2 own = ivec2(c.x, c.y);
     ivec4 edges = ivec4(own, own + 1);
     if (adaptive) {
         bool right = p.x + 1 < source_size.x, below = p.y + 1 < source_size.y;
@@ -83,15 +113,11 @@ void main() {
         edges.xy = max(edges.xy, own - 2);
         edges.zw = min(edges.zw, edges.xy + 3);
     }
-    box = ivec4(edges.x, edges.y, edges.z, edges.w);
-    vec2 size = vec2(edges.zw - edges.xy);
-    vec2 centre = vec2(edges.xy) + 0.5 * size;
-    gl_PointSize = max(size.x, size.y);
-    gl_Position = vec4(2.0 * centre / vec2(target_size) - 1.0, depth, 1.0);
+    sprite(edges, c.depth, box);
 }
 )";
 
-constexpr const char* points_fragment = R"(#version 450 core
+constexpr const char* box_fragment = R"(#version 450 core
 flat in vec4 color;
 flat in ivec4 box;
 out vec4 fragment;
@@ -102,12 +128,102 @@ void main() {
 }
 )";
 
+// Meshes: six vertices a 2×2 block of source pixels, its triangles (tl, tr, bl) and (tr, br, bl), each
+// drawn when its three corners are points and, with holes, their eye distances are within edge_ratio of
+// each other, as reprojection.cpp's draw_mesh decides it; a triangle not drawn is moved outside, whole.
+// Depth and colour interpolated linearly in the window (w is 1), as the CPU's rasteriser does.
+constexpr const char* mesh_vertex = R"(
+uniform bool holes;
+uniform float edge_ratio;
+out vec4 color;
+
+bool drawn(Corner a, Corner b, Corner c) {
+    if (a.kind == 0 || b.kind == 0 || c.kind == 0) return false;
+    if (!holes) return true;
+    float lo = min(a.eye, min(b.eye, c.eye)), hi = max(a.eye, max(b.eye, c.eye));
+    return hi - lo <= edge_ratio * lo;
+}
+
+void main() {
+    int block = gl_VertexID / 6, k = gl_VertexID % 6;
+    ivec2 tl = ivec2(block % (source_size.x - 1), block / (source_size.x - 1));
+    ivec2 corners[6] = ivec2[6](tl, tl + ivec2(1, 0), tl + ivec2(0, 1), tl + ivec2(1, 0), tl + ivec2(1, 1), tl + ivec2(0, 1));
+    int first = k < 3 ? 0 : 3;
+    Corner a = corner_of(corners[first]), b = corner_of(corners[first + 1]), c = corner_of(corners[first + 2]);
+    color = texelFetch(source_color, corners[k], 0);
+    if (!drawn(a, b, c)) {
+        nothing();
+        return;
+    }
+    Corner mine = k == first ? a : (k == first + 1 ? b : c);
+    gl_Position = vec4(2.0 * vec2(mine.x, mine.y) / vec2(target_size) - 1.0, mine.depth, 1.0);
+}
+)";
+
+constexpr const char* mesh_fragment = R"(#version 450 core
+in vec4 color;
+out vec4 fragment;
+void main() { fragment = color; }
+)";
+
+// Meshes: a point for each source pixel inside the target that is a corner of a block with a triangle cut
+// (not drawn, but with a corner that is a point), so that parts one pixel thin still show, as on the CPU.
+constexpr const char* cut_points_vertex = R"(
+uniform bool holes;
+uniform float edge_ratio;
+flat out vec4 color;
+flat out ivec4 box;
+
+bool cut(Corner a, Corner b, Corner c) {
+    if (a.kind == 0 || b.kind == 0 || c.kind == 0) return a.kind != 0 || b.kind != 0 || c.kind != 0;
+    if (!holes) return false;
+    float lo = min(a.eye, min(b.eye, c.eye)), hi = max(a.eye, max(b.eye, c.eye));
+    return !(hi - lo <= edge_ratio * lo);
+}
+
+void main() {
+    ivec2 p = ivec2(gl_VertexID % source_size.x, gl_VertexID / source_size.x);
+    color = texelFetch(source_color, p, 0);
+    box = ivec4(0);
+    Corner own = corner_of(p);
+    if (own.kind != 1) {
+        nothing();
+        return;
+    }
+    // The blocks p is a corner of: those whose top-left is p, p - (1, 0), p - (0, 1), p - (1, 1).
+    Corner n[9];  // the 3×3 around p, row by row
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) {
+            ivec2 q = p + ivec2(i - 1, j - 1);
+            bool inside = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, source_size));
+            n[j * 3 + i] = inside ? corner_of(q) : Corner(0, dvec2(0.0lf), 0.0, 0.0, 0.0, 0.0);
+        }
+    bool any_cut = false;
+    for (int by = 0; by < 2; ++by)
+        for (int bx = 0; bx < 2; ++bx) {
+            ivec2 block = p - ivec2(1 - bx, 1 - by);
+            if (any(lessThan(block, ivec2(0))) || block.x + 1 >= source_size.x || block.y + 1 >= source_size.y) continue;
+            int t = by * 3 + bx;  // the block's top-left in n
+            Corner tl = n[t], tr = n[t + 1], bl = n[t + 3], br = n[t + 4];
+            any_cut = any_cut || cut(tl, tr, bl) || cut(tr, br, bl);
+        }
+    if (!any_cut) {
+        nothing();
+        return;
+    }
+    ivec2 pixel = ivec2(own.x, own.y);
+    sprite(ivec4(pixel, pixel + 1), own.depth, box);
+}
+)";
+
 math::Mat4 pvm_of(const ViewSpec& s) { return math::multiply(s.projection, math::multiply(s.view, s.model)); }
 
 }  // namespace
 
 struct GlReprojector::Resources {
-    GlProgram points{"GL reprojection (points, adaptive)", points_vertex, points_fragment};
+    GlProgram points{"GL reprojection (points, adaptive)", std::string(prelude) + points_vertex, box_fragment};
+    GlProgram mesh{"GL reprojection (mesh triangles)", std::string(prelude) + mesh_vertex, mesh_fragment};
+    GlProgram cut_points{"GL reprojection (mesh cut points)", std::string(prelude) + cut_points_vertex, box_fragment};
     GLuint vertex_array = 0, framebuffer = 0, color_buffer = 0, depth_buffer = 0;
     GLuint source_depth = 0, source_color = 0;
     int width = 0, height = 0, source_width = 0, source_height = 0;
@@ -188,7 +304,6 @@ bool GlReprojector::begin(const ViewSpec& target, Rgba8 background) {
 }
 
 bool GlReprojector::draw(const DecodedView& source, Splat splat) {
-    if (splat != Splat::point && splat != Splat::adaptive) return false;
     const ViewSpec& s = source.view.spec;
     const auto source_pvm = pvm_of(s);
     const auto target_pvm = pvm_of(target_);
@@ -201,26 +316,32 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     math::Mat4 flip = math::identity();
     math::at(flip, 1, 1) = -1.0;
     const math::Mat4 to_clip = math::multiply(flip, math::multiply(target_pvm, *back));
+    const double back_w[4] = {math::at(*back, 3, 0), math::at(*back, 3, 1), math::at(*back, 3, 2), math::at(*back, 3, 3)};
     gl_->upload(source);
 
-    const GLuint program = gl_->points.id();
-    glUseProgram(program);
+    const bool mesh = (splat == Splat::mesh || splat == Splat::mesh_holes) && sw >= 2 && sh >= 2;  // else points, as on the CPU
+    auto use = [&](const GlProgram& program) {
+        glUseProgram(program.id());
+        glUniform1i(program.uniform("source_depth"), 0);
+        glUniform1i(program.uniform("source_color"), 1);
+        glUniformMatrix4dv(program.uniform("to_clip"), 1, GL_FALSE, to_clip.data());
+        glUniform4dv(program.uniform("back_w"), 1, back_w);
+        glUniform2i(program.uniform("source_size"), sw, sh);
+        glUniform2i(program.uniform("target_size"), gl_->width, gl_->height);
+        glUniform1f(program.uniform("far_depth"), codec::far_depth(s.depth_convention));
+        const bool source_full = s.depth_range == DepthRange::minus_one_to_one;
+        glUniform1d(program.uniform("z_scale"), source_full ? 2.0 : 1.0);
+        glUniform1d(program.uniform("z_offset"), source_full ? -1.0 : 0.0);
+        glUniform1i(program.uniform("target_full_range"), target_.depth_range == DepthRange::minus_one_to_one);
+        glUniform1i(program.uniform("mesh"), mesh);
+        glUniform1i(program.uniform("adaptive"), splat == Splat::adaptive);
+        glUniform1i(program.uniform("holes"), splat == Splat::mesh_holes);
+        glUniform1f(program.uniform("edge_ratio"), float(mesh_edge_ratio));
+    };
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, gl_->source_depth);
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_2D, gl_->source_color);
-    glUniform1i(gl_->points.uniform("source_depth"), 0);
-    glUniform1i(gl_->points.uniform("source_color"), 1);
-    glUniformMatrix4dv(gl_->points.uniform("to_clip"), 1, GL_FALSE, to_clip.data());
-    glUniform2i(gl_->points.uniform("source_size"), sw, sh);
-    glUniform2i(gl_->points.uniform("target_size"), gl_->width, gl_->height);
-    glUniform1f(gl_->points.uniform("far_depth"), codec::far_depth(s.depth_convention));
-    const bool source_full = s.depth_range == DepthRange::minus_one_to_one;
-    glUniform1d(gl_->points.uniform("z_scale"), source_full ? 2.0 : 1.0);
-    glUniform1d(gl_->points.uniform("z_offset"), source_full ? -1.0 : 0.0);
-    glUniform1i(gl_->points.uniform("target_full_range"), target_.depth_range == DepthRange::minus_one_to_one);
-    glUniform1i(gl_->points.uniform("adaptive"), splat == Splat::adaptive);
-
     // The window depth is the point's own, in 0..1 as the target stores it (clip control: z/w, not (z/w + 1)/2).
     glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
     glEnable(GL_DEPTH_TEST);
@@ -228,7 +349,16 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     glEnable(GL_PROGRAM_POINT_SIZE);
     glBindFramebuffer(GL_FRAMEBUFFER, gl_->framebuffer);
     glBindVertexArray(gl_->vertex_array);
-    glDrawArrays(GL_POINTS, 0, GLsizei(std::size_t(sw) * std::size_t(sh)));
+    const GLsizei pixels = GLsizei(std::size_t(sw) * std::size_t(sh));
+    if (mesh) {
+        use(gl_->mesh);
+        glDrawArrays(GL_TRIANGLES, 0, GLsizei(6 * std::size_t(sw - 1) * std::size_t(sh - 1)));
+        use(gl_->cut_points);
+        glDrawArrays(GL_POINTS, 0, pixels);
+    } else {
+        use(gl_->points);
+        glDrawArrays(GL_POINTS, 0, pixels);
+    }
     glBindVertexArray(0);
     glUseProgram(0);
     return true;

@@ -1,10 +1,12 @@
 #pragma once
-// Reprojection on the GPU, as Reprojector does it on the CPU (displaynode/reprojection.hpp), so far for
-// `points` and `adaptive`: a view's colour and depth uploaded as textures, every source pixel a point made
-// from the vertex id (no per-pixel vertex arrays), projected through the same matrix in double precision,
-// its splat the CPU's box (its own pixel, widened toward the right, lower and lower right neighbours on its
-// surface, found in the vertex shader from their projections), depth-tested in the target's own window
-// depth and convention (reversed depth in 0..1 through clip control: no precision lost to a remapping).
+// Reprojection on the GPU, as Reprojector does it on the CPU (displaynode/reprojection.hpp): a view's
+// colour and depth uploaded as textures, geometry made from the vertex id (no per-pixel vertex arrays),
+// every source pixel projected through the same matrix in double precision. `points` and `adaptive`: a
+// point a pixel, its splat the CPU's box (its own pixel, widened toward the right, lower and lower right
+// neighbours on its surface, found in the vertex shader from their projections). `mesh` and `mesh-holes`:
+// two triangles a 2×2 block, drawn or cut as the CPU decides, depth and colour interpolated, and the cut
+// blocks' corners as points. Depth-tested in the target's own window depth and convention (reversed depth
+// in 0..1 through clip control: no precision lost to a remapping).
 // Draws into a framebuffer object of the target's size; read() copies it back, rows top first. Needs its
 // context current on the calling thread; one target at a time.
 
@@ -27,7 +29,7 @@ public:
     // far depth. False where the size is 0 or beyond protocol::max_view_extent.
     bool begin(const protocol::ViewSpec& target, Rgba8 background);
     // One view into the target. False, nothing drawn, where Reprojector::reproject would refuse it
-    // (singular or non-finite matrices), or for a method not done on the GPU yet (mesh, mesh-holes).
+    // (singular or non-finite matrices).
     bool draw(const DecodedView& source, Splat splat);
     // The target as drawn so far (waits for the GPU). The images are resized to the target's size.
     void read(Image<Rgba8>& color, Image<float>& depth);

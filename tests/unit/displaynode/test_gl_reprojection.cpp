@@ -1,9 +1,11 @@
 // The GPU's reprojection against the CPU reference (displaynode/reprojection.hpp), on whatever OpenGL the
-// machine has headless (llvmpipe in CI): the same views into the same targets, for points and adaptive, both
-// depth conventions and ranges, poses that move, pitch and roll the target, a depth edge and background.
-// Tolerance: at most 0.5 % of the pixels may differ (colour, or depth by more than 1e-6 of its value),
-// where a point's centre lands within rounding of a pixel's edge (the GPU projects through one matrix, the
-// CPU through a row's affine form; both in double).
+// machine has headless (llvmpipe in CI): the same views into the same targets, for every method, both
+// depth conventions and ranges, poses that move, pitch, roll and turn the target, a depth edge and
+// background. Tolerance: at most 0.5 % of the pixels may differ, where a point's centre lands within rounding
+// of a pixel's edge (the GPU projects through one matrix, the CPU through a row's affine form; both in
+// double); a difference is any in colour or over 1e-6 of the depth for points, over 2 levels or 1e-5 for
+// meshes, which interpolate. On llvmpipe: no pixel differs for points and adaptive, at most 1 of 25 600 for
+// the meshes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,22 +50,25 @@ struct Difference {
     std::size_t pixels = 0, differ = 0, surface = 0;
 };
 
+// Pixels whose colour differs by more than `levels` in a channel, or whose depth by more than `relative`.
 Difference compare(const Image<Rgba8>& color, const Image<float>& depth, const Image<Rgba8>& ref_color, const Image<float>& ref_depth,
-                   float far) {
+                   float far, int levels, float relative) {
     Difference d;
+    auto off = [&](std::uint8_t a, std::uint8_t b) { return std::abs(int(a) - int(b)) > levels; };
     for (int y = 0; y < color.height(); ++y)
         for (int x = 0; x < color.width(); ++x) {
             ++d.pixels;
             const float a = depth.at(x, y), b = ref_depth.at(x, y);
+            const Rgba8 c = color.at(x, y), r = ref_color.at(x, y);
             d.surface += b != far;
-            d.differ += color.at(x, y) != ref_color.at(x, y) || std::abs(a - b) > 1e-6f * std::max(std::abs(a), std::abs(b));
+            d.differ += off(c.r, r.r) || off(c.g, r.g) || off(c.b, r.b) || off(c.a, r.a) || std::abs(a - b) > relative * std::max(std::abs(a), std::abs(b));
         }
     return d;
 }
 
 }  // namespace
 
-TEST(GlReprojection, PointsAndAdaptiveDrawWhatTheCpuReferenceDraws) {
+TEST(GlReprojection, EveryMethodDrawsWhatTheCpuReferenceDraws) {
     gl::HeadlessGl context;
     std::printf("OpenGL: %s\n", context.renderer().c_str());
     gl::GlReprojector gpu;
@@ -81,7 +86,7 @@ TEST(GlReprojection, PointsAndAdaptiveDrawWhatTheCpuReferenceDraws) {
             {"rolled 90 degrees", posed(source, {0, 0, -0.02}, {0, 0, -1.02}, {1, 0, 0})},
             {"turned 5 degrees", posed(source, {0, 0, 0}, {std::sin(5 * M_PI / 180), 0, -std::cos(5 * M_PI / 180)}, {0, 1, 0})},
         };
-        for (const Splat splat : {Splat::point, Splat::adaptive})
+        for (const Splat splat : {Splat::point, Splat::adaptive, Splat::mesh, Splat::mesh_holes})
             for (const auto& [name, target_spec] : targets) {
                 Image<Rgba8> ref_color(160, 160);
                 Image<float> ref_depth(160, 160);
@@ -95,7 +100,10 @@ TEST(GlReprojection, PointsAndAdaptiveDrawWhatTheCpuReferenceDraws) {
                 Image<float> depth;
                 gpu.read(color, depth);
                 ASSERT_EQ(color.width(), 160);
-                const Difference d = compare(color, depth, ref_color, ref_depth, far);
+                // Points: their colours are the source's, their depths each point's own. Meshes interpolate both,
+                // the GPU in float, the CPU in double, and break ties on shared edges by other rules.
+                const bool mesh = splat == Splat::mesh || splat == Splat::mesh_holes;
+                const Difference d = compare(color, depth, ref_color, ref_depth, far, mesh ? 2 : 0, mesh ? 1e-5f : 1e-6f);
                 EXPECT_GT(d.surface, 8000u) << name;
                 EXPECT_LE(double(d.differ), 0.005 * double(d.pixels))
                     << d.differ << " of " << d.pixels << " pixels differ: " << name << ", splat " << int(splat) << ", reversed " << reversed;
@@ -112,8 +120,6 @@ TEST(GlReprojection, RefusesWhatTheCpuReferenceRefuses) {
     singular.view = math::Mat4{};
     ASSERT_TRUE(gpu.begin(singular, Rgba8{1, 2, 3, 255}));
     EXPECT_FALSE(gpu.draw(v, Splat::point));
-    ASSERT_TRUE(gpu.begin(spec, Rgba8{1, 2, 3, 255}));
-    EXPECT_FALSE(gpu.draw(v, Splat::mesh)) << "not on the GPU yet";
     ViewSpec empty = spec;
     empty.width = 0;
     EXPECT_FALSE(gpu.begin(empty, Rgba8{1, 2, 3, 255}));
