@@ -1,6 +1,6 @@
 # The display-node agent's parts: its frames, the agreement on which one is shown, the swap barrier;
 # and its end of the cluster's MPI link.
-add_library(hrr_displaynode_core frame_store.cpp decode_thread.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp triangle_raster.cpp local_layer.cpp screen_image.cpp swap_log.cpp)
+add_library(hrr_displaynode_core frame_store.cpp decode_thread.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp eye_reprojection.cpp triangle_raster.cpp local_layer.cpp screen_image.cpp swap_log.cpp)
 target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE hrr_warnings)
 # Reprojection's row projection and the rasteriser's flat runs are written for the vectoriser; GCC's -O2 cost model ("very cheap") will not
 # take a loop that needs a check for overlapping rows, which this one does, once a row.
@@ -12,7 +12,7 @@ endif()
 # where there is no GPU). Built where the GL packages are (./run installs them), left out cleanly where not.
 find_package(OpenGL COMPONENTS OpenGL EGL)
 if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
-  add_library(hrr_displaynode_gl gl/headless_gl.cpp gl/gl_program.cpp gl/gl_reprojector.cpp)
+  add_library(hrr_displaynode_gl gl/headless_gl.cpp gl/gl_program.cpp gl/gl_reprojector.cpp gl/gl_eye_reprojection.cpp)
   target_link_libraries(hrr_displaynode_gl PUBLIC hrr_displaynode_core PRIVATE OpenGL::OpenGL OpenGL::EGL hrr_warnings)
 else()
   message(STATUS "OpenGL or EGL not found: the GL path of the display node is left out (apt-get install libgl-dev libegl-dev libopengl-dev)")
@@ -29,4 +29,8 @@ if(TARGET hrr_displaynode_mpi AND TARGET hrr_gateway_core)
   target_link_libraries(hrr_displaynode_agent PUBLIC hrr_displaynode_mpi hrr_gateway_core spdlog::spdlog PRIVATE hrr_warnings)
   add_executable(hrr-displaynode main.cpp)
   target_link_libraries(hrr-displaynode PRIVATE hrr_displaynode_agent hrr_warnings)
+  if(TARGET hrr_displaynode_gl)
+    target_link_libraries(hrr-displaynode PRIVATE hrr_displaynode_gl)
+    target_compile_definitions(hrr-displaynode PRIVATE HRR_HAVE_GL=1)
+  endif()
 endif()

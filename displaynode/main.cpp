@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <memory>
 #include <cstdio>
 #include <string>
 
@@ -13,6 +14,9 @@
 #include "common/mpi/cluster_comms.hpp"
 #include "displaynode/mpi_swap_barrier.hpp"
 #include "displaynode/node_agent.hpp"
+#if HRR_HAVE_GL
+#include "displaynode/gl/gl_eye_reprojection.hpp"
+#endif
 
 using namespace hrr;
 
@@ -30,6 +34,20 @@ const char* usage_text =
 
 std::atomic<bool> signalled{false};
 void on_signal(int) { signalled = true; }
+
+// display.backend: `offscreen` reprojects on the CPU; `gl` on the GPU, in a headless OpenGL context (throws,
+// with the reason, where this node has none, or was built without OpenGL).
+std::unique_ptr<displaynode::EyeReprojection> eye_reprojection(const config::ClusterConfig& c, ThreadPool& pool, int rank) {
+    if (c.display.backend != config::Backend::gl) return std::make_unique<displaynode::CpuEyeReprojection>(pool);
+#if HRR_HAVE_GL
+    auto gl = std::make_unique<displaynode::gl::GlEyeReprojection>();
+    spdlog::info("rank {}: reprojecting on the GPU: {}", rank, gl->renderer());
+    return gl;
+#else
+    (void)rank;
+    throw std::runtime_error("display.backend 'gl': this hrr-displaynode was built without OpenGL (apt-get install libgl-dev libegl-dev libopengl-dev, and build again)");
+#endif
+}
 
 }  // namespace
 
@@ -70,7 +88,8 @@ int main(int argc, char** argv) {
             displaynode::MpiSwapBarrier barrier(comms.display_nodes());
             displaynode::OffscreenPresenter presenter;
             ThreadPool pool(0);
-            displaynode::NodeAgent agent(*c, comms, barrier, presenter, pool);
+            const auto reprojection = eye_reprojection(*c, pool, comms.rank());
+            displaynode::NodeAgent agent(*c, comms, barrier, presenter, pool, *reprojection);
             agent.run(std::chrono::seconds(30), &signalled);
             // Every node stops after the same ticks: the barrier's last rounds finish before MPI does.
             if (!barrier.finish(std::chrono::seconds(2))) spdlog::warn("rank {}: the swap barrier's last rounds did not finish", comms.rank());

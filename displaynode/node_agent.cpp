@@ -35,10 +35,10 @@ Splat splat_of(config::Reprojection mode) {
 }  // namespace
 
 NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
-                     ThreadPool& pool)
+                     ThreadPool& pool, EyeReprojection& reprojection)
     : config_(config),
       screens_config_(config),
-      reprojector_(pool),
+      reprojection_(reprojection),
       pool_(pool),
       comms_(comms),
       barrier_(barrier),
@@ -230,20 +230,13 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
     if (!direct && (screen.reprojected.width() != width || screen.reprojected.height() != height))
         screen.reprojected = Image<Rgba8>(width, height);
     ReprojectionTarget target{direct ? out : screen.reprojected.view(), depth.view(), eye_view};
-    // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves. The
-    // first view drawn clears the target as it goes.
-    bool cleared = false;
-    if (current_) {
-        const Splat splat = splat_of(config_.display.reprojection);
-        for (const DecodedView& v : current_->views) {
+    // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves.
+    eye_views_.clear();
+    if (current_)
+        for (const DecodedView& v : current_->views)
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
-            const bool own = !current_->screen_views || v.view.spec.view_id == eye_view.view_id;
-            if (!own) continue;
-            reprojector_.reproject(v, target, splat, nullptr, cleared ? std::nullopt : std::optional<Rgba8>(background_));
-            cleared = true;
-        }
-    }
-    if (!cleared) clear_target(target, background_, &pool_);
+            if (!current_->screen_views || v.view.spec.view_id == eye_view.view_id) eye_views_.push_back(&v);
+    reprojection_.draw(eye_views_, target, splat_of(config_.display.reprojection), background_);
     local_.draw(target, head, pool_);  // the nearer of remote and local wins, in this eye's own depth
     if (!direct) scale_nearest(screen.reprojected.view(), out);
 }

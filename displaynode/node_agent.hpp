@@ -20,6 +20,7 @@
 #include "common/config/cluster_config.hpp"
 #include "common/mpi/cluster_comms.hpp"
 #include "displaynode/decode_thread.hpp"
+#include "displaynode/eye_reprojection.hpp"
 #include "displaynode/frame_store.hpp"
 #include "displaynode/local_layer.hpp"
 #include "displaynode/presenter.hpp"
@@ -44,8 +45,9 @@ struct AgentFigures {
 
 class NodeAgent {
 public:
+    // `reprojection` draws the remote's views into each eye: the CPU's (CpuEyeReprojection) or the GPU's.
     NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
-              ThreadPool& pool);
+              ThreadPool& pool, EyeReprojection& reprojection);
     // Until Stop comes from the gateway, or `give_up` passes without any message (the gateway is gone),
     // or 5 s after `signalled` turns true (a signal to this node itself).
     void run(std::chrono::seconds give_up = std::chrono::seconds(30), const std::atomic<bool>* signalled = nullptr);
@@ -69,7 +71,8 @@ private:
 
     const config::ClusterConfig& config_;
     config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
-    Reprojector reprojector_;
+    EyeReprojection& reprojection_;
+    std::vector<const DecodedView*> eye_views_;  // the views of the current frame that add to the eye being drawn
     ThreadPool& pool_;
     LocalLayer local_;  // local_content and the menu, composited by depth after the remote's reprojection
     const mpi::ClusterComms& comms_;

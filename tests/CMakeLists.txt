@@ -187,6 +187,10 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
     hrr_gateway_job(mpi.display_nodes_reproject_mesh_holes_with_local_content hrr-displaynode agents:mesh-holes+local)
     # A CPU-use figure too (see above): release build only.
     hrr_gateway_job(mpi.display_nodes_do_not_redraw_what_did_not_change hrr-displaynode agents-still:adaptive cpu_use)
+    if(TARGET hrr_displaynode_gl)
+      # display.backend gl, headless (llvmpipe here): the same screens as the CPU's.
+      hrr_gateway_job(mpi.display_nodes_reproject_on_the_gpu_as_on_the_cpu hrr-displaynode agents-still-gl:adaptive gl)
+    endif()
   endif()
 endif()
 

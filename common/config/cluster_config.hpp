@@ -28,7 +28,7 @@ enum class TrackingSource { fixed, scripted, dtrack, json };  // "static" is a C
 enum class ScriptPath { orbit, sway };
 enum class StereoMode { side_by_side, quad_buffer };
 enum class Reprojection { asis, points, adaptive, mesh, mesh_holes };
-enum class Backend { offscreen };
+enum class Backend { offscreen, gl };
 enum class TileHandling { forward, decode };
 enum class Eye { mono, left, right, stereo };
 

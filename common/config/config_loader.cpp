@@ -46,7 +46,7 @@ const Names<Reprojection> reprojection_names{{"asis", Reprojection::asis},
                                              {"adaptive", Reprojection::adaptive},
                                              {"mesh", Reprojection::mesh},
                                              {"mesh-holes", Reprojection::mesh_holes}};
-const Names<Backend> backend_names{{"offscreen", Backend::offscreen}};
+const Names<Backend> backend_names{{"offscreen", Backend::offscreen}, {"gl", Backend::gl}};
 const Names<TileHandling> tiles_names{{"forward", TileHandling::forward}, {"decode", TileHandling::decode}};
 const Names<Eye> eye_names{{"mono", Eye::mono}, {"left", Eye::left}, {"right", Eye::right}, {"stereo", Eye::stereo}};
 

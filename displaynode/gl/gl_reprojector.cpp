@@ -364,16 +364,16 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     return true;
 }
 
-void GlReprojector::read(Image<Rgba8>& color, Image<float>& depth) {
+void GlReprojector::read(ImageView<Rgba8> color, ImageView<float> depth) {
     const int w = gl_->width, h = gl_->height;
-    if (color.width() != w || color.height() != h) color = Image<Rgba8>(w, h);
-    if (depth.width() != w || depth.height() != h) depth = Image<float>(w, h);
+    if (color.width != w || color.height != h || depth.width != w || depth.height != h)
+        throw std::invalid_argument("GL reprojection: read into images of another size than the target's");
     glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->framebuffer);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glPixelStorei(GL_PACK_ROW_LENGTH, GLint(color.view().stride));
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, color.data());
-    glPixelStorei(GL_PACK_ROW_LENGTH, GLint(depth.view().stride));
-    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    glPixelStorei(GL_PACK_ROW_LENGTH, GLint(color.stride));
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, color.data);
+    glPixelStorei(GL_PACK_ROW_LENGTH, GLint(depth.stride));
+    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data);
     glPixelStorei(GL_PACK_ROW_LENGTH, 0);
 }
 

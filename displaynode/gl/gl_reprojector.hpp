@@ -31,8 +31,8 @@ public:
     // One view into the target. False, nothing drawn, where Reprojector::reproject would refuse it
     // (singular or non-finite matrices).
     bool draw(const DecodedView& source, Splat splat);
-    // The target as drawn so far (waits for the GPU). The images are resized to the target's size.
-    void read(Image<Rgba8>& color, Image<float>& depth);
+    // The target as drawn so far (waits for the GPU), into images of its size (std::invalid_argument if not).
+    void read(ImageView<Rgba8> color, ImageView<float> depth);
 
 private:
     struct Resources;

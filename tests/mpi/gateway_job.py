@@ -14,11 +14,15 @@ With `agents-still:METHOD`, the same with a still head and the remote's views at
 the one frame a still head needs is shown, each display node presents its images again without drawing them
 (their pose and frame are unchanged), so it costs close to no CPU, and its log counts those swaps.
 
+With `agents-still-gl:METHOD`, the still job runs twice, with display.backend `offscreen` (the CPU) and `gl` (the GPU,
+headless; llvmpipe where there is no GPU): each screen's snapshot from the GPU is the CPU's within 2 levels in at
+least 99.5 % of its pixels.
+
 With `dtrack`, the head is tracked: ART DTrack ASCII datagrams over real UDP to the
 gateway's tracking port move it (each move a new request), and a datagram that does not
 parse and one whose rotation is not a rotation are dropped; /status counts all of them.
 
-usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents[:METHOD]|agents-still:METHOD]"""
+usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents[:METHOD]|agents-still[-gl]:METHOD]"""
 import json
 import os
 import re
@@ -40,7 +44,9 @@ idle = mode == "idle"
 # agents[:METHOD[+local]]: hrr-displaynode with display.reprojection METHOD (asis unless given); +local adds
 # local content (a magenta square between the viewer and the left screen) and the menu
 still = mode.startswith("agents-still")
-reprojection = mode.split(":", 1)[1] if mode.startswith(("agents:", "agents-still:")) else "asis"
+compare_gl = mode.startswith("agents-still-gl")
+backend = "offscreen"
+reprojection = mode.split(":", 1)[1] if mode.startswith(("agents:", "agents-still:", "agents-still-gl:")) else "asis"
 local = reprojection.endswith("+local")
 reprojection = reprojection.removesuffix("+local")
 mode = "agents" if mode.startswith("agents") else mode
@@ -78,7 +84,7 @@ def main():
         # The render server's scene in front of the two screens, where a viewer at the origin sees it.
         "scene": {"to_room": [2.5, 0, 0, 0, 0, 2.5, 0, 0, 0, 0, 2.5, 0, 0, 1.2, -3, 1]},
         "tracking": tracking_config(),
-        "display": {"rate_hz": 30, "reprojection": reprojection, "swap_log": os.path.join(work, "swaps-{rank}.csv"),
+        "display": {"rate_hz": 30, "reprojection": reprojection, "backend": backend, "swap_log": os.path.join(work, "swaps-{rank}.csv"),
                     "snapshot_dir": os.path.join(work, "snapshots")} if mode == "agents" else {"rate_hz": 30},
         "nodes": [{"rank": 1}, {"rank": 2}],
         "screens": [
@@ -108,8 +114,9 @@ def main():
             wait_for_presented_frame(status)  # the one frame a still head needs, decoded and drawn
             time.sleep(1.5)  # and drawn once more for the report's hole fraction
             # Presenting, the barrier and the status page's images cost a node 3–8 % here; drawing its 800²
-            # screens again at 30 Hz would cost 19–31 %.
-            check_idle_cpu(job.pid, "hrr-displaynode", limit=0.12)
+            # screens again at 30 Hz would cost 19–31 %. (Not for the GPU on llvmpipe, which is the CPU.)
+            if not compare_gl:
+                check_idle_cpu(job.pid, "hrr-displaynode", limit=0.12)
         elif mode == "dtrack":
             check_dtrack(status)
         else:
@@ -139,7 +146,10 @@ def main():
                     raise SystemExit(f"node {rank} did not get frames: {match.group(0) if match else 'no summary'}")
         if "BYE" not in server_log(server):
             raise SystemExit("the render server did not hear BYE")
-        print(f"gateway job ({mode}): frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
+        if backend == "gl" and "reprojecting on the GPU" not in out:
+            raise SystemExit("the nodes did not say they reproject on the GPU")
+        print(f"gateway job ({mode}, {backend}): frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
+        return work
     finally:
         if job.poll() is None:
             job.kill()
@@ -356,5 +366,27 @@ def check_unchanged_images_not_drawn(out):
         print(f"rank {rank}: {unchanged} of {swaps} swaps presented the images drawn before; {rounds} round(s) of images for the status page")
 
 
+def compare_snapshots(cpu_work, gpu_work, levels=2, share=0.995):
+    """Each screen's snapshot from the GPU against the CPU's: the same size, and within `levels` in every channel
+    in at least `share` of the pixels."""
+    for screen in ("left", "right"):
+        cw, ch, cpu = png_pixels(os.path.join(cpu_work, "snapshots", f"{screen}.png"))
+        gw, gh, gpu = png_pixels(os.path.join(gpu_work, "snapshots", f"{screen}.png"))
+        if (cw, ch) != (gw, gh):
+            raise SystemExit(f"{screen}: the GPU's snapshot is {gw}x{gh}, the CPU's {cw}x{ch}")
+        differ = sum(1 for y in range(ch) for x in range(cw)
+                     if max(abs(a - b) for a, b in zip(cpu[y][4 * x:4 * x + 4], gpu[y][4 * x:4 * x + 4])) > levels)
+        if differ > (1 - share) * cw * ch:
+            raise SystemExit(f"{screen}: {differ} of {cw * ch} pixels differ by more than {levels} between the GPU and the CPU")
+        print(f"{screen}: the GPU's snapshot is the CPU's within {levels} levels but for {differ} of {cw * ch} pixels")
+
+
 if __name__ == "__main__":
-    main()
+    if compare_gl:
+        works = []
+        for backend in ("offscreen", "gl"):
+            works.append(main())
+        compare_snapshots(*works)
+        print("mpirun exited 0 twice: the GPU's screens are the CPU's")
+    else:
+        main()

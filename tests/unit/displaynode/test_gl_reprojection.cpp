@@ -96,10 +96,9 @@ TEST(GlReprojection, EveryMethodDrawsWhatTheCpuReferenceDraws) {
                 ASSERT_GT(stats.drawn, 8000u) << name;
                 ASSERT_TRUE(gpu.begin(target_spec, background));
                 ASSERT_TRUE(gpu.draw(v, splat));
-                Image<Rgba8> color;
-                Image<float> depth;
-                gpu.read(color, depth);
-                ASSERT_EQ(color.width(), 160);
+                Image<Rgba8> color(160, 160);
+                Image<float> depth(160, 160);
+                gpu.read(color.view(), depth.view());
                 // Points: their colours are the source's, their depths each point's own. Meshes interpolate both,
                 // the GPU in float, the CPU in double, and break ties on shared edges by other rules.
                 const bool mesh = splat == Splat::mesh || splat == Splat::mesh_holes;
@@ -125,9 +124,11 @@ TEST(GlReprojection, RefusesWhatTheCpuReferenceRefuses) {
     EXPECT_FALSE(gpu.begin(empty, Rgba8{1, 2, 3, 255}));
     // Nothing drawn: the target is its background and the far depth.
     ASSERT_TRUE(gpu.begin(spec, Rgba8{1, 2, 3, 255}));
-    Image<Rgba8> color;
-    Image<float> depth;
-    gpu.read(color, depth);
+    Image<Rgba8> color(32, 32);
+    Image<float> depth(32, 32);
+    gpu.read(color.view(), depth.view());
+    Image<Rgba8> wrong(16, 32);
+    EXPECT_THROW(gpu.read(wrong.view(), depth.view()), std::invalid_argument);
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 32; ++x) {
             ASSERT_EQ(color.at(x, y), (Rgba8{1, 2, 3, 255}));
