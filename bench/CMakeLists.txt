@@ -28,6 +28,10 @@ endif()
 if(TARGET hrr_render AND TARGET hrr_displaynode_core)
   add_executable(reproject_bench reproject_bench.cpp)
   target_link_libraries(reproject_bench PRIVATE hrr_bench_inputs hrr_displaynode_core hrr_warnings)
+  if(TARGET hrr_displaynode_gl)
+    add_executable(gl_reproject_bench gl_reproject_bench.cpp)
+    target_link_libraries(gl_reproject_bench PRIVATE hrr_bench_inputs hrr_displaynode_gl hrr_warnings)
+  endif()
 endif()
 
 # The gateway's fan-out against raw MPI, over real ranks (./run bench runs it with mpirun).

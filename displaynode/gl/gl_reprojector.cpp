@@ -364,6 +364,10 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     return true;
 }
 
+void GlReprojector::upload(const DecodedView& source) { gl_->upload(source); }
+
+void GlReprojector::finish() { glFinish(); }
+
 void GlReprojector::read(ImageView<Rgba8> color, ImageView<float> depth) {
     const int w = gl_->width, h = gl_->height;
     if (color.width != w || color.height != h || depth.width != w || depth.height != h)

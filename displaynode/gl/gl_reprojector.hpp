@@ -33,6 +33,10 @@ public:
     bool draw(const DecodedView& source, Splat splat);
     // The target as drawn so far (waits for the GPU), into images of its size (std::invalid_argument if not).
     void read(ImageView<Rgba8> color, ImageView<float> depth);
+    // A view's colour and depth into the textures draw() reads (draw() does this itself); finish() waits for
+    // the GPU. For benchmarks: the upload's cost alone.
+    void upload(const DecodedView& source);
+    void finish();
 
 private:
     struct Resources;

@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""gl_reproject_bench's table for bench/RESULTS.md."""
+import argparse
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+from results_md import replace_section  # noqa: E402
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("file")
+    p.add_argument("--command", default="./build/bin/gl_reproject_bench --repetitions 10")
+    p.add_argument("--results", default=os.path.join(os.path.dirname(__file__), "RESULTS.md"))
+    a = p.parse_args()
+    r = json.load(open(a.file))
+    u = r["upload_ms"]
+    lines = [f"Command: `{a.command}`, then `bench/report_gl.py`. Renderer: {r['renderer']}. Input: {r['input']}, "
+             f"{r['size']}² an eye; {r['repetitions']} repetitions, each interleaved with the CPU reference's (`cpu_ms`, this machine's "
+             "2 cores). An eye on the GPU is what a node with `display.backend: gl` spends on it: the view uploaded as textures, drawn, "
+             "its colour and depth read back (waiting for the GPU). Differing: pixels more than 2 levels or 1e-5 of the depth from the "
+             "CPU's image.",
+             "",
+             f"Upload of a view (colour RGBA8 and depth R32F, {r['size']}², {r['size'] ** 2 * 8 / 1e6:.1f} MB): "
+             f"{u['p50']:.2f} ms p50, {u['p99']:.2f} ms p99 ({r['upload_mb_per_s']:.0f} MB/s).",
+             "",
+             "| method | GPU ms p50 | p99 | min–max | CPU ms p50 | pixels differing |",
+             "|---|---|---|---|---|---|"]
+    for m in r["methods"]:
+        g, c = m["gpu_ms"], m["cpu_ms"]
+        lines.append(f"| {m['method']} | {g['p50']:.1f} | {g['p99']:.1f} | {g['min']:.1f}–{g['max']:.1f} | {c['p50']:.1f} | "
+                     f"{m['pixels_differing']} of {m['pixels']} ({100 * m['pixels_differing'] / m['pixels']:.2f} %) |")
+    replace_section(a.results, "gl_reproject_bench", "Reprojection on the GPU (`bench/gl_reproject_bench`)", "\n".join(lines))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
