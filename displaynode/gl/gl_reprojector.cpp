@@ -4,7 +4,10 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "common/math/mat4.hpp"
 #include "displaynode/gl/gl_program.hpp"
@@ -218,6 +221,19 @@ void main() {
 
 math::Mat4 pvm_of(const ViewSpec& s) { return math::multiply(s.projection, math::multiply(s.view, s.model)); }
 
+// Throws with GL's error, where a call before it failed (out of memory, a size beyond a limit).
+void check(const char* what) {
+    if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
+        while (glGetError() != GL_NO_ERROR) {
+        }
+        char code[16];
+        std::snprintf(code, sizeof code, "0x%04x", unsigned(error));
+        throw std::runtime_error(std::string("GL reprojection: ") + what + " failed (GL error " + code + ")");
+    }
+}
+
+static_assert(6ull * (max_view_extent - 1) * (max_view_extent - 1) <= 0x7fffffffull, "a mesh's vertex count fits GLsizei");
+
 }  // namespace
 
 struct GlReprojector::Resources {
@@ -228,13 +244,26 @@ struct GlReprojector::Resources {
     GLuint source_depth = 0, source_color = 0;
     int width = 0, height = 0, source_width = 0, source_height = 0;
 
+    int max_target = 0, max_source = 0;  // the driver's limits on a framebuffer's and a texture's sides
+
     Resources() {
+        GLint renderbuffer = 0, texture = 0, viewport[2] = {0, 0};
+        GLfloat points[2] = {0, 0};
+        glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &renderbuffer);
+        glGetIntegerv(GL_MAX_TEXTURE_SIZE, &texture);
+        glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
+        glGetFloatv(GL_POINT_SIZE_RANGE, points);
+        max_target = std::min({renderbuffer, viewport[0], viewport[1], int(max_view_extent)});
+        max_source = std::min(texture, int(max_view_extent));
+        if (points[1] < 3.0f)
+            throw std::runtime_error("GL reprojection: this driver's points are at most " + std::to_string(points[1]) + " pixels; adaptive splats need 3");
         glGenVertexArrays(1, &vertex_array);
         glGenFramebuffers(1, &framebuffer);
         glGenRenderbuffers(1, &color_buffer);
         glGenRenderbuffers(1, &depth_buffer);
         glGenTextures(1, &source_depth);
         glGenTextures(1, &source_color);
+        check("making the reprojection's objects");
     }
     ~Resources() {
         glDeleteTextures(1, &source_color);
@@ -251,6 +280,8 @@ struct GlReprojector::Resources {
         glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
         glBindRenderbuffer(GL_RENDERBUFFER, depth_buffer);
         glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+        width = height = 0;  // until the storage is there
+        check("the target's storage");
         glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_buffer);
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_buffer);
@@ -280,8 +311,10 @@ struct GlReprojector::Resources {
         const auto depth = v.depth.view();
         const auto color = v.color.view();
         texture(source_depth, GL_R32F, GL_RED, GL_FLOAT, depth.data, depth.stride);
+        source_width = source_height = 0;  // until both are there
         texture(source_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, color.data, color.stride);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+        check("uploading a view");
         source_width = w;
         source_height = h;
     }
@@ -291,7 +324,7 @@ GlReprojector::GlReprojector() : gl_(std::make_unique<Resources>()) {}
 GlReprojector::~GlReprojector() = default;
 
 bool GlReprojector::begin(const ViewSpec& target, Rgba8 background) {
-    if (target.width == 0 || target.height == 0 || target.width > max_view_extent || target.height > max_view_extent) return false;
+    if (target.width == 0 || target.height == 0 || target.width > gl_->max_target || target.height > gl_->max_target) return false;
     target_ = target;
     gl_->size_target(target.width, target.height);
     glBindFramebuffer(GL_FRAMEBUFFER, gl_->framebuffer);
@@ -312,6 +345,7 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     if (!back) return false;
     const int sw = source.depth.width(), sh = source.depth.height();
     if (sw <= 0 || sh <= 0 || gl_->width == 0) return true;
+    if (sw > gl_->max_source || sh > gl_->max_source || source.color.width() != sw || source.color.height() != sh) return false;
     // The target's rows top first: GL's window y counts from the bottom, so y is flipped before it.
     math::Mat4 flip = math::identity();
     math::at(flip, 1, 1) = -1.0;
@@ -347,6 +381,7 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(target_.depth_convention == DepthConvention::standard ? GL_LESS : GL_GREATER);
     glEnable(GL_PROGRAM_POINT_SIZE);
+    glDisable(GL_DITHER);  // colours as interpolated, on any hardware
     glBindFramebuffer(GL_FRAMEBUFFER, gl_->framebuffer);
     glBindVertexArray(gl_->vertex_array);
     const GLsizei pixels = GLsizei(std::size_t(sw) * std::size_t(sh));
@@ -361,6 +396,7 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     }
     glBindVertexArray(0);
     glUseProgram(0);
+    check("drawing a view");
     return true;
 }
 
@@ -379,6 +415,7 @@ void GlReprojector::read(ImageView<Rgba8> color, ImageView<float> depth) {
     glPixelStorei(GL_PACK_ROW_LENGTH, GLint(depth.stride));
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data);
     glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    check("reading the target back");
 }
 
 }  // namespace hrr::displaynode::gl

@@ -26,10 +26,11 @@ public:
     GlReprojector& operator=(const GlReprojector&) = delete;
 
     // A new target: its spec (size, matrices, depth convention and range), cleared to `background` and the
-    // far depth. False where the size is 0 or beyond protocol::max_view_extent.
+    // far depth. False where the size is 0 or beyond protocol::max_view_extent or the driver's limits. GL
+    // errors (out of memory) throw std::runtime_error, here and below.
     bool begin(const protocol::ViewSpec& target, Rgba8 background);
     // One view into the target. False, nothing drawn, where Reprojector::reproject would refuse it
-    // (singular or non-finite matrices).
+    // (singular or non-finite matrices), or the view is larger than the driver's textures.
     bool draw(const DecodedView& source, Splat splat);
     // The target as drawn so far (waits for the GPU), into images of its size (std::invalid_argument if not).
     void read(ImageView<Rgba8> color, ImageView<float> depth);

@@ -1,8 +1,10 @@
 #pragma once
-// An OpenGL context without a window (DESIGN.md: the GL presenter's): EGL on Mesa's surfaceless platform,
-// which needs no display server and runs on any GPU driver's EGL or on llvmpipe (what CI has), OpenGL 4.5
-// core (clip control, for reversed depth in 0..1 without losing its precision; doubles in shaders). One
-// thread makes it current and uses it; drawing goes to framebuffer objects.
+// An OpenGL context without a window (DESIGN.md: the GL presenter's), needing no display server: the first
+// GPU EGL enumerates (EGL_EXT_platform_device, as NVIDIA's EGL offers it), else Mesa's surfaceless platform
+// (a GPU Mesa drives, or llvmpipe on the CPU where there is none: what CI has). OpenGL 4.5 core (clip
+// control, for reversed depth in 0..1 without losing its precision; doubles in shaders). Made current on the
+// constructing thread; make_current() before use where another context may have been. Drawing goes to
+// framebuffer objects.
 
 #include <memory>
 #include <string>
@@ -18,7 +20,8 @@ public:
     HeadlessGl& operator=(const HeadlessGl&) = delete;
 
     void make_current();
-    std::string renderer() const;  // GL_RENDERER and GL_VERSION, for the log
+    std::string renderer() const;  // GL_RENDERER, GL_VERSION and the platform, for the log
+    bool software() const;         // llvmpipe or softpipe: Mesa's rasterisers on the CPU
 
 private:
     struct Egl;

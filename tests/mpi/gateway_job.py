@@ -114,7 +114,8 @@ def main():
             wait_for_presented_frame(status)  # the one frame a still head needs, decoded and drawn
             time.sleep(1.5)  # and drawn once more for the report's hole fraction
             # Presenting, the barrier and the status page's images cost a node 3–8 % here; drawing its 800²
-            # screens again at 30 Hz would cost 19–31 %. (Not for the GPU on llvmpipe, which is the CPU.)
+            # screens again at 30 Hz would cost 19–31 %. A CPU-use figure is judged on the release build only
+            # (label cpu_use); the GPU's job runs under ASan too, so it leaves the figure out.
             if not compare_gl:
                 check_idle_cpu(job.pid, "hrr-displaynode", limit=0.12)
         elif mode == "dtrack":
@@ -148,7 +149,9 @@ def main():
             raise SystemExit("the render server did not hear BYE")
         if backend == "gl" and "reprojecting on the GPU" not in out:
             raise SystemExit("the nodes did not say they reproject on the GPU")
-        print(f"gateway job ({mode}, {backend}): frames reached both nodes whole; stopped in {took:.2f} s; mpirun exited 0")
+        # The test passes on "mpirun exited 0" (CTest's pass pattern): with two runs, only the last line may say it.
+        ended = "mpirun ended well" if compare_gl else "mpirun exited 0"
+        print(f"gateway job ({mode}, {backend}): frames reached both nodes whole; stopped in {took:.2f} s; {ended}")
         return work
     finally:
         if job.poll() is None:

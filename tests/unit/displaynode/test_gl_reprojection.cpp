@@ -1,11 +1,14 @@
 // The GPU's reprojection against the CPU reference (displaynode/reprojection.hpp), on whatever OpenGL the
 // machine has headless (llvmpipe in CI): the same views into the same targets, for every method, both
 // depth conventions and ranges, poses that move, pitch, roll and turn the target, a depth edge and
-// background. Tolerance: at most 0.5 % of the pixels may differ, where a point's centre lands within rounding
-// of a pixel's edge (the GPU projects through one matrix, the CPU through a row's affine form; both in
-// double); a difference is any in colour or over 1e-6 of the depth for points, over 2 levels or 1e-5 for
-// meshes, which interpolate. On llvmpipe: no pixel differs for points and adaptive, at most 1 of 25 600 for
-// the meshes.
+// background. A pixel differs by any change of colour or over 1e-6 of its depth for points and adaptive
+// (their colours are the source's, their depths the points' own): at most 3 pixels may, where a centre lands
+// within rounding of a pixel's edge (one matrix on the GPU, a row's affine form on the CPU, both in double).
+// Meshes interpolate, in float on the GPU and in double on the CPU, and GL's fill rule draws a pixel centre on
+// a triangle's edge in one of its triangles (none at the mesh's lower or right rim) where the CPU's draws it in
+// both: a difference is over 2 levels or 1e-5 of the depth, and at most 1 % of the pixels may. On llvmpipe:
+// no pixel for points and adaptive; for meshes at most 1 of 25 600, but 63–68 for a move sideways, whose rows of
+// pixel centres fall on the triangles' horizontal edges.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -82,6 +85,9 @@ TEST(GlReprojection, EveryMethodDrawsWhatTheCpuReferenceDraws) {
         const std::pair<const char*, ViewSpec> targets[] = {
             {"the same pose", source},
             {"1 cm nearer", posed(source, {0, 0, -0.01}, {0, 0, -1.01}, {0, 1, 0})},
+            // Rows of pixel centres then fall on the triangles' horizontal edges: GL's fill rule draws a centre on
+            // an edge in one triangle (none at a mesh's lower rim), the CPU's in both.
+            {"5 cm sideways", posed(source, {0.05, 0, 0}, {0.05, 0, -1}, {0, 1, 0})},
             {"moved and pitched", posed(source, {0.05, 0.35, -0.4}, {0.05, 0.35 - 0.45, -1.4}, {0, 1, 0})},
             {"rolled 90 degrees", posed(source, {0, 0, -0.02}, {0, 0, -1.02}, {1, 0, 0})},
             {"turned 5 degrees", posed(source, {0, 0, 0}, {std::sin(5 * M_PI / 180), 0, -std::cos(5 * M_PI / 180)}, {0, 1, 0})},
@@ -104,7 +110,7 @@ TEST(GlReprojection, EveryMethodDrawsWhatTheCpuReferenceDraws) {
                 const bool mesh = splat == Splat::mesh || splat == Splat::mesh_holes;
                 const Difference d = compare(color, depth, ref_color, ref_depth, far, mesh ? 2 : 0, mesh ? 1e-5f : 1e-6f);
                 EXPECT_GT(d.surface, 8000u) << name;
-                EXPECT_LE(double(d.differ), 0.005 * double(d.pixels))
+                EXPECT_LE(double(d.differ), mesh ? 0.01 * double(d.pixels) : 3.0)
                     << d.differ << " of " << d.pixels << " pixels differ: " << name << ", splat " << int(splat) << ", reversed " << reversed;
             }
     }
