@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
             for (int x = 0; x < size; ++x) {
                 const Rgba8 a = color.at(x, y), b = cpu_color.at(x, y);
                 const int d = std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
-                differ += d > 2 || std::abs(depth.at(x, y) - cpu_depth.at(x, y)) > 1e-5f * std::max(std::abs(depth.at(x, y)), std::abs(cpu_depth.at(x, y)));
+                const float a_depth = depth.at(x, y), b_depth = cpu_depth.at(x, y);
+                differ += d > 2 || std::abs(a_depth - b_depth) > 1e-5f * std::max(std::abs(a_depth), std::abs(b_depth));
             }
         std::printf("%s  {\"method\": \"%s\", \"gpu_ms\": %s, \"cpu_ms\": %s, \"pixels_differing\": %zu, \"pixels\": %d}", first ? "" : ",\n", name,
                     figures(gpu_ms).c_str(), figures(cpu_ms).c_str(), differ, size * size);

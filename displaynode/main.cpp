@@ -45,7 +45,8 @@ std::unique_ptr<displaynode::EyeReprojection> eye_reprojection(const config::Clu
     return gl;
 #else
     (void)rank;
-    throw std::runtime_error("display.backend 'gl': this hrr-displaynode was built without OpenGL (apt-get install libgl-dev libegl-dev libopengl-dev, and build again)");
+    throw std::runtime_error(
+        "display.backend 'gl': this hrr-displaynode was built without OpenGL (apt-get install libgl-dev libegl-dev libopengl-dev, and build again)");
 #endif
 }
 

@@ -34,6 +34,8 @@ uniform float far_depth;         // the source's background
 uniform double z_scale, z_offset;  // the source's window depth -> NDC z
 uniform bool target_full_range;    // the target's window depth is (z/w + 1)/2, not z/w
 uniform bool mesh;                 // corners outside the target count (kind 2)
+uniform bool holes;                // mesh-holes
+uniform float edge_ratio;          // mesh_edge_ratio
 
 struct Corner {
     int kind;
@@ -66,13 +68,11 @@ Corner corner_of(ivec2 p) {
     return c;
 }
 
-// A point sprite over the pixels [box.xy, box.zw), at a depth.
-void sprite(ivec4 box, float depth, out ivec4 box_out) {
-    box_out = box;
-    vec2 size = vec2(box.zw - box.xy);
-    vec2 centre = vec2(box.xy) + 0.5 * size;
-    gl_PointSize = max(size.x, size.y);
-    gl_Position = vec4(2.0 * centre / vec2(target_size) - 1.0, depth, 1.0);
+// Of a triangle whose corners are all points: whether mesh-holes leaves it out as spanning a depth edge,
+// its corners' eye distances more than edge_ratio apart (NaN too), as draw_mesh's `triangle` judges it.
+bool spans_edge(Corner a, Corner b, Corner c) {
+    float lo = min(a.eye, min(b.eye, c.eye)), hi = max(a.eye, max(b.eye, c.eye));
+    return holes && !(hi - lo <= edge_ratio * lo);
 }
 
 void nothing() {
@@ -81,12 +81,37 @@ void nothing() {
 }
 )";
 
+// What the point shaders add: their outputs, this vertex's point, and its sprite.
+constexpr const char* point_prelude = R"(
+flat out vec4 color;
+flat out ivec4 box;  // pixels [x, z) x [y, w)
+
+// This vertex's source pixel p and its corner, its colour set; false, and the vertex clipped, where it is
+// no point inside the target.
+bool own_point(out ivec2 p, out Corner c) {
+    p = ivec2(gl_VertexID % source_size.x, gl_VertexID / source_size.x);
+    color = texelFetch(source_color, p, 0);
+    box = ivec4(0);
+    c = corner_of(p);
+    if (c.kind == 1) return true;
+    nothing();
+    return false;
+}
+
+// A point sprite over the pixels [b.xy, b.zw), at a depth.
+void sprite(ivec4 b, float depth) {
+    box = b;
+    vec2 size = vec2(b.zw - b.xy);
+    vec2 centre = vec2(b.xy) + 0.5 * size;
+    gl_PointSize = max(size.x, size.y);
+    gl_Position = vec4(2.0 * centre / vec2(target_size) - 1.0, depth, 1.0);
+}
+)";
+
 // Every source pixel a point: its splat box as reprojection.cpp's extents and splat_code find it, drawn as a
 // point sprite over its box (the fragment shader keeps the box's pixels only), at the point's window depth.
 constexpr const char* points_vertex = R"(
 uniform bool adaptive;
-flat out vec4 color;
-flat out ivec4 box;              // pixels [x, z) x [y, w)
 
 void reach(inout ivec4 edges, ivec2 own, ivec2 p) {  // edges: left, top, right, bottom
     Corner c = corner_of(p);
@@ -98,14 +123,9 @@ void reach(inout ivec4 edges, ivec2 own, ivec2 p) {  // edges: left, top, right,
 }
 
 void main() {
-    ivec2 p = ivec2(gl_VertexID % source_size.x, gl_VertexID / source_size.x);
-    color = texelFetch(source_color, p, 0);
-    box = ivec4(0);
-    Corner c = corner_of(p);
-    if (c.kind != 1) {
-        nothing();
-        return;
-    }
+    ivec2 p;
+    Corner c;
+    if (!own_point(p, c)) return;
     ivec2 own = ivec2(c.x, c.y);
     ivec4 edges = ivec4(own, own + 1);
     if (adaptive) {
@@ -116,7 +136,7 @@ void main() {
         edges.xy = max(edges.xy, own - 2);
         edges.zw = min(edges.zw, edges.xy + 3);
     }
-    sprite(edges, c.depth, box);
+    sprite(edges, c.depth);
 }
 )";
 
@@ -136,16 +156,9 @@ void main() {
 // each other, as reprojection.cpp's draw_mesh decides it; a triangle not drawn is moved outside, whole.
 // Depth and colour interpolated linearly in the window (w is 1), as the CPU's rasteriser does.
 constexpr const char* mesh_vertex = R"(
-uniform bool holes;
-uniform float edge_ratio;
 out vec4 color;
 
-bool drawn(Corner a, Corner b, Corner c) {
-    if (a.kind == 0 || b.kind == 0 || c.kind == 0) return false;
-    if (!holes) return true;
-    float lo = min(a.eye, min(b.eye, c.eye)), hi = max(a.eye, max(b.eye, c.eye));
-    return hi - lo <= edge_ratio * lo;
-}
+bool drawn(Corner a, Corner b, Corner c) { return a.kind != 0 && b.kind != 0 && c.kind != 0 && !spans_edge(a, b, c); }
 
 void main() {
     int block = gl_VertexID / 6, k = gl_VertexID % 6;
@@ -172,27 +185,15 @@ void main() { fragment = color; }
 // Meshes: a point for each source pixel inside the target that is a corner of a block with a triangle cut
 // (not drawn, but with a corner that is a point), so that parts one pixel thin still show, as on the CPU.
 constexpr const char* cut_points_vertex = R"(
-uniform bool holes;
-uniform float edge_ratio;
-flat out vec4 color;
-flat out ivec4 box;
-
 bool cut(Corner a, Corner b, Corner c) {
     if (a.kind == 0 || b.kind == 0 || c.kind == 0) return a.kind != 0 || b.kind != 0 || c.kind != 0;
-    if (!holes) return false;
-    float lo = min(a.eye, min(b.eye, c.eye)), hi = max(a.eye, max(b.eye, c.eye));
-    return !(hi - lo <= edge_ratio * lo);
+    return spans_edge(a, b, c);
 }
 
 void main() {
-    ivec2 p = ivec2(gl_VertexID % source_size.x, gl_VertexID / source_size.x);
-    color = texelFetch(source_color, p, 0);
-    box = ivec4(0);
-    Corner own = corner_of(p);
-    if (own.kind != 1) {
-        nothing();
-        return;
-    }
+    ivec2 p;
+    Corner own;
+    if (!own_point(p, own)) return;
     // The blocks p is a corner of: those whose top-left is p, p - (1, 0), p - (0, 1), p - (1, 1).
     Corner n[9];  // the 3×3 around p, row by row
     for (int j = 0; j < 3; ++j)
@@ -215,7 +216,7 @@ void main() {
         return;
     }
     ivec2 pixel = ivec2(own.x, own.y);
-    sprite(ivec4(pixel, pixel + 1), own.depth, box);
+    sprite(ivec4(pixel, pixel + 1), own.depth);
 }
 )";
 
@@ -237,9 +238,9 @@ static_assert(6ull * (max_view_extent - 1) * (max_view_extent - 1) <= 0x7fffffff
 }  // namespace
 
 struct GlReprojector::Resources {
-    GlProgram points{"GL reprojection (points, adaptive)", std::string(prelude) + points_vertex, box_fragment};
+    GlProgram points{"GL reprojection (points, adaptive)", std::string(prelude) + point_prelude + points_vertex, box_fragment};
     GlProgram mesh{"GL reprojection (mesh triangles)", std::string(prelude) + mesh_vertex, mesh_fragment};
-    GlProgram cut_points{"GL reprojection (mesh cut points)", std::string(prelude) + cut_points_vertex, box_fragment};
+    GlProgram cut_points{"GL reprojection (mesh cut points)", std::string(prelude) + point_prelude + cut_points_vertex, box_fragment};
     GLuint vertex_array = 0, framebuffer = 0, color_buffer = 0, depth_buffer = 0;
     GLuint source_depth = 0, source_color = 0;
     int width = 0, height = 0, source_width = 0, source_height = 0;
@@ -256,7 +257,8 @@ struct GlReprojector::Resources {
         max_target = std::min({renderbuffer, viewport[0], viewport[1], int(max_view_extent)});
         max_source = std::min(texture, int(max_view_extent));
         if (points[1] < 3.0f)
-            throw std::runtime_error("GL reprojection: this driver's points are at most " + std::to_string(points[1]) + " pixels; adaptive splats need 3");
+            throw std::runtime_error("GL reprojection: this driver's points are at most " + std::to_string(points[1]) +
+                                     " pixels; adaptive splats need 3");
         glGenVertexArrays(1, &vertex_array);
         glGenFramebuffers(1, &framebuffer);
         glGenRenderbuffers(1, &color_buffer);

@@ -64,7 +64,8 @@ Difference compare(const Image<Rgba8>& color, const Image<float>& depth, const I
             const float a = depth.at(x, y), b = ref_depth.at(x, y);
             const Rgba8 c = color.at(x, y), r = ref_color.at(x, y);
             d.surface += b != far;
-            d.differ += off(c.r, r.r) || off(c.g, r.g) || off(c.b, r.b) || off(c.a, r.a) || std::abs(a - b) > relative * std::max(std::abs(a), std::abs(b));
+            d.differ += off(c.r, r.r) || off(c.g, r.g) || off(c.b, r.b) || off(c.a, r.a) ||
+                        std::abs(a - b) > relative * std::max(std::abs(a), std::abs(b));
         }
     return d;
 }
