@@ -382,7 +382,8 @@ TEST(Listener, OutOfFileDescriptorsItBacksOffInsteadOfSpinningAndRecovers) {
     }
     ASSERT_GE(next, 0);
     ::close(next);
-    int highest = next;
+    // The highest descriptor in use: the last filler, unless something above it is open.
+    int highest = next - 1;
     for (int fd = next; fd < 4096; ++fd)
         if (::fcntl(fd, F_GETFD) != -1) highest = fd;
     for (int fd = next; fd < highest; ++fd)
