@@ -1,9 +1,10 @@
 // gl_reproject_bench: reprojection on the GPU (displaynode/gl/) at 1600² an eye, against the CPU reference
 // for the same input: the motorbike close-up (reversed depth, far/near 1e4) ray-cast by EmbreeRenderer,
 // the target moved 1 cm (the reprojection bench's pose offset). For each method, the time of an eye as a
-// node with display.backend gl spends it (the view's 20 MB uploaded as textures, drawn, the eye's colour
+// node with display.backend gl spends it at each tick (drawn from the frame's textures, the eye's colour
 // and depth read back, glReadPixels waiting for the GPU), its jitter (p50, p99 over the repetitions), and
-// the pixels that differ from the CPU's image; and the upload alone, in MB/s. On a machine without a GPU
+// the pixels that differ from the CPU's image; and the upload of a frame's view (20 MB, once a frame for
+// all its eyes and ticks: copied into a mapped pixel buffer on the pool, then into the texture array) in MB/s. On a machine without a GPU
 // this is Mesa's llvmpipe on the CPU cores: the figures say what the path costs there, not what a GPU would.
 // JSON on stdout.
 #include <algorithm>
@@ -71,9 +72,10 @@ int main(int argc, char** argv) {
     displaynode::Reprojector cpu(pool);
 
     std::vector<double> upload;
+    const displaynode::DecodedView* views[] = {&source};
     for (int r = -1; r < repetitions; ++r) {
         const auto start = Clock::now();
-        gpu.upload(source);
+        gpu.upload(views, &pool);  // as a node uploads a frame, once for all its eyes and ticks
         gpu.finish();
         if (r >= 0) upload.push_back(ms_since(start));
     }
@@ -94,7 +96,7 @@ int main(int argc, char** argv) {
         for (int r = -1; r < repetitions; ++r) {  // interleaved with the CPU's, so that both see the same minute
             auto start = Clock::now();
             gpu.begin(target, background);
-            gpu.draw(source, splat);
+            gpu.draw(0, splat);  // the view uploaded above
             gpu.read(color.view(), depth.view());
             if (r >= 0) gpu_ms.push_back(ms_since(start));
             start = Clock::now();

@@ -2,14 +2,15 @@
 
 namespace hrr::displaynode {
 
-void CpuEyeReprojection::draw(std::span<const DecodedView* const> views, ReprojectionTarget& target, Splat splat, Rgba8 background) {
+void CpuEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& target) {
     // The first view drawn clears the target as it goes (a pass over its memory less).
     bool cleared = false;
-    for (const DecodedView* v : views) {
-        reprojector_.reproject(*v, target, splat, nullptr, cleared ? std::nullopt : std::optional<Rgba8>(background));
+    for (const DecodedView* v : content.views) {
+        reprojector_.reproject(*v, target, content.splat, nullptr, cleared ? std::nullopt : std::optional<Rgba8>(content.background));
         cleared = true;
     }
-    if (!cleared) clear_target(target, background, &pool_);
+    if (!cleared) clear_target(target, content.background, &pool_);
+    if (content.local) content.local->draw(target, content.head, pool_);
 }
 
 }  // namespace hrr::displaynode

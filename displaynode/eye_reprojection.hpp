@@ -1,27 +1,44 @@
 #pragma once
 // Where a node's eye gets the remote's views drawn (DESIGN.md: the agent): by the CPU reference
 // (Reprojector, on the node's pool; display.backend `offscreen`) or by the GPU (gl/gl_eye_reprojection.hpp;
-// `gl`). Either way the eye's colour and depth end up in the target's images, for the local layer, the
-// presenter and the status page.
+// `gl`). Either way the eye's colour and depth end up in the target's images, the local layer
+// depth-composited with them, for the presenter and the status page.
 
+#include <memory>
 #include <span>
 
 #include "common/concurrency/thread_pool.hpp"
+#include "common/math/mat4.hpp"
+#include "displaynode/frame_store.hpp"
+#include "displaynode/local_layer.hpp"
 #include "displaynode/reprojection.hpp"
 
 namespace hrr::displaynode {
 
+// What an eye shows.
+struct EyeContent {
+    // The frame the nodes agreed on (null before the first): held, so that a backend may keep what it made of
+    // it (the GPU's textures) for the frame's other eyes and ticks.
+    std::shared_ptr<const DecodedFrame> frame;
+    std::span<const DecodedView* const> views;  // of the frame's views, those this eye draws
+    Splat splat = Splat::adaptive;
+    Rgba8 background{0, 0, 0, 255};
+    LocalLayer* local = nullptr;  // drawn after the views, the nearer of remote and local winning at each pixel
+    math::Mat4 head = math::identity();  // the head pose, which the local layer's menu follows
+};
+
 class EyeReprojection {
 public:
     virtual ~EyeReprojection() = default;
-    // The target cleared to `background` and the far depth, then every view drawn into it with `splat`.
-    virtual void draw(std::span<const DecodedView* const> views, ReprojectionTarget& target, Splat splat, Rgba8 background) = 0;
+    // The target cleared to the background and the far depth, every view drawn into it, then the local layer.
+    // The views must be of content.frame's (std::invalid_argument where the GPU's are not).
+    virtual void draw(const EyeContent& content, ReprojectionTarget& target) = 0;
 };
 
 class CpuEyeReprojection final : public EyeReprojection {
 public:
     explicit CpuEyeReprojection(ThreadPool& pool) : pool_(pool), reprojector_(pool) {}
-    void draw(std::span<const DecodedView* const> views, ReprojectionTarget& target, Splat splat, Rgba8 background) override;
+    void draw(const EyeContent& content, ReprojectionTarget& target) override;
 
 private:
     ThreadPool& pool_;

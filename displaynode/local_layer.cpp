@@ -136,7 +136,7 @@ void LocalLayer::project(const Part& part, const ReprojectionTarget& target, con
             corners.push_back({float((v[0] / v[3] + 1.0) * 0.5 * tw), float((1.0 - v[1] / v[3]) * 0.5 * th), float(window)});
         }
         for (std::size_t i = 1; i + 1 < corners.size(); ++i) {  // a fan over the convex polygon
-            Projected p{{corners[0][0], corners[i][0], corners[i + 1][0]}, {corners[0][1], corners[i][1], corners[i + 1][1]},
+            Triangle p{{corners[0][0], corners[i][0], corners[i + 1][0]}, {corners[0][1], corners[i][1], corners[i + 1][1]},
                         {corners[0][2], corners[i][2], corners[i + 1][2]}, color, 0, 0};
             p.top = std::min({p.y[0], p.y[1], p.y[2]});
             p.bottom = std::max({p.y[0], p.y[1], p.y[2]});
@@ -145,22 +145,28 @@ void LocalLayer::project(const Part& part, const ReprojectionTarget& target, con
     }
 }
 
-void LocalLayer::draw(ReprojectionTarget& target, const math::Mat4& head_to_room, ThreadPool& pool) {
+const std::vector<LocalLayer::Triangle>& LocalLayer::project(const ReprojectionTarget& target, const math::Mat4& head_to_room) {
+    projected_.clear();
     const ViewSpec& spec = target.spec;
     const math::Mat4 pv = math::multiply(spec.projection, spec.view);  // the room is the local content's world
     const auto view_to_room = math::inverse(spec.view);
-    if (empty() || !math::all_finite(pv) || math::is_singular(pv) || !view_to_room) return;
+    if (empty() || !math::all_finite(pv) || math::is_singular(pv) || !view_to_room) return projected_;
     const math::Vec4 eye4 = math::transform(*view_to_room, {0, 0, 0, 1});
     const std::array<double, 3> eye{eye4[0] / eye4[3], eye4[1] / eye4[3], eye4[2] / eye4[3]};
-    projected_.clear();
     for (const Part& part : parts_) project(part, target, pv, eye);
     if (menu_)
         for (const Part& part : menu_parts(head_to_room)) project(part, target, pv, eye);
+    return projected_;
+}
+
+void LocalLayer::draw(ReprojectionTarget& target, const math::Mat4& head_to_room, ThreadPool& pool) {
+    const std::vector<Triangle>& triangles = project(target, head_to_room);
+    if (triangles.empty()) return;
     const int th = target.color.height;
     const std::size_t bands = std::min<std::size_t>(std::max<std::size_t>(1, pool.parallelism()), std::size_t(std::max(1, th)));
     pool.parallel_for(bands, [&](std::size_t band) {
         const int y0 = int(band * std::size_t(th) / bands), y1 = int((band + 1) * std::size_t(th) / bands);
-        for (const Projected& p : projected_) {
+        for (const Triangle& p : triangles) {
             if (p.bottom < float(y0) - 1.0f || p.top > float(y1) + 1.0f) continue;
             rasterise({p.x[0], p.y[0], p.depth[0], p.color}, {p.x[1], p.y[1], p.depth[1], p.color}, {p.x[2], p.y[2], p.depth[2], p.color},
                       target, y0, y1);

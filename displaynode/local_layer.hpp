@@ -40,8 +40,18 @@ public:
     bool empty() const { return parts_.empty() && !menu_; }
     std::size_t triangle_count() const;
 
-    // Into the target (its spec: the screen's projection and view for this eye), depth-tested against
-    // what is there; the menu placed for `head_to_room`.
+    // A triangle as the target sees it, clipped and lit: corners in its pixels (rows top first) and window
+    // depth, one colour.
+    struct Triangle {
+        std::array<float, 3> x, y, depth;
+        Rgba8 color;
+        float top, bottom;  // rows it spans
+    };
+    // Every part's triangles and the menu's, placed for `head_to_room`, for the target's spec and size (the
+    // screen's projection and view for this eye). Valid until the next call; empty where the target's
+    // matrices are singular or not finite.
+    const std::vector<Triangle>& project(const ReprojectionTarget& target, const math::Mat4& head_to_room);
+    // The same triangles into the target, depth-tested against what is there.
     void draw(ReprojectionTarget& target, const math::Mat4& head_to_room, ThreadPool& pool);
 
     // The menu panel for a head pose: 0.32 × 0.2 m, 0.5 m ahead of the eyes and 0.2 m below them,
@@ -49,16 +59,11 @@ public:
     static std::vector<Part> menu_parts(const math::Mat4& head_to_room);
 
 private:
-    struct Projected {
-        std::array<float, 3> x, y, depth;
-        Rgba8 color;
-        float top, bottom;  // rows it spans
-    };
     void project(const Part& part, const ReprojectionTarget& target, const math::Mat4& pvm, const std::array<double, 3>& eye);
 
     std::vector<Part> parts_;
     bool menu_ = false;
-    std::vector<Projected> projected_;  // this draw's triangles, kept for the next
+    std::vector<Triangle> projected_;  // this draw's triangles, kept for the next
 };
 
 }  // namespace hrr::displaynode

@@ -40,7 +40,7 @@ void on_signal(int) { signalled = true; }
 std::unique_ptr<displaynode::EyeReprojection> eye_reprojection(const config::ClusterConfig& c, ThreadPool& pool, int rank) {
     if (c.display.backend != config::Backend::gl) return std::make_unique<displaynode::CpuEyeReprojection>(pool);
 #if HRR_HAVE_GL
-    auto gl = std::make_unique<displaynode::gl::GlEyeReprojection>();
+    auto gl = std::make_unique<displaynode::gl::GlEyeReprojection>(&pool);
     spdlog::info("rank {}: reprojecting on the GPU: {}", rank, gl->renderer());
     return gl;
 #else

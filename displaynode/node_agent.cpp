@@ -236,8 +236,9 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
         for (const DecodedView& v : current_->views)
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
             if (!current_->screen_views || v.view.spec.view_id == eye_view.view_id) eye_views_.push_back(&v);
-    reprojection_.draw(eye_views_, target, splat_of(config_.display.reprojection), background_);
-    local_.draw(target, head, pool_);  // the nearer of remote and local wins, in this eye's own depth
+    // The local layer after the views, the nearer of remote and local winning, in this eye's own depth.
+    reprojection_.draw({current_, eye_views_, splat_of(config_.display.reprojection), background_, local_.empty() ? nullptr : &local_, head},
+                       target);
     if (!direct) scale_nearest(screen.reprojected.view(), out);
 }
 

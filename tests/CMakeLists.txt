@@ -188,8 +188,8 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
     # A CPU-use figure too (see above): release build only.
     hrr_gateway_job(mpi.display_nodes_do_not_redraw_what_did_not_change hrr-displaynode agents-still:adaptive cpu_use)
     if(TARGET hrr_displaynode_gl)
-      # display.backend gl, headless (llvmpipe here): the same screens as the CPU's.
-      hrr_gateway_job(mpi.display_nodes_reproject_on_the_gpu_as_on_the_cpu hrr-displaynode agents-still-gl:adaptive gl)
+      # display.backend gl, headless (llvmpipe here), the local layer composited on the GPU: the same screens as the CPU's.
+      hrr_gateway_job(mpi.display_nodes_reproject_on_the_gpu_as_on_the_cpu hrr-displaynode agents-still-gl:adaptive+local gl)
     endif()
   endif()
 endif()

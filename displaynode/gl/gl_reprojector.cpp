@@ -5,9 +5,14 @@
 #include <GL/glext.h>
 
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "common/math/mat4.hpp"
 #include "displaynode/gl/gl_program.hpp"
@@ -24,8 +29,9 @@ namespace {
 // (background, behind the eye, beyond the depth range, or for meshes beyond half a target around it), 1 a
 // point inside the target, 2 a mesh corner outside it; its window position, depth and eye distance.
 constexpr const char* prelude = R"(#version 450 core
-uniform sampler2D source_depth;  // R32F, the source's window depth, rows top first
-uniform sampler2D source_color;  // RGBA8
+uniform sampler2DArray source_depth;  // R32F, the sources' window depths, rows top first, a layer a view
+uniform sampler2DArray source_color;  // RGBA8
+uniform int layer;                    // this view's
 uniform dmat4 to_clip;           // source NDC -> target clip, y flipped: the window's y is the target's row
 uniform dvec4 back_w;            // the source's inverse projection's last row: the scene point's homogeneous scale
 uniform ivec2 source_size;
@@ -45,9 +51,11 @@ struct Corner {
     float eye;     // distance from the target's eye along its axis (meshes)
 };
 
+vec4 source_rgba(ivec2 p) { return texelFetch(source_color, ivec3(p, layer), 0); }
+
 Corner corner_of(ivec2 p) {
     Corner c = Corner(0, dvec2(0.0lf), 0.0, 0.0, 0.0, 0.0);
-    float d = texelFetch(source_depth, p, 0).r;
+    float d = texelFetch(source_depth, ivec3(p, layer), 0).r;
     if (d == far_depth || isnan(d)) return c;
     dvec4 ndc = dvec4((2.0lf * p.x + 1.0lf) / source_size.x - 1.0lf, 1.0lf - (2.0lf * p.y + 1.0lf) / source_size.y,
                       z_scale * double(d) + z_offset, 1.0lf);
@@ -90,7 +98,7 @@ flat out ivec4 box;  // pixels [x, z) x [y, w)
 // no point inside the target.
 bool own_point(out ivec2 p, out Corner c) {
     p = ivec2(gl_VertexID % source_size.x, gl_VertexID / source_size.x);
-    color = texelFetch(source_color, p, 0);
+    color = source_rgba(p);
     box = ivec4(0);
     c = corner_of(p);
     if (c.kind == 1) return true;
@@ -166,7 +174,7 @@ void main() {
     ivec2 corners[6] = ivec2[6](tl, tl + ivec2(1, 0), tl + ivec2(0, 1), tl + ivec2(1, 0), tl + ivec2(1, 1), tl + ivec2(0, 1));
     int first = k < 3 ? 0 : 3;
     Corner a = corner_of(corners[first]), b = corner_of(corners[first + 1]), c = corner_of(corners[first + 2]);
-    color = texelFetch(source_color, corners[k], 0);
+    color = source_rgba(corners[k]);
     if (!drawn(a, b, c)) {
         nothing();
         return;
@@ -220,6 +228,18 @@ void main() {
 }
 )";
 
+// The local layer's triangles, as LocalLayer::project placed them: corners in target pixels and window depth.
+constexpr const char* triangles_vertex = R"(#version 450 core
+layout(location = 0) in vec3 corner;  // x, y (rows top first), window depth
+layout(location = 1) in vec4 corner_color;
+uniform ivec2 target_size;
+out vec4 color;
+void main() {
+    color = corner_color;
+    gl_Position = vec4(2.0 * corner.xy / vec2(target_size) - 1.0, corner.z, 1.0);
+}
+)";
+
 math::Mat4 pvm_of(const ViewSpec& s) { return math::multiply(s.projection, math::multiply(s.view, s.model)); }
 
 // Throws with GL's error, where a call before it failed (out of memory, a size beyond a limit).
@@ -235,29 +255,106 @@ void check(const char* what) {
 
 static_assert(6ull * (max_view_extent - 1) * (max_view_extent - 1) <= 0x7fffffffull, "a mesh's vertex count fits GLsizei");
 
+// A pixel buffer the CPU writes through a persistent, coherent mapping, and the fence of the last transfer
+// out of it: it is written again only once the GPU has passed that fence.
+struct StagingBuffer {
+    GLuint buffer = 0;
+    std::size_t capacity = 0;
+    std::uint8_t* mapped = nullptr;
+    GLsync fence = nullptr;
+
+    void release() {
+        if (fence) glDeleteSync(fence);
+        fence = nullptr;
+        if (buffer) {
+            glBindBuffer(GL_PIXEL_UNPACK_BUFFER, buffer);
+            glUnmapBuffer(GL_PIXEL_UNPACK_BUFFER);
+            glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+            glDeleteBuffers(1, &buffer);
+        }
+        buffer = 0;
+        capacity = 0;
+        mapped = nullptr;
+    }
+
+    // Once the GPU is done with it, room for `bytes`.
+    void prepare(std::size_t bytes) {
+        if (fence) {
+            // A transfer of a frame ago: long done, unless the GPU is far behind; then this waits, as a full queue must.
+            for (int waited = 0;; ++waited) {
+                const GLenum r = glClientWaitSync(fence, GL_SYNC_FLUSH_COMMANDS_BIT, 1'000'000'000);
+                if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) break;
+                if (r == GL_WAIT_FAILED || waited == 9)
+                    throw std::runtime_error("GL reprojection: the GPU did not finish a texture upload in 10 s");
+            }
+            glDeleteSync(fence);
+            fence = nullptr;
+        }
+        if (bytes <= capacity) return;
+        release();
+        const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+        glGenBuffers(1, &buffer);
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, buffer);
+        glBufferStorage(GL_PIXEL_UNPACK_BUFFER, GLsizeiptr(bytes), nullptr, flags);
+        mapped = static_cast<std::uint8_t*>(glMapBufferRange(GL_PIXEL_UNPACK_BUFFER, 0, GLsizeiptr(bytes), flags));
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+        if (!mapped) {
+            release();
+            check("mapping a pixel buffer");
+            throw std::runtime_error("GL reprojection: a pixel buffer of " + std::to_string(bytes) + " bytes could not be mapped");
+        }
+        capacity = bytes;
+        check("a pixel buffer's storage");
+    }
+};
+
+// Of a frame's views, what its layer holds: the view's spec and size, and where its images lie in the
+// staging buffer; drawable false where the view cannot be drawn (its layer is then not written).
+struct Layer {
+    ViewSpec spec;
+    int width = 0, height = 0;
+    bool drawable = false;
+    std::size_t depth_at = 0, color_at = 0;
+};
+
+struct LocalVertex {
+    float x, y, depth;
+    Rgba8 color;
+};
+static_assert(sizeof(LocalVertex) == 16);
+
 }  // namespace
 
 struct GlReprojector::Resources {
     GlProgram points{"GL reprojection (points, adaptive)", std::string(prelude) + point_prelude + points_vertex, box_fragment};
     GlProgram mesh{"GL reprojection (mesh triangles)", std::string(prelude) + mesh_vertex, mesh_fragment};
     GlProgram cut_points{"GL reprojection (mesh cut points)", std::string(prelude) + point_prelude + cut_points_vertex, box_fragment};
+    GlProgram local{"GL local layer", triangles_vertex, mesh_fragment};
     GLuint vertex_array = 0, framebuffer = 0, color_buffer = 0, depth_buffer = 0;
-    GLuint source_depth = 0, source_color = 0;
-    int width = 0, height = 0, source_width = 0, source_height = 0;
+    GLuint source_depth = 0, source_color = 0;  // 2D array textures
+    GLuint local_array = 0, local_vertices = 0;
+    int width = 0, height = 0;
+    int array_width = 0, array_height = 0, array_layers = 0;  // the textures' allocation
+    std::vector<Layer> layers;
+    std::array<StagingBuffer, 2> staging;
+    std::size_t next_staging = 0;
+    std::vector<LocalVertex> local_corners;
 
-    int max_target = 0, max_source = 0;  // the driver's limits on a framebuffer's and a texture's sides
+    int max_target = 0, max_source = 0, max_layers = 0;  // the driver's limits
 
     Resources() {
-        GLint renderbuffer = 0, texture = 0, viewport[2] = {0, 0};
-        GLfloat points[2] = {0, 0};
+        GLint renderbuffer = 0, texture = 0, viewport[2] = {0, 0}, array = 0;
+        GLfloat point_sizes[2] = {0, 0};
         glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &renderbuffer);
         glGetIntegerv(GL_MAX_TEXTURE_SIZE, &texture);
         glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
-        glGetFloatv(GL_POINT_SIZE_RANGE, points);
+        glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &array);
+        glGetFloatv(GL_POINT_SIZE_RANGE, point_sizes);
         max_target = std::min({renderbuffer, viewport[0], viewport[1], int(max_view_extent)});
         max_source = std::min(texture, int(max_view_extent));
-        if (points[1] < 3.0f)
-            throw std::runtime_error("GL reprojection: this driver's points are at most " + std::to_string(points[1]) +
+        max_layers = array;
+        if (point_sizes[1] < 3.0f)
+            throw std::runtime_error("GL reprojection: this driver's points are at most " + std::to_string(point_sizes[1]) +
                                      " pixels; adaptive splats need 3");
         glGenVertexArrays(1, &vertex_array);
         glGenFramebuffers(1, &framebuffer);
@@ -265,9 +362,22 @@ struct GlReprojector::Resources {
         glGenRenderbuffers(1, &depth_buffer);
         glGenTextures(1, &source_depth);
         glGenTextures(1, &source_color);
+        glGenVertexArrays(1, &local_array);
+        glGenBuffers(1, &local_vertices);
+        glBindVertexArray(local_array);
+        glBindBuffer(GL_ARRAY_BUFFER, local_vertices);
+        glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(LocalVertex), reinterpret_cast<const void*>(offsetof(LocalVertex, x)));
+        glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(LocalVertex), reinterpret_cast<const void*>(offsetof(LocalVertex, color)));
+        glEnableVertexAttribArray(0);
+        glEnableVertexAttribArray(1);
+        glBindVertexArray(0);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
         check("making the reprojection's objects");
     }
     ~Resources() {
+        for (StagingBuffer& b : staging) b.release();
+        glDeleteBuffers(1, &local_vertices);
+        glDeleteVertexArrays(1, &local_array);
         glDeleteTextures(1, &source_color);
         glDeleteTextures(1, &source_depth);
         glDeleteRenderbuffers(1, &depth_buffer);
@@ -293,32 +403,92 @@ struct GlReprojector::Resources {
         height = h;
     }
 
-    // The view's images into its textures, reallocated only when the size changes.
-    void upload(const DecodedView& v) {
-        const int w = v.depth.width(), h = v.depth.height();
-        const bool resized = w != source_width || h != source_height;
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        auto texture = [&](GLuint id, GLenum internal, GLenum format, GLenum type, const void* pixels, std::ptrdiff_t stride) {
-            glBindTexture(GL_TEXTURE_2D, id);
-            glPixelStorei(GL_UNPACK_ROW_LENGTH, GLint(stride));
-            if (resized) {
-                glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal), w, h, 0, format, type, pixels);
-                glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-                glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-                glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
-            } else {
-                glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, format, type, pixels);
+    // The array textures at least w × h × n, grown (never shrunk: a frame of fewer or smaller views fits).
+    void size_arrays(int w, int h, int n) {
+        if (w <= array_width && h <= array_height && n <= array_layers) return;
+        w = std::max(w, array_width);
+        h = std::max(h, array_height);
+        n = std::max(n, array_layers);
+        array_width = array_height = array_layers = 0;  // until the storage is there
+        for (auto [id, internal, format, type] : {std::tuple{source_depth, GL_R32F, GL_RED, GL_FLOAT},
+                                                  std::tuple{source_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE}}) {
+            glBindTexture(GL_TEXTURE_2D_ARRAY, id);
+            glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GLint(internal), w, h, n, 0, GLenum(format), GLenum(type), nullptr);
+            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
+        }
+        glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+        check("the views' texture arrays");
+        array_width = w;
+        array_height = h;
+        array_layers = n;
+    }
+
+    void upload(std::span<const DecodedView* const> views, ThreadPool* pool) {
+        layers.assign(views.size(), Layer{});
+        std::size_t bytes = 0;
+        int w = 1, h = 1;
+        for (std::size_t i = 0; i < views.size(); ++i) {
+            const DecodedView& v = *views[i];
+            Layer& l = layers[i];
+            l.spec = v.view.spec;
+            l.width = v.depth.width();
+            l.height = v.depth.height();
+            l.drawable = l.width > 0 && l.height > 0 && l.width <= max_source && l.height <= max_source && v.color.width() == l.width &&
+                         v.color.height() == l.height && int(i) < max_layers;
+            if (!l.drawable) continue;
+            const std::size_t pixels = std::size_t(l.width) * std::size_t(l.height);
+            l.depth_at = bytes;
+            l.color_at = bytes + pixels * sizeof(float);
+            bytes += pixels * (sizeof(float) + sizeof(Rgba8));
+            w = std::max(w, l.width);
+            h = std::max(h, l.height);
+        }
+        if (bytes == 0) return;
+        size_arrays(w, h, int(std::min<std::size_t>(views.size(), std::size_t(max_layers))));
+        StagingBuffer& buffer = staging[next_staging];
+        next_staging = (next_staging + 1) % staging.size();
+        buffer.prepare(bytes);
+        // The copy into the mapped buffer, a band of every view's rows a task.
+        auto copy = [&](std::size_t band, std::size_t bands) {
+            for (std::size_t i = 0; i < views.size(); ++i) {
+                const Layer& l = layers[i];
+                if (!l.drawable) continue;
+                const auto depth = views[i]->depth.view();
+                const auto color = views[i]->color.view();
+                const int y0 = int(band * std::size_t(l.height) / bands), y1 = int((band + 1) * std::size_t(l.height) / bands);
+                for (int y = y0; y < y1; ++y) {
+                    std::memcpy(buffer.mapped + l.depth_at + std::size_t(y) * std::size_t(l.width) * sizeof(float), depth.row(y),
+                                std::size_t(l.width) * sizeof(float));
+                    std::memcpy(buffer.mapped + l.color_at + std::size_t(y) * std::size_t(l.width) * sizeof(Rgba8), color.row(y),
+                                std::size_t(l.width) * sizeof(Rgba8));
+                }
             }
         };
-        const auto depth = v.depth.view();
-        const auto color = v.color.view();
-        texture(source_depth, GL_R32F, GL_RED, GL_FLOAT, depth.data, depth.stride);
-        source_width = source_height = 0;  // until both are there
-        texture(source_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, color.data, color.stride);
+        if (pool && pool->parallelism() > 1) {
+            const std::size_t bands = pool->parallelism();
+            pool->parallel_for(bands, [&](std::size_t band) { copy(band, bands); });
+        } else {
+            copy(0, 1);
+        }
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-        check("uploading a view");
-        source_width = w;
-        source_height = h;
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, buffer.buffer);
+        for (std::size_t i = 0; i < layers.size(); ++i) {
+            const Layer& l = layers[i];
+            if (!l.drawable) continue;
+            glBindTexture(GL_TEXTURE_2D_ARRAY, source_depth);
+            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(i), l.width, l.height, 1, GL_RED, GL_FLOAT,
+                            reinterpret_cast<const void*>(l.depth_at));
+            glBindTexture(GL_TEXTURE_2D_ARRAY, source_color);
+            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(i), l.width, l.height, 1, GL_RGBA, GL_UNSIGNED_BYTE,
+                            reinterpret_cast<const void*>(l.color_at));
+        }
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+        glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+        buffer.fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+        check("uploading a frame's views");
     }
 };
 
@@ -338,28 +508,53 @@ bool GlReprojector::begin(const ViewSpec& target, Rgba8 background) {
     return true;
 }
 
+void GlReprojector::upload(std::span<const DecodedView* const> views, ThreadPool* pool) { gl_->upload(views, pool); }
+
+std::size_t GlReprojector::layers() const { return gl_->layers.size(); }
+
 bool GlReprojector::draw(const DecodedView& source, Splat splat) {
-    const ViewSpec& s = source.view.spec;
+    const DecodedView* one[] = {&source};
+    gl_->upload(one, nullptr);
+    return draw(0, splat);
+}
+
+namespace {
+
+// The state every draw into the target shares: its framebuffer, the depth test in its convention, and
+// window depth as the target stores it, in 0..1 (clip control: z/w, not (z/w + 1)/2).
+void target_state(GLuint framebuffer, DepthConvention convention) {
+    glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(convention == DepthConvention::standard ? GL_LESS : GL_GREATER);
+    glDisable(GL_DITHER);  // colours as interpolated, on any hardware
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+}
+
+}  // namespace
+
+bool GlReprojector::draw(std::size_t layer, Splat splat) {
+    if (layer >= gl_->layers.size() || !gl_->layers[layer].drawable) return false;
+    const Layer& source = gl_->layers[layer];
+    const ViewSpec& s = source.spec;
     const auto source_pvm = pvm_of(s);
     const auto target_pvm = pvm_of(target_);
     if (!math::all_finite(source_pvm) || !math::all_finite(target_pvm) || math::is_singular(target_pvm)) return false;
     const auto back = math::inverse(source_pvm);
     if (!back) return false;
-    const int sw = source.depth.width(), sh = source.depth.height();
-    if (sw <= 0 || sh <= 0 || gl_->width == 0) return true;
-    if (sw > gl_->max_source || sh > gl_->max_source || source.color.width() != sw || source.color.height() != sh) return false;
+    const int sw = source.width, sh = source.height;
+    if (gl_->width == 0) return true;
     // The target's rows top first: GL's window y counts from the bottom, so y is flipped before it.
     math::Mat4 flip = math::identity();
     math::at(flip, 1, 1) = -1.0;
     const math::Mat4 to_clip = math::multiply(flip, math::multiply(target_pvm, *back));
     const double back_w[4] = {math::at(*back, 3, 0), math::at(*back, 3, 1), math::at(*back, 3, 2), math::at(*back, 3, 3)};
-    gl_->upload(source);
 
     const bool mesh = (splat == Splat::mesh || splat == Splat::mesh_holes) && sw >= 2 && sh >= 2;  // else points, as on the CPU
     auto use = [&](const GlProgram& program) {
         glUseProgram(program.id());
         glUniform1i(program.uniform("source_depth"), 0);
         glUniform1i(program.uniform("source_color"), 1);
+        glUniform1i(program.uniform("layer"), GLint(layer));
         glUniformMatrix4dv(program.uniform("to_clip"), 1, GL_FALSE, to_clip.data());
         glUniform4dv(program.uniform("back_w"), 1, back_w);
         glUniform2i(program.uniform("source_size"), sw, sh);
@@ -375,16 +570,11 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
         glUniform1f(program.uniform("edge_ratio"), float(mesh_edge_ratio));
     };
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, gl_->source_depth);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_depth);
     glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_2D, gl_->source_color);
-    // The window depth is the point's own, in 0..1 as the target stores it (clip control: z/w, not (z/w + 1)/2).
-    glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(target_.depth_convention == DepthConvention::standard ? GL_LESS : GL_GREATER);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_color);
+    target_state(gl_->framebuffer, target_.depth_convention);
     glEnable(GL_PROGRAM_POINT_SIZE);
-    glDisable(GL_DITHER);  // colours as interpolated, on any hardware
-    glBindFramebuffer(GL_FRAMEBUFFER, gl_->framebuffer);
     glBindVertexArray(gl_->vertex_array);
     const GLsizei pixels = GLsizei(std::size_t(sw) * std::size_t(sh));
     if (mesh) {
@@ -402,7 +592,30 @@ bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     return true;
 }
 
-void GlReprojector::upload(const DecodedView& source) { gl_->upload(source); }
+void GlReprojector::draw(std::span<const LocalLayer::Triangle> triangles) {
+    if (triangles.empty() || gl_->width == 0) return;
+    auto& corners = gl_->local_corners;
+    corners.clear();
+    corners.reserve(3 * triangles.size());
+    for (const LocalLayer::Triangle& t : triangles)
+        for (int k = 0; k < 3; ++k) corners.push_back({t.x[std::size_t(k)], t.y[std::size_t(k)], t.depth[std::size_t(k)], t.color});
+    if (corners.size() > 0x7fffffffu) throw std::runtime_error("GL reprojection: more local triangles than one draw takes");
+    glBindBuffer(GL_ARRAY_BUFFER, gl_->local_vertices);
+    // A new store each draw: the GPU may still read the last one (GL keeps it until then).
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(corners.size() * sizeof(LocalVertex)), corners.data(), GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    target_state(gl_->framebuffer, target_.depth_convention);
+    // LocalLayer clipped them to the near and far planes already: float rounding must not cut a sliver off again.
+    glEnable(GL_DEPTH_CLAMP);
+    glUseProgram(gl_->local.id());
+    glUniform2i(gl_->local.uniform("target_size"), gl_->width, gl_->height);
+    glBindVertexArray(gl_->local_array);
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(corners.size()));
+    glBindVertexArray(0);
+    glUseProgram(0);
+    glDisable(GL_DEPTH_CLAMP);
+    check("drawing the local layer");
+}
 
 void GlReprojector::finish() { glFinish(); }
 

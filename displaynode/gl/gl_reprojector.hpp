@@ -7,12 +7,19 @@
 // two triangles a 2×2 block, drawn or cut as the CPU decides, depth and colour interpolated, and the cut
 // blocks' corners as points. Depth-tested in the target's own window depth and convention (reversed depth
 // in 0..1 through clip control: no precision lost to a remapping).
+// Views are uploaded once a frame into a texture array (a layer each: a cube's faces, a node's screens'
+// views), through a ring of persistently mapped pixel buffers: the copy into them runs on the pool, the
+// transfer into the textures is the GPU's, and a buffer is written again only once the GPU is done with it.
+// Every eye of the frame then draws from the same layers.
 // Draws into a framebuffer object of the target's size; read() copies it back, rows top first. Needs its
 // context current on the calling thread; one target at a time.
 
 #include <memory>
+#include <span>
 
+#include "common/concurrency/thread_pool.hpp"
 #include "common/image/image.hpp"
+#include "displaynode/local_layer.hpp"
 #include "displaynode/reprojection.hpp"
 #include "protocol/messages.hpp"
 
@@ -29,15 +36,22 @@ public:
     // far depth. False where the size is 0 or beyond protocol::max_view_extent or the driver's limits. GL
     // errors (out of memory) throw std::runtime_error, here and below.
     bool begin(const protocol::ViewSpec& target, Rgba8 background);
-    // One view into the target. False, nothing drawn, where Reprojector::reproject would refuse it
-    // (singular or non-finite matrices), or the view is larger than the driver's textures.
+    // A frame's views into the texture array's layers 0, 1, …, in their order; with a pool, the copy into the
+    // pixel buffer runs on it. A view larger than the driver's textures, or whose colour and depth differ in
+    // size, gets a layer that draws nothing. The views' images may change or go once this returns.
+    void upload(std::span<const DecodedView* const> views, ThreadPool* pool = nullptr);
+    std::size_t layers() const;  // of the last upload
+    // An uploaded layer into the target. False, nothing drawn, where Reprojector::reproject would refuse its
+    // view (singular or non-finite matrices), or the layer draws nothing or is not there.
+    bool draw(std::size_t layer, Splat splat);
+    // One view, uploaded alone (layer 0) and drawn: for tests and benchmarks.
     bool draw(const DecodedView& source, Splat splat);
+    // The local layer's triangles, as LocalLayer::project made them for this target, depth-tested into it
+    // with what is drawn: the nearer of remote and local wins at every pixel, as on the CPU.
+    void draw(std::span<const LocalLayer::Triangle> triangles);
     // The target as drawn so far (waits for the GPU), into images of its size (std::invalid_argument if not).
     void read(ImageView<Rgba8> color, ImageView<float> depth);
-    // A view's colour and depth into the textures draw() reads (draw() does this itself); finish() waits for
-    // the GPU. For benchmarks: the upload's cost alone.
-    void upload(const DecodedView& source);
-    void finish();
+    void finish();  // waits for the GPU (benchmarks: an upload's cost alone)
 
 private:
     struct Resources;

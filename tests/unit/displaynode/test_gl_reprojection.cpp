@@ -14,6 +14,8 @@
 #include <cmath>
 
 #include "common/math/camera.hpp"
+#include "displaynode/eye_reprojection.hpp"
+#include "displaynode/gl/gl_eye_reprojection.hpp"
 #include "displaynode/gl/gl_reprojector.hpp"
 #include "displaynode/gl/headless_gl.hpp"
 #include "protocol/codec/depth_levels.hpp"
@@ -141,4 +143,114 @@ TEST(GlReprojection, RefusesWhatTheCpuReferenceRefuses) {
             ASSERT_EQ(color.at(x, y), (Rgba8{1, 2, 3, 255}));
             ASSERT_EQ(depth.at(x, y), 0.0f);
         }
+}
+
+namespace {
+
+// An eye's target, drawn by either backend.
+struct EyeImages {
+    Image<Rgba8> color;
+    Image<float> depth;
+    explicit EyeImages(int n) : color(n, n), depth(n, n) {}
+    ReprojectionTarget target(const ViewSpec& spec) { return {color.view(), depth.view(), spec}; }
+};
+
+ViewSpec turned(ViewSpec spec, double degrees, const math::Vec3& eye = {0, 0, 0}) {
+    const double a = degrees * M_PI / 180;
+    return posed(spec, eye, {eye[0] + std::sin(a), eye[1], eye[2] - std::cos(a)}, {0, 1, 0});
+}
+
+// Two views, as a cube's faces or two screens' views are: of other sizes, turned 60° from each other.
+std::shared_ptr<DecodedFrame> two_views(int shade) {
+    auto frame = std::make_shared<DecodedFrame>();
+    frame->views.push_back(scene(camera(160, {0, 0, 0}, true)));
+    frame->views.push_back(scene(turned(camera(96, {0, 0, 0}, true), 60)));
+    for (DecodedView& v : frame->views)
+        for (int y = 0; y < v.color.height(); ++y)
+            for (int x = 0; x < v.color.width(); ++x) v.color.at(x, y).b = std::uint8_t(v.color.at(x, y).b + shade);
+    return frame;
+}
+
+}  // namespace
+
+TEST(GlEyeReprojection, AFrameIsUploadedOnceForAllItsEyesAndEveryEyeDrawsWhatTheCpuDraws) {
+    ThreadPool pool(2);
+    gl::GlEyeReprojection gpu(&pool);
+    CpuEyeReprojection cpu(pool);
+    const Rgba8 background{20, 30, 40, 255};
+    const float far = codec::far_depth(DepthConvention::reversed);
+    auto frame = two_views(0);
+    // Eye a turned 30°, between the two views: it sees both. Eye b 1 cm beside the second view: that view alone.
+    const ViewSpec a = turned(camera(160, {0, 0, 0}, true), 30), b = turned(camera(160, {0, 0, 0}, true), 60, {0.01, 0, 0});
+    const DecodedView* both[] = {&frame->views[0], &frame->views[1]};
+    const DecodedView* second[] = {&frame->views[1]};
+    auto check_eye = [&](const std::shared_ptr<DecodedFrame>& f, std::span<const DecodedView* const> views, const ViewSpec& spec, const char* what) {
+        EyeImages on_gpu(160), on_cpu(160);
+        auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
+        gpu.draw({f, views, Splat::adaptive, background, nullptr, math::identity()}, gt);
+        cpu.draw({f, views, Splat::adaptive, background, nullptr, math::identity()}, ct);
+        const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
+        EXPECT_GT(d.surface, 6000u) << what;
+        EXPECT_LE(d.differ, 3u) << what;
+        return d;
+    };
+    const Difference seen_a = check_eye(frame, both, a, "eye a, both views");
+    check_eye(frame, second, b, "eye b, the second view");
+    check_eye(frame, both, a, "eye a again");
+    EXPECT_EQ(gpu.frames_uploaded(), 1u);
+    // Eye a sees more than either view alone gives it: both layers were drawn.
+    EyeImages first_only(160);
+    auto ft = first_only.target(a);
+    const DecodedView* first[] = {&frame->views[0]};
+    cpu.draw({frame, first, Splat::adaptive, background, nullptr, math::identity()}, ft);
+    std::size_t first_surface = 0;
+    for (int y = 0; y < 160; ++y)
+        for (int x = 0; x < 160; ++x) first_surface += first_only.depth.at(x, y) != far;
+    EXPECT_GT(seen_a.surface, first_surface + 2000);
+
+    // The next frame is uploaded at its first eye: its colours, not the last frame's.
+    auto next = two_views(40);
+    const DecodedView* next_both[] = {&next->views[0], &next->views[1]};
+    check_eye(next, next_both, a, "eye a, the next frame");
+    EXPECT_EQ(gpu.frames_uploaded(), 2u);
+    // A view that is not of the frame is refused, before anything is drawn.
+    EyeImages wrong(160);
+    auto wt = wrong.target(a);
+    EXPECT_THROW(gpu.draw({frame, next_both, Splat::adaptive, background, nullptr, math::identity()}, wt), std::invalid_argument);
+    EXPECT_THROW(gpu.draw({nullptr, next_both, Splat::adaptive, background, nullptr, math::identity()}, wt), std::invalid_argument);
+}
+
+TEST(GlEyeReprojection, TheLocalLayerIsDepthCompositedWithTheViewsAsOnTheCpu) {
+    ThreadPool pool(2);
+    gl::GlEyeReprojection gpu(&pool);
+    CpuEyeReprojection cpu(pool);
+    const Rgba8 background{20, 30, 40, 255}, local_color{200, 60, 220, 255};
+    for (const bool reversed : {true, false}) {
+        auto frame = std::make_shared<DecodedFrame>();
+        frame->views.push_back(scene(camera(160, {0, 0, 0}, reversed)));
+        const DecodedView* views[] = {&frame->views[0]};
+        const float far = codec::far_depth(frame->views[0].view.spec.depth_convention);
+        // A square 2.2 m ahead, through the remote's slanted surface (2 to 2.5 m): each is nearer in places. And the
+        // menu, before the head, low in the view.
+        LocalLayer::Part square{{{-0.5, -0.5, -2.2}, {0.5, -0.5, -2.2}, {0.5, 0.5, -2.2}, {-0.5, 0.5, -2.2}}, {{0, 1, 2}, {0, 2, 3}}, local_color};
+        LocalLayer local({square}, true);
+        const ViewSpec spec = posed(frame->views[0].view.spec, {0.02, 0, 0}, {0.02, 0, -1}, {0, 1, 0});
+        EyeImages on_gpu(160), on_cpu(160);
+        auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
+        gpu.draw({frame, views, Splat::mesh, background, &local, math::identity()}, gt);
+        cpu.draw({frame, views, Splat::mesh, background, &local, math::identity()}, ct);
+        const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 2, 1e-5f);
+        EXPECT_LE(double(d.differ), 0.01 * double(d.pixels)) << d.differ << " of " << d.pixels << " differ, reversed " << reversed;
+        // Both won somewhere: the square's lit colour (its hue) and the remote's surface.
+        std::size_t local_pixels = 0, remote_pixels = 0;
+        for (int y = 0; y < 160; ++y)
+            for (int x = 0; x < 160; ++x) {
+                const Rgba8 c = on_gpu.color.at(x, y);
+                const bool square_hue = c.r > 2 * c.g && c.b > 2 * c.g && c.r > 80;
+                local_pixels += square_hue;
+                remote_pixels += !square_hue && on_gpu.depth.at(x, y) != far;
+            }
+        EXPECT_GT(local_pixels, 2000u) << "reversed " << reversed;
+        EXPECT_GT(remote_pixels, 2000u) << "reversed " << reversed;
+    }
 }
