@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
 
     std::vector<double> upload;
     const displaynode::DecodedView* views[] = {&source};
-    for (int r = -1; r < repetitions; ++r) {
+    for (int r = -2; r < repetitions; ++r) {  // two rounds unmeasured: the ring's two pixel buffers made and mapped
         const auto start = Clock::now();
         gpu.upload(views, &pool);  // as a node uploads a frame, once for all its eyes and ticks
         gpu.finish();

@@ -17,6 +17,9 @@
 #if HRR_HAVE_GL
 #include "displaynode/gl/gl_eye_reprojection.hpp"
 #endif
+#if HRR_HAVE_WINDOWS
+#include "displaynode/gl/window_presenter.hpp"
+#endif
 
 using namespace hrr;
 
@@ -40,13 +43,32 @@ void on_signal(int) { signalled = true; }
 std::unique_ptr<displaynode::EyeReprojection> eye_reprojection(const config::ClusterConfig& c, ThreadPool& pool, int rank) {
     if (c.display.backend != config::Backend::gl) return std::make_unique<displaynode::CpuEyeReprojection>(pool);
 #if HRR_HAVE_GL
-    auto gl = std::make_unique<displaynode::gl::GlEyeReprojection>(&pool);
+    auto gl = std::make_unique<displaynode::gl::GlEyeReprojection>(pool);
     spdlog::info("rank {}: reprojecting on the GPU: {}", rank, gl->renderer());
     return gl;
 #else
     (void)rank;
     throw std::runtime_error(
         "display.backend 'gl': this hrr-displaynode was built without OpenGL (apt-get install libgl-dev libegl-dev libopengl-dev, and build again)");
+#endif
+}
+
+// display.backend `gl`: the screens of this node that name a monitor, in windows (none where none does).
+std::unique_ptr<displaynode::Presenter> window_presenter(const config::ClusterConfig& c, int rank) {
+    const config::ScreenConfig* named = nullptr;
+    for (const auto& s : c.screens)
+        if (s.node == rank && !s.monitor.empty()) named = &s;
+    if (!named) return nullptr;
+    if (c.display.backend != config::Backend::gl) {
+        spdlog::warn("rank {}: screen '{}' names monitor '{}': windows are display.backend 'gl''s; 'offscreen' shows none", rank, named->name,
+                     named->monitor);
+        return nullptr;
+    }
+#if HRR_HAVE_WINDOWS
+    return std::make_unique<displaynode::gl::WindowPresenter>(c, rank);
+#else
+    throw std::runtime_error("screen '" + named->name + "' names monitor '" + named->monitor +
+                             "': this hrr-displaynode was built without GLFW (apt-get install libglfw3-dev, and build again)");
 #endif
 }
 
@@ -90,7 +112,10 @@ int main(int argc, char** argv) {
             displaynode::OffscreenPresenter presenter;
             ThreadPool pool(0);
             const auto reprojection = eye_reprojection(*c, pool, comms.rank());
-            displaynode::NodeAgent agent(*c, comms, barrier, presenter, pool, *reprojection);
+            const auto windows = window_presenter(*c, comms.rank());
+            displaynode::PresenterList presenters(windows ? std::vector<displaynode::Presenter*>{&presenter, windows.get()}
+                                                          : std::vector<displaynode::Presenter*>{&presenter});
+            displaynode::NodeAgent agent(*c, comms, barrier, presenters, pool, *reprojection);
             agent.run(std::chrono::seconds(30), &signalled);
             // Every node stops after the same ticks: the barrier's last rounds finish before MPI does.
             if (!barrier.finish(std::chrono::seconds(2))) spdlog::warn("rank {}: the swap barrier's last rounds did not finish", comms.rank());

@@ -2,13 +2,15 @@
 // Where a node's screens go (DESIGN.md: Presenter). `offscreen`, always built,
 // keeps the last image presented on each screen, writes them as
 // `<snapshot_dir>/<screen>.png` when the node stops, and hands out copies for
-// the status endpoint. A GPU presenter comes later behind the same interface.
+// the status endpoint. `gl` shows screens in windows besides (gl/window_presenter.hpp); PresenterList
+// gives each tick's images to both.
 
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/image/image.hpp"
 
@@ -32,6 +34,18 @@ public:
 private:
     mutable std::mutex mutex_;
     std::map<std::string, Image<Rgba8>> last_;
+};
+
+// Each image to every presenter of the list, in its order.
+class PresenterList final : public Presenter {
+public:
+    explicit PresenterList(std::vector<Presenter*> presenters) : presenters_(std::move(presenters)) {}
+    void present(const std::string& screen, ImageView<const Rgba8> image) override {
+        for (Presenter* p : presenters_) p->present(screen, image);
+    }
+
+private:
+    std::vector<Presenter*> presenters_;
 };
 
 }  // namespace hrr::displaynode

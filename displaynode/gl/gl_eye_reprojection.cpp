@@ -1,39 +1,89 @@
 #include "displaynode/gl/gl_eye_reprojection.hpp"
 
+#include <functional>
 #include <stdexcept>
-#include <vector>
 
 namespace hrr::displaynode::gl {
 
+namespace {
+
+// The context current for the scope, released at its end (a throw included).
+class Current {
+public:
+    explicit Current(HeadlessGl& context) : context_(context) { context_.make_current(); }
+    ~Current() { context_.release(); }
+    Current(const Current&) = delete;
+    Current& operator=(const Current&) = delete;
+
+private:
+    HeadlessGl& context_;
+};
+
+bool same_frame(const std::weak_ptr<const DecodedFrame>& a, const std::shared_ptr<const DecodedFrame>& b) {
+    // By owner: a weak_ptr keeps its control block, so a new frame at the old one's address is still another.
+    return !a.owner_before(b) && !b.owner_before(a);
+}
+
+}  // namespace
+
+GlEyeReprojection::GlEyeReprojection(ThreadPool& pool) : pool_(pool) {
+    Current current(context_);
+    renderer_ = context_.renderer();
+    gpu_.emplace();
+}
+
+GlEyeReprojection::~GlEyeReprojection() {
+    Current current(context_);  // the GPU's objects are deleted in their context
+    gpu_.reset();
+}
+
 void GlEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& target) {
-    context_.make_current();  // another context may have been made current on this thread since
     const DecodedFrame* frame = content.frame.get();
-    // Each view's layer, checked before anything is drawn.
-    std::vector<std::size_t> layers;
+    // Each view's index in its frame, checked before anything is drawn.
+    std::vector<std::size_t> indexes;
     for (const DecodedView* v : content.views) {
-        if (!frame || v < frame->views.data() || v >= frame->views.data() + frame->views.size())
-            throw std::invalid_argument("GL reprojection: an eye's view is not one of its frame's");
-        layers.push_back(std::size_t(v - frame->views.data()));
+        const DecodedView* first = frame ? frame->views.data() : nullptr;
+        const bool in_frame = frame && !std::less<const DecodedView*>{}(v, first) && std::less<const DecodedView*>{}(v, first + frame->views.size());
+        if (!in_frame) throw std::invalid_argument("GL reprojection: an eye's view is not one of its frame's");
+        indexes.push_back(std::size_t(v - first));
     }
+    if (target.depth.width != target.color.width || target.depth.height != target.color.height)
+        throw std::invalid_argument("GL reprojection: a target's colour and depth differ in size");
+    Current current(context_);
     // The GPU draws at the images' size (the node makes the spec's the same).
     protocol::ViewSpec spec = target.spec;
     spec.width = std::uint16_t(target.color.width);
     spec.height = std::uint16_t(target.color.height);
-    if (target.depth.width != target.color.width || target.depth.height != target.color.height || !gpu_.begin(spec, content.background)) {
-        clear_target(target, content.background);  // a target beyond the GPU's limits: the background, as for no frame
+    if (target.color.width > 0xffff || target.color.height > 0xffff || !gpu_->begin(spec, content.background)) {
+        // Beyond the GPU's limits: the background, as for no frame, and the local layer on the CPU.
+        clear_target(target, content.background, &pool_);
+        if (content.local) content.local->draw(target, content.head, pool_);
         return;
     }
-    if (frame && frame != uploaded_.get() && !layers.empty()) {
-        std::vector<const DecodedView*> all;
-        for (const DecodedView& v : frame->views) all.push_back(&v);
-        uploaded_.reset();  // until the upload is through (it may throw)
-        gpu_.upload(all, pool_);
-        uploaded_ = content.frame;
-        ++frames_uploaded_;
+    if (frame && !same_frame(frame_, content.frame)) {
+        gpu_->forget();
+        frame_ = content.frame;
+        layer_of_.assign(frame->views.size(), std::nullopt);
+        layers_given_ = 0;
     }
-    for (const std::size_t layer : layers) gpu_.draw(layer, content.splat);
-    if (content.local) gpu_.draw(content.local->project(target, content.head));
-    gpu_.read(target.color, target.depth);
+    std::vector<std::size_t> layers;
+    for (const std::size_t i : indexes) {
+        if (!layer_of_[i]) layer_of_[i] = layers_given_++;
+        layers.push_back(*layer_of_[i]);
+    }
+    // What this eye needs and the layers do not hold. Twice at most: an upload that had to make the arrays
+    // larger loses the layers it did not write, and the second upload writes those into arrays that fit them.
+    for (int pass = 0; pass < 2; ++pass) {
+        std::vector<GlReprojector::LayerUpload> uploads;
+        for (std::size_t k = 0; k < layers.size(); ++k)
+            if (!gpu_->holds(layers[k])) uploads.push_back({layers[k], &frame->views[indexes[k]]});
+        if (uploads.empty()) break;
+        gpu_->upload(uploads, &pool_);
+        for (const auto& u : uploads) views_uploaded_ += gpu_->holds(u.layer);
+    }
+    for (const std::size_t layer : layers) gpu_->draw(layer, content.splat);
+    if (content.local) gpu_->draw(content.local->project(target, content.head));
+    gpu_->read(target.color, target.depth);
 }
 
 }  // namespace hrr::displaynode::gl

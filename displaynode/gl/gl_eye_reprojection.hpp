@@ -1,12 +1,18 @@
 #pragma once
 // display.backend `gl`: a node's eyes reprojected on the GPU (GlReprojector) in a headless context of its
 // own, the local layer drawn into the same target with the same depth test, and read back into the eye's
-// images, where the presenter and the status page take them as from the CPU. A frame's views are uploaded
-// once, at its first eye, into a texture array that every eye of every tick draws from until the nodes
-// agree on the next frame. Made and used on the node's one drawing thread.
+// images, where the presenter and the status page take them as from the CPU. Each view of a frame is
+// uploaded once, at the first eye that draws it (a node of the `screens` layout uploads its own screens'
+// views only), into a layer of the GPU's texture arrays that every later eye and tick draws from until the
+// nodes agree on the next frame. Where the GPU cannot take the target (beyond its limits), the eye is the
+// background and the local layer, drawn on the CPU. Made and used on the node's one drawing thread; the
+// context is current only while an eye is drawn, so that a window's (GLX) can be between draws.
 
+#include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "displaynode/eye_reprojection.hpp"
 #include "displaynode/gl/gl_reprojector.hpp"
@@ -16,19 +22,25 @@ namespace hrr::displaynode::gl {
 
 class GlEyeReprojection final : public EyeReprojection {
 public:
-    // Throws std::runtime_error where no context can be made or a shader does not build. With a pool, the
-    // copy of a frame's views into the GPU's pixel buffers runs on it.
-    explicit GlEyeReprojection(ThreadPool* pool = nullptr) : pool_(pool) {}
+    // Throws std::runtime_error where no context can be made or a shader does not build. The copy of views
+    // into the GPU's pixel buffers, and the fallback's local layer, run on the pool.
+    explicit GlEyeReprojection(ThreadPool& pool);
+    ~GlEyeReprojection() override;
     void draw(const EyeContent& content, ReprojectionTarget& target) override;
-    std::string renderer() const { return context_.renderer(); }
-    std::size_t frames_uploaded() const { return frames_uploaded_; }
+    std::string renderer() const { return renderer_; }
+    std::size_t views_uploaded() const { return views_uploaded_; }
 
 private:
-    ThreadPool* pool_;
+    ThreadPool& pool_;
     HeadlessGl context_;
-    GlReprojector gpu_;
-    std::shared_ptr<const DecodedFrame> uploaded_;  // whose views the GPU's layers hold
-    std::size_t frames_uploaded_ = 0;
+    std::string renderer_;
+    std::optional<GlReprojector> gpu_;  // made once the context is current
+    // The frame whose views the layers hold, without keeping its images alive; and each of its views' layer,
+    // given in the order the eyes first draw them.
+    std::weak_ptr<const DecodedFrame> frame_;
+    std::vector<std::optional<std::size_t>> layer_of_;
+    std::size_t layers_given_ = 0;
+    std::size_t views_uploaded_ = 0;
 };
 
 }  // namespace hrr::displaynode::gl

@@ -255,6 +255,12 @@ void check(const char* what) {
 
 static_assert(6ull * (max_view_extent - 1) * (max_view_extent - 1) <= 0x7fffffffull, "a mesh's vertex count fits GLsizei");
 
+// The texture arrays' budget: a frame's own (its most pixels, of colour and depth). Views of mixed
+// shapes in one array could take far more (each layer is the widest by the tallest).
+constexpr std::uint64_t max_array_bytes = FrameStore::max_frame_pixels * (sizeof(float) + sizeof(Rgba8));
+// A staging buffer or the arrays over this and over four times what is needed are made again, smaller.
+constexpr std::uint64_t shrink_above_bytes = std::uint64_t{64} << 20;
+
 // A pixel buffer the CPU writes through a persistent, coherent mapping, and the fence of the last transfer
 // out of it: it is written again only once the GPU has passed that fence.
 struct StagingBuffer {
@@ -267,9 +273,7 @@ struct StagingBuffer {
         if (fence) glDeleteSync(fence);
         fence = nullptr;
         if (buffer) {
-            glBindBuffer(GL_PIXEL_UNPACK_BUFFER, buffer);
-            glUnmapBuffer(GL_PIXEL_UNPACK_BUFFER);
-            glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+            if (mapped) glUnmapNamedBuffer(buffer);
             glDeleteBuffers(1, &buffer);
         }
         buffer = 0;
@@ -277,10 +281,10 @@ struct StagingBuffer {
         mapped = nullptr;
     }
 
-    // Once the GPU is done with it, room for `bytes`.
+    // Once the GPU is done with it, room for `bytes` (made again, smaller, where it is far larger).
     void prepare(std::size_t bytes) {
         if (fence) {
-            // A transfer of a frame ago: long done, unless the GPU is far behind; then this waits, as a full queue must.
+            // The transfer of two uploads ago: long done, unless the GPU is far behind; then this waits, as a full queue must.
             for (int waited = 0;; ++waited) {
                 const GLenum r = glClientWaitSync(fence, GL_SYNC_FLUSH_COMMANDS_BIT, 1'000'000'000);
                 if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) break;
@@ -290,7 +294,7 @@ struct StagingBuffer {
             glDeleteSync(fence);
             fence = nullptr;
         }
-        if (bytes <= capacity) return;
+        if (bytes <= capacity && !(capacity > shrink_above_bytes && capacity > 4 * bytes)) return;
         release();
         const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
         glGenBuffers(1, &buffer);
@@ -308,13 +312,12 @@ struct StagingBuffer {
     }
 };
 
-// Of a frame's views, what its layer holds: the view's spec and size, and where its images lie in the
-// staging buffer; drawable false where the view cannot be drawn (its layer is then not written).
+// What a layer of the texture arrays holds: its view's spec and size; held where its images are there to draw
+// (uploaded, and not lost to a reallocation since), empty where the view has no pixels (drawn as nothing).
 struct Layer {
     ViewSpec spec;
     int width = 0, height = 0;
-    bool drawable = false;
-    std::size_t depth_at = 0, color_at = 0;
+    bool held = false, empty = false;
 };
 
 struct LocalVertex {
@@ -403,12 +406,8 @@ struct GlReprojector::Resources {
         height = h;
     }
 
-    // The array textures at least w × h × n, grown (never shrunk: a frame of fewer or smaller views fits).
+    // The array textures made w × h × n (what they held is gone).
     void size_arrays(int w, int h, int n) {
-        if (w <= array_width && h <= array_height && n <= array_layers) return;
-        w = std::max(w, array_width);
-        h = std::max(h, array_height);
-        n = std::max(n, array_layers);
         array_width = array_height = array_layers = 0;  // until the storage is there
         for (auto [id, internal, format, type] : {std::tuple{source_depth, GL_R32F, GL_RED, GL_FLOAT},
                                                   std::tuple{source_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE}}) {
@@ -425,43 +424,81 @@ struct GlReprojector::Resources {
         array_layers = n;
     }
 
-    void upload(std::span<const DecodedView* const> views, ThreadPool* pool) {
-        layers.assign(views.size(), Layer{});
-        std::size_t bytes = 0;
-        int w = 1, h = 1;
-        for (std::size_t i = 0; i < views.size(); ++i) {
-            const DecodedView& v = *views[i];
-            Layer& l = layers[i];
-            l.spec = v.view.spec;
-            l.width = v.depth.width();
-            l.height = v.depth.height();
-            l.drawable = l.width > 0 && l.height > 0 && l.width <= max_source && l.height <= max_source && v.color.width() == l.width &&
-                         v.color.height() == l.height && int(i) < max_layers;
-            if (!l.drawable) continue;
-            const std::size_t pixels = std::size_t(l.width) * std::size_t(l.height);
-            l.depth_at = bytes;
-            l.color_at = bytes + pixels * sizeof(float);
-            bytes += pixels * (sizeof(float) + sizeof(Rgba8));
-            w = std::max(w, l.width);
-            h = std::max(h, l.height);
+    // The views into their layers; the other layers keep what they hold, unless the arrays had to be made
+    // again (then only those of this upload are held). The table changes only once the transfer is issued: on
+    // a throw, no layer is held.
+    void upload(std::span<const GlReprojector::LayerUpload> uploads, ThreadPool* pool) {
+        try {
+            upload_or_throw(uploads, pool);
+        } catch (...) {
+            layers.clear();
+            throw;
         }
-        if (bytes == 0) return;
-        size_arrays(w, h, int(std::min<std::size_t>(views.size(), std::size_t(max_layers))));
+    }
+
+    void upload_or_throw(std::span<const GlReprojector::LayerUpload> uploads, ThreadPool* pool) {
+        std::vector<Layer> next = layers;
+        struct Copy {
+            std::size_t layer;
+            const DecodedView* view;
+            std::size_t depth_at, color_at;
+        };
+        std::vector<Copy> copies;
+        std::size_t bytes = 0;
+        for (const auto& [layer, view] : uploads) {
+            if (layer >= std::size_t(max_layers)) continue;  // never held: draw() refuses it
+            if (layer >= next.size()) next.resize(layer + 1);
+            Layer& l = next[layer];
+            l.spec = view->view.spec;
+            l.width = view->depth.width();
+            l.height = view->depth.height();
+            l.empty = l.width == 0 || l.height == 0;
+            l.held = !l.empty && l.width <= max_source && l.height <= max_source && view->color.width() == l.width &&
+                     view->color.height() == l.height;
+            if (!l.held) continue;
+            const std::size_t pixels = std::size_t(l.width) * std::size_t(l.height);
+            copies.push_back({layer, view, bytes, bytes + pixels * sizeof(float)});
+            bytes += pixels * (sizeof(float) + sizeof(Rgba8));
+        }
+        if (copies.empty()) {
+            layers = std::move(next);
+            return;
+        }
+        // The arrays as large as the layers held need: made again where they are smaller, or far larger.
+        int w = 1, h = 1;
+        for (const Layer& l : next)
+            if (l.held) {
+                w = std::max(w, l.width);
+                h = std::max(h, l.height);
+            }
+        const int n = int(next.size());
+        const std::uint64_t needed = std::uint64_t(w) * std::uint64_t(h) * std::uint64_t(n) * (sizeof(float) + sizeof(Rgba8));
+        const std::uint64_t allocated =
+            std::uint64_t(array_width) * std::uint64_t(array_height) * std::uint64_t(array_layers) * (sizeof(float) + sizeof(Rgba8));
+        if (needed > max_array_bytes) {  // views of shapes too mixed to share an array: none of this upload is held
+            for (const Copy& c : copies) next[c.layer].held = false;
+            layers = std::move(next);
+            return;
+        }
+        if (w > array_width || h > array_height || n > array_layers || (allocated > shrink_above_bytes && allocated > 4 * needed)) {
+            size_arrays(w, h, n);
+            for (Layer& l : next) l.held = false;  // what the old arrays held is gone
+            for (const Copy& c : copies) next[c.layer].held = true;
+        }
         StagingBuffer& buffer = staging[next_staging];
         next_staging = (next_staging + 1) % staging.size();
         buffer.prepare(bytes);
         // The copy into the mapped buffer, a band of every view's rows a task.
         auto copy = [&](std::size_t band, std::size_t bands) {
-            for (std::size_t i = 0; i < views.size(); ++i) {
-                const Layer& l = layers[i];
-                if (!l.drawable) continue;
-                const auto depth = views[i]->depth.view();
-                const auto color = views[i]->color.view();
+            for (const Copy& c : copies) {
+                const Layer& l = next[c.layer];
+                const auto depth = c.view->depth.view();
+                const auto color = c.view->color.view();
                 const int y0 = int(band * std::size_t(l.height) / bands), y1 = int((band + 1) * std::size_t(l.height) / bands);
                 for (int y = y0; y < y1; ++y) {
-                    std::memcpy(buffer.mapped + l.depth_at + std::size_t(y) * std::size_t(l.width) * sizeof(float), depth.row(y),
+                    std::memcpy(buffer.mapped + c.depth_at + std::size_t(y) * std::size_t(l.width) * sizeof(float), depth.row(y),
                                 std::size_t(l.width) * sizeof(float));
-                    std::memcpy(buffer.mapped + l.color_at + std::size_t(y) * std::size_t(l.width) * sizeof(Rgba8), color.row(y),
+                    std::memcpy(buffer.mapped + c.color_at + std::size_t(y) * std::size_t(l.width) * sizeof(Rgba8), color.row(y),
                                 std::size_t(l.width) * sizeof(Rgba8));
                 }
             }
@@ -475,20 +512,20 @@ struct GlReprojector::Resources {
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
         glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
         glBindBuffer(GL_PIXEL_UNPACK_BUFFER, buffer.buffer);
-        for (std::size_t i = 0; i < layers.size(); ++i) {
-            const Layer& l = layers[i];
-            if (!l.drawable) continue;
+        for (const Copy& c : copies) {
+            const Layer& l = next[c.layer];
             glBindTexture(GL_TEXTURE_2D_ARRAY, source_depth);
-            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(i), l.width, l.height, 1, GL_RED, GL_FLOAT,
-                            reinterpret_cast<const void*>(l.depth_at));
+            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(c.layer), l.width, l.height, 1, GL_RED, GL_FLOAT,
+                            reinterpret_cast<const void*>(c.depth_at));
             glBindTexture(GL_TEXTURE_2D_ARRAY, source_color);
-            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(i), l.width, l.height, 1, GL_RGBA, GL_UNSIGNED_BYTE,
-                            reinterpret_cast<const void*>(l.color_at));
+            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(c.layer), l.width, l.height, 1, GL_RGBA, GL_UNSIGNED_BYTE,
+                            reinterpret_cast<const void*>(c.color_at));
         }
         glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
         glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
         buffer.fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
-        check("uploading a frame's views");
+        check("uploading views");
+        layers = std::move(next);
     }
 };
 
@@ -508,13 +545,22 @@ bool GlReprojector::begin(const ViewSpec& target, Rgba8 background) {
     return true;
 }
 
-void GlReprojector::upload(std::span<const DecodedView* const> views, ThreadPool* pool) { gl_->upload(views, pool); }
+void GlReprojector::upload(std::span<const LayerUpload> uploads, ThreadPool* pool) { gl_->upload(uploads, pool); }
 
-std::size_t GlReprojector::layers() const { return gl_->layers.size(); }
+void GlReprojector::upload(std::span<const DecodedView* const> views, ThreadPool* pool) {
+    std::vector<LayerUpload> uploads;
+    for (std::size_t i = 0; i < views.size(); ++i) uploads.push_back({i, views[i]});
+    forget();
+    gl_->upload(uploads, pool);
+}
+
+bool GlReprojector::holds(std::size_t layer) const { return layer < gl_->layers.size() && gl_->layers[layer].held; }
+
+void GlReprojector::forget() { gl_->layers.clear(); }
 
 bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     const DecodedView* one[] = {&source};
-    gl_->upload(one, nullptr);
+    upload(one, nullptr);
     return draw(0, splat);
 }
 
@@ -533,7 +579,7 @@ void target_state(GLuint framebuffer, DepthConvention convention) {
 }  // namespace
 
 bool GlReprojector::draw(std::size_t layer, Splat splat) {
-    if (layer >= gl_->layers.size() || !gl_->layers[layer].drawable) return false;
+    if (layer >= gl_->layers.size() || !(gl_->layers[layer].held || gl_->layers[layer].empty)) return false;
     const Layer& source = gl_->layers[layer];
     const ViewSpec& s = source.spec;
     const auto source_pvm = pvm_of(s);
@@ -542,7 +588,7 @@ bool GlReprojector::draw(std::size_t layer, Splat splat) {
     const auto back = math::inverse(source_pvm);
     if (!back) return false;
     const int sw = source.width, sh = source.height;
-    if (gl_->width == 0) return true;
+    if (source.empty || gl_->width == 0) return true;  // nothing to draw, as on the CPU
     // The target's rows top first: GL's window y counts from the bottom, so y is flipped before it.
     math::Mat4 flip = math::identity();
     math::at(flip, 1, 1) = -1.0;

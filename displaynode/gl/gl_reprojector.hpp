@@ -7,10 +7,10 @@
 // two triangles a 2×2 block, drawn or cut as the CPU decides, depth and colour interpolated, and the cut
 // blocks' corners as points. Depth-tested in the target's own window depth and convention (reversed depth
 // in 0..1 through clip control: no precision lost to a remapping).
-// Views are uploaded once a frame into a texture array (a layer each: a cube's faces, a node's screens'
-// views), through a ring of persistently mapped pixel buffers: the copy into them runs on the pool, the
-// transfer into the textures is the GPU's, and a buffer is written again only once the GPU is done with it.
-// Every eye of the frame then draws from the same layers.
+// Views are uploaded once a frame into texture arrays (a layer each: a cube's faces, a node's screens' views),
+// through a ring of two persistently mapped pixel buffers: the copy into them runs on the pool, the transfer
+// into the textures is the GPU's, and a buffer is written again only once the GPU is done with it. Every eye
+// of the frame then draws from the same layers.
 // Draws into a framebuffer object of the target's size; read() copies it back, rows top first. Needs its
 // context current on the calling thread; one target at a time.
 
@@ -36,13 +36,22 @@ public:
     // far depth. False where the size is 0 or beyond protocol::max_view_extent or the driver's limits. GL
     // errors (out of memory) throw std::runtime_error, here and below.
     bool begin(const protocol::ViewSpec& target, Rgba8 background);
-    // A frame's views into the texture array's layers 0, 1, …, in their order; with a pool, the copy into the
-    // pixel buffer runs on it. A view larger than the driver's textures, or whose colour and depth differ in
-    // size, gets a layer that draws nothing. The views' images may change or go once this returns.
+    // Views into layers of the texture arrays; with a pool, the copy into the pixel buffer runs on it. The
+    // other layers keep what they hold, unless the arrays had to be made again for these (larger views, more
+    // layers): holds() says. A view larger than the driver's textures, whose colour and depth differ in size,
+    // or of shapes too mixed to share the arrays within a frame's memory, is not held: draw() refuses its
+    // layer. The views' images may change or go once this returns; on a throw, no layer is held.
+    struct LayerUpload {
+        std::size_t layer;
+        const DecodedView* view;
+    };
+    void upload(std::span<const LayerUpload> uploads, ThreadPool* pool = nullptr);
+    // Only these views, into layers 0, 1, … in their order.
     void upload(std::span<const DecodedView* const> views, ThreadPool* pool = nullptr);
-    std::size_t layers() const;  // of the last upload
-    // An uploaded layer into the target. False, nothing drawn, where Reprojector::reproject would refuse its
-    // view (singular or non-finite matrices), or the layer draws nothing or is not there.
+    bool holds(std::size_t layer) const;
+    void forget();  // no layer held (a new frame)
+    // A layer into the target. False, nothing drawn, where Reprojector::reproject would refuse its view
+    // (singular or non-finite matrices), or the layer is not held; true for a view with no pixels.
     bool draw(std::size_t layer, Splat splat);
     // One view, uploaded alone (layer 0) and drawn: for tests and benchmarks.
     bool draw(const DecodedView& source, Splat splat);

@@ -137,6 +137,10 @@ void HeadlessGl::make_current() {
         throw std::runtime_error("headless OpenGL: eglMakeCurrent failed (EGL error " + egl_error() + ")");
 }
 
+void HeadlessGl::release() {
+    if (eglGetCurrentContext() == egl_->context) eglMakeCurrent(egl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+}
+
 bool HeadlessGl::software() const { return software_renderer(gl_string(GL_RENDERER)); }
 
 std::string HeadlessGl::renderer() const {

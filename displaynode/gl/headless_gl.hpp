@@ -20,6 +20,9 @@ public:
     HeadlessGl& operator=(const HeadlessGl&) = delete;
 
     void make_current();
+    // Current no more on this thread. A thread's current context is of one API at a time (libglvnd): a GLX
+    // window's context is made current only once this one is released, and the other way round.
+    void release();
     std::string renderer() const;  // GL_RENDERER, GL_VERSION and the platform, for the log
     bool software() const;         // llvmpipe or softpipe: Mesa's rasterisers on the CPU
 

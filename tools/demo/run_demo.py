@@ -6,8 +6,12 @@ stops the way an operator stops it (SIGTERM to hrr-launch). Prints the status pa
 it runs, then a summary; writes each screen's snapshot, an overview picture and the swap logs.
 Ports are the kernel's choice (port 0), so two demos on one machine do not collide.
 
-usage: run_demo.py BIN_DIR OUT_DIR [SECONDS [CONFIG]]   (CONFIG: another cluster config to run the same way;
-its remote address and status port are replaced by this machine's)"""
+With --backend gl the display nodes reproject on the GPU (display.backend gl: headless, llvmpipe where
+there is no GPU), and two more short runs follow with the head still, one on the CPU and one on the GPU:
+each screen's snapshot from the GPU must be the CPU's within 2 levels in at least 99.5 % of its pixels.
+
+usage: run_demo.py [--backend gl] BIN_DIR OUT_DIR [SECONDS [CONFIG]]   (CONFIG: another cluster config to run the
+same way; its remote address and status port are replaced by this machine's)"""
 import json
 import os
 import re
@@ -23,9 +27,15 @@ from compose_overview import compose  # noqa: E402
 from PIL import Image  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-bin_dir, out_dir = (os.path.abspath(a) for a in sys.argv[1:3])
-seconds = float(sys.argv[3]) if len(sys.argv) > 3 else 15.0
-config_source = os.path.abspath(sys.argv[4]) if len(sys.argv) > 4 else os.path.join(ROOT, "config", "demo-cave.json")
+args = sys.argv[1:]
+backend = "offscreen"
+if args[:1] == ["--backend"] and len(args) > 1:
+    backend, args = args[1], args[2:]
+if backend not in ("offscreen", "gl"):
+    raise SystemExit(f"demo: no display backend '{backend}' (offscreen, gl)")
+bin_dir, out_dir = (os.path.abspath(a) for a in args[0:2])
+seconds = float(args[2]) if len(args) > 2 else 15.0
+config_source = os.path.abspath(args[3]) if len(args) > 3 else os.path.join(ROOT, "config", "demo-cave.json")
 os.makedirs(out_dir, exist_ok=True)
 children = []
 
@@ -69,6 +79,99 @@ def get_json(url):
         return json.load(r)
 
 
+def job_config(base, port, **display):
+    """The cluster config for a run here: the remote is this machine's render server, the status port the kernel's."""
+    config = json.loads(json.dumps(base))
+    config["remote"] = dict(config["remote"], role="connect", address=f"127.0.0.1:{port}", tls=None)
+    config["status"] = dict(config.get("status", {}), listen="127.0.0.1:0")
+    config.setdefault("display", {}).setdefault("snapshot_dir", "snapshots")
+    config["display"].update(display)
+    return config
+
+
+def run_job(config, out, seconds, still=False):
+    """hrr-launch --local on `config` in `out`: for `seconds` with a progress line, or (still) until every node has
+    shown a remote frame and drawn it once more; then stopped as an operator stops it. The last /status and how
+    long the stop took."""
+    os.makedirs(out, exist_ok=True)
+    config_path = os.path.join(out, "cluster.json")
+    with open(config_path, "w") as f:
+        json.dump(config, f, indent=1)
+    snapshots = os.path.join(out, "snapshots")
+    if os.path.isdir(snapshots):
+        for name in os.listdir(snapshots):
+            os.remove(os.path.join(snapshots, name))
+    job_log = open(os.path.join(out, "job.log"), "w")
+    job = subprocess.Popen([os.path.join(bin_dir, "hrr-launch"), "--config", config_path, "--local"], cwd=out,
+                           stdout=job_log, stderr=subprocess.PIPE, text=True)
+    children.insert(0, job)
+    status_address = wait_for_line(job, r"status page on (http://[^ /]+)/", job_log, 60).group(1)
+    if not still:
+        print(f"demo: the status page is {status_address}/ (open it in a browser while the demo runs)", flush=True)
+    start = time.monotonic()
+    status = None
+    shown_at = None
+    while time.monotonic() - start < seconds:
+        time.sleep(0.5 if still else 1)
+        if job.poll() is not None:
+            raise SystemExit(f"demo: the display cluster's job ended early (status {job.returncode}): see {job_log.name}")
+        status = get_json(status_address + "/status")
+        if still:
+            if shown_at is None and status["nodes"] and all((n["presented_frame"] or 0) > 0 for n in status["nodes"]):
+                shown_at = time.monotonic()
+            if shown_at is not None and time.monotonic() - shown_at > 1.5:
+                break
+            continue
+        fps = " ".join(f"{n['local_fps']:.0f}" if n["local_fps"] is not None else "-" for n in status["nodes"])
+        print(f"\rdemo: {time.monotonic() - start:4.0f}/{seconds:.0f} s  link {status['link']['state']:<10} "
+              f"remote {status['frames']['per_s']:5.1f} frames/s  local frames/s per node {fps:<16} "
+              f"in {status['link']['bandwidth_in_bps']['10s'] / 1e6:6.1f} Mbit/s", end="", flush=True)
+    if not still:
+        print()
+    elif shown_at is None:
+        raise SystemExit(f"demo: a node showed no remote frame within {seconds:.0f} s: see {job_log.name}")
+    status = get_json(status_address + "/status")
+    with open(os.path.join(out, "status.json"), "w") as f:
+        json.dump(status, f, indent=1)
+    job.send_signal(signal.SIGTERM)  # as systemd stops it: hrr-launch relays it to rank 0
+    took = time.monotonic()
+    job.wait(timeout=20)
+    took = time.monotonic() - took
+    children.remove(job)
+    if job.returncode != 0:
+        raise SystemExit(f"demo: the job exited with status {job.returncode}: see {job_log.name}")
+    missing = [sc["name"] for sc in status["screens"] if not os.path.exists(os.path.join(snapshots, sc["name"] + ".png"))]
+    if missing:
+        raise SystemExit(f"demo: no snapshot of {', '.join(missing)} in {snapshots}")
+    return status, took
+
+
+def gpu_against_cpu(base, port, levels=2, share=0.995):
+    """The head still, once on the CPU and once on the GPU: each screen's snapshot from the GPU is the CPU's within
+    `levels` in at least `share` of its pixels."""
+    head = base.get("tracking", {}).get("head", [0, 1.7, 0])
+    works = {}
+    for name, which in (("cpu", "offscreen"), ("gpu", "gl")):
+        config = job_config(base, port, backend=which)
+        config["tracking"] = {"source": "static", "head": head}
+        works[name] = os.path.join(out_dir, f"still-{name}")
+        status, _ = run_job(config, works[name], 60, still=True)
+    print(f"demo: the head still at {head}, each screen on the GPU against the CPU (within {levels} levels):")
+    worst = 1.0
+    for sc in status["screens"]:
+        cpu = Image.open(os.path.join(works["cpu"], "snapshots", sc["name"] + ".png")).convert("RGBA")
+        gpu = Image.open(os.path.join(works["gpu"], "snapshots", sc["name"] + ".png")).convert("RGBA")
+        if cpu.size != gpu.size:
+            raise SystemExit(f"demo: {sc['name']}: the GPU's snapshot is {gpu.size}, the CPU's {cpu.size}")
+        differ = sum(1 for a, b in zip(cpu.getdata(), gpu.getdata()) if max(abs(x - y) for x, y in zip(a, b)) > levels)
+        pixels = cpu.size[0] * cpu.size[1]
+        worst = min(worst, 1 - differ / pixels)
+        print(f"  {sc['name']:<8} {differ} of {pixels} pixels differ ({100 * differ / pixels:.2f} %)")
+    if worst < share:
+        raise SystemExit(f"demo: a screen on the GPU is not the CPU's (only {100 * worst:.2f} % of its pixels within {levels} levels)")
+    print(f"demo: every screen on the GPU is the CPU's within {levels} levels in at least {100 * worst:.2f} % of its pixels")
+
+
 try:
     server_log = open(os.path.join(out_dir, "server.log"), "w")
     server = subprocess.Popen([os.path.join(bin_dir, "hrr-render-server"), "--listen", "127.0.0.1:0"], stderr=subprocess.PIPE, text=True)
@@ -77,53 +180,11 @@ try:
     print(f"demo: hrr-render-server listening on 127.0.0.1:{port} (log: {server_log.name})", flush=True)
 
     with open(config_source) as f:
-        config = json.load(f)
-    config["remote"] = dict(config["remote"], role="connect", address=f"127.0.0.1:{port}", tls=None)
-    config["status"] = dict(config.get("status", {}), listen="127.0.0.1:0")
-    config.setdefault("display", {}).setdefault("snapshot_dir", "snapshots")
-    config_path = os.path.join(out_dir, "cluster.json")
-    with open(config_path, "w") as f:
-        json.dump(config, f, indent=1)
-    for old in ("snapshots",):
-        d = os.path.join(out_dir, old)
-        if os.path.isdir(d):
-            for name in os.listdir(d):
-                os.remove(os.path.join(d, name))
-
-    job_log = open(os.path.join(out_dir, "job.log"), "w")
-    job = subprocess.Popen([os.path.join(bin_dir, "hrr-launch"), "--config", config_path, "--local"], cwd=out_dir,
-                           stdout=job_log, stderr=subprocess.PIPE, text=True)
-    children.insert(0, job)
-    status_address = wait_for_line(job, r"status page on (http://[^ /]+)/", job_log, 60).group(1)
-    print(f"demo: the status page is {status_address}/ (open it in a browser while the demo runs)", flush=True)
-
-    start = time.monotonic()
-    status = None
-    while time.monotonic() - start < seconds:
-        time.sleep(1)
-        if job.poll() is not None:
-            raise SystemExit(f"demo: the display cluster's job ended early (status {job.returncode}): see {job_log.name}")
-        status = get_json(status_address + "/status")
-        fps = " ".join(f"{n['local_fps']:.0f}" if n["local_fps"] is not None else "-" for n in status["nodes"])
-        print(f"\rdemo: {time.monotonic() - start:4.0f}/{seconds:.0f} s  link {status['link']['state']:<10} "
-              f"remote {status['frames']['per_s']:5.1f} frames/s  local frames/s per node {fps:<16} "
-              f"in {status['link']['bandwidth_in_bps']['10s'] / 1e6:6.1f} Mbit/s", end="", flush=True)
-    print()
-    status = get_json(status_address + "/status")
-    with open(os.path.join(out_dir, "status.json"), "w") as f:
-        json.dump(status, f, indent=1)
-
-    job.send_signal(signal.SIGTERM)  # as systemd stops it: hrr-launch relays it to rank 0
-    took = time.monotonic()
-    job.wait(timeout=20)
-    took = time.monotonic() - took
-    server.send_signal(signal.SIGTERM)
-    server.wait(timeout=10)
-    if job.returncode != 0:
-        raise SystemExit(f"demo: the job exited with status {job.returncode}: see {job_log.name}")
+        base = json.load(f)
+    status, took = run_job(job_config(base, port, backend=backend), out_dir, seconds)
 
     f, lat, link = status["frames"], status["latency_ms"], status["link"]
-    print(f"demo: summary over {status['uptime_s']:.0f} s (stopped in {took:.1f} s)")
+    print(f"demo: summary over {status['uptime_s']:.0f} s (stopped in {took:.1f} s){', reprojected on the GPU' if backend == 'gl' else ''}")
     print(f"  remote frames/s       {f['per_s']:.1f}   ({f['complete']} complete of {f['requested']} requested, {f['cut_off']} cut off, {f['spoiled']} spoiled)")
     for n in status["nodes"]:
         print(f"  node {n['rank']} ({', '.join(n['screens'])}): {n['local_fps'] or 0:.1f} local frames/s, {n['swaps']} swaps, "
@@ -132,20 +193,21 @@ try:
     print(f"  request->frame        p50 {lat['p50']:.0f} ms, p95 {lat['p95']:.0f} ms")
     print(f"  tiles left out        {status['tiles']['left_out']} of {status['tiles']['received']}")
     snapshots = os.path.join(out_dir, "snapshots")
-    missing = [s["name"] for s in status["screens"] if not os.path.exists(os.path.join(snapshots, s["name"] + ".png"))]
-    if missing:
-        raise SystemExit(f"demo: no snapshot of {', '.join(missing)} in {snapshots}")
     if f["complete"] == 0 or any(n["presented_frame"] == 0 for n in status["nodes"]):
         raise SystemExit("demo: a node never showed a remote frame")
     # What the screens show: the fraction of each snapshot that is not its most common colour (the background).
     shown = {}
-    for s in status["screens"]:
-        image = Image.open(os.path.join(snapshots, s["name"] + ".png")).convert("RGB")
-        shown[s["name"]] = 1 - max(c for c, _ in image.getcolors(image.width * image.height)) / (image.width * image.height)
+    for sc in status["screens"]:
+        image = Image.open(os.path.join(snapshots, sc["name"] + ".png")).convert("RGB")
+        shown[sc["name"]] = 1 - max(c for c, _ in image.getcolors(image.width * image.height)) / (image.width * image.height)
     print("  geometry on screen     " + ", ".join(f"{name} {fraction:.0%}" for name, fraction in shown.items()))
     if max(shown.values()) < 0.01:
         raise SystemExit("demo: every screen shows only background: the scene is not where the screens look (scene.to_room)")
     overview = compose(status["screens"], snapshots, os.path.join(out_dir, "overview.png"))
     print(f"demo: snapshots {snapshots}/<screen>.png, overview {overview}, swap logs {out_dir}/swaps-<rank>.csv, logs {out_dir}/*.log")
+    if backend == "gl":
+        gpu_against_cpu(base, port)
+    server.send_signal(signal.SIGTERM)
+    server.wait(timeout=10)
 finally:
     stop_all()

@@ -173,56 +173,109 @@ std::shared_ptr<DecodedFrame> two_views(int shade) {
 
 }  // namespace
 
-TEST(GlEyeReprojection, AFrameIsUploadedOnceForAllItsEyesAndEveryEyeDrawsWhatTheCpuDraws) {
+std::size_t surface_of(const Image<float>& depth, float far) {
+    std::size_t n = 0;
+    for (int y = 0; y < depth.height(); ++y)
+        for (int x = 0; x < depth.width(); ++x) n += depth.at(x, y) != far;
+    return n;
+}
+
+TEST(GlEyeReprojection, EachViewIsUploadedOnceForAllEyesThatDrawItAndEveryEyeIsWhatTheCpuDraws) {
     ThreadPool pool(2);
-    gl::GlEyeReprojection gpu(&pool);
+    gl::GlEyeReprojection gpu(pool);
     CpuEyeReprojection cpu(pool);
     const Rgba8 background{20, 30, 40, 255};
     const float far = codec::far_depth(DepthConvention::reversed);
-    auto frame = two_views(0);
     // Eye a turned 30°, between the two views: it sees both. Eye b 1 cm beside the second view: that view alone.
     const ViewSpec a = turned(camera(160, {0, 0, 0}, true), 30), b = turned(camera(160, {0, 0, 0}, true), 60, {0.01, 0, 0});
-    const DecodedView* both[] = {&frame->views[0], &frame->views[1]};
-    const DecodedView* second[] = {&frame->views[1]};
-    auto check_eye = [&](const std::shared_ptr<DecodedFrame>& f, std::span<const DecodedView* const> views, const ViewSpec& spec, const char* what) {
+    auto check_eye = [&](const std::shared_ptr<DecodedFrame>& f, std::vector<const DecodedView*> views, const ViewSpec& spec,
+                         std::vector<const DecodedView*> cpu_views, const std::string& what) {
         EyeImages on_gpu(160), on_cpu(160);
         auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
         gpu.draw({f, views, Splat::adaptive, background, nullptr, math::identity()}, gt);
-        cpu.draw({f, views, Splat::adaptive, background, nullptr, math::identity()}, ct);
+        cpu.draw({f, cpu_views, Splat::adaptive, background, nullptr, math::identity()}, ct);
         const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
         EXPECT_GT(d.surface, 6000u) << what;
         EXPECT_LE(d.differ, 3u) << what;
-        return d;
+        return surface_of(on_gpu.depth, far);
     };
-    const Difference seen_a = check_eye(frame, both, a, "eye a, both views");
-    check_eye(frame, second, b, "eye b, the second view");
-    check_eye(frame, both, a, "eye a again");
-    EXPECT_EQ(gpu.frames_uploaded(), 1u);
-    // Eye a sees more than either view alone gives it: both layers were drawn.
+    auto frame = two_views(0);
+    // A third view no eye here draws (another screen's, in the `screens` layout): never uploaded.
+    frame->views.push_back(scene(turned(camera(200, {0, 0, 0}, true), -90)));
+    const std::vector<const DecodedView*> both{&frame->views[0], &frame->views[1]}, second{&frame->views[1]};
+    const std::size_t seen_a = check_eye(frame, both, a, both, "eye a, both views");
+    check_eye(frame, second, b, second, "eye b, the second view");
+    check_eye(frame, both, a, both, "eye a again");
+    EXPECT_EQ(gpu.views_uploaded(), 2u);
+    // Eye a on the GPU shows more than the first view alone gives it: both layers were drawn.
     EyeImages first_only(160);
     auto ft = first_only.target(a);
     const DecodedView* first[] = {&frame->views[0]};
     cpu.draw({frame, first, Splat::adaptive, background, nullptr, math::identity()}, ft);
-    std::size_t first_surface = 0;
-    for (int y = 0; y < 160; ++y)
-        for (int x = 0; x < 160; ++x) first_surface += first_only.depth.at(x, y) != far;
-    EXPECT_GT(seen_a.surface, first_surface + 2000);
+    EXPECT_GT(seen_a, surface_of(first_only.depth, far) + 2000);
 
-    // The next frame is uploaded at its first eye: its colours, not the last frame's.
+    // The next frame, its views larger: uploaded at the eyes that draw them, its colours, not the last frame's. Eye b
+    // first: its one layer, then eye a's second needs arrays of two larger layers, made again, and b's layer with them.
     auto next = two_views(40);
-    const DecodedView* next_both[] = {&next->views[0], &next->views[1]};
-    check_eye(next, next_both, a, "eye a, the next frame");
-    EXPECT_EQ(gpu.frames_uploaded(), 2u);
-    // A view that is not of the frame is refused, before anything is drawn.
+    next->views[0] = scene(camera(200, {0, 0, 0}, true));
+    next->views[1] = scene(turned(camera(128, {0, 0, 0}, true), 60));
+    const std::vector<const DecodedView*> next_both{&next->views[0], &next->views[1]}, next_second{&next->views[1]};
+    check_eye(next, next_second, b, next_second, "eye b, the next frame");
+    check_eye(next, next_both, a, next_both, "eye a, the next frame");
+    check_eye(next, next_second, b, next_second, "eye b, the next frame again");
+    EXPECT_EQ(gpu.views_uploaded(), 2u + 3u);
+
+    // A view whose colour and depth differ in size, between two that are whole: it draws nothing, they draw.
+    auto broken = two_views(80);
+    DecodedView odd = scene(camera(96, {0, 0, 0}, true));
+    odd.color = Image<Rgba8>(10, 10);
+    broken->views.insert(broken->views.begin() + 1, std::move(odd));
+    check_eye(broken, {&broken->views[0], &broken->views[1], &broken->views[2]}, a, {&broken->views[0], &broken->views[2]},
+              "a view that draws nothing between two");
+
+    // A view that is not of the frame, or no frame, is refused before anything is drawn; so is a target whose
+    // colour and depth differ in size.
     EyeImages wrong(160);
     auto wt = wrong.target(a);
     EXPECT_THROW(gpu.draw({frame, next_both, Splat::adaptive, background, nullptr, math::identity()}, wt), std::invalid_argument);
     EXPECT_THROW(gpu.draw({nullptr, next_both, Splat::adaptive, background, nullptr, math::identity()}, wt), std::invalid_argument);
+    Image<float> small_depth(80, 80);
+    ReprojectionTarget mismatched{wrong.color.view(), small_depth.view(), a};
+    EXPECT_THROW(gpu.draw({frame, both, Splat::adaptive, background, nullptr, math::identity()}, mismatched), std::invalid_argument);
+}
+
+TEST(GlEyeReprojection, ATargetBeyondTheGpusLimitsIsTheBackgroundAndTheLocalLayerAsOnTheCpu) {
+    ThreadPool pool(2);
+    gl::GlEyeReprojection gpu(pool);
+    CpuEyeReprojection cpu(pool);
+    auto frame = two_views(0);
+    const DecodedView* views[] = {&frame->views[0]};
+    // 16 385 × 2: wider than any view may be (protocol::max_view_extent), which neither backend draws views into.
+    ViewSpec wide = camera(160, {0, 0, 0}, true);
+    wide.width = std::uint16_t(max_view_extent + 1);
+    wide.height = 2;
+    wide.projection = math::with_depth_mapping(math::perspective(60, double(wide.width) / 2.0, 0.1, 100), true, true);
+    LocalLayer::Part square{{{-5000, -5, -2.2}, {5000, -5, -2.2}, {5000, 5, -2.2}, {-5000, 5, -2.2}}, {{0, 1, 2}, {0, 2, 3}}, Rgba8{200, 60, 220, 255}};
+    LocalLayer local({square}, false);
+    Image<Rgba8> gc(wide.width, 2), cc(wide.width, 2);
+    Image<float> gd(wide.width, 2), cd(wide.width, 2);
+    ReprojectionTarget gt{gc.view(), gd.view(), wide}, ct{cc.view(), cd.view(), wide};
+    gpu.draw({frame, views, Splat::adaptive, Rgba8{1, 2, 3, 255}, &local, math::identity()}, gt);
+    cpu.draw({frame, views, Splat::adaptive, Rgba8{1, 2, 3, 255}, &local, math::identity()}, ct);
+    std::size_t local_pixels = 0;
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < wide.width; ++x) {
+            ASSERT_EQ(gc.at(x, y), cc.at(x, y)) << x << ", " << y;
+            ASSERT_EQ(gd.at(x, y), cd.at(x, y)) << x << ", " << y;
+            local_pixels += gc.at(x, y).r > 2 * gc.at(x, y).g && gc.at(x, y).b > 2 * gc.at(x, y).g;  // the square's hue, lit
+        }
+    EXPECT_GT(local_pixels, 1000u);
+    EXPECT_EQ(gpu.views_uploaded(), 0u);
 }
 
 TEST(GlEyeReprojection, TheLocalLayerIsDepthCompositedWithTheViewsAsOnTheCpu) {
     ThreadPool pool(2);
-    gl::GlEyeReprojection gpu(&pool);
+    gl::GlEyeReprojection gpu(pool);
     CpuEyeReprojection cpu(pool);
     const Rgba8 background{20, 30, 40, 255}, local_color{200, 60, 220, 255};
     for (const bool reversed : {true, false}) {
