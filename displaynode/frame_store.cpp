@@ -127,17 +127,27 @@ std::optional<std::string> FrameStore::decode(const MarkedFrame& open, const Dec
     return std::nullopt;
 }
 
-// The newest `capacity` frames stay, and the pinned one besides.
+void FrameStore::pin(std::uint64_t number) {
+    pinned_ = number;
+    evict();
+}
+
 void FrameStore::evict() {
-    const bool pinned_kept = pinned_ && complete_.count(*pinned_);
-    std::size_t unpinned = complete_.size() - (pinned_kept ? 1 : 0);
-    for (auto it = complete_.begin(); unpinned > capacity_ && it != complete_.end();) {
-        if (pinned_kept && it->first == *pinned_) {
+    if (complete_.empty()) return;
+    const std::uint64_t newest = complete_.rbegin()->first;
+    auto kept = [&](std::uint64_t n) { return n == newest || (pinned_ && n == *pinned_); };
+    // Older than the frame on the screens: of no use (but as the newest).
+    for (auto it = complete_.begin(); it != complete_.end();)
+        it = !kept(it->first) && pinned_ && it->first < *pinned_ ? complete_.erase(it) : std::next(it);
+    // Then the oldest, down to `capacity` besides the one on the screens.
+    std::size_t others = complete_.size() - (pinned_ && complete_.count(*pinned_) ? 1 : 0);
+    for (auto it = complete_.begin(); others > capacity_ && it != complete_.end();) {
+        if (kept(it->first)) {
             ++it;
             continue;
         }
         it = complete_.erase(it);
-        --unpinned;
+        --others;
     }
 }
 

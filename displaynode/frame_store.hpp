@@ -70,6 +70,10 @@ public:
     // before anything is allocated.
     static constexpr std::uint64_t max_frame_pixels = std::uint64_t{1} << 28;
 
+    // Keeps the frame on the screens (pin), the newest (the next frame's UNCHANGED tiles may need it), and up
+    // to `capacity` frames newer than the one on the screens: those a slower node may still complete, so that
+    // it still meets the others on a frame. Frames older than the one on the screens go (the nodes' agreement
+    // never goes back); before any is pinned, the newest `capacity` stay.
     FrameStore(ThreadPool& pool, std::size_t capacity = 3);
 
     void on_views(const protocol::cluster::FrameViews& views);
@@ -94,7 +98,7 @@ public:
     std::vector<std::uint64_t> complete_numbers() const;
     std::optional<std::uint64_t> newest_complete() const;
     // The frame on the screens: kept, however many newer ones come.
-    void pin(std::uint64_t number) { pinned_ = number; }
+    void pin(std::uint64_t number);
     const FrameStoreCounters& counters() const { return counters_; }
     FrameStoreHeld held() const;
 

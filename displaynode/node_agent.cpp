@@ -17,6 +17,13 @@ namespace cluster = protocol::cluster;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+// The frames a node keeps beyond the one on the screens: as many as a slower node may yet complete of those
+// it was sent — its queue at the gateway, the frame it assembles, the two waiting to decode and the one it
+// decodes, and one more while the barrier agrees on it — so that the nodes still meet on a frame when one is
+// slower than the others (the gateway sends every node the same frames: MpiFanout::frame_begins).
+std::size_t frames_ahead(const config::ClusterConfig& c) { return std::size_t(c.gateway.node_queue_frames) + 5; }
+
 std::uint8_t channel(double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255)); }
 std::uint64_t realtime_ns() {
     return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
@@ -44,7 +51,7 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
       barrier_(barrier),
       presenter_(presenter),
       receiver_(comms),
-      store_(pool),
+      store_(pool, frames_ahead(config)),
       images_(comms),
       background_{channel(config.display.background[0]), channel(config.display.background[1]), channel(config.display.background[2]), 255},
       last_report_(Clock::now()) {

@@ -10,7 +10,7 @@ using namespace protocol::cluster;
 using Clock = std::chrono::steady_clock;
 
 MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node)
-    : comms_(comms), max_in_flight_(max_in_flight_per_node) {
+    : comms_(comms), queue_frames_(std::max<std::size_t>(1, queue_frames)), max_in_flight_(max_in_flight_per_node) {
     for (int rank = 1; rank < comms.size(); ++rank) {
         nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames), nullptr, 0, {}, 0, {}, {}, false, false}));
         nodes_.back()->counters.rank = rank;
@@ -24,6 +24,20 @@ void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& b
     const Outgoing views = message(FrameViews{number, begin, screen_views});
     feed([&] {
         continuity_.frame_begins(begin.views);
+        // Every node is sent the same frames, or none: a frame one node lacks is one the nodes cannot agree
+        // on, and nodes whose queues dropped different frames would meet on none (the screens would hold one
+        // frame for as long as they fall behind). So where a node's queue is full, the new frame goes to no
+        // node, counted as dropped for the full ones; the nodes that keep up wait no longer than they would
+        // on the screens. Its tiles are still remembered: the next frame's UNCHANGED ones go as that content.
+        refused_.reset();
+        if (std::any_of(nodes_.begin(), nodes_.end(), [&](const auto& n) { return n->frames.frames_unsent() >= queue_frames_; })) {
+            refused_ = number;
+            for (auto& n : nodes_) {
+                if (n->frames.frames_unsent() >= queue_frames_) n->frames.count_refused();
+                continuity_.node_lost_frame(n->rank);
+            }
+            return;
+        }
         for (auto& n : nodes_) {
             if (n->frames.begin_frame(number) > 0) continuity_.node_lost_frame(n->rank);
             n->frames.push(views);
@@ -40,6 +54,7 @@ void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile>
     Outgoing as_kept;
     feed([&] {
         continuity_.remember(tile);
+        if (refused_ == number) return;
         for (auto& n : nodes_) {
             if (std::find(ranks.begin(), ranks.end(), n->rank) == ranks.end()) {
                 ++n->counters.tiles_left_out;
@@ -57,6 +72,11 @@ void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile>
 
 void MpiFanout::frame_ends(std::uint64_t number) {
     feed([&] {
+        if (refused_ == number) {
+            refused_.reset();
+            continuity_.frame_ends();
+            return;
+        }
         for (auto& n : nodes_) {
             n->frames.push(message(FrameMark{number, n->tiles_in_frame}, true));
             n->frames.end_frame();
@@ -122,7 +142,14 @@ std::vector<NodeCounters> MpiFanout::counters() const {
 MpiFanout::InFlight MpiFanout::start_send(const Send& s) const {
     InFlight f{{MPI_REQUEST_NULL, MPI_REQUEST_NULL}, 1, s.comm == comms_.control(), s.message};
     const auto& head = s.message->head;
-    MPI_Isend(head.data(), int(head.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.requests[0]);
+    // Ticks and frame marks in synchronous mode: done only once the node has taken them. MPI completes a small
+    // message at once, whether the node reads or not, so a node that draws slower than the ticks come would
+    // otherwise have every tick and every small frame queued in MPI, and fall behind without end; this way its
+    // in-flight allowance holds, the newest tick replaces the one not yet sent, and its queue here drops frames.
+    if (f.control || s.message->is_mark)
+        MPI_Issend(head.data(), int(head.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.requests[0]);
+    else
+        MPI_Isend(head.data(), int(head.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.requests[0]);
     if (const auto& tile = s.message->tile) {
         const int tag = mpi::tile_data_tag(s.node->tiles_started++);  // the node counts heads alike
         MPI_Isend(tile->data.data(), int(tile->data.size()), MPI_BYTE, s.node->rank, tag, s.comm, &f.requests[1]);

@@ -87,12 +87,14 @@ private:
     void wait_for_work(std::unique_lock<std::mutex>& lock, std::chrono::microseconds limit);
 
     const mpi::ClusterComms& comms_;
+    std::size_t queue_frames_;
     std::size_t max_in_flight_;
     mutable std::mutex mutex_;
     std::condition_variable work_;
     std::vector<std::unique_ptr<Node>> nodes_;
     std::map<int, Node*> by_rank_;
     TileContinuity continuity_;  // what each node holds of its frame before, for UNCHANGED tiles
+    std::optional<std::uint64_t> refused_;  // the frame coming in goes to no node (a node's queue is full)
     bool stopping_ = false;
     bool waiting_ = false;  // the MPI thread sleeps on work_
 };

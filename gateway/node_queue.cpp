@@ -20,8 +20,7 @@ std::size_t NodeQueue::begin_frame(std::uint64_t frame) {
     if (!frames_.empty() && !frames_.back().complete) abandon_frame();
     std::size_t dropped = 0;
     while (true) {
-        const auto unsent = std::count_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; });
-        if (std::size_t(unsent) < capacity_) break;
+        if (frames_unsent() < capacity_) break;
         // Frames go out in order, so every frame after an unsent one is unsent too.
         auto it = std::find_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; });
         do {
@@ -32,6 +31,10 @@ std::size_t NodeQueue::begin_frame(std::uint64_t frame) {
     dropped_ += dropped;
     frames_.push_back(Frame{frame, {}, false, false});
     return dropped;
+}
+
+std::size_t NodeQueue::frames_unsent() const {
+    return std::size_t(std::count_if(frames_.begin(), frames_.end(), [](const Frame& f) { return !f.started; }));
 }
 
 void NodeQueue::push(Outgoing message) {

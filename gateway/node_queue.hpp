@@ -33,6 +33,8 @@ public:
     std::optional<Outgoing> pop();
 
     std::size_t frames_waiting() const { return frames_.size(); }
+    std::size_t frames_unsent() const;  // of those, none of whose messages has gone to MPI
+    void count_refused() { ++dropped_; }  // a frame not given to this queue (it was full): dropped all the same
     std::size_t bytes_waiting() const { return bytes_; }
     std::uint64_t frames_dropped() const { return dropped_; }
 

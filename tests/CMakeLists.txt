@@ -18,10 +18,14 @@ target_compile_definitions(hrr_test_support PUBLIC HRR_TEST_DATA_DIR="${CMAKE_CU
 # One executable per concept, so a failure names its part.
 # hrr_unit_test(name sources... [LIBS libraries...])
 function(hrr_unit_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 TEST "" "" "LIBS")
+  cmake_parse_arguments(PARSE_ARGV 1 TEST "" "" "LIBS;ENVIRONMENT")
   add_executable(${name} ${TEST_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE hrr_test_support GTest::gtest_main hrr_warnings ${TEST_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit TIMEOUT 60)
+  if(TEST_ENVIRONMENT)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit TIMEOUT 60 ENVIRONMENT "${TEST_ENVIRONMENT}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit TIMEOUT 60)
+  endif()
 endfunction()
 
 hrr_unit_test(test_mat4 unit/common/test_mat4.cpp)
@@ -56,7 +60,10 @@ endif()
 # Windows, on a display server of the test's own (Xvfb: ./run installs it).
 find_program(HRR_XVFB Xvfb)
 if(TARGET hrr_displaynode_window AND HRR_XVFB)
-  hrr_unit_test(test_window_presenter unit/displaynode/test_window_presenter.cpp LIBS hrr_displaynode_window)
+  # Mesa's GLX driver leaves 5 KB of strdup'd strings at exit, in a module it has unloaded by then (LeakSanitizer
+  # cannot name it, so no suppression can): leaks are looked for in every other test, not these.
+  hrr_unit_test(test_window_presenter unit/displaynode/test_window_presenter.cpp LIBS hrr_displaynode_window
+                ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   target_compile_definitions(test_window_presenter PRIVATE HRR_XVFB="${HRR_XVFB}")
 elseif(TARGET hrr_displaynode_window)
   message(STATUS "Xvfb not found: the window tests are left out (apt-get install xvfb)")

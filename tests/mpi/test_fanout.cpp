@@ -188,7 +188,7 @@ Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int
         Router router(c, begin.views, eyes.middle);
         const std::uint64_t number = std::uint64_t(f);
         fanout.frame_begins(number, begin, true);
-        fanout.pose_tick({std::uint64_t(f), 0, head.head_to_room, cluster::tick_flag::link_up});
+        fanout.pose_tick({std::uint64_t(f), 0, head.head_to_room, 0.065, cluster::tick_flag::link_up});
         for (const FrameView& v : begin.views)
             for (int y = 0; y < c.views.face_size; y += tile_size)
                 for (int x = 0; x < c.views.face_size; x += tile_size) {
@@ -254,7 +254,10 @@ TEST(MpiFanout, EveryTileReachesExactlyTheNodesThatNeedIt) {
     }
 }
 
-TEST(MpiFanout, AStalledNodeDropsWholeFramesWhileTheOthersGetEveryFrame) {
+// A node that stalls holds every node's frames back: a frame one node lacks is one the nodes cannot agree
+// on, so every node is sent the same frames, and where the stalled node's queue is full a new frame goes to
+// none (counted as dropped for it alone).
+TEST(MpiFanout, AStalledNodeGetsTheSameWholeFramesAsTheOthersAndOnlyItsQueueDrops) {
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     constexpr int stalled = 2, frames = 20;
     if (comms.rank() != 0) return run_node(comms, comms.rank() == stalled ? frames : 0);
@@ -262,32 +265,34 @@ TEST(MpiFanout, AStalledNodeDropsWholeFramesWhileTheOthersGetEveryFrame) {
     MpiFanout fanout(comms, 6, 4);
     Expected expected;
     std::thread feeder([&] {
-        // 64 KiB tiles, too big for MPI to buffer on the node's behalf, at about 16 frames/s: a node
-        // that reads keeps up even when the machine is busy (it may fall 6 frames, 360 ms, behind);
-        // the stalled one reads none of them until the last is fed.
+        // 64 KiB tiles, too big for MPI to buffer on the node's behalf, at about 16 frames/s; the stalled node
+        // reads none of them until the last is fed.
         expected = feed(fanout, c, frames, 128, 60ms);
         fanout.stop();
     });
     fanout.run(10s);
     feeder.join();
     const auto reports = collect_reports();
+    std::optional<std::set<std::uint64_t>> first;
     for (const auto& [rank, report] : reports) {
         // Whatever frame a node got a mark for, it got every tile of it: frames drop whole.
+        std::set<std::uint64_t> marked;
         for (auto [frame, tiles] : report.marks) {
             const auto counted = std::count_if(report.tiles.begin(), report.tiles.end(),
                                                [&](std::uint64_t k) { return k / 10'000'000'000ull == frame; });
             EXPECT_EQ(std::uint32_t(counted), tiles) << "rank " << rank << " frame " << frame;
             EXPECT_EQ(tiles, expected.tiles_per_frame[rank][frame]) << "rank " << rank << " frame " << frame;
+            marked.insert(frame);
         }
-        // The stalled node can have at most its queue (6) and what was in flight (4) when it woke; a node
-        // that reads keeps its rate. On a machine this busy a reading node may be descheduled long enough
-        // to lose a frame or two, so "keeps its rate" is judged as 80 %, and in the untroubled case it is all.
-        if (rank == stalled) EXPECT_LE(report.marks.size(), 10u) << "the stalled node lost frames";
-        else EXPECT_GE(report.marks.size(), std::size_t(frames) * 8 / 10) << "rank " << rank << " kept its rate";
+        // The stalled node can have at most its queue (6) and what was in flight (4 messages) when it woke.
+        EXPECT_LE(marked.size(), 10u) << "rank " << rank;
+        EXPECT_GE(marked.size(), 1u) << "rank " << rank;
+        if (!first) first = marked;
+        else EXPECT_EQ(marked, *first) << "rank " << rank << " got other frames than rank " << reports.begin()->first;
     }
     for (const NodeCounters& n : fanout.counters()) {
         if (n.rank == stalled) EXPECT_GE(n.frames_dropped, 10u);
-        else EXPECT_LE(n.frames_dropped, std::uint64_t(frames) * 2 / 10) << "rank " << n.rank;
+        else EXPECT_EQ(n.frames_dropped, 0u) << "rank " << n.rank << ": its queue was never full";
     }
 }
 

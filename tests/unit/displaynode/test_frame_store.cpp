@@ -176,6 +176,24 @@ TEST(FrameStore, KeepsTheNewestFramesAndTheOneOnTheScreens) {
     EXPECT_EQ(store.held().bytes, 3 * decoded_view + 32 * 32 * 4) << "with its tiles as they came";
 }
 
+// What a slower node may still complete stays, so the nodes still meet on a frame: the frames after the one on
+// the screens, up to the store's capacity; what is older than the one on the screens goes at once (the nodes'
+// agreement never goes back).
+TEST(FrameStore, KeepsTheFramesAfterTheOneOnTheScreensAndNoneBeforeIt) {
+    ThreadPool pool(1);
+    FrameStore store(pool, 3);
+    Sender s{store};
+    for (std::uint64_t n = 1; n <= 4; ++n) ASSERT_TRUE(s.whole(n, std::uint8_t(n), std::uint8_t(n)));
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{2, 3, 4})) << "none on the screens yet: the newest";
+    store.pin(3);
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{3, 4}));
+    for (std::uint64_t n = 5; n <= 7; ++n) ASSERT_TRUE(s.whole(n, std::uint8_t(n), std::uint8_t(n)));
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{3, 5, 6, 7})) << "three after it, the oldest of them gone";
+    store.pin(6);
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{6, 7}));
+    EXPECT_EQ(store.frame(6)->view(0)->color.at(0, 0).r, 6);
+}
+
 TEST(FrameStore, ATileThatDoesNotDecodeRefusesItsFrame) {
     ThreadPool pool(1);
     FrameStore store(pool);
