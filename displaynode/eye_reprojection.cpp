@@ -1,5 +1,7 @@
 #include "displaynode/eye_reprojection.hpp"
 
+#include "displaynode/screen_image.hpp"
+
 namespace hrr::displaynode {
 
 void CpuEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& target) {
@@ -11,6 +13,10 @@ void CpuEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& tar
     }
     if (!cleared) clear_target(target, content.background, &pool_);
     if (content.local) content.local->draw(target, content.head, pool_);
+}
+
+void CpuEyeReprojection::draw_asis(const EyeContent& content, ImageView<Rgba8> out) {
+    displaynode::draw_asis(content.views.empty() ? nullptr : content.views.front(), out, content.background);
 }
 
 }  // namespace hrr::displaynode

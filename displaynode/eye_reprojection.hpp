@@ -33,12 +33,17 @@ public:
     // The target cleared to the background and the far depth, every view drawn into it, then the local layer.
     // The views must be of content.frame's (std::invalid_argument where the GPU's are not).
     virtual void draw(const EyeContent& content, ReprojectionTarget& target) = 0;
+    // `asis`: the first of content.views (a screen's own) as it came, scaled to `out`, display.background
+    // where it has no surface (screen_image.hpp's draw_asis, which the CPU's is); the background where there is
+    // no view. The local layer is not drawn.
+    virtual void draw_asis(const EyeContent& content, ImageView<Rgba8> out) = 0;
 };
 
 class CpuEyeReprojection final : public EyeReprojection {
 public:
     explicit CpuEyeReprojection(ThreadPool& pool) : pool_(pool), reprojector_(pool) {}
     void draw(const EyeContent& content, ReprojectionTarget& target) override;
+    void draw_asis(const EyeContent& content, ImageView<Rgba8> out) override;
 
 private:
     ThreadPool& pool_;

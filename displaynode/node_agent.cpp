@@ -62,7 +62,8 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
         Screen screen{s.name, s.size, {}, {}, {}, {}};
         for (std::size_t v = 0; v < by_view.size(); ++v)
             if (by_view[v] == int(i)) screen.view_ids.push_back(std::uint16_t(v));
-        const int width = s.eye == config::Eye::stereo && config.display.stereo_mode == config::StereoMode::side_by_side ? 2 * s.size[0] : s.size[0];
+        // Both eyes of a stereo screen side by side, each at the screen's size (a quad-buffered window shows each in its own buffer).
+        const int width = s.eye == config::Eye::stereo ? 2 * s.size[0] : s.size[0];
         screen.image = Image<Rgba8>(width, s.size[1], background_);
         screens_.push_back(std::move(screen));
     }
@@ -211,7 +212,9 @@ void NodeAgent::draw(const math::Mat4& head, bool link_down_long, bool measure_h
             const int width = eyes == 2 ? (eye == 0 ? s.image.width() / 2 : s.image.width() - s.image.width() / 2) : s.image.width();
             const auto out = s.image.view().sub(x0, 0, width, s.image.height());
             if (asis) {
-                draw_asis(view_of(std::size_t(eye)), out, background_);
+                const DecodedView* own = view_of(std::size_t(eye));
+                const std::span<const DecodedView* const> views = own ? std::span<const DecodedView* const>(&own, 1) : std::span<const DecodedView* const>();
+                reprojection_.draw_asis({current_, views, splat_of(config_.display.reprojection), background_, nullptr, head}, out);
             } else if (const auto* spec = eye_view(std::size_t(eye))) {
                 reproject_eye(s, *spec, head, out);
                 if (measure_holes) holes += hole_fraction(s.depth.view(), spec->depth_convention) / double(eyes * int(screens_.size()));

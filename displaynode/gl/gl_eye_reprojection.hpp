@@ -5,7 +5,7 @@
 // uploaded once, at the first eye that draws it (a node of the `screens` layout uploads its own screens'
 // views only), into a layer of the GPU's texture arrays that every later eye and tick draws from until the
 // nodes agree on the next frame. Where the GPU cannot take the target (beyond its limits), the eye is the
-// background and the local layer, drawn on the CPU. Made and used on the node's one drawing thread; the
+// background and the local layer, drawn on the CPU. `asis` is drawn on the GPU too, from the same layers. Made and used on the node's one drawing thread; the
 // context is current only while an eye is drawn, so that a window's (GLX) can be between draws.
 
 #include <cstddef>
@@ -27,10 +27,16 @@ public:
     explicit GlEyeReprojection(ThreadPool& pool);
     ~GlEyeReprojection() override;
     void draw(const EyeContent& content, ReprojectionTarget& target) override;
+    void draw_asis(const EyeContent& content, ImageView<Rgba8> out) override;
     std::string renderer() const { return renderer_; }
     std::size_t views_uploaded() const { return views_uploaded_; }
 
 private:
+    // Each view's index in its frame (std::invalid_argument where one is not of it).
+    static std::vector<std::size_t> indexes_of(const EyeContent& content);
+    // Their layers, uploaded where they are not held yet.
+    std::vector<std::size_t> layers_for(const EyeContent& content, const std::vector<std::size_t>& indexes);
+
     ThreadPool& pool_;
     HeadlessGl context_;
     std::string renderer_;

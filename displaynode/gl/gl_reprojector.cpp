@@ -228,6 +228,29 @@ void main() {
 }
 )";
 
+// `asis`: each target pixel the source pixel nearest its centre, in integers as screen_image.cpp's
+// nearest_rows finds it, the background where the source has no surface. A triangle over the whole target.
+constexpr const char* over_target_vertex = R"(#version 450 core
+void main() { gl_Position = vec4(vec2((gl_VertexID << 1) & 2, gl_VertexID & 2) * 2.0 - 1.0, 0.0, 1.0); }
+)";
+
+constexpr const char* asis_fragment = R"(#version 450 core
+uniform sampler2DArray source_depth;
+uniform sampler2DArray source_color;
+uniform int layer;
+uniform ivec2 source_size;
+uniform ivec2 target_size;
+uniform float far_depth;
+uniform vec4 background;
+out vec4 fragment;
+void main() {
+    ivec2 p = ivec2(gl_FragCoord.xy);  // rows top first, as the target reads back
+    ivec2 s = ((2 * p + 1) * source_size) / (2 * target_size);
+    float d = texelFetch(source_depth, ivec3(s, layer), 0).r;
+    fragment = d == far_depth || isnan(d) ? background : texelFetch(source_color, ivec3(s, layer), 0);
+}
+)";
+
 // The local layer's triangles, as LocalLayer::project placed them: corners in target pixels and window depth.
 constexpr const char* triangles_vertex = R"(#version 450 core
 layout(location = 0) in vec3 corner;  // x, y (rows top first), window depth
@@ -333,12 +356,15 @@ struct GlReprojector::Resources {
     GlProgram mesh{"GL reprojection (mesh triangles)", std::string(prelude) + mesh_vertex, mesh_fragment};
     GlProgram cut_points{"GL reprojection (mesh cut points)", std::string(prelude) + point_prelude + cut_points_vertex, box_fragment};
     GlProgram local{"GL local layer", triangles_vertex, mesh_fragment};
+    GlProgram asis{"GL asis", over_target_vertex, asis_fragment};
     GLuint vertex_array = 0, framebuffer = 0, color_buffer = 0, depth_buffer = 0;
     GLuint source_depth = 0, source_color = 0;  // 2D array textures
     GLuint local_array = 0, local_vertices = 0;
     int width = 0, height = 0;
     int array_width = 0, array_height = 0, array_layers = 0;  // the textures' allocation
     std::vector<Layer> layers;
+    std::size_t planned_layers = 0;
+    bool fresh_frame = true;  // no upload since forget()
     std::array<StagingBuffer, 2> staging;
     std::size_t next_staging = 0;
     std::vector<LocalVertex> local_corners;
@@ -471,7 +497,8 @@ struct GlReprojector::Resources {
                 w = std::max(w, l.width);
                 h = std::max(h, l.height);
             }
-        const int n = int(next.size());
+        // As many layers as the frame will want (forget() says), so that its eyes' uploads do not make them again each.
+        const int n = int(std::max(next.size(), planned_layers));
         const std::uint64_t needed = std::uint64_t(w) * std::uint64_t(h) * std::uint64_t(n) * (sizeof(float) + sizeof(Rgba8));
         const std::uint64_t allocated =
             std::uint64_t(array_width) * std::uint64_t(array_height) * std::uint64_t(array_layers) * (sizeof(float) + sizeof(Rgba8));
@@ -480,7 +507,10 @@ struct GlReprojector::Resources {
             layers = std::move(next);
             return;
         }
-        if (w > array_width || h > array_height || n > array_layers || (allocated > shrink_above_bytes && allocated > 4 * needed)) {
+        // Smaller only at a frame's first upload: its later ones must not lose what its earlier ones wrote.
+        const bool shrink = fresh_frame && allocated > shrink_above_bytes && allocated > 4 * needed;
+        fresh_frame = false;
+        if (w > array_width || h > array_height || n > array_layers || shrink) {
             size_arrays(w, h, n);
             for (Layer& l : next) l.held = false;  // what the old arrays held is gone
             for (const Copy& c : copies) next[c.layer].held = true;
@@ -550,13 +580,17 @@ void GlReprojector::upload(std::span<const LayerUpload> uploads, ThreadPool* poo
 void GlReprojector::upload(std::span<const DecodedView* const> views, ThreadPool* pool) {
     std::vector<LayerUpload> uploads;
     for (std::size_t i = 0; i < views.size(); ++i) uploads.push_back({i, views[i]});
-    forget();
+    forget(views.size());
     gl_->upload(uploads, pool);
 }
 
 bool GlReprojector::holds(std::size_t layer) const { return layer < gl_->layers.size() && gl_->layers[layer].held; }
 
-void GlReprojector::forget() { gl_->layers.clear(); }
+void GlReprojector::forget(std::size_t layers_to_come) {
+    gl_->layers.clear();
+    gl_->fresh_frame = true;
+    gl_->planned_layers = std::min<std::size_t>(layers_to_come, std::size_t(std::max(gl_->max_layers, 0)));
+}
 
 bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     const DecodedView* one[] = {&source};
@@ -661,6 +695,45 @@ void GlReprojector::draw(std::span<const LocalLayer::Triangle> triangles) {
     glUseProgram(0);
     glDisable(GL_DEPTH_CLAMP);
     check("drawing the local layer");
+}
+
+bool GlReprojector::draw_asis(std::size_t layer, Rgba8 background) {
+    if (layer >= gl_->layers.size() || !gl_->layers[layer].held || gl_->width == 0) return false;
+    const Layer& source = gl_->layers[layer];
+    static_assert(2ull * max_view_extent * max_view_extent < 0x7fffffffull, "the shader's nearest pixel fits an int");
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_depth);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_color);
+    glBindFramebuffer(GL_FRAMEBUFFER, gl_->framebuffer);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_DITHER);
+    const GlProgram& program = gl_->asis;
+    glUseProgram(program.id());
+    glUniform1i(program.uniform("source_depth"), 0);
+    glUniform1i(program.uniform("source_color"), 1);
+    glUniform1i(program.uniform("layer"), GLint(layer));
+    glUniform2i(program.uniform("source_size"), source.width, source.height);
+    glUniform2i(program.uniform("target_size"), gl_->width, gl_->height);
+    glUniform1f(program.uniform("far_depth"), codec::far_depth(source.spec.depth_convention));
+    glUniform4f(program.uniform("background"), background.r / 255.0f, background.g / 255.0f, background.b / 255.0f, background.a / 255.0f);
+    glBindVertexArray(gl_->vertex_array);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glUseProgram(0);
+    check("drawing a view as it is");
+    return true;
+}
+
+void GlReprojector::read(ImageView<Rgba8> color) {
+    if (color.width != gl_->width || color.height != gl_->height)
+        throw std::invalid_argument("GL reprojection: read into an image of another size than the target's");
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, gl_->framebuffer);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glPixelStorei(GL_PACK_ROW_LENGTH, GLint(color.stride));
+    glReadPixels(0, 0, gl_->width, gl_->height, GL_RGBA, GL_UNSIGNED_BYTE, color.data);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    check("reading the target back");
 }
 
 void GlReprojector::finish() { glFinish(); }

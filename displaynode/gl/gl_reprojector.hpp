@@ -1,6 +1,7 @@
 #pragma once
-// Reprojection on the GPU, as Reprojector does it on the CPU (displaynode/reprojection.hpp): a view's
-// colour and depth uploaded as textures, geometry made from the vertex id (no per-pixel vertex arrays),
+// Reprojection on the GPU, as Reprojector does it on the CPU (displaynode/reprojection.hpp), and `asis` as
+// screen_image.hpp draws it: a view's colour and depth uploaded as textures, geometry made from the vertex
+// id (no per-pixel vertex arrays),
 // every source pixel projected through the same matrix in double precision. `points` and `adaptive`: a
 // point a pixel, its splat the CPU's box (its own pixel, widened toward the right, lower and lower right
 // neighbours on its surface, found in the vertex shader from their projections). `mesh` and `mesh-holes`:
@@ -49,7 +50,9 @@ public:
     // Only these views, into layers 0, 1, … in their order.
     void upload(std::span<const DecodedView* const> views, ThreadPool* pool = nullptr);
     bool holds(std::size_t layer) const;
-    void forget();  // no layer held (a new frame)
+    // No layer held (a new frame), and room for `layers_to_come` layers to be made at the next upload: a
+    // frame's eyes then upload into arrays of the same size, never making them again one layer at a time.
+    void forget(std::size_t layers_to_come = 0);
     // A layer into the target. False, nothing drawn, where Reprojector::reproject would refuse its view
     // (singular or non-finite matrices), or the layer is not held; true for a view with no pixels.
     bool draw(std::size_t layer, Splat splat);
@@ -58,8 +61,14 @@ public:
     // The local layer's triangles, as LocalLayer::project made them for this target, depth-tested into it
     // with what is drawn: the nearer of remote and local wins at every pixel, as on the CPU.
     void draw(std::span<const LocalLayer::Triangle> triangles);
-    // The target as drawn so far (waits for the GPU), into images of its size (std::invalid_argument if not).
+    // `asis`: a layer's view scaled into the target, each pixel the source pixel nearest its centre, the
+    // background where the source has no surface, as screen_image.hpp's draw_asis does it; the depth is left
+    // as it is. False where the layer is not held.
+    bool draw_asis(std::size_t layer, Rgba8 background);
+    // The target as drawn so far (waits for the GPU), into images of its size (std::invalid_argument if not);
+    // its colour alone.
     void read(ImageView<Rgba8> color, ImageView<float> depth);
+    void read(ImageView<Rgba8> color);
     void finish();  // waits for the GPU (benchmarks: an upload's cost alone)
 
 private:

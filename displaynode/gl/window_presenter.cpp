@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <stdexcept>
 #include <vector>
@@ -25,6 +26,22 @@ void on_glfw_error(int code, const char* description) { glfw_reason = std::to_st
 std::runtime_error glfw_failure(const std::string& what) {
     return std::runtime_error(what + (glfw_reason.empty() ? std::string() : " (GLFW " + glfw_reason + ")"));
 }
+
+// One presenter a process: glfwTerminate of one would end the other's windows.
+std::atomic<int> presenters{0};
+
+// A window's context current for the scope, and no context after it (a throw included): the headless
+// reprojection's EGL context cannot be made current while a GLX one is (libglvnd refuses it).
+class Current {
+public:
+    explicit Current(GLFWwindow* window) {
+        glfwMakeContextCurrent(window);
+        if (glfwGetCurrentContext() != window) throw glfw_failure("a window's OpenGL context could not be made current");
+    }
+    ~Current() { glfwMakeContextCurrent(nullptr); }
+    Current(const Current&) = delete;
+    Current& operator=(const Current&) = delete;
+};
 
 // A triangle over the whole window, sampling the image's columns [span.x, span.y] (0..1); rows top first.
 constexpr const char* blit_vertex = R"(#version 330 core
@@ -95,9 +112,11 @@ struct WindowPresenter::Window {
     ~Window() {
         if (!window) return;
         glfwMakeContextCurrent(window);
-        blit.reset();
-        glDeleteTextures(1, &texture);
-        glDeleteVertexArrays(1, &vertex_array);
+        if (glfwGetCurrentContext() == window) {  // its objects deleted in its own context, or not at all
+            blit.reset();
+            glDeleteTextures(1, &texture);
+            glDeleteVertexArrays(1, &vertex_array);
+        }
         glfwMakeContextCurrent(nullptr);
         glfwDestroyWindow(window);
     }
@@ -108,34 +127,46 @@ WindowPresenter::WindowPresenter(const config::ClusterConfig& config, int rank) 
     for (const config::ScreenConfig& s : config.screens)
         if (s.node == rank && !s.monitor.empty()) shown.push_back(&s);
     if (shown.empty()) return;
+    if (presenters.fetch_add(1) != 0) {
+        presenters.fetch_sub(1);
+        throw std::logic_error("one window presenter a process: GLFW has one set of windows");
+    }
     glfwSetErrorCallback(on_glfw_error);
     glfw_reason.clear();
-    if (!glfwInit())
+    if (!glfwInit()) {
+        presenters.fetch_sub(1);
         throw glfw_failure("screen '" + shown.front()->name + "' names monitor '" + shown.front()->monitor +
                            "', but no display server answers (is DISPLAY set?)");
+    }
     initialised_ = true;
     try {
         for (std::size_t i = 0; i < shown.size(); ++i) {
             const config::ScreenConfig& s = *shown[i];
             GLFWmonitor* monitor = monitor_named(s.monitor);
             const GLFWvidmode* mode = glfwGetVideoMode(monitor);
-            auto make = [&](bool stereo) {
+            const bool stereo = s.eye == config::Eye::stereo, want_quad = stereo && config.display.stereo_mode == config::StereoMode::quad_buffer;
+            const bool full = config.display.fullscreen && mode;
+            auto make = [&](bool quad) {
+                glfw_reason.clear();
                 glfwDefaultWindowHints();
                 glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
                 glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
                 glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
                 glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
                 glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+                glfwWindowHint(GLFW_DECORATED, GLFW_FALSE);
+                glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);       // shown once it is where it belongs
                 glfwWindowHint(GLFW_AUTO_ICONIFY, GLFW_FALSE);  // a CAVE's fullscreen windows stay when another takes the focus
-                glfwWindowHint(GLFW_STEREO, stereo ? GLFW_TRUE : GLFW_FALSE);
+                glfwWindowHint(GLFW_STEREO, quad ? GLFW_TRUE : GLFW_FALSE);
                 if (mode) {  // fullscreen at the monitor's own mode: no mode switch
                     glfwWindowHint(GLFW_RED_BITS, mode->redBits);
                     glfwWindowHint(GLFW_GREEN_BITS, mode->greenBits);
                     glfwWindowHint(GLFW_BLUE_BITS, mode->blueBits);
                     glfwWindowHint(GLFW_REFRESH_RATE, mode->refreshRate);
                 }
-                const bool full = config.display.fullscreen && mode;
-                const int w = full ? mode->width : s.size[0], h = full ? mode->height : s.size[1];
+                // The node draws a stereo screen's two eyes side by side, each at the screen's size: a
+                // side-by-side window is that wide, a quad-buffered one shows an eye in each buffer.
+                const int w = full ? mode->width : (stereo && !quad ? 2 * s.size[0] : s.size[0]), h = full ? mode->height : s.size[1];
                 GLFWwindow* made = glfwCreateWindow(w, h, ("hrr " + s.name).c_str(), full ? monitor : nullptr, nullptr);
                 if (made && !full) {
                     int x = 0, y = 0;
@@ -145,7 +176,6 @@ WindowPresenter::WindowPresenter(const config::ClusterConfig& config, int rank) 
                 return made;
             };
             auto w = std::make_unique<Window>();
-            const bool want_quad = s.eye == config::Eye::stereo && config.display.stereo_mode == config::StereoMode::quad_buffer;
             if (want_quad) {
                 w->window = make(true);
                 w->quad = w->window != nullptr;
@@ -154,7 +184,9 @@ WindowPresenter::WindowPresenter(const config::ClusterConfig& config, int rank) 
             }
             if (!w->window) w->window = make(false);
             if (!w->window) throw glfw_failure("screen '" + s.name + "': no window on monitor '" + s.monitor + "'");
-            glfwMakeContextCurrent(w->window);
+            glfwSetInputMode(w->window, GLFW_CURSOR, GLFW_CURSOR_HIDDEN);
+            glfwShowWindow(w->window);
+            Current current(w->window);
             // vsync on the node's last window only: one wait for the vertical blank a tick, not one a window.
             glfwSwapInterval(config.display.vsync && i + 1 == shown.size() ? 1 : 0);
             w->blit = std::make_unique<GlProgram>("window presenter", blit_vertex, blit_fragment);
@@ -168,22 +200,24 @@ WindowPresenter::WindowPresenter(const config::ClusterConfig& config, int rank) 
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
             int fw = 0, fh = 0;
             glfwGetFramebufferSize(w->window, &fw, &fh);
-            spdlog::info("rank {}: screen '{}' in a {}x{} window on monitor '{}'{}{}", rank, s.name, fw, fh, s.monitor,
-                         config.display.fullscreen ? ", fullscreen" : "", w->quad ? ", quad-buffered stereo" : "");
+            spdlog::info("rank {}: screen '{}' in a {}x{} window on monitor '{}'{}{}", rank, s.name, fw, fh, s.monitor, full ? ", fullscreen" : "",
+                         w->quad ? ", quad-buffered stereo" : "");
             windows_[s.name] = std::move(w);
         }
-        glfwMakeContextCurrent(nullptr);
     } catch (...) {
         windows_.clear();
         glfwTerminate();
         initialised_ = false;
+        presenters.fetch_sub(1);
         throw;
     }
 }
 
 WindowPresenter::~WindowPresenter() {
     windows_.clear();
-    if (initialised_) glfwTerminate();
+    if (!initialised_) return;
+    glfwTerminate();
+    presenters.fetch_sub(1);
 }
 
 std::size_t WindowPresenter::windows() const { return windows_.size(); }
@@ -197,7 +231,7 @@ void WindowPresenter::present(const std::string& screen, ImageView<const Rgba8> 
     const auto it = windows_.find(screen);
     if (it == windows_.end() || image.width <= 0 || image.height <= 0) return;
     Window& w = *it->second;
-    glfwMakeContextCurrent(w.window);
+    Current current(w.window);
     glBindTexture(GL_TEXTURE_2D, w.texture);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glPixelStorei(GL_UNPACK_ROW_LENGTH, GLint(image.stride));
@@ -214,22 +248,16 @@ void WindowPresenter::present(const std::string& screen, ImageView<const Rgba8> 
     glfwPollEvents();
     glfwSetWindowShouldClose(w.window, GLFW_FALSE);
     if (const GLenum error = glGetError(); error != GL_NO_ERROR) spdlog::warn("screen '{}': GL error 0x{:04x} presenting", screen, unsigned(error));
-    // Released, so that the node's headless reprojection (EGL) can make its own current: a thread's current
-    // context is of one API at a time (libglvnd refuses a switch from one to the other: BadAccess).
-    glfwMakeContextCurrent(nullptr);
 }
 
 std::optional<Image<Rgba8>> WindowPresenter::shown(const std::string& screen) {
     const auto it = windows_.find(screen);
     if (it == windows_.end()) return std::nullopt;
     Window& w = *it->second;
-    glfwMakeContextCurrent(w.window);
+    if (w.image_width == 0) return std::nullopt;
+    Current current(w.window);
     // A window's front buffer is the display server's to keep (an unmapped or covered one's pixels are
     // undefined): the last image is drawn again into the back buffer and read there, before any swap.
-    if (w.image_width == 0) {
-        glfwMakeContextCurrent(nullptr);
-        return std::nullopt;
-    }
     w.draw();
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(w.window, &fw, &fh);
@@ -243,7 +271,6 @@ std::optional<Image<Rgba8>> WindowPresenter::shown(const std::string& screen) {
         for (int y = 0; y < fh; ++y)  // GL's rows bottom first
             std::copy_n(rows.data() + std::size_t(fh - 1 - y) * std::size_t(fw), fw, out.view().row(y) + eye * fw);
     }
-    glfwMakeContextCurrent(nullptr);
     return out;
 }
 

@@ -75,8 +75,11 @@ def wait_for_line(process, pattern, log, timeout):
 
 
 def get_json(url):
-    with urllib.request.urlopen(url, timeout=5) as r:
-        return json.load(r)
+    try:
+        with urllib.request.urlopen(url, timeout=5) as r:
+            return json.load(r)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"demo: no status from {url}: {e}")
 
 
 def job_config(base, port, **display):
@@ -135,9 +138,13 @@ def run_job(config, out, seconds, still=False):
         json.dump(status, f, indent=1)
     job.send_signal(signal.SIGTERM)  # as systemd stops it: hrr-launch relays it to rank 0
     took = time.monotonic()
-    job.wait(timeout=20)
+    try:
+        job.wait(timeout=20)
+    except subprocess.TimeoutExpired:
+        raise SystemExit(f"demo: the job did not stop within 20 s of SIGTERM: see {job_log.name}")
     took = time.monotonic() - took
     children.remove(job)
+    job_log.close()
     if job.returncode != 0:
         raise SystemExit(f"demo: the job exited with status {job.returncode}: see {job_log.name}")
     missing = [sc["name"] for sc in status["screens"] if not os.path.exists(os.path.join(snapshots, sc["name"] + ".png"))]

@@ -17,6 +17,7 @@
 #include "displaynode/eye_reprojection.hpp"
 #include "displaynode/gl/gl_eye_reprojection.hpp"
 #include "displaynode/gl/gl_reprojector.hpp"
+#include "displaynode/screen_image.hpp"
 #include "displaynode/gl/headless_gl.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "tests/support/test_views.hpp"
@@ -306,4 +307,37 @@ TEST(GlEyeReprojection, TheLocalLayerIsDepthCompositedWithTheViewsAsOnTheCpu) {
         EXPECT_GT(local_pixels, 2000u) << "reversed " << reversed;
         EXPECT_GT(remote_pixels, 2000u) << "reversed " << reversed;
     }
+}
+
+TEST(GlEyeReprojection, AsIsIsTheViewScaledAsTheCpuScalesIt) {
+    ThreadPool pool(2);
+    gl::GlEyeReprojection gpu(pool);
+    CpuEyeReprojection cpu(pool);
+    const Rgba8 background{20, 30, 40, 255};
+    std::shared_ptr<DecodedFrame> frame;
+    for (const bool reversed : {true, false}) {
+        frame = two_views(0);  // a margin of background around each: display.background shows there
+        frame->views[1] = scene(camera(96, {0, 0, 0}, reversed));
+        const DecodedView* own[] = {&frame->views[1]};
+        // The screen's size, larger (a view at views.scale below 1), smaller, and of another shape.
+        for (const auto& [w, h] : {std::pair{96, 96}, std::pair{250, 170}, std::pair{40, 33}, std::pair{301, 64}}) {
+            Image<Rgba8> on_gpu(w, h), on_cpu(w, h);
+            gpu.draw_asis({frame, own, Splat::adaptive, background, nullptr, math::identity()}, on_gpu.view());
+            cpu.draw_asis({frame, own, Splat::adaptive, background, nullptr, math::identity()}, on_cpu.view());
+            std::size_t shown = 0, back = 0;
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    ASSERT_EQ(on_gpu.at(x, y), on_cpu.at(x, y)) << w << "x" << h << " at " << x << ", " << y << ", reversed " << reversed;
+                    (on_cpu.at(x, y) == background ? back : shown) += 1;
+                }
+            EXPECT_GT(shown, std::size_t(w * h) / 2);
+            EXPECT_GT(back, 0u);
+        }
+    }
+    // No view: the background.
+    Image<Rgba8> none(50, 40);
+    gpu.draw_asis({frame, {}, Splat::adaptive, background, nullptr, math::identity()}, none.view());
+    for (int y = 0; y < 40; ++y)
+        for (int x = 0; x < 50; ++x) ASSERT_EQ(none.at(x, y), background);
+    EXPECT_EQ(gpu.views_uploaded(), 2u) << "a frame's view uploaded once for every size";
 }

@@ -108,16 +108,31 @@ TEST(WindowPresenter, QuadBufferedStereoWhereTheDriverHasNoneIsShownSideBySide) 
     c.display.stereo_mode = config::StereoMode::quad_buffer;
     gl::WindowPresenter windows(c, 1);
     ASSERT_EQ(windows.windows(), 1u);
-    const Image<Rgba8> image = blocks(320, 240);  // the node's two eyes, left half and right half
+    // The node's two eyes, side by side, each at the screen's size: side by side in a window twice as wide, or
+    // each in its own buffer of a quad-buffered one (read back side by side): pixel for pixel either way.
+    const Image<Rgba8> image = blocks(640, 240);
     windows.present("stereo", image.view());
     const auto shown = windows.shown("stereo");
     ASSERT_TRUE(shown);
-    if (windows.quad_buffered("stereo")) {
-        // A driver with stereo framebuffers: each eye's half stretched over its own buffer, read back side by side.
-        EXPECT_EQ(shown->width(), 640);
-    } else {
-        EXPECT_EQ(pixels_differing(*shown, image), 0u);
+    ASSERT_EQ(shown->width(), 640);
+    EXPECT_EQ(pixels_differing(*shown, image), 0u) << (windows.quad_buffered("stereo") ? "quad-buffered" : "side by side");
+}
+
+TEST(WindowPresenter, TwoScreensOfANodeAreTwoWindowsEachShowingItsOwnImage) {
+    display_server();
+    gl::WindowPresenter windows(windows_config({screen("left", 1, 200, 160, "screen"), screen("right", 1, 240, 120, "0")}, false), 1);
+    ASSERT_EQ(windows.windows(), 2u);
+    Image<Rgba8> left = blocks(200, 160), right = blocks(240, 120);
+    right.at(0, 0) = Rgba8{255, 255, 255, 255};
+    for (int tick = 0; tick < 3; ++tick) {
+        left.at(1, 1) = Rgba8{std::uint8_t(tick), 9, 9, 255};
+        windows.present("left", left.view());
+        windows.present("right", right.view());
+        EXPECT_EQ(pixels_differing(*windows.shown("left"), left), 0u) << "tick " << tick;
+        EXPECT_EQ(pixels_differing(*windows.shown("right"), right), 0u) << "tick " << tick;
     }
+    // One presenter a process: a second would end the first's windows.
+    EXPECT_THROW(gl::WindowPresenter(windows_config({screen("left", 1, 200, 160, "screen")}, false), 1), std::logic_error);
 }
 
 TEST(WindowPresenter, AMonitorThatIsNotThereOrNoDisplayServerIsAClearError) {
@@ -130,8 +145,11 @@ TEST(WindowPresenter, AMonitorThatIsNotThereOrNoDisplayServerIsAClearError) {
         EXPECT_NE(std::string(e.what()).find("0 'screen'"), std::string::npos) << e.what();  // the ones there are
     }
     // No monitor named: no display server needed.
-    const std::string display = display_server().display();
-    ::setenv("DISPLAY", ":9876", 1);
+    struct Restore {
+        std::string display = display_server().display();
+        ~Restore() { ::setenv("DISPLAY", display.c_str(), 1); }
+    } restore;
+    ::unsetenv("DISPLAY");
     EXPECT_EQ(gl::WindowPresenter(windows_config({screen("left", 1, 320, 240, "")}, false), 1).windows(), 0u);
     try {
         gl::WindowPresenter windows(windows_config({screen("left", 1, 320, 240, "screen")}, false), 1);
@@ -139,7 +157,6 @@ TEST(WindowPresenter, AMonitorThatIsNotThereOrNoDisplayServerIsAClearError) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("no display server"), std::string::npos) << e.what();
     }
-    ::setenv("DISPLAY", display.c_str(), 1);
 }
 
 TEST(WindowPresenter, TheGpuReprojectionAndTheWindowsTakeTurnsOnOneThread) {
