@@ -19,11 +19,12 @@ def main():
     u = r["upload_ms"]
     lines = [f"Command: `{a.command}`, then `bench/report_gl.py`. Renderer: {r['renderer']}. Input: {r['input']}, "
              f"{r['size']}² an eye; {r['repetitions']} repetitions, each interleaved with the CPU reference's (`cpu_ms`, this machine's "
-             "2 cores). An eye on the GPU is what a node with `display.backend: gl` spends on it: the view uploaded as textures, drawn, "
-             "its colour and depth read back (waiting for the GPU). Differing: pixels more than 2 levels or 1e-5 of the depth from the "
-             "CPU's image.",
+             "2 cores). An eye on the GPU is what a node with `display.backend: gl` spends on it at each tick: drawn from the frame's "
+             "textures, its colour and depth read back (waiting for the GPU). Differing: pixels more than 2 levels or 1e-5 of the depth "
+             "from the CPU's image.",
              "",
-             f"Upload of a view (colour RGBA8 and depth R32F, {r['size']}², {r['size'] ** 2 * 8 / 1e6:.1f} MB): "
+             f"Upload of a frame's view, once for all its eyes and ticks (colour RGBA8 and depth R32F, {r['size']}², "
+             f"{r['size'] ** 2 * 8 / 1e6:.1f} MB, copied into a mapped pixel buffer on the pool, then into the texture array, waiting for the GPU): "
              f"{u['p50']:.2f} ms p50, {u['p99']:.2f} ms p99 ({r['upload_mb_per_s']:.0f} MB/s).",
              "",
              "| method | GPU ms p50 | p99 | min–max | CPU ms p50 | pixels differing |",

@@ -128,6 +128,7 @@ std::optional<std::string> FrameStore::decode(const MarkedFrame& open, const Dec
 }
 
 void FrameStore::pin(std::uint64_t number) {
+    if (!complete_.count(number)) return;  // only a frame it has can be on the screens
     pinned_ = number;
     evict();
 }

@@ -6,9 +6,10 @@
 // per view: what reprojection reads. UNCHANGED tiles keep the pixels of the
 // same view in the frame just before it (a frame with UNCHANGED tiles and without
 // that frame is refused). Views of a number that came
-// before start that frame again (the link cut it off). The newest `capacity`
-// complete frames are kept, and never the one in use (pin()): a frame on the
-// screens is not freed under it. The decoding may happen here (on_mark), or
+// before start that frame again (the link cut it off). The frame on the screens
+// (pin()) is kept, and up to `capacity` complete frames after it (what a slower
+// node may still complete), none before it: a frame on the screens is never
+// freed under it. The decoding may happen here (on_mark), or
 // elsewhere, on another thread (take_marked → decode → add_decoded: the
 // agent's DecodeThread, so that its frame loop never waits for it). No MPI,
 // no I/O; one thread at a time.
@@ -97,7 +98,7 @@ public:
     // Numbers of the complete frames kept, oldest first.
     std::vector<std::uint64_t> complete_numbers() const;
     std::optional<std::uint64_t> newest_complete() const;
-    // The frame on the screens: kept, however many newer ones come.
+    // The frame on the screens: kept, however many newer ones come (a number it does not have: nothing).
     void pin(std::uint64_t number);
     const FrameStoreCounters& counters() const { return counters_; }
     FrameStoreHeld held() const;

@@ -22,7 +22,8 @@ namespace {
 // it was sent — its queue at the gateway, the frame it assembles, the two waiting to decode and the one it
 // decodes, and one more while the barrier agrees on it — so that the nodes still meet on a frame when one is
 // slower than the others (the gateway sends every node the same frames: MpiFanout::frame_begins).
-std::size_t frames_ahead(const config::ClusterConfig& c) { return std::size_t(c.gateway.node_queue_frames) + 5; }
+// More than 63 could never be agreed on: the agreement's window is 64 frames (frame_agreement.hpp).
+std::size_t frames_ahead(const config::ClusterConfig& c) { return std::min<std::size_t>(std::size_t(c.gateway.node_queue_frames) + 5, 63); }
 
 std::uint8_t channel(double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255)); }
 std::uint64_t realtime_ns() {
@@ -143,6 +144,17 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     else if (!link_down_since_) link_down_since_ = now;
     const bool link_down_long =
         link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
+    // The barrier keeps the swaps in lockstep and says which frame every node has complete: shown from the next tick.
+    // Rounds are counted in ticks: a node that missed ticks (the gateway sends a slow node only its newest)
+    // arrives once for each, so its k-th arrival still meets every other node's k-th; and first, before it
+    // draws, so that it draws the frame those rounds agreed on, as the others did at the tick before this one.
+    const auto timeout = std::chrono::milliseconds(config_.display.swap_timeout_ms);
+    for (std::uint64_t missed = last_tick_ + 1; missed < tick.tick && missed <= last_tick_ + max_rounds_behind; ++missed) {
+        const auto r = barrier_.arrive(window_of(store_.complete_numbers()), timeout);
+        if (r && r->this_node_late) ++figures_.late_swaps;
+        if (r) take_agreed(*r);
+    }
+    last_tick_ = std::max(last_tick_, tick.tick);
     const auto drawing = Clock::now();
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
@@ -160,15 +172,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
         ++figures_.redraws_skipped;
     }
 
-    // The barrier keeps the swaps in lockstep and says which frame every node has complete: shown from the next tick.
-    // Rounds are counted in ticks: a node that missed ticks (the gateway sends a slow node only its newest)
-    // arrives once for each, so its k-th arrival still meets every other node's k-th.
-    const auto timeout = std::chrono::milliseconds(config_.display.swap_timeout_ms);
-    const FrameWindow mine = window_of(store_.complete_numbers());
-    for (std::uint64_t missed = last_tick_ + 1; missed < tick.tick && missed <= last_tick_ + max_rounds_behind; ++missed)
-        if (const auto r = barrier_.arrive(mine, timeout); r && r->this_node_late) ++figures_.late_swaps;
-    last_tick_ = std::max(last_tick_, tick.tick);
-    const auto round = barrier_.arrive(mine, timeout);
+    const auto round = barrier_.arrive(window_of(store_.complete_numbers()), timeout);
     if (round && round->this_node_late) ++figures_.late_swaps;
     for (const Screen& s : screens_) presenter_.present(s.name, s.image.view());
     ++figures_.swaps;
@@ -180,15 +184,18 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
             swap_log_.reset();
         }
     }
-    // A round some node was late for switches no screen: the nodes that gave up waiting have no answer.
-    if (round && !round->late)
-        if (const auto agreed = newest_common(round->frames); agreed && (!current_ || current_->number != *agreed)) {
-            if (auto frame = store_.frame(*agreed)) {
-                current_ = std::move(frame);
-                store_.pin(*agreed);
-            }
-        }
+    if (round) take_agreed(*round);
     report(now);
+}
+
+void NodeAgent::take_agreed(const SwapRound& round) {
+    // A round some node was late for switches no screen: the nodes that gave up waiting have no answer.
+    if (round.late) return;
+    if (const auto agreed = newest_common(round.frames); agreed && (!current_ || current_->number != *agreed))
+        if (auto frame = store_.frame(*agreed)) {
+            current_ = std::move(frame);
+            store_.pin(*agreed);
+        }
 }
 
 void NodeAgent::draw(const math::Mat4& head, bool link_down_long, bool measure_holes) {

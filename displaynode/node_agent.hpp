@@ -64,6 +64,8 @@ private:
     };
     void on_tick(const protocol::cluster::PoseTick& tick);
     void draw(const math::Mat4& head, bool link_down_long, bool measure_holes);
+    // The frame a round agreed on becomes the one drawn, where the round was not late.
+    void take_agreed(const SwapRound& round);
     // One eye of a screen, reprojected for the tick's head from every view of the frame that can add to it.
     void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const math::Mat4& head, ImageView<Rgba8> out);
     void report(std::chrono::steady_clock::time_point now);

@@ -12,7 +12,7 @@ using Clock = std::chrono::steady_clock;
 MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node)
     : comms_(comms), queue_frames_(std::max<std::size_t>(1, queue_frames)), max_in_flight_(max_in_flight_per_node) {
     for (int rank = 1; rank < comms.size(); ++rank) {
-        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames), nullptr, 0, {}, 0, {}, {}, false, false}));
+        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames_), nullptr, 0, {}, 0, {}, {}, false, false}));
         nodes_.back()->counters.rank = rank;
         by_rank_[rank] = nodes_.back().get();
     }
@@ -33,7 +33,8 @@ void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& b
         if (std::any_of(nodes_.begin(), nodes_.end(), [&](const auto& n) { return n->frames.frames_unsent() >= queue_frames_; })) {
             refused_ = number;
             for (auto& n : nodes_) {
-                if (n->frames.frames_unsent() >= queue_frames_) n->frames.count_refused();
+                n->frames.abandon_frame();  // a frame left open before this one will never end
+                n->frames.count_refused(n->frames.frames_unsent() >= queue_frames_);
                 continuity_.node_lost_frame(n->rank);
             }
             return;
@@ -131,6 +132,7 @@ std::vector<NodeCounters> MpiFanout::counters() const {
     for (const auto& n : nodes_) {
         NodeCounters c = n->counters;
         c.frames_dropped = n->frames.frames_dropped();
+        c.frames_withheld = n->frames.frames_withheld();
         c.queue_frames = n->frames.frames_waiting();
         c.queue_bytes = n->frames.bytes_waiting();
         out.push_back(c);

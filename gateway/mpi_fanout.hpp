@@ -1,8 +1,13 @@
 #pragma once
 // Fan-out over MPI (DESIGN.md: Fanout): per-node bounded queues of whole
 // frames (NodeQueue) → non-blocking sends, a few in flight per node, so a
-// slow or stuck node never stalls the link or the other nodes — its queue
-// drops whole frames. Each node gets, per frame: the frame's views, the tiles
+// slow or stuck node never stalls the link. Every node is sent the same
+// frames (the nodes show only a frame every one of them has): where a node's
+// queue is full, a new frame goes to none (`frames_dropped` for the full
+// ones, `frames_withheld` for the rest), so a slow node sets the pace of the
+// frames, never stops them. Ticks and marks go in synchronous mode (done when
+// the node has taken them), so that what waits for a slow node waits here, in
+// bounds, not in MPI. Each node gets, per frame: the frame's views, the tiles
 // routed to it, and last a frame-completion mark with the number of tiles it
 // got; nodes that need no tile still get views and mark. Pose ticks travel on
 // the control communicator and are never queued behind frames: a node gets the

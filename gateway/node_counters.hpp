@@ -16,7 +16,8 @@ struct NodeCounters {
     std::uint64_t tiles_left_out = 0;  // TILE messages of its frames routed only to other nodes, or to none
     std::uint64_t bytes_sent = 0;      // bytes handed to MPI
     std::uint64_t frames_sent = 0;     // frame marks handed to MPI
-    std::uint64_t frames_dropped = 0;  // whole frames its queue dropped
+    std::uint64_t frames_dropped = 0;  // whole frames not sent to it for its own full queue
+    std::uint64_t frames_withheld = 0;  // whole frames not sent to it for another node's full queue (every node gets the same frames)
     std::uint64_t queue_frames = 0;    // now in its queue, the one going out included (at most gateway.node_queue_frames + 1)
     std::uint64_t queue_bytes = 0;     // their messages' bytes not yet handed to MPI
     std::optional<protocol::cluster::NodeStats> reported;  // what the node said last (about once a second)

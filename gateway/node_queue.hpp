@@ -6,7 +6,9 @@
 // needs all of it or none) — and with it every frame after it that holds an
 // UNCHANGED tile, which the node could not decode without the frame before
 // (TileContinuity). A slow node thus loses frames, not the link nor the other
-// nodes. No I/O and no locks: the fan-out owns it.
+// nodes. The fan-out gives a queue no new frame while it is full (every node
+// gets the same frames: MpiFanout), so these drops are its last line, for a
+// caller that does not. No I/O and no locks: the fan-out owns it.
 
 #include <cstdint>
 #include <deque>
@@ -34,7 +36,9 @@ public:
 
     std::size_t frames_waiting() const { return frames_.size(); }
     std::size_t frames_unsent() const;  // of those, none of whose messages has gone to MPI
-    void count_refused() { ++dropped_; }  // a frame not given to this queue (it was full): dropped all the same
+    // A frame not given to this queue: it was full (dropped, as the queue's own drops are), or another was (withheld).
+    void count_refused(bool full) { ++(full ? dropped_ : withheld_); }
+    std::uint64_t frames_withheld() const { return withheld_; }
     std::size_t bytes_waiting() const { return bytes_; }
     std::uint64_t frames_dropped() const { return dropped_; }
 
@@ -51,6 +55,7 @@ private:
     std::deque<Frame> frames_;
     std::size_t bytes_ = 0;
     std::uint64_t dropped_ = 0;
+    std::uint64_t withheld_ = 0;
 };
 
 }  // namespace hrr::gateway

@@ -4,7 +4,8 @@
 // reaches a node as that flag only where the node's previous frame has that
 // tile's pixels. Elsewhere the node gets the tile's last content, kept here
 // from the frame that carried it:
-// - a node that lost the frame before (its queue dropped it, a link cut ended
+// - a node that lost the frame before (it went to no node, its queue full or
+//   another's; a link cut ended
 //   it) would otherwise refuse this frame (a frame with UNCHANGED tiles needs
 //   its predecessor), and every later one, each needing the one before: it
 //   would never show a frame again, and the frame agreement would hold every

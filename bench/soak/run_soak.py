@@ -8,7 +8,7 @@ cubemap1+4/4) and hrr-launch gets SIGHUP. Every 2 s: RSS, open file descriptors 
 process (the server, the relay, each rank), and the queues between them from /status: the link's send
 queue, the gateway's queue for each node, what each node's frame store holds. Every sample:
 - fails when a queue is past its bound: the gateway's for a node over gateway.node_queue_frames + 1
-  frames, a node's store over its 3 frames + the one shown + the one assembling, the link's send queue
+  frames, a node's store over its node_queue_frames + 5 + the one shown + the one assembling + the decode thread's 3, the link's send queue
   over 1 MiB (the gateway sends requests and heartbeats only). Their sizes in bytes follow the layout,
   which the SIGHUPs change, so they are bounded and plotted rather than compared between fifths.
 At the end:
@@ -42,7 +42,7 @@ from render_server import drain_in_background, start_render_server, stop_process
 RATE_HZ = 30
 CUT_EVERY_S, CUT_S, HUP_EVERY_S, SAMPLE_EVERY_S = 30, 3.0, 45, 2.0
 NODE_QUEUE_FRAMES = 3                  # gateway.node_queue_frames, its default: the config leaves it out
-STORE_FRAMES = 3 + 2                   # FrameStore's capacity, the frame on the screens, the one assembling
+STORE_FRAMES = 3 + 5 + 2 + 3           # the store's frames after the one on the screens (node_queue_frames + 5), that one, the one assembling; the decode thread's 2 waiting and 1
 LINK_QUEUE_BYTES = 2**20
 
 
@@ -182,11 +182,12 @@ def main():
             time.sleep(0.2)
         end = job.status()
         # Nothing lost unaccounted: every complete frame went to each node (its mark handed to MPI) or was
-        # dropped for it whole, but for the few still queued (gateway.node_queue_frames, 3) as the run ends.
+        # dropped for it whole (its queue full) or withheld (another node's was: every node gets the same
+        # frames), but for the few still queued (gateway.node_queue_frames, 3) as the run ends.
         for n in end["nodes"]:
-            unaccounted = end["frames"]["complete"] - n["frames_sent"] - n["frames_dropped"]
+            unaccounted = end["frames"]["complete"] - n["frames_sent"] - n["frames_dropped"] - n["frames_withheld"]
             problems.check(0 <= unaccounted <= 4, f"node {n['rank']}: {end['frames']['complete']} frames complete, {n['frames_sent']} sent, "
-                                                  f"{n['frames_dropped']} dropped: {unaccounted} unaccounted for")
+                                                  f"{n['frames_dropped']} dropped, {n['frames_withheld']} withheld: {unaccounted} unaccounted for")
         code = job.stop()
         problems.check(code == 0, f"hrr-launch exited {code}")
 

@@ -19,6 +19,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
                          {"bytes_sent", n.bytes_sent},
                          {"frames_sent", n.frames_sent},
                          {"frames_dropped", n.frames_dropped},
+                         {"frames_withheld", n.frames_withheld},
                          {"queue", {{"frames", n.queue_frames}, {"bytes", n.queue_bytes}}},
                          {"held", r ? json{{"frames", r->frames_held}, {"bytes", r->bytes_held}} : json(nullptr)},
                          {"local_fps", r ? json(r->local_fps) : json(nullptr)},

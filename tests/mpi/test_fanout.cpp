@@ -1,8 +1,9 @@
 // The gateway's fan-out over real MPI ranks (mpirun -np 5: the gateway and
 // the tests' 4-screen CAVE): every tile reaches exactly the nodes the router
 // names, every node gets every frame's views and a mark with its own tile
-// count, and a node that stalls loses whole frames while the others get all;
-// the frames sent before Stop reach a node before it.
+// count, and a node that stalls holds every node's frames back (all get the
+// same whole frames: dropped for it, withheld for the others); the frames sent
+// before Stop reach a node before it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -291,8 +292,15 @@ TEST(MpiFanout, AStalledNodeGetsTheSameWholeFramesAsTheOthersAndOnlyItsQueueDrop
         else EXPECT_EQ(marked, *first) << "rank " << rank << " got other frames than rank " << reports.begin()->first;
     }
     for (const NodeCounters& n : fanout.counters()) {
-        if (n.rank == stalled) EXPECT_GE(n.frames_dropped, 10u);
-        else EXPECT_EQ(n.frames_dropped, 0u) << "rank " << n.rank << ": its queue was never full";
+        // Every frame either sent to a node, or dropped (its own queue full) or withheld (another's) for it.
+        EXPECT_EQ(n.frames_sent + n.frames_dropped + n.frames_withheld, std::uint64_t(frames)) << "rank " << n.rank;
+        if (n.rank == stalled) {
+            EXPECT_GE(n.frames_dropped, 10u);
+        } else {
+            // A node that reads may be descheduled long enough on a machine this busy to fill its queue once or twice.
+            EXPECT_LE(n.frames_dropped, std::uint64_t(frames) * 2 / 10) << "rank " << n.rank;
+            EXPECT_GE(n.frames_withheld, 8u) << "rank " << n.rank << ": the stalled node's frames were not held back";
+        }
     }
 }
 

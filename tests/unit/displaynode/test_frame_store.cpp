@@ -192,6 +192,13 @@ TEST(FrameStore, KeepsTheFramesAfterTheOneOnTheScreensAndNoneBeforeIt) {
     store.pin(6);
     EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{6, 7}));
     EXPECT_EQ(store.frame(6)->view(0)->color.at(0, 0).r, 6);
+    store.pin(9);  // not a frame it has: nothing changes
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{6, 7}));
+    ASSERT_TRUE(s.whole(8, 8, 8));
+    ASSERT_TRUE(s.whole(9, 9, 9));
+    ASSERT_TRUE(s.whole(10, 10, 10));
+    ASSERT_TRUE(s.whole(11, 11, 11));
+    EXPECT_EQ(store.complete_numbers(), (std::vector<std::uint64_t>{6, 9, 10, 11})) << "6 still on the screens";
 }
 
 TEST(FrameStore, ATileThatDoesNotDecodeRefusesItsFrame) {

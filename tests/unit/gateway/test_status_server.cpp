@@ -96,7 +96,7 @@ TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {
     protocol::cluster::NodeStats said;
     said.frames_held = 4;
     said.bytes_held = 3u << 20;
-    const auto j = status_json(c, g, {NodeCounters{1, 10, 3, 4, 1000, 7, 0, 0, 0, std::nullopt}, NodeCounters{3, 20, 0, 0, 2000, 7, 1, 2, 640, said}});
+    const auto j = status_json(c, g, {NodeCounters{1, 10, 3, 4, 1000, 7, 0, 5, 0, 0, std::nullopt}, NodeCounters{3, 20, 0, 0, 2000, 7, 1, 0, 2, 640, said}});
     for (const char* key : {"uptime_s", "layout", "link", "frames", "latency_ms", "tiles", "tracking", "nodes"}) EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_EQ(j["link"]["state"], "up");
     EXPECT_EQ(j["link"]["bytes_in"], 1234);
@@ -106,6 +106,7 @@ TEST(StatusJson, HasTheFieldsOfTheOperatorsContract) {
     EXPECT_EQ(j["tiles"]["left_out"], 3);
     EXPECT_EQ(j["nodes"][1]["screens"], nlohmann::json::array({"right"}));
     EXPECT_EQ(j["nodes"][1]["frames_dropped"], 1);
+    EXPECT_EQ(j["nodes"][0]["frames_withheld"], 5) << "not sent to it for another node's full queue";
     EXPECT_EQ(j["nodes"][0]["tiles_left_out"], 4) << "left out per node, beside the gateway's total";
     EXPECT_EQ(j["nodes"][0]["tiles_resent"], 3) << "UNCHANGED tiles the node did not hold, sent whole";
     // The queues between the processes: the link's send queue, the gateway's per node, the node's store.

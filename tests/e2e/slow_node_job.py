@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""A node slower than the remote, end to end: the render server, the gateway and three display nodes by
+`hrr-launch --local` at 30 Hz, the head orbiting, so that the remote sends new frames at its own rate.
+One node is kept slow for 8 s: it runs 5 ms in every 100 (SIGSTOP and SIGCONT), far slower than the
+frames come. The screens must still show new frames all that time, every node the same one at every tick:
+the slow node sets the pace of the frames, never stops them. (Before 2026-12-18 the nodes held one frame
+for as long as one of them was slow: the gateway dropped other frames for each node, and the nodes never
+again had one in common.) The gateway counts the frames it held back for the others (`frames_withheld`).
+
+usage: slow_node_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
+import os
+import signal
+import sys
+import tempfile
+import time
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, "..", "support"))
+from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
+from job_checks import Problems, check_swap_agreement  # noqa: E402
+from render_server import start_render_server, stop_process  # noqa: E402
+
+launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
+RATE_HZ = 30
+SLOW_S, RUN_MS, PERIOD_MS = 8.0, 5, 100
+problems = Problems()
+check = problems.check
+
+work = tempfile.mkdtemp(prefix="hrr-slow-node-")
+job = server = None
+try:
+    server, server_port = start_render_server(render_server)
+    config = {
+        "version": 1,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{server_port}", "reconnect_ms": [100, 400]},
+        "views": {"layout": "screens"},
+        "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]},
+        "tracking": {"source": "scripted", "head": [0, 1.2, 0.3], "script": {"path": "orbit", "period_s": 4, "radius_m": 0.3}},
+        "display": {"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv"},
+        **front_wall(3, 320),
+        "status": {"listen": "127.0.0.1:0"},
+    }
+    job = ClusterJob(launcher, write_config(work, config), work)
+    job.wait_until(lambda s: s["frames"]["complete"] >= 10 and all(n["presented_frame"] for n in s["nodes"]), 60,
+                   "ten frames and a frame on every node")
+    slow = job.ranks()[3]
+    before = job.status()
+    shown = set()
+    end = time.monotonic() + SLOW_S
+    next_sample = time.monotonic()
+    try:
+        while time.monotonic() < end:
+            os.kill(slow, signal.SIGCONT)
+            time.sleep(RUN_MS / 1000)
+            os.kill(slow, signal.SIGSTOP)
+            time.sleep((PERIOD_MS - RUN_MS) / 1000)
+            if time.monotonic() >= next_sample:  # the frame node 1 shows, as it reports it (about once a second)
+                shown.add(job.status()["nodes"][0]["presented_frame"])
+                next_sample += 1.0
+    finally:
+        os.kill(slow, signal.SIGCONT)
+    after = job.status()
+    remote = after["frames"]["complete"] - before["frames"]["complete"]
+    check(remote >= 20, f"the remote completed only {remote} frames in {SLOW_S:.0f} s: the test did not outrun the slow node")
+    # Node 1 reports once a second: about 8 samples, each of them a newer frame where the frames move on.
+    check(len(shown) >= 4, f"node 1 showed {sorted(shown)} in the {SLOW_S:.0f} s node 3 was slow: the frames stood still")
+    withheld = sum(n["frames_withheld"] for n in after["nodes"]) - sum(n["frames_withheld"] for n in before["nodes"])
+    dropped = after["nodes"][2]["frames_dropped"] - before["nodes"][2]["frames_dropped"]
+    check(dropped > 0, f"no frame dropped for the slow node: it kept up ({after['nodes'][2]})")
+    job.wait_until(lambda s: all(n["presented_frame"] > after["frames"]["complete"] for n in s["nodes"]), 15,
+                   "every node showing a frame newer than any while node 3 was slow")
+    print(f"node 3 at {RUN_MS} ms in {PERIOD_MS} for {SLOW_S:.0f} s: the remote completed {remote} frames, node 1 showed "
+          f"{len(shown)} different ones in its reports meanwhile; {dropped} frames dropped for node 3, {withheld} withheld from the others",
+          flush=True)
+    code = job.stop()
+    check(code == 0, f"hrr-launch exited {code}")
+    check_swap_agreement(problems, work, (1, 2, 3), 100)
+finally:
+    if job:
+        job.stop()
+    stop_process(server)
+
+problems.verdict("slow node: survived", job.log if job else ())
