@@ -138,12 +138,6 @@ void NodeAgent::absorb_decoded() {
 
 void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     absorb_decoded();  // a frame decoded since the last message counts in this tick's agreement
-    const auto now = Clock::now();
-    ++figures_.ticks;
-    if (tick.flags & cluster::tick_flag::link_up) link_down_since_.reset();
-    else if (!link_down_since_) link_down_since_ = now;
-    const bool link_down_long =
-        link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
     // The barrier keeps the swaps in lockstep and says which frame every node has complete: shown from the next tick.
     // Rounds are counted in ticks: a node that missed ticks (the gateway sends a slow node only its newest)
     // arrives once for each, so its k-th arrival still meets every other node's k-th; and first, before it
@@ -155,6 +149,12 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
         if (r) take_agreed(*r);
     }
     last_tick_ = std::max(last_tick_, tick.tick);
+    const auto now = Clock::now();  // after those rounds, which may have waited
+    ++figures_.ticks;
+    if (tick.flags & cluster::tick_flag::link_up) link_down_since_.reset();
+    else if (!link_down_since_) link_down_since_ = now;
+    const bool link_down_long =
+        link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
     const auto drawing = Clock::now();
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are

@@ -294,9 +294,11 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND
   set_tests_properties(e2e.a_moving_head_a_restarted_server_and_a_slow_node PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "faults: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # A node kept slower than the remote for 8 s: the screens still show new frames, the same on every node.
+  # A pace (frames a second) is judged on the release build only, as the CPU-use figures are (label cpu_use):
+  # under ASan the nodes and the remote run at a third of it, and the slow node slower still.
   add_test(NAME e2e.a_node_slower_than_the_remote_slows_the_frames_and_never_stops_them
            COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slow_node_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
-  set_tests_properties(e2e.a_node_slower_than_the_remote_slows_the_frames_and_never_stops_them PROPERTIES LABELS "mpi;e2e" TIMEOUT 300
+  set_tests_properties(e2e.a_node_slower_than_the_remote_slows_the_frames_and_never_stops_them PROPERTIES LABELS "mpi;e2e;cpu_use" TIMEOUT 300
                        RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "slow node: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # A still head over the playing motorbike (most tiles UNCHANGED), one node stopped for 2.5 s so that its
   # queue drops frames: it gets the next frame whole, and every node shows new frames again.

@@ -55,7 +55,8 @@ std::vector<std::size_t> GlEyeReprojection::indexes_of(const EyeContent& content
 std::vector<std::size_t> GlEyeReprojection::layers_for(const EyeContent& content, const std::vector<std::size_t>& indexes) {
     const DecodedFrame* frame = content.frame.get();
     if (frame && !same_frame(frame_, content.frame)) {
-        gpu_->forget(frame->views.size());
+        // As many layers as this node drew of the frame before (a `screens` node draws its own views only).
+        gpu_->forget(std::max<std::size_t>(layers_given_, 1));
         frame_ = content.frame;
         layer_of_.assign(frame->views.size(), std::nullopt);
         layers_given_ = 0;

@@ -497,9 +497,13 @@ struct GlReprojector::Resources {
                 w = std::max(w, l.width);
                 h = std::max(h, l.height);
             }
-        // As many layers as the frame will want (forget() says), so that its eyes' uploads do not make them again each.
-        const int n = int(std::max(next.size(), planned_layers));
-        const std::uint64_t needed = std::uint64_t(w) * std::uint64_t(h) * std::uint64_t(n) * (sizeof(float) + sizeof(Rgba8));
+        // As many layers as the frame will want (forget() says), so that its eyes' uploads do not make them again
+        // each; no more than those held where the plan would not fit the budget.
+        const auto bytes_for = [&](std::size_t layers) { return std::uint64_t(w) * std::uint64_t(h) * std::uint64_t(layers) * (sizeof(float) + sizeof(Rgba8)); };
+        std::size_t layers_wanted = std::max(next.size(), planned_layers);
+        if (bytes_for(layers_wanted) > max_array_bytes) layers_wanted = next.size();
+        const int n = int(layers_wanted);
+        const std::uint64_t needed = bytes_for(layers_wanted);
         const std::uint64_t allocated =
             std::uint64_t(array_width) * std::uint64_t(array_height) * std::uint64_t(array_layers) * (sizeof(float) + sizeof(Rgba8));
         if (needed > max_array_bytes) {  // views of shapes too mixed to share an array: none of this upload is held
@@ -721,6 +725,7 @@ bool GlReprojector::draw_asis(std::size_t layer, Rgba8 background) {
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);
     glUseProgram(0);
+    glEnable(GL_DEPTH_TEST);  // as the other draws leave it
     check("drawing a view as it is");
     return true;
 }

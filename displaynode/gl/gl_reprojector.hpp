@@ -50,8 +50,9 @@ public:
     // Only these views, into layers 0, 1, … in their order.
     void upload(std::span<const DecodedView* const> views, ThreadPool* pool = nullptr);
     bool holds(std::size_t layer) const;
-    // No layer held (a new frame), and room for `layers_to_come` layers to be made at the next upload: a
-    // frame's eyes then upload into arrays of the same size, never making them again one layer at a time.
+    // No layer held (a new frame), and room for `layers_to_come` layers to be made at the next upload (fewer
+    // where that would not fit the arrays' budget): a frame's eyes then upload into arrays of the same size,
+    // not making them again one layer at a time.
     void forget(std::size_t layers_to_come = 0);
     // A layer into the target. False, nothing drawn, where Reprojector::reproject would refuse its view
     // (singular or non-finite matrices), or the layer is not held; true for a view with no pixels.
