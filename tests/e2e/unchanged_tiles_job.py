@@ -17,7 +17,7 @@ import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
-from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
+from cluster_job import MOTORBIKE_BEFORE_THE_WALL, ClusterJob, motorbike_wall_config, write_config  # noqa: E402
 from job_checks import Problems, check_swap_agreement  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
@@ -30,18 +30,14 @@ work = tempfile.mkdtemp(prefix="hrr-unchanged-")
 job = server = None
 try:
     server, server_port = start_render_server(render_server)
-    config = {
-        "version": 1,
-        "remote": {"role": "connect", "address": f"127.0.0.1:{server_port}", "reconnect_ms": [100, 400], "heartbeat_ms": 250},
-        "views": {"layout": "screens"},
-        "codecs": {"tile_size": 64},  # 25 tiles a screen: the wheels' few change, the rest are UNCHANGED or background
-        "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1], "play_fps": 8},
-        "tracking": {"source": "static", "head": [0, 1.2, 0.3]},
-        "gateway": {"node_queue_frames": 2},
-        "display": {"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv"},
-        **front_wall(3, 320),
-        "status": {"listen": "127.0.0.1:0"},
-    }
+    config = motorbike_wall_config(
+        server_port, 3, 320,
+        codecs={"tile_size": 64},  # 25 tiles a screen: the wheels' few change, the rest are UNCHANGED or background
+        scene={"to_room": MOTORBIKE_BEFORE_THE_WALL, "play_fps": 8},
+        tracking={"source": "static", "head": [0, 1.2, 0.3]},
+        gateway={"node_queue_frames": 2},
+        display={"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv"})
+    config["remote"]["heartbeat_ms"] = 250
     job = ClusterJob(launcher, write_config(work, config), work)
     job.wait_until(lambda s: s["frames"]["complete"] >= 4 and all(n["presented_frame"] for n in s["nodes"]), 60,
                    "four frames and a frame on every node")

@@ -21,6 +21,25 @@ def front_wall(count, size):
     return {"nodes": [{"rank": i + 1} for i in range(count)], "screens": screens}
 
 
+# scene.to_room that puts the render server's motorbike before front_wall()'s screens, seen from a head at [0, 1.2, 0.3].
+MOTORBIKE_BEFORE_THE_WALL = [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]
+
+
+def motorbike_wall_config(server_port, count, size, **sections):
+    """A job's config: the render server on `server_port` (loopback), its motorbike before front_wall(count, size),
+    the `screens` layout, the status page on a port of the kernel's choice; `sections` add or replace top-level ones."""
+    config = {
+        "version": 1,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{server_port}", "reconnect_ms": [100, 400]},
+        "views": {"layout": "screens"},
+        "scene": {"to_room": MOTORBIKE_BEFORE_THE_WALL},
+        **front_wall(count, size),
+        "status": {"listen": "127.0.0.1:0"},
+    }
+    config.update(sections)
+    return config
+
+
 def write_config(work, config, name="cluster.json"):
     """The config as a file in `work`, replaced whole (a SIGHUP never reads half of it); its path."""
     path = os.path.join(work, name)
