@@ -4,7 +4,10 @@
 // node with display.backend gl spends it at each tick (drawn from the frame's textures, the eye's colour
 // and depth read back, glReadPixels waiting for the GPU), its jitter (p50, p99 over the repetitions), and
 // the pixels that differ from the CPU's image; and the upload of a frame's view (20 MB, once a frame for
-// all its eyes and ticks: copied into a mapped pixel buffer on the pool, then into the texture array) in MB/s. On a machine without a GPU
+// all its eyes and ticks: copied into a mapped pixel buffer on the pool, then into the texture array) in MB/s.
+// Then the first tick of each new frame as a node draws it (GlEyeReprojection, points): with the frame's view
+// uploaded at that tick, and uploaded ahead on the upload thread as the frame completed (the time that
+// takes beside it). On a machine without a GPU
 // this is Mesa's llvmpipe on the CPU cores: the figures say what the path costs there, not what a GPU would.
 // JSON on stdout.
 #include <algorithm>
@@ -16,6 +19,7 @@
 
 #include "bench/cfd_input.hpp"
 #include "common/math/camera.hpp"
+#include "displaynode/gl/gl_eye_reprojection.hpp"
 #include "displaynode/gl/gl_reprojector.hpp"
 #include "displaynode/gl/headless_gl.hpp"
 #include "displaynode/reprojection.hpp"
@@ -116,6 +120,35 @@ int main(int argc, char** argv) {
                     figures(gpu_ms).c_str(), figures(cpu_ms).c_str(), differ, size * size);
         first = false;
     }
-    std::printf("\n]}\n");
+    std::printf("\n],\n");
+
+    // New frames, as the node gets them: a frame of its own each (the view's copy made outside the timed part).
+    displaynode::gl::GlEyeReprojection eye(pool);
+    std::vector<double> at_eye, ahead, ahead_upload;
+    std::uint64_t number = 0;
+    for (int r = -1; r < repetitions; ++r)
+        for (const bool upload_ahead : {false, true}) {
+            auto frame = std::make_shared<displaynode::DecodedFrame>();
+            frame->number = ++number;
+            frame->views.push_back(source);
+            const displaynode::DecodedView* own[] = {&frame->views[0]};
+            if (upload_ahead) {
+                const auto start = Clock::now();
+                eye.prepare(frame);
+                if (!eye.uploads_done_within(std::chrono::seconds(60))) {
+                    std::fprintf(stderr, "gl_reproject_bench: an upload ahead took over 60 s\n");
+                    return 1;
+                }
+                if (r >= 0) ahead_upload.push_back(ms_since(start));
+            }
+            const auto start = Clock::now();
+            displaynode::ReprojectionTarget t{color.view(), depth.view(), target};
+            eye.draw({frame, own, displaynode::Splat::point, background, nullptr, math::identity()}, t);
+            if (r >= 0) (upload_ahead ? ahead : at_eye).push_back(ms_since(start));
+        }
+    std::printf(" \"new_frame_first_tick\": {\"method\": \"points\", \"uploaded_at_the_tick_ms\": %s, \"uploaded_ahead_ms\": %s, "
+                "\"upload_ahead_ms\": %s, \"frames_uploaded_ahead\": %llu}\n}\n",
+                figures(at_eye).c_str(), figures(ahead).c_str(), figures(ahead_upload).c_str(),
+                static_cast<unsigned long long>(eye.uploads_ahead().uploaded));
     return 0;
 }

@@ -33,6 +33,14 @@ def main():
         g, c = m["gpu_ms"], m["cpu_ms"]
         lines.append(f"| {m['method']} | {g['p50']:.1f} | {g['p99']:.1f} | {g['min']:.1f}–{g['max']:.1f} | {c['p50']:.1f} | "
                      f"{m['pixels_differing']} of {m['pixels']} ({100 * m['pixels_differing'] / m['pixels']:.2f} %) |")
+    n = r.get("new_frame_first_tick")
+    if n:
+        t, h, w = n["uploaded_at_the_tick_ms"], n["uploaded_ahead_ms"], n["upload_ahead_ms"]
+        lines += ["",
+                  f"The first tick of a new frame as a node draws it ({n['method']}, one eye): its view uploaded at that tick "
+                  f"{t['p50']:.1f} ms p50, {t['p99']:.1f} ms p99 ({t['min']:.1f}–{t['max']:.1f}); uploaded ahead on the upload thread as the "
+                  f"frame completed {h['p50']:.1f} ms p50, {h['p99']:.1f} ms p99 ({h['min']:.1f}–{h['max']:.1f}), the upload ahead taking "
+                  f"{w['p50']:.1f} ms p50 ({w['min']:.1f}–{w['max']:.1f}) off the frame loop ({n['frames_uploaded_ahead']} frames)."]
     replace_section(a.results, "gl_reproject_bench", "Reprojection on the GPU (`bench/gl_reproject_bench`)", "\n".join(lines))
     print("\n".join(lines))
 

@@ -12,7 +12,7 @@ endif()
 # where there is no GPU). Built where the GL packages are (./run installs them), left out cleanly where not.
 find_package(OpenGL COMPONENTS OpenGL EGL)
 if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
-  add_library(hrr_displaynode_gl gl/headless_gl.cpp gl/gl_program.cpp gl/gl_reprojector.cpp gl/gl_eye_reprojection.cpp)
+  add_library(hrr_displaynode_gl gl/headless_gl.cpp gl/gl_program.cpp gl/gl_view_layers.cpp gl/gl_reprojector.cpp gl/gl_frame_uploader.cpp gl/gl_eye_reprojection.cpp)
   target_link_libraries(hrr_displaynode_gl PUBLIC hrr_displaynode_core PRIVATE OpenGL::OpenGL OpenGL::EGL hrr_warnings)
   # Windows on monitors (GLFW), where its package is.
   find_package(glfw3 3.3 QUIET)

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <span>
+#include <string>
 
 #include "common/concurrency/thread_pool.hpp"
 #include "common/math/mat4.hpp"
@@ -37,6 +38,11 @@ public:
     // where it has no surface (screen_image.hpp's draw_asis, which the CPU's is); the background where there is
     // no view. The local layer is not drawn.
     virtual void draw_asis(const EyeContent& content, ImageView<Rgba8> out) = 0;
+    // A frame complete on this node, which the nodes may agree on next: a backend may make ready what it
+    // will draw of it (the GPU uploads it, off the frame loop). Never waits for that work.
+    virtual void prepare(const std::shared_ptr<const DecodedFrame>& /*frame*/) {}
+    // What it did, for the node's log when it stops (empty where there is nothing to say).
+    virtual std::string summary() const { return {}; }
 };
 
 class CpuEyeReprojection final : public EyeReprojection {

@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
             spdlog::info("rank {}: stopped after {} swaps ({} late, {} of an unchanged image, {} round(s) of images for the status page), "
                          "presenting frame {}",
                          comms.rank(), f.swaps, f.late_swaps, f.redraws_skipped, f.image_rounds, f.presented_frame);
+            if (const std::string done = reprojection->summary(); !done.empty()) spdlog::info("rank {}: {}", comms.rank(), done);
         }
         return result;
     } catch (const std::exception& e) {

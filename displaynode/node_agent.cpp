@@ -123,6 +123,7 @@ void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signa
 void NodeAgent::absorb_decoded() {
     for (DecodeThread::Result& r : decoder_.take_done()) {
         if (r.frame) {
+            reprojection_.prepare(r.frame);  // the GPU's upload begins now, not once the nodes agree on it
             store_.add_decoded(std::move(r.frame));
         } else {
             store_.count_lost();

@@ -205,6 +205,9 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
     if(TARGET hrr_displaynode_gl)
       # display.backend gl, headless (llvmpipe here), the local layer composited on the GPU: the same screens as the CPU's.
       hrr_gateway_job(mpi.display_nodes_reproject_on_the_gpu_as_on_the_cpu hrr-displaynode agents-still-gl:adaptive+local gl)
+      # The head moving: each node uploads its frames to the GPU ahead, off its frame loop, and swaps in lockstep.
+      # Its rate is judged (lockstep ticks at 30 Hz): on the release build only, as a CPU-use figure is.
+      hrr_gateway_job(mpi.display_nodes_upload_frames_to_the_gpu_ahead hrr-displaynode agents-gl:adaptive gl cpu_use)
     endif()
   endif()
 endif()

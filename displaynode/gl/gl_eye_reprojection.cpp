@@ -22,22 +22,41 @@ private:
     HeadlessGl& context_;
 };
 
-bool same_frame(const std::weak_ptr<const DecodedFrame>& a, const std::shared_ptr<const DecodedFrame>& b) {
-    // By owner: a weak_ptr keeps its control block, so a new frame at the old one's address is still another.
-    return !a.owner_before(b) && !b.owner_before(a);
-}
-
 }  // namespace
 
 GlEyeReprojection::GlEyeReprojection(ThreadPool& pool) : pool_(pool) {
     Current current(context_);
     renderer_ = context_.renderer();
     gpu_.emplace();
+    staging_.emplace();
+    uploader_.emplace(context_);
 }
 
 GlEyeReprojection::~GlEyeReprojection() {
-    Current current(context_);  // the GPU's objects are deleted in their context
+    Current current(context_);  // the GPU's objects are deleted in their context (or one sharing them)
+    shown_.reset();
+    uploader_.reset();
+    staging_.reset();
     gpu_.reset();
+}
+
+std::string GlEyeReprojection::summary() const {
+    const UploaderCounters c = uploader_->counters();
+    return "GPU uploads: " + std::to_string(c.uploaded) + " frame(s) uploaded ahead (" + std::to_string(c.replaced) + " replaced by a newer before their upload, " +
+           std::to_string(c.failed) + " failed), " + std::to_string(views_uploaded_) + " view(s) uploaded at the eye";
+}
+
+void GlEyeReprojection::prepare(const std::shared_ptr<const DecodedFrame>& frame) {
+    if (!frame || !shown_ || shown_->is(frame)) return;
+    // The views this node drew of the frame shown, in the order of their layers.
+    std::vector<std::size_t> views(shown_->layers_given, 0);
+    std::size_t found = 0;
+    for (std::size_t i = 0; i < shown_->layer_of.size(); ++i)
+        if (const auto& layer = shown_->layer_of[i]; layer && *layer < views.size()) {
+            views[*layer] = i;
+            ++found;
+        }
+    if (found == views.size()) uploader_->prepare(frame, std::move(views));
 }
 
 std::vector<std::size_t> GlEyeReprojection::indexes_of(const EyeContent& content) {
@@ -54,28 +73,36 @@ std::vector<std::size_t> GlEyeReprojection::indexes_of(const EyeContent& content
 
 std::vector<std::size_t> GlEyeReprojection::layers_for(const EyeContent& content, const std::vector<std::size_t>& indexes) {
     const DecodedFrame* frame = content.frame.get();
-    if (frame && !same_frame(frame_, content.frame)) {
-        // As many layers as this node drew of the frame before (a `screens` node draws its own views only).
-        gpu_->forget(std::max<std::size_t>(layers_given_, 1));
-        frame_ = content.frame;
-        layer_of_.assign(frame->views.size(), std::nullopt);
-        layers_given_ = 0;
+    if (!frame) return {};
+    if (!shown_ || !shown_->is(content.frame)) {
+        std::unique_ptr<PreparedFrame> next = uploader_->take(content.frame);
+        if (next) {
+            next->layers->ready();  // this context's GPU waits for the upload thread's transfer
+        } else {
+            next = uploader_->take_free();
+            if (!next) next = std::make_unique<PreparedFrame>();
+            if (!next->layers) next->layers = std::make_unique<GlViewLayers>();
+            // As many layers as this node drew of the frame before (a `screens` node draws its own views only).
+            next->layers->forget(std::max<std::size_t>(shown_ ? shown_->layers_given : 0, 1));
+            next->frame = content.frame;
+            next->layer_of.assign(frame->views.size(), std::nullopt);
+            next->layers_given = 0;
+        }
+        uploader_->give_back(std::move(shown_));
+        shown_ = std::move(next);
     }
     std::vector<std::size_t> layers;
-    for (const std::size_t i : indexes) {
-        if (!layer_of_[i]) layer_of_[i] = layers_given_++;
-        layers.push_back(*layer_of_[i]);
-    }
+    for (const std::size_t i : indexes) layers.push_back(shown_->layer(i));
     // What this eye needs and the layers do not hold. Twice at most: an upload that had to make the arrays
     // larger (a view larger than the frame's first ones) loses the layers it did not write, and the second
     // writes those into arrays that fit every layer held (it makes them again only to grow, never to shrink).
     for (int pass = 0; pass < 2; ++pass) {
         std::vector<GlReprojector::LayerUpload> uploads;
         for (std::size_t k = 0; k < layers.size(); ++k)
-            if (!gpu_->holds(layers[k])) uploads.push_back({layers[k], &frame->views[indexes[k]]});
+            if (!shown_->layers->holds(layers[k])) uploads.push_back({layers[k], &frame->views[indexes[k]]});
         if (uploads.empty()) break;
-        gpu_->upload(uploads, &pool_);
-        for (const auto& u : uploads) views_uploaded_ += gpu_->holds(u.layer);
+        shown_->layers->upload(uploads, *staging_, &pool_);
+        for (const auto& u : uploads) views_uploaded_ += shown_->layers->holds(u.layer);
     }
     return layers;
 }
@@ -95,7 +122,7 @@ void GlEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& targ
         if (content.local) content.local->draw(target, content.head, pool_);
         return;
     }
-    for (const std::size_t layer : layers_for(content, indexes)) gpu_->draw(layer, content.splat);
+    for (const std::size_t layer : layers_for(content, indexes)) gpu_->draw(*shown_->layers, layer, content.splat);
     if (content.local) gpu_->draw(content.local->project(target, content.head));
     gpu_->read(target.color, target.depth);
 }
@@ -109,9 +136,12 @@ void GlEyeReprojection::draw_asis(const EyeContent& content, ImageView<Rgba8> ou
         protocol::ViewSpec spec = view->view.spec;
         spec.width = std::uint16_t(out.width);
         spec.height = std::uint16_t(out.height);
-        if (gpu_->begin(spec, content.background) && gpu_->draw_asis(layers_for(content, indexes).front(), content.background)) {
-            gpu_->read(out);
-            return;
+        if (gpu_->begin(spec, content.background)) {
+            const std::size_t layer = layers_for(content, indexes).front();  // shown_ is the frame's from here
+            if (gpu_->draw_asis(*shown_->layers, layer, content.background)) {
+                gpu_->read(out);
+                return;
+            }
         }
     }
     // No view (the background), one the GPU does not hold (no depth), or a screen beyond its limits: as the CPU does it.

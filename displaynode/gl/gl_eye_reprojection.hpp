@@ -2,9 +2,10 @@
 // display.backend `gl`: a node's eyes reprojected on the GPU (GlReprojector) in a headless context of its
 // own, the local layer drawn into the same target with the same depth test, and read back into the eye's
 // images, where the presenter and the status page take them as from the CPU. Each view of a frame is
-// uploaded once, at the first eye that draws it (a node of the `screens` layout uploads its own screens'
-// views only), into a layer of the GPU's texture arrays that every later eye and tick draws from until the
-// nodes agree on the next frame. Where the GPU cannot take the target (beyond its limits), the eye is the
+// uploaded once into a layer of the GPU's texture arrays that every eye and tick draws from until the
+// nodes agree on the next frame: ahead, as the frame completes on the node (prepare(), GlFrameUploader's
+// thread), the views this node drew of the frame before (a node of the `screens` layout draws its own
+// screens' views only); else, and for a view no eye drew before, at the first eye that draws it. Where the GPU cannot take the target (beyond its limits), the eye is the
 // background and the local layer, drawn on the CPU. `asis` is drawn on the GPU too, from the same layers. Made and used on the node's one drawing thread; the
 // context is current only while an eye is drawn, so that a window's (GLX) can be between draws.
 
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "displaynode/eye_reprojection.hpp"
+#include "displaynode/gl/gl_frame_uploader.hpp"
 #include "displaynode/gl/gl_reprojector.hpp"
 #include "displaynode/gl/headless_gl.hpp"
 
@@ -28,8 +30,13 @@ public:
     ~GlEyeReprojection() override;
     void draw(const EyeContent& content, ReprojectionTarget& target) override;
     void draw_asis(const EyeContent& content, ImageView<Rgba8> out) override;
+    void prepare(const std::shared_ptr<const DecodedFrame>& frame) override;
     std::string renderer() const { return renderer_; }
+    std::string summary() const override;
+    // Views the drawing thread uploaded (those not uploaded ahead), and frames uploaded ahead.
     std::size_t views_uploaded() const { return views_uploaded_; }
+    UploaderCounters uploads_ahead() const { return uploader_->counters(); }
+    bool uploads_done_within(std::chrono::milliseconds limit) const { return uploader_->wait_idle(limit); }
 
 private:
     // Each view's index in its frame (std::invalid_argument where one is not of it).
@@ -41,11 +48,9 @@ private:
     HeadlessGl context_;
     std::string renderer_;
     std::optional<GlReprojector> gpu_;  // made once the context is current
-    // The frame whose views the layers hold, without keeping its images alive; and each of its views' layer,
-    // given in the order the eyes first draw them.
-    std::weak_ptr<const DecodedFrame> frame_;
-    std::vector<std::optional<std::size_t>> layer_of_;
-    std::size_t layers_given_ = 0;
+    std::optional<StagingRing> staging_;  // for the uploads of this thread
+    std::optional<GlFrameUploader> uploader_;
+    std::unique_ptr<PreparedFrame> shown_;  // the layers drawn: the frame the nodes agreed on
     std::size_t views_uploaded_ = 0;
 };
 

@@ -4,6 +4,7 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <cstdio>
 #include <stdexcept>
 #include <vector>
 
@@ -64,5 +65,15 @@ GlProgram::GlProgram(const std::string& what, const std::string& vertex_source, 
 GlProgram::~GlProgram() { glDeleteProgram(program_); }
 
 int GlProgram::uniform(const char* name) const { return glGetUniformLocation(program_, name); }
+
+void check_gl(const char* what) {
+    if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
+        while (glGetError() != GL_NO_ERROR) {
+        }
+        char code[16];
+        std::snprintf(code, sizeof code, "0x%04x", unsigned(error));
+        throw std::runtime_error(std::string("GL reprojection: ") + what + " failed (GL error " + code + ")");
+    }
+}
 
 }  // namespace hrr::displaynode::gl

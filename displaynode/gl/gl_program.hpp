@@ -20,4 +20,8 @@ private:
     unsigned program_ = 0;
 };
 
+// Throws std::runtime_error with GL's error where a call before it failed (out of memory, a size beyond a
+// limit), naming `what`; the error flags cleared.
+void check_gl(const char* what);
+
 }  // namespace hrr::displaynode::gl

@@ -265,83 +265,7 @@ void main() {
 
 math::Mat4 pvm_of(const ViewSpec& s) { return math::multiply(s.projection, math::multiply(s.view, s.model)); }
 
-// Throws with GL's error, where a call before it failed (out of memory, a size beyond a limit).
-void check(const char* what) {
-    if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
-        while (glGetError() != GL_NO_ERROR) {
-        }
-        char code[16];
-        std::snprintf(code, sizeof code, "0x%04x", unsigned(error));
-        throw std::runtime_error(std::string("GL reprojection: ") + what + " failed (GL error " + code + ")");
-    }
-}
-
 static_assert(6ull * (max_view_extent - 1) * (max_view_extent - 1) <= 0x7fffffffull, "a mesh's vertex count fits GLsizei");
-
-// The texture arrays' budget: a frame's own (its most pixels, of colour and depth). Views of mixed
-// shapes in one array could take far more (each layer is the widest by the tallest).
-constexpr std::uint64_t max_array_bytes = FrameStore::max_frame_pixels * (sizeof(float) + sizeof(Rgba8));
-// A staging buffer or the arrays over this and over four times what is needed are made again, smaller.
-constexpr std::uint64_t shrink_above_bytes = std::uint64_t{64} << 20;
-
-// A pixel buffer the CPU writes through a persistent, coherent mapping, and the fence of the last transfer
-// out of it: it is written again only once the GPU has passed that fence.
-struct StagingBuffer {
-    GLuint buffer = 0;
-    std::size_t capacity = 0;
-    std::uint8_t* mapped = nullptr;
-    GLsync fence = nullptr;
-
-    void release() {
-        if (fence) glDeleteSync(fence);
-        fence = nullptr;
-        if (buffer) {
-            if (mapped) glUnmapNamedBuffer(buffer);
-            glDeleteBuffers(1, &buffer);
-        }
-        buffer = 0;
-        capacity = 0;
-        mapped = nullptr;
-    }
-
-    // Once the GPU is done with it, room for `bytes` (made again, smaller, where it is far larger).
-    void prepare(std::size_t bytes) {
-        if (fence) {
-            // The transfer of two uploads ago: long done, unless the GPU is far behind; then this waits, as a full queue must.
-            for (int waited = 0;; ++waited) {
-                const GLenum r = glClientWaitSync(fence, GL_SYNC_FLUSH_COMMANDS_BIT, 1'000'000'000);
-                if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) break;
-                if (r == GL_WAIT_FAILED || waited == 9)
-                    throw std::runtime_error("GL reprojection: the GPU did not finish a texture upload in 10 s");
-            }
-            glDeleteSync(fence);
-            fence = nullptr;
-        }
-        if (bytes <= capacity && !(capacity > shrink_above_bytes && capacity > 4 * bytes)) return;
-        release();
-        const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
-        glGenBuffers(1, &buffer);
-        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, buffer);
-        glBufferStorage(GL_PIXEL_UNPACK_BUFFER, GLsizeiptr(bytes), nullptr, flags);
-        mapped = static_cast<std::uint8_t*>(glMapBufferRange(GL_PIXEL_UNPACK_BUFFER, 0, GLsizeiptr(bytes), flags));
-        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
-        if (!mapped) {
-            release();
-            check("mapping a pixel buffer");
-            throw std::runtime_error("GL reprojection: a pixel buffer of " + std::to_string(bytes) + " bytes could not be mapped");
-        }
-        capacity = bytes;
-        check("a pixel buffer's storage");
-    }
-};
-
-// What a layer of the texture arrays holds: its view's spec and size; held where its images are there to draw
-// (uploaded, and not lost to a reallocation since), empty where the view has no pixels (drawn as nothing).
-struct Layer {
-    ViewSpec spec;
-    int width = 0, height = 0;
-    bool held = false, empty = false;
-};
 
 struct LocalVertex {
     float x, y, depth;
@@ -358,30 +282,22 @@ struct GlReprojector::Resources {
     GlProgram local{"GL local layer", triangles_vertex, mesh_fragment};
     GlProgram asis{"GL asis", over_target_vertex, asis_fragment};
     GLuint vertex_array = 0, framebuffer = 0, color_buffer = 0, depth_buffer = 0;
-    GLuint source_depth = 0, source_color = 0;  // 2D array textures
     GLuint local_array = 0, local_vertices = 0;
     int width = 0, height = 0;
-    int array_width = 0, array_height = 0, array_layers = 0;  // the textures' allocation
-    std::vector<Layer> layers;
-    std::size_t planned_layers = 0;
-    bool fresh_frame = true;  // no upload since forget()
-    std::array<StagingBuffer, 2> staging;
-    std::size_t next_staging = 0;
     std::vector<LocalVertex> local_corners;
+    // The layers of upload(), drawn by draw(layer, splat): for one context alone (tests, benchmarks).
+    GlViewLayers own_layers;
+    StagingRing own_staging;
 
-    int max_target = 0, max_source = 0, max_layers = 0;  // the driver's limits
+    int max_target = 0;  // the driver's limit
 
     Resources() {
-        GLint renderbuffer = 0, texture = 0, viewport[2] = {0, 0}, array = 0;
+        GLint renderbuffer = 0, viewport[2] = {0, 0};
         GLfloat point_sizes[2] = {0, 0};
         glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &renderbuffer);
-        glGetIntegerv(GL_MAX_TEXTURE_SIZE, &texture);
         glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
-        glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &array);
         glGetFloatv(GL_POINT_SIZE_RANGE, point_sizes);
         max_target = std::min({renderbuffer, viewport[0], viewport[1], int(max_view_extent)});
-        max_source = std::min(texture, int(max_view_extent));
-        max_layers = array;
         if (point_sizes[1] < 3.0f)
             throw std::runtime_error("GL reprojection: this driver's points are at most " + std::to_string(point_sizes[1]) +
                                      " pixels; adaptive splats need 3");
@@ -389,8 +305,6 @@ struct GlReprojector::Resources {
         glGenFramebuffers(1, &framebuffer);
         glGenRenderbuffers(1, &color_buffer);
         glGenRenderbuffers(1, &depth_buffer);
-        glGenTextures(1, &source_depth);
-        glGenTextures(1, &source_color);
         glGenVertexArrays(1, &local_array);
         glGenBuffers(1, &local_vertices);
         glBindVertexArray(local_array);
@@ -401,14 +315,11 @@ struct GlReprojector::Resources {
         glEnableVertexAttribArray(1);
         glBindVertexArray(0);
         glBindBuffer(GL_ARRAY_BUFFER, 0);
-        check("making the reprojection's objects");
+        check_gl("making the reprojection's objects");
     }
     ~Resources() {
-        for (StagingBuffer& b : staging) b.release();
         glDeleteBuffers(1, &local_vertices);
         glDeleteVertexArrays(1, &local_array);
-        glDeleteTextures(1, &source_color);
-        glDeleteTextures(1, &source_depth);
         glDeleteRenderbuffers(1, &depth_buffer);
         glDeleteRenderbuffers(1, &color_buffer);
         glDeleteFramebuffers(1, &framebuffer);
@@ -422,7 +333,7 @@ struct GlReprojector::Resources {
         glBindRenderbuffer(GL_RENDERBUFFER, depth_buffer);
         glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
         width = height = 0;  // until the storage is there
-        check("the target's storage");
+        check_gl("the target's storage");
         glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_buffer);
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_buffer);
@@ -432,135 +343,6 @@ struct GlReprojector::Resources {
         height = h;
     }
 
-    // The array textures made w × h × n (what they held is gone).
-    void size_arrays(int w, int h, int n) {
-        array_width = array_height = array_layers = 0;  // until the storage is there
-        for (auto [id, internal, format, type] : {std::tuple{source_depth, GL_R32F, GL_RED, GL_FLOAT},
-                                                  std::tuple{source_color, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE}}) {
-            glBindTexture(GL_TEXTURE_2D_ARRAY, id);
-            glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GLint(internal), w, h, n, 0, GLenum(format), GLenum(type), nullptr);
-            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-            glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, 0);
-        }
-        glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
-        check("the views' texture arrays");
-        array_width = w;
-        array_height = h;
-        array_layers = n;
-    }
-
-    // The views into their layers; the other layers keep what they hold, unless the arrays had to be made
-    // again (then only those of this upload are held). The table changes only once the transfer is issued: on
-    // a throw, no layer is held.
-    void upload(std::span<const GlReprojector::LayerUpload> uploads, ThreadPool* pool) {
-        try {
-            upload_or_throw(uploads, pool);
-        } catch (...) {
-            layers.clear();
-            throw;
-        }
-    }
-
-    void upload_or_throw(std::span<const GlReprojector::LayerUpload> uploads, ThreadPool* pool) {
-        std::vector<Layer> next = layers;
-        struct Copy {
-            std::size_t layer;
-            const DecodedView* view;
-            std::size_t depth_at, color_at;
-        };
-        std::vector<Copy> copies;
-        std::size_t bytes = 0;
-        for (const auto& [layer, view] : uploads) {
-            if (layer >= std::size_t(max_layers)) continue;  // never held: draw() refuses it
-            if (layer >= next.size()) next.resize(layer + 1);
-            Layer& l = next[layer];
-            l.spec = view->view.spec;
-            l.width = view->depth.width();
-            l.height = view->depth.height();
-            l.empty = l.width == 0 || l.height == 0;
-            l.held = !l.empty && l.width <= max_source && l.height <= max_source && view->color.width() == l.width &&
-                     view->color.height() == l.height;
-            if (!l.held) continue;
-            const std::size_t pixels = std::size_t(l.width) * std::size_t(l.height);
-            copies.push_back({layer, view, bytes, bytes + pixels * sizeof(float)});
-            bytes += pixels * (sizeof(float) + sizeof(Rgba8));
-        }
-        if (copies.empty()) {
-            layers = std::move(next);
-            return;
-        }
-        // The arrays as large as the layers held need: made again where they are smaller, or far larger.
-        int w = 1, h = 1;
-        for (const Layer& l : next)
-            if (l.held) {
-                w = std::max(w, l.width);
-                h = std::max(h, l.height);
-            }
-        // As many layers as the frame will want (forget() says), so that its eyes' uploads do not make them again
-        // each; no more than those held where the plan would not fit the budget.
-        const auto bytes_for = [&](std::size_t layers) { return std::uint64_t(w) * std::uint64_t(h) * std::uint64_t(layers) * (sizeof(float) + sizeof(Rgba8)); };
-        std::size_t layers_wanted = std::max(next.size(), planned_layers);
-        if (bytes_for(layers_wanted) > max_array_bytes) layers_wanted = next.size();
-        const int n = int(layers_wanted);
-        const std::uint64_t needed = bytes_for(layers_wanted);
-        const std::uint64_t allocated =
-            std::uint64_t(array_width) * std::uint64_t(array_height) * std::uint64_t(array_layers) * (sizeof(float) + sizeof(Rgba8));
-        if (needed > max_array_bytes) {  // views of shapes too mixed to share an array: none of this upload is held
-            for (const Copy& c : copies) next[c.layer].held = false;
-            layers = std::move(next);
-            return;
-        }
-        // Smaller only at a frame's first upload: its later ones must not lose what its earlier ones wrote.
-        const bool shrink = fresh_frame && allocated > shrink_above_bytes && allocated > 4 * needed;
-        fresh_frame = false;
-        if (w > array_width || h > array_height || n > array_layers || shrink) {
-            size_arrays(w, h, n);
-            for (Layer& l : next) l.held = false;  // what the old arrays held is gone
-            for (const Copy& c : copies) next[c.layer].held = true;
-        }
-        StagingBuffer& buffer = staging[next_staging];
-        next_staging = (next_staging + 1) % staging.size();
-        buffer.prepare(bytes);
-        // The copy into the mapped buffer, a band of every view's rows a task.
-        auto copy = [&](std::size_t band, std::size_t bands) {
-            for (const Copy& c : copies) {
-                const Layer& l = next[c.layer];
-                const auto depth = c.view->depth.view();
-                const auto color = c.view->color.view();
-                const int y0 = int(band * std::size_t(l.height) / bands), y1 = int((band + 1) * std::size_t(l.height) / bands);
-                for (int y = y0; y < y1; ++y) {
-                    std::memcpy(buffer.mapped + c.depth_at + std::size_t(y) * std::size_t(l.width) * sizeof(float), depth.row(y),
-                                std::size_t(l.width) * sizeof(float));
-                    std::memcpy(buffer.mapped + c.color_at + std::size_t(y) * std::size_t(l.width) * sizeof(Rgba8), color.row(y),
-                                std::size_t(l.width) * sizeof(Rgba8));
-                }
-            }
-        };
-        if (pool && pool->parallelism() > 1) {
-            const std::size_t bands = pool->parallelism();
-            pool->parallel_for(bands, [&](std::size_t band) { copy(band, bands); });
-        } else {
-            copy(0, 1);
-        }
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, buffer.buffer);
-        for (const Copy& c : copies) {
-            const Layer& l = next[c.layer];
-            glBindTexture(GL_TEXTURE_2D_ARRAY, source_depth);
-            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(c.layer), l.width, l.height, 1, GL_RED, GL_FLOAT,
-                            reinterpret_cast<const void*>(c.depth_at));
-            glBindTexture(GL_TEXTURE_2D_ARRAY, source_color);
-            glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, GLint(c.layer), l.width, l.height, 1, GL_RGBA, GL_UNSIGNED_BYTE,
-                            reinterpret_cast<const void*>(c.color_at));
-        }
-        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
-        glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
-        buffer.fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
-        check("uploading views");
-        layers = std::move(next);
-    }
 };
 
 GlReprojector::GlReprojector() : gl_(std::make_unique<Resources>()) {}
@@ -579,22 +361,22 @@ bool GlReprojector::begin(const ViewSpec& target, Rgba8 background) {
     return true;
 }
 
-void GlReprojector::upload(std::span<const LayerUpload> uploads, ThreadPool* pool) { gl_->upload(uploads, pool); }
+void GlReprojector::upload(std::span<const LayerUpload> uploads, ThreadPool* pool) { gl_->own_layers.upload(uploads, gl_->own_staging, pool); }
 
 void GlReprojector::upload(std::span<const DecodedView* const> views, ThreadPool* pool) {
     std::vector<LayerUpload> uploads;
     for (std::size_t i = 0; i < views.size(); ++i) uploads.push_back({i, views[i]});
     forget(views.size());
-    gl_->upload(uploads, pool);
+    upload(uploads, pool);
 }
 
-bool GlReprojector::holds(std::size_t layer) const { return layer < gl_->layers.size() && gl_->layers[layer].held; }
+bool GlReprojector::holds(std::size_t layer) const { return gl_->own_layers.holds(layer); }
 
-void GlReprojector::forget(std::size_t layers_to_come) {
-    gl_->layers.clear();
-    gl_->fresh_frame = true;
-    gl_->planned_layers = std::min<std::size_t>(layers_to_come, std::size_t(std::max(gl_->max_layers, 0)));
-}
+void GlReprojector::forget(std::size_t layers_to_come) { gl_->own_layers.forget(layers_to_come); }
+
+bool GlReprojector::draw(std::size_t layer, Splat splat) { return draw(gl_->own_layers, layer, splat); }
+
+bool GlReprojector::draw_asis(std::size_t layer, Rgba8 background) { return draw_asis(gl_->own_layers, layer, background); }
 
 bool GlReprojector::draw(const DecodedView& source, Splat splat) {
     const DecodedView* one[] = {&source};
@@ -616,9 +398,10 @@ void target_state(GLuint framebuffer, DepthConvention convention) {
 
 }  // namespace
 
-bool GlReprojector::draw(std::size_t layer, Splat splat) {
-    if (layer >= gl_->layers.size() || !(gl_->layers[layer].held || gl_->layers[layer].empty)) return false;
-    const Layer& source = gl_->layers[layer];
+bool GlReprojector::draw(const GlViewLayers& layers, std::size_t layer, Splat splat) {
+    const GlViewLayers::Layer* drawable = layers.drawable(layer);
+    if (!drawable) return false;
+    const GlViewLayers::Layer& source = *drawable;
     const ViewSpec& s = source.spec;
     const auto source_pvm = pvm_of(s);
     const auto target_pvm = pvm_of(target_);
@@ -654,9 +437,9 @@ bool GlReprojector::draw(std::size_t layer, Splat splat) {
         glUniform1f(program.uniform("edge_ratio"), float(mesh_edge_ratio));
     };
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_depth);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, layers.depth_texture());
     glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_color);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, layers.color_texture());
     target_state(gl_->framebuffer, target_.depth_convention);
     glEnable(GL_PROGRAM_POINT_SIZE);
     glBindVertexArray(gl_->vertex_array);
@@ -672,7 +455,7 @@ bool GlReprojector::draw(std::size_t layer, Splat splat) {
     }
     glBindVertexArray(0);
     glUseProgram(0);
-    check("drawing a view");
+    check_gl("drawing a view");
     return true;
 }
 
@@ -698,17 +481,17 @@ void GlReprojector::draw(std::span<const LocalLayer::Triangle> triangles) {
     glBindVertexArray(0);
     glUseProgram(0);
     glDisable(GL_DEPTH_CLAMP);
-    check("drawing the local layer");
+    check_gl("drawing the local layer");
 }
 
-bool GlReprojector::draw_asis(std::size_t layer, Rgba8 background) {
-    if (layer >= gl_->layers.size() || !gl_->layers[layer].held || gl_->width == 0) return false;
-    const Layer& source = gl_->layers[layer];
+bool GlReprojector::draw_asis(const GlViewLayers& layers, std::size_t layer, Rgba8 background) {
+    if (!layers.holds(layer) || gl_->width == 0) return false;
+    const GlViewLayers::Layer& source = *layers.drawable(layer);
     static_assert(2ull * max_view_extent * max_view_extent < 0x7fffffffull, "the shader's nearest pixel fits an int");
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_depth);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, layers.depth_texture());
     glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, gl_->source_color);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, layers.color_texture());
     glBindFramebuffer(GL_FRAMEBUFFER, gl_->framebuffer);
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_DITHER);
@@ -726,7 +509,7 @@ bool GlReprojector::draw_asis(std::size_t layer, Rgba8 background) {
     glBindVertexArray(0);
     glUseProgram(0);
     glEnable(GL_DEPTH_TEST);  // as the other draws leave it
-    check("drawing a view as it is");
+    check_gl("drawing a view as it is");
     return true;
 }
 
@@ -738,7 +521,7 @@ void GlReprojector::read(ImageView<Rgba8> color) {
     glPixelStorei(GL_PACK_ROW_LENGTH, GLint(color.stride));
     glReadPixels(0, 0, gl_->width, gl_->height, GL_RGBA, GL_UNSIGNED_BYTE, color.data);
     glPixelStorei(GL_PACK_ROW_LENGTH, 0);
-    check("reading the target back");
+    check_gl("reading the target back");
 }
 
 void GlReprojector::finish() { glFinish(); }
@@ -754,7 +537,7 @@ void GlReprojector::read(ImageView<Rgba8> color, ImageView<float> depth) {
     glPixelStorei(GL_PACK_ROW_LENGTH, GLint(depth.stride));
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data);
     glPixelStorei(GL_PACK_ROW_LENGTH, 0);
-    check("reading the target back");
+    check_gl("reading the target back");
 }
 
 }  // namespace hrr::displaynode::gl

@@ -8,10 +8,9 @@
 // two triangles a 2×2 block, drawn or cut as the CPU decides, depth and colour interpolated, and the cut
 // blocks' corners as points. Depth-tested in the target's own window depth and convention (reversed depth
 // in 0..1 through clip control: no precision lost to a remapping).
-// Views are uploaded once a frame into texture arrays (a layer each: a cube's faces, a node's screens' views),
-// through a ring of two persistently mapped pixel buffers: the copy into them runs on the pool, the transfer
-// into the textures is the GPU's, and a buffer is written again only once the GPU is done with it. Every eye
-// of the frame then draws from the same layers.
+// Views are uploaded once a frame into texture arrays (GlViewLayers: a layer each, a cube's faces, a node's
+// screens' views), which every eye of the frame then draws from: the reprojector's own (upload(), for one
+// context) or layers uploaded elsewhere, in a context of the same share group (the node's upload thread).
 // Draws into a framebuffer object of the target's size; read() copies it back, rows top first. Needs its
 // context current on the calling thread; one target at a time.
 
@@ -20,6 +19,7 @@
 
 #include "common/concurrency/thread_pool.hpp"
 #include "common/image/image.hpp"
+#include "displaynode/gl/gl_view_layers.hpp"
 #include "displaynode/local_layer.hpp"
 #include "displaynode/reprojection.hpp"
 #include "protocol/messages.hpp"
@@ -42,10 +42,7 @@ public:
     // layers): holds() says. A view larger than the driver's textures, whose colour and depth differ in size,
     // or of shapes too mixed to share the arrays within a frame's memory, is not held: draw() refuses its
     // layer. The views' images may change or go once this returns; on a throw, no layer is held.
-    struct LayerUpload {
-        std::size_t layer;
-        const DecodedView* view;
-    };
+    using LayerUpload = GlViewLayers::LayerUpload;
     void upload(std::span<const LayerUpload> uploads, ThreadPool* pool = nullptr);
     // Only these views, into layers 0, 1, … in their order.
     void upload(std::span<const DecodedView* const> views, ThreadPool* pool = nullptr);
@@ -57,6 +54,8 @@ public:
     // A layer into the target. False, nothing drawn, where Reprojector::reproject would refuse its view
     // (singular or non-finite matrices), or the layer is not held; true for a view with no pixels.
     bool draw(std::size_t layer, Splat splat);
+    // The same from layers uploaded elsewhere (ready() called on them in this context).
+    bool draw(const GlViewLayers& layers, std::size_t layer, Splat splat);
     // One view, uploaded alone (layer 0) and drawn: for tests and benchmarks.
     bool draw(const DecodedView& source, Splat splat);
     // The local layer's triangles, as LocalLayer::project made them for this target, depth-tested into it
@@ -66,6 +65,7 @@ public:
     // background where the source has no surface, as screen_image.hpp's draw_asis does it; the depth is left
     // as it is. False where the layer is not held.
     bool draw_asis(std::size_t layer, Rgba8 background);
+    bool draw_asis(const GlViewLayers& layers, std::size_t layer, Rgba8 background);
     // The target as drawn so far (waits for the GPU), into images of its size (std::invalid_argument if not);
     // its colour alone.
     void read(ImageView<Rgba8> color, ImageView<float> depth);

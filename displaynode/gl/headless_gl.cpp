@@ -36,9 +36,10 @@ bool has_extension(const char* list, std::string_view name) {
     return false;
 }
 
-// An OpenGL 4.5 core context without a config or surface on `display`, current on this thread; EGL_NO_CONTEXT
-// (display left initialised) with the reason in `why` where it cannot be had.
-EGLContext context_on(EGLDisplay display, std::string& why) {
+// An OpenGL 4.5 core context without a config or surface on `display`, sharing objects with `share` where
+// that is one, current on this thread where `current`; EGL_NO_CONTEXT (display left initialised) with the
+// reason in `why` where it cannot be had.
+EGLContext context_on(EGLDisplay display, std::string& why, EGLContext share = EGL_NO_CONTEXT, bool current = true) {
     EGLint major = 0, minor = 0;
     if (!eglInitialize(display, &major, &minor)) {
         why = "eglInitialize failed (EGL error " + egl_error() + ")";
@@ -57,12 +58,12 @@ EGLContext context_on(EGLDisplay display, std::string& why) {
     const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5, EGL_CONTEXT_OPENGL_PROFILE_MASK,
                                  EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
     // No config: the context draws into framebuffer objects only.
-    const EGLContext context = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
+    const EGLContext context = eglCreateContext(display, EGL_NO_CONFIG_KHR, share, attributes);
     if (context == EGL_NO_CONTEXT) {
         why = "no OpenGL 4.5 core context (EGL error " + egl_error() + ")";
         return EGL_NO_CONTEXT;
     }
-    if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
+    if (current && !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
         why = "eglMakeCurrent failed (EGL error " + egl_error() + ")";
         eglDestroyContext(display, context);
         return EGL_NO_CONTEXT;
@@ -122,6 +123,17 @@ HeadlessGl::HeadlessGl() : egl_(std::make_unique<Egl>()) {
     if (context == EGL_NO_CONTEXT) throw std::runtime_error("headless OpenGL on the surfaceless platform: " + why);
     *egl_ = {display, context, "Mesa's surfaceless platform"};
 }
+
+std::unique_ptr<HeadlessGl> HeadlessGl::share() const {
+    std::string why;
+    const EGLContext context = context_on(egl_->display, why, egl_->context, false);
+    if (context == EGL_NO_CONTEXT) throw std::runtime_error("headless OpenGL: a context sharing the first's objects: " + why);
+    std::unique_ptr<HeadlessGl> shared(new HeadlessGl(Shared{}));
+    *shared->egl_ = {egl_->display, context, egl_->platform};
+    return shared;
+}
+
+HeadlessGl::HeadlessGl(Shared) : egl_(std::make_unique<Egl>()) {}
 
 // The display stays initialised: EGL has one display a platform (and device) for the whole process, and
 // terminating it would end every other context on it.

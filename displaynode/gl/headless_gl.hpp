@@ -19,6 +19,11 @@ public:
     HeadlessGl(const HeadlessGl&) = delete;
     HeadlessGl& operator=(const HeadlessGl&) = delete;
 
+    // Another context on the same display sharing this one's objects (textures, buffers, fences; not
+    // framebuffers or vertex arrays), current nowhere: for another thread (the node's upload thread). Throws
+    // std::runtime_error where EGL refuses it.
+    std::unique_ptr<HeadlessGl> share() const;
+
     void make_current();
     // Current no more on this thread. A thread's current context is of one API at a time (libglvnd): a GLX
     // window's context is made current only once this one is released, and the other way round.
@@ -27,6 +32,8 @@ public:
     bool software() const;         // llvmpipe or softpipe: Mesa's rasterisers on the CPU
 
 private:
+    struct Shared {};
+    explicit HeadlessGl(Shared);
     struct Egl;
     std::unique_ptr<Egl> egl_;
 };

@@ -18,11 +18,14 @@ With `agents-still-gl:METHOD`, the still job runs twice, with display.backend `o
 headless; llvmpipe where there is no GPU): each screen's snapshot from the GPU is the CPU's within 2 levels in at
 least 99.5 % of its pixels.
 
+With `agents-gl:METHOD`, the moving-head job of `agents:METHOD` with display.backend `gl`: besides lockstep, each
+node uploads the frames to the GPU ahead, as they complete, on its upload thread (its log says how many).
+
 With `dtrack`, the head is tracked: ART DTrack ASCII datagrams over real UDP to the
 gateway's tracking port move it (each move a new request), and a datagram that does not
 parse and one whose rotation is not a rotation are dropped; /status counts all of them.
 
-usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents[:METHOD]|agents-still[-gl]:METHOD]"""
+usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents[:METHOD]|agents-gl:METHOD|agents-still[-gl]:METHOD]"""
 import json
 import os
 import re
@@ -45,8 +48,8 @@ idle = mode == "idle"
 # local content (a magenta square between the viewer and the left screen) and the menu
 still = mode.startswith("agents-still")
 compare_gl = mode.startswith("agents-still-gl")
-backend = "offscreen"
-reprojection = mode.split(":", 1)[1] if mode.startswith(("agents:", "agents-still:", "agents-still-gl:")) else "asis"
+backend = "gl" if mode.startswith("agents-gl:") else "offscreen"
+reprojection = mode.split(":", 1)[1] if mode.startswith(("agents:", "agents-gl:", "agents-still:", "agents-still-gl:")) else "asis"
 local = reprojection.endswith("+local")
 reprojection = reprojection.removesuffix("+local")
 mode = "agents" if mode.startswith("agents") else mode
@@ -149,6 +152,8 @@ def main():
             raise SystemExit("the render server did not hear BYE")
         if backend == "gl" and "reprojecting on the GPU" not in out:
             raise SystemExit("the nodes did not say they reproject on the GPU")
+        if backend == "gl" and not still:
+            check_uploads_ahead(out)
         # The test passes on "mpirun exited 0" (CTest's pass pattern): with two runs, only the last line may say it.
         ended = "mpirun ended well" if compare_gl else "mpirun exited 0"
         print(f"gateway job ({mode}, {backend}): frames reached both nodes whole; stopped in {took:.2f} s; {ended}")
@@ -233,6 +238,19 @@ def check_agents(work, took_running, rate_hz):
             if magenta < 0.02 * (width // 8) * (height // 8):
                 raise SystemExit(f"{png}: the local content is not on the screen ({magenta} magenta samples)")
     print(f"display nodes ({reprojection}{' with local content and the menu' if local else ''}): {len(common)} ticks swapped on both, the same frame at every one (up to frame {shown}); snapshots written")
+
+
+def check_uploads_ahead(out):
+    """Each node's log: the frames it uploaded to the GPU ahead, and the views its frame loop uploaded itself."""
+    for rank in (1, 2):
+        match = re.search(rf"rank {rank}: GPU uploads: (\d+) frame\(s\) uploaded ahead \((\d+) replaced by a newer before their upload, "
+                          rf"(\d+) failed\), (\d+) view\(s\) uploaded at the eye", out)
+        if not match:
+            raise SystemExit(f"rank {rank} did not say what it uploaded to the GPU")
+        ahead, replaced, failed, at_eye = (int(g) for g in match.groups())
+        if failed or ahead < 2:
+            raise SystemExit(f"rank {rank}: {ahead} frames uploaded ahead, {failed} failed (at least 2 and none failed expected)")
+        print(f"rank {rank}: {ahead} frames uploaded ahead ({replaced} replaced), {at_eye} views uploaded at the eye")
 
 
 def free_udp_port():

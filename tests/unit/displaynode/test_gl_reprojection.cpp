@@ -181,6 +181,23 @@ std::size_t surface_of(const Image<float>& depth, float far) {
     return n;
 }
 
+// A 160² eye drawn by both backends from the frame's views (the CPU's may be fewer: those that draw): the same
+// pixels but for 3, and a surface on over 6000; the GPU's surface pixels.
+std::size_t expect_eye_as_on_the_cpu(gl::GlEyeReprojection& gpu, CpuEyeReprojection& cpu, const std::shared_ptr<DecodedFrame>& frame,
+                                     std::span<const DecodedView* const> views, std::span<const DecodedView* const> cpu_views,
+                                     const ViewSpec& spec, const std::string& what) {
+    const Rgba8 background{20, 30, 40, 255};
+    const float far = codec::far_depth(DepthConvention::reversed);
+    EyeImages on_gpu(160), on_cpu(160);
+    auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
+    gpu.draw({frame, views, Splat::adaptive, background, nullptr, math::identity()}, gt);
+    cpu.draw({frame, cpu_views, Splat::adaptive, background, nullptr, math::identity()}, ct);
+    const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
+    EXPECT_GT(d.surface, 6000u) << what;
+    EXPECT_LE(d.differ, 3u) << what;
+    return surface_of(on_gpu.depth, far);
+}
+
 TEST(GlEyeReprojection, EachViewIsUploadedOnceForAllEyesThatDrawItAndEveryEyeIsWhatTheCpuDraws) {
     ThreadPool pool(2);
     gl::GlEyeReprojection gpu(pool);
@@ -191,14 +208,7 @@ TEST(GlEyeReprojection, EachViewIsUploadedOnceForAllEyesThatDrawItAndEveryEyeIsW
     const ViewSpec a = turned(camera(160, {0, 0, 0}, true), 30), b = turned(camera(160, {0, 0, 0}, true), 60, {0.01, 0, 0});
     auto check_eye = [&](const std::shared_ptr<DecodedFrame>& f, std::vector<const DecodedView*> views, const ViewSpec& spec,
                          std::vector<const DecodedView*> cpu_views, const std::string& what) {
-        EyeImages on_gpu(160), on_cpu(160);
-        auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
-        gpu.draw({f, views, Splat::adaptive, background, nullptr, math::identity()}, gt);
-        cpu.draw({f, cpu_views, Splat::adaptive, background, nullptr, math::identity()}, ct);
-        const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
-        EXPECT_GT(d.surface, 6000u) << what;
-        EXPECT_LE(d.differ, 3u) << what;
-        return surface_of(on_gpu.depth, far);
+        return expect_eye_as_on_the_cpu(gpu, cpu, f, views, cpu_views, spec, what);
     };
     auto frame = two_views(0);
     // A third view no eye here draws (another screen's, in the `screens` layout): never uploaded.
@@ -243,6 +253,92 @@ TEST(GlEyeReprojection, EachViewIsUploadedOnceForAllEyesThatDrawItAndEveryEyeIsW
     Image<float> small_depth(80, 80);
     ReprojectionTarget mismatched{wrong.color.view(), small_depth.view(), a};
     EXPECT_THROW(gpu.draw({frame, both, Splat::adaptive, background, nullptr, math::identity()}, mismatched), std::invalid_argument);
+}
+
+TEST(GlEyeReprojection, AFrameIsUploadedAheadAsItCompletesAndDrawnAsIfTheEyeHadUploadedIt) {
+    ThreadPool pool(2);
+    gl::GlEyeReprojection gpu(pool);
+    CpuEyeReprojection cpu(pool);
+    const ViewSpec a = turned(camera(160, {0, 0, 0}, true), 30), c = turned(camera(160, {0, 0, 0}, true), -40);
+    auto check_eye = [&](const std::shared_ptr<DecodedFrame>& f, std::vector<const DecodedView*> views, const ViewSpec& spec,
+                         const std::string& what) { expect_eye_as_on_the_cpu(gpu, cpu, f, views, views, spec, what); };
+    auto both = [](const std::shared_ptr<DecodedFrame>& f) { return std::vector<const DecodedView*>{&f->views[0], &f->views[1]}; };
+    // Before any frame is drawn, nothing is known of what this node draws: nothing is uploaded ahead.
+    auto first = two_views(0);
+    first->number = 1;
+    gpu.prepare(first);
+    ASSERT_TRUE(gpu.uploads_done_within(std::chrono::seconds(30)));
+    EXPECT_EQ(gpu.uploads_ahead().uploaded, 0u);
+    check_eye(first, both(first), a, "the first frame, uploaded at the eye");
+    EXPECT_EQ(gpu.views_uploaded(), 2u);
+
+    // The next frame, its views larger (so other pixels), completes: its two views go up on the upload
+    // thread, and the eye draws them (not the last frame's) without uploading anything itself.
+    auto second = two_views(40);
+    second->views[0] = scene(camera(200, {0, 0, 0}, true));
+    second->views[1] = scene(turned(camera(128, {0, 0, 0}, true), 60));
+    second->number = 2;
+    gpu.prepare(second);
+    ASSERT_TRUE(gpu.uploads_done_within(std::chrono::seconds(30)));
+    EXPECT_EQ(gpu.uploads_ahead().uploaded, 1u);
+    check_eye(second, both(second), a, "the second frame, uploaded ahead");
+    check_eye(second, both(second), a, "the second frame again");
+    EXPECT_EQ(gpu.views_uploaded(), 2u);
+
+    // A view no eye drew before (a face the head turned to), of a frame uploaded ahead: the eye uploads it into
+    // the same arrays (made again, larger: the others uploaded again with it), and every view still draws.
+    auto third = two_views(80);
+    third->views.push_back(scene(turned(camera(240, {0, 0, 0}, true), -50)));
+    third->number = 3;
+    gpu.prepare(third);
+    ASSERT_TRUE(gpu.uploads_done_within(std::chrono::seconds(30)));
+    EXPECT_EQ(gpu.uploads_ahead().uploaded, 2u);
+    check_eye(third, {&third->views[2]}, c, "a view not uploaded ahead, of a frame that was");
+    check_eye(third, both(third), a, "the views uploaded ahead, after the arrays grew");
+    EXPECT_EQ(gpu.views_uploaded(), 2u + 3u);
+
+    // The nodes agree on a frame after the one uploaded ahead (this node had it, the others did not): the eye
+    // uploads that one, and the one uploaded ahead is never drawn.
+    auto fourth = two_views(120), fifth = two_views(160);
+    fourth->number = 4;
+    fifth->number = 5;
+    gpu.prepare(fourth);
+    ASSERT_TRUE(gpu.uploads_done_within(std::chrono::seconds(30)));
+    EXPECT_EQ(gpu.uploads_ahead().uploaded, 3u);
+    check_eye(fifth, both(fifth), a, "a frame after the one uploaded ahead");
+    EXPECT_EQ(gpu.views_uploaded(), 2u + 3u + 2u);
+    // Uploading ahead goes on from a frame the eye uploaded itself.
+    auto sixth = two_views(200);
+    sixth->number = 6;
+    gpu.prepare(sixth);
+    ASSERT_TRUE(gpu.uploads_done_within(std::chrono::seconds(30)));
+    check_eye(sixth, both(sixth), a, "the frame after that, uploaded ahead");
+    EXPECT_EQ(gpu.views_uploaded(), 2u + 3u + 2u);
+    EXPECT_EQ(gpu.uploads_ahead().uploaded, 4u);
+    EXPECT_EQ(gpu.uploads_ahead().failed, 0u);
+}
+
+TEST(GlEyeReprojection, StopsWithAnUploadWaitingOrUnderWayAndEveryFrameGivenIsUploadedOrReplaced) {
+    ThreadPool pool(2);
+    auto frame = two_views(0);
+    for (int round = 0; round < 3; ++round) {
+        gl::GlEyeReprojection gpu(pool);
+        EyeImages image(160);
+        auto target = image.target(camera(160, {0, 0, 0}, true));
+        const DecodedView* views[] = {&frame->views[0], &frame->views[1]};
+        gpu.draw({frame, views, Splat::adaptive, Rgba8{0, 0, 0, 255}, nullptr, math::identity()}, target);
+        for (int k = 0; k < 3; ++k) {
+            auto next = two_views(k);
+            next->number = std::uint64_t(k + 1);
+            gpu.prepare(next);
+        }
+        if (round == 2) {  // the others stop with one waiting, or under way
+            ASSERT_TRUE(gpu.uploads_done_within(std::chrono::seconds(30)));
+            const auto counted = gpu.uploads_ahead();
+            EXPECT_EQ(counted.uploaded + counted.replaced, 3u);
+            EXPECT_GE(counted.uploaded, 1u);
+        }
+    }
 }
 
 TEST(GlEyeReprojection, ATargetBeyondTheGpusLimitsIsTheBackgroundAndTheLocalLayerAsOnTheCpu) {
