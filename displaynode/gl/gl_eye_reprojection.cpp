@@ -29,7 +29,11 @@ GlEyeReprojection::GlEyeReprojection(ThreadPool& pool) : pool_(pool) {
     renderer_ = context_.renderer();
     gpu_.emplace();
     staging_.emplace();
-    uploader_.emplace(context_);
+    try {
+        uploader_.emplace(context_);
+    } catch (const std::exception& e) {
+        uploader_failure_ = e.what();  // every frame uploaded at the eye, as the summary says
+    }
 }
 
 GlEyeReprojection::~GlEyeReprojection() {
@@ -41,22 +45,29 @@ GlEyeReprojection::~GlEyeReprojection() {
 }
 
 std::string GlEyeReprojection::summary() const {
-    const UploaderCounters c = uploader_->counters();
-    return "GPU uploads: " + std::to_string(c.uploaded) + " frame(s) uploaded ahead (" + std::to_string(c.replaced) + " replaced by a newer before their upload, " +
-           std::to_string(c.failed) + " failed), " + std::to_string(views_uploaded_) + " view(s) uploaded at the eye";
+    const UploaderCounters c = uploads_ahead();
+    std::string text = "GPU uploads: " + std::to_string(c.uploaded) + " frame(s) uploaded ahead (" + std::to_string(c.taken) + " drawn, " +
+                       std::to_string(c.replaced) + " replaced by a newer before their upload, " + std::to_string(c.failed) + " failed), " +
+                       std::to_string(views_uploaded_) + " view(s) uploaded at the eye";
+    const auto failure = uploader_ ? uploader_->failure() : uploader_failure_;
+    if (failure) text += "; no uploads ahead after: " + *failure;
+    return text;
 }
 
+UploaderCounters GlEyeReprojection::uploads_ahead() const { return uploader_ ? uploader_->counters() : UploaderCounters{}; }
+
+bool GlEyeReprojection::uploads_done_within(std::chrono::milliseconds limit) const { return !uploader_ || uploader_->wait_idle(limit); }
+
 void GlEyeReprojection::prepare(const std::shared_ptr<const DecodedFrame>& frame) {
-    if (!frame || !shown_ || shown_->is(frame)) return;
-    // The views this node drew of the frame shown, in the order of their layers.
+    if (!uploader_ || !frame || !shown_ || shown_->is(frame)) return;
+    // The views this node drew of the frame shown, in the order of their layers (each has one: layer() gives
+    // them in turn).
     std::vector<std::size_t> views(shown_->layers_given, 0);
-    std::size_t found = 0;
     for (std::size_t i = 0; i < shown_->layer_of.size(); ++i)
-        if (const auto& layer = shown_->layer_of[i]; layer && *layer < views.size()) {
-            views[*layer] = i;
-            ++found;
-        }
-    if (found == views.size()) uploader_->prepare(frame, std::move(views));
+        if (const auto& layer = shown_->layer_of[i]) views[*layer] = i;
+    // Room for two more, for faces a turning head brings in, so that they do not make the arrays again.
+    const std::size_t room = std::min(frame->views.size(), views.size() + 2);
+    uploader_->prepare(frame, std::move(views), room);
 }
 
 std::vector<std::size_t> GlEyeReprojection::indexes_of(const EyeContent& content) {
@@ -75,20 +86,21 @@ std::vector<std::size_t> GlEyeReprojection::layers_for(const EyeContent& content
     const DecodedFrame* frame = content.frame.get();
     if (!frame) return {};
     if (!shown_ || !shown_->is(content.frame)) {
-        std::unique_ptr<PreparedFrame> next = uploader_->take(content.frame);
+        std::unique_ptr<PreparedFrame> next = uploader_ ? uploader_->take(content.frame) : nullptr;
         if (next) {
-            next->layers->ready();  // this context's GPU waits for the upload thread's transfer
+            next->layers->take_over();  // this context's GPU waits for the upload thread's transfer
         } else {
-            next = uploader_->take_free();
+            if (uploader_) next = uploader_->take_free();
             if (!next) next = std::make_unique<PreparedFrame>();
             if (!next->layers) next->layers = std::make_unique<GlViewLayers>();
+            next->layers->take_over();  // the upload thread may have written into it last
             // As many layers as this node drew of the frame before (a `screens` node draws its own views only).
             next->layers->forget(std::max<std::size_t>(shown_ ? shown_->layers_given : 0, 1));
             next->frame = content.frame;
             next->layer_of.assign(frame->views.size(), std::nullopt);
             next->layers_given = 0;
         }
-        uploader_->give_back(std::move(shown_));
+        if (uploader_) uploader_->give_back(std::move(shown_));
         shown_ = std::move(next);
     }
     std::vector<std::size_t> layers;

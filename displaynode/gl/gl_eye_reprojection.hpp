@@ -35,8 +35,8 @@ public:
     std::string summary() const override;
     // Views the drawing thread uploaded (those not uploaded ahead), and frames uploaded ahead.
     std::size_t views_uploaded() const { return views_uploaded_; }
-    UploaderCounters uploads_ahead() const { return uploader_->counters(); }
-    bool uploads_done_within(std::chrono::milliseconds limit) const { return uploader_->wait_idle(limit); }
+    UploaderCounters uploads_ahead() const;
+    bool uploads_done_within(std::chrono::milliseconds limit) const;
 
 private:
     // Each view's index in its frame (std::invalid_argument where one is not of it).
@@ -49,7 +49,8 @@ private:
     std::string renderer_;
     std::optional<GlReprojector> gpu_;  // made once the context is current
     std::optional<StagingRing> staging_;  // for the uploads of this thread
-    std::optional<GlFrameUploader> uploader_;
+    std::optional<GlFrameUploader> uploader_;  // none where EGL gave it no context
+    std::optional<std::string> uploader_failure_;
     std::unique_ptr<PreparedFrame> shown_;  // the layers drawn: the frame the nodes agreed on
     std::size_t views_uploaded_ = 0;
 };

@@ -106,7 +106,7 @@ GlViewLayers::GlViewLayers() {
 }
 
 GlViewLayers::~GlViewLayers() {
-    if (uploaded_) glDeleteSync(static_cast<GLsync>(uploaded_));
+    if (handed_over_) glDeleteSync(static_cast<GLsync>(handed_over_));
     glDeleteTextures(1, &color_texture_);
     glDeleteTextures(1, &depth_texture_);
 }
@@ -124,20 +124,20 @@ void GlViewLayers::forget(std::size_t layers_to_come) {
     planned_layers_ = std::min<std::size_t>(layers_to_come, std::size_t(std::max(max_layers_, 0)));
 }
 
-void GlViewLayers::mark_uploaded() {
-    if (uploaded_) glDeleteSync(static_cast<GLsync>(uploaded_));
-    uploaded_ = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+void GlViewLayers::hand_over() {
+    if (handed_over_) glDeleteSync(static_cast<GLsync>(handed_over_));
+    handed_over_ = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
     // Another context waits on a fence only once it is flushed: else it may wait for ever.
     glFlush();
-    check_gl("marking an upload done");
+    check_gl("handing the views' layers over");
 }
 
-void GlViewLayers::ready() {
-    if (!uploaded_) return;
-    glWaitSync(static_cast<GLsync>(uploaded_), 0, GL_TIMEOUT_IGNORED);
-    glDeleteSync(static_cast<GLsync>(uploaded_));
-    uploaded_ = nullptr;
-    check_gl("waiting for an upload");
+void GlViewLayers::take_over() {
+    if (!handed_over_) return;
+    glWaitSync(static_cast<GLsync>(handed_over_), 0, GL_TIMEOUT_IGNORED);
+    glDeleteSync(static_cast<GLsync>(handed_over_));
+    handed_over_ = nullptr;
+    check_gl("taking the views' layers over");
 }
 
 // The array textures made w × h × n (what they held is gone).

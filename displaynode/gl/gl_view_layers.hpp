@@ -4,8 +4,8 @@
 // buffers the CPU writes through a persistent, coherent mapping, the transfer into the textures the GPU's,
 // and a buffer written again only once the GPU is done with it.
 // GL objects are shared between the contexts of one share group: the layers may be uploaded in one context
-// (the node's upload thread) and drawn in another (its drawing thread), one thread at a time, the drawing
-// context waiting on ready() first. Made, used and destroyed with a context of the group current.
+// (the node's upload thread) and drawn in another (its drawing thread), one thread at a time, handed over
+// between them with a fence. Made, used and destroyed with a context of the group current.
 
 #include <cstddef>
 #include <cstdint>
@@ -68,10 +68,11 @@ public:
     void forget(std::size_t layers_to_come = 0);
     std::size_t size() const { return layers_.size(); }
 
-    // After uploads in one context, before the layers are drawn in another: a fence after them, flushed, and
-    // the drawing context's GPU (not its thread) made to wait on it.
-    void mark_uploaded();
-    void ready();
+    // The layers passing from one context to another (the upload thread's to the drawing thread's, and back
+    // once drawn): a fence after the last commands that used them, flushed, in the context that gives them;
+    // the taking context's GPU (not its thread) made to wait on it before anything it does with them next.
+    void hand_over();
+    void take_over();
 
     unsigned depth_texture() const { return depth_texture_; }
     unsigned color_texture() const { return color_texture_; }
@@ -86,7 +87,7 @@ private:
     std::vector<Layer> layers_;
     std::size_t planned_layers_ = 0;
     bool fresh_frame_ = true;  // no upload since forget()
-    void* uploaded_ = nullptr;  // GLsync: the fence of mark_uploaded()
+    void* handed_over_ = nullptr;  // GLsync: the fence of hand_over()
 };
 
 }  // namespace hrr::displaynode::gl

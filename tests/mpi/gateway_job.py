@@ -241,16 +241,21 @@ def check_agents(work, took_running, rate_hz):
 
 
 def check_uploads_ahead(out):
-    """Each node's log: the frames it uploaded to the GPU ahead, and the views its frame loop uploaded itself."""
+    """Each node's log: the frames it uploaded to the GPU ahead and drew from those uploads, and the views its
+    frame loop uploaded itself."""
     for rank in (1, 2):
-        match = re.search(rf"rank {rank}: GPU uploads: (\d+) frame\(s\) uploaded ahead \((\d+) replaced by a newer before their upload, "
-                          rf"(\d+) failed\), (\d+) view\(s\) uploaded at the eye", out)
+        match = re.search(rf"rank {rank}: GPU uploads: (\d+) frame\(s\) uploaded ahead \((\d+) drawn, (\d+) replaced by a newer before their "
+                          rf"upload, (\d+) failed\), (\d+) view\(s\) uploaded at the eye", out)
         if not match:
             raise SystemExit(f"rank {rank} did not say what it uploaded to the GPU")
-        ahead, replaced, failed, at_eye = (int(g) for g in match.groups())
-        if failed or ahead < 2:
-            raise SystemExit(f"rank {rank}: {ahead} frames uploaded ahead, {failed} failed (at least 2 and none failed expected)")
-        print(f"rank {rank}: {ahead} frames uploaded ahead ({replaced} replaced), {at_eye} views uploaded at the eye")
+        ahead, drawn, replaced, failed, at_eye = (int(g) for g in match.groups())
+        if failed or drawn < 2 or "no uploads ahead after" in match.string[match.end():match.end() + 30]:
+            raise SystemExit(f"rank {rank}: {ahead} frames uploaded ahead, {drawn} drawn from them, {failed} failed "
+                             "(at least 2 drawn and none failed expected)")
+        # A node of the `screens` layout draws one view a frame: at the eye, only frames not uploaded ahead.
+        if at_eye > max(2, ahead - drawn + 2):
+            raise SystemExit(f"rank {rank}: {at_eye} views uploaded at the eye, with {drawn} of {ahead} frames drawn from uploads ahead")
+        print(f"rank {rank}: {ahead} frames uploaded ahead, {drawn} drawn from them ({replaced} replaced), {at_eye} views uploaded at the eye")
 
 
 def free_udp_port():

@@ -284,6 +284,7 @@ TEST(GlEyeReprojection, AFrameIsUploadedAheadAsItCompletesAndDrawnAsIfTheEyeHadU
     check_eye(second, both(second), a, "the second frame, uploaded ahead");
     check_eye(second, both(second), a, "the second frame again");
     EXPECT_EQ(gpu.views_uploaded(), 2u);
+    EXPECT_EQ(gpu.uploads_ahead().taken, 1u);
 
     // A view no eye drew before (a face the head turned to), of a frame uploaded ahead: the eye uploads it into
     // the same arrays (made again, larger: the others uploaded again with it), and every view still draws.
@@ -296,6 +297,7 @@ TEST(GlEyeReprojection, AFrameIsUploadedAheadAsItCompletesAndDrawnAsIfTheEyeHadU
     check_eye(third, {&third->views[2]}, c, "a view not uploaded ahead, of a frame that was");
     check_eye(third, both(third), a, "the views uploaded ahead, after the arrays grew");
     EXPECT_EQ(gpu.views_uploaded(), 2u + 3u);
+    EXPECT_EQ(gpu.uploads_ahead().taken, 2u);
 
     // The nodes agree on a frame after the one uploaded ahead (this node had it, the others did not): the eye
     // uploads that one, and the one uploaded ahead is never drawn.
@@ -315,7 +317,9 @@ TEST(GlEyeReprojection, AFrameIsUploadedAheadAsItCompletesAndDrawnAsIfTheEyeHadU
     check_eye(sixth, both(sixth), a, "the frame after that, uploaded ahead");
     EXPECT_EQ(gpu.views_uploaded(), 2u + 3u + 2u);
     EXPECT_EQ(gpu.uploads_ahead().uploaded, 4u);
+    EXPECT_EQ(gpu.uploads_ahead().taken, 3u);
     EXPECT_EQ(gpu.uploads_ahead().failed, 0u);
+    EXPECT_EQ(gpu.summary().find("no uploads ahead"), std::string::npos) << gpu.summary();
 }
 
 TEST(GlEyeReprojection, StopsWithAnUploadWaitingOrUnderWayAndEveryFrameGivenIsUploadedOrReplaced) {
