@@ -164,7 +164,8 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     // The hole fraction is a figure of the report, about once a second: measured on the tick before it only,
     // and then once more if the images shown were drawn without it, so it never describes older ones.
     const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
-    if (drawn_for_ != wanted || (report_due && !holes_measured_)) {
+    const bool redraw = drawn_for_ != wanted || (report_due && !holes_measured_);
+    if (redraw) {
         draw(tick.head, link_down_long, report_due);
         holes_measured_ = report_due;
         drawn_for_ = wanted;
@@ -175,7 +176,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
 
     const auto round = barrier_.arrive(window_of(store_.complete_numbers()), timeout);
     if (round && round->this_node_late) ++figures_.late_swaps;
-    for (const Screen& s : screens_) presenter_.present(s.name, s.image.view());
+    for (const Screen& s : screens_) presenter_.present(s.name, s.image.view(), redraw);
     ++figures_.swaps;
     if (swap_log_) {
         try {

@@ -7,10 +7,11 @@
 namespace hrr::displaynode {
 
 // Into the image kept from the last tick: a new one each tick would be megabytes of fresh pages, each
-// faulted in, at the local rate.
-void OffscreenPresenter::present(const std::string& screen, ImageView<const Rgba8> image) {
+// faulted in, at the local rate. Not at all where it is that image again.
+void OffscreenPresenter::present(const std::string& screen, ImageView<const Rgba8> image, bool redrawn) {
     std::lock_guard lock(mutex_);
     Image<Rgba8>& kept = last_[screen];
+    if (!redrawn && kept.width() == image.width && kept.height() == image.height) return;
     if (kept.width() != image.width || kept.height() != image.height) kept = Image<Rgba8>(image.width, image.height);
     for (int y = 0; y < image.height; ++y) std::copy_n(image.row(y), image.width, kept.view().row(y));
 }

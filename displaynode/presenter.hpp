@@ -19,13 +19,15 @@ namespace hrr::displaynode {
 class Presenter {
 public:
     virtual ~Presenter() = default;
-    // Called for every screen of the node once a tick, after the swap barrier.
-    virtual void present(const std::string& screen, ImageView<const Rgba8> image) = 0;
+    // Called for every screen of the node once a tick, after the swap barrier. `redrawn` false: the image is
+    // the one presented for that screen at the tick before, pixel for pixel (a still head), which a presenter
+    // may show again as it kept it, without copying or uploading it again.
+    virtual void present(const std::string& screen, ImageView<const Rgba8> image, bool redrawn) = 0;
 };
 
 class OffscreenPresenter final : public Presenter {
 public:
-    void present(const std::string& screen, ImageView<const Rgba8> image) override;
+    void present(const std::string& screen, ImageView<const Rgba8> image, bool redrawn) override;
     // Safe from any thread.
     std::optional<Image<Rgba8>> last(const std::string& screen) const;
     // One PNG a screen presented; the paths written. Throws std::runtime_error when one cannot be.
@@ -40,8 +42,8 @@ private:
 class PresenterList final : public Presenter {
 public:
     explicit PresenterList(std::vector<Presenter*> presenters) : presenters_(std::move(presenters)) {}
-    void present(const std::string& screen, ImageView<const Rgba8> image) override {
-        for (Presenter* p : presenters_) p->present(screen, image);
+    void present(const std::string& screen, ImageView<const Rgba8> image, bool redrawn) override {
+        for (Presenter* p : presenters_) p->present(screen, image, redrawn);
     }
 
 private:

@@ -227,7 +227,7 @@ bool WindowPresenter::quad_buffered(const std::string& screen) const {
     return it != windows_.end() && it->second->quad;
 }
 
-void WindowPresenter::present(const std::string& screen, ImageView<const Rgba8> image) {
+void WindowPresenter::present(const std::string& screen, ImageView<const Rgba8> image, bool redrawn) {
     const auto it = windows_.find(screen);
     if (it == windows_.end() || image.width <= 0 || image.height <= 0) return;
     Window& w = *it->second;
@@ -239,7 +239,7 @@ void WindowPresenter::present(const std::string& screen, ImageView<const Rgba8> 
         glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, image.data);
         w.image_width = image.width;
         w.image_height = image.height;
-    } else {
+    } else if (redrawn) {  // else the texture holds this image already: drawn and swapped again, not uploaded
         glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE, image.data);
     }
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);

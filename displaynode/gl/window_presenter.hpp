@@ -37,7 +37,7 @@ public:
     WindowPresenter(const WindowPresenter&) = delete;
     WindowPresenter& operator=(const WindowPresenter&) = delete;
 
-    void present(const std::string& screen, ImageView<const Rgba8> image) override;
+    void present(const std::string& screen, ImageView<const Rgba8> image, bool redrawn) override;
     std::size_t windows() const;
     // What a screen's window shows, drawn again from the last image presented into its back buffer and read
     // there (rows top first; both eyes' buffers side by side where it is quad-buffered); nothing where the

@@ -116,7 +116,7 @@ def main():
         elif still:
             wait_for_presented_frame(status)  # the one frame a still head needs, decoded and drawn
             time.sleep(1.5)  # and drawn once more for the report's hole fraction
-            # Presenting, the barrier and the status page's images cost a node 3–8 % here; drawing its 800²
+            # Presenting again (no copy), the barrier and the status page's images cost a node about 3 % here; drawing its 800²
             # screens again at 30 Hz would cost 19–31 %. A CPU-use figure is judged on the release build only
             # (label cpu_use); the GPU's job runs under ASan too, so it leaves the figure out.
             if not compare_gl:

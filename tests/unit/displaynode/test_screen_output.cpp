@@ -114,10 +114,15 @@ TEST(SwapLog, HeaderThenALineASwapAndRotationPastItsLimit) {
 TEST(OffscreenPresenter, KeepsTheLastImageOfEachScreenAndWritesThemAsPng) {
     OffscreenPresenter presenter;
     Image<Rgba8> a(4, 4, Rgba8{10, 0, 0, 255}), b(4, 4, Rgba8{20, 0, 0, 255});
-    presenter.present("front", a.view());
-    presenter.present("front", b.view());
-    presenter.present("floor", a.view());
+    presenter.present("front", a.view(), true);
+    presenter.present("front", b.view(), true);
+    presenter.present("floor", a.view(), false);  // the first of a screen is kept, drawn anew or not
     ASSERT_TRUE(presenter.last("front"));
+    EXPECT_EQ(presenter.last("front")->at(0, 0).r, 20);
+    ASSERT_TRUE(presenter.last("floor"));
+    EXPECT_EQ(presenter.last("floor")->at(0, 0).r, 10);
+    // A tick that did not draw presents the same image again: not copied again (here another, to tell them apart).
+    presenter.present("front", a.view(), false);
     EXPECT_EQ(presenter.last("front")->at(0, 0).r, 20);
     EXPECT_FALSE(presenter.last("nowhere"));
     const auto dir = temp_dir("hrr-snapshots");

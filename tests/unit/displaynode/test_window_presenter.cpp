@@ -70,8 +70,8 @@ TEST(WindowPresenter, AScreenNamingAMonitorIsShownInAWindowPixelForPixelAndTheOt
                                 1);
     EXPECT_EQ(windows.windows(), 1u);  // rank 1's screen with a monitor; rank 2's is not this node's
     const Image<Rgba8> image = blocks(320, 240);
-    windows.present("left", image.view());
-    windows.present("right", image.view());  // headless: nothing to show it in
+    windows.present("left", image.view(), true);
+    windows.present("right", image.view(), true);  // headless: nothing to show it in
     const auto shown = windows.shown("left");
     ASSERT_TRUE(shown);
     ASSERT_EQ(shown->width(), 320);
@@ -81,15 +81,21 @@ TEST(WindowPresenter, AScreenNamingAMonitorIsShownInAWindowPixelForPixelAndTheOt
     // The next tick's image replaces it.
     Image<Rgba8> next = blocks(320, 240);
     next.at(5, 7) = Rgba8{255, 0, 255, 255};
-    windows.present("left", next.view());
+    windows.present("left", next.view(), true);
     EXPECT_EQ(pixels_differing(*windows.shown("left"), next), 0u);
+    // A tick that did not draw presents the same image again: shown as the window holds it, not uploaded again
+    // (the image given is the one the node kept; here another, to tell the two apart).
+    windows.present("left", image.view(), false);
+    EXPECT_EQ(pixels_differing(*windows.shown("left"), next), 0u);
+    windows.present("left", image.view(), true);
+    EXPECT_EQ(pixels_differing(*windows.shown("left"), image), 0u);
 }
 
 TEST(WindowPresenter, FullscreenFillsTheMonitorAtItsOwnMode) {
     display_server();
     gl::WindowPresenter windows(windows_config({screen("wall", 1, 320, 256, "0")}, true), 1);
     const Image<Rgba8> image = blocks(320, 256);
-    windows.present("wall", image.view());
+    windows.present("wall", image.view(), true);
     const auto shown = windows.shown("wall");
     ASSERT_TRUE(shown);
     ASSERT_EQ(shown->width(), 1280);  // Xvfb's monitor, 4× the screen's image each way
@@ -111,7 +117,7 @@ TEST(WindowPresenter, QuadBufferedStereoWhereTheDriverHasNoneIsShownSideBySide) 
     // The node's two eyes, side by side, each at the screen's size: side by side in a window twice as wide, or
     // each in its own buffer of a quad-buffered one (read back side by side): pixel for pixel either way.
     const Image<Rgba8> image = blocks(640, 240);
-    windows.present("stereo", image.view());
+    windows.present("stereo", image.view(), true);
     const auto shown = windows.shown("stereo");
     ASSERT_TRUE(shown);
     ASSERT_EQ(shown->width(), 640);
@@ -126,8 +132,8 @@ TEST(WindowPresenter, TwoScreensOfANodeAreTwoWindowsEachShowingItsOwnImage) {
     right.at(0, 0) = Rgba8{255, 255, 255, 255};
     for (int tick = 0; tick < 3; ++tick) {
         left.at(1, 1) = Rgba8{std::uint8_t(tick), 9, 9, 255};
-        windows.present("left", left.view());
-        windows.present("right", right.view());
+        windows.present("left", left.view(), true);
+        windows.present("right", right.view(), true);
         EXPECT_EQ(pixels_differing(*windows.shown("left"), left), 0u) << "tick " << tick;
         EXPECT_EQ(pixels_differing(*windows.shown("right"), right), 0u) << "tick " << tick;
     }
@@ -177,7 +183,7 @@ TEST(WindowPresenter, TheGpuReprojectionAndTheWindowsTakeTurnsOnOneThread) {
         ReprojectionTarget target{color.view(), depth.view(), frame->views[0].view.spec};
         gpu.draw({frame, views, Splat::point, Rgba8{0, 0, 0, 255}, nullptr, math::identity()}, target);
         EXPECT_EQ(pixels_differing(color, frame->views[0].color), 0u) << "tick " << tick;  // the same pose: the view itself
-        windows.present("left", color.view());
+        windows.present("left", color.view(), true);
         EXPECT_EQ(pixels_differing(*windows.shown("left"), color), 0u) << "tick " << tick;
     }
     EXPECT_EQ(gpu.views_uploaded(), 1u);
