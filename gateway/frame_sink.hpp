@@ -21,6 +21,15 @@ public:
     virtual void frame_ends(std::uint64_t number) = 0;
     virtual void frame_cut_off(std::uint64_t number) = 0;
     virtual void pose_tick(const protocol::cluster::PoseTick& tick) = 0;
+
+    // Whether a frame begun now would reach the nodes (the fan-out sends one to none while a node's queue is
+    // full), and how many frames went to none so far: the gateway asks the remote for no frame that would go
+    // nowhere, and asks again once a frame went nowhere (else a still head would keep what it replaced).
+    struct Intake {
+        bool can_take_frame = true;
+        std::uint64_t frames_refused = 0;
+    };
+    virtual Intake intake() const { return {}; }
 };
 
 }  // namespace hrr::gateway

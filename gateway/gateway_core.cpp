@@ -189,7 +189,16 @@ void GatewayCore::tick() {
                std::uint8_t((link_ && link_->up() ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0))};
     sink_.pose_tick(t);
     step_timestep(now);
-    if (link_ && link_->up() && policy_.should_request(head_, changes_, now)) {
+    const FrameSink::Intake intake = sink_.intake();
+    if (intake.frames_refused != frames_refused_) {
+        frames_refused_ = intake.frames_refused;
+        policy_.request_again();
+    }
+    const bool due = link_ && link_->up() && policy_.should_request(head_, changes_, now);
+    // A frame the nodes could not take would be rendered and sent for nothing: asked for once they can.
+    if (due && !intake.can_take_frame && !holding_request_) ++requests_held_;
+    holding_request_ = due && !intake.can_take_frame;
+    if (due && intake.can_take_frame) {
         ViewRequest request;
         request.request_id = policy_.sent(head_, changes_, now);
         request.client_time_ns = t.sent_ns;
@@ -232,6 +241,7 @@ void GatewayCore::publish_stats() {
     stats_.requested = policy_.requested();
     stats_.spoiled = policy_.spoiled();
     stats_.timed_out = policy_.timed_out();
+    stats_.held_back = requests_held_;
     stats_.tracking = tracker_.counters();
     bytes_in_.sample(now, stats_.link.bytes_in);
     frames_complete_.sample(now, stats_.frames.complete);

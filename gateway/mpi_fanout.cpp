@@ -30,8 +30,9 @@ void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& b
         // node, counted as dropped for the full ones; the nodes that keep up wait no longer than they would
         // on the screens. Its tiles are still remembered: the next frame's UNCHANGED ones go as that content.
         refused_.reset();
-        if (std::any_of(nodes_.begin(), nodes_.end(), [&](const auto& n) { return n->frames.frames_unsent() >= queue_frames_; })) {
+        if (a_queue_is_full()) {
             refused_ = number;
+            ++frames_refused_;
             for (auto& n : nodes_) {
                 n->frames.abandon_frame();  // a frame left open before this one will never end
                 n->frames.count_refused(n->frames.frames_unsent() >= queue_frames_);
@@ -84,6 +85,15 @@ void MpiFanout::frame_ends(std::uint64_t number) {
         }
         continuity_.frame_ends();
     });
+}
+
+bool MpiFanout::a_queue_is_full() const {
+    return std::any_of(nodes_.begin(), nodes_.end(), [&](const auto& n) { return n->frames.frames_unsent() >= queue_frames_; });
+}
+
+FrameSink::Intake MpiFanout::intake() const {
+    std::lock_guard lock(mutex_);
+    return {!a_queue_is_full(), frames_refused_};
 }
 
 void MpiFanout::frame_cut_off(std::uint64_t) {

@@ -46,6 +46,7 @@ public:
     void frame_ends(std::uint64_t number) override;
     void frame_cut_off(std::uint64_t number) override;
     void pose_tick(const protocol::cluster::PoseTick& tick) override;
+    Intake intake() const override;
 
     // The MPI thread's loop. After stop(), what is queued goes out (for at most
     // `drain_limit`), then every node gets Stop, and run() returns.
@@ -90,6 +91,7 @@ private:
     template <class Change>
     void feed(Change&& change);
     void wait_for_work(std::unique_lock<std::mutex>& lock, std::chrono::microseconds limit);
+    bool a_queue_is_full() const;  // a node holds queue_frames_ frames unsent: a new frame goes to none
 
     const mpi::ClusterComms& comms_;
     std::size_t queue_frames_;
@@ -100,6 +102,7 @@ private:
     std::map<int, Node*> by_rank_;
     TileContinuity continuity_;  // what each node holds of its frame before, for UNCHANGED tiles
     std::optional<std::uint64_t> refused_;  // the frame coming in goes to no node (a node's queue is full)
+    std::uint64_t frames_refused_ = 0;
     bool stopping_ = false;
     bool waiting_ = false;  // the MPI thread sleeps on work_
 };

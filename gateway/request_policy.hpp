@@ -37,6 +37,9 @@ public:
     std::optional<std::chrono::nanoseconds> frame_complete(std::uint64_t request_id, Clock::time_point now);
     // The link went down: nothing is outstanding, and the first request after it goes out whatever changed.
     void link_reset();
+    // A frame reached no display node (a node's queue was full): the next request goes out whatever changed,
+    // so that what that frame would have shown is asked for again.
+    void request_again() { must_request_ = true; }
 
     std::size_t in_flight() const { return outstanding_.size(); }
     std::uint64_t requested() const { return next_id_ - 1; }

@@ -307,7 +307,7 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND
   # queue drops frames: it gets the next frame whole, and every node shows new frames again.
   add_test(NAME e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones
            COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/unchanged_tiles_job.py $<TARGET_FILE:hrr-launch>
-                   $<TARGET_FILE:hrr-render-server>)
+                   $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
   set_tests_properties(e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "unchanged tiles: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

@@ -64,6 +64,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
               {"complete", g.frames.complete},
               {"cut_off", g.frames.cut_off},
               {"spoiled", g.spoiled},
+              {"held_back", g.held_back},
               {"per_s", g.frames_per_s}}},
             {"latency_ms",
              {{"last", g.latency_ms.last}, {"mean", g.latency_ms.mean}, {"p50", g.latency_ms.p50}, {"p95", g.latency_ms.p95}, {"max", g.latency_ms.max}}},

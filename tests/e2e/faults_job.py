@@ -8,7 +8,8 @@
 2. The server killed (SIGKILL) and started again on its port: the gateway sees the link go, the nodes
    keep presenting the last frame at their rate, the gateway reconnects, new frames reach every node.
 3. One node slowed (SIGSTOP for 2.5 s, twice): the other nodes keep their rate (they do not wait for a
-   node they know is late), the gateway counts the frames it dropped for the slow node, the slow node
+   node they know is late), the gateway holds its requests back while the slow node's queue is full (and
+   counts the frames on their way that it dropped for it), the slow node
    counts its late swaps, and afterwards every node shows new frames again.
 
 Throughout, every tick that several nodes swapped shows the same remote frame on all of them (the
@@ -16,9 +17,7 @@ swap logs, CONFIG.md §5).
 
 usage: faults_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
 import os
-import re
 import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -27,7 +26,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
 from job_checks import Problems, check_swap_agreement  # noqa: E402
-from render_server import start_render_server, stop_process  # noqa: E402
+from render_server import start_link_relay, start_render_server, stop_process  # noqa: E402
 
 launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
 RATE_HZ = 30
@@ -39,15 +38,10 @@ work = tempfile.mkdtemp(prefix="hrr-faults-")
 job = server = relay = None
 try:
     server, server_port = start_render_server(render_server)
-    relay = subprocess.Popen([relay_binary, "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}", "--rate-mbit", "40"],
-                             stderr=subprocess.PIPE, text=True)
-    line = relay.stderr.readline()
-    match = re.search(r"relay listening on [^ ]*:(\d+)", line)
-    if not match:
-        raise SystemExit(f"the relay did not start: {line}")
+    relay, relay_port = start_link_relay(relay_binary, server_port, "--rate-mbit", "40")
     config = {
         "version": 1,
-        "remote": {"role": "connect", "address": f"127.0.0.1:{match.group(1)}", "reconnect_ms": [100, 400], "heartbeat_ms": 250,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{relay_port}", "reconnect_ms": [100, 400], "heartbeat_ms": 250,
                    "timeout_ms": 1500},
         "codecs": {"color": "rgba8", "color_entropy": "none", "depth": "f32", "depth_entropy": "none", "leave_out": []},
         "views": {"layout": "screens"},
@@ -123,13 +117,14 @@ try:
             check(during[r] >= 0.6 * RATE_HZ, f"node {r}: {during[r]:.1f} Hz while node 3 was stopped, not about {RATE_HZ}")
     dropped = b["nodes"][2]["frames_dropped"] - a["nodes"][2]["frames_dropped"]
     late = (b["nodes"][2]["late_swaps"] or 0) - (a["nodes"][2]["late_swaps"] or 0)
-    check(dropped > 0, f"no frames counted dropped for the stopped node ({b['nodes'][2]})")
+    held_back = b["frames"]["held_back"] - a["frames"]["held_back"]
+    check(dropped > 0 or held_back > 0, f"neither a request held back nor a frame dropped for the stopped node ({b['frames']}, {b['nodes'][2]})")
     check(late > 0, f"no late swaps counted by the stopped node ({b['nodes'][2]})")
     check(all(b["nodes"][i]["frames_dropped"] == a["nodes"][i]["frames_dropped"] for i in (0, 1)), "frames dropped for the nodes that kept up")
     held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
     job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node after the slow node is back")
     print(f"node 3 stopped 2.5 s twice: nodes 1 and 2 swapped at "
-          f"{', '.join(f'{d[1]:.0f}/{d[2]:.0f}' for d in others_during)} Hz meanwhile; the gateway dropped {dropped} frame(s) for node 3, "
+          f"{', '.join(f'{d[1]:.0f}/{d[2]:.0f}' for d in others_during)} Hz meanwhile; the gateway held {held_back} request(s) back and dropped {dropped} frame(s) for node 3, "
           f"which counted {late} late swap(s); new frames on every node afterwards", flush=True)
 
     time.sleep(1)

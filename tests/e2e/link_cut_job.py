@@ -9,9 +9,7 @@ the same remote frame as the other node's swap of that tick (the swap logs, CONF
 usage: link_cut_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
 import json
 import os
-import re
 import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -20,7 +18,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob  # noqa: E402
 from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
-from render_server import start_render_server, stop_process  # noqa: E402
+from render_server import start_link_relay, start_render_server, stop_process  # noqa: E402
 
 launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
 problems = Problems()
@@ -31,15 +29,10 @@ work = tempfile.mkdtemp(prefix="hrr-cut-")
 job = server = relay = None
 try:
     server, server_port = start_render_server(render_server)
-    relay = subprocess.Popen([relay_binary, "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}", "--delay-ms", "15", "--cut-ms", "3000"],
-                             stderr=subprocess.PIPE, text=True)
-    line = relay.stderr.readline()
-    match = re.search(r"relay listening on [^ ]*:(\d+)", line)
-    if not match:
-        raise SystemExit(f"the relay did not start: {line}")
+    relay, relay_port = start_link_relay(relay_binary, server_port, "--delay-ms", "15", "--cut-ms", "3000")
     config = {
         "version": 1,
-        "remote": {"role": "connect", "address": f"127.0.0.1:{match.group(1)}", "reconnect_ms": [100, 400], "heartbeat_ms": 250,
+        "remote": {"role": "connect", "address": f"127.0.0.1:{relay_port}", "reconnect_ms": [100, 400], "heartbeat_ms": 250,
                    "timeout_ms": 1500},
         "views": {"layout": "screens", "scale": 0.25},
         "scene": {"to_room": [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0.1, -2.2, 1]},

@@ -5,7 +5,9 @@ One node is kept slow for 8 s: it runs 5 ms in every 100 (SIGSTOP and SIGCONT), 
 frames come. The screens must still show new frames all that time, every node the same one at every tick:
 the slow node sets the pace of the frames, never stops them. (Before 2026-12-18 the nodes held one frame
 for as long as one of them was slow: the gateway dropped other frames for each node, and the nodes never
-again had one in common.) The gateway counts the frames it held back for the others (`frames_withheld`).
+again had one in common.) While the slow node's queue is full the gateway asks the remote for nothing (no
+frame that no node could take: `frames.held_back` counts such holds), and frames already on their way then go
+to no node (`frames_dropped` for the slow node, `frames_withheld` for the others).
 
 usage: slow_node_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
 import os
@@ -55,16 +57,20 @@ try:
         os.kill(slow, signal.SIGCONT)
     after = job.status()
     remote = after["frames"]["complete"] - before["frames"]["complete"]
-    check(remote >= 20, f"the remote completed only {remote} frames in {SLOW_S:.0f} s: the test did not outrun the slow node")
+    check(remote >= 8, f"the remote completed only {remote} frames in {SLOW_S:.0f} s: frames stood still")
     # Node 1 reports once a second: about 8 samples, each of them a newer frame where the frames move on.
     check(len(shown) >= 4, f"node 1 showed {sorted(shown)} in the {SLOW_S:.0f} s node 3 was slow: the frames stood still")
     withheld = sum(n["frames_withheld"] for n in after["nodes"]) - sum(n["frames_withheld"] for n in before["nodes"])
     dropped = after["nodes"][2]["frames_dropped"] - before["nodes"][2]["frames_dropped"]
-    check(dropped > 0, f"no frame dropped for the slow node: it kept up ({after['nodes'][2]})")
+    held = after["frames"]["held_back"] - before["frames"]["held_back"]
+    # The slow node holds the gateway's requests back (no frame asked for that no node could take), or frames
+    # already on their way when its queue filled go to no node.
+    check(dropped > 0 or held > 0, f"no request held back and no frame dropped for the slow node: it kept up ({after['nodes'][2]})")
     job.wait_until(lambda s: all(n["presented_frame"] > after["frames"]["complete"] for n in s["nodes"]), 15,
                    "every node showing a frame newer than any while node 3 was slow")
     print(f"node 3 at {RUN_MS} ms in {PERIOD_MS} for {SLOW_S:.0f} s: the remote completed {remote} frames, node 1 showed "
-          f"{len(shown)} different ones in its reports meanwhile; {dropped} frames dropped for node 3, {withheld} withheld from the others",
+          f"{len(shown)} different ones in its reports meanwhile; the gateway held {held} request(s) back, {dropped} frames dropped for node 3, "
+          f"{withheld} withheld from the others",
           flush=True)
     code = job.stop()
     check(code == 0, f"hrr-launch exited {code}")

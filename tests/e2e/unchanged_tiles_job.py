@@ -2,13 +2,14 @@
 """A still head over an animated scene, end to end: the render server, the gateway and three display
 nodes by `hrr-launch --local` at 30 Hz, the remote stepping the motorbike's timesteps (`scene.play_fps`)
 with `codecs.leave_out` at its default, so that most tiles of every frame come as UNCHANGED (only the
-wheels turn). One node is stopped (SIGSTOP) for 2.5 s: its gateway queue drops frames, so the frame it
-gets next keeps tiles of a frame it never had. That frame must reach it whole (the gateway sends those
+wheels turn), over hrr-link-relay with 50 ms each way. One node is stopped (SIGSTOP) for 2.5 s: once its
+gateway queue is full the gateway asks for no more frames, and those asked for before, on their way over the
+100 ms round trip, go to no node, so the frame it gets next keeps tiles of a frame it never had. That frame must reach it whole (the gateway sends those
 tiles as their last content, counted as `tiles_resent`), and afterwards every node, the stopped one
 included, shows new frames again: no node refuses frame after frame and holds the others back for good.
 The swap logs show the same remote frame on every node at every tick several of them swapped.
 
-usage: unchanged_tiles_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
+usage: unchanged_tiles_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
 import os
 import signal
 import sys
@@ -19,25 +20,29 @@ here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import MOTORBIKE_BEFORE_THE_WALL, ClusterJob, motorbike_wall_config, write_config  # noqa: E402
 from job_checks import Problems, check_swap_agreement  # noqa: E402
-from render_server import start_render_server, stop_process  # noqa: E402
+from render_server import start_link_relay, start_render_server, stop_process  # noqa: E402
 
-launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
+launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
 RATE_HZ = 30
 problems = Problems()
 check = problems.check
 
 work = tempfile.mkdtemp(prefix="hrr-unchanged-")
-job = server = None
+job = server = relay = None
 try:
     server, server_port = start_render_server(render_server)
+    relay, relay_port = start_link_relay(relay_binary, server_port, "--delay-ms", "50")
     config = motorbike_wall_config(
-        server_port, 3, 320,
+        relay_port, 3, 320,
         codecs={"tile_size": 64},  # 25 tiles a screen: the wheels' few change, the rest are UNCHANGED or background
-        scene={"to_room": MOTORBIKE_BEFORE_THE_WALL, "play_fps": 8},
+        # A timestep a tick, three requests in flight over the relay's round trip: when the stopped node's queue
+        # is full, frames asked for before it was are on their way, and go to no node.
+        scene={"to_room": MOTORBIKE_BEFORE_THE_WALL, "play_fps": 30},
         tracking={"source": "static", "head": [0, 1.2, 0.3]},
         gateway={"node_queue_frames": 2},
         display={"rate_hz": RATE_HZ, "reprojection": "adaptive", "swap_log": "swaps-{rank}.csv"})
     config["remote"]["heartbeat_ms"] = 250
+    config["remote"]["requests_in_flight"] = 3
     job = ClusterJob(launcher, write_config(work, config), work)
     job.wait_until(lambda s: s["frames"]["complete"] >= 4 and all(n["presented_frame"] for n in s["nodes"]), 60,
                    "four frames and a frame on every node")
@@ -65,8 +70,11 @@ try:
     node3 = c["nodes"][2]
     check(node3["frames_dropped"] > b["nodes"][2]["frames_dropped"], f"no frame dropped for the stopped node: the test did not make it lose one ({node3})")
     check(node3["tiles_resent"] > 0, f"no tile resent to the stopped node ({node3})")
-    print(f"node 3 stopped 2.5 s: the gateway dropped {node3['frames_dropped'] - b['nodes'][2]['frames_dropped']} frame(s) for it and resent "
-          f"{node3['tiles_resent']} UNCHANGED tile(s) as content; new frames on every node {again:.2f} s after it was back", flush=True)
+    held = c["frames"]["held_back"] - b["frames"]["held_back"]
+    check(held > 0, f"the gateway held no request back while the stopped node's queue was full ({c['frames']})")
+    print(f"node 3 stopped 2.5 s: the gateway held {held} request(s) back, dropped {node3['frames_dropped'] - b['nodes'][2]['frames_dropped']} "
+          f"frame(s) on their way for it and resent {node3['tiles_resent']} UNCHANGED tile(s) as content; new frames on every node "
+          f"{again:.2f} s after it was back", flush=True)
 
     time.sleep(1)
     code = job.stop()
@@ -75,6 +83,7 @@ try:
 finally:
     if job:
         job.stop()
+    stop_process(relay)
     stop_process(server)
 
 problems.verdict("unchanged tiles: survived", job.log if job else ())

@@ -291,9 +291,14 @@ TEST(MpiFanout, AStalledNodeGetsTheSameWholeFramesAsTheOthersAndOnlyItsQueueDrop
         if (!first) first = marked;
         else EXPECT_EQ(marked, *first) << "rank " << rank << " got other frames than rank " << reports.begin()->first;
     }
+    // What the gateway's requests are held by: the frames that went to no node, and none now that all is sent.
+    const FrameSink::Intake intake = fanout.intake();
+    EXPECT_TRUE(intake.can_take_frame);
+    EXPECT_GE(intake.frames_refused, 8u);
     for (const NodeCounters& n : fanout.counters()) {
         // Every frame either sent to a node, or dropped (its own queue full) or withheld (another's) for it.
         EXPECT_EQ(n.frames_sent + n.frames_dropped + n.frames_withheld, std::uint64_t(frames)) << "rank " << n.rank;
+        EXPECT_EQ(n.frames_dropped + n.frames_withheld, intake.frames_refused) << "rank " << n.rank << ": a frame refused goes to no node";
         if (n.rank == stalled) {
             EXPECT_GE(n.frames_dropped, 10u);
         } else {

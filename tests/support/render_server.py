@@ -42,6 +42,19 @@ def start_render_server(binary, port=0, threads=1):
     raise SystemExit("the render server did not start")
 
 
+def start_link_relay(binary, target_port, *options):
+    """(process, port): hrr-link-relay on a free loopback port, carrying to 127.0.0.1:target_port with its
+    options (--delay-ms, --rate-mbit, --cut-ms); its port read from the line it logs when it listens."""
+    relay = subprocess.Popen([binary, "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{target_port}", *options],
+                             stderr=subprocess.PIPE, text=True)
+    line = relay.stderr.readline()
+    match = re.search(r"relay listening on [^ ]*:(\d+)", line)
+    if not match:
+        relay.kill()
+        raise SystemExit(f"the relay did not start: {line}")
+    return relay, int(match.group(1))
+
+
 def stop_process(process, timeout=10):
     """SIGTERM, then SIGKILL if it has not ended within `timeout`: a test or bench never leaves it running."""
     if process is None or process.poll() is not None:

@@ -100,6 +100,9 @@ public:
         std::lock_guard lock(mutex_);
         return last_tick_;
     }
+    Intake intake() const override { return {can_take.load(), refused.load()}; }
+    std::atomic<bool> can_take{true};
+    std::atomic<std::uint64_t> refused{0};
 
 private:
     std::mutex mutex_;
@@ -294,6 +297,28 @@ TEST(GatewayCore, FramesReachTheNodesOfTheirScreensAndAStaticHeadAsksOnce) {
     EXPECT_GT(s.link.bytes_out, 0u);
     EXPECT_GT(s.latency_ms.max, 0.0);
     EXPECT_TRUE(gateway.sink.last_tick().flags & cluster::tick_flag::link_up);
+}
+
+TEST(GatewayCore, NoFrameIsAskedForWhileTheNodesCannotTakeOneAndOneThatReachedNoneIsAskedForAgain) {
+    Remote remote(0);
+    Gateway gateway(gateway_config(remote.port()));
+    ASSERT_TRUE(gateway.sink.wait_frames(1)) << "no frame from the render server";
+    // The head does not move, but the frame went to no node (a node's queue was full), and the queue is still
+    // full: nothing is asked for while it is, however many ticks pass.
+    gateway.sink.can_take = false;
+    gateway.sink.refused = 1;
+    std::this_thread::sleep_for(400ms);
+    auto s = gateway.core.stats();
+    EXPECT_EQ(s.requested, 1u);
+    EXPECT_EQ(s.held_back, 1u) << "one request due, and held";
+    EXPECT_GE(s.ticks, 12u);
+    // Room again: what that frame showed is asked for once more, though nothing changed.
+    gateway.sink.can_take = true;
+    ASSERT_TRUE(gateway.sink.wait_frames(2)) << "the frame that reached no node was not asked for again";
+    std::this_thread::sleep_for(300ms);
+    s = gateway.core.stats();
+    EXPECT_EQ(s.requested, 2u) << "asked once more, not at every tick";
+    EXPECT_EQ(s.held_back, 1u);
 }
 
 TEST(GatewayCore, ARestartedServerIsReconnectedToAndAskedAgain) {

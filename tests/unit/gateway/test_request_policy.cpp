@@ -64,3 +64,14 @@ TEST(RequestPolicy, AfterALinkResetTheFirstRequestGoesOutWhateverChanged) {
     EXPECT_TRUE(p.should_request(at_position(0.5), 0, t0 + 1s));
     EXPECT_EQ(p.sent(at_position(0.5), 0, t0 + 1s), 3u) << "ids never restart";
 }
+
+TEST(RequestPolicy, AFrameThatReachedNoNodeIsAskedForAgainThoughNothingChanged) {
+    RequestPolicy p({.requests_in_flight = 2, .timeout = 5000ms, .min_move_m = 0.001, .min_turn_deg = 0.1});
+    p.sent(at_position(0), 3, t0);
+    p.frame_complete(1, t0 + 50ms);
+    EXPECT_FALSE(p.should_request(at_position(0), 3, t0 + 1s));
+    p.request_again();
+    EXPECT_TRUE(p.should_request(at_position(0), 3, t0 + 1s));
+    EXPECT_EQ(p.sent(at_position(0), 3, t0 + 1s), 2u);
+    EXPECT_FALSE(p.should_request(at_position(0), 3, t0 + 1100ms)) << "once, not at every tick";
+}
