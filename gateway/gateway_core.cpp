@@ -196,8 +196,8 @@ void GatewayCore::tick() {
     }
     const bool due = link_ && link_->up() && policy_.should_request(head_, changes_, now);
     // A frame the nodes could not take would be rendered and sent for nothing: asked for once they can.
-    if (due && !intake.can_take_frame && !holding_request_) ++requests_held_;
-    holding_request_ = due && !intake.can_take_frame;
+    // Counted a tick at a time, so that a node that never drains shows as a count that grows.
+    if (due && !intake.can_take_frame) ++ticks_held_;
     if (due && intake.can_take_frame) {
         ViewRequest request;
         request.request_id = policy_.sent(head_, changes_, now);
@@ -241,7 +241,7 @@ void GatewayCore::publish_stats() {
     stats_.requested = policy_.requested();
     stats_.spoiled = policy_.spoiled();
     stats_.timed_out = policy_.timed_out();
-    stats_.held_back = requests_held_;
+    stats_.held_back = ticks_held_;
     stats_.tracking = tracker_.counters();
     bytes_in_.sample(now, stats_.link.bytes_in);
     frames_complete_.sample(now, stats_.frames.complete);

@@ -62,7 +62,7 @@ struct GatewayStats {
     LinkCounters link;
     FrameCounters frames;
     std::uint64_t requested = 0, spoiled = 0, timed_out = 0;
-    std::uint64_t held_back = 0;  // requests held while a display node's queue was full (sent once it had room)
+    std::uint64_t held_back = 0;  // ticks at which a request was due and held: a display node's queue was full
     std::uint64_t tiles_left_out = 0;  // flagged, or routed to no node
     std::uint64_t ticks = 0;
     LatencyFigures latency_ms;
@@ -123,8 +123,7 @@ private:
     tracking::PoseTracker tracker_;
     RequestPolicy policy_;
     std::uint64_t frames_refused_ = 0;  // by the sink, as last seen
-    bool holding_request_ = false;      // one is due, and held: the nodes cannot take a frame
-    std::uint64_t requests_held_ = 0;
+    std::uint64_t ticks_held_ = 0;      // a request due, and held: the nodes could not take a frame
     FrameAssembler assembler_;
     std::optional<Router> router_;
     std::optional<protocol::FrameBegin> open_begin_;  // the router points into its views

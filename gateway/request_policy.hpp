@@ -4,8 +4,9 @@
 // earlier one; a newest request unsettled past `timeout` is sent again under
 // a new id; and nothing is asked when neither the pose (beyond min_move /
 // min_turn) nor the settings, timestep or layout changed since the last
-// request, so a static scene costs the remote nothing. No I/O, no clock of
-// its own: the caller passes the time.
+// request, so a static scene costs the remote nothing; but a frame that
+// reached no display node is asked for again though nothing changed. No I/O,
+// no clock of its own: the caller passes the time.
 
 #include <chrono>
 #include <cstdint>

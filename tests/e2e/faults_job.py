@@ -118,13 +118,14 @@ try:
     dropped = b["nodes"][2]["frames_dropped"] - a["nodes"][2]["frames_dropped"]
     late = (b["nodes"][2]["late_swaps"] or 0) - (a["nodes"][2]["late_swaps"] or 0)
     held_back = b["frames"]["held_back"] - a["frames"]["held_back"]
-    check(dropped > 0 or held_back > 0, f"neither a request held back nor a frame dropped for the stopped node ({b['frames']}, {b['nodes'][2]})")
+    # The head moves: a request is due while the stopped node's queue is full, and held.
+    check(held_back > 0, f"no request held back for the stopped node ({b['frames']}, {b['nodes'][2]})")
     check(late > 0, f"no late swaps counted by the stopped node ({b['nodes'][2]})")
     check(all(b["nodes"][i]["frames_dropped"] == a["nodes"][i]["frames_dropped"] for i in (0, 1)), "frames dropped for the nodes that kept up")
     held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
     job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node after the slow node is back")
     print(f"node 3 stopped 2.5 s twice: nodes 1 and 2 swapped at "
-          f"{', '.join(f'{d[1]:.0f}/{d[2]:.0f}' for d in others_during)} Hz meanwhile; the gateway held {held_back} request(s) back and dropped {dropped} frame(s) for node 3, "
+          f"{', '.join(f'{d[1]:.0f}/{d[2]:.0f}' for d in others_during)} Hz meanwhile; the gateway held its request back at {held_back} tick(s) and dropped {dropped} frame(s) for node 3, "
           f"which counted {late} late swap(s); new frames on every node afterwards", flush=True)
 
     time.sleep(1)

@@ -63,13 +63,12 @@ try:
     withheld = sum(n["frames_withheld"] for n in after["nodes"]) - sum(n["frames_withheld"] for n in before["nodes"])
     dropped = after["nodes"][2]["frames_dropped"] - before["nodes"][2]["frames_dropped"]
     held = after["frames"]["held_back"] - before["frames"]["held_back"]
-    # The slow node holds the gateway's requests back (no frame asked for that no node could take), or frames
-    # already on their way when its queue filled go to no node.
-    check(dropped > 0 or held > 0, f"no request held back and no frame dropped for the slow node: it kept up ({after['nodes'][2]})")
+    # The slow node holds the gateway's requests back: the head moves, so one is due while its queue is full.
+    check(held > 0, f"no request held back for the slow node: it kept up ({after['frames']}, {after['nodes'][2]})")
     job.wait_until(lambda s: all(n["presented_frame"] > after["frames"]["complete"] for n in s["nodes"]), 15,
                    "every node showing a frame newer than any while node 3 was slow")
     print(f"node 3 at {RUN_MS} ms in {PERIOD_MS} for {SLOW_S:.0f} s: the remote completed {remote} frames, node 1 showed "
-          f"{len(shown)} different ones in its reports meanwhile; the gateway held {held} request(s) back, {dropped} frames dropped for node 3, "
+          f"{len(shown)} different ones in its reports meanwhile; the gateway held its request back at {held} tick(s), {dropped} frames dropped for node 3, "
           f"{withheld} withheld from the others",
           flush=True)
     code = job.stop()

@@ -72,7 +72,7 @@ try:
     check(node3["tiles_resent"] > 0, f"no tile resent to the stopped node ({node3})")
     held = c["frames"]["held_back"] - b["frames"]["held_back"]
     check(held > 0, f"the gateway held no request back while the stopped node's queue was full ({c['frames']})")
-    print(f"node 3 stopped 2.5 s: the gateway held {held} request(s) back, dropped {node3['frames_dropped'] - b['nodes'][2]['frames_dropped']} "
+    print(f"node 3 stopped 2.5 s: the gateway held its request back at {held} tick(s), dropped {node3['frames_dropped'] - b['nodes'][2]['frames_dropped']} "
           f"frame(s) on their way for it and resent {node3['tiles_resent']} UNCHANGED tile(s) as content; new frames on every node "
           f"{again:.2f} s after it was back", flush=True)
 

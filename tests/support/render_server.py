@@ -52,6 +52,7 @@ def start_link_relay(binary, target_port, *options):
     if not match:
         relay.kill()
         raise SystemExit(f"the relay did not start: {line}")
+    relay.drained = drain_in_background(relay.stderr)
     return relay, int(match.group(1))
 
 

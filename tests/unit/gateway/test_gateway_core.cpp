@@ -100,13 +100,19 @@ public:
         std::lock_guard lock(mutex_);
         return last_tick_;
     }
-    Intake intake() const override { return {can_take.load(), refused.load()}; }
-    std::atomic<bool> can_take{true};
-    std::atomic<std::uint64_t> refused{0};
+    Intake intake() const override {
+        std::lock_guard lock(mutex_);
+        return intake_;
+    }
+    void set_intake(Intake i) {  // both at once: a tick never sees one without the other
+        std::lock_guard lock(mutex_);
+        intake_ = i;
+    }
 
 private:
-    std::mutex mutex_;
+    mutable std::mutex mutex_;
     std::condition_variable changed_;
+    Intake intake_;
     std::map<std::uint64_t, std::size_t> views_;
     std::map<std::uint64_t, bool> screen_views_;
     std::map<std::pair<std::uint64_t, std::uint16_t>, std::set<int>> routed_;
@@ -305,20 +311,22 @@ TEST(GatewayCore, NoFrameIsAskedForWhileTheNodesCannotTakeOneAndOneThatReachedNo
     ASSERT_TRUE(gateway.sink.wait_frames(1)) << "no frame from the render server";
     // The head does not move, but the frame went to no node (a node's queue was full), and the queue is still
     // full: nothing is asked for while it is, however many ticks pass.
-    gateway.sink.can_take = false;
-    gateway.sink.refused = 1;
+    const auto ticks_before = gateway.core.stats().ticks;
+    gateway.sink.set_intake({false, 1});
     std::this_thread::sleep_for(400ms);
     auto s = gateway.core.stats();
     EXPECT_EQ(s.requested, 1u);
-    EXPECT_EQ(s.held_back, 1u) << "one request due, and held";
-    EXPECT_GE(s.ticks, 12u);
+    EXPECT_GE(s.ticks, ticks_before + 5) << "60 Hz ticks go on";
+    EXPECT_GE(s.held_back, 5u) << "a request due at every tick, and held";
+    EXPECT_LE(s.held_back, s.ticks - ticks_before + 1);
     // Room again: what that frame showed is asked for once more, though nothing changed.
-    gateway.sink.can_take = true;
+    gateway.sink.set_intake({true, 1});
     ASSERT_TRUE(gateway.sink.wait_frames(2)) << "the frame that reached no node was not asked for again";
+    const auto held = gateway.core.stats().held_back;
     std::this_thread::sleep_for(300ms);
     s = gateway.core.stats();
     EXPECT_EQ(s.requested, 2u) << "asked once more, not at every tick";
-    EXPECT_EQ(s.held_back, 1u);
+    EXPECT_EQ(s.held_back, held) << "nothing held once there is room";
 }
 
 TEST(GatewayCore, ARestartedServerIsReconnectedToAndAskedAgain) {
