@@ -12,10 +12,12 @@ constexpr std::size_t kept_free = 1;
 
 }  // namespace
 
-bool PreparedFrame::is(const std::shared_ptr<const DecodedFrame>& other) const {
+bool same_frame(const std::weak_ptr<const DecodedFrame>& a, const std::shared_ptr<const DecodedFrame>& b) {
     // By owner: a weak_ptr keeps its control block, so a new frame at the old one's address is still another.
-    return other && !frame.owner_before(other) && !other.owner_before(frame);
+    return b && !a.owner_before(b) && !b.owner_before(a);
 }
+
+bool PreparedFrame::is(const std::shared_ptr<const DecodedFrame>& other) const { return same_frame(frame, other); }
 
 std::size_t PreparedFrame::layer(std::size_t index) {
     if (!layer_of[index]) layer_of[index] = layers_given++;
@@ -49,14 +51,6 @@ void GlFrameUploader::prepare(std::shared_ptr<const DecodedFrame> frame, std::ve
     wake_.notify_one();
 }
 
-namespace {
-
-bool same(const std::weak_ptr<const DecodedFrame>& a, const std::shared_ptr<const DecodedFrame>& b) {
-    return !a.owner_before(b) && !b.owner_before(a);
-}
-
-}  // namespace
-
 std::unique_ptr<PreparedFrame> GlFrameUploader::take(const std::shared_ptr<const DecodedFrame>& frame) {
     if (!frame) return nullptr;
     std::unique_lock lock(mutex_);
@@ -66,7 +60,7 @@ std::unique_ptr<PreparedFrame> GlFrameUploader::take(const std::shared_ptr<const
     }
     // Under way: done sooner than the caller could do it again (bounded: a GPU that hangs for a second is
     // not waited for).
-    if (busy_ && same(in_progress_, frame)) idle_.wait_for(lock, std::chrono::seconds(1), [&] { return !busy_; });
+    if (busy_ && same_frame(in_progress_, frame)) idle_.wait_for(lock, std::chrono::seconds(1), [&] { return !busy_; });
     std::unique_ptr<PreparedFrame> found;
     std::vector<std::unique_ptr<PreparedFrame>> unused;
     // The agreement never goes back: frames uploaded before this one will not be drawn, and their layers are free.

@@ -26,6 +26,9 @@
 
 namespace hrr::displaynode::gl {
 
+// Whether `a` is (still or once was) the frame `b` is, by identity, not by address.
+bool same_frame(const std::weak_ptr<const DecodedFrame>& a, const std::shared_ptr<const DecodedFrame>& b);
+
 // A frame's views on the GPU, and which layer holds each (given in the order the eyes first drew them).
 struct PreparedFrame {
     std::weak_ptr<const DecodedFrame> frame;  // without keeping its images alive

@@ -66,7 +66,6 @@ public:
     // where that would not fit the arrays' budget): a frame's eyes then upload into arrays of the same size,
     // not making them again one layer at a time.
     void forget(std::size_t layers_to_come = 0);
-    std::size_t size() const { return layers_.size(); }
 
     // The layers passing from one context to another (the upload thread's to the drawing thread's, and back
     // once drawn): a fence after the last commands that used them, flushed, in the context that gives them;

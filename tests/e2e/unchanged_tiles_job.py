@@ -2,11 +2,12 @@
 """A still head over an animated scene, end to end: the render server, the gateway and three display
 nodes by `hrr-launch --local` at 30 Hz, the remote stepping the motorbike's timesteps (`scene.play_fps`)
 with `codecs.leave_out` at its default, so that most tiles of every frame come as UNCHANGED (only the
-wheels turn), over hrr-link-relay with 50 ms each way. One node is stopped (SIGSTOP) for 2.5 s: once its
-gateway queue is full the gateway asks for no more frames, and those asked for before, on their way over the
-100 ms round trip, go to no node, so the frame it gets next keeps tiles of a frame it never had. That frame must reach it whole (the gateway sends those
-tiles as their last content, counted as `tiles_resent`), and afterwards every node, the stopped one
-included, shows new frames again: no node refuses frame after frame and holds the others back for good.
+wheels turn), over hrr-link-relay with 50 ms each way. One node is stopped (SIGSTOP) for 2.5 s: once
+its gateway queue is full the gateway asks for no more frames, and those asked for before, on their way
+over the 100 ms round trip, go to no node, so the frame it gets next keeps tiles of a frame it never had.
+That frame must reach it whole (the gateway sends those tiles as their last content, counted as
+`tiles_resent`), and afterwards every node, the stopped one included, shows new frames again: no node
+refuses frame after frame and holds the others back for good.
 The swap logs show the same remote frame on every node at every tick several of them swapped.
 
 usage: unchanged_tiles_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
