@@ -17,7 +17,9 @@
 //            LAN), tile handed to the fan-out → the node has it. The first 8
 //            bytes of a tile's data carry the hand-over time (one machine, one
 //            steady clock); the nodes check each tile's framing but decode no pixels.
-// Repeated `--repetitions` times, interleaved; min/median/max as JSON on stdout.
+// Repeated `--repetitions` times, interleaved; min/median/max as JSON on stdout,
+// with whether malloc's memory was on transparent huge pages (./run bench runs it
+// both ways: MPI's single copy pins each page of what it sends).
 #include <mpi.h>
 #include <spdlog/spdlog.h>
 
@@ -32,6 +34,7 @@
 
 #include "bench/bench_inputs.hpp"
 #include "common/concurrency/thread_pool.hpp"
+#include "common/memory/huge_pages.hpp"
 #include "common/mpi/cluster_comms.hpp"
 #include "displaynode/receiver.hpp"
 #include "gateway/mpi_fanout.hpp"
@@ -54,6 +57,7 @@ struct Options {
     int in_flight = 8;  // sends in flight a node (MpiFanout's default)
     bool decode = true;   // --decode 0: no decode mode (for profiling)
     bool latency = true;  // --latency 0: no paced run for the latency (for profiling)
+    bool baselines = true;  // --baselines 0: the fan-out alone, no raw MPI (for profiling; no ratios)
 };
 
 struct Input {
@@ -258,6 +262,7 @@ FanoutRun fanout(const mpi::ClusterComms& comms, const Options& o, const Input& 
 }
 
 std::string triple(std::vector<double> v) {
+    if (v.empty()) return "null";
     std::sort(v.begin(), v.end());
     char text[128];
     std::snprintf(text, sizeof text, "{\"min\": %.3f, \"median\": %.3f, \"max\": %.3f}", v.front(), v[v.size() / 2], v.back());
@@ -298,6 +303,7 @@ int main(int argc, char** argv) {
         else if (a == "--in-flight") o.in_flight = v;
         else if (a == "--decode") o.decode = v != 0;
         else if (a == "--latency") o.latency = v != 0;
+        else if (a == "--baselines") o.baselines = v != 0;
     }
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     const int nodes = comms.size() - 1;
@@ -334,9 +340,10 @@ int main(int argc, char** argv) {
     MPI_Bcast(data_sizes.data(), count, MPI_UINT64_T, 0, MPI_COMM_WORLD);
     std::vector<double> from_tiles;
     for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits every series alike
-        from_tiles.push_back(raw_mpi_from_tiles_mb_per_s(comms, o, in, data_sizes, ranks));
-        forward.add(raw_mpi_mb_per_s(comms, o, forward_sizes, ranks), fanout(comms, o, in, Mode::forward, pool), o.frames);
-        if (o.decode) decode.add(raw_mpi_mb_per_s(comms, o, decode_sizes, ranks), fanout(comms, o, in, Mode::decode, pool), o.frames);
+        const auto raw = [&](const std::vector<std::size_t>& sizes) { return o.baselines ? raw_mpi_mb_per_s(comms, o, sizes, ranks) : 0; };
+        if (o.baselines) from_tiles.push_back(raw_mpi_from_tiles_mb_per_s(comms, o, in, data_sizes, ranks));
+        forward.add(raw(forward_sizes), fanout(comms, o, in, Mode::forward, pool), o.frames);
+        if (o.decode) decode.add(raw(decode_sizes), fanout(comms, o, in, Mode::decode, pool), o.frames);
         if (!o.latency) continue;
         const FanoutRun paced = fanout(comms, o, in, Mode::forward, pool, 125e6);  // tiles as a 1 Gbit/s link delivers them
         p50.push_back(paced.latency_p50_ms);
@@ -346,10 +353,10 @@ int main(int argc, char** argv) {
     for (std::size_t r = 0; r < from_tiles.size() && r < forward.ours.size(); ++r)
         from_tiles_ratio.push_back(from_tiles[r] > 0 ? forward.ours[r] / from_tiles[r] : 0);
     if (comms.rank() == 0)
-        std::printf("{\"nodes\": %d, \"input\": \"%s\", \"view\": %d, \"tiles_per_frame\": %d, \"frames\": %d, \"repetitions\": %d,\n"
+        std::printf("{\"nodes\": %d, \"huge_pages\": \"%s\", \"input\": \"%s\", \"view\": %d, \"tiles_per_frame\": %d, \"frames\": %d, \"repetitions\": %d,\n"
                     " \"forward\": %s,\n \"raw_mpi_from_tiles_mb_per_s\": %s, \"forward_ratio_to_raw_from_tiles\": %s,\n"
                     " \"decode\": %s,\n \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s}\n",
-                    nodes, in.name.c_str(), o.size, count, o.frames, o.repetitions, forward.json().c_str(), triple(from_tiles).c_str(),
+                    nodes, memory::to_string(memory::malloc_huge_pages()), in.name.c_str(), o.size, count, o.frames, o.repetitions, forward.json().c_str(), triple(from_tiles).c_str(),
                     triple(from_tiles_ratio).c_str(), decode.json().c_str(), p50.empty() ? "null" : triple(p50).c_str(),
                     p99.empty() ? "null" : triple(p99).c_str());
     return 0;

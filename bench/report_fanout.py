@@ -14,14 +14,24 @@ def cell(t, digits=0):
     return f"{t['median']:.{digits}f} ({t['min']:.{digits}f}–{t['max']:.{digits}f})"
 
 
+def huge(run):
+    return run.get("huge_pages") in ("always", "malloc")
+
+
+def pages(run):
+    return "huge" if huge(run) else {"none": "4 KiB"}.get(run.get("huge_pages"), "–")
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("files", nargs="+")
     p.add_argument("--command", default="./run bench")
     p.add_argument("--results", default=os.path.join(os.path.dirname(__file__), "RESULTS.md"))
     a = p.parse_args()
-    runs = sorted((json.load(open(f)) for f in a.files), key=lambda r: r["nodes"])
+    # Huge pages first at each node count: they are how hrr-launch runs the job, and the targets' runs.
+    runs = sorted((json.load(open(f)) for f in a.files), key=lambda r: (r["nodes"], not huge(r)))
     first = runs[0]
+    small = next((r for r in runs if r["nodes"] == first["nodes"] and r.get("huge_pages") == "none"), None)
     lines = [f"Command: `{a.command}` (runs `mpirun -np N+1 build/bin/fanout_bench` for each N, then `bench/report_fanout.py`). "
              f"Input `{first['input']}`: a {first['view']}² view in 256² tiles, {first['tiles_per_frame']} tiles a frame "
              f"(colour and depth), {first['frames']} frames; the tiles of a tile position go to node (position mod N), as the "
@@ -33,10 +43,12 @@ def main():
              f"fan-out's bytes live, and \"/ from tiles\" is the forward fan-out against it. Median (min–max) of {first['repetitions']} interleaved repetitions. Latency: "
              "forward mode fed as a 1 Gbit/s link delivers the tiles, tile handed to the fan-out → the node has it. On this "
              "2-core machine the gateway's feeding thread (the link's stand-in) shares the cores with its MPI thread and the "
-             "nodes, and every N > 1 is oversubscribed.",
+             "nodes, and every N > 1 is oversubscribed. Pages: every rank's malloc on transparent huge pages (`huge`: "
+             "GLIBC_TUNABLES=glibc.malloc.hugetlb=1, as hrr-launch runs the job) or on 4 KiB pages; the baselines of a row ran "
+             "on the same pages as its fan-out.",
              "",
-             "| nodes | mode | raw MPI MB/s | raw from tiles MB/s | fan-out MB/s | fan-out tiles/s | fan-out / raw | / from tiles | frames dropped |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| nodes | pages | mode | raw MPI MB/s | raw from tiles MB/s | fan-out MB/s | fan-out tiles/s | fan-out / raw | / from tiles | frames dropped |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
         for mode in ("forward", "decode"):
             m = r.get(mode)
@@ -44,20 +56,23 @@ def main():
                 continue
             from_tiles = r.get("raw_mpi_from_tiles_mb_per_s") if mode == "forward" else None
             against = r.get("forward_ratio_to_raw_from_tiles") if mode == "forward" else None
-            lines.append(f"| {r['nodes']} | {mode} | {cell(m['raw_mpi_mb_per_s'])} | {cell(from_tiles) if from_tiles else '–'} | "
+            lines.append(f"| {r['nodes']} | {pages(r)} | {mode} | {cell(m['raw_mpi_mb_per_s'])} | {cell(from_tiles) if from_tiles else '–'} | "
                          f"{cell(m['fanout_mb_per_s'])} | {cell(m['fanout_tiles_per_s'])} | {cell(m['ratio_to_raw'], 2)} | "
                          f"{cell(against, 2) if against else '–'} | {m['frames_dropped']} |")
-    lines += ["", "| nodes | added latency p50 ms | p99 ms |", "|---|---|---|"]
+    lines += ["", "| nodes | pages | added latency p50 ms | p99 ms |", "|---|---|---|---|"]
     for r in runs:
         if r.get("latency_p50_ms") and r.get("latency_p99_ms"):  # null: run with --latency 0
-            lines.append(f"| {r['nodes']} | {cell(r['latency_p50_ms'], 3)} | {cell(r['latency_p99_ms'], 3)} |")
+            lines.append(f"| {r['nodes']} | {pages(r)} | {cell(r['latency_p50_ms'], 3)} | {cell(r['latency_p99_ms'], 3)} |")
     ratio = first["forward"]["ratio_to_raw"]["median"]
     from_tiles = (first.get("forward_ratio_to_raw_from_tiles") or {}).get("median")
     latency = (first.get("latency_p99_ms") or {}).get("median")
     verdict = lambda ok: "met" if ok else "not met"  # noqa: E731
     lines += ["",
-              f"Targets (gateway + 1 node, not oversubscribed): forward fan-out ≥ 80 % of raw MPI — **{verdict(ratio >= 0.8)}** "
-              f"({ratio:.2f} of raw MPI as measured since the target was set, from one buffer)"
+              f"Targets (gateway + 1 node, not oversubscribed, {pages(first)} pages): forward fan-out ≥ 80 % of raw MPI — "
+              f"**{verdict(ratio >= 0.8)}** ({ratio:.2f} of raw MPI as measured since the target was set, from one buffer"
+              + (f"; {small['forward']['ratio_to_raw']['median']:.2f} on 4 KiB pages, "
+                 f"{small['forward']['fanout_mb_per_s']['median']:.0f} against {first['forward']['fanout_mb_per_s']['median']:.0f} MB/s"
+                 if small and small is not first else "") + ")"
               + (f"; for comparison, not the target's measure: {from_tiles:.2f} of raw MPI sending the same tiles from their own "
                  "buffers" if from_tiles is not None else "")
               + "; added latency p99 < 2 ms — "

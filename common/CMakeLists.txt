@@ -7,6 +7,7 @@ add_library(hrr_common
   image/png_writer.cpp
   net/host_port.cpp
   net/tcp_wire_bytes.cpp
+  memory/huge_pages.cpp
 )
 target_include_directories(hrr_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrr_common PRIVATE hrr_warnings)

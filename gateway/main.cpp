@@ -20,6 +20,7 @@
 #include "common/cli/args.hpp"
 #include "common/cli/log_level.hpp"
 #include "common/config/config_loader.hpp"
+#include "common/memory/huge_pages.hpp"
 #include "gateway/gateway_core.hpp"
 #include "gateway/service_notifier.hpp"
 #include "gateway/settings_control.hpp"
@@ -54,6 +55,21 @@ const char* usage_text =
     "        (an invalid file is refused with its error lines and the running settings stay).\n";
 
 std::optional<config::ClusterConfig> load(const std::string& file, int& exit_code) { return config::load_or_report(file, "hrr-gateway", exit_code); }
+
+// Open MPI's single copy between ranks of a host (CMA) and InfiniBand's registration pin every page of a
+// tile sent, and the tiles are fresh memory each frame: on 4 KiB pages the fan-out ran a fifth to a quarter
+// slower (bench/RESULTS.md). Said once at the start, so an operator sees why.
+void log_tile_memory_pages() {
+    const auto pages = memory::malloc_huge_pages();
+    if (pages == memory::HugePages::always || pages == memory::HugePages::for_malloc) {
+        spdlog::info("tile memory on transparent huge pages ({})", memory::to_string(pages));
+        return;
+    }
+    spdlog::warn("tile memory on 4 KiB pages (transparent huge pages: {}): MPI pins each page of every tile it sends, "
+                 "which slows the fan-out; run the ranks with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (hrr-launch does) or set "
+                 "/sys/kernel/mm/transparent_hugepage/enabled to always",
+                 memory::to_string(pages));
+}
 
 // The tracking port (dtrack, json): datagrams to the core, on the io thread.
 class TrackingReceiver {
@@ -206,6 +222,7 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     pthread_sigmask(SIG_UNBLOCK, &stop_and_reload, nullptr);  // the handlers are in place; the io thread inherits this
     std::thread io_thread([&] { io.run(); });
     spdlog::info("gateway up: {} ({})", config::summary(c), c.name);
+    log_tile_memory_pages();
     fanout.run();  // this thread is the process's one MPI thread, until every node was told to stop
     work.reset();
     io.stop();

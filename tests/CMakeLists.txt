@@ -39,6 +39,7 @@ hrr_unit_test(test_cluster_messages unit/protocol/test_cluster_messages.cpp)
 hrr_unit_test(test_session_loopback unit/protocol/test_session_loopback.cpp LIBS hrr_link)
 
 hrr_unit_test(test_thread_pool unit/common/test_thread_pool.cpp)
+hrr_unit_test(test_huge_pages unit/common/test_huge_pages.cpp LIBS hrr_common)
 if(TARGET hrr_relay)
   hrr_unit_test(test_link_shaping unit/tools/test_link_shaping.cpp LIBS hrr_relay)
 endif()

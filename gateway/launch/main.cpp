@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
     std::error_code ec;
     options.config_file = fs::weakly_canonical(fs::absolute(config_file), ec);
     options.as_root = geteuid() == 0;
+    if (const char* tunables = std::getenv("GLIBC_TUNABLES")) options.glibc_tunables = tunables;
     options.gateway = beside_me("hrr-gateway");
     options.displaynode = beside_me("hrr-displaynode");
     const std::vector<std::string> command = launch::mpirun_command(*config, options);

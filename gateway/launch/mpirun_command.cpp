@@ -5,6 +5,8 @@
 #include <string_view>
 #include <map>
 
+#include "common/memory/huge_pages.hpp"
+
 namespace hrr::launch {
 
 std::vector<std::string> mpirun_command(const config::ClusterConfig& config, const LaunchOptions& o) {
@@ -13,8 +15,10 @@ std::vector<std::string> mpirun_command(const config::ClusterConfig& config, con
     // The nodes' reprojection and the gateway's decoding use threads of their own: no rank is bound to a core.
     argv.insert(argv.end(), {"--bind-to", "none"});
     const std::string config_file = o.config_file.string();
+    // -x is an app context's own (Open MPI 4.1 gives it to the context it is in, not the job): each carries it.
+    const std::string tunables = "GLIBC_TUNABLES=" + memory::tunables_with_huge_pages(o.glibc_tunables);
     const auto program = [&](const std::string& binary) {
-        std::vector<std::string> words{binary, "--config", config_file};
+        std::vector<std::string> words{"-x", tunables, binary, "--config", config_file};
         words.insert(words.end(), o.gateway_args.begin(), o.gateway_args.end());
         return words;
     };

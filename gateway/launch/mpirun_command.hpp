@@ -2,9 +2,12 @@
 // The display cluster's one Open MPI job as CONFIG.md §1 writes it, built from
 // the config: world rank 0 `hrr-gateway` on this (the head) node, then one
 // `hrr-displaynode` per nodes[] entry in rank order, each on its
-// nodes[].host (this node when it has none). Pure: config in, argv out.
+// nodes[].host (this node when it has none). Every rank has glibc's malloc ask
+// for transparent huge pages (common/memory/huge_pages.hpp: the fan-out's MPI
+// copies pin each page of the tiles). Pure: config in, argv out.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +23,7 @@ struct LaunchOptions {
     std::string gateway = "hrr-gateway";
     std::string displaynode = "hrr-displaynode";
     std::vector<std::string> gateway_args;  // e.g. --log-level debug, passed to every rank
+    std::optional<std::string> glibc_tunables;  // the launcher's own GLIBC_TUNABLES, kept for the ranks
 };
 
 std::vector<std::string> mpirun_command(const config::ClusterConfig& config, const LaunchOptions& options);

@@ -132,6 +132,18 @@ try:
     base = job.base
     wait_until(lambda: status(base)["frames"]["complete"] >= 3, 60, "three complete frames")
 
+    # Every rank's malloc asks for huge pages (docs/operations.md, "Huge pages"), and the gateway says which it got.
+    tunables = {}
+    for rank, pid in job.ranks().items():
+        with open(f"/proc/{pid}/environ", "rb") as f:
+            tunables[rank] = dict(v.split(b"=", 1) for v in f.read().split(b"\0") if b"=" in v).get(b"GLIBC_TUNABLES", b"").decode()
+    check(len(tunables) == 3 and all("glibc.malloc.hugetlb=1" in t for t in tunables.values()), f"GLIBC_TUNABLES of the ranks: {tunables}")
+    thp_path = "/sys/kernel/mm/transparent_hugepage/enabled"
+    thp = open(thp_path).read() if os.path.exists(thp_path) else ""
+    pages_line = "tile memory on transparent huge pages" if "[madvise]" in thp or "[always]" in thp else "tile memory on 4 KiB pages"
+    check(any(pages_line in line for line in job.log), f"the gateway did not log '{pages_line}' (THP: {thp.strip() or 'no setting'})")
+    print(f"huge pages: every rank has {tunables.get(0)}; the gateway logged '{pages_line}'", flush=True)
+
     # The token, on every path.
     for path in ("/", "/status", "/metrics", "/settings", "/snapshot/left.png"):
         check(request(base + path, token=None)[0] == 401, f"{path} without the token is not 401")

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -44,8 +45,8 @@ TEST(MpirunCommand, LocalRunsEveryRankHereOversubscribed) {
     o.gateway = "/opt/hrr/bin/hrr-gateway";
     o.displaynode = "/opt/hrr/bin/hrr-displaynode";
     EXPECT_EQ(joined(mpirun_command(three_nodes(), o)),
-              "mpirun --allow-run-as-root --bind-to none --oversubscribe -n 1 /opt/hrr/bin/hrr-gateway --config /etc/hrr/cluster.json : "
-              "-n 3 /opt/hrr/bin/hrr-displaynode --config /etc/hrr/cluster.json");
+              "mpirun --allow-run-as-root --bind-to none --oversubscribe -n 1 -x GLIBC_TUNABLES=glibc.malloc.hugetlb=1 /opt/hrr/bin/hrr-gateway "
+              "--config /etc/hrr/cluster.json : -n 3 -x GLIBC_TUNABLES=glibc.malloc.hugetlb=1 /opt/hrr/bin/hrr-displaynode --config /etc/hrr/cluster.json");
 }
 
 TEST(MpirunCommand, EachRankOnItsHostInRankOrderRankZeroHere) {
@@ -54,10 +55,28 @@ TEST(MpirunCommand, EachRankOnItsHostInRankOrderRankZeroHere) {
     o.gateway_args = {"--log-level", "debug"};
     EXPECT_EQ(joined(mpirun_command(three_nodes(), o)),
               "mpirun --bind-to none "
-              "--host localhost:1 -n 1 hrr-gateway --config /etc/hrr/cluster.json --log-level debug : "
-              "--host wall-a:2 -n 1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug : "
-              "--host wall-b:1 -n 1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug : "
-              "--host wall-a:2 -n 1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug");
+              "--host localhost:1 -n 1 -x GLIBC_TUNABLES=glibc.malloc.hugetlb=1 hrr-gateway --config /etc/hrr/cluster.json --log-level debug : "
+              "--host wall-a:2 -n 1 -x GLIBC_TUNABLES=glibc.malloc.hugetlb=1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug : "
+              "--host wall-b:1 -n 1 -x GLIBC_TUNABLES=glibc.malloc.hugetlb=1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug : "
+              "--host wall-a:2 -n 1 -x GLIBC_TUNABLES=glibc.malloc.hugetlb=1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug");
+}
+
+TEST(MpirunCommand, KeepsTheLaunchersGlibcTunablesAndAnOperatorsHugePageChoice) {
+    LaunchOptions o;
+    o.config_file = "/etc/hrr/cluster.json";
+    const auto tunables_word = [&](std::optional<std::string> tunables) {
+        o.glibc_tunables = std::move(tunables);
+        const auto argv = mpirun_command(three_nodes(), o);
+        std::vector<std::string> words;  // what follows each -x: one for each of the 4 app contexts, all alike
+        for (auto x = std::find(argv.begin(), argv.end(), "-x"); x != argv.end() && x + 1 != argv.end(); x = std::find(x + 1, argv.end(), "-x"))
+            words.push_back(*(x + 1));
+        EXPECT_EQ(words.size(), 4u);
+        if (words.empty() || std::count(words.begin(), words.end(), words.front()) != std::ptrdiff_t(words.size())) return std::string("(not alike)");
+        return words.front();
+    };
+    EXPECT_EQ(tunables_word(std::nullopt), "GLIBC_TUNABLES=glibc.malloc.hugetlb=1");
+    EXPECT_EQ(tunables_word("glibc.malloc.arena_max=2"), "GLIBC_TUNABLES=glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1");
+    EXPECT_EQ(tunables_word("glibc.malloc.hugetlb=0"), "GLIBC_TUNABLES=glibc.malloc.hugetlb=0");
 }
 
 TEST(ShellLine, QuotesWhatAShellWouldSplitOrExpand) {
