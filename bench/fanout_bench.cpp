@@ -11,15 +11,16 @@
 //            GatewayCore does) and sends them raw; decoding is inside the timing;
 //   raw MPI: one message of the same size per tile, MPI_Isend, 8 in flight a node,
 //            from one buffer (in cache and in the TLB), and from the tiles'
-//            own buffers into a buffer allocated for each, as the fan-out's
-//            bytes live (forward mode);
+//            own buffers into a zeroed vector for each, as the fan-out's
+//            bytes live and a node keeps them (forward mode); with --steps 1,
+//            the steps between the two, each alone (RawMpi);
 //   latency: forward mode fed as a 1 Gbit/s link delivers the tiles (the seeds'
 //            LAN), tile handed to the fan-out → the node has it. The first 8
 //            bytes of a tile's data carry the hand-over time (one machine, one
 //            steady clock); the nodes check each tile's framing but decode no pixels.
 // Repeated `--repetitions` times, interleaved; min/median/max as JSON on stdout,
-// with whether malloc's memory was on transparent huge pages (./run bench runs it
-// both ways: MPI's single copy pins each page of what it sends).
+// with whether the gateway's malloc asked for transparent huge pages (./run bench
+// runs it both ways: MPI's single copy pins each page of what it sends).
 #include <mpi.h>
 #include <spdlog/spdlog.h>
 
@@ -28,6 +29,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -58,6 +61,7 @@ struct Options {
     bool decode = true;   // --decode 0: no decode mode (for profiling)
     bool latency = true;  // --latency 0: no paced run for the latency (for profiling)
     bool baselines = true;  // --baselines 0: the fan-out alone, no raw MPI (for profiling; no ratios)
+    bool steps = false;     // --steps 1: raw MPI step by step from one buffer to the tiles into vectors (RawMpi)
 };
 
 struct Input {
@@ -106,60 +110,54 @@ void isend_in_window(std::vector<MPI_Request>& window, const void* data, std::si
     window.push_back(r);
 }
 
-// Raw MPI: the baseline the fan-out is judged against, one message of each tile's size.
-double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const std::vector<std::size_t>& sizes, const std::vector<int>& ranks) {
+// Raw MPI, one message of each size a tile: the baselines the fan-out is judged against, and the steps
+// from the first to what the fan-out must do (--steps 1).
+struct RawMpi {
+    bool from_tiles = false;  // each tile's bytes from its own buffer, every frame's tiles a copy of their own
+                              // (2 MB of distinct memory a frame, as the link hands them over); else one buffer,
+                              // the same 32 KB again and again, in cache and quickly pinned
+    enum class Into { one_buffer, fresh_buffer, zeroed_vector } into = Into::one_buffer;  // a node keeps each tile:
+                              // a buffer allocated for it, a std::vector (zeroed) as protocol::Tile holds it
+    bool heads = false;       // a tile head's worth of message before each, as the fan-out's heads go
+};
+
+double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const Input& in, const std::vector<std::size_t>& sizes,
+                        const std::vector<int>& ranks, RawMpi how) {
     const int nodes = comms.size() - 1;
-    const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
-    std::vector<std::uint8_t> buffer(largest, 7);
+    constexpr int head_tag = 4, data_tag = 5;
+    std::uint8_t head[protocol::cluster::tile_head_size] = {};
     MPI_Barrier(MPI_COMM_WORLD);
     if (comms.rank() != 0) {
-        const auto mine = std::count(ranks.begin(), ranks.end(), comms.rank()) * o.frames;
-        for (long i = 0; i < mine; ++i) MPI_Recv(buffer.data(), int(largest), MPI_BYTE, 0, 5, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        std::vector<std::uint8_t> one(*std::max_element(sizes.begin(), sizes.end()));
+        for (int f = 0; f < o.frames; ++f)
+            for (std::size_t i = 0; i < sizes.size(); ++i) {
+                if (ranks[i] != comms.rank()) continue;
+                if (how.heads) MPI_Recv(head, int(sizeof head), MPI_BYTE, 0, head_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+                const auto receive = [&](void* into) { MPI_Recv(into, int(sizes[i]), MPI_BYTE, 0, data_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE); };
+                if (how.into == RawMpi::Into::one_buffer) receive(one.data());
+                if (how.into == RawMpi::Into::fresh_buffer) receive(std::unique_ptr<std::uint8_t[]>(new std::uint8_t[sizes[i]]).get());
+                if (how.into == RawMpi::Into::zeroed_vector) receive(std::vector<std::uint8_t>(sizes[i]).data());
+            }
         MPI_Barrier(MPI_COMM_WORLD);
         return 0;
     }
+    std::vector<std::uint8_t> one(*std::max_element(sizes.begin(), sizes.end()), 7);
+    std::vector<std::vector<Tile>> frames(how.from_tiles ? std::size_t(o.frames) : 0, in.tiles);
     std::uint64_t bytes = 0;
     const auto start = Clock::now();
     std::vector<std::vector<MPI_Request>> in_flight(static_cast<std::size_t>(nodes));
     for (int f = 0; f < o.frames; ++f)
         for (std::size_t i = 0; i < sizes.size(); ++i) {
-            isend_in_window(in_flight[std::size_t(ranks[i] - 1)], buffer.data(), sizes[i], ranks[i], 5);
+            auto& window = in_flight[std::size_t(ranks[i] - 1)];
+            if (how.heads) {
+                isend_in_window(window, head, sizeof head, ranks[i], head_tag);
+                bytes += sizeof head;
+            }
+            isend_in_window(window, how.from_tiles ? frames[std::size_t(f)][i].data.data() : one.data(), sizes[i], ranks[i], data_tag);
             bytes += sizes[i];
         }
     for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
     MPI_Barrier(MPI_COMM_WORLD);  // every node has all
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    return double(bytes) / seconds / 1e6;
-}
-
-// Raw MPI as the fan-out's bytes live: each tile's data sent from its own buffer (every frame's tiles a copy
-// of their own, as the link hands them over), received into a buffer allocated for it, as a node does. The
-// one-buffer baseline above reuses 32 KB that stay in cache and in the TLB; these are 2 MB a frame.
-double raw_mpi_from_tiles_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const Input& in, const std::vector<std::size_t>& sizes,
-                                   const std::vector<int>& ranks) {
-    const int nodes = comms.size() - 1;
-    MPI_Barrier(MPI_COMM_WORLD);
-    if (comms.rank() != 0) {
-        for (int f = 0; f < o.frames; ++f)
-            for (std::size_t i = 0; i < sizes.size(); ++i) {
-                if (ranks[i] != comms.rank()) continue;
-                std::vector<std::uint8_t> data(sizes[i]);
-                MPI_Recv(data.data(), int(data.size()), MPI_BYTE, 0, 6, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-            }
-        MPI_Barrier(MPI_COMM_WORLD);
-        return 0;
-    }
-    std::vector<std::vector<Tile>> frames(std::size_t(o.frames), in.tiles);
-    std::uint64_t bytes = 0;
-    const auto start = Clock::now();
-    std::vector<std::vector<MPI_Request>> in_flight(static_cast<std::size_t>(nodes));
-    for (auto& frame : frames)
-        for (std::size_t i = 0; i < frame.size(); ++i) {
-            isend_in_window(in_flight[std::size_t(ranks[i] - 1)], frame[i].data.data(), sizes[i], ranks[i], 6);
-            bytes += sizes[i];
-        }
-    for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
-    MPI_Barrier(MPI_COMM_WORLD);
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return double(bytes) / seconds / 1e6;
 }
@@ -272,16 +270,18 @@ std::string triple(std::vector<double> v) {
 struct Series {
     std::vector<double> raw, ours, tiles_per_s, ratio;
     std::uint64_t dropped = 0, bytes_per_frame = 0;
-    void add(double raw_mb, const FanoutRun& f, int frames) {
-        raw.push_back(raw_mb);
+    void add(std::optional<double> raw_mb, const FanoutRun& f, int frames) {
+        if (raw_mb) {
+            raw.push_back(*raw_mb);
+            ratio.push_back(*raw_mb > 0 ? f.mb_per_s / *raw_mb : 0);
+        }
         ours.push_back(f.mb_per_s);
         tiles_per_s.push_back(f.tiles_per_s);
-        ratio.push_back(raw_mb > 0 ? f.mb_per_s / raw_mb : 0);
         dropped += f.dropped;
         bytes_per_frame = f.bytes / std::uint64_t(frames);
     }
     std::string json() const {
-        if (raw.empty()) return "null";
+        if (ours.empty()) return "null";
         return "{\"raw_mpi_mb_per_s\": " + triple(raw) + ", \"fanout_mb_per_s\": " + triple(ours) + ", \"fanout_tiles_per_s\": " +
                triple(tiles_per_s) + ", \"ratio_to_raw\": " + triple(ratio) + ", \"bytes_per_frame\": " + std::to_string(bytes_per_frame) +
                ", \"frames_dropped\": " + std::to_string(dropped) + "}";
@@ -304,6 +304,7 @@ int main(int argc, char** argv) {
         else if (a == "--decode") o.decode = v != 0;
         else if (a == "--latency") o.latency = v != 0;
         else if (a == "--baselines") o.baselines = v != 0;
+        else if (a == "--steps") o.steps = v != 0;
     }
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     const int nodes = comms.size() - 1;
@@ -338,26 +339,55 @@ int main(int argc, char** argv) {
     for (const Tile& t : in.tiles) data_sizes.push_back(t.data.size());
     data_sizes.resize(std::size_t(count));
     MPI_Bcast(data_sizes.data(), count, MPI_UINT64_T, 0, MPI_COMM_WORLD);
-    std::vector<double> from_tiles;
+    using Into = RawMpi::Into;
+    const auto raw = [&](const std::vector<std::size_t>& sizes, RawMpi how) { return raw_mpi_mb_per_s(comms, o, in, sizes, ranks, how); };
+    const RawMpi from_tiles_as_a_node_keeps{true, Into::zeroed_vector, false};
+    // From raw MPI's best case to what the fan-out does, a step at a time: where the gap to it goes.
+    struct Step {
+        const char* name;
+        const std::vector<std::size_t>* sizes;
+        RawMpi how;
+        std::vector<double> mb_per_s;
+    };
+    std::vector<Step> steps;
+    if (o.steps)
+        steps = {{"one_buffer", &forward_sizes, {}, {}},
+                 {"one_buffer_heads_apart", &data_sizes, {false, Into::one_buffer, true}, {}},
+                 {"from_tiles_into_one_buffer", &data_sizes, {true, Into::one_buffer, false}, {}},
+                 {"from_tiles_into_fresh_buffers", &data_sizes, {true, Into::fresh_buffer, false}, {}},
+                 {"from_tiles_into_zeroed_vectors", &data_sizes, from_tiles_as_a_node_keeps, {}},
+                 {"from_tiles_into_zeroed_vectors_heads_apart", &data_sizes, {true, Into::zeroed_vector, true}, {}}};
+    std::vector<double> from_tiles, from_tiles_ratio;
     for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits every series alike
-        const auto raw = [&](const std::vector<std::size_t>& sizes) { return o.baselines ? raw_mpi_mb_per_s(comms, o, sizes, ranks) : 0; };
-        if (o.baselines) from_tiles.push_back(raw_mpi_from_tiles_mb_per_s(comms, o, in, data_sizes, ranks));
-        forward.add(raw(forward_sizes), fanout(comms, o, in, Mode::forward, pool), o.frames);
-        if (o.decode) decode.add(raw(decode_sizes), fanout(comms, o, in, Mode::decode, pool), o.frames);
+        for (Step& step : steps) step.mb_per_s.push_back(raw(*step.sizes, step.how));
+        const auto baseline = [&](const std::vector<std::size_t>& sizes) { return o.baselines ? std::optional(raw(sizes, {})) : std::nullopt; };
+        if (o.baselines) from_tiles.push_back(raw(data_sizes, from_tiles_as_a_node_keeps));
+        const std::optional<double> raw_forward = baseline(forward_sizes);
+        const FanoutRun forwarded = fanout(comms, o, in, Mode::forward, pool);
+        forward.add(raw_forward, forwarded, o.frames);
+        if (o.baselines) from_tiles_ratio.push_back(from_tiles.back() > 0 ? forwarded.mb_per_s / from_tiles.back() : 0);
+        if (o.decode) {
+            const std::optional<double> raw_decode = baseline(decode_sizes);
+            decode.add(raw_decode, fanout(comms, o, in, Mode::decode, pool), o.frames);
+        }
         if (!o.latency) continue;
         const FanoutRun paced = fanout(comms, o, in, Mode::forward, pool, 125e6);  // tiles as a 1 Gbit/s link delivers them
         p50.push_back(paced.latency_p50_ms);
         p99.push_back(paced.latency_p99_ms);
     }
-    std::vector<double> from_tiles_ratio;
-    for (std::size_t r = 0; r < from_tiles.size() && r < forward.ours.size(); ++r)
-        from_tiles_ratio.push_back(from_tiles[r] > 0 ? forward.ours[r] / from_tiles[r] : 0);
+    std::string steps_json = "null";
+    if (!steps.empty()) {
+        steps_json = "{";
+        for (const Step& step : steps) steps_json += std::string(steps_json.size() > 1 ? ", " : "") + "\"" + step.name + "\": " + triple(step.mb_per_s);
+        steps_json += "}";
+    }
+    // huge_pages: rank 0's, the gateway's (the pages that MPI's single copy pins are the sender's).
     if (comms.rank() == 0)
         std::printf("{\"nodes\": %d, \"huge_pages\": \"%s\", \"input\": \"%s\", \"view\": %d, \"tiles_per_frame\": %d, \"frames\": %d, \"repetitions\": %d,\n"
                     " \"forward\": %s,\n \"raw_mpi_from_tiles_mb_per_s\": %s, \"forward_ratio_to_raw_from_tiles\": %s,\n"
-                    " \"decode\": %s,\n \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s}\n",
-                    nodes, memory::to_string(memory::malloc_huge_pages()), in.name.c_str(), o.size, count, o.frames, o.repetitions, forward.json().c_str(), triple(from_tiles).c_str(),
-                    triple(from_tiles_ratio).c_str(), decode.json().c_str(), p50.empty() ? "null" : triple(p50).c_str(),
-                    p99.empty() ? "null" : triple(p99).c_str());
+                    " \"decode\": %s,\n \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s,\n \"raw_mpi_steps_mb_per_s\": %s}\n",
+                    nodes, memory::to_string(memory::malloc_huge_pages()), in.name.c_str(), o.size, count, o.frames, o.repetitions,
+                    forward.json().c_str(), triple(from_tiles).c_str(), triple(from_tiles_ratio).c_str(), decode.json().c_str(),
+                    triple(p50).c_str(), triple(p99).c_str(), steps_json.c_str());
     return 0;
 }

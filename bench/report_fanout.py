@@ -32,6 +32,13 @@ def main():
     runs = sorted((json.load(open(f)) for f in a.files), key=lambda r: (r["nodes"], not huge(r)))
     first = runs[0]
     small = next((r for r in runs if r["nodes"] == first["nodes"] and r.get("huge_pages") == "none"), None)
+    seen = set()
+    for r in runs:
+        if (r["nodes"], pages(r)) in seen:
+            print(f"note: two runs into {r['nodes']} node(s) on {pages(r)} pages (THP `always` gives huge pages unasked); "
+                  "the second is left out", file=sys.stderr)
+        seen.add((r["nodes"], pages(r)))
+    runs = [r for i, r in enumerate(runs) if (r["nodes"], pages(r)) not in {(q["nodes"], pages(q)) for q in runs[:i]}]
     lines = [f"Command: `{a.command}` (runs `mpirun -np N+1 build/bin/fanout_bench` for each N, then `bench/report_fanout.py`). "
              f"Input `{first['input']}`: a {first['view']}² view in 256² tiles, {first['tiles_per_frame']} tiles a frame "
              f"(colour and depth), {first['frames']} frames; the tiles of a tile position go to node (position mod N), as the "
@@ -63,6 +70,22 @@ def main():
     for r in runs:
         if r.get("latency_p50_ms") and r.get("latency_p99_ms"):  # null: run with --latency 0
             lines.append(f"| {r['nodes']} | {pages(r)} | {cell(r['latency_p50_ms'], 3)} | {cell(r['latency_p99_ms'], 3)} |")
+    steps = first.get("raw_mpi_steps_mb_per_s")
+    if steps:  # --steps 1: raw MPI from its best case to what the fan-out does, each step alone
+        names = {"one_buffer": "one buffer (the target's baseline)",
+                 "one_buffer_heads_apart": "… a tile head's message before each, as the fan-out sends heads",
+                 "from_tiles_into_one_buffer": "from the tiles' own buffers (2 MB of distinct memory a frame) into one buffer",
+                 "from_tiles_into_fresh_buffers": "… into a buffer allocated for each",
+                 "from_tiles_into_zeroed_vectors": "… into a zeroed std::vector for each, as a node keeps a tile",
+                 "from_tiles_into_zeroed_vectors_heads_apart": "… and a head's message before each: the fan-out's pattern, raw"}
+        best = steps["one_buffer"]["median"]
+        lines += ["", f"Where the gap goes ({first['nodes']} node, {pages(first)} pages): raw MPI a step at a time from the target's "
+                  "baseline to what the fan-out does, each measured alone in the same run.", "",
+                  "| raw MPI | MB/s | of one buffer |", "|---|---|---|"]
+        for key, t in steps.items():
+            lines.append(f"| {names.get(key, key)} | {cell(t)} | {t['median'] / best:.2f} |")
+        f = first["forward"]["fanout_mb_per_s"]
+        lines.append(f"| the fan-out itself | {cell(f)} | {f['median'] / best:.2f} |")
     ratio = first["forward"]["ratio_to_raw"]["median"]
     from_tiles = (first.get("forward_ratio_to_raw_from_tiles") or {}).get("median")
     latency = (first.get("latency_p99_ms") or {}).get("median")

@@ -56,18 +56,26 @@ const char* usage_text =
 
 std::optional<config::ClusterConfig> load(const std::string& file, int& exit_code) { return config::load_or_report(file, "hrr-gateway", exit_code); }
 
-// Open MPI's single copy between ranks of a host (CMA) and InfiniBand's registration pin every page of a
-// tile sent, and the tiles are fresh memory each frame: on 4 KiB pages the fan-out ran a fifth to a quarter
-// slower (bench/RESULTS.md). Said once at the start, so an operator sees why.
+// Open MPI's single copy to a node of this host (CMA) pins every page of each tile sent, and the tiles are
+// fresh memory each frame: on 4 KiB pages the fan-out ran a fifth to a third slower (bench/RESULTS.md).
+// Said once at the start, so an operator sees why; what the kernel then grants is its own affair.
 void log_tile_memory_pages() {
     const auto pages = memory::malloc_huge_pages();
-    if (pages == memory::HugePages::always || pages == memory::HugePages::for_malloc) {
-        spdlog::info("tile memory on transparent huge pages ({})", memory::to_string(pages));
-        return;
+    switch (pages) {
+        case memory::HugePages::always:
+        case memory::HugePages::for_malloc:
+            spdlog::info("tile memory: malloc gets transparent huge pages where the kernel has them ({})", memory::to_string(pages));
+            return;
+        case memory::HugePages::reserved:
+            spdlog::info("tile memory: malloc maps the reserved HugeTLB pool (glibc.malloc.hugetlb ≥ 2), 4 KiB pages where it is empty");
+            return;
+        case memory::HugePages::none:
+        case memory::HugePages::unknown:
+            break;
     }
-    spdlog::warn("tile memory on 4 KiB pages (transparent huge pages: {}): MPI pins each page of every tile it sends, "
-                 "which slows the fan-out; run the ranks with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (hrr-launch does) or set "
-                 "/sys/kernel/mm/transparent_hugepage/enabled to always",
+    spdlog::warn("tile memory on 4 KiB pages (transparent huge pages: {}): MPI's single copy to display nodes on this host pins "
+                 "each page of every tile, which slows the fan-out; run the ranks with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 "
+                 "(hrr-launch does) or set /sys/kernel/mm/transparent_hugepage/enabled to always",
                  memory::to_string(pages));
 }
 

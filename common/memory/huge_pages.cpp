@@ -23,17 +23,23 @@ std::optional<std::string_view> hugetlb_value(std::string_view tunables) {
     return value;
 }
 
+// As glibc reads a number tunable: strtoul's way, base from the prefix (0x, 0), the rest ignored.
+unsigned long tunable_number(std::string_view text) { return std::strtoul(std::string(text).c_str(), nullptr, 0); }
+
 }  // namespace
 
 HugePages malloc_huge_pages(std::string_view thp_enabled, std::optional<std::string_view> tunables) {
+    const auto value = tunables ? hugetlb_value(*tunables) : std::nullopt;
+    const unsigned long asked = value ? tunable_number(*value) : 0;
+    if (asked >= 2) return HugePages::reserved;  // the HugeTLB pool, whatever THP says
     const auto open = thp_enabled.find('[');
     const auto close = thp_enabled.find(']', open == std::string_view::npos ? 0 : open);
     if (open == std::string_view::npos || close == std::string_view::npos) return HugePages::unknown;
     const std::string_view mode = thp_enabled.substr(open + 1, close - open - 1);
     if (mode == "always") return HugePages::always;
-    if (mode != "madvise") return mode == "never" ? HugePages::none : HugePages::unknown;
-    const auto value = tunables ? hugetlb_value(*tunables) : std::nullopt;
-    return value == "1" || value == "2" ? HugePages::for_malloc : HugePages::none;
+    if (mode == "never") return HugePages::none;
+    if (mode != "madvise") return HugePages::unknown;
+    return asked == 1 ? HugePages::for_malloc : HugePages::none;
 }
 
 HugePages malloc_huge_pages() {
@@ -48,6 +54,7 @@ const char* to_string(HugePages h) {
         case HugePages::always: return "always";
         case HugePages::for_malloc: return "malloc";
         case HugePages::none: return "none";
+        case HugePages::reserved: return "reserved";
         case HugePages::unknown: break;
     }
     return "unknown";

@@ -15,6 +15,7 @@ usage: operations_job.py HRR-LAUNCH HRR-RENDER-SERVER [SCREENSHOT.png]"""
 import io
 import json
 import os
+import re
 import signal
 import socket
 import struct
@@ -132,17 +133,26 @@ try:
     base = job.base
     wait_until(lambda: status(base)["frames"]["complete"] >= 3, 60, "three complete frames")
 
-    # Every rank's malloc asks for huge pages (docs/operations.md, "Huge pages"), and the gateway says which it got.
+    # Every rank's malloc asks for huge pages (docs/operations.md, "Huge pages"): hrr-launch adds the tunable to its
+    # own GLIBC_TUNABLES (this test's), unless that names it already; and the gateway says what it asked for.
+    def hugetlb(tunables):  # the last glibc.malloc.hugetlb=V, as glibc reads it
+        values = [e.split("=", 1)[1] for e in tunables.split(":") if e.startswith("glibc.malloc.hugetlb=")]
+        return values[-1] if values else None
+    mine = os.environ.get("GLIBC_TUNABLES", "")
+    expected = mine if hugetlb(mine) is not None else (mine + ":" if mine else "") + "glibc.malloc.hugetlb=1"
     tunables = {}
     for rank, pid in job.ranks().items():
         with open(f"/proc/{pid}/environ", "rb") as f:
             tunables[rank] = dict(v.split(b"=", 1) for v in f.read().split(b"\0") if b"=" in v).get(b"GLIBC_TUNABLES", b"").decode()
-    check(len(tunables) == 3 and all("glibc.malloc.hugetlb=1" in t for t in tunables.values()), f"GLIBC_TUNABLES of the ranks: {tunables}")
+    check(sorted(tunables) == [0, 1, 2] and all(t == expected for t in tunables.values()), f"GLIBC_TUNABLES of the ranks: {tunables}, not '{expected}'")
     thp_path = "/sys/kernel/mm/transparent_hugepage/enabled"
     thp = open(thp_path).read() if os.path.exists(thp_path) else ""
-    pages_line = "tile memory on transparent huge pages" if "[madvise]" in thp or "[always]" in thp else "tile memory on 4 KiB pages"
+    digits = re.match(r"\d*", hugetlb(expected) or "").group()
+    asked = int(digits) if digits else 0
+    pages_line = ("HugeTLB pool" if asked >= 2 else "malloc gets transparent huge pages" if "[always]" in thp or ("[madvise]" in thp and asked == 1)
+                  else "tile memory on 4 KiB pages")
     check(any(pages_line in line for line in job.log), f"the gateway did not log '{pages_line}' (THP: {thp.strip() or 'no setting'})")
-    print(f"huge pages: every rank has {tunables.get(0)}; the gateway logged '{pages_line}'", flush=True)
+    print(f"huge pages: every rank has GLIBC_TUNABLES={expected}; the gateway logged '{pages_line}'", flush=True)
 
     # The token, on every path.
     for path in ("/", "/status", "/metrics", "/settings", "/snapshot/left.png"):

@@ -61,22 +61,26 @@ TEST(MpirunCommand, EachRankOnItsHostInRankOrderRankZeroHere) {
               "--host wall-a:2 -n 1 -x GLIBC_TUNABLES=glibc.malloc.hugetlb=1 hrr-displaynode --config /etc/hrr/cluster.json --log-level debug");
 }
 
-TEST(MpirunCommand, KeepsTheLaunchersGlibcTunablesAndAnOperatorsHugePageChoice) {
+TEST(MpirunCommand, KeepsTheLaunchersGlibcTunablesAndAnOperatorsHugePageChoiceInEveryAppContext) {
     LaunchOptions o;
     o.config_file = "/etc/hrr/cluster.json";
     const auto tunables_word = [&](std::optional<std::string> tunables) {
         o.glibc_tunables = std::move(tunables);
         const auto argv = mpirun_command(three_nodes(), o);
-        std::vector<std::string> words;  // what follows each -x: one for each of the 4 app contexts, all alike
+        // What follows each -x: one for each app context (the gateway's and the nodes', or one each with --local), all alike.
+        std::vector<std::string> words;
         for (auto x = std::find(argv.begin(), argv.end(), "-x"); x != argv.end() && x + 1 != argv.end(); x = std::find(x + 1, argv.end(), "-x"))
             words.push_back(*(x + 1));
-        EXPECT_EQ(words.size(), 4u);
+        EXPECT_EQ(words.size(), std::size_t(std::count(argv.begin(), argv.end(), ":") + 1));
         if (words.empty() || std::count(words.begin(), words.end(), words.front()) != std::ptrdiff_t(words.size())) return std::string("(not alike)");
         return words.front();
     };
-    EXPECT_EQ(tunables_word(std::nullopt), "GLIBC_TUNABLES=glibc.malloc.hugetlb=1");
-    EXPECT_EQ(tunables_word("glibc.malloc.arena_max=2"), "GLIBC_TUNABLES=glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1");
-    EXPECT_EQ(tunables_word("glibc.malloc.hugetlb=0"), "GLIBC_TUNABLES=glibc.malloc.hugetlb=0");
+    for (bool local : {false, true}) {
+        o.local = local;
+        EXPECT_EQ(tunables_word(std::nullopt), "GLIBC_TUNABLES=glibc.malloc.hugetlb=1") << local;
+        EXPECT_EQ(tunables_word("glibc.malloc.arena_max=2"), "GLIBC_TUNABLES=glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1") << local;
+        EXPECT_EQ(tunables_word("glibc.malloc.hugetlb=0"), "GLIBC_TUNABLES=glibc.malloc.hugetlb=0") << local;
+    }
 }
 
 TEST(ShellLine, QuotesWhatAShellWouldSplitOrExpand) {
