@@ -36,7 +36,9 @@ void FrameStore::on_views(const cluster::FrameViews& views) {
         ++counters_.frames_lost;
         return;
     }
-    open_ = Assembling{MarkedFrame{views.frame, views.begin, views.screen_views, {}, std::nullopt}, tiles};
+    // The frames between a frame and the one it keeps went to no node: what they changed came as content.
+    const auto keeps_from = views.keeps_from != 0 ? std::optional<std::uint64_t>(views.keeps_from) : std::nullopt;
+    open_ = Assembling{MarkedFrame{views.frame, views.begin, views.screen_views, {}, keeps_from}, tiles};
 }
 
 void FrameStore::on_tile(cluster::FrameTile&& tile) {

@@ -52,8 +52,9 @@ struct MarkedFrame {
     protocol::FrameBegin begin;
     bool screen_views = true;
     std::vector<protocol::Tile> tiles;
-    // The frame its UNCHANGED tiles keep pixels of: the one before it, unless frames in between were folded
-    // into it (DecodeThread) and it now keeps those of the one before them.
+    // The frame its UNCHANGED tiles keep pixels of: the one before it, unless the frames in between went to
+    // no node (the gateway says so in its views) or were folded into it (DecodeThread) and it now keeps
+    // those of the one before them.
     std::optional<std::uint64_t> keeps_from;
     std::uint64_t predecessor() const { return keeps_from.value_or(number - 1); }
 };

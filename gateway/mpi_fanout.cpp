@@ -21,28 +21,32 @@ MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, s
 Outgoing MpiFanout::message(const ClusterMessage& m, bool is_mark) { return std::make_shared<const ClusterSend>(ClusterSend{encode(m), nullptr, is_mark}); }
 
 void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& begin, bool screen_views) {
-    const Outgoing views = message(FrameViews{number, begin, screen_views});
+    FrameViews views{number, begin, screen_views};
     feed([&] {
         continuity_.frame_begins(begin.views);
         // Every node is sent the same frames, or none: a frame one node lacks is one the nodes cannot agree
         // on, and nodes whose queues dropped different frames would meet on none (the screens would hold one
         // frame for as long as they fall behind). So where a node's queue is full, the new frame goes to no
         // node, counted as dropped for the full ones; the nodes that keep up wait no longer than they would
-        // on the screens. Its tiles are still remembered: the next frame's UNCHANGED ones go as that content.
+        // on the screens. Its tiles are still remembered: where it changed one that the next frame marks
+        // UNCHANGED, that tile goes as this content; the rest the nodes hold from the last frame they got.
         refused_.reset();
         if (a_queue_is_full()) {
             refused_ = number;
             ++frames_refused_;
+            continuity_.frame_refused();
             for (auto& n : nodes_) {
                 n->frames.abandon_frame();  // a frame left open before this one will never end
                 n->frames.count_refused(n->frames.frames_unsent() >= queue_frames_);
-                continuity_.node_lost_frame(n->rank);
             }
             return;
         }
+        // After frames that went to no node, this one's UNCHANGED tiles keep the pixels of the last one sent.
+        if (last_sent_ && *last_sent_ + 1 < number) views.keeps_from = *last_sent_;
+        const Outgoing encoded = message(views);  // under the lock, for keeps_from: a few hundred bytes
         for (auto& n : nodes_) {
             if (n->frames.begin_frame(number) > 0) continuity_.node_lost_frame(n->rank);
-            n->frames.push(views);
+            n->frames.push(encoded);
             n->tiles_in_frame = 0;
         }
     });
@@ -83,6 +87,7 @@ void MpiFanout::frame_ends(std::uint64_t number) {
             n->frames.push(message(FrameMark{number, n->tiles_in_frame}, true));
             n->frames.end_frame();
         }
+        last_sent_ = number;
         continuity_.frame_ends();
     });
 }

@@ -5,14 +5,16 @@
 // frames (the nodes show only a frame every one of them has): where a node's
 // queue is full, a new frame goes to none (`frames_dropped` for the full
 // ones, `frames_withheld` for the rest), so a slow node sets the pace of the
-// frames, never stops them. Ticks and marks go in synchronous mode (done when
-// the node has taken them), so that what waits for a slow node waits here, in
-// bounds, not in MPI. Each node gets, per frame: the frame's views, the tiles
-// routed to it, and last a frame-completion mark with the number of tiles it
-// got; nodes that need no tile still get views and mark. Pose ticks travel on
-// the control communicator and are never queued behind frames: a node gets the
-// newest tick not yet sent to it. An UNCHANGED tile goes as that flag only to
-// the nodes that hold the tile from their frame before (TileContinuity).
+// frames, never stops them; the frame after such frames keeps the pixels of
+// the last one sent, and gets as content only the tiles they changed. Ticks
+// and marks go in synchronous mode (done when the node has taken them), so
+// that what waits for a slow node waits here, in bounds, not in MPI. Each
+// node gets, per frame: the frame's views, the tiles routed to it, and last a
+// frame-completion mark with the number of tiles it got; nodes that need no
+// tile still get views and mark. Pose ticks travel on the control
+// communicator and are never queued behind frames: a node gets the newest
+// tick not yet sent to it. An UNCHANGED tile goes as that flag only to the
+// nodes that hold the tile from their frame before (TileContinuity).
 //
 // Threads: any thread may feed it; run() is the process's one MPI thread
 // (MPI_THREAD_FUNNELED) and returns after stop() once every node was told.
@@ -102,6 +104,7 @@ private:
     std::map<int, Node*> by_rank_;
     TileContinuity continuity_;  // what each node holds of its frame before, for UNCHANGED tiles
     std::optional<std::uint64_t> refused_;  // the frame coming in goes to no node (a node's queue is full)
+    std::optional<std::uint64_t> last_sent_;  // the last frame that went to the nodes whole: what the next one keeps
     std::uint64_t frames_refused_ = 0;
     bool stopping_ = false;
     bool waiting_ = false;  // the MPI thread sleeps on work_

@@ -57,6 +57,7 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 w.u8(std::uint8_t(Kind::frame_views));
                 w.u64(m.frame);
                 w.u8(m.screen_views ? 1 : 0);
+                w.u64(m.keeps_from);
                 wrapped(m.begin, out);
             } else if constexpr (std::is_same_v<T, FrameTile>) {
                 out = encode_tile_head(m.frame, m.tile);
@@ -154,6 +155,10 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             const std::uint8_t screen_views = r.u8();
             if (r.ok() && screen_views > 1) return ProtocolError{ErrorCode::value_out_of_range, "frame_views: screen_views is not 0 or 1"};
             m.screen_views = screen_views == 1;
+            m.keeps_from = r.u64();
+            if (r.ok() && m.keeps_from >= m.frame && m.keeps_from != 0)
+                return ProtocolError{ErrorCode::value_out_of_range, "frame_views: frame " + std::to_string(m.frame) + " keeps pixels of frame " +
+                                                                        std::to_string(m.keeps_from) + ", not an earlier one"};
             auto begin = unwrapped<FrameBegin>(r, MessageType::frame_begin);
             if (!begin) return begin.error();
             m.begin = std::move(begin.value());

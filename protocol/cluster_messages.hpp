@@ -13,7 +13,8 @@
 //
 //   u8 kind, then
 //   frame_views: u64 frame (the gateway's number), u8 screen_views (1: view i is screen i's own,
-//                the `screens` layout; 0: any view may show on any screen), u32 size, FRAME_BEGIN payload
+//                the `screens` layout; 0: any view may show on any screen), u64 keeps_from (0: the
+//                frame before; else an earlier frame), u32 size, FRAME_BEGIN payload
 //   tile:        u64 frame, u32 size, TILE payload (over MPI cut in two at its data: see below)
 //   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
 //   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, f64 eye_separation_m, u8 flags (bit 0 link up,
@@ -43,6 +44,9 @@ struct FrameViews {
     std::uint64_t frame = 0;
     FrameBegin begin;
     bool screen_views = true;  // as the frame's request was planned: the layout may change while frames are on their way
+    // The frame whose pixels this one's UNCHANGED tiles keep, where that is not the one before it (0): the
+    // frames between went to no node (a node's queue was full), and the gateway resent what they changed.
+    std::uint64_t keeps_from = 0;
 };
 struct FrameTile {
     std::uint64_t frame = 0;

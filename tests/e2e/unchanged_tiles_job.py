@@ -4,10 +4,11 @@ nodes by `hrr-launch --local` at 30 Hz, the remote stepping the motorbike's time
 with `codecs.leave_out` at its default, so that most tiles of every frame come as UNCHANGED (only the
 wheels turn), over hrr-link-relay with 50 ms each way. One node is stopped (SIGSTOP) for 2.5 s: once
 its gateway queue is full the gateway asks for no more frames, and those asked for before, on their way
-over the 100 ms round trip, go to no node, so the frame it gets next keeps tiles of a frame it never had.
-That frame must reach it whole (the gateway sends those tiles as their last content, counted as
-`tiles_resent`), and afterwards every node, the stopped one included, shows new frames again: no node
-refuses frame after frame and holds the others back for good.
+over the 100 ms round trip, go to no node, so the frame it gets next marks UNCHANGED tiles of frames it
+never had. That frame keeps the pixels of the last frame the nodes got (its views say which), the tiles
+the frames between changed coming as their last content (`tiles_resent`, none where they changed nothing
+that the frame after kept), and afterwards every node, the stopped one included, shows new frames
+again: no node refuses frame after frame and holds the others back for good.
 The swap logs show the same remote frame on every node at every tick several of them swapped.
 
 usage: unchanged_tiles_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
@@ -50,7 +51,7 @@ try:
     a = job.status()
     time.sleep(2.2)  # the nodes report once a second
     b = job.status()
-    # Background and UNCHANGED tiles alike; that UNCHANGED ones came shows in tiles_resent below.
+    # Background and UNCHANGED tiles alike (the still walls of the motorbike's scene are UNCHANGED frame after frame).
     check(b["tiles"]["left_out"] > a["tiles"]["left_out"], "no tile left out: neither background nor UNCHANGED tiles came")
     for n, m in zip(a["nodes"], b["nodes"]):
         check(m["presented_frame"] > n["presented_frame"], f"node {n['rank']}: no new remote frame in 2 s of a playing scene")
@@ -70,11 +71,11 @@ try:
     c = job.status()
     node3 = c["nodes"][2]
     check(node3["frames_dropped"] > b["nodes"][2]["frames_dropped"], f"no frame dropped for the stopped node: the test did not make it lose one ({node3})")
-    check(node3["tiles_resent"] > 0, f"no tile resent to the stopped node ({node3})")
     held = c["frames"]["held_back"] - b["frames"]["held_back"]
     check(held > 0, f"the gateway held no request back while the stopped node's queue was full ({c['frames']})")
     print(f"node 3 stopped 2.5 s: the gateway held its request back at {held} tick(s), dropped {node3['frames_dropped'] - b['nodes'][2]['frames_dropped']} "
-          f"frame(s) on their way for it and resent {node3['tiles_resent']} UNCHANGED tile(s) as content; new frames on every node "
+          f"frame(s) on their way for it and resent {node3['tiles_resent']} UNCHANGED tile(s) as content (all nodes: "
+          f"{sum(n['tiles_resent'] for n in c['nodes'])}); new frames on every node "
           f"{again:.2f} s after it was back", flush=True)
 
     time.sleep(1)

@@ -20,13 +20,16 @@ int main(int argc, char** argv) {
     }
     const std::filesystem::path dir = argv[1];
     std::filesystem::create_directories(dir);
+    int seeds = 0;
     auto write = [&](const std::string& name, const cluster::ClusterMessage& m) {
+        ++seeds;
         const auto bytes = cluster::encode(m);
         std::ofstream(dir / name, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     };
     const ViewSpec view = test::simple_view(0, 32, 32);
     write("frame_views", cluster::FrameViews{7, test::frame_for(7, 3, view, 1, 1), true});
     write("frame_views_cube", cluster::FrameViews{8, test::frame_for(8, 4, view, 1, 1), false});
+    write("frame_views_keeps", cluster::FrameViews{9, test::frame_for(9, 5, view, 1, 1), true, 6});
     write("tile_color", cluster::FrameTile{7, test::raw_color_tile(7, 0, 0, 0, 32, 32)});
     Tile depth = test::raw_color_tile(7, 0, 0, 0, 8, 8);
     depth.layer = Layer::depth;
@@ -39,6 +42,6 @@ int main(int argc, char** argv) {
     write("stop", cluster::Stop{});
     write("node_stats", cluster::NodeStats{2, 59.8, 1200, 7, 3, 4.5, 0.02, 4, 31457280, 1});
     write("screen_image", cluster::ScreenImage{2, "front", {0x89, 'P', 'N', 'G', 13, 10, 26, 10}});
-    std::printf("%s: 9 seeds\n", dir.c_str());
+    std::printf("%s: %d seeds\n", dir.c_str(), seeds);
     return 0;
 }

@@ -41,7 +41,7 @@ std::uint64_t key(std::uint64_t frame, const Tile& t) {
 struct NodeReport {
     std::set<std::uint64_t> tiles;
     std::map<std::uint64_t, std::uint32_t> marks;  // frame → tiles the mark says
-    std::set<std::uint64_t> frames_with_views;
+    std::map<std::uint64_t, std::uint64_t> views;  // frame → the frame its UNCHANGED tiles keep (FrameViews)
     std::set<std::uint64_t> unchanged;  // of `tiles`: those that came as the UNCHANGED flag
     std::uint64_t ticks = 0;
 };
@@ -51,8 +51,8 @@ std::vector<std::uint64_t> serialise(const NodeReport& r) {
     out.insert(out.end(), r.tiles.begin(), r.tiles.end());
     out.push_back(r.marks.size());
     for (auto [frame, tiles] : r.marks) out.insert(out.end(), {frame, tiles});
-    out.push_back(r.frames_with_views.size());
-    out.insert(out.end(), r.frames_with_views.begin(), r.frames_with_views.end());
+    out.push_back(r.views.size());
+    for (auto [frame, keeps] : r.views) out.insert(out.end(), {frame, keeps});
     out.push_back(r.unchanged.size());
     out.insert(out.end(), r.unchanged.begin(), r.unchanged.end());
     out.push_back(r.ticks);
@@ -64,7 +64,7 @@ NodeReport deserialise(const std::vector<std::uint64_t>& in) {
     std::size_t i = 0;
     for (std::uint64_t n = in[i++]; n > 0; --n) r.tiles.insert(in[i++]);
     for (std::uint64_t n = in[i++]; n > 0; --n, i += 2) r.marks[in[i]] = std::uint32_t(in[i + 1]);
-    for (std::uint64_t n = in[i++]; n > 0; --n) r.frames_with_views.insert(in[i++]);
+    for (std::uint64_t n = in[i++]; n > 0; --n, i += 2) r.views[in[i]] = in[i + 1];
     for (std::uint64_t n = in[i++]; n > 0; --n) r.unchanged.insert(in[i++]);
     r.ticks = in[i];
     return r;
@@ -107,7 +107,7 @@ void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0, std
         auto* m = std::get_if<cluster::ClusterMessage>(&got);
         if (!m) continue;
         if (std::holds_alternative<cluster::Stop>(*m)) break;
-        if (auto* v = std::get_if<cluster::FrameViews>(m)) report.frames_with_views.insert(v->frame);
+        if (auto* v = std::get_if<cluster::FrameViews>(m)) report.views[v->frame] = v->keeps_from != 0 ? v->keeps_from : v->frame - 1;
         if (auto* t = std::get_if<cluster::FrameTile>(m)) {
             report.tiles.insert(key(t->frame, t->tile));
             if (t->tile.tile_flags & tile_flag::unchanged) report.unchanged.insert(key(t->frame, t->tile));
@@ -170,6 +170,7 @@ struct Scene {
     bool unchanged = false;  // after the first frame, every tile but those of one column is UNCHANGED
     bool walking = false;    // the head moves half a metre to and fro across the room, frame by frame
     std::function<void(int)> after_frame = nullptr;  // called with each frame's number once it is fed
+    int changing_columns = 0;  // the column with content goes round the first this many (0: all of them)
 };
 
 // Feeds `frames` frames of a cube layout through the router to the fan-out; what each node must get.
@@ -195,7 +196,7 @@ Expected feed(MpiFanout& fanout, const config::ClusterConfig& c, int frames, int
                 for (int x = 0; x < c.views.face_size; x += tile_size) {
                     Tile t = colour_tile(v.spec.view_id, x, y, tile_size);
                     t.frame_id = begin.frame_id;
-                    if (scene.unchanged && f > 1 && x != (f % cells) * tile_size) {
+                    if (scene.unchanged && f > 1 && x != (f % (scene.changing_columns > 0 ? scene.changing_columns : cells)) * tile_size) {
                         t.tile_flags = tile_flag::unchanged;
                         t.data.clear();
                         t.raw_size = 0;
@@ -239,7 +240,7 @@ TEST(MpiFanout, EveryTileReachesExactlyTheNodesThatNeedIt) {
     std::size_t routed = 0;
     for (const auto& [rank, report] : reports) {
         EXPECT_EQ(report.tiles, expected.tiles[rank]) << "rank " << rank << " got other tiles than the router named";
-        EXPECT_EQ(report.frames_with_views, (std::set<std::uint64_t>{1, 2, 3})) << "rank " << rank << ": views of every frame";
+        EXPECT_EQ(report.views, (std::map<std::uint64_t, std::uint64_t>{{1, 0}, {2, 1}, {3, 2}})) << "rank " << rank << ": views of every frame";
         for (std::uint64_t f = 1; f <= 3; ++f) EXPECT_EQ(report.marks.at(f), expected.tiles_per_frame[rank][f]) << "rank " << rank << " frame " << f;
         EXPECT_GE(report.ticks, 1u);
         routed += report.tiles.size();
@@ -321,22 +322,31 @@ TEST(MpiFanout, EveryFrameANodeGetsCanBeDecodedThereThoughTilesAreUnchanged) {
     MpiFanout fanout(comms, 3, 4);
     Expected expected;
     std::thread feeder([&] {
-        expected = feed(fanout, c, frames, 128, 40ms, Scene{true, true});
+        // Two columns change, the others stay: the frame after those that went to no node still keeps some.
+        expected = feed(fanout, c, frames, 128, 40ms, Scene{true, true, nullptr, 2});
         fanout.stop();
     });
     fanout.run(10s);
     feeder.join();
     constexpr std::uint64_t frame_key = 10'000'000'000ull;
     const auto reports = collect_reports();
+    std::uint64_t kept_across_a_gap = 0;  // UNCHANGED flags of frames that keep an older frame than the one before
     for (const auto& [rank, report] : reports) {
         for (auto [frame, tiles] : report.marks) EXPECT_EQ(tiles, expected.tiles_per_frame[rank][frame]) << "rank " << rank << " frame " << frame;
         for (std::uint64_t k : report.unchanged) {
             const std::uint64_t frame = k / frame_key;
             if (!report.marks.contains(frame)) continue;  // a frame the node never completes needs nothing
-            EXPECT_TRUE(report.marks.contains(frame - 1)) << "rank " << rank << ": frame " << frame << " keeps tiles of frame " << frame - 1
-                                                          << ", which it does not have";
-            EXPECT_TRUE(report.tiles.contains(k - frame_key)) << "rank " << rank << ": frame " << frame << " keeps tile " << k % frame_key
-                                                              << " of the frame before, which did not bring it";
+            const std::uint64_t keeps = report.views.at(frame);
+            kept_across_a_gap += keeps + 1 < frame;
+            // No frame between changed it (the column with content goes round the first two).
+            const std::uint64_t x = k % 10'000;
+            for (std::uint64_t between = keeps + 1; between < frame; ++between)
+                EXPECT_NE(x, between % 2 * 128) << "rank " << rank << ": frame " << frame << " keeps tile " << k % frame_key << " of frame " << keeps
+                                                << ", which frame " << between << " changed";
+            EXPECT_TRUE(report.marks.contains(keeps)) << "rank " << rank << ": frame " << frame << " keeps tiles of frame " << keeps
+                                                      << ", which it does not have";
+            EXPECT_TRUE(report.tiles.contains(k - (frame - keeps) * frame_key))
+                << "rank " << rank << ": frame " << frame << " keeps tile " << k % frame_key << " of frame " << keeps << ", which did not bring it";
         }
         if (!expected.tiles[rank].empty()) {
             EXPECT_GT(report.unchanged.size(), 0u) << "rank " << rank << ": held tiles still go as flags";
@@ -348,12 +358,13 @@ TEST(MpiFanout, EveryFrameANodeGetsCanBeDecodedThereThoughTilesAreUnchanged) {
     for (const NodeCounters& n : fanout.counters()) {
         if (n.rank == stalled) {
             EXPECT_GE(n.frames_dropped, 1u);
-            EXPECT_GT(n.tiles_resent, 0u) << "the frame after its lost ones came whole";
+            EXPECT_GT(n.tiles_resent, 0u) << "what the frames it lost changed came as content";
         } else {
             resent_to_readers += n.tiles_resent;
         }
     }
     EXPECT_GT(resent_to_readers, 0u) << "the walking head brought tiles into some node's screens";
+    EXPECT_GT(kept_across_a_gap, 0u) << "after frames that went to no node, what they did not change still went as flags";
 }
 
 // A node that could not complete a frame (a tile that did not decode there) says so in its stats; the

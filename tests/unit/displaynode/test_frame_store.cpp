@@ -22,7 +22,9 @@ namespace {
 // A 64×32 view in two 32×32 tiles: colour tiles filled with `value`, depth tiles raw f32 at `depth`.
 struct Sender {
     FrameStore& store;
-    void views(std::uint64_t number) { store.on_views({number, test::frame_for(number, number, test::simple_view(0, 64, 32), 2, 1)}); }
+    void views(std::uint64_t number, std::uint64_t keeps_from = 0) {
+        store.on_views({number, test::frame_for(number, number, test::simple_view(0, 64, 32), 2, 1), true, keeps_from});
+    }
     void colour(std::uint64_t number, std::uint16_t x, std::uint8_t value) {
         Tile t = test::raw_color_tile(number, 0, x, 0, 32, 32);
         std::fill(t.data.begin(), t.data.end(), value);
@@ -122,6 +124,27 @@ TEST(FrameStore, UnchangedTilesWithoutTheFrameBeforeAreRefused) {
     EXPECT_FALSE(s.mark(3, 2, &why)) << "frame 1's pixels are not frame 2's";
     EXPECT_NE(why.find("without frame 2"), std::string::npos) << why;
     EXPECT_EQ(store.counters().frames_lost, 1u) << "the gateway is told, and sends the next frame whole";
+}
+
+TEST(FrameStore, AFrameAfterOnesThatWentToNoNodeKeepsThePixelsOfTheFrameItNames) {
+    ThreadPool pool(1);
+    FrameStore store(pool);
+    Sender s{store};
+    ASSERT_TRUE(s.whole(1, 10, 20));
+    ASSERT_TRUE(s.whole(2, 11, 21));
+    s.views(5, 2);  // frames 3 and 4 went to no node; what they changed comes as content
+    s.unchanged(5, 0);
+    s.colour(5, 32, 30);
+    std::string why;
+    ASSERT_TRUE(s.mark(5, 2, &why)) << why;
+    EXPECT_EQ(store.frame(5)->view(0)->color.at(0, 0).r, 11) << "unchanged: frame 2's";
+    EXPECT_EQ(store.frame(5)->view(0)->color.at(32, 0).r, 30);
+    // A frame that names one the node does not have is refused, as one without the frame before it.
+    s.views(8, 6);
+    s.unchanged(8, 0);
+    s.colour(8, 32, 30);
+    EXPECT_FALSE(s.mark(8, 2, &why));
+    EXPECT_NE(why.find("without frame 6"), std::string::npos) << why;
 }
 
 TEST(FrameStore, AFrameOverThePixelBudgetIsRefusedBeforeAnythingIsAllocated) {

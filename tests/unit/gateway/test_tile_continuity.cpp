@@ -96,6 +96,43 @@ TEST(TileContinuity, ANodeThatLostTheFrameBeforeGetsEveryUnchangedTileAsContent)
     EXPECT_EQ(given.at(2), (std::vector<TilePtr>{a, b, changed}));
 }
 
+TEST(TileContinuity, AFrameThatWentToNoNodeTakesFromTheNodesOnlyWhatItChanged) {
+    TileContinuity c;
+    const auto a = tile_at(0, 0, 1), b = tile_at(64, 0, 2), d = tile_at(128, 0, 4);
+    frame(c, {{a, {1, 2}}, {b, {1, 2}}, {d, {1}}});
+    // Refused: it changes b and brings background at d, keeps a.
+    const auto b2 = tile_at(64, 0, 3), d2 = tile_at(128, background, 0);
+    c.frame_begins(views());
+    c.frame_refused();
+    for (const auto& t : {tile_at(0, unchanged, 0), b2, d2}) c.remember(t);
+    c.frame_ends();
+    // The next frame keeps the last one sent: a as the flag, b and d as what the refused frame made them.
+    const auto fa = tile_at(0, unchanged, 0), fb = tile_at(64, unchanged, 0), fd = tile_at(128, unchanged, 0);
+    const auto given = frame(c, {{fa, {1, 2}}, {fb, {1, 2}}, {fd, {1, 2}}});
+    EXPECT_EQ(given.at(1), (std::vector<TilePtr>{fa, b2, d2}));
+    EXPECT_EQ(given.at(2), (std::vector<TilePtr>{fa, b2, d2}));
+    // And what they were given is what they hold: the frame after keeps it all.
+    const auto ga = tile_at(0, unchanged, 0), gb = tile_at(64, unchanged, 0), gd = tile_at(128, unchanged, 0);
+    EXPECT_EQ(frame(c, {{ga, {1}}, {gb, {1}}, {gd, {1}}}).at(1), (std::vector<TilePtr>{ga, gb, gd}));
+}
+
+TEST(TileContinuity, FramesInARowThatWentToNoNodeAddUpWhatTheyChanged) {
+    TileContinuity c;
+    const auto a = tile_at(0, 0, 1), b = tile_at(64, 0, 2), d = tile_at(128, 0, 4);
+    frame(c, {{a, {1}}, {b, {1}}, {d, {1}}});
+    const auto refused = [&](const std::vector<TilePtr>& tiles) {
+        c.frame_begins(views());
+        c.frame_refused();
+        for (const auto& t : tiles) c.remember(t);
+        c.frame_ends();
+    };
+    const auto a2 = tile_at(0, 0, 5), b2 = tile_at(64, 0, 6);
+    refused({a2, tile_at(64, unchanged, 0), tile_at(128, unchanged, 0)});
+    refused({tile_at(0, unchanged, 0), b2, tile_at(128, unchanged, 0)});
+    const auto fa = tile_at(0, unchanged, 0), fb = tile_at(64, unchanged, 0), fd = tile_at(128, unchanged, 0);
+    EXPECT_EQ(frame(c, {{fa, {1}}, {fb, {1}}, {fd, {1}}}).at(1), (std::vector<TilePtr>{a2, b2, fd}));
+}
+
 TEST(TileContinuity, BackgroundIsContentAndTheLayersAndViewsAreApart) {
     TileContinuity c;
     const auto bg = tile_at(0, background, 0);
@@ -180,12 +217,45 @@ TEST(TileContinuity, ContentOfAnotherTileSizeIsNotGiven) {
     EXPECT_EQ(frame(c, {{flag, {2}}}).at(2)[0], flag);
 }
 
-TEST(TileContinuity, TheContentOfViewsThatAreGoneIsNotKept) {
+TEST(TileContinuity, AViewThatComesBackGetsTheContentKeptOfIt) {
     TileContinuity c;
-    frame(c, {{tile_at(0, 0, 1), {1}}, {tile_at(0, 0, 2, 0, Layer::depth), {1}}});
-    EXPECT_EQ(c.positions_kept(), 2u);
-    auto other_layout = views();
-    other_layout[0].spec.view_id = 4;
-    frame(c, {{tile_at(0, 0, 3, 4), {1}}}, other_layout);
-    EXPECT_EQ(c.positions_kept(), 1u) << "view 0 is gone";
+    const auto a = tile_at(0, 0, 1);
+    frame(c, {{a, {1}}});
+    auto other_view = views();
+    other_view[0].spec.view_id = 4;
+    frame(c, {{tile_at(0, 0, 3, 4), {1}}}, other_view);  // view 0 is not in this frame: its screen behind the eye
+    EXPECT_EQ(c.positions_kept(), 2u) << "view 0's content is kept while it is away";
+    const auto flag = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{flag, {1}}}).at(1)[0], a) << "the node's frame before has no view 0: it gets the content";
+}
+
+TEST(TileContinuity, AViewAwayFromAFrameThatWentToNoNodeKeepsWhatAnEarlierOneChanged) {
+    TileContinuity c;
+    frame(c, {{tile_at(0, 0, 1), {1}}});
+    const auto refused = [&](const std::vector<TilePtr>& tiles, const std::vector<FrameView>& frame_views) {
+        c.frame_begins(frame_views);
+        c.frame_refused();
+        for (const auto& t : tiles) c.remember(t);
+        c.frame_ends();
+    };
+    const auto changed = tile_at(0, 0, 2);
+    refused({changed}, views());
+    auto other_view = views();
+    other_view[0].spec.view_id = 4;
+    refused({tile_at(0, 0, 3, 4)}, other_view);
+    const auto flag = tile_at(0, unchanged, 0);
+    EXPECT_EQ(frame(c, {{flag, {1}}}).at(1)[0], changed) << "the frames between changed it: the node's copy is older";
+}
+
+TEST(TileContinuity, TheContentOfViewsGoneLongIsNotKeptWithoutBound) {
+    TileContinuity c;
+    auto one_view = views();
+    for (std::uint16_t view = 0; view <= max_views + 1; ++view) {
+        one_view[0].spec.view_id = view;
+        frame(c, {{tile_at(0, 0, 1, view), {1}}}, one_view);
+        if (view == max_views) {
+            EXPECT_EQ(c.positions_kept(), std::size_t(max_views) + 1) << "the frame's view, and max_views gone ones kept";
+        }
+    }
+    EXPECT_EQ(c.positions_kept(), 1u) << "over that, what is gone is dropped";
 }

@@ -14,6 +14,7 @@ std::vector<ClusterMessage> one_of_each() {
     PoseTick tick{42, 123456789, hrr::math::identity(), tick_flag::link_up};
     tick.head[12] = 0.5;
     return {FrameViews{7, frame_for(3, 2, simple_view(1, 64, 32), 1, 1)},
+            FrameViews{9, frame_for(4, 3, simple_view(1, 64, 32), 1, 1), false, 6},
             FrameTile{7, raw_color_tile(3, 1, 0, 0, 16, 8)},
             FrameMark{7, 12},
             tick,
@@ -58,6 +59,15 @@ TEST(ClusterMessages, ShortLongUnknownAndInvalidBytesAreRefused) {
     PoseTick bad;
     bad.head[0] = std::numeric_limits<double>::infinity();
     EXPECT_FALSE(decode(encode(bad)));
+    // A frame keeps the pixels of an earlier frame, never of itself or a later one.
+    for (std::uint64_t keeps : {9u, 10u}) {
+        const auto later = decode(encode(FrameViews{9, frame_for(4, 3, simple_view(1, 64, 32), 1, 1), true, keeps}));
+        ASSERT_FALSE(later) << keeps;
+        EXPECT_EQ(later.error().code, ErrorCode::value_out_of_range);
+    }
+    const auto earlier = decode(encode(FrameViews{9, frame_for(4, 3, simple_view(1, 64, 32), 1, 1), true, 8}));
+    ASSERT_TRUE(earlier);
+    EXPECT_EQ(std::get<FrameViews>(earlier.value()).keeps_from, 8u);
 }
 
 TEST(ClusterMessages, ATileCutAtItsDataIsTheSameMessage) {
