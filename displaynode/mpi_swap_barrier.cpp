@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 #include <thread>
 
@@ -30,11 +29,6 @@ void combine_rounds(void* in, void* inout, int* count, MPI_Datatype*) {
 
 std::uint64_t realtime_ns() {
     return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
-}
-
-// A round's result as this node sees it, from what the allreduce combined.
-SwapRound result_of(const std::uint64_t (&all)[5], std::uint64_t mine_ns, std::chrono::milliseconds timeout) {
-    return swap_round({all[0], all[1]}, all[2], all[3], mine_ns, timeout, all[4] != 0);
 }
 
 }  // namespace
@@ -69,26 +63,6 @@ bool MpiSwapBarrier::test_in_order() {
     return true;
 }
 
-void MpiSwapBarrier::drop_done(std::size_t keep, std::chrono::milliseconds timeout) {
-    while (rounds_.size() > keep && rounds_.front().done) {
-        const Round& r = rounds_.front();
-        if (r.unanswered) {
-            const SwapRound result = result_of(r.all, r.mine[2], timeout);
-            if (!result.late) missed_ = result;
-        }
-        rounds_.pop_front();
-    }
-}
-
-std::optional<SwapRound> MpiSwapBarrier::settle(std::chrono::milliseconds timeout) {
-    if (rounds_.empty()) return std::exchange(missed_, std::nullopt);
-    const auto deadline = Clock::now() + std::chrono::milliseconds(1);
-    mpi::IdleBackoff backoff(16, std::chrono::microseconds(0));
-    while (!test_in_order() && Clock::now() < deadline) backoff.idle();
-    drop_done(0, timeout);
-    return std::exchange(missed_, std::nullopt);
-}
-
 std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
     if (rounds_.size() >= max_rounds_behind)
         throw std::runtime_error("the swap barrier has waited " + std::to_string(max_rounds_behind) + " rounds for a display node: it is gone");
@@ -111,19 +85,14 @@ std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::ch
     mpi::IdleBackoff backoff(16, std::chrono::microseconds(0));  // five words: no pieces to keep moving
     while (true) {
         if (test_in_order()) {
-            const SwapRound result = result_of(round.all, now, timeout);
-            drop_done(1, timeout);  // every older one is done
-            rounds_.clear();
-            if (!result.late) missed_.reset();  // what the nodes switch on now is newer than what was missed
+            const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout, round.all[4] != 0);
+            rounds_.clear();  // this one and every older one are done
             return result;
         }
-        drop_done(1, timeout);
+        while (!rounds_.empty() && rounds_.front().done) rounds_.pop_front();
         const auto pause = backoff.next_wait();
         if (pause.count() == 0) continue;
-        if (Clock::now() >= deadline) {  // late: `round` stays outstanding
-            round.unanswered = true;
-            return std::nullopt;
-        }
+        if (Clock::now() >= deadline) return std::nullopt;  // late: `round` stays outstanding
         std::this_thread::sleep_for(std::min(pause, std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now())));
     }
 }

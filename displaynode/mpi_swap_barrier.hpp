@@ -26,8 +26,6 @@ public:
 
     // Throws std::runtime_error when max_rounds_behind rounds are outstanding: some node stopped arriving.
     std::optional<SwapRound> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) override;
-    // Gives the rounds left without an answer a moment (1 ms) to end.
-    std::optional<SwapRound> settle(std::chrono::milliseconds timeout) override;
     // Every node arrives as often as the others, so rounds still outstanding at the end finish soon.
     // False when they did not within `limit`.
     bool finish(std::chrono::milliseconds limit);
@@ -38,18 +36,13 @@ private:
         std::uint64_t all[5];
         MPI_Request request = MPI_REQUEST_NULL;
         bool done = false;
-        bool unanswered = false;  // arrive() gave up waiting for it
         std::chrono::steady_clock::time_point posted;
     };
     MPI_Comm comm_;
     MPI_Datatype window_type_ = MPI_DATATYPE_NULL;
     MPI_Op combine_op_ = MPI_OP_NULL;
     bool test_in_order();  // tests the outstanding rounds oldest first; true when all are done
-    // Drops the done rounds at the front, but `keep` of them; of those left unanswered, the newest that ended
-    // on time for every node is kept for settle().
-    void drop_done(std::size_t keep, std::chrono::milliseconds timeout);
     std::deque<Round> rounds_;  // outstanding, oldest first; a deque keeps their buffers in place
-    std::optional<SwapRound> missed_;  // a round left unanswered that the others switched on
 };
 
 }  // namespace hrr::displaynode

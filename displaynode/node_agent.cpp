@@ -144,9 +144,6 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     // arrives once for each, so its k-th arrival still meets every other node's k-th; and first, before it
     // draws, so that it draws the frame those rounds agreed on, as the others did at the tick before this one.
     const auto timeout = std::chrono::milliseconds(config_.display.swap_timeout_ms);
-    // A round this node arrived at in time but was held up in before it had the answer (a stopped process)
-    // may have switched the others' frame: this node switches too, before it draws.
-    if (const auto settled = barrier_.settle(timeout)) take_agreed(*settled);
     for (std::uint64_t missed = last_tick_ + 1; missed < tick.tick && missed <= last_tick_ + max_rounds_behind; ++missed) {
         const auto r = barrier_.arrive(window_of(store_.complete_numbers()), timeout);
         if (r && r->this_node_late) ++figures_.late_swaps;

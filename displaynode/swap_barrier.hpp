@@ -6,9 +6,7 @@
 // says which frame is complete everywhere. A node later than `timeout` is not
 // waited for: the others leave without an answer and keep their frame; the
 // late one learns from the arrival times that it was late (and counts it), and
-// keeps its frame too, so the screens never disagree; a node held up after it
-// arrived in time (a stopped process) leaves without the answer the others had,
-// and takes it from settle() once the round ends, before it draws again. While a node is missing
+// keeps its frame too, so the screens never disagree. While a node is missing
 // from a round open for a whole timeout, they wait for it no more (only briefly,
 // wait_while_behind): each arrival leaves without an answer, so they keep their
 // rate (on their frame) however long it stalls, until it is back. The k-th arrival of
@@ -40,13 +38,6 @@ public:
     virtual ~SwapBarrier() = default;
     // Every node's windows combined; nullopt when some node was later than `timeout`.
     virtual std::optional<SwapRound> arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) = 0;
-    // A round this node left without an answer though it had arrived in time (it was held up after
-    // arriving, a stopped process say) that has since ended on time for every node: the others switched
-    // on it, so this node must too, before it draws again. The newest such round, once; nullopt: none.
-    virtual std::optional<SwapRound> settle(std::chrono::milliseconds timeout) {
-        (void)timeout;
-        return std::nullopt;
-    }
 };
 
 // Rounds a node may fall behind the others (34 s at 60 Hz) before it is taken as gone; a node that

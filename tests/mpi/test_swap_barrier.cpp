@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
-#include <optional>
 #include <thread>
 
 #include "common/mpi/cluster_comms.hpp"
@@ -92,43 +91,6 @@ TEST(MpiSwapBarrier, ALateNodeIsNotWaitedForAndTheRoundsMeetAgain) {
             EXPECT_EQ(all[std::size_t(r)][1], -2) << "the late node knows its round was late, and that it was the late one";
         }
         EXPECT_EQ(all[std::size_t(r)][rounds - 1], rounds) << "rank " << r << ": the rounds meet again once the late node is back";
-    }
-}
-
-// A node can be held up after it arrived in time (a stopped process) and leave without the answer the
-// others had and switched on. Here rank 1 gives up at once, before the others arrive; they arrive soon
-// after, on time, and agree. settle() then gives rank 1 that answer, once, so it switches as they did.
-TEST(MpiSwapBarrier, ANodeHeldUpAfterArrivingSwitchesAsTheOthersDidOnceTheRoundEnds) {
-    mpi::ClusterComms comms(MPI_COMM_WORLD);
-    constexpr int held_up = 1;
-    std::vector<long> mine(3, 0);
-    {
-        std::optional<MpiSwapBarrier> barrier;
-        if (comms.rank() != 0) barrier.emplace(comms.display_nodes());
-        const auto window = window_of(std::vector<std::uint64_t>{4, 5});
-        MPI_Barrier(MPI_COMM_WORLD);
-        if (comms.rank() == held_up) mine[0] = answer(barrier->arrive(window, 0ms));  // gone before the others came
-        MPI_Barrier(MPI_COMM_WORLD);  // the others arrive only now
-        if (comms.rank() != 0 && comms.rank() != held_up) mine[0] = answer(barrier->arrive(window, 2s));
-        MPI_Barrier(MPI_COMM_WORLD);  // they have their answer
-        if (comms.rank() == held_up) {
-            mine[1] = answer(barrier->settle(2s));
-            mine[2] = answer(barrier->settle(2s));
-        }
-        if (barrier) {
-            EXPECT_TRUE(barrier->finish(2s));
-        }
-    }
-    const auto all = gathered(mine, comms.size());
-    if (comms.rank() != 0) return;
-    for (int r = 1; r < comms.size(); ++r) {
-        if (r == held_up) {
-            EXPECT_EQ(all[std::size_t(r)][0], -1) << "rank " << r << " left without an answer";
-            EXPECT_EQ(all[std::size_t(r)][1], 5) << "settled: the frame the others switched to";
-            EXPECT_EQ(all[std::size_t(r)][2], -1) << "once";
-        } else {
-            EXPECT_EQ(all[std::size_t(r)][0], 5) << "rank " << r << ": on time, the round agreed";
-        }
     }
 }
 
