@@ -1,5 +1,7 @@
 #include "displaynode/mpi_swap_barrier.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -83,16 +85,30 @@ std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::ch
     MPI_Iallreduce(round.mine, round.all, 1, window_type_, combine_op_, comm_, &round.request);
     const auto deadline = posting + (someone_behind ? wait_while_behind(timeout) : timeout);
     mpi::IdleBackoff backoff(16, std::chrono::microseconds(0));  // five words: no pieces to keep moving
+    const auto answer = [&] {
+        const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout, round.all[4] != 0);
+        rounds_.clear();  // this one and every older one are done
+        return result;
+    };
     while (true) {
-        if (test_in_order()) {
-            const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout, round.all[4] != 0);
-            rounds_.clear();  // this one and every older one are done
-            return result;
-        }
+        if (test_in_order()) return answer();
         while (!rounds_.empty() && rounds_.front().done) rounds_.pop_front();
         const auto pause = backoff.next_wait();
         if (pause.count() == 0) continue;
-        if (Clock::now() >= deadline) return std::nullopt;  // late: `round` stays outstanding
+        if (const auto at = Clock::now(); at >= deadline) {
+            // Woken well past the deadline (its sleep ends on it): this process was not running, stopped or
+            // starved of a core, after it had arrived in time. The others may have had their answer meanwhile
+            // and switched on it; it is here, some tests away (MPI moves a collective on only inside its
+            // calls), and this node takes it too rather than keep another frame than theirs.
+            if (at - deadline >= std::chrono::milliseconds(1))
+                for (int test = 0; test < 64; ++test)
+                    if (test_in_order()) {
+                        spdlog::info("swap round answered {:.0f} ms past its deadline: this process was held up (stopped, or starved of a core)",
+                                     std::chrono::duration<double, std::milli>(at - deadline).count());
+                        return answer();
+                    }
+            return std::nullopt;  // late: `round` stays outstanding
+        }
         std::this_thread::sleep_for(std::min(pause, std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now())));
     }
 }

@@ -5,7 +5,12 @@
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <csignal>
+#include <optional>
 #include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "common/mpi/cluster_comms.hpp"
 #include "displaynode/mpi_swap_barrier.hpp"
@@ -92,6 +97,45 @@ TEST(MpiSwapBarrier, ALateNodeIsNotWaitedForAndTheRoundsMeetAgain) {
         }
         EXPECT_EQ(all[std::size_t(r)][rounds - 1], rounds) << "rank " << r << ": the rounds meet again once the late node is back";
     }
+}
+
+// A node stopped (SIGSTOP, by a child process) after it arrived in time, while the others arrive and
+// leave with their answer: on waking past its deadline it takes that answer too, so it switches as they
+// did. The stopped node is the last display node: Open MPI's allreduce needs no more of it after it posted
+// (it does of the first, which the others then wait for in vain: none of them switches, but that node,
+// waking, has the answer: the case left, docs/RELIABILITY.md).
+TEST(MpiSwapBarrier, ANodeStoppedAfterArrivingInTimeWakesWithTheAnswerTheOthersHad) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    const int stopped = comms.size() - 1;
+    std::vector<long> mine(1, 0);
+    {
+        std::optional<MpiSwapBarrier> barrier;
+        if (comms.rank() != 0) barrier.emplace(comms.display_nodes());
+        const auto window = window_of(std::vector<std::uint64_t>{4, 5});
+        MPI_Barrier(MPI_COMM_WORLD);
+        const auto start = std::chrono::steady_clock::now();
+        if (comms.rank() == stopped) {
+            const pid_t me = getpid();
+            if (fork() == 0) {  // stops this rank 10 ms into its wait, for twice its timeout
+                std::this_thread::sleep_for(10ms);
+                kill(me, SIGSTOP);
+                std::this_thread::sleep_for(400ms);
+                kill(me, SIGCONT);
+                _exit(0);
+            }
+            mine[0] = answer(barrier->arrive(window, 200ms));
+            waitpid(-1, nullptr, 0);
+        } else if (comms.rank() != 0) {
+            std::this_thread::sleep_until(start + 40ms);  // the other node is stopped by now, having arrived
+            mine[0] = answer(barrier->arrive(window, 200ms));
+        }
+        if (barrier) {
+            EXPECT_TRUE(barrier->finish(2s));
+        }
+    }
+    const auto all = gathered(mine, comms.size());
+    if (comms.rank() != 0) return;
+    for (int r = 1; r < comms.size(); ++r) EXPECT_EQ(all[std::size_t(r)][0], 5) << "rank " << r << (r == stopped ? ", stopped and woken" : "");
 }
 
 int main(int argc, char** argv) {
