@@ -104,7 +104,7 @@ private:
     std::map<int, Node*> by_rank_;
     TileContinuity continuity_;  // what each node holds of its frame before, for UNCHANGED tiles
     std::optional<std::uint64_t> refused_;  // the frame coming in goes to no node (a node's queue is full)
-    std::optional<std::uint64_t> last_sent_;  // the last frame that went to the nodes whole: what the next one keeps
+    std::optional<std::uint64_t> last_sent_;  // the last frame that went to the nodes: what the next one keeps
     std::uint64_t frames_refused_ = 0;
     bool stopping_ = false;
     bool waiting_ = false;  // the MPI thread sleeps on work_

@@ -30,6 +30,10 @@ void TileContinuity::frame_begins(std::span<const protocol::FrameView> views) {
     std::erase_if(content_, [&](const auto& kept) { return dropped(kept.second->view_id); });
     for (auto& [rank, held] : held_) std::erase_if(held, [&](Position at) { return dropped(std::uint16_t(at >> 33)); });
     if (too_many) std::erase_if(geometry_, [&](const auto& g) { return !now.contains(g.first); });
+    clear_frame_now();
+}
+
+void TileContinuity::clear_frame_now() {
     given_.clear();
     flagged_.clear();
     doomed_.clear();
@@ -70,11 +74,7 @@ void TileContinuity::frame_ends() {
         held_ = std::move(given_);
     }
     for (int rank : doomed_) held_.erase(rank);
-    refused_ = false;
-    changed_.clear();
-    given_.clear();
-    flagged_.clear();
-    doomed_.clear();
+    clear_frame_now();
 }
 
 void TileContinuity::node_lost_frame(int rank) {
@@ -85,11 +85,7 @@ void TileContinuity::node_lost_frame(int rank) {
 void TileContinuity::forget() {
     content_.clear();
     held_.clear();
-    given_.clear();
-    flagged_.clear();
-    doomed_.clear();
-    refused_ = false;
-    changed_.clear();
+    clear_frame_now();
 }
 
 }  // namespace hrr::gateway

@@ -65,6 +65,7 @@ private:
     // view id, layer, x, y: a tile position; w and h are checked against the content kept.
     using Position = std::uint64_t;
     static Position position_of(const protocol::Tile& tile);
+    void clear_frame_now();  // what is said of the frame now: nothing, at its start and end
     struct Geometry {
         int width = 0, height = 0;
         protocol::DepthConvention depth_convention{};
