@@ -316,14 +316,14 @@ TEST(MpiFanout, AStalledNodeGetsTheSameWholeFramesAsTheOthersAndOnlyItsQueueDrop
 // which it has whole; the others came as their last content.
 TEST(MpiFanout, EveryFrameANodeGetsCanBeDecodedThereThoughTilesAreUnchanged) {
     mpi::ClusterComms comms(MPI_COMM_WORLD);
-    constexpr int stalled = 3, frames = 24;
+    constexpr int stalled = 3, frames = 24, tile_size = 128, changing_columns = 2;
     if (comms.rank() != 0) return run_node(comms, comms.rank() == stalled ? frames / 2 : 0);
     const auto c = cube_cave(512);
     MpiFanout fanout(comms, 3, 4);
     Expected expected;
     std::thread feeder([&] {
         // Two columns change, the others stay: the frame after those that went to no node still keeps some.
-        expected = feed(fanout, c, frames, 128, 40ms, Scene{true, true, nullptr, 2});
+        expected = feed(fanout, c, frames, tile_size, 40ms, Scene{true, true, nullptr, changing_columns});
         fanout.stop();
     });
     fanout.run(10s);
@@ -338,10 +338,10 @@ TEST(MpiFanout, EveryFrameANodeGetsCanBeDecodedThereThoughTilesAreUnchanged) {
             if (!report.marks.contains(frame)) continue;  // a frame the node never completes needs nothing
             const std::uint64_t keeps = report.views.at(frame);
             kept_across_a_gap += keeps + 1 < frame;
-            // No frame between changed it (the column with content goes round the first two).
+            // No frame between changed it (the column with content goes round the first changing_columns).
             const std::uint64_t x = k % 10'000;
             for (std::uint64_t between = keeps + 1; between < frame; ++between)
-                EXPECT_NE(x, between % 2 * 128) << "rank " << rank << ": frame " << frame << " keeps tile " << k % frame_key << " of frame " << keeps
+                EXPECT_NE(x, between % changing_columns * tile_size) << "rank " << rank << ": frame " << frame << " keeps tile " << k % frame_key << " of frame " << keeps
                                                 << ", which frame " << between << " changed";
             EXPECT_TRUE(report.marks.contains(keeps)) << "rank " << rank << ": frame " << frame << " keeps tiles of frame " << keeps
                                                       << ", which it does not have";
