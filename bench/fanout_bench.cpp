@@ -351,11 +351,10 @@ int main(int argc, char** argv) {
     };
     std::vector<Step> steps;
     if (o.steps)
-        steps = {{"one_buffer", &forward_sizes, {}, {}},
-                 {"one_buffer_heads_apart", &data_sizes, {false, Into::one_buffer, true}, {}},
+        // Between the two baselines below (one buffer; from the tiles into zeroed vectors), which are its ends.
+        steps = {{"one_buffer_heads_apart", &data_sizes, {false, Into::one_buffer, true}, {}},
                  {"from_tiles_into_one_buffer", &data_sizes, {true, Into::one_buffer, false}, {}},
                  {"from_tiles_into_fresh_buffers", &data_sizes, {true, Into::fresh_buffer, false}, {}},
-                 {"from_tiles_into_zeroed_vectors", &data_sizes, from_tiles_as_a_node_keeps, {}},
                  {"from_tiles_into_zeroed_vectors_heads_apart", &data_sizes, {true, Into::zeroed_vector, true}, {}}};
     std::vector<double> from_tiles, from_tiles_ratio;
     for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits every series alike

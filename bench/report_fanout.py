@@ -32,13 +32,15 @@ def main():
     runs = sorted((json.load(open(f)) for f in a.files), key=lambda r: (r["nodes"], not huge(r)))
     first = runs[0]
     small = next((r for r in runs if r["nodes"] == first["nodes"] and r.get("huge_pages") == "none"), None)
-    seen = set()
+    kept, seen = [], set()
     for r in runs:
         if (r["nodes"], pages(r)) in seen:
             print(f"note: two runs into {r['nodes']} node(s) on {pages(r)} pages (THP `always` gives huge pages unasked); "
                   "the second is left out", file=sys.stderr)
+            continue
         seen.add((r["nodes"], pages(r)))
-    runs = [r for i, r in enumerate(runs) if (r["nodes"], pages(r)) not in {(q["nodes"], pages(q)) for q in runs[:i]}]
+        kept.append(r)
+    runs = kept
     lines = [f"Command: `{a.command}` (runs `mpirun -np N+1 build/bin/fanout_bench` for each N, then `bench/report_fanout.py`). "
              f"Input `{first['input']}`: a {first['view']}² view in 256² tiles, {first['tiles_per_frame']} tiles a frame "
              f"(colour and depth), {first['frames']} frames; the tiles of a tile position go to node (position mod N), as the "
@@ -78,6 +80,10 @@ def main():
                  "from_tiles_into_fresh_buffers": "… into a buffer allocated for each",
                  "from_tiles_into_zeroed_vectors": "… into a zeroed std::vector for each, as a node keeps a tile",
                  "from_tiles_into_zeroed_vectors_heads_apart": "… and a head's message before each: the fan-out's pattern, raw"}
+        # Two of the steps are the baselines, measured once, in the same repetitions; the rows in `names`' order.
+        measured = {**steps, "one_buffer": first["forward"]["raw_mpi_mb_per_s"],
+                    "from_tiles_into_zeroed_vectors": first.get("raw_mpi_from_tiles_mb_per_s")}
+        steps = {key: measured[key] for key in names if measured.get(key)}
         best = steps["one_buffer"]["median"]
         lines += ["", f"Where the gap goes ({first['nodes']} node, {pages(first)} pages): raw MPI a step at a time from the target's "
                   "baseline to what the fan-out does, each measured alone in the same run.", "",
