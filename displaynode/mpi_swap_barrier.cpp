@@ -100,7 +100,9 @@ std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::ch
             // starved of a core, after it had arrived in time. The others may have had their answer meanwhile
             // and switched on it; it is here, some tests away (MPI moves a collective on only inside its
             // calls), and this node takes it too rather than keep another frame than theirs.
-            if (at - deadline >= std::chrono::milliseconds(1))
+            // (Not where a node was behind when this round began: it cannot have ended, and the nodes waiting
+            // on a stalled one must keep their rate.)
+            if (!someone_behind && at - deadline >= std::chrono::milliseconds(1))
                 for (int test = 0; test < 64; ++test)
                     if (test_in_order()) {
                         spdlog::info("swap round answered {:.0f} ms past its deadline: this process was held up (stopped, or starved of a core)",
