@@ -116,8 +116,9 @@ struct RawMpi {
     bool from_tiles = false;  // each tile's bytes from its own buffer, every frame's tiles a copy of their own
                               // (2 MB of distinct memory a frame, as the link hands them over); else one buffer,
                               // the same 32 KB again and again, in cache and quickly pinned
-    enum class Into { one_buffer, fresh_buffer, zeroed_vector } into = Into::one_buffer;  // a node keeps each tile:
-                              // a buffer allocated for it, a std::vector (zeroed) as protocol::Tile holds it
+    enum class Into { one_buffer, fresh_buffer, probed_fresh_buffer, zeroed_vector } into = Into::one_buffer;  // a node
+                              // keeps each tile: a buffer allocated for it (its size known, or found by a probe, as a
+                              // node that is not told sizes ahead must), a std::vector (zeroed) as protocol::Tile holds it
     bool heads = false;       // a tile head's worth of message before each, as the fan-out's heads go
 };
 
@@ -137,6 +138,15 @@ double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const 
                 if (how.into == RawMpi::Into::one_buffer) receive(one.data());
                 if (how.into == RawMpi::Into::fresh_buffer) receive(std::unique_ptr<std::uint8_t[]>(new std::uint8_t[sizes[i]]).get());
                 if (how.into == RawMpi::Into::zeroed_vector) receive(std::vector<std::uint8_t>(sizes[i]).data());
+                if (how.into == RawMpi::Into::probed_fresh_buffer) {
+                    MPI_Message message;
+                    MPI_Status status;
+                    MPI_Mprobe(0, data_tag, MPI_COMM_WORLD, &message, &status);
+                    int count = 0;
+                    MPI_Get_count(&status, MPI_BYTE, &count);
+                    const std::unique_ptr<std::uint8_t[]> into(new std::uint8_t[std::size_t(count)]);
+                    MPI_Mrecv(into.get(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
+                }
             }
         MPI_Barrier(MPI_COMM_WORLD);
         return 0;
@@ -355,6 +365,7 @@ int main(int argc, char** argv) {
         steps = {{"one_buffer_heads_apart", &data_sizes, {false, Into::one_buffer, true}, {}},
                  {"from_tiles_into_one_buffer", &data_sizes, {true, Into::one_buffer, false}, {}},
                  {"from_tiles_into_fresh_buffers", &data_sizes, {true, Into::fresh_buffer, false}, {}},
+                 {"from_tiles_probed_into_fresh_buffers", &data_sizes, {true, Into::probed_fresh_buffer, false}, {}},
                  {"from_tiles_into_zeroed_vectors_heads_apart", &data_sizes, {true, Into::zeroed_vector, true}, {}}};
     std::vector<double> from_tiles, from_tiles_ratio;
     for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits every series alike

@@ -78,6 +78,8 @@ def main():
                  "one_buffer_heads_apart": "… a tile head's message before each, as the fan-out sends heads",
                  "from_tiles_into_one_buffer": "from the tiles' own buffers (2 MB of distinct memory a frame) into one buffer",
                  "from_tiles_into_fresh_buffers": "… into a buffer allocated for each",
+                 "from_tiles_probed_into_fresh_buffers": "… its size found by a probe, as a node must: one message a tile, "
+                                                         "nothing zeroed, no head (the least a fan-out of these tiles does)",
                  "from_tiles_into_zeroed_vectors": "… into a zeroed std::vector for each, as a node keeps a tile",
                  "from_tiles_into_zeroed_vectors_heads_apart": "… and a head's message before each: the fan-out's pattern, raw"}
         # Two of the steps are the baselines, measured once, in the same repetitions; the rows in `names`' order.
@@ -93,6 +95,8 @@ def main():
         f = first["forward"]["fanout_mb_per_s"]
         lines.append(f"| the fan-out itself | {cell(f)} | {f['median'] / best:.2f} |")
     ratio = first["forward"]["ratio_to_raw"]["median"]
+    least = (first.get("raw_mpi_steps_mb_per_s") or {}).get("from_tiles_probed_into_fresh_buffers")
+    least = least["median"] / first["forward"]["raw_mpi_mb_per_s"]["median"] if least else None
     from_tiles = (first.get("forward_ratio_to_raw_from_tiles") or {}).get("median")
     latency = (first.get("latency_p99_ms") or {}).get("median")
     verdict = lambda ok: "met" if ok else "not met"  # noqa: E731
@@ -104,6 +108,8 @@ def main():
                  if small and small is not first else "") + ")"
               + (f"; for comparison, not the target's measure: {from_tiles:.2f} of raw MPI sending the same tiles from their own "
                  "buffers" if from_tiles is not None else "")
+              + (f"; raw MPI itself, doing only the least a fan-out of these tiles does, {least:.2f} of the baseline"
+                 if least is not None else "")
               + "; added latency p99 < 2 ms — "
               + (f"**{verdict(latency < 2.0)}** ({latency:.2f} ms)." if latency is not None else "not measured.")]
     replace_section(a.results, "fanout_bench", "Fan-out over MPI (`bench/fanout_bench`)", "\n".join(lines))
