@@ -386,7 +386,7 @@ struct TurboJpeg {
                     &size, TJSAMP_444, 90, TJFLAG_NOREALLOC);
         benchmark::DoNotOptimize(size);
     }
-    void decompress(const std::vector<std::uint8_t>& jpeg, Image<Rgba8>& image, const TileRect& r) {
+    void decompress(std::span<const std::uint8_t> jpeg, Image<Rgba8>& image, const TileRect& r) {
         tjDecompress2(decompressor, jpeg.data(), jpeg.size(), reinterpret_cast<unsigned char*>(&image.at(r.x, r.y)), r.w,
                       image.width() * 4, r.h, TJPF_RGBA, 0);
     }

@@ -11,9 +11,12 @@
 //            GatewayCore does) and sends them raw; decoding is inside the timing;
 //   raw MPI: one message of the same size per tile, MPI_Isend, 8 in flight a node,
 //            from one buffer (in cache and in the TLB), and from the tiles'
-//            own buffers into a zeroed vector for each, as the fan-out's
-//            bytes live and a node keeps them (forward mode); with --steps 1,
-//            the steps between the two, each alone (RawMpi);
+//            own bytes into a buffer of its own, its size found by a probe:
+//            the fan-out's pattern, raw, the least a fan-out of these tiles
+//            does (forward mode); with --steps 1, the steps between the two,
+//            each alone (RawMpi);
+//   fed ahead (--fed-ahead 1): forward mode from queues filled before the
+//            clock starts (Mode::forward_fed_ahead);
 //   latency: forward mode fed as a 1 Gbit/s link delivers the tiles (the seeds'
 //            LAN), tile handed to the fan-out → the node has it. The first 8
 //            bytes of a tile's data carry the hand-over time (one machine, one
@@ -54,7 +57,7 @@ using protocol::Tile;
 namespace {
 
 struct Options {
-    int frames = 20;
+    int frames = 100;  // about 40 ms of tiles a repetition: a run's start and its stop weigh little
     int size = 1536;  // the view: 6 × 6 tiles of 256²
     int repetitions = 5;
     int in_flight = 8;  // sends in flight a node (MpiFanout's default)
@@ -62,6 +65,7 @@ struct Options {
     bool latency = true;  // --latency 0: no paced run for the latency (for profiling)
     bool baselines = true;  // --baselines 0: the fan-out alone, no raw MPI (for profiling; no ratios)
     bool steps = false;     // --steps 1: raw MPI step by step from one buffer to the tiles into vectors (RawMpi)
+    bool fed_ahead = false; // --fed-ahead 1: forward mode also fed before the clock starts (Mode::forward_fed_ahead)
 };
 
 struct Input {
@@ -99,9 +103,9 @@ Input make_input(const Options& o) {
 // The node a tile goes to: its tile position's, so colour and depth of a position stay together.
 int node_of(const Tile& t, int tile_size, int tiles_x, int nodes) { return 1 + (t.y / tile_size * tiles_x + t.x / tile_size) % nodes; }
 
-// Raw MPI's sends: at most 8 in flight a node, the oldest waited for first.
-void isend_in_window(std::vector<MPI_Request>& window, const void* data, std::size_t size, int rank, int tag) {
-    if (window.size() >= 8) {
+// Raw MPI's sends: at most `window_size` in flight a node (the fan-out's allowance), the oldest waited for first.
+void isend_in_window(std::vector<MPI_Request>& window, std::size_t window_size, const void* data, std::size_t size, int rank, int tag) {
+    if (window.size() >= window_size) {
         MPI_Wait(&window.front(), MPI_STATUS_IGNORE);
         window.erase(window.begin());
     }
@@ -110,34 +114,31 @@ void isend_in_window(std::vector<MPI_Request>& window, const void* data, std::si
     window.push_back(r);
 }
 
-// Raw MPI, one message of each size a tile: the baselines the fan-out is judged against, and the steps
-// from the first to what the fan-out must do (--steps 1).
+// Raw MPI, one message a tile of the size the fan-out sends (its cluster head and its data): the
+// baselines the fan-out is judged against, and the steps between them (--steps 1).
 struct RawMpi {
-    bool from_tiles = false;  // each tile's bytes from its own buffer, every frame's tiles a copy of their own
-                              // (2 MB of distinct memory a frame, as the link hands them over); else one buffer,
-                              // the same 32 KB again and again, in cache and quickly pinned
-    enum class Into { one_buffer, fresh_buffer, probed_fresh_buffer, zeroed_vector } into = Into::one_buffer;  // a node
-                              // keeps each tile: a buffer allocated for it (its size known, or found by a probe, as a
-                              // node that is not told sizes ahead must), a std::vector (zeroed) as protocol::Tile holds it
-    bool heads = false;       // a tile head's worth of message before each, as the fan-out's heads go
+    bool from_tiles = false;  // each message from its tile's own bytes, its head in the room before its data, as
+                              // the fan-out sends it (every frame's tiles a copy of their own: 2 MB of distinct
+                              // memory a frame, as the link hands them over); else from one buffer, the same
+                              // 32 KB again and again, in cache and quickly pinned
+    enum class Into { one_buffer, fresh_buffer, probed_fresh_buffer } into = Into::one_buffer;  // a node keeps each
+                              // tile: a buffer allocated for it, its size known ahead or, as a node that is not
+                              // told sizes ahead must, found by a probe
 };
 
 double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const Input& in, const std::vector<std::size_t>& sizes,
                         const std::vector<int>& ranks, RawMpi how) {
     const int nodes = comms.size() - 1;
-    constexpr int head_tag = 4, data_tag = 5;
-    std::uint8_t head[protocol::cluster::tile_head_size] = {};
+    constexpr int data_tag = 5;
     MPI_Barrier(MPI_COMM_WORLD);
     if (comms.rank() != 0) {
         std::vector<std::uint8_t> one(*std::max_element(sizes.begin(), sizes.end()));
         for (int f = 0; f < o.frames; ++f)
             for (std::size_t i = 0; i < sizes.size(); ++i) {
                 if (ranks[i] != comms.rank()) continue;
-                if (how.heads) MPI_Recv(head, int(sizeof head), MPI_BYTE, 0, head_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
                 const auto receive = [&](void* into) { MPI_Recv(into, int(sizes[i]), MPI_BYTE, 0, data_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE); };
                 if (how.into == RawMpi::Into::one_buffer) receive(one.data());
                 if (how.into == RawMpi::Into::fresh_buffer) receive(std::unique_ptr<std::uint8_t[]>(new std::uint8_t[sizes[i]]).get());
-                if (how.into == RawMpi::Into::zeroed_vector) receive(std::vector<std::uint8_t>(sizes[i]).data());
                 if (how.into == RawMpi::Into::probed_fresh_buffer) {
                     MPI_Message message;
                     MPI_Status status;
@@ -153,17 +154,17 @@ double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const 
     }
     std::vector<std::uint8_t> one(*std::max_element(sizes.begin(), sizes.end()), 7);
     std::vector<std::vector<Tile>> frames(how.from_tiles ? std::size_t(o.frames) : 0, in.tiles);
+    const auto from = [&](int f, std::size_t i) -> const void* {
+        if (!how.from_tiles) return one.data();
+        const auto& data = frames[std::size_t(f)][i].data;  // a flagged tile has no data, and no room: its head alone
+        return data.empty() ? one.data() : data.data() - protocol::cluster::tile_head_size;
+    };
     std::uint64_t bytes = 0;
     const auto start = Clock::now();
     std::vector<std::vector<MPI_Request>> in_flight(static_cast<std::size_t>(nodes));
     for (int f = 0; f < o.frames; ++f)
         for (std::size_t i = 0; i < sizes.size(); ++i) {
-            auto& window = in_flight[std::size_t(ranks[i] - 1)];
-            if (how.heads) {
-                isend_in_window(window, head, sizeof head, ranks[i], head_tag);
-                bytes += sizeof head;
-            }
-            isend_in_window(window, how.from_tiles ? frames[std::size_t(f)][i].data.data() : one.data(), sizes[i], ranks[i], data_tag);
+            isend_in_window(in_flight[std::size_t(ranks[i] - 1)], std::size_t(o.in_flight), from(f, i), sizes[i], ranks[i], data_tag);
             bytes += sizes[i];
         }
     for (auto& window : in_flight) MPI_Waitall(int(window.size()), window.data(), MPI_STATUSES_IGNORE);
@@ -172,7 +173,10 @@ double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const 
     return double(bytes) / seconds / 1e6;
 }
 
-enum class Mode { forward, decode };
+// forward_fed_ahead: forward mode from queues that hold every frame before the clock starts, as raw MPI's
+// data are there before its clock starts: the fan-out's MPI thread and the nodes alone, without the feeding
+// thread (the link's stand-in) that on 2 cores takes its turns on their cores.
+enum class Mode { forward, forward_fed_ahead, decode };
 
 struct FanoutRun {
     double mb_per_s = 0;
@@ -222,7 +226,7 @@ FanoutRun fanout(const mpi::ClusterComms& comms, const Options& o, const Input& 
         for (Tile& t : frames[std::size_t(f)]) t.frame_id = std::uint64_t(f + 1);
     gateway::MpiFanout out(comms, std::size_t(o.frames) + 1, std::size_t(o.in_flight));  // nothing dropped: every tile fed is a tile sent
     std::uint64_t tiles = 0;
-    const auto start = Clock::now();
+    auto start = Clock::now();
     std::thread feeder([&] {
         for (int f = 1; f <= o.frames; ++f) {
             auto begin = in.begin;
@@ -246,8 +250,12 @@ FanoutRun fanout(const mpi::ClusterComms& comms, const Options& o, const Input& 
         }
         out.stop();
     });
+    if (mode == Mode::forward_fed_ahead) {
+        feeder.join();
+        start = Clock::now();
+    }
     out.run(std::chrono::milliseconds(30000));
-    feeder.join();
+    if (feeder.joinable()) feeder.join();
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
     std::vector<double> figures(std::size_t(2 * (nodes + 1)));
     double none[2] = {0, 0};
@@ -315,6 +323,7 @@ int main(int argc, char** argv) {
         else if (a == "--latency") o.latency = v != 0;
         else if (a == "--baselines") o.baselines = v != 0;
         else if (a == "--steps") o.steps = v != 0;
+        else if (a == "--fed-ahead") o.fed_ahead = v != 0;
     }
     mpi::ClusterComms comms(MPI_COMM_WORLD);
     const int nodes = comms.size() - 1;
@@ -343,39 +352,31 @@ int main(int argc, char** argv) {
     MPI_Bcast(ranks.data(), count, MPI_INT, 0, MPI_COMM_WORLD);
 
     ThreadPool pool(0);  // the gateway's decode pool: every core
-    Series forward, decode;
+    Series forward, forward_fed_ahead, decode;
     std::vector<double> p50, p99;
-    std::vector<std::size_t> data_sizes;  // the tiles' data alone, for the baseline sent from the tiles
-    for (const Tile& t : in.tiles) data_sizes.push_back(t.data.size());
-    data_sizes.resize(std::size_t(count));
-    MPI_Bcast(data_sizes.data(), count, MPI_UINT64_T, 0, MPI_COMM_WORLD);
     using Into = RawMpi::Into;
     const auto raw = [&](const std::vector<std::size_t>& sizes, RawMpi how) { return raw_mpi_mb_per_s(comms, o, in, sizes, ranks, how); };
-    const RawMpi from_tiles_as_a_node_keeps{true, Into::zeroed_vector, false};
+    const RawMpi from_tiles_as_the_fanout_sends{true, Into::probed_fresh_buffer};
     // From raw MPI's best case to what the fan-out does, a step at a time: where the gap to it goes.
     struct Step {
         const char* name;
-        const std::vector<std::size_t>* sizes;
         RawMpi how;
         std::vector<double> mb_per_s;
     };
     std::vector<Step> steps;
     if (o.steps)
-        // Between the two baselines below (one buffer; from the tiles into zeroed vectors), which are its ends.
-        steps = {{"one_buffer_heads_apart", &data_sizes, {false, Into::one_buffer, true}, {}},
-                 {"from_tiles_into_one_buffer", &data_sizes, {true, Into::one_buffer, false}, {}},
-                 {"from_tiles_into_fresh_buffers", &data_sizes, {true, Into::fresh_buffer, false}, {}},
-                 {"from_tiles_probed_into_fresh_buffers", &data_sizes, {true, Into::probed_fresh_buffer, false}, {}},
-                 {"from_tiles_into_zeroed_vectors_heads_apart", &data_sizes, {true, Into::zeroed_vector, true}, {}}};
+        // Between the two baselines below (one buffer; from the tiles as the fan-out sends them), which are its ends.
+        steps = {{"from_tiles_into_one_buffer", {true, Into::one_buffer}, {}}, {"from_tiles_into_fresh_buffers", {true, Into::fresh_buffer}, {}}};
     std::vector<double> from_tiles, from_tiles_ratio;
     for (int r = 0; r < o.repetitions; ++r) {  // interleaved: a noisy moment hits every series alike
-        for (Step& step : steps) step.mb_per_s.push_back(raw(*step.sizes, step.how));
+        for (Step& step : steps) step.mb_per_s.push_back(raw(forward_sizes, step.how));
         const auto baseline = [&](const std::vector<std::size_t>& sizes) { return o.baselines ? std::optional(raw(sizes, {})) : std::nullopt; };
-        if (o.baselines) from_tiles.push_back(raw(data_sizes, from_tiles_as_a_node_keeps));
+        if (o.baselines) from_tiles.push_back(raw(forward_sizes, from_tiles_as_the_fanout_sends));
         const std::optional<double> raw_forward = baseline(forward_sizes);
         const FanoutRun forwarded = fanout(comms, o, in, Mode::forward, pool);
         forward.add(raw_forward, forwarded, o.frames);
         if (o.baselines) from_tiles_ratio.push_back(from_tiles.back() > 0 ? forwarded.mb_per_s / from_tiles.back() : 0);
+        if (o.fed_ahead) forward_fed_ahead.add(raw_forward, fanout(comms, o, in, Mode::forward_fed_ahead, pool), o.frames);
         if (o.decode) {
             const std::optional<double> raw_decode = baseline(decode_sizes);
             decode.add(raw_decode, fanout(comms, o, in, Mode::decode, pool), o.frames);
@@ -394,10 +395,10 @@ int main(int argc, char** argv) {
     // huge_pages: rank 0's, the gateway's (the pages that MPI's single copy pins are the sender's).
     if (comms.rank() == 0)
         std::printf("{\"nodes\": %d, \"huge_pages\": \"%s\", \"input\": \"%s\", \"view\": %d, \"tiles_per_frame\": %d, \"frames\": %d, \"repetitions\": %d,\n"
-                    " \"forward\": %s,\n \"raw_mpi_from_tiles_mb_per_s\": %s, \"forward_ratio_to_raw_from_tiles\": %s,\n"
+                    " \"forward\": %s,\n \"forward_fed_ahead\": %s,\n \"raw_mpi_from_tiles_mb_per_s\": %s, \"forward_ratio_to_raw_from_tiles\": %s,\n"
                     " \"decode\": %s,\n \"latency_p50_ms\": %s,\n \"latency_p99_ms\": %s,\n \"raw_mpi_steps_mb_per_s\": %s}\n",
                     nodes, memory::to_string(memory::malloc_huge_pages()), in.name.c_str(), o.size, count, o.frames, o.repetitions,
-                    forward.json().c_str(), triple(from_tiles).c_str(), triple(from_tiles_ratio).c_str(), decode.json().c_str(),
+                    forward.json().c_str(), forward_fed_ahead.json().c_str(), triple(from_tiles).c_str(), triple(from_tiles_ratio).c_str(), decode.json().c_str(),
                     triple(p50).c_str(), triple(p99).c_str(), steps_json.c_str());
     return 0;
 }

@@ -48,8 +48,11 @@ def main():
              "hands them over. Decode: the gateway decodes each frame on its thread pool and sends raw RGBA8 + f32, decoding "
              "included in the time. Raw MPI sends one message of each tile's size (its cluster framing included) with MPI_Isend, "
              "8 in flight a node, in the same run, from one buffer that stays in cache and in the TLB; \"raw from tiles\" sends each "
-             "tile's data from its own buffer (every frame's tiles a copy of their own) into a buffer allocated for it, as the "
-             f"fan-out's bytes live, and \"/ from tiles\" is the forward fan-out against it. Median (min–max) of {first['repetitions']} interleaved repetitions. Latency: "
+             "tile's message from the tile's own bytes, its head in the room before its data (every frame's tiles a copy of their "
+             "own), and the node receives it into a buffer of its own, its size found by a probe: the fan-out's pattern, raw, the "
+             "least a fan-out of these tiles does; \"/ from tiles\" is the forward fan-out against it. \"forward, fed ahead\": "
+             "the fan-out from queues filled before its clock starts, as raw MPI's data are there before its clock starts, so "
+             "that only the fan-out's MPI thread and the nodes share the cores. Median (min–max) of {first['repetitions']} interleaved repetitions. Latency: "
              "forward mode fed as a 1 Gbit/s link delivers the tiles, tile handed to the fan-out → the node has it. On this "
              "2-core machine the gateway's feeding thread (the link's stand-in) shares the cores with its MPI thread and the "
              "nodes, and every N > 1 is oversubscribed. Pages: every rank's malloc on transparent huge pages (`huge`: "
@@ -59,13 +62,13 @@ def main():
              "| nodes | pages | mode | raw MPI MB/s | raw from tiles MB/s | fan-out MB/s | fan-out tiles/s | fan-out / raw | / from tiles | frames dropped |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
-        for mode in ("forward", "decode"):
+        for mode in ("forward", "forward_fed_ahead", "decode"):
             m = r.get(mode)
             if not m:
                 continue
             from_tiles = r.get("raw_mpi_from_tiles_mb_per_s") if mode == "forward" else None
             against = r.get("forward_ratio_to_raw_from_tiles") if mode == "forward" else None
-            lines.append(f"| {r['nodes']} | {pages(r)} | {mode} | {cell(m['raw_mpi_mb_per_s'])} | {cell(from_tiles) if from_tiles else '–'} | "
+            lines.append(f"| {r['nodes']} | {pages(r)} | {mode.replace('_', ' ').replace('forward ', 'forward, ')} | {cell(m['raw_mpi_mb_per_s'])} | {cell(from_tiles) if from_tiles else '–'} | "
                          f"{cell(m['fanout_mb_per_s'])} | {cell(m['fanout_tiles_per_s'])} | {cell(m['ratio_to_raw'], 2)} | "
                          f"{cell(against, 2) if against else '–'} | {m['frames_dropped']} |")
     lines += ["", "| nodes | pages | added latency p50 ms | p99 ms |", "|---|---|---|---|"]
@@ -75,16 +78,13 @@ def main():
     steps = first.get("raw_mpi_steps_mb_per_s")
     if steps:  # --steps 1: raw MPI from its best case to what the fan-out does, each step alone
         names = {"one_buffer": "one buffer (the target's baseline)",
-                 "one_buffer_heads_apart": "… a tile head's message before each, as the fan-out sends heads",
-                 "from_tiles_into_one_buffer": "from the tiles' own buffers (2 MB of distinct memory a frame) into one buffer",
+                 "from_tiles_into_one_buffer": "from the tiles' own bytes (2 MB of distinct memory a frame), as the fan-out sends "
+                                               "them, into one buffer",
                  "from_tiles_into_fresh_buffers": "… into a buffer allocated for each",
-                 "from_tiles_probed_into_fresh_buffers": "… its size found by a probe, as a node must: one message a tile, "
-                                                         "nothing zeroed, no head (the least a fan-out of these tiles does)",
-                 "from_tiles_into_zeroed_vectors": "… into a zeroed std::vector for each, as a node keeps a tile",
-                 "from_tiles_into_zeroed_vectors_heads_apart": "… and a head's message before each: the fan-out's pattern, raw"}
+                 "from_tiles_probed": "… its size found by a probe, as a node must: the fan-out's pattern, raw (the least a "
+                                      "fan-out of these tiles does)"}
         # Two of the steps are the baselines, measured once, in the same repetitions; the rows in `names`' order.
-        measured = {**steps, "one_buffer": first["forward"]["raw_mpi_mb_per_s"],
-                    "from_tiles_into_zeroed_vectors": first.get("raw_mpi_from_tiles_mb_per_s")}
+        measured = {**steps, "one_buffer": first["forward"]["raw_mpi_mb_per_s"], "from_tiles_probed": first.get("raw_mpi_from_tiles_mb_per_s")}
         steps = {key: measured[key] for key in names if measured.get(key)}
         best = steps["one_buffer"]["median"]
         lines += ["", f"Where the gap goes ({first['nodes']} node, {pages(first)} pages): raw MPI a step at a time from the target's "
@@ -92,11 +92,13 @@ def main():
                   "| raw MPI | MB/s | of one buffer |", "|---|---|---|"]
         for key, t in steps.items():
             lines.append(f"| {names.get(key, key)} | {cell(t)} | {t['median'] / best:.2f} |")
+        if first.get("forward_fed_ahead"):
+            f = first["forward_fed_ahead"]["fanout_mb_per_s"]
+            lines.append(f"| the fan-out, fed ahead | {cell(f)} | {f['median'] / best:.2f} |")
         f = first["forward"]["fanout_mb_per_s"]
         lines.append(f"| the fan-out itself | {cell(f)} | {f['median'] / best:.2f} |")
     ratio = first["forward"]["ratio_to_raw"]["median"]
-    least = (first.get("raw_mpi_steps_mb_per_s") or {}).get("from_tiles_probed_into_fresh_buffers")
-    least = least["median"] / first["forward"]["raw_mpi_mb_per_s"]["median"] if least else None
+    ahead = (first.get("forward_fed_ahead") or {}).get("ratio_to_raw", {}).get("median")
     from_tiles = (first.get("forward_ratio_to_raw_from_tiles") or {}).get("median")
     latency = (first.get("latency_p99_ms") or {}).get("median")
     verdict = lambda ok: "met" if ok else "not met"  # noqa: E731
@@ -106,10 +108,9 @@ def main():
               + (f"; {small['forward']['ratio_to_raw']['median']:.2f} on 4 KiB pages, "
                  f"{small['forward']['fanout_mb_per_s']['median']:.0f} against {first['forward']['fanout_mb_per_s']['median']:.0f} MB/s"
                  if small and small is not first else "") + ")"
-              + (f"; for comparison, not the target's measure: {from_tiles:.2f} of raw MPI sending the same tiles from their own "
-                 "buffers" if from_tiles is not None else "")
-              + (f"; raw MPI itself, doing only the least a fan-out of these tiles does, {least:.2f} of the baseline"
-                 if least is not None else "")
+              + (f"; fed ahead {ahead:.2f}" if ahead is not None else "")
+              + (f"; for comparison, not the target's measure: {from_tiles:.2f} of raw MPI in the fan-out's own pattern, from "
+                 "the tiles' own bytes" if from_tiles is not None else "")
               + "; added latency p99 < 2 ms — "
               + (f"**{verdict(latency < 2.0)}** ({latency:.2f} ms)." if latency is not None else "not measured.")]
     replace_section(a.results, "fanout_bench", "Fan-out over MPI (`bench/fanout_bench`)", "\n".join(lines))

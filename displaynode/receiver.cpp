@@ -23,29 +23,9 @@ int byte_count(const MPI_Status& status) {
     return count;
 }
 
-// Waits at most `patience`, without spinning, for `request`; cancels it when it does not complete.
-// The result of MPI_Test, or MPI_ERR_PENDING when cancelled.
-int finish(MPI_Request& request, MPI_Status& status, std::chrono::milliseconds patience) {
-    const auto deadline = Clock::now() + patience;
-    mpi::IdleBackoff backoff;
-    while (true) {
-        int done = 0;
-        const int result = MPI_Test(&request, &done, &status);
-        if (done) return result;
-        if (result == MPI_SUCCESS) {
-            const auto pause = backoff.next_wait();
-            if (pause.count() == 0) continue;
-            if (Clock::now() < deadline) {
-                std::this_thread::sleep_for(pause);
-                continue;
-            }
-        }
-        MPI_Cancel(&request);
-        MPI_Wait(&request, &status);
-        int cancelled = 0;
-        MPI_Test_cancelled(&status, &cancelled);
-        return cancelled ? MPI_ERR_PENDING : MPI_SUCCESS;  // not cancelled: it completed after all
-    }
+Received as_received(Result<cluster::ClusterMessage>&& message) {
+    if (!message) return message.error();
+    return std::move(message.value());
 }
 
 }  // namespace
@@ -54,66 +34,20 @@ Received Receiver::take(MPI_Comm comm, MPI_Message message, const MPI_Status& st
     const int count = byte_count(status);
     const bool frames = comm == comms_.frames();
     if (count < 0 || std::size_t(count) > cluster::max_cluster_message) {
-        std::uint8_t first = 0;  // what MPI fills of a truncated message: its kind, by which a tile head is still counted
-        MPI_Mrecv(&first, 1, MPI_BYTE, &message, MPI_STATUS_IGNORE);
-        if (frames && first == std::uint8_t(cluster::Kind::tile)) orphans_.push_back(mpi::tile_data_tag(tiles_++));
+        discard(message);
         return ProtocolError{ErrorCode::payload_too_large, "a cluster message of " + std::to_string(count) + " bytes"};
+    }
+    // A tile with data is received into a tile of its own, its head into the room before the data
+    // (cluster_messages.hpp); a frame's views are as long, and are decoded from there alike.
+    if (auto into = frames ? cluster::receive_in_place(std::size_t(count)) : std::nullopt) {
+        MPI_Mrecv(into->message.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
+        return as_received(cluster::decode_in_place(std::move(*into)));
     }
     buffer_.resize(std::size_t(count));
     MPI_Mrecv(buffer_.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
-    if (cluster::kind_of(buffer_) == cluster::Kind::tile) {
-        if (!frames) return ProtocolError{ErrorCode::unexpected_message, "a tile on the control communicator"};
-        return take_tile_data(comm, mpi::tile_data_tag(tiles_++));
-    }
-    auto decoded = cluster::decode(buffer_);
-    if (!decoded) return decoded.error();
-    return std::move(decoded.value());
-}
-
-// buffer_ holds a tile's head; its data is the gateway's message of `tag` on `comm` (the tags number a
-// node's tiles, so a head only ever meets its own data), received straight into the tile. A head that
-// is refused still has its data sent: it is discarded, now or, when it comes later, before its tag is
-// used again.
-Received Receiver::take_tile_data(MPI_Comm comm, int tag) {
-    drain_orphans(comm, tag);
-    auto head = cluster::decode_tile_head(buffer_);
-    if (!head) {
-        orphans_.push_back(tag);
-        drain_orphans(comm, tag);
-        return head.error();
-    }
-    const std::size_t size = head.value().part.data_size;
-    // One byte more than announced, so that a longer message shows as a count, not a truncation.
-    std::vector<std::uint8_t> data(size + 1);
-    MPI_Request request;
-    MPI_Irecv(data.data(), int(data.size()), MPI_BYTE, mpi::gateway_rank, tag, comm, &request);
-    MPI_Status status;
-    const int result = finish(request, status, std::chrono::milliseconds(1000));
-    if (result == MPI_ERR_PENDING) {
-        orphans_.push_back(tag);
-        return ProtocolError{ErrorCode::malformed_payload, "no tile data within 1 s of its head"};
-    }
-    const int count = result == MPI_SUCCESS ? byte_count(status) : -1;  // -1: longer still, truncated
-    if (count < 0 || std::size_t(count) != size)
-        return ProtocolError{ErrorCode::malformed_payload,
-                             "tile data of " + std::to_string(count) + " bytes where its head says " + std::to_string(size)};
-    data.pop_back();
-    auto tile = cluster::with_data(std::move(head.value()), std::move(data));
-    if (!tile) return tile.error();
-    return cluster::ClusterMessage(std::move(tile.value()));
-}
-
-// Data whose head was refused, or whose receive gave up, is discarded once it is there.
-void Receiver::drain_orphans(MPI_Comm comm, int tag) {
-    std::erase_if(orphans_, [&](int orphan) {
-        if (orphan != tag) return false;
-        int found = 0;
-        MPI_Message message;
-        MPI_Status status;
-        MPI_Improbe(mpi::gateway_rank, orphan, comm, &found, &message, &status);
-        if (found) discard(message);
-        return found != 0;
-    });
+    if (!frames && cluster::kind_of(buffer_) == cluster::Kind::tile)
+        return ProtocolError{ErrorCode::unexpected_message, "a tile on the control communicator"};
+    return as_received(cluster::decode(buffer_));
 }
 
 // Stop comes on the control communicator, after the frames the gateway sent before it. A probe of control

@@ -12,13 +12,19 @@ using Clock = std::chrono::steady_clock;
 MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node)
     : comms_(comms), queue_frames_(std::max<std::size_t>(1, queue_frames)), max_in_flight_(max_in_flight_per_node) {
     for (int rank = 1; rank < comms.size(); ++rank) {
-        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames_), nullptr, 0, {}, 0, {}, {}, false, false}));
+        nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames_), nullptr, 0, {}, {}, {}, false, false}));
         nodes_.back()->counters.rank = rank;
         by_rank_[rank] = nodes_.back().get();
     }
 }
 
-Outgoing MpiFanout::message(const ClusterMessage& m, bool is_mark) { return std::make_shared<const ClusterSend>(ClusterSend{encode(m), nullptr, is_mark}); }
+Outgoing MpiFanout::message(const ClusterMessage& m, bool is_mark) { return std::make_shared<const ClusterSend>(ClusterSend{encode(m), nullptr, {}, is_mark}); }
+
+Outgoing MpiFanout::tile_message(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile) {
+    if (const auto in_place = tile_message_in_place(number, *tile)) return std::make_shared<const ClusterSend>(ClusterSend{{}, tile, *in_place, false});
+    auto encoded = encode(FrameTile{number, *tile});
+    return std::make_shared<const ClusterSend>(ClusterSend{std::move(encoded), std::move(tile), {}, false});
+}
 
 void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& begin, bool screen_views) {
     FrameViews views{number, begin, screen_views};
@@ -53,10 +59,10 @@ void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& b
 }
 
 void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> ranks) {
-    // A tile goes to its nodes as one message, encoded here, outside the lock the MPI thread takes; an
-    // UNCHANGED one as a second, of the content kept, to the nodes that do not hold that tile from their
-    // frame before (rare: encoded under the lock, where the content kept is known).
-    const Outgoing as_it_came = ranks.empty() ? nullptr : std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *tile), tile, false});
+    // A tile goes to its nodes as one message, its head put before its data here, outside the lock the MPI
+    // thread takes; an UNCHANGED one as a second, of the content kept, to the nodes that do not hold that tile
+    // from their frame before (rare: made under the lock, where the content kept is known).
+    const Outgoing as_it_came = ranks.empty() ? nullptr : tile_message(number, tile);
     Outgoing as_kept;
     feed([&] {
         continuity_.remember(tile);
@@ -67,7 +73,7 @@ void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile>
                 continue;
             }
             const auto& given = continuity_.for_node(n->rank, tile);
-            if (given != tile && !as_kept) as_kept = std::make_shared<const ClusterSend>(ClusterSend{encode_tile_head(number, *given), given, false});
+            if (given != tile && !as_kept) as_kept = tile_message(number, given);
             n->frames.push(given == tile ? as_it_came : as_kept);
             ++n->tiles_in_frame;
             ++n->counters.tiles_sent;
@@ -155,23 +161,17 @@ std::vector<NodeCounters> MpiFanout::counters() const {
     return out;
 }
 
-// A tile's data goes as a second message straight from the tile (cluster_messages.hpp), never copied.
 MpiFanout::InFlight MpiFanout::start_send(const Send& s) const {
-    InFlight f{{MPI_REQUEST_NULL, MPI_REQUEST_NULL}, 1, s.comm == comms_.control(), s.message};
-    const auto& head = s.message->head;
+    InFlight f{MPI_REQUEST_NULL, s.comm == comms_.control(), s.message};
+    const auto bytes = s.message->bytes();
     // Ticks and frame marks in synchronous mode: done only once the node has taken them. MPI completes a small
     // message at once, whether the node reads or not, so a node that draws slower than the ticks come would
     // otherwise have every tick and every small frame queued in MPI, and fall behind without end; this way its
     // in-flight allowance holds, the newest tick replaces the one not yet sent, and its queue here drops frames.
     if (f.control || s.message->is_mark)
-        MPI_Issend(head.data(), int(head.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.requests[0]);
+        MPI_Issend(bytes.data(), int(bytes.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.request);
     else
-        MPI_Isend(head.data(), int(head.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.requests[0]);
-    if (const auto& tile = s.message->tile) {
-        const int tag = mpi::tile_data_tag(s.node->tiles_started++);  // the node counts heads alike
-        MPI_Isend(tile->data.data(), int(tile->data.size()), MPI_BYTE, s.node->rank, tag, s.comm, &f.requests[1]);
-        f.count = 2;
-    }
+        MPI_Isend(bytes.data(), int(bytes.size()), MPI_BYTE, s.node->rank, mpi::message_tag, s.comm, &f.request);
     return f;
 }
 
@@ -280,7 +280,7 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
         for (auto& n : nodes_)
             std::erase_if(n->in_flight, [&](InFlight& f) {
                 int done = 0;
-                MPI_Testall(f.count, f.requests, &done, MPI_STATUSES_IGNORE);
+                MPI_Test(&f.request, &done, MPI_STATUS_IGNORE);
                 completed = completed || done;
                 return done != 0;
             });
@@ -302,7 +302,7 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
     std::vector<MPI_Request> stops;
     for (auto& n : nodes_) {
         MPI_Request r;
-        MPI_Isend(stop->head.data(), int(stop->head.size()), MPI_BYTE, n->rank, mpi::message_tag, comms_.control(), &r);
+        MPI_Isend(stop->encoded.data(), int(stop->encoded.size()), MPI_BYTE, n->rank, mpi::message_tag, comms_.control(), &r);
         stops.push_back(r);
     }
     std::vector<MPI_Request> stuck;
@@ -337,7 +337,7 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
     if (!stuck.empty()) kept_for_mpi->push_back(stop);
     for (auto& n : nodes_)
         for (InFlight& f : n->in_flight) {
-            stuck.insert(stuck.end(), f.requests, f.requests + f.count);
+            stuck.push_back(f.request);
             kept_for_mpi->push_back(std::move(f.message));
         }
     for (MPI_Request& r : stuck) {

@@ -61,8 +61,7 @@ public:
 
 private:
     struct InFlight {
-        MPI_Request requests[2];  // the message, and a tile's data after it
-        int count;
+        MPI_Request request;
         bool control;             // a tick, which frames in flight do not hold back
         Outgoing message;         // kept until MPI is done with its bytes
     };
@@ -72,7 +71,6 @@ private:
         Outgoing tick;            // the newest tick not yet sent
         std::uint32_t tiles_in_frame = 0;
         std::vector<InFlight> in_flight;  // the MPI thread's alone
-        std::uint64_t tiles_started = 0;  // tiles handed to MPI: their data tags (the MPI thread's alone)
         NodeCounters counters;
         std::map<std::string, std::shared_ptr<const std::vector<std::uint8_t>>> screen_images;  // at most max_screens_per_node
         bool reports = false;  // it has sent something on the control communicator: at the end it says done
@@ -85,6 +83,7 @@ private:
         MPI_Comm comm;
     };
     static Outgoing message(const protocol::cluster::ClusterMessage& m, bool is_mark = false);
+    static Outgoing tile_message(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile);
     InFlight start_send(const Send& send) const;
     static constexpr std::size_t max_control_in_flight = 2;
     bool receive_reports();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 
 #include "protocol/message_codec.hpp"
 #include "protocol/wire_format.hpp"
@@ -131,10 +132,37 @@ Result<TileHead> decode_tile_head(std::span<const std::uint8_t> bytes) {
     return head;
 }
 
-Result<FrameTile> with_data(TileHead&& head, std::vector<std::uint8_t>&& data) {
+Result<FrameTile> with_data(TileHead&& head, TileBytes&& data) {
     auto tile = protocol::with_data(std::move(head.part), std::move(data));
     if (!tile) return tile.error();
     return FrameTile{head.frame, std::move(tile.value())};
+}
+
+std::optional<std::span<const std::uint8_t>> tile_message_in_place(std::uint64_t frame, const Tile& tile) {
+    const auto head = encode_tile_head(frame, tile);
+    if (tile.data.empty()) return std::nullopt;
+    // The room is storage of the tile's own allocation, outside its elements: not part of the const value.
+    auto* const start = const_cast<std::uint8_t*>(tile.data.data()) - tile_head_size;
+    if (start[0] == 0) std::memcpy(start, head.data(), head.size());  // a room starts zeroed: no head yet
+    else if (!std::equal(head.begin(), head.end(), start)) return std::nullopt;
+    return std::span<const std::uint8_t>(start, tile_head_size + tile.data.size());
+}
+
+std::optional<TileReception> receive_in_place(std::size_t message_size) {
+    if (message_size <= tile_head_size) return std::nullopt;
+    TileReception r;
+    r.data.resize(message_size - tile_head_size);  // unset: MPI fills it
+    r.message = {r.data.data() - tile_head_size, message_size};
+    return r;
+}
+
+Result<ClusterMessage> decode_in_place(TileReception&& received) {
+    if (kind_of(received.message) != Kind::tile) return decode(received.message);
+    auto head = decode_tile_head(received.message.first(tile_head_size));
+    if (!head) return head.error();
+    auto tile = with_data(std::move(head.value()), std::move(received.data));
+    if (!tile) return tile.error();
+    return ClusterMessage(std::move(tile.value()));
 }
 
 std::optional<Kind> kind_of(std::span<const std::uint8_t> bytes) {
@@ -169,7 +197,7 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             auto head = decode_tile_head(bytes.first(tile_head_size));
             if (!head) return head.error();
             const auto data = bytes.subspan(tile_head_size);
-            auto tile = with_data(std::move(head.value()), std::vector<std::uint8_t>(data.begin(), data.end()));
+            auto tile = with_data(std::move(head.value()), TileBytes(data.begin(), data.end()));
             if (!tile) return tile.error();
             return ClusterMessage(std::move(tile.value()));
         }

@@ -15,7 +15,7 @@
 //   frame_views: u64 frame (the gateway's number), u8 screen_views (1: view i is screen i's own,
 //                the `screens` layout; 0: any view may show on any screen), u64 keeps_from (0: the
 //                frame before; else an earlier frame), u32 size, FRAME_BEGIN payload
-//   tile:        u64 frame, u32 size, TILE payload (over MPI cut in two at its data: see below)
+//   tile:        u64 frame, u32 size, TILE payload (over MPI one message, its data in place: see below)
 //   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
 //   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, f64 eye_separation_m, u8 flags (bit 0 link up,
 //                bit 1 pose stale)
@@ -95,11 +95,11 @@ constexpr std::size_t max_cluster_message = std::size_t{default_max_payload} + 6
 
 std::vector<std::uint8_t> encode(const ClusterMessage& message);
 
-// Over MPI a tile travels as two messages, so that neither end copies its pixels: its head — every
-// byte of the `tile` message before the TILE's data — and then the data as a message of its own
-// (mpi::tile_data_tag), from the same rank on the same communicator, even when it is empty.
-// Head and data together are exactly the `tile` message above.
+// Over MPI a tile travels as one `tile` message whose pixels neither end copies: its head (every
+// byte before the TILE's data) is written into the room before the data (TileBytes), and a node
+// receives the message into a TileBytes of the data's size, the head landing in that room.
 constexpr std::size_t tile_head_size = 1 + 8 + 4 + tile_fixed_size;
+static_assert(tile_head_size <= tile_bytes_room, "a tile's head fits the room before its data");
 struct TileHead {
     std::uint64_t frame = 0;
     TileFixedPart part;
@@ -108,7 +108,24 @@ struct TileHead {
 std::vector<std::uint8_t> encode_tile_head(std::uint64_t frame, const Tile& tile);
 Result<TileHead> decode_tile_head(std::span<const std::uint8_t> bytes);
 // The tile once its data has come, under every rule decode() applies to a `tile`.
-Result<FrameTile> with_data(TileHead&& head, std::vector<std::uint8_t>&& data);
+Result<FrameTile> with_data(TileHead&& head, TileBytes&& data);
+// The whole `tile` message of `tile` in frame `frame`, its head written into the room before the
+// tile's data, where that room holds no head yet or this one: then the span (the head and the data)
+// is valid while the tile lives. Null where the tile has no data (so no room) or its room holds
+// another frame's head (a tile kept and sent again under a later number): encode() copies it then.
+// The room is written once and only read after, so the tile may be shared (read) meanwhile; one
+// thread at a time calls this for a tile. Throws where encode_tile_head() does.
+std::optional<std::span<const std::uint8_t>> tile_message_in_place(std::uint64_t frame, const Tile& tile);
+// The bytes a `tile` message of `message_size` bytes is received into, its data in place: a TileBytes
+// of the data's size (nothing zeroed) and the span from the room's head position over the whole message.
+// Null when the message is too short to be a tile with data.
+struct TileReception {
+    TileBytes data;
+    std::span<std::uint8_t> message;
+};
+std::optional<TileReception> receive_in_place(std::size_t message_size);
+// The message received there, decoded as decode() decodes it, a tile's data kept where it came.
+Result<ClusterMessage> decode_in_place(TileReception&& received);
 // The kind byte of an encoded message, when it names a kind.
 std::optional<Kind> kind_of(std::span<const std::uint8_t> bytes);
 // Exactly one message, every field validated (FRAME_BEGIN and TILE by HRR/1's own rules).

@@ -435,7 +435,7 @@ Result<TileFixedPart> decode_tile_fixed(std::span<const std::uint8_t> bytes) {
     return part;
 }
 
-Result<Tile> with_data(TileFixedPart&& part, std::vector<std::uint8_t>&& data) {
+Result<Tile> with_data(TileFixedPart&& part, TileBytes&& data) {
     if (data.size() != part.data_size)
         return ProtocolError{ErrorCode::malformed_payload, "TILE data_size " + std::to_string(part.data_size) + " but " +
                                                                std::to_string(data.size()) + " bytes came"};

@@ -45,7 +45,7 @@ std::optional<ProtocolError> encode_tile_fixed(const Tile& tile, std::vector<std
 // Exactly tile_fixed_size bytes, every field in range.
 Result<TileFixedPart> decode_tile_fixed(std::span<const std::uint8_t> bytes);
 // The tile with its data in place, under every rule decode_payload applies to a TILE.
-Result<Tile> with_data(TileFixedPart&& part, std::vector<std::uint8_t>&& data);
+Result<Tile> with_data(TileFixedPart&& part, TileBytes&& data);
 
 // Parses a payload of a known type exactly (no short or trailing bytes), then validates it.
 Result<Message> decode_payload(MessageType type, std::span<const std::uint8_t> payload);

@@ -11,6 +11,7 @@
 
 #include "common/math/mat4.hpp"
 #include "protocol/error.hpp"
+#include "protocol/tile_bytes.hpp"
 
 namespace hrr::protocol {
 
@@ -224,7 +225,7 @@ struct Tile {
     std::uint16_t w = 0;
     std::uint16_t h = 0;
     std::uint32_t raw_size = 0;
-    std::vector<std::uint8_t> data;
+    TileBytes data;  // room before it for a cluster head (tile_bytes.hpp)
     bool operator==(const Tile&) const = default;
 };
 

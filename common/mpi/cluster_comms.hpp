@@ -18,10 +18,6 @@ namespace hrr::mpi {
 
 constexpr int gateway_rank = 0;
 constexpr int message_tag = 1;
-// A tile's data follows its head (protocol/cluster_messages.hpp) with a tag that numbers the node's
-// tiles, so a head only ever meets its own data. MPI guarantees tags up to 32767.
-constexpr int tile_data_tag_first = 16, tile_data_tags = 4096;
-constexpr int tile_data_tag(std::uint64_t tile_number) { return tile_data_tag_first + int(tile_number % tile_data_tags); }
 
 class ClusterComms {
 public:

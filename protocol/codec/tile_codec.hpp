@@ -29,7 +29,7 @@ LayerEncoding color_encoding(const CodecSettings& settings, EntropyLevel level =
 LayerEncoding depth_encoding(const CodecSettings& settings, EntropyLevel level = {});
 
 struct EncodedTile {
-    std::vector<std::uint8_t> data;
+    TileBytes data;  // as a Tile holds it, so that it moves there
     std::uint32_t raw_size = 0;
     // The entropy stage actually used: none where it would not have saved a byte.
     Entropy entropy = Entropy::none;

@@ -1,7 +1,8 @@
 // libFuzzer target: arbitrary bytes as one message between the gateway and a display node (the
 // cluster protocol over MPI, protocol/cluster_messages.hpp), as a node or the gateway receives it:
-// whole, and as a tile's head followed by its data. Every message that decodes must encode to bytes
+// whole, and in place, as a node receives it into a tile's bytes. Every message that decodes must encode to bytes
 // that decode to the same message, so the fuzzer also hunts encoder/decoder disagreements.
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <span>
@@ -24,14 +25,10 @@ void check_round_trip(const cluster::ClusterMessage& message) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::span<const std::uint8_t> bytes(data, size);
     if (const auto message = cluster::decode(bytes); message.ok()) check_round_trip(message.value());
-    // The two-part tile: a head of exactly tile_head_size bytes, the rest as its data.
-    if (size >= cluster::tile_head_size) {
-        auto head = cluster::decode_tile_head(bytes.first(cluster::tile_head_size));
-        if (head.ok()) {
-            std::vector<std::uint8_t> tile_data(bytes.begin() + cluster::tile_head_size, bytes.end());
-            auto tile = cluster::with_data(std::move(head.value()), std::move(tile_data));
-            if (tile.ok()) check_round_trip(cluster::ClusterMessage{std::move(tile.value())});
-        }
+    // As a node receives it: into a tile's bytes, a tile's head into the room before its data.
+    if (auto received = cluster::receive_in_place(size)) {
+        std::copy(bytes.begin(), bytes.end(), received->message.begin());
+        if (const auto message = cluster::decode_in_place(std::move(*received)); message.ok()) check_round_trip(message.value());
     }
     return 0;
 }

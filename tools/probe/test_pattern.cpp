@@ -63,16 +63,18 @@ std::vector<Message> test_pattern_frame(std::uint64_t frame_id, const ViewReques
                 color.layer = Layer::color;
                 color.codec = Codec::rgba8;
                 bool all_background = true;
+                std::vector<std::uint8_t> depth_bytes;
                 for (int y = depth.y; y < depth.y + depth.h; ++y)
                     for (int x = depth.x; x < depth.x + depth.w; ++x) {
                         const float d = pattern_depth(view, x, y);
                         all_background = all_background && d == far_depth(view.depth_convention);
-                        WireWriter(depth.data).f32(d);
+                        WireWriter(depth_bytes).f32(d);
                         color.data.push_back(static_cast<std::uint8_t>(255 * x / view.width));
                         color.data.push_back(static_cast<std::uint8_t>(255 * y / view.height));
                         color.data.push_back(static_cast<std::uint8_t>(d == far_depth(view.depth_convention) ? 40 : 220));
                         color.data.push_back(255);
                     }
+                depth.data.assign(depth_bytes.begin(), depth_bytes.end());
                 for (Tile* t : {&color, &depth}) {
                     if (all_background && may_flag_background) {
                         t->tile_flags = tile_flag::background;

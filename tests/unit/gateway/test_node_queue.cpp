@@ -10,7 +10,7 @@ using hrr::gateway::Outgoing;
 
 namespace {
 Outgoing message(std::uint8_t frame, std::uint8_t index) {
-    return std::make_shared<const ClusterSend>(ClusterSend{{frame, index, 0, 0}, nullptr, false});
+    return std::make_shared<const ClusterSend>(ClusterSend{{frame, index, 0, 0}, nullptr, {}, false});
 }
 
 void add_frame(NodeQueue& q, std::uint8_t frame, int messages) {
@@ -22,7 +22,7 @@ void add_frame(NodeQueue& q, std::uint8_t frame, int messages) {
 std::vector<std::uint8_t> frames_popped(NodeQueue& q) {
     std::vector<std::uint8_t> frames;
     while (auto m = q.pop())
-        if (frames.empty() || frames.back() != (*m)->head[0]) frames.push_back((*m)->head[0]);
+        if (frames.empty() || frames.back() != (*m)->encoded[0]) frames.push_back((*m)->encoded[0]);
     return frames;
 }
 }  // namespace
@@ -33,7 +33,7 @@ TEST(NodeQueue, MessagesLeaveInOrderFrameByFrame) {
     add_frame(q, 2, 2);
     EXPECT_EQ(q.bytes_waiting(), 5u * 4);
     std::vector<std::pair<int, int>> order;
-    while (auto m = q.pop()) order.emplace_back((*m)->head[0], (*m)->head[1]);
+    while (auto m = q.pop()) order.emplace_back((*m)->encoded[0], (*m)->encoded[1]);
     EXPECT_EQ(order, (std::vector<std::pair<int, int>>{{1, 0}, {1, 1}, {1, 2}, {2, 0}, {2, 1}}));
     EXPECT_EQ(q.bytes_waiting(), 0u);
     EXPECT_EQ(q.frames_dropped(), 0u);
@@ -91,7 +91,7 @@ TEST(NodeQueue, AFrameThatNeedsADroppedOneIsDroppedWithIt) {
     const auto unchanged_tile = [](std::uint8_t frame) {
         hrr::protocol::Tile t;
         t.tile_flags = hrr::protocol::tile_flag::unchanged;
-        return std::make_shared<const ClusterSend>(ClusterSend{{frame, 9, 0, 0}, std::make_shared<const hrr::protocol::Tile>(t), false});
+        return std::make_shared<const ClusterSend>(ClusterSend{{frame, 9, 0, 0}, std::make_shared<const hrr::protocol::Tile>(t), {}, false});
     };
     add_frame(q, 1, 2);
     q.begin_frame(2);  // frame 2 keeps some of frame 1's tiles

@@ -2,6 +2,8 @@
 // that are short, long, of an unknown kind, or wrap an invalid HRR/1 message.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "protocol/cluster_messages.hpp"
 #include "tests/support/protocol_samples.hpp"
 
@@ -84,7 +86,7 @@ TEST(ClusterMessages, ATileCutAtItsDataIsTheSameMessage) {
     EXPECT_EQ(decoded.value().frame, 7u);
     EXPECT_EQ(decoded.value().part.data_size, tile.data.size());
     EXPECT_TRUE(decoded.value().part.tile.data.empty());
-    auto joined = with_data(std::move(decoded.value()), std::vector<std::uint8_t>(tile.data));
+    auto joined = with_data(std::move(decoded.value()), TileBytes(tile.data));
     ASSERT_TRUE(joined) << joined.error().text;
     EXPECT_EQ(joined.value().tile, tile);
 }
@@ -94,11 +96,11 @@ TEST(ClusterMessages, ATileHeadAndDataThatDisagreeAreRefused) {
     const auto head = encode_tile_head(7, tile);
     auto fewer = decode_tile_head(head);
     ASSERT_TRUE(fewer);
-    EXPECT_FALSE(with_data(std::move(fewer.value()), std::vector<std::uint8_t>(tile.data.size() - 1, 0))) << "data shorter than its head says";
+    EXPECT_FALSE(with_data(std::move(fewer.value()), TileBytes(tile.data.size() - 1, 0))) << "data shorter than its head says";
     auto inconsistent = decode_tile_head(head);
     ASSERT_TRUE(inconsistent);
     inconsistent.value().part.tile.raw_size += 4;  // a raw tile's data must be exactly its raw size
-    EXPECT_FALSE(with_data(std::move(inconsistent.value()), std::vector<std::uint8_t>(tile.data)));
+    EXPECT_FALSE(with_data(std::move(inconsistent.value()), TileBytes(tile.data)));
 
     auto short_head = head;
     short_head.pop_back();
@@ -114,6 +116,84 @@ TEST(ClusterMessages, ATileHeadAndDataThatDisagreeAreRefused) {
     EXPECT_FALSE(decode_tile_head(bad_codec));
     EXPECT_FALSE(kind_of(std::vector<std::uint8_t>{}));
     EXPECT_FALSE(kind_of(std::vector<std::uint8_t>{99}));
+}
+
+TEST(ClusterMessages, ATileIsSentFromItsOwnBytesWithItsHeadInTheRoomBeforeThem) {
+    Tile tile = raw_color_tile(3, 1, 0, 0, 16, 8);
+    const std::uint8_t* const pixels = tile.data.data();
+    const auto in_place = tile_message_in_place(7, tile);
+    ASSERT_TRUE(in_place);
+    const auto whole = encode(FrameTile{7, tile});
+    EXPECT_TRUE(std::ranges::equal(*in_place, whole)) << "the same bytes as the encoded message";
+    EXPECT_EQ(in_place->data() + tile_head_size, pixels) << "its data where the tile holds it, not a copy";
+    EXPECT_EQ(tile_message_in_place(7, tile)->data(), in_place->data()) << "the same head again: the same bytes";
+    EXPECT_FALSE(tile_message_in_place(8, tile)) << "the room holds frame 7's head; frame 8's must be a copy";
+    EXPECT_TRUE(std::ranges::equal(*in_place, whole)) << "and frame 7's message is left as it was";
+    const Tile copy = tile;  // a copy has a room of its own, not yet written
+    EXPECT_TRUE(tile_message_in_place(8, copy));
+    Tile flagged = raw_color_tile(3, 1, 0, 0, 16, 8);
+    flagged.tile_flags = tile_flag::background;
+    flagged.data.clear();
+    flagged.data.shrink_to_fit();
+    EXPECT_FALSE(tile_message_in_place(7, flagged)) << "no data, no room: encoded apart";
+    Tile invalid = raw_color_tile(3, 1, 0, 0, 16, 8);
+    invalid.raw_size += 1;
+    EXPECT_THROW(tile_message_in_place(7, invalid), std::invalid_argument);
+}
+
+TEST(ClusterMessages, AMessageReceivedInPlaceDecodesAsDecodeDoesKeepingATilesDataWhereItCame) {
+    const Tile tile = raw_color_tile(3, 1, 0, 0, 16, 8);
+    const auto bytes = encode(FrameTile{7, tile});
+    auto received = receive_in_place(bytes.size());
+    ASSERT_TRUE(received);
+    EXPECT_EQ(received->data.size(), tile.data.size());
+    ASSERT_EQ(received->message.size(), bytes.size());
+    std::ranges::copy(bytes, received->message.begin());
+    const std::uint8_t* const where = received->data.data();
+    auto decoded = decode_in_place(std::move(*received));
+    ASSERT_TRUE(decoded) << decoded.error().text;
+    const auto& got = std::get<FrameTile>(decoded.value());
+    EXPECT_EQ(got.frame, 7u);
+    EXPECT_EQ(got.tile, tile);
+    EXPECT_EQ(got.tile.data.data(), where) << "the data stays where MPI put it";
+
+    // Any other message as long decodes from there as decode() decodes it; one no longer than a tile's head is not taken.
+    const auto views = encode(FrameViews{9, frame_for(4, 3, simple_view(1, 64, 32), 1, 1), true, 0});
+    auto as_views = receive_in_place(views.size());
+    ASSERT_TRUE(as_views);
+    std::ranges::copy(views, as_views->message.begin());
+    auto decoded_views = decode_in_place(std::move(*as_views));
+    ASSERT_TRUE(decoded_views) << decoded_views.error().text;
+    EXPECT_EQ(decoded_views.value(), decode(views).value());
+    EXPECT_FALSE(receive_in_place(tile_head_size));
+    EXPECT_FALSE(receive_in_place(0));
+
+    // What decode() refuses, decode_in_place() refuses: a head whose size disagrees with the bytes that came.
+    auto longer = receive_in_place(bytes.size() + 1);
+    std::ranges::copy(bytes, longer->message.begin());
+    EXPECT_FALSE(decode_in_place(std::move(*longer)));
+    auto bad = bytes;
+    bad[1 + 8 + 4 + 8 + 2 + 1] = 200;  // TILE codec
+    auto bad_codec = receive_in_place(bad.size());
+    std::ranges::copy(bad, bad_codec->message.begin());
+    EXPECT_FALSE(decode_in_place(std::move(*bad_codec)));
+}
+
+TEST(TileBytes, KeepsAZeroedRoomBeforeItsBytesThroughGrowthAndCopies) {
+    TileBytes bytes;
+    EXPECT_TRUE(room_before(bytes).empty()) << "nothing allocated, no room";
+    bytes.assign({1, 2, 3});
+    ASSERT_EQ(room_before(bytes).size(), tile_bytes_room);
+    EXPECT_TRUE(std::ranges::all_of(room_before(bytes), [](std::uint8_t b) { return b == 0; }));
+    room_before(bytes)[0] = 9;
+    bytes.resize(100000, 0);  // moves to new storage: a new room, zeroed
+    EXPECT_EQ(room_before(bytes)[0], 0);
+    EXPECT_EQ(bytes[2], 3);
+    EXPECT_EQ(bytes[99999], 0);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(bytes.data()) % 16, 0u) << "operator new's alignment kept";
+    TileBytes copy = bytes;
+    EXPECT_EQ(copy, bytes);
+    EXPECT_NE(room_before(copy).data(), room_before(bytes).data());
 }
 
 TEST(ClusterMessages, AScreenImageIsANamedPngOrRefused) {
