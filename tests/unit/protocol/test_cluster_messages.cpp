@@ -135,6 +135,7 @@ TEST(ClusterMessages, ATileIsSentFromItsOwnBytesWithItsHeadInTheRoomBeforeThem) 
     flagged.tile_flags = tile_flag::background;
     flagged.data.clear();
     flagged.data.shrink_to_fit();
+    flagged.raw_size = 0;
     EXPECT_FALSE(tile_message_in_place(7, flagged)) << "no data, no room: encoded apart";
     Tile invalid = raw_color_tile(3, 1, 0, 0, 16, 8);
     invalid.raw_size += 1;
@@ -164,7 +165,7 @@ TEST(ClusterMessages, AMessageReceivedInPlaceDecodesAsDecodeDoesKeepingATilesDat
     std::ranges::copy(views, as_views->message.begin());
     auto decoded_views = decode_in_place(std::move(*as_views));
     ASSERT_TRUE(decoded_views) << decoded_views.error().text;
-    EXPECT_EQ(decoded_views.value(), decode(views).value());
+    EXPECT_EQ(encode(decoded_views.value()), views);
     EXPECT_FALSE(receive_in_place(tile_head_size));
     EXPECT_FALSE(receive_in_place(0));
 
