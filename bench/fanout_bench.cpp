@@ -157,7 +157,7 @@ double raw_mpi_mb_per_s(const mpi::ClusterComms& comms, const Options& o, const 
     const auto from = [&](int f, std::size_t i) -> const void* {
         if (!how.from_tiles) return one.data();
         const auto& data = frames[std::size_t(f)][i].data;  // a flagged tile has no data, and no room: its head alone
-        return data.empty() ? one.data() : data.data() - protocol::cluster::tile_head_size;
+        return data.empty() ? one.data() : data.room().last(protocol::cluster::tile_head_size).data();
     };
     std::uint64_t bytes = 0;
     const auto start = Clock::now();

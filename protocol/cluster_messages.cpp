@@ -141,18 +141,18 @@ Result<FrameTile> with_data(TileHead&& head, TileBytes&& data) {
 std::optional<std::span<const std::uint8_t>> tile_message_in_place(std::uint64_t frame, const Tile& tile) {
     const auto head = encode_tile_head(frame, tile);
     if (tile.data.empty()) return std::nullopt;
-    // The room is storage of the tile's own allocation, outside its elements: not part of the const value.
-    auto* const start = const_cast<std::uint8_t*>(tile.data.data()) - tile_head_size;
-    if (start[0] == 0) std::memcpy(start, head.data(), head.size());  // a room starts zeroed: no head yet
-    else if (!std::equal(head.begin(), head.end(), start)) return std::nullopt;
-    return std::span<const std::uint8_t>(start, tile_head_size + tile.data.size());
+    // The head ends where the data begin: the room's last bytes.
+    const auto room = tile.data.room().last(tile_head_size);
+    if (room[0] == 0) std::ranges::copy(head, room.begin());  // a room starts zeroed: no head yet
+    else if (!std::ranges::equal(head, room)) return std::nullopt;
+    return std::span<const std::uint8_t>(room.data(), tile_head_size + tile.data.size());
 }
 
 std::optional<TileReception> receive_in_place(std::size_t message_size) {
     if (message_size <= tile_head_size) return std::nullopt;
     TileReception r;
     r.data.resize(message_size - tile_head_size);  // unset: MPI fills it
-    r.message = {r.data.data() - tile_head_size, message_size};
+    r.message = {r.data.room().last(tile_head_size).data(), message_size};
     return r;
 }
 

@@ -111,7 +111,7 @@ void run_node(const mpi::ClusterComms& comms, std::uint64_t stall_until = 0, std
         if (auto* t = std::get_if<cluster::FrameTile>(m)) {
             report.tiles.insert(key(t->frame, t->tile));
             if (t->tile.tile_flags & tile_flag::unchanged) report.unchanged.insert(key(t->frame, t->tile));
-            // Its own pixels (colour_tile's pattern), not another tile's: a head met its own data.
+            // Its own pixels (colour_tile's pattern), not another tile's: the head in its room was its own.
             const auto expected = std::uint8_t(t->tile.view_id * 16 + t->tile.x / t->tile.w);
             if (std::any_of(t->tile.data.begin(), t->tile.data.end(), [&](std::uint8_t b) { return b != expected; }))
                 ADD_FAILURE() << "rank " << comms.rank() << ": tile at " << t->tile.x << "," << t->tile.y << " of view " << t->tile.view_id

@@ -182,19 +182,19 @@ TEST(ClusterMessages, AMessageReceivedInPlaceDecodesAsDecodeDoesKeepingATilesDat
 
 TEST(TileBytes, KeepsAZeroedRoomBeforeItsBytesThroughGrowthAndCopies) {
     TileBytes bytes;
-    EXPECT_TRUE(room_before(bytes).empty()) << "nothing allocated, no room";
+    EXPECT_TRUE(bytes.room().empty()) << "nothing allocated, no room";
     bytes.assign({1, 2, 3});
-    ASSERT_EQ(room_before(bytes).size(), tile_bytes_room);
-    EXPECT_TRUE(std::ranges::all_of(room_before(bytes), [](std::uint8_t b) { return b == 0; }));
-    room_before(bytes)[0] = 9;
+    ASSERT_EQ(bytes.room().size(), tile_bytes_room);
+    EXPECT_TRUE(std::ranges::all_of(bytes.room(), [](std::uint8_t b) { return b == 0; }));
+    bytes.room()[0] = 9;
     bytes.resize(100000, 0);  // moves to new storage: a new room, zeroed
-    EXPECT_EQ(room_before(bytes)[0], 0);
+    EXPECT_EQ(bytes.room()[0], 0);
     EXPECT_EQ(bytes[2], 3);
     EXPECT_EQ(bytes[99999], 0);
     EXPECT_EQ(reinterpret_cast<std::uintptr_t>(bytes.data()) % 16, 0u) << "operator new's alignment kept";
     TileBytes copy = bytes;
     EXPECT_EQ(copy, bytes);
-    EXPECT_NE(room_before(copy).data(), room_before(bytes).data());
+    EXPECT_NE(copy.room().data(), bytes.room().data());
 }
 
 TEST(ClusterMessages, AScreenImageIsANamedPngOrRefused) {
