@@ -1,6 +1,7 @@
 #include "displaynode/receiver.hpp"
 
 #include <optional>
+#include <span>
 #include <string>
 #include <thread>
 
@@ -23,6 +24,16 @@ int byte_count(const MPI_Status& status) {
     return count;
 }
 
+// Errors return (ClusterComms): a receive that failed leaves bytes unset, which must not pass for a message.
+bool received_whole(std::span<std::uint8_t> into, MPI_Message& message) {
+    MPI_Status status;
+    return MPI_Mrecv(into.data(), int(into.size()), MPI_BYTE, &message, &status) == MPI_SUCCESS && byte_count(status) == int(into.size());
+}
+
+ProtocolError cut_short(int count) {
+    return {ErrorCode::malformed_payload, "a cluster message of " + std::to_string(count) + " bytes did not arrive whole"};
+}
+
 Received as_received(Result<cluster::ClusterMessage>&& message) {
     if (!message) return message.error();
     return std::move(message.value());
@@ -40,11 +51,11 @@ Received Receiver::take(MPI_Comm comm, MPI_Message message, const MPI_Status& st
     // A tile with data is received into a tile of its own, its head into the room before the data
     // (cluster_messages.hpp); a frame's views are as long, and are decoded from there alike.
     if (auto into = frames ? cluster::receive_in_place(std::size_t(count)) : std::nullopt) {
-        MPI_Mrecv(into->message.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
+        if (!received_whole(into->message, message)) return cut_short(count);  // its bytes were never set: not decoded
         return as_received(cluster::decode_in_place(std::move(*into)));
     }
     buffer_.resize(std::size_t(count));
-    MPI_Mrecv(buffer_.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
+    if (!received_whole(buffer_, message)) return cut_short(count);
     if (!frames && cluster::kind_of(buffer_) == cluster::Kind::tile)
         return ProtocolError{ErrorCode::unexpected_message, "a tile on the control communicator"};
     return as_received(cluster::decode(buffer_));

@@ -157,6 +157,8 @@ std::optional<TileReception> receive_in_place(std::size_t message_size) {
 }
 
 Result<ClusterMessage> decode_in_place(TileReception&& received) {
+    if (received.message.size() != tile_head_size + received.data.size() || received.message.size() > max_cluster_message)
+        return malformed("a message received in place of " + std::to_string(received.message.size()) + " bytes");
     if (kind_of(received.message) != Kind::tile) return decode(received.message);
     auto head = decode_tile_head(received.message.first(tile_head_size));
     if (!head) return head.error();
