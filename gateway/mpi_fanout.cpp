@@ -61,7 +61,9 @@ void MpiFanout::frame_begins(std::uint64_t number, const protocol::FrameBegin& b
 void MpiFanout::tile(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile, std::span<const int> ranks) {
     // A tile goes to its nodes as one message, its head put before its data here, outside the lock the MPI
     // thread takes; an UNCHANGED one as a second, of the content kept, to the nodes that do not hold that tile
-    // from their frame before (rare: made under the lock, where the content kept is known).
+    // from their frame before (rare: made under the lock, where the content kept is known, and a copy of the
+    // kept pixels, whose room holds the head of the frame they first went with: after a node lost a frame,
+    // a frame's worth at most).
     const Outgoing as_it_came = ranks.empty() ? nullptr : tile_message(number, tile);
     Outgoing as_kept;
     feed([&] {
