@@ -178,8 +178,8 @@ MpiFanout::InFlight MpiFanout::start_send(const Send& s) const {
 }
 
 // Under the lock: what may be handed to MPI now, control first, within each node's in-flight limit.
-std::vector<MpiFanout::Send> MpiFanout::take_sendable() {
-    std::vector<Send> sends;
+void MpiFanout::take_sendable(std::vector<Send>& sends) {
+    sends.clear();
     for (auto& n : nodes_) {
         // Ticks have their own allowance: a node whose frames are stuck in flight still gets its clock.
         const auto control = std::size_t(std::count_if(n->in_flight.begin(), n->in_flight.end(), [](const InFlight& f) { return f.control; }));
@@ -196,7 +196,11 @@ std::vector<MpiFanout::Send> MpiFanout::take_sendable() {
             --budget;
         }
     }
-    return sends;
+    // Counted as they are handed to MPI, which follows at once, outside the lock.
+    for (const Send& send : sends) {
+        send.node->counters.bytes_sent += send.message->size();
+        send.node->counters.frames_sent += send.message->is_mark;
+    }
 }
 
 // What the nodes say about themselves (about once a second each), and their screens' images (every few
@@ -253,14 +257,14 @@ bool MpiFanout::all_sent() const {
 void MpiFanout::run(std::chrono::milliseconds drain_limit) {
     mpi::IdleBackoff backoff;
     std::optional<Clock::time_point> drain_deadline;
+    std::vector<Send> sends;
     for (std::uint64_t loop = 0;; ++loop) {
-        std::vector<Send> sends;
         bool in_flight = false;
         {
             std::unique_lock lock(mutex_);
             if (stopping_ && !drain_deadline) drain_deadline = Clock::now() + drain_limit;
             if (stopping_ && (all_sent() || Clock::now() > *drain_deadline)) break;
-            sends = take_sendable();
+            take_sendable(sends);
             in_flight = std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n->in_flight.empty(); });
             // Nothing to send and nothing on its way: wait to be fed, looking for the nodes' reports now and then.
             if (sends.empty() && !in_flight && !stopping_) {
@@ -271,13 +275,6 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
             }
         }
         for (Send& s : sends) s.node->in_flight.push_back(start_send(s));
-        if (!sends.empty()) {
-            std::lock_guard lock(mutex_);
-            for (const Send& s : sends) {
-                s.node->counters.bytes_sent += s.message->size();
-                s.node->counters.frames_sent += s.message->is_mark;
-            }
-        }
         bool completed = false;
         for (auto& n : nodes_)
             std::erase_if(n->in_flight, [&](InFlight& f) {

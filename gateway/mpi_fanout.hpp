@@ -87,7 +87,7 @@ private:
     InFlight start_send(const Send& send) const;
     static constexpr std::size_t max_control_in_flight = 2;
     bool receive_reports();
-    std::vector<Send> take_sendable();
+    void take_sendable(std::vector<Send>& sends);  // into `sends`, reused: no allocation a turn
     bool all_sent() const;
     template <class Change>
     void feed(Change&& change);
