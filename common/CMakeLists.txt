@@ -25,6 +25,7 @@ target_link_libraries(hrr_mesh PUBLIC ZLIB::ZLIB PRIVATE hrr_warnings)
 add_library(hrr_config
   config/config_loader.cpp
   config/json_reader.cpp
+  config/json_depth.cpp
 )
 target_link_libraries(hrr_config PUBLIC hrr_common nlohmann_json::nlohmann_json PRIVATE hrr_warnings)
 

@@ -95,7 +95,8 @@ int main(int argc, char** argv) {
         return 2;
     }
     int exit_code = 0;
-    const auto c = config::load_or_report(config_file, "hrr-displaynode", exit_code);
+    // CONFIG.md §3a: a node loads its meshes; the token and the keys are rank 0's alone.
+    const auto c = config::load_or_report(config_file, "hrr-displaynode", exit_code, config::NamedFiles::meshes_only);
     if (!c) return exit_code;
     try {
         mpi::MpiRuntime runtime(&argc, &argv);

@@ -33,6 +33,7 @@ add_library(hrr_gateway_link
   status/status_json.cpp
   status/status_routes.cpp
   status/status_server.cpp
+  status/wrong_token_limiter.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/status_page.cpp
 )
 target_link_libraries(hrr_gateway_link PUBLIC hrr_gateway_core hrr_link hrr_codec nlohmann_json::nlohmann_json OpenSSL::Crypto PRIVATE hrr_warnings)

@@ -41,11 +41,13 @@ namespace {
 
 const char* usage_text =
     "usage: hrr-gateway --config FILE [--log-level LEVEL]     (as world rank 0 of the display cluster's mpirun)\n"
-    "       hrr-gateway --check-config FILE                   (no MPI; exit 0 valid, 2 invalid, 1 unreadable)\n"
+    "       hrr-gateway --check-config FILE [--skip-files]    (no MPI; exit 0 valid, 2 invalid, 1 unreadable)\n"
     "       hrr-gateway --print-default-config                (a complete, valid config with every default)\n"
     "  --config FILE           the cluster's JSON config (../shared/CONFIG.md); every rank reads the same file\n"
     "  --check-config FILE     print one line per error ('<JSON pointer>: <reason>') on stderr, or one\n"
     "                          summary line on stdout\n"
+    "  --skip-files            with --check-config: check everything but the existence and modes of the files\n"
+    "                          the config names (a config prepared for another machine, a shipped example)\n"
     "  --print-default-config  write the default config to stdout\n"
     "  --log-level LEVEL       trace, debug, info (default), warn, error\n"
     "  -h, --help              this text\n"
@@ -197,7 +199,7 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
              else spdlog::warn("POST /settings refused: {}", outcome.errors.empty() ? "" : outcome.errors.front());
              return outcome;
          }},
-        std::move(token));
+        gateway::StatusAccess{std::move(token), c.status.allowed_hosts});
     gateway::StatusServer status(io, c.status.listen, [&](const gateway::HttpRequest& request) { return routes(request); });
     status.start();
     spdlog::info("status page on http://{}:{}/{}", c.status.listen.host, status.port(), c.status.token_file.empty() ? "" : "?token=…");
@@ -249,7 +251,7 @@ int main(int argc, char** argv) {
     // Under journald the journal stamps each line itself.
     spdlog::set_pattern(std::getenv("JOURNAL_STREAM") ? "[%l] %v" : "[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
     std::string config_file, check_file;
-    bool print_default = false;
+    bool print_default = false, skip_files = false;
     try {
         Args args(argc, argv);
         while (args.next()) {
@@ -257,6 +259,7 @@ int main(int argc, char** argv) {
             if (a == "--config") config_file = args.value();
             else if (a == "--check-config") check_file = args.value();
             else if (a == "--print-default-config") print_default = true;
+            else if (a == "--skip-files") skip_files = true;
             else if (a == "--log-level") spdlog::set_level(log_level(args.value()));
             else if (a == "-h" || a == "--help") {
                 std::fputs(usage_text, stdout);
@@ -265,6 +268,7 @@ int main(int argc, char** argv) {
         }
         if (int(!config_file.empty()) + int(!check_file.empty()) + int(print_default) != 1)
             throw std::invalid_argument("give one of --config, --check-config and --print-default-config");
+        if (skip_files && check_file.empty()) throw std::invalid_argument("--skip-files goes with --check-config");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hrr-gateway: %s\n%s", e.what(), usage_text);
         return 2;
@@ -275,12 +279,14 @@ int main(int argc, char** argv) {
     }
     int exit_code = 0;
     if (!check_file.empty()) {
-        const auto c = load(check_file, exit_code);
+        const auto c = config::load_or_report(check_file, "hrr-gateway", exit_code,
+                                              skip_files ? config::NamedFiles::skipped : config::NamedFiles::checked);
         if (c) std::printf("%s: %s\n", check_file.c_str(), config::summary(*c).c_str());
         return exit_code;
     }
     const auto c = load(config_file, exit_code);
     if (!c) return exit_code;
+    for (const std::string& exposure : config::insecure_exposures(*c)) spdlog::warn("{}", exposure);
     try {
 #ifdef HRR_HAVE_MPI
         // The token before MPI: a file that cannot serve one stops rank 0 before the job exists.

@@ -1,6 +1,7 @@
 #include "gateway/settings_control.hpp"
 
 #include "common/config/config_loader.hpp"
+#include "common/config/json_depth.hpp"
 
 namespace hrr::gateway {
 
@@ -18,6 +19,8 @@ json SettingsControl::effective() const {
 }
 
 SettingsControl::Outcome SettingsControl::post(std::string_view body) {
+    // Before the parse: merging, copying, dumping and destroying a value recurse once a level.
+    if (const auto too_deep = config::json_depth_error(body)) return {false, {"/: " + *too_deep}, {}};
     const json patch = json::parse(body, nullptr, false);
     if (patch.is_discarded()) return {false, {"/: the body is not JSON"}, {}};
     return post(patch);

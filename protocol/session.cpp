@@ -1,5 +1,6 @@
 #include "protocol/session.hpp"
 
+#include "common/net/host_port.hpp"
 #include "common/net/tcp_wire_bytes.hpp"
 
 #include <boost/asio/bind_executor.hpp>
@@ -87,7 +88,9 @@ void Session::start() {
         });
         if (auto* tls = std::get_if<TlsStream>(&self->stream_)) {
             if (!self->accepted_ && !self->options_.tls_server_name.empty()) {
-                SSL_set_tlsext_host_name(tls->native_handle(), self->options_.tls_server_name.c_str());
+                // RFC 6066: SNI names a host, never an address; an address is matched against the certificate's IPs.
+                if (!is_ip_literal(self->options_.tls_server_name))
+                    SSL_set_tlsext_host_name(tls->native_handle(), self->options_.tls_server_name.c_str());
                 tls->set_verify_callback(asio::ssl::host_name_verification(self->options_.tls_server_name));
             }
             tls->async_handshake(self->accepted_ ? asio::ssl::stream_base::server : asio::ssl::stream_base::client,

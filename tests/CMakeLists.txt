@@ -28,6 +28,16 @@ function(hrr_unit_test name)
   endif()
 endfunction()
 
+# Every command-line and job test is judged by its exit status and its output together
+# (support/judge.py): ctest's PASS_REGULAR_EXPRESSION alone ignores the exit status, so a sanitizer's
+# report or a crash after the success line would pass.
+find_program(HRR_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(HRR_JUDGE ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/support/judge.py)
+# hrr_judged_test(name exit-status expected-output-regex command...)
+function(hrr_judged_test name exit_status expect)
+  add_test(NAME ${name} COMMAND ${HRR_JUDGE} --exit ${exit_status} --expect=${expect} -- ${ARGN})
+endfunction()
+
 hrr_unit_test(test_mat4 unit/common/test_mat4.cpp)
 hrr_unit_test(test_off_axis unit/common/test_off_axis.cpp)
 hrr_unit_test(test_golden_vectors unit/protocol/test_golden_vectors.cpp)
@@ -101,46 +111,45 @@ endif()
 
 # Command lines: bad input gets a clear message and exit code 2, --help documents every option.
 if(TARGET hrr-render-server)
-  add_test(NAME cli.render_server_rejects_a_bad_number COMMAND hrr-render-server --listen 127.0.0.1:0 --threads zero)
-  set_tests_properties(cli.render_server_rejects_a_bad_number PROPERTIES PASS_REGULAR_EXPRESSION "--threads zero is not a number in 1..1024" LABELS cli)
-  add_test(NAME cli.render_server_needs_one_endpoint COMMAND hrr-render-server --scene x.obj)
-  set_tests_properties(cli.render_server_needs_one_endpoint PROPERTIES PASS_REGULAR_EXPRESSION "exactly one of --listen and --connect" LABELS cli)
-  add_test(NAME cli.render_server_reports_an_unreadable_scene COMMAND hrr-render-server --listen 127.0.0.1:0 --scene /nonexistent/bike.obj)
-  set_tests_properties(cli.render_server_reports_an_unreadable_scene PROPERTIES PASS_REGULAR_EXPRESSION "cannot open /nonexistent/bike.obj" LABELS cli)
-  add_test(NAME cli.render_server_says_bye_on_sigterm COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/says_bye_on_sigterm.py $<TARGET_FILE:hrr-render-server>)
-  set_tests_properties(cli.render_server_says_bye_on_sigterm PROPERTIES PASS_REGULAR_EXPRESSION "BYE received; the server exited 0" LABELS cli TIMEOUT 60)
-  add_test(NAME cli.render_server_rejects_a_zero_budget COMMAND hrr-render-server --listen 127.0.0.1:0 --max-request-pixels 0)
-  set_tests_properties(cli.render_server_rejects_a_zero_budget PROPERTIES PASS_REGULAR_EXPRESSION "--max-request-pixels 0 is not a number in 1\\.\\." LABELS cli)
-  add_test(NAME cli.render_server_help COMMAND hrr-render-server --help)
-  set_tests_properties(cli.render_server_help PROPERTIES PASS_REGULAR_EXPRESSION "--tls-ca FILE" LABELS cli)
+  hrr_judged_test(cli.render_server_rejects_a_bad_number 2 "--threads zero is not a number in 1..1024" $<TARGET_FILE:hrr-render-server> --listen 127.0.0.1:0 --threads zero)
+  set_tests_properties(cli.render_server_rejects_a_bad_number PROPERTIES LABELS cli)
+  hrr_judged_test(cli.render_server_needs_one_endpoint 2 "exactly one of --listen and --connect" $<TARGET_FILE:hrr-render-server> --scene x.obj)
+  set_tests_properties(cli.render_server_needs_one_endpoint PROPERTIES LABELS cli)
+  hrr_judged_test(cli.render_server_reports_an_unreadable_scene 1 "cannot open /nonexistent/bike.obj" $<TARGET_FILE:hrr-render-server> --listen 127.0.0.1:0 --scene /nonexistent/bike.obj)
+  set_tests_properties(cli.render_server_reports_an_unreadable_scene PROPERTIES LABELS cli)
+  hrr_judged_test(cli.render_server_says_bye_on_sigterm 0 "BYE received. the server exited 0" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/says_bye_on_sigterm.py $<TARGET_FILE:hrr-render-server>)
+  set_tests_properties(cli.render_server_says_bye_on_sigterm PROPERTIES LABELS cli TIMEOUT 60)
+  hrr_judged_test(cli.render_server_rejects_a_zero_budget 2 "--max-request-pixels 0 is not a number in 1\\.\\." $<TARGET_FILE:hrr-render-server> --listen 127.0.0.1:0 --max-request-pixels 0)
+  set_tests_properties(cli.render_server_rejects_a_zero_budget PROPERTIES LABELS cli)
+  hrr_judged_test(cli.render_server_help 0 "--tls-ca FILE" $<TARGET_FILE:hrr-render-server> --help)
+  set_tests_properties(cli.render_server_help PROPERTIES LABELS cli)
 endif()
 if(TARGET hrr-gateway)
   set(HRR_DISPLAYNODE_FOR_TESTS "")
   if(TARGET hrr-displaynode)
     set(HRR_DISPLAYNODE_FOR_TESTS $<TARGET_FILE:hrr-displaynode>)
   endif()
-  add_test(NAME cli.gateway_config_commands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gateway_config.sh $<TARGET_FILE:hrr-gateway>
+  hrr_judged_test(cli.gateway_config_commands 0 "gateway config commands: ok" bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gateway_config.sh $<TARGET_FILE:hrr-gateway>
                                                    ${CMAKE_CURRENT_SOURCE_DIR}/data/configs/broken_cave.json ${HRR_DISPLAYNODE_FOR_TESTS})
-  set_tests_properties(cli.gateway_config_commands PROPERTIES PASS_REGULAR_EXPRESSION "gateway config commands: ok" LABELS cli)
-  add_test(NAME cli.gateway_help COMMAND hrr-gateway --help)
-  set_tests_properties(cli.gateway_help PROPERTIES PASS_REGULAR_EXPRESSION "--print-default-config" LABELS cli)
-  add_test(NAME cli.gateway_refuses_an_unknown_log_level COMMAND hrr-gateway --log-level verbose --check-config x.json)
-  set_tests_properties(cli.gateway_refuses_an_unknown_log_level PROPERTIES PASS_REGULAR_EXPRESSION "--log-level verbose is not one of trace" LABELS cli)
-  add_test(NAME cli.gateway_needs_one_mode COMMAND hrr-gateway --log-level info)
-  set_tests_properties(cli.gateway_needs_one_mode PROPERTIES PASS_REGULAR_EXPRESSION "give one of --config, --check-config and --print-default-config" LABELS cli)
+  set_tests_properties(cli.gateway_config_commands PROPERTIES LABELS cli)
+  hrr_judged_test(cli.gateway_help 0 "--print-default-config" $<TARGET_FILE:hrr-gateway> --help)
+  set_tests_properties(cli.gateway_help PROPERTIES LABELS cli)
+  hrr_judged_test(cli.gateway_refuses_an_unknown_log_level 2 "--log-level verbose is not one of trace" $<TARGET_FILE:hrr-gateway> --log-level verbose --check-config x.json)
+  set_tests_properties(cli.gateway_refuses_an_unknown_log_level PROPERTIES LABELS cli)
+  hrr_judged_test(cli.gateway_needs_one_mode 2 "give one of --config, --check-config and --print-default-config" $<TARGET_FILE:hrr-gateway> --log-level info)
+  set_tests_properties(cli.gateway_needs_one_mode PROPERTIES LABELS cli)
 endif()
 if(TARGET hrr-gateway AND TARGET hrr-launch)
-  add_test(NAME cli.example_configs_are_valid_and_launchable
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/example_configs.sh $<TARGET_FILE:hrr-gateway> $<TARGET_FILE:hrr-launch>
+  hrr_judged_test(cli.example_configs_are_valid_and_launchable 0 "example configs: ok" bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/example_configs.sh $<TARGET_FILE:hrr-gateway> $<TARGET_FILE:hrr-launch>
                    ${PROJECT_SOURCE_DIR}/config ${CMAKE_CURRENT_SOURCE_DIR}/data/configs/broken_cave.json
                    ${PROJECT_BINARY_DIR}/systemd/build-tree/hrr-gateway.service)
-  set_tests_properties(cli.example_configs_are_valid_and_launchable PROPERTIES PASS_REGULAR_EXPRESSION "example configs: ok" LABELS cli)
-  add_test(NAME cli.install_puts_programs_unit_and_configs_in_place COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_tree.sh ${PROJECT_BINARY_DIR})
-  set_tests_properties(cli.install_puts_programs_unit_and_configs_in_place PROPERTIES PASS_REGULAR_EXPRESSION "install tree: ok" LABELS cli)
+  set_tests_properties(cli.example_configs_are_valid_and_launchable PROPERTIES LABELS cli)
+  hrr_judged_test(cli.install_puts_programs_unit_and_configs_in_place 0 "install tree: ok" bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_tree.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(cli.install_puts_programs_unit_and_configs_in_place PROPERTIES LABELS cli)
 endif()
 if(TARGET hrr-probe)
-  add_test(NAME cli.probe_rejects_an_unknown_codec COMMAND hrr-probe request --connect 127.0.0.1:1 --depth jpeg)
-  set_tests_properties(cli.probe_rejects_an_unknown_codec PROPERTIES PASS_REGULAR_EXPRESSION "'jpeg' is not a depth codec" LABELS cli)
+  hrr_judged_test(cli.probe_rejects_an_unknown_codec 2 "'jpeg' is not a depth codec" $<TARGET_FILE:hrr-probe> request --connect 127.0.0.1:1 --depth jpeg)
+  set_tests_properties(cli.probe_rejects_an_unknown_codec PROPERTIES LABELS cli)
 endif()
 
 # Real MPI ranks: mpirun --oversubscribe, as root in CI and sessions. Open MPI's plugins are dlopen()ed
@@ -187,11 +196,9 @@ if(TARGET hrr-gateway AND TARGET hrr_displaynode_mpi AND TARGET hrr-render-serve
   # hrr_gateway_job(test-name node-target mode [labels])
   function(hrr_gateway_job name node mode)
     set(labels mpi ${ARGN})
-    add_test(NAME ${name}
-             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
+    hrr_judged_test(${name} 0 "mpirun exited 0" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/gateway_job.py ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hrr-gateway>
                      $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:${node}> ${mode})
-    set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 120 RUN_SERIAL TRUE
-                         PASS_REGULAR_EXPRESSION "mpirun exited 0" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endfunction()
   hrr_gateway_job(mpi.gateway_job_stops_cleanly_on_sigterm recording_node sway)
   # A CPU-use figure: judged on the release build only (under a sanitizer it would measure the sanitizer).
@@ -218,28 +225,20 @@ endif()
 # Chromium (its screenshot: status-page.png in the build directory). Debian's python3, for its
 # python3-prometheus-client and python3-websocket.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
-  find_program(HRR_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-  add_test(NAME ops.operator_drives_the_cluster_through_its_status_endpoint
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ops/operations_job.py $<TARGET_FILE:hrr-launch>
+  hrr_judged_test(ops.operator_drives_the_cluster_through_its_status_endpoint 0 "operations job: ok" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ops/operations_job.py $<TARGET_FILE:hrr-launch>
                    $<TARGET_FILE:hrr-render-server> ${PROJECT_BINARY_DIR}/status-page.png)
-  set_tests_properties(ops.operator_drives_the_cluster_through_its_status_endpoint PROPERTIES
-                       LABELS "mpi;browser" TIMEOUT 300 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "operations job: ok"
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  set_tests_properties(ops.operator_drives_the_cluster_through_its_status_endpoint PROPERTIES LABELS "mpi;browser" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # ./run demo's main job as a test: the render server, hrr-launch --local and the 4-wall CAVE of
 # config/demo-cave.json, for 6 s; every screen must have shown remote frames and left its snapshot.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
-  add_test(NAME e2e.demo_runs_the_whole_system
-           COMMAND ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/demo/run_demo.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/demo-test-output 6)
-  set_tests_properties(e2e.demo_runs_the_whole_system PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "demo: snapshots" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_judged_test(e2e.demo_runs_the_whole_system 0 "demo: snapshots" ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/demo/run_demo.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/demo-test-output 6)
+  set_tests_properties(e2e.demo_runs_the_whole_system PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # The desktop example runs the same way (the single layout, one node at 1280x720).
-  add_test(NAME e2e.desktop_example_config_runs
-           COMMAND ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/demo/run_demo.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/desktop-test-output 5
+  hrr_judged_test(e2e.desktop_example_config_runs 0 "demo: snapshots" ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/demo/run_demo.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/desktop-test-output 5
                    ${PROJECT_SOURCE_DIR}/config/desktop.json)
-  set_tests_properties(e2e.desktop_example_config_runs PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "demo: snapshots" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  set_tests_properties(e2e.desktop_example_config_runs PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # Static pose end to end: each screen's presented image against the same screen rendered directly by
@@ -247,68 +246,51 @@ endif()
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   add_executable(render_reference e2e/render_reference.cpp)
   target_link_libraries(render_reference PRIVATE hrr_render_server hrr_gateway_core hrr_warnings)
-  add_test(NAME e2e.static_pose_screens_match_the_reference_renderer
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/static_pose_job.py $<TARGET_FILE:hrr-launch>
+  hrr_judged_test(e2e.static_pose_screens_match_the_reference_renderer 0 "static pose: every screen as the reference renders it" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/static_pose_job.py $<TARGET_FILE:hrr-launch>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:render_reference>)
-  set_tests_properties(e2e.static_pose_screens_match_the_reference_renderer PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "static pose: every screen as the reference renders it"
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  set_tests_properties(e2e.static_pose_screens_match_the_reference_renderer PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # The soak, 60 s of it (bench/soak runs 10 minutes): link cuts every 30 s, a SIGHUP with a new layout
 # every 45 s; no process may grow, no two nodes may show different frames at a swap.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND TARGET hrr-link-relay)
-  add_test(NAME soak.a_minute_of_link_cuts_and_reloads
-           COMMAND ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/bench/soak/run_soak.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/soak --seconds 60)
-  set_tests_properties(soak.a_minute_of_link_cuts_and_reloads PROPERTIES LABELS "mpi;e2e;soak" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "soak: nothing grew, nothing shown wrong" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_judged_test(soak.a_minute_of_link_cuts_and_reloads 0 "soak: nothing grew, nothing shown wrong" ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/bench/soak/run_soak.py $<TARGET_FILE_DIR:hrr-launch> ${PROJECT_BINARY_DIR}/soak --seconds 60)
+  set_tests_properties(soak.a_minute_of_link_cuts_and_reloads PROPERTIES LABELS "mpi;e2e;soak" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # Overload from the site's side: a 10 kHz tracking flood, then 200 slow clients at the status endpoint.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
-  add_test(NAME e2e.a_tracking_flood_and_200_slow_status_clients_are_survived
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/overload_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
+  hrr_judged_test(e2e.a_tracking_flood_and_200_slow_status_clients_are_survived 0 "overload: survived" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/overload_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
   # Its RSS bound holds under ASan only with a small quarantine (ASan keeps freed memory, 256 MiB by default).
-  set_tests_properties(e2e.a_tracking_flood_and_200_slow_status_clients_are_survived PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "overload: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:quarantine_size_mb=8")
+  set_tests_properties(e2e.a_tracking_flood_and_200_slow_status_clients_are_survived PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:quarantine_size_mb=8")
 endif()
 
 # A display node SIGKILLed: Open MPI cannot go on without a rank, so the job must stop at once and
 # cleanly, saying which rank died; started again on the same config, the render server serves it.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
-  add_test(NAME e2e.a_killed_display_node_stops_the_job_cleanly
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/killed_node_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
-  set_tests_properties(e2e.a_killed_display_node_stops_the_job_cleanly PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "a killed display node: the job reported it" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_judged_test(e2e.a_killed_display_node_stops_the_job_cleanly 0 "a killed display node: the job reported it" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/killed_node_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
+  set_tests_properties(e2e.a_killed_display_node_stops_the_job_cleanly PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # A cut link end to end: hrr-link-relay between the render server and the gateway cuts the link for
 # 3 s; the nodes keep their rate on the last frame, then show new frames; the swap logs agree.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server AND TARGET hrr-link-relay)
-  add_test(NAME e2e.a_cut_link_is_survived_at_the_local_rate
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/link_cut_job.py $<TARGET_FILE:hrr-launch>
+  hrr_judged_test(e2e.a_cut_link_is_survived_at_the_local_rate 0 "link cut: survived" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/link_cut_job.py $<TARGET_FILE:hrr-launch>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
-  set_tests_properties(e2e.a_cut_link_is_survived_at_the_local_rate PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "link cut: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  set_tests_properties(e2e.a_cut_link_is_survived_at_the_local_rate PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # A moving head at 30 Hz over a link that holds the remote to a few Hz, the server killed and
   # started again, one node stopped twice for 2.5 s: the others keep their rate, the swap logs agree.
-  add_test(NAME e2e.a_moving_head_a_restarted_server_and_a_slow_node
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/faults_job.py $<TARGET_FILE:hrr-launch>
+  hrr_judged_test(e2e.a_moving_head_a_restarted_server_and_a_slow_node 0 "faults: survived" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/faults_job.py $<TARGET_FILE:hrr-launch>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
-  set_tests_properties(e2e.a_moving_head_a_restarted_server_and_a_slow_node PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "faults: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  set_tests_properties(e2e.a_moving_head_a_restarted_server_and_a_slow_node PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # A node kept slower than the remote for 8 s: the screens still show new frames, the same on every node.
   # A pace (frames a second) is judged on the release build only, as the CPU-use figures are (label cpu_use):
   # under ASan the nodes and the remote run at a third of it, and the slow node slower still.
-  add_test(NAME e2e.a_node_slower_than_the_remote_slows_the_frames_and_never_stops_them
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slow_node_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
-  set_tests_properties(e2e.a_node_slower_than_the_remote_slows_the_frames_and_never_stops_them PROPERTIES LABELS "mpi;e2e;cpu_use" TIMEOUT 300
-                       RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "slow node: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  hrr_judged_test(e2e.a_node_slower_than_the_remote_slows_the_frames_and_never_stops_them 0 "slow node: survived" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/slow_node_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
+  set_tests_properties(e2e.a_node_slower_than_the_remote_slows_the_frames_and_never_stops_them PROPERTIES LABELS "mpi;e2e;cpu_use" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   # A still head over the playing motorbike (most tiles UNCHANGED), one node stopped for 2.5 s so that its
   # queue drops frames: it gets the next frame whole, and every node shows new frames again.
-  add_test(NAME e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones
-           COMMAND ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/unchanged_tiles_job.py $<TARGET_FILE:hrr-launch>
+  hrr_judged_test(e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones 0 "unchanged tiles: survived" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/unchanged_tiles_job.py $<TARGET_FILE:hrr-launch>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:hrr-link-relay>)
-  set_tests_properties(e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE
-                       PASS_REGULAR_EXPRESSION "unchanged tiles: survived" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  set_tests_properties(e2e.a_node_that_lost_frames_of_unchanged_tiles_shows_new_ones PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()

@@ -47,6 +47,7 @@ struct RemoteConfig {
     int heartbeat_ms = 1000;
     int timeout_ms = 5000;
     int requests_in_flight = 2;
+    bool insecure = false;  // CONFIG.md §3a: allows a plain listen beyond loopback
 };
 
 struct CodecConfig {
@@ -151,6 +152,8 @@ struct ScreenConfig {
 struct StatusConfig {
     HostPort listen{"127.0.0.1", 9100};
     std::string token_file;  // empty: no token; resolved against the config file's directory
+    std::vector<std::string> allowed_hosts;  // Host names a request may name besides IP literals and localhost
+    bool insecure = false;                   // CONFIG.md §3a: allows no token beyond loopback, or a weak one
 };
 
 struct ClusterConfig {

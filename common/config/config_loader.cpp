@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/config/json_depth.hpp"
 #include "common/math/vec3.hpp"
 
 namespace hrr::config {
@@ -63,14 +64,43 @@ std::string resolve(const fs::path& base_dir, const std::string& path) {
     return (p.is_absolute() ? p : base_dir / p).lexically_normal().string();
 }
 
-// A file the config names: resolved, and it must exist.
-void existing_file(ObjectReader& r, const char* key, std::string& out, const fs::path& base_dir) {
+// Where the files a config names are, and which of them this process looks at.
+struct NamedFilesAt {
+    fs::path base_dir;
+    NamedFiles which;
+};
+
+enum class FileKind { mesh, other };
+
+// A file the config names: resolved, and it must exist where this process checks it.
+void existing_file(ObjectReader& r, const char* key, std::string& out, const NamedFilesAt& files, FileKind kind = FileKind::other) {
     std::string path;
     r.string(key, path, true);
     if (path.empty()) return;
-    out = resolve(base_dir, path);
+    out = resolve(files.base_dir, path);
+    const bool checked = files.which == NamedFiles::checked || (files.which == NamedFiles::meshes_only && kind == FileKind::mesh);
     std::error_code ec;
-    if (!fs::is_regular_file(out, ec)) r.error(key, "no such file: " + out);
+    if (checked && !fs::is_regular_file(out, ec)) r.error(key, "no such file: " + out);
+}
+
+// CONFIG.md §3a: a token an attacker could guess or read is no protection.
+void check_token_file(ObjectReader& r, const std::string& file) {
+    std::error_code ec;
+    const fs::perms mode = fs::status(file, ec).permissions();  // after following links
+    if (ec) return r.error("token_file", "cannot read " + file + ": " + ec.message());
+    if ((mode & (fs::perms::group_read | fs::perms::others_read)) != fs::perms::none)
+        return r.error("token_file", file + " is readable by group or others (chmod 600 it)");
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream content;
+    content << in.rdbuf();
+    if (!in) return r.error("token_file", "cannot read " + file);
+    std::string token = content.str();
+    const auto space = [](unsigned char c) { return std::isspace(c) != 0; };
+    while (!token.empty() && space(token.back())) token.pop_back();
+    token.erase(token.begin(), std::find_if_not(token.begin(), token.end(), space));
+    if (token.size() < 16) return r.error("token_file", "the token must be at least 16 characters (it has " + std::to_string(token.size()) + ")");
+    if (!std::all_of(token.begin(), token.end(), [](unsigned char c) { return c >= 0x20 && c < 0x7f; }))
+        r.error("token_file", "the token must be printable ASCII");
 }
 
 void host_port(ObjectReader& r, const char* key, HostPort& out) {
@@ -126,7 +156,7 @@ bool is_rigid(const math::Mat4& m) {
 }
 
 
-void read_remote(ObjectReader& r, RemoteConfig& remote, const fs::path& base) {
+void read_remote(ObjectReader& r, RemoteConfig& remote, const NamedFilesAt& base) {
     r.require("role");
     r.require("address");
     r.choice("role", remote.role, role_names);
@@ -143,6 +173,8 @@ void read_remote(ObjectReader& r, RemoteConfig& remote, const fs::path& base) {
             existing_file(t, "key_file", c.key_file, base);
             t.string("server_name", c.server_name);
             if (c.cert_file.empty() != c.key_file.empty()) t.error(c.cert_file.empty() ? "key_file" : "cert_file", "cert_file and key_file go together");
+            // CONFIG.md §3a: the connecting side checks the name it dialled unless told another.
+            if (c.server_name.empty() && remote.role == LinkRole::connect) c.server_name = remote.address.host;
             remote.tls = c;
         }
     }
@@ -156,6 +188,14 @@ void read_remote(ObjectReader& r, RemoteConfig& remote, const fs::path& base) {
     r.integer("heartbeat_ms", remote.heartbeat_ms, 10, 600000);
     r.integer("timeout_ms", remote.timeout_ms, 10, 3600000);
     r.integer("requests_in_flight", remote.requests_in_flight, 1, 8);
+    r.boolean("insecure", remote.insecure);
+    // CONFIG.md §3a: whoever reaches a plain listening port and says HELLO first would become the remote.
+    const bool authenticated = remote.tls && !remote.tls->ca_file.empty() && !remote.tls->cert_file.empty() && !remote.tls->key_file.empty();
+    if (remote.role == LinkRole::listen && !remote.address.host.empty() && !is_loopback_host(remote.address.host) && !authenticated &&
+        !remote.insecure)
+        r.error("address", "listening on " + remote.address.host +
+                               ", beyond loopback, needs remote.tls with ca_file, cert_file and key_file (the remote then proves "
+                               "itself with a certificate the CA signed), or remote.insecure: true");
 }
 
 void read_codecs(ObjectReader& r, CodecConfig& c) {
@@ -173,9 +213,12 @@ void read_codecs(ObjectReader& r, CodecConfig& c) {
         bool ok = v->is_array();
         if (ok)
             for (const auto& e : *v) ok = ok && e.is_string() && (e == "background" || e == "unchanged") && seen.insert(e.get<std::string>()).second;
-        if (!ok) return r.error("leave_out", "expected a subset of [\"background\", \"unchanged\"]");
-        c.leave_out_background = seen.count("background") > 0;
-        c.leave_out_unchanged = seen.count("unchanged") > 0;
+        if (!ok) {
+            r.error("leave_out", "expected a subset of [\"background\", \"unchanged\"]");
+        } else {
+            c.leave_out_background = seen.count("background") > 0;
+            c.leave_out_unchanged = seen.count("unchanged") > 0;
+        }
     }
     r.boolean("auto", c.automatic);
     r.number("auto_min_scale", c.auto_min_scale, 0, 1, true);
@@ -206,8 +249,8 @@ void read_scene(ObjectReader& r, SceneConfig& s) {
         bool ok = v->is_array();
         if (ok)
             for (const auto& e : *v) ok = ok && e.is_string() && !e.get<std::string>().empty();
-        if (!ok) return r.error("hide", "expected an array of variant names");
-        s.hide = v->get<std::vector<std::string>>();
+        if (!ok) r.error("hide", "expected an array of variant names");
+        else s.hide = v->get<std::vector<std::string>>();
     }
     r.number("play_fps", s.play_fps, 0, 1000);
 }
@@ -309,7 +352,28 @@ void cross_checks(const ClusterConfig& c, ConfigErrors& errors) {
             errors.push_back({"/nodes/" + std::to_string(i), "node " + std::to_string(c.nodes[i].rank) + " has no screen"});
 }
 
-void read_document(ObjectReader& root, ClusterConfig& c, const fs::path& base) {
+void read_status(ObjectReader& r, StatusConfig& s, const NamedFilesAt& files) {
+    host_port(r, "listen", s.listen);
+    existing_file(r, "token_file", s.token_file, files);
+    if (const json* v = r.raw("allowed_hosts")) {
+        bool ok = v->is_array();
+        if (ok)
+            for (const auto& e : *v) ok = ok && e.is_string() && !e.get<std::string>().empty() && e.get<std::string>().size() <= 253;
+        if (!ok) r.error("allowed_hosts", "expected an array of host names");
+        else s.allowed_hosts = v->get<std::vector<std::string>>();
+    }
+    r.boolean("insecure", s.insecure);
+    if (s.insecure) return;
+    // CONFIG.md §3a: /status and POST /settings drive the cluster; beyond loopback only with the token.
+    if (!s.listen.host.empty() && !is_loopback_host(s.listen.host) && s.token_file.empty())
+        r.error("listen", "serving on " + s.listen.host + ", beyond loopback, needs status.token_file, or status.insecure: true");
+    if (!s.token_file.empty() && files.which == NamedFiles::checked && r.has("token_file")) {
+        std::error_code ec;
+        if (fs::is_regular_file(s.token_file, ec)) check_token_file(r, s.token_file);
+    }
+}
+
+void read_document(ObjectReader& root, ClusterConfig& c, const NamedFilesAt& base) {
     root.require("version");
     root.require("remote");
     root.require("nodes");
@@ -343,7 +407,7 @@ void read_document(ObjectReader& root, ClusterConfig& c, const fs::path& base) {
     root.objects("local_content", [&](ObjectReader& r, std::size_t) {
         LocalContent content;
         r.require("mesh");
-        existing_file(r, "mesh", content.mesh, base);
+        existing_file(r, "mesh", content.mesh, base, FileKind::mesh);
         regular_matrix(r, "to_room", content.to_room);
         if (r.has("color")) {
             Vec3 color{};
@@ -374,8 +438,7 @@ void read_document(ObjectReader& root, ClusterConfig& c, const fs::path& base) {
     });
     {
         ObjectReader r = root.object("status");
-        host_port(r, "listen", c.status.listen);
-        existing_file(r, "token_file", c.status.token_file, base);
+        read_status(r, c.status, base);
     }
 }
 
@@ -385,7 +448,7 @@ json matrix_json(const math::Mat4& m) { return json(std::vector<double>(m.begin(
 
 const char* to_string(Layout layout) { return name_of(layout_names, layout); }
 
-LoadResult parse_config(const json& document, const fs::path& base_dir) {
+LoadResult parse_config(const json& document, const fs::path& base_dir, NamedFiles files) {
     LoadResult result;
     if (!document.is_object()) {
         result.errors.push_back({"", "expected a JSON object"});
@@ -394,7 +457,7 @@ LoadResult parse_config(const json& document, const fs::path& base_dir) {
     ClusterConfig config;
     {
         ObjectReader root(&document, "", result.errors);
-        read_document(root, config, base_dir);
+        read_document(root, config, {base_dir, files});
     }  // unknown keys are reported here
     // Rules between keys only once every key could be read: otherwise one typo reports twice.
     if (result.errors.empty()) cross_checks(config, result.errors);
@@ -402,9 +465,13 @@ LoadResult parse_config(const json& document, const fs::path& base_dir) {
     return result;
 }
 
-LoadResult parse_config(std::string_view text, const fs::path& base_dir) {
+LoadResult parse_config(std::string_view text, const fs::path& base_dir, NamedFiles files) {
     json doc;
     LoadResult refused;
+    if (auto too_deep = json_depth_error(text)) {
+        refused.errors.push_back({"", std::move(*too_deep)});
+        return refused;
+    }
     try {
         doc = json::parse(text.begin(), text.end());
     } catch (const json::parse_error& e) {
@@ -420,12 +487,12 @@ LoadResult parse_config(std::string_view text, const fs::path& base_dir) {
         refused.errors.push_back({"", what});
         return refused;
     }
-    return parse_config(doc, base_dir);
+    return parse_config(doc, base_dir, files);
 }
 
-std::optional<ClusterConfig> load_or_report(const fs::path& file, std::string_view program, int& exit_code) {
+std::optional<ClusterConfig> load_or_report(const fs::path& file, std::string_view program, int& exit_code, NamedFiles files) {
     std::string why;
-    const auto loaded = load_config_file(file, &why);
+    const auto loaded = load_config_file(file, &why, files);
     if (!loaded) {
         std::fprintf(stderr, "%.*s: %s\n", int(program.size()), program.data(), why.c_str());
         exit_code = 1;
@@ -440,7 +507,7 @@ std::optional<ClusterConfig> load_or_report(const fs::path& file, std::string_vi
     return loaded->config;
 }
 
-std::optional<LoadResult> load_config_file(const fs::path& file, std::string* why) {
+std::optional<LoadResult> load_config_file(const fs::path& file, std::string* why, NamedFiles files) {
     std::ifstream in(file, std::ios::binary);
     std::error_code ec;
     if (!in || fs::is_directory(file, ec)) {
@@ -453,7 +520,7 @@ std::optional<LoadResult> load_config_file(const fs::path& file, std::string* wh
         if (why) *why = "cannot read " + file.string();
         return std::nullopt;
     }
-    return parse_config(std::string_view(text.str()), fs::absolute(file).parent_path());
+    return parse_config(std::string_view(text.str()), fs::absolute(file).parent_path(), files);
 }
 
 json to_json(const ClusterConfig& c) {
@@ -479,6 +546,7 @@ json to_json(const ClusterConfig& c) {
     remote["heartbeat_ms"] = c.remote.heartbeat_ms;
     remote["timeout_ms"] = c.remote.timeout_ms;
     remote["requests_in_flight"] = c.remote.requests_in_flight;
+    remote["insecure"] = c.remote.insecure;
     json leave_out = json::array();
     if (c.codecs.leave_out_background) leave_out.push_back("background");
     if (c.codecs.leave_out_unchanged) leave_out.push_back("unchanged");
@@ -559,7 +627,7 @@ json to_json(const ClusterConfig& c) {
         screens.push_back(screen);
     }
     j["screens"] = screens;
-    j["status"] = {{"listen", endpoint(c.status.listen)}};
+    j["status"] = {{"listen", endpoint(c.status.listen)}, {"allowed_hosts", c.status.allowed_hosts}, {"insecure", c.status.insecure}};
     if (!c.status.token_file.empty()) j["status"]["token_file"] = c.status.token_file;
     return j;
 }
@@ -572,6 +640,21 @@ json default_config() {
     // A 3.2 m × 2 m front wall, 1.5 m in front of a viewer standing at the origin.
     c.screens = {ScreenConfig{"front", 1, {1600, 1000}, {-1.6, 0.2, -1.5}, {1.6, 0.2, -1.5}, {-1.6, 2.2, -1.5}, Eye::mono, ""}};
     return to_json(c);
+}
+
+std::vector<std::string> insecure_exposures(const ClusterConfig& c) {
+    std::vector<std::string> out;
+    const RemoteConfig& r = c.remote;
+    const bool mutual_tls = r.tls && !r.tls->ca_file.empty() && !r.tls->cert_file.empty() && !r.tls->key_file.empty();
+    if (r.insecure && r.role == LinkRole::listen && !is_loopback_host(r.address.host) && !mutual_tls)
+        out.push_back("remote.insecure: the link listens on " + r.address.host +
+                      " without mutual TLS: whoever connects and says HELLO first becomes the remote");
+    if (c.status.insecure && !is_loopback_host(c.status.listen.host) && c.status.token_file.empty())
+        out.push_back("status.insecure: the status endpoint serves " + c.status.listen.host +
+                      " without a token: whoever reaches it can read the status and change the settings");
+    else if (c.status.insecure && !c.status.token_file.empty())
+        out.push_back("status.insecure: the token file's length, characters and mode are not checked");
+    return out;
 }
 
 std::string summary(const ClusterConfig& c) {

@@ -1,6 +1,12 @@
 #include "common/net/host_port.hpp"
 
+#include <arpa/inet.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <charconv>
+#include <cstring>
 #include <stdexcept>
 
 namespace hrr {
@@ -19,6 +25,33 @@ HostPort parse_host_port(const std::string& text) {
         throw std::invalid_argument("'" + port + "' in '" + text + "' is not a port number 0..65535");
     hp.port = static_cast<std::uint16_t>(value);
     return hp;
+}
+
+namespace {
+// inet_pton needs a terminated string; a host longer than any address is none.
+bool parse_address(std::string_view host, int family, void* out) {
+    std::array<char, 64> text{};
+    if (host.empty() || host.size() >= text.size()) return false;
+    std::copy(host.begin(), host.end(), text.begin());
+    return inet_pton(family, text.data(), out) == 1;
+}
+}  // namespace
+
+bool is_ip_literal(std::string_view host) {
+    in_addr v4{};
+    in6_addr v6{};
+    return parse_address(host, AF_INET, &v4) || parse_address(host, AF_INET6, &v6);
+}
+
+bool is_loopback_host(std::string_view host) {
+    constexpr std::string_view localhost = "localhost";
+    if (host.size() == localhost.size() &&
+        std::equal(host.begin(), host.end(), localhost.begin(), [](char a, char b) { return std::tolower(static_cast<unsigned char>(a)) == b; }))
+        return true;
+    in_addr v4{};
+    if (parse_address(host, AF_INET, &v4)) return (ntohl(v4.s_addr) >> 24) == 127;
+    in6_addr v6{};
+    return parse_address(host, AF_INET6, &v6) && std::memcmp(&v6, &in6addr_loopback, sizeof v6) == 0;
 }
 
 }  // namespace hrr

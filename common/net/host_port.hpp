@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace hrr {
 
@@ -14,5 +15,11 @@ struct HostPort {
 
 // Throws std::invalid_argument with the reason.
 HostPort parse_host_port(const std::string& text);
+
+// An IPv4 or IPv6 address written as such (no brackets), not a name.
+bool is_ip_literal(std::string_view host);
+// CONFIG.md §3a's loopback: 127.0.0.0/8, ::1 and the name localhost (in any case). Every other
+// address or name, 0.0.0.0 and :: included, reaches beyond this machine.
+bool is_loopback_host(std::string_view host);
 
 }  // namespace hrr

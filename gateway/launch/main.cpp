@@ -31,7 +31,8 @@ const char* usage_text =
     "usage: hrr-launch --config FILE [--local] [--dry-run] [--mpirun PATH] [--log-level LEVEL]\n"
     "  --config FILE      the cluster's JSON config (../shared/CONFIG.md); checked first, as --check-config does\n"
     "  --local            every rank on this machine (mpirun --oversubscribe), nodes[].host ignored\n"
-    "  --dry-run          print the mpirun line and exit\n"
+    "  --dry-run          print the mpirun line and exit (the files the config names are not looked at,\n"
+    "                     as with hrr-gateway --check-config --skip-files)\n"
     "  --mpirun PATH      the mpirun to run (default: mpirun on PATH)\n"
     "  --log-level LEVEL  passed to every rank: trace, debug, info (default), warn, error\n"
     "  -h, --help         this text\n"
@@ -84,7 +85,9 @@ int main(int argc, char** argv) {
         return 2;
     }
     int exit_code = 0;
-    const auto config = config::load_or_report(config_file, "hrr-launch", exit_code);
+    // The head node's process: the keys and the token are checked as rank 0 checks them, unless only the
+    // line is asked for (a config prepared for another machine).
+    const auto config = config::load_or_report(config_file, "hrr-launch", exit_code, dry_run ? config::NamedFiles::skipped : config::NamedFiles::checked);
     if (!config) return exit_code;
 
     std::error_code ec;

@@ -2,8 +2,11 @@
 
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
+#include <openssl/hmac.h>
+#include <openssl/rand.h>
 
 #include <cctype>
+#include <charconv>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -26,6 +29,19 @@ bool equal_ignoring_case(std::string_view a, std::string_view b) {
     return true;
 }
 
+std::string hex(const unsigned char* bytes, std::size_t n) {
+    static constexpr char digits[] = "0123456789abcdef";
+    std::string out;
+    out.reserve(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+        out += digits[bytes[i] >> 4];
+        out += digits[bytes[i] & 15];
+    }
+    return out;
+}
+
+std::int64_t seconds_of(AccessToken::Clock::time_point t) { return std::chrono::duration_cast<std::chrono::seconds>(t.time_since_epoch()).count(); }
+
 }  // namespace
 
 AccessToken AccessToken::from_file(const std::filesystem::path& file) {
@@ -39,11 +55,7 @@ AccessToken AccessToken::from_file(const std::filesystem::path& file) {
 }
 
 AccessToken::AccessToken(std::string_view token) : digest_(digest(token)) {
-    static constexpr char hex[] = "0123456789abcdef";
-    for (unsigned char b : digest_) {
-        cookie_ += hex[b >> 4];
-        cookie_ += hex[b & 15];
-    }
+    if (RAND_bytes(cookie_key_.data(), int(cookie_key_.size())) != 1) throw std::runtime_error("no random bytes for the cookie key");
 }
 
 AccessToken::Digest AccessToken::digest(std::string_view bytes) {
@@ -54,20 +66,42 @@ AccessToken::Digest AccessToken::digest(std::string_view bytes) {
     return d;
 }
 
+AccessToken::Digest AccessToken::mac(std::string_view bytes) const {
+    Digest d{};
+    unsigned int size = 0;
+    if (!HMAC(EVP_sha256(), cookie_key_.data(), int(cookie_key_.size()), reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(),
+              d.data(), &size) ||
+        size != d.size())
+        throw std::runtime_error("HMAC-SHA-256 failed");
+    return d;
+}
+
+std::string AccessToken::cookie_for(std::int64_t expiry_s) const {
+    const std::string expiry = std::to_string(expiry_s);
+    const Digest m = mac(expiry);
+    return expiry + "." + hex(m.data(), m.size());
+}
+
 bool AccessToken::matches(std::string_view candidate) const {
     const Digest d = digest(candidate);
     return CRYPTO_memcmp(d.data(), digest_.data(), d.size()) == 0;
 }
 
-bool AccessToken::matches_authorization(std::string_view header) const {
+Presented AccessToken::judge_authorization(std::string_view header) const {
     header = trimmed(header);
+    if (header.empty()) return Presented::none;
     const auto space = header.find(' ');
-    if (space == std::string_view::npos || !equal_ignoring_case(header.substr(0, space), "bearer")) return false;
-    return matches(trimmed(header.substr(space + 1)));
+    if (space == std::string_view::npos || !equal_ignoring_case(header.substr(0, space), "bearer")) return Presented::wrong;
+    return matches(trimmed(header.substr(space + 1))) ? Presented::right : Presented::wrong;
 }
 
-bool AccessToken::matches_cookie_header(std::string_view header) const {
-    bool found = false;
+Presented AccessToken::judge_cookie_header(std::string_view header, Clock::time_point now) const {
+    Presented verdict = Presented::none;
+    const auto wrong = [&] {
+        if (verdict != Presented::right) verdict = Presented::wrong;
+    };
+    const std::int64_t now_s = seconds_of(now);
+    const std::int64_t lifetime_s = std::chrono::duration_cast<std::chrono::seconds>(cookie_lifetime).count();
     while (!header.empty()) {
         const auto end = header.find(';');
         const std::string_view pair = trimmed(header.substr(0, end));
@@ -75,12 +109,29 @@ bool AccessToken::matches_cookie_header(std::string_view header) const {
         const auto equals = pair.find('=');
         if (equals == std::string_view::npos || pair.substr(0, equals) != cookie_name) continue;
         const std::string_view value = pair.substr(equals + 1);
-        // Every cookie of ours is looked at, each in constant time for its length.
-        found |= value.size() == cookie_.size() && CRYPTO_memcmp(value.data(), cookie_.data(), cookie_.size()) == 0;
+        const auto dot = value.find('.');
+        std::int64_t expiry = 0;
+        const std::string_view digits = value.substr(0, dot);
+        const auto [at, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), expiry);
+        if (dot == std::string_view::npos || ec != std::errc() || at != digits.data() + digits.size()) {
+            wrong();
+            continue;
+        }
+        // Each cookie of ours is compared whole, in constant time for its length.
+        const std::string expected = cookie_for(expiry);
+        const bool made_here = value.size() == expected.size() && CRYPTO_memcmp(value.data(), expected.data(), expected.size()) == 0;
+        if (!made_here) wrong();
+        else if (expiry > now_s && expiry - now_s <= lifetime_s) {
+            verdict = Presented::right;
+        }
     }
-    return found;
+    return verdict;
 }
 
-std::string AccessToken::set_cookie_value() const { return std::string(cookie_name) + "=" + cookie_ + "; HttpOnly; SameSite=Strict; Path=/"; }
+std::string AccessToken::set_cookie_value(Clock::time_point now) const {
+    const auto lifetime_s = std::chrono::duration_cast<std::chrono::seconds>(cookie_lifetime).count();
+    return std::string(cookie_name) + "=" + cookie_for(seconds_of(now) + lifetime_s) +
+           "; HttpOnly; SameSite=Strict; Path=/; Max-Age=" + std::to_string(lifetime_s);
+}
 
 }  // namespace hrr::gateway

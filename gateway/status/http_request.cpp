@@ -16,10 +16,13 @@ HttpReply refusal(const boost::beast::error_code& ec) {
     return {400, "text/plain", "malformed request: " + ec.message() + "\n", {}};
 }
 
-HttpRequest http_request_of(http::request<http::string_body>& request) {
-    return {std::string(request.method_string()),           std::string(request.target()),
-            std::move(request.body()),                      std::string(request[http::field::authorization]),
-            std::string(request[http::field::cookie]),      std::string(request[http::field::content_type])};
+HttpRequest http_request_of(http::request<http::string_body>& request, std::string peer) {
+    HttpRequest r{std::string(request.method_string()),      std::string(request.target()),
+                  std::move(request.body()),                 std::string(request[http::field::authorization]),
+                  std::string(request[http::field::cookie]), std::string(request[http::field::content_type]),
+                  std::nullopt,                              std::move(peer)};
+    if (const auto host = request.find(http::field::host); host != request.end()) r.host = std::string(host->value());
+    return r;
 }
 
 }  // namespace hrr::gateway

@@ -21,7 +21,7 @@ constexpr std::uint64_t max_request_body_bytes = 64 * 1024;
 void limit_request(HttpRequestParser& parser);
 // The reply that refuses a request the parser failed on: 413 over a limit, 400 otherwise.
 HttpReply refusal(const boost::beast::error_code& ec);
-// The parsed request, its body moved out.
-HttpRequest http_request_of(boost::beast::http::request<boost::beast::http::string_body>& request);
+// The parsed request, its body moved out; `peer` the client's address.
+HttpRequest http_request_of(boost::beast::http::request<boost::beast::http::string_body>& request, std::string peer);
 
 }  // namespace hrr::gateway

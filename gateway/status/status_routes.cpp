@@ -1,6 +1,9 @@
 #include "gateway/status/status_routes.hpp"
 
 #include <algorithm>
+#include <cctype>
+
+#include "common/net/host_port.hpp"
 
 namespace hrr::gateway {
 
@@ -48,37 +51,76 @@ std::optional<std::string> query_value(std::string_view query, std::string_view 
     return std::nullopt;
 }
 
+// "Example.org.:9100" → "example.org", "[::1]:80" → "::1"; as CONFIG.md §3 compares status.allowed_hosts.
+std::string comparable_host(std::string_view host) {
+    if (host.starts_with('[')) {
+        const auto close = host.find(']');
+        host = close == std::string_view::npos ? host.substr(1) : host.substr(1, close - 1);
+    } else if (const auto colon = host.find(':'); colon != std::string_view::npos && host.find(':', colon + 1) == std::string_view::npos) {
+        host = host.substr(0, colon);
+    }
+    if (host.ends_with('.')) host.remove_suffix(1);
+    std::string out(host);
+    for (char& c : out) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return out;
+}
+
+Presented stronger(Presented a, Presented b) {
+    if (a == Presented::right || b == Presented::right) return Presented::right;
+    return a == Presented::wrong || b == Presented::wrong ? Presented::wrong : Presented::none;
+}
+
+HttpReply unauthorized(unsigned status, std::string_view why) {
+    HttpReply refused = error_reply(status, why);
+    if (status == 401) refused.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"hrr-gateway\"");
+    if (status == 429) refused.headers.emplace_back("Retry-After", std::to_string(WrongTokenLimiter::window.count()));
+    return refused;
+}
+
 }  // namespace
 
-StatusRoutes::StatusRoutes(StatusContent content, std::optional<AccessToken> token) : content_(std::move(content)), token_(std::move(token)) {}
+bool host_allowed(std::string_view host_header, const std::vector<std::string>& allowed) {
+    const std::string host = comparable_host(host_header);
+    if (host.empty()) return false;
+    if (host == "localhost" || is_ip_literal(host)) return true;
+    return std::any_of(allowed.begin(), allowed.end(), [&](const std::string& name) { return comparable_host(name) == host; });
+}
 
-bool StatusRoutes::authorized(const HttpRequest& r) const {
-    if (!token_) return true;
-    return token_->matches_authorization(r.authorization) || token_->matches_cookie_header(r.cookie);
+StatusRoutes::StatusRoutes(StatusContent content, StatusAccess access)
+    : content_(std::move(content)), access_(std::move(access)), wrong_tokens_(std::make_shared<WrongTokenLimiter>()) {}
+
+Presented StatusRoutes::presented(const HttpRequest& r, std::string_view path, std::string_view query, AccessToken::Clock::time_point now) const {
+    Presented p = stronger(access_.token->judge_authorization(r.authorization), access_.token->judge_cookie_header(r.cookie, now));
+    if (path == "/" && r.method == "GET")
+        if (const auto given = query_value(query, "token")) p = stronger(p, access_.token->matches(*given) ? Presented::right : Presented::wrong);
+    return p;
 }
 
 HttpReply StatusRoutes::operator()(const HttpRequest& r) const {
+    // DNS rebinding: a page elsewhere whose name now points here still sends its own name as Host.
+    if (!r.host || r.host->empty()) return error_reply(400, "a request needs its Host header");
+    if (!host_allowed(*r.host, access_.allowed_hosts))
+        return error_reply(403, "this endpoint answers requests for IP addresses, localhost and status.allowed_hosts, not '" +
+                                    r.host->substr(0, 100) + "'");
     const std::string_view target = r.target;
     const auto question = target.find('?');
     const std::string_view path = target.substr(0, question);
     const std::string_view query = question == std::string_view::npos ? std::string_view{} : target.substr(question + 1);
-    if (token_ && path == "/" && r.method == "GET") {
-        // A browser cannot send a header from its address bar: the token in the query sets a cookie,
-        // and the browser goes on to the page without the token in its address.
-        if (const auto given = query_value(query, "token")) {
-            if (!token_->matches(*given)) {
-                HttpReply refused = error_reply(401, "wrong token");
-                refused.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"hrr-gateway\"");
-                return refused;
-            }
-            return {303, "text/plain", "to /\n", {{"Set-Cookie", token_->set_cookie_value()}, {"Location", "/"}}};
-        }
+    if (!access_.token) return route(r, path);
+
+    const auto now = access_.now();
+    const Presented p = presented(r, path, query, now);
+    if (p != Presented::right) {
+        const bool locked_out = wrong_tokens_->locked_out(r.peer, now);
+        if (p == Presented::wrong) wrong_tokens_->note_wrong(r.peer, now);
+        if (locked_out) return unauthorized(429, "too many wrong tokens from this address: try again in a minute");
+        if (p == Presented::wrong) return unauthorized(401, "wrong token");
+        return unauthorized(401, "this endpoint needs its token: 'Authorization: Bearer <token>', or open /?token=<token>");
     }
-    if (!authorized(r)) {
-        HttpReply refused = error_reply(401, "this endpoint needs its token: 'Authorization: Bearer <token>', or open /?token=<token>");
-        refused.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"hrr-gateway\"");
-        return refused;
-    }
+    // A browser cannot send a header from its address bar: the token in the query sets a cookie,
+    // and the browser goes on to the page without the token in its address.
+    if (path == "/" && r.method == "GET" && query_value(query, "token"))
+        return {303, "text/plain", "to /\n", {{"Set-Cookie", access_.token->set_cookie_value(now)}, {"Location", "/"}}};
     return route(r, path);
 }
 

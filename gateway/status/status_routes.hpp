@@ -2,6 +2,11 @@
 // What the status endpoint answers (CONFIG.md §5), with no I/O: a request in,
 // a reply out, so every route, the token and every refusal is tested without
 // a socket. StatusServer does the HTTP; the gateway supplies the content.
+// Before any route: a Host that is not an IP literal, localhost or one of
+// status.allowed_hosts gets 403 (no Host: 400), so that a page elsewhere
+// cannot reach the endpoint by DNS rebinding; then an address that presented
+// 10 wrong tokens within the minute gets 429; then a request without the
+// token 401.
 //
 //   GET  /                        the live page (GET /?token=T sets the cookie and sends the browser to /)
 //   GET  /status                  JSON
@@ -21,6 +26,7 @@
 #include "gateway/settings_control.hpp"
 #include "gateway/status/access_token.hpp"
 #include "gateway/status/status_server.hpp"
+#include "gateway/status/wrong_token_limiter.hpp"
 
 namespace hrr::gateway {
 
@@ -35,17 +41,31 @@ struct StatusContent {
     std::function<SettingsControl::Outcome(std::string_view body)> post_settings;
 };
 
+// Who may ask: status.token_file's token, status.allowed_hosts, and the clock the cookie's expiry and
+// the wrong tokens' minute are read from (injected by tests).
+struct StatusAccess {
+    std::optional<AccessToken> token;
+    std::vector<std::string> allowed_hosts;
+    std::function<AccessToken::Clock::time_point()> now = [] { return AccessToken::Clock::now(); };
+};
+
+// The Host header's host (port, brackets and a trailing dot removed, lower case) is an IP literal,
+// localhost, or one of `allowed` compared the same way.
+bool host_allowed(std::string_view host_header, const std::vector<std::string>& allowed);
+
 class StatusRoutes {
 public:
-    StatusRoutes(StatusContent content, std::optional<AccessToken> token);
+    StatusRoutes(StatusContent content, StatusAccess access);
     HttpReply operator()(const HttpRequest& request) const;
 
 private:
     HttpReply route(const HttpRequest& request, std::string_view path) const;
-    bool authorized(const HttpRequest& request) const;
+    // The credentials of a request, the ?token= of GET / included.
+    Presented presented(const HttpRequest& request, std::string_view path, std::string_view query, AccessToken::Clock::time_point now) const;
 
     StatusContent content_;
-    std::optional<AccessToken> token_;
+    StatusAccess access_;
+    std::shared_ptr<WrongTokenLimiter> wrong_tokens_;
 };
 
 // The page of GET /: self-contained (no CDN: a head node may have no internet).

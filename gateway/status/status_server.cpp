@@ -7,6 +7,7 @@
 #include <boost/beast/http.hpp>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <list>
 #include <mutex>
@@ -59,6 +60,9 @@ public:
     }
     void start(std::list<std::weak_ptr<HttpSession>>::iterator registered) {
         registered_ = registered;
+        beast::error_code ec;
+        const auto remote = stream_.socket().remote_endpoint(ec);
+        if (!ec) peer_ = remote.address().to_string();
         read();
     }
     // Since when it has been in its present phase (waiting for a request, or writing an answer):
@@ -92,12 +96,13 @@ private:
         if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::operation_aborted) return close();
         if (ec) return send(refusal(ec), false);
         auto& request = parser_->get();
-        HttpRequest r = http_request_of(request);
+        HttpRequest r = http_request_of(request, peer_);
         HttpReply reply;
         try {
             reply = server_->handle(r);
         } catch (const std::exception& e) {  // a fault of one answer never ends the io thread (and the link with it)
-            spdlog::error("status endpoint: {} {}: {}", r.method, r.target.substr(0, 200), e.what());
+            // The path alone: a query may hold the token (GET /?token=), which no log line may show.
+            spdlog::error("status endpoint: {} {}: {}", r.method, r.target.substr(0, std::min<std::size_t>(r.target.find('?'), 200)), e.what());
             reply = HttpReply{500, "text/plain", "internal error\n", {}};
         }
         send(std::move(reply), request.keep_alive());
@@ -130,6 +135,7 @@ private:
     std::atomic<std::int64_t> phase_since_ns_{0};
     std::atomic<bool> evicted_{false};
     std::list<std::weak_ptr<HttpSession>>::iterator registered_;
+    std::string peer_;
 };
 
 }  // namespace

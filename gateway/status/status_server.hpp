@@ -10,6 +10,7 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +22,8 @@ namespace hrr::gateway {
 struct HttpRequest {
     std::string method, target, body;
     std::string authorization, cookie, content_type;  // the headers, empty when absent
+    std::optional<std::string> host;                  // the Host header; nullopt when absent
+    std::string peer;                                 // the client's address, as the socket has it
 };
 
 struct HttpReply {

@@ -32,4 +32,51 @@ fi
 echo '{"version": 1,,}' >"$work/syntax.json"
 "$gateway" --check-config "$work/syntax.json" 2>"$work/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "^/: .* at byte 15" "$work/err" || fail "syntax error: exit $rc, $(cat "$work/err")"
+
+# CONFIG.md §3a, protected mode: each open config is refused with its path, exit 2; marked insecure, accepted.
+open_config() {  # name, JSON merged into the default config
+  python3 - "$work/default.json" "$work/$1.json" "$2" <<'PY'
+import json, sys
+config = json.load(open(sys.argv[1]))
+def merge(a, b):
+    for k, v in b.items():
+        a[k] = merge(a.get(k, {}), v) if isinstance(v, dict) and isinstance(a.get(k), dict) else v
+    return a
+json.dump(merge(config, json.loads(sys.argv[3])), open(sys.argv[2], "w"))
+PY
+}
+printf '0123456789abcdef0123\n' >"$work/token"; chmod 600 "$work/token"
+printf 'short\n' >"$work/short-token"; chmod 600 "$work/short-token"
+printf '0123456789abcdef0123\n' >"$work/shared-token"; chmod 644 "$work/shared-token"
+while IFS='|' read -r name patch pointer; do
+  open_config "$name" "$patch"
+  "$gateway" --check-config "$work/$name.json" >"$work/out" 2>"$work/err"; rc=$?
+  [ $rc -eq 2 ] || fail "$name: exit $rc, not 2 ($(cat "$work/err"))"
+  grep -q "^$pointer: " "$work/err" || fail "$name: no '$pointer:' line in: $(cat "$work/err")"
+  [ "$(wc -l <"$work/err")" -eq 1 ] || fail "$name: more than its one line: $(cat "$work/err")"
+  ! grep -q "0123456789abcdef" "$work/err" || fail "$name: the token is shown: $(cat "$work/err")"
+  insecure=$(echo "$pointer" | cut -d/ -f2)
+  open_config "$name-insecure" "$(python3 -c 'import json,sys; p=json.loads(sys.argv[1]); p.setdefault(sys.argv[2], {})["insecure"]=True; print(json.dumps(p))' "$patch" "$insecure")"
+  "$gateway" --check-config "$work/$name-insecure.json" >"$work/out" 2>"$work/err" || fail "$name with $insecure.insecure: exit $?: $(cat "$work/err")"
+done <<CASES
+status-open|{"status": {"listen": "0.0.0.0:9100"}}|/status/listen
+status-named|{"status": {"listen": "cave-head:9100"}}|/status/listen
+link-plain|{"remote": {"role": "listen", "address": "0.0.0.0:31000"}}|/remote/address
+link-v6|{"remote": {"role": "listen", "address": "[::]:31000"}}|/remote/address
+token-short|{"status": {"listen": "0.0.0.0:9100", "token_file": "$work/short-token"}}|/status/token_file
+token-shared|{"status": {"listen": "0.0.0.0:9100", "token_file": "$work/shared-token"}}|/status/token_file
+CASES
+open_config protected '{"status": {"listen": "0.0.0.0:9100", "token_file": "'"$work"'/token"}}'
+"$gateway" --check-config "$work/protected.json" >/dev/null 2>"$work/err" || fail "a token file of its owner's: exit $?: $(cat "$work/err")"
+# --skip-files: a config whose named files are elsewhere checks; without it, each missing file is a line.
+open_config elsewhere '{"status": {"listen": "0.0.0.0:9100", "token_file": "/nonexistent/token"}}'
+"$gateway" --check-config "$work/elsewhere.json" --skip-files >/dev/null 2>"$work/err" || fail "--skip-files: exit $?: $(cat "$work/err")"
+"$gateway" --check-config "$work/elsewhere.json" >/dev/null 2>"$work/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "^/status/token_file: no such file" "$work/err" || fail "a missing token file: exit $rc, $(cat "$work/err")"
+"$gateway" --skip-files --print-default-config >/dev/null 2>&1; rc=$?
+[ $rc -eq 2 ] || fail "--skip-files without --check-config: exit $rc, not 2"
+# Deeper than 32 levels: one line, before any parse.
+python3 -c 'print("[" * 20000 + "]" * 20000)' >"$work/deep.json"
+"$gateway" --check-config "$work/deep.json" 2>"$work/err"; rc=$?
+[ $rc -eq 2 ] && grep -qx "/: objects and arrays nest deeper than 32 levels at byte 32" "$work/err" || fail "20 000 deep: exit $rc, $(cat "$work/err")"
 echo "gateway config commands: ok"

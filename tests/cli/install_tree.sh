@@ -16,5 +16,5 @@ for p in hrr-gateway hrr-launch hrr-displaynode; do [ -x "$prefix/bin/$p" ] || f
 grep -q "^ExecStart=/usr/local/bin/hrr-launch --config /etc/hrr/cluster.json$" "$prefix/lib/systemd/system/hrr-gateway.service" \
   || grep -q "^ExecStart=$(grep -o 'CMAKE_INSTALL_PREFIX:PATH=.*' "$build/CMakeCache.txt" | cut -d= -f2)/bin/hrr-launch" "$prefix/lib/systemd/system/hrr-gateway.service" \
   || fail "the unit does not run the installed hrr-launch: $(grep ExecStart "$prefix/lib/systemd/system/hrr-gateway.service")"
-"$prefix/bin/hrr-gateway" --check-config "$prefix/share/hrr/config/cave-10+1.json" >/dev/null || fail "the installed CAVE config does not check"
+"$prefix/bin/hrr-gateway" --check-config "$prefix/share/hrr/config/cave-10+1.json" --skip-files >/dev/null || fail "the installed CAVE config does not check"
 echo "install tree: ok"

@@ -3,7 +3,9 @@
 // size the first byte picks, and every request parsed answered by StatusRoutes: the token (on for
 // inputs whose second byte is odd), every route, and POST /settings through a real SettingsControl
 // on a valid config, made anew for each input. The answer must be one of the statuses the endpoint
-// gives (a weak check: the routes give only those; what the target hunts is crashes and hangs).
+// gives, never 500: a handler that throws (a body nested too deep for a recursive step, a value the
+// settings did not expect) is a finding, as are crashes and hangs. The seed corpus holds bodies at
+// and beyond the nesting limit (32 levels), so that mutations start there.
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -36,14 +38,17 @@ StatusContent content(SettingsControl& settings) {
             [&settings](std::string_view body) { return settings.post(body); }};
 }
 
-const std::set<unsigned> statuses{200, 303, 400, 401, 404, 405, 413, 415, 500};
+const std::set<unsigned> statuses{200, 303, 400, 401, 403, 404, 405, 413, 415, 429};
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size < 2) return 0;
     SettingsControl settings(running_config(), "/nonexistent-fuzz.json", [](const config::ClusterConfig&) { return std::string("nothing"); });
-    const StatusRoutes routes(content(settings), data[1] & 1 ? std::optional(AccessToken("fuzz token")) : std::nullopt);
+    // A fixed clock: one input's outcome must not depend on when it runs.
+    const StatusRoutes routes(content(settings), StatusAccess{data[1] & 1 ? std::optional(AccessToken("fuzz token 0123456789")) : std::nullopt,
+                                                              {"h"},  // the seed corpus names Host: h
+                                                              [] { return AccessToken::Clock::time_point(std::chrono::hours(1000)); }});
     const std::size_t chunk = 1 + data[0] % 128;
     std::span<const std::uint8_t> rest(data + 2, size - 2);
     while (!rest.empty()) {  // requests one after another, as on a kept-alive connection
@@ -84,13 +89,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             parser.put_eof(ec);
             if (ec || !parser.is_done()) return 0;
         }
-        HttpRequest request = http_request_of(parser.get());
-        HttpReply reply;
-        try {
-            reply = routes(request);
-        } catch (const std::exception&) {
-            reply.status = 500;  // as the server answers a handler's fault
-        }
+        HttpRequest request = http_request_of(parser.get(), "192.0.2.7");
+        // A handler that throws is answered 500 by the server: here it is a finding, and libFuzzer reports it.
+        const HttpReply reply = routes(request);
         if (!statuses.count(reply.status)) std::abort();
         if (!parser.keep_alive()) return 0;
     }

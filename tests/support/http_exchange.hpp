@@ -23,7 +23,7 @@ inline std::string http_exchange(std::uint16_t port, const std::string& request)
 
 // The body of GET `target` (empty when the reply has none).
 inline std::string http_get_body(std::uint16_t port, const std::string& target) {
-    const std::string reply = http_exchange(port, "GET " + target + " HTTP/1.1\r\nHost: test\r\nConnection: close\r\n\r\n");
+    const std::string reply = http_exchange(port, "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     const auto body = reply.find("\r\n\r\n");
     return body == std::string::npos ? std::string() : reply.substr(body + 4);
 }

@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include "common/config/config_loader.hpp"
+#include "common/config/json_depth.hpp"
+#include "common/net/host_port.hpp"
 
 using namespace hrr::config;
 using nlohmann::json;
@@ -77,6 +79,14 @@ const BrokenCase broken_cases[] = {
     {"status listen", R"({"status": {"listen": "9100"}})", "/status/listen", "HOST:PORT"},
     {"token file missing", R"({"status": {"token_file": "/nonexistent/token"}})", "/status/token_file", "no such file"},
     {"no nodes", R"({"nodes": []})", "/nodes", "at least one node"},
+    // CONFIG.md §3a: open to the network without authentication.
+    {"status on every address, no token", R"({"status": {"listen": "0.0.0.0:9100"}})", "/status/listen", "needs status.token_file"},
+    {"status on a host name, no token", R"({"status": {"listen": "head.example:9100"}})", "/status/listen", "or status.insecure: true"},
+    {"status on v6 any, no token", R"({"status": {"listen": "[::]:9100"}})", "/status/listen", "beyond loopback"},
+    {"plain listen on every address", R"({"remote": {"role": "listen", "address": "0.0.0.0:31000"}})", "/remote/address", "ca_file, cert_file and key_file"},
+    {"listen on a host name", R"({"remote": {"role": "listen", "address": "head.example:31000"}})", "/remote/address", "remote.insecure"},
+    {"allowed hosts not names", R"({"status": {"allowed_hosts": ["ok", 3]}})", "/status/allowed_hosts", "array of host names"},
+    {"insecure not a boolean", R"({"status": {"insecure": "yes"}})", "/status/insecure", "true or false"},
     {"no screens", R"({"screens": []})", "/screens", "at least one screen"},
 };
 
@@ -204,4 +214,163 @@ TEST(Config, NearestNameSuggestsOnlyCloseKeys) {
     EXPECT_EQ(nearest_name("adress", {"role", "address", "tls"}), "address");
     EXPECT_EQ(nearest_name("frobnicate", {"role", "address", "tls"}), std::nullopt);
     EXPECT_EQ(json_pointer_token("a/b~c"), "a~1b~0c");
+}
+
+TEST(Config, LoopbackIsOneHundredTwentySevenSlashEightColonColonOneAndLocalhost) {
+    for (const char* host : {"127.0.0.1", "127.255.0.9", "::1", "localhost", "LocalHost"}) EXPECT_TRUE(hrr::is_loopback_host(host)) << host;
+    for (const char* host : {"0.0.0.0", "::", "10.0.0.1", "128.0.0.1", "head.example", "localhost.example", "::ffff:127.0.0.1", ""})
+        EXPECT_FALSE(hrr::is_loopback_host(host)) << host;
+    EXPECT_TRUE(hrr::is_ip_literal("192.0.2.1"));
+    EXPECT_TRUE(hrr::is_ip_literal("fe80::1"));
+    EXPECT_FALSE(hrr::is_ip_literal("[::1]")) << "brackets belong to the endpoint, not the address";
+    EXPECT_FALSE(hrr::is_ip_literal("cave01"));
+}
+
+TEST(Config, WhatOpensTheClusterIsAllowedWhenMarkedInsecureAndOnLoopback) {
+    for (const char* patch : {R"({"status": {"listen": "0.0.0.0:9100", "insecure": true}})",
+                              R"({"status": {"listen": "127.0.0.2:9100"}})",
+                              R"({"status": {"listen": "localhost:9100"}})",
+                              R"({"status": {"listen": "[::1]:9100"}})",
+                              R"({"remote": {"role": "listen", "address": "0.0.0.0:31000", "insecure": true}})",
+                              R"({"remote": {"role": "listen", "address": "127.0.0.1:31000"}})",
+                              R"({"remote": {"role": "connect", "address": "render.example:31000"}})"}) {
+        json j = valid();
+        j.merge_patch(json::parse(patch));
+        EXPECT_TRUE(errors_of(j).empty()) << patch << "\n" << all_lines(errors_of(j));
+    }
+    json open = valid();
+    open.merge_patch(json::parse(R"({"status": {"listen": "0.0.0.0:9100", "insecure": true}, "remote": {"role": "listen", "address": "0.0.0.0:1", "insecure": true}})"));
+    const auto c = parse_config(open, fs::temp_directory_path()).config;
+    ASSERT_TRUE(c);
+    EXPECT_EQ(insecure_exposures(*c).size(), 2u) << "each insecure key that lets something through says so at start";
+    EXPECT_TRUE(insecure_exposures(*parse_config(valid(), fs::temp_directory_path()).config).empty());
+}
+
+// A directory of TLS files and a token, for the checks that look at named files.
+struct NamedFilesDir {
+    fs::path dir = fs::temp_directory_path() / ("hrr-protected-" + std::to_string(::getpid()));
+    NamedFilesDir() {
+        fs::create_directories(dir);
+        for (const char* name : {"ca.pem", "gateway.pem", "gateway.key"}) std::ofstream(dir / name) << "not read by the loader";
+        token("0123456789abcdef0123", fs::perms::owner_read | fs::perms::owner_write);
+    }
+    ~NamedFilesDir() { fs::remove_all(dir); }
+    void token(const std::string& content, fs::perms mode) {
+        fs::remove(dir / "token");
+        std::ofstream(dir / "token") << content;
+        fs::permissions(dir / "token", mode);
+    }
+    ConfigErrors errors(const char* patch, NamedFiles files = NamedFiles::checked) const {
+        json j = valid();
+        j.merge_patch(json::parse(patch));
+        return parse_config(j, dir, files).errors;
+    }
+};
+
+TEST(Config, AListeningLinkBeyondLoopbackNeedsMutualTls) {
+    NamedFilesDir files;
+    EXPECT_TRUE(files.errors(R"({"remote": {"role": "listen", "address": "0.0.0.0:31000",
+                                            "tls": {"ca_file": "ca.pem", "cert_file": "gateway.pem", "key_file": "gateway.key"}}})").empty());
+    const auto server_only = files.errors(R"({"remote": {"role": "listen", "address": "0.0.0.0:31000",
+                                                         "tls": {"ca_file": "ca.pem"}}})");
+    ASSERT_EQ(server_only.size(), 1u) << all_lines(server_only);
+    EXPECT_EQ(server_only[0].pointer, "/remote/address");
+}
+
+TEST(Config, TheTokenMustBeLongPrintableAndReadableByItsOwnerAlone) {
+    NamedFilesDir files;
+    const char* protected_endpoint = R"({"status": {"listen": "0.0.0.0:9100", "token_file": "token"}})";
+    EXPECT_TRUE(files.errors(protected_endpoint).empty()) << all_lines(files.errors(protected_endpoint));
+    const auto owner = fs::perms::owner_read | fs::perms::owner_write;
+    const struct {
+        const char* content;
+        fs::perms mode;
+        const char* reason;
+    } weak[] = {
+        {"short-token\n", owner, "at least 16 characters (it has 11)"},
+        {"0123456789abcdef\x01", owner, "printable ASCII"},
+        {"0123456789abcdef\xc3\xa9", owner, "printable ASCII"},
+        {"0123456789abcdef0123", owner | fs::perms::group_read, "readable by group or others"},
+        {"0123456789abcdef0123", owner | fs::perms::others_read, "readable by group or others"},
+    };
+    for (const auto& w : weak) {
+        files.token(w.content, w.mode);
+        const auto errors = files.errors(protected_endpoint);
+        ASSERT_EQ(errors.size(), 1u) << w.reason << "\n" << all_lines(errors);
+        EXPECT_EQ(errors[0].pointer, "/status/token_file");
+        EXPECT_NE(errors[0].reason.find(w.reason), std::string::npos) << errors[0].reason;
+        EXPECT_FALSE(errors[0].reason.find("0123456789") != std::string::npos) << "the token is never shown";
+        // The nodes and --skip-files do not read it; insecure lets it through.
+        EXPECT_TRUE(files.errors(protected_endpoint, NamedFiles::meshes_only).empty()) << w.reason;
+        EXPECT_TRUE(files.errors(protected_endpoint, NamedFiles::skipped).empty()) << w.reason;
+        EXPECT_TRUE(files.errors(R"({"status": {"listen": "0.0.0.0:9100", "token_file": "token", "insecure": true}})").empty()) << w.reason;
+    }
+    // Surrounding whitespace is not part of the token: 16 characters inside it are enough.
+    files.token("  0123456789abcdef \n", owner);
+    EXPECT_TRUE(files.errors(protected_endpoint).empty());
+    // Followed through a link (whose own mode is 0777 on Linux): the mode that counts is the token's.
+    fs::create_symlink(files.dir / "token", files.dir / "token-link");
+    const char* through_link = R"({"status": {"listen": "0.0.0.0:9100", "token_file": "token-link"}})";
+    files.token("0123456789abcdef0123", owner);
+    EXPECT_TRUE(files.errors(through_link).empty()) << all_lines(files.errors(through_link));
+    files.token("0123456789abcdef0123", owner | fs::perms::group_read);
+    EXPECT_EQ(files.errors(through_link).size(), 1u);
+}
+
+TEST(Config, SkipFilesChecksEverythingButTheNamedFiles) {
+    const char* patch = R"({"remote": {"role": "listen", "address": "0.0.0.0:31000",
+                                       "tls": {"ca_file": "/nonexistent/ca.pem", "cert_file": "/nonexistent/c.pem", "key_file": "/nonexistent/k.pem"}},
+                            "status": {"listen": "0.0.0.0:9100", "token_file": "/nonexistent/token"},
+                            "local_content": [{"mesh": "/nonexistent/wand.obj"}]})";
+    json j = valid();
+    j.merge_patch(json::parse(patch));
+    EXPECT_EQ(parse_config(j, fs::temp_directory_path(), NamedFiles::checked).errors.size(), 5u);
+    EXPECT_TRUE(parse_config(j, fs::temp_directory_path(), NamedFiles::skipped).errors.empty());
+    const auto node = parse_config(j, fs::temp_directory_path(), NamedFiles::meshes_only).errors;
+    ASSERT_EQ(node.size(), 1u) << "a node loads its meshes, and needs neither the keys nor the token: " << all_lines(node);
+    EXPECT_EQ(node[0].pointer, "/local_content/0/mesh");
+    // What the files do not decide is checked all the same.
+    j["status"].erase("token_file");
+    EXPECT_EQ(parse_config(j, fs::temp_directory_path(), NamedFiles::skipped).errors.size(), 1u);
+}
+
+TEST(Config, TheServersNameDefaultsToTheHostItDials) {
+    NamedFilesDir files;
+    json j = valid();
+    j["remote"] = {{"role", "connect"}, {"address", "render.example:31000"}, {"tls", {{"ca_file", "ca.pem"}}}};
+    auto c = parse_config(j, files.dir).config;
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->remote.tls->server_name, "render.example");
+    j["remote"]["address"] = "[fd00::7]:31000";
+    EXPECT_EQ(parse_config(j, files.dir).config->remote.tls->server_name, "fd00::7") << "an address is matched as an address";
+    j["remote"]["tls"]["server_name"] = "render-1.example";
+    EXPECT_EQ(parse_config(j, files.dir).config->remote.tls->server_name, "render-1.example");
+}
+
+TEST(Config, NestingBeyondThirtyTwoLevelsIsRefusedBeforeItIsParsed) {
+    const auto nested = [](int levels) {  // {"scene": {"hide": [[…]]}}: the outermost object is level 1
+        return R"({"scene": {"hide": )" + std::string(levels - 2, '[') + std::string(levels - 2, ']') + "}}";
+    };
+    EXPECT_EQ(hrr::config::json_too_deep_at(nested(32)), std::nullopt);
+    EXPECT_EQ(hrr::config::json_too_deep_at(nested(33)), std::optional<std::size_t>(19 + 30));
+    EXPECT_EQ(hrr::config::json_too_deep_at(R"({"a": "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[\"[[[[[["})"), std::nullopt) << "brackets in strings";
+    const std::string deep = std::string(20000, '[') + std::string(20000, ']');
+    const auto result = parse_config(std::string_view(deep), fs::temp_directory_path());
+    ASSERT_EQ(result.errors.size(), 1u);
+    EXPECT_EQ(result.errors[0].line(), "/: objects and arrays nest deeper than 32 levels at byte 32");
+    const std::string objects = [] {
+        std::string s;
+        for (int i = 0; i < 10000; ++i) s += R"({"a":)";
+        return s + "1" + std::string(10000, '}');
+    }();
+    EXPECT_EQ(parse_config(std::string_view(objects), fs::temp_directory_path()).errors.size(), 1u);
+}
+
+TEST(Config, AnInvalidValueIsTheOnlyLineItCauses) {
+    for (const char* patch : {R"({"scene": {"hide": "rider", "play_fps": 2}})", R"({"codecs": {"leave_out": ["sky"], "auto": true}})"}) {
+        json j = valid();
+        j.merge_patch(json::parse(patch));
+        const auto errors = errors_of(j);
+        EXPECT_EQ(errors.size(), 1u) << patch << "\n" << all_lines(errors);
+    }
 }

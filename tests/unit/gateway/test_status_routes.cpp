@@ -35,8 +35,10 @@ struct Routes {
                                  return std::string("views");
                              }};
     std::shared_ptr<const std::vector<std::uint8_t>> front_png;
+    AccessToken::Clock::time_point now{std::chrono::hours(100)};  // the routes' clock: tests move it
+    std::string peer = "192.0.2.10";
     StatusRoutes routes;
-    explicit Routes(std::optional<AccessToken> token = std::nullopt)
+    explicit Routes(std::optional<AccessToken> token = std::nullopt, std::vector<std::string> allowed_hosts = {})
         : routes(
               StatusContent{[] { return json{{"uptime_s", 1.5}}; },
                             [] { return std::string("hrr_uptime_seconds 1.5\n"); },
@@ -44,13 +46,14 @@ struct Routes {
                             [this](const std::string& screen) { return screen == "front" ? front_png : nullptr; },
                             [this] { return settings.effective(); },
                             [this](std::string_view body) { return settings.post(body); }},
-              std::move(token)) {}
+              StatusAccess{std::move(token), std::move(allowed_hosts), [this] { return now; }}) {}
     HttpReply get(const std::string& target, const std::string& authorization = "", const std::string& cookie = "") {
-        return routes({"GET", target, "", authorization, cookie, ""});
+        return routes({"GET", target, "", authorization, cookie, "", "127.0.0.1:9100", peer});
     }
+    HttpReply get_for_host(std::optional<std::string> host) { return routes({"GET", "/status", "", "", "", "", std::move(host), peer}); }
     HttpReply post(const std::string& target, const std::string& body, const std::string& authorization = "",
                    const std::string& content_type = "application/json") {
-        return routes({"POST", target, body, authorization, "", content_type});
+        return routes({"POST", target, body, authorization, "", content_type, "localhost:9100", peer});
     }
 };
 
@@ -92,6 +95,7 @@ TEST(StatusRoutes, SnapshotsAreKnownScreensWithAnImage) {
 TEST(StatusRoutes, ATokenGuardsEveryPathByHeaderOrCookie) {
     Routes r{AccessToken("s3cret token")};
     for (const char* path : {"/", "/status", "/metrics", "/settings", "/snapshot/front.png"}) {
+        r.now += std::chrono::minutes(1);  // the wrong tokens of one path alone in their minute: none is locked out here
         EXPECT_EQ(r.get(path).status, 401u) << path;
         EXPECT_EQ(r.get(path, "Bearer wrong").status, 401u) << path;
         EXPECT_EQ(r.get(path, "Bearer s3cret").status, 401u) << "a prefix is not the token: " << path;
@@ -111,7 +115,8 @@ TEST(StatusRoutes, ATokenGuardsEveryPathByHeaderOrCookie) {
     const std::string cookie = header(handover, "Set-Cookie");
     EXPECT_NE(cookie.find("HttpOnly"), std::string::npos);
     EXPECT_NE(cookie.find("SameSite=Strict"), std::string::npos);
-    EXPECT_EQ(cookie.find("s3cret"), std::string::npos) << "the cookie holds a digest, not the token";
+    EXPECT_EQ(cookie.find("s3cret"), std::string::npos) << "the cookie holds an HMAC of its expiry, not the token";
+    EXPECT_NE(cookie.find("Max-Age=43200"), std::string::npos);
     const std::string pair = cookie.substr(0, cookie.find(';'));
     EXPECT_EQ(r.get("/status", "", pair).status, 200u);
     EXPECT_EQ(r.get("/status", "", "theme=dark; " + pair).status, 200u);
@@ -189,4 +194,107 @@ TEST(StatusRoutes, PostSettingsRefusesWhatIsNotARunTimeSettingOrNotValid) {
     EXPECT_EQ(errors("{not json").front(), "/: the body is not JSON");
     EXPECT_TRUE(r.applied.empty()) << "a refused patch changes nothing";
     EXPECT_EQ(json::parse(r.get("/settings").body)["codecs"]["jpeg_quality"], 90);
+}
+
+TEST(StatusRoutes, AHostThatIsNotAnAddressLocalhostOrAllowedIsRefusedBeforeAnythingElse) {
+    Routes r{AccessToken("s3cret token 0123"), {"Head.Example.", "cave-head"}};
+    const auto status_for = [&](std::optional<std::string> host) { return r.get_for_host(std::move(host)).status; };
+    // Without the token these reach the token check (401); a foreign name never gets that far.
+    for (const char* host : {"127.0.0.1", "127.0.0.1:9100", "localhost", "LOCALHOST:80", "localhost.", "[::1]:9100", "[fe80::1]",
+                             "192.0.2.1", "head.example", "HEAD.EXAMPLE:9100", "head.example.", "cave-head:9100"})
+        EXPECT_EQ(status_for(host), 401u) << host;
+    for (const char* host : {"evil.example", "evil.example:9100", "head.example.evil", "localhost.evil", "cave-head2", "[evil]", ":9100"})
+        EXPECT_EQ(status_for(host), 403u) << host;
+    EXPECT_EQ(status_for(std::nullopt), 400u);
+    EXPECT_EQ(status_for(""), 400u);
+    // And without a token, a listed or literal host gets its answer.
+    Routes open{std::nullopt, {"cave-head"}};
+    EXPECT_EQ(open.get_for_host("127.0.0.1").status, 200u);
+    EXPECT_EQ(open.get_for_host("localhost:9100").status, 200u);
+    EXPECT_EQ(open.get_for_host("cave-head").status, 200u);
+    EXPECT_EQ(open.get_for_host("rebound.example").status, 403u) << "DNS rebinding: the page's own name";
+}
+
+TEST(StatusRoutes, TenWrongTokensInAMinuteLockAnAddressOutUntilTheRightOneOrTheMinuteHasPassed) {
+    Routes r{AccessToken("s3cret token 0123")};
+    for (int i = 0; i < 10; ++i) {
+        EXPECT_EQ(r.get("/status", "Bearer guess" + std::to_string(i)).status, 401u) << i;
+        r.now += std::chrono::seconds(5);
+    }
+    EXPECT_EQ(r.get("/status", "Bearer guess10").status, 429u) << "the 11th";
+    EXPECT_EQ(r.get("/status").status, 429u) << "no token from a locked-out address";
+    EXPECT_EQ(r.get("/?token=guess").status, 429u) << "the address bar counts as a try";
+    EXPECT_EQ(r.get("/status", "Bearer s3cret token 0123").status, 200u) << "the right token always passes";
+    // Another address is not held up by this one.
+    r.peer = "192.0.2.11";
+    EXPECT_EQ(r.get("/status", "Bearer guess").status, 401u);
+    EXPECT_EQ(r.get("/status").status, 401u);
+    // A minute after the tries, the first address may try again.
+    r.peer = "192.0.2.10";
+    r.now += std::chrono::seconds(61);
+    EXPECT_EQ(r.get("/status").status, 401u);
+    EXPECT_EQ(r.get("/status", "Bearer guess").status, 401u);
+    // Requests without any token are not tries: they never lock an address out.
+    for (int i = 0; i < 50; ++i) ASSERT_EQ(r.get("/metrics").status, 401u) << i;
+}
+
+TEST(StatusRoutes, TheCookieIsAnHmacOfItsExpiryValidTwelveHoursUnderThisGatewaysKey) {
+    Routes r{AccessToken("s3cret token 0123")};
+    const std::string set_cookie = header(r.get("/?token=s3cret%20token%200123"), "Set-Cookie");
+    const std::string cookie = set_cookie.substr(0, set_cookie.find(';'));
+    EXPECT_EQ(r.get("/status", "", cookie).status, 200u);
+    r.now += std::chrono::hours(12) - std::chrono::seconds(1);
+    EXPECT_EQ(r.get("/status", "", cookie).status, 200u) << "valid for 12 h";
+    r.now += std::chrono::seconds(1);
+    EXPECT_EQ(r.get("/status", "", cookie).status, 401u) << "expired";
+    // Another gateway (or this one restarted) made another key: the same token, a cookie worth nothing there.
+    Routes restarted{AccessToken("s3cret token 0123")};
+    restarted.now = r.now - std::chrono::hours(1);
+    EXPECT_EQ(restarted.get("/status", "", cookie).status, 401u);
+    // A forged expiry does not carry the HMAC of its own.
+    const auto dot = cookie.find('.');
+    const std::string forged = "hrr_token=99999999999" + cookie.substr(dot);
+    EXPECT_EQ(r.get("/status", "", forged).status, 401u);
+    // An expiry beyond 12 h from now cannot be made here; one that claims it is refused all the same.
+    EXPECT_EQ(r.get("/status", "", "hrr_token=abc.def").status, 401u);
+}
+
+TEST(StatusRoutes, APostNestedTwentyThousandDeepIsRefusedAndNothingChanges) {
+    Routes r;
+    const std::string arrays = std::string(20000, '[') + std::string(20000, ']');
+    std::string objects;
+    for (int i = 0; i < 10000; ++i) objects += R"({"codecs":)";
+    objects += "1" + std::string(10000, '}');
+    for (const std::string& body : {arrays, objects, R"({"scene": {"hide": )" + std::string(31, '[') + std::string(31, ']') + "}}"}) {
+        const HttpReply reply = r.post("/settings", body);
+        EXPECT_EQ(reply.status, 400u);
+        const auto errors = json::parse(reply.body).at("errors");
+        ASSERT_EQ(errors.size(), 1u) << reply.body;
+        EXPECT_NE(errors[0].get<std::string>().find("nest deeper than 32 levels"), std::string::npos) << errors[0];
+    }
+    // 32 levels are allowed (then refused for what they say, not for their depth).
+    const HttpReply at_limit = r.post("/settings", R"({"scene": {"hide": )" + std::string(30, '[') + std::string(30, ']') + "}}");
+    EXPECT_EQ(at_limit.status, 400u);
+    EXPECT_EQ(at_limit.body.find("nest deeper"), std::string::npos) << at_limit.body;
+    EXPECT_TRUE(r.applied.empty());
+}
+
+TEST(StatusRoutes, AnInvalidSettingIsTheOnlyErrorLine) {
+    Routes r;
+    const HttpReply reply = r.post("/settings", R"({"scene": {"hide": "rider"}})");
+    ASSERT_EQ(reply.status, 400u);
+    EXPECT_EQ(json::parse(reply.body).at("errors"), json::array({"/scene/hide: expected an array of variant names"}));
+}
+
+TEST(WrongTokenLimiter, RemembersABoundedNumberOfAddresses) {
+    WrongTokenLimiter limiter;
+    const AccessToken::Clock::time_point t0{std::chrono::hours(1)};
+    for (std::size_t i = 0; i < 10; ++i) limiter.note_wrong("198.51.100.1", t0);
+    for (std::size_t i = 0; i < 3 * WrongTokenLimiter::max_addresses; ++i)
+        limiter.note_wrong("203.0.113." + std::to_string(i), t0 + std::chrono::milliseconds(i));
+    EXPECT_LE(limiter.addresses(), WrongTokenLimiter::max_addresses);
+    EXPECT_FALSE(limiter.locked_out("203.0.113.0", t0)) << "one try is not ten";
+    // Past the minute, everything is forgotten when room is needed.
+    limiter.note_wrong("192.0.2.99", t0 + std::chrono::minutes(5));
+    EXPECT_EQ(limiter.addresses(), 1u);
 }
