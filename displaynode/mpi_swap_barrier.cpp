@@ -16,18 +16,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void combine_rounds(void* in, void* inout, int* count, MPI_Datatype*) {
-    const auto* a = static_cast<const std::uint64_t*>(in);
-    auto* b = static_cast<std::uint64_t*>(inout);
-    for (int i = 0; i < *count; ++i, a += 5, b += 5) {
-        const FrameWindow c = combine({a[0], a[1]}, {b[0], b[1]});
-        b[0] = c.top;
-        b[1] = c.mask;
-        b[2] = std::min(a[2], b[2]);
-        b[3] = std::max(a[3], b[3]);
-        b[4] = a[4] | b[4];
-    }
-}
+// One message tag for every round: MPI never lets two messages between the same pair overtake each
+// other, so the k-th receive posted for a node takes its k-th round.
+constexpr int round_tag = 7;
 
 std::uint64_t realtime_ns() {
     return std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
@@ -36,21 +27,17 @@ std::uint64_t realtime_ns() {
 }  // namespace
 
 MpiSwapBarrier::MpiSwapBarrier(MPI_Comm display_nodes) : comm_(display_nodes) {
-    MPI_Type_contiguous(5, MPI_UINT64_T, &window_type_);
-    MPI_Type_commit(&window_type_);
-    MPI_Op_create(&combine_rounds, /*commute=*/1, &combine_op_);
+    MPI_Comm_rank(comm_, &rank_);
+    MPI_Comm_size(comm_, &size_);
 }
 
 MpiSwapBarrier::~MpiSwapBarrier() {
     if (!rounds_.empty()) {
         // Rounds that never finished (finish() was not called, or a node is gone): MPI may still write
-        // their buffers and use the op, so neither is freed. A collective cannot be cancelled.
+        // their buffers, so they are not freed. A receive could be cancelled, a send not.
         static auto* const kept_for_mpi = new std::vector<std::deque<Round>>;
         kept_for_mpi->push_back(std::move(rounds_));
-        return;
     }
-    MPI_Op_free(&combine_op_);
-    MPI_Type_free(&window_type_);
 }
 
 bool MpiSwapBarrier::test_in_order() {
@@ -58,11 +45,22 @@ bool MpiSwapBarrier::test_in_order() {
     for (Round& r : rounds_) {
         if (r.done) continue;
         int done = 0;
-        MPI_Test(&r.request, &done, MPI_STATUS_IGNORE);
+        MPI_Testall(int(r.requests.size()), r.requests.data(), &done, MPI_STATUSES_IGNORE);
         r.done = done != 0;
         if (!r.done) return false;
     }
     return true;
+}
+
+std::array<std::uint64_t, MpiSwapBarrier::words> MpiSwapBarrier::combined(const Round& round) const {
+    std::array<std::uint64_t, words> all;
+    std::copy(std::begin(round.mine), std::end(round.mine), all.begin());
+    for (std::size_t at = 0; at < round.theirs.size(); at += words) {
+        const std::uint64_t* b = round.theirs.data() + at;
+        const FrameWindow c = combine({all[0], all[1]}, {b[0], b[1]});
+        all = {c.top, c.mask, std::min(all[2], b[2]), std::max(all[3], b[3]), all[4] | b[4]};
+    }
+    return all;
 }
 
 std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::chrono::milliseconds timeout) {
@@ -82,11 +80,25 @@ std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::ch
     round.mine[1] = mine.mask;
     round.mine[2] = round.mine[3] = now;
     round.mine[4] = someone_behind ? 1 : 0;
-    MPI_Iallreduce(round.mine, round.all, 1, window_type_, combine_op_, comm_, &round.request);
+    const auto others = std::size_t(size_ - 1);
+    round.theirs.resize(others * words);
+    round.requests.resize(2 * others, MPI_REQUEST_NULL);
+    // Receives first, so that a part that comes at once finds its place waiting.
+    for (int node = 0, other = 0; node < size_; ++node) {
+        if (node == rank_) continue;
+        MPI_Irecv(round.theirs.data() + std::size_t(other) * words, words, MPI_UINT64_T, node, round_tag, comm_, &round.requests[std::size_t(other)]);
+        ++other;
+    }
+    for (int node = 0, other = 0; node < size_; ++node) {
+        if (node == rank_) continue;
+        MPI_Isend(round.mine, words, MPI_UINT64_T, node, round_tag, comm_, &round.requests[others + std::size_t(other)]);
+        ++other;
+    }
     const auto deadline = posting + (someone_behind ? wait_while_behind(timeout) : timeout);
-    mpi::IdleBackoff backoff(16, std::chrono::microseconds(0));  // five words: no pieces to keep moving
+    mpi::IdleBackoff backoff(16, std::chrono::microseconds(0));  // five words a node: no pieces to keep moving
     const auto answer = [&] {
-        const SwapRound result = swap_round({round.all[0], round.all[1]}, round.all[2], round.all[3], now, timeout, round.all[4] != 0);
+        const auto all = combined(round);
+        const SwapRound result = swap_round({all[0], all[1]}, all[2], all[3], now, timeout, all[4] != 0);
         rounds_.clear();  // this one and every older one are done
         return result;
     };
@@ -97,9 +109,10 @@ std::optional<SwapRound> MpiSwapBarrier::arrive(const FrameWindow& mine, std::ch
         if (pause.count() == 0) continue;
         if (const auto at = Clock::now(); at >= deadline) {
             // Woken well past the deadline (its sleep ends on it): this process was not running, stopped or
-            // starved of a core, after it had arrived in time. The others may have had their answer meanwhile
-            // and switched on it; it is here, some tests away (MPI moves a collective on only inside its
-            // calls), and this node takes it too rather than keep another frame than theirs.
+            // starved of a core, after it had arrived in time. Its part reached the others when it posted it,
+            // so they may have had their answer meanwhile and switched on it; theirs are here, some tests away
+            // (MPI moves messages on only inside its calls), and this node takes the answer too rather than
+            // keep another frame than theirs.
             // (Not where a node was behind when this round began: it cannot have ended, and the nodes waiting
             // on a stalled one must keep their rate.)
             if (!someone_behind && at - deadline >= std::chrono::milliseconds(1))

@@ -1,17 +1,28 @@
 #pragma once
-// The swap barrier over MPI (swap_barrier.hpp): one non-blocking allreduce a
-// tick on the display nodes' own communicator (the gateway is not in it) of
-// each node's frame window and arrival time (CLOCK_REALTIME, which the
-// cluster's clocks keep within far less than a timeout), combined by a
-// user-defined operation, waited for without spinning a core. A round that
-// some node is late for stays outstanding and finishes when that node arrives;
-// at most max_rounds_behind may be outstanding, beyond which a node is taken as gone. Before
-// MPI ends, finish() lets the outstanding rounds end; what cannot end is left
-// to the process, on purpose. Called on the node's one MPI thread.
+// The swap barrier over MPI (swap_barrier.hpp): a tick's round is every node
+// sending its frame window and arrival time (CLOCK_REALTIME, which the
+// cluster's clocks keep within far less than a timeout) straight to every
+// other node on the display nodes' own communicator (the gateway is not in
+// it), and combining what it receives; waited for without spinning a core.
+// Not an allreduce: its algorithms have some nodes forward what others sent,
+// so a node stopped right after it arrived (a process held up) held the
+// others' answer back until it woke, and they gave up on a round it then
+// found answered, and showed another frame than theirs. Sent directly, a
+// node's part is with the others once it has posted it (a small message goes
+// eagerly), whatever becomes of it after. N−1 sends and receives of 40 bytes a
+// node a tick: nothing for the dozens of nodes a CAVE or a wall has. A round
+// that some node is late for stays outstanding and finishes when that node
+// arrives; messages between two nodes never overtake each other, so the k-th
+// arrivals always meet. At most max_rounds_behind may be outstanding, beyond
+// which a node is taken as gone. Before MPI ends, finish() lets the
+// outstanding rounds end; what cannot end is left to the process, on purpose.
+// Called on the node's one MPI thread.
 
 #include <mpi.h>
 
+#include <array>
 #include <deque>
+#include <vector>
 
 #include "displaynode/swap_barrier.hpp"
 
@@ -31,16 +42,18 @@ public:
     bool finish(std::chrono::milliseconds limit);
 
 private:
+    static constexpr int words = 5;  // top, mask, first arrival, last arrival, someone behind
     struct Round {
-        std::uint64_t mine[5];  // top, mask, first arrival, last arrival, someone behind
-        std::uint64_t all[5];
-        MPI_Request request = MPI_REQUEST_NULL;
+        std::uint64_t mine[words];
+        std::vector<std::uint64_t> theirs;  // words from each other node, in rank order
+        std::vector<MPI_Request> requests;  // a send to and a receive from each other node
         bool done = false;
         std::chrono::steady_clock::time_point posted;
     };
+    // Every node's part combined: what each leaves the round with.
+    std::array<std::uint64_t, words> combined(const Round& round) const;
     MPI_Comm comm_;
-    MPI_Datatype window_type_ = MPI_DATATYPE_NULL;
-    MPI_Op combine_op_ = MPI_OP_NULL;
+    int rank_ = 0, size_ = 1;
     bool test_in_order();  // tests the outstanding rounds oldest first; true when all are done
     std::deque<Round> rounds_;  // outstanding, oldest first; a deque keeps their buffers in place
 };

@@ -8,7 +8,8 @@
 // late one learns from the arrival times that it was late (and counts it), and
 // keeps its frame too, so the screens never disagree; one woken well past its
 // deadline after it arrived in time (a stopped process) takes the answer the
-// others may have had meanwhile (mpi_swap_barrier.cpp). While a node is missing
+// others had meanwhile (its part reached them when it posted it:
+// mpi_swap_barrier.hpp). While a node is missing
 // from a round open for a whole timeout, they wait for it no more (only briefly,
 // wait_while_behind): each arrival leaves without an answer, so they keep their
 // rate (on their frame) however long it stalls, until it is back. The k-th arrival of

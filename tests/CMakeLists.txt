@@ -230,6 +230,15 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   set_tests_properties(ops.operator_drives_the_cluster_through_its_status_endpoint PROPERTIES LABELS "mpi;browser" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
+# The job as hrr-gateway.service runs it, as far as a machine without systemd reproduces the unit: as
+# nobody, no new privileges, no capabilities, a private /tmp, umask 0077.
+if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
+  hrr_judged_test(ops.the_job_runs_in_the_units_sandbox 0 "sandboxed job: ran and stopped as the unit runs it"
+                  ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/ops/sandboxed_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
+  set_tests_properties(ops.the_job_runs_in_the_units_sandbox PROPERTIES LABELS "mpi;ops" TIMEOUT 300 RUN_SERIAL TRUE
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
+
 # ./run demo's main job as a test: the render server, hrr-launch --local and the 4-wall CAVE of
 # config/demo-cave.json, for 6 s; every screen must have shown remote frames and left its snapshot.
 if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)

@@ -7,10 +7,12 @@
    frames reach every node.
 2. The server killed (SIGKILL) and started again on its port: the gateway sees the link go, the nodes
    keep presenting the last frame at their rate, the gateway reconnects, new frames reach every node.
-3. One node slowed (SIGSTOP for 2.5 s, twice): the other nodes keep their rate (they do not wait for a
-   node they know is late), the gateway holds its requests back while the slow node's queue is full (and
-   counts the frames on their way that it dropped for it), the slow node
-   counts its late swaps, and afterwards every node shows new frames again.
+3. Each node in turn stopped (SIGSTOP for 2.5 s): the first, the middle and the last display node, as
+   the swap barrier's hard case is a node stopped right after it arrived, and which node that is matters
+   to how its round ends (docs/RELIABILITY.md). The other nodes keep their rate (they do not wait for a
+   node they know is late), the gateway holds its requests back while the stopped node's queue is full
+   (and counts the frames on their way that it dropped for it), the stopped node counts its late swaps,
+   no frame is dropped for the nodes that kept up, and afterwards every node shows new frames again.
 
 Throughout, every tick that several nodes swapped shows the same remote frame on all of them (the
 swap logs, CONFIG.md §5).
@@ -92,41 +94,41 @@ try:
     print(f"server killed: link seen down after {down_seen:.2f} s; the nodes kept their rate on frame(s) {sorted(set(held.values()))}; "
           f"link up {up_after:.2f} s after the restart, new frames on every node {time.monotonic() - restarted_at:.2f} s after it", flush=True)
 
-    # 3. One node slowed: rank 3 stopped for 2.5 s, twice.
+    # 3. Each node stopped in turn for 2.5 s: the first, the middle, the last.
     pids = job.ranks()
     check(sorted(pids) == [0, 1, 2, 3], f"the job's ranks: {sorted(pids)}")
-    slow = pids[3]
-    a = job.status()
-    others_during = []
-    for _ in range(2):
-        os.kill(slow, signal.SIGSTOP)
+    for slow in (1, 2, 3):
+        others = [r for r in (1, 2, 3) if r != slow]
+        a = job.status()
+        os.kill(pids[slow], signal.SIGSTOP)
         try:
-            # A report of nodes 1 and 2 made 1.2 s or more into the stop covers a second of it.
+            # A report of the others made 1.2 s or more into the stop covers a second of it.
             time.sleep(2.2)
-            others_during.append({n["rank"]: n["local_fps"] for n in job.status()["nodes"]})
+            during = {n["rank"]: n["local_fps"] for n in job.status()["nodes"]}
             time.sleep(0.3)
         finally:
-            os.kill(slow, signal.SIGCONT)
-        time.sleep(1.0)
-    time.sleep(1.2)  # the slow node's report after it is back
-    b = job.status()
-    for during in others_during:
-        for r in (1, 2):
+            os.kill(pids[slow], signal.SIGCONT)
+        time.sleep(2.2)  # the stopped node's report after it is back
+        b = job.status()
+        for r in others:
             # One report, on a machine that runs everything: 60 % of the rate. What is tested is that they do
             # not wait a whole swap_timeout_ms at every tick for the stopped node (that would be 4 Hz).
-            check(during[r] >= 0.6 * RATE_HZ, f"node {r}: {during[r]:.1f} Hz while node 3 was stopped, not about {RATE_HZ}")
-    dropped = b["nodes"][2]["frames_dropped"] - a["nodes"][2]["frames_dropped"]
-    late = (b["nodes"][2]["late_swaps"] or 0) - (a["nodes"][2]["late_swaps"] or 0)
-    held_back = b["frames"]["held_back"] - a["frames"]["held_back"]
-    # The head moves: a request is due while the stopped node's queue is full, and held.
-    check(held_back > 0, f"no request held back for the stopped node ({b['frames']}, {b['nodes'][2]})")
-    check(late > 0, f"no late swaps counted by the stopped node ({b['nodes'][2]})")
-    check(all(b["nodes"][i]["frames_dropped"] == a["nodes"][i]["frames_dropped"] for i in (0, 1)), "frames dropped for the nodes that kept up")
-    held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
-    job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20, "new frames on every node after the slow node is back")
-    print(f"node 3 stopped 2.5 s twice: nodes 1 and 2 swapped at "
-          f"{', '.join(f'{d[1]:.0f}/{d[2]:.0f}' for d in others_during)} Hz meanwhile; the gateway held its request back at {held_back} tick(s) and dropped {dropped} frame(s) for node 3, "
-          f"which counted {late} late swap(s); new frames on every node afterwards", flush=True)
+            check(during[r] >= 0.6 * RATE_HZ, f"node {r}: {during[r]:.1f} Hz while node {slow} was stopped, not about {RATE_HZ}")
+        before, after = a["nodes"][slow - 1], b["nodes"][slow - 1]
+        dropped = after["frames_dropped"] - before["frames_dropped"]
+        late = (after["late_swaps"] or 0) - (before["late_swaps"] or 0)
+        held_back = b["frames"]["held_back"] - a["frames"]["held_back"]
+        # The head moves: a request is due while the stopped node's queue is full, and held.
+        check(held_back > 0, f"no request held back for stopped node {slow} ({b['frames']}, {after})")
+        check(late > 0, f"no late swaps counted by stopped node {slow} ({after})")
+        check(all(b["nodes"][r - 1]["frames_dropped"] == a["nodes"][r - 1]["frames_dropped"] for r in others),
+              f"frames dropped for the nodes that kept up while node {slow} was stopped")
+        held = {n["rank"]: n["presented_frame"] for n in b["nodes"]}
+        job.wait_until(lambda s: all(n["presented_frame"] > held[n["rank"]] for n in s["nodes"]), 20,
+                       f"new frames on every node after node {slow} is back")
+        print(f"node {slow} stopped 2.5 s: nodes {others[0]} and {others[1]} swapped at {during[others[0]]:.0f}/{during[others[1]]:.0f} Hz "
+              f"meanwhile; the gateway held its request back at {held_back} tick(s) and dropped {dropped} frame(s) for node {slow}, "
+              f"which counted {late} late swap(s); new frames on every node afterwards", flush=True)
 
     time.sleep(1)
     code = job.stop()

@@ -99,14 +99,10 @@ TEST(MpiSwapBarrier, ALateNodeIsNotWaitedForAndTheRoundsMeetAgain) {
     }
 }
 
-// A node stopped (SIGSTOP, by a child process) after it arrived in time, while the others arrive and
-// leave with their answer: on waking past its deadline it takes that answer too, so it switches as they
-// did. The stopped node is the last display node: Open MPI's allreduce needs no more of it after it posted
-// (it does of the first, which the others then wait for in vain: none of them switches, but that node,
-// waking, has the answer: the case left, docs/RELIABILITY.md).
-TEST(MpiSwapBarrier, ANodeStoppedAfterArrivingInTimeWakesWithTheAnswerTheOthersHad) {
+// A node stopped (SIGSTOP, by a child process) 10 ms after it arrived in time, for twice the timeout,
+// while the others arrive and wait; `stopped` is its world rank. Each display node's answer, on rank 0.
+std::vector<long> answers_when_stopped(int stopped) {
     mpi::ClusterComms comms(MPI_COMM_WORLD);
-    const int stopped = comms.size() - 1;
     std::vector<long> mine(1, 0);
     {
         std::optional<MpiSwapBarrier> barrier;
@@ -134,8 +130,23 @@ TEST(MpiSwapBarrier, ANodeStoppedAfterArrivingInTimeWakesWithTheAnswerTheOthersH
         }
     }
     const auto all = gathered(mine, comms.size());
-    if (comms.rank() != 0) return;
-    for (int r = 1; r < comms.size(); ++r) EXPECT_EQ(all[std::size_t(r)][0], 5) << "rank " << r << (r == stopped ? ", stopped and woken" : "");
+    std::vector<long> by_node;
+    for (int r = 1; r < comms.size(); ++r) by_node.push_back(all[std::size_t(r)][0]);
+    return by_node;
+}
+
+// Whichever node is stopped, the first, one in the middle or the last: its part reached the others when
+// it posted it, so they have their answer in time, and on waking past its deadline it takes that answer
+// too: every node switches. (Over an allreduce, the first display node's stop held the others' answer back
+// until it woke: they gave up, it then switched alone — answers 5, -1, -1; docs/RELIABILITY.md.)
+TEST(MpiSwapBarrier, ANodeStoppedAfterArrivingInTimeWakesWithTheAnswerTheOthersHadWhicheverItIs) {
+    mpi::ClusterComms comms(MPI_COMM_WORLD);
+    for (const int stopped : {1, (comms.size() + 1) / 2, comms.size() - 1}) {
+        const auto answers = answers_when_stopped(stopped);
+        if (comms.rank() != 0) continue;
+        for (std::size_t n = 0; n < answers.size(); ++n)
+            EXPECT_EQ(answers[n], 5) << "display node " << n + 1 << " (world rank " << n + 1 << "), with world rank " << stopped << " stopped";
+    }
 }
 
 int main(int argc, char** argv) {

@@ -3,6 +3,9 @@
 job (the gateway and two hrr-displaynode ranks) against hrr-render-server on loopback, with a token
 on the status endpoint. Through that endpoint alone:
 - every path refuses a missing or wrong token (401), and takes the bearer header or the cookie;
+- a Host that names another site gets 403 (DNS rebinding), 127.0.0.1 and localhost are served;
+- a POST nested 20 000 levels deep gets 400, and every rank lives on;
+- an address that tried 10 wrong tokens in the minute gets 429, the right token still passes;
 - /metrics parses with python3-prometheus-client's parser and agrees with /status taken around it;
 - POST /settings and SIGHUP (to hrr-launch, which relays it) change the layout and the codecs
   without a reconnect (the same `connects`);
@@ -12,6 +15,7 @@ on the status endpoint. Through that endpoint alone:
 - SIGTERM to hrr-launch stops every rank, and hrr-launch exits 0.
 
 usage: operations_job.py HRR-LAUNCH HRR-RENDER-SERVER [SCREENSHOT.png]"""
+import http.client
 import io
 import json
 import os
@@ -38,7 +42,7 @@ from cdp_browser import Browser  # noqa: E402
 
 launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
 screenshot = sys.argv[3] if len(sys.argv) > 3 else None
-TOKEN = "ops 7f3a/+=&x"  # characters that must travel percent-encoded in ?token=
+TOKEN = "ops 7f3a/+=&x 0123456789"  # characters that must travel percent-encoded in ?token=; 16 or more (CONFIG.md §3a)
 problems = []
 
 
@@ -59,6 +63,22 @@ def request(url, token=TOKEN, body=None):
             return r.status, r.read()
     except urllib.error.HTTPError as e:
         return e.code, e.read()
+
+
+def request_for_host(base, host, path="/status", token=TOKEN):
+    """A GET whose Host header names `host` (None: no Host at all), as a page elsewhere would send it."""
+    address, port = base[len("http://"):].rsplit(":", 1)
+    connection = http.client.HTTPConnection(address, int(port), timeout=10)
+    try:
+        connection.putrequest("GET", path, skip_host=True)
+        if host is not None:
+            connection.putheader("Host", host)
+        connection.putheader("Authorization", f"Bearer {token}")
+        connection.endheaders()
+        response = connection.getresponse()
+        return response.status, response.read()
+    finally:
+        connection.close()
 
 
 def status(base):
@@ -87,7 +107,7 @@ def wait_until(predicate, timeout, what):
 
 work = tempfile.mkdtemp(prefix="hrr-ops-")
 server, port = start_render_server(render_server)
-with open(os.path.join(work, "token"), "w") as f:
+with open(os.open(os.path.join(work, "token"), os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:  # readable by its owner alone
     f.write(f"  {TOKEN}\n")
 config = {
     "version": 1,
@@ -159,6 +179,25 @@ try:
         check(request(base + path, token=None)[0] == 401, f"{path} without the token is not 401")
         check(request(base + path, token="wrong")[0] == 401, f"{path} with a wrong token is not 401")
     check(request(base + "/nope")[0] == 404, "an unknown path is not 404")
+
+    # Host: an address or localhost is served; another site's name is refused before the token is looked at.
+    port_part = base.rsplit(":", 1)[1]
+    for host in (f"127.0.0.1:{port_part}", f"localhost:{port_part}", "localhost"):
+        check(request_for_host(base, host)[0] == 200, f"Host {host} is not served")
+    for host in (f"rebound.example:{port_part}", "evil.example"):
+        code, body = request_for_host(base, host)
+        check(code == 403, f"Host {host}: {code}, not 403")
+    check(request_for_host(base, None)[0] == 400, "no Host header is not 400")
+    print("host check: 127.0.0.1 and localhost 200, other names 403, none 400", flush=True)
+
+    # A body nested 20 000 deep: 400 before any recursive step sees it, and every rank lives on.
+    for deep in ("[" * 20000 + "]" * 20000, '{"codecs":' * 5000 + "1" + "}" * 5000):
+        code, body = request(base + "/settings", body=deep)
+        check(code == 400 and b"nest deeper than 32 levels" in body, f"POST nested 20 000 deep: {code} {body[:200]!r}")
+    check(job.process.poll() is None and len(job.ranks()) == 3, f"a rank died after the deep POSTs: {job.ranks()}")
+    frames = status(base)["frames"]["complete"]
+    wait_until(lambda: status(base)["frames"]["complete"] > frames, 20, "new frames after the deep POSTs")
+    print("request limits: POSTs nested 20 000 and 5 000 deep got 400, every rank lives", flush=True)
 
     # /metrics: a real parser, and the same figures as /status around it.
     before = status(base)
@@ -268,6 +307,15 @@ try:
     print("page: link shown up again; connects 2; the nodes show new frames", flush=True)
     browser.close()
     browser = None
+
+    # Ten wrong tokens in a minute lock this address out (429), the right one still passes. Earlier wrong
+    # tokens of this run may count too, so the 429 comes at the 11th try at the latest.
+    codes = [request(base + "/status", token=f"guess {i}")[0] for i in range(11)]
+    check(codes[-1] == 429 and set(codes) <= {401, 429}, f"11 wrong tokens answered {codes}")
+    check(request(base + "/status", token=None)[0] == 429, "no token from a locked-out address is not 429")
+    check(request(base + "/status")[0] == 200, "the right token from a locked-out address is refused")
+    print(f"wrong tokens: {codes.count(401)} answered 401, then 429; the right token 200", flush=True)
+    check(not any(TOKEN in line or "0123456789" in line for line in job.log), "the token appears in the job's log")
 
     start = time.monotonic()
     code = job.stop(timeout=30)

@@ -50,8 +50,10 @@ def write_config(work, config, name="cluster.json"):
 
 
 class ClusterJob:
-    def __init__(self, launcher, config_path, work, env=None, timeout=60):
-        self.process = subprocess.Popen([launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL,
+    def __init__(self, launcher, config_path, work, env=None, timeout=60, wrapper=()):
+        """`wrapper`: a command that execs hrr-launch's command line given after it (a sandbox), so that
+        the process the job signals is hrr-launch itself."""
+        self.process = subprocess.Popen([*wrapper, launcher, "--config", config_path, "--local"], cwd=work, stdout=subprocess.DEVNULL,
                                         stderr=subprocess.PIPE, text=True, env=env)
         self.log = []
         self.base = None
