@@ -12,9 +12,14 @@ queue, the gateway's queue for each node, what each node's frame store holds. Ev
   over 1 MiB (the gateway sends requests and heartbeats only). Their sizes in bytes follow the layout,
   which the SIGHUPs change, so they are bounded and plotted rather than compared between fifths.
 At the end:
-- fails when any process grew beyond noise: comparing the median of the last fifth of the run with
-  that of the second fifth (the first is warm-up): RSS by more than max(10 %, 8 MiB), fds by more
-  than 4, threads by more than 2;
+- fails when any process leaks: its RSS against time after warm-up (the first fifth of the run, at
+  least 20 s) grows faster than 256 KiB/min (a Theil–Sen fit) and by more than one huge page's step
+  over the window (tests/support/job_checks.py, check_no_leak); a display node's frame store meets
+  each layout's buffers the first time the SIGHUPs switch to it (90 s), so in runs under 5 minutes its
+  step allowed is 4 MiB. The 10-minute run fails a leak of 0.8 MiB/min in any process; the 60 s run of
+  ./run test resolves leaks above 3.1 MiB/min (5 MiB/min on the nodes);
+- fails when open fds or threads grew: the median of the last fifth of the run against that of the
+  second fifth (the first is warm-up), fds by more than 4, threads by more than 2;
 - fails when the swap logs show two nodes presenting different frames at the same tick, when a node
   did not keep its rate, or when a complete frame was neither sent to a node nor counted dropped for it;
 - reports the time from each cut's end to a new frame on every node (p50, max), and the frames
@@ -36,7 +41,7 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
-from job_checks import Problems, first_presented_after, read_swap_logs, swap_agreement  # noqa: E402
+from job_checks import LEAK_STEP_BYTES, Problems, check_no_leak, first_presented_after, read_swap_logs, swap_agreement  # noqa: E402
 from render_server import drain_in_background, start_render_server, stop_process  # noqa: E402
 
 RATE_HZ = 30
@@ -195,16 +200,22 @@ def main():
                   "frames": end["frames"], "connects": end["link"]["connects"], "lowest_local_fps": lowest_fps,
                   "dropped": {n["rank"]: n["frames_dropped"] for n in end["nodes"]}}
         rows = []
+        warm_up_s = max(20.0, args.seconds / 5)
+        leaks = {}
         for name in sorted(samples[-1]["processes"]):
             series = [s["processes"][name] for s in samples if name in s["processes"]]
             (rss0, fd0, th0), (rss1, fd1, th1) = [tuple(growth([x[i] for x in series])[k] for i in range(3)) for k in (0, 1)]
             rows.append((name, rss0, rss1, fd0, fd1, th0, th1))
-            problems.check(rss1 - rss0 <= max(0.10 * rss0, 8 * 2**20), f"{name}: RSS grew {rss0 / 2**20:.1f} -> {rss1 / 2**20:.1f} MiB")
+            step = 4 * 2**20 if name.startswith("node") and args.seconds < 300 else LEAK_STEP_BYTES
+            slope, grown = check_no_leak(problems, name, [(s["t"], s["processes"][name][0]) for s in samples
+                                                          if name in s["processes"] and s["t"] >= warm_up_s], step_bytes=step)
+            leaks[name] = {"kib_per_min": slope, "grown_bytes": grown, "step_allowed_bytes": step, "from_s": warm_up_s}
             problems.check(fd1 - fd0 <= 4, f"{name}: open fds grew {fd0} -> {fd1}")
             problems.check(th1 - th0 <= 2, f"{name}: threads grew {th0} -> {th1}")
         report["queues_max"] = {name: [max((s["queues"][name][i] or 0) for s in samples if name in s["queues"]) for i in (0, 1)]
                                 for name in sorted({k for s in samples for k in s["queues"]})}
         report["growth"] = [dict(zip(("process", "rss_from", "rss_to", "fds_from", "fds_to", "threads_from", "threads_to"), r)) for r in rows]
+        report["rss_slope"] = leaks
         for cut_end_ns, received in back:
             first = first_presented_after(work, (1, 2, 3), received)
             if all(first.values()):
@@ -223,9 +234,10 @@ def main():
             json.dump(report, f, indent=1)
         plot(samples, os.path.join(args.out_dir, "soak.png"))
 
-        print("| process | RSS MiB (2nd fifth → last fifth) | open fds | threads |\n|---|---|---|---|")
+        print("| process | RSS MiB (2nd fifth → last fifth) | RSS slope KiB/min (grown MiB) | open fds | threads |\n|---|---|---|---|---|")
         for name, rss0, rss1, fd0, fd1, th0, th1 in rows:
-            print(f"| {name} | {rss0 / 2**20:.1f} → {rss1 / 2**20:.1f} | {fd0:g} → {fd1:g} | {th0:g} → {th1:g} |")
+            print(f"| {name} | {rss0 / 2**20:.1f} → {rss1 / 2**20:.1f} | {leaks[name]['kib_per_min']:.0f} ({leaks[name]['grown_bytes'] / 2**20:.1f}) "
+                  f"| {fd0:g} → {fd1:g} | {th0:g} → {th1:g} |")
         print("| queue | most frames | most MiB |\n|---|---|---|")
         for name, (frames, size) in report["queues_max"].items():
             print(f"| {name} | {frames if not name.startswith('link') else '—'} | {size / 2**20:.2f} |")

@@ -3,13 +3,15 @@
 `hrr-launch --local`, tracking from JSON datagrams on UDP.
 
 1. Tracking datagrams flood the gateway at 10 kHz for 3 s, one in five garbage: the gateway counts
-   every datagram it read and drops the garbage, keeps following the head, its memory stays bounded,
-   and the nodes keep their rate.
+   every datagram it read and drops the garbage, keeps following the head, and the nodes keep their
+   rate. Its RSS, sampled every 50 ms of the flood after its first half second, has no slope: a leak
+   of 100 bytes a datagram read would be about 60 MiB/min (check_no_leak at 2 MiB/min and 2.5 MiB).
 2. 200 slow clients open connections to the status endpoint and send half a request line each
-   (slowloris): the gateway stays up, holds at most its 64 connections (a full endpoint closes the one
-   that has waited longest for a request, so the operator's /status is still answered meanwhile), its
-   memory stays bounded, the nodes keep their rate, and once the slow clients are gone /status
-   answers at once.
+   (slowloris), four rounds of them: the gateway stays up, holds at most its 64 connections (a full
+   endpoint closes the one that has waited longest for a request, so the operator's /status is still
+   answered meanwhile), the nodes keep their rate, and once the slow clients are gone /status answers
+   at once. Its RSS after each round, against the round: no slope (at most 256 KiB a round, 1.3 KiB a
+   client: a leaked connection's buffers alone are 8 KiB).
 
 usage: overload_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
 import json
@@ -23,7 +25,7 @@ import urllib.request
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
-from job_checks import Problems  # noqa: E402
+from job_checks import Problems, check_no_leak, theil_sen_slope  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
 launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
@@ -63,6 +65,8 @@ try:
     job.wait_until(lambda s: s["frames"]["complete"] >= 1 and all(n["presented_frame"] for n in s["nodes"]), 60, "a frame on every node")
     gateway = job.ranks()[0]
     rss_before = rss_of(gateway)
+    rss_samples = []  # (s, bytes) of the gateway while it is loaded: a leak per datagram or per client is a slope
+    loaded_from = time.monotonic()
 
     # 1. The tracking flood: 10 datagrams a millisecond for 3 s; every fifth is garbage.
     before = job.status()
@@ -79,15 +83,20 @@ try:
                 datagram = json.dumps({"head": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, x, 1.2, 0.3, 1]}).encode()
             sender.sendto(datagram, ("127.0.0.1", tracking_port))
             sent += 1
+        if not rss_samples or time.monotonic() - loaded_from - rss_samples[-1][0] >= 0.05:
+            rss_samples.append((time.monotonic() - loaded_from, rss_of(gateway)))
         time.sleep(0.0005)
     flood_s = time.monotonic() - start
+    flood_slope, flood_growth = check_no_leak(problems, "gateway during the flood", [p for p in rss_samples if p[0] >= 0.5],
+                                              kib_per_min=2048, step_bytes=2.5 * 2**20)
     sender.sendto(json.dumps({"head": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.05, 1.2, 0.3, 1]}).encode(), ("127.0.0.1", tracking_port))
     time.sleep(0.5)
     after = job.status()
     read = after["tracking"]["datagrams"] - before["tracking"]["datagrams"]
     dropped = after["tracking"]["dropped"] - before["tracking"]["dropped"]
     print(f"tracking flood: {sent} datagrams in {flood_s:.2f} s ({sent / flood_s:.0f}/s, {garbage} garbage); the gateway read {read} "
-          f"(the rest lost in the socket's buffer) and dropped {dropped} as invalid", flush=True)
+          f"(the rest lost in the socket's buffer) and dropped {dropped} as invalid; its RSS slope {flood_slope:.0f} KiB/min over "
+          f"{len(rss_samples)} samples ({flood_growth / 2**20:+.2f} MiB)", flush=True)
     check(read >= 0.2 * sent, f"the gateway read only {read} of {sent} datagrams")
     check(read <= sent + 1, f"the gateway counted {read} datagrams of {sent + 1} sent")
     check(dropped > 0 and abs(dropped - read / 5) <= 0.05 * read + 10, f"{dropped} dropped of {read} read: not the garbage (one in five)")
@@ -95,35 +104,42 @@ try:
     rate = min(job.lowest_local_rates(2).values())
     check(rate >= 0.8 * RATE_HZ, f"local rate {rate:.1f} Hz after the flood")
 
-    # 2. 200 slow clients: each sends half a request line, then nothing.
+    # 2. 200 slow clients, four rounds: each sends half a request line, then nothing.
     host, port = job.base[len("http://"):].rsplit(":", 1)
-    slow = []
-    for _ in range(200):
-        s = socket.create_connection((host, int(port)), timeout=5)
-        try:
-            s.sendall(b"GET /stat")
-        except OSError:
-            pass  # over its 64, the endpoint closes at once
-        slow.append(s)
-    time.sleep(1.0)
-    rate = min(job.lowest_local_rates(2).values())
-    check(rate >= 0.8 * RATE_HZ, f"local rate {rate:.1f} Hz with 200 slow clients at the status endpoint")
-    with open(f"/proc/{gateway}/status") as f:
-        threads = next(int(line.split()[1]) for line in f if line.startswith("Threads:"))
-    fds = len(os.listdir(f"/proc/{gateway}/fd"))
-    for s in slow:
-        s.close()
-    time.sleep(0.5)
-    t0 = time.monotonic()
-    with urllib.request.urlopen(job.base + "/status", timeout=5) as r:
-        answered = r.status == 200
-    answer_s = time.monotonic() - t0
-    check(answered and answer_s < 1.0, f"/status after the slow clients: {answered}, {answer_s:.2f} s")
-    rss_after = rss_of(gateway)
-    print(f"200 slow clients: the gateway held {fds} fds and {threads} threads meanwhile, its local rate stayed {rate:.1f} Hz; "
-          f"/status answered {answer_s * 1000:.0f} ms after they left; gateway RSS {rss_before / 2**20:.1f} -> {rss_after / 2**20:.1f} MiB", flush=True)
+    rss_after_round = []
+    for round_ in range(4):
+        slow = []
+        for _ in range(200):
+            s = socket.create_connection((host, int(port)), timeout=5)
+            try:
+                s.sendall(b"GET /stat")
+            except OSError:
+                pass  # over its 64, the endpoint closes at once
+            slow.append(s)
+        time.sleep(1.0)
+        if round_ == 0:
+            rate = min(job.lowest_local_rates(2).values())
+            check(rate >= 0.8 * RATE_HZ, f"local rate {rate:.1f} Hz with 200 slow clients at the status endpoint")
+            with open(f"/proc/{gateway}/status") as f:
+                threads = next(int(line.split()[1]) for line in f if line.startswith("Threads:"))
+            fds = len(os.listdir(f"/proc/{gateway}/fd"))
+        for s in slow:
+            s.close()
+        time.sleep(0.5)
+        t0 = time.monotonic()
+        with urllib.request.urlopen(job.base + "/status", timeout=5) as r:
+            answered = r.status == 200
+        answer_s = time.monotonic() - t0
+        check(answered and answer_s < 1.0, f"/status after the slow clients of round {round_ + 1}: {answered}, {answer_s:.2f} s")
+        rss_after_round.append(rss_of(gateway))
+    rss_after = rss_after_round[-1]
+    per_round = theil_sen_slope(list(enumerate(rss_after_round)))
+    check(per_round <= 256 * 1024, f"the gateway's RSS grows {per_round / 1024:.0f} KiB a round of 200 slow clients: "
+                                   f"{[round(r / 2**20, 2) for r in rss_after_round]} MiB")
+    print(f"200 slow clients, 4 rounds: the gateway held {fds} fds and {threads} threads meanwhile, its local rate stayed {rate:.1f} Hz; "
+          f"/status answered {answer_s * 1000:.0f} ms after they left; gateway RSS {rss_before / 2**20:.1f} MiB before, after each round "
+          f"{', '.join(f'{r / 2**20:.1f}' for r in rss_after_round)} MiB: {per_round / 1024:+.0f} KiB a round", flush=True)
     check(fds < 64 + 48, f"the gateway held {fds} fds: more than its 64 status connections and its own")
-    check(rss_after - rss_before < 32 * 2**20, f"gateway RSS grew {rss_before / 2**20:.1f} -> {rss_after / 2**20:.1f} MiB")
     code = job.stop()
     check(code == 0, f"hrr-launch exited {code}")
 finally:

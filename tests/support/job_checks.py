@@ -62,3 +62,42 @@ def swap_agreement(logs):
     shared = [t for t in ticks if sum(t in log for log in logs.values()) >= 2]
     differ = [t for t in shared if len({log[t] for log in logs.values() if t in log}) > 1]
     return shared, differ
+
+
+# A leak is growth that goes on: judged by the slope of RSS against time after warm-up, not by a share of
+# where it started. A process fails when both hold:
+# - its Theil–Sen slope (the median of the slopes between every two samples: a queue filling once, or one
+#   huge page faulted in, moves it little) is above LEAK_KIB_PER_MIN;
+# - it grew by more than LEAK_STEP_BYTES over the window (the medians of its first and last tenths): a
+#   single step of malloc's heap onto a transparent huge page (2 MiB) is no leak.
+# A leak of 0.8 MiB/min fails a window of 4 minutes or more (the 10-minute soak's is 8); a window of
+# t seconds resolves leaks above LEAK_STEP_BYTES / t (3.1 MiB/min in the 60 s soak of ./run test).
+LEAK_KIB_PER_MIN = 256
+LEAK_STEP_BYTES = 2.5 * 2**20
+
+
+def theil_sen_slope(points):
+    """The median of the slopes between every two of [(t, y)] with distinct t; 0 for fewer than two."""
+    slopes = [(b[1] - a[1]) / (b[0] - a[0]) for i, a in enumerate(points) for b in points[i + 1:] if b[0] != a[0]]
+    slopes.sort()
+    if not slopes:
+        return 0.0
+    middle = len(slopes) // 2
+    return slopes[middle] if len(slopes) % 2 else (slopes[middle - 1] + slopes[middle]) / 2
+
+
+def check_no_leak(problems, name, points, kib_per_min=LEAK_KIB_PER_MIN, step_bytes=LEAK_STEP_BYTES):
+    """points: [(seconds, RSS bytes)] after warm-up. Records a problem for a leak (above); returns
+    (slope in KiB/min, growth over the window in bytes) for the report."""
+    points = sorted(points)
+    if len(points) < 4:
+        problems.check(False, f"{name}: {len(points)} RSS samples, too few to judge a leak")
+        return float("nan"), float("nan")
+    slope = theil_sen_slope(points) * 60 / 1024
+    tenth = max(1, len(points) // 10)
+    ys = [y for _, y in points]
+    growth = sorted(ys[-tenth:])[tenth // 2] - sorted(ys[:tenth])[tenth // 2]
+    problems.check(not (slope > kib_per_min and growth > step_bytes),
+                   f"{name}: RSS grows {slope:.0f} KiB/min ({growth / 2**20:.1f} MiB over {points[-1][0] - points[0][0]:.0f} s), "
+                   f"over {kib_per_min} KiB/min and {step_bytes / 2**20:.1f} MiB")
+    return slope, growth
