@@ -226,11 +226,14 @@ def main():
         if inp == target_input:
             verdict, ok = wrapper_verdict(b["ours_vs_library"])
             checks.append((f"{stage} {direction}, {inp}", "within 10 %, two-sided", f"median {b['ours_vs_library']:.3f}: {verdict}", ok))
-    # The frame target was set on the overview (issue 3); the close-up's frame is in the table above.
-    frame_input = "motorbike" if "motorbike" in inputs else target_input
-    f = frame.get((frame_input, "JPEG q90 4:4:4 + QUANT24+LZ4", "all"))
+    # The frame target is judged on the hard input, the close-up full of geometry (no background tile to
+    # leave out); the overview's two-thirds background beside it.
+    f = frame.get((target_input, "JPEG q90 4:4:4 + QUANT24+LZ4", "all"))
+    easy = frame.get(("motorbike", "JPEG q90 4:4:4 + QUANT24+LZ4", "all"))
     if f:
-        checks.append((f"1440² frame encode, all cores, {frame_input}", f"< {FRAME_MS:.0f} ms", f"{f['real_time']:.2f} ms", f["real_time"] < FRAME_MS))
+        beside = f" (motorbike, 66 % background: {easy['real_time']:.2f} ms)" if easy else ""
+        checks.append((f"1440² frame encode, all cores, {target_input}", f"< {FRAME_MS:.0f} ms", f"{f['real_time']:.2f} ms{beside}",
+                       f["real_time"] < FRAME_MS))
     w(f"#### Targets (rates on {target_input})")
     w("")
     w("| what | target | measured | |")
@@ -254,7 +257,7 @@ def main():
 
     plot(codec, args.plot, target_input)
 
-    replace_section(args.results, "codec_bench", "Codecs (`bench/codec_bench`)", section)
+    replace_section(args.results, "codec_bench", "Codecs (`bench/codec_bench`)", section, sources=[args.json])
     print(section)
     print(f"\nwrote {args.results} and {args.plot}")
     return 0 if all(ok for *_, ok in checks) and wrapper_ok else 1

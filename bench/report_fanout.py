@@ -113,7 +113,7 @@ def main():
                  "the tiles' own bytes" if from_tiles is not None else "")
               + "; added latency p99 < 2 ms — "
               + (f"**{verdict(latency < 2.0)}** ({latency:.2f} ms)." if latency is not None else "not measured.")]
-    replace_section(a.results, "fanout_bench", "Fan-out over MPI (`bench/fanout_bench`)", "\n".join(lines))
+    replace_section(a.results, "fanout_bench", "Fan-out over MPI (`bench/fanout_bench`)", "\n".join(lines), sources=a.files)
     print("\n".join(lines))
 
 

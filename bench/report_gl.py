@@ -41,7 +41,7 @@ def main():
                   f"{t['p50']:.1f} ms p50, {t['p99']:.1f} ms p99 ({t['min']:.1f}–{t['max']:.1f}); uploaded ahead on the upload thread as the "
                   f"frame completed {h['p50']:.1f} ms p50, {h['p99']:.1f} ms p99 ({h['min']:.1f}–{h['max']:.1f}), the upload ahead taking "
                   f"{w['p50']:.1f} ms p50 ({w['min']:.1f}–{w['max']:.1f}) off the frame loop ({n['frames_uploaded_ahead']} frames)."]
-    replace_section(a.results, "gl_reproject_bench", "Reprojection on the GPU (`bench/gl_reproject_bench`)", "\n".join(lines))
+    replace_section(a.results, "gl_reproject_bench", "Reprojection on the GPU (`bench/gl_reproject_bench`)", "\n".join(lines), sources=[a.file])
     print("\n".join(lines))
 
 

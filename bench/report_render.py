@@ -39,5 +39,5 @@ out.append("")
 out.append("Target (issue 4, from 001_ §5.2.4): at least the 7–11 updates/s that CRESTA reached with 16 nodes of 8 cores, "
            "here on 2 cores with encoding overlapped with rendering.")
 section = "\n".join(out)
-replace_section(args.results, "render_bench", "Render server (`bench/render_bench`)", section)
+replace_section(args.results, "render_bench", "Render server (`bench/render_bench`)", section, sources=[args.json])
 print(section)

@@ -58,7 +58,7 @@ def main():
     else:
         lines += ["", "Target: `adaptive` + compositing within 16 ms — not judged: the run has no compositing rows."]
     lines += ["", "![error against run time](results/reproject_error_vs_time.png)"]
-    replace_section(a.results, "reproject_bench", "Reprojection: error against run time (`bench/reproject_bench`)", "\n".join(lines))
+    replace_section(a.results, "reproject_bench", "Reprojection: error against run time (`bench/reproject_bench`)", "\n".join(lines), sources=[a.file])
     print("\n".join(lines))
     try:
         import matplotlib

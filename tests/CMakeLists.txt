@@ -152,6 +152,11 @@ if(TARGET hrr-probe)
   set_tests_properties(cli.probe_rejects_an_unknown_codec PROPERTIES LABELS cli)
 endif()
 
+# bench/RESULTS.md's tables are what the JSON committed beside them gives (bench/reports.py).
+hrr_judged_test(docs.bench_results_are_what_their_committed_json_gives 0 "results: every one of the [0-9]+ sections"
+                ${HRR_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/bench/reports.py check)
+set_tests_properties(docs.bench_results_are_what_their_committed_json_gives PROPERTIES LABELS cli TIMEOUT 120)
+
 # Real MPI ranks: mpirun --oversubscribe, as root in CI and sessions. Open MPI's plugins are dlopen()ed
 # and closed again, so what they keep until exit shows as leaks from "<unknown module>", which no
 # suppression can name: leak checking is off for these tests, the rest of ASan and UBSan stays on.

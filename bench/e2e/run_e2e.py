@@ -28,6 +28,8 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 from cluster_job import ClusterJob  # noqa: E402
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+from results_md import run_identity  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
 LINKS = {"a": {"name": "1 Gbit/s LAN", "rate_mbit": 1000, "delay_ms": 0},
@@ -201,6 +203,8 @@ def main():
     for i, (link, layout, chain, head) in enumerate(todo):
         print(f"e2e: [{i + 1}/{len(todo)}] {LINKS[link]['name']}, {head} head, {layout}, {chain} ...", end="", flush=True)
         r = measure(os.path.abspath(args.bin_dir), link, layout, chain, head, args.seconds, args.warmup)
+        identity = run_identity()
+        r.update(commit=identity["commit"] + ("" if identity["clean"] else "+changes"), date=identity["date"])
         print(f"{' -> ' + chain_text(r) if chain == 'auto' else ''} local {r['local_hz']:.0f} Hz, {r['mb_per_s']:.1f} MB/s, latency {r['latency_s']:.2f} s, remote {r['remote_hz']:.1f} Hz, "
               f"depth {r['depth_pct']:.1f} %, RGB {r['rgb_pct']:.1f} %", flush=True)
         results.append(r)

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""Every section of bench/RESULTS.md that holds figures, made from the JSON committed beside it
+(bench/results/), one definition for both uses:
+
+  reports.py write [--results-dir bench/results]   rewrites RESULTS.md's sections (what ./run bench does last)
+  reports.py check                                 fails unless the committed RESULTS.md is exactly what the
+                                                   committed JSON gives (part of ./run test)
+
+Each section opens with the JSON it comes from and the commit and date of the run that wrote it
+(results_md.py). A section whose JSON is missing is left as it is by `write` and is an error for `check`."""
+import argparse
+import difflib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "e2e"))
+from results_md import ROOT, replace_section  # noqa: E402
+
+RESULTS = os.path.join(HERE, "RESULTS.md")
+COMMAND = "./run bench"
+
+
+def report_scripts(results_dir, plots_dir):
+    """(section key, the report script's command line) in the order ./run bench runs them."""
+    r = lambda name: os.path.join(results_dir, name)  # noqa: E731
+    return [
+        ("codec_bench", ["report_codecs.py", r("codec_bench.json"), "--command", COMMAND, "--plot", os.path.join(plots_dir, "codec_error_vs_time.png")]),
+        ("render_bench", ["report_render.py", r("render_bench.json"), "--command", COMMAND]),
+        ("fanout_bench", ["report_fanout.py", *[r(f"fanout_{n}.json") for n in (1, 2, 4, 8)], r("fanout_1_small_pages.json"), "--command", COMMAND]),
+        ("reproject_bench", ["report_reproject.py", r("reproject_bench.json"), "--command", COMMAND,
+                             "--plot", os.path.join(plots_dir, "reproject_error_vs_time.png")]),
+        ("gl_reproject_bench", ["report_gl.py", r("gl_reproject_bench.json"), "--command", COMMAND]),
+    ]
+
+
+def write_swap_jitter(results_dir, results_path):
+    path = os.path.join(results_dir, "swap_jitter.json")
+    runs = [json.loads(line) for line in open(path) if line.strip()]
+    lines = [f"Command: `{COMMAND}` (runs `bench/e2e/swap_jitter.py build/bin --nodes 2 --size 1200 --rate 30 --seconds 8 "
+             f"--repetitions 3`, one JSON object a repetition). The render server on all cores, the gateway and {runs[0]['nodes']} display "
+             f"nodes with {runs[0]['size']}² screens side by side (`points`), a head orbiting, so that every frame's tiles change and each "
+             "frame decodes whole (JPEG colour, QUANT24 + LZ4 depth, the defaults), on the node's DecodeThread, off its frame loop. The "
+             f"intervals are those of each node's last {int(runs[0]['seconds'] * runs[0]['rate_hz'])} swaps, from its swap log.",
+             "",
+             f"| repetition | remote Hz | local fps (of {runs[0]['rate_hz']}) | late swaps | swap interval p50 ms | p95 ms | max ms |",
+             "|---|---|---|---|---|---|---|"]
+    for i, run in enumerate(runs):
+        nodes = run["per_node"]
+        span = lambda f: f"{min(f(n) for n in nodes):.1f}–{max(f(n) for n in nodes):.1f}"  # noqa: E731
+        lines.append(f"| {i + 1} | {run['remote_hz']:.1f} | {span(lambda n: n['local_fps'])} | "
+                     f"{min(n['late_swaps'] for n in nodes)}–{max(n['late_swaps'] for n in nodes)} | {span(lambda n: n['interval_ms']['p50'])} | "
+                     f"{span(lambda n: n['interval_ms']['p95'])} | {span(lambda n: n['interval_ms']['max'])} |")
+    replace_section(results_path, "swap_jitter", "Decoding off the frame loop (`bench/e2e/swap_jitter.py`)", "\n".join(lines), sources=[path])
+
+
+def write_e2e(results_dir, results_path):
+    from run_e2e import auto_against_fixed, table  # the table run_e2e.py prints, from the rows it keeps
+    path = os.path.join(results_dir, "e2e.json")
+    rows = json.load(open(path))
+    measured = {}
+    for row in rows:
+        key = (row.get("commit", "unknown"), row.get("date", "unknown"))
+        measured[key] = measured.get(key, 0) + 1
+    when = "; ".join(f"{n} row{'s' if n > 1 else ''} at commit `{c}` on {d}" for (c, d), n in sorted(measured.items(), key=lambda kv: kv[0][1]))
+    section = (f"From `{os.path.relpath(path, ROOT)}` (each row keeps the commit and date it was measured at): {when}.\n\n"
+               + table(rows) + "\n\n![end to end](results/e2e.png)\n\n`codecs.auto` against the best fixed chain measured on the same "
+               "link and head (screens layout):\n\n" + auto_against_fixed(rows))
+    replace_section(results_path, "e2e", "End to end: the seeds' Table 2 on this machine (`bench/e2e`)", section)
+
+
+def write_all(results_dir, results_path, plots_dir, strict):
+    missing = []
+    for key, command in report_scripts(results_dir, plots_dir):
+        inputs = [a for a in command[1:] if a.endswith(".json")]
+        if not all(os.path.exists(i) for i in inputs):
+            missing.append(key)
+            continue
+        subprocess.run([sys.executable, os.path.join(HERE, command[0]), *command[1:], "--results", results_path],
+                       check=True, stdout=subprocess.DEVNULL)
+    for key, name, writer in (("swap_jitter", "swap_jitter.json", write_swap_jitter), ("e2e", "e2e.json", write_e2e)):
+        if os.path.exists(os.path.join(results_dir, name)):
+            writer(results_dir, results_path)
+        else:
+            missing.append(key)
+    if missing and strict:
+        raise SystemExit(f"no committed JSON for the sections {', '.join(missing)}")
+    return missing
+
+
+def check(results_dir):
+    text = open(RESULTS).read()
+    with tempfile.TemporaryDirectory(prefix="hrr-results-check-") as work:
+        copy = os.path.join(work, "RESULTS.md")
+        shutil.copy(RESULTS, copy)
+        write_all(results_dir, copy, work, strict=True)
+        remade = open(copy).read()
+    if remade != text:
+        diff = list(difflib.unified_diff(text.splitlines(), remade.splitlines(), "bench/RESULTS.md (committed)",
+                                         "bench/RESULTS.md (from the committed JSON)", lineterm="", n=1))
+        print("\n".join(diff[:80]) + ("\n…" if len(diff) > 80 else ""))
+        raise SystemExit(f"bench/RESULTS.md differs from what its committed JSON gives ({len(diff)} diff lines): "
+                         "rerun ./run bench, or bench/reports.py write after editing a report")
+    sections = text.count(":begin -->")
+    print(f"results: every one of the {sections} sections of bench/RESULTS.md is what its committed JSON gives")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("mode", choices=("write", "check"))
+    p.add_argument("--results-dir", default=os.path.join(HERE, "results"))
+    a = p.parse_args()
+    if a.mode == "check":
+        check(a.results_dir)
+    else:
+        missing = write_all(a.results_dir, RESULTS, a.results_dir, strict=False)
+        print("bench/RESULTS.md rewritten" + (f"; left as they were (no JSON): {', '.join(missing)}" if missing else ""))
+
+
+if __name__ == "__main__":
+    main()
