@@ -25,7 +25,9 @@ def run_identity():
     (tracked files only), and today's date."""
     def git(*args):
         return subprocess.run(["git", "-C", ROOT, *args], capture_output=True, text=True).stdout.strip()
-    return {"commit": git("rev-parse", "--short=10", "HEAD"), "clean": git("status", "--porcelain", "--untracked-files=no") == "",
+    # The results being written (bench/results) are no change to the code measured.
+    changes = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)bench/results")
+    return {"commit": git("rev-parse", "--short=10", "HEAD"), "clean": changes == "",
             "date": datetime.date.today().isoformat()}
 
 
