@@ -74,6 +74,22 @@ def write_e2e(results_dir, results_path):
     replace_section(results_path, "e2e", "End to end: the seeds' Table 2 on this machine (`bench/e2e`)", section)
 
 
+def write_timing_under_load(results_dir, results_path):
+    path = os.path.join(results_dir, "timing_under_load.json")
+    run = json.load(open(path))
+    failures = run["failures"]
+    rows = [f"| {name} | {count} of {run['runs']} |" for name, count in sorted(failures.items())] or [f"| none of the {run['tests']} | 0 of {run['runs']} |"]
+    section = (f"From `{os.path.relpath(path, ROOT)}`, measured at commit `{run['commit']}` on {run['date']} (the file keeps its own: "
+               "it is not part of `./run bench`).\n\n"
+               f"Command: `{run['command']}`. `ctest -L {run['label']}` (every unit and loopback test, {run['tests']} of them; the MPI "
+               f"and whole-system jobs hold rates, which a machine kept busy cannot give) run {run['runs']} times, in random order on "
+               f"{run['cores']} cores, beside `{run['stress']}` (a worker busy on every core throughout); {run['seconds_per_run']['min']:.0f}–"
+               f"{run['seconds_per_run']['max']:.0f} s a run. A test that waits on a condition or an injected clock passes however slow the "
+               "machine is; one that sleeps and then looks, or holds a tight margin, fails here.\n\n"
+               "| test | failed beside stress-ng |\n|---|---|\n" + "\n".join(rows))
+    replace_section(results_path, "timing_under_load", "Timing tests under load (`bench/stress/timing_under_load.py`)", section)
+
+
 def write_all(results_dir, results_path, plots_dir, strict):
     missing = []
     for key, command in report_scripts(results_dir, plots_dir):
@@ -83,7 +99,8 @@ def write_all(results_dir, results_path, plots_dir, strict):
             continue
         subprocess.run([sys.executable, os.path.join(HERE, command[0]), *command[1:], "--results", results_path],
                        check=True, stdout=subprocess.DEVNULL)
-    for key, name, writer in (("swap_jitter", "swap_jitter.json", write_swap_jitter), ("e2e", "e2e.json", write_e2e)):
+    for key, name, writer in (("swap_jitter", "swap_jitter.json", write_swap_jitter), ("e2e", "e2e.json", write_e2e),
+                              ("timing_under_load", "timing_under_load.json", write_timing_under_load)):
         if os.path.exists(os.path.join(results_dir, name)):
             writer(results_dir, results_path)
         else:
@@ -98,7 +115,9 @@ def check(results_dir):
     with tempfile.TemporaryDirectory(prefix="hrr-results-check-") as work:
         copy = os.path.join(work, "RESULTS.md")
         shutil.copy(RESULTS, copy)
-        write_all(results_dir, copy, work, strict=True)
+        plots = os.path.join(work, "results")  # where RESULTS.md's links to the plots point, beside the copy
+        os.makedirs(plots)
+        write_all(results_dir, copy, plots, strict=True)
         remade = open(copy).read()
     if remade != text:
         diff = list(difflib.unified_diff(text.splitlines(), remade.splitlines(), "bench/RESULTS.md (committed)",

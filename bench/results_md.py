@@ -25,8 +25,8 @@ def run_identity():
     (tracked files only), and today's date."""
     def git(*args):
         return subprocess.run(["git", "-C", ROOT, *args], capture_output=True, text=True).stdout.strip()
-    # The results being written (bench/results) are no change to the code measured.
-    changes = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)bench/results")
+    # The results being written (bench/results, and RESULTS.md made from them) are no change to the code measured.
+    changes = git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)bench/results", ":(exclude)bench/RESULTS.md")
     return {"commit": git("rev-parse", "--short=10", "HEAD"), "clean": changes == "",
             "date": datetime.date.today().isoformat()}
 

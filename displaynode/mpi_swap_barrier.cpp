@@ -26,18 +26,30 @@ std::uint64_t realtime_ns() {
 
 }  // namespace
 
-MpiSwapBarrier::MpiSwapBarrier(MPI_Comm display_nodes) : comm_(display_nodes) {
+MpiSwapBarrier::MpiSwapBarrier(MPI_Comm display_nodes) {
+    // A communicator of its own: a barrier's messages never meet another's, not even those of a barrier
+    // before it whose rounds were left open (their receives still posted).
+    MPI_Comm_dup(display_nodes, &comm_);
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
+    // Every pair of nodes exchanges a word once, here: transports that connect on first use (TCP between
+    // hosts) are connected before the first round, so a round's part leaves when it is posted (a node
+    // stopped during its first round to a peer would otherwise still hold that peer back).
+    std::vector<int> mine(static_cast<std::size_t>(size_), rank_);
+    std::vector<int> theirs(mine.size());
+    MPI_Alltoall(mine.data(), 1, MPI_INT, theirs.data(), 1, MPI_INT, comm_);
 }
 
 MpiSwapBarrier::~MpiSwapBarrier() {
     if (!rounds_.empty()) {
         // Rounds that never finished (finish() was not called, or a node is gone): MPI may still write
-        // their buffers, so they are not freed. A receive could be cancelled, a send not.
+        // their buffers, so they are not freed, and their communicator stays. A receive could be
+        // cancelled, a send not.
         static auto* const kept_for_mpi = new std::vector<std::deque<Round>>;
         kept_for_mpi->push_back(std::move(rounds_));
+        return;
     }
+    MPI_Comm_free(&comm_);
 }
 
 bool MpiSwapBarrier::test_in_order() {

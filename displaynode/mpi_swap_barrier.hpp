@@ -9,7 +9,8 @@
 // others' answer back until it woke, and they gave up on a round it then
 // found answered, and showed another frame than theirs. Sent directly, a
 // node's part is with the others once it has posted it (a small message goes
-// eagerly), whatever becomes of it after. N−1 sends and receives of 40 bytes a
+// eagerly over connections made when the barrier was made), whatever becomes
+// of it after. N−1 sends and receives of 40 bytes a
 // node a tick: nothing for the dozens of nodes a CAVE or a wall has. A round
 // that some node is late for stays outstanding and finishes when that node
 // arrives; messages between two nodes never overtake each other, so the k-th
@@ -52,7 +53,7 @@ private:
     };
     // Every node's part combined: what each leaves the round with.
     std::array<std::uint64_t, words> combined(const Round& round) const;
-    MPI_Comm comm_;
+    MPI_Comm comm_ = MPI_COMM_NULL;  // the display nodes' communicator, duplicated
     int rank_ = 0, size_ = 1;
     bool test_in_order();  // tests the outstanding rounds oldest first; true when all are done
     std::deque<Round> rounds_;  // outstanding, oldest first; a deque keeps their buffers in place

@@ -65,7 +65,10 @@ SettingsControl::Outcome SettingsControl::reload() {
 }
 
 SettingsControl::Outcome SettingsControl::take(const json& document, const std::filesystem::path& base_dir) {
-    auto parsed = config::parse_config(document, base_dir);
+    // The run-time settings name no file; the files the rest names were checked when the gateway started
+    // (a SIGHUP's file was checked whole as it was read). A token file's mode changed since must not
+    // refuse every later POST.
+    auto parsed = config::parse_config(document, base_dir, config::NamedFiles::skipped);
     if (!parsed.config) {
         Outcome refused;
         for (const auto& e : parsed.errors) refused.errors.push_back(e.line());

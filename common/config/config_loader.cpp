@@ -191,6 +191,8 @@ void read_remote(ObjectReader& r, RemoteConfig& remote, const NamedFilesAt& base
     r.boolean("insecure", remote.insecure);
     // CONFIG.md §3a: whoever reaches a plain listening port and says HELLO first would become the remote.
     const bool authenticated = remote.tls && !remote.tls->ca_file.empty() && !remote.tls->cert_file.empty() && !remote.tls->key_file.empty();
+    // (An address that did not parse is reported as such, and leaves the host empty: parse_host_port
+    // refuses an empty host, which would bind every address.)
     if (remote.role == LinkRole::listen && !remote.address.host.empty() && !is_loopback_host(remote.address.host) && !authenticated &&
         !remote.insecure)
         r.error("address", "listening on " + remote.address.host +
@@ -365,7 +367,7 @@ void read_status(ObjectReader& r, StatusConfig& s, const NamedFilesAt& files) {
     r.boolean("insecure", s.insecure);
     if (s.insecure) return;
     // CONFIG.md §3a: /status and POST /settings drive the cluster; beyond loopback only with the token.
-    if (!s.listen.host.empty() && !is_loopback_host(s.listen.host) && s.token_file.empty())
+    if (!is_loopback_host(s.listen.host) && s.token_file.empty())
         r.error("listen", "serving on " + s.listen.host + ", beyond loopback, needs status.token_file, or status.insecure: true");
     if (!s.token_file.empty() && files.which == NamedFiles::checked && r.has("token_file")) {
         std::error_code ec;

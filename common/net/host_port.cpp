@@ -18,6 +18,8 @@ HostPort parse_host_port(const std::string& text) {
     HostPort hp;
     hp.host = text.substr(0, colon);
     if (hp.host.size() >= 2 && hp.host.front() == '[' && hp.host.back() == ']') hp.host = hp.host.substr(1, hp.host.size() - 2);
+    // An empty host binds every address ("[]:9100"): never what a config means by a host.
+    if (hp.host.empty()) throw std::invalid_argument("'" + text + "' names no host");
     const std::string port = text.substr(colon + 1);
     unsigned value = 0;
     const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);

@@ -96,12 +96,9 @@ Presented AccessToken::judge_authorization(std::string_view header) const {
 }
 
 Presented AccessToken::judge_cookie_header(std::string_view header, Clock::time_point now) const {
-    Presented verdict = Presented::none;
-    const auto wrong = [&] {
-        if (verdict != Presented::right) verdict = Presented::wrong;
-    };
     const std::int64_t now_s = seconds_of(now);
     const std::int64_t lifetime_s = std::chrono::duration_cast<std::chrono::seconds>(cookie_lifetime).count();
+    bool valid = false;
     while (!header.empty()) {
         const auto end = header.find(';');
         const std::string_view pair = trimmed(header.substr(0, end));
@@ -109,23 +106,16 @@ Presented AccessToken::judge_cookie_header(std::string_view header, Clock::time_
         const auto equals = pair.find('=');
         if (equals == std::string_view::npos || pair.substr(0, equals) != cookie_name) continue;
         const std::string_view value = pair.substr(equals + 1);
-        const auto dot = value.find('.');
+        const std::string_view digits = value.substr(0, value.find('.'));
         std::int64_t expiry = 0;
-        const std::string_view digits = value.substr(0, dot);
         const auto [at, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), expiry);
-        if (dot == std::string_view::npos || ec != std::errc() || at != digits.data() + digits.size()) {
-            wrong();
-            continue;
-        }
+        if (ec != std::errc() || at != digits.data() + digits.size()) continue;
         // Each cookie of ours is compared whole, in constant time for its length.
         const std::string expected = cookie_for(expiry);
         const bool made_here = value.size() == expected.size() && CRYPTO_memcmp(value.data(), expected.data(), expected.size()) == 0;
-        if (!made_here) wrong();
-        else if (expiry > now_s && expiry - now_s <= lifetime_s) {
-            verdict = Presented::right;
-        }
+        valid |= made_here && expiry > now_s && expiry - now_s <= lifetime_s;
     }
-    return verdict;
+    return valid ? Presented::right : Presented::none;
 }
 
 std::string AccessToken::set_cookie_value(Clock::time_point now) const {

@@ -32,9 +32,11 @@ public:
     bool matches(std::string_view candidate) const;
     // An `Authorization` header value: "Bearer <token>" (the scheme in any case); none when empty.
     Presented judge_authorization(std::string_view header) const;
-    // A `Cookie` header value: right when one of its cookies is ours and valid at `now`; wrong when
-    // one of ours was not made with this key (an expired one of ours is none: a browser left open).
-    Presented judge_cookie_header(std::string_view header, Clock::time_point now) const;
+    // A `Cookie` header value: right when one of its cookies is ours and valid at `now`, none otherwise.
+    // A cookie of another key (this gateway before a restart, another gateway of this host) or an
+    // expired one is what a browser left open sends at every poll: it is no try at the token, and an
+    // HMAC cannot be guessed, so it never counts towards a lockout.
+    Presented judge_cookie_header(std::string_view header, Clock::time_point now) const;  // right or none
     // What `GET /?token=` sets: "hrr_token=<expiry>.<hmac>; HttpOnly; SameSite=Strict; Path=/; Max-Age=43200".
     std::string set_cookie_value(Clock::time_point now) const;
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include <spdlog/spdlog.h>
+
 #include "common/net/host_port.hpp"
 
 namespace hrr::gateway {
@@ -87,7 +89,7 @@ bool host_allowed(std::string_view host_header, const std::vector<std::string>& 
 }
 
 StatusRoutes::StatusRoutes(StatusContent content, StatusAccess access)
-    : content_(std::move(content)), access_(std::move(access)), wrong_tokens_(std::make_shared<WrongTokenLimiter>()) {}
+    : content_(std::move(content)), access_(std::move(access)), wrong_tokens_(std::make_shared<Lockouts>()) {}
 
 Presented StatusRoutes::presented(const HttpRequest& r, std::string_view path, std::string_view query, AccessToken::Clock::time_point now) const {
     Presented p = stronger(access_.token->judge_authorization(r.authorization), access_.token->judge_cookie_header(r.cookie, now));
@@ -111,8 +113,14 @@ HttpReply StatusRoutes::operator()(const HttpRequest& r) const {
     const auto now = access_.now();
     const Presented p = presented(r, path, query, now);
     if (p != Presented::right) {
-        const bool locked_out = wrong_tokens_->locked_out(r.peer, now);
-        if (p == Presented::wrong) wrong_tokens_->note_wrong(r.peer, now);
+        bool locked_out = false;
+        {
+            std::lock_guard lock(wrong_tokens_->mutex);
+            locked_out = wrong_tokens_->limiter.locked_out(r.peer, now);
+            if (p == Presented::wrong && wrong_tokens_->limiter.note_wrong(r.peer, now))
+                spdlog::warn("status endpoint: {} wrong tokens from {} within a minute: it gets 429 until the minute has passed",
+                             WrongTokenLimiter::allowed_per_window, r.peer.empty() ? "an unknown address" : r.peer);
+        }
         if (locked_out) return unauthorized(429, "too many wrong tokens from this address: try again in a minute");
         if (p == Presented::wrong) return unauthorized(401, "wrong token");
         return unauthorized(401, "this endpoint needs its token: 'Authorization: Bearer <token>', or open /?token=<token>");

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -65,7 +66,11 @@ private:
 
     StatusContent content_;
     StatusAccess access_;
-    std::shared_ptr<WrongTokenLimiter> wrong_tokens_;
+    struct Lockouts {
+        std::mutex mutex;  // the endpoint's sessions run on strands: guarded whatever thread calls
+        WrongTokenLimiter limiter;
+    };
+    std::shared_ptr<Lockouts> wrong_tokens_;
 };
 
 // The page of GET /: self-contained (no CDN: a head node may have no internet).

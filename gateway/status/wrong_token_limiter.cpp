@@ -19,13 +19,15 @@ bool WrongTokenLimiter::locked_out(const std::string& address, Clock::time_point
     return found->second.size() >= allowed_per_window;
 }
 
-void WrongTokenLimiter::note_wrong(const std::string& address, Clock::time_point now) {
+bool WrongTokenLimiter::note_wrong(const std::string& address, Clock::time_point now) {
     if (!attempts_.count(address) && attempts_.size() >= max_addresses) make_room(now);
     auto& times = attempts_[address];
     forget_before(times, now);
+    const bool was_locked_out = times.size() >= allowed_per_window;
     times.push_back(now);
     // Only whether the window holds allowed_per_window is ever asked: older ones add nothing.
     while (times.size() > allowed_per_window) times.pop_front();
+    return !was_locked_out && times.size() >= allowed_per_window;
 }
 
 void WrongTokenLimiter::make_room(Clock::time_point now) {

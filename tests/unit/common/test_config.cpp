@@ -52,6 +52,8 @@ const BrokenCase broken_cases[] = {
     {"bad role", R"({"remote": {"role": "dial"}})", "/remote/role", "\"connect\", \"listen\""},
     {"bad address", R"({"remote": {"address": "nowhere"}})", "/remote/address", "HOST:PORT"},
     {"port too large", R"({"remote": {"address": "h:70000"}})", "/remote/address", "port number"},
+    {"no host: every address", R"({"status": {"listen": "[]:9100"}})", "/status/listen", "names no host"},
+    {"no host for the link", R"({"remote": {"role": "listen", "address": "[]:31000"}})", "/remote/address", "names no host"},
     {"tls ca missing", R"({"remote": {"tls": {"ca_file": "/nonexistent/ca.pem"}}})", "/remote/tls/ca_file", "no such file"},
     {"tls not an object", R"({"remote": {"tls": 5}})", "/remote/tls", "expected null"},
     {"backoff reversed", R"({"remote": {"reconnect_ms": [500, 100]}})", "/remote/reconnect_ms", "first <= max"},

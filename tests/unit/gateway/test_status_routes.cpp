@@ -234,8 +234,11 @@ TEST(StatusRoutes, TenWrongTokensInAMinuteLockAnAddressOutUntilTheRightOneOrTheM
     r.now += std::chrono::seconds(61);
     EXPECT_EQ(r.get("/status").status, 401u);
     EXPECT_EQ(r.get("/status", "Bearer guess").status, 401u);
-    // Requests without any token are not tries: they never lock an address out.
+    // Requests without any token are not tries: they never lock an address out; nor does a cookie this
+    // gateway did not make (a page left open across a restart polls with its old one).
     for (int i = 0; i < 50; ++i) ASSERT_EQ(r.get("/metrics").status, 401u) << i;
+    for (int i = 0; i < 50; ++i) ASSERT_EQ(r.get("/metrics", "", "hrr_token=99999." + std::string(64, 'a')).status, 401u) << i;
+    for (int i = 0; i < 50; ++i) ASSERT_EQ(r.get("/metrics", "", "hrr_token=garbage").status, 401u) << i;
 }
 
 TEST(StatusRoutes, TheCookieIsAnHmacOfItsExpiryValidTwelveHoursUnderThisGatewaysKey) {
