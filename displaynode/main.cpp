@@ -27,7 +27,7 @@ namespace {
 
 const char* usage_text =
     "usage: hrr-displaynode --config FILE [--log-level LEVEL]   (as world ranks 1…N of the display cluster's mpirun)\n"
-    "  --config FILE       the cluster's JSON config (../shared/CONFIG.md), the same file the gateway reads;\n"
+    "  --config FILE       the cluster's JSON config (docs/configuration.md), the same file the gateway reads;\n"
     "                      an invalid one is refused with the same lines as hrr-gateway --check-config\n"
     "  --log-level LEVEL   trace, debug, info (default), warn, error\n"
     "  -h, --help          this text\n"

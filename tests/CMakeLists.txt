@@ -132,6 +132,10 @@ if(TARGET hrr-gateway)
   hrr_judged_test(cli.gateway_config_commands 0 "gateway config commands: ok" bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/gateway_config.sh $<TARGET_FILE:hrr-gateway>
                                                    ${CMAKE_CURRENT_SOURCE_DIR}/data/configs/broken_cave.json ${HRR_DISPLAYNODE_FOR_TESTS})
   set_tests_properties(cli.gateway_config_commands PROPERTIES LABELS cli)
+  # docs/configuration.md, the operator's reference installed with the programs, names every key the loader writes and none it refuses.
+  hrr_judged_test(cli.configuration_reference_matches_the_loader 0 "configuration reference: all [0-9]+ keys"
+                  ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/configuration_doc.py $<TARGET_FILE:hrr-gateway> ${PROJECT_SOURCE_DIR}/docs/configuration.md)
+  set_tests_properties(cli.configuration_reference_matches_the_loader PROPERTIES LABELS cli)
   hrr_judged_test(cli.gateway_help 0 "--print-default-config" $<TARGET_FILE:hrr-gateway> --help)
   set_tests_properties(cli.gateway_help PROPERTIES LABELS cli)
   hrr_judged_test(cli.gateway_refuses_an_unknown_log_level 2 "--log-level verbose is not one of trace" $<TARGET_FILE:hrr-gateway> --log-level verbose --check-config x.json)

@@ -29,7 +29,7 @@ namespace {
 
 const char* usage_text =
     "usage: hrr-launch --config FILE [--local] [--dry-run] [--mpirun PATH] [--log-level LEVEL]\n"
-    "  --config FILE      the cluster's JSON config (../shared/CONFIG.md); checked first, as --check-config does\n"
+    "  --config FILE      the cluster's JSON config (docs/configuration.md); checked first, as --check-config does\n"
     "  --local            every rank on this machine (mpirun --oversubscribe), nodes[].host ignored\n"
     "  --dry-run          print the mpirun line and exit (the files the config names are not looked at,\n"
     "                     as with hrr-gateway --check-config --skip-files)\n"

@@ -9,7 +9,7 @@ cmake --install "$build" --prefix "$prefix" >"$prefix.log" 2>&1 || fail "cmake -
 rm -f "$prefix.log"
 for f in bin/hrr-gateway bin/hrr-launch bin/hrr-displaynode lib/systemd/system/hrr-gateway.service lib/sysusers.d/hrr.conf \
          share/hrr/config/cave-10+1.json share/hrr/config/powerwall-2x2.json share/hrr/config/desktop.json share/hrr/config/demo-cave.json \
-         share/doc/hrr_gateway/README.md share/doc/hrr_gateway/operations.md; do
+         share/doc/hrr_gateway/README.md share/doc/hrr_gateway/operations.md share/doc/hrr_gateway/configuration.md; do
   [ -e "$prefix/$f" ] || fail "not installed: $f"
 done
 for p in hrr-gateway hrr-launch hrr-displaynode; do [ -x "$prefix/bin/$p" ] || fail "$p is not executable"; done
