@@ -1,5 +1,7 @@
 #include "gateway/settings_control.hpp"
 
+#include <algorithm>
+
 #include "common/config/config_loader.hpp"
 #include "common/config/json_depth.hpp"
 
@@ -10,12 +12,44 @@ using nlohmann::json;
 SettingsControl::SettingsControl(config::ClusterConfig running, std::filesystem::path file, Apply apply)
     : running_(std::move(running)), file_(std::move(file)), apply_(std::move(apply)) {}
 
+namespace {
+
+// "codecs, views, scene, display.eye_separation_m, gateway.tiles", for the refusals.
+std::string setting_names() {
+    std::string names;
+    for (const char* pointer : run_time_settings) {
+        std::string name = std::string(pointer).substr(1);
+        for (char& c : name)
+            if (c == '/') c = '.';
+        names += (names.empty() ? "" : ", ") + name;
+    }
+    return names;
+}
+
+// Why `value` at top-level `key` of a patch is not all run-time settings; nothing when it is.
+std::vector<std::string> refusals(const std::string& key, const json& value) {
+    std::vector<std::string> inside;  // the settings below `key` ("eye_separation_m" for "display")
+    for (const char* pointer : run_time_settings) {
+        const std::string p(pointer);
+        if (p == "/" + key) return {};
+        if (p.starts_with("/" + key + "/")) inside.push_back(p.substr(key.size() + 2));
+    }
+    if (inside.empty()) return {"/" + key + ": not a run-time setting (" + setting_names() + ")"};
+    if (!value.is_object()) return {"/" + key + ": expected an object holding " + inside.front()};
+    std::vector<std::string> out;
+    for (const auto& [sub, ignored] : value.items())
+        if (std::find(inside.begin(), inside.end(), sub) == inside.end())
+            out.push_back("/" + key + "/" + sub + ": not a run-time setting (of " + key + ", only " + inside.front() + " is)");
+    return out;
+}
+
+}  // namespace
+
 json SettingsControl::effective() const {
     const json all = config::to_json(running_);
-    return {{"codecs", all.at("codecs")},
-            {"views", all.at("views")},
-            {"scene", all.at("scene")},
-            {"display", {{"eye_separation_m", all.at("display").at("eye_separation_m")}}}};
+    json shown = json::object();
+    for (const char* pointer : run_time_settings) shown[json::json_pointer(pointer)] = all.at(json::json_pointer(pointer));
+    return shown;
 }
 
 SettingsControl::Outcome SettingsControl::post(std::string_view body) {
@@ -27,18 +61,10 @@ SettingsControl::Outcome SettingsControl::post(std::string_view body) {
 }
 
 SettingsControl::Outcome SettingsControl::post(const json& patch) {
-    if (!patch.is_object()) return {false, {"/: expected an object holding any of codecs, views, scene, display.eye_separation_m"}, {}};
+    if (!patch.is_object()) return {false, {"/: expected an object holding any of " + setting_names()}, {}};
     Outcome refused;
-    for (const auto& [key, value] : patch.items()) {
-        if (key == "codecs" || key == "views" || key == "scene") continue;
-        if (key == "display" && value.is_object()) {
-            for (const auto& [display_key, ignored] : value.items())
-                if (display_key != "eye_separation_m")
-                    refused.errors.push_back("/display/" + display_key + ": not a run-time setting (of display, only eye_separation_m is)");
-            continue;
-        }
-        refused.errors.push_back("/" + key + ": not a run-time setting (codecs, views, scene, display.eye_separation_m)");
-    }
+    for (const auto& [key, value] : patch.items())
+        for (std::string& why : refusals(key, value)) refused.errors.push_back(std::move(why));
     if (!refused.errors.empty()) return refused;
     json document = config::to_json(running_);
     document.merge_patch(patch);
@@ -58,9 +84,7 @@ SettingsControl::Outcome SettingsControl::reload() {
     // config is validated before anything is applied, so the core and effective() never disagree.
     const json reloaded = config::to_json(*loaded->config);
     json document = config::to_json(running_);
-    for (const char* key : {"codecs", "views", "scene"}) document[key] = reloaded.at(key);
-    document["display"]["eye_separation_m"] = reloaded.at("display").at("eye_separation_m");
-    document["gateway"]["tiles"] = reloaded.at("gateway").at("tiles");
+    for (const char* pointer : run_time_settings) document[json::json_pointer(pointer)] = reloaded.at(json::json_pointer(pointer));
     return take(document, file_.parent_path());
 }
 

@@ -1,11 +1,13 @@
 #pragma once
-// The run-time settings (CONFIG.md §1 and §5): `codecs`, `views`, `scene` and
-// `display.eye_separation_m`, changed while the link stays up, by SIGHUP (the
-// file again, which then wins over earlier POSTs) or by `POST /settings` (a
-// JSON Merge Patch, RFC 7386, onto the running config). Either is validated
-// as the file is, whole, before anything changes; what passes goes to
-// `apply` (GatewayCore::apply_settings). No I/O but reading the file.
+// The run-time settings (CONFIG.md §1 and §5): `codecs`, `views`, `scene`,
+// `display.eye_separation_m` and `gateway.tiles` (run_time_settings, the one
+// list), changed while the link stays up, by SIGHUP (the file again, which
+// then wins over earlier POSTs) or by `POST /settings` (a JSON Merge Patch,
+// RFC 7386, onto the running config), and shown by GET /settings. Either is
+// validated as the file is, whole, before anything changes; what passes goes
+// to `apply` (GatewayCore::apply_settings). No I/O but reading the file.
 
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -15,6 +17,9 @@
 #include "common/config/cluster_config.hpp"
 
 namespace hrr::gateway {
+
+// What SIGHUP reloads, POST /settings takes and GET /settings shows: JSON pointers into the config.
+inline constexpr std::array<const char*, 5> run_time_settings{"/codecs", "/views", "/scene", "/display/eye_separation_m", "/gateway/tiles"};
 
 class SettingsControl {
 public:
@@ -31,7 +36,7 @@ public:
     Outcome post(std::string_view body);  // the request body as it came
     Outcome reload();                     // SIGHUP
 
-    // `codecs`, `views`, `scene` and `display.eye_separation_m` as they run now.
+    // The run-time settings as they run now.
     nlohmann::json effective() const;
     const config::ClusterConfig& running() const { return running_; }
 

@@ -12,7 +12,8 @@
 //   GET  /status                  JSON
 //   GET  /metrics                 Prometheus text
 //   GET  /snapshot/<screen>.png   that screen's last presented image
-//   GET  /settings                the effective codecs, views, scene, display.eye_separation_m
+//   GET  /settings                the effective run-time settings (settings_control.hpp: codecs, views,
+//                                 scene, display.eye_separation_m, gateway.tiles)
 //   POST /settings                a JSON Merge Patch of those; 200 with the effective ones, 400 with error lines
 
 #include <cstdint>

@@ -183,7 +183,11 @@ TEST(StatusRoutes, PostSettingsRefusesWhatIsNotARunTimeSettingOrNotValid) {
         EXPECT_EQ(reply.status, 400u) << body;
         return json::parse(reply.body).at("errors").get<std::vector<std::string>>();
     };
-    EXPECT_EQ(errors(R"({"nodes": []})"), std::vector<std::string>{"/nodes: not a run-time setting (codecs, views, scene, display.eye_separation_m)"});
+    EXPECT_EQ(errors(R"({"nodes": []})"),
+              std::vector<std::string>{"/nodes: not a run-time setting (codecs, views, scene, display.eye_separation_m, gateway.tiles)"});
+    EXPECT_EQ(errors(R"({"gateway": {"node_queue_frames": 5}})"),
+              std::vector<std::string>{"/gateway/node_queue_frames: not a run-time setting (of gateway, only tiles is)"});
+    EXPECT_EQ(errors(R"({"gateway": "decode"})"), std::vector<std::string>{"/gateway: expected an object holding tiles"});
     EXPECT_EQ(errors(R"({"display": {"rate_hz": 30}})"),
               std::vector<std::string>{"/display/rate_hz: not a run-time setting (of display, only eye_separation_m is)"});
     EXPECT_EQ(errors(R"({"codecs": {"jpeg_quality": 0}})"), std::vector<std::string>{"/codecs/jpeg_quality: expected an integer in 1..100, not 0"});
@@ -300,4 +304,17 @@ TEST(WrongTokenLimiter, RemembersABoundedNumberOfAddresses) {
     // Past the minute, everything is forgotten when room is needed.
     limiter.note_wrong("192.0.2.99", t0 + std::chrono::minutes(5));
     EXPECT_EQ(limiter.addresses(), 1u);
+}
+
+// CONFIG.md §5: POST /settings takes the set SIGHUP reloads, gateway.tiles included, and GET shows it.
+TEST(StatusRoutes, PostSettingsTakesGatewayTilesAsSighupDoes) {
+    Routes r;
+    EXPECT_EQ(json::parse(r.get("/settings").body).at("gateway").at("tiles"), "forward");
+    const HttpReply changed = r.post("/settings", R"({"gateway": {"tiles": "decode"}})");
+    ASSERT_EQ(changed.status, 200u) << changed.body;
+    EXPECT_EQ(json::parse(changed.body).at("gateway").at("tiles"), "decode");
+    EXPECT_EQ(r.settings.running().gateway.tiles, config::TileHandling::decode);
+    const json shown = json::parse(r.get("/settings").body);
+    for (const char* pointer : run_time_settings) EXPECT_TRUE(shown.contains(json::json_pointer(pointer))) << pointer;
+    EXPECT_EQ(shown.size(), 5u) << shown.dump() << ": codecs, views, scene, display, gateway and nothing else";
 }
