@@ -17,11 +17,15 @@ HttpReply refusal(const boost::beast::error_code& ec) {
 }
 
 HttpRequest http_request_of(http::request<http::string_body>& request, std::string peer) {
-    HttpRequest r{std::string(request.method_string()),      std::string(request.target()),
-                  std::move(request.body()),                 std::string(request[http::field::authorization]),
-                  std::string(request[http::field::cookie]), std::string(request[http::field::content_type]),
-                  std::nullopt,                              std::move(peer)};
+    HttpRequest r;
+    r.method = std::string(request.method_string());
+    r.target = std::string(request.target());
+    r.body = std::move(request.body());
+    r.authorization = std::string(request[http::field::authorization]);
+    r.cookie = std::string(request[http::field::cookie]);
+    r.content_type = std::string(request[http::field::content_type]);
     if (const auto host = request.find(http::field::host); host != request.end()) r.host = std::string(host->value());
+    r.peer = std::move(peer);
     return r;
 }
 

@@ -50,7 +50,15 @@ struct Routes {
     HttpReply get(const std::string& target, const std::string& authorization = "", const std::string& cookie = "") {
         return routes({"GET", target, "", authorization, cookie, "", "127.0.0.1:9100", peer});
     }
-    HttpReply get_for_host(std::optional<std::string> host) { return routes({"GET", "/status", "", "", "", "", std::move(host), peer}); }
+    // Field by field: GCC 12 at -O1 under ASan warns of a disengaged optional moved into an aggregate.
+    HttpReply get_for_host(const std::optional<std::string>& host) {
+        HttpRequest request;
+        request.method = "GET";
+        request.target = "/status";
+        request.host = host;
+        request.peer = peer;
+        return routes(request);
+    }
     HttpReply post(const std::string& target, const std::string& body, const std::string& authorization = "",
                    const std::string& content_type = "application/json") {
         return routes({"POST", target, body, authorization, "", content_type, "localhost:9100", peer});
@@ -202,7 +210,7 @@ TEST(StatusRoutes, PostSettingsRefusesWhatIsNotARunTimeSettingOrNotValid) {
 
 TEST(StatusRoutes, AHostThatIsNotAnAddressLocalhostOrAllowedIsRefusedBeforeAnythingElse) {
     Routes r{AccessToken("s3cret token 0123"), {"Head.Example.", "cave-head"}};
-    const auto status_for = [&](std::optional<std::string> host) { return r.get_for_host(std::move(host)).status; };
+    const auto status_for = [&](const std::optional<std::string>& host) { return r.get_for_host(host).status; };
     // Without the token these reach the token check (401); a foreign name never gets that far.
     for (const char* host : {"127.0.0.1", "127.0.0.1:9100", "localhost", "LOCALHOST:80", "localhost.", "[::1]:9100", "[fe80::1]",
                              "192.0.2.1", "head.example", "HEAD.EXAMPLE:9100", "head.example.", "cave-head:9100"})
