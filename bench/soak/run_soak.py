@@ -17,7 +17,8 @@ At the end:
   over the window (tests/support/job_checks.py, check_no_leak); a display node's frame store meets
   each layout's buffers the first time the SIGHUPs switch to it (90 s), so in runs under 5 minutes its
   step allowed is 4 MiB. The 10-minute run fails a leak of 0.8 MiB/min in any process; the 60 s run of
-  ./run test resolves leaks above 3.1 MiB/min (5 MiB/min on the nodes);
+  ./run test resolves leaks above 3.1 MiB/min (5 MiB/min on the nodes); under a sanitizer the slopes
+  are printed, not judged (ASan's quarantine holds what was freed);
 - fails when open fds or threads grew: the median of the last fifth of the run against that of the
   second fifth (the first is warm-up), fds by more than 4, threads by more than 2;
 - fails when the swap logs show two nodes presenting different frames at the same tick, when a node
@@ -41,7 +42,7 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
-from job_checks import LEAK_STEP_BYTES, Problems, check_no_leak, first_presented_after, read_swap_logs, swap_agreement  # noqa: E402
+from job_checks import LEAK_STEP_BYTES, Problems, check_no_leak, first_presented_after, read_swap_logs, swap_agreement, under_sanitizer  # noqa: E402
 from render_server import drain_in_background, start_render_server, stop_process  # noqa: E402
 
 RATE_HZ = 30
@@ -186,6 +187,7 @@ def main():
                 next_sample += SAMPLE_EVERY_S
             time.sleep(0.2)
         end = job.status()
+        end_pids = {("gateway" if r == 0 else f"node {r}"): pid for r, pid in job.ranks().items()}  # before the job stops
         # Nothing lost unaccounted: every complete frame went to each node (its mark handed to MPI) or was
         # dropped for it whole (its queue full) or withheld (another node's was: every node gets the same
         # frames), but for the few still queued (gateway.node_queue_frames, 3) as the run ends.
@@ -202,13 +204,17 @@ def main():
         rows = []
         warm_up_s = max(20.0, args.seconds / 5)
         leaks = {}
+        leaks_judged = not under_sanitizer(end_pids.get("gateway", 0))
+        if not leaks_judged:
+            print("the job runs under a sanitizer: RSS slopes are printed, not judged (its quarantine holds what was freed)", flush=True)
         for name in sorted(samples[-1]["processes"]):
             series = [s["processes"][name] for s in samples if name in s["processes"]]
             (rss0, fd0, th0), (rss1, fd1, th1) = [tuple(growth([x[i] for x in series])[k] for i in range(3)) for k in (0, 1)]
             rows.append((name, rss0, rss1, fd0, fd1, th0, th1))
             step = 4 * 2**20 if name.startswith("node") and args.seconds < 300 else LEAK_STEP_BYTES
             slope, grown = check_no_leak(problems, name, [(s["t"], s["processes"][name][0]) for s in samples
-                                                          if name in s["processes"] and s["t"] >= warm_up_s], step_bytes=step)
+                                                          if name in s["processes"] and s["t"] >= warm_up_s], step_bytes=step,
+                                                         judged=leaks_judged)
             leaks[name] = {"kib_per_min": slope, "grown_bytes": grown, "step_allowed_bytes": step, "from_s": warm_up_s}
             problems.check(fd1 - fd0 <= 4, f"{name}: open fds grew {fd0} -> {fd1}")
             problems.check(th1 - th0 <= 2, f"{name}: threads grew {th0} -> {th1}")

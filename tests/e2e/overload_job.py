@@ -11,7 +11,8 @@
    endpoint closes the one that has waited longest for a request, so the operator's /status is still
    answered meanwhile), the nodes keep their rate, and once the slow clients are gone /status answers
    at once. Its RSS after each round, against the round: no slope (at most 256 KiB a round, 1.3 KiB a
-   client: a leaked connection's buffers alone are 8 KiB).
+   client: a leaked connection's buffers alone are 8 KiB). Under a sanitizer the RSS figures are printed,
+   not judged (ASan's quarantine holds what was freed).
 
 usage: overload_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
 import json
@@ -25,7 +26,7 @@ import urllib.request
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
-from job_checks import Problems, check_no_leak, theil_sen_slope  # noqa: E402
+from job_checks import Problems, check_no_leak, theil_sen_slope, under_sanitizer  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
 launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
@@ -65,6 +66,9 @@ try:
     job.wait_until(lambda s: s["frames"]["complete"] >= 1 and all(n["presented_frame"] for n in s["nodes"]), 60, "a frame on every node")
     gateway = job.ranks()[0]
     rss_before = rss_of(gateway)
+    leaks_judged = not under_sanitizer(gateway)
+    if not leaks_judged:
+        print("the gateway runs under a sanitizer: its RSS is printed, not judged (its quarantine holds what was freed)", flush=True)
     rss_samples = []  # (s, bytes) of the gateway while it is loaded: a leak per datagram or per client is a slope
     loaded_from = time.monotonic()
 
@@ -88,7 +92,7 @@ try:
         time.sleep(0.0005)
     flood_s = time.monotonic() - start
     flood_slope, flood_growth = check_no_leak(problems, "gateway during the flood", [p for p in rss_samples if p[0] >= 0.5],
-                                              kib_per_min=2048, step_bytes=2.5 * 2**20)
+                                              kib_per_min=2048, step_bytes=2.5 * 2**20, judged=leaks_judged)
     sender.sendto(json.dumps({"head": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.05, 1.2, 0.3, 1]}).encode(), ("127.0.0.1", tracking_port))
     time.sleep(0.5)
     after = job.status()
@@ -134,7 +138,7 @@ try:
         rss_after_round.append(rss_of(gateway))
     rss_after = rss_after_round[-1]
     per_round = theil_sen_slope(list(enumerate(rss_after_round)))
-    check(per_round <= 256 * 1024, f"the gateway's RSS grows {per_round / 1024:.0f} KiB a round of 200 slow clients: "
+    check(not leaks_judged or per_round <= 256 * 1024, f"the gateway's RSS grows {per_round / 1024:.0f} KiB a round of 200 slow clients: "
                                    f"{[round(r / 2**20, 2) for r in rss_after_round]} MiB")
     print(f"200 slow clients, 4 rounds: the gateway held {fds} fds and {threads} threads meanwhile, its local rate stayed {rate:.1f} Hz; "
           f"/status answered {answer_s * 1000:.0f} ms after they left; gateway RSS {rss_before / 2**20:.1f} MiB before, after each round "

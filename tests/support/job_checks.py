@@ -76,6 +76,17 @@ LEAK_KIB_PER_MIN = 256
 LEAK_STEP_BYTES = 2.5 * 2**20
 
 
+def under_sanitizer(pid):
+    """True when the process runs with ASan or TSan (their runtime libraries in its maps). ASan keeps freed
+    memory in its quarantine (256 MiB by default) and TSan shadows every byte: their RSS says nothing of
+    leaks, so the slope is judged on the release build, as the CPU-use figures are (ASan finds leaks itself)."""
+    try:
+        with open(f"/proc/{pid}/maps") as f:
+            return any("libasan" in line or "libtsan" in line for line in f)
+    except OSError:
+        return False
+
+
 def theil_sen_slope(points):
     """The median of the slopes between every two of [(t, y)] with distinct t; 0 for fewer than two."""
     slopes = [(b[1] - a[1]) / (b[0] - a[0]) for i, a in enumerate(points) for b in points[i + 1:] if b[0] != a[0]]
@@ -86,9 +97,9 @@ def theil_sen_slope(points):
     return slopes[middle] if len(slopes) % 2 else (slopes[middle - 1] + slopes[middle]) / 2
 
 
-def check_no_leak(problems, name, points, kib_per_min=LEAK_KIB_PER_MIN, step_bytes=LEAK_STEP_BYTES):
-    """points: [(seconds, RSS bytes)] after warm-up. Records a problem for a leak (above); returns
-    (slope in KiB/min, growth over the window in bytes) for the report."""
+def check_no_leak(problems, name, points, kib_per_min=LEAK_KIB_PER_MIN, step_bytes=LEAK_STEP_BYTES, judged=True):
+    """points: [(seconds, RSS bytes)] after warm-up. Records a problem for a leak (above) when `judged`
+    (False under a sanitizer: under_sanitizer); returns (slope in KiB/min, growth over the window in bytes)."""
     points = sorted(points)
     if len(points) < 4:
         problems.check(False, f"{name}: {len(points)} RSS samples, too few to judge a leak")
@@ -97,7 +108,7 @@ def check_no_leak(problems, name, points, kib_per_min=LEAK_KIB_PER_MIN, step_byt
     tenth = max(1, len(points) // 10)
     ys = [y for _, y in points]
     growth = sorted(ys[-tenth:])[tenth // 2] - sorted(ys[:tenth])[tenth // 2]
-    problems.check(not (slope > kib_per_min and growth > step_bytes),
+    problems.check(not judged or not (slope > kib_per_min and growth > step_bytes),
                    f"{name}: RSS grows {slope:.0f} KiB/min ({growth / 2**20:.1f} MiB over {points[-1][0] - points[0][0]:.0f} s), "
                    f"over {kib_per_min} KiB/min and {step_bytes / 2**20:.1f} MiB")
     return slope, growth
