@@ -156,6 +156,15 @@ bool is_rigid(const math::Mat4& m) {
 }
 
 
+// CONFIG.md §3a's two openings, each asked by the check and by the log of what `insecure` let through.
+// (An address that did not parse leaves the host empty and is reported as such: parse_host_port
+// refuses an empty host, which would bind every address.)
+bool listens_without_mutual_tls(const RemoteConfig& r) {
+    const bool mutual_tls = r.tls && !r.tls->ca_file.empty() && !r.tls->cert_file.empty() && !r.tls->key_file.empty();
+    return r.role == LinkRole::listen && !r.address.host.empty() && !is_loopback_host(r.address.host) && !mutual_tls;
+}
+bool serves_without_token(const StatusConfig& s) { return !is_loopback_host(s.listen.host) && s.token_file.empty(); }
+
 void read_remote(ObjectReader& r, RemoteConfig& remote, const NamedFilesAt& base) {
     r.require("role");
     r.require("address");
@@ -190,11 +199,7 @@ void read_remote(ObjectReader& r, RemoteConfig& remote, const NamedFilesAt& base
     r.integer("requests_in_flight", remote.requests_in_flight, 1, 8);
     r.boolean("insecure", remote.insecure);
     // CONFIG.md §3a: whoever reaches a plain listening port and says HELLO first would become the remote.
-    const bool authenticated = remote.tls && !remote.tls->ca_file.empty() && !remote.tls->cert_file.empty() && !remote.tls->key_file.empty();
-    // (An address that did not parse is reported as such, and leaves the host empty: parse_host_port
-    // refuses an empty host, which would bind every address.)
-    if (remote.role == LinkRole::listen && !remote.address.host.empty() && !is_loopback_host(remote.address.host) && !authenticated &&
-        !remote.insecure)
+    if (listens_without_mutual_tls(remote) && !remote.insecure)
         r.error("address", "listening on " + remote.address.host +
                                ", beyond loopback, needs remote.tls with ca_file, cert_file and key_file (the remote then proves "
                                "itself with a certificate the CA signed), or remote.insecure: true");
@@ -367,7 +372,7 @@ void read_status(ObjectReader& r, StatusConfig& s, const NamedFilesAt& files) {
     r.boolean("insecure", s.insecure);
     if (s.insecure) return;
     // CONFIG.md §3a: /status and POST /settings drive the cluster; beyond loopback only with the token.
-    if (!is_loopback_host(s.listen.host) && s.token_file.empty())
+    if (serves_without_token(s))
         r.error("listen", "serving on " + s.listen.host + ", beyond loopback, needs status.token_file, or status.insecure: true");
     if (!s.token_file.empty() && files.which == NamedFiles::checked && r.has("token_file")) {
         std::error_code ec;
@@ -647,11 +652,10 @@ json default_config() {
 std::vector<std::string> insecure_exposures(const ClusterConfig& c) {
     std::vector<std::string> out;
     const RemoteConfig& r = c.remote;
-    const bool mutual_tls = r.tls && !r.tls->ca_file.empty() && !r.tls->cert_file.empty() && !r.tls->key_file.empty();
-    if (r.insecure && r.role == LinkRole::listen && !is_loopback_host(r.address.host) && !mutual_tls)
+    if (r.insecure && listens_without_mutual_tls(r))
         out.push_back("remote.insecure: the link listens on " + r.address.host +
                       " without mutual TLS: whoever connects and says HELLO first becomes the remote");
-    if (c.status.insecure && !is_loopback_host(c.status.listen.host) && c.status.token_file.empty())
+    if (c.status.insecure && serves_without_token(c.status))
         out.push_back("status.insecure: the status endpoint serves " + c.status.listen.host +
                       " without a token: whoever reaches it can read the status and change the settings");
     else if (c.status.insecure && !c.status.token_file.empty())
