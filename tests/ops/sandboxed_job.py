@@ -47,16 +47,19 @@ for name in (work, os.path.join(work, "token"), config_path):
     os.chown(name, nobody.pw_uid, nobody.pw_gid)
 marker = tempfile.NamedTemporaryFile(prefix="hrr-host-tmp-", dir="/tmp")  # the host's /tmp: the job must not see it
 
+# The programs are bound into the state directory first: the fresh /tmp would hide a build that lives
+# under /tmp (a clone there), as PrivateTmp= hides nothing but /tmp.
 sandbox = ["unshare", "--mount", "--propagation", "private", "--", "sh", "-c",
+           'bin=$1 work=$2; shift 2; mkdir -p "$work/bin" && mount --bind "$bin" "$work/bin" && '
            'mount -t tmpfs -o mode=1777,size=256m tmpfs /tmp && umask 077 && exec setpriv --reuid=nobody --regid=nogroup --clear-groups '
-           '--no-new-privs --bounding-set=-all --inh-caps=-all "$@"', "sandbox"]
+           '--no-new-privs --bounding-set=-all --inh-caps=-all "$@"', "sandbox", os.path.dirname(launcher), work]
 environment = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": work, "LANG": "C.UTF-8"}
 for key in ("ASAN_OPTIONS", "UBSAN_OPTIONS", "TSAN_OPTIONS", "GLIBC_TUNABLES"):
     if key in os.environ:
         environment[key] = os.environ[key]
 job = None
 try:
-    job = ClusterJob(launcher, config_path, work, env=environment, wrapper=sandbox)
+    job = ClusterJob(os.path.join(work, "bin", os.path.basename(launcher)), config_path, work, env=environment, wrapper=sandbox)
 
     def status():
         request = urllib.request.Request(job.base + "/status", headers={"Authorization": f"Bearer {TOKEN}"})
