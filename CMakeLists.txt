@@ -45,6 +45,7 @@ include(GNUInstallDirs)
 
 add_subdirectory(common)
 add_subdirectory(protocol)
+add_subdirectory(views)
 if(HRR_BUILD_GATEWAY)
   add_subdirectory(gateway)
 endif()

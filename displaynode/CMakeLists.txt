@@ -1,7 +1,7 @@
 # The display-node agent's parts: its frames, the agreement on which one is shown, the swap barrier;
 # and its end of the cluster's MPI link.
-add_library(hrr_displaynode_core frame_store.cpp decode_thread.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp eye_reprojection.cpp triangle_raster.cpp local_layer.cpp screen_image.cpp swap_log.cpp)
-target_link_libraries(hrr_displaynode_core PUBLIC hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE hrr_warnings)
+add_library(hrr_displaynode_core frame_store.cpp decode_thread.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp eye_reprojection.cpp triangle_raster.cpp local_layer.cpp screen_image.cpp swap_log.cpp node_link.cpp node_agent.cpp)
+target_link_libraries(hrr_displaynode_core PUBLIC hrr_views hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE spdlog::spdlog hrr_warnings)
 # Reprojection's row projection and the rasteriser's flat runs are written for the vectoriser; GCC's -O2 cost model ("very cheap") will not
 # take a loop that needs a check for overlapping rows, which this one does, once a row.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -27,16 +27,14 @@ else()
 endif()
 
 if(TARGET hrr_cluster_mpi)
-  add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp screen_image_sender.cpp)
+  add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp screen_image_sender.cpp mpi_node_link.cpp)
   target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_displaynode_core hrr_cluster_mpi hrr_protocol spdlog::spdlog PRIVATE hrr_warnings)
 endif()
 
-# The agent and its binary: they take each screen's views from the gateway's view planner.
-if(TARGET hrr_displaynode_mpi AND TARGET hrr_gateway_core)
-  add_library(hrr_displaynode_agent node_agent.cpp)
-  target_link_libraries(hrr_displaynode_agent PUBLIC hrr_displaynode_mpi hrr_gateway_core spdlog::spdlog PRIVATE hrr_warnings)
+# The agent and its binary: each screen's views come from the view model (views/), as the gateway's do.
+if(TARGET hrr_displaynode_mpi)
   add_executable(hrr-displaynode main.cpp)
-  target_link_libraries(hrr-displaynode PRIVATE hrr_displaynode_agent hrr_warnings)
+  target_link_libraries(hrr-displaynode PRIVATE hrr_displaynode_mpi hrr_warnings)
   if(TARGET hrr_displaynode_gl)
     target_link_libraries(hrr-displaynode PRIVATE hrr_displaynode_gl)
     target_compile_definitions(hrr-displaynode PRIVATE HRR_HAVE_GL=1)

@@ -6,6 +6,7 @@
 #include "common/math/vec3.hpp"
 #include "common/mesh/mesh_loader.hpp"
 #include "displaynode/triangle_raster.hpp"
+#include "views/depth_convention.hpp"
 
 namespace hrr::displaynode {
 
@@ -31,7 +32,7 @@ math::Vec3 room_point(const math::Mat4& m, const math::Vec3& p) {
 constexpr double guard = 2.0;
 std::array<double, 6> plane_distances(const math::Vec4& v, DepthConvention convention, DepthRange range) {
     const double x = v[0], y = v[1], z = v[2], w = v[3];
-    const double low = range == DepthRange::minus_one_to_one ? z + w : z;  // z/w at its lower end
+    const double low = z - views::lowest_ndc_z(range) * w;  // z/w at its lower end
     const double high = w - z;                                           // z/w at 1
     const double near = convention == DepthConvention::reversed ? high : low;
     const double far = convention == DepthConvention::reversed ? low : high;
@@ -132,8 +133,8 @@ void LocalLayer::project(const Part& part, const ReprojectionTarget& target, con
         std::vector<std::array<float, 3>> corners;  // x, y, window depth
         for (const math::Vec4& v : polygon) {
             const double ndc_z = v[2] / v[3];
-            const double window = spec.depth_range == DepthRange::minus_one_to_one ? 0.5 * ndc_z + 0.5 : ndc_z;
-            corners.push_back({float((v[0] / v[3] + 1.0) * 0.5 * tw), float((1.0 - v[1] / v[3]) * 0.5 * th), float(window)});
+            corners.push_back({float(views::window_x(v[0] / v[3], tw)), float(views::window_y(v[1] / v[3], th)),
+                               float(views::window_depth(spec.depth_range, ndc_z))});
         }
         for (std::size_t i = 1; i + 1 < corners.size(); ++i) {  // a fan over the convex polygon
             Triangle p{{corners[0][0], corners[i][0], corners[i + 1][0]}, {corners[0][1], corners[i][1], corners[i + 1][1]},

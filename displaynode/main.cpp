@@ -12,6 +12,7 @@
 #include "common/cli/log_level.hpp"
 #include "common/config/config_loader.hpp"
 #include "common/mpi/cluster_comms.hpp"
+#include "displaynode/mpi_node_link.hpp"
 #include "displaynode/mpi_swap_barrier.hpp"
 #include "displaynode/node_agent.hpp"
 #if HRR_HAVE_GL
@@ -110,13 +111,14 @@ int main(int argc, char** argv) {
         int result = 0;
         {
             displaynode::MpiSwapBarrier barrier(comms.display_nodes());
+            displaynode::MpiNodeLink link(comms);
             displaynode::OffscreenPresenter presenter;
             ThreadPool pool(0);
             const auto reprojection = eye_reprojection(*c, pool, comms.rank());
             const auto windows = window_presenter(*c, comms.rank());
             displaynode::PresenterList presenters(windows ? std::vector<displaynode::Presenter*>{&presenter, windows.get()}
                                                           : std::vector<displaynode::Presenter*>{&presenter});
-            displaynode::NodeAgent agent(*c, comms, barrier, presenters, pool, *reprojection);
+            displaynode::NodeAgent agent(*c, comms.rank(), link, barrier, presenters, pool, *reprojection);
             agent.run(std::chrono::seconds(30), &signalled);
             // Every node stops after the same ticks: the barrier's last rounds finish before MPI does.
             if (!barrier.finish(std::chrono::seconds(2))) spdlog::warn("rank {}: the swap barrier's last rounds did not finish", comms.rank());

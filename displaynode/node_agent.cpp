@@ -8,13 +8,13 @@
 #include "displaynode/reprojection.hpp"
 #include "protocol/codec/frame_decoder.hpp"
 #include "displaynode/screen_image.hpp"
-#include "gateway/view_planner.hpp"
+#include "views/view_planner.hpp"
 
 namespace hrr::displaynode {
 
 using namespace protocol;
 namespace cluster = protocol::cluster;
-using Clock = std::chrono::steady_clock;
+using Clock = SteadyClock;
 
 namespace {
 
@@ -42,24 +42,24 @@ Splat splat_of(config::Reprojection mode) {
 }
 }  // namespace
 
-NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
-                     ThreadPool& pool, EyeReprojection& reprojection)
+NodeAgent::NodeAgent(const config::ClusterConfig& config, int rank, NodeLink& link, SwapBarrier& barrier, Presenter& presenter, ThreadPool& pool,
+                     EyeReprojection& reprojection, NowFunction now)
     : config_(config),
+      rank_(rank),
+      now_(std::move(now)),
       screens_config_(config),
       reprojection_(reprojection),
       pool_(pool),
-      comms_(comms),
+      link_(link),
       barrier_(barrier),
       presenter_(presenter),
-      receiver_(comms),
       store_(pool, frames_ahead(config)),
-      images_(comms),
       background_{channel(config.display.background[0]), channel(config.display.background[1]), channel(config.display.background[2]), 255},
-      last_report_(Clock::now()) {
-    const auto by_view = gateway::screens_by_view_id(config);
+      last_report_(now_()) {
+    const auto by_view = views::screens_by_view_id(config);
     for (std::size_t i = 0; i < config.screens.size(); ++i) {
         const auto& s = config.screens[i];
-        if (s.node != comms.rank()) continue;
+        if (s.node != rank) continue;
         Screen screen{s.name, s.size, {}, {}, {}, {}};
         for (std::size_t v = 0; v < by_view.size(); ++v)
             if (by_view[v] == int(i)) screen.view_ids.push_back(std::uint16_t(v));
@@ -69,55 +69,61 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComm
         screens_.push_back(std::move(screen));
     }
     screens_config_.views.layout = config::Layout::screens;
-    if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, comms.rank());
+    if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, rank);
     std::vector<std::string> unloaded;
     local_ = LocalLayer::from_config(config, &unloaded);
-    for (const std::string& why : unloaded) spdlog::error("rank {}: local_content left out: {}", comms.rank(), why);
+    for (const std::string& why : unloaded) spdlog::error("rank {}: local_content left out: {}", rank, why);
     if (!local_.empty())
-        spdlog::info("rank {}: local content: {} triangles{}", comms.rank(), local_.triangle_count(), config.display.menu ? ", and the menu" : "");
+        spdlog::info("rank {}: local content: {} triangles{}", rank, local_.triangle_count(), config.display.menu ? ", and the menu" : "");
     const auto mode = config.display.reprojection;
     if (!local_.empty() && mode == config::Reprojection::asis)
         spdlog::warn("rank {}: 'asis' shows the remote's image alone: local content and the menu are drawn with a reprojecting method",
-                     comms.rank());
+                     rank);
     if (mode == config::Reprojection::asis && config.views.layout != config::Layout::screens)
-        spdlog::warn("rank {}: 'asis' shows a screen's own view, which only the 'screens' layout has: 'adaptive' is drawn instead", comms.rank());
+        spdlog::warn("rank {}: 'asis' shows a screen's own view, which only the 'screens' layout has: 'adaptive' is drawn instead", rank);
 }
 
 void NodeAgent::run(std::chrono::seconds give_up, const std::atomic<bool>* signalled) {
-    auto last_message = Clock::now();
+    auto last_message = now_();
     std::optional<Clock::time_point> signal_deadline;
-    while (Clock::now() - last_message < give_up) {
-        if (signalled && *signalled && !signal_deadline) signal_deadline = Clock::now() + std::chrono::seconds(5);
-        if (signal_deadline && Clock::now() > *signal_deadline) {
-            spdlog::warn("rank {}: signalled, and no stop from the gateway within 5 s: stopping", comms_.rank());
+    while (now_() - last_message < give_up) {
+        if (signalled && *signalled && !signal_deadline) signal_deadline = now_() + std::chrono::seconds(5);
+        if (signal_deadline && now_() > *signal_deadline) {
+            spdlog::warn("rank {}: signalled, and no stop from the gateway within 5 s: stopping", rank_);
             return;
         }
-        images_.poll();
-        absorb_decoded();
-        auto got = receiver_.receive(std::chrono::milliseconds(100));
-        if (auto* error = std::get_if<ProtocolError>(&got)) {
-            ++figures_.errors;
-            spdlog::warn("rank {}: from the gateway: {}", comms_.rank(), error->text);
-            continue;
-        }
-        auto* m = std::get_if<cluster::ClusterMessage>(&got);
-        if (!m) continue;
-        last_message = Clock::now();
-        if (std::holds_alternative<cluster::Stop>(*m)) {
-            images_.finish();
-            return;
-        }
-        if (auto* v = std::get_if<cluster::FrameViews>(m)) store_.on_views(*v);
-        else if (auto* t = std::get_if<cluster::FrameTile>(m)) store_.on_tile(std::move(*t));
-        else if (auto* k = std::get_if<cluster::FrameMark>(m)) {
-            std::string why;
-            if (auto marked = store_.take_marked(*k, &why)) decoder_.submit(std::move(*marked));
-            else spdlog::warn("rank {}: frame {} not shown: {}", comms_.rank(), k->frame, why);
-        } else if (auto* tick = std::get_if<cluster::PoseTick>(m)) {
-            on_tick(*tick);
-        }
+        const Step done = step(std::chrono::milliseconds(100));
+        if (done == Step::stop) return;
+        if (done == Step::message) last_message = now_();
     }
-    spdlog::error("rank {}: nothing from the gateway for {} s: stopping", comms_.rank(), give_up.count());
+    spdlog::error("rank {}: nothing from the gateway for {} s: stopping", rank_, give_up.count());
+}
+
+NodeAgent::Step NodeAgent::step(std::chrono::milliseconds wait) {
+    link_.poll();
+    absorb_decoded();
+    auto got = link_.receive(wait);
+    if (auto* error = std::get_if<ProtocolError>(&got)) {
+        ++figures_.errors;
+        spdlog::warn("rank {}: from the gateway: {}", rank_, error->text);
+        return Step::error;
+    }
+    auto* m = std::get_if<cluster::ClusterMessage>(&got);
+    if (!m) return Step::nothing;
+    if (std::holds_alternative<cluster::Stop>(*m)) {
+        link_.finish();
+        return Step::stop;
+    }
+    if (auto* v = std::get_if<cluster::FrameViews>(m)) store_.on_views(*v);
+    else if (auto* t = std::get_if<cluster::FrameTile>(m)) store_.on_tile(std::move(*t));
+    else if (auto* k = std::get_if<cluster::FrameMark>(m)) {
+        std::string why;
+        if (auto marked = store_.take_marked(*k, &why)) decoder_.submit(std::move(*marked));
+        else spdlog::warn("rank {}: frame {} not shown: {}", rank_, k->frame, why);
+    } else if (auto* tick = std::get_if<cluster::PoseTick>(m)) {
+        on_tick(*tick);
+    }
+    return Step::message;
 }
 
 void NodeAgent::absorb_decoded() {
@@ -127,13 +133,13 @@ void NodeAgent::absorb_decoded() {
             store_.add_decoded(std::move(r.frame));
         } else {
             store_.count_lost();
-            spdlog::warn("rank {}: frame {} not shown: {}", comms_.rank(), r.number, r.error);
+            spdlog::warn("rank {}: frame {} not shown: {}", rank_, r.number, r.error);
         }
     }
     const auto dropped = decoder_.take_dropped();
     if (dropped.lost) store_.count_lost(dropped.lost);
     if (dropped.folded + dropped.lost)
-        spdlog::debug("rank {}: {} frame(s) skipped, newer ones coming while it decoded ({} lost)", comms_.rank(), dropped.folded + dropped.lost,
+        spdlog::debug("rank {}: {} frame(s) skipped, newer ones coming while it decoded ({} lost)", rank_, dropped.folded + dropped.lost,
                       dropped.lost);
 }
 
@@ -150,13 +156,13 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
         if (r) take_agreed(*r);
     }
     last_tick_ = std::max(last_tick_, tick.tick);
-    const auto now = Clock::now();  // after those rounds, which may have waited
+    const auto now = now_();  // after those rounds, which may have waited
     ++figures_.ticks;
     if (tick.flags & cluster::tick_flag::link_up) link_down_since_.reset();
     else if (!link_down_since_) link_down_since_ = now;
     const bool link_down_long =
         link_down_since_ && std::chrono::duration<double>(now - *link_down_since_).count() >= config_.display.link_indicator_s;
-    const auto drawing = Clock::now();
+    const auto drawing = now_();
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
     // (a still head costs the node no drawing between the remote's frames).
@@ -169,7 +175,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
         draw(tick.head, link_down_long, report_due);
         holes_measured_ = report_due;
         drawn_for_ = wanted;
-        figures_.draw_ms = std::chrono::duration<double, std::milli>(Clock::now() - drawing).count();
+        figures_.draw_ms = std::chrono::duration<double, std::milli>(now_() - drawing).count();
     } else {
         ++figures_.redraws_skipped;
     }
@@ -182,7 +188,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
         try {
             swap_log_->swapped(figures_.swaps, tick.tick, figures_.presented_frame, figures_.presented_timestep, realtime_ns());
         } catch (const std::exception& e) {  // a full disk ends the log, not the node
-            spdlog::error("rank {}: swap log: {}; no more swaps are logged", comms_.rank(), e.what());
+            spdlog::error("rank {}: swap log: {}; no more swaps are logged", rank_, e.what());
             swap_log_.reset();
         }
     }
@@ -203,8 +209,8 @@ void NodeAgent::take_agreed(const SwapRound& round) {
 void NodeAgent::draw(const math::Mat4& head, bool link_down_long, bool measure_holes) {
     // The frame says how it was planned (a layout may change while the job runs): `asis` needs each screen's own view.
     const bool asis = config_.display.reprojection == config::Reprojection::asis && (!current_ || current_->screen_views);
-    std::vector<gateway::PlannedView> eye_views;
-    if (!asis) eye_views = gateway::plan_views(screens_config_, gateway::HeadPose{head}).views;
+    std::vector<views::PlannedView> eye_views;
+    if (!asis) eye_views = views::plan_views(screens_config_, views::HeadPose{head}).views;
     double holes = 0;
     for (Screen& s : screens_) {
         auto view_of = [&](std::size_t eye) -> const DecodedView* {
@@ -279,17 +285,15 @@ void NodeAgent::report(Clock::time_point now) {
     const FrameStoreHeld decoding = decoder_.held();
     held.frames += decoding.frames;
     held.bytes += decoding.bytes;
-    const auto bytes = cluster::encode(cluster::NodeStats{std::uint32_t(comms_.rank()), figures_.local_fps, figures_.swaps, figures_.presented_frame,
-                                                          figures_.late_swaps, figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0),
-                                                          std::uint32_t(held.frames), held.bytes,
-                                                          store_.counters().frames_lost});
-    MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, mpi::gateway_rank, mpi::message_tag, comms_.control());  // small: MPI buffers it
+    link_.report(cluster::NodeStats{std::uint32_t(rank_), figures_.local_fps, figures_.swaps, figures_.presented_frame, figures_.late_swaps,
+                                    figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0), std::uint32_t(held.frames), held.bytes,
+                                    store_.counters().frames_lost});
     // The gateway keeps the last images it got: screens that show what they showed then are not copied and
     // encoded again (a still head over a still scene costs the node no PNG every 2 s).
-    if (due && images_.wants(now) && drawn_for_ != offered_for_) {
-        std::vector<ScreenImageSender::Shot> shots;
+    if (due && link_.wants_images(now) && drawn_for_ != offered_for_) {
+        std::vector<ScreenShot> shots;
         for (const Screen& s : screens_) shots.push_back({s.name, s.image});
-        images_.offer(std::move(shots), now);
+        link_.offer_images(std::move(shots), now);
         offered_for_ = drawn_for_;
         ++figures_.image_rounds;
     }

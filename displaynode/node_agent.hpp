@@ -1,13 +1,15 @@
 #pragma once
-// One display node's loop (DESIGN.md: the agent), on the node's one MPI
-// thread. Frames from the gateway go into the FrameStore as they come, and are
+// One display node's loop (DESIGN.md: the agent), on one thread (in the job:
+// the node's MPI thread). Frames from the gateway go into the FrameStore as they come, and are
 // decoded on the DecodeThread, which the loop never waits for; each
 // pose tick from the gateway drives one local frame: every screen of this node
 // is drawn from the current remote frame, the node waits at the swap barrier
 // (which also agrees on the frame complete on every node), presents, logs the
 // swap, and about once a second reports its figures to the gateway (every
 // other second with its screens' images). Stop from the gateway ends it: the
-// images on their way are let through, and run() returns.
+// images on their way are let through, and run() returns. The link, the
+// barrier, the presenter, the reprojection and the clock are injected: the
+// job passes MPI's and the steady clock, tests their own.
 
 #include <atomic>
 #include <chrono>
@@ -17,16 +19,15 @@
 #include <vector>
 
 #include "common/concurrency/thread_pool.hpp"
+#include "common/time/clock.hpp"
 #include "common/config/cluster_config.hpp"
-#include "common/mpi/cluster_comms.hpp"
 #include "displaynode/decode_thread.hpp"
 #include "displaynode/eye_reprojection.hpp"
 #include "displaynode/frame_store.hpp"
 #include "displaynode/local_layer.hpp"
 #include "displaynode/presenter.hpp"
-#include "displaynode/receiver.hpp"
+#include "displaynode/node_link.hpp"
 #include "displaynode/reprojection.hpp"
-#include "displaynode/screen_image_sender.hpp"
 #include "displaynode/swap_barrier.hpp"
 #include "displaynode/swap_log.hpp"
 
@@ -46,12 +47,22 @@ struct AgentFigures {
 class NodeAgent {
 public:
     // `reprojection` draws the remote's views into each eye: the CPU's (CpuEyeReprojection) or the GPU's.
-    NodeAgent(const config::ClusterConfig& config, const mpi::ClusterComms& comms, SwapBarrier& barrier, Presenter& presenter,
-              ThreadPool& pool, EyeReprojection& reprojection);
+    // `rank`: this node's world rank (its screens are those whose `node` it is).
+    NodeAgent(const config::ClusterConfig& config, int rank, NodeLink& link, SwapBarrier& barrier, Presenter& presenter, ThreadPool& pool,
+              EyeReprojection& reprojection, NowFunction now = steady_now());
     // Until Stop comes from the gateway, or `give_up` passes without any message (the gateway is gone),
     // or 5 s after `signalled` turns true (a signal to this node itself).
     void run(std::chrono::seconds give_up = std::chrono::seconds(30), const std::atomic<bool>* signalled = nullptr);
+
+    // One turn of run(): what the decoder finished joins the store, and the next message (waiting at most
+    // `wait`) is handled; a pose tick draws, agrees and swaps.
+    enum class Step { nothing, message, error, stop };
+    Step step(std::chrono::milliseconds wait);
+    // Until every frame handed to the decoder has decoded (tests: so that the next tick counts it).
+    void wait_until_decoded() { decoder_.wait_until_idle(); }
+
     const AgentFigures& figures() const { return figures_; }
+    std::uint64_t current_frame() const { return current_ ? current_->number : 0; }  // the frame drawn from the next tick
 
 private:
     struct Screen {
@@ -72,19 +83,19 @@ private:
     void absorb_decoded();  // what the DecodeThread finished joins the store
 
     const config::ClusterConfig& config_;
+    const int rank_;
+    NowFunction now_;
     config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
     EyeReprojection& reprojection_;
     std::vector<const DecodedView*> eye_views_;  // the views of the current frame that add to the eye being drawn
     ThreadPool& pool_;
     LocalLayer local_;  // local_content and the menu, composited by depth after the remote's reprojection
-    const mpi::ClusterComms& comms_;
+    NodeLink& link_;
     SwapBarrier& barrier_;
     Presenter& presenter_;
-    Receiver receiver_;
     FrameStore store_;
     DecodeThread decoder_;
     std::optional<SwapLog> swap_log_;
-    ScreenImageSender images_;  // the status page's view of this node's screens
     std::vector<Screen> screens_;
     Rgba8 background_;
     std::shared_ptr<const DecodedFrame> current_;

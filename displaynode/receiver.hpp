@@ -13,12 +13,11 @@
 #include <variant>
 
 #include "common/mpi/cluster_comms.hpp"
+#include "displaynode/node_link.hpp"
 #include "protocol/cluster_messages.hpp"
 
 namespace hrr::displaynode {
 
-struct NoMessage {};  // the wait passed with nothing from the gateway
-using Received = std::variant<NoMessage, protocol::cluster::ClusterMessage, protocol::ProtocolError>;
 
 class Receiver {
 public:

@@ -10,6 +10,7 @@
 #include "common/image/cpu_clones.hpp"
 #include "common/math/mat4.hpp"
 #include "protocol/codec/depth_levels.hpp"
+#include "views/depth_convention.hpp"
 
 namespace hrr::displaynode {
 
@@ -34,17 +35,17 @@ public:
                int th, bool mesh)
         : convention_(source.depth_convention), tw_(tw), th_(th), mesh_(mesh), sw_(sw) {
         // Source: ndc = (2/sw·col + 1/sw − 1, −2/sh·row + 1 − 1/sh, zs·d + zo, 1).
-        const bool source_full = source.depth_range == DepthRange::minus_one_to_one;
-        const double zs = source_full ? 2.0 : 1.0, zo = source_full ? -1.0 : 0.0;
+        const views::WindowToNdc source_depth = views::window_to_ndc(source.depth_range);
+        const double zs = source_depth.scale, zo = source_depth.offset;
         const double in[4][4] = {{2.0 / sw, 0, 0, 1.0 / sw - 1.0}, {0, -2.0 / sh, 0, 1.0 - 1.0 / sh}, {0, 0, zs, zo}, {0, 0, 0, 1}};
         // Target: window x = ½tw·(x + w), y = ½th·(w − y), depth z (0..1) or ½(z + w) (−1..1), all over w.
-        const bool target_full = target.depth_range == DepthRange::minus_one_to_one;
+        const views::WindowToNdc target_depth = views::window_to_ndc(target.depth_range);
         double out[5][4];
         for (int c = 0; c < 4; ++c) {
             const double x = math::at(to_clip, 0, c), y = math::at(to_clip, 1, c), z = math::at(to_clip, 2, c), w = math::at(to_clip, 3, c);
             out[0][c] = 0.5 * tw * (x + w);
             out[1][c] = 0.5 * th * (w - y);
-            out[2][c] = target_full ? 0.5 * (z + w) : z;
+            out[2][c] = (z - target_depth.offset * w) / target_depth.scale;
             out[3][c] = w;
             out[4][c] = math::at(back, 3, c);  // the homogeneous scale of the point back in the scene
         }

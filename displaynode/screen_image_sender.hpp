@@ -17,15 +17,13 @@
 
 #include "common/image/image.hpp"
 #include "common/mpi/cluster_comms.hpp"
+#include "displaynode/node_link.hpp"
 
 namespace hrr::displaynode {
 
 class ScreenImageSender {
 public:
-    struct Shot {
-        std::string screen;
-        Image<Rgba8> image;
-    };
+    using Shot = ScreenShot;
     ScreenImageSender(const mpi::ClusterComms& comms, std::chrono::milliseconds interval = std::chrono::seconds(2));
     ~ScreenImageSender();
     ScreenImageSender(const ScreenImageSender&) = delete;

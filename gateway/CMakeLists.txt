@@ -2,19 +2,17 @@
 # frame assembler and the router. The daemon (link, MPI fan-out, status) builds on them.
 add_library(hrr_gateway_core
   frame_assembler.cpp
-  head_pose.cpp
   node_queue.cpp
   tile_continuity.cpp
   request_policy.cpp
   codec_policy.cpp
   router.cpp
-  view_planner.cpp
   tracking/dtrack_parser.cpp
   tracking/json_pose_parser.cpp
   tracking/pose_check.cpp
   tracking/pose_tracker.cpp
 )
-target_link_libraries(hrr_gateway_core PUBLIC hrr_config hrr_protocol PRIVATE hrr_warnings)
+target_link_libraries(hrr_gateway_core PUBLIC hrr_views hrr_config hrr_protocol PRIVATE hrr_warnings)
 
 # The status page goes into the binary (a head node may have no internet, and no files beside it).
 file(READ status/status_page.html STATUS_PAGE_HTML)

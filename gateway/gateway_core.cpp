@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "gateway/view_planner.hpp"
+#include "views/view_planner.hpp"
 #include "protocol/codec/raw_tile.hpp"
 
 namespace hrr::gateway {
@@ -203,7 +203,7 @@ void GatewayCore::tick() {
         request.request_id = policy_.sent(head_, changes_, now);
         request.client_time_ns = t.sent_ns;
         request.timestep = timestep_;
-        for (const PlannedView& v : plan_views(config_, head_).views) request.views.push_back(v.spec);
+        for (const views::PlannedView& v : views::plan_views(config_, head_).views) request.views.push_back(v.spec);
         request_shapes_.push_back({request.request_id, config_.views.layout, config_.views.scale});
         if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
         if (!request.views.empty()) link_->send(std::move(request));
@@ -261,7 +261,7 @@ void GatewayCore::on_message(Message&& m) {
         if (tiles_mode_ == config::TileHandling::forward) decode_pool_.reset();
         open_begin_ = std::move(*begin);
         const std::uint64_t number = assembler_.begin(*open_begin_);
-        const auto eyes = eyes_of(head_, config_.tracking.eye_offset_m, config_.display.eye_separation_m);
+        const auto eyes = views::eyes_of(head_, config_.tracking.eye_offset_m, config_.display.eye_separation_m);
         const config::Layout layout = shape_of_request(open_begin_->request_id).layout;
         router_.emplace(config_, open_begin_->views, eyes.middle, layout);
         if (auto_policy_) {

@@ -132,7 +132,7 @@ private:
     std::int32_t timestep_ = -1;        // what requests ask for
     std::uint64_t tick_id_ = 0;
     std::deque<RequestShape> request_shapes_;  // the last requests': frames route by their layout
-    HeadPose head_;
+    views::HeadPose head_;
     boost::asio::steady_timer tick_timer_;
     std::unique_ptr<RemoteLink> link_;
     std::unique_ptr<ThreadPool> decode_pool_;  // gateway.tiles = decode, from the frame begun last

@@ -7,7 +7,7 @@ namespace hrr::gateway {
 
 using namespace math;
 
-bool RequestPolicy::pose_changed(const HeadPose& pose) const {
+bool RequestPolicy::pose_changed(const views::HeadPose& pose) const {
     if (!last_pose_) return true;
     const Mat4& a = last_pose_->head_to_room;
     const Mat4& b = pose.head_to_room;
@@ -25,13 +25,13 @@ bool RequestPolicy::newest_timed_out(Clock::time_point now) const {
     return !outstanding_.empty() && now - outstanding_.back().sent > limits_.timeout;
 }
 
-bool RequestPolicy::should_request(const HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const {
+bool RequestPolicy::should_request(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const {
     if (newest_timed_out(now)) return true;  // asked again under a new id, whatever is in flight
     if (int(outstanding_.size()) >= limits_.requests_in_flight) return false;
     return must_request_ || what_changes != last_changes_ || pose_changed(pose);
 }
 
-std::uint64_t RequestPolicy::sent(const HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) {
+std::uint64_t RequestPolicy::sent(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) {
     if (newest_timed_out(now)) {
         // The lost ones no longer hold a place in flight; a late frame still settles them.
         timed_out_ += outstanding_.size();

@@ -13,7 +13,7 @@
 #include <deque>
 #include <optional>
 
-#include "gateway/head_pose.hpp"
+#include "views/head_pose.hpp"
 
 namespace hrr::gateway {
 
@@ -30,9 +30,9 @@ public:
     explicit RequestPolicy(Limits limits) : limits_(limits) {}
 
     // `what_changes`: a number the caller bumps whenever settings, timestep or layout change.
-    bool should_request(const HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const;
+    bool should_request(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const;
     // Records a request just sent and returns its id (strictly increasing, never reused).
-    std::uint64_t sent(const HeadPose& pose, std::uint64_t what_changes, Clock::time_point now);
+    std::uint64_t sent(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now);
     // A frame answering `request_id` arrived complete: the time since that request was sent,
     // or nullopt when it was not outstanding (already settled by a later frame, or unknown).
     std::optional<std::chrono::nanoseconds> frame_complete(std::uint64_t request_id, Clock::time_point now);
@@ -52,12 +52,12 @@ private:
         std::uint64_t id;
         Clock::time_point sent;
     };
-    bool pose_changed(const HeadPose& pose) const;
+    bool pose_changed(const views::HeadPose& pose) const;
     bool newest_timed_out(Clock::time_point now) const;
 
     Limits limits_;
     std::deque<Outstanding> outstanding_;
-    std::optional<HeadPose> last_pose_;
+    std::optional<views::HeadPose> last_pose_;
     std::uint64_t last_changes_ = 0;
     bool must_request_ = true;
     std::uint64_t next_id_ = 1;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <set>
 
-#include "gateway/view_planner.hpp"
+#include "views/view_planner.hpp"
 
 namespace hrr::gateway {
 
@@ -67,7 +67,7 @@ Router::Router(const config::ClusterConfig& config, std::span<const protocol::Fr
     std::set<int> ranks;
     for (const auto& n : config.nodes) ranks.insert(n.rank);
     all_nodes_.assign(ranks.begin(), ranks.end());
-    const auto screen_of = screens_by_view_id(config);
+    const auto screen_of = views::screens_by_view_id(config);
     for (const protocol::FrameView& fv : views) {
         ViewRoute route;
         route.spec = &fv.spec;

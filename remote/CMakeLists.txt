@@ -3,7 +3,7 @@ target_include_directories(hrr_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrr_scene PUBLIC hrr_mesh PRIVATE hrr_warnings)
 
 add_library(hrr_render render/view_rays.cpp render/embree_renderer.cpp)
-target_link_libraries(hrr_render PUBLIC hrr_scene hrr_codec hrr_common embree PRIVATE hrr_warnings)
+target_link_libraries(hrr_render PUBLIC hrr_scene hrr_codec hrr_common embree PRIVATE hrr_views hrr_warnings)
 
 # The server half of HRR/1, for any renderer, and the Embree scene behind it.
 add_library(hrr_render_server server/request_queue.cpp server/render_server.cpp server/scene_renderer.cpp)

@@ -23,7 +23,7 @@ enum class EntropyStage { none, lz4, zstd };
 enum class JpegSubsampling { s444, s422, s420 };
 enum class Layout { screens, cubemap6, cubemap5, cubemap1_4_4, single };
 enum class DepthConvention { standard, reversed };
-enum class DepthRange { zero_to_one, minus_one_to_one };
+enum class DepthRange { minus_one_to_one, zero_to_one };  // in the order of protocol::DepthRange (views/depth_convention.hpp maps them)
 enum class TrackingSource { fixed, scripted, dtrack, json };  // "static" is a C++ keyword
 enum class ScriptPath { orbit, sway };
 enum class StereoMode { side_by_side, quad_buffer };

@@ -17,6 +17,7 @@
 #include "common/math/mat4.hpp"
 #include "displaynode/gl/gl_program.hpp"
 #include "protocol/codec/depth_levels.hpp"
+#include "views/depth_convention.hpp"
 
 namespace hrr::displaynode::gl {
 
@@ -427,9 +428,9 @@ bool GlReprojector::draw(const GlViewLayers& layers, std::size_t layer, Splat sp
         glUniform2i(program.uniform("source_size"), sw, sh);
         glUniform2i(program.uniform("target_size"), gl_->width, gl_->height);
         glUniform1f(program.uniform("far_depth"), codec::far_depth(s.depth_convention));
-        const bool source_full = s.depth_range == DepthRange::minus_one_to_one;
-        glUniform1d(program.uniform("z_scale"), source_full ? 2.0 : 1.0);
-        glUniform1d(program.uniform("z_offset"), source_full ? -1.0 : 0.0);
+        const views::WindowToNdc source_depth = views::window_to_ndc(s.depth_range);
+        glUniform1d(program.uniform("z_scale"), source_depth.scale);
+        glUniform1d(program.uniform("z_offset"), source_depth.offset);
         glUniform1i(program.uniform("target_full_range"), target_.depth_range == DepthRange::minus_one_to_one);
         glUniform1i(program.uniform("mesh"), mesh);
         glUniform1i(program.uniform("adaptive"), splat == Splat::adaptive);

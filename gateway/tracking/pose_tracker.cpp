@@ -12,7 +12,7 @@ namespace hrr::gateway::tracking {
 using namespace math;
 using config::TrackingSource;
 
-HeadPose scripted_head(const config::TrackingConfig& t, double seconds) {
+views::HeadPose scripted_head(const config::TrackingConfig& t, double seconds) {
     const double phase = 2 * M_PI * seconds / t.script_period_s;
     Vec3 p = t.head;
     if (t.script_path == config::ScriptPath::orbit) {
@@ -25,7 +25,7 @@ HeadPose scripted_head(const config::TrackingConfig& t, double seconds) {
 }
 
 PoseTracker::PoseTracker(const config::TrackingConfig& tracking, Clock::time_point start)
-    : config_(tracking), start_(start), last_good_(static_head(tracking)), last_good_at_(start) {}
+    : config_(tracking), start_(start), last_good_(views::static_head(tracking)), last_good_at_(start) {}
 
 bool PoseTracker::on_datagram(std::string_view datagram, Clock::time_point now, std::string* why) {
     if (config_.source != TrackingSource::dtrack && config_.source != TrackingSource::json) return false;
@@ -60,9 +60,9 @@ bool PoseTracker::on_datagram(std::string_view datagram, Clock::time_point now, 
     return true;
 }
 
-HeadPose PoseTracker::head(Clock::time_point now) {
+views::HeadPose PoseTracker::head(Clock::time_point now) {
     switch (config_.source) {
-        case TrackingSource::fixed: return static_head(config_);
+        case TrackingSource::fixed: return views::static_head(config_);
         case TrackingSource::scripted: return scripted_head(config_, std::chrono::duration<double>(now - start_).count());
         default: break;
     }

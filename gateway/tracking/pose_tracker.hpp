@@ -12,7 +12,7 @@
 #include <string_view>
 
 #include "common/config/cluster_config.hpp"
-#include "gateway/head_pose.hpp"
+#include "views/head_pose.hpp"
 
 namespace hrr::gateway::tracking {
 
@@ -24,7 +24,7 @@ struct TrackingCounters {
 
 // `scripted`: where the head is `seconds` into the script (orbit: a horizontal circle
 // around tracking.head; sway: side to side along x), facing as tracking.head_yaw_deg says.
-HeadPose scripted_head(const config::TrackingConfig& tracking, double seconds);
+views::HeadPose scripted_head(const config::TrackingConfig& tracking, double seconds);
 
 class PoseTracker {
 public:
@@ -33,14 +33,14 @@ public:
 
     // A datagram from the tracking port; true when it gave a new head pose. `why` says why not.
     bool on_datagram(std::string_view datagram, Clock::time_point now, std::string* why = nullptr);
-    HeadPose head(Clock::time_point now);
+    views::HeadPose head(Clock::time_point now);
     bool stale(Clock::time_point now) const;
     const TrackingCounters& counters() const { return counters_; }
 
 private:
     config::TrackingConfig config_;
     Clock::time_point start_;
-    HeadPose last_good_;
+    views::HeadPose last_good_;
     Clock::time_point last_good_at_;
     bool was_stale_ = false;
     TrackingCounters counters_;

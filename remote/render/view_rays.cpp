@@ -1,4 +1,5 @@
 #include "remote/render/view_rays.hpp"
+#include "views/depth_convention.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -20,16 +21,14 @@ std::optional<ViewRays> ViewRays::create(const protocol::ViewSpec& view) {
     if (!inverse) return std::nullopt;
     r.inverse_pvm_ = *inverse;
     // NDC z of the near and far planes: the convention says which end is near.
-    const double lo = view.depth_range == DepthRange::minus_one_to_one ? -1.0 : 0.0;
-    const bool standard = view.depth_convention == DepthConvention::standard;
-    r.near_ndc_ = standard ? lo : 1.0;
-    r.far_ndc_ = standard ? 1.0 : lo;
+    r.near_ndc_ = views::near_ndc_z(view);
+    r.far_ndc_ = views::far_ndc_z(view);
     return r;
 }
 
 Ray ViewRays::ray(double x, double y) const {
-    const double ndc_x = 2.0 * x / view_.width - 1.0;
-    const double ndc_y = 1.0 - 2.0 * y / view_.height;
+    const double ndc_x = views::ndc_x(x, view_.width);
+    const double ndc_y = views::ndc_y(y, view_.height);
     const Vec4 near = math::transform(inverse_pvm_, Vec4{ndc_x, ndc_y, near_ndc_, 1.0});
     const Vec4 far = math::transform(inverse_pvm_, Vec4{ndc_x, ndc_y, far_ndc_, 1.0});
     Ray ray{};
@@ -52,10 +51,8 @@ std::optional<float> ViewRays::window_depth(const std::array<double, 3>& p) cons
     const Vec4 clip = math::transform(pvm_, Vec4{p[0], p[1], p[2], 1.0});
     if (!(clip[3] > 0.0)) return std::nullopt;  // behind the eye
     const double ndc_z = clip[2] / clip[3];
-    const double lo = view_.depth_range == DepthRange::minus_one_to_one ? -1.0 : 0.0;
-    if (ndc_z < lo || ndc_z > 1.0) return std::nullopt;
-    const double d = view_.depth_range == DepthRange::minus_one_to_one ? 0.5 * ndc_z + 0.5 : ndc_z;
-    return static_cast<float>(d);
+    if (ndc_z < views::lowest_ndc_z(view_.depth_range) || ndc_z > 1.0) return std::nullopt;
+    return static_cast<float>(views::window_depth(view_.depth_range, ndc_z));
 }
 
 }  // namespace hrr::remote

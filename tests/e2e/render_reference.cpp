@@ -11,8 +11,8 @@
 #include "common/concurrency/thread_pool.hpp"
 #include "common/config/config_loader.hpp"
 #include "common/image/png_writer.hpp"
-#include "gateway/head_pose.hpp"
-#include "gateway/view_planner.hpp"
+#include "views/head_pose.hpp"
+#include "views/view_planner.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "remote/server/render_server.hpp"
 #include "remote/server/scene_renderer.hpp"
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     const auto c = config->display.background;
     const auto channel = [](double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255)); };
     const Rgba8 display_background{channel(c[0]), channel(c[1]), channel(c[2]), 255};
-    for (const gateway::PlannedView& v : gateway::plan_views(*config, gateway::static_head(config->tracking)).views) {
+    for (const views::PlannedView& v : views::plan_views(*config, views::static_head(config->tracking)).views) {
         Image<Rgba8> color(v.spec.width, v.spec.height);
         Image<float> depth(v.spec.width, v.spec.height);
         scene->render(v.spec, 0, {}, server_background, color.view(), depth.view());

@@ -20,11 +20,12 @@
 #include "gateway/mpi_fanout.hpp"
 #include "gateway/router.hpp"
 #include "common/math/camera.hpp"
-#include "gateway/view_planner.hpp"
+#include "views/view_planner.hpp"
 #include "tests/support/cave_config.hpp"
 
 using namespace hrr;
 using namespace hrr::gateway;
+using namespace hrr::views;
 using namespace hrr::protocol;
 using namespace std::chrono_literals;
 

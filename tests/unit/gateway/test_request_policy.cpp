@@ -7,6 +7,7 @@
 
 using namespace hrr;
 using namespace hrr::gateway;
+using namespace hrr::views;
 using namespace std::chrono_literals;
 using Clock = RequestPolicy::Clock;
 

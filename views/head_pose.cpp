@@ -1,8 +1,8 @@
-#include "gateway/head_pose.hpp"
+#include "views/head_pose.hpp"
 
 #include "common/math/camera.hpp"
 
-namespace hrr::gateway {
+namespace hrr::views {
 
 using namespace math;
 
@@ -23,4 +23,4 @@ Eyes eyes_of(const HeadPose& pose, const Vec3& offset, double separation) {
     return e;
 }
 
-}  // namespace hrr::gateway
+}  // namespace hrr::views

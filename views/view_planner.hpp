@@ -13,10 +13,10 @@
 
 #include "common/config/cluster_config.hpp"
 #include "common/math/cube_faces.hpp"
-#include "gateway/head_pose.hpp"
+#include "views/head_pose.hpp"
 #include "protocol/messages.hpp"
 
-namespace hrr::gateway {
+namespace hrr::views {
 
 struct PlannedView {
     protocol::ViewSpec spec;
@@ -40,4 +40,4 @@ std::vector<int> screens_by_view_id(const config::ClusterConfig& config);
 // The projection of OpenGL's frustum mapped to the configured depth convention and range.
 math::Mat4 configured_projection(const config::ViewsConfig& views, const math::Mat4& gl_projection);
 
-}  // namespace hrr::gateway
+}  // namespace hrr::views

@@ -1,11 +1,12 @@
-#include "gateway/view_planner.hpp"
+#include "views/view_planner.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "common/math/camera.hpp"
+#include "views/depth_convention.hpp"
 
-namespace hrr::gateway {
+namespace hrr::views {
 
 using namespace math;
 using config::Layout;
@@ -16,10 +17,8 @@ std::uint16_t scaled(int pixels, double scale) { return static_cast<std::uint16_
 
 protocol::ViewSpec base_spec(const config::ClusterConfig& c, const HeadPose& pose) {
     protocol::ViewSpec s;
-    s.depth_convention = c.views.depth_convention == config::DepthConvention::reversed ? protocol::DepthConvention::reversed
-                                                                                        : protocol::DepthConvention::standard;
-    s.depth_range = c.views.depth_range == config::DepthRange::zero_to_one ? protocol::DepthRange::zero_to_one
-                                                                            : protocol::DepthRange::minus_one_to_one;
+    s.depth_convention = to_protocol(c.views.depth_convention);
+    s.depth_range = to_protocol(c.views.depth_range);
     s.model = c.scene.to_room;
     s.head = pose.head_to_room;
     return s;
@@ -118,4 +117,4 @@ ViewPlan plan_views(const config::ClusterConfig& c, const HeadPose& pose) {
     return plan;
 }
 
-}  // namespace hrr::gateway
+}  // namespace hrr::views

@@ -7,10 +7,10 @@
 #include "common/config/config_loader.hpp"
 #include "tests/support/cave_config.hpp"
 #include "common/math/camera.hpp"
-#include "gateway/view_planner.hpp"
+#include "views/view_planner.hpp"
 
 using namespace hrr;
-using namespace hrr::gateway;
+using namespace hrr::views;
 using nlohmann::json;
 
 namespace {

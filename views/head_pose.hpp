@@ -7,7 +7,7 @@
 #include "common/math/mat4.hpp"
 #include "common/math/vec3.hpp"
 
-namespace hrr::gateway {
+namespace hrr::views {
 
 struct HeadPose {
     math::Mat4 head_to_room = math::identity();  // rigid: the head body's frame in room metres
@@ -22,4 +22,4 @@ struct Eyes {
 HeadPose static_head(const config::TrackingConfig& tracking);
 Eyes eyes_of(const HeadPose& pose, const math::Vec3& eye_offset, double eye_separation);
 
-}  // namespace hrr::gateway
+}  // namespace hrr::views

@@ -1,0 +1,191 @@
+// The display node's loop without MPI: an in-process link, a barrier that records its rounds, the CPU's
+// reprojection and a clock of the test's own. Missed ticks still meet the other nodes' rounds; a tick
+// that changes nothing is not drawn again; the frame a round agreed on is shown from the next tick; a
+// frame that comes between ticks joins the next agreement; the link-down mark appears after
+// display.link_indicator_s of the test's clock; a report once a second of it.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "common/math/camera.hpp"
+#include "common/time/clock.hpp"
+#include "displaynode/eye_reprojection.hpp"
+#include "displaynode/node_agent.hpp"
+#include "displaynode/node_link.hpp"
+#include "tests/support/cave_config.hpp"
+#include "tests/support/protocol_samples.hpp"
+
+using namespace hrr;
+using namespace hrr::protocol;
+using namespace std::chrono_literals;
+namespace cluster = hrr::protocol::cluster;
+namespace dn = hrr::displaynode;
+
+namespace {
+
+// Every node's windows are this node's: a cluster of one whose rounds the test can read and make late.
+class RecordingBarrier final : public dn::SwapBarrier {
+public:
+    std::optional<dn::SwapRound> arrive(const dn::FrameWindow& mine, std::chrono::milliseconds) override {
+        arrivals.push_back(mine);
+        dn::SwapRound round{mine, late, late};
+        return round;
+    }
+    std::vector<dn::FrameWindow> arrivals;
+    bool late = false;
+};
+
+config::ClusterConfig one_screen() {
+    auto j = test::cave_json();
+    j["nodes"] = {{{"rank", 1}}};
+    j["screens"] = nlohmann::json::array();
+    j["screens"].push_back({{"name", "front"}, {"node", 1}, {"size", {64, 32}}, {"bottom_left", {-2, 0, -1.5}}, {"bottom_right", {2, 0, -1.5}},
+                            {"top_left", {-2, 2, -1.5}}});
+    j["display"] = {{"reprojection", "adaptive"}, {"link_indicator_s", 2}, {"background", {0, 0, 1}}};
+    return test::valid_config(j);
+}
+
+struct NodeAgent : ::testing::Test {
+    config::ClusterConfig config = one_screen();
+    dn::InProcessNodeLink link;
+    RecordingBarrier barrier;
+    dn::OffscreenPresenter presenter;
+    ThreadPool pool{1};
+    dn::CpuEyeReprojection reprojection{pool};
+    ManualClock clock;
+    dn::NodeAgent agent{config, 1, link, barrier, presenter, pool, reprojection, clock.function()};
+
+    // Every message queued is handled.
+    void handle_all() {
+        for (int i = 0; i < 100000 && link.waiting() > 0; ++i) ASSERT_NE(agent.step(0ms), dn::NodeAgent::Step::nothing);
+        ASSERT_EQ(link.waiting(), 0u);
+    }
+    void tick(std::uint64_t n, double head_x = 0, bool link_up = true) {
+        cluster::PoseTick t;
+        t.tick = n;
+        t.head = math::translation(head_x, 1.7, 0);
+        t.flags = link_up ? cluster::tick_flag::link_up : 0;
+        ASSERT_TRUE(link.deliver(t));
+        handle_all();
+    }
+    // A whole frame of view 0 (the screen's, 64×32): two colour tiles and two depth tiles at mid depth.
+    void frame(std::uint64_t number) {
+        ASSERT_TRUE(link.deliver(cluster::FrameViews{number, test::frame_for(number, number, test::simple_view(0, 64, 32), 2, 1), true, 0}));
+        for (std::uint16_t x : {0, 32}) {
+            Tile colour = test::raw_color_tile(number, 0, x, 0, 32, 32);
+            std::fill(colour.data.begin(), colour.data.end(), std::uint8_t(200));
+            ASSERT_TRUE(link.deliver(cluster::FrameTile{number, std::move(colour)}));
+            Tile depth = test::raw_color_tile(number, 0, x, 0, 32, 32);
+            depth.layer = Layer::depth;
+            depth.codec = Codec::f32;
+            const float d = 0.5f;
+            for (std::size_t i = 0; i < depth.data.size(); i += 4) std::memcpy(&depth.data[i], &d, 4);
+            ASSERT_TRUE(link.deliver(cluster::FrameTile{number, std::move(depth)}));
+        }
+        ASSERT_TRUE(link.deliver(cluster::FrameMark{number, 4}));
+        handle_all();
+        agent.wait_until_decoded();
+    }
+};
+
+}  // namespace
+
+TEST_F(NodeAgent, MissedTicksAreArrivedForSoTheRoundsStillMeetTheOtherNodes) {
+    tick(1);
+    EXPECT_EQ(barrier.arrivals.size(), 1u);
+    tick(5);  // ticks 2, 3 and 4 went to this node no more (it was slow): a round for each, then its own
+    EXPECT_EQ(barrier.arrivals.size(), 5u);
+    EXPECT_EQ(agent.figures().ticks, 2u);
+    EXPECT_EQ(agent.figures().swaps, 2u);
+    tick(5);  // the same tick again opens no round of the past
+    EXPECT_EQ(barrier.arrivals.size(), 6u);
+}
+
+TEST_F(NodeAgent, ATickThatChangesNothingIsPresentedAgainUndrawn) {
+    tick(1, 0.0);
+    tick(2, 0.0);
+    EXPECT_EQ(agent.figures().redraws_skipped, 1u);
+    tick(3, 0.1);  // the head moved
+    EXPECT_EQ(agent.figures().redraws_skipped, 1u);
+    EXPECT_EQ(agent.figures().swaps, 3u);
+    ASSERT_TRUE(presenter.last("front"));
+}
+
+TEST_F(NodeAgent, TheAgreedFrameIsDrawnFromTheTickAfterTheRound) {
+    frame(1);
+    tick(1, 0.0);
+    ASSERT_EQ(barrier.arrivals.size(), 1u);
+    EXPECT_EQ(barrier.arrivals[0].top, 1u);  // this node had it complete
+    EXPECT_EQ(agent.figures().presented_frame, 0u);  // drawn before the round agreed on it
+    EXPECT_EQ(agent.current_frame(), 1u);
+    tick(2, 0.0);
+    EXPECT_EQ(agent.figures().presented_frame, 1u);
+    EXPECT_EQ(agent.figures().redraws_skipped, 0u);  // the same head, a new frame: drawn
+}
+
+TEST_F(NodeAgent, ALateRoundSwitchesNoFrame) {
+    frame(1);
+    barrier.late = true;
+    tick(1);
+    EXPECT_EQ(agent.current_frame(), 0u);
+    EXPECT_EQ(agent.figures().late_swaps, 1u);
+    barrier.late = false;
+    tick(2);
+    EXPECT_EQ(agent.current_frame(), 1u);
+}
+
+TEST_F(NodeAgent, AFrameThatComesBetweenTicksJoinsTheNextRound) {
+    tick(1);
+    EXPECT_EQ(barrier.arrivals.back().top, 0u);
+    frame(2);
+    tick(2);
+    EXPECT_EQ(barrier.arrivals.back().top, 2u);
+    EXPECT_EQ(agent.current_frame(), 2u);
+    tick(3);
+    EXPECT_EQ(agent.figures().presented_frame, 2u);
+}
+
+TEST_F(NodeAgent, TheLinkDownMarkAppearsOnlyAfterTheIndicatorTime) {
+    auto corner_is_red = [&] {
+        const auto image = presenter.last("front");
+        EXPECT_TRUE(image);
+        if (!image) return false;
+        const Rgba8 p = image->at(8, 8);  // inside the mark: 8 pixels, 4 from the corner
+        return p.r > 200 && p.g < 100 && p.b < 100;
+    };
+    tick(1, 0.0, false);  // the link went down now
+    EXPECT_FALSE(corner_is_red());
+    clock.advance(1900ms);
+    tick(2, 0.0, false);
+    EXPECT_FALSE(corner_is_red());
+    clock.advance(100ms);  // 2 s down: display.link_indicator_s
+    tick(3, 0.0, false);
+    EXPECT_TRUE(corner_is_red());
+    tick(4, 0.0, true);  // back up: the mark goes at once
+    EXPECT_FALSE(corner_is_red());
+}
+
+TEST_F(NodeAgent, ReportsOnceASecondOfItsClockWithTheRateOverThatSecond) {
+    for (std::uint64_t n = 1; n <= 30; ++n) {
+        tick(n, 0.01 * double(n));
+        clock.advance(20ms);
+    }
+    // 600 ms: no report yet
+    EXPECT_TRUE(link.reports().empty());
+    for (std::uint64_t n = 31; n <= 60; ++n) {
+        clock.advance(20ms);
+        tick(n, 0.01 * double(n));
+    }
+    ASSERT_EQ(link.reports().size(), 1u);  // at 1 s of the clock, after 50 swaps
+    EXPECT_EQ(link.reports()[0].rank, 1u);
+    EXPECT_EQ(link.reports()[0].swaps, 50u);
+    EXPECT_NEAR(link.reports()[0].local_fps, 50.0, 1e-9);
+}
+
+TEST_F(NodeAgent, StopFinishesTheLink) {
+    ASSERT_TRUE(link.deliver(cluster::Stop{}));
+    EXPECT_EQ(agent.step(0ms), dn::NodeAgent::Step::stop);
+    EXPECT_TRUE(link.finished());
+    EXPECT_EQ(agent.step(0ms), dn::NodeAgent::Step::nothing);
+}
