@@ -29,6 +29,7 @@
 #endif
 #include "common/concurrency/thread_pool.hpp"
 #include "common/image/png_writer.hpp"
+#include "gateway/codec_settings.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "protocol/codec/depth_quant.hpp"
 #include "protocol/codec/frame_encoder.hpp"
@@ -555,11 +556,8 @@ void register_frame_encode(const BenchInput& in) {
         benchmark::RegisterBenchmark(("frame|" + in.name + "|JPEG q90 4:4:4 + QUANT24+LZ4|encode|threads:" + (threads == 1 ? "1" : "all")).c_str(),
                                      [&in, threads](benchmark::State& st) {
                                          FrameEncoder encoder(pool(threads));
-                                         CodecSettings s;
-                                         s.color_codec = Codec::jpeg;
-                                         s.jpeg_quality = 90;
-                                         s.depth_codec = Codec::quant24;
-                                         s.depth_entropy = Entropy::lz4;
+                                         // The display system's codecs; each frame coded whole (one image, again and again).
+                                         CodecSettings s = gateway::display_codec_settings();
                                          s.tile_flags_allowed = tile_flag::background;
                                          s.tile_size = tile_size;
                                          encoder.set_settings(s);

@@ -48,6 +48,7 @@
 #include "protocol/codec/raw_tile.hpp"
 #if HRR_BENCH_HAVE_RENDERER
 #include "bench/cfd_input.hpp"
+#include "gateway/codec_settings.hpp"
 #endif
 
 using namespace hrr;
@@ -87,10 +88,9 @@ Input make_input(const Options& o) {
     spec.width = spec.height = std::uint16_t(o.size);
     ThreadPool pool(1);
     protocol::codec::FrameEncoder encoder(pool);
-    protocol::CodecSettings settings;
-    settings.color_codec = protocol::Codec::jpeg;
-    settings.depth_codec = protocol::Codec::quant24;
-    settings.depth_entropy = protocol::Entropy::lz4;
+    // The display system's codecs with every tile sent: the fan-out is timed on a frame that is all tiles.
+    protocol::CodecSettings settings = gateway::display_codec_settings();
+    settings.tile_flags_allowed = 0;
     encoder.set_settings(settings);
     Input in;
     in.name = view.name;

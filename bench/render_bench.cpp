@@ -12,6 +12,7 @@
 #include "bench/cfd_input.hpp"
 #include "common/concurrency/thread_pool.hpp"
 #include "common/math/camera.hpp"
+#include "gateway/codec_settings.hpp"
 #include "protocol/codec/frame_encoder.hpp"
 #include "remote/server/render_server.hpp"
 #include "remote/server/scene_renderer.hpp"
@@ -50,13 +51,12 @@ Fixture& fixture() {
     return f;
 }
 
-// What a display system asks for: JPEG q90 4:4:4, QUANT24 + LZ4, background tiles left out.
+// What a display system asks for (gateway::display_codec_settings), but every frame coded whole: the encode
+// bench codes one image again and again, and the frame path's motorbike turns only its wheels, so most
+// tiles would go UNCHANGED and the figures would time the comparison, not the codecs.
 protocol::CodecSettings display_settings() {
-    protocol::CodecSettings s;
-    s.color_codec = protocol::Codec::jpeg;
-    s.depth_codec = protocol::Codec::quant24;
-    s.depth_entropy = protocol::Entropy::lz4;
-    s.tile_flags_allowed = protocol::tile_flag::background;
+    protocol::CodecSettings s = gateway::display_codec_settings();
+    s.tile_flags_allowed &= std::uint8_t(~protocol::tile_flag::unchanged);
     return s;
 }
 

@@ -6,6 +6,7 @@ add_library(hrr_gateway_core
   tile_continuity.cpp
   request_policy.cpp
   codec_policy.cpp
+  codec_settings.cpp
   router.cpp
   tracking/dtrack_parser.cpp
   tracking/json_pose_parser.cpp

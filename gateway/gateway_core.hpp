@@ -18,6 +18,7 @@
 #include "common/concurrency/thread_pool.hpp"
 #include "common/config/cluster_config.hpp"
 #include "gateway/codec_policy.hpp"
+#include "gateway/codec_settings.hpp"
 #include "gateway/frame_assembler.hpp"
 #include "gateway/frame_sink.hpp"
 #include "gateway/rate_meter.hpp"
@@ -27,9 +28,6 @@
 #include "gateway/tracking/pose_tracker.hpp"
 
 namespace hrr::gateway {
-
-// The codec part of the config as HRR/1 says it.
-protocol::CodecSettings codec_settings(const config::CodecConfig& codecs);
 
 struct LatencyFigures {
     double last = 0, mean = 0, p50 = 0, p95 = 0, max = 0;  // ms, request sent → frame complete

@@ -12,6 +12,7 @@
 
 #include "common/concurrency/thread_pool.hpp"
 #include "common/image/image.hpp"
+#include "gateway/codec_settings.hpp"
 #include "protocol/session.hpp"
 
 namespace hrr::probe {
@@ -21,18 +22,9 @@ struct ClientOptions {
     int views = 1;
     std::uint16_t width = 640;
     std::uint16_t height = 480;
-    protocol::CodecSettings settings = default_settings();
+    // What a display system asks for by default: the gateway's, from the config's defaults.
+    protocol::CodecSettings settings = gateway::display_codec_settings();
     std::optional<std::filesystem::path> png_dir;
-
-    // What a display system asks for by default: JPEG q90 4:4:4, QUANT24 + LZ4, background and unchanged tiles left out.
-    static protocol::CodecSettings default_settings() {
-        protocol::CodecSettings s;
-        s.color_codec = protocol::Codec::jpeg;
-        s.depth_codec = protocol::Codec::quant24;
-        s.depth_entropy = protocol::Entropy::lz4;
-        s.tile_flags_allowed = protocol::tile_flag::all;
-        return s;
-    }
 };
 
 struct ClientReport {
