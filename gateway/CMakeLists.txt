@@ -7,6 +7,9 @@ add_library(hrr_gateway_core
   request_policy.cpp
   codec_policy.cpp
   codec_settings.cpp
+  gateway_stats.cpp
+  request_loop.cpp
+  running_settings.cpp
   router.cpp
   tracking/dtrack_parser.cpp
   tracking/json_pose_parser.cpp
@@ -22,6 +25,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS status/status_pag
 
 # The link to the remote and the frame path from it (no MPI: the sink is an interface).
 add_library(hrr_gateway_link
+  auto_codecs.cpp
+  frame_path.cpp
   gateway_core.cpp
   remote_link.cpp
   service_notifier.cpp

@@ -190,7 +190,7 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     std::unique_ptr<TrackingReceiver> tracking;
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
         tracking = std::make_unique<TrackingReceiver>(io, c.tracking, core);
-    gateway::SettingsControl settings(c, file, [&](const config::ClusterConfig& next) { return core.apply_settings(next); });
+    gateway::SettingsControl settings(c, file, [&](const gateway::RunningSettings& next) { return core.apply_settings(next); });
     const gateway::StatusRoutes routes(
         {[&] { return gateway::status_json(c, core.stats(), fanout.counters()); },
          [&] { return gateway::metrics_text(core.stats(), fanout.counters()); },

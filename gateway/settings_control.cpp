@@ -9,8 +9,8 @@ namespace hrr::gateway {
 
 using nlohmann::json;
 
-SettingsControl::SettingsControl(config::ClusterConfig running, std::filesystem::path file, Apply apply)
-    : running_(std::move(running)), file_(std::move(file)), apply_(std::move(apply)) {}
+SettingsControl::SettingsControl(const config::ClusterConfig& config, std::filesystem::path file, Apply apply)
+    : config_(config), running_(running_settings_of(config)), file_(std::move(file)), apply_(std::move(apply)) {}
 
 namespace {
 
@@ -46,7 +46,7 @@ std::vector<std::string> refusals(const std::string& key, const json& value) {
 }  // namespace
 
 json SettingsControl::effective() const {
-    const json all = config::to_json(running_);
+    const json all = config::to_json(with_settings(config_, running_));
     json shown = json::object();
     for (const char* pointer : run_time_settings) shown[json::json_pointer(pointer)] = all.at(json::json_pointer(pointer));
     return shown;
@@ -66,7 +66,7 @@ SettingsControl::Outcome SettingsControl::post(const json& patch) {
     for (const auto& [key, value] : patch.items())
         for (std::string& why : refusals(key, value)) refused.errors.push_back(std::move(why));
     if (!refused.errors.empty()) return refused;
-    json document = config::to_json(running_);
+    json document = config::to_json(with_settings(config_, running_));
     document.merge_patch(patch);
     return take(document, file_.parent_path());
 }
@@ -83,7 +83,7 @@ SettingsControl::Outcome SettingsControl::reload() {
     // Only the run-time settings change: the rest of the running config stays as it started. The merged
     // config is validated before anything is applied, so the core and effective() never disagree.
     const json reloaded = config::to_json(*loaded->config);
-    json document = config::to_json(running_);
+    json document = config::to_json(with_settings(config_, running_));
     for (const char* pointer : run_time_settings) document[json::json_pointer(pointer)] = reloaded.at(json::json_pointer(pointer));
     return take(document, file_.parent_path());
 }
@@ -98,8 +98,9 @@ SettingsControl::Outcome SettingsControl::take(const json& document, const std::
         for (const auto& e : parsed.errors) refused.errors.push_back(e.line());
         return refused;
     }
-    Outcome outcome{true, {}, apply_(*parsed.config)};
-    running_ = std::move(*parsed.config);
+    RunningSettings next = running_settings_of(*parsed.config);
+    Outcome outcome{true, {}, apply_(next)};
+    running_ = std::move(next);
     return outcome;
 }
 

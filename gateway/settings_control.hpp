@@ -1,11 +1,11 @@
 #pragma once
-// The run-time settings (CONFIG.md §1 and §5): `codecs`, `views`, `scene`,
-// `display.eye_separation_m` and `gateway.tiles` (run_time_settings, the one
+// The run-time settings (CONFIG.md §1 and §5: running_settings.hpp, the one
 // list), changed while the link stays up, by SIGHUP (the file again, which
 // then wins over earlier POSTs) or by `POST /settings` (a JSON Merge Patch,
 // RFC 7386, onto the running config), and shown by GET /settings. Either is
 // validated as the file is, whole, before anything changes; what passes goes
-// to `apply` (GatewayCore::apply_settings). No I/O but reading the file.
+// to `apply` (GatewayCore::apply_settings). It owns the running settings; the
+// rest of the config is the gateway's, fixed from start. No I/O but reading the file.
 
 #include <array>
 #include <filesystem>
@@ -15,17 +15,16 @@
 #include <vector>
 
 #include "common/config/cluster_config.hpp"
+#include "gateway/running_settings.hpp"
 
 namespace hrr::gateway {
 
-// What SIGHUP reloads, POST /settings takes and GET /settings shows: JSON pointers into the config.
-inline constexpr std::array<const char*, 5> run_time_settings{"/codecs", "/views", "/scene", "/display/eye_separation_m", "/gateway/tiles"};
-
 class SettingsControl {
 public:
-    // Takes the running config; returns what changed, for the log.
-    using Apply = std::function<std::string(const config::ClusterConfig& next)>;
-    SettingsControl(config::ClusterConfig running, std::filesystem::path file, Apply apply);
+    // Takes the settings to run from now on; returns what changed, for the log.
+    using Apply = std::function<std::string(const RunningSettings& next)>;
+    // `config`: the gateway's (it must outlive this); its run-time settings are the first running ones.
+    SettingsControl(const config::ClusterConfig& config, std::filesystem::path file, Apply apply);
 
     struct Outcome {
         bool applied = false;
@@ -38,12 +37,13 @@ public:
 
     // The run-time settings as they run now.
     nlohmann::json effective() const;
-    const config::ClusterConfig& running() const { return running_; }
+    const RunningSettings& running() const { return running_; }
 
 private:
     Outcome take(const nlohmann::json& document, const std::filesystem::path& base_dir);
 
-    config::ClusterConfig running_;
+    const config::ClusterConfig& config_;
+    RunningSettings running_;
     std::filesystem::path file_;
     Apply apply_;
 };

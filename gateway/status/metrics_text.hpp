@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "gateway/gateway_core.hpp"
+#include "gateway/gateway_stats.hpp"
 #include "gateway/node_counters.hpp"
 
 namespace hrr::gateway {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "common/config/cluster_config.hpp"
-#include "gateway/gateway_core.hpp"
+#include "gateway/gateway_stats.hpp"
 #include "gateway/node_counters.hpp"
 #include "protocol/cluster_messages.hpp"
 

@@ -184,7 +184,7 @@ struct Gateway {
     StatusServer status;  // GET /status as hrr-gateway serves it (no nodes here)
     std::thread thread;
     explicit Gateway(config::ClusterConfig c)
-        : config(c), core(io, std::move(c), sink), status(io, HostPort{"127.0.0.1", 0}, [this](const HttpRequest&) {
+        : config(std::move(c)), core(io, config, sink), status(io, HostPort{"127.0.0.1", 0}, [this](const HttpRequest&) {
               return HttpReply{200, "application/json", status_json(config, core.stats(), {}).dump(), {}};
           }) {
         core.start();

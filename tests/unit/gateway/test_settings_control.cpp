@@ -30,7 +30,7 @@ TEST(SettingsControl, TheReloadedFileWinsOverEarlierPostsAndKeepsTheRest) {
     auto start = config::parse_config(document, file.dir);
     ASSERT_TRUE(start.config);
     int applied = 0;
-    SettingsControl settings(*start.config, file.path, [&](const config::ClusterConfig&) {
+    SettingsControl settings(*start.config, file.path, [&](const RunningSettings&) {
         ++applied;
         return std::string("something");
     });
@@ -44,7 +44,9 @@ TEST(SettingsControl, TheReloadedFileWinsOverEarlierPostsAndKeepsTheRest) {
     ASSERT_TRUE(reloaded.applied) << (reloaded.errors.empty() ? "" : reloaded.errors.front());
     EXPECT_EQ(settings.effective()["views"]["layout"], "cubemap5");
     EXPECT_EQ(settings.effective()["codecs"]["depth"], "quant24") << "the file wins over the earlier POST";
-    EXPECT_EQ(settings.running().display.rate_hz, start.config->display.rate_hz);
+    EXPECT_EQ(settings.running().views.layout, config::Layout::cubemap5);
+    EXPECT_FALSE(settings.effective().contains("display") && settings.effective()["display"].contains("rate_hz"))
+        << "only the run-time settings run anew";
     EXPECT_EQ(applied, 2);
 
     std::ofstream(file.path) << "{\"version\": 1, \"codecs\": {\"depth\": \"f16\"}}";

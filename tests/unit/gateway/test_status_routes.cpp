@@ -30,7 +30,7 @@ std::string header(const HttpReply& r, const std::string& name) {
 struct Routes {
     config::ClusterConfig config = default_cluster();
     std::vector<std::string> applied;  // what SettingsControl handed on
-    SettingsControl settings{config, "cluster.json", [this](const config::ClusterConfig& next) {
+    SettingsControl settings{config, "cluster.json", [this](const RunningSettings& next) {
                                  applied.push_back(config::to_string(next.views.layout));
                                  return std::string("views");
                              }};
@@ -321,7 +321,7 @@ TEST(StatusRoutes, PostSettingsTakesGatewayTilesAsSighupDoes) {
     const HttpReply changed = r.post("/settings", R"({"gateway": {"tiles": "decode"}})");
     ASSERT_EQ(changed.status, 200u) << changed.body;
     EXPECT_EQ(json::parse(changed.body).at("gateway").at("tiles"), "decode");
-    EXPECT_EQ(r.settings.running().gateway.tiles, config::TileHandling::decode);
+    EXPECT_EQ(r.settings.running().tiles, config::TileHandling::decode);
     const json shown = json::parse(r.get("/settings").body);
     for (const char* pointer : run_time_settings) EXPECT_TRUE(shown.contains(json::json_pointer(pointer))) << pointer;
     EXPECT_EQ(shown.size(), 5u) << shown.dump() << ": codecs, views, scene, display, gateway and nothing else";

@@ -1,0 +1,78 @@
+#include "gateway/request_loop.hpp"
+
+#include "views/view_planner.hpp"
+
+namespace hrr::gateway {
+
+namespace tick_flag = protocol::cluster::tick_flag;
+
+RequestLoop::RequestLoop(const config::ClusterConfig& planned, Clock::time_point start)
+    : planned_(planned),
+      started_(start),
+      tracker_(planned.tracking, start),
+      policy_({planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
+               planned.tracking.min_turn_deg}),
+      timestep_(planned.scene.timestep) {}
+
+void RequestLoop::replan(const config::ClusterConfig& planned) {
+    if (planned.scene.timestep != planned_.scene.timestep || planned.scene.play_fps != planned_.scene.play_fps) timestep_ = planned.scene.timestep;
+    planned_ = planned;
+    ++changes_;
+}
+
+bool RequestLoop::on_tracking_datagram(std::string_view datagram, Clock::time_point now, std::string* why) {
+    return tracker_.on_datagram(datagram, now, why);
+}
+
+void RequestLoop::animation_info(std::uint32_t timestep_count) { timestep_count_ = std::max<std::uint32_t>(1, timestep_count); }
+
+RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake) {
+    head_ = tracker_.head(now);
+    Tick out;
+    out.pose = {++tick_id_, std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count()), head_.head_to_room,
+                planned_.display.eye_separation_m,
+                std::uint8_t((link_up ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0))};
+    step_timestep(now);
+    if (intake.frames_refused != frames_refused_) {
+        frames_refused_ = intake.frames_refused;
+        policy_.request_again();
+    }
+    const bool due = link_up && policy_.should_request(head_, changes_, now);
+    // A frame the nodes could not take would be rendered and sent for nothing: asked for once they can.
+    // Counted a tick at a time, so that a node that never drains shows as a count that grows.
+    if (due && !intake.can_take_frame) ++ticks_held_;
+    if (due && intake.can_take_frame) {
+        protocol::ViewRequest request;
+        request.request_id = policy_.sent(head_, changes_, now);
+        request.client_time_ns = out.pose.sent_ns;
+        request.timestep = timestep_;
+        for (const views::PlannedView& v : views::plan_views(planned_, head_).views) request.views.push_back(v.spec);
+        request_shapes_.push_back({request.request_id, planned_.views.layout, planned_.views.scale});
+        if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
+        if (!request.views.empty()) out.request = std::move(request);
+    }
+    return out;
+}
+
+void RequestLoop::step_timestep(Clock::time_point now) {
+    // scene.play_fps > 0: play the remote's timesteps, one request each (a timestep is a change).
+    if (planned_.scene.play_fps <= 0 || timestep_count_ < 2) return;
+    const double elapsed = std::chrono::duration<double>(now - started_).count();
+    const auto step = std::int32_t(std::int64_t(elapsed * planned_.scene.play_fps) % timestep_count_);
+    if (step != timestep_) {
+        timestep_ = step;
+        ++changes_;
+    }
+}
+
+RequestShape RequestLoop::shape_of(std::uint64_t request_id) const {
+    for (const RequestShape& r : request_shapes_)
+        if (r.id == request_id) return r;
+    return {request_id, planned_.views.layout, planned_.views.scale};  // a frame the remote made of its own accord: as things run now
+}
+
+RequestLoop::Counters RequestLoop::counters() const {
+    return {tick_id_, policy_.requested(), policy_.spoiled(), policy_.timed_out(), ticks_held_, tracker_.counters()};
+}
+
+}  // namespace hrr::gateway

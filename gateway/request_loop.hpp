@@ -1,0 +1,81 @@
+#pragma once
+// The gateway's tick (DESIGN.md): at display.rate_hz the newest head pose becomes a pose tick for every
+// node, the timesteps play, and RequestPolicy decides whether a VIEW_REQUEST planned for that pose goes
+// to the remote. No I/O and no clock of its own: the caller passes the time and sends what comes out, so
+// every timeout here is tested without waiting.
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "common/config/cluster_config.hpp"
+#include "common/time/clock.hpp"
+#include "gateway/frame_sink.hpp"
+#include "gateway/request_policy.hpp"
+#include "gateway/tracking/pose_tracker.hpp"
+#include "protocol/cluster_messages.hpp"
+#include "views/head_pose.hpp"
+
+namespace hrr::gateway {
+
+// How a request was planned: its frame is routed by the layout it was planned with.
+struct RequestShape {
+    std::uint64_t id = 0;
+    config::Layout layout = config::Layout::screens;
+    double scale = 1;
+};
+
+class RequestLoop {
+public:
+    using Clock = SteadyClock;
+    // `planned`: the config the views are planned from (the running settings, and codecs.auto's scale).
+    RequestLoop(const config::ClusterConfig& planned, Clock::time_point start);
+
+    // The views are planned from `planned` from now on, and the next request asks with it though the head
+    // stood still. A changed scene.timestep or play_fps starts the timesteps there.
+    void replan(const config::ClusterConfig& planned);
+    bool on_tracking_datagram(std::string_view datagram, Clock::time_point now, std::string* why);
+    void link_up() { policy_.link_reset(); }
+    void animation_info(std::uint32_t timestep_count);
+
+    struct Tick {
+        protocol::cluster::PoseTick pose;
+        std::optional<protocol::ViewRequest> request;  // due, and the nodes can take its frame
+    };
+    Tick tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake);
+
+    // A frame answering `request_id` is complete: the time since it was asked for, when it was outstanding.
+    std::optional<std::chrono::nanoseconds> frame_complete(std::uint64_t request_id, Clock::time_point now) {
+        return policy_.frame_complete(request_id, now);
+    }
+    RequestShape shape_of(std::uint64_t request_id) const;
+    const views::HeadPose& head() const { return head_; }
+    std::int32_t timestep() const { return timestep_; }
+
+    struct Counters {
+        std::uint64_t ticks = 0, requested = 0, spoiled = 0, timed_out = 0;
+        std::uint64_t held_back = 0;  // ticks at which a request was due and held: the nodes could not take a frame
+        tracking::TrackingCounters tracking;
+    };
+    Counters counters() const;
+
+private:
+    void step_timestep(Clock::time_point now);
+
+    config::ClusterConfig planned_;
+    Clock::time_point started_;
+    tracking::PoseTracker tracker_;
+    RequestPolicy policy_;
+    views::HeadPose head_;
+    std::uint64_t changes_ = 0;         // bumped by whatever must be asked for again: settings, timestep
+    std::uint32_t timestep_count_ = 1;  // from ANIMATION_INFO
+    std::int32_t timestep_ = -1;        // what requests ask for
+    std::uint64_t tick_id_ = 0;
+    std::uint64_t frames_refused_ = 0;  // by the sink, as last seen
+    std::uint64_t ticks_held_ = 0;
+    std::deque<RequestShape> request_shapes_;  // the last requests'
+};
+
+}  // namespace hrr::gateway
