@@ -2,9 +2,11 @@
 // reprojection and a clock of the test's own. Missed ticks still meet the other nodes' rounds; a tick
 // that changes nothing is not drawn again; the frame a round agreed on is shown from the next tick; a
 // frame that comes between ticks joins the next agreement; the link-down mark appears after
-// display.link_indicator_s of the test's clock; a report once a second of it.
+// display.link_indicator_s of the test's clock; a report once a second of it; and run() gives up after
+// 30 s of it without a message, or 5 s after a signal, at once.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstring>
 #include <vector>
 
@@ -54,7 +56,11 @@ struct NodeAgent : ::testing::Test {
     ThreadPool pool{1};
     dn::CpuEyeReprojection reprojection{pool};
     ManualClock clock;
-    dn::NodeAgent agent{config, 1, link, barrier, presenter, pool, reprojection, clock.function()};
+    std::chrono::milliseconds each_reading{0};  // how far the clock moves each time the agent reads it
+    dn::NodeAgent agent{config, 1, link, barrier, presenter, pool, reprojection, [this] {
+                            clock.advance(each_reading);
+                            return clock.now();
+                        }};
 
     // Every message queued is handled.
     void handle_all() {
@@ -188,4 +194,37 @@ TEST_F(NodeAgent, StopFinishesTheLink) {
     EXPECT_EQ(agent.step(0ms), dn::NodeAgent::Step::stop);
     EXPECT_TRUE(link.finished());
     EXPECT_EQ(agent.step(0ms), dn::NodeAgent::Step::nothing);
+}
+
+TEST_F(NodeAgent, RunGivesUpWhenNothingComesFromTheGatewayFor30Seconds) {
+    each_reading = 250ms;
+    const auto start = clock.now();
+    agent.run(std::chrono::seconds(30));
+    const auto waited = clock.now() - start;
+    EXPECT_GE(waited, 30s);
+    EXPECT_LT(waited, 31s);
+}
+
+TEST_F(NodeAgent, RunKeepsGoingWhileMessagesComeAndStopsOnStop) {
+    each_reading = 1s;
+    for (std::uint64_t n = 1; n <= 40; ++n) {  // 40 s of ticks, a few seconds apart: never 30 s of silence
+        cluster::PoseTick t;
+        t.tick = n;
+        ASSERT_TRUE(link.deliver(t));
+    }
+    ASSERT_TRUE(link.deliver(cluster::Stop{}));
+    agent.run(std::chrono::seconds(30));
+    EXPECT_EQ(agent.figures().ticks, 40u);
+    EXPECT_TRUE(link.finished());
+}
+
+TEST_F(NodeAgent, ASignalStopsRunFiveSecondsLaterWithoutAStopFromTheGateway) {
+    each_reading = 100ms;
+    std::atomic<bool> signalled{true};
+    const auto start = clock.now();
+    agent.run(std::chrono::seconds(30), &signalled);
+    const auto waited = clock.now() - start;
+    EXPECT_GE(waited, 5s);
+    EXPECT_LT(waited, 6s);
+    EXPECT_FALSE(link.finished()) << "no Stop came: the gateway was not told this node is done";
 }

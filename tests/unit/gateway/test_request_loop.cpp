@@ -1,0 +1,109 @@
+// The gateway's tick without a link or a timer: a clock the test owns drives the pose ticks, the
+// requests planned from the running config, the 5 s request timeout (remote.timeout_ms) in no time,
+// the nodes' intake holding requests back, a new plan asked for though the head stood still, and
+// timesteps played at scene.play_fps.
+#include <gtest/gtest.h>
+
+#include "gateway/request_loop.hpp"
+#include "tests/support/cave_config.hpp"
+
+using namespace hrr;
+using namespace hrr::gateway;
+using namespace std::chrono_literals;
+namespace tick_flag = protocol::cluster::tick_flag;
+
+namespace {
+
+struct GatewayTick : ::testing::Test {
+    config::ClusterConfig config = test::valid_config(test::cave_json());
+    ManualClock clock;
+    RequestLoop loop{config, clock.now()};
+    FrameSink::Intake open{true, 0};
+
+    RequestLoop::Tick tick(bool link_up = true, FrameSink::Intake intake = {true, 0}) { return loop.tick(clock.now(), link_up, intake); }
+};
+
+}  // namespace
+
+TEST_F(GatewayTick, TheFirstTickAsksForEveryScreensViewAndNumbersItsTick) {
+    const auto first = tick();
+    EXPECT_EQ(first.pose.tick, 1u);
+    EXPECT_TRUE(first.pose.flags & tick_flag::link_up);
+    ASSERT_TRUE(first.request);
+    EXPECT_EQ(first.request->request_id, 1u);
+    EXPECT_EQ(first.request->views.size(), 5u);  // front, left, right (stereo: two), floor
+    EXPECT_EQ(first.request->client_time_ns, first.pose.sent_ns);
+    clock.advance(10ms);
+    const auto second = tick();
+    EXPECT_EQ(second.pose.tick, 2u);
+    EXPECT_FALSE(second.request) << "a still head asks for nothing more";
+}
+
+TEST_F(GatewayTick, WithTheLinkDownTicksGoOnAndNothingIsAsked) {
+    const auto t = tick(false);
+    EXPECT_FALSE(t.pose.flags & tick_flag::link_up);
+    EXPECT_FALSE(t.request);
+    EXPECT_EQ(loop.counters().requested, 0u);
+}
+
+TEST_F(GatewayTick, AnUnansweredRequestIsAskedAgainAfterTheTimeoutUnderANewId) {
+    ASSERT_TRUE(tick().request);
+    clock.advance(4999ms);
+    EXPECT_FALSE(tick().request);
+    clock.advance(2ms);  // 5 s: remote.timeout_ms
+    const auto again = tick();
+    ASSERT_TRUE(again.request);
+    EXPECT_EQ(again.request->request_id, 2u);
+    EXPECT_EQ(loop.counters().timed_out, 1u);
+    clock.advance(40ms);
+    const auto latency = loop.frame_complete(2, clock.now());
+    ASSERT_TRUE(latency);
+    EXPECT_EQ(*latency, 40ms);
+}
+
+TEST_F(GatewayTick, ARequestTheNodesCouldNotTakeIsHeldAndCountedUntilTheyCan) {
+    EXPECT_FALSE(tick(true, {false, 0}).request);
+    EXPECT_FALSE(tick(true, {false, 0}).request);
+    EXPECT_EQ(loop.counters().held_back, 2u);
+    EXPECT_TRUE(tick(true, {true, 0}).request);
+    ASSERT_TRUE(loop.frame_complete(1, clock.now()));
+    EXPECT_FALSE(tick(true, {true, 0}).request);
+    EXPECT_TRUE(tick(true, {true, 1}).request) << "a frame went to no node: what it showed is asked for again";
+}
+
+TEST_F(GatewayTick, ANewPlanIsAskedForThoughTheHeadStoodStill) {
+    ASSERT_TRUE(tick().request);
+    ASSERT_TRUE(loop.frame_complete(1, clock.now()));
+    EXPECT_FALSE(tick().request);
+    config::ClusterConfig cube = config;
+    cube.views.layout = config::Layout::cubemap6;
+    loop.replan(cube);
+    const auto t = tick();
+    ASSERT_TRUE(t.request);
+    EXPECT_EQ(t.request->views.size(), 6u);
+    EXPECT_EQ(loop.shape_of(t.request->request_id).layout, config::Layout::cubemap6);
+    EXPECT_EQ(loop.shape_of(1).layout, config::Layout::screens) << "a frame is routed by the layout its request was planned with";
+}
+
+TEST_F(GatewayTick, TimestepsPlayAtPlayFpsEachAskedForOnce) {
+    config::ClusterConfig playing = config;
+    playing.scene.play_fps = 2;
+    playing.scene.timestep = 0;
+    loop.replan(playing);
+    loop.animation_info(3);
+    const auto first = tick();
+    ASSERT_TRUE(first.request);
+    EXPECT_EQ(first.request->timestep, 0);
+    ASSERT_TRUE(loop.frame_complete(first.request->request_id, clock.now()));
+    clock.advance(400ms);
+    EXPECT_FALSE(tick().request);
+    clock.advance(100ms);  // 0.5 s at 2 timesteps a second
+    const auto next = tick();
+    ASSERT_TRUE(next.request);
+    EXPECT_EQ(next.request->timestep, 1);
+    ASSERT_TRUE(loop.frame_complete(next.request->request_id, clock.now()));
+    clock.advance(1000ms);  // two more: 3 wraps to 0
+    const auto wrapped = tick();
+    ASSERT_TRUE(wrapped.request);
+    EXPECT_EQ(wrapped.request->timestep, 0);
+}
