@@ -19,6 +19,7 @@
 
 #include "common/cli/args.hpp"
 #include "common/cli/log_level.hpp"
+#include "common/concurrency/callback_guard.hpp"
 #include "common/config/config_loader.hpp"
 #include "common/memory/huge_pages.hpp"
 #include "gateway/gateway_core.hpp"
@@ -99,16 +100,17 @@ public:
 
 private:
     void receive() {
-        socket_.async_receive_from(asio::buffer(buffer_), from_, [this](const boost::system::error_code& ec, std::size_t n) {
+        socket_.async_receive_from(asio::buffer(buffer_), from_, guard_.wrap([this](const boost::system::error_code& ec, std::size_t n) {
             if (ec == asio::error::operation_aborted) return;
             if (!ec) core_.on_tracking_datagram(std::string_view(buffer_.data(), n));
             receive();
-        });
+        }));
     }
     asio::ip::udp::socket socket_;
     asio::ip::udp::endpoint from_;
     std::array<char, 65536> buffer_{};
     gateway::GatewayCore& core_;
+    CallbackGuard guard_;  // last: revoked first
 };
 
 #ifdef HRR_HAVE_MPI
@@ -123,7 +125,7 @@ public:
 
 private:
     void wait() {
-        signals_.async_wait([this](const boost::system::error_code& ec, int) {
+        signals_.async_wait(guard_.wrap([this](const boost::system::error_code& ec, int) {
             if (ec) return;
             const auto outcome = settings_.reload();
             if (outcome.applied) spdlog::info("SIGHUP: config reloaded; changed: {}", outcome.changed);
@@ -132,10 +134,11 @@ private:
                 spdlog::error("SIGHUP: the file is refused (the lines above); the running settings stay");
             }
             wait();
-        });
+        }));
     }
     asio::signal_set signals_;
     gateway::SettingsControl& settings_;
+    CallbackGuard guard_;  // last: revoked first
 };
 
 std::vector<std::string> screen_names(const config::ClusterConfig& c) {

@@ -55,9 +55,9 @@ void ServiceNotifier::tick() {
     if (watchdog_) state += "\nWATCHDOG=1";
     notify(state);
     timer_.expires_after(std::min<std::chrono::microseconds>(period_, std::chrono::seconds(1)));
-    timer_.async_wait([this](const boost::system::error_code& ec) {
+    timer_.async_wait(guard_.wrap([this](const boost::system::error_code& ec) {
         if (!ec) tick();
-    });
+    }));
 }
 
 void ServiceNotifier::stopping() {

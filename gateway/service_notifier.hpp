@@ -12,6 +12,8 @@
 #include <functional>
 #include <string>
 
+#include "common/concurrency/callback_guard.hpp"
+
 namespace hrr::gateway {
 
 class ServiceNotifier {
@@ -29,6 +31,7 @@ private:
     std::function<std::string()> status_;
     std::chrono::microseconds period_{std::chrono::seconds(1)};
     bool watchdog_ = false, said_ready_ = false, stopped_ = false;
+    CallbackGuard guard_;  // last: revoked first, before the timer goes
 };
 
 }  // namespace hrr::gateway

@@ -9,7 +9,7 @@ LinkOpener::LinkOpener(boost::asio::io_context& io, std::optional<HostPort> list
     : io_(io), listen_(std::move(listen)), connect_(std::move(connect)), on_socket_(std::move(on_socket)), retry_interval_(retry_interval) {
     if (listen_.has_value() == connect_.has_value()) throw std::invalid_argument("give exactly one of --listen and --connect");
     if (listen_) {
-        listener_ = std::make_shared<Listener>(io_, *listen_, [this](boost::asio::ip::tcp::socket s) { on_socket_(std::move(s), true); });
+        listener_ = std::make_shared<Listener>(io_, *listen_, guard_.wrap([this](boost::asio::ip::tcp::socket s) { on_socket_(std::move(s), true); }));
         listener_->start();
     } else {
         reconnect();
@@ -21,8 +21,13 @@ void LinkOpener::reconnect() {
     if (connector_) connector_->stop();
     connector_ = std::make_shared<Connector>(
         io_, *connect_, retry_interval_, std::chrono::milliseconds(0),
-        [this](boost::asio::ip::tcp::socket s) { on_socket_(std::move(s), false); }, nullptr);
+        guard_.wrap([this](boost::asio::ip::tcp::socket s) { on_socket_(std::move(s), false); }), nullptr);
     connector_->start();
+}
+
+LinkOpener::~LinkOpener() {
+    guard_.revoke();
+    stop();
 }
 
 void LinkOpener::stop() {

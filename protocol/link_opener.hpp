@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 
+#include "common/concurrency/callback_guard.hpp"
 #include "protocol/endpoint.hpp"
 
 namespace hrr::protocol {
@@ -21,6 +22,10 @@ public:
                std::chrono::milliseconds retry_interval = std::chrono::milliseconds(500));
     // In connect mode, dial again (after a session ended); in listen mode nothing to do.
     void reconnect();
+    // Stops listening and dialling; a socket that comes after is closed, never handed over.
+    ~LinkOpener();
+    LinkOpener(const LinkOpener&) = delete;
+    LinkOpener& operator=(const LinkOpener&) = delete;
     void stop();
     // "listening on HOST:PORT" or "connecting to HOST:PORT": the line a daemon logs when ready.
     std::string describe() const;
@@ -33,6 +38,7 @@ private:
     std::chrono::milliseconds retry_interval_;
     std::shared_ptr<Listener> listener_;
     std::shared_ptr<Connector> connector_;
+    CallbackGuard guard_;  // the Listener and Connector may outlive this: their handlers call in through it
 };
 
 }  // namespace hrr::protocol

@@ -1,6 +1,7 @@
 #include "tools/relay/link_relay.hpp"
 
 #include <boost/asio/connect.hpp>
+#include <functional>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
@@ -96,24 +97,30 @@ private:
 
 class RelayConnection : public std::enable_shared_from_this<RelayConnection> {
 public:
-    RelayConnection(LinkRelay& relay, tcp::socket client)
-        : relay_(relay),
+    // Owns what its handlers touch: the target, the counters it adds to, and `closed` (the relay's, guarded:
+    // the relay may be gone before a handler of this connection runs).
+    using Closed = std::function<void(const std::shared_ptr<RelayConnection>&)>;
+    RelayConnection(asio::io_context& io, tcp::socket client, HostPort target, Shaping forward, Shaping back,
+                    std::shared_ptr<RelayCounters> counters, Closed closed)
+        : target_(std::move(target)),
+          counters_(std::move(counters)),
+          closed_handler_(std::move(closed)),
           client_(std::move(client)),
-          server_(relay.io_),
-          resolver_(relay.io_),
-          forward_(client_, server_, relay.forward_, relay.counters_.bytes_forward, relay.io_),
-          back_(server_, client_, relay.back_, relay.counters_.bytes_back, relay.io_) {}
+          server_(io),
+          resolver_(io),
+          forward_(client_, server_, forward, counters_->bytes_forward, io),
+          back_(server_, client_, back, counters_->bytes_back, io) {}
 
     void start() {
         auto self = shared_from_this();
-        resolver_.async_resolve(relay_.target_.host, std::to_string(relay_.target_.port),
+        resolver_.async_resolve(target_.host, std::to_string(target_.port),
                                 [this, self](const boost::system::error_code& ec, tcp::resolver::results_type found) {
                                     if (closed_) return;  // cut while resolving
                                     if (ec) return close();
                                     asio::async_connect(server_, found, [this, self](const boost::system::error_code& ec, const tcp::endpoint&) {
                                         if (closed_) return;  // cut while connecting
                                         if (ec) {
-                                            spdlog::warn("relay: cannot reach {}:{}: {}", relay_.target_.host, relay_.target_.port, ec.message());
+                                            spdlog::warn("relay: cannot reach {}:{}: {}", target_.host, target_.port, ec.message());
                                             return close();
                                         }
                                         boost::system::error_code ignored;
@@ -140,11 +147,13 @@ public:
         server_.close(ignored);
         forward_.stop();
         back_.stop();
-        relay_.connections_.erase(shared_from_this());
+        closed_handler_(shared_from_this());
     }
 
 private:
-    LinkRelay& relay_;
+    HostPort target_;
+    std::shared_ptr<RelayCounters> counters_;
+    Closed closed_handler_;
     tcp::socket client_, server_;
     tcp::resolver resolver_;
     Pipe forward_, back_;
@@ -152,7 +161,7 @@ private:
 };
 
 LinkRelay::LinkRelay(asio::io_context& io, const HostPort& listen, HostPort target, Shaping forward, Shaping back)
-    : io_(io), acceptor_(io), target_(std::move(target)), forward_(forward), back_(back) {
+    : io_(io), acceptor_(io), target_(std::move(target)), forward_(forward), back_(back), counters_(std::make_shared<RelayCounters>()) {
     tcp::resolver resolver(io);
     const tcp::endpoint endpoint = *resolver.resolve(listen.host, std::to_string(listen.port), tcp::resolver::passive).begin();
     acceptor_.open(endpoint.protocol());
@@ -168,24 +177,32 @@ void LinkRelay::start() { accept(); }
 bool LinkRelay::is_cut() const { return Clock::now() < cut_until_; }
 
 void LinkRelay::accept() {
-    acceptor_.async_accept([this](const boost::system::error_code& ec, tcp::socket socket) {
+    acceptor_.async_accept(guard_.wrap([this](const boost::system::error_code& ec, tcp::socket socket) {
         if (stopped_ || ec == asio::error::operation_aborted) return;
         if (!ec) {
             if (is_cut()) {
-                ++counters_.refused_while_cut;
+                ++counters_->refused_while_cut;
                 boost::system::error_code ignored;
                 socket.close(ignored);
             } else {
-                ++counters_.connections;
+                ++counters_->connections;
                 boost::system::error_code ignored;
                 socket.set_option(tcp::no_delay(true), ignored);
-                auto c = std::make_shared<RelayConnection>(*this, std::move(socket));
+                auto c = std::make_shared<RelayConnection>(io_, std::move(socket), target_, forward_, back_, counters_,
+                                                           guard_.wrap([this](const std::shared_ptr<RelayConnection>& closed) {
+                                                               connections_.erase(closed);
+                                                           }));
                 connections_.insert(c);
                 c->start();
             }
         }
         accept();
-    });
+    }));
+}
+
+LinkRelay::~LinkRelay() {
+    guard_.revoke();
+    stop();
 }
 
 void LinkRelay::cut(std::chrono::milliseconds how_long, CutKind kind) {
@@ -200,7 +217,7 @@ void LinkRelay::cut(std::chrono::milliseconds how_long, CutKind kind) {
     // are closed (their TCP would long have given up) and new ones are carried again.
     for (const auto& c : open) c->pause();
     auto timer = std::make_shared<asio::steady_timer>(io_, how_long);
-    timer->async_wait([this, timer, open](const boost::system::error_code& ec) {
+    timer->async_wait([timer, open](const boost::system::error_code& ec) {  // owns what it closes
         if (ec) return;
         for (const auto& c : open) c->close();
     });

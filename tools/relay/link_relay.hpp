@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 
+#include "common/concurrency/callback_guard.hpp"
 #include "common/net/host_port.hpp"
 #include "tools/relay/link_shaping.hpp"
 
@@ -31,14 +32,14 @@ enum class CutKind { close, silent };
 class LinkRelay {
 public:
     LinkRelay(boost::asio::io_context& io, const HostPort& listen, HostPort target, Shaping forward, Shaping back);
+    ~LinkRelay();
     void start();
     void stop();
     void cut(std::chrono::milliseconds how_long, CutKind kind = CutKind::close);
     std::uint16_t port() const;
-    const RelayCounters& counters() const { return counters_; }
+    const RelayCounters& counters() const { return *counters_; }
 
 private:
-    friend class RelayConnection;
     void accept();
     bool is_cut() const;
 
@@ -48,8 +49,9 @@ private:
     Shaping forward_, back_;
     std::set<std::shared_ptr<RelayConnection>> connections_;
     Clock::time_point cut_until_{};
-    RelayCounters counters_;
+    std::shared_ptr<RelayCounters> counters_;  // shared with the connections, which may outlive this
     bool stopped_ = false;
+    CallbackGuard guard_;
 };
 
 }  // namespace hrr::relay
