@@ -25,12 +25,14 @@ RemoteLink::RemoteLink(asio::io_context& io, const config::RemoteConfig& remote,
     : io_(io),
       remote_(remote),
       handlers_(std::move(handlers)),
-      backoff_(std::chrono::milliseconds(remote.reconnect_ms[0]), std::chrono::milliseconds(remote.reconnect_ms[1])),
-      retry_timer_(io) {
+      backoff_(std::make_shared<Backoff>(std::chrono::milliseconds(remote.reconnect_ms[0]), std::chrono::milliseconds(remote.reconnect_ms[1]))) {
     if (remote_.tls) tls_ = make_tls_context({remote_.tls->cert_file, remote_.tls->key_file, remote_.tls->ca_file});
 }
 
-RemoteLink::~RemoteLink() { guard_.revoke(); }
+RemoteLink::~RemoteLink() {
+    guard_.revoke();
+    opener_.reset();  // no socket reaches this any more
+}
 
 SessionOptions RemoteLink::session_options() const {
     SessionOptions o;
@@ -46,13 +48,20 @@ SessionOptions RemoteLink::session_options() const {
 }
 
 void RemoteLink::start() {
-    if (remote_.role == config::LinkRole::listen) {
-        listener_ = std::make_shared<Listener>(io_, remote_.address, guard_.wrap([this](asio::ip::tcp::socket s) { accept(std::move(s)); }));
-        listener_->start();
-        spdlog::info("waiting for the remote on {}:{}", remote_.address.host, listener_->port());
-    } else {
-        dial();
-    }
+    const bool listen = remote_.role == config::LinkRole::listen;
+    auto on_socket = guard_.wrap([this](asio::ip::tcp::socket s, bool accepted) {
+        if (stopped_) return;
+        if (accepted) return accept(std::move(s));
+        serve(std::move(s), false);
+    });
+    // Dialling: the backoff's next wait after each failed attempt (reset once a link is up).
+    opener_ = std::make_unique<LinkOpener>(
+        io_, listen ? std::optional(remote_.address) : std::nullopt, listen ? std::nullopt : std::optional(remote_.address), std::move(on_socket),
+        [backoff = backoff_] { return backoff->next(); },
+        guard_.wrap([this](const std::string& why) {
+            if (why.starts_with("cannot resolve")) spdlog::warn("{}", why);
+        }));
+    if (listen) spdlog::info("waiting for the remote on {}:{}", remote_.address.host, opener_->listening_port());
 }
 
 void RemoteLink::accept(asio::ip::tcp::socket socket) {
@@ -81,53 +90,22 @@ void RemoteLink::drop(const std::shared_ptr<Session>& attempt, ProtocolError why
 }
 
 std::optional<std::uint16_t> RemoteLink::listening_port() const {
-    if (!listener_) return std::nullopt;
-    return listener_->port();
+    if (!opener_ || !opener_->listening()) return std::nullopt;
+    return opener_->listening_port();
 }
 
 void RemoteLink::stop() {
     stopped_ = true;
-    retry_timer_.cancel();
-    if (listener_) listener_->stop();
-    if (dialling_) {
-        boost::system::error_code ignored;
-        dialling_->close(ignored);
-    }
+    if (opener_) opener_->stop();
     if (session_) session_->close(0);
     for (const auto& a : attempts_) drop(a, {ErrorCode::shutting_down, "the gateway stops"});
     attempts_.clear();
 }
 
-void RemoteLink::dial() {
-    if (stopped_) return;
-    state_ = LinkState::connecting;
-    auto resolver = std::make_shared<asio::ip::tcp::resolver>(io_);
-    dialling_ = std::make_shared<asio::ip::tcp::socket>(io_);
-    resolver->async_resolve(
-        remote_.address.host, std::to_string(remote_.address.port),
-        guard_.wrap([this, resolver](const boost::system::error_code& ec, asio::ip::tcp::resolver::results_type results) {
-            if (stopped_) return;
-            if (ec) {
-                spdlog::warn("cannot resolve {}: {}", remote_.address.host, ec.message());
-                return dial_later();
-            }
-            auto socket = dialling_;
-            asio::async_connect(*socket, results, guard_.wrap([this, socket](const boost::system::error_code& e, const asio::ip::tcp::endpoint&) {
-                if (stopped_) return;
-                if (e) return dial_later();
-                socket->set_option(asio::ip::tcp::no_delay(true));
-                serve(std::move(*socket), false);
-            }));
-        }));
-}
-
 void RemoteLink::dial_later() {
-    if (stopped_ || remote_.role != config::LinkRole::connect) return;
-    const auto wait = backoff_.next();
-    retry_timer_.expires_after(wait);
-    retry_timer_.async_wait(guard_.wrap([this](const boost::system::error_code& ec) {
-        if (!ec) dial();
-    }));
+    if (stopped_ || remote_.role != config::LinkRole::connect || !opener_) return;
+    state_ = LinkState::connecting;
+    opener_->reconnect(backoff_->next());
 }
 
 void RemoteLink::serve(asio::ip::tcp::socket socket, bool accepted) {
@@ -150,7 +128,7 @@ void RemoteLink::on_hello(Session& s, const Hello& hello) {
     attempts_.clear();
     state_ = LinkState::up;
     ++connects_;
-    backoff_.reset();
+    backoff_->reset();
     spdlog::info("link up: {} ({})", s.peer_address(), hello.software);
     if (handlers_.up) handlers_.up();
 }

@@ -1,7 +1,8 @@
 #pragma once
 // The gateway's end of the one funneled link (CONFIG.md `remote`): the HRR/1
 // client role over TCP or TLS, dialling out (`connect`, with capped, jittered
-// backoff between attempts) or accepting (`listen`, one remote at a time).
+// backoff between attempts) or accepting (`listen`, one remote at a time),
+// its sockets from protocol::LinkOpener as the render server's and the probe's.
 // It says when the link is up (the server's HELLO arrived) and down, and
 // hands over every other message; what to ask for is the caller's business.
 //
@@ -29,6 +30,7 @@
 #include "gateway/backoff.hpp"
 #include "gateway/link_counters.hpp"
 #include "protocol/endpoint.hpp"
+#include "protocol/link_opener.hpp"
 #include "protocol/session.hpp"
 
 namespace hrr::gateway {
@@ -56,7 +58,6 @@ public:
     static constexpr std::size_t max_attempts = 8;  // listening: connections in their handshakes at once
 
 private:
-    void dial();
     void dial_later();
     void accept(boost::asio::ip::tcp::socket socket);
     void drop(const std::shared_ptr<protocol::Session>& attempt, protocol::ProtocolError why);
@@ -71,10 +72,8 @@ private:
     config::RemoteConfig remote_;
     Handlers handlers_;
     std::shared_ptr<boost::asio::ssl::context> tls_;
-    Backoff backoff_;
-    boost::asio::steady_timer retry_timer_;
-    std::shared_ptr<protocol::Listener> listener_;
-    std::shared_ptr<boost::asio::ip::tcp::socket> dialling_;
+    std::shared_ptr<Backoff> backoff_;  // shared with the opener's dialling
+    std::unique_ptr<protocol::LinkOpener> opener_;
     std::shared_ptr<protocol::Session> session_;                // the link, once its HELLO came
     std::vector<std::shared_ptr<protocol::Session>> attempts_;  // before HELLO, oldest first: dialling, one; listening, at most max_attempts
     std::vector<std::shared_ptr<protocol::Session>> dropping_;  // attempts this side closed, until their close handlers ran

@@ -56,16 +56,29 @@ Connector::Connector(asio::io_context& io, HostPort where, std::chrono::millisec
                      std::chrono::milliseconds give_up_after, ConnectHandler on_connect, GiveUpHandler on_give_up)
     : io_(io),
       where_(std::move(where)),
-      retry_interval_(retry_interval),
+      retry_wait_([retry_interval] { return retry_interval; }),
       give_up_after_(give_up_after),
       on_connect_(std::move(on_connect)),
       on_give_up_(std::move(on_give_up)),
       resolver_(io),
       timer_(io) {}
 
-void Connector::start() {
+Connector::Connector(asio::io_context& io, HostPort where, RetryWait retry_wait, ConnectHandler on_connect)
+    : io_(io),
+      where_(std::move(where)),
+      retry_wait_(std::move(retry_wait)),
+      give_up_after_(0),
+      on_connect_(std::move(on_connect)),
+      resolver_(io),
+      timer_(io) {}
+
+void Connector::start(std::chrono::milliseconds first_wait) {
     started_ = std::chrono::steady_clock::now();
-    attempt();
+    if (first_wait.count() <= 0) return attempt();
+    timer_.expires_after(first_wait);
+    timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+        if (!ec) self->attempt();
+    });
 }
 
 void Connector::stop() {
@@ -98,12 +111,14 @@ void Connector::attempt() {
 }
 
 void Connector::retry_later(const std::string& why) {
-    if (give_up_after_.count() > 0 && std::chrono::steady_clock::now() - started_ + retry_interval_ > give_up_after_) {
+    if (on_failure_) on_failure_(why);
+    const std::chrono::milliseconds wait = retry_wait_();
+    if (give_up_after_.count() > 0 && std::chrono::steady_clock::now() - started_ + wait > give_up_after_) {
         if (on_give_up_) on_give_up_("gave up connecting to " + where_.host + ":" + std::to_string(where_.port) + " after " +
                                      std::to_string(attempts_) + " attempts: " + why);
         return;
     }
-    timer_.expires_after(retry_interval_);
+    timer_.expires_after(wait);
     timer_.async_wait([self = shared_from_this()](const error_code& ec) {
         if (!ec) self->attempt();
     });

@@ -49,10 +49,19 @@ public:
     using ConnectHandler = std::function<void(tcp::socket)>;
     using GiveUpHandler = std::function<void(const std::string& why)>;
 
+    // How long to wait before the next attempt, asked after each failed one (a fixed interval, a backoff).
+    using RetryWait = std::function<std::chrono::milliseconds()>;
+    using FailureHandler = std::function<void(const std::string& why)>;
+
     // Tries every `retry_interval` until connected; gives up after `give_up_after` (0: never).
     Connector(boost::asio::io_context& io, HostPort where, std::chrono::milliseconds retry_interval,
               std::chrono::milliseconds give_up_after, ConnectHandler on_connect, GiveUpHandler on_give_up);
-    void start();
+    // Waits `retry_wait()` between attempts; never gives up.
+    Connector(boost::asio::io_context& io, HostPort where, RetryWait retry_wait, ConnectHandler on_connect);
+    // Each attempt that failed, and why (optional; before start()).
+    void on_failed_attempt(FailureHandler handler) { on_failure_ = std::move(handler); }
+    // The first attempt after `first_wait`.
+    void start(std::chrono::milliseconds first_wait = std::chrono::milliseconds(0));
     void stop();
     int attempts() const { return attempts_; }
 
@@ -61,11 +70,12 @@ private:
     void retry_later(const std::string& why);
     boost::asio::io_context& io_;
     HostPort where_;
-    std::chrono::milliseconds retry_interval_;
+    RetryWait retry_wait_;
     std::chrono::milliseconds give_up_after_;
     std::chrono::steady_clock::time_point started_;
     ConnectHandler on_connect_;
     GiveUpHandler on_give_up_;
+    FailureHandler on_failure_;
     tcp::resolver resolver_;
     std::unique_ptr<tcp::socket> socket_;
     boost::asio::steady_timer timer_;
