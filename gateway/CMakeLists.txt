@@ -65,7 +65,7 @@ if(TARGET hrr_gateway_mpi)
 endif()
 
 # hrr-launch: the MPI job from the config, signals relayed to rank 0 (CONFIG.md §1).
-add_library(hrr_launch launch/mpirun_command.cpp launch/process_tree.cpp)
+add_library(hrr_launch launch/mpirun_command.cpp launch/process_tree.cpp launch/signal_relay.cpp)
 target_link_libraries(hrr_launch PUBLIC hrr_config PRIVATE hrr_warnings)
 add_executable(hrr-launch launch/main.cpp)
 target_link_libraries(hrr-launch PRIVATE hrr_launch hrr_warnings)

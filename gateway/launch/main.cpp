@@ -8,7 +8,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -21,6 +20,7 @@
 #include "common/config/config_loader.hpp"
 #include "gateway/launch/mpirun_command.hpp"
 #include "gateway/launch/process_tree.hpp"
+#include "gateway/launch/signal_relay.hpp"
 
 using namespace hrr;
 namespace fs = std::filesystem;
@@ -134,19 +134,29 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "hrr-launch: started mpirun (pid %d): %s\n", int(mpirun), launch::shell_line(command).c_str());
 
-    // A signal that came before rank 0 was there is relayed once it is. A stop that never finds rank 0
-    // (mpirun failed to start it) goes to mpirun itself after 5 s, and so does a stop repeated more than
-    // 10 s after the first (rank 0 is stuck): Open MPI then kills the ranks. A reload is never sent to
-    // mpirun, which would end the job.
-    using Clock = std::chrono::steady_clock;
-    int pending = 0;
-    Clock::time_point pending_since;
-    std::optional<Clock::time_point> first_stop;
+    // What becomes of each signal: launch::SignalRelay; here only the waiting and the kill().
+    launch::SignalRelay relay;
+    // `why_mpirun`: what a signal sent to mpirun says of rank 0.
+    auto carry_out = [&](const launch::RelayAction& action, std::optional<pid_t> rank0, const char* why_mpirun) {
+        switch (action.to) {
+            case launch::RelayAction::To::rank0:
+                std::fprintf(stderr, "hrr-launch: %s to rank 0 (pid %d)\n", strsignal(action.signal), int(*rank0));
+                kill(*rank0, action.signal);
+                break;
+            case launch::RelayAction::To::mpirun:
+                std::fprintf(stderr, "hrr-launch: %s %s: to mpirun\n", strsignal(action.signal), why_mpirun);
+                kill(mpirun, action.signal);
+                break;
+            case launch::RelayAction::To::dropped:
+                std::fprintf(stderr, "hrr-launch: no hrr-gateway under mpirun: %s dropped\n", strsignal(action.signal));
+                break;
+        }
+    };
     const timespec poll_pending{0, 100'000'000};
     while (true) {
         siginfo_t info;
-        const int s = sigtimedwait(&relayed, &info, pending ? &poll_pending : nullptr);
-        if (s == SIGCHLD || (s < 0 && errno == EAGAIN) || s < 0) {
+        const int s = sigtimedwait(&relayed, &info, relay.pending() ? &poll_pending : nullptr);
+        if (s == SIGCHLD || s < 0) {
             int status = 0;
             const pid_t ended = waitpid(mpirun, &status, WNOHANG);
             if (ended == mpirun) {
@@ -155,30 +165,12 @@ int main(int argc, char** argv) {
                 return code;
             }
             if (s == SIGCHLD) continue;
-        } else {
-            const bool stop = s == SIGTERM || s == SIGINT;
-            if (stop && first_stop && Clock::now() - *first_stop > std::chrono::seconds(10)) {
-                std::fprintf(stderr, "hrr-launch: %s again, rank 0 has not stopped the job: to mpirun\n", strsignal(s));
-                kill(mpirun, s);
-                continue;
-            }
-            if (stop && !first_stop) first_stop = Clock::now();
-            pending = s;
-            pending_since = Clock::now();
+        } else if (const auto now_action = relay.on_signal(s, launch::SignalRelay::Clock::now())) {
+            carry_out(*now_action, std::nullopt, "again, rank 0 has not stopped the job");
+            continue;
         }
-        if (!pending) continue;
-        if (const auto rank0 = launch::find_descendant(mpirun, "hrr-gateway")) {
-            std::fprintf(stderr, "hrr-launch: %s to rank 0 (pid %d)\n", strsignal(pending), int(*rank0));
-            kill(*rank0, pending);
-            pending = 0;
-        } else if (Clock::now() - pending_since > std::chrono::seconds(5)) {
-            if (pending == SIGHUP) {
-                std::fprintf(stderr, "hrr-launch: no hrr-gateway under mpirun: %s dropped\n", strsignal(pending));
-            } else {
-                std::fprintf(stderr, "hrr-launch: no hrr-gateway under mpirun: %s to mpirun\n", strsignal(pending));
-                kill(mpirun, pending);
-            }
-            pending = 0;
-        }
+        if (!relay.pending()) continue;
+        const auto rank0 = launch::find_descendant(mpirun, "hrr-gateway");
+        if (const auto action = relay.poll(rank0.has_value(), launch::SignalRelay::Clock::now())) carry_out(*action, rank0, "and no hrr-gateway under mpirun");
     }
 }

@@ -12,6 +12,7 @@
 #include "common/config/config_loader.hpp"
 #include "gateway/launch/mpirun_command.hpp"
 #include "gateway/launch/process_tree.hpp"
+#include "gateway/launch/signal_relay.hpp"
 
 using namespace hrr;
 using namespace hrr::launch;
@@ -107,4 +108,42 @@ TEST(ProcessTree, FindsAGrandchildByNameAndNotOthers) {
     kill(*found, SIGTERM);
     int status = 0;
     waitpid(child, &status, 0);
+}
+
+// hrr-launch's signals, on a clock the test owns.
+namespace {
+using RelayClock = launch::SignalRelay::Clock;
+const RelayClock::time_point t0{std::chrono::hours(1)};
+launch::RelayAction to(launch::RelayAction::To where, int signal) { return {where, signal}; }
+}  // namespace
+
+TEST(SignalRelay, ASignalWaitsForRankZeroAndGoesToItOnceItIsThere) {
+    launch::SignalRelay relay;
+    EXPECT_FALSE(relay.on_signal(SIGTERM, t0));
+    EXPECT_TRUE(relay.pending());
+    EXPECT_FALSE(relay.poll(false, t0 + std::chrono::seconds(4)));
+    EXPECT_EQ(relay.poll(true, t0 + std::chrono::seconds(4)), to(launch::RelayAction::To::rank0, SIGTERM));
+    EXPECT_FALSE(relay.pending());
+    EXPECT_FALSE(relay.poll(true, t0 + std::chrono::seconds(5)));
+}
+
+TEST(SignalRelay, AStopThatFindsNoRankZeroGoesToMpirunAfterFiveSecondsAReloadIsDropped) {
+    launch::SignalRelay relay;
+    relay.on_signal(SIGINT, t0);
+    EXPECT_FALSE(relay.poll(false, t0 + std::chrono::seconds(5)));
+    EXPECT_EQ(relay.poll(false, t0 + std::chrono::milliseconds(5001)), to(launch::RelayAction::To::mpirun, SIGINT));
+    relay.on_signal(SIGHUP, t0 + std::chrono::seconds(6));
+    EXPECT_EQ(relay.poll(false, t0 + std::chrono::seconds(12)), to(launch::RelayAction::To::dropped, SIGHUP)) << "a reload would end the job";
+}
+
+TEST(SignalRelay, AStopRepeatedMoreThanTenSecondsAfterTheFirstGoesToMpirunAtOnce) {
+    launch::SignalRelay relay;
+    relay.on_signal(SIGTERM, t0);
+    EXPECT_EQ(relay.poll(true, t0), to(launch::RelayAction::To::rank0, SIGTERM));
+    EXPECT_FALSE(relay.on_signal(SIGTERM, t0 + std::chrono::seconds(10))) << "within 10 s: rank 0 again";
+    EXPECT_EQ(relay.poll(true, t0 + std::chrono::seconds(10)), to(launch::RelayAction::To::rank0, SIGTERM));
+    EXPECT_EQ(relay.on_signal(SIGINT, t0 + std::chrono::milliseconds(10001)), to(launch::RelayAction::To::mpirun, SIGINT)) << "rank 0 is stuck";
+    EXPECT_FALSE(relay.pending());
+    EXPECT_FALSE(relay.on_signal(SIGHUP, t0 + std::chrono::seconds(20))) << "a reload never goes to mpirun";
+    EXPECT_EQ(relay.poll(true, t0 + std::chrono::seconds(20)), to(launch::RelayAction::To::rank0, SIGHUP));
 }
