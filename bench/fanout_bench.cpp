@@ -42,7 +42,7 @@
 #include "common/concurrency/thread_pool.hpp"
 #include "common/memory/huge_pages.hpp"
 #include "common/mpi/cluster_comms.hpp"
-#include "displaynode/receiver.hpp"
+#include "displaynode/receive/receiver.hpp"
 #include "gateway/mpi_fanout.hpp"
 #include "protocol/codec/frame_encoder.hpp"
 #include "protocol/codec/raw_tile.hpp"

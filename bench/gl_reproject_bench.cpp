@@ -19,10 +19,10 @@
 
 #include "bench/cfd_input.hpp"
 #include "common/math/camera.hpp"
-#include "displaynode/gl/gl_eye_reprojection.hpp"
-#include "displaynode/gl/gl_reprojector.hpp"
-#include "displaynode/gl/headless_gl.hpp"
-#include "displaynode/reprojection.hpp"
+#include "displaynode/reproject/gl/gl_eye_reprojection.hpp"
+#include "displaynode/reproject/gl/gl_reprojector.hpp"
+#include "displaynode/reproject/gl/headless_gl.hpp"
+#include "displaynode/reproject/reprojection.hpp"
 
 using namespace hrr;
 using Clock = std::chrono::steady_clock;

@@ -26,8 +26,8 @@
 
 #include "bench/cfd_input.hpp"
 #include "common/math/camera.hpp"
-#include "displaynode/local_layer.hpp"
-#include "displaynode/reprojection.hpp"
+#include "displaynode/reproject/local_layer.hpp"
+#include "displaynode/reproject/reprojection.hpp"
 
 using namespace hrr;
 using Clock = std::chrono::steady_clock;

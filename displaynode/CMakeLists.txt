@@ -1,23 +1,40 @@
-# The display-node agent's parts: its frames, the agreement on which one is shown, the swap barrier;
-# and its end of the cluster's MPI link.
-add_library(hrr_displaynode_core frame_store.cpp decode_thread.cpp frame_agreement.cpp swap_barrier.cpp presenter.cpp reprojection.cpp eye_reprojection.cpp triangle_raster.cpp local_layer.cpp screen_image.cpp swap_log.cpp node_link.cpp node_agent.cpp)
+# The display node, by stage: receive (its link to the gateway), store (frames decoded and kept, the
+# agreement on which one is shown, the swap barrier), reproject (CPU, and GL in reproject/gl), present
+# (where screens go, the swap log); node_agent.* runs them, a tick at a time.
+add_library(hrr_displaynode_core
+  receive/node_link.cpp
+  store/frame_decoder.cpp
+  store/frame_store.cpp
+  store/decode_thread.cpp
+  store/frame_agreement.cpp
+  store/swap_barrier.cpp
+  reproject/reprojection.cpp
+  reproject/eye_reprojection.cpp
+  reproject/triangle_raster.cpp
+  reproject/local_layer.cpp
+  reproject/screen_drawing.cpp
+  present/presenter.cpp
+  present/swap_log.cpp
+  node_agent.cpp
+)
 target_link_libraries(hrr_displaynode_core PUBLIC hrr_views hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE spdlog::spdlog hrr_warnings)
 # Reprojection's row projection and the rasteriser's flat runs are written for the vectoriser; GCC's -O2 cost model ("very cheap") will not
 # take a loop that needs a check for overlapping rows, which this one does, once a row.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(reprojection.cpp triangle_raster.cpp PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
+  set_source_files_properties(reproject/reprojection.cpp reproject/triangle_raster.cpp PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
 endif()
 
-# The GPU path (issue 13): OpenGL 4.5 core through EGL, headless on Mesa's surfaceless platform (llvmpipe
-# where there is no GPU). Built where the GL packages are (./run installs them), left out cleanly where not.
+# The GPU path: OpenGL 4.5 core through EGL, headless on Mesa's surfaceless platform (llvmpipe where there
+# is no GPU). Built where the GL packages are (./run installs them), left out cleanly where not.
 find_package(OpenGL COMPONENTS OpenGL EGL)
 if(OpenGL_OpenGL_FOUND AND OpenGL_EGL_FOUND)
-  add_library(hrr_displaynode_gl gl/headless_gl.cpp gl/gl_program.cpp gl/gl_view_layers.cpp gl/gl_reprojector.cpp gl/gl_frame_uploader.cpp gl/gl_eye_reprojection.cpp)
+  add_library(hrr_displaynode_gl reproject/gl/headless_gl.cpp reproject/gl/gl_program.cpp reproject/gl/gl_view_layers.cpp
+                                 reproject/gl/gl_reprojector.cpp reproject/gl/gl_frame_uploader.cpp reproject/gl/gl_eye_reprojection.cpp)
   target_link_libraries(hrr_displaynode_gl PUBLIC hrr_displaynode_core PRIVATE OpenGL::OpenGL OpenGL::EGL hrr_warnings)
   # Windows on monitors (GLFW), where its package is.
   find_package(glfw3 3.3 QUIET)
   if(glfw3_FOUND)
-    add_library(hrr_displaynode_window gl/window_presenter.cpp)
+    add_library(hrr_displaynode_window present/window_presenter.cpp)
     target_link_libraries(hrr_displaynode_window PUBLIC hrr_displaynode_gl PRIVATE glfw OpenGL::OpenGL spdlog::spdlog hrr_warnings)
   else()
     message(STATUS "GLFW not found: display.backend gl draws headless only, no windows (apt-get install libglfw3-dev)")
@@ -26,12 +43,13 @@ else()
   message(STATUS "OpenGL or EGL not found: the GL path of the display node is left out (apt-get install libgl-dev libegl-dev libopengl-dev)")
 endif()
 
+# Its end of the cluster's MPI link, and the swap barrier over MPI.
 if(TARGET hrr_cluster_mpi)
-  add_library(hrr_displaynode_mpi receiver.cpp mpi_swap_barrier.cpp screen_image_sender.cpp mpi_node_link.cpp)
+  add_library(hrr_displaynode_mpi receive/receiver.cpp receive/screen_image_sender.cpp receive/mpi_node_link.cpp store/mpi_swap_barrier.cpp)
   target_link_libraries(hrr_displaynode_mpi PUBLIC hrr_displaynode_core hrr_cluster_mpi hrr_protocol spdlog::spdlog PRIVATE hrr_warnings)
 endif()
 
-# The agent and its binary: each screen's views come from the view model (views/), as the gateway's do.
+# The binary: the agent on MPI's link and barrier.
 if(TARGET hrr_displaynode_mpi)
   add_executable(hrr-displaynode main.cpp)
   target_link_libraries(hrr-displaynode PRIVATE hrr_displaynode_mpi hrr_warnings)

@@ -12,14 +12,14 @@
 #include "common/cli/log_level.hpp"
 #include "common/config/config_loader.hpp"
 #include "common/mpi/cluster_comms.hpp"
-#include "displaynode/mpi_node_link.hpp"
-#include "displaynode/mpi_swap_barrier.hpp"
+#include "displaynode/receive/mpi_node_link.hpp"
+#include "displaynode/store/mpi_swap_barrier.hpp"
 #include "displaynode/node_agent.hpp"
 #if HRR_HAVE_GL
-#include "displaynode/gl/gl_eye_reprojection.hpp"
+#include "displaynode/reproject/gl/gl_eye_reprojection.hpp"
 #endif
 #if HRR_HAVE_WINDOWS
-#include "displaynode/gl/window_presenter.hpp"
+#include "displaynode/present/window_presenter.hpp"
 #endif
 
 using namespace hrr;

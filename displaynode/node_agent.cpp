@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "displaynode/reprojection.hpp"
+#include "displaynode/reproject/reprojection.hpp"
 #include "protocol/codec/frame_decoder.hpp"
-#include "displaynode/screen_image.hpp"
+#include "displaynode/reproject/screen_drawing.hpp"
 #include "views/view_planner.hpp"
 
 namespace hrr::displaynode {

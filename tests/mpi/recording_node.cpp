@@ -5,7 +5,7 @@
 #include <map>
 
 #include "common/mpi/cluster_comms.hpp"
-#include "displaynode/receiver.hpp"
+#include "displaynode/receive/receiver.hpp"
 
 using namespace hrr;
 using namespace std::chrono_literals;

@@ -16,7 +16,7 @@
 #include <string>
 #include <thread>
 
-#include "displaynode/receiver.hpp"
+#include "displaynode/receive/receiver.hpp"
 #include "gateway/mpi_fanout.hpp"
 #include "gateway/router.hpp"
 #include "common/math/camera.hpp"

@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 #include "common/mpi/cluster_comms.hpp"
-#include "displaynode/mpi_swap_barrier.hpp"
+#include "displaynode/store/mpi_swap_barrier.hpp"
 
 using namespace hrr;
 using namespace hrr::displaynode;

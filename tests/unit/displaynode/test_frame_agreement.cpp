@@ -6,7 +6,7 @@
 #include <atomic>
 #include <thread>
 
-#include "displaynode/swap_barrier.hpp"
+#include "displaynode/store/swap_barrier.hpp"
 
 using namespace hrr::displaynode;
 using namespace std::chrono_literals;

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cstring>
 
-#include "displaynode/decode_thread.hpp"
-#include "displaynode/frame_store.hpp"
+#include "displaynode/store/decode_thread.hpp"
+#include "displaynode/store/frame_store.hpp"
 #include "protocol/codec/frame_decoder.hpp"
 #include "tests/support/protocol_samples.hpp"
 

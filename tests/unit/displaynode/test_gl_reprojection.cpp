@@ -1,4 +1,4 @@
-// The GPU's reprojection against the CPU reference (displaynode/reprojection.hpp), on whatever OpenGL the
+// The GPU's reprojection against the CPU reference (displaynode/reproject/reprojection.hpp), on whatever OpenGL the
 // machine has headless (llvmpipe in CI): the same views into the same targets, for every method, both
 // depth conventions and ranges, poses that move, pitch, roll and turn the target, a depth edge and
 // background. A pixel differs by any change of colour or over 1e-6 of its depth for points and adaptive
@@ -14,11 +14,11 @@
 #include <cmath>
 
 #include "common/math/camera.hpp"
-#include "displaynode/eye_reprojection.hpp"
-#include "displaynode/gl/gl_eye_reprojection.hpp"
-#include "displaynode/gl/gl_reprojector.hpp"
-#include "displaynode/screen_image.hpp"
-#include "displaynode/gl/headless_gl.hpp"
+#include "displaynode/reproject/eye_reprojection.hpp"
+#include "displaynode/reproject/gl/gl_eye_reprojection.hpp"
+#include "displaynode/reproject/gl/gl_reprojector.hpp"
+#include "displaynode/reproject/screen_drawing.hpp"
+#include "displaynode/reproject/gl/headless_gl.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "tests/support/test_views.hpp"
 

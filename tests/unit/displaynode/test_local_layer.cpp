@@ -10,7 +10,7 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "displaynode/local_layer.hpp"
+#include "displaynode/reproject/local_layer.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "tests/support/test_views.hpp"
 

@@ -12,9 +12,9 @@
 
 #include "common/math/camera.hpp"
 #include "common/time/clock.hpp"
-#include "displaynode/eye_reprojection.hpp"
+#include "displaynode/reproject/eye_reprojection.hpp"
 #include "displaynode/node_agent.hpp"
-#include "displaynode/node_link.hpp"
+#include "displaynode/receive/node_link.hpp"
 #include "tests/support/cave_config.hpp"
 #include "tests/support/protocol_samples.hpp"
 

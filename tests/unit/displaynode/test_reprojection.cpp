@@ -10,7 +10,7 @@
 #include <cstdio>
 
 #include "common/math/camera.hpp"
-#include "displaynode/reprojection.hpp"
+#include "displaynode/reproject/reprojection.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "tests/support/test_views.hpp"
 

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "displaynode/presenter.hpp"
-#include "displaynode/screen_image.hpp"
-#include "displaynode/swap_log.hpp"
+#include "displaynode/present/presenter.hpp"
+#include "displaynode/reproject/screen_drawing.hpp"
+#include "displaynode/present/swap_log.hpp"
 
 using namespace hrr;
 using namespace hrr::displaynode;

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <memory>
 
-#include "displaynode/eye_reprojection.hpp"
-#include "displaynode/gl/gl_eye_reprojection.hpp"
-#include "displaynode/gl/window_presenter.hpp"
+#include "displaynode/reproject/eye_reprojection.hpp"
+#include "displaynode/reproject/gl/gl_eye_reprojection.hpp"
+#include "displaynode/present/window_presenter.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "tests/support/test_views.hpp"
 #include "tests/support/xvfb.hpp"

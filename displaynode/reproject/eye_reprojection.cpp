@@ -1,0 +1,22 @@
+#include "displaynode/reproject/eye_reprojection.hpp"
+
+#include "displaynode/reproject/screen_drawing.hpp"
+
+namespace hrr::displaynode {
+
+void CpuEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& target) {
+    // The first view drawn clears the target as it goes (a pass over its memory less).
+    bool cleared = false;
+    for (const DecodedView* v : content.views) {
+        reprojector_.reproject(*v, target, content.splat, nullptr, cleared ? std::nullopt : std::optional<Rgba8>(content.background));
+        cleared = true;
+    }
+    if (!cleared) clear_target(target, content.background, &pool_);
+    if (content.local) content.local->draw(target, content.head, pool_);
+}
+
+void CpuEyeReprojection::draw_asis(const EyeContent& content, ImageView<Rgba8> out) {
+    displaynode::draw_asis(content.views.empty() ? nullptr : content.views.front(), out, content.background);
+}
+
+}  // namespace hrr::displaynode
