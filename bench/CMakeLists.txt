@@ -16,15 +16,15 @@ if(TARGET hrr_render)
 endif()
 
 # The benches that stand for a display system ask with its codec settings (gateway/codec_settings.hpp).
-if(TARGET hrr_gateway_core)
+if(TARGET hrr_gateway_logic)
   add_executable(codec_bench codec_bench.cpp)
-  target_link_libraries(codec_bench PRIVATE hrr_bench_inputs hrr_codec hrr_gateway_core benchmark::benchmark
+  target_link_libraries(codec_bench PRIVATE hrr_bench_inputs hrr_codec hrr_gateway_logic benchmark::benchmark
                                             PkgConfig::BENCH_LZ4 PkgConfig::BENCH_ZSTD PkgConfig::BENCH_TURBOJPEG hrr_warnings)
 endif()
 
-if(TARGET hrr_render_server AND TARGET hrr_gateway_core)
+if(TARGET hrr_render_server AND TARGET hrr_gateway_logic)
   add_executable(render_bench render_bench.cpp)
-  target_link_libraries(render_bench PRIVATE hrr_bench_inputs hrr_render_server hrr_gateway_core benchmark::benchmark hrr_warnings)
+  target_link_libraries(render_bench PRIVATE hrr_bench_inputs hrr_render_server hrr_gateway_logic benchmark::benchmark hrr_warnings)
 endif()
 
 # Reprojection's error against its run time, against ray-cast ground truth.

@@ -550,7 +550,7 @@ void register_eye_space_errors(const bench::CfdScene& scene) {
 }
 #endif
 
-// The target of issue 3: one 1440×1440 RGB-D frame, JPEG q90 4:4:4 + QUANT24+LZ4, on all cores.
+// The encoding target: one 1440×1440 RGB-D frame, JPEG q90 4:4:4 + QUANT24+LZ4, on all cores.
 void register_frame_encode(const BenchInput& in) {
     for (unsigned threads : {1u, 0u}) {
         benchmark::RegisterBenchmark(("frame|" + in.name + "|JPEG q90 4:4:4 + QUANT24+LZ4|encode|threads:" + (threads == 1 ? "1" : "all")).c_str(),

@@ -36,7 +36,7 @@ for stage, scene, what, b in rows:
     out.append(f"| {stage} | {scene} | {what} | {b['real_time']:.2f} | {c('frames/s')} | {c('MPix/s')} | {c('latency_ms')} | "
                f"{c('render_ms')} | {c('encode_ms')} | {c('bytes/frame', '{:.0f}')} |")
 out.append("")
-out.append("Target (issue 4, from 001_ §5.2.4): at least the 7–11 updates/s that CRESTA reached with 16 nodes of 8 cores, "
+out.append("Target (from 001_ §5.2.4): at least the 7–11 updates/s that CRESTA reached with 16 nodes of 8 cores, "
            "here on 2 cores with encoding overlapped with rendering.")
 section = "\n".join(out)
 replace_section(args.results, "render_bench", "Render server (`bench/render_bench`)", section, sources=[args.json])

@@ -1,6 +1,6 @@
 # The gateway's parts with no I/O: views from the pose, tracking parsers, the
 # frame assembler and the router. The daemon (link, MPI fan-out, status) builds on them.
-add_library(hrr_gateway_core
+add_library(hrr_gateway_logic
   frame_assembler.cpp
   node_queue.cpp
   tile_continuity.cpp
@@ -16,7 +16,7 @@ add_library(hrr_gateway_core
   tracking/pose_check.cpp
   tracking/pose_tracker.cpp
 )
-target_link_libraries(hrr_gateway_core PUBLIC hrr_views hrr_config hrr_protocol PRIVATE hrr_warnings)
+target_link_libraries(hrr_gateway_logic PUBLIC hrr_views hrr_config hrr_protocol PRIVATE hrr_warnings)
 
 # The status page goes into the binary (a head node may have no internet, and no files beside it).
 file(READ status/status_page.html STATUS_PAGE_HTML)
@@ -24,7 +24,7 @@ configure_file(status/status_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/status_page
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS status/status_page.html)
 
 # The link to the remote and the frame path from it (no MPI: the sink is an interface).
-add_library(hrr_gateway_link
+add_library(hrr_gateway_daemon
   auto_codecs.cpp
   frame_path.cpp
   gateway_core.cpp
@@ -40,25 +40,25 @@ add_library(hrr_gateway_link
   status/wrong_token_limiter.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/status_page.cpp
 )
-target_link_libraries(hrr_gateway_link PUBLIC hrr_gateway_core hrr_link hrr_codec nlohmann_json::nlohmann_json OpenSSL::Crypto PRIVATE hrr_warnings)
+target_link_libraries(hrr_gateway_daemon PUBLIC hrr_gateway_logic hrr_link hrr_codec nlohmann_json::nlohmann_json OpenSSL::Crypto PRIVATE hrr_warnings)
 # systemd's notify protocol (Type=notify), when libsystemd-dev is there.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(LIBSYSTEMD QUIET IMPORTED_TARGET libsystemd)
 endif()
 if(LIBSYSTEMD_FOUND)
-  target_link_libraries(hrr_gateway_link PRIVATE PkgConfig::LIBSYSTEMD)
-  target_compile_definitions(hrr_gateway_link PRIVATE HRR_HAVE_SYSTEMD=1)
+  target_link_libraries(hrr_gateway_daemon PRIVATE PkgConfig::LIBSYSTEMD)
+  target_compile_definitions(hrr_gateway_daemon PRIVATE HRR_HAVE_SYSTEMD=1)
 endif()
 
 # Fan-out over MPI (rank 0 of the display cluster's job).
 if(TARGET hrr_cluster_mpi)
   add_library(hrr_gateway_mpi mpi_fanout.cpp)
-  target_link_libraries(hrr_gateway_mpi PUBLIC hrr_gateway_core hrr_cluster_mpi spdlog::spdlog PRIVATE hrr_warnings)
+  target_link_libraries(hrr_gateway_mpi PUBLIC hrr_gateway_logic hrr_cluster_mpi spdlog::spdlog PRIVATE hrr_warnings)
 endif()
 
 add_executable(hrr-gateway main.cpp)
-target_link_libraries(hrr-gateway PRIVATE hrr_gateway_link hrr_warnings)
+target_link_libraries(hrr-gateway PRIVATE hrr_gateway_daemon hrr_warnings)
 if(TARGET hrr_gateway_mpi)
   target_link_libraries(hrr-gateway PRIVATE hrr_gateway_mpi)
   target_compile_definitions(hrr-gateway PRIVATE HRR_HAVE_MPI=1)

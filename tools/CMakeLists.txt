@@ -1,5 +1,5 @@
 add_executable(hrr-probe probe/probe_main.cpp probe/probe_client.cpp probe/test_pattern.cpp)
-target_link_libraries(hrr-probe PRIVATE hrr_link hrr_codec hrr_gateway_core hrr_warnings)
+target_link_libraries(hrr-probe PRIVATE hrr_link hrr_codec hrr_gateway_logic hrr_warnings)
 
 # hrr-link-relay: a shaped link between two sites on one machine (delay, rate, bounded buffer, cuts).
 add_library(hrr_relay relay/link_shaping.cpp relay/link_relay.cpp)

@@ -169,6 +169,121 @@ void EmbreeRenderer::commit_if_changed() {
     }
 }
 
+// What a view's pixels are shaded with: its rays, its eye space, its lights.
+struct ViewShading {
+    const ViewRays& rays;
+    const math::Mat4& model_view;
+    const math::Mat4& model_view_inverse;  // its transpose takes normals to eye space
+    const std::vector<Light>& lights;
+    float far;
+    Rgba8 background;
+};
+
+// A ray's nearest surface: where along the ray, which mesh, its normal in model space.
+struct SurfaceHit {
+    double t;
+    std::size_t mesh;
+    Vec3 normal;
+};
+
+namespace {
+
+// One pixel from its ray and what the ray hit (nothing: background). True when it shows a surface.
+bool shade_pixel(const ViewShading& v, const Ray& ray, const std::optional<SurfaceHit>& hit, const std::vector<std::array<float, 3>>& mesh_colors,
+                 Rgba8& color, float& depth) {
+    std::optional<float> d;
+    Vec3 p{};
+    if (hit) {
+        p = {ray.origin[0] + hit->t * ray.direction[0], ray.origin[1] + hit->t * ray.direction[1], ray.origin[2] + hit->t * ray.direction[2]};
+        d = v.rays.window_depth(p);
+    }
+    if (!d) {
+        depth = v.far;
+        color = v.background;
+        return false;
+    }
+    // A surface exactly at the far value would read as background: keep it one step nearer.
+    depth = *d == v.far ? std::nextafter(v.far, 0.5f) : *d;
+    const math::Vec4 pe = math::transform(v.model_view, {p[0], p[1], p[2], 1.0});
+    const Vec3 eye_point{pe[0] / pe[3], pe[1] / pe[3], pe[2] / pe[3]};
+    const Vec3& ng = hit->normal;
+    Vec3 n;
+    for (int i = 0; i < 3; ++i)
+        n[i] = math::at(v.model_view_inverse, 0, i) * ng[0] + math::at(v.model_view_inverse, 1, i) * ng[1] + math::at(v.model_view_inverse, 2, i) * ng[2];
+    n = normalized(n);
+    const Vec3 to_eye = normalized({-eye_point[0], -eye_point[1], -eye_point[2]});
+    if (dot(n, to_eye) < 0) n = {-n[0], -n[1], -n[2]};
+    Vec3 rgb{0, 0, 0};
+    for (const Light& l : v.lights) {
+        const Vec3 c = shade(l, eye_point, n, to_eye, mesh_colors[hit->mesh]);
+        for (int i = 0; i < 3; ++i) rgb[i] += c[i];
+    }
+    auto channel = [](double x) { return std::uint8_t(std::lround(std::clamp(x, 0.0, 1.0) * 255.0)); };
+    color = Rgba8{channel(rgb[0]), channel(rgb[1]), channel(rgb[2]), 255};
+    return true;
+}
+
+// The primary rays of a 4×4 block of pixels at (bx, by) into an Embree packet; pixels at or beyond
+// (x1, y1) are left out (`valid` 0).
+void fill_packet(const ViewRays& rays, int bx, int by, int x1, int y1, RTCRayHit16& packet, int (&valid)[16], Ray (&block_rays)[16]) {
+    for (int i = 0; i < 16; ++i) {
+        const int x = bx + i % 4, y = by + i / 4;
+        valid[i] = x < x1 && y < y1 ? -1 : 0;
+        const Ray ray = valid[i] ? rays.ray(x + 0.5, y + 0.5) : Ray{{0, 0, 0}, {0, 0, 1}, 0};
+        block_rays[i] = ray;
+        packet.ray.org_x[i] = float(ray.origin[0]);
+        packet.ray.org_y[i] = float(ray.origin[1]);
+        packet.ray.org_z[i] = float(ray.origin[2]);
+        packet.ray.dir_x[i] = float(ray.direction[0]);
+        packet.ray.dir_y[i] = float(ray.direction[1]);
+        packet.ray.dir_z[i] = float(ray.direction[2]);
+        packet.ray.tnear[i] = 0.0f;
+        packet.ray.tfar[i] = std::isinf(ray.t_far) ? INFINITY : float(ray.t_far);
+        packet.ray.mask[i] = 0xFFFFFFFFu;
+        packet.ray.time[i] = 0.0f;
+        packet.ray.flags[i] = 0;
+        packet.ray.id[i] = unsigned(i);
+        packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+}
+
+}  // namespace
+
+std::optional<SurfaceHit> EmbreeRenderer::hit_of(const RTCRayHit16& packet, int i) const {
+    if (packet.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    // Hits in an instance report the normal in the instance's own space.
+    const Layer& layer = layers_[packet.hit.instID[0][i]];
+    const Vec3 local{packet.hit.Ng_x[i], packet.hit.Ng_y[i], packet.hit.Ng_z[i]};
+    Vec3 ng;
+    for (int k = 0; k < 3; ++k)
+        ng[std::size_t(k)] = math::at(layer.normal_matrix, k, 0) * local[0] + math::at(layer.normal_matrix, k, 1) * local[1] +
+                             math::at(layer.normal_matrix, k, 2) * local[2];
+    return SurfaceHit{packet.ray.tfar[i], layer.meshes[packet.hit.geomID[i]], ng};
+}
+
+// Coherent primary rays in packets of 4×4 pixels: Embree traces them together.
+std::uint64_t EmbreeRenderer::render_tile(const ViewShading& view, int x0, int y0, int x1, int y1, ImageView<Rgba8> color, ImageView<float> depth) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    std::uint64_t hits = 0;
+    for (int by = y0; by < y1; by += 4)
+        for (int bx = x0; bx < x1; bx += 4) {
+            alignas(64) int valid[16];
+            alignas(64) RTCRayHit16 packet;
+            Ray block_rays[16];
+            fill_packet(view.rays, bx, by, x1, y1, packet, valid, block_rays);
+            rtcIntersect16(valid, top_, &context, &packet);
+            for (int i = 0; i < 16; ++i) {
+                if (!valid[i]) continue;
+                const int x = bx + i % 4, y = by + i / 4;
+                hits += shade_pixel(view, block_rays[i], hit_of(packet, i), mesh_colors_, color.at(x, y), depth.at(x, y));
+            }
+        }
+    return hits;
+}
+
 RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::vector<Light>& requested_lights,
                                    const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) {
     const auto start = std::chrono::steady_clock::now();
@@ -182,96 +297,14 @@ RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::ve
     // Normals go to eye space with the inverse transpose of the model-view matrix.
     const auto mv_inverse = math::inverse(rays->model_view());
     if (!mv_inverse) throw std::invalid_argument("view " + std::to_string(view.view_id) + " has a singular model-view matrix");
-    const math::Mat4& mv = rays->model_view();
-    const float far = protocol::codec::far_depth(view.depth_convention);
-    const Rgba8 background_rgba = protocol::codec::to_rgba8(background);
+    const ViewShading shading{*rays, rays->model_view(), *mv_inverse, lights, protocol::codec::far_depth(view.depth_convention),
+                              protocol::codec::to_rgba8(background)};
     constexpr int tile = 64;
     const int tiles_x = (view.width + tile - 1) / tile, tiles_y = (view.height + tile - 1) / tile;
     std::vector<std::uint64_t> hits_per_tile(std::size_t(tiles_x) * tiles_y, 0);
     pool_.parallel_for(hits_per_tile.size(), [&](std::size_t index) {
         const int x0 = int(index % tiles_x) * tile, y0 = int(index / tiles_x) * tile;
-        const int x1 = std::min<int>(x0 + tile, view.width), y1 = std::min<int>(y0 + tile, view.height);
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
-        context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        std::uint64_t hits = 0;
-        // What a pixel shows, once its ray has been traced.
-        auto finish = [&](int x, int y, const Ray& ray, bool hit, double t, unsigned geom, const Vec3& ng) {
-            std::optional<float> d;
-            Vec3 p{};
-            if (hit) {
-                p = {ray.origin[0] + t * ray.direction[0], ray.origin[1] + t * ray.direction[1], ray.origin[2] + t * ray.direction[2]};
-                d = rays->window_depth(p);
-            }
-            if (!d) {
-                depth.at(x, y) = far;
-                color.at(x, y) = background_rgba;
-                return;
-            }
-            // A surface exactly at the far value would read as background: keep it one step nearer.
-            depth.at(x, y) = *d == far ? std::nextafter(far, 0.5f) : *d;
-            ++hits;
-            const math::Vec4 pe = math::transform(mv, {p[0], p[1], p[2], 1.0});
-            const Vec3 eye_point{pe[0] / pe[3], pe[1] / pe[3], pe[2] / pe[3]};
-            Vec3 n;
-            for (int i = 0; i < 3; ++i)
-                n[i] = math::at(*mv_inverse, 0, i) * ng[0] + math::at(*mv_inverse, 1, i) * ng[1] + math::at(*mv_inverse, 2, i) * ng[2];
-            n = normalized(n);
-            const Vec3 to_eye = normalized({-eye_point[0], -eye_point[1], -eye_point[2]});
-            if (dot(n, to_eye) < 0) n = {-n[0], -n[1], -n[2]};
-            Vec3 rgb{0, 0, 0};
-            for (const Light& l : lights) {
-                const Vec3 c = shade(l, eye_point, n, to_eye, mesh_colors_[geom]);
-                for (int i = 0; i < 3; ++i) rgb[i] += c[i];
-            }
-            auto channel = [](double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
-            color.at(x, y) = Rgba8{channel(rgb[0]), channel(rgb[1]), channel(rgb[2]), 255};
-        };
-        // Coherent primary rays in packets of 4×4 pixels: Embree traces them together.
-        for (int by = y0; by < y1; by += 4)
-            for (int bx = x0; bx < x1; bx += 4) {
-                alignas(64) int valid[16];
-                alignas(64) RTCRayHit16 packet;
-                Ray block_rays[16];
-                for (int i = 0; i < 16; ++i) {
-                    const int x = bx + i % 4, y = by + i / 4;
-                    valid[i] = x < x1 && y < y1 ? -1 : 0;
-                    const Ray ray = valid[i] ? rays->ray(x + 0.5, y + 0.5) : Ray{{0, 0, 0}, {0, 0, 1}, 0};
-                    block_rays[i] = ray;
-                    packet.ray.org_x[i] = float(ray.origin[0]);
-                    packet.ray.org_y[i] = float(ray.origin[1]);
-                    packet.ray.org_z[i] = float(ray.origin[2]);
-                    packet.ray.dir_x[i] = float(ray.direction[0]);
-                    packet.ray.dir_y[i] = float(ray.direction[1]);
-                    packet.ray.dir_z[i] = float(ray.direction[2]);
-                    packet.ray.tnear[i] = 0.0f;
-                    packet.ray.tfar[i] = std::isinf(ray.t_far) ? INFINITY : float(ray.t_far);
-                    packet.ray.mask[i] = 0xFFFFFFFFu;
-                    packet.ray.time[i] = 0.0f;
-                    packet.ray.flags[i] = 0;
-                    packet.ray.id[i] = unsigned(i);
-                    packet.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-                    packet.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-                }
-                rtcIntersect16(valid, top_, &context, &packet);
-                for (int i = 0; i < 16; ++i) {
-                    if (!valid[i]) continue;
-                    const bool hit = packet.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-                    if (!hit) {
-                        finish(bx + i % 4, by + i / 4, block_rays[i], false, 0, 0, {0, 0, 1});
-                        continue;
-                    }
-                    // Hits in an instance report the normal in the instance's own space.
-                    const Layer& layer = layers_[packet.hit.instID[0][i]];
-                    const Vec3 local{packet.hit.Ng_x[i], packet.hit.Ng_y[i], packet.hit.Ng_z[i]};
-                    Vec3 ng;
-                    for (int k = 0; k < 3; ++k)
-                        ng[std::size_t(k)] = math::at(layer.normal_matrix, k, 0) * local[0] + math::at(layer.normal_matrix, k, 1) * local[1] +
-                                             math::at(layer.normal_matrix, k, 2) * local[2];
-                    finish(bx + i % 4, by + i / 4, block_rays[i], true, packet.ray.tfar[i], unsigned(layer.meshes[packet.hit.geomID[i]]), ng);
-                }
-            }
-        hits_per_tile[index] = hits;
+        hits_per_tile[index] = render_tile(shading, x0, y0, std::min<int>(x0 + tile, view.width), std::min<int>(y0 + tile, view.height), color, depth);
     });
     RenderStats stats;
     stats.rays = std::uint64_t(view.width) * view.height;

@@ -8,6 +8,7 @@
 #include <embree3/rtcore.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@
 #include "common/mesh/triangle_mesh.hpp"
 
 namespace hrr::remote {
+
+struct ViewShading;  // embree_renderer.cpp
+struct SurfaceHit;
 
 struct RenderStats {
     double render_ms = 0;
@@ -48,6 +52,10 @@ public:
 
 private:
     void commit_if_changed();
+    // The pixels [x0, x1) × [y0, y1) of a view; the number that show a surface.
+    std::uint64_t render_tile(const ViewShading& view, int x0, int y0, int x1, int y1, ImageView<Rgba8> color, ImageView<float> depth) const;
+    // Lane i of a traced packet: its nearest surface, the normal in model space (instances report their own).
+    std::optional<SurfaceHit> hit_of(const RTCRayHit16& packet, int i) const;
 
     // Layer 0 holds the meshes that never move; layer 1 + k is moving part k.
     struct Layer {

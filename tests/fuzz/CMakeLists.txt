@@ -12,9 +12,9 @@ endfunction()
 hrr_fuzz_target(stream_decoder hrr_protocol)
 hrr_fuzz_target(tile_decoder hrr_codec)
 hrr_fuzz_target(config hrr_config)
-hrr_fuzz_target(tracking hrr_gateway_core)
+hrr_fuzz_target(tracking hrr_gateway_logic)
 hrr_fuzz_target(cluster_message hrr_protocol)
-hrr_fuzz_target(http_request hrr_gateway_link)
+hrr_fuzz_target(http_request hrr_gateway_daemon)
 
 # Writes the seed corpus in tests/fuzz/corpus/tile_decoder (checked in): an ordinary program.
 add_executable(make_tile_corpus make_tile_corpus.cpp)
