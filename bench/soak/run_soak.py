@@ -31,6 +31,7 @@ usage: run_soak.py BIN_DIR OUT_DIR [--seconds 600]"""
 import argparse
 import json
 import os
+import shutil
 import re
 import signal
 import statistics
@@ -257,6 +258,10 @@ def main():
             job.stop()
         for p in (relay, server):
             stop_process(p)
+    if problems.found:
+        print(f"work directory kept: {work}", flush=True)
+    else:
+        shutil.rmtree(work, ignore_errors=True)
     problems.verdict("soak: nothing grew, nothing shown wrong", job.log if job else ())
 
 

@@ -20,19 +20,19 @@ import os
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, motorbike_wall_config, write_config  # noqa: E402
-from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
+from job_test import JobTest  # noqa: E402
+from job_checks import read_swap_logs, swap_agreement  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
-launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
+test = JobTest("hrr-killed-", 2, "killed_node_job.py HRR-LAUNCH HRR-RENDER-SERVER")
+launcher, render_server = test.programs
 KILLED = 2
-problems = Problems()
-check = problems.check
+problems, check, work = test.problems, test.check, test.work
 
 
 def process_state(pid):
@@ -48,7 +48,6 @@ def server_lines(server):
     return list(server.drained[1])
 
 
-work = tempfile.mkdtemp(prefix="hrr-killed-")
 job = again = server = None
 try:
     server, server_port = start_render_server(render_server)
@@ -111,4 +110,4 @@ finally:
         if j:
             j.stop()
     stop_process(server)
-problems.verdict("a killed display node: the job reported it and stopped cleanly, and started again", job.log if job else ())
+test.verdict("a killed display node: the job reported it and stopped cleanly, and started again", job.log if job else ())

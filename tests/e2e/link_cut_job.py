@@ -11,21 +11,20 @@ import json
 import os
 import signal
 import sys
-import tempfile
 import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob  # noqa: E402
-from job_checks import Problems, read_swap_logs, swap_agreement  # noqa: E402
+from job_test import JobTest  # noqa: E402
+from job_checks import read_swap_logs, swap_agreement  # noqa: E402
 from render_server import start_link_relay, start_render_server, stop_process  # noqa: E402
 
-launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
-problems = Problems()
-check = problems.check
+test = JobTest("hrr-cut-", 3, "link_cut_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY")
+launcher, render_server, relay_binary = test.programs
+problems, check, work = test.problems, test.check, test.work
 
 
-work = tempfile.mkdtemp(prefix="hrr-cut-")
 job = server = relay = None
 try:
     server, server_port = start_render_server(render_server)
@@ -99,4 +98,4 @@ finally:
     for p in (relay, server):
         stop_process(p)
 
-problems.verdict("link cut: survived", job.log if job else ())
+test.verdict("link cut: survived", job.log if job else ())

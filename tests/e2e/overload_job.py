@@ -19,20 +19,20 @@ import json
 import os
 import socket
 import sys
-import tempfile
 import time
 import urllib.request
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, front_wall, write_config  # noqa: E402
-from job_checks import Problems, check_no_leak, theil_sen_slope, under_sanitizer  # noqa: E402
+from job_test import JobTest  # noqa: E402
+from job_checks import check_no_leak, theil_sen_slope, under_sanitizer  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
-launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
+test = JobTest("hrr-overload-", 2, "overload_job.py HRR-LAUNCH HRR-RENDER-SERVER")
+launcher, render_server = test.programs
 RATE_HZ = 30
-problems = Problems()
-check = problems.check
+problems, check, work = test.problems, test.check, test.work
 
 
 def free_udp_port():
@@ -46,7 +46,6 @@ def rss_of(pid):
         return next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmRSS:"))
 
 
-work = tempfile.mkdtemp(prefix="hrr-overload-")
 job = server = None
 try:
     server, server_port = start_render_server(render_server)
@@ -151,4 +150,4 @@ finally:
         job.stop()
     stop_process(server)
 
-problems.verdict("overload: survived", job.log if job else ())
+test.verdict("overload: survived", job.log if job else ())

@@ -13,22 +13,21 @@ usage: slow_node_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
 import os
 import signal
 import sys
-import tempfile
 import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, motorbike_wall_config, write_config  # noqa: E402
-from job_checks import Problems, check_swap_agreement  # noqa: E402
+from job_test import JobTest  # noqa: E402
+from job_checks import check_swap_agreement  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
 
-launcher, render_server = (os.path.abspath(a) for a in sys.argv[1:3])
+test = JobTest("hrr-slow-node-", 2, "slow_node_job.py HRR-LAUNCH HRR-RENDER-SERVER")
+launcher, render_server = test.programs
 RATE_HZ = 30
 SLOW_S, RUN_MS, PERIOD_MS = 8.0, 5, 100
-problems = Problems()
-check = problems.check
+problems, check, work = test.problems, test.check, test.work
 
-work = tempfile.mkdtemp(prefix="hrr-slow-node-")
 job = server = None
 try:
     server, server_port = start_render_server(render_server)
@@ -79,4 +78,4 @@ finally:
         job.stop()
     stop_process(server)
 
-problems.verdict("slow node: survived", job.log if job else ())
+test.verdict("slow node: survived", job.log if job else ())

@@ -12,6 +12,7 @@ usage: static_pose_job.py HRR-LAUNCH HRR-RENDER-SERVER RENDER-REFERENCE"""
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -79,10 +80,12 @@ def compare(work, screen):
             "far_off": sum(1 for d in diffs if d > 32) / max(1, len(pairs)), "max": max(diffs, default=0), "geometry": len(pairs) / pixels}
 
 
+works = []
 for name, codecs, lossless in (
         ("lossless", {"color": "rgba8", "color_entropy": "lz4", "depth": "f32", "depth_entropy": "lz4"}, True),
         ("lossy", {"color": "jpeg", "jpeg_quality": 90, "jpeg_subsampling": "444", "depth": "quant24", "depth_entropy": "lz4"}, False)):
     work = tempfile.mkdtemp(prefix=f"hrr-static-{name}-")
+    works.append(work)
     run_job(codecs, work)
     for screen in ("left", "right"):
         r = compare(work, screen)
@@ -99,5 +102,7 @@ for name, codecs, lossless in (
             problems.append(f"lossy {screen}: PSNR {r['psnr']:.1f} dB, {r['far_off']:.2%} far off")
 
 if problems:
-    raise SystemExit("; ".join(problems))
+    raise SystemExit("; ".join(problems) + f" (work directories kept: {', '.join(works)})")
+for work in works:
+    shutil.rmtree(work, ignore_errors=True)
 print("static pose: every screen as the reference renders it")

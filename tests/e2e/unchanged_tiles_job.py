@@ -15,21 +15,20 @@ usage: unchanged_tiles_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY"""
 import os
 import signal
 import sys
-import tempfile
 import time
 
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import MOTORBIKE_BEFORE_THE_WALL, ClusterJob, motorbike_wall_config, write_config  # noqa: E402
-from job_checks import Problems, check_swap_agreement  # noqa: E402
+from job_test import JobTest  # noqa: E402
+from job_checks import check_swap_agreement  # noqa: E402
 from render_server import start_link_relay, start_render_server, stop_process  # noqa: E402
 
-launcher, render_server, relay_binary = (os.path.abspath(a) for a in sys.argv[1:4])
+test = JobTest("hrr-unchanged-", 3, "unchanged_tiles_job.py HRR-LAUNCH HRR-RENDER-SERVER HRR-LINK-RELAY")
+launcher, render_server, relay_binary = test.programs
 RATE_HZ = 30
-problems = Problems()
-check = problems.check
+problems, check, work = test.problems, test.check, test.work
 
-work = tempfile.mkdtemp(prefix="hrr-unchanged-")
 job = server = relay = None
 try:
     server, server_port = start_render_server(render_server)
@@ -88,4 +87,4 @@ finally:
     stop_process(relay)
     stop_process(server)
 
-problems.verdict("unchanged tiles: survived", job.log if job else ())
+test.verdict("unchanged tiles: survived", job.log if job else ())

@@ -28,6 +28,7 @@ parse and one whose rotation is not a rotation are dropped; /status counts all o
 usage: gateway_job.py MPIRUN HRR-GATEWAY HRR-RENDER-SERVER NODE [idle|dtrack|agents[:METHOD]|agents-gl:METHOD|agents-still[-gl]:METHOD]"""
 import json
 import os
+import shutil
 import re
 import signal
 import socket
@@ -408,6 +409,7 @@ def compare_snapshots(cpu_work, gpu_work, levels=2, share=0.995):
 
 
 if __name__ == "__main__":
+    # A run that failed raised before this: its work directory stays, for whoever looks.
     if compare_gl:
         works = []
         for backend in ("offscreen", "gl"):
@@ -415,4 +417,6 @@ if __name__ == "__main__":
         compare_snapshots(*works)
         print("mpirun exited 0 twice: the GPU's screens are the CPU's")
     else:
-        main()
+        works = [main()]
+    for work in works:
+        shutil.rmtree(work, ignore_errors=True)

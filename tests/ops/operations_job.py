@@ -19,6 +19,7 @@ import http.client
 import io
 import json
 import os
+import shutil
 import re
 import signal
 import socket
@@ -339,5 +340,6 @@ finally:
 
 if problems:
     print("".join(job.log[-40:]) if job else "")
-    raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems))
+    raise SystemExit(f"{len(problems)} problem(s): " + "; ".join(problems) + f" (work directory kept: {work})")
+shutil.rmtree(work, ignore_errors=True)
 print("operations job: ok")

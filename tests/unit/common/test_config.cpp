@@ -10,6 +10,7 @@
 #include "common/config/config_loader.hpp"
 #include "common/config/json_depth.hpp"
 #include "common/net/host_port.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace hrr::config;
 using nlohmann::json;
@@ -196,7 +197,8 @@ TEST(Config, EveryErrorIsReportedNotOnlyTheFirst) {
 }
 
 TEST(Config, FilesResolveAgainstTheConfigsDirectoryAndMustExist) {
-    const fs::path dir = fs::temp_directory_path() / ("hrr-config-" + std::to_string(::getpid()));
+    const hrr::test::TempDir temp("hrr-config");
+    const fs::path& dir = temp.path();
     fs::create_directories(dir / "certs");
     std::ofstream(dir / "certs" / "ca.pem") << "not checked here";
     json j = valid();
@@ -209,7 +211,6 @@ TEST(Config, FilesResolveAgainstTheConfigsDirectoryAndMustExist) {
     EXPECT_EQ(loaded->config->remote.tls->ca_file, (dir / "certs" / "ca.pem").string());
     EXPECT_FALSE(load_config_file(dir / "missing.json", &why));
     EXPECT_NE(why.find("cannot read"), std::string::npos);
-    fs::remove_all(dir);
 }
 
 TEST(Config, NearestNameSuggestsOnlyCloseKeys) {
@@ -250,13 +251,12 @@ TEST(Config, WhatOpensTheClusterIsAllowedWhenMarkedInsecureAndOnLoopback) {
 
 // A directory of TLS files and a token, for the checks that look at named files.
 struct NamedFilesDir {
-    fs::path dir = fs::temp_directory_path() / ("hrr-protected-" + std::to_string(::getpid()));
+    hrr::test::TempDir temp{"hrr-protected"};
+    fs::path dir = temp.path();
     NamedFilesDir() {
-        fs::create_directories(dir);
         for (const char* name : {"ca.pem", "gateway.pem", "gateway.key"}) std::ofstream(dir / name) << "not read by the loader";
         token("0123456789abcdef0123", fs::perms::owner_read | fs::perms::owner_write);
     }
-    ~NamedFilesDir() { fs::remove_all(dir); }
     void token(const std::string& content, fs::perms mode) {
         fs::remove(dir / "token");
         std::ofstream(dir / "token") << content;

@@ -13,6 +13,8 @@
 #include "displaynode/reproject/local_layer.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "tests/support/test_views.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/support/reprojection_target.hpp"
 
 using namespace hrr;
 using namespace hrr::displaynode;
@@ -22,13 +24,8 @@ namespace {
 
 constexpr Rgba8 background{1, 2, 3, 255};
 
-struct Target {
-    Image<Rgba8> color;
-    Image<float> depth;
-    ReprojectionTarget t;
-    explicit Target(const ViewSpec& spec) : color(spec.width, spec.height), depth(spec.width, spec.height), t{color.view(), depth.view(), spec} {
-        clear_target(t, background);
-    }
+struct Target : test::TargetImages {
+    explicit Target(const ViewSpec& spec) : TargetImages(spec, background) {}
 };
 
 // A square facing the eye at the origin, `z` metres ahead, `half` metres from its centre to its sides.
@@ -118,15 +115,14 @@ TEST(LocalLayer, TheMenuFollowsTheHead) {
 }
 
 TEST(LocalLayer, AMeshThatDoesNotLoadIsLeftOutWithItsReason) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-local-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
+    const test::TempDir temp("hrr-local");
+    const auto& dir = temp.path();
     std::ofstream(dir / "good.obj") << "v 0 0 -2\nv 1 0 -2\nv 0 1 -2\nf 1 2 3\n";
     std::ofstream(dir / "bad.obj") << "v 0 0\nf 1 2 3\n";
     config::ClusterConfig c;
     c.local_content = {{(dir / "good.obj").string(), math::identity(), math::Vec3{1, 0, 0}}, {(dir / "bad.obj").string(), math::identity(), {}}};
     std::vector<std::string> errors;
     const LocalLayer layer = LocalLayer::from_config(c, &errors);
-    std::filesystem::remove_all(dir);
     EXPECT_EQ(layer.triangle_count(), 1u) << "the good one is kept";
     ASSERT_EQ(errors.size(), 1u);
     EXPECT_NE(errors[0].find("bad.obj"), std::string::npos) << errors[0];

@@ -13,6 +13,7 @@
 #include "displaynode/reproject/reprojection.hpp"
 #include "protocol/codec/depth_levels.hpp"
 #include "tests/support/test_views.hpp"
+#include "tests/support/reprojection_target.hpp"
 
 using namespace hrr;
 using namespace hrr::displaynode;
@@ -40,13 +41,8 @@ DecodedView wall(const ViewSpec& spec, double z) {
     return v;
 }
 
-struct Target {
-    Image<Rgba8> color;
-    Image<float> depth;
-    ReprojectionTarget t;
-    explicit Target(const ViewSpec& spec) : color(spec.width, spec.height), depth(spec.width, spec.height), t{color.view(), depth.view(), spec} {
-        clear_target(t, Rgba8{1, 2, 3, 255});
-    }
+struct Target : test::TargetImages {
+    explicit Target(const ViewSpec& spec) : TargetImages(spec, Rgba8{1, 2, 3, 255}) {}
 };
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "displaynode/present/presenter.hpp"
 #include "displaynode/reproject/screen_drawing.hpp"
 #include "displaynode/present/swap_log.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace hrr;
 using namespace hrr::displaynode;
@@ -26,11 +27,6 @@ DecodedView view_of(int width, int height) {
     return v;
 }
 
-std::filesystem::path temp_dir(const std::string& name) {
-    auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir);
-    return dir;
-}
 
 }  // namespace
 
@@ -89,7 +85,8 @@ TEST(ScreenImage, TheLinkDownMarkIsSmallAndInTheCorner) {
 }
 
 TEST(SwapLog, HeaderThenALineASwapAndRotationPastItsLimit) {
-    const auto dir = temp_dir("hrr-swaplog");
+    const test::TempDir temp("hrr-swaplog");
+    const auto dir = temp / "logs";  // not there yet: the log makes it
     {
         SwapLog log((dir / "swaps-{rank}.csv").string(), 3, 100);
         EXPECT_EQ(log.path(), dir / "swaps-3.csv");
@@ -108,7 +105,6 @@ TEST(SwapLog, HeaderThenALineASwapAndRotationPastItsLimit) {
     std::ifstream current(dir / "swaps-3.csv");
     std::getline(current, header);
     EXPECT_EQ(header, "swap,tick,frame_id,timestep,presented_ns") << "a rotated log starts with its header again";
-    std::filesystem::remove_all(dir);
 }
 
 TEST(OffscreenPresenter, KeepsTheLastImageOfEachScreenAndWritesThemAsPng) {
@@ -125,10 +121,10 @@ TEST(OffscreenPresenter, KeepsTheLastImageOfEachScreenAndWritesThemAsPng) {
     presenter.present("front", a.view(), false);
     EXPECT_EQ(presenter.last("front")->at(0, 0).r, 20);
     EXPECT_FALSE(presenter.last("nowhere"));
-    const auto dir = temp_dir("hrr-snapshots");
+    const test::TempDir temp("hrr-snapshots");
+    const auto dir = temp / "snapshots";  // not there yet: the presenter makes it
     const auto written = presenter.write_snapshots(dir);
     EXPECT_EQ(written.size(), 2u);
     EXPECT_TRUE(std::filesystem::exists(dir / "front.png"));
     EXPECT_GT(std::filesystem::file_size(dir / "floor.png"), 8u);
-    std::filesystem::remove_all(dir);
 }

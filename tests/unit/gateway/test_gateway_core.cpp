@@ -27,6 +27,7 @@
 #include "tests/support/raw_peer.hpp"
 #include "tests/support/server_fixture.hpp"
 #include "tests/support/tls_certificates.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace hrr;
 using namespace hrr::gateway;
@@ -203,15 +204,6 @@ struct Gateway {
     nlohmann::json status_now() { return nlohmann::json::parse(test::http_get_body(status.port(), "/status")); }
 };
 
-// A test's temporary directory, gone however the test ends.
-struct RemovedAtEnd {
-    std::filesystem::path dir;
-    ~RemovedAtEnd() {
-        std::error_code ignored;
-        std::filesystem::remove_all(dir, ignored);
-    }
-};
-
 // A render server that follows a script: it accepts the gateway's connections and speaks HRR/1 by hand.
 struct ScriptedServer {
     asio::io_context io;
@@ -382,8 +374,8 @@ TEST(GatewayCore, PlayFpsStepsThroughTheRemotesTimestepsAndAsksForEach) {
 }
 
 TEST(GatewayCore, TlsWithATrustedCertificateCarriesFrames) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-tls-" + std::to_string(::getpid()));
-    const RemovedAtEnd cleanup{dir};
+    const test::TempDir temp("hrr-gw-tls");
+    const auto& dir = temp.path();
     const auto cert = test::make_self_signed_certificate(dir, "render.test");
     Remote remote(0, 1, make_tls_context({cert.certificate, cert.private_key, ""}));
     auto c = gateway_config(remote.port());
@@ -396,8 +388,8 @@ TEST(GatewayCore, TlsWithATrustedCertificateCarriesFrames) {
 }
 
 TEST(GatewayCore, TlsRefusesAnUntrustedCertificateAndTheWrongName) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-badtls-" + std::to_string(::getpid()));
-    const RemovedAtEnd cleanup{dir};
+    const test::TempDir temp("hrr-gw-badtls");
+    const auto& dir = temp.path();
     const auto server_cert = test::make_self_signed_certificate(dir / "server", "render.test");
     const auto other_ca = test::make_self_signed_certificate(dir / "other", "render.test");
     Remote remote(0, 1, make_tls_context({server_cert.certificate, server_cert.private_key, ""}));
@@ -625,8 +617,8 @@ TEST(GatewayCore, AFloodOfTinyMessagesIsReadAndTheLinkGoesOn) {
 // a record of its answer. Each is an attempt that failed before HELLO, counted, and tried again with
 // backoff; the link is never up for it. The real server, once on that port, is the link.
 TEST(GatewayCore, ARemoteThatEndsTheTlsHandshakeMidWayIsTriedAgain) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-gw-midtls-" + std::to_string(::getpid()));
-    const RemovedAtEnd cleanup{dir};
+    const test::TempDir temp("hrr-gw-midtls");
+    const auto& dir = temp.path();
     const auto cert = test::make_self_signed_certificate(dir / "server", "render.test");
     std::uint16_t port = 0;
     std::unique_ptr<Gateway> gateway;

@@ -6,6 +6,7 @@
 
 #include "common/config/config_loader.hpp"
 #include "gateway/settings_control.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace hrr;
 using namespace hrr::gateway;
@@ -14,10 +15,9 @@ using nlohmann::json;
 namespace {
 
 struct ConfigFile {
-    std::filesystem::path dir = std::filesystem::temp_directory_path() / ("hrr-settings-" + std::to_string(::getpid()));
+    test::TempDir temp{"hrr-settings"};
+    std::filesystem::path dir = temp.path();
     std::filesystem::path path = dir / "cluster.json";
-    ConfigFile() { std::filesystem::create_directories(dir); }
-    ~ConfigFile() { std::filesystem::remove_all(dir); }
     void write(const json& j) const { std::ofstream(path) << j.dump(1); }
 };
 

@@ -8,6 +8,7 @@
 #include "gateway/settings_control.hpp"
 #include "gateway/status/access_token.hpp"
 #include "gateway/status/status_routes.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace hrr;
 using namespace hrr::gateway;
@@ -155,8 +156,8 @@ TEST(StatusRoutes, AnUnprotectedEndpointIgnoresTokenParameters) {
 }
 
 TEST(AccessToken, ComesFromItsFileWithoutSurroundingWhitespace) {
-    const auto dir = std::filesystem::temp_directory_path() / "hrr-token-test";
-    std::filesystem::create_directories(dir);
+    const test::TempDir temp("hrr-token-test");
+    const auto& dir = temp.path();
     std::ofstream(dir / "token") << "  abc123\n\n";
     const AccessToken token = AccessToken::from_file(dir / "token");
     EXPECT_TRUE(token.matches("abc123"));
@@ -164,7 +165,6 @@ TEST(AccessToken, ComesFromItsFileWithoutSurroundingWhitespace) {
     std::ofstream(dir / "empty") << " \n";
     EXPECT_THROW(AccessToken::from_file(dir / "empty"), std::runtime_error);
     EXPECT_THROW(AccessToken::from_file(dir / "missing"), std::runtime_error);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(StatusRoutes, PostSettingsMergesValidatesAndAnswersTheEffectiveSettings) {

@@ -24,6 +24,7 @@
 #include "protocol/tls.hpp"
 #include "tests/support/protocol_samples.hpp"
 #include "tests/support/tls_certificates.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace hrr::protocol;
 using namespace hrr::test;
@@ -212,7 +213,8 @@ TEST(SessionLoopback, PingPongMeasuresRoundTrip) {
 }
 
 TEST(SessionLoopback, WholeFrameOverTls) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-" + std::to_string(::getpid()));
+    const hrr::test::TempDir temp("hrr-tls");
+    const auto& dir = temp.path();
     const auto cert = make_self_signed_certificate(dir, "localhost");
     EventLoop loop;
     TestServer server(loop, make_tls_context({cert.certificate, cert.private_key, ""}));
@@ -221,11 +223,11 @@ TEST(SessionLoopback, WholeFrameOverTls) {
     const ClientResult r = future.get();
     EXPECT_EQ(r.tiles, 2);
     EXPECT_FALSE(r.close.error);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(SessionLoopback, TlsChecksTheServersNameWhenOneIsGiven) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-name-" + std::to_string(::getpid()));
+    const hrr::test::TempDir temp("hrr-tls-name");
+    const auto& dir = temp.path();
     const auto cert = make_self_signed_certificate(dir, "localhost");
     EventLoop loop;
     TestServer server(loop, make_tls_context({cert.certificate, cert.private_key, ""}));
@@ -237,11 +239,11 @@ TEST(SessionLoopback, TlsChecksTheServersNameWhenOneIsGiven) {
     const ClientResult r = wrong.get();
     ASSERT_TRUE(r.close.error) << "a trusted certificate for another name";
     EXPECT_EQ(r.close.error->code, ErrorCode::authentication_failed);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(SessionLoopback, TlsWithAnUntrustedServerFailsAuthentication) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-bad-" + std::to_string(::getpid()));
+    const hrr::test::TempDir temp("hrr-tls-bad");
+    const auto& dir = temp.path();
     const auto server_cert = make_self_signed_certificate(dir / "a", "localhost");
     const auto other_ca = make_self_signed_certificate(dir / "b", "someone-else");
     EventLoop loop;
@@ -252,11 +254,11 @@ TEST(SessionLoopback, TlsWithAnUntrustedServerFailsAuthentication) {
     ASSERT_TRUE(r.close.error);
     EXPECT_EQ(r.close.error->code, ErrorCode::authentication_failed);
     EXPECT_EQ(r.tiles, 0);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(SessionLoopback, PlainClientAgainstTlsServerGetsNothing) {
-    const auto dir = std::filesystem::temp_directory_path() / ("hrr-tls-plain-" + std::to_string(::getpid()));
+    const hrr::test::TempDir temp("hrr-tls-plain");
+    const auto& dir = temp.path();
     const auto cert = make_self_signed_certificate(dir, "localhost");
     EventLoop loop;
     TestServer server(loop, make_tls_context({cert.certificate, cert.private_key, ""}));
@@ -268,7 +270,6 @@ TEST(SessionLoopback, PlainClientAgainstTlsServerGetsNothing) {
     const auto why = server_close.get();
     ASSERT_TRUE(why.error);
     EXPECT_EQ(why.error->code, ErrorCode::authentication_failed);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(SessionLoopback, GarbagePeerGetsBadMagicAndTheListenerKeepsServing) {

@@ -19,6 +19,7 @@
 #include "tests/support/server_fixture.hpp"
 #include "tests/support/test_client.hpp"
 #include "tests/support/tls_certificates.hpp"
+#include "tests/support/temp_dir.hpp"
 
 using namespace hrr;
 using namespace hrr::protocol;
@@ -60,14 +61,10 @@ struct SlowReaderServer : ServerFixture {
     }
 };
 
-std::filesystem::path temp_dir(const std::string& name) {
-    auto dir = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    return dir;
-}
 
 struct TlsServer : ServerFixture {
-    test::TestCertificate cert = test::make_self_signed_certificate(temp_dir("hrr-admission-tls"), "localhost");
+    test::TempDir dir{"hrr-admission-tls"};
+    test::TestCertificate cert = test::make_self_signed_certificate(dir.path(), "localhost");
     TlsServer() {
         tls = make_tls_context({cert.certificate.string(), cert.private_key.string(), ""});
         options.handshake_timeout = 400ms;
@@ -230,7 +227,8 @@ TEST_F(TlsServer, PlaintextAgainstTheTlsPortIsClosedAndTheServerGoesOn) {
 }
 
 TEST_F(ServerFixture, TlsAgainstAPlainPortFailsCleanlyAndTheServerGoesOn) {
-    const auto cert = test::make_self_signed_certificate(temp_dir("hrr-admission-plain"), "localhost");
+    const test::TempDir dir("hrr-admission-plain");
+    const auto cert = test::make_self_signed_certificate(dir.path(), "localhost");
     {
         TestClient tls_client(io, port(), {}, {.ping = 0ms, .max_payload = default_max_payload,
                                                .tls = make_tls_context({"", "", cert.certificate.string()})});
