@@ -24,6 +24,7 @@
 #include "common/memory/huge_pages.hpp"
 #include "gateway/gateway_core.hpp"
 #include "gateway/service_notifier.hpp"
+#include "gateway/running_settings.hpp"
 #include "gateway/settings_control.hpp"
 #include "gateway/status/access_token.hpp"
 #include "gateway/status/metrics_text.hpp"
@@ -40,7 +41,7 @@ using namespace hrr;
 
 namespace {
 
-const char* usage_text =
+const std::string usage_text = std::string() +
     "usage: hrr-gateway --config FILE [--log-level LEVEL]     (as world rank 0 of the display cluster's mpirun)\n"
     "       hrr-gateway --check-config FILE [--skip-files]    (no MPI; exit 0 valid, 2 invalid, 1 unreadable)\n"
     "       hrr-gateway --print-default-config                (a complete, valid config with every default)\n"
@@ -58,7 +59,7 @@ const char* usage_text =
     "  -h, --help              this text\n"
     "Started as: mpirun -n 1 hrr-gateway --config F : -n N hrr-displaynode --config F\n"
     "SIGTERM or SIGINT: BYE to the remote, stop to every node, every rank exits 0.\n"
-    "SIGHUP: reload codecs, views, scene, display.eye_separation_m and gateway.tiles from FILE, link kept up\n"
+    "SIGHUP: reload the run-time settings (" + gateway::run_time_setting_names() + ") from FILE, link kept up\n"
     "        (an invalid file is refused with its error lines and the running settings stay).\n";
 
 std::optional<config::ClusterConfig> load(const std::string& file, int& exit_code) { return config::load_or_report(file, "hrr-gateway", exit_code); }
@@ -269,7 +270,7 @@ int main(int argc, char** argv) {
             else if (a == "--skip-files") skip_files = true;
             else if (a == "--log-level") spdlog::set_level(log_level(args.value()));
             else if (a == "-h" || a == "--help") {
-                std::fputs(usage_text, stdout);
+                std::fputs(usage_text.c_str(), stdout);
                 return 0;
             } else throw std::invalid_argument("unknown option '" + a + "'");
         }
@@ -277,7 +278,7 @@ int main(int argc, char** argv) {
             throw std::invalid_argument("give one of --config, --check-config and --print-default-config");
         if (skip_files && check_file.empty()) throw std::invalid_argument("--skip-files goes with --check-config");
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "hrr-gateway: %s\n%s", e.what(), usage_text);
+        std::fprintf(stderr, "hrr-gateway: %s\n%s", e.what(), usage_text.c_str());
         return 2;
     }
     if (print_default) {

@@ -5,12 +5,25 @@
 // The one list: the JSON pointers below and the value's members name the same settings.
 
 #include <array>
+#include <string>
 
 #include "common/config/cluster_config.hpp"
 
 namespace hrr::gateway {
 
 inline constexpr std::array<const char*, 5> run_time_settings{"/codecs", "/views", "/scene", "/display/eye_separation_m", "/gateway/tiles"};
+
+// "codecs, views, scene, display.eye_separation_m, gateway.tiles": for refusals and usage texts.
+inline std::string run_time_setting_names() {
+    std::string names;
+    for (const char* pointer : run_time_settings) {
+        std::string name = std::string(pointer).substr(1);
+        for (char& c : name)
+            if (c == '/') c = '.';
+        names += (names.empty() ? "" : ", ") + name;
+    }
+    return names;
+}
 
 struct RunningSettings {
     config::CodecConfig codecs;

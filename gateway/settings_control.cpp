@@ -14,18 +14,6 @@ SettingsControl::SettingsControl(const config::ClusterConfig& config, std::files
 
 namespace {
 
-// "codecs, views, scene, display.eye_separation_m, gateway.tiles", for the refusals.
-std::string setting_names() {
-    std::string names;
-    for (const char* pointer : run_time_settings) {
-        std::string name = std::string(pointer).substr(1);
-        for (char& c : name)
-            if (c == '/') c = '.';
-        names += (names.empty() ? "" : ", ") + name;
-    }
-    return names;
-}
-
 // Why `value` at top-level `key` of a patch is not all run-time settings; nothing when it is.
 std::vector<std::string> refusals(const std::string& key, const json& value) {
     std::vector<std::string> inside;  // the settings below `key` ("eye_separation_m" for "display")
@@ -34,7 +22,7 @@ std::vector<std::string> refusals(const std::string& key, const json& value) {
         if (p == "/" + key) return {};
         if (p.starts_with("/" + key + "/")) inside.push_back(p.substr(key.size() + 2));
     }
-    if (inside.empty()) return {"/" + key + ": not a run-time setting (" + setting_names() + ")"};
+    if (inside.empty()) return {"/" + key + ": not a run-time setting (" + run_time_setting_names() + ")"};
     if (!value.is_object()) return {"/" + key + ": expected an object holding " + inside.front()};
     std::vector<std::string> out;
     for (const auto& [sub, ignored] : value.items())
@@ -61,7 +49,7 @@ SettingsControl::Outcome SettingsControl::post(std::string_view body) {
 }
 
 SettingsControl::Outcome SettingsControl::post(const json& patch) {
-    if (!patch.is_object()) return {false, {"/: expected an object holding any of " + setting_names()}, {}};
+    if (!patch.is_object()) return {false, {"/: expected an object holding any of " + run_time_setting_names()}, {}};
     Outcome refused;
     for (const auto& [key, value] : patch.items())
         for (std::string& why : refusals(key, value)) refused.errors.push_back(std::move(why));

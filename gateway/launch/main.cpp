@@ -21,13 +21,14 @@
 #include "gateway/launch/mpirun_command.hpp"
 #include "gateway/launch/process_tree.hpp"
 #include "gateway/launch/signal_relay.hpp"
+#include "gateway/running_settings.hpp"
 
 using namespace hrr;
 namespace fs = std::filesystem;
 
 namespace {
 
-const char* usage_text =
+const std::string usage_text = std::string() +
     "usage: hrr-launch --config FILE [--local] [--dry-run] [--mpirun PATH] [--log-level LEVEL]\n"
     "  --config FILE      the cluster's JSON config (docs/configuration.md); checked first, as --check-config does\n"
     "  --local            every rank on this machine (mpirun --oversubscribe), nodes[].host ignored\n"
@@ -39,7 +40,7 @@ const char* usage_text =
     "Rank 0 (hrr-gateway) runs here; display node N runs on nodes[N].host (here when it has none).\n"
     "hrr-gateway and hrr-displaynode are taken from hrr-launch's own directory when they are there.\n"
     "SIGTERM, SIGINT: relayed to rank 0, which says BYE to the remote and stops every rank (exit 0).\n"
-    "SIGHUP: relayed to rank 0, which reloads codecs, views, scene and display.eye_separation_m.\n"
+    "SIGHUP: relayed to rank 0, which reloads the run-time settings (" + gateway::run_time_setting_names() + ").\n"
     "Exit status: mpirun's (128 + N when it died of signal N); 2 for an invalid config or command line.\n";
 
 // A sibling of this executable when there is one (an installed or built tree), else the name for PATH.
@@ -75,13 +76,13 @@ int main(int argc, char** argv) {
             else if (a == "--mpirun") options.mpirun = args.value();
             else if (a == "--log-level") options.gateway_args = {"--log-level", args.value()};
             else if (a == "-h" || a == "--help") {
-                std::fputs(usage_text, stdout);
+                std::fputs(usage_text.c_str(), stdout);
                 return 0;
             } else throw std::invalid_argument("unknown option '" + a + "'");
         }
         if (config_file.empty()) throw std::invalid_argument("--config FILE is needed");
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "hrr-launch: %s\n%s", e.what(), usage_text);
+        std::fprintf(stderr, "hrr-launch: %s\n%s", e.what(), usage_text.c_str());
         return 2;
     }
     int exit_code = 0;
