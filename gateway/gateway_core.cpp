@@ -11,10 +11,11 @@ namespace hrr::gateway {
 
 using namespace protocol;
 
-GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink, NowFunction now)
+GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink, protocol::TimerService& timers)
     : io_(io),
       config_(config),
-      now_(std::move(now)),
+      timers_(timers),
+      now_([&timers] { return timers.now(); }),
       sink_(sink),
       started_(now_()),
       settings_(running_settings_of(config)),
@@ -22,7 +23,7 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfi
       auto_codecs_([this] { return link_ ? link_->counters().bytes_in : 0; }, now_),
       requests_(config, started_),
       frames_(planned_, sink, config.gateway.tiles),
-      tick_timer_(io) {
+      tick_timer_(timers.make_timer(io.get_executor())) {
     frames_.set_observer(&auto_codecs_);
     auto_codecs_.restart(settings_.codecs, settings_.views, config_.remote.requests_in_flight);
     plan();
@@ -46,19 +47,20 @@ void GatewayCore::start() {
     link_ = std::make_unique<RemoteLink>(io_, config_.remote,
                                          RemoteLink::Handlers{guard_.wrap([this] { on_link_up(); }),
                                                               guard_.wrap([this](Message&& m) { on_message(std::move(m)); }),
-                                                              guard_.wrap([this](const CloseReason&) { on_link_down(); })});
+                                                              guard_.wrap([this](const CloseReason&) { on_link_down(); })},
+                                         timers_);
     link_->start();
     arm_tick();
 }
 
 void GatewayCore::stop() {
-    tick_timer_.cancel();
+    tick_timer_->cancel();
     if (link_) link_->stop();
 }
 
 void GatewayCore::arm_tick() {
-    tick_timer_.expires_after(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / config_.display.rate_hz)));
-    tick_timer_.async_wait(guard_.wrap([this](const boost::system::error_code& ec) {
+    tick_timer_->expires_after(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / config_.display.rate_hz)));
+    tick_timer_->async_wait(guard_.wrap([this](const boost::system::error_code& ec) {
         if (ec) return;
         tick();
         arm_tick();

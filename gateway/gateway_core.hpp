@@ -31,8 +31,10 @@ class GatewayCore {
 public:
     using Clock = SteadyClock;
     // `config` is the gateway's, fixed from start (it must outlive this); its run-time settings are where
-    // the running ones begin. `now`: the clock the tick, requests and frames are timed with.
-    GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink, NowFunction now = steady_now());
+    // the running ones begin. `timers`: the clock and timers of the tick, the requests, the frames and the
+    // link (a test's own, or the steady clock's; it must outlive this).
+    GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink,
+                protocol::TimerService& timers = protocol::TimerService::steady());
     ~GatewayCore();
     void start();
     void stop();
@@ -48,7 +50,6 @@ public:
     // remote.role listen: the port it listens on (the system's choice for port 0); set by start().
     std::optional<std::uint16_t> link_listening_port() const { return link_ ? link_->listening_port() : std::nullopt; }
 
-    // One tick now, as the timer gives it (tests with a clock of their own tick by hand).
     void tick();
 
 private:
@@ -64,6 +65,7 @@ private:
 
     boost::asio::io_context& io_;
     const config::ClusterConfig& config_;
+    protocol::TimerService& timers_;
     NowFunction now_;
     FrameSink& sink_;
     Clock::time_point started_;
@@ -72,7 +74,7 @@ private:
     AutoCodecs auto_codecs_;
     RequestLoop requests_;
     FramePath frames_;
-    boost::asio::steady_timer tick_timer_;
+    std::unique_ptr<protocol::LinkTimer> tick_timer_;
     std::unique_ptr<RemoteLink> link_;
 
     mutable std::mutex stats_mutex_;  // guards the copy below, for other threads

@@ -21,10 +21,11 @@ const char* to_string(LinkState state) {
     return "?";
 }
 
-RemoteLink::RemoteLink(asio::io_context& io, const config::RemoteConfig& remote, Handlers handlers)
+RemoteLink::RemoteLink(asio::io_context& io, const config::RemoteConfig& remote, Handlers handlers, TimerService& timers)
     : io_(io),
       remote_(remote),
       handlers_(std::move(handlers)),
+      timers_(timers),
       backoff_(std::make_shared<Backoff>(std::chrono::milliseconds(remote.reconnect_ms[0]), std::chrono::milliseconds(remote.reconnect_ms[1]))) {
     if (remote_.tls) tls_ = make_tls_context({remote_.tls->cert_file, remote_.tls->key_file, remote_.tls->ca_file});
 }
@@ -44,6 +45,7 @@ SessionOptions RemoteLink::session_options() const {
     o.handshake_timeout = std::chrono::milliseconds(std::max(remote_.timeout_ms, 1000));
     if (remote_.tls) o.tls_server_name = remote_.tls->server_name;
     o.quiet_before_hello = true;  // note_failed_attempt says it, a line a second at most
+    o.timers = &timers_;
     return o;
 }
 
@@ -60,7 +62,8 @@ void RemoteLink::start() {
         [backoff = backoff_] { return backoff->next(); },
         guard_.wrap([this](const std::string& why) {
             if (why.starts_with("cannot resolve")) spdlog::warn("{}", why);
-        }));
+        }),
+        timers_);
     if (listen) spdlog::info("waiting for the remote on {}:{}", remote_.address.host, opener_->listening_port());
 }
 
@@ -69,7 +72,7 @@ void RemoteLink::accept(asio::ip::tcp::socket socket) {
         // One remote at a time: a second is told so, after its HELLO would have been useless.
         ++refused_;
         auto refused = Session::create(std::move(socket), tls_, true, session_options());
-        if (const auto held_back = refusal_log_.admit(std::chrono::steady_clock::now()))
+        if (const auto held_back = refusal_log_.admit(timers_.now()))
             spdlog::warn("refused a connection from {}: the link is up{}", refused->peer_address(), more_since(*held_back));
         refused->refuse({ErrorCode::shutting_down, "this gateway already has its remote"});
         return;
@@ -161,7 +164,7 @@ std::string RemoteLink::more_since(std::uint64_t held_back) {
 
 void RemoteLink::note_failed_attempt(const Session& s, const CloseReason& why) {
     ++failed_attempts_;
-    if (const auto held_back = failure_log_.admit(std::chrono::steady_clock::now()))
+    if (const auto held_back = failure_log_.admit(timers_.now()))
         spdlog::warn("link attempt from {} failed before HELLO: {}{}{}", s.peer_address(), why.error ? why.error->text : why.detail,
                      why.error && !why.detail.empty() ? ": " + why.detail : std::string(), more_since(*held_back));
 }

@@ -42,7 +42,9 @@ public:
         std::function<void(protocol::Message&&)> message;
         std::function<void(const protocol::CloseReason&)> down;
     };
-    RemoteLink(boost::asio::io_context& io, const config::RemoteConfig& remote, Handlers handlers);
+    // `timers`: the clock and timers of its timeouts, heartbeats and backoff (a test's own, or the steady clock's).
+    RemoteLink(boost::asio::io_context& io, const config::RemoteConfig& remote, Handlers handlers,
+               protocol::TimerService& timers = protocol::TimerService::steady());
     ~RemoteLink();
 
     void start();
@@ -71,6 +73,7 @@ private:
     boost::asio::io_context& io_;
     config::RemoteConfig remote_;
     Handlers handlers_;
+    protocol::TimerService& timers_;
     std::shared_ptr<boost::asio::ssl::context> tls_;
     std::shared_ptr<Backoff> backoff_;  // shared with the opener's dialling
     std::unique_ptr<protocol::LinkOpener> opener_;

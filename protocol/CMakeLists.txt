@@ -40,6 +40,7 @@ add_library(hrr_link
   endpoint.cpp
   link_opener.cpp
   session.cpp
+  timer_service.cpp
   tls.cpp
 )
 target_link_libraries(hrr_link PUBLIC hrr_protocol Boost::headers OpenSSL::SSL OpenSSL::Crypto spdlog::spdlog Threads::Threads

@@ -61,29 +61,29 @@ Connector::Connector(asio::io_context& io, HostPort where, std::chrono::millisec
       on_connect_(std::move(on_connect)),
       on_give_up_(std::move(on_give_up)),
       resolver_(io),
-      timer_(io) {}
+      timer_(TimerService::steady().make_timer(io.get_executor())) {}
 
-Connector::Connector(asio::io_context& io, HostPort where, RetryWait retry_wait, ConnectHandler on_connect)
+Connector::Connector(asio::io_context& io, HostPort where, RetryWait retry_wait, ConnectHandler on_connect, TimerService& timers)
     : io_(io),
       where_(std::move(where)),
       retry_wait_(std::move(retry_wait)),
       give_up_after_(0),
       on_connect_(std::move(on_connect)),
       resolver_(io),
-      timer_(io) {}
+      timer_(timers.make_timer(io.get_executor())) {}
 
 void Connector::start(std::chrono::milliseconds first_wait) {
     started_ = std::chrono::steady_clock::now();
     if (first_wait.count() <= 0) return attempt();
-    timer_.expires_after(first_wait);
-    timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+    timer_->expires_after(first_wait);
+    timer_->async_wait([self = shared_from_this()](const error_code& ec) {
         if (!ec) self->attempt();
     });
 }
 
 void Connector::stop() {
     stopped_ = true;
-    timer_.cancel();
+    timer_->cancel();
     resolver_.cancel();
     if (socket_) {
         error_code ignored;
@@ -118,8 +118,8 @@ void Connector::retry_later(const std::string& why) {
                                      std::to_string(attempts_) + " attempts: " + why);
         return;
     }
-    timer_.expires_after(wait);
-    timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+    timer_->expires_after(wait);
+    timer_->async_wait([self = shared_from_this()](const error_code& ec) {
         if (!ec) self->attempt();
     });
 }

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/net/host_port.hpp"
+#include "protocol/timer_service.hpp"
 
 namespace hrr::protocol {
 
@@ -56,8 +57,9 @@ public:
     // Tries every `retry_interval` until connected; gives up after `give_up_after` (0: never).
     Connector(boost::asio::io_context& io, HostPort where, std::chrono::milliseconds retry_interval,
               std::chrono::milliseconds give_up_after, ConnectHandler on_connect, GiveUpHandler on_give_up);
-    // Waits `retry_wait()` between attempts; never gives up.
-    Connector(boost::asio::io_context& io, HostPort where, RetryWait retry_wait, ConnectHandler on_connect);
+    // Waits `retry_wait()` between attempts, on `timers`; never gives up.
+    Connector(boost::asio::io_context& io, HostPort where, RetryWait retry_wait, ConnectHandler on_connect,
+              TimerService& timers = TimerService::steady());
     // Each attempt that failed, and why (optional; before start()).
     void on_failed_attempt(FailureHandler handler) { on_failure_ = std::move(handler); }
     // The first attempt after `first_wait`.
@@ -78,7 +80,7 @@ private:
     FailureHandler on_failure_;
     tcp::resolver resolver_;
     std::unique_ptr<tcp::socket> socket_;
-    boost::asio::steady_timer timer_;
+    std::unique_ptr<LinkTimer> timer_;
     int attempts_ = 0;
     bool stopped_ = false;
 };

@@ -24,9 +24,9 @@ public:
     // Exactly one of listen and connect. Listening binds at once (throws if it cannot); dialling begins at once.
     LinkOpener(boost::asio::io_context& io, std::optional<HostPort> listen, std::optional<HostPort> connect, OnSocket on_socket,
                std::chrono::milliseconds retry_interval = std::chrono::milliseconds(500));
-    // Dialling waits `retry_wait()` after each failed attempt; `failed` hears why each failed.
+    // Dialling waits `retry_wait()` after each failed attempt, on `timers`; `failed` hears why each failed.
     LinkOpener(boost::asio::io_context& io, std::optional<HostPort> listen, std::optional<HostPort> connect, OnSocket on_socket,
-               RetryWait retry_wait, FailureHandler failed = nullptr);
+               RetryWait retry_wait, FailureHandler failed = nullptr, TimerService& timers = TimerService::steady());
     // In connect mode, dial again after `after` (a session ended); in listen mode nothing to do.
     void reconnect(std::chrono::milliseconds after = std::chrono::milliseconds(0));
     // Stops listening and dialling; a socket that comes after is closed, never handed over.
@@ -45,6 +45,7 @@ private:
     OnSocket on_socket_;
     RetryWait retry_wait_;
     FailureHandler failed_;
+    TimerService& timers_;
     std::shared_ptr<Listener> listener_;
     std::shared_ptr<Connector> connector_;
     CallbackGuard guard_;  // the Listener and Connector may outlive this: their handlers call in through it

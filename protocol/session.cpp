@@ -43,11 +43,12 @@ Session::Session(tcp::socket socket, std::shared_ptr<asio::ssl::context> tls, bo
       decoder_(options_.hello.max_payload, largest_opening_payload),
       state_(options_.hello.role),
       transport_ready_(!tls),
-      handshake_timer_(strand_),
-      idle_timer_(strand_),
-      ping_timer_(strand_),
-      close_timer_(strand_),
-      write_timer_(strand_) {}
+      timers_(options_.timers ? *options_.timers : TimerService::steady()),
+      handshake_timer_(timers_.make_timer(strand_)),
+      idle_timer_(timers_.make_timer(strand_)),
+      ping_timer_(timers_.make_timer(strand_)),
+      close_timer_(timers_.make_timer(strand_)),
+      write_timer_(timers_.make_timer(strand_)) {}
 
 Session::~Session() = default;
 
@@ -58,7 +59,7 @@ void Session::with_stream(F&& f) {
 
 std::uint64_t Session::now_ns() const {
     return static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+        std::chrono::duration_cast<std::chrono::nanoseconds>(timers_.now().time_since_epoch()).count());
 }
 
 SessionCounters Session::counters() const {
@@ -73,8 +74,8 @@ std::optional<Hello> Session::peer_hello() const {
 
 void Session::start() {
     asio::post(strand_, [self = shared_from_this()] {
-        self->handshake_timer_.expires_after(self->options_.handshake_timeout);
-        self->handshake_timer_.async_wait([self](const error_code& ec) {
+        self->handshake_timer_->expires_after(self->options_.handshake_timeout);
+        self->handshake_timer_->async_wait([self](const error_code& ec) {
             if (ec || self->closing_) return;
             const std::string ms = std::to_string(self->options_.handshake_timeout.count());
             if (!self->transport_ready_) {
@@ -199,7 +200,7 @@ void Session::handle_message(Message&& message) {
         ++counters_.messages_in;
     }
     if (const auto* hello = std::get_if<Hello>(&message)) {
-        handshake_timer_.cancel();
+        handshake_timer_->cancel();
         {
             std::lock_guard lock(snapshot_mutex_);
             peer_hello_snapshot_ = *hello;
@@ -278,8 +279,8 @@ void Session::write_next() {
     if (writing_ || write_queue_.empty() || !transport_ready_) return;
     writing_ = true;
     if (options_.write_timeout.count() > 0) {
-        write_timer_.expires_after(options_.write_timeout);
-        write_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+        write_timer_->expires_after(options_.write_timeout);
+        write_timer_->async_wait([self = shared_from_this()](const error_code& ec) {
             if (ec || !self->writing_ || self->closed_) return;
             // Nothing more can be written to a peer that stopped reading, not even an ERROR.
             const auto ms = std::to_string(self->options_.write_timeout.count());
@@ -297,7 +298,7 @@ void Session::write_next() {
 
 void Session::on_written(const error_code& ec, std::size_t n) {
     writing_ = false;
-    write_timer_.cancel();
+    write_timer_->cancel();
     queued_bytes_.fetch_sub(write_queue_.front().bytes.size());
     write_queue_.pop_front();
     {
@@ -328,9 +329,9 @@ void Session::begin_close(CloseReason reason, std::optional<Message> last_words)
         spdlog::log(quiet ? spdlog::level::debug : spdlog::level::info, "{}: closing{}{}", peer_address_, reason.detail.empty() ? "" : ": ",
                     reason.detail);
     close_reason_ = std::move(reason);
-    handshake_timer_.cancel();
-    idle_timer_.cancel();
-    ping_timer_.cancel();
+    handshake_timer_->cancel();
+    idle_timer_->cancel();
+    ping_timer_->cancel();
     if (close_reason_->error) {
         // An error goes out at once: drop what waits behind the write in flight,
         // and give the ERROR the first dropped sequence number, so the peer sees no gap.
@@ -347,8 +348,8 @@ void Session::begin_close(CloseReason reason, std::optional<Message> last_words)
             write_queue_.push_back({next_sequence_++, std::move(bytes)});
         }
     }
-    close_timer_.expires_after(std::chrono::seconds(2));
-    close_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+    close_timer_->expires_after(std::chrono::seconds(2));
+    close_timer_->async_wait([self = shared_from_this()](const error_code& ec) {
         if (!ec) self->finish_close();
     });
     if (write_queue_.empty())
@@ -373,8 +374,8 @@ void Session::finish_close() {
     if (closed_) return;
     closed_ = true;
     count_wire_bytes();  // the last word, while the socket is still there
-    close_timer_.cancel();
-    write_timer_.cancel();
+    close_timer_->cancel();
+    write_timer_->cancel();
     with_stream([](auto& stream) {
         error_code ignored;
         auto& socket = stream.lowest_layer();
@@ -389,8 +390,8 @@ void Session::finish_close() {
 
 void Session::arm_idle_timer() {
     if (options_.idle_timeout.count() <= 0) return;
-    idle_timer_.expires_after(options_.idle_timeout);
-    idle_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+    idle_timer_->expires_after(options_.idle_timeout);
+    idle_timer_->async_wait([self = shared_from_this()](const error_code& ec) {
         if (ec || self->closing_) return;
         const auto ms = std::to_string(self->options_.idle_timeout.count());
         self->begin_close({ProtocolError{ErrorCode::timeout, "nothing heard from the peer for " + ms + " ms"}, false, ""},
@@ -400,8 +401,8 @@ void Session::arm_idle_timer() {
 
 void Session::arm_ping_timer() {
     if (options_.ping_interval.count() <= 0) return;
-    ping_timer_.expires_after(options_.ping_interval);
-    ping_timer_.async_wait([self = shared_from_this()](const error_code& ec) {
+    ping_timer_->expires_after(options_.ping_interval);
+    ping_timer_->async_wait([self = shared_from_this()](const error_code& ec) {
         if (ec || self->closing_) return;
         self->enqueue(Ping{++self->ping_nonce_, self->now_ns()});
         self->arm_ping_timer();

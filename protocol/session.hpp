@@ -23,6 +23,7 @@
 #include <variant>
 
 #include "protocol/session_state.hpp"
+#include "protocol/timer_service.hpp"
 #include "protocol/stream_decoder.hpp"
 
 namespace hrr::protocol {
@@ -39,6 +40,9 @@ struct SessionOptions {
     // The owner logs connections that end before the peer's HELLO itself (a listener's storms): the session
     // then says so at debug level only.
     bool quiet_before_hello = false;
+    // The clock and timers every timeout and heartbeat runs on (nullptr: the steady clock's); it must
+    // outlive the session.
+    TimerService* timers = nullptr;
 };
 
 struct SessionCounters {
@@ -144,11 +148,12 @@ private:
     bool closed_ = false;
     std::optional<CloseReason> close_reason_;
 
-    boost::asio::steady_timer handshake_timer_;
-    boost::asio::steady_timer idle_timer_;
-    boost::asio::steady_timer ping_timer_;
-    boost::asio::steady_timer close_timer_;
-    boost::asio::steady_timer write_timer_;
+    TimerService& timers_;
+    std::unique_ptr<LinkTimer> handshake_timer_;
+    std::unique_ptr<LinkTimer> idle_timer_;
+    std::unique_ptr<LinkTimer> ping_timer_;
+    std::unique_ptr<LinkTimer> close_timer_;
+    std::unique_ptr<LinkTimer> write_timer_;
     std::uint64_t ping_nonce_ = 0;
 
     mutable std::mutex snapshot_mutex_;  // guards the two fields below for other threads

@@ -184,8 +184,8 @@ struct Gateway {
     GatewayCore core;
     StatusServer status;  // GET /status as hrr-gateway serves it (no nodes here)
     std::thread thread;
-    explicit Gateway(config::ClusterConfig c)
-        : config(std::move(c)), core(io, config, sink), status(io, HostPort{"127.0.0.1", 0}, [this](const HttpRequest&) {
+    explicit Gateway(config::ClusterConfig c, protocol::TimerService& timers = protocol::TimerService::steady())
+        : config(std::move(c)), core(io, config, sink, timers), status(io, HostPort{"127.0.0.1", 0}, [this](const HttpRequest&) {
               return HttpReply{200, "application/json", status_json(config, core.stats(), {}).dump(), {}};
           }) {
         core.start();
@@ -590,6 +590,60 @@ TEST(GatewayCore, AFrameThatNeverEndsCostsAResentRequestNotTheLink) {
     EXPECT_EQ(s.frames.complete, 0u);
     peer->send(FrameEnd{5, std::uint32_t(tiles), 1, 0, 0});
     ASSERT_TRUE(gateway.sink.wait_frames(1)) << "the frame completes when its end comes at last";
+}
+
+// The link's timeouts on a clock the test moves: remote.timeout_ms (5 s) of silence from the remote, and
+// the gateway's heartbeat before it, in no time.
+TEST(GatewayCore, ARemoteSilentForTimeoutMsIsCutOnTheGatewaysClock) {
+    ScriptedServer script;
+    auto c = gateway_config(script.port());
+    c.remote.timeout_ms = 5000;
+    c.remote.heartbeat_ms = 1000;
+    protocol::ManualTimerService clock;
+    Gateway gateway(c, clock);
+    std::size_t seen = 0;
+    std::unique_ptr<test::RawPeer> peer;
+    std::optional<ViewRequest> request;
+    ASSERT_NO_FATAL_FAILURE(answer_hello(script, peer, seen, request));
+    // Armed by now: the tick, the heartbeat and the idle timeout; a write's timeout (20 s) ends later whenever it is armed.
+    ASSERT_TRUE(clock.wait_until_waiting(3, 10s)) << "the tick, the heartbeat and the idle timeout were not all armed";
+    clock.advance(4999ms);
+    ASSERT_TRUE(next_of<Ping>(*peer, seen)) << "no heartbeat within the timeout";
+    clock.advance(1ms);
+    const auto error = peer->read_error();
+    ASSERT_TRUE(error) << "the silent remote was not cut off";
+    EXPECT_EQ(error->code, ErrorCode::timeout);
+    EXPECT_EQ(gateway.core.stats().link.connects, 1u);
+}
+
+// Listening, a connection that never says HELLO is given up after the handshake timeout (remote.timeout_ms,
+// 15 s here: below a write's 20 s timeout, which then cannot end first) of the gateway's clock, counted as a
+// failed attempt; the next connection becomes the link.
+TEST(GatewayCore, ListeningASilentConnectionIsGivenUpAfterTheHandshakeTimeout) {
+    auto c = gateway_config(0);
+    c.remote.role = config::LinkRole::listen;
+    c.remote.address = {"127.0.0.1", 0};
+    c.remote.timeout_ms = 15000;
+    protocol::ManualTimerService clock;
+    Gateway gateway(c, clock);
+    const auto port = gateway.core.link_listening_port();
+    ASSERT_TRUE(port);
+    asio::io_context io;
+    test::RawPeer silent(io, *port);
+    silent.read_until([](const Message& m) { return std::holds_alternative<Hello>(m); }, 10s);
+    ASSERT_TRUE(clock.wait_until_waiting(2, 10s)) << "the tick and the connection's handshake timeout were not armed";
+    clock.advance(14s);
+    EXPECT_FALSE(silent.read_error(0ms)) << "given up before the handshake timeout";
+    clock.advance(1s);
+    const auto error = silent.read_error();
+    ASSERT_TRUE(error) << "the silent connection was not given up (closed: " << silent.closed_ << ", " << silent.others.size() << " messages, "
+                       << silent.bytes_read_ << " bytes)";
+    EXPECT_EQ(error->code, ErrorCode::timeout);
+    EXPECT_NE(error->text.find("15000 ms"), std::string::npos) << error->text;
+    Remote remote(0);
+    remote.dial(*port);
+    ASSERT_TRUE(gateway.sink.wait_frames(1, 10s)) << "the next connection did not become the link";
+    EXPECT_EQ(gateway.core.stats().link.failed_attempts, 1u);
 }
 
 // A flood of small messages (50 000 ANIMATION_INFO) the gateway needs to do nothing with: it reads them all, stays up, and the

@@ -70,11 +70,15 @@ struct TestServer {
     std::shared_ptr<Listener> listener;
     std::shared_ptr<Shared> shared = std::make_shared<Shared>();
     std::chrono::milliseconds handshake_timeout = 2s;
+    std::chrono::milliseconds idle_timeout = 5s;
+    TimerService* timers = nullptr;  // the sessions' clock: the steady one unless a test gives its own
 
     explicit TestServer(EventLoop& l, std::shared_ptr<asio::ssl::context> context = nullptr) : loop(l), tls(std::move(context)) {
         listener = std::make_shared<Listener>(loop.io, HostPort{"127.0.0.1", 0}, [this](asio::ip::tcp::socket socket) {
             auto o = options(Role::server);
             o.handshake_timeout = handshake_timeout;
+            o.idle_timeout = idle_timeout;
+            o.timers = timers;
             auto session = Session::create(std::move(socket), tls, true, o);
             session->on_message([](Session& s, Message&& m) {
                 if (auto* r = std::get_if<ViewRequest>(&m)) {
@@ -311,6 +315,56 @@ TEST(SessionLoopback, SilentPeerTimesOutWithError10) {
     ASSERT_TRUE(error);
     EXPECT_EQ(error->code, ErrorCode::timeout);
     EXPECT_LT(std::chrono::steady_clock::now() - start, patience);
+}
+
+// The timeouts on a clock the test moves: the defaults (10 s for HELLO, 15 s of silence) in no time. Every
+// other timer the sessions arm (a write's 20 s) ends later than the one tested, whenever it is armed.
+TEST(SessionLoopback, TheHandshakeTimeoutRunsOnTheSessionsClock) {
+    ManualTimerService clock;  // before the loop: it outlives the sessions the loop ends
+    EventLoop loop;
+    TestServer server(loop);
+    server.timers = &clock;
+    server.handshake_timeout = 10s;
+    server.idle_timeout = 15s;
+    auto socket = raw_connect(loop.io, server.port());
+    auto closed = server.first_close();
+    ASSERT_TRUE(clock.wait_until_waiting(1, patience)) << "the server's session never armed its handshake timer";
+    clock.advance(9999ms);
+    EXPECT_EQ(closed.wait_for(0ms), std::future_status::timeout) << "closed before the handshake timeout";
+    clock.advance(1ms);
+    const auto error = error_sent_to(socket);
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::timeout);
+    EXPECT_NE(error->text.find("within 10000 ms"), std::string::npos) << error->text;
+}
+
+TEST(SessionLoopback, APeerSilentForTheIdleTimeoutIsClosedWithError10) {
+    ManualTimerService clock;  // before the loop: it outlives the sessions the loop ends
+    EventLoop loop;
+    TestServer server(loop);  // no heartbeats: after its HELLO it says nothing unasked
+    auto o = options(Role::client);
+    o.idle_timeout = 15s;
+    o.timers = &clock;
+    std::promise<void> hello;
+    std::promise<CloseReason> closed;
+    auto socket = raw_connect(loop.io, server.port());
+    auto session = Session::create(std::move(socket), nullptr, false, o);
+    session->on_message([&hello](Session&, Message&& m) {
+        if (std::holds_alternative<Hello>(m)) hello.set_value();
+    });
+    session->on_closed([&closed](Session&, const CloseReason& why) { closed.set_value(why); });
+    session->start();
+    ASSERT_EQ(hello.get_future().wait_for(patience), std::future_status::ready);
+    ASSERT_TRUE(clock.wait_until_waiting(1, patience)) << "the idle timer was not armed";
+    auto ended = closed.get_future();
+    clock.advance(14s);
+    EXPECT_EQ(ended.wait_for(0ms), std::future_status::timeout) << "closed before the idle timeout";
+    clock.advance(1s);
+    ASSERT_EQ(ended.wait_for(patience), std::future_status::ready);
+    const CloseReason why = ended.get();
+    ASSERT_TRUE(why.error);
+    EXPECT_EQ(why.error->code, ErrorCode::timeout);
+    EXPECT_FALSE(why.sent_by_peer);
 }
 
 TEST(SessionLoopback, MessageBeforeHelloGetsError7) {
