@@ -31,6 +31,8 @@ add_library(hrr_gateway_daemon
   remote_link.cpp
   service_notifier.cpp
   settings_control.cpp
+  settings_reloader.cpp
+  tracking/tracking_port.cpp
   status/access_token.cpp
   status/http_request.cpp
   status/metrics_text.cpp

@@ -4,8 +4,6 @@
 // the display nodes (ranks 1…N). See --help.
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/udp.hpp>
-#include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -24,6 +22,7 @@
 #include "common/memory/huge_pages.hpp"
 #include "gateway/gateway_core.hpp"
 #include "gateway/service_notifier.hpp"
+#include "gateway/settings_reloader.hpp"
 #include "gateway/running_settings.hpp"
 #include "gateway/settings_control.hpp"
 #include "gateway/status/access_token.hpp"
@@ -31,6 +30,7 @@
 #include "gateway/status/status_json.hpp"
 #include "gateway/status/status_routes.hpp"
 #include "gateway/status/status_server.hpp"
+#include "gateway/tracking/tracking_port.hpp"
 #ifdef HRR_HAVE_MPI
 #include "common/mpi/cluster_comms.hpp"
 #include "gateway/mpi_fanout.hpp"
@@ -87,61 +87,7 @@ void log_tile_memory_pages() {
                  memory::to_string(pages));
 }
 
-// The tracking port (dtrack, json): datagrams to the core, on the io thread.
-class TrackingReceiver {
-public:
-    TrackingReceiver(asio::io_context& io, const config::TrackingConfig& t, gateway::GatewayCore& core)
-        : socket_(io, asio::ip::udp::endpoint(asio::ip::make_address(t.bind), std::uint16_t(t.port))), core_(core) {
-        receive();
-    }
-    void close() {
-        boost::system::error_code ignored;
-        socket_.close(ignored);
-    }
-
-private:
-    void receive() {
-        socket_.async_receive_from(asio::buffer(buffer_), from_, guard_.wrap([this](const boost::system::error_code& ec, std::size_t n) {
-            if (ec == asio::error::operation_aborted) return;
-            if (!ec) core_.on_tracking_datagram(std::string_view(buffer_.data(), n));
-            receive();
-        }));
-    }
-    asio::ip::udp::socket socket_;
-    asio::ip::udp::endpoint from_;
-    std::array<char, 65536> buffer_{};
-    gateway::GatewayCore& core_;
-    CallbackGuard guard_;  // last: revoked first
-};
-
 #ifdef HRR_HAVE_MPI
-// SIGHUP: the file again, its run-time settings applied; an invalid file changes nothing.
-class Reloader {
-public:
-    Reloader(asio::io_context& io, gateway::SettingsControl& settings) : signals_(io, SIGHUP), settings_(settings) { wait(); }
-    void stop() {
-        boost::system::error_code ignored;
-        signals_.cancel(ignored);
-    }
-
-private:
-    void wait() {
-        signals_.async_wait(guard_.wrap([this](const boost::system::error_code& ec, int) {
-            if (ec) return;
-            const auto outcome = settings_.reload();
-            if (outcome.applied) spdlog::info("SIGHUP: config reloaded; changed: {}", outcome.changed);
-            else {
-                for (const auto& line : outcome.errors) spdlog::error("SIGHUP: {}", line);
-                spdlog::error("SIGHUP: the file is refused (the lines above); the running settings stay");
-            }
-            wait();
-        }));
-    }
-    asio::signal_set signals_;
-    gateway::SettingsControl& settings_;
-    CallbackGuard guard_;  // last: revoked first
-};
-
 std::vector<std::string> screen_names(const config::ClusterConfig& c) {
     std::vector<std::string> names;
     for (const auto& s : c.screens) names.push_back(s.name);
@@ -191,9 +137,9 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     asio::io_context io;
     auto work = asio::make_work_guard(io);
     gateway::GatewayCore core(io, c, fanout);
-    std::unique_ptr<TrackingReceiver> tracking;
+    std::unique_ptr<gateway::tracking::TrackingPort> tracking;
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
-        tracking = std::make_unique<TrackingReceiver>(io, c.tracking, core);
+        tracking = std::make_unique<gateway::tracking::TrackingPort>(io, c.tracking, [&core](std::string_view d) { core.on_tracking_datagram(d); });
     gateway::SettingsControl settings(c, file, [&](const gateway::RunningSettings& next) { return core.apply_settings(next); });
     const gateway::StatusRoutes routes(
         {[&] { return gateway::status_json(c, core.stats(), fanout.counters()); },
@@ -211,7 +157,7 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     gateway::StatusServer status(io, c.status.listen, [&](const gateway::HttpRequest& request) { return routes(request); });
     status.start();
     spdlog::info("status page on http://{}:{}/{}", c.status.listen.host, status.port(), c.status.token_file.empty() ? "" : "?token=…");
-    Reloader reloader(io, settings);
+    gateway::SettingsReloader reloader(io, settings);
     gateway::ServiceNotifier service(
         io, [&] { return c.remote.role == config::LinkRole::listen || core.stats().link.state == gateway::LinkState::up; },
         [&] {

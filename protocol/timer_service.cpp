@@ -3,7 +3,6 @@
 #include <boost/asio/error.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <optional>
 #include <vector>
 
 namespace hrr::protocol {
@@ -36,79 +35,72 @@ TimerService& TimerService::steady() {
     return service;
 }
 
+// A manual timer's waits are an Asio timer's that never expires by itself: the io_context owns them, as
+// it owns a real timer's (its end frees what they hold), and they run on the timer's executor. When the
+// manual clock passes the deadline, the Asio timer is cancelled on that executor and the waits end with
+// success; `generation` keeps a late cancel from ending a wait armed after the decision.
+struct ManualTimerState {
+    explicit ManualTimerState(const boost::asio::any_io_executor& executor) : timer(executor, TimerService::Clock::time_point::max()) {}
+    boost::asio::steady_timer timer;
+    // Under the service's mutex:
+    TimerService::Clock::time_point deadline{};
+    std::size_t waits = 0;
+    std::uint64_t generation = 0;
+    bool due = false;  // the waits pending end with success
+};
+
 class ManualTimer final : public LinkTimer {
 public:
-    ManualTimer(ManualTimerService& service, boost::asio::any_io_executor executor) : service_(service), executor_(std::move(executor)) {
+    ManualTimer(ManualTimerService& service, const boost::asio::any_io_executor& executor)
+        : service_(service), state_(std::make_shared<ManualTimerState>(executor)) {
         std::lock_guard lock(service_.mutex_);
-        service_.timers_.insert(this);
+        service_.timers_.push_back(state_);
     }
-    // A wait still pending is dropped, not run: its handler may hold what owns this timer (a session
-    // holds itself alive through its own timers' handlers), and it is destroyed outside the lock.
-    ~ManualTimer() override {
-        std::vector<Handler> dropped;
+    ~ManualTimer() override { cancel(); }
+    void expires_after(Clock::duration after) override {
         {
             std::lock_guard lock(service_.mutex_);
-            service_.timers_.erase(this);
-            dropped.swap(waiting_);
+            state_->deadline = service_.now_ + after;
+            state_->due = false;
+            ++state_->generation;
         }
-        service_.changed_.notify_all();
-    }
-    std::vector<Handler> take_waiting_locked() {
-        std::vector<Handler> taken;
-        taken.swap(waiting_);
-        return taken;
-    }
-    void expires_after(Clock::duration after) override {
-        std::lock_guard lock(service_.mutex_);
-        abort_locked();
-        deadline_ = service_.now_ + after;
+        state_->timer.cancel();  // as Asio's expires_after: a pending wait ends, aborted
         service_.changed_.notify_all();
     }
     void async_wait(Handler handler) override {
-        std::lock_guard lock(service_.mutex_);
-        if (deadline_ <= service_.now_) return post(std::move(handler), {});
-        waiting_.push_back(std::move(handler));
+        bool already_due = false;
+        {
+            std::lock_guard lock(service_.mutex_);
+            ++state_->waits;
+            already_due = state_->deadline <= service_.now_;
+        }
+        state_->timer.async_wait([state = state_, &service = service_, handler = std::move(handler)](const boost::system::error_code&) {
+            bool succeeded = false;
+            {
+                std::lock_guard lock(service.mutex_);
+                --state->waits;
+                succeeded = state->due;
+                if (state->waits == 0) state->due = false;
+            }
+            service.changed_.notify_all();
+            handler(succeeded ? boost::system::error_code() : boost::asio::error::operation_aborted);
+        });
         service_.changed_.notify_all();
+        if (already_due) service_.fire(state_);
     }
-    std::size_t waiting() const { return waiting_.size(); }
     void cancel() override {
-        std::lock_guard lock(service_.mutex_);
-        abort_locked();
-        service_.changed_.notify_all();
-    }
-    // With the service's mutex held: the waits due by `now` end.
-    void fire_if_due_locked(Clock::time_point now) {
-        if (deadline_ > now) return;
-        for (Handler& h : waiting_) post(std::move(h), {});
-        waiting_.clear();
+        {
+            std::lock_guard lock(service_.mutex_);
+            state_->due = false;
+            ++state_->generation;
+        }
+        state_->timer.cancel();
     }
 
 private:
-    void abort_locked() {
-        for (Handler& h : waiting_) post(std::move(h), boost::asio::error::operation_aborted);
-        waiting_.clear();
-    }
-    void post(Handler handler, boost::system::error_code ec) {
-        boost::asio::post(executor_, [handler = std::move(handler), ec] { handler(ec); });
-    }
-
     ManualTimerService& service_;
-    boost::asio::any_io_executor executor_;
-    Clock::time_point deadline_{};
-    std::vector<Handler> waiting_;
+    std::shared_ptr<ManualTimerState> state_;
 };
-
-// What still waits is dropped (sessions that were never closed hold themselves alive through it); the
-// handlers are destroyed outside the lock, as the timers they free leave the set.
-ManualTimerService::~ManualTimerService() {
-    std::vector<LinkTimer::Handler> dropped;
-    {
-        std::lock_guard lock(mutex_);
-        for (ManualTimer* t : timers_)
-            for (auto& h : t->take_waiting_locked()) dropped.push_back(std::move(h));
-    }
-    dropped.clear();
-}
 
 TimerService::Clock::time_point ManualTimerService::now() const {
     std::lock_guard lock(mutex_);
@@ -119,9 +111,28 @@ std::unique_ptr<LinkTimer> ManualTimerService::make_timer(const boost::asio::any
     return std::make_unique<ManualTimer>(*this, executor);
 }
 
-std::size_t ManualTimerService::waiting_locked() const {
+void ManualTimerService::fire(const std::shared_ptr<ManualTimerState>& state) {
+    std::uint64_t generation = 0;
+    {
+        std::lock_guard lock(mutex_);
+        if (state->waits == 0 || state->due) return;
+        state->due = true;
+        generation = state->generation;
+    }
+    boost::asio::post(state->timer.get_executor(), [state, generation, this] {
+        {
+            std::lock_guard lock(mutex_);
+            if (state->generation != generation) return;  // re-armed or cancelled since
+        }
+        state->timer.cancel();
+    });
+}
+
+std::size_t ManualTimerService::waiting_locked() {
     std::size_t n = 0;
-    for (const ManualTimer* t : timers_) n += t->waiting();
+    std::erase_if(timers_, [](const std::weak_ptr<ManualTimerState>& t) { return t.expired(); });
+    for (const auto& weak : timers_)
+        if (const auto t = weak.lock()) n += t->waits;
     return n;
 }
 
@@ -131,9 +142,14 @@ bool ManualTimerService::wait_until_waiting(std::size_t count, std::chrono::mill
 }
 
 void ManualTimerService::advance(Clock::duration by) {
-    std::lock_guard lock(mutex_);
-    now_ += by;
-    for (ManualTimer* t : timers_) t->fire_if_due_locked(now_);
+    std::vector<std::shared_ptr<ManualTimerState>> due;
+    {
+        std::lock_guard lock(mutex_);
+        now_ += by;
+        for (const auto& weak : timers_)
+            if (const auto t = weak.lock(); t && t->waits > 0 && !t->due && t->deadline <= now_) due.push_back(t);
+    }
+    for (const auto& t : due) fire(t);
     changed_.notify_all();
 }
 

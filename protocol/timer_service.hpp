@@ -11,7 +11,7 @@
 #include <memory>
 #include <condition_variable>
 #include <mutex>
-#include <set>
+#include <vector>
 
 namespace hrr::protocol {
 
@@ -37,33 +37,31 @@ public:
     static TimerService& steady();
 };
 
-class ManualTimer;
+struct ManualTimerState;
 
 // Moves only when advance() is called; any thread may call it. Made before the io_context its timers run
-// on (so it goes after it: the io_context's end frees what the waits here hold).
+// on, and gone after it.
 class ManualTimerService final : public TimerService {
 public:
     ManualTimerService() = default;
-    // It must outlive the timers it made, but for those only the waits it drops here keep alive.
-    ~ManualTimerService() override;
     ManualTimerService(const ManualTimerService&) = delete;
     ManualTimerService& operator=(const ManualTimerService&) = delete;
     Clock::time_point now() const override;
     std::unique_ptr<LinkTimer> make_timer(const boost::asio::any_io_executor& executor) override;
-    // The clock `by` later: every wait due by then ends (its handler posted to its timer's executor).
+    // The clock `by` later: every wait due by then ends with success, on its timer's executor.
     void advance(Clock::duration by);
     // Until at least `count` waits are pending (what the test moves the clock for has armed its timers),
-    // or `limit` of real time passed: false then. `exactly`: until just `count` are (the waits of
-    // operations still under way, a write's timeout, have ended).
+    // or `limit` of real time passed: false then. `exactly`: until just `count` are.
     bool wait_until_waiting(std::size_t count, std::chrono::milliseconds limit, bool exactly = false);
 
 private:
     friend class ManualTimer;
-    std::size_t waiting_locked() const;
+    void fire(const std::shared_ptr<ManualTimerState>& state);
+    std::size_t waiting_locked();
     mutable std::mutex mutex_;
     std::condition_variable changed_;
     Clock::time_point now_ = Clock::time_point{} + std::chrono::hours(1);
-    std::set<ManualTimer*> timers_;
+    std::vector<std::weak_ptr<ManualTimerState>> timers_;
 };
 
 }  // namespace hrr::protocol

@@ -4,7 +4,7 @@ busy (--cpu 0: one worker a core), each test's failures counted. A test that wai
 an injected clock passes however slow the machine is; one that sleeps and then looks, or holds a tight
 margin, fails here. Writes timing_under_load.json and .md to OUT (the table for bench/RESULTS.md).
 
-usage: timing_under_load.py BUILD_DIR OUT_DIR [--runs 20] [--label unit] [--cpu-workers 2]"""
+usage: timing_under_load.py BUILD_DIR OUT_DIR [--runs 20] [--label "unit|loopback"] [--cpu-workers 2]"""
 import argparse
 import datetime
 import json
@@ -21,7 +21,7 @@ def main():
     parser.add_argument("build_dir")
     parser.add_argument("out_dir")
     parser.add_argument("--runs", type=int, default=20)
-    parser.add_argument("--label", default="unit")
+    parser.add_argument("--label", default="unit|loopback")  # ctest -L: a regular expression
     parser.add_argument("--cpu-workers", type=int, default=os.cpu_count() or 2)
     args = parser.parse_args()
     if not shutil.which("stress-ng"):
