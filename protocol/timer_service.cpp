@@ -37,16 +37,18 @@ TimerService& TimerService::steady() {
 
 // A manual timer's waits are an Asio timer's that never expires by itself: the io_context owns them, as
 // it owns a real timer's (its end frees what they hold), and they run on the timer's executor. When the
-// manual clock passes the deadline, the Asio timer is cancelled on that executor and the waits end with
-// success; `generation` keeps a late cancel from ending a wait armed after the decision.
+// manual clock passes the deadline, the Asio timer is cancelled and the waits armed since the last
+// expires_after() or cancel() (the same `generation`) end with success; a wait ended before, by either,
+// ends aborted however late its handler runs. Every call on the Asio timer is made under the service's
+// mutex: the test thread's clock and the timer's executor never touch it at once.
 struct ManualTimerState {
     explicit ManualTimerState(const boost::asio::any_io_executor& executor) : timer(executor, TimerService::Clock::time_point::max()) {}
     boost::asio::steady_timer timer;
     // Under the service's mutex:
     TimerService::Clock::time_point deadline{};
-    std::size_t waits = 0;
-    std::uint64_t generation = 0;
-    bool due = false;  // the waits pending end with success
+    std::uint64_t generation = 1;        // bumped by expires_after() and cancel()
+    std::uint64_t fired_generation = 0;  // the generation whose waits end with success (0: none)
+    std::size_t live = 0;                // waits of this generation not yet fired
 };
 
 class ManualTimer final : public LinkTimer {
@@ -60,44 +62,44 @@ public:
     void expires_after(Clock::duration after) override {
         {
             std::lock_guard lock(service_.mutex_);
+            end_generation_locked();
             state_->deadline = service_.now_ + after;
-            state_->due = false;
-            ++state_->generation;
         }
-        state_->timer.cancel();  // as Asio's expires_after: a pending wait ends, aborted
         service_.changed_.notify_all();
     }
     void async_wait(Handler handler) override {
-        bool already_due = false;
         {
             std::lock_guard lock(service_.mutex_);
-            ++state_->waits;
-            already_due = state_->deadline <= service_.now_;
+            const std::uint64_t armed = state_->generation;
+            ++state_->live;
+            state_->timer.async_wait([state = state_, &service = service_, armed, handler = std::move(handler)](const boost::system::error_code&) {
+                bool succeeded = false;
+                {
+                    std::lock_guard lock(service.mutex_);
+                    succeeded = state->fired_generation == armed;
+                }
+                service.changed_.notify_all();
+                handler(succeeded ? boost::system::error_code() : boost::asio::error::operation_aborted);
+            });
+            if (state_->deadline <= service_.now_) service_.fire_locked(*state_);
         }
-        state_->timer.async_wait([state = state_, &service = service_, handler = std::move(handler)](const boost::system::error_code&) {
-            bool succeeded = false;
-            {
-                std::lock_guard lock(service.mutex_);
-                --state->waits;
-                succeeded = state->due;
-                if (state->waits == 0) state->due = false;
-            }
-            service.changed_.notify_all();
-            handler(succeeded ? boost::system::error_code() : boost::asio::error::operation_aborted);
-        });
         service_.changed_.notify_all();
-        if (already_due) service_.fire(state_);
     }
     void cancel() override {
         {
             std::lock_guard lock(service_.mutex_);
-            state_->due = false;
-            ++state_->generation;
+            end_generation_locked();
         }
-        state_->timer.cancel();
+        service_.changed_.notify_all();
     }
 
 private:
+    // The waits pending end, aborted (as Asio's expires_after and cancel end them).
+    void end_generation_locked() {
+        ++state_->generation;
+        state_->live = 0;
+        state_->timer.cancel();
+    }
     ManualTimerService& service_;
     std::shared_ptr<ManualTimerState> state_;
 };
@@ -111,28 +113,18 @@ std::unique_ptr<LinkTimer> ManualTimerService::make_timer(const boost::asio::any
     return std::make_unique<ManualTimer>(*this, executor);
 }
 
-void ManualTimerService::fire(const std::shared_ptr<ManualTimerState>& state) {
-    std::uint64_t generation = 0;
-    {
-        std::lock_guard lock(mutex_);
-        if (state->waits == 0 || state->due) return;
-        state->due = true;
-        generation = state->generation;
-    }
-    boost::asio::post(state->timer.get_executor(), [state, generation, this] {
-        {
-            std::lock_guard lock(mutex_);
-            if (state->generation != generation) return;  // re-armed or cancelled since
-        }
-        state->timer.cancel();
-    });
+void ManualTimerService::fire_locked(ManualTimerState& state) {
+    if (state.live == 0) return;
+    state.fired_generation = state.generation;
+    state.live = 0;
+    state.timer.cancel();  // its waits' handlers are posted, not run here
 }
 
 std::size_t ManualTimerService::waiting_locked() {
     std::size_t n = 0;
     std::erase_if(timers_, [](const std::weak_ptr<ManualTimerState>& t) { return t.expired(); });
     for (const auto& weak : timers_)
-        if (const auto t = weak.lock()) n += t->waits;
+        if (const auto t = weak.lock()) n += t->live;
     return n;
 }
 
@@ -142,14 +134,12 @@ bool ManualTimerService::wait_until_waiting(std::size_t count, std::chrono::mill
 }
 
 void ManualTimerService::advance(Clock::duration by) {
-    std::vector<std::shared_ptr<ManualTimerState>> due;
     {
         std::lock_guard lock(mutex_);
         now_ += by;
         for (const auto& weak : timers_)
-            if (const auto t = weak.lock(); t && t->waits > 0 && !t->due && t->deadline <= now_) due.push_back(t);
+            if (const auto t = weak.lock(); t && t->deadline <= now_) fire_locked(*t);
     }
-    for (const auto& t : due) fire(t);
     changed_.notify_all();
 }
 

@@ -56,7 +56,7 @@ public:
 
 private:
     friend class ManualTimer;
-    void fire(const std::shared_ptr<ManualTimerState>& state);
+    void fire_locked(ManualTimerState& state);
     std::size_t waiting_locked();
     mutable std::mutex mutex_;
     std::condition_variable changed_;
