@@ -60,7 +60,7 @@ void RemoteLink::start() {
     opener_ = std::make_unique<LinkOpener>(
         io_, listen ? std::optional(remote_.address) : std::nullopt, listen ? std::nullopt : std::optional(remote_.address), std::move(on_socket),
         [backoff = backoff_] { return backoff->next(); },
-        guard_.wrap([this](const std::string& why) {
+        guard_.wrap([](const std::string& why) {
             if (why.starts_with("cannot resolve")) spdlog::warn("{}", why);
         }),
         timers_);
