@@ -44,7 +44,7 @@ const std::set<unsigned> statuses{200, 303, 400, 401, 403, 404, 405, 413, 415, 4
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size < 2) return 0;
-    SettingsControl settings(running_config(), "/nonexistent-fuzz.json", [](const config::ClusterConfig&) { return std::string("nothing"); });
+    SettingsControl settings(running_config(), "/nonexistent-fuzz.json", [](const RunningSettings&) { return std::string("nothing"); });
     // A fixed clock: one input's outcome must not depend on when it runs.
     const StatusRoutes routes(content(settings), StatusAccess{data[1] & 1 ? std::optional(AccessToken("fuzz token 0123456789")) : std::nullopt,
                                                               {"h"},  // the seed corpus names Host: h
