@@ -44,7 +44,6 @@ public:
     // The link is down: the open frame will never end. Its number, when there was one (the caller tells the
     // sink, once the count of frames cut off is published).
     std::optional<std::uint64_t> link_lost();
-    bool frame_open() const { return assembler_.open_frame().has_value(); }
 
     struct Counters {
         FrameCounters frames;

@@ -7,7 +7,6 @@
 // and the timestep before the first request. No MPI here: the sink is an interface.
 
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <deque>
 #include <memory>
 #include <mutex>

@@ -17,7 +17,6 @@
 // Threads: one io_context thread runs it and every handler it calls.
 
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <functional>
 #include <memory>
 #include <optional>

@@ -8,12 +8,6 @@ bool InProcessNodeLink::deliver(protocol::cluster::ClusterMessage message) {
     return true;
 }
 
-bool InProcessNodeLink::deliver_error(protocol::ProtocolError error) {
-    if (inbox_.size() >= capacity_) return false;
-    inbox_.emplace_back(std::move(error));
-    return true;
-}
-
 // Nothing waits here: the tests' clock is their own, and a message is either queued or not.
 Received InProcessNodeLink::receive(std::chrono::milliseconds) {
     if (inbox_.empty()) return NoMessage{};

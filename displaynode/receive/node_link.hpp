@@ -50,7 +50,6 @@ public:
         : capacity_(capacity), image_interval_(image_interval) {}
     // False, and nothing queued, when the queue is full.
     bool deliver(protocol::cluster::ClusterMessage message);
-    bool deliver_error(protocol::ProtocolError error);
 
     Received receive(std::chrono::milliseconds wait) override;
     void report(const protocol::cluster::NodeStats& stats) override;

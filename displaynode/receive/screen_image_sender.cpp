@@ -28,13 +28,13 @@ bool ScreenImageSender::wants(Clock::time_point now) const {
     return !finished_ && !encoding_.valid() && requests_.empty() && now - last_round_ >= interval_;
 }
 
-void ScreenImageSender::offer(std::vector<Shot> shots, Clock::time_point now) {
+void ScreenImageSender::offer(std::vector<ScreenShot> shots, Clock::time_point now) {
     if (!wants(now)) return;
     last_round_ = now;
     const auto rank = std::uint32_t(comms_.rank());
     encoding_ = std::async(std::launch::async, [rank, shots = std::move(shots)] {
         std::vector<std::vector<std::uint8_t>> messages;
-        for (const Shot& s : shots) {
+        for (const ScreenShot& s : shots) {
             try {
                 // zlib level 1: a few times faster than the default, and these images are looked at, not kept.
                 messages.push_back(cluster::encode(cluster::ScreenImage{rank, s.screen, encode_png(s.image.view(), 1)}));

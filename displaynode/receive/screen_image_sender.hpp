@@ -23,7 +23,6 @@ namespace hrr::displaynode {
 
 class ScreenImageSender {
 public:
-    using Shot = ScreenShot;
     ScreenImageSender(const mpi::ClusterComms& comms, std::chrono::milliseconds interval = std::chrono::seconds(2));
     ~ScreenImageSender();
     ScreenImageSender(const ScreenImageSender&) = delete;
@@ -31,7 +30,7 @@ public:
 
     // Whether a new round would be taken now (call offer() with copies of the screens then).
     bool wants(std::chrono::steady_clock::time_point now) const;
-    void offer(std::vector<Shot> shots, std::chrono::steady_clock::time_point now);
+    void offer(std::vector<ScreenShot> shots, std::chrono::steady_clock::time_point now);
     // Moves the round on: encoded images go to MPI, finished sends are released. Often, on the MPI thread.
     void poll();
     // The round in flight completes (at most `limit`), then the gateway is told this node is done.
