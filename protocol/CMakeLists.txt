@@ -3,6 +3,7 @@ add_library(hrr_protocol
   error.cpp
   messages.cpp
   message_validation.cpp
+  parameter_rules.cpp
   message_codec.cpp
   cluster_messages.cpp
   stream_decoder.cpp

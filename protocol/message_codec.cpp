@@ -100,6 +100,31 @@ void put(WireWriter& w, const Variant& m) {
     w.u8(m.visible ? 1 : 0);
 }
 void put(WireWriter&, const BoundsRequest&) {}
+void put(WireWriter& w, const Parameter& m) {
+    w.u16(m.parameter_id);
+    w.u16(0);
+    for (double v : m.value) w.f64(v);
+}
+void put(WireWriter& w, const Pointer& m) {
+    w.u8(m.pointer_id);
+    w.u8(0);
+    w.u16(0);
+    w.u32(m.buttons);
+    for (double a : m.axes) w.f64(a);
+    put(w, m.pointer_to_scene);
+}
+void put(WireWriter& w, const ParameterInfo& m) {
+    w.u16(m.parameter_id);
+    w.u16(m.parameter_count);
+    put_enum(w, m.kind);
+    w.u8(0);
+    w.f64(m.min);
+    w.f64(m.max);
+    for (double v : m.value) w.f64(v);
+    w.string(m.name);
+    w.string(m.label);
+    w.string(m.choices);
+}
 void put(WireWriter& w, const Bounds& m) {
     for (double c : m.center) w.f64(c);
     w.f64(m.radius);
@@ -300,6 +325,34 @@ Result<Message> parse(PayloadParser& p, Variant m) {
     return p.finish(std::move(m));
 }
 Result<Message> parse(PayloadParser& p, BoundsRequest m) { return p.finish(m); }
+Result<Message> parse(PayloadParser& p, Parameter m) {
+    m.parameter_id = p.r.u16();
+    p.r.u16();  // reserved
+    for (double& v : m.value) v = p.r.f64();
+    return p.finish(m);
+}
+Result<Message> parse(PayloadParser& p, Pointer m) {
+    m.pointer_id = p.r.u8();
+    p.r.u8();  // reserved
+    p.r.u16();
+    m.buttons = p.r.u32();
+    for (double& a : m.axes) a = p.r.f64();
+    p.get(m.pointer_to_scene);
+    return p.finish(m);
+}
+Result<Message> parse(PayloadParser& p, ParameterInfo m) {
+    m.parameter_id = p.r.u16();
+    m.parameter_count = p.r.u16();
+    m.kind = p.enumeration<ParameterKind>(0, 4, "PARAMETER_INFO kind");
+    p.r.u8();  // reserved
+    m.min = p.r.f64();
+    m.max = p.r.f64();
+    for (double& v : m.value) v = p.r.f64();
+    m.name = p.r.string();
+    m.label = p.r.string();
+    m.choices = p.r.string();
+    return p.finish(std::move(m));
+}
 Result<Message> parse(PayloadParser& p, Bounds m) {
     for (double& c : m.center) c = p.r.f64();
     m.radius = p.r.f64();
@@ -475,6 +528,9 @@ Result<Message> decode_payload(MessageType type, std::span<const std::uint8_t> p
         case MessageType::animation: return parse(p, Animation{});
         case MessageType::variant: return parse(p, Variant{});
         case MessageType::bounds_request: return parse(p, BoundsRequest{});
+        case MessageType::parameter: return parse(p, Parameter{});
+        case MessageType::pointer: return parse(p, Pointer{});
+        case MessageType::parameter_info: return parse(p, ParameterInfo{});
         case MessageType::bounds: return parse(p, Bounds{});
         case MessageType::frame_begin: return parse(p, FrameBegin{});
         case MessageType::tile: return parse(p, Tile{});

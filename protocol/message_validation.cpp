@@ -4,6 +4,8 @@
 #include <set>
 #include <string>
 
+#include "protocol/parameter_rules.hpp"
+
 namespace hrr::protocol {
 namespace {
 
@@ -112,6 +114,24 @@ std::optional<ProtocolError> check_name(const char* what, const std::string& nam
 
 std::optional<ProtocolError> check(const Variant& m) { return check_name("VARIANT", m.name); }
 std::optional<ProtocolError> check(const VariantInfo& m) { return check_name("VARIANT_INFO", m.name); }
+
+std::optional<ProtocolError> check(const Parameter& m) {
+    for (double v : m.value)
+        if (!std::isfinite(v)) return out_of_range("PARAMETER value is not finite");
+    return std::nullopt;
+}
+
+std::optional<ProtocolError> check(const Pointer& m) {
+    for (double a : m.axes)
+        if (!(a >= -1.0 && a <= 1.0)) return out_of_range("POINTER axis is outside [-1, 1]");
+    if (!math::all_finite(m.pointer_to_scene)) return out_of_range("POINTER pointer_to_scene has a non-finite entry");
+    return std::nullopt;
+}
+
+std::optional<ProtocolError> check(const ParameterInfo& m) {
+    if (auto problem = parameter_info_problem(m)) return out_of_range("PARAMETER_INFO " + *problem);
+    return std::nullopt;
+}
 
 std::optional<ProtocolError> check(const Bounds& m) {
     for (double c : m.center)

@@ -15,6 +15,9 @@ bool is_known_type(std::uint8_t type) {
         case MessageType::animation:
         case MessageType::variant:
         case MessageType::bounds_request:
+        case MessageType::parameter:
+        case MessageType::pointer:
+        case MessageType::parameter_info:
         case MessageType::bounds:
         case MessageType::frame_begin:
         case MessageType::tile:
@@ -38,6 +41,9 @@ const char* to_string(MessageType type) {
         case MessageType::animation: return "ANIMATION";
         case MessageType::variant: return "VARIANT";
         case MessageType::bounds_request: return "BOUNDS_REQUEST";
+        case MessageType::parameter: return "PARAMETER";
+        case MessageType::pointer: return "POINTER";
+        case MessageType::parameter_info: return "PARAMETER_INFO";
         case MessageType::bounds: return "BOUNDS";
         case MessageType::frame_begin: return "FRAME_BEGIN";
         case MessageType::tile: return "TILE";
@@ -74,6 +80,17 @@ const char* to_string(Codec codec) {
     return "unknown";
 }
 
+const char* to_string(ParameterKind kind) {
+    switch (kind) {
+        case ParameterKind::boolean: return "bool";
+        case ParameterKind::integer: return "integer";
+        case ParameterKind::floating: return "float";
+        case ParameterKind::plane: return "plane";
+        case ParameterKind::choice: return "choice";
+    }
+    return "unknown";
+}
+
 namespace {
 template <class T>
 struct TypeOf;
@@ -93,6 +110,9 @@ HRR_TYPE_OF(Lights, lights)
 HRR_TYPE_OF(Animation, animation)
 HRR_TYPE_OF(Variant, variant)
 HRR_TYPE_OF(BoundsRequest, bounds_request)
+HRR_TYPE_OF(Parameter, parameter)
+HRR_TYPE_OF(Pointer, pointer)
+HRR_TYPE_OF(ParameterInfo, parameter_info)
 HRR_TYPE_OF(Bounds, bounds)
 HRR_TYPE_OF(FrameBegin, frame_begin)
 HRR_TYPE_OF(Tile, tile)

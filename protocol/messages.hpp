@@ -25,6 +25,8 @@ constexpr std::size_t max_string_bytes = 1024;
 constexpr std::uint16_t max_views = 64;
 constexpr std::uint16_t max_view_extent = 16384;
 constexpr std::uint8_t max_lights = 8;
+constexpr std::uint16_t max_parameters = 256;
+constexpr std::size_t max_parameter_name_bytes = 64;
 
 enum class MessageType : std::uint8_t {
     hello = 0x01,
@@ -38,12 +40,15 @@ enum class MessageType : std::uint8_t {
     animation = 0x13,
     variant = 0x14,
     bounds_request = 0x15,
+    parameter = 0x16,
+    pointer = 0x17,
     bounds = 0x20,
     frame_begin = 0x21,
     tile = 0x22,
     frame_end = 0x23,
     animation_info = 0x24,
     variant_info = 0x25,
+    parameter_info = 0x26,
 };
 
 bool is_known_type(std::uint8_t type);
@@ -187,6 +192,26 @@ struct BoundsRequest {
     bool operator==(const BoundsRequest&) const = default;
 };
 
+// PROTOCOL.md "Parameters": what a value means depends on its kind; value[0]
+// carries it except for a plane (a, b, c, d).
+enum class ParameterKind : std::uint8_t { boolean = 0, integer = 1, floating = 2, plane = 3, choice = 4 };
+const char* to_string(ParameterKind kind);
+using ParameterValue = std::array<double, 4>;
+
+struct Parameter {
+    std::uint16_t parameter_id = 0;
+    ParameterValue value{};
+    bool operator==(const Parameter&) const = default;
+};
+
+struct Pointer {
+    std::uint8_t pointer_id = 0;
+    std::uint32_t buttons = 0;
+    std::array<double, 2> axes{};
+    Mat4 pointer_to_scene = math::identity();
+    bool operator==(const Pointer&) const = default;
+};
+
 struct Bounds {
     std::array<double, 3> center{};
     double radius = 0.0;
@@ -250,9 +275,23 @@ struct VariantInfo {
     bool operator==(const VariantInfo&) const = default;
 };
 
+// parameter_count 0 (with id 0, kind boolean and an empty name) says "no parameters".
+struct ParameterInfo {
+    std::uint16_t parameter_id = 0;
+    std::uint16_t parameter_count = 0;
+    ParameterKind kind = ParameterKind::boolean;
+    double min = 0.0;
+    double max = 0.0;
+    ParameterValue value{};
+    std::string name;
+    std::string label;
+    std::string choices;  // kind choice: the labels, separated by '\n'
+    bool operator==(const ParameterInfo&) const = default;
+};
+
 using Message = std::variant<Hello, Error, Ping, Pong, Bye, ViewRequest, CodecSettings, Lights, Animation,
-                             Variant, BoundsRequest, Bounds, FrameBegin, Tile, FrameEnd, AnimationInfo,
-                             VariantInfo>;
+                             Variant, BoundsRequest, Parameter, Pointer, Bounds, FrameBegin, Tile, FrameEnd,
+                             AnimationInfo, VariantInfo, ParameterInfo>;
 
 MessageType type_of(const Message& message);
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string>
 
+#include "protocol/parameter_rules.hpp"
+
 namespace hrr::protocol {
 namespace {
 
@@ -88,7 +90,40 @@ std::optional<ProtocolError> SessionState::on_client_message(const Message& mess
         add_flag_policy(last_request_id_ ? *last_request_id_ + 1 : 0, settings->tile_flags_allowed);
         return std::nullopt;
     }
-    return std::nullopt;  // LIGHTS, ANIMATION, VARIANT, BOUNDS_REQUEST: valid whenever the session is open
+    if (const auto* parameter = std::get_if<Parameter>(&message)) {
+        const ParameterInfo* info = announced_parameter(parameter->parameter_id);
+        if (!info)
+            return out_of_range("PARAMETER names id " + std::to_string(parameter->parameter_id) +
+                                ", which the server did not announce");
+        if (auto problem = parameter_value_problem(*info, parameter->value))
+            return out_of_range("PARAMETER '" + info->name + "': " + *problem);
+        return std::nullopt;
+    }
+    return std::nullopt;  // LIGHTS, ANIMATION, VARIANT, BOUNDS_REQUEST, POINTER: valid whenever the session is open
+}
+
+const ParameterInfo* SessionState::announced_parameter(std::uint16_t parameter_id) const {
+    if (parameter_id >= parameters_.size() || !parameters_[parameter_id]) return nullptr;
+    return &*parameters_[parameter_id];
+}
+
+std::optional<ProtocolError> SessionState::on_parameter_info(const ParameterInfo& info) {
+    if (parameter_count_ && *parameter_count_ != info.parameter_count)
+        return out_of_range("PARAMETER_INFO parameter_count " + std::to_string(info.parameter_count) + " after " +
+                            std::to_string(*parameter_count_));
+    parameter_count_ = info.parameter_count;
+    if (info.parameter_count == 0) return std::nullopt;
+    parameters_.resize(info.parameter_count);
+    auto& slot = parameters_[info.parameter_id];
+    if (slot && !same_parameter(*slot, info))
+        return out_of_range("PARAMETER_INFO changes parameter " + std::to_string(info.parameter_id) + " ('" + slot->name +
+                            "') within the connection");
+    if (!slot)
+        for (const auto& other : parameters_)
+            if (other && other->name == info.name)
+                return out_of_range("PARAMETER_INFO announces '" + info.name + "' under two ids");
+    slot = info;
+    return std::nullopt;
 }
 
 void SessionState::add_flag_policy(std::uint64_t first_request_id, std::uint8_t flags) {
@@ -167,6 +202,7 @@ std::optional<ProtocolError> SessionState::on_server_message(const Message& mess
         frame_.reset();
         return std::nullopt;
     }
+    if (const auto* info = std::get_if<ParameterInfo>(&message)) return on_parameter_info(*info);
     return std::nullopt;  // BOUNDS, ANIMATION_INFO, VARIANT_INFO: valid whenever the session is open
 }
 

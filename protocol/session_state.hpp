@@ -32,6 +32,9 @@ public:
     std::uint32_t peer_max_payload() const { return peer_hello_ ? peer_hello_->max_payload : default_max_payload; }
     // How much flag history this side keeps (bounded, whatever the peer sends).
     std::size_t flag_policy_count() const { return flag_policies_.size(); }
+    // What the server announced (PARAMETER_INFO), by id, with the value it last
+    // confirmed; nullptr for an id not announced (yet).
+    const ParameterInfo* announced_parameter(std::uint16_t parameter_id) const;
 
 private:
     struct Direction {
@@ -57,6 +60,7 @@ private:
     std::optional<ProtocolError> check(Direction& direction, const Message& message, bool received);
     std::optional<ProtocolError> on_client_message(const Message& message);
     std::optional<ProtocolError> on_server_message(const Message& message);
+    std::optional<ProtocolError> on_parameter_info(const ParameterInfo& info);
     void add_flag_policy(std::uint64_t first_request_id, std::uint8_t flags);
     std::uint8_t flags_allowed_for(std::uint64_t request_id) const;
     const Hello* hello_of(Role role) const;
@@ -72,6 +76,9 @@ private:
     std::optional<std::uint64_t> last_frame_id_;
     std::optional<std::uint64_t> last_frame_request_id_;
     std::optional<OpenFrame> frame_;
+    // Sized by the first PARAMETER_INFO's parameter_count (at most 256).
+    std::optional<std::uint16_t> parameter_count_;
+    std::vector<std::optional<ParameterInfo>> parameters_;
 };
 
 }  // namespace hrr::protocol

@@ -79,6 +79,10 @@ std::vector<GoldenCase> golden_cases() {
     cases.push_back({"frame_end", 4, FrameEnd{7, 80, 12.5f, 0.75f, 3.25f}});
     cases.push_back({"animation_info", 5, AnimationInfo{100, 17}});
     cases.push_back({"variant_info", 6, VariantInfo{"wheels", true}});
+    cases.push_back({"parameter", 7, Parameter{0, {0, 0, 1, -0.5}}});
+    cases.push_back({"pointer", 8, Pointer{0, 5, {0.5, -1.0}, math::translation(0.25, 1.5, -2)}});
+    cases.push_back({"parameter_info", 9,
+                     ParameterInfo{1, 2, ParameterKind::choice, 0, 2, {1, 0, 0, 0}, "shading", "Shading", "flat\nsmooth\nnormals"}});
     return cases;
 }
 

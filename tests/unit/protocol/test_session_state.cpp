@@ -271,3 +271,60 @@ TEST(SendSide, ServerCannotSendATileOutsideItsFrame) {
     EXPECT_EQ(s.on_send(raw_color_tile(1, 0, 0, 0, 4, 4))->code, ErrorCode::unexpected_message);
     EXPECT_EQ(s.on_send(frame_for(1, 1, simple_view(0, 8, 8), 1, 1))->code, ErrorCode::value_out_of_range);  // no request yet
 }
+
+namespace {
+// A server and a client that have exchanged HELLOs, the server having announced two parameters.
+struct Parameters : ::testing::Test {
+    SessionState server{Role::server};
+    SessionState client{Role::client};
+    const ParameterInfo plane{0, 2, ParameterKind::plane, 0, 0, {0, 0, 0, 0}, "clip_plane", "Clip plane", ""};
+    const ParameterInfo level{1, 2, ParameterKind::integer, 0, 10, {3, 0, 0, 0}, "level", "Level", ""};
+    void SetUp() override {
+        ASSERT_FALSE(server.on_send(hello(Role::server)));
+        ASSERT_FALSE(client.on_send(hello(Role::client)));
+        ASSERT_FALSE(server.on_receive(hello(Role::client)));
+        ASSERT_FALSE(client.on_receive(hello(Role::server)));
+        for (const auto& info : {plane, level}) {
+            ASSERT_FALSE(server.on_send(info));
+            ASSERT_FALSE(client.on_receive(info));
+        }
+    }
+};
+}  // namespace
+
+TEST_F(Parameters, BothSidesJudgeAParameterByWhatWasAnnounced) {
+    const Parameter cut{0, {0, 0, 1, -0.5}};
+    EXPECT_FALSE(client.on_send(cut));
+    EXPECT_FALSE(server.on_receive(cut));
+    for (const Parameter& bad : {Parameter{2, {0, 0, 0, 0}}, Parameter{1, {11, 0, 0, 0}}, Parameter{0, {0, 0, 2, 0}}}) {
+        EXPECT_EQ(client.on_send(bad)->code, ErrorCode::value_out_of_range) << bad.parameter_id;
+        EXPECT_EQ(server.on_receive(bad)->code, ErrorCode::value_out_of_range) << bad.parameter_id;
+    }
+    ASSERT_NE(client.announced_parameter(1), nullptr);
+    EXPECT_EQ(client.announced_parameter(1)->value[0], 3);
+    EXPECT_EQ(client.announced_parameter(2), nullptr);
+}
+
+TEST_F(Parameters, AnnouncementsNeverChangeWithinAConnection) {
+    ParameterInfo new_value = level;
+    new_value.value = {7, 0, 0, 0};
+    EXPECT_FALSE(client.on_receive(new_value)) << "a value changes: the server confirms it";
+    EXPECT_EQ(client.announced_parameter(1)->value[0], 7);
+    ParameterInfo wider = level;
+    wider.max = 20;
+    EXPECT_EQ(client.on_receive(wider)->code, ErrorCode::value_out_of_range);
+}
+
+TEST_F(Parameters, CountAndNamesStayConsistent) {
+    ParameterInfo recounted = level;
+    recounted.parameter_count = 3;
+    EXPECT_EQ(client.on_receive(recounted)->code, ErrorCode::value_out_of_range);
+    SessionState fresh(Role::client);
+    ASSERT_FALSE(fresh.on_send(hello(Role::client)));
+    ASSERT_FALSE(fresh.on_receive(hello(Role::server)));
+    ASSERT_FALSE(fresh.on_receive(plane));
+    ParameterInfo same_name = level;
+    same_name.name = "clip_plane";
+    EXPECT_EQ(fresh.on_receive(same_name)->code, ErrorCode::value_out_of_range);
+    EXPECT_EQ(fresh.on_send(Parameter{1, {0, 0, 0, 0}})->code, ErrorCode::value_out_of_range) << "id 1 was never announced";
+}

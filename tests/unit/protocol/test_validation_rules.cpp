@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "protocol/message_codec.hpp"
+#include "protocol/parameter_rules.hpp"
 #include "protocol/stream_decoder.hpp"
 #include "protocol/wire_format.hpp"
 #include "tests/support/protocol_samples.hpp"
@@ -462,4 +463,91 @@ TEST(EncoderRules, RefusesToWriteInvalidMessages) {
     EXPECT_TRUE(encode_message(ViewRequest{1, 0, -1, {singular}}, 0, out).has_value());
     EXPECT_TRUE(encode_message(Variant{std::string(2000, 'x'), true}, 0, out).has_value());
     EXPECT_TRUE(out.empty());
+}
+
+// ---- PROTOCOL.md "Parameters" and POINTER -------------------------------------
+
+namespace {
+ParameterInfo plane_info() { return ParameterInfo{0, 1, ParameterKind::plane, 0, 0, {0, 0, 0, 0}, "clip_plane", "Clip plane", ""}; }
+// PARAMETER_INFO payload offsets.
+constexpr std::size_t pi_count = 2, pi_kind = 4, pi_min = 6, pi_max = 14, pi_value = 22;
+}  // namespace
+
+TEST(ParameterRules, AnnouncementsKeepTheirKindsRules) {
+    EXPECT_TRUE(std::holds_alternative<Message>(decode_all(encode(plane_info(), 0)))) << "a valid plane announcement is accepted";
+    auto unknown_kind = encode(plane_info(), 0);
+    patch<std::uint8_t>(unknown_kind, pi_kind, 5);
+    EXPECT_EQ(error_of(unknown_kind), ErrorCode::value_out_of_range);
+    auto plane_with_max = encode(plane_info(), 0);
+    patch<double>(plane_with_max, pi_max, 1.0);
+    EXPECT_EQ(error_of(plane_with_max), ErrorCode::value_out_of_range);
+    auto unnormalised = encode(plane_info(), 0);
+    patch<double>(unnormalised, pi_value, 2.0);
+    EXPECT_EQ(error_of(unnormalised), ErrorCode::value_out_of_range);
+    auto id_beyond_count = encode(plane_info(), 0);
+    patch<std::uint16_t>(id_beyond_count, 0, 1);
+    EXPECT_EQ(error_of(id_beyond_count), ErrorCode::value_out_of_range);
+    auto too_many = encode(plane_info(), 0);
+    patch<std::uint16_t>(too_many, pi_count, 257);
+    EXPECT_EQ(error_of(too_many), ErrorCode::value_out_of_range);
+    std::vector<std::uint8_t> out;
+    for (const char* bad : {"Clip", "clip plane", "", "é"}) {
+        ParameterInfo named = plane_info();
+        named.name = bad;
+        EXPECT_TRUE(encode_message(named, 0, out)) << bad;
+    }
+    ParameterInfo long_name = plane_info();
+    long_name.name = std::string(65, 'a');
+    EXPECT_TRUE(encode_message(long_name, 0, out));
+    long_name.name = std::string(64, 'a');
+    EXPECT_FALSE(encode_message(long_name, 0, out));
+}
+
+TEST(ParameterRules, EachKindsValues) {
+    const ParameterInfo boolean{0, 1, ParameterKind::boolean, 0, 1, {}, "b", "", ""};
+    const ParameterInfo integer{0, 1, ParameterKind::integer, -2, 5, {}, "i", "", ""};
+    const ParameterInfo floating{0, 1, ParameterKind::floating, 0, 1, {}, "f", "", ""};
+    const ParameterInfo choice{0, 1, ParameterKind::choice, 0, 2, {}, "c", "", "a\nb\nc"};
+    const ParameterInfo plane = plane_info();
+    EXPECT_FALSE(parameter_value_problem(boolean, {1, 0, 0, 0}));
+    EXPECT_TRUE(parameter_value_problem(boolean, {0.5, 0, 0, 0}));
+    EXPECT_FALSE(parameter_value_problem(integer, {-2, 0, 0, 0}));
+    EXPECT_TRUE(parameter_value_problem(integer, {6, 0, 0, 0}));
+    EXPECT_TRUE(parameter_value_problem(integer, {1.5, 0, 0, 0}));
+    EXPECT_FALSE(parameter_value_problem(floating, {0.25, 0, 0, 0}));
+    EXPECT_TRUE(parameter_value_problem(floating, {1.0001, 0, 0, 0}));
+    EXPECT_TRUE(parameter_value_problem(floating, {std::nan(""), 0, 0, 0}));
+    EXPECT_TRUE(parameter_value_problem(floating, {0.5, 1, 0, 0})) << "a non-zero unused component";
+    EXPECT_FALSE(parameter_value_problem(choice, {2, 0, 0, 0}));
+    EXPECT_TRUE(parameter_value_problem(choice, {3, 0, 0, 0}));
+    EXPECT_FALSE(parameter_value_problem(plane, {0, 0, 0, 0})) << "no plane";
+    EXPECT_FALSE(parameter_value_problem(plane, {0.6, 0.8, 0, -3}));
+    EXPECT_TRUE(parameter_value_problem(plane, {0, 0, 0, 1})) << "a zero normal with d != 0";
+    EXPECT_TRUE(parameter_value_problem(plane, {0, 0, 1.001, 0}));
+    EXPECT_EQ(choice_labels(choice), (std::vector<std::string>{"a", "b", "c"}));
+    ParameterInfo empty_label = choice;
+    empty_label.choices = "a\n\nc";
+    EXPECT_TRUE(parameter_info_problem(empty_label));
+    ParameterInfo miscounted = choice;
+    miscounted.max = 3;
+    EXPECT_TRUE(parameter_info_problem(miscounted));
+    ParameterInfo none{0, 0, ParameterKind::boolean, 0, 0, {}, "", "", ""};
+    EXPECT_FALSE(parameter_info_problem(none)) << "parameter_count 0: the server has none";
+    none.name = "x";
+    EXPECT_TRUE(parameter_info_problem(none));
+}
+
+TEST(ParameterRules, ParameterAndPointerValues) {
+    auto nan_value = encode(Parameter{0, {0, 0, 1, 0}}, 0);
+    patch<double>(nan_value, 4, std::nan(""));
+    EXPECT_EQ(error_of(nan_value), ErrorCode::value_out_of_range);
+    auto axis = encode(Pointer{}, 0);
+    patch<double>(axis, 8, 1.5);
+    EXPECT_EQ(error_of(axis), ErrorCode::value_out_of_range);
+    auto nan_axis = encode(Pointer{}, 0);
+    patch<double>(nan_axis, 16, std::nan(""));
+    EXPECT_EQ(error_of(nan_axis), ErrorCode::value_out_of_range);
+    auto matrix = encode(Pointer{}, 0);
+    patch<double>(matrix, 24 + 8 * 12, std::numeric_limits<double>::infinity());
+    EXPECT_EQ(error_of(matrix), ErrorCode::value_out_of_range);
 }
