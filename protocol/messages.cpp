@@ -126,13 +126,13 @@ MessageType type_of(const Message& message) {
     return std::visit([](const auto& m) { return TypeOf<std::decay_t<decltype(m)>>::value; }, message);
 }
 
-Light headlight() {
+Light point_light_at(const std::array<double, 3>& position) {
     Light l;
     l.enabled = true;
-    l.position = {0, 0, 1, 0};
-    l.ambient = {0.2f, 0.2f, 0.2f, 1};
-    l.diffuse = {0.8f, 0.8f, 0.8f, 1};
-    l.specular = {0.5f, 0.5f, 0.5f, 1};
+    l.position = {float(position[0]), float(position[1]), float(position[2]), 1.0f};
+    l.ambient = {0.1f, 0.1f, 0.1f, 1};
+    l.diffuse = {0.9f, 0.9f, 0.9f, 1};
+    l.specular = {0.3f, 0.3f, 0.3f, 1};
     return l;
 }
 

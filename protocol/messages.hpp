@@ -168,9 +168,9 @@ struct Light {
     bool operator==(const Light&) const = default;
 };
 
-// The light a server uses when a client sent none, and a client's usual choice:
-// white, from the eye, along the view direction.
-Light headlight();
+// PROTOCOL.md's default light (and CONFIG.md's `scene.lights: "head"`): a white point light
+// (ambient 0.1, diffuse 0.9, specular 0.3) at `position` in room coordinates.
+Light point_light_at(const std::array<double, 3>& position);
 
 struct Lights {
     std::vector<Light> lights;

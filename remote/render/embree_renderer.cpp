@@ -4,6 +4,7 @@
 #include <chrono>
 #include <functional>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "protocol/codec/depth_levels.hpp"
@@ -58,6 +59,15 @@ Vec3 shade(const Light& l, const Vec3& p, const Vec3& n, const Vec3& to_eye, con
     for (int i = 0; i < 3; ++i)
         out[i] = attenuation * (l.ambient[i] * kd[i] * 0.5 + l.diffuse[i] * kd[i] * diffuse + l.specular[i] * 0.4 * specular);
     return out;
+}
+
+// A light given in room coordinates, moved into the eye space that `view` maps room space to.
+Light in_eye_space(Light l, const math::Mat4& view) {
+    const math::Vec4 p = math::transform(view, {l.position[0], l.position[1], l.position[2], l.position[3]});
+    l.position = {float(p[0]), float(p[1]), float(p[2]), float(p[3])};
+    const math::Vec4 d = math::transform(view, {l.spot_direction[0], l.spot_direction[1], l.spot_direction[2], 0.0});
+    l.spot_direction = {float(d[0]), float(d[1]), float(d[2])};
+    return l;
 }
 
 }  // namespace
@@ -169,9 +179,10 @@ void EmbreeRenderer::commit_if_changed() {
     }
 }
 
-// What a view's pixels are shaded with: its rays, its eye space, its lights.
+// What a view's pixels are shaded with: its rays, its eye space, its lights (in eye space), the clip plane.
 struct ViewShading {
     const ViewRays& rays;
+    const std::array<double, 4>& clip_plane;
     const math::Mat4& model_view;
     const math::Mat4& model_view_inverse;  // its transpose takes normals to eye space
     const std::vector<Light>& lights;
@@ -224,12 +235,35 @@ bool shade_pixel(const ViewShading& v, const Ray& ray, const std::optional<Surfa
 }
 
 // The primary rays of a 4×4 block of pixels at (bx, by) into an Embree packet; pixels at or beyond
-// (x1, y1) are left out (`valid` 0).
-void fill_packet(const ViewRays& rays, int bx, int by, int x1, int y1, RTCRayHit16& packet, int (&valid)[16], Ray (&block_rays)[16]) {
+// (x1, y1) are left out (`inside` false), and so is a ray the clip plane leaves nothing of
+// (`valid` 0 while `inside`: it shows background).
+// The part of a ray's interval [t_near, t_far] on the kept side of `plane` (a·x + b·y + c·z + d <= 0);
+// t_near > t_far when nothing is left.
+void clip_interval(const std::array<double, 4>& plane, const Ray& ray, double& t_near, double& t_far) {
+    if (plane[0] == 0.0 && plane[1] == 0.0 && plane[2] == 0.0) return;
+    const double at_origin = plane[0] * ray.origin[0] + plane[1] * ray.origin[1] + plane[2] * ray.origin[2] + plane[3];
+    const double rate = plane[0] * ray.direction[0] + plane[1] * ray.direction[1] + plane[2] * ray.direction[2];
+    if (rate == 0.0) {
+        if (at_origin > 0.0) t_near = std::numeric_limits<double>::infinity();
+        return;
+    }
+    const double crossing = -at_origin / rate;
+    if (rate > 0.0) t_far = std::min(t_far, crossing);  // the ray leaves the kept side
+    else t_near = std::max(t_near, crossing);           // the ray enters it
+}
+
+void fill_packet(const ViewShading& view, int bx, int by, int x1, int y1, RTCRayHit16& packet, int (&valid)[16], bool (&inside)[16],
+                 Ray (&block_rays)[16]) {
+    const ViewRays& rays = view.rays;
     for (int i = 0; i < 16; ++i) {
         const int x = bx + i % 4, y = by + i / 4;
-        valid[i] = x < x1 && y < y1 ? -1 : 0;
-        const Ray ray = valid[i] ? rays.ray(x + 0.5, y + 0.5) : Ray{{0, 0, 0}, {0, 0, 1}, 0};
+        inside[i] = x < x1 && y < y1;
+        const Ray ray = inside[i] ? rays.ray(x + 0.5, y + 0.5) : Ray{{0, 0, 0}, {0, 0, 1}, 0};
+        double t_near = 0.0, t_far = ray.t_far;
+        clip_interval(view.clip_plane, ray, t_near, t_far);
+        const bool left = t_near <= t_far;
+        valid[i] = inside[i] && left ? -1 : 0;
+        if (!left) t_near = t_far = 0.0;
         block_rays[i] = ray;
         packet.ray.org_x[i] = float(ray.origin[0]);
         packet.ray.org_y[i] = float(ray.origin[1]);
@@ -237,8 +271,8 @@ void fill_packet(const ViewRays& rays, int bx, int by, int x1, int y1, RTCRayHit
         packet.ray.dir_x[i] = float(ray.direction[0]);
         packet.ray.dir_y[i] = float(ray.direction[1]);
         packet.ray.dir_z[i] = float(ray.direction[2]);
-        packet.ray.tnear[i] = 0.0f;
-        packet.ray.tfar[i] = std::isinf(ray.t_far) ? INFINITY : float(ray.t_far);
+        packet.ray.tnear[i] = float(t_near);
+        packet.ray.tfar[i] = std::isinf(t_far) ? INFINITY : float(t_far);
         packet.ray.mask[i] = 0xFFFFFFFFu;
         packet.ray.time[i] = 0.0f;
         packet.ray.flags[i] = 0;
@@ -272,13 +306,15 @@ std::uint64_t EmbreeRenderer::render_tile(const ViewShading& view, int x0, int y
         for (int bx = x0; bx < x1; bx += 4) {
             alignas(64) int valid[16];
             alignas(64) RTCRayHit16 packet;
+            bool inside[16];
             Ray block_rays[16];
-            fill_packet(view.rays, bx, by, x1, y1, packet, valid, block_rays);
+            fill_packet(view, bx, by, x1, y1, packet, valid, inside, block_rays);
             rtcIntersect16(valid, top_, &context, &packet);
             for (int i = 0; i < 16; ++i) {
-                if (!valid[i]) continue;
+                if (!inside[i]) continue;
                 const int x = bx + i % 4, y = by + i / 4;
-                hits += shade_pixel(view, block_rays[i], hit_of(packet, i), mesh_colors_, color.at(x, y), depth.at(x, y));
+                const auto hit = valid[i] ? hit_of(packet, i) : std::nullopt;
+                hits += shade_pixel(view, block_rays[i], hit, mesh_colors_, color.at(x, y), depth.at(x, y));
             }
         }
     return hits;
@@ -290,14 +326,18 @@ RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::ve
     commit_if_changed();
     const auto rays = ViewRays::create(view);
     if (!rays) throw std::invalid_argument("view " + std::to_string(view.view_id) + " has a singular projection*view*model");
+    // PROTOCOL.md LIGHTS: given in room coordinates, shaded in this view's eye space, so every
+    // view of a request (every wall, every cube face) sees the same light in the same place.
     std::vector<Light> lights;
+    const auto& head = view.head;
+    if (requested_lights.empty()) lights.push_back(protocol::point_light_at({head[12] / head[15], head[13] / head[15], head[14] / head[15]}));
     for (const Light& l : requested_lights)
         if (l.enabled) lights.push_back(l);
-    if (requested_lights.empty()) lights.push_back(protocol::headlight());
+    for (Light& l : lights) l = in_eye_space(l, view.view);
     // Normals go to eye space with the inverse transpose of the model-view matrix.
     const auto mv_inverse = math::inverse(rays->model_view());
     if (!mv_inverse) throw std::invalid_argument("view " + std::to_string(view.view_id) + " has a singular model-view matrix");
-    const ViewShading shading{*rays, rays->model_view(), *mv_inverse, lights, protocol::codec::far_depth(view.depth_convention),
+    const ViewShading shading{*rays, clip_plane_, rays->model_view(), *mv_inverse, lights, protocol::codec::far_depth(view.depth_convention),
                               protocol::codec::to_rgba8(background)};
     constexpr int tile = 64;
     const int tiles_x = (view.width + tile - 1) / tile, tiles_y = (view.height + tile - 1) / tile;

@@ -1,8 +1,9 @@
 #pragma once
 // The reference renderer: primary-ray ray casting of triangle meshes with
 // Embree, like the seeds' DisCOVERay. Tiles of 64×64 pixels are spread over a
-// thread pool; Phong shading from the LIGHTS message (a headlight by
-// default); window depth exactly as the view's projection, convention and
+// thread pool; Phong shading from the LIGHTS message, in room coordinates
+// (by default a point light at the request's head); an optional clipping
+// plane trims every ray's interval; window depth exactly as the view's projection, convention and
 // depth range give it in OpenGL; background pixels get the far value exactly.
 
 #include <embree3/rtcore.h>
@@ -42,10 +43,15 @@ public:
     void set_part_transform(std::size_t part, const math::Mat4& transform);
     // False when no mesh has this name.
     bool set_visible(const std::string& mesh_name, bool visible);
+    // PROTOCOL.md's `clip_plane` in model coordinates: surfaces where a·x + b·y + c·z + d > 0 are
+    // removed; (0, 0, 0, 0) removes nothing. Each ray's interval is trimmed to the kept side, so no
+    // sliver of a removed surface is left and what lies behind it shows.
+    void set_clip_plane(const std::array<double, 4>& plane) { clip_plane_ = plane; }
     const std::vector<TriangleMesh>& meshes() const { return meshes_; }
     Bounds3 bounds() const { return bounds_; }
 
-    // Renders one view into color and depth (view.width × view.height).
+    // Renders one view into color and depth (view.width × view.height). `lights` are in room
+    // coordinates (the space view.view maps to eye space); none: PROTOCOL.md's default light.
     // Throws std::invalid_argument when the view's matrices cannot be inverted.
     RenderStats render(const protocol::ViewSpec& view, const std::vector<protocol::Light>& lights,
                        const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth);
@@ -77,6 +83,7 @@ private:
     std::vector<RTCGeometry> geometries_;  // by mesh index
     std::vector<std::size_t> layer_of_;    // by mesh index
     bool top_dirty_ = true;
+    std::array<double, 4> clip_plane_{};
 };
 
 }  // namespace hrr::remote

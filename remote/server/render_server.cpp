@@ -147,6 +147,9 @@ void RenderServer::admit(Session& s) {
         return;
     }
     spdlog::info("serving {} ({})", s.peer_address(), s.peer_hello() ? s.peer_hello()->software : "");
+    // PROTOCOL.md: the parameters right after HELLO, before any frame; a count 0 says "none".
+    if (scene.parameters.empty()) s.send(ParameterInfo{});
+    for (const ParameterInfo& info : scene.parameters) s.send(info);
     s.send(AnimationInfo{scene.timestep_count, requests_.timestep()});
     for (const auto& [name, visible] : scene.variants) s.send(VariantInfo{name, visible});
 }
@@ -218,6 +221,9 @@ void RenderServer::handle(Session& s, Message&& message) {
         }
         requests_.set_variant(variant->name, variant->visible);
         s.send(VariantInfo{variant->name, variant->visible});
+    } else if (auto* parameter = std::get_if<Parameter>(&message)) {
+        // The session has already held it against what admit() announced (ERROR 6 otherwise).
+        requests_.set_parameter(*parameter);
     } else if (std::holds_alternative<BoundsRequest>(message)) {
         const SceneInfo scene = scene_snapshot();
         s.send(Bounds{scene.center, scene.radius, scene.modification_count});
@@ -262,11 +268,18 @@ std::optional<RenderServer::RenderedFrame> RenderServer::render(RenderJob&& job)
     RenderedFrame frame;
     frame.generation = job.generation;
     try {
-        if (!job.variant_changes.empty()) {
+        if (!job.variant_changes.empty() || !job.parameter_changes.empty()) {
             for (const auto& [name, visible] : job.variant_changes) renderer_.set_variant_visible(name, visible);
+            for (const Parameter& p : job.parameter_changes) renderer_.set_parameter(p.parameter_id, p.value);
             SceneInfo refreshed = renderer_.scene_info();
-            std::lock_guard lock(mutex_);
-            scene_ = std::move(refreshed);
+            {
+                std::lock_guard lock(mutex_);
+                scene_ = refreshed;
+            }
+            // The confirmation goes out before this frame's FRAME_BEGIN, which the encode thread sends later.
+            if (auto client = client_of(job.generation))
+                for (const Parameter& p : job.parameter_changes)
+                    if (p.parameter_id < refreshed.parameters.size()) client->send(refreshed.parameters[p.parameter_id]);
         }
         std::uint32_t timestep_count = 1;
         {

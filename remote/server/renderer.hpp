@@ -1,7 +1,7 @@
 #pragma once
 // What any renderer implements to act as an HRR/1 server: "render these views
-// (matrices, size, depth convention) at this timestep with these lights and
-// variants into RGBA + window depth". The server library does everything else.
+// (matrices, size, depth convention) at this timestep with these lights,
+// variants and parameters into RGBA + window depth". The server library does everything else.
 //
 // Threading contract: RenderServer calls every method from one thread, its
 // render thread (scene_info() also once in its constructor, before that
@@ -26,6 +26,9 @@ struct SceneInfo {
     std::uint32_t modification_count = 0;
     std::uint32_t timestep_count = 1;
     std::vector<std::pair<std::string, bool>> variants;  // name, visible
+    // What the server announces (PARAMETER_INFO, parameter_count and ids filled in),
+    // each with its current value.
+    std::vector<protocol::ParameterInfo> parameters;
 };
 
 class Renderer {
@@ -38,6 +41,9 @@ public:
                         const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) = 0;
     // Applied between frames, never during one. False: no such variant.
     virtual bool set_variant_visible(const std::string& name, bool visible) = 0;
+    // Applied between frames, never during one; `value` has already passed parameter_rules
+    // against scene_info()'s announcement of that id. A changed value advances modification_count.
+    virtual void set_parameter(std::uint16_t parameter_id, const protocol::ParameterValue& value) = 0;
     virtual SceneInfo scene_info() const = 0;
     // Time the last render() spent compositing (sort-last over ranks), for FRAME_END.
     virtual double last_composite_ms() const { return 0.0; }

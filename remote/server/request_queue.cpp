@@ -20,6 +20,7 @@ void RequestQueue::reset() {
     lights_.clear();
     timestep_ = 0;
     variant_changes_.clear();
+    parameter_changes_.clear();
 }
 
 void RequestQueue::set_settings(const protocol::CodecSettings& settings) {
@@ -48,6 +49,17 @@ void RequestQueue::set_variant(std::string name, bool visible) {
     variant_changes_.emplace_back(std::move(name), visible);
 }
 
+void RequestQueue::set_parameter(const protocol::Parameter& parameter) {
+    std::lock_guard lock(mutex_);
+    // As for variants: the last value per id, so at most as many entries as announced ids.
+    for (auto& p : parameter_changes_)
+        if (p.parameter_id == parameter.parameter_id) {
+            p = parameter;
+            return;
+        }
+    parameter_changes_.push_back(parameter);
+}
+
 bool RequestQueue::requeue(protocol::ViewRequest request, std::uint64_t generation) {
     {
         std::lock_guard lock(mutex_);
@@ -72,6 +84,8 @@ std::optional<RenderJob> RequestQueue::next() {
     job.timestep = job.request.timestep >= 0 ? job.request.timestep : timestep_;
     job.variant_changes = std::move(variant_changes_);
     variant_changes_.clear();
+    job.parameter_changes = std::move(parameter_changes_);
+    parameter_changes_.clear();
     return job;
 }
 

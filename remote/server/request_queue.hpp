@@ -24,6 +24,7 @@ struct RenderJob {
     std::vector<protocol::Light> lights;
     std::int32_t timestep = 0;  // resolved: the request's, or the current one for −1
     std::vector<std::pair<std::string, bool>> variant_changes;  // to apply before rendering
+    std::vector<protocol::Parameter> parameter_changes;          // likewise, each id once
 };
 
 class RequestQueue {
@@ -35,6 +36,8 @@ public:
     void set_lights(std::vector<protocol::Light> lights);
     void set_timestep(std::int32_t timestep);
     void set_variant(std::string name, bool visible);
+    // A PARAMETER the session has judged against the announcement.
+    void set_parameter(const protocol::Parameter& parameter);
     // A request whose frame was dropped (the link had no room): pending again
     // unless a newer one already is. True when it was put back.
     bool requeue(protocol::ViewRequest request, std::uint64_t generation);
@@ -55,6 +58,7 @@ private:
     std::vector<protocol::Light> lights_;
     std::int32_t timestep_ = 0;
     std::vector<std::pair<std::string, bool>> variant_changes_;
+    std::vector<protocol::Parameter> parameter_changes_;
     std::uint64_t spoiled_ = 0;
     bool closed_ = false;
 };

@@ -19,7 +19,10 @@ std::vector<std::vector<std::size_t>> meshes_of(const std::vector<TurningPart>& 
 
 SceneRenderer::SceneRenderer(std::vector<TriangleMesh> meshes, std::vector<TurningPart> parts, std::uint32_t timestep_count,
                              ThreadPool& pool)
-    : renderer_(std::move(meshes), pool, meshes_of(parts)), parts_(std::move(parts)), timestep_count_(std::max(1u, timestep_count)) {
+    : renderer_(std::move(meshes), pool, meshes_of(parts)),
+      parts_(std::move(parts)),
+      timestep_count_(std::max(1u, timestep_count)),
+      parameters_(scene_parameters()) {
     for (const auto& m : renderer_.meshes())
         if (std::none_of(variants_.begin(), variants_.end(), [&](const auto& v) { return v.first == m.name; }))
             variants_.emplace_back(m.name, true);
@@ -50,8 +53,28 @@ bool SceneRenderer::set_variant_visible(const std::string& name, bool visible) {
     return true;
 }
 
+void SceneRenderer::set_parameter(std::uint16_t parameter_id, const protocol::ParameterValue& value) {
+    if (parameter_id >= parameters_.size()) throw std::out_of_range("no parameter " + std::to_string(parameter_id));
+    protocol::ParameterInfo& info = parameters_[parameter_id];
+    if (info.value == value) return;
+    info.value = value;
+    ++modification_count_;
+    if (info.name == "clip_plane") renderer_.set_clip_plane(value);
+}
+
+std::vector<protocol::ParameterInfo> scene_parameters() {
+    protocol::ParameterInfo clip;
+    clip.parameter_id = 0;
+    clip.parameter_count = 1;
+    clip.kind = protocol::ParameterKind::plane;
+    clip.name = "clip_plane";
+    clip.label = "Clipping plane";
+    return {clip};
+}
+
 SceneInfo SceneRenderer::scene_info() const {
     SceneInfo info = base_;
+    info.parameters = parameters_;
     info.timestep_count = timestep_count_;
     info.variants = variants_;
     info.modification_count = modification_count_;

@@ -1,6 +1,7 @@
 #pragma once
 // Renderer (remote/server/renderer.hpp) over the Embree ray caster: meshes as
-// variants, and parts that turn about an axis as the timestep advances.
+// variants, parts that turn about an axis as the timestep advances, and the
+// parameters it offers (scene_parameters()).
 
 #include <memory>
 #include <vector>
@@ -25,6 +26,7 @@ public:
     void render(const protocol::ViewSpec& view, std::int32_t timestep, const std::vector<protocol::Light>& lights,
                 const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) override;
     bool set_variant_visible(const std::string& name, bool visible) override;
+    void set_parameter(std::uint16_t parameter_id, const protocol::ParameterValue& value) override;
     SceneInfo scene_info() const override;
 
 private:
@@ -34,8 +36,12 @@ private:
     std::int32_t placed_timestep_ = -1;
     std::vector<std::pair<std::string, bool>> variants_;
     std::uint32_t modification_count_ = 0;
+    std::vector<protocol::ParameterInfo> parameters_;
     SceneInfo base_;
 };
+
+// What every scene of the reference server offers: `clip_plane` (id 0, kind plane, no plane at first).
+std::vector<protocol::ParameterInfo> scene_parameters();
 
 // A scene before it is handed to a renderer: its meshes, the parts that turn, its timesteps.
 struct SceneSource {

@@ -39,6 +39,7 @@ SceneInfo scene_info_of(const SceneSource& scene) {
     for (const auto& m : scene.meshes)
         if (std::none_of(info.variants.begin(), info.variants.end(), [&](const auto& v) { return v.first == m.name; }))
             info.variants.emplace_back(m.name, true);
+    info.parameters = scene_parameters();
     return info;
 }
 
@@ -102,6 +103,16 @@ bool SortLastRenderer::set_variant_visible(const std::string& name, bool visible
     return true;
 }
 
+void SortLastRenderer::set_parameter(std::uint16_t parameter_id, const protocol::ParameterValue& value) {
+    if (parameter_id >= whole_.parameters.size()) throw std::out_of_range("no parameter " + std::to_string(parameter_id));
+    auto& info = whole_.parameters[parameter_id];
+    if (info.value == value) return;
+    info.value = value;
+    ++whole_.modification_count;
+    local_->set_parameter(parameter_id, value);
+    pending_parameters_.push_back(Parameter{parameter_id, value});
+}
+
 SceneInfo SortLastRenderer::scene_info() const { return whole_; }
 
 void SortLastRenderer::render(const ViewSpec& view, std::int32_t timestep, const std::vector<Light>& lights,
@@ -111,6 +122,8 @@ void SortLastRenderer::render(const ViewSpec& view, std::int32_t timestep, const
     std::uint32_t sequence = 0;
     for (const auto& [name, visible] : pending_variants_) append(job, Variant{name, visible}, sequence);
     pending_variants_.clear();
+    for (const Parameter& p : pending_parameters_) append(job, p, sequence);
+    pending_parameters_.clear();
     append(job, Lights{lights}, sequence);
     append(job, ViewRequest{0, 0, timestep, {view}}, sequence);
     broadcast(comm_, job);
@@ -156,6 +169,7 @@ std::optional<ViewRequest> read_job(const std::vector<std::uint8_t>& job, Render
         if (!message) continue;
         if (std::holds_alternative<Bye>(*message)) return std::nullopt;
         if (auto* v = std::get_if<Variant>(message)) local.set_variant_visible(v->name, v->visible);
+        if (auto* p = std::get_if<Parameter>(message)) local.set_parameter(p->parameter_id, p->value);
         if (auto* l = std::get_if<Lights>(message)) lights = l->lights;
         if (auto* r = std::get_if<ViewRequest>(message)) request = *r;
     }

@@ -6,7 +6,7 @@
 //
 // Only the render thread of rank 0 and the main thread of the other ranks call
 // MPI, one at a time (MPI_THREAD_SERIALIZED suffices). What travels per frame
-// is HRR/1's own encoding of the views, lights and variant switches.
+// is HRR/1's own encoding of the views, lights, variant switches and parameters.
 
 #include <mpi.h>
 
@@ -31,6 +31,7 @@ public:
     void render(const protocol::ViewSpec& view, std::int32_t timestep, const std::vector<protocol::Light>& lights,
                 const std::array<float, 4>& background, ImageView<Rgba8> color, ImageView<float> depth) override;
     bool set_variant_visible(const std::string& name, bool visible) override;
+    void set_parameter(std::uint16_t parameter_id, const protocol::ParameterValue& value) override;
     SceneInfo scene_info() const override;
     double last_composite_ms() const override { return composite_ms_; }
 
@@ -40,6 +41,7 @@ private:
     std::unique_ptr<SceneRenderer> local_;
     SceneInfo whole_;
     std::vector<std::pair<std::string, bool>> pending_variants_;
+    std::vector<protocol::Parameter> pending_parameters_;
     double composite_ms_ = 0;
 };
 

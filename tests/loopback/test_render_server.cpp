@@ -270,3 +270,116 @@ TEST_F(ServerFixture, FrameBeginSaysTheTimestepActuallyRendered) {
     ASSERT_TRUE(client.wait_frames(1));
     EXPECT_EQ(client.frames()[0].begin.timestep, 1) << "asked for 7 of 2: rendered, and announced, the last";
 }
+
+namespace {
+// The point in view coordinates that pixel (x, y) of a standard, [-1, 1] view shows at window depth d.
+math::Vec4 unproject(const ViewSpec& v, int x, int y, float d) {
+    const auto inverse = math::inverse(v.projection);
+    const double nx = 2.0 * (x + 0.5) / v.width - 1.0, ny = 1.0 - 2.0 * (y + 0.5) / v.height;
+    const math::Vec4 p = math::transform(*inverse, {nx, ny, 2.0 * d - 1.0, 1.0});
+    return {p[0] / p[3], p[1] / p[3], p[2] / p[3], 1.0};
+}
+}  // namespace
+
+TEST_F(ServerFixture, ParametersComeRightAfterHelloAndEachChangeIsConfirmed) {
+    const ViewSpec v = centred_view(0, 32, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    TestClient client(io, port(), {ViewRequest{1, 0, -1, {v}}});
+    const auto announced = client.wait_for<ParameterInfo>();
+    ASSERT_TRUE(announced);
+    EXPECT_EQ(announced->name, "clip_plane");
+    EXPECT_EQ(announced->kind, ParameterKind::plane);
+    EXPECT_EQ(announced->value, (ParameterValue{0, 0, 0, 0})) << "no plane at first";
+    ASSERT_TRUE(client.wait_frames(1));
+    client.send(Parameter{announced->parameter_id, {0, 0, 1, 6}});
+    client.send(ViewRequest{2, 0, -1, {v}});
+    ASSERT_TRUE(client.wait_frames(2));
+    const auto confirmed = client.wait_for<ParameterInfo>([](const ParameterInfo& p) { return p.value[3] == 6; });
+    ASSERT_TRUE(confirmed) << "a changed value is announced again";
+    const auto frames = client.frames();
+    EXPECT_GT(frames[1].begin.modification_count, frames[0].begin.modification_count);
+    // Everything nearer than z = -6 is cut: the centre shows the far quad.
+    EXPECT_NEAR(frames[1].images.at(0).second.at(16, 16), test::gl_window_depth(8, 0.1, 100), 1e-6);
+}
+
+TEST_F(ServerFixture, TheClipPlaneLeavesNoSurfaceOnTheCutSide) {
+    // Cuts the tilted part (z from -4.43 to -3.57) across, and the near quad (at z = -4) away.
+    const ParameterValue plane{0, 0, 1, 4.1};
+    ViewSpec v = centred_view(0, 128, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    v.projection = math::perspective(20, 1, 0.1, 100);
+    TestClient client(io, port(), {});
+    ASSERT_TRUE(client.wait_for<ParameterInfo>()) << "a PARAMETER may only name an announced id";
+    client.send(Parameter{0, plane});
+    client.send(ViewRequest{1, 0, -1, {v}});
+    ASSERT_TRUE(client.wait_frames(1));
+    const Frame frame = client.frames().front();
+    const auto& depth = frame.images.at(0).second;
+    std::size_t tilted_kept = 0, far_shown = 0;
+    for (int y = 0; y < 128; ++y)
+        for (int x = 0; x < 128; ++x) {
+            const float d = depth.at(x, y);
+            if (d == 1.0f) continue;
+            const math::Vec4 p = unproject(v, x, y, d);
+            const double side = plane[0] * p[0] + plane[1] * p[1] + plane[2] * p[2] + plane[3];
+            ASSERT_LE(side, 1e-4) << "a surface at (" << p[0] << ", " << p[1] << ", " << p[2] << ") is on the cut side, pixel " << x
+                                  << "," << y;
+            if (p[2] > -4.5 && p[2] < -4.1) ++tilted_kept;
+            if (p[2] < -7.9) ++far_shown;
+        }
+    EXPECT_GT(tilted_kept, 50u) << "the part of the tilted quad behind the plane stays";
+    EXPECT_GT(far_shown, 1000u) << "what the cut removed uncovers the far quad";
+}
+
+TEST_F(ServerFixture, AParameterTheServerNeverAnnouncedGetsError6) {
+    // Written by hand: our own session refuses to send a PARAMETER for an id that was not announced.
+    asio::ip::tcp::socket raw(io);
+    raw.connect({asio::ip::make_address("127.0.0.1"), port()});
+    std::vector<std::uint8_t> bytes;
+    encode_message(Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "raw"}, 0, bytes);
+    encode_message(Parameter{7, {1, 0, 0, 0}}, 1, bytes);
+    asio::write(raw, asio::buffer(bytes));
+    StreamDecoder decoder;
+    std::optional<Error> error;
+    std::vector<std::uint8_t> buffer(65536);
+    boost::system::error_code ec;
+    while (!error) {
+        const std::size_t got = raw.read_some(asio::buffer(buffer), ec);
+        if (ec) break;
+        std::span<const std::uint8_t> in(buffer.data(), got);
+        while (!in.empty()) {
+            auto step = decoder.decode(in);
+            if (auto* bad = std::get_if<ProtocolError>(&step)) FAIL() << "the server's bytes do not decode: " << bad->text;
+            if (auto* m = std::get_if<Message>(&step))
+                if (auto* e = std::get_if<Error>(m)) error = *e;
+        }
+    }
+    ASSERT_TRUE(error);
+    EXPECT_EQ(error->code, ErrorCode::value_out_of_range);
+    EXPECT_NE(error->text.find("did not announce"), std::string::npos) << error->text;
+}
+
+TEST_F(ServerFixture, LightsAreInRoomCoordinatesTheSameForEveryView) {
+    Light along_z;
+    along_z.enabled = true;
+    along_z.position = {0, 0, 1, 0};
+    along_z.diffuse = {1, 1, 1, 1};
+    Light point = along_z;  // a point light beside the quad, in the room
+    point.position = {2, 0, -2, 1};
+    const ViewSpec straight = centred_view(0, 32, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 100);
+    ViewSpec aside = straight;  // a second eye, a metre to the right, looking at the same point
+    aside.view_id = 1;
+    aside.view = math::look_at({1, 0, 0}, {0, 0, -4}, {0, 1, 0});
+    TestClient client(io, port(), {Variant{"tilted", false}, Variant{"far", false}, Lights{{along_z}}, ViewRequest{1, 0, 0, {straight}}});
+    ASSERT_TRUE(client.wait_frames(1));
+    client.send(Lights{{point}});
+    client.send(ViewRequest{2, 0, 0, {straight, aside}});
+    ASSERT_TRUE(client.wait_frames(2));
+    const auto frames = client.frames();
+    const Rgba8 full = frames[0].images.at(0).first.at(16, 16);  // n · l = 1
+    const Rgba8 a = frames[1].images.at(0).first.at(16, 16);
+    const Rgba8 b = frames[1].images.at(1).first.at(16, 16);
+    // The quad's centre (0, 0, -4) sees the light at (2, 0, -2) under 45° from either eye: n · l = cos 45°.
+    ASSERT_GT(full.g, 100);
+    EXPECT_NEAR(double(a.g) / full.g, std::sqrt(0.5), 0.02);
+    EXPECT_NEAR(double(b.g) / full.g, std::sqrt(0.5), 0.02) << "a light fixed to each view's eye would light this view otherwise";
+    EXPECT_LE(std::abs(int(a.r) - int(b.r)) + std::abs(int(a.g) - int(b.g)) + std::abs(int(a.b) - int(b.b)), 3);
+}

@@ -104,6 +104,7 @@ public:
         throw std::runtime_error("out of device memory");
     }
     bool set_variant_visible(const std::string&, bool) override { return true; }
+    void set_parameter(std::uint16_t, const protocol::ParameterValue&) override {}
     SceneInfo scene_info() const override { return {}; }
 };
 }  // namespace

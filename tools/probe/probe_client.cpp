@@ -33,7 +33,7 @@ void ProbeClient::on_message(Session& s, Message&& m) {
             settings.depth_codec = Codec::f32;
         }
         s.send(settings);
-        s.send(Lights{{headlight()}});
+        s.send(Lights{});  // count 0: the server's default, a light at the head
         s.send(Animation{0});
         s.send(BoundsRequest{});  // the orbit starts once the bounds are known
     } else if (auto* b = std::get_if<Bounds>(&m)) {
@@ -47,6 +47,9 @@ void ProbeClient::on_message(Session& s, Message&& m) {
         // A scene may have dozens of parts: name the first few, count the rest.
         if (++variants_seen_ <= 3) std::printf("variant '%s' %s\n", v->name.c_str(), v->visible ? "visible" : "hidden");
         else if (variants_seen_ == 4) std::printf("(further variants are counted, not listed)\n");
+    } else if (auto* p = std::get_if<ParameterInfo>(&m)) {
+        if (p->parameter_count > 0 && p->parameter_id < 8)
+            std::printf("parameter '%s' (%s) of %u\n", p->name.c_str(), to_string(p->kind), unsigned(p->parameter_count));
     } else if (auto* fb = std::get_if<FrameBegin>(&m)) {
         frame_ = *fb;
         tiles_.clear();
