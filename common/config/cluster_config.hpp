@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ enum class Reprojection { asis, points, adaptive, mesh, mesh_holes };
 enum class Backend { offscreen, gl };
 enum class TileHandling { forward, decode };
 enum class Eye { mono, left, right, stereo };
+enum class NavigationMode { fly, walk, none };
 
 struct TlsConfig {
     std::string ca_file;  // resolved against the config file's directory
@@ -82,11 +84,31 @@ struct ViewsConfig {
     bool operator==(const ViewsConfig&) const = default;
 };
 
+// A value for one of the remote's parameters (scene.parameters), as the operator wrote it: its
+// JSON shape is judged against the kind the server announces (PROTOCOL.md PARAMETER_INFO).
+struct ParameterSetting {
+    enum class Shape { boolean, number, plane };
+    Shape shape = Shape::number;
+    std::array<double, 4> value{};
+    bool operator==(const ParameterSetting&) const = default;
+};
+
+// One light of scene.lights, in room metres (w = 0: xyz points towards a directional light).
+struct LightConfig {
+    std::array<double, 4> position{0, 0, 1, 0};
+    Vec3 ambient{0.1, 0.1, 0.1};
+    Vec3 diffuse{0.9, 0.9, 0.9};
+    Vec3 specular{0.3, 0.3, 0.3};
+    bool operator==(const LightConfig&) const = default;
+};
+
 struct SceneConfig {
     math::Mat4 to_room = math::identity();
     int timestep = -1;
     std::vector<std::string> hide;
     double play_fps = 0;
+    std::map<std::string, ParameterSetting> parameters;  // by the parameter's name
+    std::optional<std::vector<LightConfig>> lights;      // nullopt: "head", a point light at the eyes' midpoint
 };
 
 struct TrackingConfig {
@@ -105,6 +127,28 @@ struct TrackingConfig {
     std::optional<int> hand_body;
     math::Mat4 tracker_to_room = math::identity();
     int timeout_ms = 500;
+    std::vector<std::string> allowed_sources;  // IP addresses; empty: any
+};
+
+// One step of interaction.script: the wand held still at a place, with these axes and buttons, for a while.
+struct WandScriptStep {
+    double for_s = 1;
+    std::array<double, 2> axes{0, 0};
+    std::uint32_t buttons = 0;          // bit k: button k
+    Vec3 position{0.2, 1.3, -0.3};      // the pointer's tip in the room
+    double yaw_deg = 0;                 // pointing along -z turned counter-clockwise about +y
+    double pitch_deg = 0;               // then up (positive) or down
+};
+
+struct InteractionConfig {
+    int wand_body = 0;
+    math::Mat4 wand_to_pointer = math::identity();
+    std::vector<WandScriptStep> script;  // empty: the wand comes from tracking (dtrack 6df2, json "wand")
+    bool script_repeat = true;
+    NavigationMode navigation = NavigationMode::fly;
+    double speed_mps = 1.0;
+    double turn_dps = 45;
+    int grab_button = 1, reset_button = 2, menu_button = 3, cut_button = 4;
 };
 
 struct DisplayConfig {
@@ -164,6 +208,7 @@ struct ClusterConfig {
     ViewsConfig views;
     SceneConfig scene;
     TrackingConfig tracking;
+    InteractionConfig interaction;
     DisplayConfig display;
     std::vector<LocalContent> local_content;
     GatewayConfig gateway;

@@ -49,6 +49,7 @@ const Names<Reprojection> reprojection_names{{"asis", Reprojection::asis},
                                              {"mesh-holes", Reprojection::mesh_holes}};
 const Names<Backend> backend_names{{"offscreen", Backend::offscreen}, {"gl", Backend::gl}};
 const Names<TileHandling> tiles_names{{"forward", TileHandling::forward}, {"decode", TileHandling::decode}};
+const Names<NavigationMode> navigation_names{{"fly", NavigationMode::fly}, {"walk", NavigationMode::walk}, {"none", NavigationMode::none}};
 const Names<Eye> eye_names{{"mono", Eye::mono}, {"left", Eye::left}, {"right", Eye::right}, {"stereo", Eye::stereo}};
 
 template <class E>
@@ -249,6 +250,77 @@ void read_views(ObjectReader& r, ViewsConfig& v) {
     r.choice("depth_range", v.depth_range, range_names);
 }
 
+// PROTOCOL.md's parameter names; the server's announcement judges the rest.
+bool is_parameter_name(const std::string& name) {
+    return !name.empty() && name.size() <= 64 &&
+           std::all_of(name.begin(), name.end(), [](unsigned char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
+}
+
+void read_parameters(ObjectReader& r, std::map<std::string, ParameterSetting>& out) {
+    const json* v = r.raw("parameters");
+    if (!v) return;
+    if (!v->is_object()) return r.error("parameters", "expected an object {name: value}");
+    ObjectReader named = r.object("parameters");
+    std::map<std::string, ParameterSetting> parameters;
+    for (const auto& [name, value_json] : v->items()) {
+        const json& value = *named.raw(name.c_str());
+        const char* where = name.c_str();
+        ParameterSetting setting;
+        if (!is_parameter_name(name)) {
+            named.error(where, "a parameter's name is [a-z0-9_]+, at most 64 bytes");
+            continue;
+        }
+        if (value.is_boolean()) {
+            setting.shape = ParameterSetting::Shape::boolean;
+            setting.value[0] = value.get<bool>() ? 1 : 0;
+        } else if (value.is_number() && finite_number(value, setting.value[0])) {
+            setting.shape = ParameterSetting::Shape::number;
+        } else if (value.is_array() && numbers(value, 4, setting.value.data())) {
+            setting.shape = ParameterSetting::Shape::plane;
+        } else {
+            named.error(where, "expected true/false, a finite number, or a plane [a, b, c, d]");
+            continue;
+        }
+        parameters[name] = setting;
+    }
+    out = std::move(parameters);
+}
+
+void rgb(ObjectReader& r, const char* key, Vec3& out) {
+    const json* v = r.raw(key);
+    if (!v) return;
+    Vec3 c{};
+    if (!numbers(*v, 3, c.data()) || std::any_of(c.begin(), c.end(), [](double x) { return x < 0 || x > 100; }))
+        return r.error(key, "expected [r, g, b], numbers in [0, 100]");
+    out = c;
+}
+
+void read_lights(ObjectReader& r, std::optional<std::vector<LightConfig>>& out) {
+    const json* v = r.raw("lights");
+    if (!v) return;
+    if (v->is_string() && *v == "head") {
+        out.reset();
+        return;
+    }
+    if (!v->is_array() || v->empty() || v->size() > 8) return r.error("lights", "expected \"head\" or a list of 1 to 8 lights");
+    std::vector<LightConfig> lights;
+    r.objects("lights", [&](ObjectReader& l, std::size_t) {
+        LightConfig light;
+        l.require("position");
+        if (const json* p = l.raw("position")) {
+            if (!numbers(*p, 4, light.position.data()))
+                l.error("position", "expected [x, y, z, w] (w = 0: a direction towards the light)");
+            else if (light.position[3] == 0 && light.position[0] == 0 && light.position[1] == 0 && light.position[2] == 0)
+                l.error("position", "a directional light needs a direction");
+        }
+        rgb(l, "ambient", light.ambient);
+        rgb(l, "diffuse", light.diffuse);
+        rgb(l, "specular", light.specular);
+        lights.push_back(light);
+    });
+    out = std::move(lights);
+}
+
 void read_scene(ObjectReader& r, SceneConfig& s) {
     regular_matrix(r, "to_room", s.to_room);
     r.integer("timestep", s.timestep, -1, 2147483647);
@@ -260,6 +332,8 @@ void read_scene(ObjectReader& r, SceneConfig& s) {
         else s.hide = v->get<std::vector<std::string>>();
     }
     r.number("play_fps", s.play_fps, 0, 1000);
+    read_parameters(r, s.parameters);
+    read_lights(r, s.lights);
 }
 
 void read_tracking(ObjectReader& r, TrackingConfig& t) {
@@ -288,6 +362,63 @@ void read_tracking(ObjectReader& r, TrackingConfig& t) {
     if (given && !is_rigid(t.tracker_to_room))
         r.error("tracker_to_room", "not rigid: expected a rotation (orthonormal, det +1) and a translation");
     r.integer("timeout_ms", t.timeout_ms, 1, 3600000);
+    if (const json* v = r.raw("allowed_sources")) {
+        bool ok = v->is_array();
+        if (ok)
+            for (const auto& e : *v) ok = ok && e.is_string() && is_ip_literal(e.get<std::string>());
+        if (!ok) r.error("allowed_sources", "expected an array of IP addresses (the tracking computers')");
+        else t.allowed_sources = v->get<std::vector<std::string>>();
+    }
+}
+
+void read_wand_script(ObjectReader& r, InteractionConfig& i) {
+    const json* v = r.raw("script");
+    if (!v || v->is_null()) return;
+    ObjectReader script = r.object("script");
+    script.boolean("repeat", i.script_repeat);
+    script.require("steps");
+    if (const json* steps = script.raw("steps"); steps && (!steps->is_array() || steps->empty() || steps->size() > 256))
+        script.error("steps", "expected a list of 1 to 256 steps");
+    script.objects("steps", [&](ObjectReader& s, std::size_t) {
+        WandScriptStep step;
+        s.number("for_s", step.for_s, 0, 3600, true);
+        if (const json* axes = s.raw("axes")) {
+            if (!numbers(*axes, 2, step.axes.data()) || std::abs(step.axes[0]) > 1 || std::abs(step.axes[1]) > 1)
+                s.error("axes", "expected [x, y], each in [-1, 1]");
+        }
+        if (const json* buttons = s.raw("buttons")) {
+            bool ok = buttons->is_array();
+            if (ok)
+                for (const auto& b : *buttons) ok = ok && b.is_number_integer() && b.get<int>() >= 0 && b.get<int>() <= 31;
+            if (!ok) s.error("buttons", "expected a list of button numbers 0..31 held during the step");
+            else
+                for (const auto& b : *buttons) step.buttons |= 1u << b.get<int>();
+        }
+        s.vec3("position", step.position);
+        s.number("yaw_deg", step.yaw_deg, -360, 360);
+        s.number("pitch_deg", step.pitch_deg, -90, 90);
+        i.script.push_back(step);
+    });
+}
+
+void read_interaction(ObjectReader& r, InteractionConfig& i) {
+    r.integer("wand_body", i.wand_body, 0, 1000000);
+    const bool given = r.has("wand_to_pointer");
+    r.matrix("wand_to_pointer", i.wand_to_pointer);
+    if (given && !is_rigid(i.wand_to_pointer)) r.error("wand_to_pointer", "not rigid: expected a rotation and a translation");
+    read_wand_script(r, i);
+    r.choice("navigation", i.navigation, navigation_names);
+    r.number("speed_mps", i.speed_mps, 0, 100, true);
+    r.number("turn_dps", i.turn_dps, 0, 360, true);
+    if (r.has("buttons")) {
+        ObjectReader b = r.object("buttons");
+        b.integer("grab", i.grab_button, 1, 31);
+        b.integer("reset", i.reset_button, 1, 31);
+        b.integer("menu", i.menu_button, 1, 31);
+        b.integer("cut", i.cut_button, 1, 31);
+        const std::set<int> distinct{i.grab_button, i.reset_button, i.menu_button, i.cut_button};
+        if (distinct.size() != 4) r.error("buttons", "grab, reset, menu and cut need four distinct buttons");
+    }
 }
 
 void read_display(ObjectReader& r, DisplayConfig& d) {
@@ -406,6 +537,10 @@ void read_document(ObjectReader& root, ClusterConfig& c, const NamedFilesAt& bas
     {
         ObjectReader r = root.object("tracking");
         read_tracking(r, c.tracking);
+    }
+    {
+        ObjectReader r = root.object("interaction");
+        read_interaction(r, c.interaction);
     }
     {
         ObjectReader r = root.object("display");
@@ -578,7 +713,22 @@ json to_json(const ClusterConfig& c) {
                   {"far_m", c.views.far_m},
                   {"depth_convention", name_of(convention_names, c.views.depth_convention)},
                   {"depth_range", name_of(range_names, c.views.depth_range)}};
-    j["scene"] = {{"to_room", matrix_json(c.scene.to_room)}, {"timestep", c.scene.timestep}, {"hide", c.scene.hide}, {"play_fps", c.scene.play_fps}};
+    json parameters = json::object();
+    for (const auto& [name, setting] : c.scene.parameters) {
+        switch (setting.shape) {
+            case ParameterSetting::Shape::boolean: parameters[name] = setting.value[0] != 0; break;
+            case ParameterSetting::Shape::number: parameters[name] = setting.value[0]; break;
+            case ParameterSetting::Shape::plane: parameters[name] = setting.value; break;
+        }
+    }
+    json lights = "head";
+    if (c.scene.lights) {
+        lights = json::array();
+        for (const LightConfig& l : *c.scene.lights)
+            lights.push_back({{"position", l.position}, {"ambient", l.ambient}, {"diffuse", l.diffuse}, {"specular", l.specular}});
+    }
+    j["scene"] = {{"to_room", matrix_json(c.scene.to_room)}, {"timestep", c.scene.timestep}, {"hide", c.scene.hide},
+                  {"play_fps", c.scene.play_fps},           {"parameters", parameters},      {"lights", lights}};
     const TrackingConfig& t = c.tracking;
     j["tracking"] = {{"source", name_of(source_names, t.source)},
                      {"head", t.head},
@@ -592,7 +742,28 @@ json to_json(const ClusterConfig& c) {
                      {"head_body", t.head_body},
                      {"hand_body", t.hand_body ? json(*t.hand_body) : json(nullptr)},
                      {"tracker_to_room", matrix_json(t.tracker_to_room)},
-                     {"timeout_ms", t.timeout_ms}};
+                     {"timeout_ms", t.timeout_ms},
+                     {"allowed_sources", t.allowed_sources}};
+    const InteractionConfig& i = c.interaction;
+    json script = nullptr;
+    if (!i.script.empty()) {
+        json steps = json::array();
+        for (const WandScriptStep& s : i.script) {
+            json buttons = json::array();
+            for (int b = 0; b < 32; ++b)
+                if (s.buttons & (1u << b)) buttons.push_back(b);
+            steps.push_back({{"for_s", s.for_s}, {"axes", s.axes}, {"buttons", buttons}, {"position", s.position},
+                             {"yaw_deg", s.yaw_deg}, {"pitch_deg", s.pitch_deg}});
+        }
+        script = {{"repeat", i.script_repeat}, {"steps", steps}};
+    }
+    j["interaction"] = {{"wand_body", i.wand_body},
+                        {"wand_to_pointer", matrix_json(i.wand_to_pointer)},
+                        {"script", script},
+                        {"navigation", name_of(navigation_names, i.navigation)},
+                        {"speed_mps", i.speed_mps},
+                        {"turn_dps", i.turn_dps},
+                        {"buttons", {{"grab", i.grab_button}, {"reset", i.reset_button}, {"menu", i.menu_button}, {"cut", i.cut_button}}}};
     const DisplayConfig& d = c.display;
     j["display"] = {{"rate_hz", d.rate_hz},
                     {"eye_separation_m", d.eye_separation_m},

@@ -47,6 +47,23 @@ struct BrokenCase {
 
 const BrokenCase broken_cases[] = {
     {"missing version", R"({"version": null})", "/version", "required"},
+    {"parameter name", R"({"scene": {"parameters": {"Clip Plane": true}}})", "/scene/parameters/Clip Plane", "[a-z0-9_]+"},
+    {"parameter value", R"({"scene": {"parameters": {"clip_plane": [0, 0, 1]}}})", "/scene/parameters/clip_plane", "[a, b, c, d]"},
+    {"parameter string", R"({"scene": {"parameters": {"level": "3"}}})", "/scene/parameters/level", "finite number"},
+    {"lights word", R"({"scene": {"lights": "sun"}})", "/scene/lights", "\"head\""},
+    {"nine lights", R"({"scene": {"lights": [{"position": [0,1,0,0]},{"position": [0,1,0,0]},{"position": [0,1,0,0]},{"position": [0,1,0,0]},{"position": [0,1,0,0]},{"position": [0,1,0,0]},{"position": [0,1,0,0]},{"position": [0,1,0,0]},{"position": [0,1,0,0]}]}})", "/scene/lights", "1 to 8"},
+    {"light without direction", R"({"scene": {"lights": [{"position": [0, 0, 0, 0]}]}})", "/scene/lights/0/position", "needs a direction"},
+    {"light colour", R"({"scene": {"lights": [{"position": [0, 2, 0, 1], "diffuse": [1, -1, 1]}]}})", "/scene/lights/0/diffuse", "[r, g, b]"},
+    {"allowed source name", R"({"tracking": {"allowed_sources": ["tracker.local"]}})", "/tracking/allowed_sources", "IP addresses"},
+    {"navigation mode", R"({"interaction": {"navigation": "swim"}})", "/interaction/navigation", "\"fly\", \"walk\", \"none\""},
+    {"zero speed", R"({"interaction": {"speed_mps": 0}})", "/interaction/speed_mps", ""},
+    {"turn too fast", R"({"interaction": {"turn_dps": 400}})", "/interaction/turn_dps", ""},
+    {"same button twice", R"({"interaction": {"buttons": {"grab": 2}}})", "/interaction/buttons", "distinct"},
+    {"button 0 is the trigger", R"({"interaction": {"buttons": {"menu": 0}}})", "/interaction/buttons/menu", "1..31"},
+    {"pointer not rigid", R"({"interaction": {"wand_to_pointer": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})", "/interaction/wand_to_pointer", "rigid"},
+    {"script without steps", R"({"interaction": {"script": {"repeat": true}}})", "/interaction/script/steps", "required"},
+    {"script axis", R"({"interaction": {"script": {"steps": [{"axes": [0, 1.5]}]}}})", "/interaction/script/steps/0/axes", "[-1, 1]"},
+    {"script button", R"({"interaction": {"script": {"steps": [{"buttons": [32]}]}}})", "/interaction/script/steps/0/buttons", "0..31"},
     {"version 2", R"({"version": 2})", "/version", "1..1"},
     {"unknown top-level key", R"({"remot": {}})", "/remot", "did you mean 'remote'?"},
     {"unknown nested key", R"({"remote": {"adress": "x:1"}})", "/remote/adress", "did you mean 'address'?"},
@@ -133,6 +150,41 @@ TEST(Config, EachBrokenConfigNamesItsPointerAndReason) {
         });
         EXPECT_TRUE(found) << c.what << ": expected " << c.pointer << " (" << c.reason_part << "), got:\n" << all_lines(errors);
     }
+}
+
+TEST(Config, InteractionParametersAndLightsAreReadAndWrittenBack) {
+    json j = valid();
+    j.merge_patch(json::parse(R"({
+        "scene": {"parameters": {"clip_plane": [0, 0, 1, -0.5], "shaded": false, "level": 3},
+                  "lights": [{"position": [0, 3, 0, 1], "specular": [0, 0, 0]}]},
+        "tracking": {"allowed_sources": ["10.0.0.7", "::1"]},
+        "interaction": {"navigation": "walk", "speed_mps": 2.5, "buttons": {"grab": 5},
+                        "script": {"repeat": false, "steps": [{"for_s": 2, "axes": [0, 1], "buttons": [0, 4]}]}}})"));
+    const auto result = parse_config(j, fs::temp_directory_path());
+    ASSERT_TRUE(result.errors.empty()) << all_lines(result.errors);
+    const ClusterConfig& c = *result.config;
+    using Shape = ParameterSetting::Shape;
+    EXPECT_EQ(c.scene.parameters.at("clip_plane"), (ParameterSetting{Shape::plane, {0, 0, 1, -0.5}}));
+    EXPECT_EQ(c.scene.parameters.at("shaded"), (ParameterSetting{Shape::boolean, {0, 0, 0, 0}}));
+    EXPECT_EQ(c.scene.parameters.at("level"), (ParameterSetting{Shape::number, {3, 0, 0, 0}}));
+    ASSERT_TRUE(c.scene.lights);
+    ASSERT_EQ(c.scene.lights->size(), 1u);
+    EXPECT_EQ(c.scene.lights->front().specular, (Vec3{0, 0, 0}));
+    EXPECT_EQ(c.scene.lights->front().diffuse, (Vec3{0.9, 0.9, 0.9})) << "colours not given take CONFIG.md's defaults";
+    EXPECT_EQ(c.tracking.allowed_sources, (std::vector<std::string>{"10.0.0.7", "::1"}));
+    EXPECT_EQ(c.interaction.navigation, NavigationMode::walk);
+    EXPECT_EQ(c.interaction.grab_button, 5);
+    EXPECT_EQ(c.interaction.reset_button, 2);
+    ASSERT_EQ(c.interaction.script.size(), 1u);
+    EXPECT_EQ(c.interaction.script[0].buttons, 0b10001u);
+    EXPECT_FALSE(c.interaction.script_repeat);
+    // What the loader writes, it reads back to the same config.
+    const auto again = parse_config(to_json(c), fs::temp_directory_path());
+    ASSERT_TRUE(again.errors.empty()) << all_lines(again.errors);
+    EXPECT_EQ(again.config->scene.parameters, c.scene.parameters);
+    EXPECT_EQ(again.config->scene.lights, c.scene.lights);
+    EXPECT_EQ(to_json(*again.config), to_json(c));
+    EXPECT_FALSE(parse_config(valid(), fs::temp_directory_path()).config->scene.lights) << "\"head\" by default";
 }
 
 TEST(Config, ScreensMustBeRectanglesOnListedNodesWithUniqueNames) {
