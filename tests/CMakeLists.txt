@@ -59,6 +59,7 @@ hrr_loopback_test(test_session_loopback loopback/test_session_loopback.cpp LIBS 
 
 hrr_unit_test(test_thread_pool unit/common/test_thread_pool.cpp)
 hrr_unit_test(test_view_planner unit/views/test_view_planner.cpp LIBS hrr_views)
+hrr_unit_test(test_navigation unit/views/test_navigation.cpp LIBS hrr_views)
 hrr_unit_test(test_huge_pages unit/common/test_huge_pages.cpp LIBS hrr_common)
 if(TARGET hrr_relay)
   hrr_unit_test(test_link_shaping unit/tools/test_link_shaping.cpp LIBS hrr_relay)
