@@ -166,13 +166,13 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
     // (a still head costs the node no drawing between the remote's frames).
-    const DrawnFor wanted{tick.head, current_ ? current_->number : 0, link_down_long, tick.eye_separation_m};
+    const DrawnFor wanted{tick.head, current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.navigation};
     // The hole fraction is a figure of the report, about once a second: measured on the tick before it only,
     // and then once more if the images shown were drawn without it, so it never describes older ones.
     const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
     const bool redraw = drawn_for_ != wanted || (report_due && !holes_measured_);
     if (redraw) {
-        draw(tick.head, link_down_long, report_due);
+        draw(tick, link_down_long, report_due);
         holes_measured_ = report_due;
         drawn_for_ = wanted;
         figures_.draw_ms = std::chrono::duration<double, std::milli>(now_() - drawing).count();
@@ -206,11 +206,13 @@ void NodeAgent::take_agreed(const SwapRound& round) {
         }
 }
 
-void NodeAgent::draw(const math::Mat4& head, bool link_down_long, bool measure_holes) {
+void NodeAgent::draw(const cluster::PoseTick& tick, bool link_down_long, bool measure_holes) {
+    const math::Mat4& head = tick.head;
     // The frame says how it was planned (a layout may change while the job runs): `asis` needs each screen's own view.
     const bool asis = config_.display.reprojection == config::Reprojection::asis && (!current_ || current_->screen_views);
     std::vector<views::PlannedView> eye_views;
-    if (!asis) eye_views = views::plan_views(screens_config_, views::HeadPose{head}).views;
+    // The tick's N: a frame rendered for another model is reprojected to this one, as for a moved head.
+    if (!asis) eye_views = views::plan_views(screens_config_, views::HeadPose{head}, tick.navigation).views;
     double holes = 0;
     for (Screen& s : screens_) {
         auto view_of = [&](std::size_t eye) -> const DecodedView* {

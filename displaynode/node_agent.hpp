@@ -74,7 +74,7 @@ private:
         Image<Rgba8> reprojected;             // views.scale below 1 only: then scaled to the screen
     };
     void on_tick(const protocol::cluster::PoseTick& tick);
-    void draw(const math::Mat4& head, bool link_down_long, bool measure_holes);
+    void draw(const protocol::cluster::PoseTick& tick, bool link_down_long, bool measure_holes);
     // The frame a round agreed on becomes the one drawn, where the round was not late.
     void take_agreed(const SwapRound& round);
     // One eye of a screen, reprojected for the tick's head from every view of the frame that can add to it.
@@ -104,6 +104,7 @@ private:
         std::uint64_t frame;  // the gateway's number; 0: none
         bool link_down_mark;
         double eye_separation_m;
+        math::Mat4 navigation;  // CONFIG.md §4a's N of the tick
         bool operator==(const DrawnFor&) const = default;
     };
     std::optional<DrawnFor> drawn_for_;

@@ -67,9 +67,9 @@ void GatewayCore::arm_tick() {
     }));
 }
 
-void GatewayCore::on_tracking_datagram(std::string_view datagram) {
+void GatewayCore::on_tracking_datagram(std::string_view datagram, std::string_view source) {
     std::string why;
-    if (!requests_.on_tracking_datagram(datagram, now_(), &why) && !why.empty()) spdlog::debug("tracking datagram not used: {}", why);
+    if (!requests_.on_tracking_datagram(datagram, source, now_(), &why) && !why.empty()) spdlog::debug("tracking datagram not used: {}", why);
 }
 
 void GatewayCore::on_link_up() {

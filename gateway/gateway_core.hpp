@@ -38,7 +38,7 @@ public:
     void start();
     void stop();
     // A tracking datagram (tracking.source dtrack or json), on the io thread.
-    void on_tracking_datagram(std::string_view datagram);
+    void on_tracking_datagram(std::string_view datagram, std::string_view source);
     // The run-time settings (running_settings.hpp) from now on. The link stays up: new codec settings and
     // variants go out at once, the next request asks with them, and a change of gateway.tiles takes effect
     // at the next frame. On the io thread. Returns what changed, for the log ("nothing" when nothing did).

@@ -139,7 +139,7 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     gateway::GatewayCore core(io, c, fanout);
     std::unique_ptr<gateway::tracking::TrackingPort> tracking;
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
-        tracking = std::make_unique<gateway::tracking::TrackingPort>(io, c.tracking, [&core](std::string_view d) { core.on_tracking_datagram(d); });
+        tracking = std::make_unique<gateway::tracking::TrackingPort>(io, c.tracking, [&core](std::string_view d, std::string_view from) { core.on_tracking_datagram(d, from); });
     gateway::SettingsControl settings(c, file, [&](const gateway::RunningSettings& next) { return core.apply_settings(next); });
     const gateway::StatusRoutes routes(
         {[&] { return gateway::status_json(c, core.stats(), fanout.counters()); },

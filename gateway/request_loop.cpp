@@ -9,44 +9,68 @@ namespace tick_flag = protocol::cluster::tick_flag;
 RequestLoop::RequestLoop(const config::ClusterConfig& planned, Clock::time_point start)
     : planned_(planned),
       started_(start),
-      tracker_(planned.tracking, start),
+      tracker_(planned.tracking, planned.interaction, start),
       policy_({planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
                planned.tracking.min_turn_deg}),
+      navigation_(planned.interaction),
       timestep_(planned.scene.timestep) {}
 
 void RequestLoop::replan(const config::ClusterConfig& planned) {
     if (planned.scene.timestep != planned_.scene.timestep || planned.scene.play_fps != planned_.scene.play_fps) timestep_ = planned.scene.timestep;
+    // CONFIG.md §4a: a new scene.to_room starts navigation over.
+    if (planned.scene.to_room != planned_.scene.to_room) navigation_.reset();
     planned_ = planned;
     ++changes_;
 }
 
-bool RequestLoop::on_tracking_datagram(std::string_view datagram, Clock::time_point now, std::string* why) {
-    return tracker_.on_datagram(datagram, now, why);
+bool RequestLoop::on_tracking_datagram(std::string_view datagram, std::string_view source, Clock::time_point now, std::string* why) {
+    return tracker_.on_datagram(datagram, source, now, why);
 }
+
+void RequestLoop::reset_navigation() { navigation_.reset(); }
+
+namespace {
+// The head as the scene sees it: what moves relative to the scene, by walking or by flying, asks anew.
+views::HeadPose relative_to_scene(const views::HeadPose& head, const math::Mat4& navigation) {
+    const auto inverse = math::inverse(navigation);
+    return {inverse ? math::multiply(*inverse, head.head_to_room) : head.head_to_room};
+}
+}  // namespace
 
 void RequestLoop::animation_info(std::uint32_t timestep_count) { timestep_count_ = std::max<std::uint32_t>(1, timestep_count); }
 
 RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake) {
     head_ = tracker_.head(now);
+    wand_ = tracker_.wand(now);
+    const double dt = last_tick_at_ ? std::chrono::duration<double>(now - *last_tick_at_).count() : 0.0;
+    last_tick_at_ = now;
+    navigation_.step(dt, views::eyes_of(head_, planned_.tracking.eye_offset_m, planned_.display.eye_separation_m).middle, wand_);
+    const math::Mat4& n = navigation_.transform();
     Tick out;
-    out.pose = {++tick_id_, std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count()), head_.head_to_room,
+    out.pose = {++tick_id_,
+                std::uint64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count()),
+                head_.head_to_room,
                 planned_.display.eye_separation_m,
-                std::uint8_t((link_up ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0))};
+                std::uint8_t((link_up ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0) |
+                             (wand_.tracked ? tick_flag::wand_tracked : 0)),
+                n,
+                wand_.pointer_to_room};
+    const views::HeadPose seen_by_scene = relative_to_scene(head_, n);
     step_timestep(now);
     if (intake.frames_refused != frames_refused_) {
         frames_refused_ = intake.frames_refused;
         policy_.request_again();
     }
-    const bool due = link_up && policy_.should_request(head_, changes_, now);
+    const bool due = link_up && policy_.should_request(seen_by_scene, changes_, now);
     // A frame the nodes could not take would be rendered and sent for nothing: asked for once they can.
     // Counted a tick at a time, so that a node that never drains shows as a count that grows.
     if (due && !intake.can_take_frame) ++ticks_held_;
     if (due && intake.can_take_frame) {
         protocol::ViewRequest request;
-        request.request_id = policy_.sent(head_, changes_, now);
+        request.request_id = policy_.sent(seen_by_scene, changes_, now);
         request.client_time_ns = out.pose.sent_ns;
         request.timestep = timestep_;
-        for (const views::PlannedView& v : views::plan_views(planned_, head_).views) request.views.push_back(v.spec);
+        for (const views::PlannedView& v : views::plan_views(planned_, head_, n).views) request.views.push_back(v.spec);
         request_shapes_.push_back({request.request_id, planned_.views.layout, planned_.views.scale});
         if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
         if (!request.views.empty()) out.request = std::move(request);

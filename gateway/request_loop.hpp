@@ -1,7 +1,8 @@
 #pragma once
-// The gateway's tick (DESIGN.md): at display.rate_hz the newest head pose becomes a pose tick for every
-// node, the timesteps play, and RequestPolicy decides whether a VIEW_REQUEST planned for that pose goes
-// to the remote. No I/O and no clock of its own: the caller passes the time and sends what comes out, so
+// The gateway's tick (DESIGN.md): at display.rate_hz the newest head pose and the wand's navigation N
+// (CONFIG.md §4a) become a pose tick for every node, the timesteps play, and RequestPolicy decides
+// whether a VIEW_REQUEST planned for that pose and N goes to the remote: the eye moving relative to the
+// scene is what counts, whether the head moved or the scene was flown. No I/O and no clock of its own: the caller passes the time and sends what comes out, so
 // every timeout here is tested without waiting.
 
 #include <cstdint>
@@ -17,6 +18,7 @@
 #include "gateway/tracking/pose_tracker.hpp"
 #include "protocol/cluster_messages.hpp"
 #include "views/head_pose.hpp"
+#include "views/navigation.hpp"
 
 namespace hrr::gateway {
 
@@ -36,7 +38,9 @@ public:
     // The views are planned from `planned` from now on, and the next request asks with it though the head
     // stood still. A changed scene.timestep or play_fps starts the timesteps there.
     void replan(const config::ClusterConfig& planned);
-    bool on_tracking_datagram(std::string_view datagram, Clock::time_point now, std::string* why);
+    bool on_tracking_datagram(std::string_view datagram, std::string_view source, Clock::time_point now, std::string* why);
+    // N back to the identity (POST /actions reset_navigation); a new scene.to_room in replan() does it too.
+    void reset_navigation();
     void link_up() { policy_.link_reset(); }
     void animation_info(std::uint32_t timestep_count);
 
@@ -52,6 +56,8 @@ public:
     }
     RequestShape shape_of(std::uint64_t request_id) const;
     const views::HeadPose& head() const { return head_; }
+    const views::Navigation& navigation() const { return navigation_; }
+    const views::WandState& wand() const { return wand_; }
     std::int32_t timestep() const { return timestep_; }
 
     struct Counters {
@@ -69,6 +75,9 @@ private:
     tracking::PoseTracker tracker_;
     RequestPolicy policy_;
     views::HeadPose head_;
+    views::Navigation navigation_;
+    views::WandState wand_;
+    std::optional<Clock::time_point> last_tick_at_;
     std::uint64_t changes_ = 0;         // bumped by whatever must be asked for again: settings, timestep
     std::uint32_t timestep_count_ = 1;  // from ANIMATION_INFO
     std::int32_t timestep_ = -1;        // what requests ask for

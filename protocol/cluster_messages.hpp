@@ -18,7 +18,8 @@
 //   tile:        u64 frame, u32 size, TILE payload (over MPI one message, its data in place: see below)
 //   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
 //   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, f64 eye_separation_m, u8 flags (bit 0 link up,
-//                bit 1 pose stale)
+//                bit 1 pose stale, bit 2 wand tracked), f64[16] navigation (N, CONFIG.md §4a: every
+//                view's model is N · scene.to_room), f64[16] wand (its pointer in the room)
 //   stop:        nothing
 //   node_stats:  u32 rank, f64 local_fps, u64 swaps, u64 presented_frame, u64 late_swaps,
 //                f64 reprojection_ms, f64 hole_fraction
@@ -59,6 +60,7 @@ struct FrameMark {
 namespace tick_flag {
 constexpr std::uint8_t link_up = 1u << 0;
 constexpr std::uint8_t pose_stale = 1u << 1;
+constexpr std::uint8_t wand_tracked = 1u << 2;
 }  // namespace tick_flag
 struct PoseTick {
     std::uint64_t tick = 0;
@@ -66,6 +68,8 @@ struct PoseTick {
     Mat4 head = math::identity();
     double eye_separation_m = 0.065;  // the running display.eye_separation_m (SIGHUP and POST /settings change it)
     std::uint8_t flags = 0;
+    Mat4 navigation = math::identity();  // the tick's N: the nodes draw with it, whatever the frame was rendered for
+    Mat4 wand = math::identity();        // meaningful with tick_flag::wand_tracked
 };
 struct Stop {};
 struct NodeStats {

@@ -15,11 +15,11 @@ namespace {
 
 std::uint16_t scaled(int pixels, double scale) { return static_cast<std::uint16_t>(std::clamp<long>(std::lround(pixels * scale), 1, 16384)); }
 
-protocol::ViewSpec base_spec(const config::ClusterConfig& c, const HeadPose& pose) {
+protocol::ViewSpec base_spec(const config::ClusterConfig& c, const HeadPose& pose, const Mat4& navigation) {
     protocol::ViewSpec s;
     s.depth_convention = to_protocol(c.views.depth_convention);
     s.depth_range = to_protocol(c.views.depth_range);
-    s.model = c.scene.to_room;
+    s.model = multiply(navigation, c.scene.to_room);
     s.head = pose.head_to_room;
     return s;
 }
@@ -103,9 +103,9 @@ Mat4 configured_projection(const config::ViewsConfig& views, const Mat4& gl_proj
                               views.depth_range == config::DepthRange::zero_to_one);
 }
 
-ViewPlan plan_views(const config::ClusterConfig& c, const HeadPose& pose) {
+ViewPlan plan_views(const config::ClusterConfig& c, const HeadPose& pose, const Mat4& navigation) {
     const Eyes eyes = eyes_of(pose, c.tracking.eye_offset_m, c.display.eye_separation_m);
-    const protocol::ViewSpec base = base_spec(c, pose);
+    const protocol::ViewSpec base = base_spec(c, pose, navigation);
     ViewPlan plan;
     switch (c.views.layout) {
         case Layout::screens: plan_screens(c, eyes, base, plan); break;

@@ -30,7 +30,8 @@ struct ViewPlan {
     std::vector<int> screens_not_visible;
 };
 
-ViewPlan plan_views(const config::ClusterConfig& config, const HeadPose& pose);
+// `navigation`: CONFIG.md §4a's N; every view's model is N · scene.to_room.
+ViewPlan plan_views(const config::ClusterConfig& config, const HeadPose& pose, const math::Mat4& navigation = math::identity());
 
 // The eyes a screen is rendered for, in view-id order (left before right).
 std::vector<protocol::Eye> eyes_of_screen(config::Eye eye);

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <charconv>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 
 namespace hrr {
@@ -43,6 +44,28 @@ bool is_ip_literal(std::string_view host) {
     in_addr v4{};
     in6_addr v6{};
     return parse_address(host, AF_INET, &v4) || parse_address(host, AF_INET6, &v6);
+}
+
+namespace {
+// The address as 16 bytes of IPv6, IPv4 mapped; nullopt when it is not an IP literal.
+std::optional<std::array<unsigned char, 16>> as_ipv6(std::string_view host) {
+    std::array<unsigned char, 16> bytes{};
+    in_addr v4{};
+    if (parse_address(host, AF_INET, &v4)) {
+        bytes[10] = bytes[11] = 0xff;
+        std::memcpy(bytes.data() + 12, &v4, 4);
+        return bytes;
+    }
+    in6_addr v6{};
+    if (!parse_address(host, AF_INET6, &v6)) return std::nullopt;
+    std::memcpy(bytes.data(), &v6, 16);
+    return bytes;
+}
+}  // namespace
+
+bool same_ip_address(std::string_view a, std::string_view b) {
+    const auto x = as_ipv6(a), y = as_ipv6(b);
+    return x && y && *x == *y;
 }
 
 bool is_loopback_host(std::string_view host) {

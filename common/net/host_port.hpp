@@ -21,5 +21,8 @@ bool is_ip_literal(std::string_view host);
 // CONFIG.md §3a's loopback: 127.0.0.0/8, ::1 and the name localhost (in any case). Every other
 // address or name, 0.0.0.0 and :: included, reaches beyond this machine.
 bool is_loopback_host(std::string_view host);
+// Two IP literals for the same address, however written ("::1" and "0::1"; "10.0.0.7" and the
+// IPv4-mapped "::ffff:10.0.0.7" a dual-stack socket reports). False when either is no address.
+bool same_ip_address(std::string_view a, std::string_view b);
 
 }  // namespace hrr

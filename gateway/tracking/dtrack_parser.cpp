@@ -80,11 +80,49 @@ bool parse_6d(std::string_view rest, std::vector<DtrackBody>& bodies, std::strin
     return true;
 }
 
+// `6df2 D N [id q nbt nct][x y z][r0 … r8][b …][c …]…`: D (flysticks defined) is ignored.
+bool parse_6df2(std::string_view rest, std::vector<DtrackFlystick>& sticks, std::string* why) {
+    LineReader r(rest);
+    long long defined = 0, count = 0;
+    if (!r.integer(defined) || !r.integer(count) || count < 0 || count > 1000) return fail(why, "6df2: flystick counts missing or out of range");
+    for (long long i = 0; i < count; ++i) {
+        const std::string which = "6df2: flystick " + std::to_string(i) + ": ";
+        DtrackFlystick f;
+        double head[4];
+        double position[3];
+        if (!r.group(head, 4)) return fail(why, which + "[id quality nbt nct] expected");
+        if (head[0] < 0 || head[0] != std::floor(head[0]) || head[0] > 1e6) return fail(why, which + "id is not a non-negative integer");
+        if (head[2] < 0 || head[2] > 128 || head[2] != std::floor(head[2])) return fail(why, which + "more than 128 buttons, or not a count");
+        if (head[3] < 0 || head[3] > 16 || head[3] != std::floor(head[3])) return fail(why, which + "more than 16 controllers, or not a count");
+        if (!r.group(position, 3)) return fail(why, which + "[x y z] expected");
+        if (!r.group(f.body.rotation.data(), 9)) return fail(why, which + "[9 rotation numbers] expected");
+        f.body.id = int(head[0]);
+        f.body.quality = head[1];
+        f.body.position_mm = {position[0], position[1], position[2]};
+        f.button_count = int(head[2]);
+        std::array<double, 4> words{};
+        const std::size_t word_count = std::size_t(f.button_count + 31) / 32;
+        if (!r.group(words.data(), word_count)) return fail(why, which + "[" + std::to_string(word_count) + " button words] expected");
+        for (std::size_t k = 0; k < word_count; ++k) {
+            if (words[k] < 0 || words[k] > 4294967295.0 || words[k] != std::floor(words[k])) return fail(why, which + "a button word is not a u32");
+            f.buttons.push_back(std::uint32_t(words[k]));
+        }
+        f.controllers.resize(std::size_t(head[3]));
+        if (!r.group(f.controllers.data(), f.controllers.size()))
+            return fail(why, which + "[" + std::to_string(f.controllers.size()) + " controllers] expected");
+        for (double c : f.controllers)
+            if (c < -1.0 || c > 1.0) return fail(why, which + "a controller is outside [-1, 1]");
+        sticks.push_back(std::move(f));
+    }
+    if (!r.at_end()) return fail(why, "6df2: more on the line than its flysticks");
+    return true;
+}
+
 }  // namespace
 
 std::optional<DtrackFrame> parse_dtrack(std::string_view datagram, std::string* why) {
     DtrackFrame frame;
-    bool seen_6d = false;
+    bool seen_6d = false, seen_6df2 = false;
     while (!datagram.empty()) {
         const auto newline = datagram.find_first_of("\r\n");
         std::string_view line = datagram.substr(0, newline);
@@ -99,6 +137,13 @@ std::optional<DtrackFrame> parse_dtrack(std::string_view datagram, std::string* 
             }
             seen_6d = true;
             if (!parse_6d(rest, frame.bodies, why)) return std::nullopt;
+        } else if (keyword == "6df2") {
+            if (seen_6df2) {
+                fail(why, "two 6df2 lines in one datagram");
+                return std::nullopt;
+            }
+            seen_6df2 = true;
+            if (!parse_6df2(rest, frame.flysticks, why)) return std::nullopt;
         } else if (keyword == "fr") {
             LineReader r(rest);
             long long counter = 0;

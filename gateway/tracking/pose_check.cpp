@@ -6,6 +6,7 @@ namespace hrr::gateway::tracking {
 
 namespace {
 constexpr double orthonormal_tolerance = 1e-3;
+constexpr double farthest_m = 1000;  // CONFIG.md §4: a tracker reports nothing beyond a kilometre
 
 std::optional<math::Mat4> reject(std::string* why, const char* reason) {
     if (why) *why = reason;
@@ -18,6 +19,7 @@ std::optional<math::Mat4> checked_pose(const std::array<double, 9>& r, const std
         if (!std::isfinite(v)) return reject(why, "rotation is not finite");
     for (double v : p)
         if (!std::isfinite(v)) return reject(why, "position is not finite");
+    if (std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) > farthest_m) return reject(why, "position is farther than 1 km from the origin");
     // RᵀR − I, column by column (r is column-major: column c is r[3c .. 3c+2]).
     double worst = 0;
     for (int a = 0; a < 3; ++a)

@@ -1,6 +1,6 @@
 #pragma once
 // Turning a tracker's body pose into a head pose in the room (CONFIG.md §4):
-// the pose must be finite and its rotation proper (|RᵀR − I| ≤ 1e-3 and
+// the pose must be finite, within 1 km of the origin, and its rotation proper (|RᵀR − I| ≤ 1e-3 and
 // det R > 0), checked before tracker_to_room is applied; anything else is
 // dropped and counted by the caller, and the last good pose stays.
 

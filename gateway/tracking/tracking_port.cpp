@@ -17,7 +17,7 @@ void TrackingPort::close() {
 void TrackingPort::receive() {
     socket_.async_receive_from(asio::buffer(buffer_), from_, guard_.wrap([this](const boost::system::error_code& ec, std::size_t n) {
         if (ec == asio::error::operation_aborted) return;
-        if (!ec) on_datagram_(std::string_view(buffer_.data(), n));
+        if (!ec) on_datagram_(std::string_view(buffer_.data(), n), from_.address().to_string());
         receive();
     }));
 }

@@ -1,5 +1,5 @@
 #pragma once
-// The tracking port (tracking.source dtrack or json): each UDP datagram as it came, to `on_datagram` on
+// The tracking port (tracking.source dtrack or json): each UDP datagram as it came, with its sender, to `on_datagram` on
 // the io thread; what it says is the parsers' business (pose_tracker.hpp).
 
 #include <boost/asio/io_context.hpp>
@@ -15,7 +15,8 @@ namespace hrr::gateway::tracking {
 
 class TrackingPort {
 public:
-    using OnDatagram = std::function<void(std::string_view datagram)>;
+    // `source`: the sender's IP address, as tracking.allowed_sources names them.
+    using OnDatagram = std::function<void(std::string_view datagram, std::string_view source)>;
     // Binds tracking.bind:tracking.port at once (throws where it cannot).
     TrackingPort(boost::asio::io_context& io, const config::TrackingConfig& tracking, OnDatagram on_datagram);
     void close();

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "common/math/camera.hpp"
 #include "protocol/cluster_messages.hpp"
 #include "tests/support/protocol_samples.hpp"
 
@@ -38,7 +39,8 @@ int main(int argc, char** argv) {
     depth.data.assign(depth.raw_size, 0);
     write("tile_depth", cluster::FrameTile{7, depth});
     write("frame_mark", cluster::FrameMark{7, 2});
-    write("pose_tick", cluster::PoseTick{12, 123456789, math::identity(), 0.065, cluster::tick_flag::link_up});
+    write("pose_tick", cluster::PoseTick{12, 123456789, math::identity(), 0.065, cluster::tick_flag::link_up | cluster::tick_flag::wand_tracked,
+                                         math::translation(0, 0, 1.5), math::translation(0.2, 1.2, -0.3)});
     write("stop", cluster::Stop{});
     write("node_stats", cluster::NodeStats{2, 59.8, 1200, 7, 3, 4.5, 0.02, 4, 31457280, 1});
     write("screen_image", cluster::ScreenImage{2, "front", {0x89, 'P', 'N', 'G', 13, 10, 26, 10}});

@@ -15,6 +15,7 @@
 #include "displaynode/reproject/eye_reprojection.hpp"
 #include "displaynode/node_agent.hpp"
 #include "displaynode/receive/node_link.hpp"
+#include "views/view_planner.hpp"
 #include "tests/support/cave_config.hpp"
 #include "tests/support/protocol_samples.hpp"
 
@@ -67,11 +68,12 @@ struct NodeAgent : ::testing::Test {
         for (int i = 0; i < 100000 && link.waiting() > 0; ++i) ASSERT_NE(agent.step(0ms), dn::NodeAgent::Step::nothing);
         ASSERT_EQ(link.waiting(), 0u);
     }
-    void tick(std::uint64_t n, double head_x = 0, bool link_up = true) {
+    void tick(std::uint64_t n, double head_x = 0, bool link_up = true, const math::Mat4& navigation = math::identity()) {
         cluster::PoseTick t;
         t.tick = n;
         t.head = math::translation(head_x, 1.7, 0);
         t.flags = link_up ? cluster::tick_flag::link_up : 0;
+        t.navigation = navigation;
         ASSERT_TRUE(link.deliver(t));
         handle_all();
     }
@@ -93,7 +95,38 @@ struct NodeAgent : ::testing::Test {
         handle_all();
         agent.wait_until_decoded();
     }
+    // A whole frame of `spec` (64×32): a colour ramp across it, the same window depth everywhere.
+    void frame_of(std::uint64_t number, const ViewSpec& spec, float window_depth) {
+        ASSERT_TRUE(link.deliver(cluster::FrameViews{number, test::frame_for(number, number, spec, 2, 1), true, 0}));
+        for (std::uint16_t x0 : {0, 32}) {
+            Tile colour = test::raw_color_tile(number, spec.view_id, x0, 0, 32, 32);
+            for (std::size_t i = 0; i < colour.data.size(); i += 4) {
+                const std::size_t x = x0 + (i / 4) % 32;
+                colour.data[i] = std::uint8_t(x * 4);
+                colour.data[i + 1] = std::uint8_t(255 - x * 4);
+                colour.data[i + 2] = 0;
+                colour.data[i + 3] = 255;
+            }
+            ASSERT_TRUE(link.deliver(cluster::FrameTile{number, std::move(colour)}));
+            Tile depth = test::raw_color_tile(number, spec.view_id, x0, 0, 32, 32);
+            depth.layer = Layer::depth;
+            depth.codec = Codec::f32;
+            for (std::size_t i = 0; i < depth.data.size(); i += 4) std::memcpy(&depth.data[i], &window_depth, 4);
+            ASSERT_TRUE(link.deliver(cluster::FrameTile{number, std::move(depth)}));
+        }
+        ASSERT_TRUE(link.deliver(cluster::FrameMark{number, 4}));
+        handle_all();
+        agent.wait_until_decoded();
+    }
 };
+
+// Pixels whose colour differs between two images of the same size.
+std::size_t differing(const Image<Rgba8>& a, const Image<Rgba8>& b) {
+    std::size_t n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) n += !(a.at(x, y) == b.at(x, y));
+    return n;
+}
 
 }  // namespace
 
@@ -227,4 +260,33 @@ TEST_F(NodeAgent, ASignalStopsRunFiveSecondsLaterWithoutAStopFromTheGateway) {
     EXPECT_GE(waited, 5s);
     EXPECT_LT(waited, 6s);
     EXPECT_FALSE(link.finished()) << "no Stop came: the gateway was not told this node is done";
+}
+
+TEST_F(NodeAgent, EachTickIsDrawnWithItsNavigationWhileTheRemoteIsStalled) {
+    // The screen's own view of the head at (0, 1.7, 0), as the gateway requests it; the surface 0.5 m before the wall.
+    ViewSpec spec = hrr::views::plan_views(config, hrr::views::HeadPose{math::translation(0, 1.7, 0)}).views.at(0).spec;
+    const float depth = 0.6f;  // reversed, [0, 1]: a plane behind the screen
+    frame_of(1, spec, depth);
+    tick(1);
+    tick(2);
+    ASSERT_EQ(agent.figures().presented_frame, 1u);
+    const Image<Rgba8> still = *presenter.last("front");
+    // No frame comes; the viewer flies 0.3 m to the left (the scene 0.3 m to the right) and the image follows at once.
+    const math::Mat4 flown = math::translation(0.3, 0, 0);
+    tick(3, 0, true, flown);
+    const Image<Rgba8> moved = *presenter.last("front");
+    EXPECT_GT(differing(still, moved), still.width() * still.height() / 4u) << "the tick's N moved the image";
+    EXPECT_EQ(agent.figures().presented_frame, 1u) << "with the frame it had";
+    // The same picture as a frame rendered for the flown model seen with no navigation: N · scene.to_room
+    // is what a frame's model says, and the nodes reproject from the one to the other.
+    ViewSpec rendered_for_n = spec;
+    rendered_for_n.model = *math::inverse(flown);
+    frame_of(2, rendered_for_n, depth);
+    tick(4, 0, true, math::identity());
+    tick(5, 0, true, math::identity());
+    ASSERT_EQ(agent.figures().presented_frame, 2u);
+    EXPECT_LE(differing(moved, *presenter.last("front")), std::size_t(still.width()));
+    // Navigated to the model frame 2 was rendered for: the still picture again.
+    tick(6, 0, true, rendered_for_n.model);
+    EXPECT_LE(differing(still, *presenter.last("front")), std::size_t(still.width()));
 }

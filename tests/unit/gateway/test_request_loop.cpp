@@ -107,3 +107,40 @@ TEST_F(GatewayTick, TimestepsPlayAtPlayFpsEachAskedForOnce) {
     ASSERT_TRUE(wrapped.request);
     EXPECT_EQ(wrapped.request->timestep, 0);
 }
+
+TEST(GatewayNavigation, TheJoystickFliesTheSceneAtEveryTickAndAsksForTheModelItMade) {
+    auto j = test::cave_json();
+    // Full forward for 10 s, the wand pointing along -z; the scene 2 m further off, scaled to millimetres.
+    j["interaction"] = {{"script", {{"steps", {{{"for_s", 10}, {"axes", {0, 1}}}}}}}};
+    j["scene"] = {{"to_room", {0.001, 0, 0, 0, 0, 0.001, 0, 0, 0, 0, 0.001, 0, 0, 0, -2, 1}}};
+    const config::ClusterConfig c = test::valid_config(j);
+    ManualClock clock;
+    RequestLoop loop(c, clock.now());
+    const FrameSink::Intake open{true, 0};
+    const auto first = loop.tick(clock.now(), true, open);
+    ASSERT_TRUE(first.request);
+    EXPECT_TRUE(first.pose.flags & tick_flag::wand_tracked);
+    EXPECT_EQ(first.pose.navigation, math::identity()) << "no time has passed at the first tick";
+    ASSERT_TRUE(loop.frame_complete(first.request->request_id, clock.now()));
+    clock.advance(100ms);
+    const auto second = loop.tick(clock.now(), true, open);
+    // The viewer flew 0.1 m along -z: the scene came 0.1 m nearer, and the nodes draw it so at once.
+    EXPECT_NEAR(second.pose.navigation[14], 0.1, 1e-12);
+    ASSERT_TRUE(second.request) << "the head stood still, but the eye moved relative to the scene";
+    const math::Mat4 model = second.request->views.front().model;
+    EXPECT_NEAR(model[0], 0.001, 1e-15);
+    EXPECT_NEAR(model[14], -1.9, 1e-12) << "N · scene.to_room";
+    EXPECT_EQ(second.request->views.front().view, first.request->views.front().view) << "the views stay the screens'";
+    ASSERT_TRUE(loop.frame_complete(second.request->request_id, clock.now()));
+    clock.advance(5s);
+    const auto long_tick = loop.tick(clock.now(), true, open);
+    EXPECT_NEAR(long_tick.pose.navigation[14], 0.2, 1e-12) << "a tick counts at most 0.1 s";
+    loop.reset_navigation();
+    clock.advance(10ms);
+    EXPECT_NEAR(loop.tick(clock.now(), true, open).pose.navigation[14], 0.01, 1e-12) << "from the identity again";
+    config::ClusterConfig moved = c;
+    moved.scene.to_room = math::identity();
+    loop.replan(moved);
+    clock.advance(10ms);
+    EXPECT_NEAR(loop.tick(clock.now(), true, open).pose.navigation[14], 0.01, 1e-12) << "a new scene.to_room resets N";
+}

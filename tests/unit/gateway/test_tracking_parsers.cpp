@@ -74,6 +74,9 @@ TEST(PoseCheck, NonOrthonormalMirroredAndNonFinitePosesAreDropped) {
     EXPECT_NE(why.find("det"), std::string::npos);
     EXPECT_FALSE(checked_pose({1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, NAN, 0}, &why));
     EXPECT_TRUE(checked_pose({1.0004, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}, &why)) << "within 1e-3";
+    EXPECT_FALSE(checked_pose({1, 0, 0, 0, 1, 0, 0, 0, 1}, {600, 0, -900}, &why)) << "1.08 km away";
+    EXPECT_NE(why.find("1 km"), std::string::npos) << why;
+    EXPECT_TRUE(checked_pose({1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, -999}, &why));
 }
 
 TEST(JsonPoses, HeadAndOptionalHand) {
@@ -107,16 +110,16 @@ using namespace std::chrono_literals;
 }  // namespace
 
 TEST(PoseTracker, DtrackHeadBodyBecomesTheRoomPoseAndBadDatagramsKeepTheLastGoodOne) {
-    PoseTracker tracker(tracked(config::TrackingSource::dtrack), start);
-    ASSERT_TRUE(tracker.on_datagram("6d 1 [0 1.0][100 700 -200 0 0 0][1 0 0 0 1 0 0 0 1]", start + 10ms));
+    PoseTracker tracker(tracked(config::TrackingSource::dtrack), config::InteractionConfig{}, start);
+    ASSERT_TRUE(tracker.on_datagram("6d 1 [0 1.0][100 700 -200 0 0 0][1 0 0 0 1 0 0 0 1]", "127.0.0.1", start + 10ms));
     EXPECT_NEAR(math::at(tracker.head(start + 10ms).head_to_room, 1, 3), 1.7, 1e-12) << "0.7 m + the tracker's 1 m";
     std::string why;
-    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 1.0][100 700 -200 0 0 0][2 0 0 0 1 0 0 0 1]", start + 20ms, &why));
-    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 1.0][100 7OO -200 0 0 0][1 0 0 0 1 0 0 0 1]", start + 30ms, &why)) << "letters O for zeros";
+    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 1.0][100 700 -200 0 0 0][2 0 0 0 1 0 0 0 1]", "127.0.0.1", start + 20ms, &why));
+    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 1.0][100 7OO -200 0 0 0][1 0 0 0 1 0 0 0 1]", "127.0.0.1", start + 30ms, &why)) << "letters O for zeros";
     EXPECT_EQ(tracker.counters().dropped, 2u) << "the non-orthonormal one and the one that does not parse";
     EXPECT_NEAR(math::at(tracker.head(start + 40ms).head_to_room, 0, 3), 0.1, 1e-12) << "the last good pose stays";
     // An untracked head (quality −1) is not a bad datagram: the pose goes stale, nothing is dropped.
-    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 -1.0][0 0 0 0 0 0][0 0 0 0 0 0 0 0 0]", start + 50ms));
+    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 -1.0][0 0 0 0 0 0][0 0 0 0 0 0 0 0 0]", "127.0.0.1", start + 50ms));
     EXPECT_EQ(tracker.counters().dropped, 2u);
     EXPECT_FALSE(tracker.stale(start + 500ms));
     EXPECT_TRUE(tracker.stale(start + 511ms));
@@ -127,19 +130,144 @@ TEST(PoseTracker, DtrackHeadBodyBecomesTheRoomPoseAndBadDatagramsKeepTheLastGood
 }
 
 TEST(PoseTracker, JsonDatagramsAndScriptedPaths) {
-    PoseTracker json_tracker(tracked(config::TrackingSource::json), start);
-    EXPECT_TRUE(json_tracker.on_datagram(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.5,0.6,0,1]})", start));
+    PoseTracker json_tracker(tracked(config::TrackingSource::json), config::InteractionConfig{}, start);
+    EXPECT_TRUE(json_tracker.on_datagram(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.5,0.6,0,1]})", "127.0.0.1", start));
     EXPECT_NEAR(math::at(json_tracker.head(start).head_to_room, 1, 3), 1.6, 1e-12);
-    EXPECT_FALSE(json_tracker.on_datagram("{\"head\": 3}", start));
+    EXPECT_FALSE(json_tracker.on_datagram("{\"head\": 3}", "127.0.0.1", start));
     EXPECT_EQ(json_tracker.counters().dropped, 1u);
 
     config::TrackingConfig script = tracked(config::TrackingSource::scripted);
     script.head = {0, 1.7, 0};
     script.script_radius_m = 0.3;
     script.script_period_s = 8;
-    PoseTracker scripted(script, start);
+    PoseTracker scripted(script, config::InteractionConfig{}, start);
     EXPECT_NEAR(math::at(scripted.head(start).head_to_room, 0, 3), 0.0, 1e-12) << "starts at tracking.head";
     EXPECT_NEAR(math::at(scripted.head(start + 2s).head_to_room, 0, 3), 0.3, 1e-12) << "a quarter orbit later";
     EXPECT_NEAR(math::at(scripted.head(start + 4s).head_to_room, 2, 3), -0.6, 1e-12) << "half an orbit: across the circle";
     EXPECT_FALSE(scripted.stale(start + 1h)) << "a script never goes stale";
+}
+
+// ---- the wand (CONFIG.md §4a) ------------------------------------------------------
+
+TEST(Dtrack, FlysticksGiveTheirButtonsAndControllers) {
+    const auto frame = parse_dtrack(
+        "fr 7\r\n6df2 3 2 [0 1.000 40 2][200 1200 -300][1 0 0 0 1 0 0 0 1][5 128][0.5 -1.0] [1 -1.000 0 0][0 0 0][0 0 0 0 0 0 0 0 0][][]\r\n");
+    ASSERT_TRUE(frame);
+    ASSERT_EQ(frame->flysticks.size(), 2u);
+    const DtrackFlystick& stick = frame->flysticks[0];
+    EXPECT_EQ(stick.body.id, 0);
+    EXPECT_TRUE(stick.pressed(0));
+    EXPECT_FALSE(stick.pressed(1));
+    EXPECT_TRUE(stick.pressed(2));
+    EXPECT_TRUE(stick.pressed(39)) << "button 39 is bit 7 of the second word";
+    EXPECT_FALSE(stick.pressed(40)) << "beyond nbt";
+    EXPECT_EQ(stick.controllers, (std::vector<double>{0.5, -1.0}));
+    EXPECT_EQ(frame->flysticks[1].body.quality, -1.0);
+    EXPECT_TRUE(frame->flysticks[1].controllers.empty()) << "empty groups are allowed";
+}
+
+TEST(Dtrack, BadFlysticksAreRefusedWithAReason) {
+    const char* bad[] = {
+        "6df2 1 1 [0 1 8 2][0 0 0][1 0 0 0 1 0 0 0 1][1][0.5 1.5]",            // a controller beyond [-1, 1]
+        "6df2 1 1 [0 1 129 0][0 0 0][1 0 0 0 1 0 0 0 1][0 0 0 0 0][]",         // more than 128 buttons
+        "6df2 1 1 [0 1 8 17][0 0 0][1 0 0 0 1 0 0 0 1][0][]",                  // more than 16 controllers
+        "6df2 1 1 [0 1 33 0][0 0 0][1 0 0 0 1 0 0 0 1][1][]",                  // 33 buttons take two words
+        "6df2 1 1 [0 1 8 0][0 0 0][1 0 0 0 1 0 0 0 1][4294967296][]",          // a word beyond u32
+        "6df2 1 1 [0 1 8 0][0 0 0][1 0 0 0 1 0 0 0 1][1][] trailing",
+        "6df2 1 1 [0 1 8 0][0 0 0][1 0 0 0 1 0 0 0 1][1][]\n6df2 1 0",         // two 6df2 lines
+    };
+    for (const char* datagram : bad) {
+        std::string why;
+        EXPECT_FALSE(parse_dtrack(datagram, &why)) << datagram;
+        EXPECT_NE(why.find("6df2"), std::string::npos) << why;
+    }
+}
+
+TEST(JsonPoses, TheWandWithItsButtonsAxesAndAnUntrackedPose) {
+    const auto poses = parse_json_poses(
+        R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1.7,0,1], "wand": {"pose": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.2,1.2,-0.3,1], "buttons": 5, "axes": [0.25, -1]}})");
+    ASSERT_TRUE(poses && poses->wand);
+    ASSERT_TRUE(poses->wand->pose);
+    EXPECT_EQ((*poses->wand->pose)[13], 1.2);
+    EXPECT_EQ(poses->wand->buttons, 5u);
+    EXPECT_EQ(poses->wand->axes, (std::array<double, 2>{0.25, -1}));
+    const auto untracked = parse_json_poses(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1.7,0,1], "wand": {"pose": null, "buttons": 2}})");
+    ASSERT_TRUE(untracked && untracked->wand);
+    EXPECT_FALSE(untracked->wand->pose);
+    for (const char* bad : {R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1.7,0,1], "wand": {"axes": [0, 1.01]}})",
+                            R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1.7,0,1], "wand": {"buttons": -1}})",
+                            R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1.7,0,1], "wand": {"pose": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}})",
+                            R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1.7,0,1], "wand": {"pose": [1,0,0,0, 0,1,0,0, 0,0,1,0, 1e9,0,0,1]}})",
+                            R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,1.7,0,1], "wand": 7})"}) {
+        std::string why;
+        EXPECT_FALSE(parse_json_poses(bad, &why)) << bad;
+        EXPECT_NE(why.find("wand"), std::string::npos) << why;
+    }
+}
+
+TEST(PoseTracker, TheFlystickIsTheWandThroughTrackerToRoomAndItsPointer) {
+    config::InteractionConfig interaction;
+    interaction.wand_body = 1;
+    interaction.wand_to_pointer = math::translation(0, 0, -0.1);  // the tip 10 cm ahead of the tracked body
+    PoseTracker tracker(tracked(config::TrackingSource::dtrack), interaction, start);
+    EXPECT_FALSE(tracker.wand(start).tracked) << "nothing heard of yet";
+    ASSERT_TRUE(tracker.on_datagram(
+        "6d 1 [0 1.0][0 700 0 0 0 0][1 0 0 0 1 0 0 0 1]\n6df2 2 2 [0 1 8 2][0 0 0][1 0 0 0 1 0 0 0 1][0][0 0] [1 1 8 2][200 300 -400][1 0 0 0 1 0 0 0 1][6][0.5 1]",
+        "127.0.0.1", start + 10ms));
+    const views::WandState wand = tracker.wand(start + 10ms);
+    EXPECT_TRUE(wand.tracked);
+    EXPECT_EQ(wand.buttons, 6u);
+    EXPECT_EQ(wand.axes, (std::array<double, 2>{0.5, 1}));
+    EXPECT_NEAR(wand.pointer_to_room[12], 0.2, 1e-12);
+    EXPECT_NEAR(wand.pointer_to_room[13], 1.3, 1e-12) << "0.3 m + the tracker's 1 m";
+    EXPECT_NEAR(wand.pointer_to_room[14], -0.5, 1e-12) << "the pointer's tip 10 cm beyond the body";
+    // Quality < 0: untracked, but its buttons and controllers still count; its rotation is not checked.
+    ASSERT_TRUE(tracker.on_datagram("6d 1 [0 1.0][0 700 0 0 0 0][1 0 0 0 1 0 0 0 1]\n6df2 2 1 [1 -1 8 2][0 0 0][0 0 0 0 0 0 0 0 0][2][-1 0]",
+                                    "127.0.0.1", start + 20ms));
+    const views::WandState lost = tracker.wand(start + 20ms);
+    EXPECT_FALSE(lost.tracked);
+    EXPECT_EQ(lost.buttons, 2u);
+    EXPECT_EQ(lost.axes[0], -1.0);
+    // A tracked stick with a bad rotation drops the whole datagram: the head's new pose is not used either.
+    EXPECT_FALSE(tracker.on_datagram("6d 1 [0 1.0][500 700 0 0 0 0][1 0 0 0 1 0 0 0 1]\n6df2 2 1 [1 1 8 2][0 0 0][2 0 0 0 1 0 0 0 1][0][0 0]",
+                                     "127.0.0.1", start + 30ms));
+    EXPECT_EQ(tracker.counters().dropped, 1u);
+    EXPECT_NEAR(math::at(tracker.head(start + 30ms).head_to_room, 0, 3), 0.0, 1e-12);
+    // Heard of no longer than tracking.timeout_ms: untracked and released, so a lost tracker never flies on.
+    const views::WandState silent = tracker.wand(start + 521ms);
+    EXPECT_FALSE(silent.tracked);
+    EXPECT_EQ(silent.buttons, 0u);
+    EXPECT_EQ(silent.axes, (std::array<double, 2>{0, 0}));
+}
+
+TEST(PoseTracker, OnlyTheAllowedSourcesAreHeard) {
+    config::TrackingConfig t = tracked(config::TrackingSource::json);
+    t.allowed_sources = {"10.0.0.7", "::1"};
+    PoseTracker tracker(t, config::InteractionConfig{}, start);
+    const char* datagram = R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.5,0.6,0,1]})";
+    std::string why;
+    EXPECT_FALSE(tracker.on_datagram(datagram, "10.0.0.8", start, &why));
+    EXPECT_NE(why.find("allowed_sources"), std::string::npos) << why;
+    EXPECT_TRUE(tracker.on_datagram(datagram, "::ffff:10.0.0.7", start)) << "the IPv4-mapped form of an allowed address";
+    EXPECT_TRUE(tracker.on_datagram(datagram, "0:0::1", start));
+    EXPECT_EQ(tracker.counters().dropped, 1u);
+    EXPECT_EQ(tracker.counters().foreign, 1u);
+    EXPECT_EQ(tracker.counters().datagrams, 3u);
+}
+
+TEST(PoseTracker, AScriptedWandStepsThroughItsScript) {
+    config::InteractionConfig interaction;
+    interaction.script = {config::WandScriptStep{2, {0, 1}, 0, {0, 1.2, -0.3}, 0, 0},
+                          config::WandScriptStep{1, {1, 0}, 1u << 4, {0.5, 1.0, -0.5}, 90, 0}};
+    PoseTracker tracker(tracked(config::TrackingSource::fixed), interaction, start);
+    EXPECT_EQ(tracker.wand(start + 1s).axes, (std::array<double, 2>{0, 1}));
+    const views::WandState second = tracker.wand(start + 2500ms);
+    EXPECT_TRUE(second.tracked);
+    EXPECT_EQ(second.buttons, 1u << 4);
+    const math::Vec3 w = views::pointing_of(second.pointer_to_room);
+    EXPECT_NEAR(w[0], -1, 1e-12) << "pointing along -z turned 90° counter-clockwise: along -x";
+    EXPECT_EQ(tracker.wand(start + 3500ms).axes, (std::array<double, 2>{0, 1})) << "and round again";
+    interaction.script_repeat = false;
+    PoseTracker once(tracked(config::TrackingSource::fixed), interaction, start);
+    EXPECT_EQ(once.wand(start + 3500ms).buttons, 1u << 4) << "the last step holds";
 }
