@@ -9,8 +9,10 @@ add_library(hrr_gateway_logic
   codec_settings.cpp
   gateway_stats.cpp
   request_loop.cpp
+  remote_parameters.cpp
   running_settings.cpp
   router.cpp
+  scene_lights.cpp
   tracking/dtrack_parser.cpp
   tracking/json_pose_parser.cpp
   tracking/pose_check.cpp

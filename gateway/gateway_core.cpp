@@ -74,6 +74,8 @@ void GatewayCore::on_tracking_datagram(std::string_view datagram, std::string_vi
 
 void GatewayCore::on_link_up() {
     requests_.link_up();
+    parameters_.link_up();
+    lights_.link_up();
     send_codec_settings();
     for (const std::string& name : settings_.scene.hide) link_->send(Variant{name, false});
     if (settings_.scene.timestep >= 0) link_->send(Animation{settings_.scene.timestep});
@@ -110,6 +112,12 @@ std::string GatewayCore::apply_settings(const RunningSettings& next) {
         if (up && next.scene.timestep >= 0) link_->send(Animation{next.scene.timestep});
     }
     if (next.scene.to_room != was.scene.to_room) changed.push_back("scene.to_room");
+    if (next.scene.parameters != was.scene.parameters) {
+        changed.push_back("scene.parameters");
+        if (up)
+            for (const Parameter& p : parameters_.changed(was.scene.parameters, next.scene.parameters)) link_->send(p);
+    }
+    if (next.scene.lights != was.scene.lights) changed.push_back("scene.lights");  // sent before the next request
     if (!(planned_.views == before.views)) changed.push_back("views");
     if (codecs_changed) send_codec_settings();
     if (next.eye_separation_m != was.eye_separation_m) changed.push_back("display.eye_separation_m");
@@ -124,6 +132,21 @@ std::string GatewayCore::apply_settings(const RunningSettings& next) {
     return text;
 }
 
+std::vector<std::string> GatewayCore::settings_problems(const RunningSettings& next) const {
+    return parameters_.problems(settings_.scene.parameters, next.scene.parameters);
+}
+
+std::string GatewayCore::act(std::string_view action) {
+    if (action == "reset_navigation") requests_.reset_navigation();
+    else if (action == "play") requests_.play();
+    else if (action == "pause") requests_.pause();
+    else if (action == "next") requests_.step_timesteps(1);
+    else if (action == "previous") requests_.step_timesteps(-1);
+    else return "unknown action '" + std::string(action.substr(0, 64)) + "' (play, pause, next, previous, reset_navigation)";
+    publish_stats();
+    return {};
+}
+
 void GatewayCore::on_link_down() {
     auto_codecs_.frame_lost();
     const auto cut = frames_.link_lost();
@@ -135,7 +158,12 @@ void GatewayCore::tick() {
     const auto now = now_();
     const auto t = requests_.tick(now, link_ && link_->up(), sink_.intake());
     sink_.pose_tick(t.pose);
-    if (t.request) link_->send(std::move(*t.request));
+    if (t.request) {
+        // PROTOCOL.md: a request is rendered with the lights in force when it arrives.
+        const auto eyes = views::eyes_of(requests_.head(), config_.tracking.eye_offset_m, settings_.eye_separation_m);
+        if (auto lights = lights_.before_request(settings_.scene.lights, eyes.middle)) link_->send(std::move(*lights));
+        link_->send(std::move(*t.request));
+    }
     publish_stats();
 }
 
@@ -158,6 +186,10 @@ void GatewayCore::publish_stats() {
     stats_.timed_out = requests.timed_out;
     stats_.held_back = requests.held_back;
     stats_.tracking = requests.tracking;
+    stats_.parameters = parameters_.list();
+    stats_.navigation = {planned_.interaction.navigation, requests_.navigation().grabbing(),
+                         math::multiply(requests_.navigation().transform(), settings_.scene.to_room), requests_.wand()};
+    stats_.playing = requests_.playing();
     bytes_in_.sample(now, stats_.link.bytes_in);
     frames_complete_.sample(now, stats_.frames.complete);
     stats_.bandwidth_in_bps_1s = 8 * bytes_in_.per_second(std::chrono::seconds(1));
@@ -168,6 +200,13 @@ void GatewayCore::publish_stats() {
 void GatewayCore::on_message(Message&& m) {
     if (auto* info = std::get_if<AnimationInfo>(&m)) {
         requests_.animation_info(info->timestep_count);
+    } else if (auto* parameter = std::get_if<ParameterInfo>(&m)) {
+        const auto set = parameters_.announced(*parameter, settings_.scene.parameters);
+        for (const Parameter& p : set) link_->send(p);
+        if (!set.empty()) requests_.replan(planned_);  // the server applies them to frames rendered after: ask for one
+        for (const std::string& name : parameters_.newly_unknown(settings_.scene.parameters))
+            spdlog::warn("scene.parameters names '{}', which the remote does not offer; kept for a server that does", name);
+        publish_stats();
     } else if (auto* begin = std::get_if<FrameBegin>(&m)) {
         const auto eyes = views::eyes_of(requests_.head(), config_.tracking.eye_offset_m, settings_.eye_separation_m);
         const config::Layout layout = requests_.shape_of(begin->request_id).layout;

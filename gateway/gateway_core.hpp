@@ -21,8 +21,10 @@
 #include "gateway/gateway_stats.hpp"
 #include "gateway/rate_meter.hpp"
 #include "gateway/remote_link.hpp"
+#include "gateway/remote_parameters.hpp"
 #include "gateway/request_loop.hpp"
 #include "gateway/running_settings.hpp"
+#include "gateway/scene_lights.hpp"
 
 namespace hrr::gateway {
 
@@ -44,6 +46,12 @@ public:
     // at the next frame. On the io thread. Returns what changed, for the log ("nothing" when nothing did).
     std::string apply_settings(const RunningSettings& next);
     std::string apply_settings(const config::ClusterConfig& reloaded) { return apply_settings(running_settings_of(reloaded)); }
+    // For POST /settings, before anything applies: what is wrong with the remote parameters `next` sets
+    // or changes (a name the server did not announce, a value it would refuse). On the io thread.
+    std::vector<std::string> settings_problems(const RunningSettings& next) const;
+    // POST /actions (CONFIG.md §5): "play", "pause", "next", "previous", "reset_navigation". An empty
+    // answer: done (or queued); otherwise why not. On the io thread.
+    std::string act(std::string_view action);
     // Safe from any thread: what the io thread last published (each tick and frame).
     GatewayStats stats() const;
     // remote.role listen: the port it listens on (the system's choice for port 0); set by start().
@@ -72,6 +80,8 @@ private:
     config::ClusterConfig planned_;  // config_ with the settings as they run: what views are planned and routed from
     AutoCodecs auto_codecs_;
     RequestLoop requests_;
+    RemoteParameters parameters_;
+    SceneLights lights_;
     FramePath frames_;
     std::unique_ptr<protocol::LinkTimer> tick_timer_;
     std::unique_ptr<RemoteLink> link_;

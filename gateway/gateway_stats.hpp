@@ -6,11 +6,14 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/config/cluster_config.hpp"
 #include "gateway/frame_assembler.hpp"
 #include "gateway/link_counters.hpp"
 #include "gateway/tracking/pose_tracker.hpp"
+#include "protocol/messages.hpp"
+#include "views/navigation.hpp"
 
 namespace hrr::gateway {
 
@@ -41,6 +44,14 @@ struct AutoCodecFigures {
     std::uint64_t switches = 0;
 };
 
+// CONFIG.md §5 `navigation`.
+struct NavigationFigures {
+    config::NavigationMode mode = config::NavigationMode::fly;
+    bool grabbing = false;
+    math::Mat4 to_room = math::identity();  // N · scene.to_room
+    views::WandState wand;
+};
+
 struct GatewayStats {
     LinkCounters link;
     FrameCounters frames;
@@ -57,6 +68,9 @@ struct GatewayStats {
     double uptime_s = 0;
     config::Layout layout = config::Layout::screens;  // the running one (SIGHUP may change it)
     std::optional<AutoCodecFigures> auto_codecs;      // when codecs.auto is on
+    std::vector<protocol::ParameterInfo> parameters;  // the remote's, values as it last confirmed them
+    NavigationFigures navigation;
+    bool playing = false;
 };
 
 }  // namespace hrr::gateway

@@ -140,7 +140,9 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     std::unique_ptr<gateway::tracking::TrackingPort> tracking;
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
         tracking = std::make_unique<gateway::tracking::TrackingPort>(io, c.tracking, [&core](std::string_view d, std::string_view from) { core.on_tracking_datagram(d, from); });
-    gateway::SettingsControl settings(c, file, [&](const gateway::RunningSettings& next) { return core.apply_settings(next); });
+    gateway::SettingsControl settings(
+        c, file, [&](const gateway::RunningSettings& next) { return core.apply_settings(next); },
+        [&](const gateway::RunningSettings& next) { return core.settings_problems(next); });
     const gateway::StatusRoutes routes(
         {[&] { return gateway::status_json(c, core.stats(), fanout.counters()); },
          [&] { return gateway::metrics_text(core.stats(), fanout.counters()); },
@@ -152,6 +154,11 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
              if (outcome.applied) spdlog::info("POST /settings: changed: {}", outcome.changed);
              else spdlog::warn("POST /settings refused: {}", outcome.errors.empty() ? "" : outcome.errors.front());
              return outcome;
+         },
+         [&](std::string_view action) {
+             std::string refused = core.act(action);
+             if (refused.empty()) spdlog::info("POST /actions: {}", action);
+             return refused;
          }},
         gateway::StatusAccess{std::move(token), c.status.allowed_hosts});
     gateway::StatusServer status(io, c.status.listen, [&](const gateway::HttpRequest& request) { return routes(request); });

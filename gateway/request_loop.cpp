@@ -8,15 +8,21 @@ namespace tick_flag = protocol::cluster::tick_flag;
 
 RequestLoop::RequestLoop(const config::ClusterConfig& planned, Clock::time_point start)
     : planned_(planned),
-      started_(start),
       tracker_(planned.tracking, planned.interaction, start),
       policy_({planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
                planned.tracking.min_turn_deg}),
       navigation_(planned.interaction),
-      timestep_(planned.scene.timestep) {}
+      timestep_(planned.scene.timestep),
+      playing_(planned.scene.play_fps > 0),
+      play_from_(std::max(0, planned.scene.timestep)) {}
 
 void RequestLoop::replan(const config::ClusterConfig& planned) {
-    if (planned.scene.timestep != planned_.scene.timestep || planned.scene.play_fps != planned_.scene.play_fps) timestep_ = planned.scene.timestep;
+    if (planned.scene.timestep != planned_.scene.timestep || planned.scene.play_fps != planned_.scene.play_fps) {
+        timestep_ = planned.scene.timestep;
+        playing_ = planned.scene.play_fps > 0;
+        play_from_ = std::max(0, timestep_);
+        play_started_.reset();
+    }
     // CONFIG.md §4a: a new scene.to_room starts navigation over.
     if (planned.scene.to_room != planned_.scene.to_room) navigation_.reset();
     planned_ = planned;
@@ -38,6 +44,24 @@ views::HeadPose relative_to_scene(const views::HeadPose& head, const math::Mat4&
 }  // namespace
 
 void RequestLoop::animation_info(std::uint32_t timestep_count) { timestep_count_ = std::max<std::uint32_t>(1, timestep_count); }
+
+void RequestLoop::play() {
+    if (playing_) return;
+    playing_ = true;
+    play_from_ = std::max(0, timestep_);
+    play_started_.reset();
+}
+
+void RequestLoop::pause() { playing_ = false; }
+
+void RequestLoop::step_timesteps(int by) {
+    const auto count = std::int64_t(timestep_count_);
+    const std::int64_t from = std::max(0, timestep_);
+    timestep_ = std::int32_t(((from + by) % count + count) % count);
+    play_from_ = timestep_;
+    play_started_.reset();
+    ++changes_;
+}
 
 RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake) {
     head_ = tracker_.head(now);
@@ -79,10 +103,12 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
 }
 
 void RequestLoop::step_timestep(Clock::time_point now) {
-    // scene.play_fps > 0: play the remote's timesteps, one request each (a timestep is a change).
-    if (planned_.scene.play_fps <= 0 || timestep_count_ < 2) return;
-    const double elapsed = std::chrono::duration<double>(now - started_).count();
-    const auto step = std::int32_t(std::int64_t(elapsed * planned_.scene.play_fps) % timestep_count_);
+    // Playing: the remote's timesteps one after another, one request each (a timestep is a change).
+    if (!playing_ || timestep_count_ < 2) return;
+    if (!play_started_) play_started_ = now;
+    const double rate = planned_.scene.play_fps > 0 ? planned_.scene.play_fps : 2.0;
+    const double elapsed = std::chrono::duration<double>(now - *play_started_).count();
+    const auto step = std::int32_t((play_from_ + std::int64_t(elapsed * rate)) % timestep_count_);
     if (step != timestep_) {
         timestep_ = step;
         ++changes_;

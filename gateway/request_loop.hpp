@@ -43,6 +43,12 @@ public:
     void reset_navigation();
     void link_up() { policy_.link_reset(); }
     void animation_info(std::uint32_t timestep_count);
+    // POST /actions (CONFIG.md §5): play steps at scene.play_fps (2 when it is 0); next after the last
+    // timestep goes to the first, previous the reverse. Each asks for its timestep at the next tick.
+    void play();
+    void pause();
+    void step_timesteps(int by);
+    bool playing() const { return playing_; }
 
     struct Tick {
         protocol::cluster::PoseTick pose;
@@ -71,7 +77,6 @@ private:
     void step_timestep(Clock::time_point now);
 
     config::ClusterConfig planned_;
-    Clock::time_point started_;
     tracking::PoseTracker tracker_;
     RequestPolicy policy_;
     views::HeadPose head_;
@@ -81,6 +86,9 @@ private:
     std::uint64_t changes_ = 0;         // bumped by whatever must be asked for again: settings, timestep
     std::uint32_t timestep_count_ = 1;  // from ANIMATION_INFO
     std::int32_t timestep_ = -1;        // what requests ask for
+    bool playing_ = false;              // scene.play_fps > 0, or the play action
+    std::int32_t play_from_ = 0;        // the timestep playing started at
+    std::optional<Clock::time_point> play_started_;  // set at the first tick that plays
     std::uint64_t tick_id_ = 0;
     std::uint64_t frames_refused_ = 0;  // by the sink, as last seen
     std::uint64_t ticks_held_ = 0;

@@ -9,8 +9,8 @@ namespace hrr::gateway {
 
 using nlohmann::json;
 
-SettingsControl::SettingsControl(const config::ClusterConfig& config, std::filesystem::path file, Apply apply)
-    : config_(config), running_(running_settings_of(config)), file_(std::move(file)), apply_(std::move(apply)) {}
+SettingsControl::SettingsControl(const config::ClusterConfig& config, std::filesystem::path file, Apply apply, Judge judge_post)
+    : config_(config), running_(running_settings_of(config)), file_(std::move(file)), apply_(std::move(apply)), judge_post_(std::move(judge_post)) {}
 
 namespace {
 
@@ -56,7 +56,7 @@ SettingsControl::Outcome SettingsControl::post(const json& patch) {
     if (!refused.errors.empty()) return refused;
     json document = config::to_json(with_settings(config_, running_));
     document.merge_patch(patch);
-    return take(document, file_.parent_path());
+    return take(document, file_.parent_path(), true);
 }
 
 SettingsControl::Outcome SettingsControl::reload() {
@@ -73,10 +73,10 @@ SettingsControl::Outcome SettingsControl::reload() {
     const json reloaded = config::to_json(*loaded->config);
     json document = config::to_json(with_settings(config_, running_));
     for (const char* pointer : run_time_settings) document[json::json_pointer(pointer)] = reloaded.at(json::json_pointer(pointer));
-    return take(document, file_.parent_path());
+    return take(document, file_.parent_path(), false);
 }
 
-SettingsControl::Outcome SettingsControl::take(const json& document, const std::filesystem::path& base_dir) {
+SettingsControl::Outcome SettingsControl::take(const json& document, const std::filesystem::path& base_dir, bool judged) {
     // The run-time settings name no file; the files the rest names were checked when the gateway started
     // (a SIGHUP's file was checked whole as it was read). A token file's mode changed since must not
     // refuse every later POST.
@@ -87,6 +87,8 @@ SettingsControl::Outcome SettingsControl::take(const json& document, const std::
         return refused;
     }
     RunningSettings next = running_settings_of(*parsed.config);
+    if (judged && judge_post_)
+        if (auto problems = judge_post_(next); !problems.empty()) return {false, std::move(problems), {}};
     Outcome outcome{true, {}, apply_(next)};
     running_ = std::move(next);
     return outcome;

@@ -23,8 +23,11 @@ class SettingsControl {
 public:
     // Takes the settings to run from now on; returns what changed, for the log.
     using Apply = std::function<std::string(const RunningSettings& next)>;
+    // What a POST's settings would make the remote refuse (CONFIG.md §5: a parameter the server did not
+    // announce, or a value it does not allow: 400, nothing sent); a SIGHUP's file is not judged so.
+    using Judge = std::function<std::vector<std::string>(const RunningSettings& next)>;
     // `config`: the gateway's (it must outlive this); its run-time settings are the first running ones.
-    SettingsControl(const config::ClusterConfig& config, std::filesystem::path file, Apply apply);
+    SettingsControl(const config::ClusterConfig& config, std::filesystem::path file, Apply apply, Judge judge_post = nullptr);
 
     struct Outcome {
         bool applied = false;
@@ -40,12 +43,13 @@ public:
     const RunningSettings& running() const { return running_; }
 
 private:
-    Outcome take(const nlohmann::json& document, const std::filesystem::path& base_dir);
+    Outcome take(const nlohmann::json& document, const std::filesystem::path& base_dir, bool judged);
 
     const config::ClusterConfig& config_;
     RunningSettings running_;
     std::filesystem::path file_;
     Apply apply_;
+    Judge judge_post_;
 };
 
 }  // namespace hrr::gateway

@@ -218,5 +218,6 @@ struct ClusterConfig {
 };
 
 const char* to_string(Layout layout);
+const char* to_string(NavigationMode mode);
 
 }  // namespace hrr::config

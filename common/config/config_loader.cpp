@@ -589,6 +589,7 @@ json matrix_json(const math::Mat4& m) { return json(std::vector<double>(m.begin(
 }  // namespace
 
 const char* to_string(Layout layout) { return name_of(layout_names, layout); }
+const char* to_string(NavigationMode mode) { return name_of(navigation_names, mode); }
 
 LoadResult parse_config(const json& document, const fs::path& base_dir, NamedFiles files) {
     LoadResult result;

@@ -1,5 +1,7 @@
 #include "gateway/status/status_json.hpp"
 
+#include "protocol/parameter_rules.hpp"
+
 namespace hrr::gateway {
 
 using nlohmann::json;
@@ -44,6 +46,21 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
                        {"link_bytes_per_s", g.auto_codecs->link_bytes_per_s},
                        {"reason", g.auto_codecs->reason},
                        {"switches", g.auto_codecs->switches}};
+    json parameters = json::array();
+    for (const protocol::ParameterInfo& p : g.parameters)
+        parameters.push_back({{"id", p.parameter_id},
+                              {"name", p.name},
+                              {"kind", protocol::to_string(p.kind)},
+                              {"min", p.min},
+                              {"max", p.max},
+                              {"value", p.value},
+                              {"label", p.label},
+                              {"choices", protocol::choice_labels(p)}});
+    const NavigationFigures& n = g.navigation;
+    const json navigation{{"mode", config::to_string(n.mode)},
+                          {"grabbing", n.grabbing},
+                          {"to_room", std::vector<double>(n.to_room.begin(), n.to_room.end())},
+                          {"wand", {{"tracked", n.wand.tracked}, {"buttons", n.wand.buttons}, {"axes", n.wand.axes}}}};
     return {{"uptime_s", g.uptime_s},
             {"name", c.name},
             {"layout", config::to_string(g.layout)},
@@ -73,7 +90,11 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
               {"left_out", g.tiles_left_out},
               {"color", {{"coded_bytes", g.color_bytes.coded}, {"raw_bytes", g.color_bytes.raw}}},
               {"depth", {{"coded_bytes", g.depth_bytes.coded}, {"raw_bytes", g.depth_bytes.raw}}}}},
-            {"tracking", {{"datagrams", g.tracking.datagrams}, {"dropped", g.tracking.dropped}, {"stale", g.tracking.stale}}},
+            {"tracking",
+             {{"datagrams", g.tracking.datagrams}, {"dropped", g.tracking.dropped}, {"stale", g.tracking.stale}, {"foreign", g.tracking.foreign}}},
+            {"navigation", navigation},
+            {"parameters", parameters},
+            {"playing", g.playing},
             {"codecs_auto", auto_codecs},
             {"nodes", nodes},
             {"screens", screens}};

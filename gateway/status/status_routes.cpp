@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/config/json_depth.hpp"
 #include "common/net/host_port.hpp"
 
 namespace hrr::gateway {
@@ -153,6 +154,17 @@ HttpReply StatusRoutes::route(const HttpRequest& r, std::string_view path) const
         if (!outcome.applied) return json_reply(400, {{"errors", outcome.errors}});
         return json_reply(200, content_.settings());
     }
+    if (path == "/actions" && content_.action) {
+        if (r.method != "POST") return only("POST");
+        if (!r.content_type.starts_with("application/json")) return error_reply(415, "POST /actions takes Content-Type: application/json");
+        if (const auto too_deep = config::json_depth_error(r.body)) return json_reply(400, {{"errors", {"/: " + *too_deep}}});
+        const auto body = nlohmann::json::parse(r.body, nullptr, false);
+        if (body.is_discarded() || !body.is_object() || body.size() != 1 || !body.contains("action") || !body["action"].is_string())
+            return json_reply(400, {{"errors", {"/: expected {\"action\": \"play\" | \"pause\" | \"next\" | \"previous\" | \"reset_navigation\"}"}}});
+        const std::string action = body["action"].get<std::string>();
+        if (const std::string refused = content_.action(action); !refused.empty()) return json_reply(400, {{"errors", {"/action: " + refused}}});
+        return json_reply(200, {{"action", action}, {"done", true}});
+    }
     constexpr std::string_view snapshot_prefix = "/snapshot/", png = ".png";
     if (path.starts_with(snapshot_prefix) && path.ends_with(png) && path.size() > snapshot_prefix.size() + png.size()) {
         if (!get) return only("GET");
@@ -163,7 +175,7 @@ HttpReply StatusRoutes::route(const HttpRequest& r, std::string_view path) const
         if (!image) return error_reply(404, "screen '" + screen + "' has presented no image yet");
         return {200, "image/png", std::string(image->begin(), image->end()), {}};
     }
-    return error_reply(404, "no such endpoint: see / , /status, /metrics, /settings, /snapshot/<screen>.png");
+    return error_reply(404, "no such endpoint: see / , /status, /metrics, /settings, /actions, /snapshot/<screen>.png");
 }
 
 }  // namespace hrr::gateway

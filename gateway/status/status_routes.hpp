@@ -15,6 +15,8 @@
 //   GET  /settings                the effective run-time settings (settings_control.hpp: codecs, views,
 //                                 scene, display.eye_separation_m, gateway.tiles)
 //   POST /settings                a JSON Merge Patch of those; 200 with the effective ones, 400 with error lines
+//   POST /actions                 {"action": "play" | "pause" | "next" | "previous" | "reset_navigation"}: 200 once
+//                                 done or queued, 400 for anything else
 
 #include <cstdint>
 #include <functional>
@@ -41,6 +43,8 @@ struct StatusContent {
     std::function<std::shared_ptr<const std::vector<std::uint8_t>>(const std::string& screen)> snapshot_png;
     std::function<nlohmann::json()> settings;
     std::function<SettingsControl::Outcome(std::string_view body)> post_settings;
+    // POST /actions' action: empty when done or queued, else why not (400).
+    std::function<std::string(std::string_view action)> action;
 };
 
 // Who may ask: status.token_file's token, status.allowed_hosts, and the clock the cookie's expiry and

@@ -35,7 +35,8 @@ StatusContent content(SettingsControl& settings) {
             {"front", "floor"},
             [](const std::string& screen) { return screen == "front" ? png : nullptr; },
             [&settings] { return settings.effective(); },
-            [&settings](std::string_view body) { return settings.post(body); }};
+            [&settings](std::string_view body) { return settings.post(body); },
+            [](std::string_view action) { return action == "play" ? std::string() : std::string("unknown action"); }};
 }
 
 const std::set<unsigned> statuses{200, 303, 400, 401, 403, 404, 405, 413, 415, 429};

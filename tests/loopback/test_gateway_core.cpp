@@ -766,3 +766,53 @@ TEST(GatewayCore, ListeningAStormOfConnectionsDoesNotKeepTheRemoteOut) {
     EXPECT_EQ(s.link.connects, 1u);
     EXPECT_EQ(s.frames.cut_off, 0u);
 }
+
+TEST(GatewayCore, TheRemotesParametersAreListedSetAndSetAgainAfterAReconnect) {
+    auto remote = std::make_unique<Remote>(0);
+    const std::uint16_t port = remote->port();
+    auto c = gateway_config(port);
+    using Shape = config::ParameterSetting::Shape;
+    c.scene.parameters["clip_plane"] = {Shape::plane, {0, 0, 1, 2}};
+    c.scene.parameters["not_offered"] = {Shape::number, {1, 0, 0, 0}};  // logged once, kept
+    Gateway gateway(c);
+    auto confirmed = [&](double d) {
+        const auto p = gateway.core.stats().parameters;
+        return p.size() == 1 && p[0].name == "clip_plane" && p[0].value == ParameterValue{0, 0, 1, d};
+    };
+    // Sent once the list was whole; the server applies it to the frame asked for after it, and confirms it first.
+    ASSERT_TRUE(gateway.sink.wait_frames(2));
+    EXPECT_TRUE(confirmed(2)) << gateway.status_now()["parameters"].dump();
+    const auto listed = gateway.status_now()["parameters"];
+    ASSERT_EQ(listed.size(), 1u);
+    EXPECT_EQ(listed[0]["kind"], "plane");
+    EXPECT_EQ(listed[0]["value"], nlohmann::json({0, 0, 1, 2}));
+
+    // POST /settings is judged against the list first: nothing is sent for a name or value the server would refuse.
+    auto posted = running_settings_of(c);
+    std::promise<std::vector<std::string>> judged;
+    posted.scene.parameters["clip_plane"] = {Shape::boolean, {1, 0, 0, 0}};
+    posted.scene.parameters["shading"] = {Shape::number, {1, 0, 0, 0}};
+    asio::post(gateway.io, [&] { judged.set_value(gateway.core.settings_problems(posted)); });
+    const auto problems = judged.get_future().get();
+    ASSERT_EQ(problems.size(), 2u);
+    EXPECT_NE(problems[0].find("/scene/parameters/clip_plane: the server's plane 'clip_plane' takes a plane"), std::string::npos) << problems[0];
+    EXPECT_NE(problems[1].find("/scene/parameters/shading: the server announced no such parameter"), std::string::npos) << problems[1];
+    posted.scene.parameters.erase("shading");
+    posted.scene.parameters["clip_plane"] = {Shape::plane, {0, 0, 1, 3}};
+    std::promise<std::vector<std::string>> fine;
+    asio::post(gateway.io, [&] { fine.set_value(gateway.core.settings_problems(posted)); });
+    EXPECT_TRUE(fine.get_future().get().empty()) << "the file's unannounced name is not the POST's business";
+    std::promise<std::string> changed;
+    asio::post(gateway.io, [&] { changed.set_value(gateway.core.apply_settings(posted)); });
+    EXPECT_EQ(changed.get_future().get(), "scene.parameters");
+    ASSERT_TRUE(gateway.sink.wait_frames(3));
+    EXPECT_TRUE(confirmed(3));
+
+    // A new server knows nothing of the plane: it is set again, by name.
+    remote.reset();
+    for (int tries = 0; tries < 100 && gateway.core.stats().link.state == LinkState::up; ++tries) std::this_thread::sleep_for(20ms);
+    remote = std::make_unique<Remote>(port);
+    ASSERT_TRUE(gateway.sink.wait_frames(5));
+    EXPECT_EQ(gateway.core.stats().link.connects, 2u);
+    EXPECT_TRUE(confirmed(3)) << gateway.status_now()["parameters"].dump();
+}

@@ -36,6 +36,7 @@ struct Routes {
                                  return std::string("views");
                              }};
     std::shared_ptr<const std::vector<std::uint8_t>> front_png;
+    std::vector<std::string> actions;  // what POST /actions handed on
     AccessToken::Clock::time_point now{std::chrono::hours(100)};  // the routes' clock: tests move it
     std::string peer = "192.0.2.10";
     StatusRoutes routes;
@@ -46,7 +47,12 @@ struct Routes {
                             {"front"},
                             [this](const std::string& screen) { return screen == "front" ? front_png : nullptr; },
                             [this] { return settings.effective(); },
-                            [this](std::string_view body) { return settings.post(body); }},
+                            [this](std::string_view body) { return settings.post(body); },
+                            [this](std::string_view action) {
+                                if (action != "play" && action != "reset_navigation") return std::string("unknown action");
+                                actions.emplace_back(action);
+                                return std::string();
+                            }},
               StatusAccess{std::move(token), std::move(allowed_hosts), [this] { return now; }}) {}
     HttpReply get(const std::string& target, const std::string& authorization = "", const std::string& cookie = "") {
         return routes({"GET", target, "", authorization, cookie, "", "127.0.0.1:9100", peer});
@@ -325,4 +331,20 @@ TEST(StatusRoutes, PostSettingsTakesGatewayTilesAsSighupDoes) {
     const json shown = json::parse(r.get("/settings").body);
     for (const char* pointer : run_time_settings) EXPECT_TRUE(shown.contains(json::json_pointer(pointer))) << pointer;
     EXPECT_EQ(shown.size(), 5u) << shown.dump() << ": codecs, views, scene, display, gateway and nothing else";
+}
+
+TEST(StatusRoutes, ActionsAreTakenAsJsonAndAnythingElseIs400) {
+    Routes r;
+    const HttpReply done = r.post("/actions", R"({"action": "reset_navigation"})");
+    EXPECT_EQ(done.status, 200u) << done.body;
+    EXPECT_EQ(json::parse(done.body).at("action"), "reset_navigation");
+    EXPECT_EQ(r.actions, (std::vector<std::string>{"reset_navigation"}));
+    for (const char* bad : {R"({"action": "fly"})", R"({"action": 3})", R"({"act": "play"})", R"({"action": "play", "speed": 2})", "[]", "play"}) {
+        const HttpReply refused = r.post("/actions", bad);
+        EXPECT_EQ(refused.status, 400u) << bad;
+        EXPECT_TRUE(json::parse(refused.body).at("errors").is_array()) << refused.body;
+    }
+    EXPECT_EQ(r.actions.size(), 1u) << "nothing refused was acted on";
+    EXPECT_EQ(r.post("/actions", R"({"action": "play"})", "", "text/plain").status, 415u) << "no form may post an action";
+    EXPECT_EQ(r.get("/actions").status, 405u);
 }
