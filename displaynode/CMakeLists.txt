@@ -10,6 +10,7 @@ add_library(hrr_displaynode_core
   store/swap_barrier.cpp
   reproject/reprojection.cpp
   reproject/eye_reprojection.cpp
+  reproject/cut_away.cpp
   reproject/triangle_raster.cpp
   reproject/local_layer.cpp
   reproject/screen_drawing.cpp

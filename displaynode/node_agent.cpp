@@ -166,7 +166,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
     // (a still head costs the node no drawing between the remote's frames).
-    const DrawnFor wanted{tick.head, current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.navigation};
+    const DrawnFor wanted{tick.head, current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.navigation, tick.clip_plane};
     // The hole fraction is a figure of the report, about once a second: measured on the tick before it only,
     // and then once more if the images shown were drawn without it, so it never describes older ones.
     const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
@@ -233,7 +233,7 @@ void NodeAgent::draw(const cluster::PoseTick& tick, bool link_down_long, bool me
                 const std::span<const DecodedView* const> views = own ? std::span<const DecodedView* const>(&own, 1) : std::span<const DecodedView* const>();
                 reprojection_.draw_asis({current_, views, splat_of(config_.display.reprojection), background_, nullptr, head}, out);
             } else if (const auto* spec = eye_view(std::size_t(eye))) {
-                reproject_eye(s, *spec, head, out);
+                reproject_eye(s, *spec, tick, out);
                 if (measure_holes) holes += hole_fraction(s.depth.view(), spec->depth_convention) / double(eyes * int(screens_.size()));
             } else {
                 draw_asis(nullptr, out, background_);
@@ -246,7 +246,7 @@ void NodeAgent::draw(const cluster::PoseTick& tick, bool link_down_long, bool me
     figures_.presented_timestep = current_ ? current_->timestep : -1;
 }
 
-void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const math::Mat4& head, ImageView<Rgba8> out) {
+void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const cluster::PoseTick& tick, ImageView<Rgba8> out) {
     // The screen's own off-axis projection for this eye, at the views' resolution (views.scale of the
     // screen's), so a point's size is counted in the remote's pixels; then scaled to the screen.
     const int width = eye_view.width, height = eye_view.height;
@@ -264,7 +264,8 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
             if (!current_->screen_views || v.view.spec.view_id == eye_view.view_id) eye_views_.push_back(&v);
     // The local layer after the views, the nearer of remote and local winning, in this eye's own depth.
-    reprojection_.draw({current_, eye_views_, splat_of(config_.display.reprojection), background_, local_.empty() ? nullptr : &local_, head},
+    reprojection_.draw({current_, eye_views_, splat_of(config_.display.reprojection), background_, local_.empty() ? nullptr : &local_, tick.head,
+                        tick.clip_plane},
                        target);
     if (!direct) scale_nearest(screen.reprojected.view(), out);
 }

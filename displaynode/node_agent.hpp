@@ -78,7 +78,7 @@ private:
     // The frame a round agreed on becomes the one drawn, where the round was not late.
     void take_agreed(const SwapRound& round);
     // One eye of a screen, reprojected for the tick's head from every view of the frame that can add to it.
-    void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const math::Mat4& head, ImageView<Rgba8> out);
+    void reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view, const protocol::cluster::PoseTick& tick, ImageView<Rgba8> out);
     void report(std::chrono::steady_clock::time_point now);
     void absorb_decoded();  // what the DecodeThread finished joins the store
 
@@ -105,6 +105,7 @@ private:
         bool link_down_mark;
         double eye_separation_m;
         math::Mat4 navigation;  // CONFIG.md §4a's N of the tick
+        std::array<double, 4> clip_plane;
         bool operator==(const DrawnFor&) const = default;
     };
     std::optional<DrawnFor> drawn_for_;

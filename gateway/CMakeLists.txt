@@ -13,6 +13,7 @@ add_library(hrr_gateway_logic
   running_settings.cpp
   router.cpp
   scene_lights.cpp
+  wand_outputs.cpp
   tracking/dtrack_parser.cpp
   tracking/json_pose_parser.cpp
   tracking/pose_check.cpp

@@ -11,6 +11,10 @@ namespace hrr::gateway {
 
 using namespace protocol;
 
+namespace {
+constexpr const char* clip_plane_name = "clip_plane";  // PROTOCOL.md: the parameter every reference server offers
+}  // namespace
+
 GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink, protocol::TimerService& timers)
     : io_(io),
       config_(config),
@@ -156,7 +160,18 @@ void GatewayCore::on_link_down() {
 
 void GatewayCore::tick() {
     const auto now = now_();
-    const auto t = requests_.tick(now, link_ && link_->up(), sink_.intake());
+    auto t = requests_.tick(now, link_ && link_->up(), sink_.intake());
+    if (t.cut)
+        if (auto p = parameters_.set_by_wand(clip_plane_name, {config::ParameterSetting::Shape::plane, *t.cut})) {
+            link_->send(*p);
+            requests_.cut_taken(*t.cut);
+            requests_.ask_again();  // asked for at the next tick, with the plane in force
+        }
+    if (t.pointer) link_->send(*t.pointer);
+    // The nodes hide what the plane cuts away at once; the remote's frame with the cut follows.
+    if (parameters_.offers_plane(clip_plane_name))
+        if (const auto plane = parameters_.wanted(clip_plane_name, settings_.scene.parameters))
+            t.pose.clip_plane = plane_in_room(plane->value, requests_.model());
     sink_.pose_tick(t.pose);
     if (t.request) {
         // PROTOCOL.md: a request is rendered with the lights in force when it arrives.

@@ -44,20 +44,40 @@ std::vector<protocol::Parameter> RemoteParameters::announced(const protocol::Par
     if (info.parameter_count > 0) known_[info.parameter_id] = info;
     std::vector<protocol::Parameter> out;
     if (was_complete || !complete()) return out;  // a confirmation, or the list still coming
-    for (const auto& [name, setting] : wanted)
+    ParameterSettings in_force = set_by_wand_;
+    in_force.insert(wanted.begin(), wanted.end());  // keeps the wand's where both name one
+    for (const auto& [name, setting] : in_force)
         if (auto m = message_for(name, setting)) out.push_back(*m);
     return out;
 }
 
-std::vector<protocol::Parameter> RemoteParameters::changed(const ParameterSettings& was, const ParameterSettings& next) const {
+std::vector<protocol::Parameter> RemoteParameters::changed(const ParameterSettings& was, const ParameterSettings& next) {
     std::vector<protocol::Parameter> out;
-    if (!complete()) return out;
     for (const auto& [name, setting] : next) {
         const auto before = was.find(name);
         if (before != was.end() && before->second == setting) continue;
+        set_by_wand_.erase(name);  // the operator's word is newer
+        if (!complete()) continue;
         if (auto m = message_for(name, setting)) out.push_back(*m);
     }
     return out;
+}
+
+std::optional<protocol::Parameter> RemoteParameters::set_by_wand(const std::string& name, const ParameterSetting& setting) {
+    auto m = message_for(name, setting);
+    if (m) set_by_wand_[name] = setting;
+    return m;
+}
+
+std::optional<ParameterSetting> RemoteParameters::wanted(const std::string& name, const ParameterSettings& settings) const {
+    if (const auto w = set_by_wand_.find(name); w != set_by_wand_.end()) return w->second;
+    if (const auto s = settings.find(name); s != settings.end()) return s->second;
+    return std::nullopt;
+}
+
+bool RemoteParameters::offers_plane(const std::string& name) const {
+    const protocol::ParameterInfo* info = by_name(name);
+    return info && info->kind == ParameterKind::plane;
 }
 
 std::vector<std::string> RemoteParameters::problems(const ParameterSettings& was, const ParameterSettings& next) const {

@@ -30,10 +30,19 @@ public:
     // once its list is whole: a PARAMETER for each name it announced and `wanted` sets.
     std::vector<protocol::Parameter> announced(const protocol::ParameterInfo& info, const ParameterSettings& wanted);
     // The PARAMETERs that take the running settings from `was` to `next` (none while the list is not whole).
-    std::vector<protocol::Parameter> changed(const ParameterSettings& was, const ParameterSettings& next) const;
+    // A name whose setting changed loses what the wand set for it.
+    std::vector<protocol::Parameter> changed(const ParameterSettings& was, const ParameterSettings& next);
     // For POST /settings: what is wrong with the entries `next` adds or changes over `was`, judged
     // against the current list (or the last one while the link is down); empty: all good.
     std::vector<std::string> problems(const ParameterSettings& was, const ParameterSettings& next) const;
+    // A value set from inside the CAVE (the wand's cut): it wins over the settings' value of that name
+    // until a POST or SIGHUP changes that one, and is set again after a reconnect. The PARAMETER to
+    // send, when the server offers `name` and allows the value.
+    std::optional<protocol::Parameter> set_by_wand(const std::string& name, const config::ParameterSetting& setting);
+    // The value in force for `name`: the wand's, else the settings'.
+    std::optional<config::ParameterSetting> wanted(const std::string& name, const ParameterSettings& settings) const;
+    // A plane parameter the server offers under `name` (the nodes then hide what it cuts away).
+    bool offers_plane(const std::string& name) const;
     // Names `wanted` sets that this server never announced, each once per name (for the log).
     std::vector<std::string> newly_unknown(const ParameterSettings& wanted);
 
@@ -48,6 +57,7 @@ private:
     std::optional<std::uint16_t> count_;                      // parameter_count of the link's announcements
     std::map<std::uint16_t, protocol::ParameterInfo> known_;  // by id
     std::set<std::string> reported_unknown_;
+    ParameterSettings set_by_wand_;
 };
 
 }  // namespace hrr::gateway

@@ -12,6 +12,7 @@ RequestLoop::RequestLoop(const config::ClusterConfig& planned, Clock::time_point
       policy_({planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
                planned.tracking.min_turn_deg}),
       navigation_(planned.interaction),
+      wand_outputs_(planned.interaction, planned.tracking.min_move_m, planned.tracking.min_turn_deg),
       timestep_(planned.scene.timestep),
       playing_(planned.scene.play_fps > 0),
       play_from_(std::max(0, planned.scene.timestep)) {}
@@ -80,6 +81,11 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
                 n,
                 wand_.pointer_to_room};
     const views::HeadPose seen_by_scene = relative_to_scene(head_, n);
+    if (link_up) {
+        auto wand_says = wand_outputs_.tick(wand_, model());
+        out.pointer = wand_says.pointer;
+        out.cut = wand_says.clip_plane;
+    }
     step_timestep(now);
     if (intake.frames_refused != frames_refused_) {
         frames_refused_ = intake.frames_refused;

@@ -16,6 +16,7 @@
 #include "gateway/frame_sink.hpp"
 #include "gateway/request_policy.hpp"
 #include "gateway/tracking/pose_tracker.hpp"
+#include "gateway/wand_outputs.hpp"
 #include "protocol/cluster_messages.hpp"
 #include "views/head_pose.hpp"
 #include "views/navigation.hpp"
@@ -41,7 +42,16 @@ public:
     bool on_tracking_datagram(std::string_view datagram, std::string_view source, Clock::time_point now, std::string* why);
     // N back to the identity (POST /actions reset_navigation); a new scene.to_room in replan() does it too.
     void reset_navigation();
-    void link_up() { policy_.link_reset(); }
+    void link_up() {
+        policy_.link_reset();
+        wand_outputs_.link_up();
+    }
+    // Something the remote renders changed (a parameter): the next tick asks again though nothing moved.
+    void ask_again() { ++changes_; }
+    // The tick's cut went to the remote (its clip_plane was announced and takes it).
+    void cut_taken(const Plane& scene_plane) { wand_outputs_.cut_taken(scene_plane); }
+    // N · scene.to_room: the model the views are planned with now.
+    math::Mat4 model() const { return math::multiply(navigation_.transform(), planned_.scene.to_room); }
     void animation_info(std::uint32_t timestep_count);
     // POST /actions (CONFIG.md §5): play steps at scene.play_fps (2 when it is 0); next after the last
     // timestep goes to the first, previous the reverse. Each asks for its timestep at the next tick.
@@ -53,6 +63,8 @@ public:
     struct Tick {
         protocol::cluster::PoseTick pose;
         std::optional<protocol::ViewRequest> request;  // due, and the nodes can take its frame
+        std::optional<protocol::Pointer> pointer;      // the wand moved (link up only)
+        std::optional<Plane> cut;                      // `cut` held and the plane moved: the remote's clip_plane, in scene coordinates
     };
     Tick tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake);
 
@@ -81,6 +93,7 @@ private:
     RequestPolicy policy_;
     views::HeadPose head_;
     views::Navigation navigation_;
+    WandOutputs wand_outputs_;
     views::WandState wand_;
     std::optional<Clock::time_point> last_tick_at_;
     std::uint64_t changes_ = 0;         // bumped by whatever must be asked for again: settings, timestep

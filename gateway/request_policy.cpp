@@ -8,17 +8,7 @@ namespace hrr::gateway {
 using namespace math;
 
 bool RequestPolicy::pose_changed(const views::HeadPose& pose) const {
-    if (!last_pose_) return true;
-    const Mat4& a = last_pose_->head_to_room;
-    const Mat4& b = pose.head_to_room;
-    const Vec3 moved{at(a, 0, 3) - at(b, 0, 3), at(a, 1, 3) - at(b, 1, 3), at(a, 2, 3) - at(b, 2, 3)};
-    if (norm(moved) >= limits_.min_move_m) return true;
-    // The angle of the relative rotation Rₐᵀ·R_b: trace = 1 + 2 cos θ.
-    double trace = 0;
-    for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) trace += at(a, k, i) * at(b, k, i);
-    const double angle = std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
-    return angle >= limits_.min_turn_deg;
+    return !last_pose_ || views::moved_beyond(last_pose_->head_to_room, pose.head_to_room, limits_.min_move_m, limits_.min_turn_deg);
 }
 
 bool RequestPolicy::newest_timed_out(Clock::time_point now) const {

@@ -76,6 +76,7 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 w.u8(m.flags);
                 for (double v : m.navigation) w.f64(v);
                 for (double v : m.wand) w.f64(v);
+                for (double v : m.clip_plane) w.f64(v);
             } else if constexpr (std::is_same_v<T, Stop>) {
                 w.u8(std::uint8_t(Kind::stop));
             } else if constexpr (std::is_same_v<T, ScreenImage>) {
@@ -221,12 +222,15 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             m.flags = r.u8();
             for (double& v : m.navigation) v = r.f64();
             for (double& v : m.wand) v = r.f64();
+            for (double& v : m.clip_plane) v = r.f64();
             if (!exactly()) return malformed("pose_tick of the wrong size");
             if (!math::all_finite(m.head) || !math::all_finite(m.wand))
                 return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: head or wand pose not finite"};
             // The nodes plan their views with N · scene.to_room: a singular N would make every view singular.
             if (!math::all_finite(m.navigation) || math::is_singular(m.navigation))
                 return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: navigation not finite or singular"};
+            for (double v : m.clip_plane)
+                if (!std::isfinite(v)) return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: clip plane not finite"};
             if (!(m.eye_separation_m >= 0 && m.eye_separation_m <= 1))
                 return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: eye separation not in 0..1 m"};
             return ClusterMessage(m);

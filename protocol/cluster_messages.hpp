@@ -19,7 +19,8 @@
 //   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
 //   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, f64 eye_separation_m, u8 flags (bit 0 link up,
 //                bit 1 pose stale, bit 2 wand tracked), f64[16] navigation (N, CONFIG.md §4a: every
-//                view's model is N · scene.to_room), f64[16] wand (its pointer in the room)
+//                view's model is N · scene.to_room), f64[16] wand (its pointer in the room), f64[4]
+//                clip_plane (room coordinates, a·x + b·y + c·z + d <= 0 kept; all 0: none)
 //   stop:        nothing
 //   node_stats:  u32 rank, f64 local_fps, u64 swaps, u64 presented_frame, u64 late_swaps,
 //                f64 reprojection_ms, f64 hole_fraction
@@ -70,6 +71,9 @@ struct PoseTick {
     std::uint8_t flags = 0;
     Mat4 navigation = math::identity();  // the tick's N: the nodes draw with it, whatever the frame was rendered for
     Mat4 wand = math::identity();        // meaningful with tick_flag::wand_tracked
+    // The remote's clip_plane as the gateway wants it now, in the room: the nodes hide what it cuts
+    // away before the remote's next frame shows the cut.
+    std::array<double, 4> clip_plane{};
 };
 struct Stop {};
 struct NodeStats {

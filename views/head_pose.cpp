@@ -1,5 +1,8 @@
 #include "views/head_pose.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "common/math/camera.hpp"
 
 namespace hrr::views {
@@ -21,6 +24,17 @@ Eyes eyes_of(const HeadPose& pose, const Vec3& offset, double separation) {
     e.left = e.middle - (0.5 * separation) * e.head_x;
     e.right = e.middle + (0.5 * separation) * e.head_x;
     return e;
+}
+
+bool moved_beyond(const Mat4& a, const Mat4& b, double min_move_m, double min_turn_deg) {
+    const Vec3 moved{at(a, 0, 3) - at(b, 0, 3), at(a, 1, 3) - at(b, 1, 3), at(a, 2, 3) - at(b, 2, 3)};
+    if (norm(moved) >= min_move_m) return true;
+    // The angle of the relative rotation Rₐᵀ·R_b: trace = 1 + 2 cos θ.
+    double trace = 0;
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) trace += at(a, k, i) * at(b, k, i);
+    const double angle = std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+    return angle >= min_turn_deg;
 }
 
 }  // namespace hrr::views

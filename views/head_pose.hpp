@@ -21,5 +21,8 @@ struct Eyes {
 // tracking.head at tracking.head_yaw_deg, counter-clockwise about +y.
 HeadPose static_head(const config::TrackingConfig& tracking);
 Eyes eyes_of(const HeadPose& pose, const math::Vec3& eye_offset, double eye_separation);
+// Two rigid poses farther apart than tracking.min_move_m, or turned against each other by more than
+// tracking.min_turn_deg (either limit reached counts): what makes a new request, POINTER or cut worth sending.
+bool moved_beyond(const math::Mat4& a, const math::Mat4& b, double min_move_m, double min_turn_deg);
 
 }  // namespace hrr::views

@@ -1,5 +1,6 @@
 #include "displaynode/reproject/eye_reprojection.hpp"
 
+#include "displaynode/reproject/cut_away.hpp"
 #include "displaynode/reproject/screen_drawing.hpp"
 
 namespace hrr::displaynode {
@@ -12,6 +13,7 @@ void CpuEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& tar
         cleared = true;
     }
     if (!cleared) clear_target(target, content.background, &pool_);
+    hide_cut_away(target, content.clip_plane, content.background, &pool_);
     if (content.local) content.local->draw(target, content.head, pool_);
 }
 

@@ -816,3 +816,35 @@ TEST(GatewayCore, TheRemotesParametersAreListedSetAndSetAgainAfterAReconnect) {
     EXPECT_EQ(gateway.core.stats().link.connects, 2u);
     EXPECT_TRUE(confirmed(3)) << gateway.status_now()["parameters"].dump();
 }
+
+TEST(GatewayCore, TheWandCutsTheSceneAndPointsInIt) {
+    ScriptedServer script;
+    auto j = test::cave_json();
+    j["remote"] = {{"role", "connect"}, {"address", "127.0.0.1:" + std::to_string(script.port())}, {"reconnect_ms", {50, 200}}};
+    j["views"] = {{"scale", 0.05}};
+    // Half a metre before the eyes, pointing ahead, `cut` (button 4) held; the scene in millimetres.
+    j["interaction"] = {{"script", {{"steps", {{{"for_s", 100}, {"buttons", {4}}, {"position", {0, 1.2, -0.5}}}}}}}};
+    j["scene"] = {{"to_room", {0.001, 0, 0, 0, 0, 0.001, 0, 0, 0, 0, 0.001, 0, 0, 0, 0, 1}}};
+    Gateway gateway(test::valid_config(j));
+    auto peer = script.accept();
+    ASSERT_TRUE(peer);
+    std::size_t seen = 0;
+    ASSERT_TRUE(next_of<Hello>(*peer, seen));
+    peer->hello(default_max_payload, Role::server);
+    peer->send(ParameterInfo{0, 1, ParameterKind::plane, 0, 0, {0, 0, 0, 0}, "clip_plane", "Clip", ""});
+    const auto pointer = next_of<Pointer>(*peer, seen);
+    ASSERT_TRUE(pointer) << "the tracked wand is told to the server";
+    EXPECT_EQ(pointer->buttons, 1u << 4);
+    EXPECT_NEAR(pointer->pointer_to_scene[14], -500, 1e-9) << "in scene units: millimetres";
+    const auto cut = next_of<Parameter>(*peer, seen);
+    ASSERT_TRUE(cut) << "the cut's plane as the clip_plane the server announced";
+    EXPECT_EQ(cut->parameter_id, 0u);
+    // The room plane (0, 0, 1, 0.5) in millimetres: z_mm + 500 <= 0 is kept, normalised.
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(cut->value[i], (ParameterValue{0, 0, 1, 500})[i], 1e-9) << i;
+    // The nodes hide the cut-away side at once, in room coordinates.
+    for (int tries = 0; tries < 100 && gateway.sink.last_tick().clip_plane[3] == 0; ++tries) std::this_thread::sleep_for(10ms);
+    const auto plane = gateway.sink.last_tick().clip_plane;
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(plane[i], (std::array<double, 4>{0, 0, 1, 0.5})[i], 1e-9) << i;
+    EXPECT_TRUE(next_of<ViewRequest>(*peer, seen)) << "and a frame with the cut is asked for";
+    EXPECT_FALSE(next_of<Parameter>(*peer, seen, 300ms)) << "a wand held still sends the plane once";
+}

@@ -290,3 +290,24 @@ TEST_F(NodeAgent, EachTickIsDrawnWithItsNavigationWhileTheRemoteIsStalled) {
     tick(6, 0, true, rendered_for_n.model);
     EXPECT_LE(differing(still, *presenter.last("front")), std::size_t(still.width()));
 }
+
+TEST_F(NodeAgent, TheTicksClipPlaneHidesWhatItCutsAwayBeforeTheRemoteDoes) {
+    const ViewSpec spec = hrr::views::plan_views(config, hrr::views::HeadPose{math::translation(0, 1.7, 0)}).views.at(0).spec;
+    frame_of(1, spec, 0.6f);
+    tick(1);
+    tick(2);
+    const Image<Rgba8> whole = *presenter.last("front");
+    cluster::PoseTick cut;
+    cut.tick = 3;
+    cut.head = math::translation(0, 1.7, 0);
+    cut.flags = cluster::tick_flag::link_up;
+    cut.clip_plane = {1, 0, 0, 0};  // removes x > 0: the right half of the wall before the viewer
+    ASSERT_TRUE(link.deliver(cut));
+    handle_all();
+    const Image<Rgba8> halved = *presenter.last("front");
+    const Rgba8 background{0, 0, 255, 255};  // display.background [0, 0, 1]
+    for (int y = 0; y < halved.height(); ++y) {
+        EXPECT_EQ(halved.at(halved.width() - 2, y), background) << "right, row " << y;
+        EXPECT_EQ(halved.at(1, y), whole.at(1, y)) << "left, row " << y;
+    }
+}
