@@ -13,6 +13,7 @@ each screen's snapshot from the GPU must be the CPU's within 2 levels in at leas
 usage: run_demo.py [--backend gl] BIN_DIR OUT_DIR [SECONDS [CONFIG]]   (CONFIG: another cluster config to run the
 same way; its remote address and status port are replaced by this machine's)"""
 import json
+import math
 import os
 import re
 import signal
@@ -24,6 +25,7 @@ import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from compose_overview import compose  # noqa: E402
+import numpy  # noqa: E402
 from PIL import Image  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -92,10 +94,23 @@ def job_config(base, port, **display):
     return config
 
 
+def navigation_of(status, scene_to_room):
+    """How far N (CONFIG.md §4a) has moved the scene: metres and degrees, from /status's N · scene.to_room."""
+    m = status.get("navigation", {}).get("to_room")
+    if not m:
+        return 0.0, 0.0
+    # N = (N · S) · S⁻¹; S is affine, so N's translation and rotation follow from the columns.
+    ns = numpy.array(m, dtype=float).reshape(4, 4).T
+    s = numpy.array(scene_to_room, dtype=float).reshape(4, 4).T
+    n = ns @ numpy.linalg.inv(s)
+    angle = math.degrees(math.acos(max(-1.0, min(1.0, (numpy.trace(n[:3, :3]) - 1) / 2))))
+    return float(numpy.linalg.norm(n[:3, 3])), angle
+
+
 def run_job(config, out, seconds, still=False):
     """hrr-launch --local on `config` in `out`: for `seconds` with a progress line, or (still) until every node has
-    shown a remote frame and drawn it once more; then stopped as an operator stops it. The last /status and how
-    long the stop took."""
+    shown a remote frame and drawn it once more; then stopped as an operator stops it. The last /status, how
+    long the stop took, and the farthest the scene was flown and turned (metres, degrees) on the way."""
     os.makedirs(out, exist_ok=True)
     config_path = os.path.join(out, "cluster.json")
     with open(config_path, "w") as f:
@@ -114,11 +129,15 @@ def run_job(config, out, seconds, still=False):
     start = time.monotonic()
     status = None
     shown_at = None
+    farthest = (0.0, 0.0)
+    scene_to_room = config.get("scene", {}).get("to_room", [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1])
     while time.monotonic() - start < seconds:
         time.sleep(0.5 if still else 1)
         if job.poll() is not None:
             raise SystemExit(f"demo: the display cluster's job ended early (status {job.returncode}): see {job_log.name}")
         status = get_json(status_address + "/status")
+        moved, turned = navigation_of(status, scene_to_room)
+        farthest = (max(farthest[0], moved), max(farthest[1], turned))
         if still:
             if shown_at is None and status["nodes"] and all((n["presented_frame"] or 0) > 0 for n in status["nodes"]):
                 shown_at = time.monotonic()
@@ -150,7 +169,7 @@ def run_job(config, out, seconds, still=False):
     missing = [sc["name"] for sc in status["screens"] if not os.path.exists(os.path.join(snapshots, sc["name"] + ".png"))]
     if missing:
         raise SystemExit(f"demo: no snapshot of {', '.join(missing)} in {snapshots}")
-    return status, took
+    return status, took, farthest
 
 
 def gpu_against_cpu(base, port, levels=2, share=0.995):
@@ -162,7 +181,7 @@ def gpu_against_cpu(base, port, levels=2, share=0.995):
         config = job_config(base, port, backend=which)
         config["tracking"] = {"source": "static", "head": head}
         works[name] = os.path.join(out_dir, f"still-{name}")
-        status, _ = run_job(config, works[name], 60, still=True)
+        status, _, _ = run_job(config, works[name], 60, still=True)
     print(f"demo: the head still at {head}, each screen on the GPU against the CPU (within {levels} levels):")
     worst = 1.0
     for sc in status["screens"]:
@@ -188,7 +207,7 @@ try:
 
     with open(config_source) as f:
         base = json.load(f)
-    status, took = run_job(job_config(base, port, backend=backend), out_dir, seconds)
+    status, took, (flown, turned) = run_job(job_config(base, port, backend=backend), out_dir, seconds)
 
     f, lat, link = status["frames"], status["latency_ms"], status["link"]
     print(f"demo: summary over {status['uptime_s']:.0f} s (stopped in {took:.1f} s){', reprojected on the GPU' if backend == 'gl' else ''}")
@@ -199,6 +218,11 @@ try:
     print(f"  bandwidth in          {link['bandwidth_in_bps']['10s'] / 1e6:.1f} Mbit/s over the last 10 s ({link['bytes_in'] / 1e6:.1f} MB in all)")
     print(f"  request->frame        p50 {lat['p50']:.0f} ms, p95 {lat['p95']:.0f} ms")
     print(f"  tiles left out        {status['tiles']['left_out']} of {status['tiles']['received']}")
+    # The scripted wand (interaction.script): a flight, a turn and back, then a cut with the clipping plane.
+    clip = next((p for p in status.get("parameters", []) if p["name"] == "clip_plane"), None)
+    cut = clip is not None and any(v != 0 for v in clip["value"])
+    print(f"  navigation            flown up to {flown:.2f} m, turned up to {turned:.0f}° ({status['navigation']['mode']}), "
+          f"{'cut by the plane ' + str([round(v, 3) for v in clip['value']]) if cut else 'no cut'}")
     snapshots = os.path.join(out_dir, "snapshots")
     if f["complete"] == 0 or any(n["presented_frame"] == 0 for n in status["nodes"]):
         raise SystemExit("demo: a node never showed a remote frame")
