@@ -161,6 +161,8 @@ void GatewayCore::on_link_down() {
 void GatewayCore::tick() {
     const auto now = now_();
     auto t = requests_.tick(now, link_ && link_->up(), sink_.intake());
+    if (t.codecs_back) send_codec_settings();  // a refresh's lossless chain gives way at the first change
+    if (t.codecs_first && link_ && link_->up()) link_->send(*t.codecs_first);
     if (t.cut)
         if (auto p = parameters_.set_by_wand(clip_plane_name, {config::ParameterSetting::Shape::plane, *t.cut})) {
             link_->send(*p);
@@ -205,6 +207,7 @@ void GatewayCore::publish_stats() {
     stats_.navigation = {planned_.interaction.navigation, requests_.navigation().grabbing(),
                          math::multiply(requests_.navigation().transform(), settings_.scene.to_room), requests_.wand()};
     stats_.playing = requests_.playing();
+    stats_.refresh = requests_.refresh().figures();
     bytes_in_.sample(now, stats_.link.bytes_in);
     frames_complete_.sample(now, stats_.frames.complete);
     stats_.bandwidth_in_bps_1s = 8 * bytes_in_.per_second(std::chrono::seconds(1));
@@ -225,6 +228,8 @@ void GatewayCore::on_message(Message&& m) {
     } else if (auto* begin = std::get_if<FrameBegin>(&m)) {
         const auto eyes = views::eyes_of(requests_.head(), config_.tracking.eye_offset_m, settings_.eye_separation_m);
         const config::Layout layout = requests_.shape_of(begin->request_id).layout;
+        const FramePath::Counters c = frames_.counters();
+        frame_on_link_ = {now_(), link_->counters().bytes_in, c.color_bytes.coded + c.depth_bytes.coded, c.color_bytes.raw + c.depth_bytes.raw};
         frames_.begin(std::move(*begin), eyes.middle, layout);
     } else if (auto* tile = std::get_if<Tile>(&m)) {
         frames_.tile(std::move(*tile));
@@ -235,8 +240,17 @@ void GatewayCore::on_message(Message&& m) {
 
 void GatewayCore::on_frame_end(const FrameEnd& end) {
     auto_codecs_.frame_ending();  // the link's part of the frame ends here, before any decoding
+    const auto link_bytes = link_->counters().bytes_in - frame_on_link_.bytes_in;
+    const double link_seconds = std::chrono::duration<double>(now_() - frame_on_link_.begun).count();
     const auto done = frames_.end(end);
     if (!done) return;
+    requests_.refresh().frame_measured(link_bytes, link_seconds);
+    const bool refresh_frame = requests_.refresh().is_refresh(done->request_id);
+    if (refresh_frame) {
+        const FramePath::Counters c = frames_.counters();
+        requests_.refresh().refresh_frame(done->request_id, done->number, c.color_bytes.coded + c.depth_bytes.coded - frame_on_link_.coded,
+                                          c.color_bytes.raw + c.depth_bytes.raw - frame_on_link_.raw);
+    }
     if (const auto latency = requests_.frame_complete(done->request_id, now_())) {
         std::lock_guard lock(stats_mutex_);
         latencies_.push_back(std::chrono::duration<double, std::milli>(*latency).count());
@@ -245,7 +259,10 @@ void GatewayCore::on_frame_end(const FrameEnd& end) {
     }
     publish_stats();  // before the nodes hear of the frame: whoever sees it shown finds it, and every byte of it, counted
     frames_.announce(*done);
-    const auto choice = auto_codecs_.frame_complete(end, requests_.shape_of(done->request_id), settings_.views.layout, link_->counters().rtt_ms);
+    // CONFIG.md views.refresh: the refresh frame is left out of codecs.auto's measurements.
+    const auto choice = refresh_frame ? std::nullopt
+                                      : auto_codecs_.frame_complete(end, requests_.shape_of(done->request_id), settings_.views.layout,
+                                                                    link_->counters().rtt_ms);
     if (choice) {
         spdlog::info("codecs.auto: {}", choice->reason);
         plan();

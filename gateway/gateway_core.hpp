@@ -82,6 +82,11 @@ private:
     RequestLoop requests_;
     RemoteParameters parameters_;
     SceneLights lights_;
+    // The open frame as the link carried it, for views.refresh's estimate and its coded/raw ratio.
+    struct FrameOnLink {
+        Clock::time_point begun;
+        std::uint64_t bytes_in = 0, coded = 0, raw = 0;
+    } frame_on_link_;
     FramePath frames_;
     std::unique_ptr<protocol::LinkTimer> tick_timer_;
     std::unique_ptr<RemoteLink> link_;

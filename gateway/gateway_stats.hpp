@@ -11,6 +11,7 @@
 #include "common/config/cluster_config.hpp"
 #include "gateway/frame_assembler.hpp"
 #include "gateway/link_counters.hpp"
+#include "gateway/refresh_policy.hpp"
 #include "gateway/tracking/pose_tracker.hpp"
 #include "protocol/messages.hpp"
 #include "views/navigation.hpp"
@@ -71,6 +72,7 @@ struct GatewayStats {
     std::vector<protocol::ParameterInfo> parameters;  // the remote's, values as it last confirmed them
     NavigationFigures navigation;
     bool playing = false;
+    RefreshFigures refresh;
 };
 
 }  // namespace hrr::gateway

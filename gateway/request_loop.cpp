@@ -1,5 +1,6 @@
 #include "gateway/request_loop.hpp"
 
+#include "gateway/codec_settings.hpp"
 #include "views/view_planner.hpp"
 
 namespace hrr::gateway {
@@ -13,6 +14,7 @@ RequestLoop::RequestLoop(const config::ClusterConfig& planned, Clock::time_point
                planned.tracking.min_turn_deg}),
       navigation_(planned.interaction),
       wand_outputs_(planned.interaction, planned.tracking.min_move_m, planned.tracking.min_turn_deg),
+      refresh_(planned.views.refresh, start),
       timestep_(planned.scene.timestep),
       playing_(planned.scene.play_fps > 0),
       play_from_(std::max(0, planned.scene.timestep)) {}
@@ -26,6 +28,7 @@ void RequestLoop::replan(const config::ClusterConfig& planned) {
     }
     // CONFIG.md §4a: a new scene.to_room starts navigation over.
     if (planned.scene.to_room != planned_.scene.to_room) navigation_.reset();
+    refresh_.configure(planned.views.refresh);
     planned_ = planned;
     ++changes_;
 }
@@ -91,6 +94,8 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
         frames_refused_ = intake.frames_refused;
         policy_.request_again();
     }
+    const bool news = policy_.has_news(seen_by_scene, changes_);
+    if (news) out.codecs_back = refresh_.changed(now);
     const bool due = link_up && policy_.should_request(seen_by_scene, changes_, now);
     // A frame the nodes could not take would be rendered and sent for nothing: asked for once they can.
     // Counted a tick at a time, so that a node that never drains shows as a count that grows.
@@ -104,8 +109,30 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
         request_shapes_.push_back({request.request_id, planned_.views.layout, planned_.views.scale});
         if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
         if (!request.views.empty()) out.request = std::move(request);
+    } else if (!news && link_up && intake.can_take_frame && policy_.in_flight() == 0 && refresh_.on()) {
+        refresh_views(now, n, seen_by_scene, out);
     }
     return out;
+}
+
+void RequestLoop::refresh_views(Clock::time_point now, const math::Mat4& n, const views::HeadPose& seen_by_scene, Tick& out) {
+    config::ClusterConfig full = planned_;
+    full.views.scale = 1;  // CONFIG.md: at scale 1, whatever codecs.auto or the file chose
+    protocol::ViewRequest request;
+    std::uint64_t raw_bytes = 0;
+    for (const views::PlannedView& v : views::plan_views(full, head_, n).views) {
+        request.views.push_back(v.spec);
+        raw_bytes += std::uint64_t{v.spec.width} * v.spec.height * 8;  // RGBA8 and a 32-bit depth
+    }
+    if (request.views.empty() || refresh_.due(now, raw_bytes) != RefreshPolicy::Due::refresh) return;
+    out.codecs_first = refresh_.codecs(codec_settings(planned_.codecs));
+    request.request_id = policy_.sent(seen_by_scene, changes_, now);
+    request.client_time_ns = out.pose.sent_ns;
+    request.timestep = timestep_;
+    refresh_.sent(request.request_id);
+    request_shapes_.push_back({request.request_id, planned_.views.layout, 1.0});
+    if (request_shapes_.size() > 32) request_shapes_.pop_front();
+    out.request = std::move(request);
 }
 
 void RequestLoop::step_timestep(Clock::time_point now) {

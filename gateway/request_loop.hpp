@@ -14,6 +14,7 @@
 #include "common/config/cluster_config.hpp"
 #include "common/time/clock.hpp"
 #include "gateway/frame_sink.hpp"
+#include "gateway/refresh_policy.hpp"
 #include "gateway/request_policy.hpp"
 #include "gateway/tracking/pose_tracker.hpp"
 #include "gateway/wand_outputs.hpp"
@@ -65,6 +66,10 @@ public:
         std::optional<protocol::ViewRequest> request;  // due, and the nodes can take its frame
         std::optional<protocol::Pointer> pointer;      // the wand moved (link up only)
         std::optional<Plane> cut;                      // `cut` held and the plane moved: the remote's clip_plane, in scene coordinates
+        // views.refresh: the running codecs are to come back before anything else goes out (the scene
+        // changed after a refresh), or the refresh chain is to go out before this tick's request.
+        bool codecs_back = false;
+        std::optional<protocol::CodecSettings> codecs_first;
     };
     Tick tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake);
 
@@ -73,6 +78,8 @@ public:
         return policy_.frame_complete(request_id, now);
     }
     RequestShape shape_of(std::uint64_t request_id) const;
+    RefreshPolicy& refresh() { return refresh_; }
+    const RefreshPolicy& refresh() const { return refresh_; }
     const views::HeadPose& head() const { return head_; }
     const views::Navigation& navigation() const { return navigation_; }
     const views::WandState& wand() const { return wand_; }
@@ -87,6 +94,7 @@ public:
 
 private:
     void step_timestep(Clock::time_point now);
+    void refresh_views(Clock::time_point now, const math::Mat4& n, const views::HeadPose& seen_by_scene, Tick& out);
 
     config::ClusterConfig planned_;
     tracking::PoseTracker tracker_;
@@ -94,6 +102,7 @@ private:
     views::HeadPose head_;
     views::Navigation navigation_;
     WandOutputs wand_outputs_;
+    RefreshPolicy refresh_;
     views::WandState wand_;
     std::optional<Clock::time_point> last_tick_at_;
     std::uint64_t changes_ = 0;         // bumped by whatever must be asked for again: settings, timestep

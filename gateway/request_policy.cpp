@@ -11,6 +11,10 @@ bool RequestPolicy::pose_changed(const views::HeadPose& pose) const {
     return !last_pose_ || views::moved_beyond(last_pose_->head_to_room, pose.head_to_room, limits_.min_move_m, limits_.min_turn_deg);
 }
 
+bool RequestPolicy::has_news(const views::HeadPose& pose, std::uint64_t what_changes) const {
+    return must_request_ || what_changes != last_changes_ || pose_changed(pose);
+}
+
 bool RequestPolicy::newest_timed_out(Clock::time_point now) const {
     return !outstanding_.empty() && now - outstanding_.back().sent > limits_.timeout;
 }
@@ -18,7 +22,7 @@ bool RequestPolicy::newest_timed_out(Clock::time_point now) const {
 bool RequestPolicy::should_request(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const {
     if (newest_timed_out(now)) return true;  // asked again under a new id, whatever is in flight
     if (int(outstanding_.size()) >= limits_.requests_in_flight) return false;
-    return must_request_ || what_changes != last_changes_ || pose_changed(pose);
+    return has_news(pose, what_changes);
 }
 
 std::uint64_t RequestPolicy::sent(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) {

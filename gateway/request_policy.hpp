@@ -31,6 +31,8 @@ public:
 
     // `what_changes`: a number the caller bumps whenever settings, timestep or layout change.
     bool should_request(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const;
+    // Whether there is something new to ask for (a pose beyond the limits, a change), whatever is in flight.
+    bool has_news(const views::HeadPose& pose, std::uint64_t what_changes) const;
     // Records a request just sent and returns its id (strictly increasing, never reused).
     std::uint64_t sent(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now);
     // A frame answering `request_id` arrived complete: the time since that request was sent,

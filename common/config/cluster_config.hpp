@@ -71,6 +71,17 @@ struct CodecConfig {
     bool auto_lossy_color = true;  // JPEG (at jpeg_quality) may be chosen; false: lossless colour only
 };
 
+// views.refresh (CONFIG.md §3): once the scene is still, the views once more at scale 1, losslessly.
+struct RefreshConfig {
+    int after_ms = 500;
+    double max_s = 1.0;
+    ColorCodec color = ColorCodec::rgba8;
+    EntropyStage color_entropy = EntropyStage::lz4;
+    DepthCodec depth = DepthCodec::f32;
+    EntropyStage depth_entropy = EntropyStage::lz4;
+    bool operator==(const RefreshConfig&) const = default;
+};
+
 struct ViewsConfig {
     Layout layout = Layout::screens;
     double scale = 1.0;
@@ -81,6 +92,7 @@ struct ViewsConfig {
     double far_m = 1000;
     DepthConvention depth_convention = DepthConvention::reversed;
     DepthRange depth_range = DepthRange::zero_to_one;
+    std::optional<RefreshConfig> refresh = RefreshConfig{};  // nullopt: `false`, never
     bool operator==(const ViewsConfig&) const = default;
 };
 

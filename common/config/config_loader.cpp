@@ -248,6 +248,23 @@ void read_views(ObjectReader& r, ViewsConfig& v) {
     if (v.far_m <= v.near_m) r.error("far_m", "must be larger than near_m");
     r.choice("depth_convention", v.depth_convention, convention_names);
     r.choice("depth_range", v.depth_range, range_names);
+    if (const json* refresh = r.raw("refresh")) {
+        if (refresh->is_boolean() && !refresh->get<bool>()) {
+            v.refresh.reset();
+        } else if (!refresh->is_object()) {
+            r.error("refresh", "expected false or {after_ms, max_s, color, color_entropy, depth, depth_entropy}");
+        } else {
+            ObjectReader f = r.object("refresh");
+            RefreshConfig c;
+            f.integer("after_ms", c.after_ms, 50, 60000);
+            f.number("max_s", c.max_s, 0, 60, true);
+            f.choice("color", c.color, color_names);
+            f.choice("color_entropy", c.color_entropy, entropy_names);
+            f.choice("depth", c.depth, depth_names);
+            f.choice("depth_entropy", c.depth_entropy, entropy_names);
+            v.refresh = c;
+        }
+    }
 }
 
 // PROTOCOL.md's parameter names; the server's announcement judges the rest.
@@ -713,7 +730,14 @@ json to_json(const ClusterConfig& c) {
                   {"near_m", c.views.near_m},
                   {"far_m", c.views.far_m},
                   {"depth_convention", name_of(convention_names, c.views.depth_convention)},
-                  {"depth_range", name_of(range_names, c.views.depth_range)}};
+                  {"depth_range", name_of(range_names, c.views.depth_range)},
+                  {"refresh", c.views.refresh ? json{{"after_ms", c.views.refresh->after_ms},
+                                                     {"max_s", c.views.refresh->max_s},
+                                                     {"color", name_of(color_names, c.views.refresh->color)},
+                                                     {"color_entropy", name_of(entropy_names, c.views.refresh->color_entropy)},
+                                                     {"depth", name_of(depth_names, c.views.refresh->depth)},
+                                                     {"depth_entropy", name_of(entropy_names, c.views.refresh->depth_entropy)}}
+                                              : json(false)}};
     json parameters = json::object();
     for (const auto& [name, setting] : c.scene.parameters) {
         switch (setting.shape) {

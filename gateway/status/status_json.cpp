@@ -61,6 +61,10 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
                           {"grabbing", n.grabbing},
                           {"to_room", std::vector<double>(n.to_room.begin(), n.to_room.end())},
                           {"wand", {{"tracked", n.wand.tracked}, {"buttons", n.wand.buttons}, {"axes", n.wand.axes}}}};
+    // "shown": the refresh frame (or a later one, while the scene stays still) is presented on every node.
+    bool refresh_shown = g.refresh.in_force && !g.refresh.awaiting && g.refresh.frame > 0 && !node_figures.empty();
+    for (const NodeCounters& n : node_figures) refresh_shown = refresh_shown && n.reported && n.reported->presented_frame >= g.refresh.frame;
+    const RefreshState refresh_state = refresh_shown ? RefreshState::shown : g.refresh.in_force ? RefreshState::requested : RefreshState::idle;
     return {{"uptime_s", g.uptime_s},
             {"name", c.name},
             {"layout", config::to_string(g.layout)},
@@ -95,6 +99,8 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
             {"navigation", navigation},
             {"parameters", parameters},
             {"playing", g.playing},
+            {"refresh",
+             {{"count", g.refresh.count}, {"skipped", g.refresh.skipped}, {"state", to_string(refresh_state)}, {"estimate_s", g.refresh.estimate_s}}},
             {"codecs_auto", auto_codecs},
             {"nodes", nodes},
             {"screens", screens}};

@@ -171,7 +171,8 @@ std::size_t open_fds() {
 config::ClusterConfig gateway_config(std::uint16_t port) {
     auto j = test::cave_json();
     j["remote"] = {{"role", "connect"}, {"address", "127.0.0.1:" + std::to_string(port)}, {"reconnect_ms", {50, 200}}, {"timeout_ms", 2000}};
-    j["views"] = {{"layout", "screens"}, {"scale", 0.05}};  // 80² pixels a screen
+    // 80² pixels a screen; no lossless refresh of a still scene, so that every test counts only its own requests.
+    j["views"] = {{"layout", "screens"}, {"scale", 0.05}, {"refresh", false}};
     j["codecs"] = {{"tile_size", 64}};
     return test::valid_config(j);
 }
@@ -847,4 +848,34 @@ TEST(GatewayCore, TheWandCutsTheSceneAndPointsInIt) {
     for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(plane[i], (std::array<double, 4>{0, 0, 1, 0.5})[i], 1e-9) << i;
     EXPECT_TRUE(next_of<ViewRequest>(*peer, seen)) << "and a frame with the cut is asked for";
     EXPECT_FALSE(next_of<Parameter>(*peer, seen, 300ms)) << "a wand held still sends the plane once";
+}
+
+TEST(GatewayCore, AStillSceneGetsALosslessRefreshAndTheFirstChangeEndsIt) {
+    Remote remote(0);
+    auto c = gateway_config(remote.port());
+    for (auto& screen : c.screens) screen.size = {128, 128};  // refreshed at scale 1: small enough for a test
+    c.views.scale = 0.5;
+    c.views.refresh = config::RefreshConfig{};
+    c.views.refresh->after_ms = 100;
+    c.views.refresh->max_s = 60;  // a loopback frame's FRAME_BEGIN → FRAME_END is mostly the remote's encoding, not the link
+    Gateway gateway(c);
+    ASSERT_TRUE(gateway.sink.wait_frames(2, 5s)) << "the first frame, and 100 ms of a still head later its refresh: "
+                                                 << gateway.status_now().dump();
+    EXPECT_TRUE(gateway.sink.codecs().count({Codec::jpeg, Entropy::none})) << "the first frame's running chain";
+    EXPECT_TRUE(gateway.sink.codecs().count({Codec::rgba8, Entropy::lz4})) << "the refresh's lossless colour";
+    EXPECT_TRUE(gateway.sink.codecs().count({Codec::f32, Entropy::lz4})) << "and depth";
+    const auto s = gateway.core.stats();
+    EXPECT_EQ(s.refresh.count, 1u);
+    EXPECT_TRUE(s.refresh.in_force);
+    EXPECT_EQ(s.requested, 2u);
+    EXPECT_EQ(gateway.status_now()["refresh"]["count"], 1);
+    // A change: the running codecs again.
+    std::promise<void> acted;
+    asio::post(gateway.io, [&] {
+        gateway.core.act("next");
+        acted.set_value();
+    });
+    acted.get_future().get();
+    ASSERT_TRUE(gateway.sink.wait_frames(3));
+    EXPECT_FALSE(gateway.core.stats().refresh.in_force);
 }

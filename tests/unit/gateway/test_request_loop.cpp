@@ -144,3 +144,59 @@ TEST(GatewayNavigation, TheJoystickFliesTheSceneAtEveryTickAndAsksForTheModelItM
     clock.advance(10ms);
     EXPECT_NEAR(loop.tick(clock.now(), true, open).pose.navigation[14], 0.01, 1e-12) << "a new scene.to_room resets N";
 }
+
+TEST_F(GatewayTick, AStillSceneIsRefreshedOnceLosslesslyAtScaleOne) {
+    config::ClusterConfig scaled = config;
+    scaled.views.scale = 0.5;
+    loop.replan(scaled);
+    const auto first = tick();
+    ASSERT_TRUE(first.request);
+    EXPECT_EQ(first.request->views.front().width, 800);
+    EXPECT_FALSE(first.codecs_first);
+    ASSERT_TRUE(loop.frame_complete(first.request->request_id, clock.now()));
+    clock.advance(499ms);
+    EXPECT_FALSE(tick().request) << "still for less than after_ms";
+    clock.advance(1ms);
+    const auto refresh = tick();
+    ASSERT_TRUE(refresh.request) << "still for after_ms: the views once more";
+    EXPECT_EQ(refresh.request->views.front().width, 1600) << "at scale 1";
+    ASSERT_TRUE(refresh.codecs_first);
+    EXPECT_EQ(refresh.codecs_first->color_codec, protocol::Codec::rgba8);
+    EXPECT_EQ(refresh.codecs_first->color_entropy, protocol::Entropy::lz4);
+    EXPECT_EQ(refresh.codecs_first->depth_codec, protocol::Codec::f32);
+    EXPECT_EQ(refresh.codecs_first->tile_flags_allowed & protocol::tile_flag::unchanged, 0) << "no UNCHANGED across the codec change";
+    EXPECT_TRUE(refresh.codecs_first->tile_flags_allowed & protocol::tile_flag::background);
+    EXPECT_TRUE(loop.refresh().is_refresh(refresh.request->request_id));
+    EXPECT_EQ(loop.shape_of(refresh.request->request_id).scale, 1.0);
+    ASSERT_TRUE(loop.frame_complete(refresh.request->request_id, clock.now()));
+    clock.advance(2s);
+    EXPECT_FALSE(tick().request) << "once per still period";
+    EXPECT_EQ(loop.refresh().figures().count, 1u);
+    loop.ask_again();  // something changed
+    const auto changed = tick();
+    EXPECT_TRUE(changed.codecs_back) << "the running codecs come back first";
+    ASSERT_TRUE(changed.request);
+    EXPECT_EQ(changed.request->views.front().width, 800);
+    EXPECT_FALSE(changed.codecs_first);
+}
+
+TEST_F(GatewayTick, ARefreshTheLinkCouldNotBringWithinMaxSIsSkippedAndCounted) {
+    const auto first = tick();
+    ASSERT_TRUE(first.request);
+    ASSERT_TRUE(loop.frame_complete(first.request->request_id, clock.now()));
+    // 1 MB/s measured: five 1600² views of raw RGBA and depth (102 MB) take far more than max_s 1.
+    loop.refresh().frame_measured(1'000'000, 1.0);
+    clock.advance(600ms);
+    EXPECT_FALSE(tick().request);
+    EXPECT_EQ(loop.refresh().figures().skipped, 1u);
+    EXPECT_NEAR(loop.refresh().figures().estimate_s, 5 * 1600.0 * 1600 * 8 / 1e6, 1e-6);
+    clock.advance(1s);
+    tick();
+    EXPECT_EQ(loop.refresh().figures().skipped, 1u) << "once per still period";
+    config::ClusterConfig never = config;
+    never.views.refresh.reset();
+    loop.replan(never);
+    ASSERT_TRUE(tick().request);  // the replan is a change
+    clock.advance(5s);
+    EXPECT_FALSE(tick().request) << "views.refresh: false";
+}
