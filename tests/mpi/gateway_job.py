@@ -84,7 +84,8 @@ def main():
     config = {
         "version": 1,
         "remote": {"role": "connect", "address": f"127.0.0.1:{port}", "reconnect_ms": [50, 500]},
-        "views": {"layout": "screens", "scale": 1.0 if still else 0.2},
+        # No lossless refresh (views.refresh): a still head's one frame is what these jobs count and compare.
+        "views": {"layout": "screens", "scale": 1.0 if still else 0.2, "refresh": False},
         # The render server's scene in front of the two screens, where a viewer at the origin sees it.
         "scene": {"to_room": [2.5, 0, 0, 0, 0, 2.5, 0, 0, 0, 0, 2.5, 0, 0, 1.2, -3, 1]},
         "tracking": tracking_config(),

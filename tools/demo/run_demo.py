@@ -180,6 +180,8 @@ def gpu_against_cpu(base, port, levels=2, share=0.995):
     for name, which in (("cpu", "offscreen"), ("gpu", "gl")):
         config = job_config(base, port, backend=which)
         config["tracking"] = {"source": "static", "head": head}
+        config["interaction"] = {}  # no scripted wand: nothing moves
+        config.setdefault("views", {})["refresh"] = False  # both runs compare the same one frame, not whether a refresh came
         works[name] = os.path.join(out_dir, f"still-{name}")
         status, _, _ = run_job(config, works[name], 60, still=True)
     print(f"demo: the head still at {head}, each screen on the GPU against the CPU (within {levels} levels):")
