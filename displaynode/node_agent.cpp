@@ -166,7 +166,8 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
     // (a still head costs the node no drawing between the remote's frames).
-    const DrawnFor wanted{tick.head, current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.navigation, tick.clip_plane};
+    const DrawnFor wanted{tick.head,       current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.navigation,
+                          tick.clip_plane, wand_of(tick)};
     // The hole fraction is a figure of the report, about once a second: measured on the tick before it only,
     // and then once more if the images shown were drawn without it, so it never describes older ones.
     const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
@@ -194,6 +195,11 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     }
     if (round) take_agreed(*round);
     report(now);
+}
+
+std::optional<math::Mat4> NodeAgent::wand_of(const cluster::PoseTick& tick) const {
+    if (!config_.display.wand_ray || !(tick.flags & cluster::tick_flag::wand_tracked)) return std::nullopt;
+    return tick.wand;
 }
 
 void NodeAgent::take_agreed(const SwapRound& round) {
@@ -264,8 +270,9 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
             // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
             if (!current_->screen_views || v.view.spec.view_id == eye_view.view_id) eye_views_.push_back(&v);
     // The local layer after the views, the nearer of remote and local winning, in this eye's own depth.
-    reprojection_.draw({current_, eye_views_, splat_of(config_.display.reprojection), background_, local_.empty() ? nullptr : &local_, tick.head,
-                        tick.clip_plane},
+    const auto wand = wand_of(tick);
+    reprojection_.draw({current_, eye_views_, splat_of(config_.display.reprojection), background_, local_.empty(wand) ? nullptr : &local_,
+                        tick.head, tick.clip_plane, wand},
                        target);
     if (!direct) scale_nearest(screen.reprojected.view(), out);
 }

@@ -74,6 +74,8 @@ private:
         Image<Rgba8> reprojected;             // views.scale below 1 only: then scaled to the screen
     };
     void on_tick(const protocol::cluster::PoseTick& tick);
+    // The tick's wand while it is tracked and display.wand_ray draws it.
+    std::optional<math::Mat4> wand_of(const protocol::cluster::PoseTick& tick) const;
     void draw(const protocol::cluster::PoseTick& tick, bool link_down_long, bool measure_holes);
     // The frame a round agreed on becomes the one drawn, where the round was not late.
     void take_agreed(const SwapRound& round);
@@ -106,6 +108,7 @@ private:
         double eye_separation_m;
         math::Mat4 navigation;  // CONFIG.md §4a's N of the tick
         std::array<double, 4> clip_plane;
+        std::optional<math::Mat4> wand;  // with display.wand_ray: its ray moves with it
         bool operator==(const DrawnFor&) const = default;
     };
     std::optional<DrawnFor> drawn_for_;

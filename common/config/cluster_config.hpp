@@ -177,6 +177,7 @@ struct DisplayConfig {
     std::string swap_log;                    // empty: none; contains "{rank}"
     double link_indicator_s = 2;
     bool menu = false;
+    bool wand_ray = true;  // the wand's ray, drawn as local content while the wand is tracked
 };
 
 struct LocalContent {

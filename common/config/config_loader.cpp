@@ -456,6 +456,7 @@ void read_display(ObjectReader& r, DisplayConfig& d) {
     }
     r.number("link_indicator_s", d.link_indicator_s, 0, 3600);
     r.boolean("menu", d.menu);
+    r.boolean("wand_ray", d.wand_ray);
 }
 
 void read_screen(ObjectReader& r, ScreenConfig& s) {
@@ -802,7 +803,8 @@ json to_json(const ClusterConfig& c) {
                     {"snapshot_dir", d.snapshot_dir},
                     {"swap_log", d.swap_log.empty() ? json(nullptr) : json(d.swap_log)},
                     {"link_indicator_s", d.link_indicator_s},
-                    {"menu", d.menu}};
+                    {"menu", d.menu},
+                    {"wand_ray", d.wand_ray}};
     json content = json::array();
     for (const LocalContent& l : c.local_content) {
         json item{{"mesh", l.mesh}, {"to_room", matrix_json(l.to_room)}};

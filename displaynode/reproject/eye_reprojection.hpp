@@ -29,6 +29,7 @@ struct EyeContent {
     // The remote's clipping plane as the gateway wants it now, in the room (all 0: none): what it cuts
     // away is hidden before the local layer is drawn (cut_away.hpp), ahead of the remote's next frame.
     std::array<double, 4> clip_plane{};
+    std::optional<math::Mat4> wand{};  // the wand's pointer in the room while it is tracked: the local layer draws its ray
 };
 
 class EyeReprojection {

@@ -90,7 +90,7 @@ LocalLayer LocalLayer::from_config(const config::ClusterConfig& config, std::vec
             parts.push_back(std::move(part));
         }
     }
-    return LocalLayer(std::move(parts), config.display.menu);
+    return LocalLayer(std::move(parts), config.display.menu, config.display.wand_ray);
 }
 
 std::size_t LocalLayer::triangle_count() const {
@@ -108,6 +108,20 @@ std::vector<LocalLayer::Part> LocalLayer::menu_parts(const math::Mat4& head_to_r
         return p;
     };
     return {quad(-0.16, 0.16, -0.30, -0.10, -0.5, Rgba8{38, 52, 82, 255}), quad(-0.15, 0.15, -0.135, -0.11, -0.498, Rgba8{210, 180, 90, 255})};
+}
+
+std::vector<LocalLayer::Part> LocalLayer::wand_ray_parts(const math::Mat4& pointer_to_room) {
+    // A box in the pointer's own frame (−z ahead of the tip), as its 8 corners and 12 triangles.
+    auto box = [&](double half_x, double half_y, double z_near, double z_far, Rgba8 color) {
+        Part p{{}, {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {4, 7, 6}, {0, 4, 5}, {0, 5, 1}, {1, 5, 6}, {1, 6, 2}, {2, 6, 7}, {2, 7, 3}, {3, 7, 4}, {3, 4, 0}},
+               color};
+        for (const double z : {z_near, z_far})
+            for (const auto& [x, y] : {std::pair{-half_x, -half_y}, std::pair{half_x, -half_y}, std::pair{half_x, half_y}, std::pair{-half_x, half_y}})
+                p.vertices.push_back(room_point(pointer_to_room, {x, y, z}));
+        return p;
+    };
+    constexpr double length = 1.5, beam = 0.003, marker = 0.009;
+    return {box(beam, beam, 0.0, -length, Rgba8{255, 230, 90, 255}), box(marker, marker, -length + marker, -length - marker, Rgba8{255, 120, 40, 255})};
 }
 
 void LocalLayer::project(const Part& part, const ReprojectionTarget& target, const math::Mat4& pvm, const std::array<double, 3>& eye) {
@@ -146,22 +160,25 @@ void LocalLayer::project(const Part& part, const ReprojectionTarget& target, con
     }
 }
 
-const std::vector<LocalLayer::Triangle>& LocalLayer::project(const ReprojectionTarget& target, const math::Mat4& head_to_room) {
+const std::vector<LocalLayer::Triangle>& LocalLayer::project(const ReprojectionTarget& target, const math::Mat4& head_to_room,
+                                                             const std::optional<math::Mat4>& wand) {
     projected_.clear();
     const ViewSpec& spec = target.spec;
     const math::Mat4 pv = math::multiply(spec.projection, spec.view);  // the room is the local content's world
     const auto view_to_room = math::inverse(spec.view);
-    if (empty() || !math::all_finite(pv) || math::is_singular(pv) || !view_to_room) return projected_;
+    if (empty(wand) || !math::all_finite(pv) || math::is_singular(pv) || !view_to_room) return projected_;
     const math::Vec4 eye4 = math::transform(*view_to_room, {0, 0, 0, 1});
     const std::array<double, 3> eye{eye4[0] / eye4[3], eye4[1] / eye4[3], eye4[2] / eye4[3]};
     for (const Part& part : parts_) project(part, target, pv, eye);
     if (menu_)
         for (const Part& part : menu_parts(head_to_room)) project(part, target, pv, eye);
+    if (wand_ray_ && wand && math::all_finite(*wand))
+        for (const Part& part : wand_ray_parts(*wand)) project(part, target, pv, eye);
     return projected_;
 }
 
-void LocalLayer::draw(ReprojectionTarget& target, const math::Mat4& head_to_room, ThreadPool& pool) {
-    const std::vector<Triangle>& triangles = project(target, head_to_room);
+void LocalLayer::draw(ReprojectionTarget& target, const math::Mat4& head_to_room, ThreadPool& pool, const std::optional<math::Mat4>& wand) {
+    const std::vector<Triangle>& triangles = project(target, head_to_room, wand);
     if (triangles.empty()) return;
     const int th = target.color.height;
     const std::size_t bands = std::min<std::size_t>(std::max<std::size_t>(1, pool.parallelism()), std::size_t(std::max(1, th)));

@@ -114,6 +114,35 @@ TEST(LocalLayer, TheMenuFollowsTheHead) {
     EXPECT_FALSE(LocalLayer({}, true).empty());
 }
 
+TEST(LocalLayer, TheWandsRayIsDrawnWhileItIsTrackedInFrontOfTheRemote) {
+    ThreadPool pool(1);
+    const ViewSpec spec = test::camera(256, {0, 0, 0}, true);
+    const math::Mat4 wand = math::translation(0.1, -0.1, -0.3);  // before the eye, pointing along -z, away from it
+    const LocalLayer layer({}, false, true);
+    EXPECT_TRUE(layer.empty()) << "no tracked wand: nothing to draw";
+    EXPECT_FALSE(layer.empty(wand));
+    EXPECT_TRUE(LocalLayer({}, false, false).empty(wand)) << "display.wand_ray false";
+    Target target(spec);
+    const DecodedView wall = remote_wall(spec, 1.0);  // the remote's surface 1 m ahead, across the ray's path
+    Reprojector reprojector(pool);
+    ASSERT_TRUE(reprojector.reproject(wall, target.t, Splat::point));
+    LocalLayer(layer).draw(target.t, math::identity(), pool);  // untracked: the remote alone
+    std::size_t ray = 0;
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x) ray += target.color.at(x, y).r > 60;
+    EXPECT_EQ(ray, 0u);
+    LocalLayer(layer).draw(target.t, math::identity(), pool, wand);
+    std::size_t before_wall = 0, behind_wall = 0;
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x)
+            if (target.color.at(x, y).r > 60) {
+                const bool near_half = x > 145;  // the tip's end, at 0.3 m, lies right of the centre; the wall is crossed at x 150
+                (near_half ? before_wall : behind_wall) += 1;
+            }
+    EXPECT_GT(before_wall, 50u) << "the beam where it is nearer than the wall";
+    EXPECT_EQ(behind_wall, 0u) << "beyond 1 m the wall hides it: depth-composited like all local content";
+}
+
 TEST(LocalLayer, AMeshThatDoesNotLoadIsLeftOutWithItsReason) {
     const test::TempDir temp("hrr-local");
     const auto& dir = temp.path();

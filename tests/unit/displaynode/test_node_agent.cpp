@@ -311,3 +311,30 @@ TEST_F(NodeAgent, TheTicksClipPlaneHidesWhatItCutsAwayBeforeTheRemoteDoes) {
         EXPECT_EQ(halved.at(1, y), whole.at(1, y)) << "left, row " << y;
     }
 }
+
+TEST_F(NodeAgent, AWandThatMovesIsDrawnAgainAndALostOneNoMore) {
+    frame(1);
+    tick(1);
+    tick(2);
+    cluster::PoseTick pointing;
+    pointing.head = math::translation(0, 1.7, 0);
+    pointing.flags = cluster::tick_flag::link_up | cluster::tick_flag::wand_tracked;
+    pointing.wand = math::translation(0.3, 1.2, -0.3);
+    const auto deliver = [&](std::uint64_t n) {
+        pointing.tick = n;
+        ASSERT_TRUE(link.deliver(pointing));
+        handle_all();
+    };
+    const std::uint64_t skipped = agent.figures().redraws_skipped;
+    deliver(3);
+    deliver(4);
+    EXPECT_EQ(agent.figures().redraws_skipped, skipped + 1) << "the same wand: presented again undrawn";
+    pointing.wand = math::translation(0.35, 1.2, -0.3);
+    deliver(5);
+    EXPECT_EQ(agent.figures().redraws_skipped, skipped + 1) << "the ray moved with the wand";
+    pointing.flags = cluster::tick_flag::link_up;
+    deliver(6);
+    pointing.wand = math::translation(0.9, 1.2, -0.3);
+    deliver(7);
+    EXPECT_EQ(agent.figures().redraws_skipped, skipped + 2) << "an untracked wand's pose draws nothing";
+}
