@@ -87,6 +87,17 @@ std::string metrics_text(const GatewayStats& g, const std::vector<NodeCounters>&
     m.one("hrr_tracking_dropped_total", "counter", "Tracking datagrams dropped (did not parse, or the pose failed its checks).",
           double(g.tracking.dropped));
     m.one("hrr_tracking_stale_total", "counter", "Times the tracked pose went stale.", double(g.tracking.stale));
+    m.one("hrr_tracking_foreign_total", "counter", "Tracking datagrams dropped for coming from a source not in tracking.allowed_sources.",
+          double(g.tracking.foreign));
+    m.one("hrr_wand_tracked", "gauge", "1 while the wand is tracked.", g.navigation.wand.tracked ? 1 : 0);
+    m.one("hrr_navigation_grabbing", "gauge", "1 while the grab button holds the scene to the wand.", g.navigation.grabbing ? 1 : 0);
+    m.family("hrr_navigation_offset_metres", "gauge", "Where navigation has put the scene's origin in the room (N · scene.to_room), per axis.");
+    for (const auto& [axis, index] : {std::pair{"x", 12}, std::pair{"y", 13}, std::pair{"z", 14}})
+        m.sample("hrr_navigation_offset_metres", g.navigation.to_room[std::size_t(index)], fmt::format("axis=\"{}\"", axis));
+    m.one("hrr_refresh_total", "counter", "Lossless refresh requests sent (views.refresh).", double(g.refresh.count));
+    m.one("hrr_refresh_skipped_total", "counter", "Still periods whose refresh was skipped: the link could not bring it within max_s.",
+          double(g.refresh.skipped));
+    m.one("hrr_remote_parameters", "gauge", "Parameters the remote announced (PARAMETER_INFO).", double(g.parameters.size()));
 
     struct NodeFamily {
         const char* name;
