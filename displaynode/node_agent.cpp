@@ -69,6 +69,7 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, int rank, NodeLink& li
         screens_.push_back(std::move(screen));
     }
     screens_config_.views.layout = config::Layout::screens;
+    screens_config_.scene.to_room = math::identity();  // each tick's model places the scene (the running scene.to_room, flown)
     if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, rank);
     std::vector<std::string> unloaded;
     local_ = LocalLayer::from_config(config, &unloaded);
@@ -166,7 +167,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     screens_config_.display.eye_separation_m = tick.eye_separation_m;  // the running one: SIGHUP or POST may change it
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
     // (a still head costs the node no drawing between the remote's frames).
-    const DrawnFor wanted{tick.head,       current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.navigation,
+    const DrawnFor wanted{tick.head,       current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.model,
                           tick.clip_plane, wand_of(tick)};
     // The hole fraction is a figure of the report, about once a second: measured on the tick before it only,
     // and then once more if the images shown were drawn without it, so it never describes older ones.
@@ -217,8 +218,8 @@ void NodeAgent::draw(const cluster::PoseTick& tick, bool link_down_long, bool me
     // The frame says how it was planned (a layout may change while the job runs): `asis` needs each screen's own view.
     const bool asis = config_.display.reprojection == config::Reprojection::asis && (!current_ || current_->screen_views);
     std::vector<views::PlannedView> eye_views;
-    // The tick's N: a frame rendered for another model is reprojected to this one, as for a moved head.
-    if (!asis) eye_views = views::plan_views(screens_config_, views::HeadPose{head}, tick.navigation).views;
+    // The tick's model (N · scene.to_room): a frame rendered for another is reprojected to this one, as for a moved head.
+    if (!asis) eye_views = views::plan_views(screens_config_, views::HeadPose{head}, tick.model).views;
     double holes = 0;
     for (Screen& s : screens_) {
         auto view_of = [&](std::size_t eye) -> const DecodedView* {

@@ -106,7 +106,7 @@ private:
         std::uint64_t frame;  // the gateway's number; 0: none
         bool link_down_mark;
         double eye_separation_m;
-        math::Mat4 navigation;  // CONFIG.md §4a's N of the tick
+        math::Mat4 model;  // the tick's N · scene.to_room
         std::array<double, 4> clip_plane;
         std::optional<math::Mat4> wand;  // with display.wand_ray: its ray moves with it
         bool operator==(const DrawnFor&) const = default;

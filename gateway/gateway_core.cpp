@@ -118,8 +118,10 @@ std::string GatewayCore::apply_settings(const RunningSettings& next) {
     if (next.scene.to_room != was.scene.to_room) changed.push_back("scene.to_room");
     if (next.scene.parameters != was.scene.parameters) {
         changed.push_back("scene.parameters");
+        // Judged whatever the link's state: a setting the operator changed or removed is newer than the wand's.
+        const auto set = parameters_.changed(was.scene.parameters, next.scene.parameters);
         if (up)
-            for (const Parameter& p : parameters_.changed(was.scene.parameters, next.scene.parameters)) link_->send(p);
+            for (const Parameter& p : set) link_->send(p);
     }
     if (next.scene.lights != was.scene.lights) changed.push_back("scene.lights");  // sent before the next request
     if (!(planned_.views == before.views)) changed.push_back("views");
@@ -146,7 +148,10 @@ std::string GatewayCore::act(std::string_view action) {
     else if (action == "pause") requests_.pause();
     else if (action == "next") requests_.step_timesteps(1);
     else if (action == "previous") requests_.step_timesteps(-1);
-    else return "unknown action '" + std::string(action.substr(0, 64)) + "' (play, pause, next, previous, reset_navigation)";
+    else if (action == "refresh") {
+        if (!requests_.refresh().on()) return "views.refresh is false: there is no lossless refresh to ask for";
+        requests_.refresh().request_now();
+    } else return "unknown action '" + std::string(action.substr(0, 64)) + "' (refresh, play, pause, next, previous, reset_navigation)";
     publish_stats();
     return {};
 }
@@ -217,7 +222,7 @@ void GatewayCore::publish_stats() {
 
 void GatewayCore::on_message(Message&& m) {
     if (auto* info = std::get_if<AnimationInfo>(&m)) {
-        requests_.animation_info(info->timestep_count);
+        requests_.animation_info(info->timestep_count, info->current);
     } else if (auto* parameter = std::get_if<ParameterInfo>(&m)) {
         const auto set = parameters_.announced(*parameter, settings_.scene.parameters);
         for (const Parameter& p : set) link_->send(p);

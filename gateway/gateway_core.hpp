@@ -49,7 +49,7 @@ public:
     // For POST /settings, before anything applies: what is wrong with the remote parameters `next` sets
     // or changes (a name the server did not announce, a value it would refuse). On the io thread.
     std::vector<std::string> settings_problems(const RunningSettings& next) const;
-    // POST /actions (CONFIG.md §5): "play", "pause", "next", "previous", "reset_navigation". An empty
+    // POST /actions (CONFIG.md §5): "refresh", "play", "pause", "next", "previous", "reset_navigation". An empty
     // answer: done (or queued); otherwise why not. On the io thread.
     std::string act(std::string_view action);
     // Safe from any thread: what the io thread last published (each tick and frame).

@@ -31,8 +31,10 @@ bool RefreshPolicy::changed(Clock::time_point now) {
 }
 
 RefreshPolicy::Due RefreshPolicy::due(Clock::time_point now, std::uint64_t raw_bytes) {
-    if (!config_ || period_done_ || now - still_since_ < std::chrono::milliseconds(config_->after_ms)) return Due::no;
+    const bool forced = forced_;
+    if (!config_ || (!forced && (period_done_ || now - still_since_ < std::chrono::milliseconds(config_->after_ms)))) return Due::no;
     period_done_ = true;
+    forced_ = false;
     std::uint64_t bytes = 0;
     double seconds = 0;
     for (const Measured& m : recent_) {

@@ -44,6 +44,10 @@ public:
     // are to be refreshed now. `skip` counts the period as skipped.
     Due due(Clock::time_point now, std::uint64_t raw_bytes);
     void sent(std::uint64_t request_id);
+    // POST /actions refresh, the menu's "refresh now": due at the next still tick, after_ms or not, once more
+    // in this still period (max_s still judged).
+    void request_now() { forced_ = true; }
+    bool chain_in_force() const { return chain_in_force_; }
     bool is_refresh(std::uint64_t request_id) const { return request_id != 0 && request_id == request_; }
     // A frame complete: its link time and bytes (FRAME_BEGIN → FRAME_END), and for a refresh frame what
     // its chain made of its pixels.
@@ -60,6 +64,7 @@ private:
     Clock::time_point still_since_;
     bool period_done_ = false;   // refreshed or skipped since the last change
     bool chain_in_force_ = false;
+    bool forced_ = false;
     std::uint64_t request_ = 0;  // the last refresh request's id
     std::optional<double> ratio_;  // coded/raw of the refresh chain's last frame
     struct Measured {

@@ -53,6 +53,8 @@ std::vector<protocol::Parameter> RemoteParameters::announced(const protocol::Par
 
 std::vector<protocol::Parameter> RemoteParameters::changed(const ParameterSettings& was, const ParameterSettings& next) {
     std::vector<protocol::Parameter> out;
+    for (const auto& [name, setting] : was)
+        if (!next.count(name)) set_by_wand_.erase(name);  // `null` in a POST: that one is no longer sent, the wand's value neither
     for (const auto& [name, setting] : next) {
         const auto before = was.find(name);
         if (before != was.end() && before->second == setting) continue;

@@ -47,12 +47,15 @@ views::HeadPose relative_to_scene(const views::HeadPose& head, const math::Mat4&
 }
 }  // namespace
 
-void RequestLoop::animation_info(std::uint32_t timestep_count) { timestep_count_ = std::max<std::uint32_t>(1, timestep_count); }
+void RequestLoop::animation_info(std::uint32_t timestep_count, std::int32_t current) {
+    timestep_count_ = std::max<std::uint32_t>(1, timestep_count);
+    if (current >= 0) remote_current_ = current;
+}
 
 void RequestLoop::play() {
     if (playing_) return;
     playing_ = true;
-    play_from_ = std::max(0, timestep_);
+    play_from_ = timestep_ >= 0 ? timestep_ : remote_current_;  // from what is shown
     play_started_.reset();
 }
 
@@ -60,7 +63,7 @@ void RequestLoop::pause() { playing_ = false; }
 
 void RequestLoop::step_timesteps(int by) {
     const auto count = std::int64_t(timestep_count_);
-    const std::int64_t from = std::max(0, timestep_);
+    const std::int64_t from = timestep_ >= 0 ? timestep_ : remote_current_;  // −1 asks for the remote's current: step from it
     timestep_ = std::int32_t(((from + by) % count + count) % count);
     play_from_ = timestep_;
     play_started_.reset();
@@ -81,7 +84,7 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
                 planned_.display.eye_separation_m,
                 std::uint8_t((link_up ? tick_flag::link_up : 0) | (tracker_.stale(now) ? tick_flag::pose_stale : 0) |
                              (wand_.tracked ? tick_flag::wand_tracked : 0)),
-                n,
+                model(),
                 wand_.pointer_to_room};
     const views::HeadPose seen_by_scene = relative_to_scene(head_, n);
     if (link_up) {
@@ -97,6 +100,8 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
     const bool news = policy_.has_news(seen_by_scene, changes_);
     if (news) out.codecs_back = refresh_.changed(now);
     const bool due = link_up && policy_.should_request(seen_by_scene, changes_, now);
+    // A refresh not answered within remote.timeout_ms is asked again as an ordinary request: its chain gives way.
+    if (due && !news && refresh_.chain_in_force()) out.codecs_back = refresh_.changed(now);
     // A frame the nodes could not take would be rendered and sent for nothing: asked for once they can.
     // Counted a tick at a time, so that a node that never drains shows as a count that grows.
     if (due && !intake.can_take_frame) ++ticks_held_;

@@ -53,7 +53,8 @@ public:
     void cut_taken(const Plane& scene_plane) { wand_outputs_.cut_taken(scene_plane); }
     // N · scene.to_room: the model the views are planned with now.
     math::Mat4 model() const { return math::multiply(navigation_.transform(), planned_.scene.to_room); }
-    void animation_info(std::uint32_t timestep_count);
+    // ANIMATION_INFO: how many timesteps the remote has, and which it shows when asked for −1.
+    void animation_info(std::uint32_t timestep_count, std::int32_t current = -1);
     // POST /actions (CONFIG.md §5): play steps at scene.play_fps (2 when it is 0); next after the last
     // timestep goes to the first, previous the reverse. Each asks for its timestep at the next tick.
     void play();
@@ -108,6 +109,7 @@ private:
     std::uint64_t changes_ = 0;         // bumped by whatever must be asked for again: settings, timestep
     std::uint32_t timestep_count_ = 1;  // from ANIMATION_INFO
     std::int32_t timestep_ = -1;        // what requests ask for
+    std::int32_t remote_current_ = 0;   // the remote's current timestep, for −1 (ANIMATION_INFO)
     bool playing_ = false;              // scene.play_fps > 0, or the play action
     std::int32_t play_from_ = 0;        // the timestep playing started at
     std::optional<Clock::time_point> play_started_;  // set at the first tick that plays

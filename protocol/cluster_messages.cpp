@@ -74,7 +74,7 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 for (double v : m.head) w.f64(v);
                 w.f64(m.eye_separation_m);
                 w.u8(m.flags);
-                for (double v : m.navigation) w.f64(v);
+                for (double v : m.model) w.f64(v);
                 for (double v : m.wand) w.f64(v);
                 for (double v : m.clip_plane) w.f64(v);
             } else if constexpr (std::is_same_v<T, Stop>) {
@@ -220,15 +220,15 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             for (double& v : m.head) v = r.f64();
             m.eye_separation_m = r.f64();
             m.flags = r.u8();
-            for (double& v : m.navigation) v = r.f64();
+            for (double& v : m.model) v = r.f64();
             for (double& v : m.wand) v = r.f64();
             for (double& v : m.clip_plane) v = r.f64();
             if (!exactly()) return malformed("pose_tick of the wrong size");
             if (!math::all_finite(m.head) || !math::all_finite(m.wand))
                 return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: head or wand pose not finite"};
-            // The nodes plan their views with N · scene.to_room: a singular N would make every view singular.
-            if (!math::all_finite(m.navigation) || math::is_singular(m.navigation))
-                return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: navigation not finite or singular"};
+            // The nodes plan their views with this model: a singular one would make every view singular.
+            if (!math::all_finite(m.model) || math::is_singular(m.model))
+                return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: model not finite or singular"};
             for (double v : m.clip_plane)
                 if (!std::isfinite(v)) return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: clip plane not finite"};
             if (!(m.eye_separation_m >= 0 && m.eye_separation_m <= 1))

@@ -18,8 +18,9 @@
 //   tile:        u64 frame, u32 size, TILE payload (over MPI one message, its data in place: see below)
 //   frame_mark:  u64 frame, u32 tiles (TILE messages this node got for it)
 //   pose_tick:   u64 tick, u64 sent_ns, f64[16] head, f64 eye_separation_m, u8 flags (bit 0 link up,
-//                bit 1 pose stale, bit 2 wand tracked), f64[16] navigation (N, CONFIG.md §4a: every
-//                view's model is N · scene.to_room), f64[16] wand (its pointer in the room), f64[4]
+//                bit 1 pose stale, bit 2 wand tracked), f64[16] model (N · scene.to_room, CONFIG.md §4a:
+//                every view's model, the running scene.to_room under the wand's navigation), f64[16] wand
+//                (its pointer in the room), f64[4]
 //                clip_plane (room coordinates, a·x + b·y + c·z + d <= 0 kept; all 0: none)
 //   stop:        nothing
 //   node_stats:  u32 rank, f64 local_fps, u64 swaps, u64 presented_frame, u64 late_swaps,
@@ -69,7 +70,9 @@ struct PoseTick {
     Mat4 head = math::identity();
     double eye_separation_m = 0.065;  // the running display.eye_separation_m (SIGHUP and POST /settings change it)
     std::uint8_t flags = 0;
-    Mat4 navigation = math::identity();  // the tick's N: the nodes draw with it, whatever the frame was rendered for
+    // The tick's N · scene.to_room: the nodes draw with it, whatever the frame was rendered for, and a
+    // scene.to_room that SIGHUP or POST changed reaches them with it.
+    Mat4 model = math::identity();
     Mat4 wand = math::identity();        // meaningful with tick_flag::wand_tracked
     // The remote's clip_plane as the gateway wants it now, in the room: the nodes hide what it cuts
     // away before the remote's next frame shows the cut.

@@ -160,7 +160,7 @@ HttpReply StatusRoutes::route(const HttpRequest& r, std::string_view path) const
         if (const auto too_deep = config::json_depth_error(r.body)) return json_reply(400, {{"errors", {"/: " + *too_deep}}});
         const auto body = nlohmann::json::parse(r.body, nullptr, false);
         if (body.is_discarded() || !body.is_object() || body.size() != 1 || !body.contains("action") || !body["action"].is_string())
-            return json_reply(400, {{"errors", {"/: expected {\"action\": \"play\" | \"pause\" | \"next\" | \"previous\" | \"reset_navigation\"}"}}});
+            return json_reply(400, {{"errors", {"/: expected {\"action\": \"refresh\" | \"play\" | \"pause\" | \"next\" | \"previous\" | \"reset_navigation\"}"}}});
         const std::string action = body["action"].get<std::string>();
         if (const std::string refused = content_.action(action); !refused.empty()) return json_reply(400, {{"errors", {"/action: " + refused}}});
         return json_reply(200, {{"action", action}, {"done", true}});

@@ -15,7 +15,7 @@
 //   GET  /settings                the effective run-time settings (settings_control.hpp: codecs, views,
 //                                 scene, display.eye_separation_m, gateway.tiles)
 //   POST /settings                a JSON Merge Patch of those; 200 with the effective ones, 400 with error lines
-//   POST /actions                 {"action": "play" | "pause" | "next" | "previous" | "reset_navigation"}: 200 once
+//   POST /actions                 {"action": "refresh" | "play" | "pause" | "next" | "previous" | "reset_navigation"}: 200 once
 //                                 done or queued, 400 for anything else
 
 #include <cstdint>

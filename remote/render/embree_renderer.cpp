@@ -330,7 +330,7 @@ RenderStats EmbreeRenderer::render(const protocol::ViewSpec& view, const std::ve
     // view of a request (every wall, every cube face) sees the same light in the same place.
     std::vector<Light> lights;
     const auto& head = view.head;
-    if (requested_lights.empty()) lights.push_back(protocol::point_light_at({head[12] / head[15], head[13] / head[15], head[14] / head[15]}));
+    if (requested_lights.empty()) lights.push_back(protocol::point_light_at({head[12], head[13], head[14]}));  // its translation
     for (const Light& l : requested_lights)
         if (l.enabled) lights.push_back(l);
     for (Light& l : lights) l = in_eye_space(l, view.view);

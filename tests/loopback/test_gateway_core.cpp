@@ -878,4 +878,12 @@ TEST(GatewayCore, AStillSceneGetsALosslessRefreshAndTheFirstChangeEndsIt) {
     acted.get_future().get();
     ASSERT_TRUE(gateway.sink.wait_frames(3));
     EXPECT_FALSE(gateway.core.stats().refresh.in_force);
+    // POST /actions refresh: at once, however short the still period.
+    std::promise<std::pair<std::string, std::string>> asked;
+    asio::post(gateway.io, [&] { asked.set_value({gateway.core.act("refresh"), gateway.core.act("fly")}); });
+    const auto [refresh, unknown] = asked.get_future().get();
+    EXPECT_TRUE(refresh.empty()) << refresh;
+    EXPECT_NE(unknown.find("unknown action"), std::string::npos);
+    ASSERT_TRUE(gateway.sink.wait_frames(4));
+    EXPECT_EQ(gateway.core.stats().refresh.count, 2u);
 }

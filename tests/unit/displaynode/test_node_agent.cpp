@@ -68,12 +68,12 @@ struct NodeAgent : ::testing::Test {
         for (int i = 0; i < 100000 && link.waiting() > 0; ++i) ASSERT_NE(agent.step(0ms), dn::NodeAgent::Step::nothing);
         ASSERT_EQ(link.waiting(), 0u);
     }
-    void tick(std::uint64_t n, double head_x = 0, bool link_up = true, const math::Mat4& navigation = math::identity()) {
+    void tick(std::uint64_t n, double head_x = 0, bool link_up = true, const math::Mat4& model = math::identity()) {
         cluster::PoseTick t;
         t.tick = n;
         t.head = math::translation(head_x, 1.7, 0);
         t.flags = link_up ? cluster::tick_flag::link_up : 0;
-        t.navigation = navigation;
+        t.model = model;  // scene.to_room is the identity here: N itself
         ASSERT_TRUE(link.deliver(t));
         handle_all();
     }
@@ -296,7 +296,10 @@ TEST_F(NodeAgent, TheTicksClipPlaneHidesWhatItCutsAwayBeforeTheRemoteDoes) {
     frame_of(1, spec, 0.6f);
     tick(1);
     tick(2);
+    ASSERT_EQ(agent.figures().presented_frame, 1u);
     const Image<Rgba8> whole = *presenter.last("front");
+    const Rgba8 blue{0, 0, 255, 255};
+    for (int y = 0; y < whole.height(); ++y) ASSERT_NE(whole.at(whole.width() - 2, y), blue) << "the frame covers the right side before the cut";
     cluster::PoseTick cut;
     cut.tick = 3;
     cut.head = math::translation(0, 1.7, 0);

@@ -120,12 +120,12 @@ TEST(GatewayNavigation, TheJoystickFliesTheSceneAtEveryTickAndAsksForTheModelItM
     const auto first = loop.tick(clock.now(), true, open);
     ASSERT_TRUE(first.request);
     EXPECT_TRUE(first.pose.flags & tick_flag::wand_tracked);
-    EXPECT_EQ(first.pose.navigation, math::identity()) << "no time has passed at the first tick";
+    EXPECT_EQ(first.pose.model, c.scene.to_room) << "no time has passed at the first tick: N is the identity";
     ASSERT_TRUE(loop.frame_complete(first.request->request_id, clock.now()));
     clock.advance(100ms);
     const auto second = loop.tick(clock.now(), true, open);
     // The viewer flew 0.1 m along -z: the scene came 0.1 m nearer, and the nodes draw it so at once.
-    EXPECT_NEAR(second.pose.navigation[14], 0.1, 1e-12);
+    EXPECT_NEAR(second.pose.model[14], -1.9, 1e-12) << "the tick carries N · scene.to_room";
     ASSERT_TRUE(second.request) << "the head stood still, but the eye moved relative to the scene";
     const math::Mat4 model = second.request->views.front().model;
     EXPECT_NEAR(model[0], 0.001, 1e-15);
@@ -134,15 +134,17 @@ TEST(GatewayNavigation, TheJoystickFliesTheSceneAtEveryTickAndAsksForTheModelItM
     ASSERT_TRUE(loop.frame_complete(second.request->request_id, clock.now()));
     clock.advance(5s);
     const auto long_tick = loop.tick(clock.now(), true, open);
-    EXPECT_NEAR(long_tick.pose.navigation[14], 0.2, 1e-12) << "a tick counts at most 0.1 s";
+    EXPECT_NEAR(long_tick.pose.model[14], -1.8, 1e-12) << "a tick counts at most 0.1 s";
     loop.reset_navigation();
     clock.advance(10ms);
-    EXPECT_NEAR(loop.tick(clock.now(), true, open).pose.navigation[14], 0.01, 1e-12) << "from the identity again";
+    EXPECT_NEAR(loop.tick(clock.now(), true, open).pose.model[14], -1.99, 1e-12) << "from the identity again";
     config::ClusterConfig moved = c;
     moved.scene.to_room = math::identity();
     loop.replan(moved);
     clock.advance(10ms);
-    EXPECT_NEAR(loop.tick(clock.now(), true, open).pose.navigation[14], 0.01, 1e-12) << "a new scene.to_room resets N";
+    const auto moved_tick = loop.tick(clock.now(), true, open);
+    EXPECT_NEAR(moved_tick.pose.model[14], 0.01, 1e-12) << "a new scene.to_room resets N, and the nodes hear of it with the tick";
+    EXPECT_NEAR(moved_tick.pose.model[0], 1.0, 1e-12);
 }
 
 TEST_F(GatewayTick, AStillSceneIsRefreshedOnceLosslesslyAtScaleOne) {
@@ -199,4 +201,23 @@ TEST_F(GatewayTick, ARefreshTheLinkCouldNotBringWithinMaxSIsSkippedAndCounted) {
     ASSERT_TRUE(tick().request);  // the replan is a change
     clock.advance(5s);
     EXPECT_FALSE(tick().request) << "views.refresh: false";
+}
+
+TEST_F(GatewayTick, NextAndPreviousStepFromTheTimestepTheRemoteShows) {
+    loop.animation_info(5, 3);  // scene.timestep -1: the remote's current, 3
+    auto asked = [&] {
+        clock.advance(10ms);
+        const auto t = tick();
+        if (t.request) {
+            EXPECT_TRUE(loop.frame_complete(t.request->request_id, clock.now()));  // answered at once
+        }
+        return t.request ? t.request->timestep : -2;
+    };
+    EXPECT_EQ(asked(), -1);
+    loop.step_timesteps(1);
+    EXPECT_EQ(asked(), 4);
+    loop.step_timesteps(1);
+    EXPECT_EQ(asked(), 0) << "after the last, the first";
+    loop.step_timesteps(-1);
+    EXPECT_EQ(asked(), 4) << "before the first, the last";
 }

@@ -15,7 +15,8 @@ namespace {
 std::vector<ClusterMessage> one_of_each() {
     PoseTick tick{42, 123456789, hrr::math::identity(), 0.065, tick_flag::link_up | tick_flag::wand_tracked};
     tick.head[12] = 0.5;
-    tick.navigation[14] = -2.25;  // flown 2.25 m
+    tick.model[14] = -2.25;  // flown 2.25 m
+    tick.clip_plane = {0, 0.6, 0.8, -1.5};
     tick.wand[13] = 1.25;
     return {FrameViews{7, frame_for(3, 2, simple_view(1, 64, 32), 1, 1)},
             FrameViews{9, frame_for(4, 3, simple_view(1, 64, 32), 1, 1), false, 6},
@@ -64,7 +65,7 @@ TEST(ClusterMessages, ShortLongUnknownAndInvalidBytesAreRefused) {
     bad.head[0] = std::numeric_limits<double>::infinity();
     EXPECT_FALSE(decode(encode(bad)));
     PoseTick flat;
-    flat.navigation[5] = 0;  // N would make every view singular
+    flat.model[5] = 0;  // it would make every view singular
     EXPECT_FALSE(decode(encode(flat)));
     // A frame keeps the pixels of an earlier frame, never of itself or a later one.
     for (std::uint64_t keeps : {9u, 10u}) {

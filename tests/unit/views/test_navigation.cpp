@@ -51,6 +51,24 @@ TEST(Navigation, FullForwardForASecondFliesOneMetreAlongThePointer) {
     expect_near(up.transform(), translation(0.5 * w[0], 0.5 * w[1], 0.5 * w[2]));
 }
 
+TEST(Navigation, ATickThatFliesAndTurnsTranslatesFirstThenTurnsAboutTheEyes) {
+    Navigation n(interaction());
+    const Vec3 eyes{0.2, 1.6, -0.1};
+    const Mat4 start = translation(0.5, 0, -1);  // where an earlier flight left it
+    n.step(0.0, eyes, wand_at({0, 1, 0}));
+    Navigation fresh(interaction());
+    // Grab from the identity to `start`, release, then one tick of both axes.
+    fresh.step(tick, eyes, wand_at({0, 1, 0}, 0, 0, {}, 1u << 1));
+    fresh.step(tick, eyes, WandState{true, multiply(start, wand_at({0, 1, 0}).pointer_to_room), 1u << 1, {0, 0}});
+    expect_near(fresh.transform(), start, "grabbed to the start");
+    const WandState both = wand_at({0, 1, 0}, 0, 0, {0.5, 0.8});
+    fresh.step(tick, eyes, both);
+    // CONFIG.md §4a: N <- T(-c1 speed dt w) N, then N <- T(h) R_y(c0 turn dt) T(-h) N.
+    const double d = -0.8 * 1.0 * tick;
+    const Mat4 flown = multiply(translation(0, 0, -d), start);  // w = (0, 0, -1)
+    expect_near(fresh.transform(), multiply(rotation_about(eyes, {0, 1, 0}, 0.5 * 45 * tick), flown));
+}
+
 TEST(Navigation, WalkingKeepsTheViewerLevel) {
     Navigation n(interaction(config::NavigationMode::walk));
     run(n, wand_at({0, 1, 0}, 0, -45, {0, 1}), 60);  // pointing down and forward
