@@ -116,6 +116,18 @@ std::string GatewayCore::apply_settings(const RunningSettings& next) {
         if (up && next.scene.timestep >= 0) link_->send(Animation{next.scene.timestep});
     }
     if (next.scene.to_room != was.scene.to_room) changed.push_back("scene.to_room");
+    // CONFIG.md §4a: any POST naming scene.to_room starts navigation over, its value changed or not.
+    if (std::find(next.named.begin(), next.named.end(), "/scene/to_room") != next.named.end()) {
+        requests_.reset_navigation();
+        if (next.scene.to_room == was.scene.to_room) changed.push_back("navigation reset");
+    }
+    constexpr std::string_view named_parameter = "/scene/parameters/";
+    for (const std::string& pointer : next.named)
+        if (pointer.starts_with(named_parameter))
+            if (auto p = parameters_.named_by_operator(pointer.substr(named_parameter.size()), next.scene.parameters)) {
+                if (up) link_->send(*p);
+                changed.push_back("scene.parameters (over the wand's)");
+            }
     if (next.scene.parameters != was.scene.parameters) {
         changed.push_back("scene.parameters");
         // Judged whatever the link's state: a setting the operator changed or removed is newer than the wand's.

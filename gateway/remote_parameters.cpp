@@ -71,6 +71,13 @@ std::optional<protocol::Parameter> RemoteParameters::set_by_wand(const std::stri
     return m;
 }
 
+std::optional<protocol::Parameter> RemoteParameters::named_by_operator(const std::string& name, const ParameterSettings& settings) {
+    if (!set_by_wand_.erase(name)) return std::nullopt;
+    const auto setting = settings.find(name);
+    if (setting == settings.end() || !complete()) return std::nullopt;
+    return message_for(name, setting->second);
+}
+
 std::optional<ParameterSetting> RemoteParameters::wanted(const std::string& name, const ParameterSettings& settings) const {
     if (const auto w = set_by_wand_.find(name); w != set_by_wand_.end()) return w->second;
     if (const auto s = settings.find(name); s != settings.end()) return s->second;

@@ -39,6 +39,9 @@ public:
     // until a POST or SIGHUP changes that one, and is set again after a reconnect. The PARAMETER to
     // send, when the server offers `name` and allows the value.
     std::optional<protocol::Parameter> set_by_wand(const std::string& name, const config::ParameterSetting& setting);
+    // A POST named `name` (whatever its value): the operator's word wins over the wand's. The PARAMETER
+    // that puts the setting back in force, when the wand had set another and the server can take it.
+    std::optional<protocol::Parameter> named_by_operator(const std::string& name, const ParameterSettings& settings);
     // The value in force for `name`: the wand's, else the settings'.
     std::optional<config::ParameterSetting> wanted(const std::string& name, const ParameterSettings& settings) const;
     // A plane parameter the server offers under `name` (the nodes then hide what it cuts away).

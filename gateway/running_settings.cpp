@@ -3,7 +3,7 @@
 namespace hrr::gateway {
 
 RunningSettings running_settings_of(const config::ClusterConfig& c) {
-    return {c.codecs, c.views, c.scene, c.display.eye_separation_m, c.gateway.tiles};
+    return {c.codecs, c.views, c.scene, c.display.eye_separation_m, c.gateway.tiles, {}};
 }
 
 config::ClusterConfig with_settings(config::ClusterConfig c, const RunningSettings& s) {

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "common/config/cluster_config.hpp"
 
@@ -31,6 +32,10 @@ struct RunningSettings {
     config::SceneConfig scene;
     double eye_separation_m = 0.065;
     config::TileHandling tiles = config::TileHandling::forward;
+    // Not a setting: the JSON pointers a POST /settings named ("/scene/to_room", "/scene/parameters/clip_plane",
+    // …), for what CONFIG.md ties to being named rather than changed (§4a: any POST naming scene.to_room
+    // resets navigation; a parameter named wins over the wand's value). Empty at start and for SIGHUP.
+    std::vector<std::string> named;
 };
 
 RunningSettings running_settings_of(const config::ClusterConfig& config);

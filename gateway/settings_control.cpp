@@ -31,6 +31,16 @@ std::vector<std::string> refusals(const std::string& key, const json& value) {
     return out;
 }
 
+// Every member of a patch as a JSON pointer, objects and what they hold.
+void collect_pointers(const json& value, const std::string& at, std::vector<std::string>& out) {
+    if (!value.is_object()) return;
+    for (const auto& [key, member] : value.items()) {
+        const std::string pointer = at + "/" + config::json_pointer_token(key);
+        out.push_back(pointer);
+        collect_pointers(member, pointer, out);
+    }
+}
+
 }  // namespace
 
 json SettingsControl::effective() const {
@@ -56,7 +66,9 @@ SettingsControl::Outcome SettingsControl::post(const json& patch) {
     if (!refused.errors.empty()) return refused;
     json document = config::to_json(with_settings(config_, running_));
     document.merge_patch(patch);
-    return take(document, file_.parent_path(), true);
+    std::vector<std::string> named;
+    collect_pointers(patch, "", named);
+    return take(document, file_.parent_path(), true, std::move(named));
 }
 
 SettingsControl::Outcome SettingsControl::reload() {
@@ -76,7 +88,8 @@ SettingsControl::Outcome SettingsControl::reload() {
     return take(document, file_.parent_path(), false);
 }
 
-SettingsControl::Outcome SettingsControl::take(const json& document, const std::filesystem::path& base_dir, bool judged) {
+SettingsControl::Outcome SettingsControl::take(const json& document, const std::filesystem::path& base_dir, bool judged,
+                                               std::vector<std::string> named) {
     // The run-time settings name no file; the files the rest names were checked when the gateway started
     // (a SIGHUP's file was checked whole as it was read). A token file's mode changed since must not
     // refuse every later POST.
@@ -87,9 +100,11 @@ SettingsControl::Outcome SettingsControl::take(const json& document, const std::
         return refused;
     }
     RunningSettings next = running_settings_of(*parsed.config);
+    next.named = std::move(named);
     if (judged && judge_post_)
         if (auto problems = judge_post_(next); !problems.empty()) return {false, std::move(problems), {}};
     Outcome outcome{true, {}, apply_(next)};
+    next.named.clear();
     running_ = std::move(next);
     return outcome;
 }

@@ -43,7 +43,7 @@ public:
     const RunningSettings& running() const { return running_; }
 
 private:
-    Outcome take(const nlohmann::json& document, const std::filesystem::path& base_dir, bool judged);
+    Outcome take(const nlohmann::json& document, const std::filesystem::path& base_dir, bool judged, std::vector<std::string> named = {});
 
     const config::ClusterConfig& config_;
     RunningSettings running_;

@@ -848,6 +848,16 @@ TEST(GatewayCore, TheWandCutsTheSceneAndPointsInIt) {
     for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(plane[i], (std::array<double, 4>{0, 0, 1, 0.5})[i], 1e-9) << i;
     EXPECT_TRUE(next_of<ViewRequest>(*peer, seen)) << "and a frame with the cut is asked for";
     EXPECT_FALSE(next_of<Parameter>(*peer, seen, 300ms)) << "a wand held still sends the plane once";
+    // A POST naming clip_plane wins over the wand's plane, though it only repeats the settings' value.
+    auto posted = running_settings_of(gateway.config);
+    posted.scene.parameters["clip_plane"] = {config::ParameterSetting::Shape::plane, {0, 0, 0, 0}};
+    posted.named = {"/scene", "/scene/parameters", "/scene/parameters/clip_plane"};
+    std::promise<std::string> changed;
+    asio::post(gateway.io, [&] { changed.set_value(gateway.core.apply_settings(posted)); });
+    EXPECT_NE(changed.get_future().get().find("scene.parameters"), std::string::npos);
+    const auto undone = next_of<Parameter>(*peer, seen);
+    ASSERT_TRUE(undone);
+    EXPECT_EQ(undone->value, (ParameterValue{0, 0, 0, 0})) << "no plane";
 }
 
 TEST(GatewayCore, AStillSceneGetsALosslessRefreshAndTheFirstChangeEndsIt) {
@@ -886,4 +896,25 @@ TEST(GatewayCore, AStillSceneGetsALosslessRefreshAndTheFirstChangeEndsIt) {
     EXPECT_NE(unknown.find("unknown action"), std::string::npos);
     ASSERT_TRUE(gateway.sink.wait_frames(4));
     EXPECT_EQ(gateway.core.stats().refresh.count, 2u);
+}
+
+TEST(GatewayNavigationReset, APostNamingSceneToRoomStartsNavigationOver) {
+    Remote remote(0);
+    auto j = test::cave_json();
+    j["remote"] = {{"role", "connect"}, {"address", "127.0.0.1:" + std::to_string(remote.port())}, {"reconnect_ms", {50, 200}}};
+    j["views"] = {{"scale", 0.05}, {"refresh", false}};
+    j["interaction"] = nlohmann::json::parse(R"({"script": {"repeat": false, "steps": [{"for_s": 0.3, "axes": [0, 1]}, {"for_s": 100}]}})");
+    Gateway gateway(test::valid_config(j));
+    ASSERT_TRUE(gateway.sink.wait_frames(1));
+    // Until the script's flight is over (its second step holds the joystick still).
+    for (int tries = 0; tries < 300 && gateway.core.stats().navigation.wand.axes[1] != 0; ++tries) std::this_thread::sleep_for(10ms);
+    ASSERT_EQ(gateway.core.stats().navigation.wand.axes[1], 0);
+    ASSERT_GT(gateway.core.stats().navigation.to_room[14], 0.05) << "flown for 0.3 s at 1 m/s: the scene came nearer";
+    auto posted = running_settings_of(gateway.config);  // the same scene.to_room, named
+    posted.named = {"/scene", "/scene/to_room"};
+    std::promise<std::string> changed;
+    asio::post(gateway.io, [&] { changed.set_value(gateway.core.apply_settings(posted)); });
+    EXPECT_EQ(changed.get_future().get(), "navigation reset");
+    for (int tries = 0; tries < 100 && gateway.sink.last_tick().model[14] != 0; ++tries) std::this_thread::sleep_for(10ms);
+    EXPECT_EQ(gateway.sink.last_tick().model[14], 0) << "N is the identity again, and the nodes draw it so";
 }

@@ -59,3 +59,22 @@ TEST(SettingsControl, TheReloadedFileWinsOverEarlierPostsAndKeepsTheRest) {
     std::filesystem::remove(file.path);
     EXPECT_FALSE(settings.reload().applied);
 }
+
+TEST(SettingsControl, APostTellsWhatItNamedASighupNothing) {
+    ConfigFile file;
+    json document = config::default_config();
+    file.write(document);
+    auto start = config::parse_config(document, file.dir);
+    ASSERT_TRUE(start.config);
+    std::vector<std::string> named;
+    SettingsControl settings(*start.config, file.path, [&](const RunningSettings& next) {
+        named = next.named;
+        return std::string("something");
+    });
+    // The same scene.to_room as before: named all the same (CONFIG.md §4a: naming it resets navigation).
+    ASSERT_TRUE(settings.post(json{{"scene", {{"to_room", start.config->scene.to_room}, {"parameters", {{"clip_plane", {0, 0, 1, 0}}}}}}}).applied);
+    EXPECT_EQ(named, (std::vector<std::string>{"/scene", "/scene/parameters", "/scene/parameters/clip_plane", "/scene/to_room"}));
+    EXPECT_TRUE(settings.running().named.empty()) << "what runs keeps no memory of the request";
+    ASSERT_TRUE(settings.reload().applied);
+    EXPECT_TRUE(named.empty()) << "a SIGHUP names nothing: only what it changes counts";
+}
