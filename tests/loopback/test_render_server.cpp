@@ -19,6 +19,7 @@
 
 #include "common/math/camera.hpp"
 #include "tests/support/protocol_samples.hpp"
+#include "tests/support/raw_peer.hpp"
 #include "tests/support/server_fixture.hpp"
 #include "tests/support/test_client.hpp"
 #include "protocol/codec/depth_levels.hpp"
@@ -40,30 +41,6 @@ using hrr::test::quad;
 namespace asio = boost::asio;
 using namespace std::chrono_literals;
 
-
-namespace {
-// Writes `bytes` (a client's, made by hand) to `raw` and reads the server's answer up to its ERROR.
-std::optional<Error> first_error_answering(asio::ip::tcp::socket& raw, const std::vector<std::uint8_t>& bytes) {
-    asio::write(raw, asio::buffer(bytes));
-    StreamDecoder decoder;
-    std::vector<std::uint8_t> buffer(65536);
-    boost::system::error_code ec;
-    while (true) {
-        const std::size_t got = raw.read_some(asio::buffer(buffer), ec);
-        if (ec) return std::nullopt;
-        std::span<const std::uint8_t> in(buffer.data(), got);
-        while (!in.empty()) {
-            auto step = decoder.decode(in);
-            if (auto* bad = std::get_if<ProtocolError>(&step)) {
-                ADD_FAILURE() << "the server's bytes do not decode: " << bad->text;
-                return std::nullopt;
-            }
-            if (auto* m = std::get_if<Message>(&step))
-                if (auto* e = std::get_if<Error>(m)) return *e;
-        }
-    }
-}
-}  // namespace
 
 TEST_F(ServerFixture, DepthIsAnalyticInBothConventionsAndRangesAtFarOverNear1e6) {
     const double n = 0.01, f = 1e4;
@@ -202,15 +179,13 @@ TEST_F(ServerFixture, ASecondDisplaySystemIsRefused) {
 TEST_F(ServerFixture, BadRequestGetsItsErrorAndTheNextClientIsServed) {
     {
         // A singular projection, written by hand: our own encoder would refuse to send it.
-        asio::ip::tcp::socket raw(io);
-        raw.connect({asio::ip::make_address("127.0.0.1"), port()});
-        std::vector<std::uint8_t> bytes;
-        encode_message(Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "raw"}, 0, bytes);
+        test::RawPeer raw(io, port());
+        raw.hello();
         std::vector<std::uint8_t> request;
         encode_message(ViewRequest{1, 0, -1, {centred_view(0, 8, DepthConvention::standard, DepthRange::minus_one_to_one, 0.1, 10)}}, 1, request);
         for (std::size_t i = 0; i < 128; ++i) request[header_size + 22 + 12 + 256 + i] = 0;  // projection := 0
-        bytes.insert(bytes.end(), request.begin(), request.end());
-        const auto error = first_error_answering(raw, bytes);
+        raw.send_bytes(request);
+        const auto error = raw.read_error();
         ASSERT_TRUE(error);
         EXPECT_EQ(error->code, ErrorCode::value_out_of_range);
     }
@@ -339,13 +314,11 @@ TEST_F(ServerFixture, TheClipPlaneLeavesNoSurfaceOnTheCutSide) {
 }
 
 TEST_F(ServerFixture, AParameterTheServerNeverAnnouncedGetsError6) {
-    // Written by hand: our own session refuses to send a PARAMETER for an id that was not announced.
-    asio::ip::tcp::socket raw(io);
-    raw.connect({asio::ip::make_address("127.0.0.1"), port()});
-    std::vector<std::uint8_t> bytes;
-    encode_message(Hello{Role::client, 1, 1, all_codecs_mask, default_max_payload, "raw"}, 0, bytes);
-    encode_message(Parameter{7, {1, 0, 0, 0}}, 1, bytes);
-    const auto error = first_error_answering(raw, bytes);
+    // From a raw peer: our own session refuses to send a PARAMETER for an id that was not announced.
+    test::RawPeer raw(io, port());
+    raw.hello();
+    raw.send(Parameter{7, {1, 0, 0, 0}});
+    const auto error = raw.read_error();
     ASSERT_TRUE(error);
     EXPECT_EQ(error->code, ErrorCode::value_out_of_range);
     EXPECT_NE(error->text.find("did not announce"), std::string::npos) << error->text;
