@@ -74,8 +74,16 @@ public:
         return cut_off_;
     }
     void pose_tick(const cluster::PoseTick& t) override {
-        std::lock_guard lock(mutex_);
-        last_tick_ = t;
+        {
+            std::lock_guard lock(mutex_);
+            last_tick_ = t;
+        }
+        changed_.notify_all();
+    }
+    // Until a tick that `wanted` takes comes (each tick is shown to it once it has come), within `patience`.
+    bool wait_tick(const std::function<bool(const cluster::PoseTick&)>& wanted, std::chrono::seconds patience = 20s) {
+        std::unique_lock lock(mutex_);
+        return changed_.wait_for(lock, patience, [&] { return wanted(last_tick_); });
     }
     bool wait_frames(std::size_t n, std::chrono::seconds patience = 20s) {
         std::unique_lock lock(mutex_);
@@ -843,7 +851,7 @@ TEST(GatewayCore, TheWandCutsTheSceneAndPointsInIt) {
     // The room plane (0, 0, 1, 0.5) in millimetres: z_mm + 500 <= 0 is kept, normalised.
     for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(cut->value[i], (ParameterValue{0, 0, 1, 500})[i], 1e-9) << i;
     // The nodes hide the cut-away side at once, in room coordinates.
-    for (int tries = 0; tries < 100 && gateway.sink.last_tick().clip_plane[3] == 0; ++tries) std::this_thread::sleep_for(10ms);
+    ASSERT_TRUE(gateway.sink.wait_tick([](const cluster::PoseTick& t) { return t.clip_plane[3] != 0; }));
     const auto plane = gateway.sink.last_tick().clip_plane;
     for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(plane[i], (std::array<double, 4>{0, 0, 1, 0.5})[i], 1e-9) << i;
     EXPECT_TRUE(next_of<ViewRequest>(*peer, seen)) << "and a frame with the cut is asked for";
@@ -906,15 +914,18 @@ TEST(GatewayNavigationReset, APostNamingSceneToRoomStartsNavigationOver) {
     j["interaction"] = nlohmann::json::parse(R"({"script": {"repeat": false, "steps": [{"for_s": 0.3, "axes": [0, 1]}, {"for_s": 100}]}})");
     Gateway gateway(test::valid_config(j));
     ASSERT_TRUE(gateway.sink.wait_frames(1));
-    // Until the script's flight is over (its second step holds the joystick still).
-    for (int tries = 0; tries < 300 && gateway.core.stats().navigation.wand.axes[1] != 0; ++tries) std::this_thread::sleep_for(10ms);
-    ASSERT_EQ(gateway.core.stats().navigation.wand.axes[1], 0);
-    ASSERT_GT(gateway.core.stats().navigation.to_room[14], 0.05) << "flown for 0.3 s at 1 m/s: the scene came nearer";
+    // Until the script's flight is over: two ticks in a row with the scene where the flight left it.
+    std::optional<cluster::PoseTick> before;  // a wake-up may show the same tick again: ticks are told apart by number
+    ASSERT_TRUE(gateway.sink.wait_tick([&](const cluster::PoseTick& t) {
+        const bool still = before && before->tick != t.tick && before->model[14] == t.model[14] && t.model[14] > 0.05;
+        if (!before || before->tick != t.tick) before = t;
+        return still;
+    })) << "flown for 0.3 s at 1 m/s, the scene came nearer and stayed";
     auto posted = running_settings_of(gateway.config);  // the same scene.to_room, named
     posted.named = {"/scene", "/scene/to_room"};
     std::promise<std::string> changed;
     asio::post(gateway.io, [&] { changed.set_value(gateway.core.apply_settings(posted)); });
     EXPECT_EQ(changed.get_future().get(), "navigation reset");
-    for (int tries = 0; tries < 100 && gateway.sink.last_tick().model[14] != 0; ++tries) std::this_thread::sleep_for(10ms);
-    EXPECT_EQ(gateway.sink.last_tick().model[14], 0) << "N is the identity again, and the nodes draw it so";
+    EXPECT_TRUE(gateway.sink.wait_tick([](const cluster::PoseTick& t) { return t.model[14] == 0; }))
+        << "N is the identity again, and the nodes draw it so";
 }
