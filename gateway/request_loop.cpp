@@ -107,12 +107,8 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
     if (due && !intake.can_take_frame) ++ticks_held_;
     if (due && intake.can_take_frame) {
         protocol::ViewRequest request;
-        request.request_id = policy_.sent(seen_by_scene, changes_, now);
-        request.client_time_ns = out.pose.sent_ns;
-        request.timestep = timestep_;
         for (const views::PlannedView& v : views::plan_views(planned_, head_, n).views) request.views.push_back(v.spec);
-        request_shapes_.push_back({request.request_id, planned_.views.layout, planned_.views.scale});
-        if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
+        issue(request, seen_by_scene, now, out.pose.sent_ns, planned_.views.scale);
         if (!request.views.empty()) out.request = std::move(request);
     } else if (!news && link_up && intake.can_take_frame && policy_.in_flight() == 0 && refresh_.on()) {
         refresh_views(now, n, seen_by_scene, out);
@@ -131,13 +127,18 @@ void RequestLoop::refresh_views(Clock::time_point now, const math::Mat4& n, cons
     }
     if (request.views.empty() || refresh_.due(now, raw_bytes) != RefreshPolicy::Due::refresh) return;
     out.codecs_first = refresh_.codecs(codec_settings(planned_.codecs));
-    request.request_id = policy_.sent(seen_by_scene, changes_, now);
-    request.client_time_ns = out.pose.sent_ns;
-    request.timestep = timestep_;
+    issue(request, seen_by_scene, now, out.pose.sent_ns, 1.0);
     refresh_.sent(request.request_id);
-    request_shapes_.push_back({request.request_id, planned_.views.layout, 1.0});
-    if (request_shapes_.size() > 32) request_shapes_.pop_front();
     out.request = std::move(request);
+}
+
+void RequestLoop::issue(protocol::ViewRequest& request, const views::HeadPose& seen_by_scene, Clock::time_point now,
+                        std::uint64_t client_time_ns, double scale) {
+    request.request_id = policy_.sent(seen_by_scene, changes_, now);
+    request.client_time_ns = client_time_ns;
+    request.timestep = timestep_;
+    request_shapes_.push_back({request.request_id, planned_.views.layout, scale});
+    if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
 }
 
 void RequestLoop::step_timestep(Clock::time_point now) {

@@ -96,6 +96,9 @@ public:
 private:
     void step_timestep(Clock::time_point now);
     void refresh_views(Clock::time_point now, const math::Mat4& n, const views::HeadPose& seen_by_scene, Tick& out);
+    // Numbers a planned request, stamps it and remembers how it was planned (its frame is routed by that).
+    void issue(protocol::ViewRequest& request, const views::HeadPose& seen_by_scene, Clock::time_point now, std::uint64_t client_time_ns,
+               double scale);
 
     config::ClusterConfig planned_;
     tracking::PoseTracker tracker_;
