@@ -173,6 +173,8 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     // and then once more if the images shown were drawn without it, so it never describes older ones.
     const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
     const bool redraw = drawn_for_ != wanted || (report_due && !holes_measured_);
+    // Motion the user made (the head, or the scene flown): its swap ends a motion_to_photon_ms sample.
+    const bool moved = !drawn_for_ || drawn_for_->head != wanted.head || drawn_for_->model != wanted.model;
     if (redraw) {
         draw(tick, link_down_long, report_due);
         holes_measured_ = report_due;
@@ -194,6 +196,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
             swap_log_.reset();
         }
     }
+    if (moved) link_.swapped({std::uint32_t(rank_), tick.tick});
     if (round) take_agreed(*round);
     report(now);
 }

@@ -9,6 +9,7 @@ add_library(hrr_gateway_logic
   codec_settings.cpp
   gateway_stats.cpp
   request_loop.cpp
+  motion_to_photon.cpp
   refresh_policy.cpp
   remote_parameters.cpp
   running_settings.cpp

@@ -15,12 +15,14 @@ namespace {
 constexpr const char* clip_plane_name = "clip_plane";  // PROTOCOL.md: the parameter every reference server offers
 }  // namespace
 
-GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink, protocol::TimerService& timers)
+GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink, protocol::TimerService& timers,
+                         MotionToPhoton* motion)
     : io_(io),
       config_(config),
       timers_(timers),
       now_([&timers] { return timers.now(); }),
       sink_(sink),
+      motion_(motion),
       started_(now_()),
       settings_(running_settings_of(config)),
       planned_(config),
@@ -191,6 +193,7 @@ void GatewayCore::tick() {
     if (parameters_.offers_plane(clip_plane_name))
         if (const auto plane = parameters_.wanted(clip_plane_name, settings_.scene.parameters))
             t.pose.clip_plane = plane_in_room(plane->value, requests_.model());
+    if (motion_) motion_->ticked(t.pose.tick, t.moved_by);  // before any node can swap it
     sink_.pose_tick(t.pose);
     if (t.request) {
         // PROTOCOL.md: a request is rendered with the lights in force when it arrives.
@@ -297,9 +300,9 @@ GatewayStats GatewayCore::stats() const {
         std::vector<double> sorted(latencies_.begin(), latencies_.end());
         std::sort(sorted.begin(), sorted.end());
         s.latency_ms = {latencies_.back(), std::accumulate(sorted.begin(), sorted.end(), 0.0) / double(sorted.size()),
-                        sorted[std::min(sorted.size() - 1, sorted.size() / 2)], sorted[std::min(sorted.size() - 1, sorted.size() * 95 / 100)],
-                        sorted.back()};
+                        percentile_of_sorted(sorted, 0.5), percentile_of_sorted(sorted, 0.95), sorted.back()};
     }
+    if (motion_) s.motion_to_photon = motion_->figures();
     return s;
 }
 

@@ -19,6 +19,7 @@
 #include "gateway/frame_path.hpp"
 #include "gateway/frame_sink.hpp"
 #include "gateway/gateway_stats.hpp"
+#include "gateway/motion_to_photon.hpp"
 #include "gateway/rate_meter.hpp"
 #include "gateway/remote_link.hpp"
 #include "gateway/remote_parameters.hpp"
@@ -34,8 +35,10 @@ public:
     // `config` is the gateway's, fixed from start (it must outlive this); its run-time settings are where
     // the running ones begin. `timers`: the clock and timers of the tick, the requests, the frames and the
     // link (a test's own, or the steady clock's; it must outlive this).
+    // `motion`: where the ticks that carried new motion are told (CONFIG.md §5 motion_to_photon_ms), when
+    // something measures it (the MPI fan-out, which hears the nodes' swaps); it must outlive this.
     GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink,
-                protocol::TimerService& timers = protocol::TimerService::steady());
+                protocol::TimerService& timers = protocol::TimerService::steady(), MotionToPhoton* motion = nullptr);
     ~GatewayCore();
     void start();
     void stop();
@@ -75,6 +78,7 @@ private:
     protocol::TimerService& timers_;
     NowFunction now_;
     FrameSink& sink_;
+    MotionToPhoton* motion_;
     Clock::time_point started_;
     RunningSettings settings_;
     config::ClusterConfig planned_;  // config_ with the settings as they run: what views are planned and routed from

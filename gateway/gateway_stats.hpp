@@ -11,6 +11,7 @@
 #include "common/config/cluster_config.hpp"
 #include "gateway/frame_assembler.hpp"
 #include "gateway/link_counters.hpp"
+#include "gateway/motion_to_photon.hpp"
 #include "gateway/refresh_policy.hpp"
 #include "gateway/tracking/pose_tracker.hpp"
 #include "protocol/messages.hpp"
@@ -73,6 +74,7 @@ struct GatewayStats {
     NavigationFigures navigation;
     bool playing = false;
     RefreshFigures refresh;
+    std::optional<MotionToPhoton::Figures> motion_to_photon;  // where the nodes' swaps are heard (the MPI fan-out)
 };
 
 }  // namespace hrr::gateway

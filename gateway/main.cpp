@@ -136,7 +136,7 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     gateway::MpiFanout fanout(comms, std::size_t(c.gateway.node_queue_frames));
     asio::io_context io;
     auto work = asio::make_work_guard(io);
-    gateway::GatewayCore core(io, c, fanout);
+    gateway::GatewayCore core(io, c, fanout, protocol::TimerService::steady(), &fanout.motion_to_photon());
     std::unique_ptr<gateway::tracking::TrackingPort> tracking;
     if (c.tracking.source == config::TrackingSource::dtrack || c.tracking.source == config::TrackingSource::json)
         tracking = std::make_unique<gateway::tracking::TrackingPort>(io, c.tracking, [&core](std::string_view d, std::string_view from) { core.on_tracking_datagram(d, from); });

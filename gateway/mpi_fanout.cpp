@@ -10,12 +10,18 @@ using namespace protocol::cluster;
 using Clock = std::chrono::steady_clock;
 
 MpiFanout::MpiFanout(const mpi::ClusterComms& comms, std::size_t queue_frames, std::size_t max_in_flight_per_node)
-    : comms_(comms), queue_frames_(std::max<std::size_t>(1, queue_frames)), max_in_flight_(max_in_flight_per_node) {
+    : comms_(comms), queue_frames_(std::max<std::size_t>(1, queue_frames)), max_in_flight_(max_in_flight_per_node), motion_(display_ranks(comms)) {
     for (int rank = 1; rank < comms.size(); ++rank) {
         nodes_.push_back(std::make_unique<Node>(Node{rank, NodeQueue(queue_frames_), nullptr, 0, {}, {}, {}, false, false}));
         nodes_.back()->counters.rank = rank;
         by_rank_[rank] = nodes_.back().get();
     }
+}
+
+std::vector<int> MpiFanout::display_ranks(const mpi::ClusterComms& comms) {
+    std::vector<int> ranks;
+    for (int rank = 1; rank < comms.size(); ++rank) ranks.push_back(rank);
+    return ranks;
 }
 
 Outgoing MpiFanout::message(const ClusterMessage& m, bool is_mark) { return std::make_shared<const ClusterSend>(ClusterSend{encode(m), nullptr, {}, is_mark}); }
@@ -228,6 +234,7 @@ bool MpiFanout::receive_reports() {
         if (it == by_rank_.end()) continue;
         it->second->reports = true;
         if (std::holds_alternative<Stop>(decoded.value())) it->second->done = true;
+        if (auto* swap = std::get_if<Swapped>(&decoded.value())) motion_.swapped(it->second->rank, swap->tick, SteadyClock::now());
         if (auto* stats = std::get_if<NodeStats>(&decoded.value())) {
             // A frame the node could not complete (a tile that did not decode there, say) is one it does not
             // hold: what follows goes whole to it, or it would refuse every frame after, each needing the one before.

@@ -31,6 +31,7 @@
 
 #include "common/mpi/cluster_comms.hpp"
 #include "gateway/frame_sink.hpp"
+#include "gateway/motion_to_photon.hpp"
 #include "gateway/node_counters.hpp"
 #include "gateway/node_queue.hpp"
 #include "gateway/tile_continuity.hpp"
@@ -58,6 +59,8 @@ public:
     std::vector<NodeCounters> counters() const;
     // The last image of `screen` that its node sent (a PNG), null before the first. Any thread.
     std::shared_ptr<const std::vector<std::uint8_t>> screen_image(const std::string& screen) const;
+    // The nodes' swaps of moving ticks end its samples: the request loop's ticks begin them (GatewayCore).
+    MotionToPhoton& motion_to_photon() { return motion_; }
 
 private:
     struct InFlight {
@@ -82,6 +85,7 @@ private:
         Outgoing message;
         MPI_Comm comm;
     };
+    static std::vector<int> display_ranks(const mpi::ClusterComms& comms);
     static Outgoing message(const protocol::cluster::ClusterMessage& m, bool is_mark = false);
     static Outgoing tile_message(std::uint64_t number, std::shared_ptr<const protocol::Tile> tile);
     InFlight start_send(const Send& send) const;
@@ -107,6 +111,7 @@ private:
     std::uint64_t frames_refused_ = 0;
     bool stopping_ = false;
     bool waiting_ = false;  // the MPI thread sleeps on work_
+    MotionToPhoton motion_;
 };
 
 }  // namespace hrr::gateway

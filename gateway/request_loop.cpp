@@ -34,7 +34,9 @@ void RequestLoop::replan(const config::ClusterConfig& planned) {
 }
 
 bool RequestLoop::on_tracking_datagram(std::string_view datagram, std::string_view source, Clock::time_point now, std::string* why) {
-    return tracker_.on_datagram(datagram, source, now, why);
+    const bool used = tracker_.on_datagram(datagram, source, now, why);
+    if (used && arrivals_.size() < max_arrivals) arrivals_.push_back(now);
+    return used;
 }
 
 void RequestLoop::reset_navigation() { navigation_.reset(); }
@@ -86,6 +88,10 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
                              (wand_.tracked ? tick_flag::wand_tracked : 0)),
                 model(),
                 wand_.pointer_to_room};
+    if (out.pose.head != last_head_ || out.pose.model != last_model_) out.moved_by = std::move(arrivals_);
+    arrivals_.clear();
+    last_head_ = out.pose.head;
+    last_model_ = out.pose.model;
     const views::HeadPose seen_by_scene = relative_to_scene(head_, n);
     if (link_up) {
         auto wand_says = wand_outputs_.tick(wand_, model());

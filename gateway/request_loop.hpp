@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/config/cluster_config.hpp"
 #include "common/time/clock.hpp"
@@ -71,6 +72,9 @@ public:
         // changed after a refresh), or the refresh chain is to go out before this tick's request.
         bool codecs_back = false;
         std::optional<protocol::CodecSettings> codecs_first;
+        // When the tick's head or N differs from the tick before: the arrivals of the datagrams since then that
+        // gave a new pose or wand (where motion_to_photon_ms begins).
+        std::vector<Clock::time_point> moved_by;
     };
     Tick tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake);
 
@@ -120,6 +124,9 @@ private:
     std::uint64_t frames_refused_ = 0;  // by the sink, as last seen
     std::uint64_t ticks_held_ = 0;
     std::deque<RequestShape> request_shapes_;  // the last requests'
+    std::vector<Clock::time_point> arrivals_;  // of the datagrams used since the last tick (at most max_arrivals)
+    static constexpr std::size_t max_arrivals = 64;
+    math::Mat4 last_head_ = math::identity(), last_model_ = math::identity();
 };
 
 }  // namespace hrr::gateway

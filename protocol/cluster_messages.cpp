@@ -79,6 +79,10 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 for (double v : m.clip_plane) w.f64(v);
             } else if constexpr (std::is_same_v<T, Stop>) {
                 w.u8(std::uint8_t(Kind::stop));
+            } else if constexpr (std::is_same_v<T, Swapped>) {
+                w.u8(std::uint8_t(Kind::swapped));
+                w.u32(m.rank);
+                w.u64(m.tick);
             } else if constexpr (std::is_same_v<T, ScreenImage>) {
                 if (!valid_screen_name(m.screen)) throw std::invalid_argument("screen_image: not a screen name: '" + m.screen + "'");
                 if (1 + 4 + 2 + m.screen.size() + 4 + m.png.size() > max_cluster_message)
@@ -171,7 +175,7 @@ Result<ClusterMessage> decode_in_place(TileReception&& received) {
 }
 
 std::optional<Kind> kind_of(std::span<const std::uint8_t> bytes) {
-    if (bytes.empty() || bytes[0] < std::uint8_t(Kind::frame_views) || bytes[0] > std::uint8_t(Kind::screen_image)) return std::nullopt;
+    if (bytes.empty() || bytes[0] < std::uint8_t(Kind::frame_views) || bytes[0] > std::uint8_t(Kind::swapped)) return std::nullopt;
     return static_cast<Kind>(bytes[0]);
 }
 
@@ -268,6 +272,13 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
                 return malformed("screen_image: not a PNG");
             m.png.assign(png.begin(), png.end());
             return ClusterMessage(std::move(m));
+        }
+        case Kind::swapped: {
+            Swapped m;
+            m.rank = r.u32();
+            m.tick = r.u64();
+            if (!exactly()) return malformed("swapped of the wrong size");
+            return ClusterMessage(m);
         }
     }
     return ProtocolError{ErrorCode::value_out_of_range, "cluster message of unknown kind " + std::to_string(int(kind))};

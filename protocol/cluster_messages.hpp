@@ -27,6 +27,8 @@
 //                f64 reprojection_ms, f64 hole_fraction
 //   screen_image: u32 rank, u16 name length, name, u32 png size, PNG bytes (a screen's last
 //                presented image, for the status endpoint's /snapshot/<screen>.png)
+//   swapped:     u32 rank, u64 tick (a node swapped images drawn for a tick whose head or model moved:
+//                the end of /status motion_to_photon_ms)
 
 #include <cstdint>
 #include <optional>
@@ -41,7 +43,7 @@
 
 namespace hrr::protocol::cluster {
 
-enum class Kind : std::uint8_t { frame_views = 1, tile = 2, frame_mark = 3, pose_tick = 4, stop = 5, node_stats = 6, screen_image = 7 };
+enum class Kind : std::uint8_t { frame_views = 1, tile = 2, frame_mark = 3, pose_tick = 4, stop = 5, node_stats = 6, screen_image = 7, swapped = 8 };
 
 struct FrameViews {
     std::uint64_t frame = 0;
@@ -99,7 +101,14 @@ struct ScreenImage {
 };
 constexpr std::size_t max_screen_name = 128;
 
-using ClusterMessage = std::variant<FrameViews, FrameTile, FrameMark, PoseTick, Stop, NodeStats, ScreenImage>;
+// Sent only for a swap that showed motion (the tick's head or model differs from what the screens showed
+// before), so a still scene costs the gateway no message a swap.
+struct Swapped {
+    std::uint32_t rank = 0;
+    std::uint64_t tick = 0;
+};
+
+using ClusterMessage = std::variant<FrameViews, FrameTile, FrameMark, PoseTick, Stop, NodeStats, ScreenImage, Swapped>;
 
 // The largest message a receiver accepts: a TILE at the link's own limit and its framing.
 constexpr std::size_t max_cluster_message = std::size_t{default_max_payload} + 64;

@@ -73,6 +73,7 @@ if(TARGET hrr_gateway_logic)
   hrr_unit_test(test_rate_meter unit/gateway/test_rate_meter.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_request_policy unit/gateway/test_request_policy.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_request_loop unit/gateway/test_request_loop.cpp LIBS hrr_gateway_logic)
+  hrr_unit_test(test_motion_to_photon unit/gateway/test_motion_to_photon.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_remote_parameters unit/gateway/test_remote_parameters.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_wand_outputs unit/gateway/test_wand_outputs.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_codec_policy unit/gateway/test_codec_policy.cpp LIBS hrr_gateway_logic)
@@ -282,6 +283,12 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
   hrr_judged_test(e2e.static_pose_screens_match_the_reference_renderer 0 "static pose: every screen as the reference renders it" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/static_pose_job.py $<TARGET_FILE:hrr-launch>
                    $<TARGET_FILE:hrr-render-server> $<TARGET_FILE:render_reference>)
   set_tests_properties(e2e.static_pose_screens_match_the_reference_renderer PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  # A second of full joystick with the remote stalled: N as CONFIG.md §4a says, every screen as the
+  # reference renders the flown scene, motion_to_photon_ms measured.
+  hrr_judged_test(e2e.flying_with_the_remote_stalled_moves_every_screen 0 "navigation: every screen flown as CONFIG.md says, with the remote stalled"
+                   ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/navigation_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>
+                   $<TARGET_FILE:render_reference>)
+  set_tests_properties(e2e.flying_with_the_remote_stalled_moves_every_screen PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # The soak, 60 s of it (bench/soak runs 10 minutes): link cuts every 30 s, a SIGHUP with a new layout

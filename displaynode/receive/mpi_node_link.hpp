@@ -15,6 +15,7 @@ public:
     // Called on the node's MPI thread only, as every call here.
     Received receive(std::chrono::milliseconds wait) override { return receiver_.receive(wait); }
     void report(const protocol::cluster::NodeStats& stats) override;
+    void swapped(const protocol::cluster::Swapped& swap) override;
     bool wants_images(std::chrono::steady_clock::time_point now) const override { return images_.wants(now); }
     void offer_images(std::vector<ScreenShot> shots, std::chrono::steady_clock::time_point now) override {
         images_.offer(std::move(shots), now);
@@ -23,6 +24,7 @@ public:
     void finish() override { images_.finish(); }
 
 private:
+    void send_control(const protocol::cluster::ClusterMessage& message);
     const mpi::ClusterComms& comms_;
     Receiver receiver_;
     ScreenImageSender images_;

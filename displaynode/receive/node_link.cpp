@@ -21,6 +21,11 @@ void InProcessNodeLink::report(const protocol::cluster::NodeStats& stats) {
     reports_.push_back(stats);
 }
 
+void InProcessNodeLink::swapped(const protocol::cluster::Swapped& swap) {
+    if (swaps_.size() >= capacity_) swaps_.pop_front();
+    swaps_.push_back(swap);
+}
+
 bool InProcessNodeLink::wants_images(std::chrono::steady_clock::time_point now) const {
     return !finished_ && (!last_images_ || now - *last_images_ >= image_interval_);
 }

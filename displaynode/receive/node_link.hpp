@@ -33,6 +33,8 @@ public:
     virtual Received receive(std::chrono::milliseconds wait) = 0;
     // This node's figures, to the gateway's /status (small: never waits on the gateway).
     virtual void report(const protocol::cluster::NodeStats& stats) = 0;
+    // A swap that showed motion, at once (the end of the gateway's motion_to_photon_ms; small, never waits).
+    virtual void swapped(const protocol::cluster::Swapped& swap) = 0;
     // Whether a round of screen images would be taken now; then offer() takes copies of the screens.
     virtual bool wants_images(std::chrono::steady_clock::time_point now) const = 0;
     virtual void offer_images(std::vector<ScreenShot> shots, std::chrono::steady_clock::time_point now) = 0;
@@ -53,12 +55,14 @@ public:
 
     Received receive(std::chrono::milliseconds wait) override;
     void report(const protocol::cluster::NodeStats& stats) override;
+    void swapped(const protocol::cluster::Swapped& swap) override;
     bool wants_images(std::chrono::steady_clock::time_point now) const override;
     void offer_images(std::vector<ScreenShot> shots, std::chrono::steady_clock::time_point now) override;
     void poll() override {}
     void finish() override { finished_ = true; }
 
     const std::deque<protocol::cluster::NodeStats>& reports() const { return reports_; }
+    const std::deque<protocol::cluster::Swapped>& swaps() const { return swaps_; }
     const std::deque<std::vector<ScreenShot>>& image_rounds() const { return image_rounds_; }
     bool finished() const { return finished_; }
     std::size_t waiting() const { return inbox_.size(); }
@@ -68,6 +72,7 @@ private:
     std::chrono::milliseconds image_interval_;
     std::deque<Received> inbox_;
     std::deque<protocol::cluster::NodeStats> reports_;
+    std::deque<protocol::cluster::Swapped> swaps_;
     std::deque<std::vector<ScreenShot>> image_rounds_;
     std::optional<std::chrono::steady_clock::time_point> last_images_;
     bool finished_ = false;

@@ -97,6 +97,14 @@ std::string metrics_text(const GatewayStats& g, const std::vector<NodeCounters>&
     m.one("hrr_refresh_total", "counter", "Lossless refresh requests sent (views.refresh).", double(g.refresh.count));
     m.one("hrr_refresh_skipped_total", "counter", "Still periods whose refresh was skipped: the link could not bring it within max_s.",
           double(g.refresh.skipped));
+    if (const auto& motion = g.motion_to_photon) {
+        m.family("hrr_motion_to_photon_seconds", "summary",
+                 "A tracking datagram that moved the head or the scene arrives to the last node's swap drawn with it (last 1000).");
+        if (motion->p50) m.sample("hrr_motion_to_photon_seconds", *motion->p50 / 1000, "quantile=\"0.5\"");
+        if (motion->p99) m.sample("hrr_motion_to_photon_seconds", *motion->p99 / 1000, "quantile=\"0.99\"");
+        m.sample("hrr_motion_to_photon_seconds_sum", motion->sum_ms / 1000);
+        m.sample("hrr_motion_to_photon_seconds_count", double(motion->samples));
+    }
     m.one("hrr_remote_parameters", "gauge", "Parameters the remote announced (PARAMETER_INFO).", double(g.parameters.size()));
 
     struct NodeFamily {

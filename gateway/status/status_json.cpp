@@ -65,6 +65,12 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
     bool refresh_shown = g.refresh.in_force && !g.refresh.awaiting && g.refresh.frame > 0 && !node_figures.empty();
     for (const NodeCounters& n : node_figures) refresh_shown = refresh_shown && n.reported && n.reported->presented_frame >= g.refresh.frame;
     const RefreshState refresh_state = refresh_shown ? RefreshState::shown : g.refresh.in_force ? RefreshState::requested : RefreshState::idle;
+    const auto optional_ms = [](const std::optional<double>& ms) { return ms ? json(*ms) : json(nullptr); };
+    const json motion_to_photon = g.motion_to_photon ? json{{"p50", optional_ms(g.motion_to_photon->p50)},
+                                                           {"p99", optional_ms(g.motion_to_photon->p99)},
+                                                           {"samples", g.motion_to_photon->samples},
+                                                           {"abandoned", g.motion_to_photon->abandoned}}
+                                                     : json{{"p50", nullptr}, {"p99", nullptr}, {"samples", 0}, {"abandoned", 0}};
     return {{"uptime_s", g.uptime_s},
             {"name", c.name},
             {"layout", config::to_string(g.layout)},
@@ -101,6 +107,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
             {"playing", g.playing},
             {"refresh",
              {{"count", g.refresh.count}, {"skipped", g.refresh.skipped}, {"state", to_string(refresh_state)}, {"estimate_s", g.refresh.estimate_s}}},
+            {"motion_to_photon_ms", motion_to_photon},
             {"codecs_auto", auto_codecs},
             {"nodes", nodes},
             {"screens", screens}};

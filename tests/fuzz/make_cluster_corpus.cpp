@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
                                          math::translation(0, 0, 1.5), math::translation(0.2, 1.2, -0.3)});
     write("stop", cluster::Stop{});
     write("node_stats", cluster::NodeStats{2, 59.8, 1200, 7, 3, 4.5, 0.02, 4, 31457280, 1});
+    write("swapped", cluster::Swapped{2, 1234});
     write("screen_image", cluster::ScreenImage{2, "front", {0x89, 'P', 'N', 'G', 13, 10, 26, 10}});
     std::printf("%s: %d seeds\n", dir.c_str(), seeds);
     return 0;

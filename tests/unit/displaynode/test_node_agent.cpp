@@ -341,3 +341,22 @@ TEST_F(NodeAgent, AWandThatMovesIsDrawnAgainAndALostOneNoMore) {
     deliver(7);
     EXPECT_EQ(agent.figures().redraws_skipped, skipped + 2) << "an untracked wand's pose draws nothing";
 }
+
+TEST_F(NodeAgent, ASwapThatShowsMotionIsReportedAtOnceAndAStillOneIsNot) {
+    tick(1);
+    ASSERT_EQ(link.swaps().size(), 1u) << "the first swap shows a pose it never showed";
+    EXPECT_EQ(link.swaps().back().tick, 1u);
+    EXPECT_EQ(link.swaps().back().rank, 1u);
+    tick(2);
+    frame(1);
+    tick(3);  // the same head: a new frame drawn, but nobody moved
+    EXPECT_EQ(link.swaps().size(), 1u);
+    tick(4, 0.1);
+    ASSERT_EQ(link.swaps().size(), 2u) << "the head moved";
+    EXPECT_EQ(link.swaps().back().tick, 4u);
+    tick(5, 0.1, true, math::translation(0, 0, -0.2));
+    ASSERT_EQ(link.swaps().size(), 3u) << "the scene was flown";
+    EXPECT_EQ(link.swaps().back().tick, 5u);
+    tick(6, 0.1, true, math::translation(0, 0, -0.2));
+    EXPECT_EQ(link.swaps().size(), 3u);
+}

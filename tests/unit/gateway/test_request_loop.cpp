@@ -221,3 +221,38 @@ TEST_F(GatewayTick, NextAndPreviousStepFromTheTimestepTheRemoteShows) {
     loop.step_timesteps(-1);
     EXPECT_EQ(asked(), 4) << "before the first, the last";
 }
+
+TEST(GatewayMotion, ATickThatMovedTheHeadOrTheSceneCarriesTheArrivalsOfTheDatagramsThatMovedIt) {
+    auto j = test::cave_json();
+    j["tracking"] = {{"source", "json"}, {"bind", "127.0.0.1"}, {"port", 5000}, {"head", {0, 1.2, 0.3}}};
+    const config::ClusterConfig c = test::valid_config(j);
+    ManualClock clock;
+    RequestLoop loop(c, clock.now());
+    const FrameSink::Intake open{true, 0};
+    const std::string at_x = R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.1,1.2,0.3,1]})";
+    loop.tick(clock.now(), true, open);
+    const auto arrived = clock.now() + 2ms;
+    clock.advance(2ms);
+    ASSERT_TRUE(loop.on_tracking_datagram(at_x, "127.0.0.1", clock.now(), nullptr));
+    clock.advance(1ms);
+    EXPECT_FALSE(loop.on_tracking_datagram(R"({"head": [1, 2, "x"]})", "127.0.0.1", clock.now(), nullptr));
+    clock.advance(13ms);
+    const auto moved = loop.tick(clock.now(), true, open);
+    ASSERT_EQ(moved.moved_by.size(), 1u) << "the datagram that moved the head, not the one dropped";
+    EXPECT_EQ(moved.moved_by.front(), arrived);
+    clock.advance(16ms);
+    EXPECT_TRUE(loop.tick(clock.now(), true, open).moved_by.empty()) << "no datagram since";
+    ASSERT_TRUE(loop.on_tracking_datagram(at_x, "127.0.0.1", clock.now(), nullptr));
+    clock.advance(16ms);
+    EXPECT_TRUE(loop.tick(clock.now(), true, open).moved_by.empty()) << "the same pose again moved nothing";
+    // The joystick pushed forward: the head stays, N moves the scene.
+    const std::string flying = R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.1,1.2,0.3,1],
+        "wand": {"pose": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.2,1.0,0,1], "buttons": 0, "axes": [0, 1]}})";
+    const auto pushed = clock.now();
+    ASSERT_TRUE(loop.on_tracking_datagram(flying, "127.0.0.1", clock.now(), nullptr));
+    clock.advance(16ms);
+    const auto flown = loop.tick(clock.now(), true, open);
+    ASSERT_EQ(flown.moved_by.size(), 1u) << "N moved";
+    EXPECT_EQ(flown.moved_by.front(), pushed);
+    EXPECT_NE(flown.pose.model, c.scene.to_room);
+}

@@ -25,7 +25,8 @@ std::vector<ClusterMessage> one_of_each() {
             tick,
             Stop{},
             NodeStats{2, 59.9, 1000, 77, 3, 4.5, 0.01, 4, 123456789, 5},
-            ScreenImage{3, "front-left", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 1, 2, 3}}};
+            ScreenImage{3, "front-left", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 1, 2, 3}},
+            Swapped{4, 43}};
 }
 }  // namespace
 
@@ -37,6 +38,9 @@ TEST(ClusterMessages, EveryKindRoundTrips) {
         EXPECT_EQ(encode(back.value()), bytes) << "kind " << int(bytes[0]);
         EXPECT_EQ(back.value().index(), m.index());
     }
+    const auto swapped = decode(encode(Swapped{4, 43}));
+    EXPECT_EQ(std::get<Swapped>(swapped.value()).rank, 4u);
+    EXPECT_EQ(std::get<Swapped>(swapped.value()).tick, 43u);
     const auto tile = decode(encode(FrameTile{7, raw_color_tile(3, 1, 0, 0, 16, 8)}));
     EXPECT_EQ(std::get<FrameTile>(tile.value()).tile.data.size(), 16u * 8 * 4);
 }
