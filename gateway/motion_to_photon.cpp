@@ -50,6 +50,11 @@ MotionToPhoton::Figures MotionToPhoton::figures() const {
     return f;
 }
 
+bool MotionToPhoton::waiting() const {
+    std::lock_guard lock(mutex_);
+    return !waiting_.empty();
+}
+
 double percentile_of_sorted(std::span<const double> sorted, double fraction) {
     const auto index = std::size_t(double(sorted.size()) * std::clamp(fraction, 0.0, 1.0));
     return sorted[std::min(sorted.size() - 1, index)];

@@ -37,6 +37,8 @@ public:
         std::uint64_t abandoned = 0;     // datagrams let go before every node swapped with them (too many waiting)
     };
     Figures figures() const;
+    // Datagrams wait for a node's swap: its report is to be taken at once, or the wait for it is measured too.
+    bool waiting() const;
 
     static constexpr std::size_t window = 1000;
     // Datagrams waiting for swaps: a node that stopped swapping must not make them pile up.

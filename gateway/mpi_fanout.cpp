@@ -273,9 +273,10 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
             if (stopping_ && (all_sent() || Clock::now() > *drain_deadline)) break;
             take_sendable(sends);
             in_flight = std::any_of(nodes_.begin(), nodes_.end(), [](const auto& n) { return !n->in_flight.empty(); });
-            // Nothing to send and nothing on its way: wait to be fed, looking for the nodes' reports now and then.
+            // Nothing to send and nothing on its way: wait to be fed, looking for the nodes' reports now and then,
+            // and every millisecond while a swap that ends a motion_to_photon_ms sample is due.
             if (sends.empty() && !in_flight && !stopping_) {
-                wait_for_work(lock, std::chrono::milliseconds(50));
+                wait_for_work(lock, motion_.waiting() ? std::chrono::milliseconds(1) : std::chrono::milliseconds(50));
                 lock.unlock();
                 receive_reports();
                 continue;
@@ -290,8 +291,9 @@ void MpiFanout::run(std::chrono::milliseconds drain_limit) {
                 completed = completed || done;
                 return done != 0;
             });
-        // Reports come about once a second a node: not worth a probe on every turn while frames flow.
-        const bool reports = loop % 64 == 0 && receive_reports();
+        // Reports come about once a second a node: not worth a probe on every turn while frames flow, unless
+        // a swap that ends a motion_to_photon_ms sample is due.
+        const bool reports = (loop % 64 == 0 || motion_.waiting()) && receive_reports();
         if (sends.empty() && !completed && !reports) {
             // Sends in flight: test them again soon (at once while hot), but wake at once for new work.
             if (const auto wait = backoff.next_wait(); wait.count() > 0) {
