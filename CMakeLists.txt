@@ -39,6 +39,7 @@ find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Freetype REQUIRED)  # the wand menu's text (displaynode/menu)
 
 include(cmake/Components.cmake)
 include(GNUInstallDirs)

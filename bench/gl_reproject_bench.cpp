@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
             }
             const auto start = Clock::now();
             displaynode::ReprojectionTarget t{color.view(), depth.view(), target};
-            eye.draw({frame, own, displaynode::Splat::point, background, nullptr, math::identity()}, t);
+            eye.draw({frame, own, displaynode::Splat::point, background, nullptr}, t);
             if (r >= 0) (upload_ahead ? ahead : at_eye).push_back(ms_since(start));
         }
     std::printf(" \"new_frame_first_tick\": {\"method\": \"points\", \"uploaded_at_the_tick_ms\": %s, \"uploaded_ahead_ms\": %s, "

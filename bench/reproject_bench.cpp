@@ -12,7 +12,7 @@
 // local content, timed alone: clear, reproject, draw the local layer (a panel
 // through the surface at the view's centre, facing the eye, over the left half
 // of the view, so half of it is in front of the remote's geometry and half
-// behind, and the menu), at views.scale 1 straight in the screen's image, as a
+// behind), at views.scale 1 straight in the screen's image, as a
 // node does; interleaved with
 // `adaptive` alone. Not in it: a stereo screen's second eye (twice the time),
 // the faces of a cube layout, decoding the next frame on the same cores. Every timed series starts after one untimed run (the buffers'
@@ -82,7 +82,7 @@ displaynode::LocalLayer local_content(const protocol::ViewSpec& spec, const disp
         const math::Vec4 r = math::transform(*view_to_room, {x, y, z, 1.0});
         panel.vertices.push_back({r[0] / r[3], r[1] / r[3], r[2] / r[3]});
     }
-    return displaynode::LocalLayer({panel}, true);
+    return displaynode::LocalLayer({panel});
 }
 
 std::string triple(std::vector<double> v) {
@@ -173,7 +173,6 @@ int main(int argc, char** argv) {
         Image<float> depth(size, size);
         displaynode::ReprojectionTarget target{color.view(), depth.view(), target_spec};
         displaynode::LocalLayer local = local_content(target_spec, source);
-        const auto head = math::inverse(target_spec.view);
         // Interleaved with `adaptive` alone, so that the difference is the compositing's, not a noisy minute's.
         std::vector<double> ms, alone;
         for (int r = -1; r < repetitions; ++r) {
@@ -183,7 +182,7 @@ int main(int argc, char** argv) {
             start = Clock::now();
             reprojector.reproject(source, target, displaynode::Splat::adaptive, nullptr, background);
             // A node at views.scale 1 reprojects straight into the screen's image (NodeAgent::reproject_eye): no copy.
-            local.draw(target, head.value_or(math::identity()), pool);
+            local.draw(target, pool);
             if (r >= 0) ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
         }
         compositing.push_back("{\"offset\": \"" + offset.name + "\", \"local_triangles\": " + std::to_string(local.triangle_count()) +

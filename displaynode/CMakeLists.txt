@@ -14,11 +14,20 @@ add_library(hrr_displaynode_core
   reproject/triangle_raster.cpp
   reproject/local_layer.cpp
   reproject/screen_drawing.cpp
+  menu/menu_texture.cpp
+  menu/menu_overlay.cpp
   present/presenter.cpp
   present/swap_log.cpp
   node_agent.cpp
 )
-target_link_libraries(hrr_displaynode_core PUBLIC hrr_views hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE spdlog::spdlog hrr_warnings)
+target_link_libraries(hrr_displaynode_core PUBLIC hrr_views hrr_codec hrr_protocol hrr_common hrr_mesh hrr_config PRIVATE Freetype::Freetype spdlog::spdlog hrr_warnings)
+# The menu's text: DejaVu Sans (fonts-dejavu-core), where Debian puts it; without it the menu is drawn without text.
+find_file(HRR_MENU_FONT DejaVuSans.ttf PATHS /usr/share/fonts/truetype/dejavu NO_DEFAULT_PATH)
+if(HRR_MENU_FONT)
+  set_source_files_properties(menu/menu_texture.cpp PROPERTIES COMPILE_DEFINITIONS "HRR_MENU_FONT=\"${HRR_MENU_FONT}\"")
+else()
+  message(WARNING "DejaVuSans.ttf not found (apt-get install fonts-dejavu-core): the wand's menu is drawn without its text")
+endif()
 # Reprojection's row projection and the rasteriser's flat runs are written for the vectoriser; GCC's -O2 cost model ("very cheap") will not
 # take a loop that needs a check for overlapping rows, which this one does, once a row.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

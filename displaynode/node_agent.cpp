@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "displaynode/menu/menu_overlay.hpp"
 #include "displaynode/reproject/reprojection.hpp"
 #include "protocol/codec/frame_decoder.hpp"
 #include "displaynode/reproject/screen_drawing.hpp"
@@ -74,8 +75,8 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, int rank, NodeLink& li
     std::vector<std::string> unloaded;
     local_ = LocalLayer::from_config(config, &unloaded);
     for (const std::string& why : unloaded) spdlog::error("rank {}: local_content left out: {}", rank, why);
-    if (!local_.empty())
-        spdlog::info("rank {}: local content: {} triangles{}", rank, local_.triangle_count(), config.display.menu ? ", and the menu" : "");
+    if (!local_.empty()) spdlog::info("rank {}: local content: {} triangles", rank, local_.triangle_count());
+    if (config.display.menu && menu_texture_.font_problem()) spdlog::error("rank {}: the wand's menu: {}", rank, *menu_texture_.font_problem());
     const auto mode = config.display.reprojection;
     if (!local_.empty() && mode == config::Reprojection::asis)
         spdlog::warn("rank {}: 'asis' shows the remote's image alone: local content and the menu are drawn with a reprojecting method",
@@ -168,7 +169,7 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     // The same pose, frame, mark and eyes as the images already drawn: they are presented again as they are
     // (a still head costs the node no drawing between the remote's frames).
     const DrawnFor wanted{tick.head,       current_ ? current_->number : 0, link_down_long, tick.eye_separation_m, tick.model,
-                          tick.clip_plane, wand_of(tick)};
+                          tick.clip_plane, wand_of(tick), tick.menu};
     // The hole fraction is a figure of the report, about once a second: measured on the tick before it only,
     // and then once more if the images shown were drawn without it, so it never describes older ones.
     const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
@@ -241,7 +242,7 @@ void NodeAgent::draw(const cluster::PoseTick& tick, bool link_down_long, bool me
             if (asis) {
                 const DecodedView* own = view_of(std::size_t(eye));
                 const std::span<const DecodedView* const> views = own ? std::span<const DecodedView* const>(&own, 1) : std::span<const DecodedView* const>();
-                reprojection_.draw_asis({current_, views, splat_of(config_.display.reprojection), background_, nullptr, head}, out);
+                reprojection_.draw_asis({current_, views, splat_of(config_.display.reprojection), background_, nullptr}, out);
             } else if (const auto* spec = eye_view(std::size_t(eye))) {
                 reproject_eye(s, *spec, tick, out);
                 if (measure_holes) holes += hole_fraction(s.depth.view(), spec->depth_convention) / double(eyes * int(screens_.size()));
@@ -276,9 +277,11 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
     // The local layer after the views, the nearer of remote and local winning, in this eye's own depth.
     const auto wand = wand_of(tick);
     reprojection_.draw({current_, eye_views_, splat_of(config_.display.reprojection), background_, local_.empty(wand) ? nullptr : &local_,
-                        tick.head, tick.clip_plane, wand},
+                        tick.clip_plane, wand},
                        target);
     if (!direct) scale_nearest(screen.reprojected.view(), out);
+    // The menu over all, at the screen's resolution, whatever views.scale drew the rest at.
+    if (tick.menu) draw_menu(out, eye_view, *tick.menu, menu_texture_.image_for(*tick.menu));
 }
 
 // About once a second, what the gateway's /status shows of this node.

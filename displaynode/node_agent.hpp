@@ -24,6 +24,7 @@
 #include "displaynode/store/decode_thread.hpp"
 #include "displaynode/reproject/eye_reprojection.hpp"
 #include "displaynode/store/frame_store.hpp"
+#include "displaynode/menu/menu_texture.hpp"
 #include "displaynode/reproject/local_layer.hpp"
 #include "displaynode/present/presenter.hpp"
 #include "displaynode/receive/node_link.hpp"
@@ -91,6 +92,7 @@ private:
     EyeReprojection& reprojection_;
     std::vector<const DecodedView*> eye_views_;  // the views of the current frame that add to the eye being drawn
     ThreadPool& pool_;
+    MenuTexture menu_texture_;
     LocalLayer local_;  // local_content and the menu, composited by depth after the remote's reprojection
     NodeLink& link_;
     SwapBarrier& barrier_;
@@ -109,6 +111,7 @@ private:
         math::Mat4 model;  // the tick's N · scene.to_room
         std::array<double, 4> clip_plane;
         std::optional<math::Mat4> wand;  // with display.wand_ray: its ray moves with it
+        std::optional<protocol::cluster::MenuShown> menu;
         bool operator==(const DrawnFor&) const = default;
     };
     std::optional<DrawnFor> drawn_for_;

@@ -10,6 +10,8 @@ add_library(hrr_gateway_logic
   gateway_stats.cpp
   request_loop.cpp
   motion_to_photon.cpp
+  menu_items.cpp
+  wand_menu.cpp
   refresh_policy.cpp
   remote_parameters.cpp
   running_settings.cpp
@@ -21,7 +23,7 @@ add_library(hrr_gateway_logic
   tracking/pose_check.cpp
   tracking/pose_tracker.cpp
 )
-target_link_libraries(hrr_gateway_logic PUBLIC hrr_views hrr_config hrr_protocol PRIVATE hrr_warnings)
+target_link_libraries(hrr_gateway_logic PUBLIC hrr_views hrr_config hrr_protocol PRIVATE spdlog::spdlog hrr_warnings)
 
 # The status page goes into the binary (a head node may have no internet, and no files beside it).
 file(READ status/status_page.html STATUS_PAGE_HTML)

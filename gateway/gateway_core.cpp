@@ -28,6 +28,7 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfi
       planned_(config),
       auto_codecs_([this] { return link_ ? link_->counters().bytes_in : 0; }, now_),
       requests_(config, started_),
+      menu_(config.interaction, config.display.menu),
       frames_(planned_, sink, config.gateway.tiles),
       tick_timer_(timers.make_timer(io.get_executor())) {
     frames_.set_observer(&auto_codecs_);
@@ -81,6 +82,7 @@ void GatewayCore::on_tracking_datagram(std::string_view datagram, std::string_vi
 void GatewayCore::on_link_up() {
     requests_.link_up();
     parameters_.link_up();
+    variants_.clear();  // announced again by this server
     lights_.link_up();
     send_codec_settings();
     for (const std::string& name : settings_.scene.hide) link_->send(Variant{name, false});
@@ -193,6 +195,7 @@ void GatewayCore::tick() {
     if (parameters_.offers_plane(clip_plane_name))
         if (const auto plane = parameters_.wanted(clip_plane_name, settings_.scene.parameters))
             t.pose.clip_plane = plane_in_room(plane->value, requests_.model());
+    menu_tick(t.pose);
     if (motion_) motion_->ticked(t.pose.tick, t.moved_by);  // before any node can swap it
     sink_.pose_tick(t.pose);
     if (t.request) {
@@ -202,6 +205,69 @@ void GatewayCore::tick() {
         link_->send(std::move(*t.request));
     }
     publish_stats();
+}
+
+MenuSources GatewayCore::menu_sources() const {
+    MenuSources s{requests_.playing(), requests_.timestep(), requests_.timestep_count(), variants_, parameters_.list(),
+                  settings_.views.layout, requests_.refresh().on(), menu_page_};
+    for (protocol::VariantInfo& v : s.variants)
+        v.visible = std::find(settings_.scene.hide.begin(), settings_.scene.hide.end(), v.name) == settings_.scene.hide.end();
+    return s;
+}
+
+void GatewayCore::menu_tick(protocol::cluster::PoseTick& pose) {
+    const auto eyes = views::eyes_of(requests_.head(), config_.tracking.eye_offset_m, settings_.eye_separation_m);
+    std::optional<std::string> action;
+    if (menu_.open() || requests_.wand().buttons) {  // what it offers is made only while it may show
+        const MenuSources sources = menu_sources();
+        action = menu_.tick(requests_.wand(), requests_.head().head_to_room, eyes.middle, menu_items(sources), menu_title(sources));
+    } else {
+        action = menu_.tick(requests_.wand(), requests_.head().head_to_room, eyes.middle, {}, {});
+    }
+    pose.menu = menu_.shown();
+    if (action) perform_menu_action(*action);
+}
+
+void GatewayCore::perform_menu_action(const std::string& action) {
+    spdlog::info("menu: {}", action);
+    if (action == "close") {
+        menu_.close();
+        return;
+    }
+    if (action == "page") {
+        ++menu_page_;
+        return;
+    }
+    RunningSettings next = settings_;
+    next.named.clear();
+    if (action == "layout") {
+        next.views.layout = next_layout(settings_.views.layout);
+        spdlog::info("menu: layout {}: {}", config::to_string(next.views.layout), apply_settings(next));
+        return;
+    }
+    constexpr std::string_view variant = "variant:", parameter = "parameter:";
+    if (action.starts_with(variant)) {
+        const std::string name = action.substr(variant.size());
+        auto& hide = next.scene.hide;
+        if (const auto it = std::find(hide.begin(), hide.end(), name); it != hide.end()) hide.erase(it);
+        else hide.push_back(name);
+        spdlog::info("menu: {}", apply_settings(next));
+        return;
+    }
+    if (action.starts_with(parameter)) {
+        const std::string rest = action.substr(parameter.size());
+        const auto colon = rest.rfind(':');
+        const std::string name = rest.substr(0, colon), op = colon == std::string::npos ? "" : rest.substr(colon + 1);
+        for (const protocol::ParameterInfo& info : parameters_.list())
+            if (info.name == name)
+                if (const auto setting = parameter_step(info, op))
+                    if (auto p = parameters_.set_by_wand(name, *setting)) {
+                        if (link_ && link_->up()) link_->send(*p);
+                        requests_.ask_again();  // the next frame shows it
+                    }
+        return;
+    }
+    if (const std::string why = act(action); !why.empty()) spdlog::warn("menu: {}", why);
 }
 
 void GatewayCore::publish_stats() {
@@ -228,6 +294,7 @@ void GatewayCore::publish_stats() {
                          math::multiply(requests_.navigation().transform(), settings_.scene.to_room), requests_.wand()};
     stats_.playing = requests_.playing();
     stats_.refresh = requests_.refresh().figures();
+    stats_.menu = menu_.shown();
     bytes_in_.sample(now, stats_.link.bytes_in);
     frames_complete_.sample(now, stats_.frames.complete);
     stats_.bandwidth_in_bps_1s = 8 * bytes_in_.per_second(std::chrono::seconds(1));
@@ -245,6 +312,10 @@ void GatewayCore::on_message(Message&& m) {
         for (const std::string& name : parameters_.newly_unknown(settings_.scene.parameters))
             spdlog::warn("scene.parameters names '{}', which the remote does not offer; kept for a server that does", name);
         publish_stats();
+    } else if (auto* variant = std::get_if<VariantInfo>(&m)) {
+        const auto known = std::find_if(variants_.begin(), variants_.end(), [&](const VariantInfo& v) { return v.name == variant->name; });
+        if (known != variants_.end()) *known = *variant;
+        else if (variants_.size() < max_variants) variants_.push_back(*variant);
     } else if (auto* begin = std::get_if<FrameBegin>(&m)) {
         const auto eyes = views::eyes_of(requests_.head(), config_.tracking.eye_offset_m, settings_.eye_separation_m);
         const config::Layout layout = requests_.shape_of(begin->request_id).layout;

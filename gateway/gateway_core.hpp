@@ -26,6 +26,7 @@
 #include "gateway/request_loop.hpp"
 #include "gateway/running_settings.hpp"
 #include "gateway/scene_lights.hpp"
+#include "gateway/wand_menu.hpp"
 
 namespace hrr::gateway {
 
@@ -72,6 +73,10 @@ private:
     // planned_ from the settings, and codecs.auto's choice over them.
     void plan();
     void send_codec_settings();
+    // The wand's menu at this tick: what it offers, and what its trigger asked for.
+    void menu_tick(protocol::cluster::PoseTick& pose);
+    MenuSources menu_sources() const;
+    void perform_menu_action(const std::string& action);
 
     boost::asio::io_context& io_;
     const config::ClusterConfig& config_;
@@ -86,6 +91,10 @@ private:
     RequestLoop requests_;
     RemoteParameters parameters_;
     SceneLights lights_;
+    WandMenu menu_;
+    std::size_t menu_page_ = 0;
+    std::vector<protocol::VariantInfo> variants_;  // the remote's, as announced on this link (at most max_variants)
+    static constexpr std::size_t max_variants = 64;
     // The open frame as the link carried it, for views.refresh's estimate and its coded/raw ratio.
     struct FrameOnLink {
         Clock::time_point begun;

@@ -14,6 +14,7 @@
 #include "gateway/motion_to_photon.hpp"
 #include "gateway/refresh_policy.hpp"
 #include "gateway/tracking/pose_tracker.hpp"
+#include "protocol/cluster_messages.hpp"
 #include "protocol/messages.hpp"
 #include "views/navigation.hpp"
 
@@ -74,7 +75,8 @@ struct GatewayStats {
     NavigationFigures navigation;
     bool playing = false;
     RefreshFigures refresh;
-    std::optional<MotionToPhoton::Figures> motion_to_photon;  // where the nodes' swaps are heard (the MPI fan-out)
+    std::optional<MotionToPhoton::Figures> motion_to_photon;
+    std::optional<protocol::cluster::MenuShown> menu;  // while the wand's menu is open  // where the nodes' swaps are heard (the MPI fan-out)
 };
 
 }  // namespace hrr::gateway

@@ -88,7 +88,8 @@ public:
     const views::HeadPose& head() const { return head_; }
     const views::Navigation& navigation() const { return navigation_; }
     const views::WandState& wand() const { return wand_; }
-    std::int32_t timestep() const { return timestep_; }
+    std::int32_t timestep() const { return timestep_ >= 0 ? timestep_ : remote_current_; }  // the one shown
+    std::uint32_t timestep_count() const { return timestep_count_; }
 
     struct Counters {
         std::uint64_t ticks = 0, requested = 0, spoiled = 0, timed_out = 0;

@@ -43,10 +43,69 @@ bool valid_screen_name(std::string_view name) {
     return true;
 }
 
+bool valid_menu_text(std::string_view text) {
+    return text.size() <= max_menu_label && std::all_of(text.begin(), text.end(), [](char c) { return c >= 0x20 && c <= 0x7e; });
+}
+
+void encode_menu(const MenuShown& menu, WireWriter& w) {
+    if (menu.entries.size() > max_menu_entries) throw std::invalid_argument("pose_tick: a menu of more than 32 entries");
+    if (menu.highlighted && *menu.highlighted >= menu.entries.size()) throw std::invalid_argument("pose_tick: the menu highlights no entry of its own");
+    if (!valid_menu_text(menu.title)) throw std::invalid_argument("pose_tick: a menu title that is not menu_text()");
+    for (double v : menu.panel_to_room) w.f64(v);
+    w.u8(menu.highlighted ? std::uint8_t(*menu.highlighted) : 255);
+    w.u8(menu.cursor ? 1 : 0);
+    w.f64(menu.cursor ? (*menu.cursor)[0] : 0.0);
+    w.f64(menu.cursor ? (*menu.cursor)[1] : 0.0);
+    w.string(menu.title);
+    w.u8(std::uint8_t(menu.entries.size()));
+    for (const MenuEntryShown& e : menu.entries) {
+        if (!valid_menu_text(e.label)) throw std::invalid_argument("pose_tick: a menu label that is not menu_text()");
+        w.u8(std::uint8_t((e.toggle ? 1 : 0) | (e.on ? 2 : 0)));
+        w.string(e.label);
+    }
+}
+
+Result<MenuShown> decode_menu(WireReader& r) {
+    MenuShown m;
+    for (double& v : m.panel_to_room) v = r.f64();
+    const std::uint8_t highlighted = r.u8();
+    const std::uint8_t has_cursor = r.u8();
+    const double x = r.f64(), y = r.f64();
+    m.title = r.string();
+    const std::uint8_t count = r.u8();
+    if (!r.ok()) return malformed("pose_tick: a menu cut short");
+    if (!math::all_finite(m.panel_to_room) || math::is_singular(m.panel_to_room))
+        return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: the menu's panel_to_room not finite or singular"};
+    if (has_cursor > 1 || !std::isfinite(x) || !std::isfinite(y))
+        return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: the menu's cursor flag is not 0 or 1, or its point not finite"};
+    if (has_cursor) m.cursor = std::array<double, 2>{x, y};
+    if (count > max_menu_entries) return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: a menu of more than 32 entries"};
+    if (!valid_menu_text(m.title)) return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: a menu title of other than printable ASCII"};
+    for (std::uint8_t i = 0; i < count; ++i) {
+        const std::uint8_t flags = r.u8();
+        MenuEntryShown e{r.string(), (flags & 1) != 0, (flags & 2) != 0};
+        if (!r.ok()) return malformed("pose_tick: a menu entry cut short");
+        if (flags > 3 || !valid_menu_text(e.label))
+            return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: a menu entry's flags or label out of range"};
+        m.entries.push_back(std::move(e));
+    }
+    if (highlighted != 255 && highlighted >= count)
+        return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: the menu highlights an entry it does not have"};
+    if (highlighted != 255) m.highlighted = highlighted;
+    return m;
+}
+
 // PNG's signature: a screen image is a PNG or nothing.
 constexpr std::uint8_t png_signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
 
 }  // namespace
+
+std::string menu_text(std::string_view text) {
+    std::string out;
+    for (char c : text) out.push_back(c >= 0x20 && c <= 0x7e ? c : '?');
+    if (out.size() > max_menu_label) out = out.substr(0, max_menu_label - 3) + "...";
+    return out;
+}
 
 std::vector<std::uint8_t> encode(const ClusterMessage& message) {
     std::vector<std::uint8_t> out;
@@ -77,6 +136,8 @@ std::vector<std::uint8_t> encode(const ClusterMessage& message) {
                 for (double v : m.model) w.f64(v);
                 for (double v : m.wand) w.f64(v);
                 for (double v : m.clip_plane) w.f64(v);
+                w.u8(m.menu ? 1 : 0);
+                if (m.menu) encode_menu(*m.menu, w);
             } else if constexpr (std::is_same_v<T, Stop>) {
                 w.u8(std::uint8_t(Kind::stop));
             } else if constexpr (std::is_same_v<T, Swapped>) {
@@ -227,6 +288,13 @@ Result<ClusterMessage> decode(std::span<const std::uint8_t> bytes) {
             for (double& v : m.model) v = r.f64();
             for (double& v : m.wand) v = r.f64();
             for (double& v : m.clip_plane) v = r.f64();
+            const std::uint8_t menu = r.u8();
+            if (r.ok() && menu > 1) return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: menu shown is not 0 or 1"};
+            if (r.ok() && menu == 1) {
+                auto shown = decode_menu(r);
+                if (!shown) return shown.error();
+                m.menu = std::move(shown.value());
+            }
             if (!exactly()) return malformed("pose_tick of the wrong size");
             if (!math::all_finite(m.head) || !math::all_finite(m.wand))
                 return ProtocolError{ErrorCode::value_out_of_range, "pose_tick: head or wand pose not finite"};

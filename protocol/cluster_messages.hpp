@@ -21,7 +21,11 @@
 //                bit 1 pose stale, bit 2 wand tracked), f64[16] model (N · scene.to_room, CONFIG.md §4a:
 //                every view's model, the running scene.to_room under the wand's navigation), f64[16] wand
 //                (its pointer in the room), f64[4]
-//                clip_plane (room coordinates, a·x + b·y + c·z + d <= 0 kept; all 0: none)
+//                clip_plane (room coordinates, a·x + b·y + c·z + d <= 0 kept; all 0: none), u8 menu shown (0/1),
+//                then when shown: f64[16] panel_to_room, u8 highlighted entry (255: none), u8 cursor on the
+//                panel (0/1), f64 x, f64 y (panel coordinates), u16 title length, title, u8 entries, each:
+//                u8 flags (bit 0 a toggle, bit 1 on), u16 label length, label (labels and title: printable
+//                ASCII, at most max_menu_label bytes)
 //   stop:        nothing
 //   node_stats:  u32 rank, f64 local_fps, u64 swaps, u64 presented_frame, u64 late_swaps,
 //                f64 reprojection_ms, f64 hole_fraction
@@ -32,6 +36,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string_view>
 #include <span>
 #include <string>
 #include <variant>
@@ -66,6 +71,25 @@ constexpr std::uint8_t link_up = 1u << 0;
 constexpr std::uint8_t pose_stale = 1u << 1;
 constexpr std::uint8_t wand_tracked = 1u << 2;
 }  // namespace tick_flag
+// The wand's menu as it stands (views/menu_panel.hpp places it; the gateway decides what it offers).
+constexpr std::size_t max_menu_entries = 32;
+constexpr std::size_t max_menu_label = 64;
+struct MenuEntryShown {
+    std::string label;
+    bool toggle = false;  // shows a box, ticked when `on`
+    bool on = false;
+    bool operator==(const MenuEntryShown&) const = default;
+};
+struct MenuShown {
+    Mat4 panel_to_room = math::identity();
+    std::string title;
+    std::vector<MenuEntryShown> entries;
+    std::optional<std::size_t> highlighted;           // the entry the wand's ray is on
+    std::optional<std::array<double, 2>> cursor;      // where it meets the panel
+    bool operator==(const MenuShown&) const = default;
+};
+// Printable ASCII of at most max_menu_label bytes: what a node draws of any text (others become '?', longer ends in "...").
+std::string menu_text(std::string_view text);
 struct PoseTick {
     std::uint64_t tick = 0;
     std::uint64_t sent_ns = 0;
@@ -79,6 +103,7 @@ struct PoseTick {
     // The remote's clip_plane as the gateway wants it now, in the room: the nodes hide what it cuts
     // away before the remote's next frame shows the cut.
     std::array<double, 4> clip_plane{};
+    std::optional<MenuShown> menu{};  // while the menu is open
 };
 struct Stop {};
 struct NodeStats {

@@ -60,6 +60,7 @@ hrr_loopback_test(test_session_loopback loopback/test_session_loopback.cpp LIBS 
 hrr_unit_test(test_thread_pool unit/common/test_thread_pool.cpp)
 hrr_unit_test(test_view_planner unit/views/test_view_planner.cpp LIBS hrr_views)
 hrr_unit_test(test_navigation unit/views/test_navigation.cpp LIBS hrr_views)
+hrr_unit_test(test_menu_panel unit/views/test_menu_panel.cpp LIBS hrr_views)
 hrr_unit_test(test_huge_pages unit/common/test_huge_pages.cpp LIBS hrr_common)
 if(TARGET hrr_relay)
   hrr_unit_test(test_link_shaping unit/tools/test_link_shaping.cpp LIBS hrr_relay)
@@ -74,6 +75,7 @@ if(TARGET hrr_gateway_logic)
   hrr_unit_test(test_request_policy unit/gateway/test_request_policy.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_request_loop unit/gateway/test_request_loop.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_motion_to_photon unit/gateway/test_motion_to_photon.cpp LIBS hrr_gateway_logic)
+  hrr_unit_test(test_wand_menu unit/gateway/test_wand_menu.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_remote_parameters unit/gateway/test_remote_parameters.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_wand_outputs unit/gateway/test_wand_outputs.cpp LIBS hrr_gateway_logic)
   hrr_unit_test(test_codec_policy unit/gateway/test_codec_policy.cpp LIBS hrr_gateway_logic)
@@ -201,6 +203,7 @@ if(TARGET hrr_displaynode_core)
   hrr_unit_test(test_screen_output unit/displaynode/test_screen_output.cpp LIBS hrr_displaynode_core)
   hrr_unit_test(test_reprojection unit/displaynode/test_reprojection.cpp LIBS hrr_displaynode_core)
   hrr_unit_test(test_local_layer unit/displaynode/test_local_layer.cpp LIBS hrr_displaynode_core)
+  hrr_unit_test(test_menu_drawing unit/displaynode/test_menu_drawing.cpp LIBS hrr_displaynode_core)
 endif()
 
 # The display nodes' swap barrier over MPI: 4 ranks, the gateway's (rank 0) not in it.
@@ -289,6 +292,10 @@ if(TARGET hrr-launch AND TARGET hrr-displaynode AND TARGET hrr-render-server)
                    ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/navigation_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>
                    $<TARGET_FILE:render_reference>)
   set_tests_properties(e2e.flying_with_the_remote_stalled_moves_every_screen PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  # The wand's menu: opened by its button, drawn with its text, operated by the ray and the trigger.
+  hrr_judged_test(e2e.the_wand_menu_is_operated_by_the_ray_and_the_trigger 0 "menu: opened, operated by the ray and the trigger, closed"
+                   ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/menu_job.py $<TARGET_FILE:hrr-launch> $<TARGET_FILE:hrr-render-server>)
+  set_tests_properties(e2e.the_wand_menu_is_operated_by_the_ray_and_the_trigger PROPERTIES LABELS "mpi;e2e" TIMEOUT 300 RUN_SERIAL TRUE ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
 
 # The soak, 60 s of it (bench/soak runs 10 minutes): link cuts every 30 s, a SIGHUP with a new layout

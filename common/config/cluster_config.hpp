@@ -176,7 +176,7 @@ struct DisplayConfig {
     std::string snapshot_dir = "snapshots";  // relative: against the working directory
     std::string swap_log;                    // empty: none; contains "{rank}"
     double link_indicator_s = 2;
-    bool menu = false;
+    bool menu = true;  // the wand's `menu` button may show the menu (hidden at start)
     bool wand_ray = true;  // the wand's ray, drawn as local content while the wand is tracked
 };
 

@@ -14,7 +14,7 @@ void CpuEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& tar
     }
     if (!cleared) clear_target(target, content.background, &pool_);
     hide_cut_away(target, content.clip_plane, content.background, &pool_);
-    if (content.local) content.local->draw(target, content.head, pool_, content.wand);
+    if (content.local) content.local->draw(target, pool_, content.wand);
 }
 
 void CpuEyeReprojection::draw_asis(const EyeContent& content, ImageView<Rgba8> out) {

@@ -25,7 +25,6 @@ struct EyeContent {
     Splat splat = Splat::adaptive;
     Rgba8 background{0, 0, 0, 255};
     LocalLayer* local = nullptr;  // drawn after the views, the nearer of remote and local winning at each pixel
-    math::Mat4 head = math::identity();  // the head pose, which the local layer's menu follows
     // The remote's clipping plane as the gateway wants it now, in the room (all 0: none): what it cuts
     // away is hidden before the local layer is drawn (cut_away.hpp), ahead of the remote's next frame.
     std::array<double, 4> clip_plane{};

@@ -90,24 +90,13 @@ LocalLayer LocalLayer::from_config(const config::ClusterConfig& config, std::vec
             parts.push_back(std::move(part));
         }
     }
-    return LocalLayer(std::move(parts), config.display.menu, config.display.wand_ray);
+    return LocalLayer(std::move(parts), config.display.wand_ray);
 }
 
 std::size_t LocalLayer::triangle_count() const {
     std::size_t n = 0;
     for (const Part& p : parts_) n += p.triangles.size();
     return n;
-}
-
-std::vector<LocalLayer::Part> LocalLayer::menu_parts(const math::Mat4& head_to_room) {
-    // In head coordinates (x right, y up, −z ahead): the panel, and its title bar 2 mm nearer the eyes.
-    auto quad = [&](double x0, double x1, double y0, double y1, double z, Rgba8 color) {
-        Part p{{}, {{0, 1, 2}, {0, 2, 3}}, color};
-        for (const auto& [x, y] : {std::pair{x0, y0}, std::pair{x1, y0}, std::pair{x1, y1}, std::pair{x0, y1}})
-            p.vertices.push_back(room_point(head_to_room, {x, y, z}));
-        return p;
-    };
-    return {quad(-0.16, 0.16, -0.30, -0.10, -0.5, Rgba8{38, 52, 82, 255}), quad(-0.15, 0.15, -0.135, -0.11, -0.498, Rgba8{210, 180, 90, 255})};
 }
 
 std::vector<LocalLayer::Part> LocalLayer::wand_ray_parts(const math::Mat4& pointer_to_room) {
@@ -160,8 +149,7 @@ void LocalLayer::project(const Part& part, const ReprojectionTarget& target, con
     }
 }
 
-const std::vector<LocalLayer::Triangle>& LocalLayer::project(const ReprojectionTarget& target, const math::Mat4& head_to_room,
-                                                             const std::optional<math::Mat4>& wand) {
+const std::vector<LocalLayer::Triangle>& LocalLayer::project(const ReprojectionTarget& target, const std::optional<math::Mat4>& wand) {
     projected_.clear();
     const ViewSpec& spec = target.spec;
     const math::Mat4 pv = math::multiply(spec.projection, spec.view);  // the room is the local content's world
@@ -170,15 +158,13 @@ const std::vector<LocalLayer::Triangle>& LocalLayer::project(const ReprojectionT
     const math::Vec4 eye4 = math::transform(*view_to_room, {0, 0, 0, 1});
     const std::array<double, 3> eye{eye4[0] / eye4[3], eye4[1] / eye4[3], eye4[2] / eye4[3]};
     for (const Part& part : parts_) project(part, target, pv, eye);
-    if (menu_)
-        for (const Part& part : menu_parts(head_to_room)) project(part, target, pv, eye);
     if (wand_ray_ && wand && math::all_finite(*wand))
         for (const Part& part : wand_ray_parts(*wand)) project(part, target, pv, eye);
     return projected_;
 }
 
-void LocalLayer::draw(ReprojectionTarget& target, const math::Mat4& head_to_room, ThreadPool& pool, const std::optional<math::Mat4>& wand) {
-    const std::vector<Triangle>& triangles = project(target, head_to_room, wand);
+void LocalLayer::draw(ReprojectionTarget& target, ThreadPool& pool, const std::optional<math::Mat4>& wand) {
+    const std::vector<Triangle>& triangles = project(target, wand);
     if (triangles.empty()) return;
     const int th = target.color.height;
     const std::size_t bands = std::min<std::size_t>(std::max<std::size_t>(1, pool.parallelism()), std::size_t(std::max(1, th)));

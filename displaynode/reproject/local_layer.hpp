@@ -1,7 +1,8 @@
 #pragma once
 // The node's own content, the compositor's local layer (DESIGN.md): the
 // `local_content` meshes of the config, placed in the room by their to_room,
-// and with `display.menu` a menu panel that floats before the head. It is
+// and the wand's ray (the menu is drawn over all, at the screen's resolution:
+// displaynode/menu/). It is
 // drawn into a screen's target after the remote's reprojection, with the same
 // depth test, so at every pixel the nearer of remote and local wins (001_…
 // Fig. 2), both compared in the screen's own window depth: one projection, one
@@ -32,14 +33,14 @@ public:
         Rgba8 color;
     };
 
-    // The config's local content, loaded, and its display.menu. A mesh that does not load is left out,
+    // The config's local content, loaded, and its display.wand_ray. A mesh that does not load is left out,
     // its reason in `errors` (the file and line): the screens still show the remote and the rest.
     static LocalLayer from_config(const config::ClusterConfig& config, std::vector<std::string>* errors = nullptr);
     LocalLayer() = default;
-    LocalLayer(std::vector<Part> parts, bool menu, bool wand_ray = false) : parts_(std::move(parts)), menu_(menu), wand_ray_(wand_ray) {}
+    explicit LocalLayer(std::vector<Part> parts, bool wand_ray = false) : parts_(std::move(parts)), wand_ray_(wand_ray) {}
 
     // Nothing to draw at a tick whose wand is `wand` (nullopt: untracked).
-    bool empty(const std::optional<math::Mat4>& wand = std::nullopt) const { return parts_.empty() && !menu_ && !(wand_ray_ && wand); }
+    bool empty(const std::optional<math::Mat4>& wand = std::nullopt) const { return parts_.empty() && !(wand_ray_ && wand); }
     std::size_t triangle_count() const;
 
     // A triangle as the target sees it, clipped and lit: corners in its pixels (rows top first) and window
@@ -49,18 +50,14 @@ public:
         Rgba8 color;
         float top, bottom;  // rows it spans
     };
-    // Every part's triangles and the menu's, placed for `head_to_room`, for the target's spec and size (the
+    // Every part's triangles, for the target's spec and size (the
     // screen's projection and view for this eye). Valid until the next call; empty where the target's
     // matrices are singular or not finite.
     // `wand`: the wand's pointer in the room while it is tracked, its ray drawn with display.wand_ray.
-    const std::vector<Triangle>& project(const ReprojectionTarget& target, const math::Mat4& head_to_room,
-                                         const std::optional<math::Mat4>& wand = std::nullopt);
+    const std::vector<Triangle>& project(const ReprojectionTarget& target, const std::optional<math::Mat4>& wand = std::nullopt);
     // The same triangles into the target, depth-tested against what is there.
-    void draw(ReprojectionTarget& target, const math::Mat4& head_to_room, ThreadPool& pool, const std::optional<math::Mat4>& wand = std::nullopt);
+    void draw(ReprojectionTarget& target, ThreadPool& pool, const std::optional<math::Mat4>& wand = std::nullopt);
 
-    // The menu panel for a head pose: 0.32 × 0.2 m, 0.5 m ahead of the eyes and 0.2 m below them,
-    // facing the head, with a title bar.
-    static std::vector<Part> menu_parts(const math::Mat4& head_to_room);
     // The wand's ray: a square beam 6 mm across from the tip 1.5 m along its −z, and an 18 mm marker at its end.
     static std::vector<Part> wand_ray_parts(const math::Mat4& pointer_to_room);
 
@@ -68,7 +65,6 @@ private:
     void project(const Part& part, const ReprojectionTarget& target, const math::Mat4& pvm, const std::array<double, 3>& eye);
 
     std::vector<Part> parts_;
-    bool menu_ = false;
     bool wand_ray_ = false;
     std::vector<Triangle> projected_;  // this draw's triangles, kept for the next
 };

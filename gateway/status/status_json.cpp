@@ -1,10 +1,28 @@
 #include "gateway/status/status_json.hpp"
 
 #include "protocol/parameter_rules.hpp"
+#include "views/menu_panel.hpp"
 
 namespace hrr::gateway {
 
 using nlohmann::json;
+
+namespace {
+json menu_json(const std::optional<protocol::cluster::MenuShown>& menu) {
+    if (!menu) return {{"open", false}};
+    json entries = json::array();
+    for (std::size_t i = 0; i < menu->entries.size(); ++i) {
+        const auto& e = menu->entries[i];
+        entries.push_back({{"label", e.label}, {"toggle", e.toggle}, {"on", e.on}, {"rect", views::MenuPanel::entry_rect(i, menu->entries.size())}});
+    }
+    return {{"open", true},
+            {"title", menu->title},
+            {"entries", entries},
+            {"highlighted", menu->highlighted ? json(*menu->highlighted) : json(nullptr)},
+            {"cursor", menu->cursor ? json(*menu->cursor) : json(nullptr)},
+            {"panel_to_room", std::vector<double>(menu->panel_to_room.begin(), menu->panel_to_room.end())}};
+}
+}  // namespace
 
 nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g, const std::vector<NodeCounters>& node_figures) {
     json nodes = json::array();
@@ -108,6 +126,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
             {"refresh",
              {{"count", g.refresh.count}, {"skipped", g.refresh.skipped}, {"state", to_string(refresh_state)}, {"estimate_s", g.refresh.estimate_s}}},
             {"motion_to_photon_ms", motion_to_photon},
+            {"menu", menu_json(g.menu)},
             {"codecs_auto", auto_codecs},
             {"nodes", nodes},
             {"screens", screens}};

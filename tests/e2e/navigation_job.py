@@ -19,11 +19,9 @@ import math
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 from PIL import Image
@@ -33,6 +31,7 @@ sys.path.insert(0, os.path.join(here, "..", "support"))
 from cluster_job import ClusterJob, motorbike_wall_config, write_config  # noqa: E402
 from job_checks import Problems  # noqa: E402
 from render_server import start_render_server, stop_process  # noqa: E402
+from wand import Wand, free_udp_port  # noqa: E402
 
 launcher, render_server, reference = (os.path.abspath(a) for a in sys.argv[1:4])
 problems = Problems()
@@ -41,52 +40,6 @@ SPEED_MPS = 0.4
 RATE_HZ = 30
 HEAD = [0.1, 1.4, 0.2]
 WAND_AT = [0.2, 1.0, 0.0]  # pointing along −z: the identity rotation
-
-
-def free_udp_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def datagram(forward):
-    head = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, *HEAD, 1]
-    wand = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, *WAND_AT, 1]
-    return json.dumps({"head": head, "wand": {"pose": wand, "buttons": 0, "axes": [0, forward]}}).encode()
-
-
-class Wand:
-    """Datagrams at 100 Hz on a thread of their own, as a tracker sends them (a wand heard of no longer than
-    tracking.timeout_ms is untracked); push() sets the joystick and says when the first datagram with it went."""
-
-    def __init__(self, port):
-        self.port, self.forward, self.stopped = port, 0.0, False
-        self.changed_at = None
-        self.lock = threading.Lock()
-        self.socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.thread = threading.Thread(target=self.run, daemon=True)
-        self.thread.start()
-
-    def run(self):
-        while not self.stopped:
-            with self.lock:
-                self.socket.sendto(datagram(self.forward), ("127.0.0.1", self.port))
-                if self.changed_at is None:
-                    self.changed_at = time.monotonic()
-            time.sleep(0.01)
-
-    def push(self, forward):
-        with self.lock:
-            self.forward, self.changed_at = forward, None
-        while True:
-            with self.lock:
-                if self.changed_at is not None:
-                    return self.changed_at
-            time.sleep(0.001)
-
-    def stop(self):
-        self.stopped = True
-        self.thread.join()
 
 
 def geometry_mask(image, background):
@@ -128,7 +81,7 @@ try:
         display={"rate_hz": RATE_HZ, "reprojection": "mesh", "background": [0.2, 0.3, 0.4], "wand_ray": False})
     path = write_config(work, config)
     job = ClusterJob(launcher, path, work)
-    wand = Wand(tracking_port)
+    wand = Wand(tracking_port, HEAD, WAND_AT)
     job.wait_until(lambda s: s["frames"]["complete"] >= 1 and all(n["presented_frame"] >= 1 for n in s["nodes"])
                    and s["navigation"]["wand"]["tracked"], 60, "a frame on every node and the wand tracked")
     time.sleep(0.5)

@@ -131,11 +131,11 @@ void GlEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& targ
     if (target.color.width > 0xffff || target.color.height > 0xffff || !gpu_->begin(spec, content.background)) {
         // Beyond the GPU's limits: the background, as for no frame, and the local layer on the CPU.
         clear_target(target, content.background, &pool_);
-        if (content.local) content.local->draw(target, content.head, pool_, content.wand);
+        if (content.local) content.local->draw(target, pool_, content.wand);
         return;
     }
     for (const std::size_t layer : layers_for(content, indexes)) gpu_->draw(*shown_->layers, layer, content.splat);
-    if (content.local) gpu_->draw(content.local->project(target, content.head, content.wand));
+    if (content.local) gpu_->draw(content.local->project(target, content.wand));
     gpu_->read(target.color, target.depth);
 }
 

@@ -190,8 +190,8 @@ std::size_t expect_eye_as_on_the_cpu(gl::GlEyeReprojection& gpu, CpuEyeReproject
     const float far = codec::far_depth(DepthConvention::reversed);
     EyeImages on_gpu(160), on_cpu(160);
     auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
-    gpu.draw({frame, views, Splat::adaptive, background, nullptr, math::identity()}, gt);
-    cpu.draw({frame, cpu_views, Splat::adaptive, background, nullptr, math::identity()}, ct);
+    gpu.draw({frame, views, Splat::adaptive, background, nullptr}, gt);
+    cpu.draw({frame, cpu_views, Splat::adaptive, background, nullptr}, ct);
     const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
     EXPECT_GT(d.surface, 6000u) << what;
     EXPECT_LE(d.differ, 3u) << what;
@@ -222,7 +222,7 @@ TEST(GlEyeReprojection, EachViewIsUploadedOnceForAllEyesThatDrawItAndEveryEyeIsW
     EyeImages first_only(160);
     auto ft = first_only.target(a);
     const DecodedView* first[] = {&frame->views[0]};
-    cpu.draw({frame, first, Splat::adaptive, background, nullptr, math::identity()}, ft);
+    cpu.draw({frame, first, Splat::adaptive, background, nullptr}, ft);
     EXPECT_GT(seen_a, surface_of(first_only.depth, far) + 2000);
 
     // The next frame, its views larger: uploaded at the eyes that draw them, its colours, not the last frame's. Eye b
@@ -248,11 +248,11 @@ TEST(GlEyeReprojection, EachViewIsUploadedOnceForAllEyesThatDrawItAndEveryEyeIsW
     // colour and depth differ in size.
     EyeImages wrong(160);
     auto wt = wrong.target(a);
-    EXPECT_THROW(gpu.draw({frame, next_both, Splat::adaptive, background, nullptr, math::identity()}, wt), std::invalid_argument);
-    EXPECT_THROW(gpu.draw({nullptr, next_both, Splat::adaptive, background, nullptr, math::identity()}, wt), std::invalid_argument);
+    EXPECT_THROW(gpu.draw({frame, next_both, Splat::adaptive, background, nullptr}, wt), std::invalid_argument);
+    EXPECT_THROW(gpu.draw({nullptr, next_both, Splat::adaptive, background, nullptr}, wt), std::invalid_argument);
     Image<float> small_depth(80, 80);
     ReprojectionTarget mismatched{wrong.color.view(), small_depth.view(), a};
-    EXPECT_THROW(gpu.draw({frame, both, Splat::adaptive, background, nullptr, math::identity()}, mismatched), std::invalid_argument);
+    EXPECT_THROW(gpu.draw({frame, both, Splat::adaptive, background, nullptr}, mismatched), std::invalid_argument);
 }
 
 TEST(GlEyeReprojection, AFrameIsUploadedAheadAsItCompletesAndDrawnAsIfTheEyeHadUploadedIt) {
@@ -330,7 +330,7 @@ TEST(GlEyeReprojection, StopsWithAnUploadWaitingOrUnderWayAndEveryFrameGivenIsUp
         EyeImages image(160);
         auto target = image.target(camera(160, {0, 0, 0}, true));
         const DecodedView* views[] = {&frame->views[0], &frame->views[1]};
-        gpu.draw({frame, views, Splat::adaptive, Rgba8{0, 0, 0, 255}, nullptr, math::identity()}, target);
+        gpu.draw({frame, views, Splat::adaptive, Rgba8{0, 0, 0, 255}, nullptr}, target);
         for (int k = 0; k < 3; ++k) {
             auto next = two_views(k);
             next->number = std::uint64_t(k + 1);
@@ -361,8 +361,8 @@ TEST(GlEyeReprojection, ATargetBeyondTheGpusLimitsIsTheBackgroundAndTheLocalLaye
     Image<Rgba8> gc(wide.width, 2), cc(wide.width, 2);
     Image<float> gd(wide.width, 2), cd(wide.width, 2);
     ReprojectionTarget gt{gc.view(), gd.view(), wide}, ct{cc.view(), cd.view(), wide};
-    gpu.draw({frame, views, Splat::adaptive, Rgba8{1, 2, 3, 255}, &local, math::identity()}, gt);
-    cpu.draw({frame, views, Splat::adaptive, Rgba8{1, 2, 3, 255}, &local, math::identity()}, ct);
+    gpu.draw({frame, views, Splat::adaptive, Rgba8{1, 2, 3, 255}, &local}, gt);
+    cpu.draw({frame, views, Splat::adaptive, Rgba8{1, 2, 3, 255}, &local}, ct);
     std::size_t local_pixels = 0;
     for (int y = 0; y < 2; ++y)
         for (int x = 0; x < wide.width; ++x) {
@@ -384,15 +384,14 @@ TEST(GlEyeReprojection, TheLocalLayerIsDepthCompositedWithTheViewsAsOnTheCpu) {
         frame->views.push_back(scene(camera(160, {0, 0, 0}, reversed)));
         const DecodedView* views[] = {&frame->views[0]};
         const float far = codec::far_depth(frame->views[0].view.spec.depth_convention);
-        // A square 2.2 m ahead, through the remote's slanted surface (2 to 2.5 m): each is nearer in places. And the
-        // menu, before the head, low in the view.
+        // A square 2.2 m ahead, through the remote's slanted surface (2 to 2.5 m): each is nearer in places.
         LocalLayer::Part square{{{-0.5, -0.5, -2.2}, {0.5, -0.5, -2.2}, {0.5, 0.5, -2.2}, {-0.5, 0.5, -2.2}}, {{0, 1, 2}, {0, 2, 3}}, local_color};
-        LocalLayer local({square}, true);
+        LocalLayer local({square});
         const ViewSpec spec = posed(frame->views[0].view.spec, {0.02, 0, 0}, {0.02, 0, -1}, {0, 1, 0});
         EyeImages on_gpu(160), on_cpu(160);
         auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
-        gpu.draw({frame, views, Splat::mesh, background, &local, math::identity()}, gt);
-        cpu.draw({frame, views, Splat::mesh, background, &local, math::identity()}, ct);
+        gpu.draw({frame, views, Splat::mesh, background, &local}, gt);
+        cpu.draw({frame, views, Splat::mesh, background, &local}, ct);
         const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 2, 1e-5f);
         EXPECT_LE(double(d.differ), 0.01 * double(d.pixels)) << d.differ << " of " << d.pixels << " differ, reversed " << reversed;
         // Both won somewhere: the square's lit colour (its hue) and the remote's surface.
@@ -422,8 +421,8 @@ TEST(GlEyeReprojection, AsIsIsTheViewScaledAsTheCpuScalesIt) {
         // The screen's size, larger (a view at views.scale below 1), smaller, and of another shape.
         for (const auto& [w, h] : {std::pair{96, 96}, std::pair{250, 170}, std::pair{40, 33}, std::pair{301, 64}}) {
             Image<Rgba8> on_gpu(w, h), on_cpu(w, h);
-            gpu.draw_asis({frame, own, Splat::adaptive, background, nullptr, math::identity()}, on_gpu.view());
-            cpu.draw_asis({frame, own, Splat::adaptive, background, nullptr, math::identity()}, on_cpu.view());
+            gpu.draw_asis({frame, own, Splat::adaptive, background, nullptr}, on_gpu.view());
+            cpu.draw_asis({frame, own, Splat::adaptive, background, nullptr}, on_cpu.view());
             std::size_t shown = 0, back = 0;
             for (int y = 0; y < h; ++y)
                 for (int x = 0; x < w; ++x) {
@@ -436,7 +435,7 @@ TEST(GlEyeReprojection, AsIsIsTheViewScaledAsTheCpuScalesIt) {
     }
     // No view: the background.
     Image<Rgba8> none(50, 40);
-    gpu.draw_asis({frame, {}, Splat::adaptive, background, nullptr, math::identity()}, none.view());
+    gpu.draw_asis({frame, {}, Splat::adaptive, background, nullptr}, none.view());
     for (int y = 0; y < 40; ++y)
         for (int x = 0; x < 50; ++x) ASSERT_EQ(none.at(x, y), background);
     EXPECT_EQ(gpu.views_uploaded(), 2u) << "a frame's view uploaded once for every size";

@@ -1,7 +1,7 @@
 // The nodes' local layer: local content drawn at the depth the geometry says,
 // composited with the remote's reprojected image so that the nearer wins either
 // way; triangles across the near plane clipped, those behind the viewer left
-// out; the menu follows the head; a mesh that does not load is left out with
+// out; a mesh that does not load is left out with
 // its reason.
 #include <gtest/gtest.h>
 
@@ -50,7 +50,7 @@ TEST(LocalLayer, ASquareLandsAtTheDepthItsGeometrySaysLitFromTheEye) {
         const ViewSpec spec = test::camera(64, {0, 0, 0}, reversed);
         Target target(spec);
         LocalLayer layer({square(2.0, 0.5, Rgba8{200, 100, 50, 255})}, false);
-        layer.draw(target.t, math::identity(), pool);
+        layer.draw(target.t, pool);
         // Half a metre at 2 m in a 60° view: tan⁻¹(0.25)/tan(30°) of the half-width, 13.9 of 32 pixels.
         const double half_px = 0.25 / std::tan(M_PI / 6) * 32;
         EXPECT_FLOAT_EQ(target.depth.at(32, 32), test::depth_at(spec, 2.0)) << "reversed " << reversed;
@@ -71,7 +71,7 @@ TEST(LocalLayer, TheNearerOfRemoteAndLocalWinsEitherWay) {
         Target target(spec);
         Reprojector reprojector(pool);
         ASSERT_TRUE(reprojector.reproject(remote_wall(spec, remote_z), target.t, Splat::point));
-        LocalLayer({square(2.0, 0.5, local)}, false).draw(target.t, math::identity(), pool);
+        LocalLayer({square(2.0, 0.5, local)}).draw(target.t, pool);
         EXPECT_EQ(target.color.at(32, 32).g != 200, local_wins) << "remote wall at " << remote_z << " m, local square at 2 m";
         EXPECT_EQ(target.color.at(2, 2), (Rgba8{0, 200, 0, 255})) << "the remote around it";
     }
@@ -84,7 +84,7 @@ TEST(LocalLayer, TrianglesAcrossTheNearPlaneAreClippedAndThoseBehindAreLeftOut) 
     LocalLayer::Part floor{{{-1, -0.5, 1}, {1, -0.5, 1}, {1, -0.5, -5}, {-1, -0.5, -5}}, {{0, 1, 2}, {0, 2, 3}}, Rgba8{90, 90, 90, 255}};
     LocalLayer::Part behind = square(-2.0, 0.5, Rgba8{255, 0, 0, 255});  // 2 m behind the eye
     Target target(spec);
-    LocalLayer({floor, behind}, false).draw(target.t, math::identity(), pool);
+    LocalLayer({floor, behind}).draw(target.t, pool);
     std::size_t drawn = 0;
     for (int y = 0; y < 64; ++y)
         for (int x = 0; x < 64; ++x) {
@@ -98,40 +98,24 @@ TEST(LocalLayer, TrianglesAcrossTheNearPlaneAreClippedAndThoseBehindAreLeftOut) 
     EXPECT_NE(target.color.at(32, 62), background) << "below it, near the eye: the floor, clipped at the near plane";
 }
 
-TEST(LocalLayer, TheMenuFollowsTheHead) {
-    ThreadPool pool(1);
-    const ViewSpec spec = test::camera(64, {0, 0, 0}, true);
-    auto lower_middle_drawn = [&](const math::Mat4& head) {
-        Target target(spec);
-        LocalLayer({}, true).draw(target.t, head, pool);
-        return target.color.at(32, 50) != background;  // 0.2 m below the eyes at 0.5 m: 21.8° down, 25 px below the middle
-    };
-    EXPECT_TRUE(lower_middle_drawn(math::identity())) << "ahead of a head looking down −z";
-    math::Mat4 turned = math::identity();  // the head turned 90° to its left: the menu is off to the left of the camera
-    math::at(turned, 0, 0) = 0, math::at(turned, 0, 2) = -1, math::at(turned, 2, 0) = 1, math::at(turned, 2, 2) = 0;
-    EXPECT_FALSE(lower_middle_drawn(turned));
-    EXPECT_TRUE(LocalLayer({}, false).empty());
-    EXPECT_FALSE(LocalLayer({}, true).empty());
-}
-
 TEST(LocalLayer, TheWandsRayIsDrawnWhileItIsTrackedInFrontOfTheRemote) {
     ThreadPool pool(1);
     const ViewSpec spec = test::camera(256, {0, 0, 0}, true);
     const math::Mat4 wand = math::translation(0.1, -0.1, -0.3);  // before the eye, pointing along -z, away from it
-    const LocalLayer layer({}, false, true);
+    const LocalLayer layer({}, true);
     EXPECT_TRUE(layer.empty()) << "no tracked wand: nothing to draw";
     EXPECT_FALSE(layer.empty(wand));
-    EXPECT_TRUE(LocalLayer({}, false, false).empty(wand)) << "display.wand_ray false";
+    EXPECT_TRUE(LocalLayer({}, false).empty(wand)) << "display.wand_ray false";
     Target target(spec);
     const DecodedView wall = remote_wall(spec, 1.0);  // the remote's surface 1 m ahead, across the ray's path
     Reprojector reprojector(pool);
     ASSERT_TRUE(reprojector.reproject(wall, target.t, Splat::point));
-    LocalLayer(layer).draw(target.t, math::identity(), pool);  // untracked: the remote alone
+    LocalLayer(layer).draw(target.t, pool);  // untracked: the remote alone
     std::size_t ray = 0;
     for (int y = 0; y < 256; ++y)
         for (int x = 0; x < 256; ++x) ray += target.color.at(x, y).r > 60;
     EXPECT_EQ(ray, 0u);
-    LocalLayer(layer).draw(target.t, math::identity(), pool, wand);
+    LocalLayer(layer).draw(target.t, pool, wand);
     std::size_t before_wall = 0, behind_wall = 0;
     for (int y = 0; y < 256; ++y)
         for (int x = 0; x < 256; ++x)

@@ -181,7 +181,7 @@ TEST(WindowPresenter, TheGpuReprojectionAndTheWindowsTakeTurnsOnOneThread) {
         Image<Rgba8> color(96, 96);
         Image<float> depth(96, 96);
         ReprojectionTarget target{color.view(), depth.view(), frame->views[0].view.spec};
-        gpu.draw({frame, views, Splat::point, Rgba8{0, 0, 0, 255}, nullptr, math::identity()}, target);
+        gpu.draw({frame, views, Splat::point, Rgba8{0, 0, 0, 255}, nullptr}, target);
         EXPECT_EQ(pixels_differing(color, frame->views[0].color), 0u) << "tick " << tick;  // the same pose: the view itself
         windows.present("left", color.view(), true);
         EXPECT_EQ(pixels_differing(*windows.shown("left"), color), 0u) << "tick " << tick;

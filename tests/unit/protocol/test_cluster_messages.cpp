@@ -223,3 +223,36 @@ TEST(ClusterMessages, AScreenImageIsANamedPngOrRefused) {
     EXPECT_EQ(std::get<ScreenImage>(back.value()).screen, "floor_2");
     EXPECT_EQ(std::get<ScreenImage>(back.value()).png, good.png);
 }
+
+TEST(ClusterMessages, ATicksMenuRoundTripsAndAMenuOutOfItsBoundsIsRefused) {
+    PoseTick tick;
+    tick.tick = 3;
+    MenuShown menu;
+    menu.panel_to_room[12] = 0.5;
+    menu.title = "Timestep 1 of 4";
+    menu.entries = {{"Play", false, false}, {"Show wheels", true, true}};
+    menu.highlighted = 1;
+    menu.cursor = std::array<double, 2>{0.01, -0.02};
+    tick.menu = menu;
+    const auto bytes = encode(tick);
+    const auto back = decode(bytes);
+    ASSERT_TRUE(back) << back.error().text;
+    EXPECT_EQ(std::get<PoseTick>(back.value()).menu, menu);
+    EXPECT_FALSE(std::get<PoseTick>(decode(encode(PoseTick{})).value()).menu);
+    // The highlighted entry's byte: after the tick's fixed part, the menu flag and its panel.
+    auto wrong = bytes;
+    const std::size_t highlighted_at = 1 + 8 + 8 + 128 + 8 + 1 + 128 + 128 + 32 + 1 + 128;
+    ASSERT_EQ(wrong[highlighted_at], 1);
+    wrong[highlighted_at] = 2;
+    EXPECT_FALSE(decode(wrong)) << "a highlight past the entries";
+    wrong[highlighted_at] = 255;
+    EXPECT_TRUE(decode(wrong)) << "255: none";
+    auto bad = tick;
+    bad.menu->entries[0].label = "tab\there";
+    EXPECT_THROW(encode(bad), std::invalid_argument);
+    bad.menu->entries.assign(33, {"x", false, false});
+    bad.menu->highlighted.reset();
+    EXPECT_THROW(encode(bad), std::invalid_argument);
+    EXPECT_EQ(menu_text("caf\xc3\xa9"), "caf??");
+    EXPECT_EQ(menu_text(std::string(100, 'a')).size(), max_menu_label);
+}
