@@ -41,6 +41,10 @@ int main(int argc, char** argv) {
     write("frame_mark", cluster::FrameMark{7, 2});
     write("pose_tick", cluster::PoseTick{12, 123456789, math::identity(), 0.065, cluster::tick_flag::link_up | cluster::tick_flag::wand_tracked,
                                          math::translation(0, 0, 1.5), math::translation(0.2, 1.2, -0.3)});
+    cluster::PoseTick with_menu{13, 123456790, math::identity(), 0.065, cluster::tick_flag::link_up};
+    with_menu.menu = cluster::MenuShown{math::translation(0, 1.5, -0.5), "Timestep 1 of 4", {{"Play", false, false}, {"Show wheels", true, true}},
+                                        1, std::array<double, 2>{0.01, -0.02}};
+    write("pose_tick_menu", with_menu);
     write("stop", cluster::Stop{});
     write("node_stats", cluster::NodeStats{2, 59.8, 1200, 7, 3, 4.5, 0.02, 4, 31457280, 1});
     write("swapped", cluster::Swapped{2, 1234});

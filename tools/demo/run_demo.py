@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """./run demo: the whole system on this machine. hrr-render-server ray-casts the motorbike (or its
 built-in scene), hrr-launch --local starts the gateway and the small CAVE of config/demo-cave.json
-(front, left, right, floor: one display node each), the head orbits for a while, and then it all
+(front, left, right, floor: one display node each), a scripted wand flies, turns, cuts and opens the
+menu while the head stands still (so still moments bring lossless refreshes), and then it all
 stops the way an operator stops it (SIGTERM to hrr-launch). Prints the status page's address while
 it runs, then a summary; writes each screen's snapshot, an overview picture and the swap logs.
 Ports are the kernel's choice (port 0), so two demos on one machine do not collide.
@@ -110,7 +111,8 @@ def navigation_of(status, scene_to_room):
 def run_job(config, out, seconds, still=False):
     """hrr-launch --local on `config` in `out`: for `seconds` with a progress line, or (still) until every node has
     shown a remote frame and drawn it once more; then stopped as an operator stops it. The last /status, how
-    long the stop took, and the farthest the scene was flown and turned (metres, degrees) on the way."""
+    long the stop took, and the farthest the scene was flown and turned (metres, degrees) on the way and whether
+    the wand's menu was seen open."""
     os.makedirs(out, exist_ok=True)
     config_path = os.path.join(out, "cluster.json")
     with open(config_path, "w") as f:
@@ -129,7 +131,7 @@ def run_job(config, out, seconds, still=False):
     start = time.monotonic()
     status = None
     shown_at = None
-    farthest = (0.0, 0.0)
+    farthest = (0.0, 0.0, False)
     scene_to_room = config.get("scene", {}).get("to_room", [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1])
     while time.monotonic() - start < seconds:
         time.sleep(0.5 if still else 1)
@@ -137,7 +139,7 @@ def run_job(config, out, seconds, still=False):
             raise SystemExit(f"demo: the display cluster's job ended early (status {job.returncode}): see {job_log.name}")
         status = get_json(status_address + "/status")
         moved, turned = navigation_of(status, scene_to_room)
-        farthest = (max(farthest[0], moved), max(farthest[1], turned))
+        farthest = (max(farthest[0], moved), max(farthest[1], turned), farthest[2] or status.get("menu", {}).get("open", False))
         if still:
             if shown_at is None and status["nodes"] and all((n["presented_frame"] or 0) > 0 for n in status["nodes"]):
                 shown_at = time.monotonic()
@@ -209,7 +211,7 @@ try:
 
     with open(config_source) as f:
         base = json.load(f)
-    status, took, (flown, turned) = run_job(job_config(base, port, backend=backend), out_dir, seconds)
+    status, took, (flown, turned, menu_opened) = run_job(job_config(base, port, backend=backend), out_dir, seconds)
 
     f, lat, link = status["frames"], status["latency_ms"], status["link"]
     print(f"demo: summary over {status['uptime_s']:.0f} s (stopped in {took:.1f} s){', reprojected on the GPU' if backend == 'gl' else ''}")
@@ -220,11 +222,13 @@ try:
     print(f"  bandwidth in          {link['bandwidth_in_bps']['10s'] / 1e6:.1f} Mbit/s over the last 10 s ({link['bytes_in'] / 1e6:.1f} MB in all)")
     print(f"  request->frame        p50 {lat['p50']:.0f} ms, p95 {lat['p95']:.0f} ms")
     print(f"  tiles left out        {status['tiles']['left_out']} of {status['tiles']['received']}")
-    # The scripted wand (interaction.script): a flight, a turn and back, then a cut with the clipping plane.
+    # The scripted wand (interaction.script): a flight, a turn and back, a cut with the clipping plane, the menu.
     clip = next((p for p in status.get("parameters", []) if p["name"] == "clip_plane"), None)
     cut = clip is not None and any(v != 0 for v in clip["value"])
     print(f"  navigation            flown up to {flown:.2f} m, turned up to {turned:.0f}° ({status['navigation']['mode']}), "
-          f"{'cut by the plane ' + str([round(v, 3) for v in clip['value']]) if cut else 'no cut'}")
+          f"{'cut by the plane ' + str([round(v, 3) for v in clip['value']]) if cut else 'no cut'}, "
+          f"the menu {'opened' if menu_opened else 'never seen open'}, {status['refresh']['count']} lossless refresh(es) "
+          f"({status['refresh']['state']})")
     snapshots = os.path.join(out_dir, "snapshots")
     if f["complete"] == 0 or any(n["presented_frame"] == 0 for n in status["nodes"]):
         raise SystemExit("demo: a node never showed a remote frame")
