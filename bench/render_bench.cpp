@@ -72,6 +72,28 @@ void BM_Render(benchmark::State& state) {
     set_rate(state);
 }
 
+// The remote's clip_plane (PROTOCOL.md PARAMETER) through the bike's centre, its normal toward the camera:
+// the near half cut away, so every ray that met it goes on to what lies behind. And (`beyond`) a plane
+// beyond the whole bike that cuts nothing: the same image as no plane, so its time less no plane's is
+// what trimming every ray's interval costs.
+void BM_RenderCut(benchmark::State& state, bool beyond) {
+    auto& f = fixture();
+    const auto info = f.scene->scene_info();
+    std::optional<std::uint16_t> id;
+    for (const auto& p : info.parameters)
+        if (p.name == "clip_plane") id = p.parameter_id;
+    if (!id) {
+        state.SkipWithError("the scene offers no clip_plane");
+        return;
+    }
+    const math::Vec3 c = info.center, toward_camera = math::unit({-1.6, -1.3, 0.7});
+    const double d = -(toward_camera[0] * c[0] + toward_camera[1] * c[1] + toward_camera[2] * c[2]) - (beyond ? 2 * info.radius : 0.0);
+    f.scene->set_parameter(*id, {toward_camera[0], toward_camera[1], toward_camera[2], d});
+    for (auto _ : state) f.scene->render(f.view, 0, {}, {0.1f, 0.1f, 0.15f, 1}, f.color.view(), f.depth.view());
+    f.scene->set_parameter(*id, {0, 0, 0, 0});
+    set_rate(state);
+}
+
 void BM_RenderStill(benchmark::State& state) {
     auto& f = fixture();
     for (auto _ : state) f.scene->render(f.view, 0, {}, {0.1f, 0.1f, 0.15f, 1}, f.color.view(), f.depth.view());
@@ -192,6 +214,8 @@ void BM_EndToEnd(benchmark::State& state) {
 BENCHMARK(BM_EndToEnd)->Name("frame path|motorbike 1440x1440|render + JPEG q90 4:4:4 + QUANT24+LZ4 + send over loopback, wheels turning")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3);
 BENCHMARK(BM_Render)->Name("render|motorbike 1440x1440|Embree + Phong, wheels turning, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
 BENCHMARK(BM_RenderStill)->Name("render|motorbike 1440x1440|Embree + Phong, one timestep, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
+BENCHMARK_CAPTURE(BM_RenderCut, half, false)->Name("render|motorbike 1440x1440|one timestep, clip_plane through the centre cutting the near half away")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
+BENCHMARK_CAPTURE(BM_RenderCut, nothing, true)->Name("render|motorbike 1440x1440|one timestep, clip_plane beyond the bike cutting nothing")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2);
 BENCHMARK(BM_AdvanceTimestep)->Name("animate|motorbike|turn the wheels one timestep")->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Encode)->Name("encode|motorbike 1440x1440|JPEG q90 4:4:4 + QUANT24+LZ4, all cores")->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(1);
 

@@ -45,7 +45,8 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
                          {"local_fps", r ? json(r->local_fps) : json(nullptr)},
                          {"swaps", r ? json(r->swaps) : json(nullptr)},
                          {"presented_frame", r ? json(r->presented_frame) : json(0)},
-                         {"late_swaps", r ? json(r->late_swaps) : json(nullptr)}});
+                         {"late_swaps", r ? json(r->late_swaps) : json(nullptr)},
+                         {"hole_fraction", r ? json(r->hole_fraction) : json(nullptr)}});
     }
     // Where each screen is, for the page's thumbnails laid out as the room is.
     json screens = json::array();
