@@ -147,7 +147,7 @@ def main():
     p.add_argument("bin_dir")
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--repetitions", type=int, default=3)
-    p.add_argument("--methods", default="points,mesh,mesh_holes,adaptive")
+    p.add_argument("--methods", default="points,mesh,mesh-holes,adaptive")
     a = p.parse_args()
     a.bin_dir = os.path.abspath(a.bin_dir)
     runs = []
