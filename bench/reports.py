@@ -90,6 +90,48 @@ def write_timing_under_load(results_dir, results_path):
     replace_section(results_path, "timing_under_load", "Timing tests under load (`bench/stress/timing_under_load.py`)", section)
 
 
+def spread(values, digits=1):
+    """min / median / max of `values`."""
+    v = sorted(values)
+    return f"{v[0]:.{digits}f} / {v[len(v) // 2]:.{digits}f} / {v[-1]:.{digits}f}"
+
+
+def write_navigation(results_dir, results_path):
+    path = os.path.join(results_dir, "navigation.json")
+    run = json.load(open(path))
+    lines = [f"From `{os.path.relpath(path, ROOT)}`, measured at commit `{run['commit']}`{'' if run['clean'] else ' with uncommitted changes'} "
+             f"on {run['date']} (the file keeps its own), {run['cores']} cores.", "",
+             f"Command: `{COMMAND}` (runs `{run['command']}`).", "",
+             "**Motion to photon** (`/status` `motion_to_photon_ms`, CONFIG.md §5): a tracking datagram that moved the head or N arrives at "
+             "the gateway → the last display node's report of a swap drawn with it, on the gateway's clock. The wand's joystick held fully "
+             "forward, its datagrams at 100 Hz; the render server on all cores, the gateway and two nodes of 480² at 60 Hz; a fresh job "
+             "each repetition, the two conditions interleaved. Stalled: the render server stopped (SIGSTOP) for the whole flight, the "
+             "link up, no frame coming.", "",
+             "| remote | repetitions | samples each | p50 ms (min / median / max) | p99 ms (min / median / max) | slowest node Hz | remote frames in the flight |",
+             "|---|---|---|---|---|---|---|"]
+    for stalled in (False, True):
+        rs = [r for r in run["latency"] if r["stalled"] == stalled]
+        lines.append(f"| {'stalled' if stalled else 'full rate'} | {len(rs)} | {min(r['samples'] for r in rs)}–{max(r['samples'] for r in rs)} | "
+                     f"{spread([r['p50_ms'] for r in rs])} | {spread([r['p99_ms'] for r in rs])} | {spread([r['local_hz_min'] for r in rs])} | "
+                     f"{min(r['remote_frames'] for r in rs)}–{max(r['remote_frames'] for r in rs)} |")
+    lines += ["", "**A flight over link b** (10 MB/s, 200 ms RTT through `hrr-link-relay`): a scripted wand flying through the motorbike "
+              "for 9 s (forward at half speed, a turn while flying, forward again; 0.5 m/s, 30°/s), the head still, two 480² nodes at "
+              "60 Hz; the nodes' hole fraction (the share of a screen's pixels that no reprojected sample covered, measured about once "
+              "a second on each node) over the flight: the error of navigating on old frames, beside the local rate it costs.", "",
+              "| reprojection | slowest node Hz | remote Hz | holes: mean of screens | holes: worst screen-second | request → frame p50 ms | scene origin moved m |",
+              "|---|---|---|---|---|---|---|"]
+    for f in run["flight"]:
+        lines.append(f"| {f['method']} | {f['local_hz_min']:.1f} | {f['remote_hz']:.1f} | {100 * f['hole_fraction_mean']:.2f} % | "
+                     f"{100 * f['hole_fraction_max']:.2f} % | {f['latency_p50_ms']:.0f} | {f['flown_m']:.2f} |")
+    lines += ["", "**The cut's cost at the server** (`render_bench`, the motorbike at 1440², all cores; the plane a PARAMETER, "
+              "PROTOCOL.md): each ray's interval trimmed to the kept side.", "",
+              "| render | ms (min / median / max) | repetitions |", "|---|---|---|"]
+    for c in run["cut"]:
+        if "clip_plane" in c["what"] or c["what"].startswith("Embree"):
+            lines.append(f"| {c['what']} | {spread([c['ms']['min'], c['ms']['median'], c['ms']['max']])} | {c['repetitions']} |")
+    replace_section(results_path, "navigation", "Navigation in the CAVE (`bench/navigation`)", "\n".join(lines))
+
+
 def write_all(results_dir, results_path, plots_dir, strict):
     missing = []
     for key, command in report_scripts(results_dir, plots_dir):
@@ -100,6 +142,7 @@ def write_all(results_dir, results_path, plots_dir, strict):
         subprocess.run([sys.executable, os.path.join(HERE, command[0]), *command[1:], "--results", results_path],
                        check=True, stdout=subprocess.DEVNULL)
     for key, name, writer in (("swap_jitter", "swap_jitter.json", write_swap_jitter), ("e2e", "e2e.json", write_e2e),
+                              ("navigation", "navigation.json", write_navigation),
                               ("timing_under_load", "timing_under_load.json", write_timing_under_load)):
         if os.path.exists(os.path.join(results_dir, name)):
             writer(results_dir, results_path)

@@ -4,6 +4,7 @@
 #include <functional>
 #include <stdexcept>
 
+#include "displaynode/reproject/cut_away.hpp"
 #include "displaynode/reproject/screen_drawing.hpp"
 
 namespace hrr::displaynode::gl {
@@ -135,8 +136,17 @@ void GlEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& targ
         return;
     }
     for (const std::size_t layer : layers_for(content, indexes)) gpu_->draw(*shown_->layers, layer, content.splat);
-    if (content.local) gpu_->draw(content.local->project(target, content.wand));
+    const bool cut = content.clip_plane != RoomPlane{};
+    if (!cut) {
+        if (content.local) gpu_->draw(content.local->project(target, content.wand));
+        gpu_->read(target.color, target.depth);
+        return;
+    }
+    // A cut the remote has not rendered yet: hidden on the read-back images, as the CPU backend hides it,
+    // and the local layer drawn after it there, so that nothing local is hidden with the remote's points.
     gpu_->read(target.color, target.depth);
+    hide_cut_away(target, content.clip_plane, content.background, &pool_);
+    if (content.local) content.local->draw(target, pool_, content.wand);
 }
 
 void GlEyeReprojection::draw_asis(const EyeContent& content, ImageView<Rgba8> out) {

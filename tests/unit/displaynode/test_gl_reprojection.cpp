@@ -408,6 +408,40 @@ TEST(GlEyeReprojection, TheLocalLayerIsDepthCompositedWithTheViewsAsOnTheCpu) {
     }
 }
 
+TEST(GlEyeReprojection, TheTicksCutHidesTheRemovedSideAsOnTheCpuAndTheLocalLayerStays) {
+    ThreadPool pool(2);
+    gl::GlEyeReprojection gpu(pool);
+    CpuEyeReprojection cpu(pool);
+    const Rgba8 background{20, 30, 40, 255}, local_color{200, 60, 220, 255};
+    auto frame = std::make_shared<DecodedFrame>();
+    frame->views.push_back(scene(camera(160, {0, 0, 0}, true)));
+    const DecodedView* views[] = {&frame->views[0]};
+    const float far = codec::far_depth(frame->views[0].view.spec.depth_convention);
+    // The local square on the right, where the plane x <= 0 removes the remote's surface: it stays.
+    LocalLayer::Part square{{{0.2, -0.2, -1.5}, {0.6, -0.2, -1.5}, {0.6, 0.2, -1.5}, {0.2, 0.2, -1.5}}, {{0, 1, 2}, {0, 2, 3}}, local_color};
+    LocalLayer local({square});
+    const ViewSpec spec = frame->views[0].view.spec;
+    EyeImages on_gpu(160), on_cpu(160);
+    auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
+    const std::array<double, 4> keep_left{1, 0, 0, 0};
+    gpu.draw({frame, views, Splat::mesh, background, &local, keep_left}, gt);
+    cpu.draw({frame, views, Splat::mesh, background, &local, keep_left}, ct);
+    const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 2, 1e-5f);
+    EXPECT_LE(double(d.differ), 0.01 * double(d.pixels)) << d.differ << " of " << d.pixels << " differ";
+    std::size_t remote_right = 0, remote_left = 0, local_pixels = 0;
+    for (int y = 0; y < 160; ++y)
+        for (int x = 0; x < 160; ++x) {
+            const Rgba8 c = on_gpu.color.at(x, y);
+            const bool square_hue = c.r > 2 * c.g && c.b > 2 * c.g && c.r > 80;
+            local_pixels += square_hue;
+            const bool remote = !square_hue && on_gpu.depth.at(x, y) != far;
+            (x < 78 ? remote_left : remote_right) += remote && (x < 78 || x > 82);
+        }
+    EXPECT_EQ(remote_right, 0u) << "the remote's surface beyond the plane is hidden";
+    EXPECT_GT(remote_left, 3000u);
+    EXPECT_GT(local_pixels, 500u) << "the local square beyond the plane is not the remote's: it stays";
+}
+
 TEST(GlEyeReprojection, AsIsIsTheViewScaledAsTheCpuScalesIt) {
     ThreadPool pool(2);
     gl::GlEyeReprojection gpu(pool);
