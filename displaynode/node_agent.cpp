@@ -70,6 +70,7 @@ NodeAgent::NodeAgent(const config::ClusterConfig& config, int rank, NodeLink& li
         screens_.push_back(std::move(screen));
     }
     screens_config_.views.layout = config::Layout::screens;
+    screens_config_.views.guard_band = 0;  // a screen's target is the screen itself: the remote's band is only a source
     screens_config_.scene.to_room = math::identity();  // each tick's model places the scene (the running scene.to_room, flown)
     if (!config.display.swap_log.empty()) swap_log_.emplace(config.display.swap_log, rank);
     std::vector<std::string> unloaded;

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "views/head_pose.hpp"
+#include "views/view_planner.hpp"
 
 namespace hrr::gateway {
 
@@ -241,8 +242,11 @@ void GatewayCore::perform_menu_action(const std::string& action) {
     RunningSettings next = settings_;
     next.named.clear();
     if (action == "layout") {
-        next.views.layout = next_layout(settings_.views.layout);
-        spdlog::info("menu: layout {}: {}", config::to_string(next.views.layout), apply_settings(next));
+        // The next layout the config allows (`single` is refused where a screen is not one to look at ahead).
+        for (config::Layout layout = next_layout(settings_.views.layout); layout != settings_.views.layout; layout = next_layout(layout)) {
+            next.views.layout = layout;
+            if (change_from_menu({{"views", {{"layout", config::to_string(layout)}}}}, next)) return;
+        }
         return;
     }
     constexpr std::string_view variant = "variant:", parameter = "parameter:";
@@ -251,7 +255,7 @@ void GatewayCore::perform_menu_action(const std::string& action) {
         auto& hide = next.scene.hide;
         if (const auto it = std::find(hide.begin(), hide.end(), name); it != hide.end()) hide.erase(it);
         else hide.push_back(name);
-        spdlog::info("menu: {}", apply_settings(next));
+        change_from_menu({{"scene", {{"hide", hide}}}}, next);
         return;
     }
     if (action.starts_with(parameter)) {
@@ -268,6 +272,16 @@ void GatewayCore::perform_menu_action(const std::string& action) {
         return;
     }
     if (const std::string why = act(action); !why.empty()) spdlog::warn("menu: {}", why);
+}
+
+bool GatewayCore::change_from_menu(const nlohmann::json& patch, const RunningSettings& next) {
+    if (!post_settings_) {
+        spdlog::info("menu: {}", apply_settings(next));
+        return true;
+    }
+    const std::vector<std::string> errors = post_settings_(patch);
+    for (const std::string& e : errors) spdlog::warn("menu: {} refused: {}", patch.dump(), e);
+    return errors.empty();
 }
 
 void GatewayCore::publish_stats() {
@@ -295,6 +309,8 @@ void GatewayCore::publish_stats() {
     stats_.playing = requests_.playing();
     stats_.refresh = requests_.refresh().figures();
     stats_.menu = menu_.shown();
+    const views::GuardBandCost band = views::guard_band_cost(planned_);
+    stats_.guard_band = {planned_.views.guard_band, band.screen_pixels, band.extra_pixels};
     bytes_in_.sample(now, stats_.link.bytes_in);
     frames_complete_.sample(now, stats_.frames.complete);
     stats_.bandwidth_in_bps_1s = 8 * bytes_in_.per_second(std::chrono::seconds(1));

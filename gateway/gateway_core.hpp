@@ -7,6 +7,8 @@
 // and the timestep before the first request. No MPI here: the sink is an interface.
 
 #include <boost/asio/io_context.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -56,6 +58,11 @@ public:
     // POST /actions (CONFIG.md §5): "refresh", "play", "pause", "next", "previous", "reset_navigation". An empty
     // answer: done (or queued); otherwise why not. On the io thread.
     std::string act(std::string_view action);
+    // Where the settings the wand's menu changes go (SettingsControl::post, as a POST's merge patch), so that
+    // GET /settings and the next POST know of them; the errors, empty when applied. Unset (as in tests
+    // without a SettingsControl), the menu applies them here. On the io thread.
+    using SettingsPost = std::function<std::vector<std::string>(const nlohmann::json& patch)>;
+    void post_settings_with(SettingsPost post) { post_settings_ = std::move(post); }
     // Safe from any thread: what the io thread last published (each tick and frame).
     GatewayStats stats() const;
     // remote.role listen: the port it listens on (the system's choice for port 0); set by start().
@@ -77,6 +84,8 @@ private:
     void menu_tick(protocol::cluster::PoseTick& pose);
     MenuSources menu_sources() const;
     void perform_menu_action(const std::string& action);
+    // A setting the menu changes: `patch` as a POST would send it, `next` the settings it makes. Whether it took.
+    bool change_from_menu(const nlohmann::json& patch, const RunningSettings& next);
 
     boost::asio::io_context& io_;
     const config::ClusterConfig& config_;
@@ -92,6 +101,7 @@ private:
     RemoteParameters parameters_;
     SceneLights lights_;
     WandMenu menu_;
+    SettingsPost post_settings_;
     std::size_t menu_page_ = 0;
     std::vector<protocol::VariantInfo> variants_;  // the remote's, as announced on this link (at most max_variants)
     static constexpr std::size_t max_variants = 64;

@@ -55,6 +55,13 @@ struct NavigationFigures {
     views::WandState wand;
 };
 
+// views.guard_band's cost (CONFIG.md §3): the pixels a request of every screen's views asks for beyond
+// the screens' own (after views.scale); 0 for cube layouts and `asis`.
+struct GuardBandFigures {
+    double fraction = 0;
+    std::uint64_t screen_pixels = 0, extra_pixels = 0;
+};
+
 struct GatewayStats {
     LinkCounters link;
     FrameCounters frames;
@@ -76,7 +83,8 @@ struct GatewayStats {
     bool playing = false;
     RefreshFigures refresh;
     std::optional<MotionToPhoton::Figures> motion_to_photon;
-    std::optional<protocol::cluster::MenuShown> menu;  // while the wand's menu is open  // where the nodes' swaps are heard (the MPI fan-out)
+    std::optional<protocol::cluster::MenuShown> menu;  // while the wand's menu is open
+    GuardBandFigures guard_band;  // where the nodes' swaps are heard (the MPI fan-out)
 };
 
 }  // namespace hrr::gateway

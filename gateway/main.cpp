@@ -143,6 +143,8 @@ int serve(const config::ClusterConfig& c, const std::string& file, std::optional
     gateway::SettingsControl settings(
         c, file, [&](const gateway::RunningSettings& next) { return core.apply_settings(next); },
         [&](const gateway::RunningSettings& next) { return core.settings_problems(next); });
+    // The menu's layout and variants go where a POST's go: the running settings have one keeper.
+    core.post_settings_with([&](const nlohmann::json& patch) { return settings.post(patch).errors; });
     const gateway::StatusRoutes routes(
         {[&] { return gateway::status_json(c, core.stats(), fanout.counters()); },
          [&] { return gateway::metrics_text(core.stats(), fanout.counters()); },

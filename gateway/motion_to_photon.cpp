@@ -25,8 +25,9 @@ void MotionToPhoton::swapped(int rank, std::uint64_t tick, Clock::time_point now
     const auto it = newest_swap_.find(rank);
     if (it == newest_swap_.end() || tick <= it->second) return;
     it->second = tick;
-    std::uint64_t all_swapped = it->second;  // the newest tick every node has swapped
-    for (const auto& [r, newest] : newest_swap_) all_swapped = std::min(all_swapped, newest);
+    std::uint64_t all_swapped = it->second;  // the newest tick every node still running has swapped
+    for (const auto& [r, newest] : newest_swap_)
+        if (!done_.contains(r)) all_swapped = std::min(all_swapped, newest);
     while (!waiting_.empty() && waiting_.front().tick <= all_swapped) {
         samples_ms_.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(now - waiting_.front().arrived).count()));
         sum_ms_ += samples_ms_.back();
@@ -34,6 +35,15 @@ void MotionToPhoton::swapped(int rank, std::uint64_t tick, Clock::time_point now
         ++samples_;
         waiting_.pop_front();
     }
+    while (!waiting_.empty() && now - waiting_.front().arrived > max_wait) {
+        waiting_.pop_front();
+        ++abandoned_;
+    }
+}
+
+void MotionToPhoton::node_done(int rank) {
+    std::lock_guard lock(mutex_);
+    done_.insert(rank);
 }
 
 MotionToPhoton::Figures MotionToPhoton::figures() const {

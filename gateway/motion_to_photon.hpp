@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <span>
 #include <vector>
 
@@ -41,8 +42,12 @@ public:
     bool waiting() const;
 
     static constexpr std::size_t window = 1000;
-    // Datagrams waiting for swaps: a node that stopped swapping must not make them pile up.
+    // Datagrams waiting for swaps: a node that stopped swapping must not make them pile up, nor hold the
+    // figures back: a datagram no longer than this is let go (counted as abandoned) at the next report.
     static constexpr std::size_t max_waiting = 4096;
+    static constexpr std::chrono::seconds max_wait{1};
+    // `rank` has stopped (it said so): its swaps are no longer waited for.
+    void node_done(int rank);
 
 private:
     struct Waiting {
@@ -51,6 +56,7 @@ private:
     };
     mutable std::mutex mutex_;
     std::map<int, std::uint64_t> newest_swap_;  // each display rank's newest tick swapped (0: none yet)
+    std::set<int> done_;
     std::deque<Waiting> waiting_;               // in tick order
     std::deque<double> samples_ms_;             // the last `window`
     std::uint64_t samples_ = 0, abandoned_ = 0;

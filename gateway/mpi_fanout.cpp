@@ -233,7 +233,10 @@ bool MpiFanout::receive_reports() {
         const auto it = by_rank_.find(status.MPI_SOURCE);
         if (it == by_rank_.end()) continue;
         it->second->reports = true;
-        if (std::holds_alternative<Stop>(decoded.value())) it->second->done = true;
+        if (std::holds_alternative<Stop>(decoded.value())) {
+            it->second->done = true;
+            motion_.node_done(it->second->rank);
+        }
         if (auto* swap = std::get_if<Swapped>(&decoded.value())) motion_.swapped(it->second->rank, swap->tick, SteadyClock::now());
         if (auto* stats = std::get_if<NodeStats>(&decoded.value())) {
             // A frame the node could not complete (a tile that did not decode there, say) is one it does not

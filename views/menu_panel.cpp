@@ -17,8 +17,9 @@ math::Mat4 MenuPanel::placed_for(const math::Mat4& head_to_room, const math::Vec
     const math::Vec3 up{0, 1, 0};
     math::Vec3 ahead = -1.0 * column(head_to_room, 2);
     ahead[1] = 0;
-    if (!(math::norm(ahead) > 1e-3)) {  // looking straight up or down: the head's own up says where "ahead" is
-        ahead = column(head_to_room, 1);
+    if (!(math::norm(ahead) > 1e-3)) {  // looking straight down: the head's up points ahead; straight up: away from it
+        const bool looking_up = -math::at(head_to_room, 1, 2) > 0;
+        ahead = (looking_up ? -1.0 : 1.0) * column(head_to_room, 1);
         ahead[1] = 0;
     }
     if (!(math::norm(ahead) > 1e-3) || !std::isfinite(math::norm(ahead))) ahead = {0, 0, -1};

@@ -28,15 +28,25 @@ const Vec3& position_of(protocol::Eye eye, const Eyes& eyes) {
     return eye == protocol::Eye::left ? eyes.left : eye == protocol::Eye::right ? eyes.right : eyes.middle;
 }
 
+// The rectangle grown by band[0] of its w pixels on the left and right and band[1] of its h at the top and
+// bottom, in its own plane: the pixels keep their size, so the frustum widens by exactly those pixels.
+ScreenRect grown(const ScreenRect& r, const std::array<int, 2>& band, int w, int h) {
+    if (band[0] == 0 && band[1] == 0) return r;
+    const Vec3 across = (double(band[0]) / w) * (r.bottom_right - r.bottom_left), up = (double(band[1]) / h) * (r.top_left - r.bottom_left);
+    return {r.bottom_left - across - up, r.bottom_right + across - up, r.top_left - across + up};
+}
+
 void plan_screens(const config::ClusterConfig& c, const Eyes& eyes, const protocol::ViewSpec& base, ViewPlan& plan) {
     std::uint16_t id = 0;
     for (std::size_t i = 0; i < c.screens.size(); ++i) {
         const config::ScreenConfig& screen = c.screens[i];
         const ScreenRect rect{screen.bottom_left, screen.bottom_right, screen.top_left};
+        const int w = scaled(screen.size[0], c.views.scale), h = scaled(screen.size[1], c.views.scale);
+        const std::array<int, 2> band = guard_band_pixels(c, w, h);
         for (const protocol::Eye eye : eyes_of_screen(screen.eye)) {
             const Vec3& position = position_of(eye, eyes);
             const std::uint16_t view_id = id++;  // the id stays the screen's even when this view is left out
-            const auto m = off_axis_view(rect, position, c.views.near_m, c.views.far_m);
+            const auto m = off_axis_view(grown(rect, band, w, h), position, c.views.near_m, c.views.far_m);
             if (!m) {
                 if (plan.screens_not_visible.empty() || plan.screens_not_visible.back() != int(i)) plan.screens_not_visible.push_back(int(i));
                 continue;
@@ -44,8 +54,8 @@ void plan_screens(const config::ClusterConfig& c, const Eyes& eyes, const protoc
             PlannedView v{base, int(i), std::nullopt};
             v.spec.view_id = view_id;
             v.spec.eye = eye;
-            v.spec.width = scaled(screen.size[0], c.views.scale);
-            v.spec.height = scaled(screen.size[1], c.views.scale);
+            v.spec.width = std::uint16_t(std::min(16384, w + 2 * band[0]));
+            v.spec.height = std::uint16_t(std::min(16384, h + 2 * band[1]));
             v.spec.view = m->view;
             v.spec.projection = configured_projection(c.views, m->projection);
             plan.views.push_back(v);
@@ -89,6 +99,26 @@ std::vector<protocol::Eye> eyes_of_screen(config::Eye eye) {
         case config::Eye::stereo: return {protocol::Eye::left, protocol::Eye::right};
     }
     return {protocol::Eye::middle};
+}
+
+std::array<int, 2> guard_band_pixels(const config::ClusterConfig& c, int width, int height) {
+    const double g = c.views.guard_band;
+    if (c.views.layout != Layout::screens || c.display.reprojection == config::Reprojection::asis || !(g > 0)) return {0, 0};
+    return {int(std::lround(g * width)), int(std::lround(g * height))};
+}
+
+GuardBandCost guard_band_cost(const config::ClusterConfig& c) {
+    GuardBandCost cost;
+    if (c.views.layout != Layout::screens) return cost;
+    for (const config::ScreenConfig& s : c.screens) {
+        const auto eyes = std::uint64_t(eyes_of_screen(s.eye).size());
+        const int w = scaled(s.size[0], c.views.scale), h = scaled(s.size[1], c.views.scale);
+        const auto band = guard_band_pixels(c, w, h);
+        const std::uint64_t own = std::uint64_t(w) * std::uint64_t(h);
+        cost.screen_pixels += eyes * own;
+        cost.extra_pixels += eyes * (std::uint64_t(std::min(16384, w + 2 * band[0])) * std::uint64_t(std::min(16384, h + 2 * band[1])) - own);
+    }
+    return cost;
 }
 
 std::vector<int> screens_by_view_id(const config::ClusterConfig& c) {

@@ -35,6 +35,16 @@ ViewPlan plan_views(const config::ClusterConfig& config, const HeadPose& pose, c
 
 // The eyes a screen is rendered for, in view-id order (left before right).
 std::vector<protocol::Eye> eyes_of_screen(config::Eye eye);
+// views.guard_band (CONFIG.md §3) in whole pixels a side, left/right and top/bottom, for a `screens` view of
+// width × height (after views.scale): round(g · width), round(g · height); none for cube layouts, and none
+// with display.reprojection `asis`, which shows the remote's image as it is and never for a moved head.
+std::array<int, 2> guard_band_pixels(const config::ClusterConfig& config, int width, int height);
+// What views.guard_band costs a request of every `screens` view: the screens' own pixels (after
+// views.scale) and those of the bands around them (0 for cube layouts and `asis`).
+struct GuardBandCost {
+    std::uint64_t screen_pixels = 0, extra_pixels = 0;
+};
+GuardBandCost guard_band_cost(const config::ClusterConfig& config);
 // `screens` layout: the screen (index into config.screens) of each view_id.
 std::vector<int> screens_by_view_id(const config::ClusterConfig& config);
 

@@ -85,6 +85,9 @@ struct RefreshConfig {
 struct ViewsConfig {
     Layout layout = Layout::screens;
     double scale = 1.0;
+    // `screens`: each view requested over its screen grown by this fraction on every side (CONFIG.md §3), so
+    // that a head that moved before the frame came still finds pixels up to the screen's edges.
+    double guard_band = 0.05;
     int face_size = 1600;
     std::array<int, 2> single_size{1280, 720};
     double single_fov_y_deg = 60;

@@ -237,6 +237,7 @@ void read_codecs(ObjectReader& r, CodecConfig& c) {
 void read_views(ObjectReader& r, ViewsConfig& v) {
     r.choice("layout", v.layout, layout_names);
     r.number("scale", v.scale, 0, 1, true);
+    r.number("guard_band", v.guard_band, 0, 0.5);
     r.integer("face_size", v.face_size, 16, 16384);
     if (r.has("single")) {
         ObjectReader single = r.object("single");
@@ -726,6 +727,7 @@ json to_json(const ClusterConfig& c) {
                    {"auto_lossy_color", c.codecs.auto_lossy_color}};
     j["views"] = {{"layout", name_of(layout_names, c.views.layout)},
                   {"scale", c.views.scale},
+                  {"guard_band", c.views.guard_band},
                   {"face_size", c.views.face_size},
                   {"single", {{"size", c.views.single_size}, {"fov_y_deg", c.views.single_fov_y_deg}}},
                   {"near_m", c.views.near_m},

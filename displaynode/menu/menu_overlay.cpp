@@ -65,8 +65,10 @@ std::size_t draw_menu(ImageView<Rgba8> image, const protocol::ViewSpec& eye, con
     }
     if (ahead) {
         if (wx_max < 0 || wy_max < 0 || wx_min > image.width || wy_min > image.height) return 0;
-        x_lo = std::max(0, int(std::floor(wx_min))), x_hi = std::min(image.width, int(std::ceil(wx_max)) + 1);
-        y_lo = std::max(0, int(std::floor(wy_min))), y_hi = std::min(image.height, int(std::ceil(wy_max)) + 1);
+        // In double before int: a corner near the eye's plane lands far beyond any int.
+        const auto within = [](double v, int size) { return int(std::clamp(v, 0.0, double(size))); };
+        x_lo = within(std::floor(wx_min), image.width), x_hi = within(std::ceil(wx_max) + 1, image.width);
+        y_lo = within(std::floor(wy_min), image.height), y_hi = within(std::ceil(wy_max) + 1, image.height);
     }
     const Mat3& b = *back;
     const double u_scale = panel.width() / (2 * half_w), v_scale = panel.height() / (2 * half_h);

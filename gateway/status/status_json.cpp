@@ -128,6 +128,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
              {{"count", g.refresh.count}, {"skipped", g.refresh.skipped}, {"state", to_string(refresh_state)}, {"estimate_s", g.refresh.estimate_s}}},
             {"motion_to_photon_ms", motion_to_photon},
             {"menu", menu_json(g.menu)},
+            {"guard_band", {{"fraction", g.guard_band.fraction}, {"screen_pixels", g.guard_band.screen_pixels}, {"extra_pixels", g.guard_band.extra_pixels}}},
             {"codecs_auto", auto_codecs},
             {"nodes", nodes},
             {"screens", screens}};

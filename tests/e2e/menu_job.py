@@ -6,10 +6,12 @@ nodes, the head and the wand from JSON datagrams on UDP.
   image (the snapshot of /snapshot/<screen>.png shows many more light pixels than before);
 - the wand's ray on an entry highlights it; the trigger activates it: "Layout: screens" switches the
   layout (the next requests are planned as cubemap6, `/status` `layout`), "Reset navigation" is reached
-  the same way, "Close menu" hides it again.
+  the same way, "Close menu" hides it again; what the menu set is what GET /settings shows (the menu's
+  settings go where a POST's go).
 
 usage: menu_job.py HRR-LAUNCH HRR-RENDER-SERVER"""
 import io
+import json
 import os
 import shutil
 import sys
@@ -94,6 +96,9 @@ try:
     activate(job, wand, "Layout:")
     s = job.wait_until(lambda s: s["layout"] == "cubemap6" and s["frames"]["requested"] > requested, 10, "the layout switched by the menu")
     check(s["menu"]["open"], "the menu closed on its own")
+    with urllib.request.urlopen(f"{job.base}/settings", timeout=10) as r:
+        effective = json.load(r)
+    check(effective.get("views", {}).get("layout") == "cubemap6", f"GET /settings does not know of the menu's layout: {effective.get('views')}")
     job.wait_until(lambda s: any(e["label"] == "Layout: cubemap6" for e in s["menu"]["entries"]), 10, "the menu showing the new layout")
     activate(job, wand, "Reset navigation")
     activate(job, wand, "Close menu")

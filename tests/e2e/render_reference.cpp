@@ -38,7 +38,9 @@ int main(int argc, char** argv) {
     const auto c = config->display.background;
     const auto channel = [](double v) { return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255)); };
     const Rgba8 display_background{channel(c[0]), channel(c[1]), channel(c[2]), 255};
-    for (const views::PlannedView& v : views::plan_views(*config, views::static_head(config->tracking)).views) {
+    config::ClusterConfig screens_only = *config;
+    screens_only.views.guard_band = 0;  // what a screen shows, not the band the remote renders around it
+    for (const views::PlannedView& v : views::plan_views(screens_only, views::static_head(config->tracking)).views) {
         Image<Rgba8> color(v.spec.width, v.spec.height);
         Image<float> depth(v.spec.width, v.spec.height);
         scene->render(v.spec, 0, {}, server_background, color.view(), depth.view());

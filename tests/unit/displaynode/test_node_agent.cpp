@@ -46,6 +46,7 @@ config::ClusterConfig one_screen() {
     j["screens"].push_back({{"name", "front"}, {"node", 1}, {"size", {64, 32}}, {"bottom_left", {-2, 0, -1.5}}, {"bottom_right", {2, 0, -1.5}},
                             {"top_left", {-2, 2, -1.5}}});
     j["display"] = {{"reprojection", "adaptive"}, {"link_indicator_s", 2}, {"background", {0, 0, 1}}};
+    j["views"] = {{"guard_band", 0}};  // the frames these tests make are the screen's 64×32 exactly
     return test::valid_config(j);
 }
 

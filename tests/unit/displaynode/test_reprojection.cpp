@@ -12,7 +12,9 @@
 #include "common/math/camera.hpp"
 #include "displaynode/reproject/reprojection.hpp"
 #include "protocol/codec/depth_levels.hpp"
+#include "tests/support/cave_config.hpp"
 #include "tests/support/test_views.hpp"
+#include "views/view_planner.hpp"
 #include "tests/support/reprojection_target.hpp"
 
 using namespace hrr;
@@ -381,4 +383,35 @@ TEST(Reprojection, SingularOrNonFiniteMatricesAreRefused) {
     nan.projection[0] = std::nan("");
     Target b(nan);
     EXPECT_FALSE(Reprojector(pool).reproject(v, b.t, Splat::point));
+}
+
+// views.guard_band (CONFIG.md §3): a frame rendered for a screen grown by the band still covers the
+// screen to its edges once the head has moved 8 cm; one rendered for the screen exactly leaves a rim.
+TEST(Reprojection, AGuardBandLeavesNoRimWhenTheHeadHasMoved) {
+    ThreadPool pool(2);
+    auto j = test::cave_json();
+    j["nodes"] = {{{"rank", 1}}};
+    j["screens"] = nlohmann::json::array();
+    j["screens"].push_back({{"name", "front"}, {"node", 1}, {"size", {160, 80}}, {"bottom_left", {-2, 0, -1.5}}, {"bottom_right", {2, 0, -1.5}},
+                            {"top_left", {-2, 2, -1.5}}});
+    const auto rim_holes = [&](double band) {
+        auto c = test::valid_config(j);
+        c.views.guard_band = band;
+        const ViewSpec source = views::plan_views(c, views::HeadPose{math::translation(0, 1.0, 0)}).views.at(0).spec;
+        c.views.guard_band = 0;  // what the node draws: the screen itself, for the moved head
+        const ViewSpec screen = views::plan_views(c, views::HeadPose{math::translation(-0.08, 1.0, 0)}).views.at(0).spec;
+        // A surface 1.5 m behind the screen, over the whole source view.
+        DecodedView v;
+        v.view.spec = source;
+        v.color = Image<Rgba8>(source.width, source.height, Rgba8{0, 200, 0, 255});
+        v.depth = Image<float>(source.width, source.height, depth_at(source, 3.0));
+        Target target(screen);
+        EXPECT_TRUE(Reprojector(pool).reproject(v, target.t, Splat::adaptive));
+        std::size_t holes = 0;
+        for (int y = 0; y < screen.height; ++y)
+            for (int x : {0, 1, 2, screen.width - 3, screen.width - 2, screen.width - 1}) holes += target.color.at(x, y) == Rgba8{1, 2, 3, 255};
+        return holes;
+    };
+    EXPECT_GT(rim_holes(0), 80u) << "without a band, the rim the moved head sees anew is empty";
+    EXPECT_EQ(rim_holes(0.05), 0u);
 }

@@ -50,14 +50,29 @@ TEST(MotionToPhoton, PercentilesAreOverTheLastThousandSamples) {
 TEST(MotionToPhoton, ANodeThatNeverSwapsHoldsABoundedNumberOfDatagramsWaiting) {
     MotionToPhoton motion({1, 2});
     for (std::uint64_t tick = 1; tick <= MotionToPhoton::max_waiting + 10; ++tick) {
-        const auto arrived = t0 + std::chrono::milliseconds(tick);
+        const auto arrived = t0 + std::chrono::microseconds(100 * tick);  // all within max_wait
         motion.ticked(tick, std::span(&arrived, 1));
         motion.swapped(1, tick, arrived + 5ms);
     }
     EXPECT_EQ(motion.figures().abandoned, 10u);
     EXPECT_EQ(motion.figures().samples, 0u);
-    motion.swapped(2, MotionToPhoton::max_waiting + 10, t0 + 10s);
+    motion.swapped(2, MotionToPhoton::max_waiting + 10, t0 + 500ms);
     EXPECT_EQ(motion.figures().samples, MotionToPhoton::max_waiting);
+}
+
+TEST(MotionToPhoton, ADatagramWaitingOverASecondIsLetGoAndAStoppedNodeIsNotWaitedFor) {
+    MotionToPhoton motion({1, 2});
+    const MotionToPhoton::Clock::time_point first[] = {t0};
+    motion.ticked(1, first);
+    motion.swapped(1, 1, t0 + 1500ms);  // node 2 never swaps it
+    EXPECT_EQ(motion.figures().abandoned, 1u);
+    EXPECT_EQ(motion.figures().samples, 0u);
+    motion.node_done(2);
+    const MotionToPhoton::Clock::time_point second[] = {t0 + 2s};
+    motion.ticked(2, second);
+    motion.swapped(1, 2, t0 + 2s + 20ms);
+    ASSERT_EQ(motion.figures().samples, 1u) << "node 2 stopped: node 1's swap ends the sample";
+    EXPECT_DOUBLE_EQ(*motion.figures().p50, 20.0);
 }
 
 TEST(MotionToPhoton, WithoutDisplayRanksNothingIsKept) {

@@ -153,7 +153,7 @@ TEST_F(GatewayTick, AStillSceneIsRefreshedOnceLosslesslyAtScaleOne) {
     loop.replan(scaled);
     const auto first = tick();
     ASSERT_TRUE(first.request);
-    EXPECT_EQ(first.request->views.front().width, 800);
+    EXPECT_EQ(first.request->views.front().width, 880) << "800 and views.guard_band's 40 a side";
     EXPECT_FALSE(first.codecs_first);
     ASSERT_TRUE(loop.frame_complete(first.request->request_id, clock.now()));
     clock.advance(499ms);
@@ -161,7 +161,7 @@ TEST_F(GatewayTick, AStillSceneIsRefreshedOnceLosslesslyAtScaleOne) {
     clock.advance(1ms);
     const auto refresh = tick();
     ASSERT_TRUE(refresh.request) << "still for after_ms: the views once more";
-    EXPECT_EQ(refresh.request->views.front().width, 1600) << "at scale 1";
+    EXPECT_EQ(refresh.request->views.front().width, 1760) << "at scale 1, with its guard band";
     ASSERT_TRUE(refresh.codecs_first);
     EXPECT_EQ(refresh.codecs_first->color_codec, protocol::Codec::rgba8);
     EXPECT_EQ(refresh.codecs_first->color_entropy, protocol::Entropy::lz4);
@@ -178,7 +178,7 @@ TEST_F(GatewayTick, AStillSceneIsRefreshedOnceLosslesslyAtScaleOne) {
     const auto changed = tick();
     EXPECT_TRUE(changed.codecs_back) << "the running codecs come back first";
     ASSERT_TRUE(changed.request);
-    EXPECT_EQ(changed.request->views.front().width, 800);
+    EXPECT_EQ(changed.request->views.front().width, 880);
     EXPECT_FALSE(changed.codecs_first);
 }
 
@@ -186,12 +186,12 @@ TEST_F(GatewayTick, ARefreshTheLinkCouldNotBringWithinMaxSIsSkippedAndCounted) {
     const auto first = tick();
     ASSERT_TRUE(first.request);
     ASSERT_TRUE(loop.frame_complete(first.request->request_id, clock.now()));
-    // 1 MB/s measured: five 1600² views of raw RGBA and depth (102 MB) take far more than max_s 1.
+    // 1 MB/s measured: five 1760² views (1600² screens and their guard bands) of raw RGBA and depth (124 MB) take far more than max_s 1.
     loop.refresh().frame_measured(1'000'000, 1.0);
     clock.advance(600ms);
     EXPECT_FALSE(tick().request);
     EXPECT_EQ(loop.refresh().figures().skipped, 1u);
-    EXPECT_NEAR(loop.refresh().figures().estimate_s, 5 * 1600.0 * 1600 * 8 / 1e6, 1e-6);
+    EXPECT_NEAR(loop.refresh().figures().estimate_s, 5 * 1760.0 * 1760 * 8 / 1e6, 1e-6) << "1600² and views.guard_band's 80 a side";
     clock.advance(1s);
     tick();
     EXPECT_EQ(loop.refresh().figures().skipped, 1u) << "once per still period";

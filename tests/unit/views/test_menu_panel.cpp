@@ -36,6 +36,9 @@ TEST(MenuPanel, OpensLevelBeforeTheEyesFacingThem) {
     const math::Mat4 below = MenuPanel::placed_for(down, {0, 1.6, 0});
     EXPECT_NEAR(column(below, 3)[2], -MenuPanel::ahead_m, 1e-12);
     EXPECT_FALSE(math::is_singular(below));
+    // Looking straight up: the head's up then points behind it; the panel goes ahead all the same.
+    const math::Mat4 up{1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1.6, 0, 1};  // −z of the head = (0, 1, 0), its up = (0, 0, 1)
+    EXPECT_NEAR(column(MenuPanel::placed_for(up, {0, 1.6, 0}), 3)[2], -MenuPanel::ahead_m, 1e-12);
 }
 
 TEST(MenuPanel, TheRayMeetsItFromTheFrontAheadOfTheTipOnly) {

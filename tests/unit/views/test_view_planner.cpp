@@ -39,13 +39,13 @@ TEST(ViewPlanner, ScreensLayoutHasOneViewPerScreenAndEye) {
     EXPECT_EQ(plan.views[3].screen, 2);
     EXPECT_EQ(plan.views[3].spec.eye, protocol::Eye::right);
     EXPECT_EQ(plan.views[0].spec.eye, protocol::Eye::middle);
-    EXPECT_EQ(plan.views[0].spec.width, 800) << "views.scale 0.5 of 1600";
+    EXPECT_EQ(plan.views[0].spec.width, 880) << "views.scale 0.5 of 1600, and views.guard_band 0.05 of that on each side";
     EXPECT_EQ(plan.views[0].spec.depth_convention, protocol::DepthConvention::reversed) << "the default";
     EXPECT_EQ(plan.views[0].spec.depth_range, protocol::DepthRange::zero_to_one);
 }
 
 TEST(ViewPlanner, AScreensViewMapsItsCornersToNdcCornersAndNearToReversedOne) {
-    const auto c = cave("screens");
+    const auto c = cave("screens", R"({"views": {"guard_band": 0}})");
     const auto plan = plan_views(c, static_head(c.tracking));
     const auto& front = plan.views[0].spec;
     const math::Vec3 tr{1.5, 3, -1.5};
@@ -55,6 +55,28 @@ TEST(ViewPlanner, AScreensViewMapsItsCornersToNdcCornersAndNearToReversedOne) {
     // Reversed depth in [0, 1]: a point on the near plane straight ahead has depth 1.
     const auto near_point = ndc_of(front, {0, 1.7, -c.views.near_m});
     EXPECT_NEAR(near_point[2], 1.0, 1e-9);
+}
+
+TEST(ViewPlanner, TheGuardBandGrowsAScreensViewByWholePixelsOfItsOwnSizeInItsPlane) {
+    const auto c = cave("screens", R"({"views": {"guard_band": 0.1}})");  // the front screen 1600 × 1600 at views.scale 0.5
+    const auto banded = plan_views(c, static_head(c.tracking)).views[0].spec;
+    EXPECT_EQ(banded.width, 800 + 2 * 80);
+    // The screen's own corners land 80 pixels in from the view's edges: the pixels keep their size.
+    const auto tr = ndc_of(banded, {1.5, 3, -1.5}), bl = ndc_of(banded, {-1.5, 0, -1.5});
+    EXPECT_NEAR(tr[0], 800.0 / 960.0, 1e-9);
+    EXPECT_NEAR(tr[1], 800.0 / 960.0, 1e-9);
+    EXPECT_NEAR(bl[0], -800.0 / 960.0, 1e-9);
+    EXPECT_NEAR(bl[1], -800.0 / 960.0, 1e-9);
+    const auto cost = guard_band_cost(c);
+    EXPECT_GT(cost.extra_pixels, 0u);
+    // Rounded to whole pixels a side: 0.05 of 801 is 40.05 → 40.
+    const auto odd = cave("screens", R"({"views": {"guard_band": 0.05, "scale": 0.500625}})");
+    EXPECT_EQ(plan_views(odd, static_head(odd.tracking)).views[0].spec.width, 801 + 2 * 40);
+    // Cube layouts and `asis` need none.
+    EXPECT_EQ(guard_band_cost(cave("cubemap6", R"({"views": {"guard_band": 0.1}})")).extra_pixels, 0u);
+    const auto asis = cave("screens", R"({"views": {"guard_band": 0.1}, "display": {"reprojection": "asis"}})");
+    EXPECT_EQ(plan_views(asis, static_head(asis.tracking)).views[0].spec.width, 800);
+    EXPECT_EQ(guard_band_cost(asis).extra_pixels, 0u);
 }
 
 TEST(ViewPlanner, StereoEyesSitHalfTheSeparationEitherSideOfTheHead) {
