@@ -35,7 +35,8 @@ void RequestLoop::replan(const config::ClusterConfig& planned) {
 
 bool RequestLoop::on_tracking_datagram(std::string_view datagram, std::string_view source, Clock::time_point now, std::string* why) {
     const bool used = tracker_.on_datagram(datagram, source, now, why);
-    if (used && arrivals_.size() < max_arrivals) arrivals_.push_back(now);
+    // Where motion_to_photon_ms begins: a datagram that moved the head or the wand (a repeat moves nothing).
+    if (used && tracker_.last_datagram_moved() && arrivals_.size() < max_arrivals) arrivals_.push_back(now);
     return used;
 }
 

@@ -142,6 +142,7 @@ struct TrackingConfig {
     std::optional<int> hand_body;
     math::Mat4 tracker_to_room = math::identity();
     int timeout_ms = 500;
+    double predict_ms = 0;  // the head and wand extrapolated this far past each tick (views/pose_prediction.hpp)
     std::vector<std::string> allowed_sources;  // IP addresses; empty: any
 };
 

@@ -380,6 +380,7 @@ void read_tracking(ObjectReader& r, TrackingConfig& t) {
     if (given && !is_rigid(t.tracker_to_room))
         r.error("tracker_to_room", "not rigid: expected a rotation (orthonormal, det +1) and a translation");
     r.integer("timeout_ms", t.timeout_ms, 1, 3600000);
+    r.number("predict_ms", t.predict_ms, 0, 100);
     if (const json* v = r.raw("allowed_sources")) {
         bool ok = v->is_array();
         if (ok)
@@ -771,6 +772,7 @@ json to_json(const ClusterConfig& c) {
                      {"hand_body", t.hand_body ? json(*t.hand_body) : json(nullptr)},
                      {"tracker_to_room", matrix_json(t.tracker_to_room)},
                      {"timeout_ms", t.timeout_ms},
+                     {"predict_ms", t.predict_ms},
                      {"allowed_sources", t.allowed_sources}};
     const InteractionConfig& i = c.interaction;
     json script = nullptr;

@@ -14,6 +14,10 @@ std::optional<math::Mat4> reject(std::string* why, const char* reason) {
 }
 }  // namespace
 
+bool within_room_limit(const math::Mat4& pose) {
+    return math::all_finite(pose) && std::sqrt(pose[12] * pose[12] + pose[13] * pose[13] + pose[14] * pose[14]) <= farthest_m;
+}
+
 std::optional<math::Mat4> checked_pose(const std::array<double, 9>& r, const std::array<double, 3>& p, std::string* why) {
     for (double v : r)
         if (!std::isfinite(v)) return reject(why, "rotation is not finite");

@@ -18,6 +18,9 @@ std::optional<math::Mat4> checked_pose(const std::array<double, 9>& rotation, co
 // The same for a column-major 4×4 (JSON datagrams): its last row must be 0 0 0 1.
 std::optional<math::Mat4> checked_pose(std::span<const double, 16> matrix, std::string* why);
 
+// A pose the gateway made itself (a prediction): finite, and within the 1 km a tracker may report.
+bool within_room_limit(const math::Mat4& pose);
+
 inline math::Mat4 to_room(const math::Mat4& tracker_to_room, const math::Mat4& tracker_pose) {
     return math::multiply(tracker_to_room, tracker_pose);
 }

@@ -112,35 +112,55 @@ bool PoseTracker::on_datagram(std::string_view datagram, std::string_view source
         if (why) *why = reason;
         return false;
     }
+    last_moved_ = wand && wand != last_wand_;
     if (wand) {
         last_wand_ = wand;
         last_wand_at_ = now;
+        if (wand->tracked) wand_samples_.add(now, wand->pointer_to_room);
+        else wand_samples_.clear();
     }
     if (untracked) {
         if (why) *why = "head body " + std::to_string(config_.head_body) + " not tracked in this frame";
         return wand.has_value();  // not a bad datagram: the head pose just goes stale
     }
-    last_good_ = {to_room(config_.tracker_to_room, *pose)};
+    const views::HeadPose good{to_room(config_.tracker_to_room, *pose)};
+    last_moved_ = last_moved_ || good.head_to_room != last_good_.head_to_room;
+    last_good_ = good;
     last_good_at_ = now;
+    head_samples_.add(now, good.head_to_room);
     was_stale_ = false;
     return true;
 }
 
+namespace {
+// tracking.predict_ms past `now`.
+PoseTracker::Clock::time_point ahead_of(PoseTracker::Clock::time_point now, const config::TrackingConfig& t) {
+    return now + std::chrono::duration_cast<PoseTracker::Clock::duration>(std::chrono::duration<double, std::milli>(t.predict_ms));
+}
+// A prediction the pose checks would take (§4: finite, within 1 km), else the pose as it was.
+Mat4 predicted_or(const std::optional<Mat4>& predicted, const Mat4& pose) {
+    return predicted && within_room_limit(*predicted) ? *predicted : pose;
+}
+}  // namespace
+
 views::WandState PoseTracker::wand(Clock::time_point now) const {
-    if (!interaction_.script.empty()) return scripted_wand(interaction_, std::chrono::duration<double>(now - start_).count());
+    if (!interaction_.script.empty()) return scripted_wand(interaction_, std::chrono::duration<double>(ahead_of(now, config_) - start_).count());
     if (!last_wand_ || now - last_wand_at_ > std::chrono::milliseconds(config_.timeout_ms)) return {};
-    return *last_wand_;
+    views::WandState w = *last_wand_;
+    if (config_.predict_ms > 0 && w.tracked) w.pointer_to_room = predicted_or(wand_samples_.at(ahead_of(now, config_)), w.pointer_to_room);
+    return w;
 }
 
 views::HeadPose PoseTracker::head(Clock::time_point now) {
     switch (config_.source) {
         case TrackingSource::fixed: return views::static_head(config_);
-        case TrackingSource::scripted: return scripted_head(config_, std::chrono::duration<double>(now - start_).count());
+        case TrackingSource::scripted: return scripted_head(config_, std::chrono::duration<double>(ahead_of(now, config_) - start_).count());
         default: break;
     }
     const bool is_stale = stale(now);
     if (is_stale && !was_stale_) ++counters_.stale;
     was_stale_ = is_stale;
+    if (config_.predict_ms > 0 && !is_stale) return {predicted_or(head_samples_.at(ahead_of(now, config_)), last_good_.head_to_room)};
     return last_good_;
 }
 

@@ -19,6 +19,7 @@
 #include "common/config/cluster_config.hpp"
 #include "views/head_pose.hpp"
 #include "views/navigation.hpp"
+#include "views/pose_prediction.hpp"
 
 namespace hrr::gateway::tracking {
 
@@ -47,6 +48,8 @@ public:
     views::WandState wand(Clock::time_point now) const;
     bool stale(Clock::time_point now) const;
     const TrackingCounters& counters() const { return counters_; }
+    // Whether the last datagram used changed the head pose or the wand (its pose, buttons or joystick).
+    bool last_datagram_moved() const { return last_moved_; }
 
 private:
     bool datagrams_in_use() const;
@@ -60,6 +63,8 @@ private:
     std::optional<views::WandState> last_wand_;
     Clock::time_point last_wand_at_;
     bool was_stale_ = false;
+    bool last_moved_ = false;
+    views::PosePredictor head_samples_, wand_samples_;  // for tracking.predict_ms
     TrackingCounters counters_;
 };
 

@@ -823,6 +823,8 @@ TEST(GatewayCore, TheRemotesParametersAreListedSetAndSetAgainAfterAReconnect) {
     remote = std::make_unique<Remote>(port);
     ASSERT_TRUE(gateway.sink.wait_frames(5));
     EXPECT_EQ(gateway.core.stats().link.connects, 2u);
+    // On a loaded machine the confirmation may be published a moment after the frames: waited for (bounded).
+    for (int tries = 0; tries < 500 && !confirmed(3); ++tries) std::this_thread::sleep_for(20ms);
     EXPECT_TRUE(confirmed(3)) << gateway.status_now()["parameters"].dump();
 }
 

@@ -271,3 +271,29 @@ TEST(PoseTracker, AScriptedWandStepsThroughItsScript) {
     PoseTracker once(tracked(config::TrackingSource::fixed), interaction, start);
     EXPECT_EQ(once.wand(start + 3500ms).buttons, 1u << 4) << "the last step holds";
 }
+
+TEST(PoseTracker, PredictMsExtrapolatesTheTrackedHeadAndWandAndOnlyWhileFresh) {
+    config::TrackingConfig t = tracked(config::TrackingSource::json);
+    t.tracker_to_room = math::identity();
+    t.predict_ms = 20;
+    PoseTracker tracker(t, config::InteractionConfig{}, start);
+    // Head and wand walking along x at 1 m/s, a datagram every 10 ms.
+    for (int i = 0; i <= 4; ++i) {
+        const double x = 0.01 * i;
+        const std::string d = "{\"head\": [1,0,0,0, 0,1,0,0, 0,0,1,0, " + std::to_string(x) + ",1.7,0,1], \"wand\": {\"pose\": [1,0,0,0, 0,1,0,0, 0,0,1,0, " +
+                              std::to_string(x) + ",1.0,0,1], \"buttons\": 0, \"axes\": [0, 0]}}";
+        ASSERT_TRUE(tracker.on_datagram(d, "127.0.0.1", start + i * 10ms));
+        EXPECT_EQ(tracker.last_datagram_moved(), true);
+    }
+    const auto now = start + 45ms;
+    EXPECT_NEAR(math::at(tracker.head(now).head_to_room, 0, 3), 0.04 + 0.005 + 0.020, 1e-9) << "to the tick's time plus predict_ms";
+    EXPECT_NEAR(math::at(tracker.wand(now).pointer_to_room, 0, 3), 0.065, 1e-9);
+    const std::string same = R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.04,1.7,0,1], "wand": {"pose": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.04,1.0,0,1], "buttons": 0, "axes": [0, 0]}})";
+    ASSERT_TRUE(tracker.on_datagram(same, "127.0.0.1", start + 46ms));
+    EXPECT_FALSE(tracker.last_datagram_moved()) << "the same pose again";
+    EXPECT_NEAR(math::at(tracker.head(start + 2s).head_to_room, 0, 3), 0.04, 1e-12) << "a stale pose is not flown on";
+    t.predict_ms = 0;
+    PoseTracker plain(t, config::InteractionConfig{}, start);
+    ASSERT_TRUE(plain.on_datagram(same, "127.0.0.1", start));
+    EXPECT_NEAR(math::at(plain.head(start + 5ms).head_to_room, 0, 3), 0.04, 1e-12);
+}
