@@ -175,8 +175,8 @@ void NodeAgent::on_tick(const cluster::PoseTick& tick) {
     // and then once more if the images shown were drawn without it, so it never describes older ones.
     const bool report_due = std::chrono::duration<double>(now - last_report_).count() >= 1.0;
     const bool redraw = drawn_for_ != wanted || (report_due && !holes_measured_);
-    // Motion the user made (the head, or the scene flown): its swap ends a motion_to_photon_ms sample.
-    const bool moved = !drawn_for_ || drawn_for_->head != wanted.head || drawn_for_->model != wanted.model;
+    // Motion the user made (the head, the scene flown, the wand's ray): its swap ends a motion_to_photon_ms sample.
+    const bool moved = !drawn_for_ || drawn_for_->head != wanted.head || drawn_for_->model != wanted.model || drawn_for_->wand != wanted.wand;
     if (redraw) {
         draw(tick, link_down_long, report_due);
         holes_measured_ = report_due;

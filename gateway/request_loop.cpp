@@ -89,10 +89,13 @@ RequestLoop::Tick RequestLoop::tick(Clock::time_point now, bool link_up, const F
                              (wand_.tracked ? tick_flag::wand_tracked : 0)),
                 model(),
                 wand_.pointer_to_room};
-    if (out.pose.head != last_head_ || out.pose.model != last_model_) out.moved_by = std::move(arrivals_);
+    // Motion a screen shows: the head, N, or the wand's ray (drawn while it is tracked).
+    const std::optional<math::Mat4> drawn_wand = wand_.tracked ? std::optional<math::Mat4>(wand_.pointer_to_room) : std::nullopt;
+    if (out.pose.head != last_head_ || out.pose.model != last_model_ || drawn_wand != last_wand_) out.moved_by = std::move(arrivals_);
     arrivals_.clear();
     last_head_ = out.pose.head;
     last_model_ = out.pose.model;
+    last_wand_ = drawn_wand;
     const views::HeadPose seen_by_scene = relative_to_scene(head_, n);
     if (link_up) {
         auto wand_says = wand_outputs_.tick(wand_, model());

@@ -72,8 +72,8 @@ public:
         // changed after a refresh), or the refresh chain is to go out before this tick's request.
         bool codecs_back = false;
         std::optional<protocol::CodecSettings> codecs_first;
-        // When the tick's head or N differs from the tick before: the arrivals of the datagrams since then that
-        // gave a new pose or wand (where motion_to_photon_ms begins).
+        // When the tick's head, N or tracked wand differs from the tick before: the arrivals of the datagrams
+        // since then that moved the head or the wand (where motion_to_photon_ms begins).
         std::vector<Clock::time_point> moved_by;
     };
     Tick tick(Clock::time_point now, bool link_up, const FrameSink::Intake& intake);
@@ -128,6 +128,7 @@ private:
     std::vector<Clock::time_point> arrivals_;  // of the datagrams used since the last tick (at most max_arrivals)
     static constexpr std::size_t max_arrivals = 64;
     math::Mat4 last_head_ = math::identity(), last_model_ = math::identity();
+    std::optional<math::Mat4> last_wand_;
 };
 
 }  // namespace hrr::gateway

@@ -31,8 +31,8 @@
 //                f64 reprojection_ms, f64 hole_fraction
 //   screen_image: u32 rank, u16 name length, name, u32 png size, PNG bytes (a screen's last
 //                presented image, for the status endpoint's /snapshot/<screen>.png)
-//   swapped:     u32 rank, u64 tick (a node swapped images drawn for a tick whose head or model moved:
-//                the end of /status motion_to_photon_ms)
+//   swapped:     u32 rank, u64 tick (a node swapped images drawn for a tick whose head, model or drawn wand
+//                moved: the end of /status motion_to_photon_ms)
 
 #include <cstdint>
 #include <optional>
@@ -126,8 +126,8 @@ struct ScreenImage {
 };
 constexpr std::size_t max_screen_name = 128;
 
-// Sent only for a swap that showed motion (the tick's head or model differs from what the screens showed
-// before), so a still scene costs the gateway no message a swap.
+// Sent only for a swap that showed motion (the tick's head, model or drawn wand differs from what the screens
+// showed before), so a still scene costs the gateway no message a swap.
 struct Swapped {
     std::uint32_t rank = 0;
     std::uint64_t tick = 0;

@@ -54,8 +54,8 @@ void plan_screens(const config::ClusterConfig& c, const Eyes& eyes, const protoc
             PlannedView v{base, int(i), std::nullopt};
             v.spec.view_id = view_id;
             v.spec.eye = eye;
-            v.spec.width = std::uint16_t(std::min(16384, w + 2 * band[0]));
-            v.spec.height = std::uint16_t(std::min(16384, h + 2 * band[1]));
+            v.spec.width = std::uint16_t(w + 2 * band[0]);
+            v.spec.height = std::uint16_t(h + 2 * band[1]);
             v.spec.view = m->view;
             v.spec.projection = configured_projection(c.views, m->projection);
             plan.views.push_back(v);
@@ -104,7 +104,9 @@ std::vector<protocol::Eye> eyes_of_screen(config::Eye eye) {
 std::array<int, 2> guard_band_pixels(const config::ClusterConfig& c, int width, int height) {
     const double g = c.views.guard_band;
     if (c.views.layout != Layout::screens || c.display.reprojection == config::Reprojection::asis || !(g > 0)) return {0, 0};
-    return {int(std::lround(g * width)), int(std::lround(g * height))};
+    // Capped where the view would pass 16384 pixels: the frustum widens by exactly the pixels the view gets.
+    const auto band = [&](int size) { return std::clamp(int(std::lround(g * size)), 0, std::max(0, (16384 - size) / 2)); };
+    return {band(width), band(height)};
 }
 
 GuardBandCost guard_band_cost(const config::ClusterConfig& c) {
@@ -116,7 +118,7 @@ GuardBandCost guard_band_cost(const config::ClusterConfig& c) {
         const auto band = guard_band_pixels(c, w, h);
         const std::uint64_t own = std::uint64_t(w) * std::uint64_t(h);
         cost.screen_pixels += eyes * own;
-        cost.extra_pixels += eyes * (std::uint64_t(std::min(16384, w + 2 * band[0])) * std::uint64_t(std::min(16384, h + 2 * band[1])) - own);
+        cost.extra_pixels += eyes * (std::uint64_t(w + 2 * band[0]) * std::uint64_t(h + 2 * band[1]) - own);
     }
     return cost;
 }

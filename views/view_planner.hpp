@@ -36,7 +36,8 @@ ViewPlan plan_views(const config::ClusterConfig& config, const HeadPose& pose, c
 // The eyes a screen is rendered for, in view-id order (left before right).
 std::vector<protocol::Eye> eyes_of_screen(config::Eye eye);
 // views.guard_band (CONFIG.md §3) in whole pixels a side, left/right and top/bottom, for a `screens` view of
-// width × height (after views.scale): round(g · width), round(g · height); none for cube layouts, and none
+// width × height (after views.scale): round(g · width), round(g · height), each capped so that the view stays
+// within 16384 pixels; none for cube layouts, and none
 // with display.reprojection `asis`, which shows the remote's image as it is and never for a moved head.
 std::array<int, 2> guard_band_pixels(const config::ClusterConfig& config, int width, int height);
 // What views.guard_band costs a request of every `screens` view: the screens' own pixels (after

@@ -112,7 +112,9 @@ bool PoseTracker::on_datagram(std::string_view datagram, std::string_view source
         if (why) *why = reason;
         return false;
     }
-    last_moved_ = wand && wand != last_wand_;
+    // A deflected joystick flies N on with every datagram, the same as the last or not.
+    const auto flying = [](const views::WandState& w) { return views::without_dead_zone(w.axes[0]) != 0 || views::without_dead_zone(w.axes[1]) != 0; };
+    last_moved_ = wand && (wand != last_wand_ || flying(*wand));
     if (wand) {
         last_wand_ = wand;
         last_wand_at_ = now;
@@ -120,6 +122,7 @@ bool PoseTracker::on_datagram(std::string_view datagram, std::string_view source
         else wand_samples_.clear();
     }
     if (untracked) {
+        head_samples_.clear();  // an occluded head is not flown on by its last velocity
         if (why) *why = "head body " + std::to_string(config_.head_body) + " not tracked in this frame";
         return wand.has_value();  // not a bad datagram: the head pose just goes stale
     }
@@ -144,7 +147,11 @@ Mat4 predicted_or(const std::optional<Mat4>& predicted, const Mat4& pose) {
 }  // namespace
 
 views::WandState PoseTracker::wand(Clock::time_point now) const {
-    if (!interaction_.script.empty()) return scripted_wand(interaction_, std::chrono::duration<double>(ahead_of(now, config_) - start_).count());
+    if (!interaction_.script.empty()) {  // the pose ahead by predict_ms, its buttons and joystick as they are now
+        views::WandState w = scripted_wand(interaction_, std::chrono::duration<double>(now - start_).count());
+        w.pointer_to_room = scripted_wand(interaction_, std::chrono::duration<double>(ahead_of(now, config_) - start_).count()).pointer_to_room;
+        return w;
+    }
     if (!last_wand_ || now - last_wand_at_ > std::chrono::milliseconds(config_.timeout_ms)) return {};
     views::WandState w = *last_wand_;
     if (config_.predict_ms > 0 && w.tracked) w.pointer_to_room = predicted_or(wand_samples_.at(ahead_of(now, config_)), w.pointer_to_room);

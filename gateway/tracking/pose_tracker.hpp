@@ -48,7 +48,8 @@ public:
     views::WandState wand(Clock::time_point now) const;
     bool stale(Clock::time_point now) const;
     const TrackingCounters& counters() const { return counters_; }
-    // Whether the last datagram used changed the head pose or the wand (its pose, buttons or joystick).
+    // Whether the last datagram used moved something: it changed the head pose or the wand (its pose, buttons
+    // or joystick), or its joystick is deflected (it flies N on, CONFIG.md §4a).
     bool last_datagram_moved() const { return last_moved_; }
 
 private:

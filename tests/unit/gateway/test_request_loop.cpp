@@ -255,4 +255,16 @@ TEST(GatewayMotion, ATickThatMovedTheHeadOrTheSceneCarriesTheArrivalsOfTheDatagr
     ASSERT_EQ(flown.moved_by.size(), 1u) << "N moved";
     EXPECT_EQ(flown.moved_by.front(), pushed);
     EXPECT_NE(flown.pose.model, c.scene.to_room);
+    // The joystick let go, then only the wand moved: its ray is drawn anew, that is motion too.
+    ASSERT_TRUE(loop.on_tracking_datagram(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.1,1.2,0.3,1],
+        "wand": {"pose": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.2,1.0,0,1], "buttons": 0, "axes": [0, 0]}})", "127.0.0.1", clock.now(), nullptr));
+    clock.advance(16ms);
+    loop.tick(clock.now(), true, open);
+    const auto pointed = clock.now();
+    ASSERT_TRUE(loop.on_tracking_datagram(R"({"head": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.1,1.2,0.3,1],
+        "wand": {"pose": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0.25,1.0,0,1], "buttons": 0, "axes": [0, 0]}})", "127.0.0.1", clock.now(), nullptr));
+    clock.advance(16ms);
+    const auto waved = loop.tick(clock.now(), true, open);
+    ASSERT_EQ(waved.moved_by.size(), 1u) << "the wand's ray moved";
+    EXPECT_EQ(waved.moved_by.front(), pointed);
 }

@@ -292,6 +292,16 @@ TEST(PoseTracker, PredictMsExtrapolatesTheTrackedHeadAndWandAndOnlyWhileFresh) {
     ASSERT_TRUE(tracker.on_datagram(same, "127.0.0.1", start + 46ms));
     EXPECT_FALSE(tracker.last_datagram_moved()) << "the same pose again";
     EXPECT_NEAR(math::at(tracker.head(start + 2s).head_to_room, 0, 3), 0.04, 1e-12) << "a stale pose is not flown on";
+    // The head occluded (DTrack: its body missing) is held, not flown on, until it comes back.
+    config::TrackingConfig d = tracked(config::TrackingSource::dtrack);
+    d.tracker_to_room = math::identity();
+    d.predict_ms = 20;
+    PoseTracker occluded(d, config::InteractionConfig{}, start);
+    for (int i = 0; i <= 4; ++i)
+        ASSERT_TRUE(occluded.on_datagram("6d 1 [0 1.0][" + std::to_string(10 * i) + " 1700 0 0 0 0][1 0 0 0 1 0 0 0 1]", "127.0.0.1", start + i * 10ms));
+    EXPECT_GT(math::at(occluded.head(start + 45ms).head_to_room, 0, 3), 0.04 + 0.01) << "walking: predicted ahead";
+    occluded.on_datagram("6d 1 [0 -1.0][0 0 0 0 0 0][0 0 0 0 0 0 0 0 0]", "127.0.0.1", start + 50ms);  // quality −1
+    EXPECT_NEAR(math::at(occluded.head(start + 60ms).head_to_room, 0, 3), 0.04, 1e-12) << "occluded: the last pose, not a guess";
     t.predict_ms = 0;
     PoseTracker plain(t, config::InteractionConfig{}, start);
     ASSERT_TRUE(plain.on_datagram(same, "127.0.0.1", start));

@@ -30,6 +30,23 @@ TEST(PosePrediction, ASteadyWalkAndTurnArePredictedExactly) {
     for (std::size_t i = 0; i < 16; ++i) EXPECT_NEAR((*ahead)[i], expected[i], 1e-9) << i;
 }
 
+TEST(PosePrediction, ATurnAboutTheHeadsOwnAxisIsPredictedOnTheRightSide) {
+    // Tilted 90° about x, then turning about its own y at 60°/s: R0 · Ry(ωt), not Ry(ωt) · R0.
+    const math::Mat4 tilted = math::rotation_about({0, 0, 0}, {1, 0, 0}, 90);
+    const auto pose_at = [&](double s) { return math::multiply(tilted, math::rotation_about({0, 0, 0}, {0, 1, 0}, 60 * s)); };
+    PosePredictor p;
+    for (int i = 0; i <= 4; ++i) p.add(t0 + i * 10ms, pose_at(0.01 * i));
+    const auto ahead = p.at(t0 + 40ms + 40ms);
+    ASSERT_TRUE(ahead);
+    const math::Mat4 expected = pose_at(0.08);
+    for (std::size_t i = 0; i < 16; ++i) EXPECT_NEAR((*ahead)[i], expected[i], 1e-9) << i;
+    // Nearly half a turn between samples: no fit, the caller keeps the pose as it was.
+    PosePredictor spin;
+    spin.add(t0, math::identity());
+    spin.add(t0 + 10ms, math::rotation_about({0, 0, 0}, {0, 1, 0}, 175));
+    EXPECT_FALSE(spin.at(t0 + 20ms));
+}
+
 TEST(PosePrediction, OldSamplesAndFarHorizonsAreBounded) {
     PosePredictor p;
     const auto at_x = [](double x) { return math::translation(x, 1.7, 0); };

@@ -68,7 +68,14 @@ TEST(ViewPlanner, TheGuardBandGrowsAScreensViewByWholePixelsOfItsOwnSizeInItsPla
     EXPECT_NEAR(bl[0], -800.0 / 960.0, 1e-9);
     EXPECT_NEAR(bl[1], -800.0 / 960.0, 1e-9);
     const auto cost = guard_band_cost(c);
-    EXPECT_GT(cost.extra_pixels, 0u);
+    EXPECT_EQ(cost.screen_pixels, 5u * 800 * 800) << "four screens, one of them stereo";
+    EXPECT_EQ(cost.extra_pixels, 5u * (960 * 960 - 800 * 800));
+    // Near the 16384-pixel limit the band is what fits, and the frustum widens by exactly that.
+    const auto wide = cave("screens", R"({"views": {"guard_band": 0.05, "scale": 1}, "screens": [{"name": "front", "node": 1, "size": [16000, 800],
+        "bottom_left": [-1.5, 0, -1.5], "bottom_right": [1.5, 0, -1.5], "top_left": [-1.5, 3, -1.5]}], "nodes": [{"rank": 1}]})");
+    const auto wide_view = plan_views(wide, static_head(wide.tracking)).views.at(0).spec;
+    EXPECT_EQ(wide_view.width, 16384) << "16000 and 192 a side, not 800";
+    EXPECT_NEAR(ndc_of(wide_view, {1.5, 3, -1.5})[0], 16000.0 / 16384.0, 1e-9);
     // Rounded to whole pixels a side: 0.05 of 801 is 40.05 → 40.
     const auto odd = cave("screens", R"({"views": {"guard_band": 0.05, "scale": 0.500625}})");
     EXPECT_EQ(plan_views(odd, static_head(odd.tracking)).views[0].spec.width, 801 + 2 * 40);
