@@ -21,7 +21,6 @@ usage: run_navigation.py BIN_DIR [--seconds S] [--repetitions N] [--methods a,b]
 import argparse
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -33,7 +32,7 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 sys.path.insert(0, os.path.join(ROOT, "bench"))
 from cluster_job import ClusterJob, motorbike_wall_config, write_config  # noqa: E402
-from render_server import start_render_server, stop_process  # noqa: E402
+from render_server import start_link_relay, start_render_server, stop_process  # noqa: E402
 from results_md import run_identity  # noqa: E402
 from wand import Wand, free_udp_port  # noqa: E402
 
@@ -91,15 +90,11 @@ def latency(bin_dir, stalled, seconds):
 def flight(bin_dir, method):
     work = tempfile.mkdtemp(prefix="hrr-flight-")
     server, server_port = start_render_server(os.path.join(bin_dir, "hrr-render-server"), threads=None)
-    relay = subprocess.Popen([os.path.join(bin_dir, "hrr-link-relay"), "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}",
-                              "--delay-ms", str(LINK_B["delay_ms"]), "--rate-mbit", str(LINK_B["rate_mbit"]), "--buffer-kib", "2048"],
-                             stderr=subprocess.PIPE, text=True)
-    job = None
+    relay = job = None
     try:
-        match = re.search(r"relay listening on [^ ]*:(\d+)", relay.stderr.readline())
-        if not match:
-            raise SystemExit("the relay did not start")
-        config = motorbike_wall_config(int(match.group(1)), 2, 480, views={"layout": "screens", "refresh": False},
+        relay, relay_port = start_link_relay(os.path.join(bin_dir, "hrr-link-relay"), server_port, "--delay-ms", str(LINK_B["delay_ms"]),
+                                             "--rate-mbit", str(LINK_B["rate_mbit"]), "--buffer-kib", "2048")
+        config = motorbike_wall_config(relay_port, 2, 480, views={"layout": "screens", "refresh": False},
                                        tracking={"source": "static", "head": HEAD},
                                        interaction={"navigation": "fly", "speed_mps": 0.5, "turn_dps": 30,
                                                     "script": {"repeat": False, "steps": FLIGHT}},
@@ -124,7 +119,8 @@ def flight(bin_dir, method):
         if job:
             job.stop()
         for p in (relay, server):
-            stop_process(p)
+            if p:
+                stop_process(p)
 
 
 def cut(bin_dir, repetitions):

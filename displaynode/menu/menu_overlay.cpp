@@ -87,9 +87,7 @@ std::size_t draw_menu(ImageView<Rgba8> image, const protocol::ViewSpec& eye, con
             Rgba8 texel = bilinear(panel, (x + half_w) * u_scale, (half_h - y) * v_scale);
             if (menu.cursor && std::hypot(x - (*menu.cursor)[0], y - (*menu.cursor)[1]) < cursor_m) texel = cursor_color;
             Rgba8& p = image.at(px, py);
-            const int a = texel.a;
-            p = {std::uint8_t((texel.r * a + p.r * (255 - a)) / 255), std::uint8_t((texel.g * a + p.g * (255 - a)) / 255),
-                 std::uint8_t((texel.b * a + p.b * (255 - a)) / 255), 255};
+            p = blended(texel, texel.a, p);
             ++drawn;
         }
     }

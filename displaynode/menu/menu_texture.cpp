@@ -72,10 +72,8 @@ void MenuTexture::text(std::string_view s, int x, int baseline, Rgba8 color, int
             for (int gx = 0; gx < g->coverage.width(); ++gx) {
                 const int px = x + g->left + gx, py = baseline - g->top + gy;
                 if (px < 0 || py < 0 || px >= image_.width() || py >= image_.height()) continue;
-                const int a = g->coverage.at(gx, gy);
                 Rgba8& p = image_.at(px, py);
-                p = {std::uint8_t((color.r * a + p.r * (255 - a)) / 255), std::uint8_t((color.g * a + p.g * (255 - a)) / 255),
-                     std::uint8_t((color.b * a + p.b * (255 - a)) / 255), std::max(p.a, std::uint8_t(a))};
+                p = blended(color, g->coverage.at(gx, gy), p);
             }
         x += g->advance;
     }

@@ -6,6 +6,7 @@
 // only when what it shows changes. Without the font, the rows are drawn without their text and that is
 // said once in the log: a missing font never stops a node.
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <optional>
@@ -15,6 +16,12 @@
 #include "protocol/cluster_messages.hpp"
 
 namespace hrr::displaynode {
+
+// `over` laid on `under` by coverage `a` (0…255); the result as opaque as the more opaque of the two.
+inline Rgba8 blended(Rgba8 over, int a, Rgba8 under) {
+    const auto mix = [a](int o, int u) { return std::uint8_t((o * a + u * (255 - a)) / 255); };
+    return {mix(over.r, under.r), mix(over.g, under.g), mix(over.b, under.b), std::max(under.a, std::uint8_t(a))};
+}
 
 class MenuTexture {
 public:

@@ -17,6 +17,7 @@ import shutil
 import sys
 import tempfile
 import time
+import urllib.error
 import urllib.request
 
 from PIL import Image
@@ -37,9 +38,35 @@ MENU, TRIGGER = 1 << 3, 1
 
 
 def light_pixels(job, screen):
-    with urllib.request.urlopen(f"{job.base}/snapshot/{screen}.png", timeout=10) as r:
-        image = Image.open(io.BytesIO(r.read())).convert("RGB")
+    """The snapshot's light pixels (the menu's text is light); None before the node sent one (404)."""
+    try:
+        with urllib.request.urlopen(f"{job.base}/snapshot/{screen}.png", timeout=10) as r:
+            image = Image.open(io.BytesIO(r.read())).convert("RGB")
+    except urllib.error.HTTPError as e:
+        if e.code == 404:
+            return None
+        raise
     return sum(1 for p in image.getdata() if min(p) > 200)
+
+
+def snapshots_until(job, predicate, timeout, what):
+    """{screen: light pixels} of both screens' snapshots once predicate() holds of them (the nodes send one
+    every 2 s), within `timeout`."""
+    deadline = time.monotonic() + timeout
+    while True:
+        shown = {screen: light_pixels(job, screen) for screen in ("left", "right")}
+        if None not in shown.values() and predicate(shown):
+            return shown
+        if time.monotonic() > deadline:
+            raise SystemExit(f"not within {timeout} s: {what} (light pixels {shown})")
+        time.sleep(0.2)
+
+
+def press(job, wand, buttons):
+    """The buttons held until a tick of the gateway has seen them, then let go."""
+    wand.set(buttons=buttons)
+    job.wait_until(lambda s: s["navigation"]["wand"]["buttons"] == buttons, 10, f"buttons {buttons} seen")
+    wand.set(buttons=0)
 
 
 def entry_centre(menu, label_start):
@@ -58,9 +85,7 @@ def activate(job, wand, label_start):
     target, index = entry_centre(s["menu"], label_start)
     wand.set(pose=pointing(WAND_AT, target), buttons=0)
     job.wait_until(lambda s: s["menu"].get("highlighted") == index, 10, f"'{label_start}' highlighted")
-    wand.set(buttons=TRIGGER)
-    time.sleep(0.2)
-    wand.set(buttons=0)
+    press(job, wand, TRIGGER)
 
 
 work = tempfile.mkdtemp(prefix="hrr-menu-")
@@ -78,20 +103,15 @@ try:
     job.wait_until(lambda s: s["frames"]["complete"] >= 1 and all(n["presented_frame"] >= 1 for n in s["nodes"])
                    and s["navigation"]["wand"]["tracked"], 60, "a frame on every node and the wand tracked")
     check(not job.status()["menu"]["open"], "the menu shows at start")
-    time.sleep(2.5)  # a snapshot of the screens without the menu
-    before = {screen: light_pixels(job, screen) for screen in ("left", "right")}
-    wand.set(buttons=MENU)
-    time.sleep(0.2)
-    wand.set(buttons=0)
+    before = snapshots_until(job, lambda shown: True, 20, "a snapshot of each screen without the menu")
+    press(job, wand, MENU)
     s = job.wait_until(lambda s: s["menu"]["open"], 10, "the menu open after the menu button")
     centre = s["menu"]["panel_to_room"][12:15]
     print(f"menu open: '{s['menu']['title']}', {len(s['menu']['entries'])} entries, its centre at {[round(v, 3) for v in centre]}", flush=True)
     check(abs(centre[0] - HEAD[0]) < 1e-6 and abs(centre[1] - (HEAD[1] - 0.12)) < 1e-6 and abs(centre[2] - (HEAD[2] - 0.55)) < 1e-6,
           f"the panel is not 0.55 m before the eyes and 0.12 m below: {centre}")
-    time.sleep(2.5)  # the nodes' next snapshots show it
-    after = {screen: light_pixels(job, screen) for screen in ("left", "right")}
+    after = snapshots_until(job, lambda shown: sum(shown.values()) > sum(before.values()) + 500, 20, "the menu's text on the screens")
     print(f"light pixels on the screens before the menu {before}, with it {after}", flush=True)
-    check(sum(after.values()) > sum(before.values()) + 500, f"the menu's text is not on the screens: {before} → {after}")
     requested = job.status()["frames"]["requested"]
     activate(job, wand, "Layout:")
     s = job.wait_until(lambda s: s["layout"] == "cubemap6" and s["frames"]["requested"] > requested, 10, "the layout switched by the menu")

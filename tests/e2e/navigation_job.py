@@ -84,14 +84,13 @@ try:
     wand = Wand(tracking_port, HEAD, WAND_AT)
     job.wait_until(lambda s: s["frames"]["complete"] >= 1 and all(n["presented_frame"] >= 1 for n in s["nodes"])
                    and s["navigation"]["wand"]["tracked"], 60, "a frame on every node and the wand tracked")
-    time.sleep(0.5)
     before = job.status()
     os.kill(server.pid, signal.SIGSTOP)  # the remote stalls: the link stays up, no frame comes
     pushed_from = wand.push(1.0)
-    time.sleep(1.0)
+    time.sleep(1.0)  # the second of joystick this test is about, not a wait
     released_at = wand.push(0.0)
-    time.sleep(0.6)
-    after = job.status()
+    # A tick of the gateway has seen the joystick let go: N flies no further.
+    after = job.wait_until(lambda s: s["navigation"]["wand"]["axes"] == [0, 0], 10, "the joystick let go")
     check(after["link"]["state"] == "up", f"the link went {after['link']['state']} while the remote was stalled")
     check(after["frames"]["complete"] == before["frames"]["complete"], "a frame came from the stalled remote")
     n0, n1 = before["navigation"]["to_room"], after["navigation"]["to_room"]
@@ -108,7 +107,9 @@ try:
     check(mtp["samples"] >= 30 and mtp["p50"] is not None and mtp["p99"] is not None, f"motion_to_photon_ms: {mtp}")
     if mtp["p50"] is not None and mtp["p99"] is not None:
         check(0 <= mtp["p50"] <= mtp["p99"] < 1000, f"motion_to_photon_ms: {mtp}")
-    time.sleep(0.3)
+    # The nodes drew the last tick: a second of swaps more on each (reported once a second).
+    swapped = {n["rank"]: n["swaps"] for n in after["nodes"]}
+    job.wait_until(lambda s: all(n["swaps"] >= swapped[n["rank"]] + RATE_HZ for n in s["nodes"]), 10, "a second of swaps after the flight")
     wand.stop()
     code = job.stop(timeout=30)  # the snapshots: what every screen showed last, drawn for the flown N
     check(code == 0, f"hrr-launch exited {code}")
