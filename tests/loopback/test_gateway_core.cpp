@@ -913,7 +913,8 @@ TEST(GatewayNavigationReset, APostNamingSceneToRoomStartsNavigationOver) {
     auto j = test::cave_json();
     j["remote"] = {{"role", "connect"}, {"address", "127.0.0.1:" + std::to_string(remote.port())}, {"reconnect_ms", {50, 200}}};
     j["views"] = {{"scale", 0.05}, {"refresh", false}};
-    j["interaction"] = nlohmann::json::parse(R"({"script": {"repeat": false, "steps": [{"for_s": 0.3, "axes": [0, 1]}, {"for_s": 100}]}})");
+    // A flight long enough that a slow start (a sanitizer's) still ticks in it: each tick flies at most 0.1 s.
+    j["interaction"] = nlohmann::json::parse(R"({"script": {"repeat": false, "steps": [{"for_s": 2, "axes": [0, 1]}, {"for_s": 100}]}})");
     Gateway gateway(test::valid_config(j));
     ASSERT_TRUE(gateway.sink.wait_frames(1));
     // Until the script's flight is over: two ticks in a row with the scene where the flight left it.
@@ -922,7 +923,7 @@ TEST(GatewayNavigationReset, APostNamingSceneToRoomStartsNavigationOver) {
         const bool still = before && before->tick != t.tick && before->model[14] == t.model[14] && t.model[14] > 0.05;
         if (!before || before->tick != t.tick) before = t;
         return still;
-    })) << "flown for 0.3 s at 1 m/s, the scene came nearer and stayed";
+    })) << "flown for 2 s at 1 m/s, the scene came nearer and stayed";
     auto posted = running_settings_of(gateway.config);  // the same scene.to_room, named
     posted.named = {"/scene", "/scene/to_room"};
     std::promise<std::string> changed;
