@@ -5,6 +5,7 @@ add_library(hrr_gateway_logic
   node_queue.cpp
   tile_continuity.cpp
   request_policy.cpp
+  in_flight_target.cpp
   codec_policy.cpp
   codec_settings.cpp
   gateway_stats.cpp

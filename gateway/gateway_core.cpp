@@ -14,6 +14,10 @@ using namespace protocol;
 
 namespace {
 constexpr const char* clip_plane_name = "clip_plane";  // PROTOCOL.md: the parameter every reference server offers
+// codecs.auto's model of the pace: with "auto" the requests in flight cover the round trip (InFlightTarget), up to its bound.
+int in_flight_for_codecs(const config::ClusterConfig& c) {
+    return c.remote.requests_in_flight == config::RemoteConfig::requests_in_flight_auto ? InFlightTarget::most : c.remote.requests_in_flight;
+}
 }  // namespace
 
 GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfig& config, FrameSink& sink, protocol::TimerService& timers,
@@ -33,7 +37,7 @@ GatewayCore::GatewayCore(boost::asio::io_context& io, const config::ClusterConfi
       frames_(planned_, sink, config.gateway.tiles),
       tick_timer_(timers.make_timer(io.get_executor())) {
     frames_.set_observer(&auto_codecs_);
-    auto_codecs_.restart(settings_.codecs, settings_.views, config_.remote.requests_in_flight);
+    auto_codecs_.restart(settings_.codecs, settings_.views, in_flight_for_codecs(config_));
     plan();
     requests_.replan(planned_);
     stats_.layout = settings_.views.layout;
@@ -103,7 +107,7 @@ std::string GatewayCore::apply_settings(const RunningSettings& next) {
                               (wanted.automatic && next.views.layout != was.views.layout);
     const config::ClusterConfig before = planned_;
     settings_ = next;
-    if (auto_changed) auto_codecs_.restart(settings_.codecs, settings_.views, config_.remote.requests_in_flight);
+    if (auto_changed) auto_codecs_.restart(settings_.codecs, settings_.views, in_flight_for_codecs(config_));
     plan();
     const bool codecs_changed = codec_settings(planned_.codecs) != codec_settings(before.codecs) || auto_changed;
     if (codecs_changed) changed.push_back("codecs");
@@ -302,6 +306,8 @@ void GatewayCore::publish_stats() {
     stats_.spoiled = requests.spoiled;
     stats_.timed_out = requests.timed_out;
     stats_.held_back = requests.held_back;
+    stats_.in_flight = requests.in_flight;
+    stats_.in_flight_limit = requests.in_flight_limit;
     stats_.tracking = requests.tracking;
     stats_.parameters = parameters_.list();
     stats_.navigation = {planned_.interaction.navigation, requests_.navigation().grabbing(),
@@ -358,6 +364,8 @@ void GatewayCore::on_frame_end(const FrameEnd& end) {
         requests_.refresh().refresh_frame(done->request_id, done->number, c.color_bytes.coded + c.depth_bytes.coded - frame_on_link_.coded,
                                           c.color_bytes.raw + c.depth_bytes.raw - frame_on_link_.raw);
     }
+    requests_.frame_measured((double(end.render_ms) + end.composite_ms + end.encode_ms) / 1000, link_seconds,
+                             link_->counters().rtt_ms ? std::optional<double>(*link_->counters().rtt_ms / 1000) : std::nullopt);
     if (const auto latency = requests_.frame_complete(done->request_id, now_())) {
         std::lock_guard lock(stats_mutex_);
         latencies_.push_back(std::chrono::duration<double, std::milli>(*latency).count());

@@ -67,6 +67,8 @@ struct GatewayStats {
     FrameCounters frames;
     std::uint64_t requested = 0, spoiled = 0, timed_out = 0;
     std::uint64_t held_back = 0;  // ticks at which a request was due and held: a display node's queue was full
+    std::size_t in_flight = 0;    // requests unsettled now
+    int in_flight_limit = 0;      // remote.requests_in_flight, or what "auto" makes of it now
     std::uint64_t tiles_left_out = 0;  // flagged, or routed to no node
     std::uint64_t ticks = 0;
     LatencyFigures latency_ms;

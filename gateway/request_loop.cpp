@@ -7,10 +7,14 @@ namespace hrr::gateway {
 
 namespace tick_flag = protocol::cluster::tick_flag;
 
+namespace {
+bool auto_in_flight(const config::ClusterConfig& c) { return c.remote.requests_in_flight == config::RemoteConfig::requests_in_flight_auto; }
+}  // namespace
+
 RequestLoop::RequestLoop(const config::ClusterConfig& planned, Clock::time_point start)
     : planned_(planned),
       tracker_(planned.tracking, planned.interaction, start),
-      policy_({planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
+      policy_({auto_in_flight(planned) ? InFlightTarget::at_start : planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
                planned.tracking.min_turn_deg}),
       navigation_(planned.interaction),
       wand_outputs_(planned.interaction, planned.tracking.min_move_m, planned.tracking.min_turn_deg),
@@ -29,6 +33,7 @@ void RequestLoop::replan(const config::ClusterConfig& planned) {
     // CONFIG.md §4a: a new scene.to_room starts navigation over.
     if (planned.scene.to_room != planned_.scene.to_room) navigation_.reset();
     refresh_.configure(planned.views.refresh);
+    if (!auto_in_flight(planned)) policy_.limit_in_flight(planned.remote.requests_in_flight);
     planned_ = planned;
     ++changes_;
 }
@@ -38,6 +43,14 @@ bool RequestLoop::on_tracking_datagram(std::string_view datagram, std::string_vi
     // Where motion_to_photon_ms begins: a datagram that moved the head or the wand (a repeat moves nothing).
     if (used && tracker_.last_datagram_moved() && arrivals_.size() < max_arrivals) arrivals_.push_back(now);
     return used;
+}
+
+void RequestLoop::link_up() {
+    policy_.link_reset();
+    wand_outputs_.link_up();
+    if (!auto_in_flight(planned_)) return;
+    in_flight_target_.reset();
+    policy_.limit_in_flight(InFlightTarget::at_start);
 }
 
 void RequestLoop::reset_navigation() { navigation_.reset(); }
@@ -148,7 +161,7 @@ void RequestLoop::issue(protocol::ViewRequest& request, const views::HeadPose& s
     request.client_time_ns = client_time_ns;
     request.timestep = timestep_;
     request_shapes_.push_back({request.request_id, planned_.views.layout, scale});
-    if (request_shapes_.size() > 32) request_shapes_.pop_front();  // more than requests_in_flight (≤ 8) can answer
+    if (request_shapes_.size() > 2 * InFlightTarget::most) request_shapes_.pop_front();  // more than can be in flight
 }
 
 void RequestLoop::step_timestep(Clock::time_point now) {
@@ -164,6 +177,12 @@ void RequestLoop::step_timestep(Clock::time_point now) {
     }
 }
 
+void RequestLoop::frame_measured(double server_s, double transfer_s, std::optional<double> rtt_s) {
+    if (!auto_in_flight(planned_)) return;
+    in_flight_target_.frame(server_s, transfer_s);
+    policy_.limit_in_flight(in_flight_target_.target(rtt_s));
+}
+
 RequestShape RequestLoop::shape_of(std::uint64_t request_id) const {
     for (const RequestShape& r : request_shapes_)
         if (r.id == request_id) return r;
@@ -171,7 +190,8 @@ RequestShape RequestLoop::shape_of(std::uint64_t request_id) const {
 }
 
 RequestLoop::Counters RequestLoop::counters() const {
-    return {tick_id_, policy_.requested(), policy_.spoiled(), policy_.timed_out(), ticks_held_, tracker_.counters()};
+    return {tick_id_, policy_.requested(), policy_.spoiled(), policy_.timed_out(), ticks_held_, policy_.in_flight(), policy_.in_flight_limit(),
+            tracker_.counters()};
 }
 
 }  // namespace hrr::gateway

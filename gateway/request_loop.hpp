@@ -15,6 +15,7 @@
 #include "common/config/cluster_config.hpp"
 #include "common/time/clock.hpp"
 #include "gateway/frame_sink.hpp"
+#include "gateway/in_flight_target.hpp"
 #include "gateway/refresh_policy.hpp"
 #include "gateway/request_policy.hpp"
 #include "gateway/tracking/pose_tracker.hpp"
@@ -44,10 +45,8 @@ public:
     bool on_tracking_datagram(std::string_view datagram, std::string_view source, Clock::time_point now, std::string* why);
     // N back to the identity (POST /actions reset_navigation); a new scene.to_room in replan() does it too.
     void reset_navigation();
-    void link_up() {
-        policy_.link_reset();
-        wand_outputs_.link_up();
-    }
+    // A new link may reach another server over another route: "auto" starts its measurements over.
+    void link_up();
     // Something the remote renders changed (a parameter): the next tick asks again though nothing moved.
     void ask_again() { ++changes_; }
     // The tick's cut went to the remote (its clip_plane was announced and takes it).
@@ -82,6 +81,9 @@ public:
     std::optional<std::chrono::nanoseconds> frame_complete(std::uint64_t request_id, Clock::time_point now) {
         return policy_.frame_complete(request_id, now);
     }
+    // What a complete frame took (FRAME_END's server work, its time on the link) and the link's round trip:
+    // with remote.requests_in_flight "auto", the bound on requests in flight follows (InFlightTarget).
+    void frame_measured(double server_s, double transfer_s, std::optional<double> rtt_s);
     RequestShape shape_of(std::uint64_t request_id) const;
     RefreshPolicy& refresh() { return refresh_; }
     const RefreshPolicy& refresh() const { return refresh_; }
@@ -94,6 +96,8 @@ public:
     struct Counters {
         std::uint64_t ticks = 0, requested = 0, spoiled = 0, timed_out = 0;
         std::uint64_t held_back = 0;  // ticks at which a request was due and held: the nodes could not take a frame
+        std::size_t in_flight = 0;    // requests unsettled now
+        int in_flight_limit = 0;      // remote.requests_in_flight, or what "auto" makes of it now
         tracking::TrackingCounters tracking;
     };
     Counters counters() const;
@@ -112,6 +116,7 @@ private:
     views::Navigation navigation_;
     WandOutputs wand_outputs_;
     RefreshPolicy refresh_;
+    InFlightTarget in_flight_target_;
     views::WandState wand_;
     std::optional<Clock::time_point> last_tick_at_;
     std::uint64_t changes_ = 0;         // bumped by whatever must be asked for again: settings, timestep

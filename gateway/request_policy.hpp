@@ -43,6 +43,9 @@ public:
     // A frame reached no display node (a node's queue was full): the next request goes out whatever changed,
     // so that what that frame would have shown is asked for again.
     void request_again() { must_request_ = true; }
+    // remote.requests_in_flight "auto": the bound from now on (those beyond it settle as frames come).
+    void limit_in_flight(int requests) { limits_.requests_in_flight = requests < 1 ? 1 : requests; }
+    int in_flight_limit() const { return limits_.requests_in_flight; }
 
     std::size_t in_flight() const { return outstanding_.size(); }
     std::uint64_t requested() const { return next_id_ - 1; }

@@ -48,7 +48,8 @@ struct RemoteConfig {
     std::array<int, 2> reconnect_ms{250, 10000};  // first, max
     int heartbeat_ms = 1000;
     int timeout_ms = 5000;
-    int requests_in_flight = 2;
+    static constexpr int requests_in_flight_auto = 0;
+    int requests_in_flight = requests_in_flight_auto;  // 1…16, or "auto" (gateway/in_flight_target.hpp)
     bool insecure = false;  // CONFIG.md §3a: allows a plain listen beyond loopback
 };
 

@@ -197,7 +197,12 @@ void read_remote(ObjectReader& r, RemoteConfig& remote, const NamedFilesAt& base
     }
     r.integer("heartbeat_ms", remote.heartbeat_ms, 10, 600000);
     r.integer("timeout_ms", remote.timeout_ms, 10, 3600000);
-    r.integer("requests_in_flight", remote.requests_in_flight, 1, 8);
+    if (const json* v = r.raw("requests_in_flight"); v && v->is_string()) {
+        if (*v != "auto") r.error("requests_in_flight", "expected 1..16 or \"auto\"");
+        remote.requests_in_flight = RemoteConfig::requests_in_flight_auto;
+    } else {
+        r.integer("requests_in_flight", remote.requests_in_flight, 1, 16);
+    }
     r.boolean("insecure", remote.insecure);
     // CONFIG.md §3a: whoever reaches a plain listening port and says HELLO first would become the remote.
     if (listens_without_mutual_tls(remote) && !remote.insecure)
@@ -708,7 +713,10 @@ json to_json(const ClusterConfig& c) {
     remote["reconnect_ms"] = c.remote.reconnect_ms;
     remote["heartbeat_ms"] = c.remote.heartbeat_ms;
     remote["timeout_ms"] = c.remote.timeout_ms;
-    remote["requests_in_flight"] = c.remote.requests_in_flight;
+    if (c.remote.requests_in_flight == RemoteConfig::requests_in_flight_auto)
+        remote["requests_in_flight"] = "auto";
+    else
+        remote["requests_in_flight"] = c.remote.requests_in_flight;
     remote["insecure"] = c.remote.insecure;
     json leave_out = json::array();
     if (c.codecs.leave_out_background) leave_out.push_back("background");

@@ -59,6 +59,8 @@ std::string metrics_text(const GatewayStats& g, const std::vector<NodeCounters>&
     m.one("hrr_frames_complete_total", "counter", "Frames whose FRAME_END and every tile arrived.", double(g.frames.complete));
     m.one("hrr_frames_cut_off_total", "counter", "Frames begun and never ended (the link went down): never shown.", double(g.frames.cut_off));
     m.one("hrr_frames_spoiled_total", "counter", "Requests settled by a later frame without a frame of their own.", double(g.spoiled));
+    m.one("hrr_requests_in_flight_limit", "gauge", "The bound on requests in flight: remote.requests_in_flight, or what \"auto\" makes of it now.",
+          double(g.in_flight_limit));
     m.one("hrr_frames_held_back_total", "counter", "Ticks at which a request was due and held: a display node's queue was full.",
           double(g.held_back));
     m.one("hrr_frames_per_second", "gauge", "Complete remote frames a second, over the last 10 s.", g.frames_per_s);

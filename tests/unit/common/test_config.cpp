@@ -75,7 +75,8 @@ const BrokenCase broken_cases[] = {
     {"tls ca missing", R"({"remote": {"tls": {"ca_file": "/nonexistent/ca.pem"}}})", "/remote/tls/ca_file", "no such file"},
     {"tls not an object", R"({"remote": {"tls": 5}})", "/remote/tls", "expected null"},
     {"backoff reversed", R"({"remote": {"reconnect_ms": [500, 100]}})", "/remote/reconnect_ms", "first <= max"},
-    {"too many in flight", R"({"remote": {"requests_in_flight": 9}})", "/remote/requests_in_flight", "1..8"},
+    {"too many in flight", R"({"remote": {"requests_in_flight": 17}})", "/remote/requests_in_flight", "1..16"},
+    {"in flight, a word", R"({"remote": {"requests_in_flight": "many"}})", "/remote/requests_in_flight", "\"auto\""},
     {"jpeg quality 0", R"({"codecs": {"jpeg_quality": 0}})", "/codecs/jpeg_quality", "1..100"},
     {"tile size not x16", R"({"codecs": {"tile_size": 100}})", "/codecs/tile_size", "multiple of 16"},
     {"leave_out unknown", R"({"codecs": {"leave_out": ["sky"]}})", "/codecs/leave_out", "subset"},
@@ -133,7 +134,7 @@ TEST(Config, DefaultsFillWhatTheFileLeavesOut) {
     EXPECT_EQ(c.views.depth_convention, DepthConvention::reversed);
     EXPECT_EQ(c.views.depth_range, DepthRange::zero_to_one);
     EXPECT_EQ(c.remote.reconnect_ms, (std::array<int, 2>{250, 10000}));
-    EXPECT_EQ(c.remote.requests_in_flight, 2);
+    EXPECT_EQ(c.remote.requests_in_flight, RemoteConfig::requests_in_flight_auto);
     EXPECT_DOUBLE_EQ(c.display.rate_hz, 60);
     EXPECT_EQ(c.tracking.head, (Vec3{0, 1.7, 0}));
     EXPECT_EQ(c.status.listen.port, 9100);

@@ -268,3 +268,47 @@ TEST(GatewayMotion, ATickThatMovedTheHeadOrTheSceneCarriesTheArrivalsOfTheDatagr
     ASSERT_EQ(waved.moved_by.size(), 1u) << "the wand's ray moved";
     EXPECT_EQ(waved.moved_by.front(), pointed);
 }
+
+namespace {
+// Ticks at 60 Hz with the scripted head orbiting (every tick has news); the requests that went out.
+int requests_over(RequestLoop& loop, ManualClock& clock, int ticks) {
+    int sent = 0;
+    for (int i = 0; i < ticks; ++i) {
+        clock.advance(16ms);
+        if (loop.tick(clock.now(), true, {true, 0}).request) ++sent;
+    }
+    return sent;
+}
+}  // namespace
+
+TEST(GatewayInFlight, AutoKeepsTwoInFlightUntilFramesTellTheRoundTripThenCoversIt) {
+    auto j = test::cave_json();
+    j["tracking"] = {{"source", "scripted"}};
+    ASSERT_FALSE(j["remote"].contains("requests_in_flight")) << "the default is CONFIG.md's \"auto\"";
+    const config::ClusterConfig c = test::valid_config(j);
+    ManualClock clock;
+    RequestLoop loop(c, clock.now());
+    EXPECT_EQ(requests_over(loop, clock, 10), 2) << "two until a frame was measured";
+    EXPECT_EQ(loop.counters().in_flight_limit, 2);
+    // Frame 2 (settling 1 too): 35 ms of server work and 10 ms on a link whose round trip is 200 ms.
+    loop.frame_measured(0.035, 0.010, 0.2);
+    ASSERT_TRUE(loop.frame_complete(2, clock.now()));
+    EXPECT_EQ(loop.counters().in_flight_limit, 7);
+    EXPECT_EQ(requests_over(loop, clock, 20), 7) << "the round trip covered: 7 in flight";
+    EXPECT_EQ(loop.counters().in_flight, 7u);
+    loop.link_up();  // a new link: measured anew
+    EXPECT_EQ(loop.counters().in_flight_limit, 2);
+    EXPECT_EQ(loop.counters().in_flight, 0u);
+}
+
+TEST(GatewayInFlight, AFixedNumberStaysWhateverTheFramesTell) {
+    auto j = test::cave_json();
+    j["tracking"] = {{"source", "scripted"}};
+    j["remote"]["requests_in_flight"] = 3;
+    const config::ClusterConfig c = test::valid_config(j);
+    ManualClock clock;
+    RequestLoop loop(c, clock.now());
+    loop.frame_measured(0.035, 0.010, 0.2);
+    EXPECT_EQ(requests_over(loop, clock, 10), 3);
+    EXPECT_EQ(loop.counters().in_flight_limit, 3);
+}
