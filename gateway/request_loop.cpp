@@ -51,6 +51,7 @@ void RequestLoop::link_up() {
     if (!auto_in_flight(planned_)) return;
     in_flight_target_.reset();
     policy_.limit_in_flight(InFlightTarget::at_start);
+    policy_.pace(in_flight_target_.spacing());
 }
 
 void RequestLoop::reset_navigation() { navigation_.reset(); }
@@ -180,7 +181,9 @@ void RequestLoop::step_timestep(Clock::time_point now) {
 void RequestLoop::frame_measured(double server_s, double transfer_s, std::optional<double> rtt_s) {
     if (!auto_in_flight(planned_)) return;
     in_flight_target_.frame(server_s, transfer_s);
-    policy_.limit_in_flight(in_flight_target_.target(rtt_s));
+    if (rtt_s) in_flight_target_.round_trip(*rtt_s);
+    policy_.limit_in_flight(in_flight_target_.target());
+    policy_.pace(in_flight_target_.spacing());
 }
 
 RequestShape RequestLoop::shape_of(std::uint64_t request_id) const {

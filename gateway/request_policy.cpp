@@ -22,6 +22,7 @@ bool RequestPolicy::newest_timed_out(Clock::time_point now) const {
 bool RequestPolicy::should_request(const views::HeadPose& pose, std::uint64_t what_changes, Clock::time_point now) const {
     if (newest_timed_out(now)) return true;  // asked again under a new id, whatever is in flight
     if (int(outstanding_.size()) >= limits_.requests_in_flight) return false;
+    if (next_allowed_ && now < *next_allowed_) return false;
     return has_news(pose, what_changes);
 }
 
@@ -31,6 +32,12 @@ std::uint64_t RequestPolicy::sent(const views::HeadPose& pose, std::uint64_t wha
         timed_out_ += outstanding_.size();
         outstanding_.clear();
     }
+    // On schedule (sent within half a spacing of when it was allowed): the next is due a spacing after that,
+    // not after now; after a pause, a spacing after now.
+    if (spacing_.count() > 0)
+        next_allowed_ = next_allowed_ && now - *next_allowed_ < spacing_ / 2 ? *next_allowed_ + spacing_ : now + spacing_;
+    else
+        next_allowed_.reset();
     const std::uint64_t id = next_id_++;
     outstanding_.push_back({id, now});
     last_pose_ = pose;
@@ -56,6 +63,7 @@ std::optional<std::chrono::nanoseconds> RequestPolicy::frame_complete(std::uint6
 
 void RequestPolicy::link_reset() {
     outstanding_.clear();
+    next_allowed_.reset();
     must_request_ = true;
 }
 

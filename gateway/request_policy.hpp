@@ -43,8 +43,11 @@ public:
     // A frame reached no display node (a node's queue was full): the next request goes out whatever changed,
     // so that what that frame would have shown is asked for again.
     void request_again() { must_request_ = true; }
-    // remote.requests_in_flight "auto": the bound from now on (those beyond it settle as frames come).
+    // remote.requests_in_flight "auto": the bound from now on (those beyond it settle as frames come), and
+    // the least time between two requests (kept as a schedule, so that requests sent at ticks keep that
+    // spacing on average rather than rounding each gap up to the next tick).
     void limit_in_flight(int requests) { limits_.requests_in_flight = requests < 1 ? 1 : requests; }
+    void pace(std::chrono::nanoseconds spacing) { spacing_ = spacing; }
     int in_flight_limit() const { return limits_.requests_in_flight; }
 
     std::size_t in_flight() const { return outstanding_.size(); }
@@ -61,6 +64,8 @@ private:
     bool newest_timed_out(Clock::time_point now) const;
 
     Limits limits_;
+    std::chrono::nanoseconds spacing_{0};
+    std::optional<Clock::time_point> next_allowed_;  // by the spacing
     std::deque<Outstanding> outstanding_;
     std::optional<views::HeadPose> last_pose_;
     std::uint64_t last_changes_ = 0;

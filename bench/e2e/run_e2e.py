@@ -91,7 +91,13 @@ def pixels(status_screens, layout, face_size):
     return face_size * face_size * {"cubemap6": 6, "cubemap5": 5, "cubemap1+4/4": 2}[layout]
 
 
-def measure(bin_dir, link, layout, chain, head, seconds, warmup):
+# The scene every row has rendered since the table began (the motorbike before the front wall, as the demo once
+# placed it), so that rows measured at different commits stay comparable whatever the demo does now.
+SCENE_TO_ROOM = [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0, -0.6, 1]
+
+
+def measure(bin_dir, link, layout, chain, head, seconds, warmup, in_flight=None):
+    """One row; `in_flight`: remote.requests_in_flight (CONFIG.md's default "auto" when None)."""
     work = tempfile.mkdtemp(prefix="hrr-e2e-")
     server, server_port = start_render_server(os.path.join(bin_dir, "hrr-render-server"), threads=None)
     relay = subprocess.Popen([os.path.join(bin_dir, "hrr-link-relay"), "--listen", "127.0.0.1:0", "--connect", f"127.0.0.1:{server_port}",
@@ -106,9 +112,11 @@ def measure(bin_dir, link, layout, chain, head, seconds, warmup):
             config = json.load(f)
         face_size = 480
         config["remote"] = {"role": "connect", "address": f"127.0.0.1:{match.group(1)}"}
+        if in_flight is not None:
+            config["remote"]["requests_in_flight"] = in_flight
         config["codecs"] = dict(CHAINS[chain], jpeg_quality=90)
         config["views"] = dict(config["views"], layout=layout, face_size=face_size)
-        config["scene"] = dict(config["scene"], play_fps=30)
+        config["scene"] = dict(config["scene"], to_room=SCENE_TO_ROOM, play_fps=30)
         config["tracking"] = ({"source": "static", "head": [0, 1.6, 0.9]} if head == "still" else
                               {"source": "scripted", "head": [0, 1.6, 0.9], "script": {"path": "orbit", "period_s": 8, "radius_m": 0.3}})
         config["status"] = {"listen": "127.0.0.1:0"}
@@ -130,7 +138,7 @@ def measure(bin_dir, link, layout, chain, head, seconds, warmup):
         rel = lambda layer: 100.0 * (b["tiles"][layer]["coded_bytes"] - a["tiles"][layer]["coded_bytes"]) / whole
         fps = [n["local_fps"] for n in b["nodes"] if n["local_fps"] is not None]
         chosen = b.get("codecs_auto")
-        return {"link": link, "layout": layout, "chain": chain, "head": head, "seconds": dt,
+        return {"link": link, "layout": layout, "chain": chain, "head": head, "seconds": dt, "in_flight_limit": b["frames"].get("in_flight_limit"),
                 "auto": chosen and {"chain": chosen["chain"], "scale": chosen["scale"], "switches": chosen["switches"], "reason": chosen["reason"]}, "mpix": pixels(b["screens"], layout, face_size) / 1e6,
                 "local_hz": min(fps) if fps else 0, "local_hz_max": max(fps) if fps else 0,
                 "mb_per_s": (b["link"]["bytes_in"] - a["link"]["bytes_in"]) / dt / 1e6,

@@ -1,4 +1,5 @@
-// remote.requests_in_flight "auto": the bandwidth-delay product in frames, from figures the test gives.
+// remote.requests_in_flight "auto": the bandwidth-delay product in frames and the requests' pace, from
+// figures the test gives.
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -6,36 +7,59 @@
 #include "gateway/in_flight_target.hpp"
 
 using hrr::gateway::InFlightTarget;
+using namespace std::chrono_literals;
 
-TEST(InFlightTarget, TwoUntilAFrameWasMeasured) {
+TEST(InFlightTarget, TwoUntilAFrameWasMeasuredAndNoPace) {
     InFlightTarget t;
-    EXPECT_EQ(t.target(0.2), InFlightTarget::at_start);
+    t.round_trip(0.2);
+    EXPECT_EQ(t.target(), InFlightTarget::at_start);
+    EXPECT_EQ(t.spacing(), 0ns);
 }
 
-TEST(InFlightTarget, ALongRoundTripAsksForEnoughToKeepTheServerBusy) {
+TEST(InFlightTarget, ALongRoundTripAsksForEnoughToKeepTheServerBusyPacedAtItsRate) {
     // Link b (200 ms RTT) and a server that takes 35 ms a frame, 10 ms on the link: (200 + 35 + 10) / 35 = 7.
     InFlightTarget t;
     for (int i = 0; i < 5; ++i) t.frame(0.035, 0.010);
-    EXPECT_EQ(t.target(0.2), 7);
-    EXPECT_EQ(t.target(std::nullopt), 2) << "no round trip known: (35 + 10) / 35 rounded up";
+    EXPECT_EQ(t.target(), 2) << "no round trip known: (35 + 10) / 35 rounded up";
+    t.round_trip(0.2);
+    EXPECT_EQ(t.target(), 7);
+    EXPECT_NEAR(std::chrono::duration<double>(t.spacing()).count(), 1.1 * 0.035, 1e-9) << "a little over the server's time apart";
+}
+
+TEST(InFlightTarget, ARoundTripInflatedByQueuedFramesDoesNotCount) {
+    InFlightTarget t;
+    for (int i = 0; i < 5; ++i) t.frame(0.035, 0.010);
+    t.round_trip(0.2);
+    t.round_trip(1.4);  // a PONG behind a full buffer
+    EXPECT_EQ(t.target(), 7) << "the least round trip since the link came up";
+    t.reset();
+    t.frame(0.035, 0.010);
+    t.round_trip(1.4);
+    EXPECT_EQ(t.target(), InFlightTarget::most) << "a new link measures anew: (1400 + 45) / 35, bounded";
 }
 
 TEST(InFlightTarget, ALinkThatSetsThePaceCountsAsTheSlowestStage) {
     InFlightTarget t;
     for (int i = 0; i < 5; ++i) t.frame(0.010, 0.100);  // 100 ms a frame on the link
-    EXPECT_EQ(t.target(0.2), 4) << "(200 + 10 + 100) / 100 rounded up";
+    t.round_trip(0.2);
+    EXPECT_EQ(t.target(), 4) << "(200 + 10 + 100) / 100 rounded up";
+    EXPECT_NEAR(std::chrono::duration<double>(t.spacing()).count(), 0.110, 1e-9);
 }
 
-TEST(InFlightTarget, ALanNeedsOneOrTwoAndTheBoundHoldsOnAHugeRoundTrip) {
+TEST(InFlightTarget, ALanNeedsFewAndTheBoundHoldsOnAHugeRoundTrip) {
     InFlightTarget lan;
     for (int i = 0; i < 5; ++i) lan.frame(0.030, 0.030);
-    EXPECT_EQ(lan.target(0.0002), 3) << "(0.2 + 30 + 30) / 30 rounded up";
+    lan.round_trip(0.0002);
+    EXPECT_EQ(lan.target(), 3) << "(0.2 + 30 + 30) / 30 rounded up";
     InFlightTarget far;
     for (int i = 0; i < 5; ++i) far.frame(0.001, 0.0005);
-    EXPECT_EQ(far.target(2.0), InFlightTarget::most);
+    far.round_trip(2.0);
+    EXPECT_EQ(far.target(), InFlightTarget::most);
     InFlightTarget tiny;
     tiny.frame(0, 0);  // a frame of nothing: the stages count as a millisecond each, not as zero
-    EXPECT_EQ(tiny.target(0.0), 1);
+    tiny.round_trip(0);
+    EXPECT_EQ(tiny.target(), 1);
+    EXPECT_EQ(tiny.spacing(), 1100us);
 }
 
 TEST(InFlightTarget, OneSlowFrameDoesNotSwingItAndNonsenseIsIgnored) {
@@ -45,8 +69,9 @@ TEST(InFlightTarget, OneSlowFrameDoesNotSwingItAndNonsenseIsIgnored) {
     t.frame(-1, 0.01);
     t.frame(std::numeric_limits<double>::quiet_NaN(), 0.01);
     t.frame(0.035, std::numeric_limits<double>::infinity());
-    EXPECT_EQ(t.target(0.2), 7) << "the medians of the last frames";
-    EXPECT_EQ(t.target(std::numeric_limits<double>::quiet_NaN()), 2) << "an unusable round trip counts as none";
-    t.reset();
-    EXPECT_EQ(t.target(0.2), InFlightTarget::at_start);
+    t.round_trip(std::numeric_limits<double>::quiet_NaN());
+    t.round_trip(-1);
+    EXPECT_EQ(t.target(), 2) << "no usable round trip yet";
+    t.round_trip(0.2);
+    EXPECT_EQ(t.target(), 7) << "the medians of the last frames";
 }

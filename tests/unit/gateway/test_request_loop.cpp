@@ -294,7 +294,8 @@ TEST(GatewayInFlight, AutoKeepsTwoInFlightUntilFramesTellTheRoundTripThenCoversI
     loop.frame_measured(0.035, 0.010, 0.2);
     ASSERT_TRUE(loop.frame_complete(2, clock.now()));
     EXPECT_EQ(loop.counters().in_flight_limit, 7);
-    EXPECT_EQ(requests_over(loop, clock, 20), 7) << "the round trip covered: 7 in flight";
+    EXPECT_EQ(requests_over(loop, clock, 6), 3) << "paced 38.5 ms apart (1.1 x the server's 35 ms): ticks 16 ms apart send at 0, 48, 80 ms";
+    EXPECT_EQ(requests_over(loop, clock, 40), 4) << "the round trip covered: 7 in flight";
     EXPECT_EQ(loop.counters().in_flight, 7u);
     loop.link_up();  // a new link: measured anew
     EXPECT_EQ(loop.counters().in_flight_limit, 2);

@@ -76,3 +76,23 @@ TEST(RequestPolicy, AFrameThatReachedNoNodeIsAskedForAgainThoughNothingChanged) 
     EXPECT_EQ(p.sent(at_position(0), 3, t0 + 1s), 2u);
     EXPECT_FALSE(p.should_request(at_position(0), 3, t0 + 1100ms)) << "once, not at every tick";
 }
+
+TEST(RequestPolicy, PacedRequestsKeepTheirSpacingOnAverageWhateverTheTicks) {
+    RequestPolicy p({.requests_in_flight = 16, .timeout = 5000ms, .min_move_m = 0.001, .min_turn_deg = 0.1});
+    p.pace(40ms);
+    // Ticks every 16 ms with a head that moves at each: sent at 0, 48 (due 40), 80 (due 80), 128 (due 120), 160.
+    std::vector<int> sent_at;
+    for (int t = 0; t <= 160; t += 16)
+        if (p.should_request(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t))) {
+            p.sent(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t));
+            sent_at.push_back(t);
+        }
+    EXPECT_EQ(sent_at, (std::vector<int>{0, 48, 80, 128, 160})) << "on schedule: due a spacing after the last due time";
+    // A pause: the next is due a spacing after it was sent, not at once again and again.
+    ASSERT_TRUE(p.should_request(at_position(1), 0, t0 + 1000ms));
+    p.sent(at_position(1), 0, t0 + 1000ms);
+    EXPECT_FALSE(p.should_request(at_position(2), 0, t0 + 1030ms));
+    EXPECT_TRUE(p.should_request(at_position(2), 0, t0 + 1040ms));
+    p.link_reset();
+    EXPECT_TRUE(p.should_request(at_position(3), 0, t0 + 1041ms)) << "a new link asks at once";
+}
