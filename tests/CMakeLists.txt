@@ -93,7 +93,7 @@ if(TARGET hrr_displaynode_window AND HRR_XVFB)
   # cannot name it, so no suppression can): leaks are looked for in every other test, not these.
   hrr_unit_test(test_window_presenter unit/displaynode/test_window_presenter.cpp LIBS hrr_displaynode_window
                 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
-  target_compile_definitions(test_window_presenter PRIVATE HRR_XVFB="${HRR_XVFB}")
+  target_compile_definitions(test_window_presenter PRIVATE HRR_XVFB="${HRR_XVFB}" HRR_CAVE_CONFIG="${PROJECT_SOURCE_DIR}/config/cave-10+1.json")
 elseif(TARGET hrr_displaynode_window)
   message(STATUS "Xvfb not found: the window tests are left out (apt-get install xvfb)")
 endif()
@@ -173,6 +173,10 @@ if(TARGET hrr-probe)
   hrr_judged_test(cli.probe_rejects_an_unknown_codec 2 "'jpeg' is not a depth codec" $<TARGET_FILE:hrr-probe> request --connect 127.0.0.1:1 --depth jpeg)
   set_tests_properties(cli.probe_rejects_an_unknown_codec PROPERTIES LABELS cli)
 endif()
+
+# The demo's judgement of where two walls meet (tools/demo/seams.py), on pictures the test draws.
+hrr_judged_test(cli.seams_judge_dark_rows_and_steps_where_walls_meet 0 "seams: ok" ${HRR_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/seams_check.py)
+set_tests_properties(cli.seams_judge_dark_rows_and_steps_where_walls_meet PROPERTIES LABELS cli)
 
 # bench/RESULTS.md's tables are what the JSON committed beside them gives (bench/reports.py).
 hrr_judged_test(docs.bench_results_are_what_their_committed_json_gives 0 "results: every one of the [0-9]+ sections"

@@ -1,10 +1,13 @@
 #!/usr/bin/env python3
 """./run demo: the whole system on this machine. hrr-render-server ray-casts the motorbike (or its
 built-in scene), hrr-launch --local starts the gateway and the small CAVE of config/demo-cave.json
-(front, left, right, floor: one display node each), a scripted wand flies, turns, cuts and opens the
-menu while the head stands still (so still moments bring lossless refreshes), and then it all
-stops the way an operator stops it (SIGTERM to hrr-launch). Prints the status page's address while
-it runs, then a summary; writes each screen's snapshot, an overview picture and the swap logs.
+(front, left, right, floor: one display node each). The motorbike stands in the middle of the CAVE, so
+large that it reaches every wall; the scripted head orbits through its fairing while a scripted wand
+flies, turns, cuts and opens the menu; then it all stops the way an operator stops it (SIGTERM to
+hrr-launch). Prints the status page's address while it runs, then a summary; writes each screen's
+snapshot, an overview picture (the walls unfolded side by side) and the swap logs. The summary judges
+what a visitor would see first: every wall shows the model, and where two walls meet (seams.py) neither
+side is dark where the other shows geometry, nor a step brighter.
 Ports are the kernel's choice (port 0), so two demos on one machine do not collide.
 
 With --backend gl the display nodes reproject on the GPU (display.backend gl: headless, llvmpipe where
@@ -26,6 +29,7 @@ import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from compose_overview import compose  # noqa: E402
+from seams import seams  # noqa: E402
 import numpy  # noqa: E402
 from PIL import Image  # noqa: E402
 
@@ -39,6 +43,11 @@ if backend not in ("offscreen", "gl"):
 bin_dir, out_dir = (os.path.abspath(a) for a in args[0:2])
 seconds = float(args[2]) if len(args) > 2 else 15.0
 config_source = os.path.abspath(args[3]) if len(args) > 3 else os.path.join(ROOT, "config", "demo-cave.json")
+# The demo's own CAVE is judged by what a visitor sees (another config may show what it likes): every wall
+# shows the model, and no seam is dark on one side over more than SEAM_DARK of the edge where geometry
+# crosses it, nor SEAM_STEP levels brighter on one side (seams.py).
+judge_seams = len(args) <= 3
+SEAM_DARK, SEAM_STEP = 0.05, 12
 os.makedirs(out_dir, exist_ok=True)
 children = []
 
@@ -241,6 +250,20 @@ try:
     if max(shown.values()) < 0.01:
         raise SystemExit("demo: every screen shows only background: the scene is not where the screens look (scene.to_room)")
     overview = compose(status["screens"], snapshots, os.path.join(out_dir, "overview.png"))
+    if judge_seams and min(shown.values()) < 0.01:
+        raise SystemExit(f"demo: {min(shown, key=shown.get)} shows only background: the model should reach every wall (see {overview})")
+    # Where the walls meet: the same points of the scene on both sides, so the same geometry in the same shade.
+    worst_dark, worst_step = 0.0, 0.0
+    for s in seams(status["screens"], snapshots):
+        if s["geometry"] < 0.05:
+            continue  # hardly anything crosses this edge: nothing to judge
+        step = f"{s['step']:.1f} levels" if s["step"] is not None else "-"
+        print(f"  seam {s['seam']:<26} geometry on {s['geometry']:.0%} of it, dark on one side {s['dark']:.1%}, brightness step {step}")
+        worst_dark = max(worst_dark, s["dark"])
+        worst_step = max(worst_step, s["step"] or 0.0)
+    if judge_seams and (worst_dark > SEAM_DARK or worst_step > SEAM_STEP):
+        raise SystemExit(f"demo: a seam is {'dark on one side' if worst_dark > SEAM_DARK else 'a step in brightness'} "
+                         f"({worst_dark:.1%} dark, {worst_step:.1f} levels; at most {SEAM_DARK:.0%} and {SEAM_STEP} levels): see {overview}")
     print(f"demo: snapshots {snapshots}/<screen>.png, overview {overview}, swap logs {out_dir}/swaps-<rank>.csv, logs {out_dir}/*.log")
     if backend == "gl":
         gpu_against_cpu(base, port)

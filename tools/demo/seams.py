@@ -2,8 +2,10 @@
 """Where two screens of a CAVE meet: the edges they share in the room, and what their snapshots show on either
 side of each. Along a shared edge both screens show the same points of the scene (the same eye, the same
 light), so a seam is good when both sides show geometry at the same places and in the same shade:
-- dark: the share of the edge where one side's outermost `rows` rows show only background while the other
-  side's show geometry (the "black rows at the bottom of the front wall" of issue 28);
+- dark: the share of the edge where one side's outermost row shows background while the other side's shows
+  geometry there and a little to either side (`margin` samples: a silhouette that crosses the edge at a slant
+  is not a dark seam), in runs of at least `run` samples (a pixel-sized gap between a wheel's spokes is
+  the scene's, not the seam's); the "black rows at the bottom of the front wall" of issue 28;
 - step: the median difference in brightness (0..255) across the edge where both sides show geometry.
 
 usage: seams.py STATUS.json SNAPSHOT_DIR"""
@@ -58,7 +60,31 @@ def _rim(image, edge, samples, rows):
     return colour, geometry
 
 
-def seams(screens, snapshot_dir, rows=4, samples=200):
+def _inside(shown, margin):
+    """Where `shown` holds at a position and `margin` positions to either side."""
+    inside = shown.copy()
+    for d in range(1, margin + 1):
+        inside[d:] &= shown[:-d]
+        inside[:-d] &= shown[d:]
+        inside[:d] = inside[-d:] = False
+    return inside
+
+
+def _runs_of(mask, run):
+    """`mask` with its runs shorter than `run` cleared."""
+    out = numpy.zeros_like(mask)
+    start = None
+    for i, v in enumerate(list(mask) + [False]):
+        if v and start is None:
+            start = i
+        elif not v and start is not None:
+            if i - start >= run:
+                out[start:i] = True
+            start = None
+    return out
+
+
+def seams(screens, snapshot_dir, rows=4, samples=200, margin=2, run=3):
     """[{seam: "a|b", dark: share of the edge, step: median brightness difference or None, geometry: share of the
     edge where either side shows geometry}] for every shared edge whose two snapshots exist."""
     images = {}
@@ -72,14 +98,17 @@ def seams(screens, snapshot_dir, rows=4, samples=200):
             continue
         colour_a, shown_a = _rim(images[a["name"]], _edges(a)[edge_a], samples, rows)
         colour_b, shown_b = _rim(images[b["name"]], _edges(b)[edge_b], samples, rows)
+        _, outer_a = _rim(images[a["name"]], _edges(a)[edge_a], samples, 1)
+        _, outer_b = _rim(images[b["name"]], _edges(b)[edge_b], samples, 1)
         if reverse:
-            colour_b, shown_b = colour_b[::-1], shown_b[::-1]
+            colour_b, shown_b, outer_b = colour_b[::-1], shown_b[::-1], outer_b[::-1]
         either = shown_a | shown_b
         both = shown_a & shown_b
+        dark = _runs_of(_inside(outer_b, margin) & ~outer_a, run) | _runs_of(_inside(outer_a, margin) & ~outer_b, run)
         brightness = lambda c: c.mean(axis=1)
         step = float(numpy.median(numpy.abs(brightness(colour_a[both]) - brightness(colour_b[both])))) if both.any() else None
         out.append({"seam": f"{a['name']} {edge_a} | {b['name']} {edge_b}", "geometry": float(either.mean()),
-                    "dark": float((either & ~both).sum() / max(1, either.sum())), "step": step})
+                    "dark": float(dark.sum() / max(1, either.sum())), "step": step})
     return out
 
 

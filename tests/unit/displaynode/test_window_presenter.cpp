@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 
+#include "common/config/config_loader.hpp"
 #include "displaynode/reproject/eye_reprojection.hpp"
 #include "displaynode/reproject/gl/gl_eye_reprojection.hpp"
 #include "displaynode/present/window_presenter.hpp"
@@ -89,6 +90,46 @@ TEST(WindowPresenter, AScreenNamingAMonitorIsShownInAWindowPixelForPixelAndTheOt
     EXPECT_EQ(pixels_differing(*windows.shown("left"), next), 0u);
     windows.present("left", image.view(), true);
     EXPECT_EQ(pixels_differing(*windows.shown("left"), image), 0u);
+}
+
+// config/cave-10+1.json read as each of its display nodes reads it (its keys and token, under /etc/hrr, are the
+// head node's to check): what a site starts from drives its projectors, every screen in a window of its own,
+// fullscreen on its node's monitor, synchronised to its vertical blank, one node an eye.
+TEST(WindowPresenter, TheCaveExampleShowsEachNodesScreenFullscreenOnItsMonitor) {
+    std::string why;
+    const auto loaded = config::load_config_file(HRR_CAVE_CONFIG, &why, config::NamedFiles::meshes_only);
+    ASSERT_TRUE(loaded) << why;
+    ASSERT_TRUE(loaded->config) << loaded->errors.front().line();
+    const config::ClusterConfig& cave = *loaded->config;
+    EXPECT_EQ(cave.display.backend, config::Backend::gl);
+    EXPECT_TRUE(cave.display.fullscreen);
+    EXPECT_TRUE(cave.display.vsync);
+    ASSERT_EQ(cave.nodes.size(), 11u);
+    display_server();
+    for (const config::NodeConfig& node : cave.nodes) {
+        gl::WindowPresenter windows(cave, node.rank);  // one presenter a process at a time, as on a node
+        std::size_t screens = 0;
+        for (const config::ScreenConfig& s : cave.screens) {
+            if (s.node != node.rank) continue;
+            ++screens;
+            EXPECT_FALSE(s.monitor.empty()) << s.name;
+            EXPECT_NE(s.eye, config::Eye::stereo) << s.name << ": one node an eye";
+            const Image<Rgba8> image = blocks(s.size[0], s.size[1]);
+            windows.present(s.name, image.view(), true);
+            const auto shown = windows.shown(s.name);
+            ASSERT_TRUE(shown) << s.name;
+            ASSERT_EQ(shown->width(), 1280) << s.name << ": fullscreen at Xvfb's mode";
+            ASSERT_EQ(shown->height(), 1024) << s.name;
+            const double sx = 1280.0 / s.size[0], sy = 1024.0 / s.size[1];
+            for (int by = 0; by < s.size[1] / 16; by += 7)
+                for (int bx = 0; bx < s.size[0] / 16; bx += 7) {
+                    const Rgba8 want = image.at(bx * 16 + 8, by * 16 + 8);
+                    ASSERT_EQ(shown->at(int((bx * 16 + 8) * sx), int((by * 16 + 8) * sy)), want) << s.name << ", block " << bx << ", " << by;
+                }
+        }
+        EXPECT_EQ(screens, 1u) << "rank " << node.rank;
+        EXPECT_EQ(windows.windows(), screens) << "rank " << node.rank;
+    }
 }
 
 TEST(WindowPresenter, FullscreenFillsTheMonitorAtItsOwnMode) {
