@@ -132,6 +132,76 @@ def write_navigation(results_dir, results_path):
     replace_section(results_path, "navigation", "Navigation in the CAVE (`bench/navigation`)", "\n".join(lines))
 
 
+def percent(x):
+    return f"{100 * x:.1f} %"
+
+
+def write_walls(results_dir, results_path):
+    path = os.path.join(results_dir, "walls.json")
+    run = json.load(open(path))
+    head = ", ".join(f"{v:g}" for v in run["head"])
+    lines = [f"From `{os.path.relpath(path, ROOT)}`, measured at commit `{run['commit']}`{'' if run['clean'] else ' with uncommitted changes'} "
+             f"on {run['date']} (the file keeps its own), {run['cores']} cores.", "",
+             f"Command: `{COMMAND}` (runs `bench/walls/run_walls.py build/bin`: `{run['command']}`).", "",
+             f"The demo's CAVE (`config/demo-cave.json`: {run['screens']} walls of 480², the motorbike in the middle at 1.7×, the head at "
+             f"({head}) beside its fairing, so that much of what each wall shows is under a metre from the eye: the hard case for parallax). "
+             "The views are planned and ray-cast for that head (the reference renderer); each wall is then reprojected for a moved head as "
+             "its node draws it and judged against a ray-cast of the moved head's own view of that wall. A hole is a pixel where that "
+             "truth shows surface and the wall shows none; the rim is the outer 10 % of the wall's width and height, the interior the rest; "
+             "each as a share of the truth's surface pixels there.", "",
+             "**Guard band** (`views.guard_band`, CONFIG.md §3) against the remote pixels it costs, `adaptive`: a walk at 0.5 m/s for "
+             "100 ms and 250 ms between a request and its frame (5 and 12.5 cm), left, right, forward and back; the mean of the 4 walls × "
+             "4 directions and the worst wall-direction.", "",
+             "| guard band | remote pixels (× the walls') | moved | rim holes: mean | rim: worst | interior holes: mean | interior: worst |",
+             "|---|---|---|---|---|---|---|"]
+    for r in run["guard_band"]:
+        lines.append(f"| {r['band']:g} | {r['remote_pixels']:,} ({r['remote_pixels'] / r['screen_pixels']:.2f}) | {100 * r['moved_m']:g} cm "
+                     f"({r['latency_ms']} ms) | {percent(r['rim']['mean'])} | {percent(r['rim']['worst'])} | {percent(r['interior']['mean'])} | "
+                     f"{percent(r['interior']['worst'])} |")
+    lines += ["", "**The remote stalled, the head moved 8 cm** (issue 28's verdict: no wall over 2 %), along each axis both ways, the worst "
+              "of the 6 directions for each wall, rim / interior. `screens`: each wall drawn from its own view (as nodes draw it now); "
+              "`screens+neighbours`: the same frame, each wall drawn from every wall's view (what the cube layouts do); `cubemap1+4/4`: "
+              "the front face at 480² and four half faces. Unmoved, every row has no hole.", "",
+              "| views | method | remote pixels | " + " | ".join(s["screen"] for s in run["stalled"][0]["worst_of_6_directions"]) + " | worst |",
+              "|---|---|---|" + "---|" * (len(run["stalled"][0]["worst_of_6_directions"]) + 1)]
+    for r in run["stalled"]:
+        walls = r["worst_of_6_directions"]
+        worst = max(max(w["rim"], w["interior"]) for w in walls)
+        lines.append(f"| {r['layout']} | {r['method']} | {r['remote_pixels']:,} | " +
+                     " | ".join(f"{percent(w['rim'])} / {percent(w['interior'])}" for w in walls) + f" | {percent(worst)} |")
+    lines += ["", "**Pose prediction** (`tracking.predict_ms`, CONFIG.md §3): a scripted walk, 0.5 m/s on a circle of 0.5 m, the head "
+              "turning with the walk and bobbing 2 cm at 2 Hz, sampled at 60 Hz with 0.2 mm of noise, for 20 s. The error of the pose a "
+              "tick uses against the true pose when its picture is shown L later: the newest sample as it is, and extrapolated with "
+              "predict_ms = L (PosePredictor).", "",
+              "| L | without: mm mean / p95 | without: ° mean / p95 | with: mm mean / p95 | with: ° mean / p95 |", "|---|---|---|---|---|"]
+    for r in run["prediction"]:
+        w, p = r["without"], r["with"]
+        lines.append(f"| {r['latency_ms']} ms | {w['mm']['mean']:.1f} / {w['mm']['p95']:.1f} | {w['deg']['mean']:.2f} / {w['deg']['p95']:.2f} | "
+                     f"{p['mm']['mean']:.1f} / {p['mm']['p95']:.1f} | {p['deg']['mean']:.2f} / {p['deg']['p95']:.2f} |")
+    replace_section(results_path, "walls", "Seamless walls while the head moves (`bench/walls`)", "\n".join(lines))
+
+
+def write_in_flight(results_dir, results_path):
+    path = os.path.join(results_dir, "in_flight.json")
+    run = json.load(open(path))
+    ident = run["identity"]
+    lines = [f"From `{os.path.relpath(path, ROOT)}`, measured at commit `{ident['commit']}`{'' if ident['clean'] else ' with uncommitted changes'} "
+             f"on {ident['date']} (the file keeps its own).", "",
+             f"Command: `{COMMAND}` (runs `bench/e2e/in_flight.py build/bin`).", "",
+             "The e2e job (the render server on all cores behind `hrr-link-relay`, the gateway and the four 480² walls, timesteps "
+             "playing at 30 fps), the head orbiting so that every frame is new, QUANT24+Zstd depth and JPEG colour, "
+             f"{run['seconds']:g} s after 3 s of warm-up, {run['repetitions']} fresh jobs a row: remote frames/s and request→frame latency "
+             "for a fixed `remote.requests_in_flight` and for `\"auto\"` (CONFIG.md's default), min / median / max.", "",
+             "| link | requests in flight | remote Hz | latency p50 s | latency p95 s | link MB/s | slowest node Hz | auto's bound |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in run["rows"]:
+        fmt = lambda s, d=1: f"{s['min']:.{d}f} / {s['median']:.{d}f} / {s['max']:.{d}f}"
+        bound = ", ".join(str(b) for b in r["in_flight_limit"]) if r["requests_in_flight"] == "auto" else "–"
+        lines.append(f"| {r['link_name']} | {r['requests_in_flight']} | {fmt(r['remote_hz'])} | {fmt(r['latency_p50_s'], 3)} | "
+                     f"{fmt(r['latency_p95_s'], 3)} | {fmt(r['mb_per_s'], 2)} | {fmt(r['local_hz'], 0)} | {bound} |")
+    replace_section(results_path, "in_flight", "Requests in flight over long links (`bench/e2e/in_flight.py`)", "\n".join(lines))
+
+
 def write_all(results_dir, results_path, plots_dir, strict):
     missing = []
     for key, command in report_scripts(results_dir, plots_dir):
@@ -142,7 +212,8 @@ def write_all(results_dir, results_path, plots_dir, strict):
         subprocess.run([sys.executable, os.path.join(HERE, command[0]), *command[1:], "--results", results_path],
                        check=True, stdout=subprocess.DEVNULL)
     for key, name, writer in (("swap_jitter", "swap_jitter.json", write_swap_jitter), ("e2e", "e2e.json", write_e2e),
-                              ("navigation", "navigation.json", write_navigation),
+                              ("navigation", "navigation.json", write_navigation), ("walls", "walls.json", write_walls),
+                              ("in_flight", "in_flight.json", write_in_flight),
                               ("timing_under_load", "timing_under_load.json", write_timing_under_load)):
         if os.path.exists(os.path.join(results_dir, name)):
             writer(results_dir, results_path)

@@ -3,7 +3,9 @@
 // started on a free display number that Xvfb picks and reports through a pipe once it accepts clients
 // (-displayfd: no sleeping, no fixed number that another test could hold), DISPLAY set to it, and stopped
 // with the object; it dies with the test process too (PR_SET_PDEATHSIG), so a test killed by its timeout
-// leaves none behind. Talks to no network (-nolisten tcp). Where it does not start, its own words say why.
+// leaves none behind. Talks to no network (-nolisten tcp). It does not reset when its last client goes
+// (-noreset): a test that closes its windows and opens new ones would otherwise find it mid-reset, with no
+// display to open, whenever the machine is slow. Where it does not start, its own words say why.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -41,7 +43,7 @@ public:
                 ::dup2(out, 1);
                 ::dup2(out, 2);
             }
-            ::execl(program, program, "-displayfd", fd.c_str(), "-screen", "0", "1280x1024x24", "-nolisten", "tcp", static_cast<char*>(nullptr));
+            ::execl(program, program, "-displayfd", fd.c_str(), "-screen", "0", "1280x1024x24", "-nolisten", "tcp", "-noreset", static_cast<char*>(nullptr));
             ::_exit(127);
         }
         ::close(fds[1]);

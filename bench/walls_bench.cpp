@@ -1,0 +1,265 @@
+// walls_bench: what a CAVE's walls show while the head moves before the next frame (issue 28), each wall
+// judged against an independent render of the pose it is shown for. The cluster config's views are
+// planned and ray-cast for one head pose (the reference renderer, the server's default scene: the
+// motorbike), then every screen is reprojected for a moved head as its node does (CpuEyeReprojection:
+// `screens`, the screen's own view; cube layouts, every face) and compared with a render of the moved
+// pose's own screen view. A hole is a pixel where the truth has surface and the reprojection none; rim
+// holes are those within 10 % of the screen's width or height of its edge, the others interior.
+//
+// guard_band: views.guard_band 0, 0.025, 0.05, 0.1 against the remote pixels each costs, for a walk at
+//   0.5 m/s and 100 or 250 ms between a request and its frame (5 and 12.5 cm), in four directions on the
+//   floor (left, right, forward, back), `adaptive`; the mean over directions and the worst.
+// stalled: the remote stalled and the head moved 8 cm, in six directions (the three axes, both ways), at
+//   the config's guard band, for every method and for `screens` and `cubemap1+4/4`: each screen's rim and
+//   interior holes, the worst direction (issue 28's "no screen more than 2 %").
+// prediction: tracking.predict_ms on a scripted walk (0.5 m/s on a circle of 0.5 m radius, the head turning
+//   with the walk, a 2 cm gait bob at 2 Hz, sampled at 60 Hz with 0.2 mm of tracker noise): the distance
+//   and angle between the pose a tick uses and the true pose when its picture is shown L ms later, with the
+//   newest sample (no prediction) and with predict_ms = L, for L of 10 to 50 ms; mean and p95 over 20 s.
+//
+// usage: walls_bench CONFIG (the demo's: config/demo-cave.json). JSON on stdout.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/concurrency/thread_pool.hpp"
+#include "common/config/config_loader.hpp"
+#include "displaynode/reproject/eye_reprojection.hpp"
+#include "protocol/codec/depth_levels.hpp"
+#include "remote/server/scene_renderer.hpp"
+#include "views/head_pose.hpp"
+#include "views/pose_prediction.hpp"
+#include "views/view_planner.hpp"
+
+using namespace hrr;
+
+namespace {
+
+struct Holes {
+    double rim = 0, interior = 0;  // of the truth's surface pixels in each part
+};
+
+struct Walls {
+    config::ClusterConfig config;
+    remote::SceneRenderer& scene;
+    ThreadPool& pool;
+
+    void render(const protocol::ViewSpec& spec, Image<Rgba8>& color, Image<float>& depth) const {
+        color = Image<Rgba8>(spec.width, spec.height);
+        depth = Image<float>(spec.width, spec.height);
+        scene.render(spec, 0, {}, {0, 0, 0, 0}, color.view(), depth.view());
+    }
+
+    // The frame the remote renders for `head` with `layout` and `band`.
+    std::vector<displaynode::DecodedView> frame(const views::HeadPose& head, config::Layout layout, double band) const {
+        config::ClusterConfig c = config;
+        c.views.layout = layout;
+        c.views.guard_band = band;
+        std::vector<displaynode::DecodedView> views;
+        for (const views::PlannedView& v : views::plan_views(c, head).views) {
+            displaynode::DecodedView d;
+            d.view.spec = v.spec;
+            render(v.spec, d.color, d.depth);
+            views.push_back(std::move(d));
+        }
+        return views;
+    }
+
+    // Every screen of `frame` reprojected for `moved` as its node draws it, against the truth at `moved`.
+    std::vector<Holes> judge(const std::vector<displaynode::DecodedView>& frame, bool screen_views, const views::HeadPose& moved,
+                             displaynode::Splat splat) const {
+        config::ClusterConfig screens = config;
+        screens.views.layout = config::Layout::screens;
+        screens.views.guard_band = 0;  // what a screen shows
+        displaynode::CpuEyeReprojection reprojection(pool);
+        std::vector<Holes> out;
+        for (const views::PlannedView& eye : views::plan_views(screens, moved).views) {
+            Image<Rgba8> truth_color, color(eye.spec.width, eye.spec.height);
+            Image<float> truth_depth, depth(eye.spec.width, eye.spec.height);
+            render(eye.spec, truth_color, truth_depth);
+            std::vector<const displaynode::DecodedView*> drawn;
+            for (const auto& v : frame)
+                if (!screen_views || v.view.spec.view_id == eye.spec.view_id) drawn.push_back(&v);
+            displaynode::ReprojectionTarget target{color.view(), depth.view(), eye.spec};
+            reprojection.draw({nullptr, drawn, splat}, target);
+            const int w = eye.spec.width, h = eye.spec.height, rim_x = w / 10, rim_y = h / 10;
+            std::size_t surface[2] = {0, 0}, holes[2] = {0, 0};
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    if (protocol::codec::is_background(truth_depth.at(x, y), eye.spec.depth_convention)) continue;
+                    const int part = x < rim_x || x >= w - rim_x || y < rim_y || y >= h - rim_y ? 0 : 1;
+                    ++surface[part];
+                    holes[part] += protocol::codec::is_background(depth.at(x, y), eye.spec.depth_convention);
+                }
+            out.push_back({surface[0] ? double(holes[0]) / double(surface[0]) : 0.0, surface[1] ? double(holes[1]) / double(surface[1]) : 0.0});
+        }
+        return out;
+    }
+};
+
+views::HeadPose moved_by(const views::HeadPose& head, const math::Vec3& by) {
+    return {math::multiply(math::translation(by[0], by[1], by[2]), head.head_to_room)};
+}
+
+std::uint64_t pixels_of(const std::vector<displaynode::DecodedView>& frame) {
+    std::uint64_t n = 0;
+    for (const auto& v : frame) n += std::uint64_t(v.view.spec.width) * v.view.spec.height;
+    return n;
+}
+
+std::string holes_json(const std::vector<Holes>& holes, const config::ClusterConfig& c) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < holes.size(); ++i) {
+        char text[160];
+        std::snprintf(text, sizeof text, "%s{\"screen\": \"%s\", \"rim\": %.5f, \"interior\": %.5f}", i ? ", " : "", c.screens[i].name.c_str(),
+                      holes[i].rim, holes[i].interior);
+        s += text;
+    }
+    return s + "]";
+}
+
+// The scripted walk of the prediction rows: the head's pose at `t` seconds.
+math::Mat4 walk_at(double t) {
+    const double radius = 0.5, speed = 0.5, omega = speed / radius;
+    const double x = radius * std::sin(omega * t), z = radius * (1 - std::cos(omega * t));
+    const double bob = 0.02 * std::sin(2 * M_PI * 2 * t);
+    const double yaw = -omega * t * 180 / M_PI;  // facing along the walk
+    return math::multiply(math::translation(x, 1.6 + bob, z), math::rotation_about({0, 0, 0}, {0, 1, 0}, yaw));
+}
+
+struct PoseError {
+    double mm = 0, deg = 0;
+};
+
+PoseError error_between(const math::Mat4& a, const math::Mat4& b) {
+    const double dx = math::at(a, 0, 3) - math::at(b, 0, 3), dy = math::at(a, 1, 3) - math::at(b, 1, 3), dz = math::at(a, 2, 3) - math::at(b, 2, 3);
+    double trace = 0;  // of Ra · Rbᵀ
+    for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 3; ++k) trace += math::at(a, i, k) * math::at(b, i, k);
+    const double angle = std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+    return {1000 * std::sqrt(dx * dx + dy * dy + dz * dz), angle};
+}
+
+std::string spread_json(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    double mean = 0;
+    for (double x : v) mean += x;
+    mean /= double(v.size());
+    char text[96];
+    std::snprintf(text, sizeof text, "{\"mean\": %.3f, \"p95\": %.3f}", mean, v[std::size_t(0.95 * double(v.size() - 1))]);
+    return text;
+}
+
+std::string prediction_rows() {
+    using Clock = views::PosePredictor::Clock;
+    std::string s = "[";
+    std::mt19937 noise_source(7);
+    std::normal_distribution<double> noise(0, 0.0002);
+    for (int latency_ms : {10, 20, 30, 40, 50}) {
+        views::PosePredictor predictor;
+        std::vector<double> plain_mm, plain_deg, predicted_mm, predicted_deg;
+        const double rate = 60, seconds = 20;
+        for (int i = 0; i < int(rate * seconds); ++i) {
+            const double t = i / rate;
+            math::Mat4 sample = walk_at(t);
+            for (int k = 0; k < 3; ++k) math::at(sample, k, 3) += noise(noise_source);
+            const Clock::time_point at{std::chrono::nanoseconds(std::int64_t(t * 1e9))};
+            predictor.add(at, sample);
+            if (t < 0.1) continue;  // the window filled
+            const math::Mat4 truth = walk_at(t + latency_ms / 1000.0);
+            const PoseError plain = error_between(sample, truth);
+            const auto ahead = predictor.at(at + std::chrono::milliseconds(latency_ms));
+            const PoseError predicted = error_between(ahead ? *ahead : sample, truth);
+            plain_mm.push_back(plain.mm), plain_deg.push_back(plain.deg);
+            predicted_mm.push_back(predicted.mm), predicted_deg.push_back(predicted.deg);
+        }
+        char text[512];
+        std::snprintf(text, sizeof text, "%s\n  {\"latency_ms\": %d, \"without\": {\"mm\": %s, \"deg\": %s}, \"with\": {\"mm\": %s, \"deg\": %s}}",
+                      latency_ms == 10 ? "" : ",", latency_ms, spread_json(plain_mm).c_str(), spread_json(plain_deg).c_str(),
+                      spread_json(predicted_mm).c_str(), spread_json(predicted_deg).c_str());
+        s += text;
+    }
+    return s + "]";
+}
+
+const char* splat_name(displaynode::Splat s) {
+    switch (s) {
+        case displaynode::Splat::point: return "points";
+        case displaynode::Splat::adaptive: return "adaptive";
+        case displaynode::Splat::mesh: return "mesh";
+        case displaynode::Splat::mesh_holes: return "mesh-holes";
+    }
+    return "?";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: walls_bench CONFIG\n");
+        return 2;
+    }
+    int code = 0;
+    const auto config = config::load_or_report(argv[1], "walls_bench", code);
+    if (!config) return code;
+    ThreadPool pool(0);
+    auto scene = remote::make_renderer(remote::load_scene({}), pool);
+    const Walls walls{*config, *scene, pool};
+    const views::HeadPose head = views::static_head(config->tracking);
+    std::printf("{\"config\": \"%s\", \"head\": [%.3f, %.3f, %.3f], \"screens\": %zu,\n \"guard_band\": [", config->name.c_str(),
+                math::at(head.head_to_room, 0, 3), math::at(head.head_to_room, 1, 3), math::at(head.head_to_room, 2, 3), config->screens.size());
+    const std::vector<math::Vec3> walking{{-1, 0, 0}, {1, 0, 0}, {0, 0, -1}, {0, 0, 1}};
+    bool first = true;
+    for (double band : {0.0, 0.025, 0.05, 0.1}) {
+        const auto frame = walls.frame(head, config::Layout::screens, band);
+        config::ClusterConfig c = *config;
+        c.views.guard_band = band;
+        const views::GuardBandCost cost = views::guard_band_cost(c);
+        for (int latency_ms : {100, 250}) {
+            const double metres = 0.5 * latency_ms / 1000.0;
+            double rim_mean = 0, interior_mean = 0, rim_worst = 0, interior_worst = 0;
+            std::size_t n = 0;
+            for (const math::Vec3& d : walking) {
+                for (const Holes& h : walls.judge(frame, true, moved_by(head, {d[0] * metres, d[1] * metres, d[2] * metres}), displaynode::Splat::adaptive)) {
+                    rim_mean += h.rim, interior_mean += h.interior, ++n;
+                    rim_worst = std::max(rim_worst, h.rim), interior_worst = std::max(interior_worst, h.interior);
+                }
+            }
+            std::printf("%s\n  {\"band\": %.3f, \"latency_ms\": %d, \"moved_m\": %.4f, \"remote_pixels\": %llu, \"screen_pixels\": %llu, "
+                        "\"rim\": {\"mean\": %.5f, \"worst\": %.5f}, \"interior\": {\"mean\": %.5f, \"worst\": %.5f}}",
+                        first ? "" : ",", band, latency_ms, metres, (unsigned long long)pixels_of(frame), (unsigned long long)cost.screen_pixels,
+                        rim_mean / double(n), rim_worst, interior_mean / double(n), interior_worst);
+            first = false;
+            std::fflush(stdout);
+        }
+    }
+    std::printf("],\n \"stalled\": [");
+    first = true;
+    const std::vector<math::Vec3> axes{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    // "screens+neighbours": the screens layout's frame, each screen drawn from every view of it (as cube layouts are).
+    for (const char* layout_name : {"screens", "screens+neighbours", "cubemap1+4/4"}) {
+        const bool own_view_only = std::string(layout_name) == "screens";
+        const config::Layout layout = std::string(layout_name) == "cubemap1+4/4" ? config::Layout::cubemap1_4_4 : config::Layout::screens;
+        const auto frame = walls.frame(head, layout, config->views.guard_band);
+        for (displaynode::Splat splat : {displaynode::Splat::point, displaynode::Splat::adaptive, displaynode::Splat::mesh, displaynode::Splat::mesh_holes}) {
+            std::vector<Holes> worst(config->screens.size());
+            std::vector<Holes> unmoved = walls.judge(frame, own_view_only, head, splat);
+            for (const math::Vec3& d : axes) {
+                const auto holes = walls.judge(frame, own_view_only, moved_by(head, {d[0] * 0.08, d[1] * 0.08, d[2] * 0.08}), splat);
+                for (std::size_t i = 0; i < holes.size() && i < worst.size(); ++i)
+                    worst[i] = {std::max(worst[i].rim, holes[i].rim), std::max(worst[i].interior, holes[i].interior)};
+            }
+            std::printf("%s\n  {\"layout\": \"%s\", \"method\": \"%s\", \"band\": %.3f, \"moved_m\": 0.08, \"remote_pixels\": %llu, \"worst_of_6_directions\": %s, "
+                        "\"unmoved\": %s}",
+                        first ? "" : ",", layout_name, splat_name(splat), layout == config::Layout::screens ? config->views.guard_band : 0.0,
+                        (unsigned long long)pixels_of(frame), holes_json(worst, *config).c_str(), holes_json(unmoved, *config).c_str());
+            first = false;
+            std::fflush(stdout);
+        }
+    }
+    std::printf("],\n \"prediction\": %s}\n", prediction_rows().c_str());
+    return 0;
+}
