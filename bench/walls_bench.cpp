@@ -39,6 +39,7 @@ using namespace hrr;
 namespace {
 
 struct Holes {
+    int screen = -1;               // index into config.screens (both eyes of a stereo screen count as one)
     double rim = 0, interior = 0;  // of the truth's surface pixels in each part
 };
 
@@ -94,7 +95,8 @@ struct Walls {
                     ++surface[part];
                     holes[part] += protocol::codec::is_background(depth.at(x, y), eye.spec.depth_convention);
                 }
-            out.push_back({surface[0] ? double(holes[0]) / double(surface[0]) : 0.0, surface[1] ? double(holes[1]) / double(surface[1]) : 0.0});
+            out.push_back({eye.screen, surface[0] ? double(holes[0]) / double(surface[0]) : 0.0,
+                           surface[1] ? double(holes[1]) / double(surface[1]) : 0.0});
         }
         return out;
     }
@@ -110,12 +112,22 @@ std::uint64_t pixels_of(const std::vector<displaynode::DecodedView>& frame) {
     return n;
 }
 
-std::string holes_json(const std::vector<Holes>& holes, const config::ClusterConfig& c) {
+// The worst of each screen's views (a stereo screen's two eyes; a screen behind the eye has none).
+std::vector<Holes> worst_by_screen(const std::vector<Holes>& holes, std::vector<Holes> into) {
+    for (const Holes& h : holes) {
+        Holes& w = into[std::size_t(h.screen)];
+        w = {h.screen, std::max(w.rim, h.rim), std::max(w.interior, h.interior)};
+    }
+    return into;
+}
+
+std::string holes_json(const std::vector<Holes>& by_screen, const config::ClusterConfig& c) {
     std::string s = "[";
-    for (std::size_t i = 0; i < holes.size(); ++i) {
+    for (const Holes& h : by_screen) {
+        if (h.screen < 0) continue;  // no view of it was drawn
         char text[160];
-        std::snprintf(text, sizeof text, "%s{\"screen\": \"%s\", \"rim\": %.5f, \"interior\": %.5f}", i ? ", " : "", c.screens[i].name.c_str(),
-                      holes[i].rim, holes[i].interior);
+        std::snprintf(text, sizeof text, "%s{\"screen\": \"%s\", \"rim\": %.5f, \"interior\": %.5f}", s.size() > 1 ? ", " : "",
+                      c.screens[std::size_t(h.screen)].name.c_str(), h.rim, h.interior);
         s += text;
     }
     return s + "]";
@@ -245,13 +257,11 @@ int main(int argc, char** argv) {
         const config::Layout layout = std::string(layout_name) == "cubemap1+4/4" ? config::Layout::cubemap1_4_4 : config::Layout::screens;
         const auto frame = walls.frame(head, layout, config->views.guard_band);
         for (displaynode::Splat splat : {displaynode::Splat::point, displaynode::Splat::adaptive, displaynode::Splat::mesh, displaynode::Splat::mesh_holes}) {
-            std::vector<Holes> worst(config->screens.size());
-            std::vector<Holes> unmoved = walls.judge(frame, own_view_only, head, splat);
-            for (const math::Vec3& d : axes) {
-                const auto holes = walls.judge(frame, own_view_only, moved_by(head, {d[0] * 0.08, d[1] * 0.08, d[2] * 0.08}), splat);
-                for (std::size_t i = 0; i < holes.size() && i < worst.size(); ++i)
-                    worst[i] = {std::max(worst[i].rim, holes[i].rim), std::max(worst[i].interior, holes[i].interior)};
-            }
+            const std::vector<Holes> none(config->screens.size());
+            const std::vector<Holes> unmoved = worst_by_screen(walls.judge(frame, own_view_only, head, splat), none);
+            std::vector<Holes> worst = none;
+            for (const math::Vec3& d : axes)
+                worst = worst_by_screen(walls.judge(frame, own_view_only, moved_by(head, {d[0] * 0.08, d[1] * 0.08, d[2] * 0.08}), splat), worst);
             std::printf("%s\n  {\"layout\": \"%s\", \"method\": \"%s\", \"band\": %.3f, \"moved_m\": 0.08, \"remote_pixels\": %llu, \"worst_of_6_directions\": %s, "
                         "\"unmoved\": %s}",
                         first ? "" : ",", layout_name, splat_name(splat), layout == config::Layout::screens ? config->views.guard_band : 0.0,

@@ -364,7 +364,7 @@ void GatewayCore::on_frame_end(const FrameEnd& end) {
         requests_.refresh().refresh_frame(done->request_id, done->number, c.color_bytes.coded + c.depth_bytes.coded - frame_on_link_.coded,
                                           c.color_bytes.raw + c.depth_bytes.raw - frame_on_link_.raw);
     }
-    requests_.frame_measured((double(end.render_ms) + end.composite_ms + end.encode_ms) / 1000, link_seconds,
+    requests_.frame_measured((double(end.render_ms) + end.composite_ms) / 1000, double(end.encode_ms) / 1000, link_seconds,
                              link_->counters().rtt_ms ? std::optional<double>(*link_->counters().rtt_ms / 1000) : std::nullopt);
     if (const auto latency = requests_.frame_complete(done->request_id, now_())) {
         std::lock_guard lock(stats_mutex_);

@@ -19,9 +19,11 @@ double median(std::vector<double> v) {
 constexpr double least_stage_s = 1e-3;
 }  // namespace
 
-void InFlightTarget::frame(double server_s, double transfer_s) {
-    if (!usable(server_s) || !usable(transfer_s)) return;
-    frames_.push_back({server_s, transfer_s});
+double InFlightTarget::Stages::slowest() const { return std::max({render_s, encode_s, transfer_s, least_stage_s}); }
+
+void InFlightTarget::frame(double render_s, double encode_s, double transfer_s) {
+    if (!usable(render_s) || !usable(encode_s) || !usable(transfer_s)) return;
+    frames_.push_back({render_s, encode_s, transfer_s});
     if (frames_.size() > window) frames_.pop_front();
 }
 
@@ -30,23 +32,21 @@ void InFlightTarget::round_trip(double rtt_s) {
 }
 
 InFlightTarget::Stages InFlightTarget::medians() const {
-    std::vector<double> server, transfer;
-    for (const Stages& s : frames_) server.push_back(s.server_s), transfer.push_back(s.transfer_s);
-    return {median(std::move(server)), median(std::move(transfer))};
+    std::vector<double> render, encode, transfer;
+    for (const Stages& s : frames_) render.push_back(s.render_s), encode.push_back(s.encode_s), transfer.push_back(s.transfer_s);
+    return {median(std::move(render)), median(std::move(encode)), median(std::move(transfer))};
 }
 
 int InFlightTarget::target() const {
     if (frames_.empty()) return at_start;
     const Stages s = medians();
-    const double slowest = std::max({s.server_s, s.transfer_s, least_stage_s});
-    const double frames = std::ceil((rtt_s_.value_or(0) + s.server_s + s.transfer_s) / slowest - 1e-9);
+    const double frames = std::ceil((rtt_s_.value_or(0) + s.round_without_rtt()) / s.slowest() - 1e-9);
     return int(std::clamp(frames, 1.0, double(most)));
 }
 
 std::chrono::nanoseconds InFlightTarget::spacing() const {
     if (frames_.empty()) return std::chrono::nanoseconds(0);
-    const Stages s = medians();
-    return std::chrono::nanoseconds(std::int64_t(spacing_margin * std::max({s.server_s, s.transfer_s, least_stage_s}) * 1e9));
+    return std::chrono::nanoseconds(std::int64_t(spacing_margin * medians().slowest() * 1e9));
 }
 
 }  // namespace hrr::gateway

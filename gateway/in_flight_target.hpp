@@ -13,6 +13,7 @@
 // stages are the medians of the last complete frames, so one slow frame does not swing them. No I/O, no
 // clock: the caller passes what it measured.
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <deque>
@@ -27,9 +28,12 @@ public:
     static constexpr std::size_t window = 16;
     static constexpr double spacing_margin = 1.1;  // requests this much over the slowest stage apart
 
-    // One complete frame: the server's work (FRAME_END's render + composite + encode) and the time from
-    // its FRAME_BEGIN to its FRAME_END on the link, in seconds. Negative or non-finite figures are ignored.
-    void frame(double server_s, double transfer_s);
+    // One complete frame, in seconds: FRAME_END's render + composite and encode times, and the time from its
+    // FRAME_BEGIN to its FRAME_END on the link. A server encodes one frame while it renders the next and
+    // streams tiles as they are coded (the reference server does), so the encoding is inside the time on the
+    // link, and the server's stage is the slower of rendering and encoding, not their sum. Negative or
+    // non-finite figures are ignored.
+    void frame(double render_s, double encode_s, double transfer_s);
     // A heartbeat's round trip, in seconds (the least one counts); unusable figures are ignored.
     void round_trip(double rtt_s);
     // The requests to keep in flight: at_start until a frame was measured; with no round trip known yet
@@ -45,7 +49,9 @@ public:
 
 private:
     struct Stages {
-        double server_s, transfer_s;
+        double render_s, encode_s, transfer_s;
+        double slowest() const;
+        double round_without_rtt() const { return render_s + std::max(encode_s, transfer_s); }
     };
     Stages medians() const;
     std::deque<Stages> frames_;

@@ -178,9 +178,9 @@ void RequestLoop::step_timestep(Clock::time_point now) {
     }
 }
 
-void RequestLoop::frame_measured(double server_s, double transfer_s, std::optional<double> rtt_s) {
+void RequestLoop::frame_measured(double render_s, double encode_s, double transfer_s, std::optional<double> rtt_s) {
     if (!auto_in_flight(planned_)) return;
-    in_flight_target_.frame(server_s, transfer_s);
+    in_flight_target_.frame(render_s, encode_s, transfer_s);
     if (rtt_s) in_flight_target_.round_trip(*rtt_s);
     policy_.limit_in_flight(in_flight_target_.target());
     policy_.pace(in_flight_target_.spacing());

@@ -81,9 +81,9 @@ public:
     std::optional<std::chrono::nanoseconds> frame_complete(std::uint64_t request_id, Clock::time_point now) {
         return policy_.frame_complete(request_id, now);
     }
-    // What a complete frame took (FRAME_END's server work, its time on the link) and the link's round trip:
+    // What a complete frame took (FRAME_END's render + composite and encode times, its time on the link) and the link's round trip:
     // with remote.requests_in_flight "auto", the bound on requests in flight and their pace follow (InFlightTarget).
-    void frame_measured(double server_s, double transfer_s, std::optional<double> rtt_s);
+    void frame_measured(double render_s, double encode_s, double transfer_s, std::optional<double> rtt_s);
     RequestShape shape_of(std::uint64_t request_id) const;
     RefreshPolicy& refresh() { return refresh_; }
     const RefreshPolicy& refresh() const { return refresh_; }

@@ -32,10 +32,11 @@ std::uint64_t RequestPolicy::sent(const views::HeadPose& pose, std::uint64_t wha
         timed_out_ += outstanding_.size();
         outstanding_.clear();
     }
-    // On schedule (sent within half a spacing of when it was allowed): the next is due a spacing after that,
-    // not after now; after a pause, a spacing after now.
+    // On schedule (sent less than a spacing after it was allowed: the ticks' rounding): the next is due a
+    // spacing after that, not after now, so that ticks keep the spacing on average; after a pause, a spacing
+    // after now. A tick is what paces a burst: at most one request goes out a tick.
     if (spacing_.count() > 0)
-        next_allowed_ = next_allowed_ && now - *next_allowed_ < spacing_ / 2 ? *next_allowed_ + spacing_ : now + spacing_;
+        next_allowed_ = next_allowed_ && now - *next_allowed_ < spacing_ ? *next_allowed_ + spacing_ : now + spacing_;
     else
         next_allowed_.reset();
     const std::uint64_t id = next_id_++;

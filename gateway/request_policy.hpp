@@ -44,8 +44,8 @@ public:
     // so that what that frame would have shown is asked for again.
     void request_again() { must_request_ = true; }
     // remote.requests_in_flight "auto": the bound from now on (those beyond it settle as frames come), and
-    // the least time between two requests (kept as a schedule, so that requests sent at ticks keep that
-    // spacing on average rather than rounding each gap up to the next tick).
+    // the time between two requests, kept as a schedule, so that requests sent at ticks keep that spacing
+    // on average rather than rounding each gap up to the next tick (one gap may be shorter than it).
     void limit_in_flight(int requests) { limits_.requests_in_flight = requests < 1 ? 1 : requests; }
     void pace(std::chrono::nanoseconds spacing) { spacing_ = spacing; }
     int in_flight_limit() const { return limits_.requests_in_flight; }

@@ -197,8 +197,8 @@ void read_remote(ObjectReader& r, RemoteConfig& remote, const NamedFilesAt& base
     }
     r.integer("heartbeat_ms", remote.heartbeat_ms, 10, 600000);
     r.integer("timeout_ms", remote.timeout_ms, 10, 3600000);
-    if (const json* v = r.raw("requests_in_flight"); v && v->is_string()) {
-        if (*v != "auto") r.error("requests_in_flight", "expected 1..16 or \"auto\"");
+    if (const json* v = r.raw("requests_in_flight"); v && !v->is_number_integer()) {
+        if (*v != "auto") r.error("requests_in_flight", "expected an integer 1..16 or \"auto\"");
         remote.requests_in_flight = RemoteConfig::requests_in_flight_auto;
     } else {
         r.integer("requests_in_flight", remote.requests_in_flight, 1, 16);

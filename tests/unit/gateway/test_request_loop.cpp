@@ -290,8 +290,8 @@ TEST(GatewayInFlight, AutoKeepsTwoInFlightUntilFramesTellTheRoundTripThenCoversI
     RequestLoop loop(c, clock.now());
     EXPECT_EQ(requests_over(loop, clock, 10), 2) << "two until a frame was measured";
     EXPECT_EQ(loop.counters().in_flight_limit, 2);
-    // Frame 2 (settling 1 too): 35 ms of server work and 10 ms on a link whose round trip is 200 ms.
-    loop.frame_measured(0.035, 0.010, 0.2);
+    // Frame 2 (settling 1 too): 35 ms to render, 5 to encode, 10 ms on a link whose round trip is 200 ms.
+    loop.frame_measured(0.035, 0.005, 0.010, 0.2);
     ASSERT_TRUE(loop.frame_complete(2, clock.now()));
     EXPECT_EQ(loop.counters().in_flight_limit, 7);
     EXPECT_EQ(requests_over(loop, clock, 6), 3) << "paced 38.5 ms apart (1.1 x the server's 35 ms): ticks 16 ms apart send at 0, 48, 80 ms";
@@ -302,14 +302,14 @@ TEST(GatewayInFlight, AutoKeepsTwoInFlightUntilFramesTellTheRoundTripThenCoversI
     EXPECT_EQ(loop.counters().in_flight, 0u);
 }
 
-TEST(GatewayInFlight, AFixedNumberStaysWhateverTheFramesTell) {
+TEST(GatewayInFlight, AFixedNumberStaysWhateverTheFramesTellAndIsNotPaced) {
     auto j = test::cave_json();
     j["tracking"] = {{"source", "scripted"}};
-    j["remote"]["requests_in_flight"] = 3;
+    j["remote"]["requests_in_flight"] = 16;
     const config::ClusterConfig c = test::valid_config(j);
     ManualClock clock;
     RequestLoop loop(c, clock.now());
-    loop.frame_measured(0.035, 0.010, 0.2);
-    EXPECT_EQ(requests_over(loop, clock, 10), 3);
-    EXPECT_EQ(loop.counters().in_flight_limit, 3);
+    loop.frame_measured(0.035, 0.005, 0.010, 0.2);  // would be 7, paced 38.5 ms apart, with "auto"
+    EXPECT_EQ(requests_over(loop, clock, 10), 10) << "one a tick: no pacing";
+    EXPECT_EQ(loop.counters().in_flight_limit, 16);
 }

@@ -96,3 +96,15 @@ TEST(RequestPolicy, PacedRequestsKeepTheirSpacingOnAverageWhateverTheTicks) {
     p.link_reset();
     EXPECT_TRUE(p.should_request(at_position(3), 0, t0 + 1041ms)) << "a new link asks at once";
 }
+
+TEST(RequestPolicy, ASpacingJustOverATickIsKeptNotRoundedUpToTwoTicks) {
+    RequestPolicy p({.requests_in_flight = 16, .timeout = 5000ms, .min_move_m = 0.001, .min_turn_deg = 0.1});
+    p.pace(20ms);
+    std::vector<int> sent_at;
+    for (int t = 0; t <= 160; t += 16)
+        if (p.should_request(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t))) {
+            p.sent(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t));
+            sent_at.push_back(t);
+        }
+    EXPECT_EQ(sent_at, (std::vector<int>{0, 32, 48, 64, 80, 112, 128, 144, 160})) << "8 gaps in 160 ms: 20 ms on average, not 32";
+}
