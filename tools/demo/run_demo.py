@@ -5,9 +5,9 @@ built-in scene), hrr-launch --local starts the gateway and the small CAVE of con
 large that it reaches every wall; the scripted head orbits through its fairing while a scripted wand
 flies, turns, cuts and opens the menu; then it all stops the way an operator stops it (SIGTERM to
 hrr-launch). Prints the status page's address while it runs, then a summary; writes each screen's
-snapshot, an overview picture (the walls unfolded side by side) and the swap logs. The summary judges
-what a visitor would see first: every wall shows the model, and where two walls meet (seams.py) neither
-side is dark where the other shows geometry, nor a step brighter.
+snapshot, an overview picture (the walls unfolded side by side) and the swap logs. The summary shows
+what a visitor would see first: how much of each wall shows the model, and where two walls meet
+(seams.py) whether one side is dark where the other shows geometry, or a step brighter.
 Ports are the kernel's choice (port 0), so two demos on one machine do not collide.
 
 With --backend gl the display nodes reproject on the GPU (display.backend gl: headless, llvmpipe where
