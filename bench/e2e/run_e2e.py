@@ -92,7 +92,8 @@ def pixels(status_screens, layout, face_size):
 
 
 # The scene every row has rendered since the table began (the motorbike before the front wall, as the demo once
-# placed it), so that rows measured at different commits stay comparable whatever the demo does now.
+# placed it, and no wand flying it), so that rows measured at different commits stay comparable whatever the
+# demo does now.
 SCENE_TO_ROOM = [0.8, 0, 0, 0, 0, 0, -0.8, 0, 0, 0.8, 0, 0, -0.58, 0, -0.6, 1]
 
 
@@ -117,6 +118,7 @@ def measure(bin_dir, link, layout, chain, head, seconds, warmup, in_flight=None)
         config["codecs"] = dict(CHAINS[chain], jpeg_quality=90)
         config["views"] = dict(config["views"], layout=layout, face_size=face_size)
         config["scene"] = dict(config["scene"], to_room=SCENE_TO_ROOM, play_fps=30)
+        config["interaction"] = {}  # no scripted wand: the demo's flies the scene, and a still row must stay still
         config["tracking"] = ({"source": "static", "head": [0, 1.6, 0.9]} if head == "still" else
                               {"source": "scripted", "head": [0, 1.6, 0.9], "script": {"path": "orbit", "period_s": 8, "radius_m": 0.3}})
         config["status"] = {"listen": "127.0.0.1:0"}
