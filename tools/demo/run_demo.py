@@ -14,7 +14,8 @@ With --backend gl the display nodes reproject on the GPU (display.backend gl: he
 there is no GPU), and two more short runs follow with the head still, one on the CPU and one on the GPU:
 each screen's snapshot from the GPU must be the CPU's within 2 levels in at least 99.5 % of its pixels.
 
-A wall that shows nothing fails the demo. A seam is reported, and marked where it is dark on one side over
+A wall that shows nothing at the end fails the demo, when it ran past the scripted wand's flight (which
+brings the scene back where it started; a shorter run stops mid-flight, with the model flown aside). A seam is reported, and marked where it is dark on one side over
 more than SEAM_DARK of its length or SEAM_STEP levels brighter on one side, but does not fail it: with the
 head moving and a remote frame every 100-250 ms on this machine, the reprojection leaves rim holes that a
 last snapshot may catch (bench/RESULTS.md, "Seamless walls").
@@ -255,7 +256,10 @@ try:
     if max(shown.values()) < 0.01:
         raise SystemExit("demo: every screen shows only background: the scene is not where the screens look (scene.to_room)")
     overview = compose(status["screens"], snapshots, os.path.join(out_dir, "overview.png"))
-    if own_cave and min(shown.values()) < 0.01:
+    # The scripted wand's flight, when it ends: only then is the model back in the middle of the CAVE.
+    script = base.get("interaction", {}).get("script") or {}
+    flight_s = None if script.get("repeat") else sum(s.get("for_s", 1) for s in script.get("steps", []))  # for_s defaults to 1 (docs/configuration.md)
+    if own_cave and flight_s is not None and seconds >= flight_s and min(shown.values()) < 0.01:
         raise SystemExit(f"demo: {min(shown, key=shown.get)} shows only background: the model should reach every wall (see {overview})")
     # Where the walls meet: the same points of the scene on both sides, so the same geometry in the same shade.
     for s in seams(status["screens"], snapshots):
