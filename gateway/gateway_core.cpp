@@ -16,7 +16,7 @@ namespace {
 constexpr const char* clip_plane_name = "clip_plane";  // PROTOCOL.md: the parameter every reference server offers
 // codecs.auto's model of the pace: with "auto" the requests in flight cover the round trip (InFlightTarget), up to its bound.
 int in_flight_for_codecs(const config::ClusterConfig& c) {
-    return c.remote.requests_in_flight == config::RemoteConfig::requests_in_flight_auto ? InFlightTarget::most : c.remote.requests_in_flight;
+    return c.remote.in_flight_auto() ? InFlightTarget::most : c.remote.requests_in_flight;
 }
 }  // namespace
 

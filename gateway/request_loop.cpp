@@ -7,14 +7,10 @@ namespace hrr::gateway {
 
 namespace tick_flag = protocol::cluster::tick_flag;
 
-namespace {
-bool auto_in_flight(const config::ClusterConfig& c) { return c.remote.requests_in_flight == config::RemoteConfig::requests_in_flight_auto; }
-}  // namespace
-
 RequestLoop::RequestLoop(const config::ClusterConfig& planned, Clock::time_point start)
     : planned_(planned),
       tracker_(planned.tracking, planned.interaction, start),
-      policy_({auto_in_flight(planned) ? InFlightTarget::at_start : planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
+      policy_({planned.remote.in_flight_auto() ? InFlightTarget::at_start : planned.remote.requests_in_flight, std::chrono::milliseconds(planned.remote.timeout_ms), planned.tracking.min_move_m,
                planned.tracking.min_turn_deg}),
       navigation_(planned.interaction),
       wand_outputs_(planned.interaction, planned.tracking.min_move_m, planned.tracking.min_turn_deg),
@@ -33,7 +29,7 @@ void RequestLoop::replan(const config::ClusterConfig& planned) {
     // CONFIG.md §4a: a new scene.to_room starts navigation over.
     if (planned.scene.to_room != planned_.scene.to_room) navigation_.reset();
     refresh_.configure(planned.views.refresh);
-    if (!auto_in_flight(planned)) policy_.limit_in_flight(planned.remote.requests_in_flight);
+    if (!planned.remote.in_flight_auto()) policy_.limit_in_flight(planned.remote.requests_in_flight);
     planned_ = planned;
     ++changes_;
 }
@@ -48,7 +44,7 @@ bool RequestLoop::on_tracking_datagram(std::string_view datagram, std::string_vi
 void RequestLoop::link_up() {
     policy_.link_reset();
     wand_outputs_.link_up();
-    if (!auto_in_flight(planned_)) return;
+    if (!planned_.remote.in_flight_auto()) return;
     in_flight_target_.reset();
     policy_.limit_in_flight(InFlightTarget::at_start);
     policy_.pace(in_flight_target_.spacing());
@@ -179,7 +175,7 @@ void RequestLoop::step_timestep(Clock::time_point now) {
 }
 
 void RequestLoop::frame_measured(double render_s, double encode_s, double transfer_s, std::optional<double> rtt_s) {
-    if (!auto_in_flight(planned_)) return;
+    if (!planned_.remote.in_flight_auto()) return;
     in_flight_target_.frame(render_s, encode_s, transfer_s);
     if (rtt_s) in_flight_target_.round_trip(*rtt_s);
     policy_.limit_in_flight(in_flight_target_.target());

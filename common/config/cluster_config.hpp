@@ -50,6 +50,7 @@ struct RemoteConfig {
     int timeout_ms = 5000;
     static constexpr int requests_in_flight_auto = 0;
     int requests_in_flight = requests_in_flight_auto;  // 1…16, or "auto" (gateway/in_flight_target.hpp)
+    bool in_flight_auto() const { return requests_in_flight == requests_in_flight_auto; }
     bool insecure = false;  // CONFIG.md §3a: allows a plain listen beyond loopback
 };
 

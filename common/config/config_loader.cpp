@@ -713,7 +713,7 @@ json to_json(const ClusterConfig& c) {
     remote["reconnect_ms"] = c.remote.reconnect_ms;
     remote["heartbeat_ms"] = c.remote.heartbeat_ms;
     remote["timeout_ms"] = c.remote.timeout_ms;
-    if (c.remote.requests_in_flight == RemoteConfig::requests_in_flight_auto)
+    if (c.remote.in_flight_auto())
         remote["requests_in_flight"] = "auto";
     else
         remote["requests_in_flight"] = c.remote.requests_in_flight;

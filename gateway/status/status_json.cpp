@@ -113,7 +113,7 @@ nlohmann::json status_json(const config::ClusterConfig& c, const GatewayStats& g
               {"held_back", g.held_back},
               {"in_flight", g.in_flight},
               {"in_flight_limit", g.in_flight_limit},
-              {"in_flight_auto", c.remote.requests_in_flight == config::RemoteConfig::requests_in_flight_auto},
+              {"in_flight_auto", c.remote.in_flight_auto()},
               {"per_s", g.frames_per_s}}},
             {"latency_ms",
              {{"last", g.latency_ms.last}, {"mean", g.latency_ms.mean}, {"p50", g.latency_ms.p50}, {"p95", g.latency_ms.p95}, {"max", g.latency_ms.max}}},

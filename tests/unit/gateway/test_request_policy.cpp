@@ -77,16 +77,24 @@ TEST(RequestPolicy, AFrameThatReachedNoNodeIsAskedForAgainThoughNothingChanged) 
     EXPECT_FALSE(p.should_request(at_position(0), 3, t0 + 1100ms)) << "once, not at every tick";
 }
 
-TEST(RequestPolicy, PacedRequestsKeepTheirSpacingOnAverageWhateverTheTicks) {
-    RequestPolicy p({.requests_in_flight = 16, .timeout = 5000ms, .min_move_m = 0.001, .min_turn_deg = 0.1});
-    p.pace(40ms);
-    // Ticks every 16 ms with a head that moves at each: sent at 0, 48 (due 40), 80 (due 80), 128 (due 120), 160.
+namespace {
+// Ticks every 16 ms from 0 to 160 ms with a head that moves at each: when requests went out (ms).
+std::vector<int> sent_at_ticks(RequestPolicy& p) {
     std::vector<int> sent_at;
     for (int t = 0; t <= 160; t += 16)
         if (p.should_request(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t))) {
             p.sent(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t));
             sent_at.push_back(t);
         }
+    return sent_at;
+}
+}  // namespace
+
+TEST(RequestPolicy, PacedRequestsKeepTheirSpacingOnAverageWhateverTheTicks) {
+    RequestPolicy p({.requests_in_flight = 16, .timeout = 5000ms, .min_move_m = 0.001, .min_turn_deg = 0.1});
+    p.pace(40ms);
+    // Ticks every 16 ms with a head that moves at each: sent at 0, 48 (due 40), 80 (due 80), 128 (due 120), 160.
+    const std::vector<int> sent_at = sent_at_ticks(p);
     EXPECT_EQ(sent_at, (std::vector<int>{0, 48, 80, 128, 160})) << "on schedule: due a spacing after the last due time";
     // A pause: the next is due a spacing after it was sent, not at once again and again.
     ASSERT_TRUE(p.should_request(at_position(1), 0, t0 + 1000ms));
@@ -100,11 +108,6 @@ TEST(RequestPolicy, PacedRequestsKeepTheirSpacingOnAverageWhateverTheTicks) {
 TEST(RequestPolicy, ASpacingJustOverATickIsKeptNotRoundedUpToTwoTicks) {
     RequestPolicy p({.requests_in_flight = 16, .timeout = 5000ms, .min_move_m = 0.001, .min_turn_deg = 0.1});
     p.pace(20ms);
-    std::vector<int> sent_at;
-    for (int t = 0; t <= 160; t += 16)
-        if (p.should_request(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t))) {
-            p.sent(at_position(t * 0.001), 0, t0 + std::chrono::milliseconds(t));
-            sent_at.push_back(t);
-        }
+    const std::vector<int> sent_at = sent_at_ticks(p);
     EXPECT_EQ(sent_at, (std::vector<int>{0, 32, 48, 64, 80, 112, 128, 144, 160})) << "8 gaps in 160 ms: 20 ms on average, not 32";
 }
