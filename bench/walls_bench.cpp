@@ -12,6 +12,11 @@
 // stalled: the remote stalled and the head moved 8 cm, in six directions (the three axes, both ways), at
 //   the config's guard band, for every method and for `screens` and `cubemap1+4/4`: each screen's rim and
 //   interior holes, the worst direction (issue 28's "no screen more than 2 %").
+// hole_filling: what each step removes (hole_fill.hpp), per method, for head moves of 1, 5 and 10 cm on the
+//   floor in the four directions: `screens` without and with the guard band, then with the frame before filling
+//   holes (rendered 10 cm away: a walk at 0.5 m/s and the remote at 5 Hz; behind when the walk goes on, beside
+//   when it has just turned 90°), and `cubemap1+4/4` (each wall drawn from every face) without and with it.
+//   Mean rim and interior holes over walls × directions, the worst of either, and the draw's time per wall.
 // prediction: tracking.predict_ms on a scripted walk (0.5 m/s on a circle of 0.5 m radius, the head turning
 //   with the walk, a 2 cm gait bob at 2 Hz, sampled at 60 Hz with 0.2 mm of tracker noise): the distance
 //   and angle between the pose a tick uses and the true pose when its picture is shown L ms later, with the
@@ -19,6 +24,8 @@
 //
 // usage: walls_bench CONFIG (the demo's: config/demo-cave.json). JSON on stdout.
 #include <algorithm>
+#include <chrono>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -69,28 +76,53 @@ struct Walls {
         return views;
     }
 
-    // Every screen of `frame` reprojected for `moved` as its node draws it, against the truth at `moved`.
-    std::vector<Holes> judge(const std::vector<displaynode::DecodedView>& frame, bool screen_views, const views::HeadPose& moved,
-                             displaynode::Splat splat) const {
+    // What the moved head's own screen views show: the eyes planned for it and their ray-cast images.
+    struct Truth {
+        std::vector<views::PlannedView> eyes;
+        std::vector<Image<Rgba8>> color;
+        std::vector<Image<float>> depth;
+    };
+    Truth truth_at(const views::HeadPose& moved) const {
         config::ClusterConfig screens = config;
         screens.views.layout = config::Layout::screens;
         screens.views.guard_band = 0;  // what a screen shows
+        Truth t;
+        t.eyes = views::plan_views(screens, moved).views;
+        for (const views::PlannedView& eye : t.eyes) {
+            t.color.emplace_back();
+            t.depth.emplace_back();
+            render(eye.spec, t.color.back(), t.depth.back());
+        }
+        return t;
+    }
+
+    // Every screen of `frame` reprojected for the truth's head as its node draws it, the holes filled from
+    // `older` where given (the frame before, as the node keeps it), against the truth. `draw_ms`: the draws' times.
+    std::vector<Holes> judge(const std::vector<displaynode::DecodedView>& frame, bool screen_views, const Truth& truth, displaynode::Splat splat,
+                             const std::vector<displaynode::DecodedView>* older = nullptr, std::vector<double>* draw_ms = nullptr) const {
         displaynode::CpuEyeReprojection reprojection(pool);
         std::vector<Holes> out;
-        for (const views::PlannedView& eye : views::plan_views(screens, moved).views) {
-            Image<Rgba8> truth_color, color(eye.spec.width, eye.spec.height);
-            Image<float> truth_depth, depth(eye.spec.width, eye.spec.height);
-            render(eye.spec, truth_color, truth_depth);
+        auto views_of = [&](const std::vector<displaynode::DecodedView>& f, std::uint16_t view_id) {
             std::vector<const displaynode::DecodedView*> drawn;
-            for (const auto& v : frame)
-                if (!screen_views || v.view.spec.view_id == eye.spec.view_id) drawn.push_back(&v);
+            for (const auto& v : f)
+                if (!screen_views || v.view.spec.view_id == view_id) drawn.push_back(&v);
+            return drawn;
+        };
+        for (std::size_t i = 0; i < truth.eyes.size(); ++i) {
+            const views::PlannedView& eye = truth.eyes[i];
+            Image<Rgba8> color(eye.spec.width, eye.spec.height);
+            Image<float> depth(eye.spec.width, eye.spec.height);
+            const auto drawn = views_of(frame, eye.spec.view_id);
+            const auto filling = older ? views_of(*older, eye.spec.view_id) : std::vector<const displaynode::DecodedView*>{};
             displaynode::ReprojectionTarget target{color.view(), depth.view(), eye.spec};
-            reprojection.draw({nullptr, drawn, splat}, target);
+            const auto start = std::chrono::steady_clock::now();
+            reprojection.draw({nullptr, drawn, splat, Rgba8{0, 0, 0, 255}, nullptr, {}, std::nullopt, filling}, target);
+            if (draw_ms) draw_ms->push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             const int w = eye.spec.width, h = eye.spec.height, rim_x = w / 10, rim_y = h / 10;
             std::size_t surface[2] = {0, 0}, holes[2] = {0, 0};
             for (int y = 0; y < h; ++y)
                 for (int x = 0; x < w; ++x) {
-                    if (protocol::codec::is_background(truth_depth.at(x, y), eye.spec.depth_convention)) continue;
+                    if (protocol::codec::is_background(truth.depth[i].at(x, y), eye.spec.depth_convention)) continue;
                     const int part = x < rim_x || x >= w - rim_x || y < rim_y || y >= h - rim_y ? 0 : 1;
                     ++surface[part];
                     holes[part] += protocol::codec::is_background(depth.at(x, y), eye.spec.depth_convention);
@@ -224,6 +256,11 @@ int main(int argc, char** argv) {
     std::printf("{\"config\": \"%s\", \"head\": [%.3f, %.3f, %.3f], \"screens\": %zu,\n \"guard_band\": [", config->name.c_str(),
                 math::at(head.head_to_room, 0, 3), math::at(head.head_to_room, 1, 3), math::at(head.head_to_room, 2, 3), config->screens.size());
     const std::vector<math::Vec3> walking{{-1, 0, 0}, {1, 0, 0}, {0, 0, -1}, {0, 0, 1}};
+    auto scaled = [](const math::Vec3& d, double metres) { return math::Vec3{d[0] * metres, d[1] * metres, d[2] * metres}; };
+    std::map<std::pair<int, std::size_t>, Walls::Truth> walked;  // by latency and direction
+    for (int latency_ms : {100, 250})
+        for (std::size_t i = 0; i < walking.size(); ++i)
+            walked[{latency_ms, i}] = walls.truth_at(moved_by(head, scaled(walking[i], 0.5 * latency_ms / 1000.0)));
     bool first = true;
     for (double band : {0.0, 0.025, 0.05, 0.1}) {
         const auto frame = walls.frame(head, config::Layout::screens, band);
@@ -234,8 +271,8 @@ int main(int argc, char** argv) {
             const double metres = 0.5 * latency_ms / 1000.0;
             double rim_mean = 0, interior_mean = 0, rim_worst = 0, interior_worst = 0;
             std::size_t n = 0;
-            for (const math::Vec3& d : walking) {
-                for (const Holes& h : walls.judge(frame, true, moved_by(head, {d[0] * metres, d[1] * metres, d[2] * metres}), displaynode::Splat::adaptive)) {
+            for (std::size_t i = 0; i < walking.size(); ++i) {
+                for (const Holes& h : walls.judge(frame, true, walked.at({latency_ms, i}), displaynode::Splat::adaptive)) {
                     rim_mean += h.rim, interior_mean += h.interior, ++n;
                     rim_worst = std::max(rim_worst, h.rim), interior_worst = std::max(interior_worst, h.interior);
                 }
@@ -251,6 +288,9 @@ int main(int argc, char** argv) {
     std::printf("],\n \"stalled\": [");
     first = true;
     const std::vector<math::Vec3> axes{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const Walls::Truth unmoved_truth = walls.truth_at(head);
+    std::vector<Walls::Truth> stalled_truths;
+    for (const math::Vec3& d : axes) stalled_truths.push_back(walls.truth_at(moved_by(head, scaled(d, 0.08))));
     // "screens+neighbours": the screens layout's frame, each screen drawn from every view of it (as cube layouts are).
     for (const char* layout_name : {"screens", "screens+neighbours", "cubemap1+4/4"}) {
         const bool own_view_only = std::string(layout_name) == "screens";
@@ -258,10 +298,9 @@ int main(int argc, char** argv) {
         const auto frame = walls.frame(head, layout, config->views.guard_band);
         for (displaynode::Splat splat : {displaynode::Splat::point, displaynode::Splat::adaptive, displaynode::Splat::mesh, displaynode::Splat::mesh_holes}) {
             const std::vector<Holes> none(config->screens.size());
-            const std::vector<Holes> unmoved = worst_by_screen(walls.judge(frame, own_view_only, head, splat), none);
+            const std::vector<Holes> unmoved = worst_by_screen(walls.judge(frame, own_view_only, unmoved_truth, splat), none);
             std::vector<Holes> worst = none;
-            for (const math::Vec3& d : axes)
-                worst = worst_by_screen(walls.judge(frame, own_view_only, moved_by(head, {d[0] * 0.08, d[1] * 0.08, d[2] * 0.08}), splat), worst);
+            for (const Walls::Truth& truth : stalled_truths) worst = worst_by_screen(walls.judge(frame, own_view_only, truth, splat), worst);
             std::printf("%s\n  {\"layout\": \"%s\", \"method\": \"%s\", \"band\": %.3f, \"moved_m\": 0.08, \"remote_pixels\": %llu, \"worst_of_6_directions\": %s, "
                         "\"unmoved\": %s}",
                         first ? "" : ",", layout_name, splat_name(splat), layout == config::Layout::screens ? config->views.guard_band : 0.0,
@@ -269,6 +308,57 @@ int main(int argc, char** argv) {
             first = false;
             std::fflush(stdout);
         }
+    }
+    // What each step of hole filling removes, per method, for head moves of 1, 5 and 10 cm along the floor. The
+    // frame before the newest was rendered 10 cm away (a walk at 0.5 m/s, the remote at 5 Hz): behind the head
+    // when the walk goes on, to its side when it has just turned 90°.
+    std::printf("],\n \"hole_filling\": [");
+    first = true;
+    const double frame_apart_m = 0.10;
+    struct Step {
+        const char* name;
+        config::Layout layout;
+        double band;
+        int older;  // 0 none; 1 the walk goes on; 2 the walk turned
+    };
+    const double band = config->views.guard_band;
+    const Step steps[] = {{"screens, no guard band", config::Layout::screens, 0.0, 0},
+                          {"screens, guard band", config::Layout::screens, band, 0},
+                          {"screens, guard band, frame before (walk goes on)", config::Layout::screens, band, 1},
+                          {"screens, guard band, frame before (walk turned)", config::Layout::screens, band, 2},
+                          {"cubemap1+4/4 (neighbouring faces)", config::Layout::cubemap1_4_4, 0.0, 0},
+                          {"cubemap1+4/4, frame before (walk goes on)", config::Layout::cubemap1_4_4, 0.0, 1}};
+    const double moves[] = {0.01, 0.05, 0.10};
+    std::map<std::pair<std::size_t, std::size_t>, Walls::Truth> moved_truths;  // by move and direction
+    for (std::size_t m = 0; m < std::size(moves); ++m)
+        for (std::size_t i = 0; i < walking.size(); ++i) moved_truths[{m, i}] = walls.truth_at(moved_by(head, scaled(walking[i], moves[m])));
+    for (const Step& step : steps) {
+        const bool own_view_only = step.layout == config::Layout::screens;
+        const auto newest = walls.frame(head, step.layout, step.band);
+        std::vector<std::vector<displaynode::DecodedView>> older;  // by direction
+        if (step.older)
+            for (const math::Vec3& d : walking) {
+                const math::Vec3 from = step.older == 1 ? math::Vec3{-d[0], 0, -d[2]} : math::Vec3{-d[2], 0, d[0]};
+                older.push_back(walls.frame(moved_by(head, scaled(from, frame_apart_m)), step.layout, step.band));
+            }
+        for (displaynode::Splat splat : {displaynode::Splat::point, displaynode::Splat::adaptive, displaynode::Splat::mesh, displaynode::Splat::mesh_holes})
+            for (std::size_t m = 0; m < std::size(moves); ++m) {
+                double rim_mean = 0, interior_mean = 0, worst = 0;
+                std::size_t n = 0;
+                std::vector<double> draw_ms;
+                for (std::size_t i = 0; i < walking.size(); ++i)
+                    for (const Holes& h : walls.judge(newest, own_view_only, moved_truths.at({m, i}), splat, step.older ? &older[i] : nullptr, &draw_ms)) {
+                        rim_mean += h.rim, interior_mean += h.interior, ++n;
+                        worst = std::max({worst, h.rim, h.interior});
+                    }
+                std::sort(draw_ms.begin(), draw_ms.end());
+                std::printf("%s\n  {\"step\": \"%s\", \"method\": \"%s\", \"moved_m\": %.2f, \"remote_pixels\": %llu, \"rim_mean\": %.5f, "
+                            "\"interior_mean\": %.5f, \"worst\": %.5f, \"draw_ms\": {\"min\": %.2f, \"median\": %.2f, \"max\": %.2f, \"draws\": %zu}}",
+                            first ? "" : ",", step.name, splat_name(splat), moves[m], (unsigned long long)pixels_of(newest), rim_mean / double(n),
+                            interior_mean / double(n), worst, draw_ms.front(), draw_ms[draw_ms.size() / 2], draw_ms.back(), draw_ms.size());
+                first = false;
+                std::fflush(stdout);
+            }
     }
     std::printf("],\n \"prediction\": %s}\n", prediction_rows().c_str());
     return 0;

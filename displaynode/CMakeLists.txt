@@ -11,6 +11,7 @@ add_library(hrr_displaynode_core
   reproject/reprojection.cpp
   reproject/eye_reprojection.cpp
   reproject/cut_away.cpp
+  reproject/hole_fill.cpp
   reproject/triangle_raster.cpp
   reproject/local_layer.cpp
   reproject/screen_drawing.cpp

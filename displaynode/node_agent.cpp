@@ -213,6 +213,7 @@ void NodeAgent::take_agreed(const SwapRound& round) {
     if (round.late) return;
     if (const auto agreed = newest_common(round.frames); agreed && (!current_ || current_->number != *agreed))
         if (auto frame = store_.frame(*agreed)) {
+            previous_ = std::move(current_);
             current_ = std::move(frame);
             store_.pin(*agreed);
         }
@@ -270,15 +271,19 @@ void NodeAgent::reproject_eye(Screen& screen, const protocol::ViewSpec& eye_view
         screen.reprojected = Image<Rgba8>(width, height);
     ReprojectionTarget target{direct ? out : screen.reprojected.view(), depth.view(), eye_view};
     // The remote's background is transparent (CONFIG.md §2): display.background shows, and never moves.
-    eye_views_.clear();
-    if (current_)
-        for (const DecodedView& v : current_->views)
-            // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
-            if (!current_->screen_views || v.view.spec.view_id == eye_view.view_id) eye_views_.push_back(&v);
+    // `screens`: the screen's own view of this eye; cube layouts: every face (each point lands where it lands).
+    auto views_for_eye = [&](const DecodedFrame* frame, std::vector<const DecodedView*>& into) {
+        into.clear();
+        if (frame)
+            for (const DecodedView& v : frame->views)
+                if (!frame->screen_views || v.view.spec.view_id == eye_view.view_id) into.push_back(&v);
+    };
+    views_for_eye(current_.get(), eye_views_);
+    views_for_eye(previous_.get(), older_views_);
     // The local layer after the views, the nearer of remote and local winning, in this eye's own depth.
     const auto wand = wand_of(tick);
     reprojection_.draw({current_, eye_views_, splat_of(config_.display.reprojection), background_, local_.empty(wand) ? nullptr : &local_,
-                        tick.clip_plane, wand},
+                        tick.clip_plane, wand, older_views_},
                        target);
     if (!direct) scale_nearest(screen.reprojected.view(), out);
     // The menu over all, at the screen's resolution, whatever views.scale drew the rest at.

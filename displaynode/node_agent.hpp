@@ -91,6 +91,7 @@ private:
     config::ClusterConfig screens_config_;  // the same with the `screens` layout: each screen's own projections
     EyeReprojection& reprojection_;
     std::vector<const DecodedView*> eye_views_;  // the views of the current frame that add to the eye being drawn
+    std::vector<const DecodedView*> older_views_;  // the same of the previous frame: where the current leave holes (hole_fill.hpp)
     ThreadPool& pool_;
     MenuTexture menu_texture_;
     LocalLayer local_;  // local_content and the menu, composited by depth after the remote's reprojection
@@ -103,6 +104,7 @@ private:
     std::vector<Screen> screens_;
     Rgba8 background_;
     std::shared_ptr<const DecodedFrame> current_;
+    std::shared_ptr<const DecodedFrame> previous_;  // the frame agreed on before current_: the same on every node
     struct DrawnFor {  // what the screens' images show
         math::Mat4 head;
         std::uint64_t frame;  // the gateway's number; 0: none

@@ -13,6 +13,8 @@ void CpuEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& tar
         cleared = true;
     }
     if (!cleared) clear_target(target, content.background, &pool_);
+    // Before the cut: what the newest frame no longer shows in front of the plane stays hidden when older views fill the holes.
+    last_fill_ = hole_filler_.fill(target, content.views, content.older, content.splat);
     hide_cut_away(target, content.clip_plane, content.background, &pool_);
     if (content.local) content.local->draw(target, pool_, content.wand);
 }

@@ -11,6 +11,7 @@
 #include "common/concurrency/thread_pool.hpp"
 #include "common/math/mat4.hpp"
 #include "displaynode/store/frame_store.hpp"
+#include "displaynode/reproject/hole_fill.hpp"
 #include "displaynode/reproject/local_layer.hpp"
 #include "displaynode/reproject/reprojection.hpp"
 
@@ -29,12 +30,16 @@ struct EyeContent {
     // away is hidden before the local layer is drawn (cut_away.hpp), ahead of the remote's next frame.
     std::array<double, 4> clip_plane{};
     std::optional<math::Mat4> wand{};  // the wand's pointer in the room while it is tracked: the local layer draws its ray
+    // Of the frame agreed on before it, the same views: where `views` leave holes, what these show there
+    // (hole_fill.hpp). The CPU path fills from them; the GPU path does not yet.
+    std::span<const DecodedView* const> older{};
 };
 
 class EyeReprojection {
 public:
     virtual ~EyeReprojection() = default;
-    // The target cleared to the background and the far depth, every view drawn into it, then the local layer.
+    // The target cleared to the background and the far depth, every view drawn into it, the holes they leave
+    // filled from the older views (the CPU's), then the local layer.
     // The views must be of content.frame's (std::invalid_argument where the GPU's are not).
     virtual void draw(const EyeContent& content, ReprojectionTarget& target) = 0;
     // `asis`: the first of content.views (a screen's own) as it came, scaled to `out`, display.background
@@ -50,13 +55,17 @@ public:
 
 class CpuEyeReprojection final : public EyeReprojection {
 public:
-    explicit CpuEyeReprojection(ThreadPool& pool) : pool_(pool), reprojector_(pool) {}
+    explicit CpuEyeReprojection(ThreadPool& pool) : pool_(pool), reprojector_(pool), hole_filler_(pool) {}
     void draw(const EyeContent& content, ReprojectionTarget& target) override;
     void draw_asis(const EyeContent& content, ImageView<Rgba8> out) override;
+    // The last draw's holes and what the older views filled of them.
+    const HoleFill& last_fill() const { return last_fill_; }
 
 private:
     ThreadPool& pool_;
     Reprojector reprojector_;
+    HoleFiller hole_filler_;
+    HoleFill last_fill_;
 };
 
 }  // namespace hrr::displaynode

@@ -286,7 +286,24 @@ TEST_F(NodeAgent, EachTickIsDrawnWithItsNavigationWhileTheRemoteIsStalled) {
     tick(4, 0, true, math::identity());
     tick(5, 0, true, math::identity());
     ASSERT_EQ(agent.figures().presented_frame, 2u);
-    EXPECT_LE(differing(moved, *presenter.last("front")), std::size_t(still.width()));
+    // Where frame 1 flown had surface, frame 2 shows the same. The rim it left open (the flight's 0.3 m) frame 2
+    // leaves open too, and there frame 1, the frame agreed on before and rendered for this very model, fills it
+    // (hole_fill.hpp): as frame 1 showed it still.
+    const Image<Rgba8> after = *presenter.last("front");
+    const Rgba8 background{0, 0, 255, 255};  // display.background [0, 0, 1]
+    std::size_t rim = 0, unlike_moved = 0, unlike_still = 0;
+    for (int y = 0; y < after.height(); ++y)
+        for (int x = 0; x < after.width(); ++x) {
+            if (moved.at(x, y) != background) {
+                unlike_moved += after.at(x, y) != moved.at(x, y);
+                continue;
+            }
+            ++rim;
+            unlike_still += after.at(x, y) != still.at(x, y);
+        }
+    EXPECT_GT(rim, std::size_t(still.height()) * 4) << "the flight opened the rim";
+    EXPECT_LE(unlike_moved, std::size_t(still.width()));
+    EXPECT_LE(unlike_still, std::size_t(still.height()));
     // Navigated to the model frame 2 was rendered for: the still picture again.
     tick(6, 0, true, rendered_for_n.model);
     EXPECT_LE(differing(still, *presenter.last("front")), std::size_t(still.width()));

@@ -1,0 +1,149 @@
+#include "displaynode/reproject/hole_fill.hpp"
+
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include "protocol/codec/depth_levels.hpp"
+
+namespace hrr::displaynode {
+
+namespace codec = protocol::codec;
+
+namespace {
+
+using Mat3 = std::array<std::array<double, 3>, 3>;
+
+Mat3 times(const Mat3& a, const Mat3& b) {
+    Mat3 r{};
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            for (int k = 0; k < 3; ++k) r[i][j] += a[i][k] * b[k][j];
+    return r;
+}
+
+// What a view's projection·view·model does to directions (points at infinity): their clip x, y and w.
+// Nullopt when it has no perspective divide (orthographic: w does not depend on the direction) or is not finite.
+std::optional<Mat3> directions_to_clip(const protocol::ViewSpec& s) {
+    const math::Mat4 pvm = math::multiply(s.projection, math::multiply(s.view, s.model));
+    if (!math::all_finite(pvm)) return std::nullopt;
+    Mat3 m{};
+    constexpr int rows[3] = {0, 1, 3};
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m[r][c] = math::at(pvm, rows[r], c);
+    if (m[2][0] == 0 && m[2][1] == 0 && m[2][2] == 0) return std::nullopt;
+    return m;
+}
+
+// The inverse, or nullopt when singular up to rounding (judged against the rows' sizes, free of units).
+std::optional<Mat3> inverse(const Mat3& m) {
+    const double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1], c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2],
+                 c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    const double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+    double scale = 1;
+    for (const auto& row : m) scale *= std::sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]);
+    if (!std::isfinite(det) || !(std::abs(det) > 1e-12 * scale)) return std::nullopt;
+    Mat3 r{};
+    r[0] = {c00 / det, (m[0][2] * m[2][1] - m[0][1] * m[2][2]) / det, (m[0][1] * m[1][2] - m[0][2] * m[1][1]) / det};
+    r[1] = {c01 / det, (m[0][0] * m[2][2] - m[0][2] * m[2][0]) / det, (m[0][2] * m[1][0] - m[0][0] * m[1][2]) / det};
+    r[2] = {c02 / det, (m[0][1] * m[2][0] - m[0][0] * m[2][1]) / det, (m[0][0] * m[1][1] - m[0][1] * m[1][0]) / det};
+    return r;
+}
+
+// A target pixel's direction as a source view sees it: target (column, row, 1) → homogeneous source window
+// (x·w, y·w, w), w > 0 in front of the source. Pixel centres on both sides, rows top down, as the reprojection has them.
+struct DirectionMap {
+    Mat3 to_source;
+    const DecodedView* source;
+};
+
+std::optional<DirectionMap> direction_map(const Mat3& target_inverse, int tw, int th, const DecodedView& source) {
+    const protocol::ViewSpec& s = source.view.spec;
+    if (source.depth.width() != int(s.width) || source.depth.height() != int(s.height) || s.width == 0 || s.height == 0) return std::nullopt;
+    const auto clip = directions_to_clip(s);
+    if (!clip) return std::nullopt;
+    const Mat3 pixel_to_ndc{{{2.0 / tw, 0, 1.0 / tw - 1}, {0, -2.0 / th, 1 - 1.0 / th}, {0, 0, 1}}};
+    const double sw = s.width, sh = s.height;
+    const Mat3 clip_to_window{{{0.5 * sw, 0, 0.5 * sw}, {0, -0.5 * sh, 0.5 * sh}, {0, 0, 1}}};
+    return DirectionMap{times(clip_to_window, times(*clip, times(target_inverse, pixel_to_ndc))), &source};
+}
+
+// Did this source see background in the direction of target pixel (x, y)?
+bool sees_background(const DirectionMap& map, int x, int y) {
+    const auto& g = map.to_source;
+    const double w = g[2][0] * x + g[2][1] * y + g[2][2];
+    if (!(w > 0)) return false;
+    const double sx = (g[0][0] * x + g[0][1] * y + g[0][2]) / w, sy = (g[1][0] * x + g[1][1] * y + g[1][2]) / w;
+    const auto& depth = map.source->depth;
+    if (!(sx >= 0 && sx < depth.width() && sy >= 0 && sy < depth.height())) return false;
+    return codec::is_background(depth.at(int(sx), int(sy)), map.source->view.spec.depth_convention);
+}
+
+int part_start(std::size_t i, std::size_t parts, int rows) { return int(i * std::size_t(rows) / parts); }
+
+}  // namespace
+
+HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedView* const> newest, std::span<const DecodedView* const> older,
+                          Splat splat) {
+    const int tw = target.color.width, th = target.color.height;
+    if (older.empty() || newest.empty() || tw <= 0 || th <= 0 || target.depth.width != tw || target.depth.height != th) return {};
+    const auto target_clip = directions_to_clip(target.spec);
+    const auto target_inverse = target_clip ? inverse(*target_clip) : std::nullopt;
+    if (!target_inverse) return {};
+    std::vector<DirectionMap> maps;
+    for (const DecodedView* v : newest) {
+        auto map = direction_map(*target_inverse, tw, th, *v);
+        if (!map) return {};  // a view whose background cannot be told: filling could bring back what it removed
+        maps.push_back(*map);
+    }
+    const auto convention = target.spec.depth_convention;
+    holes_.resize(std::size_t(tw) * std::size_t(th));
+    const std::size_t parts = std::min<std::size_t>(pool_.parallelism(), std::size_t(th));
+    std::vector<std::size_t> counts(parts, 0);
+    pool_.parallel_for(parts, [&](std::size_t part) {
+        std::size_t n = 0;
+        for (int y = part_start(part, parts, th); y < part_start(part + 1, parts, th); ++y) {
+            const float* depth = target.depth.row(y);
+            std::uint8_t* holes = holes_.data() + std::size_t(y) * std::size_t(tw);
+            for (int x = 0; x < tw; ++x) {
+                bool hole = codec::is_background(depth[x], convention);
+                for (std::size_t i = 0; hole && i < maps.size(); ++i) hole = !sees_background(maps[i], x, y);
+                holes[x] = hole;
+                n += hole;
+            }
+        }
+        counts[part] = n;
+    });
+    HoleFill result;
+    for (std::size_t n : counts) result.holes += n;
+    if (result.holes == 0) return result;
+
+    if (color_.width() != tw || color_.height() != th) color_ = Image<Rgba8>(tw, th), depth_ = Image<float>(tw, th);
+    ReprojectionTarget drawn{color_.view(), depth_.view(), target.spec};
+    bool cleared = false;
+    for (const DecodedView* v : older) {
+        reprojector_.reproject(*v, drawn, splat, nullptr, cleared ? std::nullopt : std::optional<Rgba8>(Rgba8{0, 0, 0, 0}));
+        cleared = true;
+    }
+    pool_.parallel_for(parts, [&](std::size_t part) {
+        std::size_t n = 0;
+        for (int y = part_start(part, parts, th); y < part_start(part + 1, parts, th); ++y) {
+            const std::uint8_t* holes = holes_.data() + std::size_t(y) * std::size_t(tw);
+            const float* from_depth = depth_.view().row(y);
+            const Rgba8* from_color = color_.view().row(y);
+            float* depth = target.depth.row(y);
+            Rgba8* color = target.color.row(y);
+            for (int x = 0; x < tw; ++x)
+                if (holes[x] && !codec::is_background(from_depth[x], convention)) {
+                    depth[x] = from_depth[x];
+                    color[x] = from_color[x];
+                    ++n;
+                }
+        }
+        counts[part] = n;
+    });
+    for (std::size_t n : counts) result.filled += n;
+    return result;
+}
+
+}  // namespace hrr::displaynode

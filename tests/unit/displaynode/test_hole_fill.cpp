@@ -1,0 +1,149 @@
+// Holes filled from an older frame (hole_fill.hpp): what a moved eye sees
+// beyond the newest view's edge takes the older view's pixels, and only that;
+// a disocclusion takes what the older view saw behind the occluder; what the
+// newest shows as background stays background whatever the older view had
+// there (a cut, a model flown away); without a perspective divide, or without
+// an older view, nothing changes. Both depth conventions.
+#include <gtest/gtest.h>
+
+#include "common/math/camera.hpp"
+#include "displaynode/reproject/eye_reprojection.hpp"
+#include "displaynode/reproject/hole_fill.hpp"
+#include "protocol/codec/depth_levels.hpp"
+#include "tests/support/reprojection_target.hpp"
+#include "tests/support/test_views.hpp"
+
+using namespace hrr;
+using namespace hrr::displaynode;
+using namespace hrr::protocol;
+
+namespace {
+
+constexpr Rgba8 background{1, 2, 3, 255};
+constexpr Rgba8 newest_color{200, 0, 0, 255};
+constexpr Rgba8 older_color{0, 200, 0, 255};
+
+// A view from `eye` whose every pixel is a wall `z` ahead, in one colour (z 0: nothing but background).
+DecodedView wall_from(const math::Vec3& eye, double z, Rgba8 color, bool reversed, int size = 64) {
+    DecodedView v;
+    v.view.spec = test::camera(size, eye, reversed);
+    v.color = Image<Rgba8>(size, size, color);
+    v.depth = Image<float>(size, size, z > 0 ? test::depth_at(v.view.spec, z) : codec::far_depth(v.view.spec.depth_convention));
+    return v;
+}
+
+std::size_t count(const test::TargetImages& t, Rgba8 c) {
+    std::size_t n = 0;
+    for (int y = 0; y < t.color.height(); ++y)
+        for (int x = 0; x < t.color.width(); ++x) n += t.color.at(x, y) == c;
+    return n;
+}
+
+// The newest views drawn into `t` as an eye does, then the holes filled from `older`.
+HoleFill draw_and_fill(ThreadPool& pool, test::TargetImages& t, const std::vector<const DecodedView*>& newest,
+                       const std::vector<const DecodedView*>& older, Splat splat = Splat::adaptive) {
+    Reprojector reprojector(pool);
+    for (const DecodedView* v : newest) reprojector.reproject(*v, t.t, splat);
+    return HoleFiller(pool).fill(t.t, newest, older, splat);
+}
+
+}  // namespace
+
+TEST(HoleFill, WhatAMovedEyeSeesBeyondTheNewestViewsEdgeComesFromTheOlderView) {
+    ThreadPool pool(2);
+    for (bool reversed : {false, true})
+    for (Splat splat : {Splat::point, Splat::adaptive, Splat::mesh, Splat::mesh_holes}) {
+        // A wall 2 m ahead filling the newest view; the eye 0.5 m to the right sees 14 columns past its right edge,
+        // which an older view from 1 m to the right covers.
+        const DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, reversed);
+        const DecodedView older = wall_from({1, 0, 0}, 2, older_color, reversed);
+        test::TargetImages t(test::camera(64, {0.5, 0, 0}, reversed), background);
+        const HoleFill fill = draw_and_fill(pool, t, {&newest}, {&older}, splat);
+        SCOPED_TRACE(testing::Message() << "reversed " << reversed << " splat " << int(splat));
+        EXPECT_EQ(count(t, background), 0u);
+        EXPECT_EQ(fill.filled, fill.holes);
+        EXPECT_NEAR(double(fill.holes), 14.0 * 64, 2 * 64);
+        for (int y = 0; y < 64; ++y) {
+            EXPECT_EQ(t.color.at(40, y), newest_color) << "a pixel the newest view drew is never replaced";
+            EXPECT_EQ(t.color.at(63, y), older_color);
+            EXPECT_FALSE(codec::is_background(t.depth.at(63, y), t.t.spec.depth_convention)) << "the filled pixel's depth comes along";
+        }
+    }
+}
+
+TEST(HoleFill, TheNewestViewsBackgroundStaysBackgroundWhateverTheOlderViewHadThere) {
+    ThreadPool pool(2);
+    for (bool reversed : {false, true}) {
+        // The wall is gone in the newest frame (cut away, flown aside): the older frame still has it.
+        const DecodedView newest = wall_from({0, 0, 0}, 0, newest_color, reversed);
+        const DecodedView older = wall_from({0, 0, 0}, 2, older_color, reversed);
+        // Moved (directions do not change with a move): every direction is one the newest saw as background.
+        test::TargetImages t(test::camera(64, {0.3, 0.1, -0.2}, reversed), background);
+        const HoleFill fill = draw_and_fill(pool, t, {&newest}, {&older});
+        EXPECT_EQ(fill.holes, 0u);
+        EXPECT_EQ(count(t, background), 64u * 64u);
+    }
+}
+
+TEST(HoleFill, ADisocclusionTakesWhatTheOlderViewSawBehindTheOccluder) {
+    ThreadPool pool(2);
+    // The newest view: a small near square (1 m ahead) before the far wall (4 m). From 0.3 m to the left, the
+    // wall behind the square's right side shows: `points` leaves it open; the older view, taken from there, saw it.
+    DecodedView newest = wall_from({0, 0, 0}, 4, newest_color, false);
+    const float near = test::depth_at(newest.view.spec, 1);
+    for (int y = 24; y < 40; ++y)
+        for (int x = 24; x < 40; ++x) newest.depth.at(x, y) = near, newest.color.at(x, y) = Rgba8{0, 0, 200, 255};
+    const DecodedView older = wall_from({-0.3, 0, 0}, 4, older_color, false);
+    test::TargetImages t(test::camera(64, {-0.3, 0, 0}, false), background);
+    Reprojector reprojector(pool);
+    reprojector.reproject(newest, t.t, Splat::point);
+    const std::size_t open = count(t, background);
+    ASSERT_GT(open, 100u) << "the square's move leaves the wall behind it open";
+    const HoleFill fill = HoleFiller(pool).fill(t.t, std::vector<const DecodedView*>{&newest}, std::vector<const DecodedView*>{&older},
+                                                Splat::point);
+    EXPECT_GE(fill.filled, open - 64) << "all but the rim's last column, which no view drew";
+    EXPECT_GT(count(t, older_color), open - 64);
+}
+
+TEST(HoleFill, NothingChangesWithoutAnOlderViewOrWithoutAPerspectiveDivide) {
+    ThreadPool pool(2);
+    const DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, false);
+    const DecodedView older = wall_from({1, 0, 0}, 2, older_color, false);
+    {
+        test::TargetImages t(test::camera(64, {0.5, 0, 0}, false), background);
+        const HoleFill fill = draw_and_fill(pool, t, {&newest}, {});
+        EXPECT_EQ(fill.filled, 0u);
+        EXPECT_GT(count(t, background), 10u * 64);
+    }
+    {
+        // An orthographic older frame does not matter; an orthographic newest one cannot say where its background lies.
+        DecodedView flat = newest;
+        flat.view.spec.projection = math::Mat4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, -0.1, 0, 0, 0, 0, 1};
+        test::TargetImages t(test::camera(64, {0.5, 0, 0}, false), background);
+        const HoleFill fill = draw_and_fill(pool, t, {&flat}, {&older});
+        EXPECT_EQ(fill.filled, 0u);
+        EXPECT_EQ(count(t, older_color), 0u);
+    }
+    {
+        DecodedView broken = newest;
+        broken.view.spec.view[3] = std::nan("");
+        test::TargetImages t(test::camera(64, {0.5, 0, 0}, false), background);
+        EXPECT_EQ(HoleFiller(pool).fill(t.t, std::vector<const DecodedView*>{&broken}, std::vector<const DecodedView*>{&older}, Splat::point).filled, 0u);
+        EXPECT_EQ(count(t, older_color), 0u);
+    }
+}
+
+TEST(HoleFill, TheCpuEyeFillsBeforeTheLocalLayerAndSaysWhatItFilled) {
+    ThreadPool pool(2);
+    const DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, true);
+    const DecodedView older = wall_from({1, 0, 0}, 2, older_color, true);
+    const std::vector<const DecodedView*> views{&newest}, olders{&older};
+    test::TargetImages t(test::camera(64, {0.5, 0, 0}, true), background);
+    CpuEyeReprojection eye(pool);
+    eye.draw({nullptr, views, Splat::adaptive, background, nullptr, {}, std::nullopt, olders}, t.t);
+    EXPECT_GT(eye.last_fill().filled, 10u * 64);
+    EXPECT_EQ(count(t, background), 0u);
+    eye.draw({nullptr, views, Splat::adaptive, background, nullptr}, t.t);
+    EXPECT_EQ(eye.last_fill().filled, 0u);
+    EXPECT_GT(count(t, background), 10u * 64);
+}
