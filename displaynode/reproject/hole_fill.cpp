@@ -68,15 +68,29 @@ std::optional<DirectionMap> direction_map(const Mat3& target_inverse, int tw, in
     return DirectionMap{times(clip_to_window, times(*clip, times(target_inverse, pixel_to_ndc))), &source};
 }
 
-// Did this source see background in the direction of target pixel (x, y)?
-bool sees_background(const DirectionMap& map, int x, int y) {
+// Where the direction of target pixel (x, y) falls in the source's window; nullopt behind it.
+std::optional<std::array<double, 2>> in_source(const DirectionMap& map, int x, int y) {
     const auto& g = map.to_source;
     const double w = g[2][0] * x + g[2][1] * y + g[2][2];
-    if (!(w > 0)) return false;
-    const double sx = (g[0][0] * x + g[0][1] * y + g[0][2]) / w, sy = (g[1][0] * x + g[1][1] * y + g[1][2]) / w;
+    if (!(w > 0)) return std::nullopt;
+    return std::array<double, 2>{(g[0][0] * x + g[0][1] * y + g[0][2]) / w, (g[1][0] * x + g[1][1] * y + g[1][2]) / w};
+}
+
+// Did this source see background in the direction of target pixel (x, y)?
+bool sees_background(const DirectionMap& map, int x, int y) {
+    const auto at = in_source(map, x, y);
     const auto& depth = map.source->depth;
-    if (!(sx >= 0 && sx < depth.width() && sy >= 0 && sy < depth.height())) return false;
-    return codec::is_background(depth.at(int(sx), int(sy)), map.source->view.spec.depth_convention);
+    if (!at || !((*at)[0] >= 0 && (*at)[0] < depth.width() && (*at)[1] >= 0 && (*at)[1] < depth.height())) return false;
+    return codec::is_background(depth.at(int((*at)[0]), int((*at)[1])), map.source->view.spec.depth_convention);
+}
+
+// May this older source fill target pixel (x, y)? Its direction within the source grown by a quarter of its size
+// each way: near content a moved eye sees there may lie beyond the source's edge in direction, and a view
+// passed over is a hole left open, so the margin is generous.
+bool may_cover(const DirectionMap& map, int x, int y) {
+    const auto at = in_source(map, x, y);
+    const double w = map.source->depth.width(), h = map.source->depth.height();
+    return at && (*at)[0] >= -0.25 * w && (*at)[0] < 1.25 * w && (*at)[1] >= -0.25 * h && (*at)[1] < 1.25 * h;
 }
 
 int part_start(std::size_t i, std::size_t parts, int rows) { return int(i * std::size_t(rows) / parts); }
@@ -96,12 +110,18 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
         if (!map) return {};  // a view whose background cannot be told: filling could bring back what it removed
         maps.push_back(*map);
     }
+    // The older views that may cover a hole are drawn, the others not (a cube layout's faces far from the
+    // holes): an older view without a map is always drawn.
+    std::vector<std::optional<DirectionMap>> older_maps;
+    for (const DecodedView* v : older) older_maps.push_back(direction_map(*target_inverse, tw, th, *v));
     const auto convention = target.spec.depth_convention;
     holes_.resize(std::size_t(tw) * std::size_t(th));
     const std::size_t parts = std::min<std::size_t>(pool_.parallelism(), std::size_t(th));
     std::vector<std::size_t> counts(parts, 0);
+    std::vector<std::vector<std::uint8_t>> needed(parts, std::vector<std::uint8_t>(older.size(), 0));  // per part, per older view
     pool_.parallel_for(parts, [&](std::size_t part) {
         std::size_t n = 0;
+        std::vector<std::uint8_t>& need = needed[part];
         for (int y = part_start(part, parts, th); y < part_start(part + 1, parts, th); ++y) {
             const float* depth = target.depth.row(y);
             std::uint8_t* holes = holes_.data() + std::size_t(y) * std::size_t(tw);
@@ -110,6 +130,8 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
                 for (std::size_t i = 0; hole && i < maps.size(); ++i) hole = !sees_background(maps[i], x, y);
                 holes[x] = hole;
                 n += hole;
+                if (hole)
+                    for (std::size_t i = 0; i < older_maps.size(); ++i) need[i] |= !older_maps[i] || may_cover(*older_maps[i], x, y);
             }
         }
         counts[part] = n;
@@ -120,10 +142,11 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
 
     if (color_.width() != tw || color_.height() != th) color_ = Image<Rgba8>(tw, th), depth_ = Image<float>(tw, th);
     ReprojectionTarget drawn{color_.view(), depth_.view(), target.spec};
-    bool cleared = false;
-    for (const DecodedView* v : older) {
-        reprojector_.reproject(*v, drawn, splat, nullptr, cleared ? std::nullopt : std::optional<Rgba8>(Rgba8{0, 0, 0, 0}));
-        cleared = true;
+    clear_target(drawn, Rgba8{0, 0, 0, 0}, &pool_);
+    for (std::size_t i = 0; i < older.size(); ++i) {
+        bool need = false;
+        for (const auto& part : needed) need |= part[i] != 0;
+        if (need) reprojector_.reproject(*older[i], drawn, splat), ++result.views_drawn;
     }
     pool_.parallel_for(parts, [&](std::size_t part) {
         std::size_t n = 0;

@@ -12,7 +12,8 @@
 // left it (mesh-holes keeps its holes open when no older frame covers them).
 // A direction is judged at infinity, as the reprojection's background never
 // moves: a target pixel's direction maps into a source view by one 3×3
-// homography (the matrices' rotation parts and projections). Projections
+// homography (the matrices' rotation parts and projections); an older view
+// whose directions lie nowhere near the holes' is not drawn. Projections
 // without a perspective divide (orthographic) have no such map: with one of
 // them, nothing is filled. Pixel kernels only, on the pool by bands of rows.
 
@@ -29,6 +30,7 @@ namespace hrr::displaynode {
 struct HoleFill {
     std::size_t holes = 0;   // pixels with no surface that no newest view saw as background
     std::size_t filled = 0;  // of those, the pixels an older view filled
+    std::size_t views_drawn = 0;  // the older views that may cover a hole, drawn to fill them
 };
 
 // Keeps its scratch images from one eye to the next: a node allocates nothing per tick. One call at a time.

@@ -147,3 +147,17 @@ TEST(HoleFill, TheCpuEyeFillsBeforeTheLocalLayerAndSaysWhatItFilled) {
     EXPECT_EQ(eye.last_fill().filled, 0u);
     EXPECT_GT(count(t, background), 10u * 64);
 }
+
+TEST(HoleFill, AnOlderViewThatLooksElsewhereIsNotDrawn) {
+    ThreadPool pool(2);
+    // A cube layout's frame before: the face ahead covers the rim, the face behind the eye cannot.
+    const DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, false);
+    const DecodedView ahead = wall_from({1, 0, 0}, 2, older_color, false);
+    DecodedView behind = wall_from({1, 0, 0}, 2, Rgba8{9, 9, 9, 255}, false);
+    behind.view.spec.view = math::look_at({1, 0, 0}, {1, 0, 1}, {0, 1, 0});
+    test::TargetImages t(test::camera(64, {0.5, 0, 0}, false), background);
+    const HoleFill fill = draw_and_fill(pool, t, {&newest}, {&behind, &ahead});
+    EXPECT_EQ(fill.views_drawn, 1u);
+    EXPECT_EQ(fill.filled, fill.holes);
+    EXPECT_EQ(count(t, background), 0u);
+}
