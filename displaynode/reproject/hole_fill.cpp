@@ -1,5 +1,6 @@
 #include "displaynode/reproject/hole_fill.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -84,13 +85,46 @@ bool sees_background(const DirectionMap& map, int x, int y) {
     return codec::is_background(depth.at(int((*at)[0]), int((*at)[1])), map.source->view.spec.depth_convention);
 }
 
-// May this older source fill target pixel (x, y)? Its direction within the source grown by a quarter of its size
-// each way: near content a moved eye sees there may lie beyond the source's edge in direction, and a view
-// passed over is a hole left open, so the margin is generous.
-bool may_cover(const DirectionMap& map, int x, int y) {
-    const auto at = in_source(map, x, y);
-    const double w = map.source->depth.width(), h = map.source->depth.height();
-    return at && (*at)[0] >= -0.25 * w && (*at)[0] < 1.25 * w && (*at)[1] >= -0.25 * h && (*at)[1] < 1.25 * h;
+// The source pixels an older view may fill holes from: the box of the holes' directions in it, grown by
+// `margin` of its size each way, since near content a moved eye sees in a hole lies off its direction by the
+// parallax (10 cm at 0.5 m: 0.2 rad, a fifth of a 90° view). A box left out is a hole left open, so the margin
+// is generous.
+constexpr double margin = 0.25;
+
+struct SourceBox {
+    double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+    bool whole = false;  // a view without a map: all of it
+    void add(const std::array<double, 2>& at, double w, double h) {
+        if (!(at[0] >= -margin * w && at[0] < (1 + margin) * w && at[1] >= -margin * h && at[1] < (1 + margin) * h)) return;
+        x0 = std::min(x0, at[0]), x1 = std::max(x1, at[0]), y0 = std::min(y0, at[1]), y1 = std::max(y1, at[1]);
+    }
+    void add(const SourceBox& b) {
+        x0 = std::min(x0, b.x0), x1 = std::max(x1, b.x1), y0 = std::min(y0, b.y0), y1 = std::max(y1, b.y1), whole |= b.whole;
+    }
+    bool empty() const { return !whole && !(x0 <= x1); }
+};
+
+// The source's pixels [x0, x1) × [y0, y1) as a view of their own: the projection narrowed to them (its x and y
+// rows scaled and shifted in clip space), so that every pixel keeps its ray and its depth.
+void crop(const DecodedView& source, int x0, int y0, int x1, int y1, DecodedView& out) {
+    const protocol::ViewSpec& s = source.view.spec;
+    out.view = source.view;
+    out.view.spec.width = std::uint16_t(x1 - x0);
+    out.view.spec.height = std::uint16_t(y1 - y0);
+    const double left = 2.0 * x0 / s.width - 1, right = 2.0 * x1 / s.width - 1;
+    const double top = 1 - 2.0 * y0 / s.height, bottom = 1 - 2.0 * y1 / s.height;
+    math::Mat4& p = out.view.spec.projection;
+    for (int c = 0; c < 4; ++c) {
+        const double w = math::at(s.projection, 3, c);
+        math::at(p, 0, c) = (2 * math::at(s.projection, 0, c) - (left + right) * w) / (right - left);
+        math::at(p, 1, c) = (2 * math::at(s.projection, 1, c) - (top + bottom) * w) / (top - bottom);
+    }
+    const int w = x1 - x0, h = y1 - y0;
+    if (out.color.width() != w || out.color.height() != h) out.color = Image<Rgba8>(w, h), out.depth = Image<float>(w, h);
+    for (int y = 0; y < h; ++y) {
+        std::copy_n(source.color.view().row(y0 + y) + x0, w, out.color.view().row(y));
+        std::copy_n(source.depth.view().row(y0 + y) + x0, w, out.depth.view().row(y));
+    }
 }
 
 int part_start(std::size_t i, std::size_t parts, int rows) { return int(i * std::size_t(rows) / parts); }
@@ -110,18 +144,18 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
         if (!map) return {};  // a view whose background cannot be told: filling could bring back what it removed
         maps.push_back(*map);
     }
-    // The older views that may cover a hole are drawn, the others not (a cube layout's faces far from the
-    // holes): an older view without a map is always drawn.
+    // Of the older views, the part near the holes' directions is drawn (a cube layout's faces away from the
+    // holes not at all); an older view without a map, or whose colour and depth differ in size, whole.
     std::vector<std::optional<DirectionMap>> older_maps;
     for (const DecodedView* v : older) older_maps.push_back(direction_map(*target_inverse, tw, th, *v));
     const auto convention = target.spec.depth_convention;
     holes_.resize(std::size_t(tw) * std::size_t(th));
     const std::size_t parts = std::min<std::size_t>(pool_.parallelism(), std::size_t(th));
     std::vector<std::size_t> counts(parts, 0);
-    std::vector<std::vector<std::uint8_t>> needed(parts, std::vector<std::uint8_t>(older.size(), 0));  // per part, per older view
+    std::vector<std::vector<SourceBox>> boxes(parts, std::vector<SourceBox>(older.size()));  // per part, per older view
     pool_.parallel_for(parts, [&](std::size_t part) {
         std::size_t n = 0;
-        std::vector<std::uint8_t>& need = needed[part];
+        std::vector<SourceBox>& box = boxes[part];
         for (int y = part_start(part, parts, th); y < part_start(part + 1, parts, th); ++y) {
             const float* depth = target.depth.row(y);
             std::uint8_t* holes = holes_.data() + std::size_t(y) * std::size_t(tw);
@@ -131,7 +165,11 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
                 holes[x] = hole;
                 n += hole;
                 if (hole)
-                    for (std::size_t i = 0; i < older_maps.size(); ++i) need[i] |= !older_maps[i] || may_cover(*older_maps[i], x, y);
+                    for (std::size_t i = 0; i < older_maps.size(); ++i) {
+                        if (!older_maps[i]) box[i].whole = true;
+                        else if (const auto at = in_source(*older_maps[i], x, y))
+                            box[i].add(*at, older[i]->depth.width(), older[i]->depth.height());
+                    }
             }
         }
         counts[part] = n;
@@ -144,9 +182,25 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
     ReprojectionTarget drawn{color_.view(), depth_.view(), target.spec};
     clear_target(drawn, Rgba8{0, 0, 0, 0}, &pool_);
     for (std::size_t i = 0; i < older.size(); ++i) {
-        bool need = false;
-        for (const auto& part : needed) need |= part[i] != 0;
-        if (need) reprojector_.reproject(*older[i], drawn, splat), ++result.views_drawn;
+        SourceBox box;
+        for (const auto& part : boxes) box.add(part[i]);
+        if (box.empty()) continue;
+        const DecodedView& v = *older[i];
+        const int w = v.color.width(), h = v.color.height();
+        const bool croppable = !box.whole && v.depth.width() == w && v.depth.height() == h && int(v.view.spec.width) == w && int(v.view.spec.height) == h;
+        const int x0 = croppable ? std::clamp(int(std::floor(box.x0 - margin * w)), 0, w) : 0;
+        const int x1 = croppable ? std::clamp(int(std::ceil(box.x1 + margin * w)) + 1, 0, w) : w;
+        const int y0 = croppable ? std::clamp(int(std::floor(box.y0 - margin * h)), 0, h) : 0;
+        const int y1 = croppable ? std::clamp(int(std::ceil(box.y1 + margin * h)) + 1, 0, h) : h;
+        if (x1 <= x0 || y1 <= y0) continue;
+        ++result.views_drawn;
+        result.source_pixels += std::size_t(x1 - x0) * std::size_t(y1 - y0);
+        if (x1 - x0 == w && y1 - y0 == h) {
+            reprojector_.reproject(v, drawn, splat);
+            continue;
+        }
+        crop(v, x0, y0, x1, y1, cropped_);
+        reprojector_.reproject(cropped_, drawn, splat);
     }
     pool_.parallel_for(parts, [&](std::size_t part) {
         std::size_t n = 0;

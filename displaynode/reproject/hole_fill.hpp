@@ -12,8 +12,10 @@
 // left it (mesh-holes keeps its holes open when no older frame covers them).
 // A direction is judged at infinity, as the reprojection's background never
 // moves: a target pixel's direction maps into a source view by one 3×3
-// homography (the matrices' rotation parts and projections); an older view
-// whose directions lie nowhere near the holes' is not drawn. Projections
+// homography (the matrices' rotation parts and projections). Of an older
+// view, only the part near the holes' directions is drawn (the holes of a
+// moved head are a rim or a sliver: the rest of a view costs time and fills
+// nothing), and a view whose directions lie nowhere near them not at all. Projections
 // without a perspective divide (orthographic) have no such map: with one of
 // them, nothing is filled. Pixel kernels only, on the pool by bands of rows.
 
@@ -31,6 +33,7 @@ struct HoleFill {
     std::size_t holes = 0;   // pixels with no surface that no newest view saw as background
     std::size_t filled = 0;  // of those, the pixels an older view filled
     std::size_t views_drawn = 0;  // the older views that may cover a hole, drawn to fill them
+    std::size_t source_pixels = 0;  // of those, the pixels drawn: the part near the holes' directions
 };
 
 // Keeps its scratch images from one eye to the next: a node allocates nothing per tick. One call at a time.
@@ -50,6 +53,7 @@ private:
     Image<Rgba8> color_;  // the older views drawn for the target
     Image<float> depth_;
     std::vector<std::uint8_t> holes_;  // per target pixel
+    DecodedView cropped_;  // the part of an older view that is drawn
 };
 
 }  // namespace hrr::displaynode

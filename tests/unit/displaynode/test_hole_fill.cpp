@@ -161,3 +161,31 @@ TEST(HoleFill, AnOlderViewThatLooksElsewhereIsNotDrawn) {
     EXPECT_EQ(fill.filled, fill.holes);
     EXPECT_EQ(count(t, background), 0u);
 }
+
+TEST(HoleFill, ThePartOfAnOlderViewDrawnFillsAsTheWholeViewWould) {
+    ThreadPool pool(2);
+    for (bool reversed : {false, true})
+    for (Splat splat : {Splat::adaptive, Splat::mesh}) {
+        SCOPED_TRACE(testing::Message() << "reversed " << reversed << " splat " << int(splat));
+        // The older view's pixels in two colours by column, so that a column drawn in the wrong place shows.
+        const DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, reversed, 96);
+        DecodedView older = wall_from({1, 0, 0}, 2, older_color, reversed, 96);
+        for (int y = 0; y < 96; ++y)
+            for (int x = 0; x < 96; ++x) older.color.at(x, y) = Rgba8{std::uint8_t(x), std::uint8_t(y), 7, 255};
+        test::TargetImages t(test::camera(96, {0.5, 0, 0}, reversed), background);
+        const HoleFill fill = draw_and_fill(pool, t, {&newest}, {&older}, splat);
+        ASSERT_GT(fill.filled, 0u);
+        EXPECT_LT(fill.source_pixels, 96u * 96u) << "only the part near the rim is drawn";
+        test::TargetImages whole(t.t.spec, background);
+        Reprojector(pool).reproject(older, whole.t, splat);
+        std::size_t compared = 0;
+        for (int y = 0; y < 96; ++y)
+            for (int x = 70; x < 96; ++x) {
+                if (t.color.at(x, y) == newest_color) continue;
+                ++compared;
+                ASSERT_EQ(t.color.at(x, y), whole.color.at(x, y)) << x << "," << y;
+                ASSERT_EQ(t.depth.at(x, y), whole.depth.at(x, y)) << x << "," << y;
+            }
+        EXPECT_EQ(compared, fill.filled);
+    }
+}
