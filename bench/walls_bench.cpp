@@ -17,6 +17,9 @@
 //   holes (rendered 10 cm away: a walk at 0.5 m/s and the remote at 5 Hz; behind when the walk goes on, beside
 //   when it has just turned 90°), and `cubemap1+4/4` (each wall drawn from every face) without and with it.
 //   Mean rim and interior holes over walls × directions, the worst of either, and the draw's time per wall.
+// walk: the live system in time (walk_rows): the head walking at 0.5 m/s, turning back every 0.6 m, the remote
+//   at 5 frames/s with 250 ms from request to frame; each wall's rim and interior holes over the walk, mean and
+//   p95, for `screens` and `cubemap1+4/4`, without and with the frame before filling holes.
 // prediction: tracking.predict_ms on a scripted walk (0.5 m/s on a circle of 0.5 m radius, the head turning
 //   with the walk, a 2 cm gait bob at 2 Hz, sampled at 60 Hz with 0.2 mm of tracker noise): the distance
 //   and angle between the pose a tick uses and the true pose when its picture is shown L ms later, with the
@@ -187,13 +190,13 @@ PoseError error_between(const math::Mat4& a, const math::Mat4& b) {
     return {1000 * std::sqrt(dx * dx + dy * dy + dz * dz), angle};
 }
 
-std::string spread_json(std::vector<double> v) {
+std::string spread_json(std::vector<double> v, int decimals = 3) {
     std::sort(v.begin(), v.end());
     double mean = 0;
     for (double x : v) mean += x;
     mean /= double(v.size());
     char text[96];
-    std::snprintf(text, sizeof text, "{\"mean\": %.3f, \"p95\": %.3f}", mean, v[std::size_t(0.95 * double(v.size() - 1))]);
+    std::snprintf(text, sizeof text, "{\"mean\": %.*f, \"p95\": %.*f}", decimals, mean, decimals, v[std::size_t(0.95 * double(v.size() - 1))]);
     return text;
 }
 
@@ -227,6 +230,73 @@ std::string prediction_rows() {
         s += text;
     }
     return s + "]";
+}
+
+const char* splat_name(displaynode::Splat s);
+
+// The walk of the timeline rows: from the head's place, 0.5 m/s along x, turning back 0.3 m either side of it.
+views::HeadPose walking_at(const views::HeadPose& head, double t) {
+    const double speed = 0.5, reach = 0.3, lap = 4 * reach / speed;  // there and back, 2.4 s
+    const double phase = std::fmod(t, lap) * speed;                    // metres into the lap
+    const double x = phase < reach ? phase : phase < 3 * reach ? 2 * reach - phase : phase - 4 * reach;
+    return moved_by(head, {x, 0, 0});
+}
+
+// The live system in time, its pixels as the nodes draw them: the head walks (walking_at), the remote renders
+// 5 frames/s, each for the head when it was requested and there 250 ms later (200 ms to render, 50 to
+// arrive); a node shows the newest frame there, the one before it kept to fill holes. Sampled at 10 Hz over
+// two laps, after the first two frames: each wall against a render of the walking head's true pose then.
+std::string walk_rows(const Walls& walls, const views::HeadPose& head) {
+    const double frame_s = 0.2, latency_s = 0.25, sample_s = 0.1, seconds = 4.8;
+    std::vector<double> samples;
+    for (double t = 2 * frame_s + latency_s; t < seconds; t += sample_s) samples.push_back(t);
+    std::vector<Walls::Truth> truths;
+    for (double t : samples) truths.push_back(walls.truth_at(walking_at(head, t)));
+    struct Way {
+        const char* name;
+        config::Layout layout;
+        double band;
+        bool fill;
+    };
+    const double band = walls.config.views.guard_band;
+    const Way ways[] = {{"screens, no guard band", config::Layout::screens, 0.0, false},
+                        {"screens, guard band", config::Layout::screens, band, false},
+                        {"screens, guard band, frame before", config::Layout::screens, band, true},
+                        {"cubemap1+4/4", config::Layout::cubemap1_4_4, 0.0, false},
+                        {"cubemap1+4/4, frame before", config::Layout::cubemap1_4_4, 0.0, true}};
+    std::string out = "{\"frame_s\": 0.2, \"latency_s\": 0.25, \"speed_m_s\": 0.5, \"samples\": " + std::to_string(samples.size()) + ", \"rows\": [";
+    bool first = true;
+    for (const Way& way : ways) {
+        std::vector<std::vector<displaynode::DecodedView>> frames;  // frame k requested at k · frame_s
+        for (int k = 0; frame_s * k < seconds; ++k) frames.push_back(walls.frame(walking_at(head, frame_s * k), way.layout, way.band));
+        for (displaynode::Splat splat : {displaynode::Splat::adaptive, displaynode::Splat::mesh}) {
+            std::vector<std::vector<double>> rim(walls.config.screens.size()), interior(walls.config.screens.size());
+            for (std::size_t i = 0; i < samples.size(); ++i) {
+                const int newest = int(std::floor((samples[i] - latency_s) / frame_s + 1e-9));
+                const auto* older = way.fill && newest > 0 ? &frames[std::size_t(newest - 1)] : nullptr;
+                const bool own_view_only = way.layout == config::Layout::screens;
+                for (const Holes& h : worst_by_screen(walls.judge(frames[std::size_t(newest)], own_view_only, truths[i], splat, older),
+                                                      std::vector<Holes>(walls.config.screens.size()))) {
+                    if (h.screen < 0) continue;
+                    rim[std::size_t(h.screen)].push_back(h.rim);
+                    interior[std::size_t(h.screen)].push_back(h.interior);
+                }
+            }
+            std::string screens = "[";
+            for (std::size_t k = 0; k < rim.size(); ++k) {
+                if (rim[k].empty()) continue;
+                screens += (screens.size() > 1 ? ", " : "") + std::string("{\"screen\": \"") + walls.config.screens[k].name + "\", \"rim\": " +
+                           spread_json(rim[k], 5) + ", \"interior\": " + spread_json(interior[k], 5) + "}";
+            }
+            char head_text[160];
+            std::snprintf(head_text, sizeof head_text, "%s\n  {\"way\": \"%s\", \"method\": \"%s\", \"remote_pixels\": %llu, \"screens\": ", first ? "" : ",",
+                          way.name, splat_name(splat), (unsigned long long)pixels_of(frames.front()));
+            out += head_text + screens + "]}";
+            first = false;
+            std::fprintf(stderr, "walk: %s, %s\n", way.name, splat_name(splat));
+        }
+    }
+    return out + "]}";
 }
 
 const char* splat_name(displaynode::Splat s) {
@@ -360,6 +430,7 @@ int main(int argc, char** argv) {
                 std::fflush(stdout);
             }
     }
-    std::printf("],\n \"prediction\": %s}\n", prediction_rows().c_str());
+    std::printf("],\n \"walk\": %s", walk_rows(walls, head).c_str());
+    std::printf(",\n \"prediction\": %s}\n", prediction_rows().c_str());
     return 0;
 }
