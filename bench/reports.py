@@ -161,14 +161,39 @@ def write_walls(results_dir, results_path):
     lines += ["", "**The remote stalled, the head moved 8 cm** (issue 28's verdict: no wall over 2 %), along each axis both ways, the worst "
               "of the 6 directions for each wall, rim / interior. `screens`: each wall drawn from its own view (as nodes draw it now); "
               "`screens+neighbours`: the same frame, each wall drawn from every wall's view (what the cube layouts do); `cubemap1+4/4`: "
-              "the front face at 480² and four half faces. Unmoved, every row has no hole.", "",
-              "| views | method | remote pixels | " + " | ".join(s["screen"] for s in run["stalled"][0]["worst_of_6_directions"]) + " | worst |",
-              "|---|---|---|" + "---|" * (len(run["stalled"][0]["worst_of_6_directions"]) + 1)]
+              "the front face at `views.face_size` (1600² by default, 480² and 960² where the row says) and four half faces. Unmoved, every "
+              "row has no hole.", "",
+              "| views | method | remote pixels | " + " | ".join(s["screen"] for s in run["stalled"][0]["worst_of_6_directions"]) + " | worst | draw ms |",
+              "|---|---|---|" + "---|" * (len(run["stalled"][0]["worst_of_6_directions"]) + 2)]
     for r in run["stalled"]:
         walls = r["worst_of_6_directions"]
         worst = max(max(w["rim"], w["interior"]) for w in walls)
         lines.append(f"| {r['layout']} | {r['method']} | {r['remote_pixels']:,} | " +
-                     " | ".join(f"{percent(w['rim'])} / {percent(w['interior'])}" for w in walls) + f" | {percent(worst)} |")
+                     " | ".join(f"{percent(w['rim'])} / {percent(w['interior'])}" for w in walls) + f" | {percent(worst)} | "
+                     f"{r['draw_ms']['median']:.1f} |")
+    lines += ["", "**Hole filling, step by step** (issue 28; `displaynode/reproject/hole_fill.hpp`): the head moved 1, 5 and 10 cm left, "
+              "right, forward and back from the pose the frame was rendered for; the mean rim and interior holes over the 4 walls × 4 "
+              "directions, the worst wall-direction (rim or interior), and a wall's draw time (its node's reprojection, median over the "
+              "16 draws, min–max; 2 cores shared with nothing else, but the times of one run only). `frame before`: the node keeps the "
+              "frame agreed on before the newest and fills the newest's holes from it, rendered 10 cm away (a walk at 0.5 m/s, the "
+              "remote at 5 Hz): behind the head when the walk goes on, beside it when it has just turned 90°. `cubemap1+4/4`: every "
+              "wall drawn from every face the node holds (neighbouring faces), 1600² faces.", "",
+              "| step | method | moved | remote pixels | rim: mean | interior: mean | worst | draw ms |", "|---|---|---|---|---|---|---|---|"]
+    for r in run["hole_filling"]:
+        t = r["draw_ms"]
+        lines.append(f"| {r['step']} | {r['method']} | {100 * r['moved_m']:g} cm | {r['remote_pixels']:,} | {percent(r['rim_mean'])} | "
+                     f"{percent(r['interior_mean'])} | {percent(r['worst'])} | {t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) |")
+    walk = run["walk"]
+    names = [s["screen"] for s in walk["rows"][0]["screens"]]
+    lines += ["", f"**The walk in time**: the head walks at {walk['speed_m_s']:g} m/s along the CAVE's width, turning back every "
+              f"0.6 m; the remote renders {1 / walk['frame_s']:g} frames/s, each for the head when it was requested and there "
+              f"{1000 * walk['latency_s']:.0f} ms later; the node shows the newest frame there (and with `frame before` fills its holes "
+              f"from the one before). Each wall against a ray-cast of the true pose at {walk['samples']} instants 0.1 s apart over two "
+              "laps: rim / interior holes, mean (p95).", "",
+              "| views | method | remote pixels | " + " | ".join(names) + " |", "|---|---|---|" + "---|" * len(names)]
+    for r in walk["rows"]:
+        cell = lambda s: f"{percent(s['rim']['mean'])} ({percent(s['rim']['p95'])}) / {percent(s['interior']['mean'])} ({percent(s['interior']['p95'])})"
+        lines.append(f"| {r['way']} | {r['method']} | {r['remote_pixels']:,} | " + " | ".join(cell(s) for s in r["screens"]) + " |")
     lines += ["", "**Pose prediction** (`tracking.predict_ms`, CONFIG.md §3): a scripted walk, 0.5 m/s on a circle of 0.5 m, the head "
               "turning with the walk and bobbing 2 cm at 2 Hz, sampled at 60 Hz with 0.2 mm of noise, for 20 s. The error of the pose a "
               "tick uses against the true pose when its picture is shown L later: the newest sample as it is, and extrapolated with "

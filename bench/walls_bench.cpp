@@ -10,8 +10,9 @@
 //   0.5 m/s and 100 or 250 ms between a request and its frame (5 and 12.5 cm), in four directions on the
 //   floor (left, right, forward, back), `adaptive`; the mean over directions and the worst.
 // stalled: the remote stalled and the head moved 8 cm, in six directions (the three axes, both ways), at
-//   the config's guard band, for every method and for `screens` and `cubemap1+4/4`: each screen's rim and
-//   interior holes, the worst direction (issue 28's "no screen more than 2 %").
+//   the config's guard band, for every method and for `screens` (each wall from its own view, and from every
+//   wall's) and `cubemap1+4/4` (faces of 1600², 960² and 480²): each screen's rim and interior holes, the
+//   worst direction (issue 28's "no screen more than 2 %"), and the draw's time per wall.
 // hole_filling: what each step removes (hole_fill.hpp), per method, for head moves of 1, 5 and 10 cm on the
 //   floor in the four directions: `screens` without and with the guard band, then with the frame before filling
 //   holes (rendered 10 cm away: a walk at 0.5 m/s and the remote at 5 Hz; behind when the walk goes on, beside
@@ -65,10 +66,11 @@ struct Walls {
     }
 
     // The frame the remote renders for `head` with `layout` and `band`.
-    std::vector<displaynode::DecodedView> frame(const views::HeadPose& head, config::Layout layout, double band) const {
+    std::vector<displaynode::DecodedView> frame(const views::HeadPose& head, config::Layout layout, double band, int face_size = 0) const {
         config::ClusterConfig c = config;
         c.views.layout = layout;
         c.views.guard_band = band;
+        if (face_size > 0) c.views.face_size = face_size;
         std::vector<displaynode::DecodedView> views;
         for (const views::PlannedView& v : views::plan_views(c, head).views) {
             displaynode::DecodedView d;
@@ -362,19 +364,32 @@ int main(int argc, char** argv) {
     std::vector<Walls::Truth> stalled_truths;
     for (const math::Vec3& d : axes) stalled_truths.push_back(walls.truth_at(moved_by(head, scaled(d, 0.08))));
     // "screens+neighbours": the screens layout's frame, each screen drawn from every view of it (as cube layouts are).
-    for (const char* layout_name : {"screens", "screens+neighbours", "cubemap1+4/4"}) {
-        const bool own_view_only = std::string(layout_name) == "screens";
-        const config::Layout layout = std::string(layout_name) == "cubemap1+4/4" ? config::Layout::cubemap1_4_4 : config::Layout::screens;
-        const auto frame = walls.frame(head, layout, config->views.guard_band);
+    struct StalledLayout {
+        const char* name;
+        config::Layout layout;
+        bool own_view_only;
+        int face_size;  // 0: the config's
+    };
+    const StalledLayout stalled_layouts[] = {{"screens", config::Layout::screens, true, 0},
+                                             {"screens+neighbours", config::Layout::screens, false, 0},
+                                             {"cubemap1+4/4", config::Layout::cubemap1_4_4, false, 0},
+                                             {"cubemap1+4/4, 960² faces", config::Layout::cubemap1_4_4, false, 960},
+                                             {"cubemap1+4/4, 480² faces", config::Layout::cubemap1_4_4, false, 480}};
+    for (const StalledLayout& layout : stalled_layouts) {
+        const auto frame = walls.frame(head, layout.layout, config->views.guard_band, layout.face_size);
         for (displaynode::Splat splat : {displaynode::Splat::point, displaynode::Splat::adaptive, displaynode::Splat::mesh, displaynode::Splat::mesh_holes}) {
             const std::vector<Holes> none(config->screens.size());
-            const std::vector<Holes> unmoved = worst_by_screen(walls.judge(frame, own_view_only, unmoved_truth, splat), none);
+            const std::vector<Holes> unmoved = worst_by_screen(walls.judge(frame, layout.own_view_only, unmoved_truth, splat), none);
             std::vector<Holes> worst = none;
-            for (const Walls::Truth& truth : stalled_truths) worst = worst_by_screen(walls.judge(frame, own_view_only, truth, splat), worst);
+            std::vector<double> draw_ms;
+            for (const Walls::Truth& truth : stalled_truths)
+                worst = worst_by_screen(walls.judge(frame, layout.own_view_only, truth, splat, nullptr, &draw_ms), worst);
+            std::sort(draw_ms.begin(), draw_ms.end());
             std::printf("%s\n  {\"layout\": \"%s\", \"method\": \"%s\", \"band\": %.3f, \"moved_m\": 0.08, \"remote_pixels\": %llu, \"worst_of_6_directions\": %s, "
-                        "\"unmoved\": %s}",
-                        first ? "" : ",", layout_name, splat_name(splat), layout == config::Layout::screens ? config->views.guard_band : 0.0,
-                        (unsigned long long)pixels_of(frame), holes_json(worst, *config).c_str(), holes_json(unmoved, *config).c_str());
+                        "\"unmoved\": %s, \"draw_ms\": {\"min\": %.2f, \"median\": %.2f, \"max\": %.2f}}",
+                        first ? "" : ",", layout.name, splat_name(splat), layout.layout == config::Layout::screens ? config->views.guard_band : 0.0,
+                        (unsigned long long)pixels_of(frame), holes_json(worst, *config).c_str(), holes_json(unmoved, *config).c_str(), draw_ms.front(),
+                        draw_ms[draw_ms.size() / 2], draw_ms.back());
             first = false;
             std::fflush(stdout);
         }
