@@ -31,7 +31,7 @@ struct EyeContent {
     std::array<double, 4> clip_plane{};
     std::optional<math::Mat4> wand{};  // the wand's pointer in the room while it is tracked: the local layer draws its ray
     // Of the frame agreed on before it, the same views: where `views` leave holes, what these show there
-    // (hole_fill.hpp). The CPU path fills from them; the GPU path does not yet.
+    // (hole_fill.hpp), on the CPU in either backend.
     std::span<const DecodedView* const> older{};
 };
 

@@ -25,7 +25,7 @@ private:
 
 }  // namespace
 
-GlEyeReprojection::GlEyeReprojection(ThreadPool& pool) : pool_(pool) {
+GlEyeReprojection::GlEyeReprojection(ThreadPool& pool) : pool_(pool), hole_filler_(pool) {
     Current current(context_);
     renderer_ = context_.renderer();
     gpu_.emplace();
@@ -137,14 +137,18 @@ void GlEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& targ
     }
     for (const std::size_t layer : layers_for(content, indexes)) gpu_->draw(*shown_->layers, layer, content.splat);
     const bool cut = content.clip_plane != RoomPlane{};
-    if (!cut) {
+    last_fill_ = {};
+    if (!cut && content.older.empty()) {
         if (content.local) gpu_->draw(content.local->project(target, content.wand));
         gpu_->read(target.color, target.depth);
         return;
     }
-    // A cut the remote has not rendered yet: hidden on the read-back images, as the CPU backend hides it,
-    // and the local layer drawn after it there, so that nothing local is hidden with the remote's points.
+    // Holes filled from the frame before, and a cut the remote has not rendered yet, on the read-back images as
+    // the CPU backend does both (the same HoleFiller: the older views are reprojected on the CPU, only their part
+    // near the holes), and the local layer drawn after them there, so that nothing local is hidden with the
+    // remote's points nor drawn before an older frame's nearer surface.
     gpu_->read(target.color, target.depth);
+    last_fill_ = hole_filler_.fill(target, content.views, content.older, content.splat);
     hide_cut_away(target, content.clip_plane, content.background, &pool_);
     if (content.local) content.local->draw(target, pool_, content.wand);
 }

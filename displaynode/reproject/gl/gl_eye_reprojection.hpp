@@ -5,7 +5,9 @@
 // uploaded once into a layer of the GPU's texture arrays that every eye and tick draws from until the
 // nodes agree on the next frame: ahead, as the frame completes on the node (prepare(), GlFrameUploader's
 // thread), the views this node drew of the frame before (a node of the `screens` layout draws its own
-// screens' views only); else, and for a view no eye drew before, at the first eye that draws it. Where the GPU cannot take the target (beyond its limits), the eye is the
+// screens' views only); else, and for a view no eye drew before, at the first eye that draws it. The holes
+// the newest frame leaves are filled from the frame before on the read-back images, by the CPU's HoleFiller,
+// and then the local layer is drawn there too (the frame before is not on the GPU). Where the GPU cannot take the target (beyond its limits), the eye is the
 // background and the local layer, drawn on the CPU. `asis` is drawn on the GPU too, from the same layers. Made and used on the node's one drawing thread; the
 // context is current only while an eye is drawn, so that a window's (GLX) can be between draws.
 
@@ -35,6 +37,8 @@ public:
     std::string summary() const override;
     // Views the drawing thread uploaded (those not uploaded ahead), and frames uploaded ahead.
     std::size_t views_uploaded() const { return views_uploaded_; }
+    // The last draw's holes and what the frame before filled of them (on the CPU, as CpuEyeReprojection does).
+    const HoleFill& last_fill() const { return last_fill_; }
     UploaderCounters uploads_ahead() const;
     bool uploads_done_within(std::chrono::milliseconds limit) const;
 
@@ -53,6 +57,8 @@ private:
     std::optional<std::string> uploader_failure_;
     std::unique_ptr<PreparedFrame> shown_;  // the layers drawn: the frame the nodes agreed on
     std::size_t views_uploaded_ = 0;
+    HoleFiller hole_filler_;
+    HoleFill last_fill_;
 };
 
 }  // namespace hrr::displaynode::gl

@@ -474,3 +474,32 @@ TEST(GlEyeReprojection, AsIsIsTheViewScaledAsTheCpuScalesIt) {
         for (int x = 0; x < 50; ++x) ASSERT_EQ(none.at(x, y), background);
     EXPECT_EQ(gpu.views_uploaded(), 2u) << "a frame's view uploaded once for every size";
 }
+
+TEST(GlEyeReprojection, TheHolesTheNewestFrameLeavesAreFilledFromTheFrameBeforeAsOnTheCpu) {
+    ThreadPool pool(2);
+    gl::GlEyeReprojection gpu(pool);
+    CpuEyeReprojection cpu(pool);
+    // The eye 0.3 m to the right of the newest frame's: 20 columns past its right edge, which the frame before
+    // (from 0.6 m) covers. A local square before it all, so that the order (fill, then local) shows.
+    auto frame = std::make_shared<DecodedFrame>();
+    frame->views.push_back(scene(camera(160, {0, 0, 0}, true)));
+    const DecodedView older = scene(camera(160, {0.6, 0, 0}, true));
+    const DecodedView* views[] = {&frame->views[0]};
+    const DecodedView* olders[] = {&older};
+    const ViewSpec spec = camera(160, {0.3, 0, 0}, true);
+    LocalLayer::Part square{{{0.5, -0.2, -1.5}, {0.9, -0.2, -1.5}, {0.9, 0.2, -1.5}, {0.5, 0.2, -1.5}}, {{0, 1, 2}, {0, 2, 3}}, Rgba8{200, 60, 220, 255}};
+    LocalLayer local({square}, false);
+    const Rgba8 background{20, 30, 40, 255};
+    const float far = codec::far_depth(DepthConvention::reversed);
+    EyeImages on_gpu(160), on_cpu(160), unfilled(160);
+    auto gt = on_gpu.target(spec), ct = on_cpu.target(spec), ut = unfilled.target(spec);
+    gpu.draw({frame, views, Splat::adaptive, background, &local, {}, std::nullopt, olders}, gt);
+    cpu.draw({frame, views, Splat::adaptive, background, &local, {}, std::nullopt, olders}, ct);
+    EXPECT_GT(gpu.last_fill().filled, 1000u);
+    EXPECT_EQ(gpu.last_fill().filled, cpu.last_fill().filled);
+    const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
+    EXPECT_LE(d.differ, 3u);
+    gpu.draw({frame, views, Splat::adaptive, background, &local}, ut);
+    EXPECT_EQ(gpu.last_fill().filled, 0u);
+    EXPECT_GT(surface_of(on_gpu.depth, far), surface_of(unfilled.depth, far) + 1000);
+}
