@@ -173,16 +173,20 @@ def write_walls(results_dir, results_path):
                      f"{r['draw_ms']['median']:.1f} |")
     lines += ["", "**Hole filling, step by step** (issue 28; `displaynode/reproject/hole_fill.hpp`): the head moved 1, 5 and 10 cm left, "
               "right, forward and back from the pose the frame was rendered for; the mean rim and interior holes over the 4 walls × 4 "
-              "directions, the worst wall-direction (rim or interior), and a wall's draw time (its node's reprojection, median over the "
-              "16 draws, min–max; 2 cores shared with nothing else, but the times of one run only). `frame before`: the node keeps the "
+              "directions, the worst wall-direction (rim or interior); `surface where none is`: of the pixels where the truth shows "
+              "background, the share the wall shows surface on (a fill's stale or misplaced pixels, and the splats' overreach), mean; and "
+              "a wall's draw time (its node's reprojection, one eye drawing them all as a node's does, warm; median over the 16 draws, "
+              "min–max; 2 cores shared with nothing else, but the times of one run only). `frame before`: the node keeps the "
               "frame agreed on before the newest and fills the newest's holes from it, rendered 10 cm away (a walk at 0.5 m/s, the "
               "remote at 5 Hz): behind the head when the walk goes on, beside it when it has just turned 90°. `cubemap1+4/4`: every "
               "wall drawn from every face the node holds (neighbouring faces), 1600² faces.", "",
-              "| step | method | moved | remote pixels | rim: mean | interior: mean | worst | draw ms |", "|---|---|---|---|---|---|---|---|"]
+              "| step | method | moved | remote pixels | rim: mean | interior: mean | worst | surface where none is | draw ms |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for r in run["hole_filling"]:
         t = r["draw_ms"]
         lines.append(f"| {r['step']} | {r['method']} | {100 * r['moved_m']:g} cm | {r['remote_pixels']:,} | {percent(r['rim_mean'])} | "
-                     f"{percent(r['interior_mean'])} | {percent(r['worst'])} | {t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) |")
+                     f"{percent(r['interior_mean'])} | {percent(r['worst'])} | {percent(r['spurious_mean'])} | "
+                     f"{t['median']:.1f} ({t['min']:.1f}–{t['max']:.1f}) |")
     walk = run["walk"]
     names = [s["screen"] for s in walk["rows"][0]["screens"]]
     lines += ["", f"**The walk in time**: the head walks at {walk['speed_m_s']:g} m/s along the CAVE's width, turning back every "

@@ -17,7 +17,9 @@
 //   floor in the four directions: `screens` without and with the guard band, then with the frame before filling
 //   holes (rendered 10 cm away: a walk at 0.5 m/s and the remote at 5 Hz; behind when the walk goes on, beside
 //   when it has just turned 90°), and `cubemap1+4/4` (each wall drawn from every face) without and with it.
-//   Mean rim and interior holes over walls × directions, the worst of either, and the draw's time per wall.
+//   Mean rim and interior holes over walls × directions, the worst of either, the share of the truth's
+//   background the wall shows surface on (what a fill put where nothing is), and the draw's time per wall (one
+//   eye draws every wall, as a node's does: warm buffers).
 // walk: the live system in time (walk_rows): the head walking at 0.5 m/s, turning back every 0.6 m, the remote
 //   at 5 frames/s with 250 ms from request to frame; each wall's rim and interior holes over the walk, mean and
 //   p95, for `screens` and `cubemap1+4/4`, without and with the frame before filling holes.
@@ -30,6 +32,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -52,12 +55,15 @@ namespace {
 struct Holes {
     int screen = -1;               // index into config.screens (both eyes of a stereo screen count as one)
     double rim = 0, interior = 0;  // of the truth's surface pixels in each part
+    double spurious = 0;           // of the truth's background pixels, those the wall shows surface on
 };
 
 struct Walls {
     config::ClusterConfig config;
     remote::SceneRenderer& scene;
     ThreadPool& pool;
+    // One eye for every draw, as a node has: its buffers warm after the first, so that the times are a node's.
+    mutable std::shared_ptr<displaynode::CpuEyeReprojection> drawing{};
 
     void render(const protocol::ViewSpec& spec, Image<Rgba8>& color, Image<float>& depth) const {
         color = Image<Rgba8>(spec.width, spec.height);
@@ -105,7 +111,8 @@ struct Walls {
     // `older` where given (the frame before, as the node keeps it), against the truth. `draw_ms`: the draws' times.
     std::vector<Holes> judge(const std::vector<displaynode::DecodedView>& frame, bool screen_views, const Truth& truth, displaynode::Splat splat,
                              const std::vector<displaynode::DecodedView>* older = nullptr, std::vector<double>* draw_ms = nullptr) const {
-        displaynode::CpuEyeReprojection reprojection(pool);
+        if (!drawing) drawing = std::make_shared<displaynode::CpuEyeReprojection>(pool);
+        displaynode::CpuEyeReprojection& reprojection = *drawing;
         std::vector<Holes> out;
         auto views_of = [&](const std::vector<displaynode::DecodedView>& f, std::uint16_t view_id) {
             std::vector<const displaynode::DecodedView*> drawn;
@@ -124,16 +131,20 @@ struct Walls {
             reprojection.draw({nullptr, drawn, splat, Rgba8{0, 0, 0, 255}, nullptr, {}, std::nullopt, filling}, target);
             if (draw_ms) draw_ms->push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             const int w = eye.spec.width, h = eye.spec.height, rim_x = w / 10, rim_y = h / 10;
-            std::size_t surface[2] = {0, 0}, holes[2] = {0, 0};
+            std::size_t surface[2] = {0, 0}, holes[2] = {0, 0}, empty = 0, spurious = 0;
             for (int y = 0; y < h; ++y)
                 for (int x = 0; x < w; ++x) {
-                    if (protocol::codec::is_background(truth.depth[i].at(x, y), eye.spec.depth_convention)) continue;
+                    if (protocol::codec::is_background(truth.depth[i].at(x, y), eye.spec.depth_convention)) {
+                        ++empty;
+                        spurious += !protocol::codec::is_background(depth.at(x, y), eye.spec.depth_convention);
+                        continue;
+                    }
                     const int part = x < rim_x || x >= w - rim_x || y < rim_y || y >= h - rim_y ? 0 : 1;
                     ++surface[part];
                     holes[part] += protocol::codec::is_background(depth.at(x, y), eye.spec.depth_convention);
                 }
             out.push_back({eye.screen, surface[0] ? double(holes[0]) / double(surface[0]) : 0.0,
-                           surface[1] ? double(holes[1]) / double(surface[1]) : 0.0});
+                           surface[1] ? double(holes[1]) / double(surface[1]) : 0.0, empty ? double(spurious) / double(empty) : 0.0});
         }
         return out;
     }
@@ -428,19 +439,19 @@ int main(int argc, char** argv) {
             }
         for (displaynode::Splat splat : {displaynode::Splat::point, displaynode::Splat::adaptive, displaynode::Splat::mesh, displaynode::Splat::mesh_holes})
             for (std::size_t m = 0; m < std::size(moves); ++m) {
-                double rim_mean = 0, interior_mean = 0, worst = 0;
+                double rim_mean = 0, interior_mean = 0, worst = 0, spurious_mean = 0;
                 std::size_t n = 0;
                 std::vector<double> draw_ms;
                 for (std::size_t i = 0; i < walking.size(); ++i)
                     for (const Holes& h : walls.judge(newest, own_view_only, moved_truths.at({m, i}), splat, step.older ? &older[i] : nullptr, &draw_ms)) {
-                        rim_mean += h.rim, interior_mean += h.interior, ++n;
+                        rim_mean += h.rim, interior_mean += h.interior, spurious_mean += h.spurious, ++n;
                         worst = std::max({worst, h.rim, h.interior});
                     }
                 std::sort(draw_ms.begin(), draw_ms.end());
                 std::printf("%s\n  {\"step\": \"%s\", \"method\": \"%s\", \"moved_m\": %.2f, \"remote_pixels\": %llu, \"rim_mean\": %.5f, "
-                            "\"interior_mean\": %.5f, \"worst\": %.5f, \"draw_ms\": {\"min\": %.2f, \"median\": %.2f, \"max\": %.2f, \"draws\": %zu}}",
+                            "\"interior_mean\": %.5f, \"worst\": %.5f, \"spurious_mean\": %.5f, \"draw_ms\": {\"min\": %.2f, \"median\": %.2f, \"max\": %.2f, \"draws\": %zu}}",
                             first ? "" : ",", step.name, splat_name(splat), moves[m], (unsigned long long)pixels_of(newest), rim_mean / double(n),
-                            interior_mean / double(n), worst, draw_ms.front(), draw_ms[draw_ms.size() / 2], draw_ms.back(), draw_ms.size());
+                            interior_mean / double(n), worst, spurious_mean / double(n), draw_ms.front(), draw_ms[draw_ms.size() / 2], draw_ms.back(), draw_ms.size());
                 first = false;
                 std::fflush(stdout);
             }

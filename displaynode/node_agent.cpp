@@ -308,6 +308,11 @@ void NodeAgent::report(Clock::time_point now) {
     const FrameStoreHeld decoding = decoder_.held();
     held.frames += decoding.frames;
     held.bytes += decoding.bytes;
+    if (previous_ && !store_.frame(previous_->number)) {  // kept here to fill holes once the store let it go
+        ++held.frames;
+        for (const DecodedView& v : previous_->views)
+            held.bytes += std::uint64_t(v.color.width()) * std::uint64_t(v.color.height()) * (sizeof(Rgba8) + sizeof(float));
+    }
     link_.report(cluster::NodeStats{std::uint32_t(rank_), figures_.local_fps, figures_.swaps, figures_.presented_frame, figures_.late_swaps,
                                     figures_.draw_ms, std::clamp(figures_.hole_fraction, 0.0, 1.0), std::uint32_t(held.frames), held.bytes,
                                     store_.counters().frames_lost});

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "protocol/codec/depth_levels.hpp"
+#include "views/depth_convention.hpp"
 
 namespace hrr::displaynode {
 
@@ -85,23 +86,58 @@ bool sees_background(const DirectionMap& map, int x, int y) {
     return codec::is_background(depth.at(int((*at)[0]), int((*at)[1])), map.source->view.spec.depth_convention);
 }
 
-// The source pixels an older view may fill holes from: the box of the holes' directions in it, grown by
-// `margin` of its size each way, since near content a moved eye sees in a hole lies off its direction by the
-// parallax (10 cm at 0.5 m: 0.2 rad, a fifth of a 90° view). A box left out is a hole left open, so the margin
-// is generous.
-constexpr double margin = 0.25;
+// How far from its direction, in an older source's pixels, a surface of it may land in a target whose eye is
+// elsewhere: the parallax of its nearest surface. In the source's eye coordinates, with the target's eye at E
+// and the nearest surface at depth z, a point moves by at most (f + half the view) · |E| / (z − |E|) pixels
+// (f the focal length in pixels: sideways moves; half the view: moves along the axis, which scale the image
+// about its centre), and 2 pixels more for the splats and triangles at a crop's edge. Nullopt where no bound
+// holds (the target's eye as near as the nearest surface, matrices not finite or singular): all of the view.
+std::optional<double> parallax_margin(const DecodedView& v, const protocol::ViewSpec& target, ThreadPool& pool) {
+    const protocol::ViewSpec& s = v.view.spec;
+    const auto to_eye = math::multiply(s.view, s.model);
+    const auto target_back = math::inverse(math::multiply(target.view, target.model));
+    const auto back = math::inverse(s.projection);
+    if (!target_back || !back || !math::all_finite(to_eye)) return std::nullopt;
+    const math::Vec4 e = math::transform(math::multiply(to_eye, *target_back), {0, 0, 0, 1});
+    if (!(std::abs(e[3]) > 0)) return std::nullopt;
+    const double baseline = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) / std::abs(e[3]);
+    // The nearest surface: the extreme window depth of the source's surface pixels (nearer is smaller in the
+    // standard convention, larger in the reversed), by rows on the pool.
+    const bool reversed = s.depth_convention == protocol::DepthConvention::reversed;
+    const int h = v.depth.height(), w = v.depth.width();
+    const std::size_t parts = std::min<std::size_t>(pool.parallelism(), std::size_t(std::max(h, 1)));
+    std::vector<float> nearest(parts, reversed ? -HUGE_VALF : HUGE_VALF);
+    pool.parallel_for(parts, [&](std::size_t part) {
+        float n = nearest[part];
+        for (int y = int(part * std::size_t(h) / parts); y < int((part + 1) * std::size_t(h) / parts); ++y) {
+            const float* row = v.depth.view().row(y);
+            for (int x = 0; x < w; ++x)
+                if (!codec::is_background(row[x], s.depth_convention)) n = reversed ? std::max(n, row[x]) : std::min(n, row[x]);
+        }
+        nearest[part] = n;
+    });
+    float window = reversed ? -HUGE_VALF : HUGE_VALF;
+    for (float n : nearest) window = reversed ? std::max(window, n) : std::min(window, n);
+    if (!std::isfinite(window)) return 0.0;  // no surface: nothing to draw
+    const views::WindowToNdc to_ndc = views::window_to_ndc(s.depth_range);
+    const math::Vec4 p = math::transform(*back, {0, 0, to_ndc.scale * window + to_ndc.offset, 1});
+    const double z = std::abs(p[3]) > 0 ? -p[2] / p[3] : 0;  // the eye looks down −z
+    if (!(z > baseline)) return std::nullopt;
+    const double f = 0.5 * std::max(std::abs(math::at(s.projection, 0, 0)) * w, std::abs(math::at(s.projection, 1, 1)) * h);
+    const double shift = (f + 0.5 * std::max(w, h)) * baseline / (z - baseline) + 2;
+    return std::isfinite(shift) ? std::optional<double>(shift) : std::nullopt;
+}
 
+// The source pixels an older view may fill holes from: the box of the holes' directions in it, grown by its
+// parallax margin each way.
 struct SourceBox {
     double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
-    bool whole = false;  // a view without a map: all of it
-    void add(const std::array<double, 2>& at, double w, double h) {
-        if (!(at[0] >= -margin * w && at[0] < (1 + margin) * w && at[1] >= -margin * h && at[1] < (1 + margin) * h)) return;
+    void add(const std::array<double, 2>& at, double margin, double w, double h) {
+        if (!(at[0] >= -margin && at[0] < w + margin && at[1] >= -margin && at[1] < h + margin)) return;
         x0 = std::min(x0, at[0]), x1 = std::max(x1, at[0]), y0 = std::min(y0, at[1]), y1 = std::max(y1, at[1]);
     }
-    void add(const SourceBox& b) {
-        x0 = std::min(x0, b.x0), x1 = std::max(x1, b.x1), y0 = std::min(y0, b.y0), y1 = std::max(y1, b.y1), whole |= b.whole;
-    }
-    bool empty() const { return !whole && !(x0 <= x1); }
+    void add(const SourceBox& b) { x0 = std::min(x0, b.x0), x1 = std::max(x1, b.x1), y0 = std::min(y0, b.y0), y1 = std::max(y1, b.y1); }
+    bool empty() const { return !(x0 <= x1); }
 };
 
 // The source's pixels [x0, x1) × [y0, y1) as a view of their own: the projection narrowed to them (its x and y
@@ -144,10 +180,15 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
         if (!map) return {};  // a view whose background cannot be told: filling could bring back what it removed
         maps.push_back(*map);
     }
-    // Of the older views, the part near the holes' directions is drawn (a cube layout's faces away from the
-    // holes not at all); an older view without a map, or whose colour and depth differ in size, whole.
+    // Of the older views, the part near the holes' directions, by its parallax margin, is drawn (a cube
+    // layout's faces away from the holes not at all); one without a map or a bound on its parallax, whole.
     std::vector<std::optional<DirectionMap>> older_maps;
-    for (const DecodedView* v : older) older_maps.push_back(direction_map(*target_inverse, tw, th, *v));
+    std::vector<double> margins;  // in the older view's pixels; infinite: the whole view
+    for (const DecodedView* v : older) {
+        older_maps.push_back(direction_map(*target_inverse, tw, th, *v));
+        const auto margin = older_maps.back() ? parallax_margin(*v, target.spec, pool_) : std::nullopt;
+        margins.push_back(margin ? *margin : HUGE_VAL);
+    }
     const auto convention = target.spec.depth_convention;
     holes_.resize(std::size_t(tw) * std::size_t(th));
     const std::size_t parts = std::min<std::size_t>(pool_.parallelism(), std::size_t(th));
@@ -165,11 +206,10 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
                 holes[x] = hole;
                 n += hole;
                 if (hole)
-                    for (std::size_t i = 0; i < older_maps.size(); ++i) {
-                        if (!older_maps[i]) box[i].whole = true;
-                        else if (const auto at = in_source(*older_maps[i], x, y))
-                            box[i].add(*at, older[i]->depth.width(), older[i]->depth.height());
-                    }
+                    for (std::size_t i = 0; i < older_maps.size(); ++i)
+                        if (std::isfinite(margins[i]))
+                            if (const auto at = in_source(*older_maps[i], x, y))
+                                box[i].add(*at, margins[i], older[i]->depth.width(), older[i]->depth.height());
             }
         }
         counts[part] = n;
@@ -184,14 +224,16 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
     for (std::size_t i = 0; i < older.size(); ++i) {
         SourceBox box;
         for (const auto& part : boxes) box.add(part[i]);
-        if (box.empty()) continue;
         const DecodedView& v = *older[i];
         const int w = v.color.width(), h = v.color.height();
-        const bool croppable = !box.whole && v.depth.width() == w && v.depth.height() == h && int(v.view.spec.width) == w && int(v.view.spec.height) == h;
-        const int x0 = croppable ? std::clamp(int(std::floor(box.x0 - margin * w)), 0, w) : 0;
-        const int x1 = croppable ? std::clamp(int(std::ceil(box.x1 + margin * w)) + 1, 0, w) : w;
-        const int y0 = croppable ? std::clamp(int(std::floor(box.y0 - margin * h)), 0, h) : 0;
-        const int y1 = croppable ? std::clamp(int(std::ceil(box.y1 + margin * h)) + 1, 0, h) : h;
+        const double m = margins[i];
+        const bool croppable = std::isfinite(m) && v.depth.width() == w && v.depth.height() == h && int(v.view.spec.width) == w &&
+                               int(v.view.spec.height) == h;
+        if (croppable && box.empty()) continue;
+        const int x0 = croppable ? int(std::clamp(std::floor(box.x0 - m), 0.0, double(w))) : 0;
+        const int x1 = croppable ? int(std::clamp(std::ceil(box.x1 + m) + 1, 0.0, double(w))) : w;
+        const int y0 = croppable ? int(std::clamp(std::floor(box.y0 - m), 0.0, double(h))) : 0;
+        const int y1 = croppable ? int(std::clamp(std::ceil(box.y1 + m) + 1, 0.0, double(h))) : h;
         if (x1 <= x0 || y1 <= y0) continue;
         ++result.views_drawn;
         result.source_pixels += std::size_t(x1 - x0) * std::size_t(y1 - y0);

@@ -4,20 +4,25 @@
 // newest frame's views are drawn into an eye, a pixel with no surface is a
 // hole when none of those views saw background in its direction: it lies
 // outside all of them (the rim a moved head brings in) or behind a surface
-// they saw (a disocclusion). Where one of them did see background there, the
-// pixel stays background: an older frame never brings back geometry that the
-// newest no longer shows (a cut, a later timestep, a model flown away).
-// The holes then take what the older frame's views, reprojected into the same
-// eye by the same method, show there; what neither has stays as the method
-// left it (mesh-holes keeps its holes open when no older frame covers them).
+// they saw (a disocclusion, or a crack `points` leaves). Where one of them saw
+// background in that direction, the pixel stays background, so the older
+// frame does not bring back there what the newest no longer shows (a cut, a
+// part switched off, a model flown aside). In a hole it shows what it had,
+// which may be of an earlier timestep or scene: for one remote frame, until
+// the frame after replaces it as the one before.
+// The holes take what the older frame's views, reprojected into the same eye
+// by the same method, show there; what neither has stays as the method left
+// it (mesh-holes keeps its holes open where no older frame covers them).
 // A direction is judged at infinity, as the reprojection's background never
 // moves: a target pixel's direction maps into a source view by one 3×3
 // homography (the matrices' rotation parts and projections). Of an older
-// view, only the part near the holes' directions is drawn (the holes of a
-// moved head are a rim or a sliver: the rest of a view costs time and fills
-// nothing), and a view whose directions lie nowhere near them not at all. Projections
-// without a perspective divide (orthographic) have no such map: with one of
-// them, nothing is filled. Pixel kernels only, on the pool by bands of rows.
+// view, only the part that can land in the holes is drawn: the box of their
+// directions in it, grown by the parallax of its nearest surface for the
+// distance between its eye and the target's (a view whose box is empty not at
+// all; one whose parallax has no bound, the eyes as far apart as its nearest
+// surface, whole). Projections without a perspective divide (orthographic)
+// have no such map: with one of them, nothing is filled. Pixel kernels only,
+// on the pool by bands of rows.
 
 #include <cstddef>
 #include <span>
@@ -36,7 +41,8 @@ struct HoleFill {
     std::size_t source_pixels = 0;  // of those, the pixels drawn: the part near the holes' directions
 };
 
-// Keeps its scratch images from one eye to the next: a node allocates nothing per tick. One call at a time.
+// Keeps its scratch images from one eye to the next (the eye's size), and its crop of an older view while the
+// crop keeps its size; a crop of another size is allocated anew. One call at a time.
 class HoleFiller {
 public:
     explicit HoleFiller(ThreadPool& pool) : pool_(pool), reprojector_(pool) {}

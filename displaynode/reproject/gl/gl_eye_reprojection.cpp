@@ -137,16 +137,19 @@ void GlEyeReprojection::draw(const EyeContent& content, ReprojectionTarget& targ
     }
     for (const std::size_t layer : layers_for(content, indexes)) gpu_->draw(*shown_->layers, layer, content.splat);
     const bool cut = content.clip_plane != RoomPlane{};
-    last_fill_ = {};
-    if (!cut && content.older.empty()) {
+    if (!cut) {
+        // The holes the newest frame leaves are filled from the frame before on the read-back images, by the
+        // CPU's HoleFiller (only the older views' part near the holes), after the local layer: a hole where local
+        // content is drawn is no hole, so there the local content wins even where the frame before has a nearer
+        // surface (the CPU backend draws the local layer after the fill). The GPU keeps the local layer.
         if (content.local) gpu_->draw(content.local->project(target, content.wand));
         gpu_->read(target.color, target.depth);
+        last_fill_ = hole_filler_.fill(target, content.views, content.older, content.splat);
         return;
     }
-    // Holes filled from the frame before, and a cut the remote has not rendered yet, on the read-back images as
-    // the CPU backend does both (the same HoleFiller: the older views are reprojected on the CPU, only their part
-    // near the holes), and the local layer drawn after them there, so that nothing local is hidden with the
-    // remote's points nor drawn before an older frame's nearer surface.
+    // A cut the remote has not rendered yet: the holes filled and what it cuts away hidden on the read-back
+    // images, as the CPU backend does both, and the local layer drawn after it there, so that nothing local is
+    // hidden with the remote's points.
     gpu_->read(target.color, target.depth);
     last_fill_ = hole_filler_.fill(target, content.views, content.older, content.splat);
     hide_cut_away(target, content.clip_plane, content.background, &pool_);

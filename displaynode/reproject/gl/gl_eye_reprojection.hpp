@@ -6,8 +6,8 @@
 // nodes agree on the next frame: ahead, as the frame completes on the node (prepare(), GlFrameUploader's
 // thread), the views this node drew of the frame before (a node of the `screens` layout draws its own
 // screens' views only); else, and for a view no eye drew before, at the first eye that draws it. The holes
-// the newest frame leaves are filled from the frame before on the read-back images, by the CPU's HoleFiller,
-// and then the local layer is drawn there too (the frame before is not on the GPU). Where the GPU cannot take the target (beyond its limits), the eye is the
+// the newest frame leaves are filled from the frame before on the read-back images, by the CPU's HoleFiller
+// (the frame before is not on the GPU), after the local layer where no cut is drawn. Where the GPU cannot take the target (beyond its limits), the eye is the
 // background and the local layer, drawn on the CPU. `asis` is drawn on the GPU too, from the same layers. Made and used on the node's one drawing thread; the
 // context is current only while an eye is drawn, so that a window's (GLX) can be between draws.
 

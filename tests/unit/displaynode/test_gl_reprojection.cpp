@@ -480,26 +480,42 @@ TEST(GlEyeReprojection, TheHolesTheNewestFrameLeavesAreFilledFromTheFrameBeforeA
     gl::GlEyeReprojection gpu(pool);
     CpuEyeReprojection cpu(pool);
     // The eye 0.3 m to the right of the newest frame's: 20 columns past its right edge, which the frame before
-    // (from 0.6 m) covers. A local square before it all, so that the order (fill, then local) shows.
+    // (from 0.6 m) covers.
     auto frame = std::make_shared<DecodedFrame>();
     frame->views.push_back(scene(camera(160, {0, 0, 0}, true)));
     const DecodedView older = scene(camera(160, {0.6, 0, 0}, true));
     const DecodedView* views[] = {&frame->views[0]};
     const DecodedView* olders[] = {&older};
     const ViewSpec spec = camera(160, {0.3, 0, 0}, true);
-    LocalLayer::Part square{{{0.5, -0.2, -1.5}, {0.9, -0.2, -1.5}, {0.9, 0.2, -1.5}, {0.5, 0.2, -1.5}}, {{0, 1, 2}, {0, 2, 3}}, Rgba8{200, 60, 220, 255}};
-    LocalLayer local({square}, false);
     const Rgba8 background{20, 30, 40, 255};
     const float far = codec::far_depth(DepthConvention::reversed);
-    EyeImages on_gpu(160), on_cpu(160), unfilled(160);
-    auto gt = on_gpu.target(spec), ct = on_cpu.target(spec), ut = unfilled.target(spec);
-    gpu.draw({frame, views, Splat::adaptive, background, &local, {}, std::nullopt, olders}, gt);
-    cpu.draw({frame, views, Splat::adaptive, background, &local, {}, std::nullopt, olders}, ct);
-    EXPECT_GT(gpu.last_fill().filled, 1000u);
-    EXPECT_EQ(gpu.last_fill().filled, cpu.last_fill().filled);
-    const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
-    EXPECT_LE(d.differ, 3u);
-    gpu.draw({frame, views, Splat::adaptive, background, &local}, ut);
-    EXPECT_EQ(gpu.last_fill().filled, 0u);
-    EXPECT_GT(surface_of(on_gpu.depth, far), surface_of(unfilled.depth, far) + 1000);
+    {
+        EyeImages on_gpu(160), on_cpu(160), unfilled(160);
+        auto gt = on_gpu.target(spec), ct = on_cpu.target(spec), ut = unfilled.target(spec);
+        gpu.draw({frame, views, Splat::adaptive, background, nullptr, {}, std::nullopt, olders}, gt);
+        cpu.draw({frame, views, Splat::adaptive, background, nullptr, {}, std::nullopt, olders}, ct);
+        EXPECT_GT(gpu.last_fill().filled, 1000u);
+        EXPECT_EQ(gpu.last_fill().filled, cpu.last_fill().filled);
+        const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 0, 1e-6f);
+        EXPECT_LE(d.differ, 3u);
+        gpu.draw({frame, views, Splat::adaptive, background, nullptr}, ut);
+        EXPECT_EQ(gpu.last_fill().filled, 0u);
+        EXPECT_GT(surface_of(on_gpu.depth, far), surface_of(unfilled.depth, far) + 1000);
+    }
+    {
+        // A local square 1.5 m ahead over the rim: on the GPU it is drawn before the fill, so the rim pixels it
+        // covers are no holes and show it; the CPU fills first and draws it after, the nearer winning. The two
+        // differ there only, where the CPU filled what the GPU did not.
+        LocalLayer::Part square{{{0.75, -0.2, -1.5}, {1.2, -0.2, -1.5}, {1.2, 0.2, -1.5}, {0.75, 0.2, -1.5}}, {{0, 1, 2}, {0, 2, 3}},
+                                Rgba8{200, 60, 220, 255}};
+        LocalLayer local({square}, false);
+        EyeImages on_gpu(160), on_cpu(160);
+        auto gt = on_gpu.target(spec), ct = on_cpu.target(spec);
+        gpu.draw({frame, views, Splat::adaptive, background, &local, {}, std::nullopt, olders}, gt);
+        cpu.draw({frame, views, Splat::adaptive, background, &local, {}, std::nullopt, olders}, ct);
+        const std::size_t gpu_filled = gpu.last_fill().filled, cpu_filled = cpu.last_fill().filled;
+        EXPECT_GT(cpu_filled, gpu_filled + 100) << "the square covers part of the rim";
+        const Difference d = compare(on_gpu.color, on_gpu.depth, on_cpu.color, on_cpu.depth, far, 2, 1e-5f);
+        EXPECT_LE(d.differ, cpu_filled - gpu_filled + 3);
+    }
 }

@@ -189,3 +189,97 @@ TEST(HoleFill, ThePartOfAnOlderViewDrawnFillsAsTheWholeViewWould) {
         EXPECT_EQ(compared, fill.filled);
     }
 }
+
+namespace {
+
+// A view from `eye` looking along `forward`, every pixel a surface `z` ahead and coloured by its own column
+// and row, so that a pixel taken from the wrong place, or upside down, shows.
+DecodedView lattice_from(const math::Vec3& eye, const math::Vec3& forward, double z, bool reversed, int size) {
+    DecodedView v = wall_from(eye, z, newest_color, reversed, size);
+    v.view.spec.view = math::look_at(eye, {eye[0] + forward[0], eye[1] + forward[1], eye[2] + forward[2]}, {0, 1, 0});
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) v.color.at(x, y) = Rgba8{std::uint8_t(2 * x), std::uint8_t(3 * y), std::uint8_t(x ^ y), 255};
+    return v;
+}
+
+}  // namespace
+
+TEST(HoleFill, AnEyeMovedUpAndPitchedTakesItsRimAboveFromTheOlderViewAsThatViewShowsIt) {
+    ThreadPool pool(2);
+    for (bool reversed : {false, true}) {
+        SCOPED_TRACE(testing::Message() << "reversed " << reversed);
+        // The newest view straight ahead; the eye 0.3 m higher and pitched up sees past its top edge; the frame
+        // before was taken from higher still, pitched further and turned a little. Nothing here is symmetric, and
+        // only a band of the older view's rows comes near the holes.
+        const DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, reversed, 96);
+        const DecodedView older = lattice_from({0.05, 0.4, 0}, {0.1, 0.3, -1}, 2, reversed, 96);
+        test::TargetImages t(test::camera(96, {0, 0.3, 0}, reversed), background);
+        t.t.spec.view = math::look_at({0, 0.3, 0}, {0, 0.45, -1}, {0, 1, 0});
+        const HoleFill fill = draw_and_fill(pool, t, {&newest}, {&older});
+        ASSERT_GT(fill.filled, 96u * 8);
+        EXPECT_LT(fill.source_pixels, 96u * 96u) << "the part of the older view near the rim";
+        // The filled pixels are the older view's own reprojection there, pixel for pixel; the newest's are kept.
+        test::TargetImages whole(t.t.spec, background);
+        Reprojector(pool).reproject(older, whole.t, Splat::adaptive);
+        std::size_t filled = 0, top = 0, bottom = 0;
+        for (int y = 0; y < 96; ++y)
+            for (int x = 0; x < 96; ++x) {
+                if (t.color.at(x, y) == newest_color || t.color.at(x, y) == background) continue;
+                ++filled;
+                (y < 48 ? top : bottom) += 1;
+                ASSERT_EQ(t.color.at(x, y), whole.color.at(x, y)) << x << "," << y;
+                ASSERT_EQ(t.depth.at(x, y), whole.depth.at(x, y)) << x << "," << y;
+            }
+        EXPECT_EQ(filled, fill.filled);
+        EXPECT_GT(top, 4 * bottom) << "the rim the eye turned toward is the top";
+        EXPECT_EQ(t.color.at(10, 90), newest_color);
+    }
+}
+
+TEST(HoleFill, WhatTheTicksCutRemovesStaysHiddenWhereTheOlderViewFilled) {
+    ThreadPool pool(2);
+    // The rim of the eye 0.5 m to the right covers room x from 1.155 to 1.655 m on the wall: the frame before
+    // fills it, and the tick's plane cuts away x > 1.4 (columns 57 on) there, as it does what the newest drew.
+    const DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, false);
+    const DecodedView older = wall_from({1, 0, 0}, 2, older_color, false);
+    const std::vector<const DecodedView*> views{&newest}, olders{&older};
+    test::TargetImages t(test::camera(64, {0.5, 0, 0}, false), background);
+    CpuEyeReprojection eye(pool);
+    eye.draw({nullptr, views, Splat::adaptive, background, nullptr, {1, 0, 0, -1.4}, std::nullopt, olders}, t.t);
+    EXPECT_GT(eye.last_fill().filled, 10u * 64);
+    for (int y = 0; y < 64; ++y) {
+        EXPECT_EQ(t.color.at(40, y), newest_color);
+        EXPECT_EQ(t.color.at(53, y), older_color) << "filled, before the plane";
+        EXPECT_EQ(t.color.at(61, y), background) << "filled, then cut away";
+    }
+}
+
+TEST(HoleFill, WhereTheNewestViewSawBackgroundIsJudgedInItsOwnPixelsNotMirrored) {
+    ThreadPool pool(2);
+    for (bool reversed : {false, true}) {
+        SCOPED_TRACE(testing::Message() << "reversed " << reversed);
+        // The newest view has its wall in its top-left quarter only; the eye is where it was, turned 6° right,
+        // so that only its right rim lies outside the newest view. The older view, turned 12°, has a wall everywhere.
+        DecodedView newest = wall_from({0, 0, 0}, 2, newest_color, reversed, 96);
+        for (int y = 0; y < 96; ++y)
+            for (int x = 0; x < 96; ++x)
+                if (x >= 48 || y >= 48) newest.depth.at(x, y) = codec::far_depth(newest.view.spec.depth_convention);
+        DecodedView older = wall_from({0, 0, 0}, 2, older_color, reversed, 96);
+        older.view.spec.view = math::look_at({0, 0, 0}, {std::tan(12 * M_PI / 180), 0, -1}, {0, 1, 0});
+        test::TargetImages t(test::camera(96, {0, 0, 0}, reversed), background);
+        t.t.spec.view = math::look_at({0, 0, 0}, {std::tan(6 * M_PI / 180), 0, -1}, {0, 1, 0});
+        const HoleFill fill = draw_and_fill(pool, t, {&newest}, {&older});
+        // 6° of a 60° view: about 10 columns at the right are outside the newest view, and slivers at the top and
+        // bottom of the turned side (a turned frustum's far corners reach past the newest's top and bottom edges):
+        // only those are filled.
+        EXPECT_GT(fill.filled, 9u * 96);
+        EXPECT_LT(fill.filled, 14u * 96);
+        for (int y = 0; y < 96; ++y) {
+            if (y >= 6 && y < 90) {
+                EXPECT_EQ(t.color.at(70, y), background) << "the newest's background, right half, row " << y;
+            }
+            EXPECT_EQ(t.color.at(94, y), older_color) << "beyond the newest's right edge, row " << y;
+        }
+        for (int x = 0; x < 80; ++x) EXPECT_NE(t.color.at(x, 80), older_color) << "the newest's background, lower half, column " << x;
+    }
+}
