@@ -218,6 +218,10 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
     for (std::size_t n : counts) result.holes += n;
     if (result.holes == 0) return result;
 
+    // `mesh` fills with what the older frame saw only (as `mesh-holes`): its triangles stretched across depth
+    // edges are guesses at what neither frame saw, and in another frame's holes they put surface where the
+    // truth mostly has none (walls_bench: 0.4 % of the background → 2.4 % with them).
+    const Splat older_splat = splat == Splat::mesh ? Splat::mesh_holes : splat;
     if (color_.width() != tw || color_.height() != th) color_ = Image<Rgba8>(tw, th), depth_ = Image<float>(tw, th);
     ReprojectionTarget drawn{color_.view(), depth_.view(), target.spec};
     clear_target(drawn, Rgba8{0, 0, 0, 0}, &pool_);
@@ -238,11 +242,11 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
         ++result.views_drawn;
         result.source_pixels += std::size_t(x1 - x0) * std::size_t(y1 - y0);
         if (x1 - x0 == w && y1 - y0 == h) {
-            reprojector_.reproject(v, drawn, splat);
+            reprojector_.reproject(v, drawn, older_splat);
             continue;
         }
         crop(v, x0, y0, x1, y1, cropped_);
-        reprojector_.reproject(cropped_, drawn, splat);
+        reprojector_.reproject(cropped_, drawn, older_splat);
     }
     pool_.parallel_for(parts, [&](std::size_t part) {
         std::size_t n = 0;

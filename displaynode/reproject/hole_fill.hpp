@@ -11,8 +11,10 @@
 // which may be of an earlier timestep or scene: for one remote frame, until
 // the frame after replaces it as the one before.
 // The holes take what the older frame's views, reprojected into the same eye
-// by the same method, show there; what neither has stays as the method left
-// it (mesh-holes keeps its holes open where no older frame covers them).
+// by the same method (`mesh` as `mesh-holes`: its stretched triangles are
+// guesses at what neither frame saw), show there; what neither has stays as
+// the method left it (mesh-holes keeps its holes open where no older frame
+// covers them).
 // A direction is judged at infinity, as the reprojection's background never
 // moves: a target pixel's direction maps into a source view by one 3×3
 // homography (the matrices' rotation parts and projections). Of an older
