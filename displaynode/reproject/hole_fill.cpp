@@ -16,6 +16,9 @@ namespace {
 
 using Mat3 = std::array<std::array<double, 3>, 3>;
 
+// Rows [first, end) of part `i` of `parts` over `rows`: each pass runs a band of rows a task.
+int part_start(std::size_t i, std::size_t parts, int rows) { return int(i * std::size_t(rows) / parts); }
+
 Mat3 times(const Mat3& a, const Mat3& b) {
     Mat3 r{};
     for (int i = 0; i < 3; ++i)
@@ -109,7 +112,7 @@ std::optional<double> parallax_margin(const DecodedView& v, const protocol::View
     std::vector<float> nearest(parts, reversed ? -HUGE_VALF : HUGE_VALF);
     pool.parallel_for(parts, [&](std::size_t part) {
         float n = nearest[part];
-        for (int y = int(part * std::size_t(h) / parts); y < int((part + 1) * std::size_t(h) / parts); ++y) {
+        for (int y = part_start(part, parts, h); y < part_start(part + 1, parts, h); ++y) {
             const float* row = v.depth.view().row(y);
             for (int x = 0; x < w; ++x)
                 if (!codec::is_background(row[x], s.depth_convention)) n = reversed ? std::max(n, row[x]) : std::min(n, row[x]);
@@ -163,8 +166,6 @@ void crop(const DecodedView& source, int x0, int y0, int x1, int y1, DecodedView
     }
 }
 
-int part_start(std::size_t i, std::size_t parts, int rows) { return int(i * std::size_t(rows) / parts); }
-
 }  // namespace
 
 HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedView* const> newest, std::span<const DecodedView* const> older,
@@ -180,6 +181,28 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
         if (!map) return {};  // a view whose background cannot be told: filling could bring back what it removed
         maps.push_back(*map);
     }
+    const auto convention = target.spec.depth_convention;
+    holes_.resize(std::size_t(tw) * std::size_t(th));
+    const std::size_t parts = std::min<std::size_t>(pool_.parallelism(), std::size_t(th));
+    std::vector<std::size_t> counts(parts, 0);
+    pool_.parallel_for(parts, [&](std::size_t part) {
+        std::size_t n = 0;
+        for (int y = part_start(part, parts, th); y < part_start(part + 1, parts, th); ++y) {
+            const float* depth = target.depth.row(y);
+            std::uint8_t* holes = holes_.data() + std::size_t(y) * std::size_t(tw);
+            for (int x = 0; x < tw; ++x) {
+                bool hole = codec::is_background(depth[x], convention);
+                for (std::size_t i = 0; hole && i < maps.size(); ++i) hole = !sees_background(maps[i], x, y);
+                holes[x] = hole;
+                n += hole;
+            }
+        }
+        counts[part] = n;
+    });
+    HoleFill result;
+    for (std::size_t n : counts) result.holes += n;
+    if (result.holes == 0) return result;  // a tick without holes scans no older view
+
     // Of the older views, the part near the holes' directions, by its parallax margin, is drawn (a cube
     // layout's faces away from the holes not at all); one without a map or a bound on its parallax, whole.
     std::vector<std::optional<DirectionMap>> older_maps;
@@ -189,38 +212,23 @@ HoleFill HoleFiller::fill(ReprojectionTarget& target, std::span<const DecodedVie
         const auto margin = older_maps.back() ? parallax_margin(*v, target.spec, pool_) : std::nullopt;
         margins.push_back(margin ? *margin : HUGE_VAL);
     }
-    const auto convention = target.spec.depth_convention;
-    holes_.resize(std::size_t(tw) * std::size_t(th));
-    const std::size_t parts = std::min<std::size_t>(pool_.parallelism(), std::size_t(th));
-    std::vector<std::size_t> counts(parts, 0);
     std::vector<std::vector<SourceBox>> boxes(parts, std::vector<SourceBox>(older.size()));  // per part, per older view
     pool_.parallel_for(parts, [&](std::size_t part) {
-        std::size_t n = 0;
         std::vector<SourceBox>& box = boxes[part];
         for (int y = part_start(part, parts, th); y < part_start(part + 1, parts, th); ++y) {
-            const float* depth = target.depth.row(y);
-            std::uint8_t* holes = holes_.data() + std::size_t(y) * std::size_t(tw);
-            for (int x = 0; x < tw; ++x) {
-                bool hole = codec::is_background(depth[x], convention);
-                for (std::size_t i = 0; hole && i < maps.size(); ++i) hole = !sees_background(maps[i], x, y);
-                holes[x] = hole;
-                n += hole;
-                if (hole)
+            const std::uint8_t* holes = holes_.data() + std::size_t(y) * std::size_t(tw);
+            for (int x = 0; x < tw; ++x)
+                if (holes[x])
                     for (std::size_t i = 0; i < older_maps.size(); ++i)
                         if (std::isfinite(margins[i]))
                             if (const auto at = in_source(*older_maps[i], x, y))
                                 box[i].add(*at, margins[i], older[i]->depth.width(), older[i]->depth.height());
-            }
         }
-        counts[part] = n;
     });
-    HoleFill result;
-    for (std::size_t n : counts) result.holes += n;
-    if (result.holes == 0) return result;
 
     // `mesh` fills with what the older frame saw only (as `mesh-holes`): its triangles stretched across depth
     // edges are guesses at what neither frame saw, and in another frame's holes they put surface where the
-    // truth mostly has none (walls_bench: 0.4 % of the background → 2.4 % with them).
+    // truth mostly has none (walls_bench's "surface where none is").
     const Splat older_splat = splat == Splat::mesh ? Splat::mesh_holes : splat;
     if (color_.width() != tw || color_.height() != th) color_ = Image<Rgba8>(tw, th), depth_ = Image<float>(tw, th);
     ReprojectionTarget drawn{color_.view(), depth_.view(), target.spec};
